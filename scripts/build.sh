@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Builds the catkin workspace from the repository root with Debian's ROS and /usr/bin/python3.
+# Extra arguments go to catkin_make (e.g. `scripts/build.sh run_tests`).
+# Environment: BUILD_TYPE (default Release), JOBS (default: number of cores).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export PATH="/usr/bin:/bin:$PATH"   # ROS tools need Debian's python3, not a pyenv one
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+jobs="${JOBS:-$(nproc)}"
+exec catkin_make --source . -j"$jobs" \
+  -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+  "${launcher[@]}" "$@"
