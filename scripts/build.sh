@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the catkin workspace from the repository root with Debian's ROS and /usr/bin/python3.
 # Extra arguments go to catkin_make (e.g. `scripts/build.sh run_tests`).
-# Environment: BUILD_TYPE (default Release), JOBS (default: number of cores).
+# Environment: BUILD_TYPE (default Release), JOBS (default: number of cores),
+#              PACKAGES (";"-separated whitelist; default empty = every package; not sticky between runs).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -15,4 +16,5 @@ exec catkin_make --source . -j"$jobs" \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
   -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+  -DCATKIN_WHITELIST_PACKAGES="${PACKAGES:-}" \
   "${launcher[@]}" "$@"
