@@ -36,8 +36,10 @@ arm:
     - {joint: snake_joint_14, alpha_deg:   90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}  # pitch
     - {joint: snake_joint_15, alpha_deg:  -90.0, a: 0.089, d: 0.0, theta_offset_deg: 0.0, lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}  # yaw
     - {joint: snake_joint_16, alpha_deg:   90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}  # pitch
-  # After joint 16: 114 mm along x16 to the tool flange.
-  tool: {xyz: [0.114, 0.0, 0.0], rpy_deg: [0.0, 0.0, 0.0]}
+  # After joint 16: 114 mm along x16 to the tool flange.  The alphas add up to +90 deg, so the roll of -90 deg
+  # makes tool0 parallel to snake_link_0 on the straight arm (x along the arm, z up), which the end-effector
+  # mounts below assume.
+  tool: {xyz: [0.114, 0.0, 0.0], rpy_deg: [-90.0, 0.0, 0.0]}
   max_joint_velocity_deg: 10.0   # per joint, deg/s, for trajectory generation
 
 # End effector: passive compliance (15 mm along tool x, +/-10 deg about y and z) carrying the

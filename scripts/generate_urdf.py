@@ -22,8 +22,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def fmt(v):
-    """Formats a float compactly and reproducibly (no -0, at most 9 decimals)."""
-    s = ("%.9f" % v).rstrip("0").rstrip(".")
+    """Formats a float compactly and reproducibly (no -0, at most 12 decimals)."""
+    s = ("%.12f" % v).rstrip("0").rstrip(".")
     return "0" if s in ("-0", "") else s
 
 

@@ -25,12 +25,12 @@
   </link>
   <link name="left_wheel_link">
     <visual>
-      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796326795 0 0"/>
       <geometry><cylinder radius="0.085" length="0.04"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796326795 0 0"/>
       <geometry><cylinder radius="0.085" length="0.04"/></geometry>
     </collision>
   </link>
@@ -42,12 +42,12 @@
   </joint>
   <link name="right_wheel_link">
     <visual>
-      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796326795 0 0"/>
       <geometry><cylinder radius="0.085" length="0.04"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796326795 0 0"/>
       <geometry><cylinder radius="0.085" length="0.04"/></geometry>
     </collision>
   </link>
@@ -137,12 +137,12 @@
   </joint>
   <link name="snake_link_1">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
@@ -151,283 +151,283 @@
     <child link="snake_link_1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_2">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_2" type="revolute">
     <parent link="snake_link_1"/>
     <child link="snake_link_2"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_3">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_3" type="revolute">
     <parent link="snake_link_2"/>
     <child link="snake_link_3"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_4">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_4" type="revolute">
     <parent link="snake_link_3"/>
     <child link="snake_link_4"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_5">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_5" type="revolute">
     <parent link="snake_link_4"/>
     <child link="snake_link_5"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_6">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_6" type="revolute">
     <parent link="snake_link_5"/>
     <child link="snake_link_6"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_7">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_7" type="revolute">
     <parent link="snake_link_6"/>
     <child link="snake_link_7"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_8">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_8" type="revolute">
     <parent link="snake_link_7"/>
     <child link="snake_link_8"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_9">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_9" type="revolute">
     <parent link="snake_link_8"/>
     <child link="snake_link_9"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_10">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_10" type="revolute">
     <parent link="snake_link_9"/>
     <child link="snake_link_10"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_11">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_11" type="revolute">
     <parent link="snake_link_10"/>
     <child link="snake_link_11"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_12">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_12" type="revolute">
     <parent link="snake_link_11"/>
     <child link="snake_link_12"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_13">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_13" type="revolute">
     <parent link="snake_link_12"/>
     <child link="snake_link_13"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_14">
     <visual>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.0445 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0445 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.089"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_14" type="revolute">
     <parent link="snake_link_13"/>
     <child link="snake_link_14"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_15">
     <visual>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
       <material name="joint_dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0305 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.0305 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.061"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_15" type="revolute">
     <parent link="snake_link_14"/>
     <child link="snake_link_15"/>
-    <origin xyz="0.089 0 0" rpy="-1.570796327 0 0"/>
+    <origin xyz="0.089 0 0" rpy="-1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="snake_link_16">
     <visual>
-      <origin xyz="0.057 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.057 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.114"/></geometry>
       <material name="arm_orange"/>
     </visual>
     <collision>
-      <origin xyz="0.057 0 0" rpy="0 1.570796327 0"/>
+      <origin xyz="0.057 0 0" rpy="0 1.570796326795 0"/>
       <geometry><cylinder radius="0.045" length="0.114"/></geometry>
     </collision>
   </link>
   <joint name="snake_joint_16" type="revolute">
     <parent link="snake_link_15"/>
     <child link="snake_link_16"/>
-    <origin xyz="0.061 0 0" rpy="1.570796327 0 0"/>
+    <origin xyz="0.061 0 0" rpy="1.570796326795 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.523598776" upper="0.523598776" effort="10" velocity="0.174532925"/>
+    <limit lower="-0.523598775598" upper="0.523598775598" effort="10" velocity="0.174532925199"/>
   </joint>
   <link name="tool0"/>
   <joint name="tool0_joint" type="fixed">
     <parent link="snake_link_16"/>
     <child link="tool0"/>
-    <origin xyz="0.114 0 0" rpy="0 0 0"/>
+    <origin xyz="0.114 0 0" rpy="-1.570796326795 0 0"/>
   </joint>
   <link name="probe">
     <visual>
@@ -443,7 +443,7 @@
   <joint name="probe_joint" type="fixed">
     <parent link="tool0"/>
     <child link="probe"/>
-    <origin xyz="0.072 0 0" rpy="1.570796327 0 1.570796327"/>
+    <origin xyz="0.072 0 0" rpy="1.570796326795 0 1.570796326795"/>
   </joint>
   <link name="camera_link">
     <visual>
@@ -459,12 +459,12 @@
   <joint name="camera_joint" type="fixed">
     <parent link="tool0"/>
     <child link="camera_link"/>
-    <origin xyz="-0.01 0 0.075" rpy="0 0.20943951 0"/>
+    <origin xyz="-0.01 0 0.075" rpy="0 0.209439510239 0"/>
   </joint>
   <link name="camera_depth_optical_frame"/>
   <joint name="camera_depth_optical_joint" type="fixed">
     <parent link="camera_link"/>
     <child link="camera_depth_optical_frame"/>
-    <origin xyz="0 0 0" rpy="-1.570796327 0 -1.570796327"/>
+    <origin xyz="0 0 0" rpy="-1.570796326795 0 -1.570796326795"/>
   </joint>
 </robot>

@@ -1,0 +1,25 @@
+cmake_minimum_required(VERSION 3.10)
+project(snake_system_tests)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(catkin REQUIRED)
+catkin_package()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs)
+  find_package(yaml-cpp REQUIRED)
+  find_package(Eigen3 REQUIRED)
+  get_filename_component(WORKSPACE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+  include_directories(${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+
+  # Shipped configuration and the generated URDF agree (no ROS master needed).
+  catkin_add_gtest(test_description src/test_description.cpp)
+  target_compile_definitions(test_description PRIVATE WORKSPACE_ROOT="${WORKSPACE_ROOT}")
+  target_link_libraries(test_description ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+
+  # description.launch brings up the tf tree with the expected straight-arm geometry.
+  add_rostest_gtest(test_tf_tree description_tf.test src/test_tf_tree.cpp)
+  target_link_libraries(test_tf_tree ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+  add_rostest(description_tf_bent.test DEPENDENCIES test_tf_tree)
+endif()

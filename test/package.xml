@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>snake_system_tests</name>
+  <version>0.1.0</version>
+  <description>System-level tests of the workspace: robot description, launch files, shipped configuration.</description>
+  <maintainer email="dev@snake-inspect.example">Snake inspection developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>roscpp</test_depend>
+  <test_depend>tf2_ros</test_depend>
+  <test_depend>urdf</test_depend>
+  <test_depend>robot_state_publisher</test_depend>
+  <test_depend>joint_state_publisher</test_depend>
+  <test_depend>snake_msgs</test_depend>
+</package>

@@ -1,0 +1,180 @@
+// The generated URDF, config/arm.yaml and config/base.yaml describe the same robot, and every shipped YAML parses.
+#include <gtest/gtest.h>
+#include <urdf/model.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kRoot = WORKSPACE_ROOT;
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string runCommand(const std::string& cmd, int* status) {
+  std::string out;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) {
+    *status = -1;
+    return out;
+  }
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  *status = pclose(pipe);
+  return out;
+}
+
+double deg(double d) { return d * M_PI / 180.0; }
+
+class Description : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    arm_ = YAML::LoadFile(kRoot + "/config/arm.yaml");
+    base_ = YAML::LoadFile(kRoot + "/config/base.yaml");
+    ASSERT_TRUE(model_.initFile(kRoot + "/urdf/snake.urdf")) << "urdf/snake.urdf does not parse";
+  }
+  YAML::Node arm_, base_;
+  urdf::Model model_;
+};
+
+TEST_F(Description, GeneratedUrdfIsUpToDate) {
+  int status = 0;
+  const std::string generated =
+      runCommand("/usr/bin/python3 " + kRoot + "/scripts/generate_urdf.py --out - 2>&1", &status);
+  ASSERT_EQ(status, 0) << generated;
+  EXPECT_EQ(generated, readFile(kRoot + "/urdf/snake.urdf"))
+      << "urdf/snake.urdf is stale: run `make urdf` after editing config/arm.yaml or config/base.yaml";
+}
+
+TEST_F(Description, SnakeJointsMatchDhTable) {
+  const YAML::Node dh = arm_["arm"]["dh"];
+  ASSERT_EQ(dh.size(), 16u);
+  for (size_t i = 0; i < dh.size(); ++i) {
+    const std::string name = dh[i]["joint"].as<std::string>();
+    SCOPED_TRACE(name);
+    EXPECT_EQ(name, "snake_joint_" + std::to_string(i + 1));
+    auto joint = model_.getJoint(name);
+    ASSERT_TRUE(joint) << "joint missing from the URDF";
+    EXPECT_EQ(joint->type, urdf::Joint::REVOLUTE);
+    EXPECT_EQ(joint->parent_link_name, "snake_link_" + std::to_string(i));
+    EXPECT_EQ(joint->child_link_name, "snake_link_" + std::to_string(i + 1));
+    const auto& o = joint->parent_to_joint_origin_transform;
+    EXPECT_NEAR(o.position.x, dh[i]["a"].as<double>(), 1e-12);
+    EXPECT_NEAR(o.position.y, 0.0, 1e-12);
+    EXPECT_NEAR(o.position.z, 0.0, 1e-12);
+    double roll, pitch, yaw;
+    o.rotation.getRPY(roll, pitch, yaw);
+    EXPECT_NEAR(roll, deg(dh[i]["alpha_deg"].as<double>()), 1e-9);
+    EXPECT_NEAR(pitch, 0.0, 1e-12);
+    EXPECT_NEAR(yaw, 0.0, 1e-12);
+    EXPECT_DOUBLE_EQ(joint->axis.z, 1.0);
+    ASSERT_TRUE(joint->limits);
+    EXPECT_NEAR(joint->limits->lower, deg(dh[i]["lower_deg"].as<double>()), 1e-9);
+    EXPECT_NEAR(joint->limits->upper, deg(dh[i]["upper_deg"].as<double>()), 1e-9);
+    // SPEC section 4: joints alternate yaw (odd) and pitch (even), with shaft (61 mm) and cylinder (89 mm) parts.
+    if (i == 0) {
+      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.0);
+    } else if ((i + 1) % 2 == 0) {
+      EXPECT_DOUBLE_EQ(dh[i]["alpha_deg"].as<double>(), 90.0);
+      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.061);
+    } else {
+      EXPECT_DOUBLE_EQ(dh[i]["alpha_deg"].as<double>(), -90.0);
+      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.089);
+    }
+  }
+}
+
+TEST_F(Description, FeedToolAndMountMatchArmYaml) {
+  const YAML::Node a = arm_["arm"];
+  auto feed = model_.getJoint(a["feed"]["joint"].as<std::string>());
+  ASSERT_TRUE(feed);
+  EXPECT_EQ(feed->type, urdf::Joint::PRISMATIC);
+  EXPECT_EQ(feed->parent_link_name, "arm_mount");
+  EXPECT_DOUBLE_EQ(feed->axis.x, 1.0);
+  EXPECT_NEAR(feed->limits->lower, a["feed"]["lower"].as<double>(), 1e-12);
+  EXPECT_NEAR(feed->limits->upper, a["feed"]["upper"].as<double>(), 1e-12);
+
+  auto tool = model_.getJoint("tool0_joint");
+  ASSERT_TRUE(tool);
+  EXPECT_EQ(tool->parent_link_name, "snake_link_16");
+  EXPECT_NEAR(tool->parent_to_joint_origin_transform.position.x, a["tool"]["xyz"][0].as<double>(), 1e-12);
+  EXPECT_NEAR(a["tool"]["xyz"][0].as<double>(), 0.114, 1e-12);
+
+  auto mount = model_.getJoint("arm_mount_joint");
+  ASSERT_TRUE(mount);
+  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.x, 0.120, 1e-12);
+  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.z, 1.045, 1e-12);
+
+  // Straight arm: the a_(i-1) plus the tool offset add up to the 1225 mm of SPEC section 4.
+  double length = a["tool"]["xyz"][0].as<double>();
+  for (const auto& row : a["dh"]) length += row["a"].as<double>();
+  EXPECT_NEAR(length, 1.225, 1e-12);
+  EXPECT_DOUBLE_EQ(a["link_diameter"].as<double>(), 0.090);
+}
+
+TEST_F(Description, BaseMatchesBaseYaml) {
+  const YAML::Node b = base_["base"];
+  EXPECT_DOUBLE_EQ(b["length"].as<double>(), 0.660);
+  EXPECT_DOUBLE_EQ(b["width"].as<double>(), 0.500);
+  EXPECT_DOUBLE_EQ(b["height"].as<double>(), 0.255);
+  for (const char* side : {"left", "right"}) {
+    const std::string name = b["wheels"][std::string(side) + "_joint"].as<std::string>();
+    auto wheel = model_.getJoint(name);
+    ASSERT_TRUE(wheel) << name;
+    EXPECT_EQ(wheel->type, urdf::Joint::CONTINUOUS);
+    const double sign = std::string(side) == "left" ? 1.0 : -1.0;
+    EXPECT_NEAR(wheel->parent_to_joint_origin_transform.position.y, sign * b["wheels"]["separation"].as<double>() / 2,
+                1e-12);
+    EXPECT_NEAR(wheel->parent_to_joint_origin_transform.position.z, b["wheels"]["radius"].as<double>(), 1e-12);
+  }
+  auto body = model_.getLink("base_link");
+  ASSERT_TRUE(body && body->visual);
+  auto box = std::dynamic_pointer_cast<urdf::Box>(body->visual->geometry);
+  ASSERT_TRUE(box);
+  EXPECT_NEAR(box->dim.x, 0.660, 1e-12);
+  EXPECT_NEAR(box->dim.y, 0.500, 1e-12);
+}
+
+TEST_F(Description, EveryLinkOfTheInterfaceExists) {
+  std::vector<std::string> frames = {"base_link", "arm_mount", "feed_link", "tool0", "probe", "camera_link",
+                                     "camera_depth_optical_frame", "left_wheel_link", "right_wheel_link"};
+  for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
+  for (const auto& f : frames) EXPECT_TRUE(model_.getLink(f)) << f;
+  EXPECT_EQ(model_.getRoot()->name, "base_link");
+}
+
+// Guards every configuration file (current and future) against syntax errors; the typed loaders of each package
+// validate their own files' contents in that package's tests.
+TEST(Config, EveryShippedYamlParses) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(kRoot + "/config")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW({
+      YAML::Node n = YAML::LoadFile(entry.path().string());
+      EXPECT_TRUE(n.IsMap()) << "top level must be a map";
+    });
+    ++count;
+  }
+  EXPECT_GE(count, 2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

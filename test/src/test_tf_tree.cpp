@@ -1,0 +1,129 @@
+// rostest: description.launch publishes every interface frame, and the tf tree agrees with the D-H table of
+// config/arm.yaml for the joint values the launch file was given (~joints, the same map joint_state_publisher got).
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_listener.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::map<std::string, double> g_joints;
+std::string g_arm_yaml;
+
+Eigen::Isometry3d toEigen(const geometry_msgs::Transform& t) {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  m.translation() << t.translation.x, t.translation.y, t.translation.z;
+  m.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).toRotationMatrix();
+  return m;
+}
+
+double joint(const std::string& name) {
+  auto it = g_joints.find(name);
+  return it == g_joints.end() ? 0.0 : it->second;
+}
+
+class TfTree : public ::testing::Test {
+ protected:
+  TfTree() : listener_(buffer_) {}
+  Eigen::Isometry3d lookup(const std::string& parent, const std::string& child) {
+    std::string err;
+    EXPECT_TRUE(buffer_.canTransform(parent, child, ros::Time(0), ros::Duration(15.0), &err))
+        << parent << " -> " << child << ": " << err;
+    return toEigen(buffer_.lookupTransform(parent, child, ros::Time(0)).transform);
+  }
+  tf2_ros::Buffer buffer_;
+  tf2_ros::TransformListener listener_;
+};
+
+TEST_F(TfTree, EveryInterfaceFrameIsPublished) {
+  std::vector<std::string> frames = {"arm_mount", "feed_link", "tool0", "probe", "camera_link",
+                                     "camera_depth_optical_frame", "left_wheel_link", "right_wheel_link"};
+  for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
+  for (const auto& f : frames) {
+    std::string err;
+    EXPECT_TRUE(buffer_.canTransform("base_link", f, ros::Time(0), ros::Duration(15.0), &err)) << f << ": " << err;
+  }
+}
+
+TEST_F(TfTree, ChainMatchesDhTable) {
+  const YAML::Node arm = YAML::LoadFile(g_arm_yaml)["arm"];
+  Eigen::Isometry3d expected = Eigen::Isometry3d::Identity();
+  const auto& m = arm["mount"]["xyz"];
+  expected.translation() << m[0].as<double>(), m[1].as<double>(), m[2].as<double>();
+  expected.translate(Eigen::Vector3d(joint("feed_joint"), 0, 0));  // F0' = F0 * Tx(d)
+  EXPECT_TRUE(lookup("base_link", "snake_link_0").isApprox(expected, 1e-6));
+  const Eigen::Isometry3d base_to_link0 = expected;
+  for (size_t i = 0; i < arm["dh"].size(); ++i) {
+    const auto& row = arm["dh"][i];
+    expected.rotate(Eigen::AngleAxisd(row["alpha_deg"].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+    expected.translate(Eigen::Vector3d(row["a"].as<double>(), 0, 0));
+    expected.rotate(Eigen::AngleAxisd(joint(row["joint"].as<std::string>()), Eigen::Vector3d::UnitZ()));
+    const std::string link = "snake_link_" + std::to_string(i + 1);
+    const Eigen::Isometry3d got = lookup("base_link", link);
+    EXPECT_LT((got.translation() - expected.translation()).norm(), 1e-6) << link;
+    EXPECT_LT((got.linear() - expected.linear()).norm(), 1e-6) << link;
+  }
+  const auto& txyz = arm["tool"]["xyz"];
+  const auto& trpy = arm["tool"]["rpy_deg"];
+  expected.translate(Eigen::Vector3d(txyz[0].as<double>(), txyz[1].as<double>(), txyz[2].as<double>()));
+  expected.rotate(Eigen::AngleAxisd(trpy[2].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(trpy[1].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(trpy[0].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  const Eigen::Isometry3d tool = lookup("base_link", "tool0");
+  EXPECT_LT((tool.translation() - expected.translation()).norm(), 1e-6);
+  EXPECT_LT((tool.linear() - expected.linear()).norm(), 1e-6);
+  // Same through tf's own composition from the arm base.
+  const Eigen::Isometry3d link0_tool = lookup("snake_link_0", "tool0");
+  EXPECT_LT((link0_tool.translation() - (base_to_link0.inverse() * expected).translation()).norm(), 1e-6);
+}
+
+TEST_F(TfTree, StraightArmIs1225mmLong) {
+  bool straight = true;
+  for (const auto& kv : g_joints) straight = straight && kv.second == 0.0;
+  if (!straight) GTEST_SKIP() << "launched with a bent configuration; ChainMatchesDhTable covers it";
+  const Eigen::Isometry3d t = lookup("snake_link_0", "tool0");
+  EXPECT_NEAR(t.translation().x(), 1.225, 1e-6);
+  EXPECT_NEAR(t.translation().y(), 0.0, 1e-6);
+  EXPECT_NEAR(t.translation().z(), 0.0, 1e-6);
+  EXPECT_TRUE(t.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-6));
+  // Arm base 1045 mm above the floor and 120 mm ahead of the base centre.
+  const Eigen::Isometry3d b = lookup("base_link", "snake_link_0");
+  EXPECT_NEAR(b.translation().x(), 0.120, 1e-6);
+  EXPECT_NEAR(b.translation().z(), 1.045, 1e-6);
+}
+
+TEST_F(TfTree, ProbeAndCameraConventions) {
+  // Probe: z into the part along the tool axis, x along the element row (tool y).
+  const Eigen::Matrix3d p = lookup("tool0", "probe").linear();
+  EXPECT_TRUE(p.col(2).isApprox(Eigen::Vector3d::UnitX(), 1e-6));
+  EXPECT_TRUE(p.col(0).isApprox(Eigen::Vector3d::UnitY(), 1e-6));
+  // REP-103 optical frame: z forward (camera_link x), x right (-y), y down (-z).
+  const Eigen::Matrix3d c = lookup("camera_link", "camera_depth_optical_frame").linear();
+  EXPECT_TRUE(c.col(2).isApprox(Eigen::Vector3d::UnitX(), 1e-6));
+  EXPECT_TRUE(c.col(0).isApprox(-Eigen::Vector3d::UnitY(), 1e-6));
+  EXPECT_TRUE(c.col(1).isApprox(-Eigen::Vector3d::UnitZ(), 1e-6));
+  // The camera looks forward along the tool, tilted down by less than 45 degrees.
+  const Eigen::Vector3d view = lookup("tool0", "camera_depth_optical_frame").linear().col(2);
+  EXPECT_GT(view.x(), std::cos(M_PI / 4));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_tf_tree");
+  ros::NodeHandle pnh("~");
+  pnh.getParam("joints", g_joints);
+  if (!pnh.getParam("arm_yaml", g_arm_yaml)) {
+    ROS_FATAL("test_tf_tree: missing parameter ~arm_yaml");
+    return 1;
+  }
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
