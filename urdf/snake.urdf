@@ -17,11 +17,6 @@
       <origin xyz="0 0 0.1475" rpy="0 0 0"/>
       <geometry><box size="0.66 0.5 0.215"/></geometry>
     </collision>
-    <inertial>
-      <origin xyz="0 0 0.1475" rpy="0 0 0"/>
-      <mass value="60"/>
-      <inertia ixx="1.481125" ixy="0" ixz="0" iyy="2.409125" iyz="0" izz="3.428"/>
-    </inertial>
   </link>
   <link name="left_wheel_link">
     <visual>

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -170,6 +171,24 @@ TEST(Config, EveryShippedYamlParses) {
     ++count;
   }
   EXPECT_GE(count, 2);
+}
+
+// ARCHITECTURE.md style rule 8: every launch argument documents itself (`roslaunch --ros-args` shows it).
+TEST(Launch, EveryArgumentHasDoc) {
+  const std::regex arg_tag("<arg\\s[^>]*>");
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kRoot + "/launch")) {
+    if (entry.path().extension() != ".launch") continue;
+    const std::string text = readFile(entry.path().string());
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), arg_tag); it != std::sregex_iterator(); ++it) {
+      const std::string tag = it->str();
+      // <arg name=".." value=".."/> passes a value to an included file; only declarations need doc=.
+      if (tag.find("value=") != std::string::npos) continue;
+      EXPECT_NE(tag.find("doc=\""), std::string::npos) << entry.path().filename() << ": " << tag;
+      ++count;
+    }
+  }
+  EXPECT_GE(count, 3);
 }
 
 }  // namespace

@@ -1,0 +1,38 @@
+# Entry points.  Each target installs what it needs (scripts/setup.sh is idempotent) and builds first.
+#   make demo      the main job: the simulated robot, headless (DURATION=20 s by default)
+#   make test      build + every test; closing line "N passed, N failed, N skipped"
+#   make bench-ik  IK benchmark -> bench/results/ik.json
+.PHONY: all setup build test demo urdf bench-ik bench-can bench-tfm clean
+
+all: build
+
+setup:
+	scripts/setup.sh
+
+build: setup
+	scripts/build.sh
+
+test:
+	scripts/test.sh
+
+demo: build
+	scripts/demo.sh
+
+# Regenerates urdf/snake.urdf from config/arm.yaml and config/base.yaml.
+urdf:
+	/usr/bin/python3 scripts/generate_urdf.py
+
+bench-ik: build
+	mkdir -p bench/results
+	devel/lib/snake_kinematics/bench_ik --arm config/arm.yaml --urdf urdf/snake.urdf --out bench/results/ik.json
+
+bench-can: build
+	mkdir -p bench/results
+	devel/lib/snake_sim/bench_can --out bench/results/can.json
+
+bench-tfm: build
+	mkdir -p bench/results
+	devel/lib/snake_ut/bench_tfm --out bench/results/tfm.json
+
+clean:
+	rm -rf build devel install

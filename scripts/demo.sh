@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The main job: brings up the simulated robot (launch/sim.launch) headless, reports what is running and where
+# the outputs go, records the run to a bag, and shuts down after DURATION seconds (0 = until Ctrl-C).
+# Environment: DURATION (default 20), OUTPUT_DIR (default output/demo-<UTC stamp>), RVIZ=true to watch it
+# (needs a display), ROS_MASTER_URI (default http://127.0.0.1:11311).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export PATH="/usr/bin:/bin:$PATH"
+set +u  # ROS's setup scripts read unset variables
+# shellcheck disable=SC1091
+source devel/setup.bash
+set -u
+export ROS_MASTER_URI="${ROS_MASTER_URI:-http://127.0.0.1:11311}"
+export ROS_IP="${ROS_IP:-127.0.0.1}"
+duration="${DURATION:-20}"
+out="${OUTPUT_DIR:-$root/output/demo-$(date -u +%Y%m%dT%H%M%SZ)}"
+mkdir -p "$out"
+port="${ROS_MASTER_URI##*:}"; port="${port%%/*}"
+
+headless=true; rviz=false
+if [ "${RVIZ:-false}" = "true" ]; then headless=false; rviz=true; fi
+
+echo "demo: starting launch/sim.launch (headless=$headless) on $ROS_MASTER_URI; log in $out/launch.log"
+roslaunch -p "$port" launch/sim.launch headless:=$headless rviz:=$rviz output_dir:="$out" >"$out/launch.log" 2>&1 &
+launch_pid=$!
+cleanup() {
+  if [ -n "${bag_pid:-}" ]; then kill -INT "$bag_pid" 2>/dev/null || true; wait "$bag_pid" 2>/dev/null || true; fi
+  bag_pid=""
+  kill -INT "$launch_pid" 2>/dev/null || true
+  wait "$launch_pid" 2>/dev/null || true
+}
+trap cleanup EXIT INT TERM
+
+if ! /usr/bin/python3 scripts/sim_status.py --timeout 30 | tee "$out/summary.txt"; then
+  echo "demo: the simulated robot did not come up; last lines of $out/launch.log:"
+  tail -n 30 "$out/launch.log"
+  exit 1
+fi
+rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /diagnostics >"$out/rosbag.log" 2>&1 &
+bag_pid=$!
+
+echo "demo: outputs in $out (summary.txt, sim.bag, launch.log)"
+if [ "$duration" = "0" ]; then
+  echo "demo: running until Ctrl-C"; wait "$launch_pid"
+else
+  echo "demo: running for $duration s"; sleep "$duration"
+fi
+cleanup
+trap - EXIT
+[ -f "$out/sim.bag" ] && rosbag info "$out/sim.bag" | grep -E '^(duration|messages|topics)' | tee -a "$out/summary.txt"
+echo "demo: done; outputs in $out"

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Waits until the simulated robot is up, then reports what runs: nodes, published topics, the joint_states rate
+and the tool/probe poses from tf.  Exits 1 when the tf tree or joint_states do not come up within --timeout s.
+
+Used by scripts/demo.sh; also handy on its own against any running system:  scripts/sim_status.py --timeout 10
+"""
+import argparse
+import sys
+import time
+
+import rosgraph
+import rosnode
+import rospy
+import tf2_ros
+from sensor_msgs.msg import JointState
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for tf and joint_states")
+    args = ap.parse_args(rospy.myargv()[1:])
+
+    deadline = time.time() + args.timeout
+    while not rosgraph.is_master_online():
+        if time.time() > deadline:
+            print("status: no ROS master at %s" % rosgraph.get_master_uri())
+            return 1
+        time.sleep(0.2)
+    rospy.init_node("sim_status", anonymous=True, disable_signals=True)
+    buf = tf2_ros.Buffer()
+    tf2_ros.TransformListener(buf)
+    stamps = []
+    rospy.Subscriber("joint_states", JointState, lambda m: stamps.append(time.time()))
+
+    remaining = max(0.1, deadline - time.time())
+    try:
+        buf.lookup_transform("base_link", "probe", rospy.Time(0), rospy.Duration(remaining))
+    except tf2_ros.TransformException as e:
+        print("status: tf tree incomplete after %.0f s: %s" % (args.timeout, e))
+        return 1
+    time.sleep(2.0)
+
+    print("== nodes")
+    for n in sorted(rosnode.get_node_names()):
+        if not n.startswith("/sim_status"):
+            print("  " + n)
+    print("== published topics")
+    for name, kind in sorted(rospy.get_published_topics()):
+        print("  %-40s %s" % (name, kind))
+    rate = 0.0
+    if len(stamps) > 2:
+        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+    print("== joint_states: %.1f Hz" % rate)
+    for parent, child in (("snake_link_0", "tool0"), ("base_link", "probe"), ("base_link", "camera_depth_optical_frame")):
+        t = buf.lookup_transform(parent, child, rospy.Time(0)).transform.translation
+        print("== %s in %s: [%.4f, %.4f, %.4f] m" % (child, parent, t.x, t.y, t.z))
+    if rate <= 0.0:
+        print("status: joint_states is not being published")
+        return 1
+    print("status: up")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, runs every test (gtest + rostest) and prints the closing line
+# "N passed, N failed, N skipped" from catkin_test_results.  Exits non-zero on any failure or when no test ran.
+set -o pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export PATH="/usr/bin:/bin:$PATH"
+
+scripts/setup.sh || { echo "test: setup failed"; echo "0 passed, 1 failed"; exit 1; }
+scripts/build.sh || { echo "test: build failed"; echo "0 passed, 1 failed"; exit 1; }
+# shellcheck disable=SC1091
+source devel/setup.bash
+rm -rf build/test_results
+# Test executables build in parallel; the tests themselves run one at a time (rostests start their own master,
+# and timing-sensitive tests should not compete for the two cores).
+scripts/build.sh tests || { echo "test: building tests failed"; echo "0 passed, 1 failed"; exit 1; }
+JOBS=1 scripts/build.sh run_tests
+run_rc=$?
+
+# --verbose names every failed test case; result files with skips are listed (their XML says why).
+summary="$(catkin_test_results --verbose build/test_results 2>&1)"
+echo "$summary"
+line="$(echo "$summary" | grep -E '^Summary: ' | tail -n 1)"
+read -r total errors failures skipped < <(echo "$line" |
+  sed -E 's/^Summary: ([0-9]+) tests, ([0-9]+) errors, ([0-9]+) failures, ([0-9]+) skipped.*/\1 \2 \3 \4/')
+total=${total:-0}; errors=${errors:-0}; failures=${failures:-0}; skipped=${skipped:-0}
+failed=$((errors + failures))
+passed=$((total - failed - skipped))
+rc=0
+if [ "$run_rc" -ne 0 ]; then echo "test: run_tests exited with $run_rc"; rc=1; fi
+if [ "$failed" -ne 0 ]; then rc=1; fi
+if [ "$total" -eq 0 ]; then echo "test: no test ran"; rc=1; fi
+echo "$passed passed, $failed failed, $skipped skipped"
+exit $rc
