@@ -9,6 +9,7 @@ cd "$root"
 export PATH="/usr/bin:/bin:$PATH"   # ROS tools need Debian's python3, not a pyenv one
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
+  export CCACHE_BASEDIR="$root"   # relative paths in the hash: clean clones elsewhere share the cache
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 jobs="${JOBS:-$(nproc)}"
