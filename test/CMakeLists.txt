@@ -18,6 +18,11 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_description PRIVATE WORKSPACE_ROOT="${WORKSPACE_ROOT}")
   target_link_libraries(test_description ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
 
+  # snake_msgs' trajectory action is wire-compatible with control_msgs'.
+  catkin_add_gtest(test_msgs src/test_msgs.cpp)
+  target_link_libraries(test_msgs ${catkin_LIBRARIES})
+  add_dependencies(test_msgs ${catkin_EXPORTED_TARGETS})
+
   # description.launch brings up the tf tree with the expected straight-arm geometry.
   add_rostest_gtest(test_tf_tree description_tf.test src/test_tf_tree.cpp)
   target_link_libraries(test_tf_tree ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
