@@ -1,0 +1,564 @@
+#include "snake_kinematics/bspline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include <Eigen/LU>
+
+namespace snake_kinematics {
+namespace {
+
+constexpr int kP = CubicBSpline::kDegree;
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 8> kGaussX = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                           -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                           0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> kGaussW = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                           0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                           0.2223810344533745, 0.1012285362903763};
+
+bool finite(const Eigen::Vector3d& p) { return p.allFinite(); }
+
+/**
+ * Basis functions N_{span-3+j,3}(u) and their derivatives up to n_der (Piegl & Tiller, The NURBS Book, A2.3),
+ * specialised to degree 3: ders[k][j] = d^k N_{span-3+j} / du^k.
+ */
+void basisDerivatives(int span, double u, int n_der, const std::vector<double>& t, double ders[4][4]) {
+  double ndu[4][4];
+  double left[4];
+  double right[4];
+  ndu[0][0] = 1.0;
+  for (int j = 1; j <= kP; ++j) {
+    left[j] = u - t[span + 1 - j];
+    right[j] = t[span + j] - u;
+    double saved = 0.0;
+    for (int r = 0; r < j; ++r) {
+      ndu[j][r] = right[r + 1] + left[j - r];
+      const double temp = ndu[r][j - 1] / ndu[j][r];
+      ndu[r][j] = saved + right[r + 1] * temp;
+      saved = left[j - r] * temp;
+    }
+    ndu[j][j] = saved;
+  }
+  for (int j = 0; j <= kP; ++j) ders[0][j] = ndu[j][kP];
+  double a[2][4];
+  for (int r = 0; r <= kP; ++r) {
+    int s1 = 0;
+    int s2 = 1;
+    a[0][0] = 1.0;
+    for (int k = 1; k <= n_der; ++k) {
+      double d = 0.0;
+      const int rk = r - k;
+      const int pk = kP - k;
+      if (r >= k) {
+        a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
+        d = a[s2][0] * ndu[rk][pk];
+      }
+      const int j1 = rk >= -1 ? 1 : -rk;
+      const int j2 = (r - 1 <= pk) ? k - 1 : kP - r;
+      for (int j = j1; j <= j2; ++j) {
+        a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][rk + j];
+        d += a[s2][j] * ndu[rk + j][pk];
+      }
+      if (r <= pk) {
+        a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+        d += a[s2][k] * ndu[r][pk];
+      }
+      ders[k][r] = d;
+      std::swap(s1, s2);
+    }
+  }
+  double factor = kP;
+  for (int k = 1; k <= n_der; ++k) {
+    for (int j = 0; j <= kP; ++j) ders[k][j] *= factor;
+    factor *= (kP - k);
+  }
+}
+
+/// Knot vector clamped on [0, polygon length] with interior knots at equally spaced fractional polygon indices.
+std::vector<double> polygonKnots(const CubicBSpline::Points& cp) {
+  const int n = static_cast<int>(cp.size());
+  if (n < 4) throw BSplineError("a cubic B-spline needs at least 4 control points, got " + std::to_string(n));
+  std::vector<double> cumulative(n, 0.0);
+  for (int i = 1; i < n; ++i) {
+    const double leg = (cp[i] - cp[i - 1]).norm();
+    if (!(leg > 1e-12)) throw BSplineError("control points " + std::to_string(i - 1) + " and " +
+                                           std::to_string(i) + " coincide (or are not finite)");
+    cumulative[i] = cumulative[i - 1] + leg;
+  }
+  std::vector<double> knots(n + 4);
+  const int spans = n - 3;
+  for (int i = 0; i < 4; ++i) {
+    knots[i] = 0.0;
+    knots[n + i] = cumulative[n - 1];
+  }
+  for (int j = 1; j < spans; ++j) {
+    const double f = static_cast<double>(j) * (n - 1) / spans;
+    const int i = std::min(static_cast<int>(f), n - 2);
+    knots[kP + j] = cumulative[i] + (f - i) * (cumulative[i + 1] - cumulative[i]);
+  }
+  return knots;
+}
+
+/// Root of f on [a, b] with f(a) < 0 < f(b) (or the reverse) by regula falsi with Illinois halving of the retained
+/// side's value, so one side cannot stall; stops at |f| <= tol.  Returns the best point seen and counts evaluations.
+template <typename F>
+std::pair<double, double> illinoisRoot(F&& f, double a, double fa, double b, double fb, double tol, int max_iter,
+                                       int* evaluations) {
+  std::pair<double, double> best = std::abs(fa) < std::abs(fb) ? std::make_pair(a, fa) : std::make_pair(b, fb);
+  int side = 0;
+  for (int iter = 0; iter < max_iter && std::abs(b - a) > 1e-15; ++iter) {
+    const double u = (a * fb - b * fa) / (fb - fa);
+    const double fu = f(u);
+    ++*evaluations;
+    if (std::abs(fu) < std::abs(best.second)) best = {u, fu};
+    if (std::abs(fu) <= tol) break;
+    if ((fu < 0) == (fa < 0)) {
+      a = u;
+      fa = fu;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = u;
+      fb = fu;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Eigen::Isometry3d TnbFrame::pose() const {
+  Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
+  f.linear().col(0) = tangent;
+  f.linear().col(1) = normal;
+  f.linear().col(2) = binormal;
+  f.translation() = point;
+  return f;
+}
+
+double SegmentSurface::rMin() const {
+  return std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(max_distal_angle));
+}
+
+double SegmentSurface::signedDistance(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d q = frame.inverse() * p;
+  const double radial = std::hypot(q.x(), q.y()) - l1;
+  return std::hypot(radial, q.z()) - l2;
+}
+
+std::array<double, 2> SegmentSurface::anglesFor(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d q = frame.inverse() * p;
+  const double s = std::clamp(sign * q.z() / l2, -1.0, 1.0);
+  // atan2 instead of eq. 3-33's arcsin(y / (l1 + cos(tj) l2)): identical on S, and defined off it.
+  return {std::atan2(q.y(), q.x()), std::asin(s)};
+}
+
+Eigen::Vector3d SegmentSurface::distalPoint(double ti, double tj) const {
+  const double rho = l1 + std::cos(tj) * l2;
+  return frame * Eigen::Vector3d(std::cos(ti) * rho, std::sin(ti) * rho, sign * std::sin(tj) * l2);
+}
+
+CubicBSpline::CubicBSpline(Points control_points) : control_points_(std::move(control_points)) {
+  knots_ = polygonKnots(control_points_);
+  validate();
+}
+
+CubicBSpline::CubicBSpline(Points control_points, std::vector<double> knots)
+    : control_points_(std::move(control_points)), knots_(std::move(knots)) {
+  validate();
+}
+
+void CubicBSpline::validate() const {
+  const std::size_t n = control_points_.size();
+  if (n < 4) throw BSplineError("a cubic B-spline needs at least 4 control points, got " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!finite(control_points_[i])) throw BSplineError("control point " + std::to_string(i) + " is not finite");
+  }
+  if (knots_.size() != n + 4) {
+    throw BSplineError("knot vector needs " + std::to_string(n + 4) + " values, got " + std::to_string(knots_.size()));
+  }
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    if (!std::isfinite(knots_[i])) throw BSplineError("knot " + std::to_string(i) + " is not finite");
+    if (i > 0 && knots_[i] < knots_[i - 1]) throw BSplineError("knot vector decreases at " + std::to_string(i));
+  }
+  for (int i = 1; i <= kP; ++i) {
+    if (knots_[i] != knots_[0] || knots_[n + i - 1] != knots_[n + 3]) {
+      throw BSplineError("knot vector is not clamped (first and last 4 knots must be equal)");
+    }
+  }
+  if (!(maxParameter() > minParameter())) throw BSplineError("empty parameter range");
+}
+
+CubicBSpline CubicBSpline::interpolate(const Points& input) {
+  if (input.size() < 2) throw BSplineError("interpolation needs at least 2 points");
+  Points pts = input;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!finite(pts[i])) throw BSplineError("interpolation point " + std::to_string(i) + " is not finite");
+    if (i > 0 && !((pts[i] - pts[i - 1]).norm() > 1e-12)) {
+      throw BSplineError("interpolation points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+    }
+  }
+  // Fewer than 4 points: split the longest leg until a cubic is possible.
+  while (pts.size() < 4) {
+    std::size_t longest = 1;
+    for (std::size_t i = 2; i < pts.size(); ++i) {
+      if ((pts[i] - pts[i - 1]).norm() > (pts[longest] - pts[longest - 1]).norm()) longest = i;
+    }
+    pts.insert(pts.begin() + longest, 0.5 * (pts[longest] + pts[longest - 1]));
+  }
+  const int n = static_cast<int>(pts.size());
+  std::vector<double> params(n, 0.0);
+  for (int i = 1; i < n; ++i) params[i] = params[i - 1] + (pts[i] - pts[i - 1]).norm();
+  std::vector<double> knots(n + 4);
+  for (int i = 0; i < 4; ++i) {
+    knots[i] = 0.0;
+    knots[n + i] = params[n - 1];
+  }
+  for (int j = 1; j <= n - 4; ++j) knots[j + kP] = (params[j] + params[j + 1] + params[j + 2]) / 3.0;
+
+  // The collocation matrix is banded (4 non-zeros a row) but small; a dense LU keeps this simple.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  CubicBSpline shape(Points(n, Eigen::Vector3d::Zero()), knots);
+  for (int i = 0; i < n; ++i) {
+    const int span = shape.findSpan(params[i]);
+    double ders[4][4];
+    basisDerivatives(span, params[i], 0, knots, ders);
+    for (int j = 0; j <= kP; ++j) a(i, span - kP + j) = ders[0][j];
+  }
+  Eigen::MatrixXd b(n, 3);
+  for (int i = 0; i < n; ++i) b.row(i) = pts[i].transpose();
+  const Eigen::MatrixXd x = a.partialPivLu().solve(b);
+  Points cp(n);
+  for (int i = 0; i < n; ++i) cp[i] = x.row(i).transpose();
+  return CubicBSpline(std::move(cp), std::move(knots));
+}
+
+int CubicBSpline::findSpan(double u) const {
+  const int n = static_cast<int>(control_points_.size()) - 1;
+  if (u >= knots_[n + 1]) {
+    int k = n;
+    while (k > kP && knots_[k] >= knots_[n + 1]) --k;  // last non-empty span
+    return k;
+  }
+  if (u <= knots_[kP]) {
+    int k = kP;
+    while (k < n && knots_[k + 1] <= knots_[kP]) ++k;
+    return k;
+  }
+  int lo = kP;
+  int hi = n + 1;
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    if (u < knots_[mid]) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
+  }
+  return lo;
+}
+
+void CubicBSpline::derivatives(double u, int order, Eigen::Vector3d* out) const {
+  order = std::clamp(order, 0, 3);
+  u = std::clamp(u, minParameter(), maxParameter());
+  const int span = findSpan(u);
+  double ders[4][4];
+  basisDerivatives(span, u, order, knots_, ders);
+  for (int k = 0; k <= order; ++k) {
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (int j = 0; j <= kP; ++j) v += ders[k][j] * control_points_[span - kP + j];
+    out[k] = v;
+  }
+}
+
+Eigen::Vector3d CubicBSpline::point(double u) const {
+  Eigen::Vector3d p;
+  derivatives(u, 0, &p);
+  return p;
+}
+
+double CubicBSpline::spanArcLength(double a, double b) const {
+  const double half = 0.5 * (b - a);
+  const double mid = 0.5 * (b + a);
+  double sum = 0.0;
+  Eigen::Vector3d d[2];
+  for (int i = 0; i < 8; ++i) {
+    derivatives(mid + half * kGaussX[i], 1, d);
+    sum += kGaussW[i] * d[1].norm();
+  }
+  return sum * half;
+}
+
+void CubicBSpline::ensureArcTable() const {
+  if (arc_table_valid_) return;
+  const int n = static_cast<int>(control_points_.size()) - 1;
+  arc_table_.assign(n - kP + 2, 0.0);
+  for (int k = kP; k <= n; ++k) {
+    const double a = knots_[k];
+    const double b = knots_[k + 1];
+    // The same single quadrature per span as arcLength() uses for partial spans, so both stay consistent.
+    const double len = b > a ? spanArcLength(a, b) : 0.0;
+    arc_table_[k - kP + 1] = arc_table_[k - kP] + len;
+  }
+  arc_table_valid_ = true;
+}
+
+double CubicBSpline::length() const {
+  ensureArcTable();
+  return arc_table_.back();
+}
+
+double CubicBSpline::arcLength(double u0, double u1) const {
+  u0 = std::clamp(u0, minParameter(), maxParameter());
+  u1 = std::clamp(u1, minParameter(), maxParameter());
+  if (u1 < u0) return -arcLength(u1, u0);
+  const int s0 = findSpan(u0);
+  const int s1 = findSpan(u1);
+  if (s0 == s1) return spanArcLength(u0, u1);
+  ensureArcTable();
+  return (arc_table_[s1 - kP] - arc_table_[s0 - kP + 1]) + spanArcLength(u0, knots_[s0 + 1]) +
+         spanArcLength(knots_[s1], u1);
+}
+
+double CubicBSpline::parameterAtArcLength(double s) const {
+  ensureArcTable();
+  if (s <= 0.0) return minParameter();
+  if (s >= arc_table_.back()) return maxParameter();
+  const auto it = std::upper_bound(arc_table_.begin(), arc_table_.end(), s);
+  const int k = static_cast<int>(it - arc_table_.begin()) - 1 + kP;  // span holding s
+  double lo = knots_[k];
+  double hi = knots_[k + 1];
+  const double s_lo = arc_table_[k - kP];
+  const double s_hi = arc_table_[k - kP + 1];
+  double u = lo + (hi - lo) * (s - s_lo) / std::max(s_hi - s_lo, 1e-300);
+  for (int iter = 0; iter < 30; ++iter) {
+    const double f = s_lo + spanArcLength(knots_[k], u) - s;
+    if (std::abs(f) < 1e-12) break;
+    if (f > 0) {
+      hi = u;
+    } else {
+      lo = u;
+    }
+    Eigen::Vector3d d[2];
+    derivatives(u, 1, d);
+    const double speed = d[1].norm();
+    double next = speed > 0 ? u - f / speed : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket: bisect
+    if (std::abs(next - u) < 1e-15 * std::max(1.0, std::abs(u))) {
+      u = next;
+      break;
+    }
+    u = next;
+  }
+  return u;
+}
+
+double CubicBSpline::advance(double u, double ds) const {
+  u = std::clamp(u, minParameter(), maxParameter());
+  return parameterAtArcLength(arcLength(minParameter(), u) + ds);
+}
+
+double CubicBSpline::curvature(double u) const {
+  Eigen::Vector3d d[3];
+  derivatives(u, 2, d);
+  const double speed = d[1].norm();
+  if (speed <= 0.0) return 0.0;
+  return d[1].cross(d[2]).norm() / (speed * speed * speed);
+}
+
+TnbFrame CubicBSpline::tnbFrame(double u, const Eigen::Vector3d& fallback_normal, double straight_tolerance) const {
+  Eigen::Vector3d d[3];
+  derivatives(u, 2, d);
+  TnbFrame f;
+  f.point = d[0];
+  const double speed = d[1].norm();
+  f.tangent = speed > 0 ? Eigen::Vector3d(d[1] / speed) : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d b = d[1].cross(d[2]);
+  const double k = speed > 0 ? b.norm() / (speed * speed * speed) : 0.0;
+  if (k > straight_tolerance) {
+    f.curvature = k;
+    f.binormal = b.normalized();
+    f.normal = f.binormal.cross(f.tangent);
+  } else {
+    f.curvature = 0.0;
+    Eigen::Vector3d n = fallback_normal - fallback_normal.dot(f.tangent) * f.tangent;
+    if (n.norm() < 1e-9) n = f.tangent.unitOrthogonal();
+    f.normal = n.normalized();
+    f.binormal = f.tangent.cross(f.normal);
+  }
+  return f;
+}
+
+CurveHit CubicBSpline::closestPoint(const Eigen::Vector3d& q, double u_guess) const {
+  const double umin = minParameter();
+  const double umax = maxParameter();
+  double u = u_guess;
+  if (!std::isfinite(u)) {
+    double best = std::numeric_limits<double>::infinity();
+    const int n = static_cast<int>(control_points_.size()) - 1;
+    for (int k = kP; k <= n; ++k) {
+      if (!(knots_[k + 1] > knots_[k])) continue;
+      for (int i = 0; i <= 4; ++i) {
+        const double v = knots_[k] + (knots_[k + 1] - knots_[k]) * i / 4.0;
+        const double dist = (point(v) - q).squaredNorm();
+        if (dist < best) {
+          best = dist;
+          u = v;
+        }
+      }
+    }
+  }
+  u = std::clamp(u, umin, umax);
+  CurveHit hit;
+  Eigen::Vector3d d[3];
+  for (int iter = 0; iter < 50; ++iter) {
+    hit.iterations = iter + 1;
+    derivatives(u, 2, d);
+    const Eigen::Vector3d r = d[0] - q;
+    const double f = r.dot(d[1]);
+    const double fp = d[1].squaredNorm() + r.dot(d[2]);
+    // Away from a minimum (fp <= 0) Newton would climb: take a gradient step scaled by the speed instead.
+    const double step = fp > 0 ? f / fp : f / std::max(d[1].squaredNorm(), 1e-300);
+    const double next = std::clamp(u - step, umin, umax);
+    const bool done = std::abs(next - u) < 1e-14 * std::max(1.0, std::abs(u));
+    u = next;
+    if (done) break;
+  }
+  hit.u = u;
+  hit.point = point(u);
+  hit.residual = (hit.point - q).norm();
+  return hit;
+}
+
+std::optional<CurveHit> CubicBSpline::intersectSphere(const Eigen::Vector3d& centre, double radius, double u_from,
+                                                      double tolerance, double u_guess) const {
+  const double umax = maxParameter();
+  u_from = std::clamp(u_from, minParameter(), umax);
+  auto h = [&](double u) { return (point(u) - centre).norm() - radius; };
+  Eigen::Vector3d d[2];
+  // Warm start: Newton on |P - c| - r from the guess, accepted only if it converges ahead of u_from.
+  if (std::isfinite(u_guess) && u_guess > u_from) {
+    double u = std::min(u_guess, umax);
+    for (int iter = 1; iter <= 8; ++iter) {
+      derivatives(u, 1, d);
+      const Eigen::Vector3d r = d[0] - centre;
+      const double dist = r.norm();
+      const double f = dist - radius;
+      if (std::abs(f) <= tolerance) {
+        CurveHit hit{u, d[0], std::abs(f), iter};
+        return hit;
+      }
+      const double fp = dist > 0 ? r.dot(d[1]) / dist : 0.0;
+      if (!(fp > 0)) break;  // moving towards the centre: not the outward crossing
+      u -= f / fp;
+      if (!(u > u_from && u <= umax)) break;
+    }
+  }
+  // March forward in steps of about radius / 4 of arc length until h changes sign, then Illinois regula falsi.
+  double ua = u_from;
+  double ha = h(ua);
+  if (ha >= 0.0) {
+    if (ha <= tolerance) return CurveHit{ua, point(ua), ha, 0};
+  }
+  double ub = ua;
+  double hb = ha;
+  int iterations = 0;
+  while (true) {
+    derivatives(ua, 1, d);
+    const double speed = std::max(d[1].norm(), 1e-9);
+    ub = std::min(ua + 0.25 * radius / speed, umax);
+    hb = h(ub);
+    ++iterations;
+    if ((ha < 0) != (hb < 0)) break;
+    if (ub >= umax) return std::nullopt;
+    ua = ub;
+    ha = hb;
+  }
+  const auto root = illinoisRoot(h, ua, ha, ub, hb, tolerance, 200, &iterations);
+  return CurveHit{root.first, point(root.first), std::abs(root.second), iterations};
+}
+
+std::optional<CurveHit> CubicBSpline::intersectSegmentSurface(const SegmentSurface& surface, double u_from,
+                                                              double tolerance, int max_iterations,
+                                                              double u_guess) const {
+  const Eigen::Vector3d origin = surface.frame.translation();
+  const Eigen::Isometry3d to_segment = surface.frame.inverse();
+  auto g = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = to_segment * p;
+    return std::hypot(std::hypot(q.x(), q.y()) - surface.l1, q.z()) - surface.l2;
+  };
+  const double sphere_tolerance = std::max(0.25 * tolerance, 1e-9);
+  int iterations = 0;
+  // Outer bracket: the r_max sphere (every point there lies outside the torus tube, so g >= 0).
+  double u_hi;
+  double g_hi;
+  std::optional<CurveHit> hi = intersectSphere(origin, surface.rMax(), u_from, sphere_tolerance, u_guess);
+  if (hi) {
+    u_hi = hi->u;
+    g_hi = g(hi->point);
+    iterations += hi->iterations;
+  } else {
+    u_hi = maxParameter();
+    g_hi = g(point(u_hi));
+    if (g_hi < 0) return std::nullopt;  // the curve ends inside the reachable shell
+  }
+  // Inner bracket: the r_min sphere, if the curve is inside the tube there; otherwise it climbs steeper than the
+  // distal joint can follow and the crossing lies between the segment origin and the r_min sphere.
+  double u_lo = u_from;
+  double g_lo = g(point(u_from));
+  const double guess_lo =
+      std::isfinite(u_guess) ? u_from + (u_guess - u_from) * surface.rMin() / surface.rMax() : u_guess;
+  std::optional<CurveHit> lo = intersectSphere(origin, surface.rMin(), u_from, sphere_tolerance, guess_lo);
+  if (lo && lo->u < u_hi) {
+    iterations += lo->iterations;
+    const double g_min = g(lo->point);
+    if (g_min <= 0) {
+      u_lo = lo->u;
+      g_lo = g_min;
+    }
+  }
+  if (std::abs(g_hi) <= tolerance) return CurveHit{u_hi, point(u_hi), std::abs(g_hi), iterations};
+  if (std::abs(g_lo) <= tolerance) return CurveHit{u_lo, point(u_lo), std::abs(g_lo), iterations};
+  if (g_lo > 0) return std::nullopt;  // not bracketed: the segment origin is outside the tube
+  // Secant rule of eq. 3-32, u3 = (u1 d2 + u2 d1) / (d1 + d2) with d the distances to S (regula falsi).
+  const auto root = illinoisRoot([&](double u) { return g(point(u)); }, u_lo, g_lo, u_hi, g_hi, tolerance,
+                                 max_iterations, &iterations);
+  return CurveHit{root.first, point(root.first), std::abs(root.second), iterations};
+}
+
+void CubicBSpline::appendControlPoint(const Eigen::Vector3d& p) {
+  if (!finite(p)) throw BSplineError("appended control point is not finite");
+  const double leg = (p - control_points_.back()).norm();
+  if (!(leg > 1e-12)) throw BSplineError("appended control point coincides with the last one");
+  const double end = knots_.back();
+  knots_.push_back(end + leg);
+  // The old end knot stays once, now interior; the three before the new last one move to the new end.
+  for (int i = 1; i <= kP; ++i) knots_[knots_.size() - 1 - i] = end + leg;
+  control_points_.push_back(p);
+  arc_table_valid_ = false;
+}
+
+void CubicBSpline::removeLastControlPoint() {
+  if (control_points_.size() <= 4) throw BSplineError("cannot remove a control point: 4 is the minimum");
+  const std::size_t n = control_points_.size();
+  const double last_interior = knots_[n - 1];
+  control_points_.pop_back();
+  knots_.erase(knots_.begin() + static_cast<long>(n - 1));
+  for (int i = 0; i <= kP; ++i) knots_[knots_.size() - 1 - i] = last_interior;
+  arc_table_valid_ = false;
+}
+
+void CubicBSpline::setControlPoint(std::size_t index, const Eigen::Vector3d& p) {
+  if (index >= control_points_.size()) throw BSplineError("control point index " + std::to_string(index) +
+                                                          " out of range");
+  if (!finite(p)) throw BSplineError("control point " + std::to_string(index) + " is not finite");
+  control_points_[index] = p;
+  arc_table_valid_ = false;
+}
+
+}  // namespace snake_kinematics
