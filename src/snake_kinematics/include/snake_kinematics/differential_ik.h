@@ -1,0 +1,197 @@
+/**
+ * @file differential_ik.h
+ * @brief Weighted / damped differential IK of the snake arm: thesis section 3.4.1, Algorithms 1-2 (SPEC section 5).
+ *
+ * One iteration (Algorithm 2, with the changes listed below):
+ *  1. e = poseError(F_now, F_exp) = [t; theta n] in the tool frame; stop when |t| <= position_tolerance and
+ *     theta <= orientation_tolerance.
+ *  2. step_coef = max(theta / step_ang_max, |t| / step_pos_max, step_coef_min) (eq. 3-13), dx = e / step_coef.
+ *  3. dq = J+ dx when sigma_min(J) > s, else damped least squares dq = J^T (J J^T + lambda^2 I)^-1 dx.
+ *  4. W = GetWeight(q, dq) (eq. 3-17), J' = J W, re-solve step 3 with J' -> dq', q += W dq' (eq. 3-16).
+ *
+ * Changes against the thesis, each to make the guarantees of the API hold:
+ *  - The first solve (step 3) already uses J W_d (default weights), so the directions that GetWeight tests are those
+ *    of the prioritised motion (with a feed weight of 200 the unweighted directions differ a lot).
+ *  - Eq. 3-17 is applied as w_i = w_di * min(1, r_i / theta_e), r_i = distance to the limit the joint moves towards.
+ *    For symmetric limits and theta_i * dtheta_i > 0 this is the thesis formula wherever it is <= w_di; the literal
+ *    formula would jump to 1.73 w_di just past |theta_i| = theta_e, against w in [0, 1] of eq. 3-15.  The feed uses
+ *    the same rule with feed_margin (m) in place of theta_e.
+ *  - The damping is continuous at the switch: lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2) below s (Chiaverini).
+ *  - Hard limit guarantee: the step W dq' is scaled uniformly (direction kept) so that no joint leaves its limits.
+ *    Together with the weights this means limits hold on EVERY path point without clamping.
+ *  - Backtracking: a step that increases the normalised error is halved (up to max_backtracks times).
+ *  - After the re-solve, an axis that now moves towards a limit is weighed for that direction too (weights only
+ *    decrease; at most a few passes).  Otherwise an axis resting on a limit can block every step.
+ *  - Stagnation is reported as NO_PROGRESS instead of running to max_iterations.
+ */
+#ifndef SNAKE_KINEMATICS_DIFFERENTIAL_IK_H
+#define SNAKE_KINEMATICS_DIFFERENTIAL_IK_H
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "snake_kinematics/arm_model.h"
+#include "snake_kinematics/kinematics.h"
+
+namespace snake_kinematics {
+
+/// @brief Outcome of an IK solve.
+enum class IkStatus {
+  kSuccess,        ///< both tolerances met, all limits held
+  kMaxIterations,  ///< max_iterations reached
+  kTimeout,        ///< the wall-clock budget ran out
+  kNoProgress,     ///< the error stopped decreasing (local minimum, limits or singularity)
+  kInvalidInput,   ///< non-finite / non-rigid target, seed outside the limits or wrong weights
+};
+
+/// @brief Upper-case name of a status ("SUCCESS", "MAX_ITERATIONS", ...).
+const char* toString(IkStatus status);
+
+/// @brief Thrown by DifferentialIkOptions::validate(); what() names the offending field.
+class IkOptionsError : public std::invalid_argument {
+ public:
+  explicit IkOptionsError(const std::string& what) : std::invalid_argument(what) {}
+};
+
+/// @brief Parameters of Algorithm 2.  Defaults are the thesis values (SPEC section 5).
+struct DifferentialIkOptions {
+  double position_tolerance = 0.05e-3;                 ///< m
+  double orientation_tolerance = 0.05 * M_PI / 180.0;  ///< rad
+  double step_ang_max = 20.0 * M_PI / 180.0;           ///< rad, largest tool rotation per step
+  double step_pos_max = 0.200;                         ///< m, largest tool translation per step
+  double step_coef_min = 1.1;                          ///< step_coef_def of eq. 3-13 (>= 1)
+  double theta_e = 11.0 * M_PI / 180.0;                ///< rad, weight ramp width of eq. 3-17
+  double feed_margin = 0.050;                          ///< m, the feed's theta_e
+  int max_iterations = 200;                            ///< iterations per solve
+  double singularity_threshold = 0.15;                 ///< s: pseudo-inverse when sigma_min > s (SI units)
+  double max_damping = 0.15;                           ///< lambda_max of the damped least squares
+  double feed_weight = 200.0;                          ///< default weight of the feed
+  JointVector joint_weights = JointVector::Ones();     ///< default weights W_d of the joints (0 freezes)
+  int max_backtracks = 4;                              ///< step halvings when the error grows (0 = off)
+  int stall_iterations = 25;                           ///< NO_PROGRESS after this many without improvement
+  double timeout = 0.0;                                ///< s, wall clock per solve (0 = no limit)
+  bool record_path = true;                             ///< keep every iterate in IkResult::path
+
+  /// @brief Throws IkOptionsError naming the first invalid field.
+  void validate() const;
+  /// @brief The defaults with the feed and joint weights of @p model (arm.yaml).
+  static DifferentialIkOptions withModelWeights(const ArmModel& model);
+  /// @brief Default weights as a DofVector (feed first).
+  DofVector defaultWeights() const;
+};
+
+/// @brief Result of a solve.
+struct IkResult {
+  IkStatus status = IkStatus::kInvalidInput;  ///< outcome
+  DofVector solution = DofVector::Zero();     ///< last iterate (the answer when status is kSuccess)
+  int iterations = 0;                         ///< iterations performed
+  double position_error = 0.0;                ///< m, at the last iterate
+  double orientation_error = 0.0;             ///< rad, at the last iterate
+  std::vector<DofVector> path;                ///< seed followed by every iterate (if record_path)
+
+  /// @brief True when status is kSuccess.
+  bool success() const { return status == IkStatus::kSuccess; }
+};
+
+/// @brief Diagnostics of one damped pseudo-inverse solve.
+struct DampedSolveInfo {
+  double sigma_min = 0.0;  ///< smallest singular value of the Jacobian solved
+  double damping = 0.0;    ///< lambda used (0 = plain pseudo-inverse)
+};
+
+/**
+ * @brief Lines 9-13 of Algorithm 2 for any 6 x N Jacobian (also used by the hybrid solver's reduced Jacobian).
+ *
+ * dq = J^T (J J^T + lambda^2 I)^-1 dx with lambda = 0 (J+ = pseudo-inverse) when sigma_min(J) > s, otherwise
+ * lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2).  Fixed-size J allocates nothing.
+ * @param jac 6 x N Jacobian
+ * @param dx desired twist [v; w]
+ * @param singularity_threshold s (> 0)
+ * @param max_damping lambda_max (> 0)
+ * @param[out] info if not null, sigma_min and lambda
+ */
+template <typename Derived>
+Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(const Eigen::MatrixBase<Derived>& jac,
+                                                                            const Twist& dx,
+                                                                            double singularity_threshold,
+                                                                            double max_damping,
+                                                                            DampedSolveInfo* info = nullptr) {
+  static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
+  using Matrix6d = Eigen::Matrix<double, 6, 6>;
+  const Matrix6d jjt = jac * jac.transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(jjt);  // eigenvalues ascending: sigma_i^2
+  const double sigma_min = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  double lambda2 = 0.0;
+  if (sigma_min <= singularity_threshold) {
+    const double ratio = sigma_min / singularity_threshold;
+    lambda2 = max_damping * max_damping * (1.0 - ratio * ratio);
+  }
+  Twist y = eig.eigenvectors().transpose() * dx;
+  for (int k = 0; k < 6; ++k) {
+    const double denom = std::max(eig.eigenvalues()[k], 0.0) + lambda2;
+    y[k] = denom > 1e-300 ? y[k] / denom : 0.0;
+  }
+  if (info) {
+    info->sigma_min = sigma_min;
+    info->damping = std::sqrt(lambda2);
+  }
+  return jac.transpose() * (eig.eigenvectors() * y);
+}
+
+/**
+ * @brief Differential IK solver for the feed + 16 joints (Algorithm 2 with the changes in the file comment).
+ *
+ * Thread-safe: solve() is const and keeps no state between calls.  Targets are tool0 poses in the mount frame
+ * (arm_mount), i.e. forwardKinematics(model, x) == target at the answer.
+ */
+class DifferentialIkSolver {
+ public:
+  /**
+   * @param model arm model (copied)
+   * @param options parameters (validated here)
+   * @throws IkOptionsError when an option is invalid
+   */
+  explicit DifferentialIkSolver(const ArmModel& model, const DifferentialIkOptions& options = DifferentialIkOptions());
+
+  /**
+   * @brief Solves from @p seed with the default weights of the options.
+   * @param target desired tool0 pose in the mount frame
+   * @param seed start configuration; must lie within the limits
+   */
+  IkResult solve(const Pose& target, const DofVector& seed) const;
+
+  /**
+   * @brief Solves with explicit default weights W_d (feed first; >= 0, 0 freezes that axis).
+   */
+  IkResult solve(const Pose& target, const DofVector& seed, const DofVector& default_weights) const;
+
+  /**
+   * @brief GetWeight of Algorithm 2 (eq. 3-17, as modified above).
+   * @param q current configuration
+   * @param dq motion direction of the first solve
+   * @param default_weights W_d
+   * @return the weights W (diagonal)
+   */
+  DofVector limitWeights(const DofVector& q, const DofVector& dq, const DofVector& default_weights) const;
+
+  /// @brief The options in use.
+  const DifferentialIkOptions& options() const { return options_; }
+  /// @brief The arm model in use.
+  const ArmModel& model() const { return model_; }
+
+ private:
+  ArmModel model_;
+  DifferentialIkOptions options_;
+  DofVector lower_;
+  DofVector upper_;
+  DofVector ramp_;  ///< theta_e per axis (feed_margin for the feed)
+};
+
+}  // namespace snake_kinematics
+
+#endif  // SNAKE_KINEMATICS_DIFFERENTIAL_IK_H
