@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.10)
+project(snake_sim)
+
+# The simulator package. Its CAN part (include/snake_sim/can, src/can, test/can) is ROS-free; the world
+# simulation adds its own directories beside it.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(catkin REQUIRED COMPONENTS snake_can)
+find_package(yaml-cpp REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES snake_sim_can
+  CATKIN_DEPENDS snake_can
+  DEPENDS YAML_CPP
+)
+
+get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+
+# ---- CAN simulation: the library (everything in src/can except the *_main.cpp programs) ----
+file(GLOB SNAKE_SIM_CAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/can/*.cpp")
+list(FILTER SNAKE_SIM_CAN_SOURCES EXCLUDE REGEX "_main\\.cpp$")
+add_library(snake_sim_can ${SNAKE_SIM_CAN_SOURCES})
+target_include_directories(snake_sim_can PUBLIC include ${catkin_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(snake_sim_can PUBLIC ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+target_compile_options(snake_sim_can PRIVATE -Wall -Wextra)
+
+foreach(program sim_can_bus sim_motors bench_can)
+  add_executable(${program} src/can/${program}_main.cpp)
+  set_target_properties(${program} PROPERTIES OUTPUT_NAME ${program})
+  target_link_libraries(${program} snake_sim_can)
+  target_compile_options(${program} PRIVATE -Wall -Wextra)
+  install(TARGETS ${program} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
+
+install(TARGETS snake_sim_can
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # Every test/can/test_*.cpp is one gtest target of the same name.
+  file(GLOB SNAKE_SIM_CAN_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/can/test_*.cpp")
+  foreach(test_source ${SNAKE_SIM_CAN_TESTS})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    catkin_add_gtest(${test_name} ${test_source} TIMEOUT 120)
+    if(TARGET ${test_name})
+      target_link_libraries(${test_name} snake_sim_can)
+      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+      target_compile_definitions(${test_name} PRIVATE
+        SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
+        SNAKE_SIM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/lib/snake_sim")
+    endif()
+  endforeach()
+endif()

@@ -1,0 +1,108 @@
+/**
+ * @file motor_emulator.h
+ * @brief Emulated RMD-L V1.61 motors and the brake controller as one endpoint of a CAN bus.
+ *
+ * One MotorEmulator joins a bus (any snake_can URI, normally the simulator's `sim://`) and answers, for every
+ * emulated id, the requests snake_can::rmd decodes, after a jittered firmware latency
+ * (EmulatorOptions::reply_latency_min..max), and the brake controller's commands (snake_can::brake).
+ * Malformed frames for an emulated id are ignored as the firmware would (counted in Stats::rejected).
+ * An engaged brake locks its motor's shaft (MotorModel::advance). Motors are advanced lazily to the wall
+ * clock whenever a frame arrives or a snapshot is taken, so an idle emulator sleeps in poll().
+ *
+ * The fault API is thread-safe and meant for tests and for the simulator's ROS fault service.
+ */
+#pragma once
+
+#include <snake_can/can_bus.h>
+#include <snake_sim/can/emulator_options.h>
+#include <snake_sim/can/motor_model.h>
+
+#include <memory>
+#include <thread>
+
+namespace snake_sim {
+namespace can {
+
+/** @brief A consistent snapshot of one motor. */
+struct MotorSnapshot {
+  int id = 0;
+  double angle = 0.0;        ///< rad, multi-turn as reported (frozen by an encoder fault)
+  double true_angle = 0.0;   ///< rad, the real shaft angle (ground truth)
+  double speed = 0.0;        ///< rad/s
+  double current = 0.0;      ///< A
+  double temperature = 0.0;  ///< degC as reported
+  uint16_t encoder = 0;
+  uint8_t error_state = 0;   ///< rmd::ErrorBits
+  MotorMode mode = MotorMode::kIdle;
+  bool brake_holding = true;
+  bool silent = false;
+};
+
+/** @brief Counters since start. */
+struct EmulatorStats {
+  uint64_t requests = 0;       ///< frames for an emulated device accepted
+  uint64_t replies = 0;        ///< replies sent
+  uint64_t rejected = 0;       ///< malformed frames for an emulated device
+  uint64_t lost = 0;           ///< requests or replies dropped by the frame-loss fault
+  uint64_t unanswered = 0;     ///< requests to a silent motor or during bus-off
+  uint64_t write_errors = 0;   ///< replies the bus refused
+};
+
+/** @brief The emulator. */
+class MotorEmulator {
+ public:
+  /**
+   * @brief Builds the motors and joins the bus.
+   * @param options validated here (std::invalid_argument)
+   * @param bus the bus to use; nullptr opens options.bus_uri (snake_can::CanError if that fails)
+   */
+  explicit MotorEmulator(EmulatorOptions options, std::unique_ptr<snake_can::CanBus> bus = nullptr);
+  ~MotorEmulator();
+  MotorEmulator(const MotorEmulator&) = delete;
+  MotorEmulator& operator=(const MotorEmulator&) = delete;
+
+  /** @brief Runs the event loop in the calling thread until stop(). */
+  void run();
+  /** @brief Runs the event loop in a background thread. */
+  void start();
+  /** @brief Ends the loop (thread-safe) and joins the background thread. */
+  void stop();
+
+  /** @brief State of motor @p id now; throws std::out_of_range for an id not emulated. */
+  MotorSnapshot motor(int id) const;
+  /** @brief Mask of holding brakes now (bit i-1 = motor i). */
+  uint32_t brakesHolding() const;
+  EmulatorStats stats() const;
+
+  // ---- fault injection ----
+  /** @brief Probability (0..1) that each received request and each reply is lost. */
+  void setFrameLossRate(double p);
+  /** @brief Motor @p id stops (true) or resumes (false) answering. */
+  void setSilent(int id, bool silent);
+  /** @brief Motor @p id reads over its temperature threshold (its protection trips) while on. */
+  void setOverTemperature(int id, bool on);
+  /** @brief Motor @p id's encoder fails (reading frozen, error bit 7, output off) while on. */
+  void setEncoderError(int id, bool on);
+  /** @brief Motor @p id's supply voltage (V), e.g. below its low-voltage threshold. */
+  void setSupplyVoltage(int id, double volts);
+  /** @brief External load on motor @p id: its holding current (A). */
+  void setLoadCurrent(int id, double amps);
+  /** @brief The brake controller loses its supply: all brakes drop in (true) until restored. */
+  void setBrakeSupplyFault(bool on);
+  /**
+   * @brief Puts the whole bus bus-off for @p duration_s, then restarts it (needs a sim:// bus: the error
+   *        frames are relayed by the bus server). Nobody can send meanwhile; the emulator stays silent.
+   * @throws snake_can::CanError if the bus cannot carry the error frame
+   */
+  void injectBusOff(double duration_s);
+  /** @brief Power-cycles motor @p id (applies a zero written by 0x19). */
+  void powerCycle(int id);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::thread thread_;
+};
+
+}  // namespace can
+}  // namespace snake_sim

@@ -1,0 +1,97 @@
+/**
+ * @file sim_bus_server.h
+ * @brief The user-space simulated CAN bus: relays frames between endpoints like vcan, with 1 Mbit/s timing.
+ *
+ * Endpoints connect to a Unix SOCK_SEQPACKET socket (snake_can/sim_protocol.h; clients use
+ * snake_can::SimCanBus, i.e. `sim://PATH`) or, optionally, to a socketcand-compatible TCP port
+ * (`socketcand://HOST:PORT/CHANNEL`, raw mode), so outside CAN tools can join.
+ *
+ * Timing model: the bus is one shared medium. A frame written by an endpoint waits in a queue; whenever the
+ * bus is idle the pending frame with the lowest arbitration key (snake_can::arbitrationKey: lowest id wins)
+ * starts, occupies the bus for frameBitLength(frame, actual stuffing) / bitrate seconds (3-bit interframe
+ * space included) and is delivered to every other endpoint when its end-of-frame has been sent — never
+ * earlier. A frame written while the bus is idle starts at once. The schedule runs on virtual time, so a late
+ * wake-up of the server delays delivery but never shortens the bus time of later frames.
+ *
+ * Delivery is like vcan with CAN_RAW_LOOPBACK on and CAN_RAW_RECV_OWN_MSGS off: a sender does not receive its
+ * own frame unless it asked (SimControl kSimFlagRecvOwn). An endpoint whose receive buffer is full loses the
+ * frame (counted in Stats::dropped_overflow), as a SocketCAN socket whose rx queue overflows.
+ *
+ * Error frames written by an endpoint are fault injection: they are relayed at once to every other endpoint;
+ * CAN_ERR_BUSOFF puts the bus bus-off (queued and later data frames are dropped) until CAN_ERR_RESTARTED.
+ */
+#pragma once
+
+#include <snake_can/can_frame.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace snake_sim {
+namespace can {
+
+/** @brief Options of the bus server (sim_can_bus command line). */
+struct SimBusOptions {
+  std::string socket_path = "/tmp/snake_can.sock";  ///< "@name": Linux abstract socket
+  double bitrate = 1e6;                              ///< bit/s, > 0
+  std::string socketcand_address;                    ///< "HOST:PORT" to serve socketcand ("" = none; port 0 = any)
+  std::string socketcand_channel = "can0";           ///< the bus name socketcand clients must open
+  /** @brief Throws std::invalid_argument naming the bad option. */
+  void validate() const;
+};
+
+/** @brief Counters of the bus since start. */
+struct SimBusStats {
+  uint64_t frames = 0;            ///< data/remote frames transmitted on the bus
+  uint64_t bits = 0;              ///< their bits (with actual stuffing and interframe space)
+  double busy_s = 0.0;            ///< bus time they occupied
+  uint64_t deliveries = 0;        ///< frame copies handed to endpoints
+  uint64_t dropped_overflow = 0;  ///< copies lost to a full endpoint buffer
+  uint64_t dropped_bus_off = 0;   ///< frames lost because the bus was bus-off
+  uint64_t rejected = 0;          ///< malformed records / socketcand requests refused
+  size_t endpoints = 0;           ///< endpoints connected now
+  bool bus_off = false;           ///< the bus is bus-off now
+};
+
+/** @brief The bus server. */
+class SimBusServer {
+ public:
+  /**
+   * @brief Validates the options and binds the sockets (an existing socket file at the path is replaced).
+   * @throws std::invalid_argument for bad options, snake_can::CanError when a socket cannot be bound
+   */
+  explicit SimBusServer(SimBusOptions options);
+  /** @brief Stops the loop and removes the socket file. */
+  ~SimBusServer();
+  SimBusServer(const SimBusServer&) = delete;
+  SimBusServer& operator=(const SimBusServer&) = delete;
+
+  /** @brief Runs the event loop in the calling thread until stop(). */
+  void run();
+  /** @brief Runs the event loop in a background thread. */
+  void start();
+  /** @brief Asks the loop to end (thread-safe) and joins the background thread if start() made one. */
+  void stop();
+
+  /** @brief The TCP port the socketcand endpoint listens on (0 when none). */
+  uint16_t socketcandPort() const { return socketcand_port_; }
+  /** @brief The `sim://` URI of this bus. */
+  std::string uri() const { return "sim://" + options_.socket_path; }
+  /** @brief A snapshot of the counters. */
+  SimBusStats stats() const;
+
+ private:
+  struct Impl;
+  SimBusOptions options_;
+  uint16_t socketcand_port_ = 0;
+  std::unique_ptr<Impl> impl_;
+  std::thread thread_;
+};
+
+}  // namespace can
+}  // namespace snake_sim

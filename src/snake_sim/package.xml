@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>snake_sim</name>
+  <version>0.1.0</version>
+  <description>
+    The simulated robot behind the real interfaces. CAN part: sim_can_bus (a user-space CAN bus with a
+    1 Mbit/s timing model and a socketcand endpoint), the RMD-L V1.61 motor and brake-controller emulators
+    (sim_motors, and a library for in-process tests) with fault injection, and the bench_can benchmark.
+  </description>
+  <maintainer email="maintainers@users.noreply.snakearmphasedarray.example">maintainers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>snake_can</depend>
+  <depend>yaml-cpp</depend>
+  <test_depend>gtest</test_depend>
+</package>
