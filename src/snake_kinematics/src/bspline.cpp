@@ -505,7 +505,8 @@ std::optional<CurveHit> CubicBSpline::intersectSegmentSurface(const SegmentSurfa
   } else {
     u_hi = maxParameter();
     g_hi = g(point(u_hi));
-    if (g_hi < 0) return std::nullopt;  // the curve ends inside the reachable shell
+    if (g_hi < -tolerance) return std::nullopt;  // the curve ends inside the reachable shell
+    if (g_hi <= tolerance) return CurveHit{u_hi, point(u_hi), std::abs(g_hi), iterations};
   }
   // Inner bracket: the r_min sphere, if the curve is inside the tube there; otherwise it climbs steeper than the
   // distal joint can follow and the crossing lies between the segment origin and the r_min sphere.
