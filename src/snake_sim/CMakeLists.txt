@@ -19,7 +19,8 @@ catkin_package(
   DEPENDS YAML_CPP
 )
 
-get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+# REALPATH: the package may be reached through a symlinked workspace.
+get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." REALPATH)
 
 # ---- CAN simulation: the library (everything in src/can except the *_main.cpp programs) ----
 file(GLOB SNAKE_SIM_CAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/can/*.cpp")
@@ -51,7 +52,7 @@ if(CATKIN_ENABLE_TESTING)
     get_filename_component(test_name ${test_source} NAME_WE)
     catkin_add_gtest(${test_name} ${test_source} TIMEOUT 120)
     if(TARGET ${test_name})
-      target_link_libraries(${test_name} snake_sim_can)
+      target_link_libraries(${test_name} snake_sim_can ${GTEST_MAIN_LIBRARIES})
       target_compile_options(${test_name} PRIVATE -Wall -Wextra)
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"

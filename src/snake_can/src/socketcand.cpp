@@ -46,11 +46,11 @@ uint32_t parseHex(const std::string& s, uint32_t max, const char* what) {
   return v;
 }
 
-/** The id field: 8 digits mean a 29-bit id (or an error frame id), fewer an 11-bit one. */
-canid_t parseId(const std::string& s) {
+/** The id field: 8 digits mean a 29-bit id (or, received only, an error frame id), fewer an 11-bit one. */
+canid_t parseId(const std::string& s, bool allow_error) {
   if (s.size() == 8) {
     const uint32_t v = parseHex(s, 0xFFFFFFFFu, "CAN id");
-    if (v & CAN_ERR_FLAG) return v;
+    if (allow_error && (v & CAN_ERR_FLAG) && !(v & ~(CAN_ERR_FLAG | CAN_ERR_MASK))) return v;
     if (v > CAN_EFF_MASK) throw CanError(CanStatus::kProtocolError, "CAN id '" + s + "' out of range");
     return v | CAN_EFF_FLAG;
   }
@@ -116,7 +116,7 @@ Frame parseFrame(const Message& m, bool is_send) {
   if (is_send) {
     // < send ID DLC B0 .. Bn >
     if (m.args.size() < 2) throw CanError(CanStatus::kProtocolError, "socketcand send: missing id or dlc");
-    f.can_id = parseId(m.args[0]);
+    f.can_id = parseId(m.args[0], false);
     const uint32_t dlc = parseHex(m.args[1], CAN_MAX_DLEN, "dlc");
     if (m.args.size() != 2 + dlc)
       throw CanError(CanStatus::kProtocolError, "socketcand send: dlc " + std::to_string(dlc) + " but " +
@@ -128,7 +128,7 @@ Frame parseFrame(const Message& m, bool is_send) {
   // < frame ID SEC.USEC DATA >   (DATA absent for an empty frame)
   if (m.args.size() < 2 || m.args.size() > 3)
     throw CanError(CanStatus::kProtocolError, "socketcand frame: expected id, time and data");
-  f.can_id = parseId(m.args[0]);
+  f.can_id = parseId(m.args[0], true);
   const std::string data = m.args.size() == 3 ? m.args[2] : "";
   if (data.size() % 2 != 0 || data.size() > 2 * CAN_MAX_DLEN)
     throw CanError(CanStatus::kProtocolError, "socketcand frame: bad data '" + data + "'");
