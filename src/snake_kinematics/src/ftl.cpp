@@ -13,14 +13,6 @@ void requirePositive(double v, const char* name) {
   if (!(std::isfinite(v) && v > 0.0)) throw FtlError(std::string("FtlOptions.") + name + " must be > 0");
 }
 
-inline Pose compose(const Pose& a, const Pose& b) {
-  Pose out;
-  out.linear().noalias() = a.linear() * b.linear();
-  out.translation().noalias() = a.linear() * b.translation();
-  out.translation() += a.translation();
-  return out;
-}
-
 }  // namespace
 
 const char* toString(FtlStatus status) {
@@ -81,7 +73,7 @@ SegmentSurface FtlSolver::segmentSurface(const LinkFrames& frames, int s) const 
   const DhRow& proximal = model_.dh[2 * s];
   const DhRow& distal = model_.dh[2 * s + 1];
   SegmentSurface surface;
-  surface.frame = compose(frames[2 * s], dhTransform(proximal, -proximal.theta_offset));
+  surface.frame = frames[2 * s] * dhTransform(proximal, -proximal.theta_offset);
   surface.l1 = l1_[s];
   surface.l2 = l2_[s];
   surface.sign = sign_[s];
@@ -155,8 +147,8 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
     if (qi != qi_raw || qj != qj_raw) result.joints_limited = true;
     result.solution[2 * s + 1] = qi;
     result.solution[2 * s + 2] = qj;
-    frames[2 * s + 1] = compose(frames[2 * s], dhTransform(proximal, qi));
-    frames[2 * s + 2] = compose(frames[2 * s + 1], dhTransform(distal, qj));
+    frames[2 * s + 1] = frames[2 * s] * dhTransform(proximal, qi);
+    frames[2 * s + 2] = frames[2 * s + 1] * dhTransform(distal, qj);
     const double residual = (nodePoint(frames, s) - hit->point).norm();
     result.max_node_residual = std::max({result.max_node_residual, residual, hit->residual});
     if (hit->residual > options_.intersection_tolerance) result.status = FtlStatus::kMaxIterations;

@@ -1,0 +1,97 @@
+/**
+ * @file hybrid_ik.h
+ * @brief Hybrid IK of the snake arm: thesis section 3.4.3, Algorithm 4 (SPEC section 5).
+ *
+ * Joints 1 ... m (m even) follow a spine by FTL (ftl.h); that part acts as one virtual joint sliding along the spine.
+ * Its differential motion is a rotation about the curvature axis B of the spine's Frenet frame at the node of joint
+ * m + 1 (eq. 3-36 ... 3-43): for an arc-length step ds, the tool moves with v = (T + k B x (p_tool - p_node)) ds and
+ * turns by w = k B ds (both expressed in the tool frame here, like toolJacobian()).  The reduced Jacobian of
+ * eq. 3-44, [J_v, J_(m+1) ... J_16], is solved exactly as in Algorithm 2 (the same step coefficient, damped
+ * pseudo-inverse dampedPseudoInverseSolve(), joint-limit weights DifferentialIkSolver::limitWeights()); then
+ * Algorithm 3 moves the spine part by W_v ds (FtlSolver::advance(), which also moves the feed) and joints m+1 ... 16
+ * change by W dq (eq. 3-16).
+ *
+ * The virtual joint's coordinate, for its limit weight and in the weight vector, is the feed (index 0 of the
+ * DofVector): sliding the spine part by ds moves the base by about ds, so the feed's limits and feed_margin bound it.
+ * Implementation note: the reduced Jacobian is kept in the 17-column layout with zero columns for joints 1 ... m, so
+ * J J^T (and every solve) is exactly that of the 6 x (17 - m) matrix of eq. 3-44 while staying fixed-size.
+ *
+ * Differences from the thesis, each to keep the API's guarantees: joints m+1 ... 16 keep their limits on every
+ * iterate by scaling the step (as the differential solver does); a step that makes the error worse is halved up to
+ * max_backtracks times; stagnation ends the solve as kNoProgress.
+ */
+#ifndef SNAKE_KINEMATICS_HYBRID_IK_H
+#define SNAKE_KINEMATICS_HYBRID_IK_H
+
+#include "snake_kinematics/arm_model.h"
+#include "snake_kinematics/bspline.h"
+#include "snake_kinematics/differential_ik.h"
+#include "snake_kinematics/ftl.h"
+#include "snake_kinematics/kinematics.h"
+
+namespace snake_kinematics {
+
+/// @brief Parameters of Algorithm 4.
+struct HybridIkOptions {
+  /// Tolerances, step limits, damping, limit ramps, iteration/time budget and the weights of joints m+1 ... 16
+  /// (joint_weights; feed_weight is not used: the feed follows the spine).
+  DifferentialIkOptions ik;
+  FtlOptions ftl;               ///< Algorithm 3 parameters used for the spine part
+  int spine_joints = 8;         ///< m: joints 1 ... m follow the spine (even, 2 ... 14); the real arm uses 8
+  double virtual_weight = 75.0; ///< W_v of the virtual joint (the real arm uses 75)
+
+  /// @brief Throws IkOptionsError (or FtlError) naming the first invalid field.
+  void validate() const;
+  /// @brief Defaults with the joint weights of @p model (arm.yaml).
+  static HybridIkOptions withModelWeights(const ArmModel& model);
+};
+
+/**
+ * @brief Hybrid FTL + differential IK solver (Algorithm 4).  Thread-safe (const, stateless between calls).
+ *
+ * Targets are tool0 poses in the mount frame; the spine is in the mount frame as well (ftl.h).
+ */
+class HybridIkSolver {
+ public:
+  /**
+   * @param model arm model (copied)
+   * @param options parameters (validated here)
+   * @throws IkOptionsError / FtlError when an option is invalid or the arm lacks the FTL geometry
+   */
+  explicit HybridIkSolver(const ArmModel& model, const HybridIkOptions& options = HybridIkOptions());
+
+  /**
+   * @brief Solves for @p target.  Joints 1 ... m of @p seed are first placed on the spine at the seed's feed
+   *        (FtlSolver::place()); joints m+1 ... 16 start from the seed.
+   * @param spine spine in the mount frame; it must extend beyond the seed's spine part by the slide needed
+   * @param target desired tool0 pose in the mount frame
+   * @param seed start configuration within the limits
+   * @return typed result as the differential solver's; kInvalidInput also when the seed's spine part cannot be
+   *         placed on the spine; path holds the seed and every iterate when options.ik.record_path
+   */
+  IkResult solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed) const;
+
+  /**
+   * @brief The virtual joint's Jacobian column J_v (eq. 3-43) in the tool frame.
+   * @param spine spine in the mount frame
+   * @param u_node spine parameter of the node of joint m + 1
+   * @param tool_pose tool0 pose in the mount frame
+   */
+  Twist virtualJointColumn(const CubicBSpline& spine, double u_node, const Pose& tool_pose) const;
+
+  /// @brief The options in use.
+  const HybridIkOptions& options() const { return options_; }
+  /// @brief The FTL solver used for the spine part.
+  const FtlSolver& ftl() const { return ftl_; }
+
+ private:
+  ArmModel model_;
+  HybridIkOptions options_;
+  DifferentialIkSolver weights_;  ///< only for limitWeights() (eq. 3-17) on the same limits and ramps
+  FtlSolver ftl_;
+  int spine_segments_ = 4;
+};
+
+}  // namespace snake_kinematics
+
+#endif  // SNAKE_KINEMATICS_HYBRID_IK_H

@@ -1,0 +1,194 @@
+#include "snake_kinematics/hybrid_ik.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace snake_kinematics {
+namespace {
+
+constexpr int kWeightPasses = 4;
+
+bool isRigid(const Pose& p) {
+  if (!p.matrix().allFinite()) return false;
+  const Eigen::Matrix3d& r = p.linear();
+  return (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 && r.determinant() > 0.0;
+}
+
+}  // namespace
+
+void HybridIkOptions::validate() const {
+  ik.validate();
+  ftl.validate();
+  if (spine_joints < 2 || spine_joints > kNumJoints - 2 || spine_joints % 2 != 0) {
+    throw IkOptionsError("HybridIkOptions.spine_joints must be even and in [2, 14]");
+  }
+  if (!(std::isfinite(virtual_weight) && virtual_weight > 0.0)) {
+    throw IkOptionsError("HybridIkOptions.virtual_weight must be > 0");
+  }
+}
+
+HybridIkOptions HybridIkOptions::withModelWeights(const ArmModel& model) {
+  HybridIkOptions o;
+  o.ik = DifferentialIkOptions::withModelWeights(model);
+  return o;
+}
+
+HybridIkSolver::HybridIkSolver(const ArmModel& model, const HybridIkOptions& options)
+    : model_(model),
+      options_((options.validate(), options)),
+      weights_(model, options.ik),
+      ftl_(model, options.ftl),
+      spine_segments_(options.spine_joints / 2) {}
+
+Twist HybridIkSolver::virtualJointColumn(const CubicBSpline& spine, double u_node, const Pose& tool_pose) const {
+  const TnbFrame f = spine.tnbFrame(u_node);
+  // Eq. 3-41/3-43: sliding ds along the spine turns everything beyond the node by k ds about B through the centre
+  // of curvature, so the tool point moves by T + k B x (p_tool - p_node) per metre of arc.
+  const Eigen::Vector3d w = f.curvature * f.binormal;
+  const Eigen::Vector3d v = f.tangent + w.cross(tool_pose.translation() - f.point);
+  const Eigen::Matrix3d rt = tool_pose.linear().transpose();
+  Twist column;
+  column.head<3>() = rt * v;
+  column.tail<3>() = rt * w;
+  return column;
+}
+
+IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed) const {
+  using Clock = std::chrono::steady_clock;
+  const DifferentialIkOptions& o = options_.ik;
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout));
+  const int m = options_.spine_joints;
+  const int ns = spine_segments_;
+
+  IkResult result;
+  result.solution = seed;
+  if (!isRigid(target) || !seed.allFinite() || !model_.withinLimits(seed)) {
+    result.status = IkStatus::kInvalidInput;
+    return result;
+  }
+  FtlResult placed = ftl_.place(spine, seed, ns);
+  if (placed.status == FtlStatus::kSpineEnd || placed.status == FtlStatus::kInvalidInput) {
+    result.status = IkStatus::kInvalidInput;
+    return result;
+  }
+  DofVector x = placed.solution;
+  FtlNodes nodes = placed.nodes;
+  if (o.record_path) {
+    result.path.reserve(o.max_iterations + 2);
+    result.path.push_back(seed);
+    result.path.push_back(x);
+  }
+
+  // W_d of the reduced problem: virtual joint in the feed slot, joints 1 ... m frozen (they follow the spine).
+  DofVector default_weights = makeDof(options_.virtual_weight, o.joint_weights);
+  default_weights.segment(1, m).setZero();
+  const DofVector lower = model_.lowerLimits();
+  const DofVector upper = model_.upperLimits();
+
+  const auto measure = [&](const Twist& e) {
+    return e.head<3>().norm() / o.step_pos_max + e.tail<3>().norm() / o.step_ang_max;
+  };
+
+  Pose tool;
+  Jacobian jac = toolJacobian(model_, x, &tool);
+  Twist err = poseError(tool, target);
+  double metric = measure(err);
+  double best_metric = metric;
+  int since_best = 0;
+
+  for (int it = 0;; ++it) {
+    result.iterations = it;
+    result.position_error = err.head<3>().norm();
+    result.orientation_error = err.tail<3>().norm();
+    if (result.position_error <= o.position_tolerance && result.orientation_error <= o.orientation_tolerance) {
+      result.status = IkStatus::kSuccess;
+      break;
+    }
+    if (it >= o.max_iterations) {
+      result.status = IkStatus::kMaxIterations;
+      break;
+    }
+    if (o.timeout > 0.0 && Clock::now() >= deadline) {
+      result.status = IkStatus::kTimeout;
+      break;
+    }
+    if (since_best >= o.stall_iterations) {
+      result.status = IkStatus::kNoProgress;
+      break;
+    }
+    const double step_coef = std::max({result.orientation_error / o.step_ang_max,
+                                       result.position_error / o.step_pos_max, o.step_coef_min});
+    const Twist dx = err / step_coef;
+
+    // Eq. 3-44 in the 17-column layout: the virtual joint in column 0, joints 1 ... m zero.
+    Jacobian reduced = jac;
+    reduced.col(kFeedIndex) = virtualJointColumn(spine, nodes.u[ns - 1], tool);
+    reduced.middleCols(1, m).setZero();
+
+    // Algorithm 2 lines 9-16 on the reduced Jacobian.
+    const DofVector dq0 =
+        dampedPseudoInverseSolve(reduced * default_weights.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
+    DofVector w = weights_.limitWeights(x, default_weights.cwiseProduct(dq0), default_weights);
+    DofVector dq = dampedPseudoInverseSolve(reduced * w.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
+    for (int pass = 0; pass < kWeightPasses; ++pass) {
+      const DofVector w_new = w.cwiseMin(weights_.limitWeights(x, w.cwiseProduct(dq), default_weights));
+      if (w_new == w) break;
+      w = w_new;
+      dq = dampedPseudoInverseSolve(reduced * w.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
+    }
+    const DofVector step = w.cwiseProduct(dq);  // step[0] = W_v ds, step[m+1 ...] = W dq
+
+    // Joints m+1 ... 16 stay inside their limits on every iterate (direction kept); the feed is limited by FTL.
+    double alpha = 1.0;
+    for (int i = m + 1; i < kNumDof; ++i) {
+      if (step[i] > 0.0) alpha = std::min(alpha, (upper[i] - x[i]) / step[i]);
+      if (step[i] < 0.0) alpha = std::min(alpha, (lower[i] - x[i]) / step[i]);
+    }
+    alpha = std::max(alpha, 0.0);
+
+    DofVector x_new;
+    FtlNodes nodes_new;
+    Pose tool_new;
+    Jacobian jac_new;
+    Twist err_new;
+    double metric_new = 0.0;
+    for (int b = 0;; ++b) {
+      DofVector moved = x;
+      moved.tail(kNumJoints - m) = (x + alpha * step).tail(kNumJoints - m).cwiseMax(lower.tail(kNumJoints - m))
+                                       .cwiseMin(upper.tail(kNumJoints - m));
+      // Algorithm 4 line 17: the spine part slides by W_v ds along the spine (FTL moves the feed and joints 1 ... m).
+      const FtlResult slid = ftl_.advance(spine, moved, alpha * step[kFeedIndex], ns, &nodes);
+      if (slid.status == FtlStatus::kSpineEnd || slid.status == FtlStatus::kInvalidInput) {
+        x_new = moved;  // cannot slide further this way: keep the spine part, move the rest
+        nodes_new = nodes;
+      } else {
+        x_new = slid.solution;  // success, feed limit (clamped) or out of iterations: the best FTL reached
+        nodes_new = slid.nodes;
+      }
+      jac_new = toolJacobian(model_, x_new, &tool_new);
+      err_new = poseError(tool_new, target);
+      metric_new = measure(err_new);
+      if (metric_new <= metric || b >= o.max_backtracks) break;
+      alpha *= 0.5;
+    }
+    x = x_new;
+    nodes = nodes_new;
+    tool = tool_new;
+    jac = jac_new;
+    err = err_new;
+    metric = metric_new;
+    if (o.record_path) result.path.push_back(x);
+    if (metric < best_metric * (1.0 - 1e-3)) {
+      best_metric = metric;
+      since_best = 0;
+    } else {
+      ++since_best;
+    }
+  }
+  result.solution = x;
+  return result;
+}
+
+}  // namespace snake_kinematics
