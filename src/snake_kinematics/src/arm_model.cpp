@@ -1,5 +1,6 @@
 #include "snake_kinematics/arm_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -147,6 +148,13 @@ ArmModel parseRoot(const YAML::Node& root) {
   p.hole_radius = readPositive(cd, "hole_radius", c);
   p.hole_spacing = readPositive(cd, "hole_spacing_deg", c) * kDegToRad;
   p.hole_angle_offset = readDouble(cd, "hole_angle_offset_deg", c) * kDegToRad;
+  double max_limit = 0.0;
+  for (const DhRow& row : model.dh) max_limit = std::max({max_limit, -row.lower, row.upper});
+  if (cd["disc_offset"]) {
+    p.disc_offset = readPositive(cd, "disc_offset", c);
+  } else {
+    p.disc_offset = 0.5 * model.link_diameter * std::tan(0.5 * max_limit);
+  }
   p.drum_pitch = readPositive(cd, "drum_pitch", c);
   p.cable_diameter = readPositive(cd, "cable_diameter", c);
   p.drum_diameter = readPositiveArray<kNumSegments>(cd, "drum_diameter", c);
@@ -157,6 +165,16 @@ ArmModel parseRoot(const YAML::Node& root) {
   if (p.slack_fraction >= 1.0) throw ArmModelError(c + ".slack_fraction", "must be < 1");
   // A cable hole must lie inside the link's outline.
   if (p.hole_radius >= 0.5 * model.link_diameter) throw ArmModelError(c + ".hole_radius", "must be < link_diameter/2");
+  // Cable gaps 2 (h cos(q/2) - y sin(q/2)) must stay positive at the limits (|y| <= hole_radius) ...
+  if (p.disc_offset <= p.hole_radius * std::tan(0.5 * max_limit)) {
+    throw ArmModelError(c + ".disc_offset", "must be > hole_radius * tan(max joint limit / 2)");
+  }
+  // ... and two discs must fit on the shortest link between joints.
+  for (int i = 1; i < kNumJoints; ++i) {
+    if (2.0 * p.disc_offset >= model.dh[i].a) {
+      throw ArmModelError(c + ".disc_offset", "must be < half of arm.dh[" + std::to_string(i) + "].a");
+    }
+  }
   return model;
 }
 
