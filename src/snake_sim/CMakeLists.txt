@@ -19,8 +19,9 @@ catkin_package(
   DEPENDS YAML_CPP
 )
 
-# REALPATH: the package may be reached through a symlinked workspace.
-get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." REALPATH)
+# REALPATH first: the package may be reached through a symlinked workspace.
+get_filename_component(SNAKE_SIM_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+get_filename_component(SNAKE_REPO_ROOT "${SNAKE_SIM_REAL_DIR}/../.." ABSOLUTE)
 
 # ---- CAN simulation: the library (everything in src/can except the *_main.cpp programs) ----
 file(GLOB SNAKE_SIM_CAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/can/*.cpp")

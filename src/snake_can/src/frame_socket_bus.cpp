@@ -67,7 +67,9 @@ FrameSocketBus::~FrameSocketBus() { ::close(fd_); }
 
 void FrameSocketBus::write(const Frame& frame) {
   if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kInvalidArgument, "DLC above 8 on " + uri_);
-  if (bus_off_) throw CanError(CanStatus::kBusOff, "cannot send " + toString(frame) + " on " + uri_);
+  // Error frames are the simulator's fault injection (e.g. the restart): they must pass a bus-off.
+  if (bus_off_ && !isErrorFrame(frame))
+    throw CanError(CanStatus::kBusOff, "cannot send " + toString(frame) + " on " + uri_);
   const auto deadline = Clock::now() + write_timeout_;
   for (;;) {
     const ssize_t n = ::send(fd_, &frame, sizeof frame, MSG_DONTWAIT | MSG_NOSIGNAL);

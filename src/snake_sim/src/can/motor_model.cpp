@@ -80,7 +80,10 @@ void MotorModel::step(double dt, bool brake_holding) {
     if (mode_ == MotorMode::kPosition || mode_ == MotorMode::kStopped) {
       const double d = target_ - position_;
       const double v_max = std::min(speed_limit_, params_.max_speed);
-      v_des = std::copysign(std::min(v_max, std::sqrt(2.0 * a * std::fabs(d))), d);
+      // Fastest speed from which the motor can still stop at the target after this step (discrete form of
+      // sqrt(2 a d), so the move neither overshoots nor ends with an unphysical jump to rest).
+      const double v_stop = -a * dt + std::sqrt(a * dt * a * dt + 2.0 * a * std::fabs(d));
+      v_des = std::copysign(std::min(v_max, v_stop), d);
     } else if (mode_ == MotorMode::kSpeed) {
       v_des = std::clamp(speed_command_, -params_.max_speed, params_.max_speed);
     }

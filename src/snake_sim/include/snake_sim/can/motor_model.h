@@ -93,7 +93,7 @@ class MotorModel {
   uint16_t encoder() const;                        ///< 0..16383, as 0x9C reports it
   uint8_t errorState() const;                      ///< rmd::ErrorBits
   MotorMode mode() const { return mode_; }
-  double target() const { return target_; }        ///< rad, position target (kPosition / kStopped)
+  double target() const { return target_ - zero_; }  ///< rad, multi-turn position target (kPosition / kStopped)
 
   /** @brief Fault injection: temperature reads at least over_temperature + 5 degC while on. */
   void setOverTemperatureFault(bool on);

@@ -10,7 +10,9 @@
  * bus is idle the pending frame with the lowest arbitration key (snake_can::arbitrationKey: lowest id wins)
  * starts, occupies the bus for frameBitLength(frame, actual stuffing) / bitrate seconds (3-bit interframe
  * space included) and is delivered to every other endpoint when its end-of-frame has been sent — never
- * earlier. A frame written while the bus is idle starts at once. The schedule runs on virtual time, so a late
+ * earlier. A frame written while the bus is idle starts at once. Every queued frame competes on its own, as
+ * if each endpoint had one transmit mailbox per frame (so the frames of a multi-motor emulator endpoint
+ * arbitrate like the separate nodes they stand for); vcan itself has no arbitration at all. The schedule runs on virtual time, so a late
  * wake-up of the server delays delivery but never shortens the bus time of later frames.
  *
  * Delivery is like vcan with CAN_RAW_LOOPBACK on and CAN_RAW_RECV_OWN_MSGS off: a sender does not receive its

@@ -1,0 +1,237 @@
+// The simulated bus: relaying between endpoints, the timing model, arbitration, socketcand, bus-off.
+#include <snake_can/bit_timing.h>
+#include <snake_can/can_bus.h>
+#include <snake_can/socketcand.h>
+#include <snake_sim/can/sim_bus_server.h>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <thread>
+
+using namespace snake_can;
+using snake_sim::can::SimBusOptions;
+using snake_sim::can::SimBusServer;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+namespace {
+
+std::string uniqueSocket() {
+  static std::atomic<int> n{0};
+  return "@snake_sim_test_bus_" + std::to_string(::getpid()) + "_" + std::to_string(n++);
+}
+
+struct Bus {
+  explicit Bus(double bitrate = 1e6, std::string socketcand = "") {
+    SimBusOptions o;
+    o.socket_path = uniqueSocket();
+    o.bitrate = bitrate;
+    o.socketcand_address = std::move(socketcand);
+    server = std::make_unique<SimBusServer>(o);
+    server->start();
+  }
+  std::unique_ptr<CanBus> connect() { return openCanBus(server->uri()); }
+  /** Waits until the server has seen @p n endpoints (connect() returns before the server accepts). */
+  void waitEndpoints(size_t n) {
+    const auto until = Clock::now() + std::chrono::seconds(2);
+    while (server->stats().endpoints < n && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+    ASSERT_EQ(server->stats().endpoints, n);
+  }
+  std::unique_ptr<SimBusServer> server;
+};
+
+Frame rmdRequest() { return makeFrame(0x141, {0xA4, 0x00, 0x32, 0x00, 0x10, 0x27, 0x00, 0x00}); }  // 120 bits
+
+}  // namespace
+
+TEST(SimBus, RelaysBetweenThreeEndpointsLikeVcan) {
+  Bus bus;
+  auto a = bus.connect();
+  auto b = bus.connect();
+  auto c = bus.connect();
+  bus.waitEndpoints(3);
+  Frame f;
+  a->write(makeFrame(0x100, {1, 2, 3}));
+  ASSERT_EQ(b->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_TRUE(sameFrame(f, makeFrame(0x100, {1, 2, 3})));
+  ASSERT_EQ(c->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_TRUE(sameFrame(f, makeFrame(0x100, {1, 2, 3})));
+  EXPECT_EQ(a->read(f, milliseconds(20)), CanStatus::kTimeout);  // no own frames by default
+
+  c->write(makeFrame(0x200, {9}));
+  ASSERT_EQ(a->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x200u);
+  ASSERT_EQ(b->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x200u);
+  EXPECT_EQ(c->read(f, milliseconds(20)), CanStatus::kTimeout);
+
+  a->setReceiveOwn(true);
+  a->write(makeFrame(0x300, {}));
+  ASSERT_EQ(a->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x300u);
+
+  b->setFilters({{0x141, CAN_SFF_MASK}});
+  c->write(makeFrame(0x142, {}));
+  c->write(makeFrame(0x141, {7}));
+  ASSERT_EQ(b->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x141u);
+  EXPECT_EQ(bus.server->stats().frames, 5u);
+}
+
+// One frame alone: delivered no earlier than its 117 bits (120 minus the interframe space) have been sent.
+TEST(SimBus, SingleFrameLatencyIsItsTransmissionTime) {
+  Bus bus(125000.0);  // 125 kbit/s: 8 us per bit, so scheduling jitter is small against the frame time
+  auto a = bus.connect();
+  auto b = bus.connect();
+  bus.waitEndpoints(2);
+  const Frame f = rmdRequest();
+  const double expected = (120 - kInterframeBits) / 125000.0;  // 0.936 ms
+  Frame got;
+  const auto t0 = Clock::now();
+  a->write(f);
+  ASSERT_EQ(b->read(got, milliseconds(500)), CanStatus::kOk);
+  const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_GE(dt, expected);
+  EXPECT_LT(dt, expected + 0.010);  // generous: the machine is shared
+}
+
+// 40 back-to-back 120-bit frames take 40 * 120 = 4800 bits = 38.4 ms at 125 kbit/s (the last frame's
+// interframe space excluded: 4797 bits = 38.376 ms until its delivery); the bus model must not deliver faster.
+TEST(SimBus, BackToBackFramesMatchTheBitLengthFormula) {
+  Bus bus(125000.0);
+  auto a = bus.connect();
+  auto b = bus.connect();
+  bus.waitEndpoints(2);
+  const Frame f = rmdRequest();
+  ASSERT_EQ(frameBitLength(f), 120);
+  const auto t0 = Clock::now();
+  for (int i = 0; i < 40; ++i) a->write(f);
+  Frame got;
+  std::vector<double> at;
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_EQ(b->read(got, milliseconds(1000)), CanStatus::kOk) << i;
+    at.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  const double expected = (40 * 120 - kInterframeBits) / 125000.0;
+  EXPECT_GE(at.back(), expected);
+  EXPECT_LT(at.back(), expected * 1.25 + 0.005);
+  for (int i = 0; i < 40; ++i) EXPECT_GE(at[i], ((i + 1) * 120 - kInterframeBits) / 125000.0) << i;
+  const auto s = bus.server->stats();
+  EXPECT_EQ(s.bits, 4800u);
+  EXPECT_NEAR(s.busy_s, 0.0384, 1e-9);
+}
+
+// While a long frame occupies the bus, frames queued behind it go out in arbitration order (lowest id first),
+// whatever order they were written in, and from whichever endpoint.
+TEST(SimBus, QueuedFramesGoOutInArbitrationOrder) {
+  Bus bus(50000.0);  // 50 kbit/s: the first frame lasts ~2.5 ms, plenty of time to queue the rest
+  auto a = bus.connect();
+  auto b = bus.connect();
+  auto rx = bus.connect();
+  bus.waitEndpoints(3);
+  a->write(makeFrame(0x7F0, {1, 2, 3, 4, 5, 6, 7, 8}));
+  std::this_thread::sleep_for(std::chrono::microseconds(500));  // it has taken the idle bus
+  a->write(makeFrame(0x300, {}));
+  b->write(makeFrame(0x100, {}));
+  a->write(makeFrame(0x200, {}));
+  b->write(makeFrame(0x150, {}, false));
+  std::vector<uint32_t> order;
+  Frame f;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(rx->read(f, milliseconds(1000)), CanStatus::kOk);
+    order.push_back(frameId(f));
+  }
+  EXPECT_EQ(order, (std::vector<uint32_t>{0x7F0, 0x100, 0x150, 0x200, 0x300}));
+}
+
+TEST(SimBus, SocketcandEndpointRoundTrip) {
+  Bus bus(1e6, "127.0.0.1:0");  // port 0: a free port picked by the kernel
+  const uint16_t port = bus.server->socketcandPort();
+  ASSERT_NE(port, 0);
+  auto sim = bus.connect();
+  auto tcp = openCanBus("socketcand://127.0.0.1:" + std::to_string(port) + "/can0");
+  bus.waitEndpoints(2);
+  Frame f;
+  sim->write(makeFrame(0x141, {0xA4, 0, 0x32, 0, 0x10, 0x27, 0, 0}));
+  ASSERT_EQ(tcp->read(f, milliseconds(1000)), CanStatus::kOk);
+  EXPECT_TRUE(sameFrame(f, makeFrame(0x141, {0xA4, 0, 0x32, 0, 0x10, 0x27, 0, 0}))) << toString(f);
+  tcp->write(makeFrame(0x1ABCDEF, {0xAB, 0xCD}, true));
+  ASSERT_EQ(sim->read(f, milliseconds(1000)), CanStatus::kOk);
+  EXPECT_TRUE(sameFrame(f, makeFrame(0x1ABCDEF, {0xAB, 0xCD}, true))) << toString(f);
+  EXPECT_EQ(tcp->read(f, milliseconds(20)), CanStatus::kTimeout);  // not its own frame back
+  EXPECT_THROW(tcp->setReceiveOwn(true), CanError);
+  try {
+    openCanBus("socketcand://127.0.0.1:" + std::to_string(port) + "/can7");
+    FAIL() << "opened a bus the server does not have";
+  } catch (const CanError& e) {
+    EXPECT_EQ(e.status(), CanStatus::kProtocolError) << e.what();
+  }
+}
+
+TEST(SimBus, BusOffStopsTrafficUntilRestart) {
+  Bus bus;
+  auto injector = bus.connect();
+  auto host = bus.connect();
+  auto other = bus.connect();
+  bus.waitEndpoints(3);
+  injector->write(makeBusOffFrame());
+  Frame f;
+  ASSERT_EQ(host->read(f, milliseconds(500)), CanStatus::kBusOff);
+  EXPECT_TRUE(host->busOff());
+  try {
+    host->write(makeFrame(0x141, {}));
+    FAIL() << "wrote while bus-off";
+  } catch (const CanError& e) {
+    EXPECT_EQ(e.status(), CanStatus::kBusOff);
+  }
+  ASSERT_EQ(other->read(f, milliseconds(500)), CanStatus::kBusOff);
+  other->write(makeBusOffFrame(true));  // any endpoint may restart the simulated bus
+  host->setErrorMask(CAN_ERR_RESTARTED);
+  ASSERT_EQ(host->read(f, milliseconds(500)), CanStatus::kErrorFrame);
+  EXPECT_TRUE(decodeErrorFrame(f).restarted);
+  EXPECT_FALSE(host->busOff());
+  host->write(makeFrame(0x141, {1}));
+  ASSERT_EQ(other->read(f, milliseconds(500)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x141u);
+}
+
+TEST(SimBus, DataWrittenDuringBusOffIsDropped) {
+  Bus bus;
+  auto injector = bus.connect();
+  auto rx = bus.connect();
+  bus.waitEndpoints(2);
+  injector->write(makeBusOffFrame());
+  Frame f;
+  ASSERT_EQ(rx->read(f, milliseconds(500)), CanStatus::kBusOff);
+  injector->write(makeFrame(0x123, {}));  // the injector never saw its own bus-off: the server drops it
+  EXPECT_EQ(rx->read(f, milliseconds(30)), CanStatus::kTimeout);
+  EXPECT_GE(bus.server->stats().dropped_bus_off, 1u);
+}
+
+TEST(SimBus, ClientSeesServerGoing) {
+  auto b = std::make_unique<Bus>();
+  auto a = b->connect();
+  b->waitEndpoints(1);
+  b.reset();
+  Frame f;
+  try {
+    a->read(f, milliseconds(500));
+    FAIL() << "no error after the server went";
+  } catch (const CanError& e) {
+    EXPECT_EQ(e.status(), CanStatus::kClosed) << e.what();
+  }
+}
+
+TEST(SimBus, RejectsBadOptions) {
+  SimBusOptions o;
+  o.socket_path = uniqueSocket();
+  o.bitrate = 0;
+  EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
+  o.bitrate = 1e6;
+  o.socketcand_address = "localhost";
+  EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
+  o.socketcand_address = "not-an-ip:1234";
+  EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
+}
