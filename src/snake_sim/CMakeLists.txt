@@ -58,6 +58,7 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
         SNAKE_SIM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/lib/snake_sim")
+      add_dependencies(${test_name} sim_can_bus sim_motors)  # test_sim_programs runs them
     endif()
   endforeach()
 endif()

@@ -1,0 +1,102 @@
+// The standalone programs: sim_can_bus and sim_motors as child processes, a host talking to them, clean exit.
+#include <snake_can/rmd.h>
+#include <snake_can/socketcand.h>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <thread>
+
+extern char** environ;
+
+using namespace snake_can;
+namespace rmd = snake_can::rmd;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+namespace {
+
+class Child {
+ public:
+  explicit Child(std::vector<std::string> args) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool running() const { return pid_ > 0; }
+  /** SIGTERM, then the exit status (-1 if it had to be killed). */
+  int terminate() {
+    ::kill(pid_, SIGTERM);
+    for (int i = 0; i < 200; ++i) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+/** Retries @p open until it succeeds (the child needs a moment to bind its socket). */
+std::unique_ptr<CanBus> connect(const std::string& uri) {
+  for (int i = 0; i < 200; ++i) {
+    try {
+      return openCanBus(uri);
+    } catch (const CanError&) {
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(SimPrograms, BusAndMotorsServeAHostOverSimAndSocketcand) {
+  const std::string bin = SNAKE_SIM_BIN_DIR;
+  const std::string socket = "@snake_sim_test_programs_" + std::to_string(::getpid());
+  // A fixed port would collide between parallel runs: derive one from the pid, inside the dynamic range.
+  const int port = 40000 + ::getpid() % 20000;
+  Child bus({bin + "/sim_can_bus", "--socket", socket, "--bitrate", "1000000", "--socketcand",
+             "127.0.0.1:" + std::to_string(port)});
+  ASSERT_TRUE(bus.running());
+  auto host = connect("sim://" + socket);
+  ASSERT_TRUE(host) << "sim_can_bus did not come up";
+  Child motors({bin + "/sim_motors", "--config", SNAKE_SIM_MOTORS_YAML, "--bus", "sim://" + socket, "--silent", "7"});
+  ASSERT_TRUE(motors.running());
+
+  auto ask = [&](CanBus& b, int id) {
+    const rmd::Request r = rmd::simpleRequest(id, rmd::Command::kReadStatus1);
+    const auto deadline = Clock::now() + milliseconds(100);
+    Frame f;
+    b.write(rmd::encodeRequest(r));
+    while (Clock::now() < deadline)
+      if (b.read(f, deadline - Clock::now()) == CanStatus::kOk && rmd::decodeReplyTo(f, r)) return true;
+    return false;
+  };
+  bool up = false;
+  for (int i = 0; i < 100 && !up; ++i) up = ask(*host, 25);  // sim_motors joins when it has loaded its YAML
+  ASSERT_TRUE(up) << "sim_motors does not answer";
+  for (int id = 1; id <= 25; ++id) EXPECT_EQ(ask(*host, id), id != 7) << "motor " << id;
+
+  auto tcp = connect("socketcand://127.0.0.1:" + std::to_string(port) + "/can0");
+  ASSERT_TRUE(tcp) << "no socketcand endpoint on port " << port;
+  EXPECT_TRUE(ask(*tcp, 3));
+
+  EXPECT_EQ(motors.terminate(), 0);
+  EXPECT_EQ(bus.terminate(), 0);
+}
