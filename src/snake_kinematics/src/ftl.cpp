@@ -167,7 +167,8 @@ FtlResult FtlSolver::place(const CubicBSpline& spine, const DofVector& x, int nu
 }
 
 FtlResult FtlSolver::advance(const CubicBSpline& spine, const DofVector& x, double distance, int num_segments,
-                             const FtlNodes* guess) const {
+                             const FtlNodes* guess, double tip_tolerance) const {
+  tip_tolerance = std::max(tip_tolerance, options_.tip_tolerance);
   FtlResult result;
   if (!validInput(x, num_segments, &result) || !std::isfinite(distance)) {
     result.status = FtlStatus::kInvalidInput;
@@ -176,14 +177,14 @@ FtlResult FtlSolver::advance(const CubicBSpline& spine, const DofVector& x, doub
   FtlNodes nodes = (guess && guess->count >= num_segments) ? *guess : projectNodes(spine, x, num_segments);
   result.nodes = nodes;
   const double u_tip0 = nodes.u[num_segments - 1];
-  const double room = distance >= 0 ? spine.arcLength(u_tip0, spine.maxParameter())
-                                    : spine.arcLength(spine.minParameter(), u_tip0);
-  if (std::abs(distance) > room + options_.tip_tolerance) {
+  const double s_tip0 = spine.arcLength(spine.minParameter(), u_tip0);
+  const double room = distance >= 0 ? spine.length() - s_tip0 : s_tip0;
+  if (std::abs(distance) > room + tip_tolerance) {
     result.status = FtlStatus::kSpineEnd;
     result.tip_error = distance;
     return result;
   }
-  const double u_target = spine.advance(u_tip0, distance);
+  const double u_target = spine.parameterAtArcLength(s_tip0 + distance);
   Eigen::Vector3d d[2];
   spine.derivatives(u_tip0, 1, d);
   const double inv_speed = 1.0 / std::max(d[1].norm(), 1e-9);
@@ -193,7 +194,7 @@ FtlResult FtlSolver::advance(const CubicBSpline& spine, const DofVector& x, doub
   double err = distance;
   DofVector current = x;
   result.tip_error = err;
-  if (std::abs(err) <= options_.tip_tolerance) {
+  if (std::abs(err) <= tip_tolerance) {
     result.status = FtlStatus::kSuccess;
     return result;
   }
@@ -219,7 +220,7 @@ FtlResult FtlSolver::advance(const CubicBSpline& spine, const DofVector& x, doub
     result.max_node_residual = pass.max_node_residual;
     err = spine.arcLength(nodes.u[num_segments - 1], u_target);
     result.tip_error = err;
-    if (std::abs(err) <= options_.tip_tolerance) {
+    if (std::abs(err) <= tip_tolerance) {
       result.status = FtlStatus::kSuccess;
       return result;
     }

@@ -26,11 +26,21 @@ void HybridIkOptions::validate() const {
   if (!(std::isfinite(virtual_weight) && virtual_weight > 0.0)) {
     throw IkOptionsError("HybridIkOptions.virtual_weight must be > 0");
   }
+  if (!(std::isfinite(slide_tolerance_ratio) && slide_tolerance_ratio >= 0.0 && slide_tolerance_ratio < 1.0)) {
+    throw IkOptionsError("HybridIkOptions.slide_tolerance_ratio must be in [0, 1)");
+  }
+}
+
+DifferentialIkOptions HybridIkOptions::defaultIk() {
+  DifferentialIkOptions o;
+  o.singularity_threshold = 0.05;
+  o.max_damping = 0.05;
+  return o;
 }
 
 HybridIkOptions HybridIkOptions::withModelWeights(const ArmModel& model) {
   HybridIkOptions o;
-  o.ik = DifferentialIkOptions::withModelWeights(model);
+  o.ik.joint_weights = model.defaultWeights().tail<kNumJoints>();
   return o;
 }
 
@@ -159,7 +169,9 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
       moved.tail(kNumJoints - m) = (x + alpha * step).tail(kNumJoints - m).cwiseMax(lower.tail(kNumJoints - m))
                                        .cwiseMin(upper.tail(kNumJoints - m));
       // Algorithm 4 line 17: the spine part slides by W_v ds along the spine (FTL moves the feed and joints 1 ... m).
-      const FtlResult slid = ftl_.advance(spine, moved, alpha * step[kFeedIndex], ns, &nodes);
+      const double slide = alpha * step[kFeedIndex];
+      const FtlResult slid =
+          ftl_.advance(spine, moved, slide, ns, &nodes, options_.slide_tolerance_ratio * std::abs(slide));
       if (slid.status == FtlStatus::kSpineEnd || slid.status == FtlStatus::kInvalidInput) {
         x_new = moved;  // cannot slide further this way: keep the spine part, move the rest
         nodes_new = nodes;

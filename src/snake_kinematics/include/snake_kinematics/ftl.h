@@ -115,9 +115,11 @@ class FtlSolver {
    * @param distance signed arc length, m
    * @param num_segments 1 ... 8
    * @param guess optional node parameters of @p x on the spine (nullptr: found by projection)
+   * @param tip_tolerance tip displacement error accepted for this motion, m; never below options().tip_tolerance
+   *        (0: the option).  The nodes are on the spine within intersection_tolerance whatever this is.
    */
   FtlResult advance(const CubicBSpline& spine, const DofVector& x, double distance, int num_segments = kNumSegments,
-                    const FtlNodes* guess = nullptr) const;
+                    const FtlNodes* guess = nullptr, double tip_tolerance = 0.0) const;
 
   /**
    * @brief The reachable surface of segment @p s with the joints before it as in @p frames.

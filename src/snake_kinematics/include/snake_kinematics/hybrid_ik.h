@@ -34,12 +34,24 @@ namespace snake_kinematics {
 /// @brief Parameters of Algorithm 4.
 struct HybridIkOptions {
   /// Tolerances, step limits, damping, limit ramps, iteration/time budget and the weights of joints m+1 ... 16
-  /// (joint_weights; feed_weight is not used: the feed follows the spine).
-  DifferentialIkOptions ik;
+  /// (joint_weights; feed_weight is not used: the feed follows the spine).  Defaults: defaultIk().
+  DifferentialIkOptions ik = defaultIk();
   FtlOptions ftl;               ///< Algorithm 3 parameters used for the spine part
   int spine_joints = 8;         ///< m: joints 1 ... m follow the spine (even, 2 ... 14); the real arm uses 8
   double virtual_weight = 75.0; ///< W_v of the virtual joint (the real arm uses 75)
+  /// Inexact slides: an iteration's FTL motion of W_v ds may miss by slide_tolerance_ratio |W_v ds| (never less
+  /// than ftl.tip_tolerance).  The next iteration corrects the miss from the true pose; the spine part stays on the
+  /// spine within ftl.intersection_tolerance regardless.  0 = always ftl.tip_tolerance (the thesis).
+  double slide_tolerance_ratio = 0.1;
 
+  /**
+   * @brief The differential defaults with singularity_threshold = max_damping = 0.05 (instead of 0.15).
+   *
+   * The reduced Jacobian has 17 - m columns, so its smallest singular value is lower than the full arm's at equally
+   * good configurations; with 0.15 nearly every step was damped (measured on 500 reachable targets from the straight
+   * arm: 15.8 iterations on average against 6.2 with 0.05, same success).
+   */
+  static DifferentialIkOptions defaultIk();
   /// @brief Throws IkOptionsError (or FtlError) naming the first invalid field.
   void validate() const;
   /// @brief Defaults with the joint weights of @p model (arm.yaml).
