@@ -2,6 +2,8 @@
 
 #include <snake_can/sim_protocol.h>
 
+#include "bus_common.h"
+
 #include <fcntl.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -17,24 +19,6 @@ namespace snake_can {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/** Waits for @p events on @p fd until @p deadline; false on timeout. */
-bool waitFd(int fd, short events, Clock::time_point deadline) {
-  for (;;) {
-    const auto left = deadline - Clock::now();
-    if (left <= Clock::duration::zero()) return false;
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
-    struct timespec ts {
-      static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)
-    };
-    struct pollfd p {
-      fd, events, 0
-    };
-    const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r > 0) return true;
-    if (r < 0 && errno != EINTR) throwSystemError(CanStatus::kIoError, "poll", errno);
-  }
-}
 
 CanStatus statusOfErrno(int err) {
   switch (err) {
@@ -78,7 +62,7 @@ void FrameSocketBus::write(const Frame& frame) {
     const int err = errno;
     if (err == EINTR) continue;
     if (err == EAGAIN) {
-      if (!waitFd(fd_, POLLOUT, deadline))
+      if (!detail::waitFd(fd_, POLLOUT, deadline))
         throw CanError(CanStatus::kTimeout, "no transmit queue space on " + uri_ + " in time");
       continue;
     }
@@ -98,11 +82,8 @@ CanStatus FrameSocketBus::read(Frame& frame, std::chrono::nanoseconds timeout) {
     const ssize_t n = ::recv(fd_, &frame, sizeof frame, MSG_DONTWAIT);
     if (n == static_cast<ssize_t>(sizeof frame)) {
       if (isErrorFrame(frame)) {
-        const ErrorFrameInfo info = decodeErrorFrame(frame);
-        if (info.bus_off) bus_off_ = true;
-        if (info.restarted) bus_off_ = false;
-        if (info.bus_off) return CanStatus::kBusOff;
-        if (info.classes & error_mask_.load()) return CanStatus::kErrorFrame;
+        const CanStatus s = detail::classifyErrorFrame(frame, bus_off_, error_mask_.load());
+        if (s != CanStatus::kOk) return s;
         continue;
       }
       if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kProtocolError, "DLC above 8 received on " + uri_);
@@ -117,7 +98,7 @@ CanStatus FrameSocketBus::read(Frame& frame, std::chrono::nanoseconds timeout) {
     const int err = errno;
     if (err == EINTR) continue;
     if (err != EAGAIN) throwSystemError(statusOfErrno(err), "recv on " + uri_, err);
-    if (timeout <= std::chrono::nanoseconds::zero() || !waitFd(fd_, POLLIN, deadline)) return CanStatus::kTimeout;
+    if (timeout <= std::chrono::nanoseconds::zero() || !detail::waitFd(fd_, POLLIN, deadline)) return CanStatus::kTimeout;
   }
 }
 

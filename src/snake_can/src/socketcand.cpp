@@ -1,5 +1,7 @@
 #include <snake_can/socketcand.h>
 
+#include "bus_common.h"
+
 #include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -207,19 +209,6 @@ socketcand::Message SocketcandBus::expect(const std::string& command, std::chron
 
 bool SocketcandBus::fill(Clock::time_point deadline) {
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now()).count();
-    struct timespec ts {
-      static_cast<time_t>(left > 0 ? left / 1000000000 : 0), static_cast<long>(left > 0 ? left % 1000000000 : 0)
-    };
-    struct pollfd p {
-      fd_, POLLIN, 0
-    };
-    const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r < 0) {
-      if (errno == EINTR) continue;
-      throwSystemError(CanStatus::kIoError, "poll " + uri_, errno);
-    }
-    if (r == 0) return false;
     char buf[4096];
     const ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
     if (n > 0) {
@@ -227,8 +216,10 @@ bool SocketcandBus::fill(Clock::time_point deadline) {
       return true;
     }
     if (n == 0) throw CanError(CanStatus::kClosed, "socketcand server closed " + uri_);
-    if (errno == EAGAIN || errno == EINTR) continue;
-    throwSystemError(errno == ECONNRESET ? CanStatus::kClosed : CanStatus::kIoError, "recv " + uri_, errno);
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN)
+      throwSystemError(errno == ECONNRESET ? CanStatus::kClosed : CanStatus::kIoError, "recv " + uri_, errno);
+    if (!detail::waitFd(fd_, POLLIN, deadline)) return false;
   }
 }
 
@@ -244,15 +235,8 @@ void SocketcandBus::sendAll(const std::string& text) {
     }
     if (errno == EINTR) continue;
     if (errno == EAGAIN) {
-      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now()).count();
-      if (left <= 0) throw CanError(CanStatus::kTimeout, "socketcand connection " + uri_ + " does not drain");
-      struct timespec ts {
-        static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)
-      };
-      struct pollfd p {
-        fd_, POLLOUT, 0
-      };
-      ::ppoll(&p, 1, &ts, nullptr);
+      if (!detail::waitFd(fd_, POLLOUT, deadline))
+        throw CanError(CanStatus::kTimeout, "socketcand connection " + uri_ + " does not drain");
       continue;
     }
     throwSystemError(errno == EPIPE || errno == ECONNRESET ? CanStatus::kClosed : CanStatus::kIoError,
@@ -278,11 +262,8 @@ CanStatus SocketcandBus::read(Frame& frame, std::chrono::nanoseconds timeout) {
       if (m->command != "frame") continue;  // e.g. an < echo > answer: nothing for the reader
       frame = socketcand::parseFrame(*m, false);
       if (isErrorFrame(frame)) {
-        const ErrorFrameInfo info = decodeErrorFrame(frame);
-        if (info.bus_off) bus_off_ = true;
-        if (info.restarted) bus_off_ = false;
-        if (info.bus_off) return CanStatus::kBusOff;
-        if (info.classes & error_mask_.load()) return CanStatus::kErrorFrame;
+        const CanStatus s = detail::classifyErrorFrame(frame, bus_off_, error_mask_.load());
+        if (s != CanStatus::kOk) return s;
         continue;
       }
       std::lock_guard<std::mutex> lock(filter_mutex_);
