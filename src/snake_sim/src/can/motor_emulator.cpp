@@ -4,7 +4,6 @@
 #include <snake_can/rmd.h>
 
 #include <poll.h>
-#include <sys/eventfd.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -49,8 +48,7 @@ struct Outgoing {
 struct MotorEmulator::Impl {
   EmulatorOptions options;
   std::unique_ptr<snake_can::CanBus> bus;
-  int wake_fd = -1;
-  std::atomic<bool> running{false};
+  LoopRunner* runner = nullptr;
   mutable std::mutex mutex;
   mutable std::map<int, Motor> motors;
   BrakeBank brakes;
@@ -64,9 +62,6 @@ struct MotorEmulator::Impl {
   EmulatorStats stats;
 
   explicit Impl(EmulatorOptions o) : options(std::move(o)), brakes(options.brakes), rng(options.seed) {}
-  ~Impl() {
-    if (wake_fd >= 0) ::close(wake_fd);
-  }
 
   double now() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -266,8 +261,8 @@ struct MotorEmulator::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       next = service(now());
     }
-    while (running.load()) {
-      struct pollfd fds[2] = {{bus->fd(), POLLIN, 0}, {wake_fd, POLLIN, 0}};
+    while (runner->running()) {
+      struct pollfd fds[2] = {{bus->fd(), POLLIN, 0}, {runner->wakeFd(), POLLIN, 0}};
       struct timespec ts;
       struct timespec* timeout = nullptr;
       if (next >= 0) {
@@ -278,10 +273,7 @@ struct MotorEmulator::Impl {
       }
       const int r = ::ppoll(fds, 2, timeout, nullptr);
       if (r < 0 && errno != EINTR) throw CanError(CanStatus::kIoError, "emulator poll failed");
-      if (r > 0 && (fds[1].revents & POLLIN)) {
-        uint64_t v;
-        (void)!::read(wake_fd, &v, sizeof v);
-      }
+      if (r > 0 && (fds[1].revents & POLLIN)) runner->drain();
       std::lock_guard<std::mutex> lock(mutex);
       if (r > 0 && (fds[0].revents & (POLLIN | POLLERR | POLLHUP))) {
         Frame f;
@@ -308,28 +300,20 @@ MotorEmulator::MotorEmulator(EmulatorOptions options, std::unique_ptr<snake_can:
   for (int id : d.options.faults.encoder_error_motors) d.motor(id).model.setEncoderFault(true);
   d.bus_off_at = d.options.faults.bus_off_at;
   d.bus = bus ? std::move(bus) : snake_can::openCanBus(d.options.bus_uri);
-  d.wake_fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-  if (d.wake_fd < 0) snake_can::throwSystemError(CanStatus::kIoError, "eventfd", errno);
+  d.runner = &runner_;
 }
 
 MotorEmulator::~MotorEmulator() { stop(); }
 
 void MotorEmulator::run() {
-  impl_->running = true;
-  impl_->loop();
+  runner_.run([this] { impl_->loop(); });
 }
 
 void MotorEmulator::start() {
-  impl_->running = true;
-  thread_ = std::thread([this] { impl_->loop(); });
+  runner_.start([this] { impl_->loop(); });
 }
 
-void MotorEmulator::stop() {
-  impl_->running = false;
-  const uint64_t one = 1;
-  (void)!::write(impl_->wake_fd, &one, sizeof one);
-  if (thread_.joinable()) thread_.join();
-}
+void MotorEmulator::stop() { runner_.stop(); }
 
 MotorSnapshot MotorEmulator::motor(int id) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -413,8 +397,7 @@ void MotorEmulator::injectBusOff(double duration_s) {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->startBusOff(impl_->now(), duration_s);
   }
-  const uint64_t one = 1;
-  (void)!::write(impl_->wake_fd, &one, sizeof one);  // the loop must wake for the restart
+  runner_.wake();  // the loop must wake for the restart
 }
 
 void MotorEmulator::powerCycle(int id) {

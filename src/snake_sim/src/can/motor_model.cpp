@@ -94,7 +94,9 @@ void MotorModel::step(double dt, bool brake_holding) {
     double v_end = v_new;
     if (mode_ == MotorMode::kPosition || mode_ == MotorMode::kStopped) {
       const double d = target_ - position_;
-      if ((target_ - p_new) * d <= 0.0 || (std::fabs(target_ - p_new) < 1e-9 && std::fabs(v_new) < a * dt)) {
+      // Arrived (or would cross the target): the last sliver is less than one step of acceleration from rest.
+      if ((target_ - p_new) * d <= 0.0 ||
+          (std::fabs(target_ - p_new) <= 0.5 * a * dt * dt && std::fabs(v_new) <= a * dt)) {
         p_new = target_;
         v_end = 0.0;
       }

@@ -7,6 +7,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <atomic>
 #include <functional>
 #include <thread>
 
@@ -14,21 +15,36 @@ namespace snake_sim {
 namespace can {
 
 /**
- * @brief Blocks SIGINT and SIGTERM in every thread started afterwards and returns a detached thread that
- *        calls @p on_signal once either arrives. Call before starting any other thread.
+ * @brief While alive, SIGINT and SIGTERM call @p on_signal (from a thread of its own) instead of killing the
+ *        process. Construct it before starting other threads (they inherit the blocked mask) and destroy it
+ *        before what @p on_signal refers to: the destructor joins its thread.
  */
-inline void onTerminationSignal(std::function<void()> on_signal) {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  std::thread([set, on_signal]() {
-    int sig = 0;
-    sigwait(&set, &sig);
-    on_signal();
-  }).detach();
-}
+class TerminationSignals {
+ public:
+  explicit TerminationSignals(std::function<void()> on_signal) {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+    thread_ = std::thread([this, on_signal = std::move(on_signal)] {
+      int sig = 0;
+      sigwait(&set_, &sig);
+      if (!done_) on_signal();
+    });
+  }
+  ~TerminationSignals() {
+    done_ = true;
+    pthread_kill(thread_.native_handle(), SIGTERM);  // ends its sigwait if no signal came
+    thread_.join();
+  }
+  TerminationSignals(const TerminationSignals&) = delete;
+  TerminationSignals& operator=(const TerminationSignals&) = delete;
+
+ private:
+  sigset_t set_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 }  // namespace can
 }  // namespace snake_sim

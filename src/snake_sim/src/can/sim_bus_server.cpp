@@ -11,7 +11,6 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
-#include <sys/eventfd.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -77,8 +76,7 @@ struct SimBusServer::Impl {
   SimBusOptions options;
   int unix_fd = -1;
   int tcp_fd = -1;
-  int wake_fd = -1;
-  std::atomic<bool> running{false};
+  LoopRunner* runner = nullptr;
   std::list<Endpoint> endpoints;
   std::vector<Pending> pending;
   bool in_flight = false;
@@ -94,7 +92,6 @@ struct SimBusServer::Impl {
     for (auto& e : endpoints) ::close(e.fd);
     if (unix_fd >= 0) ::close(unix_fd);
     if (tcp_fd >= 0) ::close(tcp_fd);
-    if (wake_fd >= 0) ::close(wake_fd);
   }
 
   void count(uint64_t SimBusStats::*field, uint64_t n = 1) {
@@ -330,10 +327,10 @@ struct SimBusServer::Impl {
     ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
     std::vector<struct pollfd> fds;
     std::vector<Endpoint*> owners;
-    while (running.load()) {
+    while (runner->running()) {
       fds.clear();
       owners.clear();
-      fds.push_back({wake_fd, POLLIN, 0});
+      fds.push_back({runner->wakeFd(), POLLIN, 0});
       fds.push_back({unix_fd, POLLIN, 0});
       if (tcp_fd >= 0) fds.push_back({tcp_fd, POLLIN, 0});
       const size_t first_endpoint = fds.size();
@@ -356,10 +353,7 @@ struct SimBusServer::Impl {
       if (r < 0 && errno != EINTR) throw CanError(CanStatus::kIoError, std::string("sim bus poll: ") + std::strerror(errno));
       const Clock::time_point now = Clock::now();
       if (r > 0) {
-        if (fds[0].revents & POLLIN) {
-          uint64_t v;
-          (void)!::read(wake_fd, &v, sizeof v);
-        }
+        if (fds[0].revents & POLLIN) runner->drain();
         if (fds[1].revents & POLLIN) accept(unix_fd, Endpoint::Kind::kSim);
         if (tcp_fd >= 0 && (fds[2].revents & POLLIN)) accept(tcp_fd, Endpoint::Kind::kSocketcand);
         for (size_t i = 0; i < owners.size(); ++i) {
@@ -427,8 +421,7 @@ SimBusServer::SimBusServer(SimBusOptions options) : options_(std::move(options))
     ::getsockname(impl_->tcp_fd, reinterpret_cast<struct sockaddr*>(&in), &in_len);
     socketcand_port_ = ntohs(in.sin_port);
   }
-  impl_->wake_fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-  if (impl_->wake_fd < 0) snake_can::throwSystemError(CanStatus::kIoError, "eventfd", errno);
+  impl_->runner = &runner_;
 }
 
 SimBusServer::~SimBusServer() {
@@ -437,21 +430,14 @@ SimBusServer::~SimBusServer() {
 }
 
 void SimBusServer::run() {
-  impl_->running = true;
-  impl_->loop();
+  runner_.run([this] { impl_->loop(); });
 }
 
 void SimBusServer::start() {
-  impl_->running = true;
-  thread_ = std::thread([this] { impl_->loop(); });
+  runner_.start([this] { impl_->loop(); });
 }
 
-void SimBusServer::stop() {
-  impl_->running = false;
-  const uint64_t one = 1;
-  (void)!::write(impl_->wake_fd, &one, sizeof one);
-  if (thread_.joinable()) thread_.join();
-}
+void SimBusServer::stop() { runner_.stop(); }
 
 SimBusStats SimBusServer::stats() const {
   std::lock_guard<std::mutex> lock(impl_->stats_mutex);

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   }
   try {
     snake_sim::can::SimBusServer server(options);
-    snake_sim::can::onTerminationSignal([&server] { server.stop(); });
+    snake_sim::can::TerminationSignals signals([&server] { server.stop(); });
     std::printf("sim_can_bus: serving %s at %.0f bit/s", server.uri().c_str(), options.bitrate);
     if (server.socketcandPort() != 0)
       std::printf(", socketcand on %s (port %u, channel %s)", options.socketcand_address.c_str(),

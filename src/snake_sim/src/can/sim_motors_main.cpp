@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       }
     }
     snake_sim::can::MotorEmulator emulator(o);
-    snake_sim::can::onTerminationSignal([&emulator] { emulator.stop(); });
+    snake_sim::can::TerminationSignals signals([&emulator] { emulator.stop(); });
     std::printf("sim_motors: %zu motors%s on %s\n", o.motor_ids.size(), o.brake_controller ? " + brakes" : "",
                 o.bus_uri.c_str());
     std::fflush(stdout);

@@ -43,7 +43,7 @@ class EmulatorTest : public ::testing::Test {
   }
   void TearDown() override {
     if (emulator_) emulator_->stop();
-    server_->stop();
+    if (server_) server_->stop();
   }
 
   /** Sends @p r and waits for its reply; an empty result when none comes in @p timeout. */
@@ -150,7 +150,9 @@ TEST_F(EmulatorTest, PositionMoveWithSpeedLimitTakesTheRightTime) {
   }
   EXPECT_NEAR(t_reached, 0.25, 0.03);
   EXPECT_NEAR(mid_speed, 100.0 * kDeg, 1.0 * kDeg);  // cruising at the limit (1 dps resolution)
-  EXPECT_NEAR(emulator_->motor(1).angle, 20.0 * kDeg, 1e-6);
+  std::this_thread::sleep_for(milliseconds(20));  // the last 0.005 deg take ~2 ms more
+  EXPECT_NEAR(emulator_->motor(1).angle, 20.0 * kDeg, 1e-9);
+  EXPECT_EQ(emulator_->motor(1).speed, 0.0);
 }
 
 TEST_F(EmulatorTest, EngagedBrakeHoldsAndTheMotorDrawsCurrent) {
@@ -276,6 +278,16 @@ TEST_F(EmulatorTest, BrakeSupplyFaultDropsEveryBrakeIn) {
   const auto s = brakes(0, 2);
   EXPECT_TRUE(s.supplyFault());
   EXPECT_EQ(s.holding_mask, brake::kAllBrakes);
+}
+
+TEST_F(EmulatorTest, ReportsTheBusGoingAway) {
+  startEmulator();
+  EXPECT_EQ(emulator_->failure(), "");
+  host_.reset();
+  server_.reset();  // the bus server exits: the emulator's loop ends with the reason
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (emulator_->failure().empty() && Clock::now() < until) std::this_thread::sleep_for(milliseconds(5));
+  EXPECT_NE(emulator_->failure().find("closed"), std::string::npos) << emulator_->failure();
 }
 
 TEST(EmulatorOptions, LoadsTheShippedYaml) {

@@ -2,12 +2,15 @@
 #include <snake_can/rmd.h>
 #include <snake_can/socketcand.h>
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <thread>
 
 extern char** environ;
@@ -52,6 +55,21 @@ class Child {
   pid_t pid_ = -1;
 };
 
+/** A TCP port on 127.0.0.1 that was free a moment ago (the kernel picks it). */
+int freePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  struct sockaddr_in a;
+  std::memset(&a, 0, sizeof a);
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (::bind(fd, reinterpret_cast<struct sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<struct sockaddr*>(&a), &len) != 0)
+    a.sin_port = 0;
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
 /** Retries @p open until it succeeds (the child needs a moment to bind its socket). */
 std::unique_ptr<CanBus> connect(const std::string& uri) {
   for (int i = 0; i < 200; ++i) {
@@ -69,8 +87,8 @@ std::unique_ptr<CanBus> connect(const std::string& uri) {
 TEST(SimPrograms, BusAndMotorsServeAHostOverSimAndSocketcand) {
   const std::string bin = SNAKE_SIM_BIN_DIR;
   const std::string socket = "@snake_sim_test_programs_" + std::to_string(::getpid());
-  // A fixed port would collide between parallel runs: derive one from the pid, inside the dynamic range.
-  const int port = 40000 + ::getpid() % 20000;
+  const int port = freePort();
+  ASSERT_NE(port, 0);
   Child bus({bin + "/sim_can_bus", "--socket", socket, "--bitrate", "1000000", "--socketcand",
              "127.0.0.1:" + std::to_string(port)});
   ASSERT_TRUE(bus.running());

@@ -15,10 +15,10 @@
 
 #include <snake_can/can_bus.h>
 #include <snake_sim/can/emulator_options.h>
+#include <snake_sim/can/loop_runner.h>
 #include <snake_sim/can/motor_model.h>
 
 #include <memory>
-#include <thread>
 
 namespace snake_sim {
 namespace can {
@@ -67,6 +67,8 @@ class MotorEmulator {
   void start();
   /** @brief Ends the loop (thread-safe) and joins the background thread. */
   void stop();
+  /** @brief Why a background loop ended early, e.g. the bus server went away ("" while it runs). */
+  std::string failure() const { return runner_.failure(); }
 
   /** @brief State of motor @p id now; throws std::out_of_range for an id not emulated. */
   MotorSnapshot motor(int id) const;
@@ -101,7 +103,7 @@ class MotorEmulator {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  std::thread thread_;
+  LoopRunner runner_;
 };
 
 }  // namespace can

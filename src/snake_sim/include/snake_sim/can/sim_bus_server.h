@@ -25,14 +25,12 @@
 #pragma once
 
 #include <snake_can/can_frame.h>
+#include <snake_sim/can/loop_runner.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 namespace snake_sim {
 namespace can {
@@ -79,6 +77,8 @@ class SimBusServer {
   void start();
   /** @brief Asks the loop to end (thread-safe) and joins the background thread if start() made one. */
   void stop();
+  /** @brief Why a background loop ended early ("" while it runs or after a clean stop). */
+  std::string failure() const { return runner_.failure(); }
 
   /** @brief The TCP port the socketcand endpoint listens on (0 when none). */
   uint16_t socketcandPort() const { return socketcand_port_; }
@@ -92,7 +92,7 @@ class SimBusServer {
   SimBusOptions options_;
   uint16_t socketcand_port_ = 0;
   std::unique_ptr<Impl> impl_;
-  std::thread thread_;
+  LoopRunner runner_;
 };
 
 }  // namespace can

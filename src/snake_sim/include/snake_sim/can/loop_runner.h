@@ -1,0 +1,54 @@
+/**
+ * @file loop_runner.h
+ * @brief Runs a poll-based event loop in the caller's thread or in a background thread, with the stop flag
+ *        and the eventfd that wakes the loop (shared by the bus server and the motor emulator).
+ */
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace snake_sim {
+namespace can {
+
+/** @brief Owner of one event loop's thread, stop flag and wake-up descriptor. */
+class LoopRunner {
+ public:
+  /** @brief Creates the eventfd; throws snake_can::CanError(kIoError) if it cannot. */
+  LoopRunner();
+  /** @brief Stops and joins the loop. */
+  ~LoopRunner();
+  LoopRunner(const LoopRunner&) = delete;
+  LoopRunner& operator=(const LoopRunner&) = delete;
+
+  /** @brief Runs @p loop in the calling thread; its exceptions propagate. */
+  void run(const std::function<void()>& loop);
+  /** @brief Runs @p loop in a background thread; an exception ends it and is kept in failure(). */
+  void start(std::function<void()> loop);
+  /** @brief Clears the flag, wakes the loop and joins the background thread (thread-safe). */
+  void stop();
+  /** @brief Makes the loop's poll() return. */
+  void wake();
+  /** @brief Consumes pending wake-ups (call when wakeFd() is readable). */
+  void drain();
+
+  /** @brief True until stop(). The loop polls on this between waits. */
+  bool running() const { return running_.load(); }
+  /** @brief Readable when wake() or stop() was called. */
+  int wakeFd() const { return wake_fd_; }
+  /** @brief What ended a background loop with an exception ("" if none). */
+  std::string failure() const;
+
+ private:
+  int wake_fd_ = -1;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  mutable std::mutex failure_mutex_;
+  std::string failure_;
+};
+
+}  // namespace can
+}  // namespace snake_sim
