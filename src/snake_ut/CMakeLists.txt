@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(snake_ut)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(catkin REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED fftw3 fftw3f)
+find_package(yaml-cpp REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES snake_ut_core
+  DEPENDS
+)
+
+# Portable optimisation only: the AVX2 kernel is chosen at run time (see src/tfm_kernel.cpp), never -march=native.
+set(SNAKE_UT_OPT_FLAGS -O3 -fno-math-errno)
+
+add_library(snake_ut_core
+  src/models.cpp
+  src/fmc.cpp
+  src/signal.cpp
+  src/ray_tracing.cpp
+  src/tfm.cpp
+  src/tfm_kernel.cpp
+  src/forward_model.cpp
+  src/image_analysis.cpp
+)
+target_include_directories(snake_ut_core PUBLIC include ${FFTW3_INCLUDE_DIRS})
+target_compile_options(snake_ut_core PRIVATE ${SNAKE_UT_OPT_FLAGS} -Wall -Wextra)
+target_link_libraries(snake_ut_core PUBLIC ${FFTW3_LIBRARIES} yaml-cpp Threads::Threads)
+
+add_executable(bench_tfm bench/bench_tfm.cpp)
+target_compile_options(bench_tfm PRIVATE ${SNAKE_UT_OPT_FLAGS})
+target_link_libraries(bench_tfm snake_ut_core)
+set_target_properties(bench_tfm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS snake_ut_core bench_tfm
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  set(SNAKE_UT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../config)
+  foreach(t test_models test_signal test_tfm)
+    catkin_add_gtest(${t} test/${t}.cpp)
+    if(TARGET ${t})
+      target_link_libraries(${t} snake_ut_core ${GTEST_MAIN_LIBRARIES})
+      target_compile_options(${t} PRIVATE -O2)
+      target_compile_definitions(${t} PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}")
+    endif()
+  endforeach()
+endif()

@@ -1,0 +1,186 @@
+// TFM benchmark: 64-element FMC (2,048 samples) into a 1,024 x 512 grid.
+// Usage: bench_tfm --out bench/results/tfm.json [--frames N] [--threads N] [--nx N] [--nz N]
+//                  [--naive-pixels N] [--setup contact|wedge]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "snake_ut/forward_model.h"
+#include "snake_ut/tfm.h"
+
+using namespace snake_ut;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void usage() {
+  std::cerr << "usage: bench_tfm --out FILE [--frames N] [--threads N] [--nx N] [--nz N] [--naive-pixels N]"
+               " [--setup contact|wedge] [--tile N] [--matrix half|full]\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out, setup_name = "contact", matrix = "half";
+  int frames = 5, threads = 0, nx = 1024, nz = 512, naive_pixels = 512, tile = 1024;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        usage();
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--out") out = next();
+    else if (a == "--frames") frames = std::stoi(next());
+    else if (a == "--threads") threads = std::stoi(next());
+    else if (a == "--nx") nx = std::stoi(next());
+    else if (a == "--nz") nz = std::stoi(next());
+    else if (a == "--naive-pixels") naive_pixels = std::stoi(next());
+    else if (a == "--setup") setup_name = next();
+    else if (a == "--tile") tile = std::stoi(next());
+    else if (a == "--matrix") matrix = next();
+    else {
+      usage();
+      return 2;
+    }
+  }
+  if (out.empty() || frames < 1 || naive_pixels < 1) {
+    usage();
+    return 2;
+  }
+  try {
+    AcousticSetup setup;  // 5L64 on steel
+    if (setup_name == "wedge") {
+      setup.couplant.type = CouplingType::kWedge;
+      setup.couplant.velocity = 2330.0;
+      setup.couplant.angle = 10.0 * M_PI / 180.0;
+      setup.couplant.height = 0.008;
+      setup.couplant.x_offset = std::nan("");
+    } else if (setup_name != "contact") {
+      usage();
+      return 2;
+    }
+    ForwardModelOptions fm;  // 60 MHz, 2,048 samples, 12 bit
+    fm.noise_rms = 2e-3;
+    fm.gain_db = 12.0;
+    const std::vector<Defect> defects = {
+        {DefectType::kSideDrilledHole, {0.0, 0.020}, 1e-3, 1e-3, 1.0},
+        {DefectType::kSideDrilledHole, {-0.008, 0.012}, 1e-3, 1e-3, 1.0},
+        {DefectType::kSideDrilledHole, {0.010, 0.030}, 2e-3, 1e-3, 1.0},
+    };
+    const FmcData fmc = FmcSimulator(setup, fm).simulate(defects);
+
+    TfmOptions opt;
+    opt.grid.nx = nx;
+    opt.grid.nz = nz;
+    opt.grid.x_min = -0.0192;
+    opt.grid.x_max = 0.0192;
+    opt.grid.z_min = 0.002;
+    opt.grid.z_max = 0.040;
+    opt.threads = threads;
+    opt.tile_pixels = tile;
+    opt.matrix = matrix == "full" ? MatrixMode::kFull : MatrixMode::kHalf;
+    TfmEngine engine(opt);
+
+    const double t_build0 = now();
+    TfmImage image = engine.form(fmc, setup);  // builds and caches the delay table
+    const double first_frame = now() - t_build0;
+    const double table_s = engine.lastTimings().delay_table;
+    double total = 0.0, pre = 0.0, sum = 0.0;
+    for (int f = 0; f < frames; ++f) {
+      const double t0 = now();
+      image = engine.form(fmc, setup);
+      total += now() - t0;
+      pre += engine.lastTimings().preprocess;
+      sum += engine.lastTimings().sum;
+    }
+    const double fps = frames / total;
+
+    // Reference on an evenly spaced subset of pixels plus a patch around the first hole, scaled to the grid.
+    std::vector<std::size_t> subset;
+    const std::size_t n_pix = opt.grid.pixels();
+    const int patch = 8;
+    const int cx = static_cast<int>(std::lround((0.0 - opt.grid.x_min) / opt.grid.dx()));
+    const int cz = static_cast<int>(std::lround((0.0195 - opt.grid.z_min) / opt.grid.dz()));
+    for (int dz = -patch / 2; dz < patch / 2; ++dz)
+      for (int dx = -patch / 2; dx < patch / 2; ++dx) {
+        const int ix = cx + dx, iz = cz + dz;
+        if (ix >= 0 && ix < opt.grid.nx && iz >= 0 && iz < opt.grid.nz)
+          subset.push_back(static_cast<std::size_t>(iz) * opt.grid.nx + ix);
+      }
+    const std::size_t spread = static_cast<std::size_t>(naive_pixels) > subset.size() ? naive_pixels - subset.size() : 1;
+    for (std::size_t k = 0; k < spread; ++k) subset.push_back((k * n_pix) / spread + (k * 7919) % 97);
+    for (auto& p : subset) p = std::min(p, n_pix - 1);
+    std::sort(subset.begin(), subset.end());
+    subset.erase(std::unique(subset.begin(), subset.end()), subset.end());
+    const double tn0 = now();
+    const TfmImage ref = naiveTfm(fmc, setup, opt.grid, opt.band_pass, subset);
+    const double naive_s = now() - tn0;
+    const double naive_frame_s = naive_s * static_cast<double>(n_pix) / subset.size();
+    double ref_max = 0.0, err = 0.0;
+    for (std::size_t p : subset) ref_max = std::max(ref_max, static_cast<double>(ref.amplitude[p]));
+    for (std::size_t p : subset)
+      err = std::max(err, std::fabs(static_cast<double>(image.amplitude[p]) - ref.amplitude[p]));
+    const double max_rel_err = ref_max > 0 ? err / ref_max : 0.0;
+
+    const int E = setup.probe.elements;
+    const double pairs = opt.matrix == MatrixMode::kHalf ? E * (E + 1) / 2.0 : double(E) * E;
+    char buf[4096];
+    std::snprintf(buf, sizeof buf,
+                  "{\n"
+                  "  \"fps\": %.3f,\n"
+                  "  \"threads\": %d,\n"
+                  "  \"fps_naive\": %.6f,\n"
+                  "  \"naive_pixels_timed\": %zu,\n"
+                  "  \"naive_note\": \"reference (double precision, full matrix, delays traced per pixel) timed on"
+                  " naive_pixels_timed pixels and scaled to the full grid\",\n"
+                  "  \"pixels\": %zu,\n"
+                  "  \"nx\": %d,\n"
+                  "  \"nz\": %d,\n"
+                  "  \"elements\": %d,\n"
+                  "  \"samples\": %d,\n"
+                  "  \"setup\": \"%s\",\n"
+                  "  \"matrix\": \"%s\",\n"
+                  "  \"kernel\": \"%s\",\n"
+                  "  \"tile_pixels\": %d,\n"
+                  "  \"max_rel_err\": %.3e,\n"
+                  "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude\",\n"
+                  "  \"pair_sums_per_s\": %.4e,\n"
+                  "  \"frame_s\": %.4f,\n"
+                  "  \"preprocess_s\": %.4f,\n"
+                  "  \"sum_s\": %.4f,\n"
+                  "  \"delay_table_s\": %.3f,\n"
+                  "  \"first_frame_s\": %.3f,\n"
+                  "  \"frames_timed\": %d,\n"
+                  "  \"hardware_threads\": %u\n"
+                  "}\n",
+                  fps, engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
+                  fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
+                  opt.tile_pixels, max_rel_err, pairs * n_pix * fps, total / frames, pre / frames, sum / frames,
+                  table_s, first_frame, frames, std::thread::hardware_concurrency());
+    std::ofstream f(out);
+    if (!f) {
+      std::cerr << "bench_tfm: cannot write " << out << "\n";
+      return 1;
+    }
+    f << buf;
+    std::cout << buf;
+  } catch (const std::exception& e) {
+    std::cerr << "bench_tfm: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

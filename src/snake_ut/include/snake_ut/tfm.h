@@ -1,0 +1,156 @@
+/**
+ * @file tfm.h
+ * @brief Total focusing method: I(r) = |sum_i sum_j h_ij(tau_i(r) + tau_j(r))| with h the analytic signal.
+ *
+ * TfmEngine is the fast CPU engine (float32, fixed-point delay tables cached per setup, reciprocity,
+ * pixel tiles x transmitters cache blocking, a std::thread pool). naiveTfm() is the straightforward
+ * double-precision reference the engine is tested against.
+ */
+#pragma once
+
+#include <atomic>
+#include <complex>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "snake_ut/fmc.h"
+#include "snake_ut/models.h"
+#include "snake_ut/signal.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace snake_ut {
+
+/** @brief Rectangular image grid in the part: nx columns from x_min to x_max, nz rows from z_min to z_max. */
+struct ImagingGrid {
+  double x_min = -0.019;  ///< m, first column centre
+  double x_max = 0.019;   ///< m, last column centre
+  double z_min = 0.002;   ///< m, first row centre
+  double z_max = 0.042;   ///< m, last row centre
+  int nx = 191;           ///< columns (>= 1)
+  int nz = 201;           ///< rows (>= 1)
+
+  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  void validate(const std::string& prefix = "grid") const;
+  /** @brief Column spacing (m); 0 for one column. */
+  double dx() const { return nx > 1 ? (x_max - x_min) / (nx - 1) : 0.0; }
+  /** @brief Row spacing (m); 0 for one row. */
+  double dz() const { return nz > 1 ? (z_max - z_min) / (nz - 1) : 0.0; }
+  /** @brief x of column ix. @param ix column */
+  double x(int ix) const { return x_min + ix * dx(); }
+  /** @brief z of row iz. @param iz row */
+  double z(int iz) const { return z_min + iz * dz(); }
+  /** @brief Number of pixels. */
+  std::size_t pixels() const { return static_cast<std::size_t>(nx) * nz; }
+  /** @brief Grid of nx x nz pixels centred on (xc, zc) with spacing d. @param xc @param zc @param d m
+   *  @param nx columns @param nz rows */
+  static ImagingGrid centred(double xc, double zc, double d, int nx, int nz);
+};
+
+/** @brief Full matrix: all N^2 A-scans; half: h_ij + h_ji summed once (same image for FMC, half the work). */
+enum class MatrixMode { kFull, kHalf };
+
+/** @brief Engine options. */
+struct TfmOptions {
+  ImagingGrid grid;                      ///< pixels
+  MatrixMode matrix = MatrixMode::kHalf; ///< reciprocity
+  int threads = 0;                       ///< worker threads, 0: hardware concurrency
+  int tile_pixels = 1024;                ///< pixels per cache tile (multiple of 8)
+  bool portable_kernel = false;          ///< true: always the generic C++ inner loop (tests, comparisons)
+  BandPassOptions band_pass;             ///< applied with the analytic transform
+
+  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  void validate(const std::string& prefix = "tfm") const;
+};
+
+/** @brief Everything config/tfm.yaml describes: engine options and the acoustic setup without the probe. */
+struct TfmConfig {
+  TfmOptions tfm;       ///< `tfm:` map
+  AcousticSetup setup;  ///< `couplant:`, `front_surface:`, `specimen:`, `wave_mode` (probe from its own file)
+};
+
+/** @brief Loads TfmOptions from the YAML map `node`. @param node map @param prefix key prefix for errors */
+TfmOptions loadTfmOptions(const YAML::Node& node, const std::string& prefix = "tfm");
+/** @brief Loads an ImagingGrid from a YAML map. @param node map @param prefix key prefix for errors */
+ImagingGrid loadImagingGrid(const YAML::Node& node, const std::string& prefix = "tfm.grid");
+/**
+ * @brief Loads config/tfm.yaml style files and a probe file into one validated TfmConfig.
+ * @param tfm_path file with `tfm:`, `couplant:`, `front_surface:`, `specimen:` @param probe_path probe file
+ */
+TfmConfig loadTfmConfigFiles(const std::string& tfm_path, const std::string& probe_path);
+
+/** @brief A TFM amplitude image, row-major: value(ix, iz) = amplitude[iz * nx + ix]. */
+struct TfmImage {
+  ImagingGrid grid;              ///< where the pixels are
+  std::vector<float> amplitude;  ///< |sum| per pixel
+
+  /** @brief Amplitude at column ix, row iz. */
+  float at(int ix, int iz) const { return amplitude[static_cast<std::size_t>(iz) * grid.nx + ix]; }
+};
+
+/** @brief Per-frame timings of the last TfmEngine::form call (s). */
+struct TfmTimings {
+  double delay_table = 0.0;  ///< 0 when the cached table was reused
+  double preprocess = 0.0;   ///< symmetrise + band-pass + analytic signal
+  double sum = 0.0;          ///< delay-and-sum kernel
+};
+
+/**
+ * @brief Fast multi-threaded CPU TFM engine.
+ *
+ * Delays tau_e(r) * fs are kept per element and pixel as 16.16 fixed-point integers in tile-major order;
+ * the table is rebuilt only when the setup, grid, sampling rate, start time or A-scan length changes.
+ * The analytic A-scans are zero-padded so that every delay sum of the grid indexes valid memory, which
+ * keeps the inner loop free of branches. Linear interpolation between the two neighbouring samples.
+ */
+class TfmEngine {
+ public:
+  /** @brief Validates options (ConfigError) and starts no threads yet. @param options engine options */
+  explicit TfmEngine(const TfmOptions& options);
+  ~TfmEngine();
+
+  /**
+   * @brief Forms the image of one frame. Throws DataError when the FMC does not match the probe.
+   * @param fmc N x N FMC frame @param setup acoustic setup (validated)
+   */
+  TfmImage form(const FmcData& fmc, const AcousticSetup& setup);
+
+  /** @brief Options in force. */
+  const TfmOptions& options() const { return options_; }
+  /** @brief Worker threads used. */
+  int threads() const { return threads_; }
+  /** @brief How many times the delay table has been (re)built. */
+  int delayTableBuilds() const { return builds_; }
+  /** @brief Timings of the last form() call. */
+  const TfmTimings& lastTimings() const { return timings_; }
+  /** @brief Inner loop in use: "avx2-fma" (chosen at run time when the CPU has it) or "generic". */
+  std::string kernelName() const;
+
+ private:
+  struct Cache;
+  void buildDelays(const AcousticSetup& setup, const FmcData& fmc);
+  void preprocess(const FmcData& fmc);
+  template <typename F>
+  void parallelFor(int count, F&& body);
+
+  TfmOptions options_;
+  int threads_;
+  int builds_ = 0;
+  TfmTimings timings_;
+  std::unique_ptr<Cache> cache_;
+};
+
+/**
+ * @brief Straightforward double-precision reference TFM: full matrix, delays traced per pixel and element,
+ *        linear interpolation (zero outside the record).
+ * @param fmc frame @param setup acoustic setup @param grid pixels @param band_pass same filter as the engine
+ * @param pixel_subset if non-empty, only these flat pixel indices are computed (others are 0)
+ */
+TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const ImagingGrid& grid,
+                  const BandPassOptions& band_pass, const std::vector<std::size_t>& pixel_subset = {});
+
+}  // namespace snake_ut

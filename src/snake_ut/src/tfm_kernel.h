@@ -1,0 +1,29 @@
+// Internal: the delay-and-sum inner kernel of TfmEngine, with run-time dispatch between implementations.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace snake_ut {
+namespace detail {
+
+struct KernelArgs {
+  int elements = 0;
+  int tile = 0;               // pixels per tile (multiple of 8)
+  bool half = true;           // sum j >= i only
+  int padded_length = 0;      // complex samples per pair buffer
+  int pad_front = 0;          // zero samples before sample 0
+  const float* analytic = nullptr;   // pairs x padded_length x (re, im)
+  const int* pair_index = nullptr;   // [i * E + j] -> pair buffer
+};
+
+// Accumulates sum_ij h_ij(d_i + d_j) for the tile's pixels into re[0..tile), im[0..tile) (overwritten).
+// delays: [element][tile] 16.16 fixed-point sample offsets whose pairwise sum is the (non-negative) index
+// into the padded pair buffer, front padding included.
+void sumTile(const KernelArgs& args, const int32_t* delays, float* re, float* im, bool portable);
+
+// "avx2-fma" or "generic", whichever sumTile uses on this CPU.
+std::string tfmKernelName(bool portable);
+
+}  // namespace detail
+}  // namespace snake_ut
