@@ -28,6 +28,7 @@ struct Args {
   double seconds = 3.0;
   int motors = 25;
   double bitrate = 1e6;
+  int realtime_priority = 20;
 };
 
 Args parse(int argc, char** argv) {
@@ -35,9 +36,10 @@ Args parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     if (k == "-h" || k == "--help") {
-      std::printf("usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS]\n"
+      std::printf("usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS] [--realtime-priority P]\n"
                   "  runs sim bus + N emulated RMD-L motors in-process; each cycle sends 0xA4 to every motor and\n"
-                  "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n");
+                  "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n"
+                  "  --realtime-priority 20 (SCHED_FIFO where permitted, as a real driver runs; 0 = normal scheduling)\n");
       std::exit(0);
     }
     if (i + 1 >= argc) {
@@ -49,6 +51,7 @@ Args parse(int argc, char** argv) {
     else if (k == "--seconds") a.seconds = std::stod(v);
     else if (k == "--motors") a.motors = std::stoi(v);
     else if (k == "--bitrate") a.bitrate = std::stod(v);
+    else if (k == "--realtime-priority") a.realtime_priority = std::stoi(v);
     else {
       std::fprintf(stderr, "bench_can: unknown option %s\n", k.c_str());
       std::exit(2);
@@ -84,6 +87,8 @@ int main(int argc, char** argv) {
   const Args args = parse(argc, argv);
   try {
     ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+    // Before any thread starts: the bus and emulator threads inherit the policy.
+    const bool realtime = args.realtime_priority > 0 && snake_sim::can::setRealtimePriority(args.realtime_priority);
     snake_sim::can::SimBusOptions bus_options;
     bus_options.socket_path = "@snake_bench_can_" + std::to_string(::getpid());
     bus_options.bitrate = args.bitrate;
@@ -183,6 +188,7 @@ int main(int argc, char** argv) {
                  "  \"description\": \"sim bus + %d emulated RMD-L V1.61 motors in-process; one cycle = 0xA4 "
                  "position command to every motor + every STATUS2 reply\",\n"
                  "  \"bitrate_bps\": %.0f,\n"
+                 "  \"realtime_priority\": %d,\n"
                  "  \"motors\": %d,\n"
                  "  \"duration_s\": %.3f,\n"
                  "  \"cycles\": %llu,\n"
@@ -202,7 +208,7 @@ int main(int argc, char** argv) {
                  "  \"pair_bits_worst_case\": %d,\n"
                  "  \"spec_limit_24_motors_hz\": [%.1f, %.1f]\n"
                  "}\n",
-                 args.motors, args.bitrate, args.motors, elapsed, static_cast<unsigned long long>(cycles), rate,
+                 args.motors, args.bitrate, realtime ? args.realtime_priority : 0, args.motors, elapsed, static_cast<unsigned long long>(cycles), rate,
                  bits_per_cycle, limit, rate / limit, 1e3 * percentile(latencies, 0.5),
                  1e3 * percentile(latencies, 0.99), 1e3 * percentile(latencies, 1.0),
                  static_cast<unsigned long long>(missing), static_cast<unsigned long long>(rejected),

@@ -2,6 +2,7 @@
 
 #include <snake_can/can_error.h>
 
+#include <sched.h>
 #include <sys/eventfd.h>
 #include <unistd.h>
 
@@ -56,6 +57,13 @@ void LoopRunner::drain() {
 std::string LoopRunner::failure() const {
   std::lock_guard<std::mutex> lock(failure_mutex_);
   return failure_;
+}
+
+bool setRealtimePriority(int priority) {
+  if (priority < 1 || priority > 99) return false;
+  struct sched_param p;
+  p.sched_priority = priority;
+  return ::sched_setscheduler(0, SCHED_FIFO, &p) == 0;
 }
 
 }  // namespace can

@@ -18,13 +18,15 @@ void usage(FILE* out) {
                "                           @name = abstract); clients use sim://PATH\n"
                "  --bitrate BPS            bus bit rate for the timing model (default 1000000)\n"
                "  --socketcand HOST:PORT   also serve the socketcand protocol on this IPv4 address (port 0 = any)\n"
-               "  --socketcand-channel N   bus name socketcand clients open (default can0)\n");
+               "  --socketcand-channel N   bus name socketcand clients open (default can0)\n"
+               "  --realtime-priority P    run under SCHED_FIFO priority P where permitted (default 0: normal)\n");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   snake_sim::can::SimBusOptions options;
+  int realtime_priority = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
     else if (a == "--bitrate") options.bitrate = std::atof(value().c_str());
     else if (a == "--socketcand") options.socketcand_address = value();
     else if (a == "--socketcand-channel") options.socketcand_channel = value();
+    else if (a == "--realtime-priority") realtime_priority = std::atoi(value().c_str());
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
@@ -47,6 +50,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (realtime_priority > 0 && !snake_sim::can::setRealtimePriority(realtime_priority))
+    std::fprintf(stderr, "sim_can_bus: SCHED_FIFO %d not permitted, running with normal scheduling\n", realtime_priority);
   try {
     snake_sim::can::SimBusServer server(options);
     snake_sim::can::TerminationSignals signals([&server] { server.stop(); });

@@ -15,12 +15,13 @@ void usage(FILE* out) {
   std::fprintf(out,
                "usage: sim_motors [--config FILE] [--bus URI] [--seed N] [--frame-loss P] [--silent IDS]\n"
                "                  [--over-temperature IDS] [--encoder-error IDS] [--bus-off-at S]\n"
-               "                  [--bus-off-duration S]\n"
+               "                  [--bus-off-duration S] [--realtime-priority P]\n"
                "  --config FILE   options YAML (default %s)\n"
                "  --bus URI       bus to join, overrides the file (e.g. sim:///tmp/snake_can.sock)\n"
                "  IDS             comma-separated motor ids, e.g. 3,7\n"
                "  --frame-loss P  probability each request / reply is lost\n"
-               "  --bus-off-at S  put the bus bus-off S seconds after start, for --bus-off-duration S\n",
+               "  --bus-off-at S  put the bus bus-off S seconds after start, for --bus-off-duration S\n"
+               "  --realtime-priority P  run under SCHED_FIFO priority P where permitted (default 0: normal)\n",
                SNAKE_SIM_MOTORS_YAML);
 }
 
@@ -61,6 +62,10 @@ int main(int argc, char** argv) {
       else if (a == "--encoder-error") o.faults.encoder_error_motors = parseIds(v);
       else if (a == "--bus-off-at") o.faults.bus_off_at = std::stod(v);
       else if (a == "--bus-off-duration") o.faults.bus_off_duration = std::stod(v);
+      else if (a == "--realtime-priority") {
+        if (!snake_sim::can::setRealtimePriority(std::stoi(v)))
+          std::fprintf(stderr, "sim_motors: SCHED_FIFO %s not permitted, running with normal scheduling\n", v.c_str());
+      }
       else {
         std::fprintf(stderr, "sim_motors: unknown option %s\n", a.c_str());
         usage(stderr);

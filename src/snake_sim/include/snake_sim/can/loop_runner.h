@@ -50,5 +50,12 @@ class LoopRunner {
   std::string failure_;
 };
 
+/**
+ * @brief Puts the calling thread, and the threads it starts afterwards, under SCHED_FIFO at @p priority (1..99),
+ *        so that a loaded machine delays wake-ups less; the loops sleep in poll() and use little CPU.
+ * @return false (and nothing changes) where the system does not permit it
+ */
+bool setRealtimePriority(int priority);
+
 }  // namespace can
 }  // namespace snake_sim
