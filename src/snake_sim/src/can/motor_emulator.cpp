@@ -57,6 +57,7 @@ struct MotorEmulator::Impl {
   double loss = 0.0;
   std::priority_queue<Outgoing, std::vector<Outgoing>, std::greater<Outgoing>> outgoing;
   uint64_t seq = 0;
+  std::map<canid_t, double> last_due;  // per device: when its latest reply is due
   double bus_off_until = -1.0;
   double bus_off_at = -1.0;
   EmulatorStats stats;
@@ -100,7 +101,10 @@ struct MotorEmulator::Impl {
     if (lost()) return;
     const double latency =
         std::uniform_real_distribution<double>(options.reply_latency_min, options.reply_latency_max)(rng);
-    outgoing.push(Outgoing{t + latency, seq++, f});
+    // One firmware answers in order: a reply never overtakes the previous reply of the same device.
+    double& last = last_due[f.can_id];
+    last = std::max(t + latency, last);
+    outgoing.push(Outgoing{last, seq++, f});
   }
 
   static rmd::Status2 status2(const MotorModel& m, rmd::Command c) {

@@ -329,3 +329,28 @@ TEST(EmulatorOptions, ErrorsNameTheKey) {
   EXPECT_NE(message("sim_motors: {seed: abc}").find("seed"), std::string::npos);
   EXPECT_EQ(message("sim_motors: {motor_ids: [5], brakes: {engage_time_s: 0.01}}"), "accepted");
 }
+
+// The firmware answers one request after the other: with jittered latency, replies still come in order.
+TEST_F(EmulatorTest, RepliesOfOneMotorKeepTheRequestOrder) {
+  options_.reply_latency_min = 0.0001;
+  options_.reply_latency_max = 0.003;  // wide jitter: reordering would show
+  startEmulator();
+  rmd::ReplyMatcher matcher;
+  const rmd::Command cycle[] = {rmd::Command::kReadStatus1, rmd::Command::kReadStatus2,
+                                rmd::Command::kReadMultiTurnAngle};
+  for (int i = 0; i < 30; ++i) {
+    const rmd::Request r = rmd::simpleRequest(1, cycle[i % 3]);
+    matcher.sent(r);
+    host_->write(rmd::encodeRequest(r));
+  }
+  Frame f;
+  int matched = 0;
+  const auto deadline = Clock::now() + milliseconds(500);
+  while (matched < 30 && Clock::now() < deadline) {
+    if (host_->read(f, deadline - Clock::now()) != CanStatus::kOk) continue;
+    ASSERT_TRUE(matcher.match(f).ok()) << toString(f);
+    ++matched;
+  }
+  EXPECT_EQ(matched, 30);
+  EXPECT_EQ(matcher.lost(), 0u);
+}
