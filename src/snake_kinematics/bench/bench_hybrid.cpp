@@ -1,0 +1,48 @@
+// Registers the hybrid solver (Algorithm 4, 4 segments = 8 joints on the spine, virtual weight 75) in bench_ik.
+//
+// bench_ik's interface gives a target and a seed only, while the hybrid also needs a spine.  The spine is the seed's
+// own shape (spineFromConfiguration(): base line behind the arm, the segment nodes, 0.5 m ahead of tool0), built
+// inside the timed call; only when the seed equals the previous call's seed (the straight-arm start) is the spine
+// reused, as a spine manager would keep it between solves.  The hybrid keeps joints 1-8 on that spine, so from the
+// straight arm it can reach only targets whose first 8 joints are (close to) straight: bench_ik's targets are fully
+// random 16-joint configurations, and its straight-arm success rate measures exactly that restriction.
+#include "bench_solvers.h"
+
+#include <memory>
+#include <optional>
+
+#include "snake_kinematics/hybrid_ik.h"
+#include "snake_kinematics/spine.h"
+
+namespace snake_kinematics {
+namespace bench {
+namespace {
+
+struct HybridState {
+  explicit HybridState(const ArmModel& model) : model(model), solver(model, makeOptions(model)) {}
+  static HybridIkOptions makeOptions(const ArmModel& model) {
+    HybridIkOptions o = HybridIkOptions::withModelWeights(model);
+    o.ik.record_path = false;
+    return o;
+  }
+  const ArmModel& model;
+  HybridIkSolver solver;
+  DofVector last_seed = DofVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::optional<CubicBSpline> spine;
+};
+
+const RegisterSolver kHybrid(30, "hybrid", [](const BenchContext& ctx) -> SolveFn {
+  auto state = std::make_shared<HybridState>(ctx.model);
+  return [state](const Pose& target, const DofVector& seed) {
+    if (!state->spine || seed != state->last_seed) {
+      state->spine.emplace(spineFromConfiguration(state->model, seed));
+      state->last_seed = seed;
+    }
+    const IkResult r = state->solver.solve(*state->spine, target, seed);
+    return SolveOutcome{r.solution, r.iterations};
+  };
+});
+
+}  // namespace
+}  // namespace bench
+}  // namespace snake_kinematics
