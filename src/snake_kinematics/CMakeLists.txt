@@ -43,7 +43,7 @@ set(SNAKE_KDL_LIBRARIES ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES} ${urdf_L
 file(GLOB SNAKE_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
 if(SNAKE_BENCH_SOURCES)
   add_executable(bench_ik ${SNAKE_BENCH_SOURCES})
-  target_include_directories(bench_ik PRIVATE bench ${SNAKE_KDL_INCLUDE_DIRS})
+  target_include_directories(bench_ik PRIVATE bench test ${SNAKE_KDL_INCLUDE_DIRS})
   target_link_libraries(bench_ik snake_kinematics ${SNAKE_KDL_LIBRARIES})
   target_compile_options(bench_ik PRIVATE -Wall -Wextra)
   install(TARGETS bench_ik RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -139,6 +139,27 @@ TEST(DampedPseudoInverse, EqualsPseudoInverseWhenWellConditioned) {
   }
 }
 
+TEST(DampedPseudoInverse, CholeskyFastPathAgreesWithEigenPath) {
+  // Without info the solve decides sigma_min > s by Cholesky of J J^T - s^2 I; with info it always decomposes.
+  std::mt19937 rng(12);
+  std::normal_distribution<double> g;
+  int fast = 0, damped = 0;
+  for (int n = 0; n < 400; ++n) {
+    Eigen::Matrix<double, 6, 17> j;
+    for (int k = 0; k < j.size(); ++k) j.data()[k] = g(rng);
+    j.row(n % 6) *= std::pow(10.0, -3.0 * (n % 5) / 4.0);  // sigma_min from ~1 down to ~0.01
+    sk::Twist dx;
+    for (int k = 0; k < 6; ++k) dx[k] = g(rng);
+    sk::DampedSolveInfo info;
+    const Eigen::Matrix<double, 17, 1> with_info = sk::dampedPseudoInverseSolve(j, dx, 0.5, 0.3, &info);
+    const Eigen::Matrix<double, 17, 1> without = sk::dampedPseudoInverseSolve(j, dx, 0.5, 0.3);
+    EXPECT_LT((with_info - without).norm(), 1e-9 * (1 + with_info.norm()));
+    (info.damping == 0.0 ? fast : damped)++;
+  }
+  EXPECT_GT(fast, 50);  // both branches exercised
+  EXPECT_GT(damped, 50);
+}
+
 TEST(DampedPseudoInverse, DampsBelowThreshold) {
   // Rank-deficient: the last row is zero, so sigma_min = 0 and lambda = lambda_max.
   Eigen::Matrix<double, 6, 8> j = Eigen::Matrix<double, 6, 8>::Zero();

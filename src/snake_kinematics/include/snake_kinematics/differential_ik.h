@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
@@ -108,7 +109,9 @@ struct DampedSolveInfo {
  * @brief Lines 9-13 of Algorithm 2 for any 6 x N Jacobian (also used by the hybrid solver's reduced Jacobian).
  *
  * dq = J^T (J J^T + lambda^2 I)^-1 dx with lambda = 0 (J+ = pseudo-inverse) when sigma_min(J) > s, otherwise
- * lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2).  Fixed-size J allocates nothing.
+ * lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2).  sigma_min > s is decided by a Cholesky factorisation of
+ * J J^T - s^2 I (it exists iff every sigma_i > s), so the eigen-decomposition is only paid for near singularities,
+ * or when @p info asks for sigma_min.  Fixed-size J allocates nothing.
  * @param jac 6 x N Jacobian
  * @param dx desired twist [v; w]
  * @param singularity_threshold s (> 0)
@@ -124,6 +127,14 @@ Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(co
   static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
   const Matrix6d jjt = jac * jac.transpose();
+  const double s2 = singularity_threshold * singularity_threshold;
+  if (!info) {
+    const Eigen::LLT<Matrix6d> shifted(jjt - s2 * Matrix6d::Identity());
+    if (shifted.info() == Eigen::Success) {
+      const Eigen::LLT<Matrix6d> llt(jjt);  // sigma_min > s: the plain pseudo-inverse
+      return jac.transpose() * llt.solve(dx);
+    }
+  }
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(jjt);  // eigenvalues ascending: sigma_i^2
   const double sigma_min = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
   double lambda2 = 0.0;
