@@ -15,6 +15,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <list>
@@ -89,7 +90,7 @@ struct SimBusServer::Impl {
   SimBusStats stats;
 
   ~Impl() {
-    for (auto& e : endpoints) ::close(e.fd);
+    for (auto& e : endpoints) closeEndpoint(e);
     if (unix_fd >= 0) ::close(unix_fd);
     if (tcp_fd >= 0) ::close(tcp_fd);
   }
@@ -197,7 +198,9 @@ struct SimBusServer::Impl {
             enqueue(snake_can::socketcand::parseFrame(m, true), &e, now);
           } catch (const CanError& err) {
             count(&SimBusStats::rejected);
-            reply(e, std::string("< error ") + err.what() + " >");
+            std::string why = err.what();
+            std::replace_if(why.begin(), why.end(), [](char c) { return c == '<' || c == '>'; }, ' ');
+            reply(e, "< error " + why + " >");
           }
           return;
         }
@@ -397,7 +400,6 @@ SimBusServer::SimBusServer(SimBusOptions options) : options_(std::move(options))
   impl_->unix_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (impl_->unix_fd < 0) snake_can::throwSystemError(CanStatus::kIoError, "socket(AF_UNIX)", errno);
   if (options_.socket_path[0] != '@') ::unlink(options_.socket_path.c_str());
-  // A larger send buffer per endpoint is set by the kernel default; the bus keeps up to 64 queued records.
   if (::bind(impl_->unix_fd, reinterpret_cast<struct sockaddr*>(&addr), len) < 0 || ::listen(impl_->unix_fd, 64) < 0)
     snake_can::throwSystemError(CanStatus::kIoError, "cannot serve the sim bus at '" + options_.socket_path + "'",
                                 errno);
