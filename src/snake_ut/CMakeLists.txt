@@ -49,7 +49,7 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   set(SNAKE_UT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../config)
-  foreach(t test_models test_signal test_tfm)
+  foreach(t test_models test_signal test_tfm test_forward_model test_imaging)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_ut_core ${GTEST_MAIN_LIBRARIES})

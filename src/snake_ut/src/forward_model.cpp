@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <random>
+#include <thread>
 
 #include "fftw_lock.h"
 #include "snake_ut/errors.h"
@@ -239,62 +240,69 @@ FmcData FmcSimulator::simulate(const std::vector<Defect>& defects, std::uint32_t
                (std::exp(-s2 * (f - fc) * (f - fc)) + std::exp(-s2 * (f + fc) * (f + fc)));
     alpha[k] = setup_.specimen.alpha(f);
   }
-  double* buf = nullptr;
-  fftw_complex* spec = nullptr;
-  fftw_plan plan;
-  buf = static_cast<double*>(fftw_malloc(sizeof(double) * M));
-  spec = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (M / 2 + 1)));
-  {
-    std::lock_guard<std::mutex> lock(detail::fftwPlannerMutex());
-    plan = fftw_plan_dft_c2r_1d(M, spec, buf, FFTW_ESTIMATE);
-  }
   const double gain = std::pow(10.0, options_.gain_db / 20.0);
   const bool quantise = options_.bits > 0;
   const double full = quantise ? std::ldexp(1.0, options_.bits - 1) - 1.0 : 1.0;
   FmcData fmc(E, E, N, fs, options_.start_time, quantise ? SampleFormat::kInt16 : SampleFormat::kFloat32,
               quantise ? 1.0 / full : 1.0);
-  std::mt19937 rng(options_.seed + 7919u * frame);
-  std::normal_distribution<double> noise(0.0, options_.noise_rms);
   const double window = N / fs;
-  std::vector<Echo> echoes;
-  for (int tx = 0; tx < E; ++tx) {
-    for (int rx = 0; rx < E; ++rx) {
-      echoes.clear();
-      addWalls(tx, rx, &echoes);
-      for (const Defect& d : defects) addScatterer(tx, rx, d, &echoes);
-      std::fill(reinterpret_cast<double*>(spec), reinterpret_cast<double*>(spec) + 2 * (M / 2 + 1), 0.0);
-      for (const Echo& e : echoes) {
-        const double t = e.time - options_.start_time;
-        if (t < -6.0 * sigma_t_ || t > window + 6.0 * sigma_t_ || e.amplitude == 0.0) continue;
-        // exp(-i 2 pi f t) by recurrence over the bins.
-        const std::complex<double> step = std::polar(1.0, -2.0 * M_PI * df * t);
-        std::complex<double> w = std::polar(1.0, -2.0 * M_PI * k_lo * df * t);
-        for (int k = k_lo; k <= k_hi; ++k) {
-          const double a = e.amplitude * pulse[k] * std::exp(-alpha[k] * e.part_length);
-          spec[k][0] += a * w.real();
-          spec[k][1] += a * w.imag();
-          w *= step;
+  // Transmitters are shared out between threads; each A-scan row has its own noise stream (seeded by frame and
+  // transmitter), so the result does not depend on the number of threads.
+  auto rows = [&](int first, int step) {
+    double* buf = static_cast<double*>(fftw_malloc(sizeof(double) * M));
+    fftw_complex* spec = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (M / 2 + 1)));
+    fftw_plan plan;
+    {
+      std::lock_guard<std::mutex> lock(detail::fftwPlannerMutex());
+      plan = fftw_plan_dft_c2r_1d(M, spec, buf, FFTW_ESTIMATE);
+    }
+    std::vector<Echo> echoes;
+    for (int tx = first; tx < E; tx += step) {
+      std::mt19937 rng(options_.seed * 2654435761u + 7919u * frame + 104729u * static_cast<std::uint32_t>(tx));
+      std::normal_distribution<double> noise(0.0, options_.noise_rms);
+      for (int rx = 0; rx < E; ++rx) {
+        echoes.clear();
+        addWalls(tx, rx, &echoes);
+        for (const Defect& d : defects) addScatterer(tx, rx, d, &echoes);
+        std::fill(reinterpret_cast<double*>(spec), reinterpret_cast<double*>(spec) + 2 * (M / 2 + 1), 0.0);
+        for (const Echo& e : echoes) {
+          const double t = e.time - options_.start_time;
+          if (t < -6.0 * sigma_t_ || t > window + 6.0 * sigma_t_ || e.amplitude == 0.0) continue;
+          // exp(-i 2 pi f t) by recurrence over the bins.
+          const std::complex<double> step_phase = std::polar(1.0, -2.0 * M_PI * df * t);
+          std::complex<double> w = std::polar(1.0, -2.0 * M_PI * k_lo * df * t);
+          for (int k = k_lo; k <= k_hi; ++k) {
+            const double a = e.amplitude * pulse[k] * std::exp(-alpha[k] * e.part_length);
+            spec[k][0] += a * w.real();
+            spec[k][1] += a * w.imag();
+            w *= step_phase;
+          }
         }
-      }
-      fftw_execute(plan);
-      if (quantise) {
-        int16_t* out = fmc.int16Data() + fmc.index(tx, rx, 0);
-        for (int t = 0; t < N; ++t) {
-          const double v = std::round((buf[t] + noise(rng)) * gain * full);
-          out[t] = static_cast<int16_t>(std::max(-full - 1.0, std::min(full, v)));
+        fftw_execute(plan);
+        if (quantise) {
+          int16_t* out = fmc.int16Data() + fmc.index(tx, rx, 0);
+          for (int t = 0; t < N; ++t) {
+            const double v = std::round((buf[t] + noise(rng)) * gain * full);
+            out[t] = static_cast<int16_t>(std::max(-full - 1.0, std::min(full, v)));
+          }
+        } else {
+          float* out = fmc.floatData() + fmc.index(tx, rx, 0);
+          for (int t = 0; t < N; ++t) out[t] = static_cast<float>((buf[t] + noise(rng)) * gain);
         }
-      } else {
-        float* out = fmc.floatData() + fmc.index(tx, rx, 0);
-        for (int t = 0; t < N; ++t) out[t] = static_cast<float>((buf[t] + noise(rng)) * gain);
       }
     }
-  }
-  {
-    std::lock_guard<std::mutex> lock(detail::fftwPlannerMutex());
-    fftw_destroy_plan(plan);
-  }
-  fftw_free(buf);
-  fftw_free(spec);
+    {
+      std::lock_guard<std::mutex> lock(detail::fftwPlannerMutex());
+      fftw_destroy_plan(plan);
+    }
+    fftw_free(buf);
+    fftw_free(spec);
+  };
+  const int threads = std::max(1, std::min<int>(E, static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(rows, t, threads);
+  rows(0, threads);
+  for (auto& t : pool) t.join();
   return fmc;
 }
 
