@@ -146,7 +146,7 @@ Frame parseFrame(const Message& m, bool is_send) {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-int connectTcp(const std::string& host, uint16_t port, const std::string& uri) {
+int connectTcp(const std::string& host, uint16_t port, const std::string& uri, Clock::time_point deadline) {
   struct addrinfo hints;
   std::memset(&hints, 0, sizeof hints);
   hints.ai_family = AF_UNSPEC;
@@ -155,17 +155,27 @@ int connectTcp(const std::string& host, uint16_t port, const std::string& uri) {
   const int rc = ::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &res);
   if (rc != 0) throw CanError(CanStatus::kIoError, "cannot resolve " + uri + ": " + ::gai_strerror(rc));
   int fd = -1;
-  int err = 0;
-  for (auto* ai = res; ai != nullptr; ai = ai->ai_next) {
-    fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC, ai->ai_protocol);
+  int err = ETIMEDOUT;
+  for (auto* ai = res; ai != nullptr && fd < 0; ai = ai->ai_next) {
+    fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, ai->ai_protocol);
     if (fd < 0) {
       err = errno;
       continue;
     }
-    if (::connect(fd, ai->ai_addr, ai->ai_addrlen) == 0) break;
-    err = errno;
-    ::close(fd);
-    fd = -1;
+    // Non-blocking connect, so an unreachable host costs the handshake timeout, not the kernel's minutes.
+    if (::connect(fd, ai->ai_addr, ai->ai_addrlen) != 0) {
+      err = errno;
+      if (err == EINPROGRESS && detail::waitFd(fd, POLLOUT, deadline)) {
+        socklen_t len = sizeof err;
+        ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len);
+      } else if (err == EINPROGRESS) {
+        err = ETIMEDOUT;
+      }
+      if (err != 0) {
+        ::close(fd);
+        fd = -1;
+      }
+    }
   }
   ::freeaddrinfo(res);
   if (fd < 0) throwSystemError(CanStatus::kIoError, "cannot connect to " + uri, err);
@@ -179,7 +189,7 @@ int connectTcp(const std::string& host, uint16_t port, const std::string& uri) {
 
 SocketcandBus::SocketcandBus(const std::string& host, uint16_t port, const std::string& channel, std::string uri,
                              std::chrono::nanoseconds handshake_timeout)
-    : fd_(connectTcp(host, port, uri)), uri_(std::move(uri)) {
+    : fd_(connectTcp(host, port, uri, Clock::now() + handshake_timeout)), uri_(std::move(uri)) {
   try {
     expect("hi", handshake_timeout);
     sendAll("< open " + channel + " >");

@@ -59,7 +59,7 @@ class SocketcandBus : public CanBus {
  public:
   /**
    * @brief Connects, waits for `< hi >`, opens @p channel and switches to raw mode.
-   * @param handshake_timeout how long to wait for each handshake answer
+   * @param handshake_timeout how long to wait for the TCP connection and for each handshake answer
    * @throws CanError kIoError (cannot connect), kProtocolError (unexpected answer), kTimeout
    */
   SocketcandBus(const std::string& host, uint16_t port, const std::string& channel, std::string uri,
