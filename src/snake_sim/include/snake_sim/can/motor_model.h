@@ -9,7 +9,7 @@
  *  - power-up: idle, output enabled, no command, zero torque (the power-off brake holds the axis);
  *  - 0xA4 / 0xA8 / 0xA2: trapezoidal position move (speed limit = min(command, max_speed), constant
  *    acceleration) or speed ramp, accepted in any state unless a protection error is latched;
- *    0xA8 moves relative to the current position;
+ *    0xA8 moves relative to the current position; a speed limit of 0 holds the motor where it is;
  *  - 0x81 stop: decelerates and holds, keeping the command; 0x88 run resumes it (or holds if none);
  *  - 0x80 off: output off, command cleared; the motor coasts to rest;
  *  - protection (over-temperature, encoder fault): output off, motion commands ignored, the error bit latched
