@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -19,6 +20,12 @@
 using namespace snake_ut;
 
 namespace {
+
+double cpuNow() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -100,6 +107,7 @@ int main(int argc, char** argv) {
     const double first_frame = now() - t_build0;
     const double table_s = engine.lastTimings().delay_table;
     double total = 0.0, pre = 0.0, sum = 0.0;
+    const double cpu0 = cpuNow();
     for (int f = 0; f < frames; ++f) {
       const double t0 = now();
       image = engine.form(fmc, setup);
@@ -108,6 +116,8 @@ int main(int argc, char** argv) {
       sum += engine.lastTimings().sum;
     }
     const double fps = frames / total;
+    // The host is shared: CPU seconds per frame show what the engine costs whatever else runs beside it.
+    const double cpu_per_frame = (cpuNow() - cpu0) / frames;
 
     // Reference on an evenly spaced subset of pixels plus a patch around the first hole, scaled to the grid.
     std::vector<std::size_t> subset;
@@ -165,12 +175,17 @@ int main(int argc, char** argv) {
                   "  \"delay_table_s\": %.3f,\n"
                   "  \"first_frame_s\": %.3f,\n"
                   "  \"frames_timed\": %d,\n"
+                  "  \"cpu_s_per_frame\": %.4f,\n"
+                  "  \"fps_cpu_bound\": %.3f,\n"
+                  "  \"fps_cpu_bound_note\": \"threads / cpu_s_per_frame: the frame rate if the threads had their cores to"
+                  " themselves (the machine is shared)\",\n"
                   "  \"hardware_threads\": %u\n"
                   "}\n",
                   fps, engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
                   fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
                   opt.tile_pixels, max_rel_err, pairs * n_pix * fps, total / frames, pre / frames, sum / frames,
-                  table_s, first_frame, frames, std::thread::hardware_concurrency());
+                  table_s, first_frame, frames, cpu_per_frame, engine.threads() / cpu_per_frame,
+                  std::thread::hardware_concurrency());
     std::ofstream f(out);
     if (!f) {
       std::cerr << "bench_tfm: cannot write " << out << "\n";

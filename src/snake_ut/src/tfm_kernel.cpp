@@ -78,6 +78,9 @@ __attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const 
             _mm_add_epi32(_mm_loadu_si128(dq + 1), _mm_loadu_si128(reinterpret_cast<const __m128i*>(dj + 4)));
         _mm_store_si128(reinterpret_cast<__m128i*>(k), _mm_srli_epi32(d0, 16));
         _mm_store_si128(reinterpret_cast<__m128i*>(k + 4), _mm_srli_epi32(d1, 16));
+        // Read the indices back as scalar loads (2 per cycle) rather than let the compiler turn them into
+        // vpextrd, which costs two micro-ops each on AMD.
+        __asm__ __volatile__("" : "+m"(k));
         const __m128 f0 = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(d0, mask)), scale);
         const __m128 f1 = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(d1, mask)), scale);
         const __m128 g0 = _mm_sub_ps(one, f0), g1 = _mm_sub_ps(one, f1);
