@@ -12,6 +12,7 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED fftw3 fftw3f)
 find_package(yaml-cpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -31,10 +32,12 @@ add_library(snake_ut_core
   src/tfm_kernel.cpp
   src/forward_model.cpp
   src/image_analysis.cpp
+  src/mfmc.cpp
 )
-target_include_directories(snake_ut_core PUBLIC include ${FFTW3_INCLUDE_DIRS})
+target_include_directories(snake_ut_core PUBLIC include ${FFTW3_INCLUDE_DIRS} PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(snake_ut_core PRIVATE ${HDF5_DEFINITIONS})
 target_compile_options(snake_ut_core PRIVATE ${SNAKE_UT_OPT_FLAGS} -Wall -Wextra)
-target_link_libraries(snake_ut_core PUBLIC ${FFTW3_LIBRARIES} yaml-cpp Threads::Threads)
+target_link_libraries(snake_ut_core PUBLIC ${FFTW3_LIBRARIES} yaml-cpp Threads::Threads PRIVATE ${HDF5_C_LIBRARIES})
 
 add_executable(bench_tfm bench/bench_tfm.cpp)
 target_compile_options(bench_tfm PRIVATE ${SNAKE_UT_OPT_FLAGS})
@@ -49,12 +52,15 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   set(SNAKE_UT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../config)
-  foreach(t test_models test_signal test_tfm test_forward_model test_imaging)
+  # The Bristol example file lives in the shared data folder beside the repository (skipped where absent).
+  set(SNAKE_UT_MFMC_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/../../../shared/data/mfmc/bristol-example.mfmc)
+  foreach(t test_models test_signal test_tfm test_forward_model test_imaging test_mfmc)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_ut_core ${GTEST_MAIN_LIBRARIES})
       target_compile_options(${t} PRIVATE -O2)
-      target_compile_definitions(${t} PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}")
+      target_compile_definitions(${t} PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
+                                               SNAKE_UT_MFMC_EXAMPLE="${SNAKE_UT_MFMC_EXAMPLE}")
     endif()
   endforeach()
 endif()

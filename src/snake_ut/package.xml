@@ -14,5 +14,6 @@
   <depend>yaml-cpp</depend>
   <build_depend>fftw3</build_depend>
   <exec_depend>fftw3</exec_depend>
+  <depend>hdf5</depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -1,0 +1,455 @@
+#include "snake_ut/mfmc.h"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+
+namespace snake_ut {
+
+namespace {
+
+static_assert(sizeof(hid_t) == sizeof(std::int64_t), "hid_t is stored as int64_t");
+
+// Closes an HDF5 handle on scope exit.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
+  ~Handle() {
+    if (id_ >= 0) closer_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*closer_)(hid_t);
+};
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw MfmcError("MFMC: " + what);
+}
+
+// Reads a string attribute (variable or fixed length); "" when absent.
+std::string stringAttribute(hid_t obj, const char* name) {
+  if (H5Aexists(obj, name) <= 0) return "";
+  Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) return "";
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* value = nullptr;
+    check(H5Aread(attr.get(), mem.get(), &value), std::string("reading attribute ") + name);
+    std::string s = value ? value : "";
+    Handle space(H5Aget_space(attr.get()), H5Sclose);
+    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, &value);
+    return s;
+  }
+  const std::size_t n = H5Tget_size(type.get());
+  std::string s(n, '\0');
+  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem.get(), n);
+  check(H5Aread(attr.get(), mem.get(), &s[0]), std::string("reading attribute ") + name);
+  return s.substr(0, s.find('\0'));
+}
+
+// Numeric attribute or dataset contents as doubles (scalar or any shape, flattened).
+std::vector<double> readDoubles(hid_t obj, const char* name, bool attribute, bool required) {
+  const bool exists = attribute ? H5Aexists(obj, name) > 0 : H5Lexists(obj, name, H5P_DEFAULT) > 0;
+  if (!exists) {
+    if (required) throw MfmcError(std::string("MFMC: missing ") + name);
+    return {};
+  }
+  Handle h(attribute ? H5Aopen(obj, name, H5P_DEFAULT) : H5Dopen2(obj, name, H5P_DEFAULT),
+           attribute ? H5Aclose : H5Dclose);
+  Handle space(attribute ? H5Aget_space(h.get()) : H5Dget_space(h.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+  if (n > 0) {
+    check(attribute ? H5Aread(h.get(), H5T_NATIVE_DOUBLE, v.data())
+                    : H5Dread(h.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+          std::string("reading ") + name);
+  }
+  return v;
+}
+
+double scalar(hid_t obj, const char* name, bool attribute) {
+  const std::vector<double> v = readDoubles(obj, name, attribute, true);
+  if (v.empty()) throw MfmcError(std::string("MFMC: empty ") + name);
+  return v[0];
+}
+
+std::vector<hsize_t> dims(hid_t dataset) {
+  Handle space(H5Dget_space(dataset), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> d(std::max(rank, 0));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
+  return d;
+}
+
+std::string objectName(hid_t obj) {
+  const ssize_t n = H5Iget_name(obj, nullptr, 0);
+  std::string s(static_cast<std::size_t>(std::max<ssize_t>(n, 0)), '\0');
+  if (n > 0) H5Iget_name(obj, &s[0], n + 1);
+  return s;
+}
+
+// Paths of the groups that object references in dataset `name` point to.
+std::vector<std::string> referencedPaths(hid_t file, hid_t obj, const char* name) {
+  if (H5Lexists(obj, name, H5P_DEFAULT) <= 0) return {};
+  Handle ds(H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<hobj_ref_t> refs(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+  if (n > 0) check(H5Dread(ds.get(), H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, refs.data()), name);
+  std::vector<std::string> out;
+  for (hobj_ref_t& r : refs) {
+    Handle target(H5Rdereference2(file, H5P_DEFAULT, H5R_OBJECT, &r), H5Oclose);
+    if (!target.ok()) throw MfmcError(std::string("MFMC: dangling reference in ") + name);
+    out.push_back(objectName(target.get()));
+  }
+  return out;
+}
+
+// Child groups of `parent` whose TYPE attribute equals `type`, in name order.
+std::vector<std::string> childrenOfType(hid_t parent, const std::string& type) {
+  std::vector<std::string> names;
+  H5G_info_t info;
+  check(H5Gget_info(parent, &info), "listing a group");
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len = H5Lget_name_by_idx(parent, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    std::string name(static_cast<std::size_t>(len), '\0');
+    H5Lget_name_by_idx(parent, ".", H5_INDEX_NAME, H5_ITER_INC, i, &name[0], len + 1, H5P_DEFAULT);
+    H5O_info_t oi;
+    if (H5Oget_info_by_name(parent, name.c_str(), &oi, H5P_DEFAULT) < 0 || oi.type != H5O_TYPE_GROUP) continue;
+    Handle g(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose);
+    if (stringAttribute(g.get(), "TYPE") == type) names.push_back(name);
+  }
+  return names;
+}
+
+std::vector<Vec3> triples(const std::vector<double>& v) {
+  std::vector<Vec3> out(v.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  return out;
+}
+
+int indexOf(const std::vector<std::string>& paths, const std::string& p) {
+  const auto it = std::find(paths.begin(), paths.end(), p);
+  return it == paths.end() ? -1 : static_cast<int>(it - paths.begin());
+}
+
+}  // namespace
+
+MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions, not stderr noise
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw MfmcError("MFMC: cannot open " + path);
+  try {
+    Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
+    if (stringAttribute(root.get(), "TYPE") != "MFMC") throw MfmcError("MFMC: " + path + " has no TYPE=MFMC");
+    version_ = stringAttribute(root.get(), "VERSION");
+    std::vector<std::string> probe_paths;
+    for (const std::string& name : childrenOfType(root.get(), "PROBE")) {
+      Handle g(H5Gopen2(root.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+      MfmcProbe p;
+      p.path = objectName(g.get());
+      p.centre_frequency = scalar(g.get(), "CENTRE_FREQUENCY", H5Aexists(g.get(), "CENTRE_FREQUENCY") > 0);
+      p.element_position = triples(readDoubles(g.get(), "ELEMENT_POSITION", false, true));
+      p.element_major = triples(readDoubles(g.get(), "ELEMENT_MAJOR", false, false));
+      p.element_minor = triples(readDoubles(g.get(), "ELEMENT_MINOR", false, false));
+      p.element_shape = readDoubles(g.get(), "ELEMENT_SHAPE", false, false);
+      probe_paths.push_back(p.path);
+      probes_.push_back(std::move(p));
+    }
+    for (const std::string& name : childrenOfType(root.get(), "SEQUENCE")) {
+      Handle g(H5Gopen2(root.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+      MfmcSequence s;
+      s.path = objectName(g.get());
+      s.time_step = scalar(g.get(), "TIME_STEP", H5Aexists(g.get(), "TIME_STEP") > 0);
+      s.start_time = scalar(g.get(), "START_TIME", H5Aexists(g.get(), "START_TIME") > 0);
+      const std::vector<double> v = readDoubles(g.get(), "SPECIMEN_VELOCITY", H5Aexists(g.get(), "SPECIMEN_VELOCITY") > 0, false);
+      if (v.size() >= 2) {
+        s.shear_velocity = v[0];
+        s.longitudinal_velocity = v[1];
+      }
+      {
+        if (H5Lexists(g.get(), "MFMC_DATA", H5P_DEFAULT) <= 0) throw MfmcError("MFMC: " + s.path + " has no MFMC_DATA");
+        Handle ds(H5Dopen2(g.get(), "MFMC_DATA", H5P_DEFAULT), H5Dclose);
+        const std::vector<hsize_t> d = dims(ds.get());
+        if (d.size() != 3) throw MfmcError("MFMC: MFMC_DATA must have 3 dimensions");
+        s.frames = static_cast<int>(d[0]);
+        s.ascans = static_cast<int>(d[1]);
+        s.samples = static_cast<int>(d[2]);
+      }
+      std::vector<std::string> law_paths;
+      for (const std::string& law_name : childrenOfType(g.get(), "LAW")) {
+        Handle lg(H5Gopen2(g.get(), law_name.c_str(), H5P_DEFAULT), H5Gclose);
+        MfmcLaw law;
+        law.path = objectName(lg.get());
+        for (double e : readDoubles(lg.get(), "ELEMENT", false, true)) law.element.push_back(static_cast<int>(std::lround(e)));
+        for (const std::string& pp : referencedPaths(file_, lg.get(), "PROBE")) law.probe.push_back(indexOf(probe_paths, pp));
+        if (law.probe.size() == 1 && law.element.size() > 1) law.probe.assign(law.element.size(), law.probe[0]);
+        law.delay = readDoubles(lg.get(), "DELAY", false, false);
+        law.weight = readDoubles(lg.get(), "WEIGHTING", false, false);
+        law_paths.push_back(law.path);
+        s.laws.push_back(std::move(law));
+      }
+      for (const std::string& p : referencedPaths(file_, g.get(), "TRANSMIT_LAW")) s.transmit_law.push_back(indexOf(law_paths, p));
+      for (const std::string& p : referencedPaths(file_, g.get(), "RECEIVE_LAW")) s.receive_law.push_back(indexOf(law_paths, p));
+      if (static_cast<int>(s.transmit_law.size()) != s.ascans || static_cast<int>(s.receive_law.size()) != s.ascans)
+        throw MfmcError("MFMC: " + s.path + ": TRANSMIT_LAW/RECEIVE_LAW must have one entry per A-scan");
+      for (const std::string& p : referencedPaths(file_, g.get(), "PROBE_LIST")) s.probe_list.push_back(indexOf(probe_paths, p));
+      const std::vector<Vec3> pos = triples(readDoubles(g.get(), "PROBE_POSITION", false, false));
+      const std::vector<Vec3> xd = triples(readDoubles(g.get(), "PROBE_X_DIRECTION", false, false));
+      const std::vector<Vec3> yd = triples(readDoubles(g.get(), "PROBE_Y_DIRECTION", false, false));
+      const std::size_t np = std::max<std::size_t>(1, s.probe_list.size());
+      for (std::size_t k = 0; k + np <= pos.size(); k += np) {
+        std::vector<ProbePose> placement(np);
+        for (std::size_t j = 0; j < np; ++j) {
+          placement[j].position = pos[k + j];
+          if (k + j < xd.size()) placement[j].x_direction = xd[k + j];
+          if (k + j < yd.size()) placement[j].y_direction = yd[k + j];
+        }
+        s.placements.push_back(placement);
+      }
+      for (double v : readDoubles(g.get(), "PROBE_PLACEMENT_INDEX", false, false))
+        s.placement_index.push_back(static_cast<int>(std::lround(v)) - 1);
+      sequences_.push_back(std::move(s));
+    }
+  } catch (...) {
+    H5Fclose(file_);
+    throw;
+  }
+}
+
+MfmcReader::~MfmcReader() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+std::vector<float> MfmcReader::readFrame(int sequence, int frame) const {
+  if (sequence < 0 || sequence >= static_cast<int>(sequences_.size())) throw MfmcError("MFMC: no such sequence");
+  const MfmcSequence& s = sequences_[sequence];
+  if (frame < 0 || frame >= s.frames) throw MfmcError("MFMC: frame out of range");
+  Handle ds(H5Dopen2(file_, (s.path + "/MFMC_DATA").c_str(), H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hsize_t start[3] = {static_cast<hsize_t>(frame), 0, 0};
+  const hsize_t count[3] = {1, static_cast<hsize_t>(s.ascans), static_cast<hsize_t>(s.samples)};
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "selecting a frame");
+  Handle mem(H5Screate_simple(3, count, nullptr), H5Sclose);
+  std::vector<float> out(static_cast<std::size_t>(s.ascans) * s.samples);
+  check(H5Dread(ds.get(), H5T_NATIVE_FLOAT, mem.get(), space.get(), H5P_DEFAULT, out.data()), "reading MFMC_DATA");
+  return out;
+}
+
+FmcData MfmcReader::readFmc(int sequence, int frame, ProbePose* pose) const {
+  const std::vector<float> data = readFrame(sequence, frame);
+  const MfmcSequence& s = sequences_[sequence];
+  int n = 0;
+  std::vector<std::pair<int, int>> pairs(s.ascans);
+  for (int a = 0; a < s.ascans; ++a) {
+    const MfmcLaw& t = s.laws.at(s.transmit_law[a]);
+    const MfmcLaw& r = s.laws.at(s.receive_law[a]);
+    if (t.element.size() != 1 || r.element.size() != 1)
+      throw MfmcError("MFMC: " + s.path + " is not FMC (a law names more than one element)");
+    pairs[a] = {t.element[0] - 1, r.element[0] - 1};
+    n = std::max({n, pairs[a].first + 1, pairs[a].second + 1});
+  }
+  if (n * n != s.ascans) throw MfmcError("MFMC: " + s.path + " does not hold N x N A-scans");
+  Handle ds(H5Dopen2(file_, (s.path + "/MFMC_DATA").c_str(), H5P_DEFAULT), H5Dclose);
+  double scale = 1.0;
+  {
+    Handle g(H5Gopen2(file_, s.path.c_str(), H5P_DEFAULT), H5Gclose);
+    if (H5Aexists(g.get(), "USER_INT16_SCALE") > 0) scale = scalar(g.get(), "USER_INT16_SCALE", true);
+  }
+  FmcData fmc(n, n, s.samples, 1.0 / s.time_step, s.start_time, SampleFormat::kFloat32);
+  std::vector<int> seen(static_cast<std::size_t>(n) * n, 0);
+  for (int a = 0; a < s.ascans; ++a) {
+    const auto [tx, rx] = pairs[a];
+    if (tx < 0 || rx < 0 || seen[tx * n + rx]++) throw MfmcError("MFMC: " + s.path + " repeats an element pair");
+    float* dst = fmc.floatData() + fmc.index(tx, rx, 0);
+    for (int t = 0; t < s.samples; ++t) dst[t] = static_cast<float>(data[static_cast<std::size_t>(a) * s.samples + t] * scale);
+  }
+  if (pose) {
+    int placement = frame;
+    if (!s.placement_index.empty()) placement = s.placement_index[static_cast<std::size_t>(frame) * s.ascans];
+    if (placement >= 0 && placement < static_cast<int>(s.placements.size())) *pose = s.placements[placement][0];
+  }
+  return fmc;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+namespace {
+
+void writeStringAttribute(hid_t obj, const char* name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* p = value.c_str();
+  check(H5Awrite(attr.get(), type.get(), &p), std::string("writing attribute ") + name);
+}
+
+void writeDoubleAttribute(hid_t obj, const char* name, const std::vector<double>& v) {
+  const hsize_t n = v.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle attr(H5Acreate2(obj, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, v.data()), std::string("writing attribute ") + name);
+}
+
+void writeDataset(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& d,
+                  const void* data) {
+  Handle space(d.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr),
+               H5Sclose);
+  Handle ds(H5Dcreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) throw MfmcError(std::string("MFMC: cannot create ") + name);
+  check(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), std::string("writing ") + name);
+}
+
+// Extensible dataset with `frames` = 0 rows of shape `row`, chunked one row per chunk.
+void createExtensible(hid_t obj, const char* name, hid_t type, const std::vector<hsize_t>& row, bool compress) {
+  std::vector<hsize_t> d = {0}, maxd = {H5S_UNLIMITED}, chunk = {1};
+  for (hsize_t r : row) {
+    d.push_back(r);
+    maxd.push_back(r);
+    chunk.push_back(r);
+  }
+  Handle space(H5Screate_simple(static_cast<int>(d.size()), d.data(), maxd.data()), H5Sclose);
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data());
+  if (compress) H5Pset_deflate(plist.get(), 1);
+  Handle ds(H5Dcreate2(obj, name, type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) throw MfmcError(std::string("MFMC: cannot create ") + name);
+}
+
+void appendRow(hid_t obj, const char* name, hid_t mem_type, const void* data) {
+  Handle ds(H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose);
+  std::vector<hsize_t> d = dims(ds.get());
+  std::vector<hsize_t> start(d.size(), 0), count = d;
+  start[0] = d[0];
+  count[0] = 1;
+  d[0] += 1;
+  check(H5Dset_extent(ds.get(), d.data()), std::string("extending ") + name);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), name);
+  Handle mem(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
+  check(H5Dwrite(ds.get(), mem_type, mem.get(), space.get(), H5P_DEFAULT, data), std::string("writing ") + name);
+}
+
+}  // namespace
+
+MfmcWriter::MfmcWriter(const std::string& path, const AcousticSetup& setup, double sampling_rate, double start_time,
+                       int samples, SampleFormat format)
+    : file_(-1), sequence_(-1), elements_(setup.probe.elements), samples_(samples), sampling_rate_(sampling_rate),
+      start_time_(start_time), format_(format) {
+  setup.validate();
+  if (!(sampling_rate > 0) || samples < 1) throw MfmcError("MFMC: sampling rate and samples must be positive");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw MfmcError("MFMC: cannot create " + path);
+  try {
+    Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
+    writeStringAttribute(root.get(), "TYPE", "MFMC");
+    writeStringAttribute(root.get(), "VERSION", "2.0.0");
+    const int n = elements_;
+    {
+      Handle probe(H5Gcreate2(file_, "PROBE<1>", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      writeStringAttribute(probe.get(), "TYPE", "PROBE");
+      writeDoubleAttribute(probe.get(), "CENTRE_FREQUENCY", {setup.probe.centre_frequency});
+      std::vector<double> pos, major, minor, shape(n, 1.0);  // 1: rectangular
+      for (const Point2& e : setup.elementPositions()) {
+        pos.insert(pos.end(), {e.x, 0.0, e.z});
+        major.insert(major.end(), {0.0, 0.5 * setup.probe.elevation, 0.0});
+        minor.insert(minor.end(), {0.5 * setup.probe.element_width * std::cos(setup.couplant.angle), 0.0,
+                                   -0.5 * setup.probe.element_width * std::sin(setup.couplant.angle)});
+      }
+      const std::vector<hsize_t> d = {static_cast<hsize_t>(n), 3};
+      writeDataset(probe.get(), "ELEMENT_POSITION", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, pos.data());
+      writeDataset(probe.get(), "ELEMENT_MAJOR", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, major.data());
+      writeDataset(probe.get(), "ELEMENT_MINOR", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, minor.data());
+      writeDataset(probe.get(), "ELEMENT_SHAPE", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(n)}, shape.data());
+    }
+    sequence_ = H5Gcreate2(file_, "SEQUENCE<1>", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (sequence_ < 0) throw MfmcError("MFMC: cannot create the sequence");
+    writeStringAttribute(sequence_, "TYPE", "SEQUENCE");
+    writeDoubleAttribute(sequence_, "TIME_STEP", {1.0 / sampling_rate});
+    writeDoubleAttribute(sequence_, "START_TIME", {start_time});
+    writeDoubleAttribute(sequence_, "SPECIMEN_VELOCITY", {setup.specimen.c_s, setup.specimen.c_l});
+    hobj_ref_t probe_ref;
+    check(H5Rcreate(&probe_ref, file_, "/PROBE<1>", H5R_OBJECT, -1), "referencing the probe");
+    std::vector<hobj_ref_t> law_refs(n);
+    for (int e = 0; e < n; ++e) {
+      const std::string name = "LAW<" + std::to_string(e + 1) + ">";
+      Handle law(H5Gcreate2(sequence_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      writeStringAttribute(law.get(), "TYPE", "LAW");
+      const int32_t element = e + 1;
+      writeDataset(law.get(), "ELEMENT", H5T_STD_I32LE, H5T_NATIVE_INT32, {1}, &element);
+      writeDataset(law.get(), "PROBE", H5T_STD_REF_OBJ, H5T_STD_REF_OBJ, {1}, &probe_ref);
+      check(H5Rcreate(&law_refs[e], sequence_, name.c_str(), H5R_OBJECT, -1), "referencing a law");
+    }
+    std::vector<hobj_ref_t> tx(static_cast<std::size_t>(n) * n), rx(tx.size());
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        tx[i * n + j] = law_refs[i];
+        rx[i * n + j] = law_refs[j];
+      }
+    }
+    const std::vector<hsize_t> na = {static_cast<hsize_t>(n) * n};
+    writeDataset(sequence_, "TRANSMIT_LAW", H5T_STD_REF_OBJ, H5T_STD_REF_OBJ, na, tx.data());
+    writeDataset(sequence_, "RECEIVE_LAW", H5T_STD_REF_OBJ, H5T_STD_REF_OBJ, na, rx.data());
+    writeDataset(sequence_, "PROBE_LIST", H5T_STD_REF_OBJ, H5T_STD_REF_OBJ, {1}, &probe_ref);
+    createExtensible(sequence_, "MFMC_DATA", format == SampleFormat::kInt16 ? H5T_STD_I16LE : H5T_IEEE_F32LE,
+                     {static_cast<hsize_t>(n) * n, static_cast<hsize_t>(samples)}, true);
+    createExtensible(sequence_, "PROBE_PLACEMENT_INDEX", H5T_IEEE_F64LE, {static_cast<hsize_t>(n) * n}, false);
+    for (const char* name : {"PROBE_POSITION", "PROBE_X_DIRECTION", "PROBE_Y_DIRECTION"})
+      createExtensible(sequence_, name, H5T_IEEE_F64LE, {1, 3}, false);
+  } catch (...) {
+    close();
+    throw;
+  }
+}
+
+MfmcWriter::~MfmcWriter() { close(); }
+
+void MfmcWriter::close() {
+  if (sequence_ >= 0) H5Gclose(sequence_);
+  sequence_ = -1;
+  if (file_ >= 0) H5Fclose(file_);
+  file_ = -1;
+}
+
+void MfmcWriter::append(const FmcData& fmc, const ProbePose& pose) {
+  if (file_ < 0) throw MfmcError("MFMC: writer is closed");
+  if (fmc.txCount() != elements_ || fmc.rxCount() != elements_ || fmc.sampleCount() != samples_ ||
+      fmc.format() != format_ || std::fabs(fmc.samplingRate() - sampling_rate_) > 1e-9 * sampling_rate_ ||
+      std::fabs(fmc.startTime() - start_time_) > 1e-15)
+    throw MfmcError("MFMC: frame does not match the sequence (sizes, rate, start time or format)");
+  if (format_ == SampleFormat::kInt16) {
+    if (frames_ == 0) {
+      int16_scale_ = fmc.int16Scale();
+      writeDoubleAttribute(sequence_, "USER_INT16_SCALE", {int16_scale_});
+    } else if (fmc.int16Scale() != int16_scale_) {
+      throw MfmcError("MFMC: int16 scale changed between frames");
+    }
+    appendRow(sequence_, "MFMC_DATA", H5T_NATIVE_INT16, fmc.int16Data());
+  } else {
+    appendRow(sequence_, "MFMC_DATA", H5T_NATIVE_FLOAT, fmc.floatData());
+  }
+  std::vector<double> placement(static_cast<std::size_t>(elements_) * elements_, frames_ + 1.0);
+  appendRow(sequence_, "PROBE_PLACEMENT_INDEX", H5T_NATIVE_DOUBLE, placement.data());
+  appendRow(sequence_, "PROBE_POSITION", H5T_NATIVE_DOUBLE, pose.position.data());
+  appendRow(sequence_, "PROBE_X_DIRECTION", H5T_NATIVE_DOUBLE, pose.x_direction.data());
+  appendRow(sequence_, "PROBE_Y_DIRECTION", H5T_NATIVE_DOUBLE, pose.y_direction.data());
+  H5Fflush(file_, H5F_SCOPE_LOCAL);
+  ++frames_;
+}
+
+}  // namespace snake_ut
