@@ -30,7 +30,9 @@ set(SNAKE_URDF "${SNAKE_REPO_ROOT}/urdf/snake.urdf")
 # Every src/*.cpp belongs to the library (CONFIGURE_DEPENDS: a new file is picked up without editing this file).
 file(GLOB SNAKE_KINEMATICS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(snake_kinematics ${SNAKE_KINEMATICS_SOURCES})
-target_include_directories(snake_kinematics PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_include_directories(snake_kinematics PUBLIC include)
+# SYSTEM: GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's eigen-solver.
+target_include_directories(snake_kinematics SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
 target_link_libraries(snake_kinematics PUBLIC ${YAML_CPP_LIBRARIES})
 target_compile_options(snake_kinematics PRIVATE -Wall -Wextra)
 

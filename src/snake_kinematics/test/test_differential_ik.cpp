@@ -237,7 +237,7 @@ TEST_F(DifferentialIkTest, SeedAtAnswerSucceedsImmediately) {
 TEST_F(DifferentialIkTest, FromStraightArm) {
   const sk::DifferentialIkSolver solver(model_, options_);
   std::mt19937 rng(20);
-  const int n = 300;
+  const int n = 1000;
   int ok = 0;
   for (int k = 0; k < n; ++k) {
     const sk::Pose target = sk::forwardKinematics(model_, randomConfig(rng));
@@ -246,14 +246,14 @@ TEST_F(DifferentialIkTest, FromStraightArm) {
     checkResult(r, target, seed);
     ok += r.success();
   }
-  // Issue #3 target is >= 99.5 % over 1,000 (see bench_ik); 300 samples allow at most one failure here.
-  EXPECT_GE(ok, n - 1);
+  // Issue #3 target: >= 99.5 % from the straight arm.
+  EXPECT_GE(ok, 995);
 }
 
 TEST_F(DifferentialIkTest, FromNearSeedAlwaysSucceeds) {
   const sk::DifferentialIkSolver solver(model_, options_);
   std::mt19937 rng(21);
-  for (int k = 0; k < 300; ++k) {
+  for (int k = 0; k < 1000; ++k) {
     const sk::DofVector answer = randomConfig(rng);
     const sk::Pose target = sk::forwardKinematics(model_, answer);
     const sk::DofVector seed = nearSeed(answer, rng);
