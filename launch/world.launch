@@ -1,0 +1,41 @@
+<?xml version="1.0"?>
+<!-- The simulated world (snake_world): the ray-cast depth camera and the arm collision monitor for one scene.
+     Needs tf (odom -> ... -> camera_depth_optical_frame, odom -> base_link) and joint_states from the rest of the
+     simulation; publishes camera/depth/points, camera/depth/camera_info and, for tests and rviz only, sim/...  -->
+<launch>
+  <arg name="scene" default="$(dirname)/../config/scenes/plate_behind_wall.yaml"
+       doc="Scene YAML (config/scenes/plate_behind_wall.yaml or pipe_girth_weld.yaml); its frame is the fixed frame."/>
+  <arg name="arm_yaml" default="$(dirname)/../config/arm.yaml" doc="Arm geometry for the collision monitor's FK."/>
+  <arg name="fixed_frame" default="odom" doc="Frame the scene is given in (must equal the scene file's frame)."/>
+  <arg name="camera_frame" default="camera_depth_optical_frame" doc="Nominal optical frame looked up in tf."/>
+  <arg name="camera_rate" default="10.0" doc="Depth frames per second (Hz)."/>
+  <arg name="decimation" default="1" doc="Image decimation: 1 = 1280x720, 2 = 640x360, ..."/>
+  <arg name="camera_threads" default="2" doc="Ray-casting threads (over image rows)."/>
+  <arg name="noise" default="true" doc="Apply the D435 depth noise and grazing-angle dropouts."/>
+  <arg name="seed" default="1" doc="Seed of the camera noise (same seed, same frames)."/>
+  <arg name="hand_eye_error_xyz" default="[0.0012, -0.0012, 0.0012]"
+       doc="True minus nominal camera position, m, in the optical frame (about 2 mm by default)."/>
+  <arg name="hand_eye_error_rpy_deg" default="[0.17, -0.17, 0.17]"
+       doc="True minus nominal camera rotation, roll pitch yaw in deg, optical frame (about 0.3 deg by default)."/>
+  <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz); checks run on new joint_states."/>
+
+  <node pkg="snake_world" type="sim_camera" name="sim_camera" output="screen" required="false">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="fixed_frame" value="$(arg fixed_frame)"/>
+    <param name="camera_frame" value="$(arg camera_frame)"/>
+    <param name="rate" value="$(arg camera_rate)"/>
+    <param name="decimation" value="$(arg decimation)"/>
+    <param name="threads" value="$(arg camera_threads)"/>
+    <param name="noise" value="$(arg noise)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <rosparam param="hand_eye_error_xyz" subst_value="true">$(arg hand_eye_error_xyz)</rosparam>
+    <rosparam param="hand_eye_error_rpy_deg" subst_value="true">$(arg hand_eye_error_rpy_deg)</rosparam>
+  </node>
+
+  <node pkg="snake_world" type="collision_monitor" name="collision_monitor" output="screen">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="arm_yaml" value="$(arg arm_yaml)"/>
+    <param name="fixed_frame" value="$(arg fixed_frame)"/>
+    <param name="rate" value="$(arg collision_rate)"/>
+  </node>
+</launch>

@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.10)
+project(snake_world)
+
+# ROS-free core library (scene model, mesh import, ray-cast camera, collision) + thin ROS nodes.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(fcl REQUIRED)
+find_package(assimp REQUIRED)
+find_package(Threads REQUIRED)
+
+# The core links only snake_kinematics from the catkin world; the nodes get the ROS packages.
+find_package(catkin REQUIRED COMPONENTS snake_kinematics)
+set(SNAKE_WORLD_CORE_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
+set(SNAKE_WORLD_CORE_LIBRARIES ${catkin_LIBRARIES})
+find_package(catkin REQUIRED COMPONENTS snake_kinematics roscpp sensor_msgs geometry_msgs visualization_msgs
+  diagnostic_msgs tf2_ros tf2_eigen rostest)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES snake_world
+  CATKIN_DEPENDS snake_kinematics
+  DEPENDS EIGEN3 YAML_CPP
+)
+
+get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+
+file(GLOB SNAKE_WORLD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(snake_world ${SNAKE_WORLD_SOURCES})
+target_include_directories(snake_world PUBLIC include ${SNAKE_WORLD_CORE_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR}
+  PRIVATE src)
+target_link_libraries(snake_world PUBLIC ${SNAKE_WORLD_CORE_LIBRARIES} ${YAML_CPP_LIBRARIES} Eigen3::Eigen
+  PRIVATE embree fcl ${ASSIMP_LIBRARIES} Threads::Threads)
+target_compile_options(snake_world PRIVATE -Wall -Wextra)
+
+# Nodes: thin adapters, all ROS <-> core conversions in include/snake_world/conversions.h.
+add_library(snake_world_conversions STATIC nodes/conversions.cpp)
+target_include_directories(snake_world_conversions PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(snake_world_conversions PUBLIC snake_world ${catkin_LIBRARIES})
+set_target_properties(snake_world_conversions PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(snake_world_conversions ${catkin_EXPORTED_TARGETS})
+foreach(node sim_camera collision_monitor)
+  add_executable(${node} nodes/${node}.cpp)
+  target_link_libraries(${node} snake_world_conversions)
+  target_compile_options(${node} PRIVATE -Wall -Wextra)
+  add_dependencies(${node} ${catkin_EXPORTED_TARGETS})
+endforeach()
+
+# Camera benchmark: rays per second and frame rate at 1280 x 720.
+add_executable(bench_camera bench/bench_camera.cpp)
+target_link_libraries(bench_camera snake_world)
+target_compile_definitions(bench_camera PRIVATE SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
+
+install(TARGETS snake_world sim_camera collision_monitor bench_camera
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # Every test/test_*.cpp is one gtest of the same name; the scene files and arm.yaml come from the repository.
+  file(GLOB SNAKE_WORLD_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cpp")
+  foreach(test_source ${SNAKE_WORLD_TESTS})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    if(test_name STREQUAL "test_sim_camera_ros")
+      continue()
+    endif()
+    catkin_add_gtest(${test_name} ${test_source})
+    if(TARGET ${test_name})
+      target_link_libraries(${test_name} snake_world ${GTEST_MAIN_LIBRARIES})
+      target_compile_definitions(${test_name} PRIVATE
+        SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes" SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml"
+        SNAKE_WORLD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+    endif()
+  endforeach()
+
+  # rostest: sim_camera publishes PointCloud2 + CameraInfo at full resolution (rate measured), and the collision
+  # monitor reports the straight arm through the wall's hole as clear.
+  add_rostest_gtest(test_sim_camera_ros test/sim_world.test test/test_sim_camera_ros.cpp)
+  target_include_directories(test_sim_camera_ros PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_sim_camera_ros ${catkin_LIBRARIES})
+  add_dependencies(test_sim_camera_ros sim_camera collision_monitor)
+endif()

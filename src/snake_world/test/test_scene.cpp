@@ -1,0 +1,206 @@
+// Scene files load with the documented geometry; malformed scenes fail naming the key; tessellations are closed
+// and accurate.
+#include <cmath>
+#include <dirent.h>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "snake_world/scene.h"
+
+namespace snake_world {
+namespace {
+
+std::vector<std::string> sceneFiles() {
+  std::vector<std::string> out;
+  DIR* dir = opendir(SNAKE_SCENES_DIR);
+  if (dir == nullptr) return out;
+  while (dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.size() > 5 && name.substr(name.size() - 5) == ".yaml") out.push_back(std::string(SNAKE_SCENES_DIR) + "/" + name);
+  }
+  closedir(dir);
+  return out;
+}
+
+TEST(SceneFiles, EveryShippedSceneLoads) {
+  const std::vector<std::string> files = sceneFiles();
+  ASSERT_GE(files.size(), 2u) << "expected the shipped scenes in " << SNAKE_SCENES_DIR;
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    Scene scene;
+    ASSERT_NO_THROW(scene = loadScene(f));
+    EXPECT_EQ(scene.frame, "odom");
+    EXPECT_FALSE(scene.specimen.defects.empty());
+    for (const Defect& d : scene.specimen.defects) EXPECT_TRUE(scene.specimen.contains(d.position)) << d.id;
+    // Specimen ahead of the robot at arm height, as the issue asks.
+    const Eigen::Vector3d p = scene.specimen.pose.translation();
+    EXPECT_GE(p.x(), 1.5);
+    EXPECT_LE(p.x(), 1.9);
+    EXPECT_NEAR(p.z(), 1.0, 0.1);
+    for (const SceneObject& o : scene.objects()) {
+      const TriangleMesh m = tessellate(o.shape, scene.chord_tolerance);
+      EXPECT_FALSE(m.triangles.empty()) << o.name;
+    }
+  }
+}
+
+TEST(SceneFiles, PlateBehindWall) {
+  const Scene s = loadScene(std::string(SNAKE_SCENES_DIR) + "/plate_behind_wall.yaml");
+  EXPECT_EQ(s.specimen.shape, SpecimenShape::kPlate);
+  EXPECT_DOUBLE_EQ(s.specimen.length, 0.300);
+  EXPECT_DOUBLE_EQ(s.specimen.width, 0.200);
+  EXPECT_DOUBLE_EQ(s.specimen.thickness, 0.020);
+  EXPECT_TRUE(s.specimen.weld.present);
+  EXPECT_DOUBLE_EQ(s.specimen.material.c_l, 5900.0);
+  EXPECT_DOUBLE_EQ(s.specimen.material.c_s, 3230.0);
+  // Specimen z (into the plate) points away from the robot (+x in odom).
+  EXPECT_NEAR((s.specimen.pose.linear() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-12);
+  const SceneObject* wall = nullptr;
+  for (const SceneObject& o : s.obstacles) {
+    if (o.name == "wall") wall = &o;
+  }
+  ASSERT_NE(wall, nullptr);
+  EXPECT_EQ(wall->shape.type, ShapeType::kWallWithHole);
+  EXPECT_DOUBLE_EQ(wall->shape.hole_radius, 0.075);
+  // The hole centre lies on the straight arm's axis (y = 0, z = 1.045 m) and the wall in front of the plate.
+  const Eigen::Vector3d hole = wall->pose * Eigen::Vector3d(wall->shape.hole_center.x(), wall->shape.hole_center.y(), 0);
+  EXPECT_NEAR(hole.y(), 0.0, 1e-12);
+  EXPECT_NEAR(hole.z(), 1.045, 1e-12);
+  EXPECT_LT(hole.x(), s.specimen.pose.translation().x());
+  bool sdh = false, fbh = false, notch = false;
+  for (const Defect& d : s.specimen.defects) {
+    sdh |= d.type == DefectType::kSideDrilledHole;
+    fbh |= d.type == DefectType::kFlatBottomHole;
+    notch |= d.type == DefectType::kNotch;
+    if (d.type != DefectType::kNotch) {
+      EXPECT_GE(d.diameter, 0.001);
+      EXPECT_LE(d.diameter, 0.003);
+    }
+  }
+  EXPECT_TRUE(sdh && fbh && notch);
+}
+
+TEST(SceneFiles, PipeGirthWeld) {
+  const Scene s = loadScene(std::string(SNAKE_SCENES_DIR) + "/pipe_girth_weld.yaml");
+  EXPECT_EQ(s.specimen.shape, SpecimenShape::kPipe);
+  EXPECT_DOUBLE_EQ(s.specimen.outer_diameter, 0.168);
+  EXPECT_DOUBLE_EQ(s.specimen.thickness, 0.011);
+  const std::vector<SceneObject> objects = s.objects();
+  ASSERT_GE(objects.size(), 2u);
+  EXPECT_EQ(objects[0].role, ObjectRole::kSpecimen);
+  EXPECT_EQ(objects[0].shape.type, ShapeType::kTube);
+  EXPECT_DOUBLE_EQ(objects[0].shape.inner_radius, 0.084 - 0.011);
+  EXPECT_EQ(objects[1].role, ObjectRole::kWeld);
+  EXPECT_NEAR(objects[1].shape.radius, 0.084 + 0.003, 1e-12);
+  // The pipe axis (specimen x) runs along odom y.
+  EXPECT_NEAR((s.specimen.pose.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+}
+
+const char* kGoodScene = R"(
+scene:
+  name: t
+  frame: odom
+  specimen:
+    name: plate
+    pose: {xyz: [1.0, 0, 1.0]}
+    shape: plate
+    plate: {length: 0.3, width: 0.2, thickness: 0.02}
+    material: {name: steel, c_l: 5900, c_s: 3230, density: 7850, attenuation: 2.3, reference_frequency: 5.0e6}
+    defects:
+      - {id: a, type: side_drilled_hole, position: [0, 0, 0.01], axis: [1, 0, 0], diameter: 0.002, length: 0.04}
+  obstacles:
+    - {name: wall, type: wall_with_hole, pose: {xyz: [0.5, 0, 1.0], rpy_deg: [0, 90, 0]}, size: [1, 1, 0.02],
+       hole_diameter: 0.15}
+)";
+
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string s = kGoodScene;
+  const std::size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+void expectKeyError(const std::string& yaml, const std::string& key) {
+  try {
+    parseScene(yaml);
+    ADD_FAILURE() << "no error, expected one naming " << key;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
+TEST(SceneParse, GoodSceneParses) {
+  const Scene s = parseScene(kGoodScene);
+  EXPECT_EQ(s.obstacles.size(), 1u);
+  EXPECT_FALSE(s.specimen.weld.present);
+  EXPECT_DOUBLE_EQ(s.specimen.material.attenuation_exponent, 1.0);
+}
+
+TEST(SceneParse, BadValuesNameTheirKey) {
+  expectKeyError(replaced("thickness: 0.02", "thickness: -0.02"), "scene.specimen.plate.thickness");
+  expectKeyError(replaced("c_s: 3230", "c_s: 6000"), "scene.specimen.material.c_s");
+  expectKeyError(replaced("density: 7850, ", ""), "scene.specimen.material.density");
+  expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: abc"), "scene.obstacles[0].hole_diameter");
+  expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: 1.5"), "scene.obstacles[0].hole_center");
+  expectKeyError(replaced("type: wall_with_hole", "type: torus"), "scene.obstacles[0].type");
+  expectKeyError(replaced("size: [1, 1, 0.02]", "size: [1, 1]"), "scene.obstacles[0].size");
+  expectKeyError(replaced("axis: [1, 0, 0]", "axis: [0, 0, 0]"), "scene.specimen.defects[0].axis");
+  // An SDH 40 mm long at x = 0.14 sticks out of a 300 mm plate.
+  expectKeyError(replaced("position: [0, 0, 0.01]", "position: [0.14, 0, 0.01]"), "scene.specimen.defects[0].position");
+  expectKeyError(replaced("shape: plate", "shape: cone"), "scene.specimen.shape");
+  expectKeyError(replaced("frame: odom", "frame: [1]"), "scene.frame");
+  expectKeyError(replaced("xyz: [1.0, 0, 1.0]", "xyz: [1.0, 0, .nan]"), "scene.specimen.pose.xyz[2]");
+  expectKeyError("scene: {name: x}", "scene.frame");
+  expectKeyError("{{{", "<file>");
+}
+
+TEST(SceneParse, MeshEntryImportsWithAssimp) {
+  const std::string yaml = replaced(
+      "  obstacles:\n", "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, file: unit_cube_mm.stl, "
+                        "scale: [0.001, 0.001, 0.001]}\n");
+  const Scene s = parseScene(yaml, SNAKE_WORLD_TEST_DATA);
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  ASSERT_TRUE(s.obstacles[0].shape.mesh);
+  EXPECT_EQ(s.obstacles[0].shape.mesh->triangles.size(), 12u);
+  EXPECT_NEAR(s.obstacles[0].shape.mesh->area(), 6 * 0.1 * 0.1, 1e-9);
+  expectKeyError(replaced("  obstacles:\n", "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, "
+                                            "file: missing.stl}\n"),
+                 "scene.obstacles[0].file");
+}
+
+TEST(Tessellation, AreasMatchTheSolids) {
+  const double tol = 5e-5;
+  EXPECT_NEAR(boxMesh({0.1, 0.2, 0.3}).area(), 2 * (0.02 + 0.03 + 0.06), 1e-12);
+  const double r = 0.084, ri = 0.073, l = 0.8;
+  const double tube = 2 * M_PI * (r + ri) * l + 2 * M_PI * (r * r - ri * ri);
+  EXPECT_NEAR(tubeMesh(r, ri, l, tol).area() / tube, 1.0, 2e-3);
+  EXPECT_NEAR(sphereMesh(0.1, tol).area() / (4 * M_PI * 0.01), 1.0, 2e-3);
+  const double wall = 2 * (1.2 * 1.6 - M_PI * 0.075 * 0.075) + 2 * M_PI * 0.075 * 0.02 + 2 * (1.2 + 1.6) * 0.02;
+  EXPECT_NEAR(wallWithHoleMesh(1.2, 1.6, 0.02, 0.075, {0.0, 0.245}, tol).area() / wall, 1.0, 1e-4);
+  // Chord tolerance: the inscribed polygon stays within tol of the circle.
+  const int n = circleSegments(r, tol);
+  EXPECT_LE(r * (1 - std::cos(M_PI / n)), tol);
+}
+
+TEST(Tessellation, SolidsAreClosedAndOutwardWound) {
+  // The divergence-theorem volume only matches when the surface is closed and consistently wound outwards.
+  const double tol = 2e-5;
+  EXPECT_NEAR(boxMesh({0.1, 0.2, 0.3}).volume(), 0.006, 1e-12);
+  EXPECT_NEAR(cylinderMesh(0.05, 0.4, tol).volume() / (M_PI * 0.0025 * 0.4), 1.0, 2e-3);
+  EXPECT_NEAR(tubeMesh(0.084, 0.073, 0.8, tol).volume() / (M_PI * (0.084 * 0.084 - 0.073 * 0.073) * 0.8), 1.0, 2e-3);
+  EXPECT_NEAR(sphereMesh(0.1, tol).volume() / (4.0 / 3.0 * M_PI * 1e-3), 1.0, 2e-3);
+  // Hole off centre and close to one edge, so the ring's rectangle is clipped by the wall.
+  const double w = 1.0, h = 0.8, t = 0.02, r = 0.1;
+  const TriangleMesh wall = wallWithHoleMesh(w, h, t, r, {0.2, -0.25}, 1e-4);
+  EXPECT_NEAR(wall.volume() / ((w * h - M_PI * r * r) * t), 1.0, 1e-4);
+  const double area = 2 * (w * h - M_PI * r * r) + 2 * M_PI * r * t + 2 * (w + h) * t;
+  EXPECT_NEAR(wall.area() / area, 1.0, 1e-4);
+  EXPECT_LT(wall.triangles.size(), 1000u);
+}
+
+}  // namespace
+}  // namespace snake_world

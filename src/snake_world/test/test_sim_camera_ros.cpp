@@ -1,0 +1,181 @@
+// rostest (test/sim_world.test): sim_camera publishes organised PointCloud2 + CameraInfo at full resolution at the
+// required rate, the scene markers are latched, and the collision monitor reports the straight arm through the
+// wall's hole as clear.
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include <diagnostic_msgs/DiagnosticStatus.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <visualization_msgs/MarkerArray.h>
+
+namespace {
+
+double loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double load = 0.0;
+  in >> load;
+  return load;
+}
+
+
+bool waitFor(const std::function<bool()>& done, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end) {
+    if (done()) return true;
+    ros::WallDuration(0.02).sleep();
+  }
+  return done();
+}
+
+TEST(SimWorld, CameraPublishesAtFullResolution) {
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  const double measure = pnh.param("measure_seconds", 6.0);
+  const double min_rate = pnh.param("min_rate", 5.0);
+  const double min_rate_overloaded = pnh.param("min_rate_overloaded", 2.0);
+
+  std::mutex mutex;
+  std::vector<ros::WallTime> arrivals;
+  sensor_msgs::PointCloud2::ConstPtr last_cloud;
+  sensor_msgs::CameraInfo::ConstPtr last_info;
+  std::atomic<int> infos{0};
+  ros::Subscriber cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>(
+      "camera/depth/points", 2, [&](const sensor_msgs::PointCloud2::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        arrivals.push_back(ros::WallTime::now());
+        last_cloud = m;
+      });
+  ros::Subscriber info_sub =
+      nh.subscribe<sensor_msgs::CameraInfo>("camera/depth/camera_info", 10, [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        last_info = m;
+        ++infos;
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return arrivals.size() >= 2; }, 60.0))
+      << "no point clouds on camera/depth/points";
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    arrivals.clear();
+  }
+  const double load_before = loadAverage();
+  ros::WallDuration(measure).sleep();
+  std::vector<ros::WallTime> got;
+  sensor_msgs::PointCloud2::ConstPtr cloud;
+  sensor_msgs::CameraInfo::ConstPtr info;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    got = arrivals;
+    cloud = last_cloud;
+    info = last_info;
+  }
+  ASSERT_GE(got.size(), 2u);
+  const double rate = (got.size() - 1) / (got.back() - got.front()).toSec();
+  const double load = std::max(load_before, loadAverage());
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  // The node itself keeps about the two cores busy; more than that in the 1-min load means other work competes.
+  const bool overloaded = load > 1.5 * cores;
+  std::cout << "[ sim_world] camera/depth/points at " << rate << " Hz, 1280x720, load average " << load << " on "
+            << cores << " cores" << (overloaded ? " (overloaded: asserting the lower bound only)" : "") << std::endl;
+  EXPECT_GE(rate, overloaded ? min_rate_overloaded : min_rate);
+  EXPECT_GE(rate, min_rate_overloaded);
+
+  ASSERT_TRUE(cloud);
+  EXPECT_EQ(cloud->header.frame_id, "camera_depth_optical_frame");
+  EXPECT_EQ(cloud->width, 1280u);
+  EXPECT_EQ(cloud->height, 720u);
+  EXPECT_FALSE(cloud->is_dense);
+  ASSERT_EQ(cloud->fields.size(), 3u);
+  EXPECT_EQ(cloud->fields[0].name, "x");
+  EXPECT_EQ(cloud->fields[2].name, "z");
+  ASSERT_EQ(cloud->data.size(), 1280u * 720u * 12u);
+  // The wall fills most of the view at 0.34 m; the plate shows through the hole at 0.70 m.
+  std::size_t valid = 0;
+  const float* xyz = reinterpret_cast<const float*>(cloud->data.data());
+  for (std::size_t i = 0; i < 1280u * 720u; ++i) valid += std::isfinite(xyz[3 * i + 2]) ? 1 : 0;
+  EXPECT_GT(valid, 1280u * 720u / 2);
+  const float centre_z = xyz[3 * (360 * 1280 + 640) + 2];
+  EXPECT_NEAR(centre_z, 0.70, 0.01);
+
+  ASSERT_TRUE(info);
+  EXPECT_GE(infos.load(), static_cast<int>(got.size()) - 1);
+  EXPECT_EQ(info->header.frame_id, "camera_depth_optical_frame");
+  EXPECT_EQ(info->width, 1280u);
+  EXPECT_EQ(info->height, 720u);
+  EXPECT_NEAR(info->K[0], 640.0 / std::tan(43.5 * M_PI / 180), 1e-6);
+  EXPECT_NEAR(info->K[4], 360.0 / std::tan(29.0 * M_PI / 180), 1e-6);
+}
+
+TEST(SimWorld, SceneMarkersAreLatched) {
+  ros::NodeHandle nh;
+  visualization_msgs::MarkerArray::ConstPtr markers;
+  std::mutex mutex;
+  ros::Subscriber sub = nh.subscribe<visualization_msgs::MarkerArray>(
+      "sim/scene_markers", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        markers = m;
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return static_cast<bool>(markers); }, 30.0));
+  // Plate body, weld cap, floor, wall, post, and the five defects.
+  EXPECT_EQ(markers->markers.size(), 10u);
+  EXPECT_EQ(markers->markers.front().header.frame_id, "odom");
+}
+
+TEST(SimWorld, CollisionMonitorReportsTheStraightArmClear) {
+  ros::NodeHandle nh;
+  diagnostic_msgs::DiagnosticStatus::ConstPtr status;
+  std::mutex mutex;
+  ros::Subscriber sub = nh.subscribe<diagnostic_msgs::DiagnosticStatus>(
+      "sim/collisions", 10, [&](const diagnostic_msgs::DiagnosticStatus::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        status = m;
+      });
+  ros::Publisher pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  sensor_msgs::JointState js;
+  js.name.push_back("feed_joint");
+  js.position.push_back(0.3);  // through the wall, short of the plate
+  for (int i = 1; i <= 16; ++i) {
+    js.name.push_back("snake_joint_" + std::to_string(i));
+    js.position.push_back(0.0);
+  }
+  const bool got = waitFor(
+      [&] {
+        js.header.stamp = ros::Time::now();
+        pub.publish(js);
+        std::lock_guard<std::mutex> l(mutex);
+        return static_cast<bool>(status);
+      },
+      30.0);
+  ASSERT_TRUE(got) << "nothing on sim/collisions";
+  EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
+  std::string in_collision, min_distance, object;
+  for (const auto& kv : status->values) {
+    if (kv.key == "in_collision") in_collision = kv.value;
+    if (kv.key == "min_distance") min_distance = kv.value;
+    if (kv.key == "closest_object") object = kv.value;
+  }
+  EXPECT_EQ(in_collision, "false");
+  EXPECT_EQ(object, "wall");
+  EXPECT_NEAR(std::stod(min_distance), 0.030, 1e-3);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_sim_world");
+  return RUN_ALL_TESTS();
+}
