@@ -1,0 +1,248 @@
+/**
+ * @file driver_core.h
+ * @brief The arm driver without ROS: the CAN cycle with the 25 RMD-L motors and the brake controller, the state
+ *        machine, brake sequencing, trajectory execution, streaming and the safety monitor.
+ *
+ * One control thread owns the bus. Every cycle (cycle_rate) it sends one request to every motor — 0xA4 (absolute
+ * position with speed limit) while enabled, 0x9C (status 2) otherwise — plus 0x9A (status 1, error flags) to
+ * `status1_per_cycle` motors in turn and 0x92 (multi-turn angle) to one, resends what is still unanswered at
+ * `retry_fraction` of the period, and stops waiting at `reply_timeout_fraction`. Multi-turn motor angles are
+ * tracked from the 14-bit encoder in every status-2 reply (the motors move far less than half a turn per cycle)
+ * and re-anchored by the 0x92 reads.
+ *
+ * States: kUninitialized -> init() -> kEnabling -> kEnabled; halt() -> kDisabled; a fault -> kFault; recover() or
+ * init() leave kDisabled / kFault. Motion (trajectories, streaming) is accepted only in kEnabled.
+ *
+ * Brakes (SPEC section 7): on enabling, every motor runs and holds its position for brake_release_delay before the
+ * brakes release; on halting, the brakes engage at once and the motors are switched off brake_engage_lead later.
+ *
+ * Safety: a motor that misses max_missed_cycles cycles, reports an error flag or reaches max_temperature, a bus
+ * error, or a gap in the streaming commands longer than command_timeout, halts every motor and engages every brake
+ * in the same cycle, and latches kFault with a message naming the cause, until recover().
+ *
+ * Thread safety: every public method may be called from any thread.
+ */
+#pragma once
+
+#include <snake_arm_driver/options.h>
+#include <snake_arm_driver/trajectory.h>
+#include <snake_arm_driver/transmission.h>
+#include <snake_can/brake.h>
+#include <snake_can/can_bus.h>
+#include <snake_can/rmd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace snake_arm_driver {
+
+/** @brief Driver state. */
+enum class DriverState { kUninitialized, kEnabling, kEnabled, kDisabled, kFault };
+/** @brief Name of a state ("enabled", ...). */
+const char* toString(DriverState s);
+
+/** @brief What the driver knows of one motor. */
+struct MotorStatus {
+  int id = 0;
+  std::string name;            ///< cable_<segment>_<cable> (1-based) or feed
+  double angle = 0.0;          ///< rad, multi-turn, motor shaft, as the firmware counts it
+  double speed = 0.0;          ///< rad/s
+  double current = 0.0;        ///< A
+  double temperature = 0.0;    ///< degC
+  double voltage = 0.0;        ///< V
+  uint16_t encoder = 0;
+  uint8_t error_flags = 0;     ///< status-1 error byte
+  bool responding = false;     ///< answered in the last cycle
+  int missed_cycles = 0;       ///< consecutive cycles without any reply
+  double round_trip = 0.0;     ///< s, last request -> reply
+  bool brake_holding = true;
+  bool angle_known = false;    ///< a 0x92 read has anchored the multi-turn angle
+};
+
+/** @brief A consistent picture of the driver after one cycle. */
+struct Snapshot {
+  DriverState state = DriverState::kUninitialized;
+  std::string fault;           ///< why kFault (or why init() refused), empty otherwise
+  double stamp = 0.0;          ///< s, steady clock, end of the cycle
+  uint64_t cycle = 0;
+  DofVector joints = DofVector::Zero();          ///< feed m, joints rad
+  DofVector joint_velocities = DofVector::Zero();
+  std::array<MotorStatus, kMotors> motors{};
+  uint32_t brake_holding_mask = 0;
+  bool homed = false;          ///< a zero pose was loaded from or written to the home file
+  double cycle_rate = 0.0;     ///< Hz, measured over the last second
+  double bus_load = 0.0;       ///< 0..1, bits on the wire over the last second / bitrate
+  double round_trip_p99 = 0.0; ///< s, over the last second
+  uint64_t frames_rejected = 0;  ///< malformed or unexpected frames since start
+  uint64_t replies_missed = 0;   ///< requests whose reply never came, since start
+  bool trajectory_active = false;
+  bool streaming = false;
+  bool realtime = false;       ///< the control thread runs under SCHED_FIFO
+};
+
+/** @brief Outcome of a trajectory (FollowJointTrajectory result codes). */
+enum class TrajectoryOutcome { kRunning, kSucceeded, kInvalidGoal, kInvalidJoints, kPathTolerance, kGoalTolerance,
+                               kAborted, kPreempted };
+
+/** @brief Progress of the current (or last) trajectory. */
+struct TrajectoryStatus {
+  uint64_t id = 0;
+  TrajectoryOutcome outcome = TrajectoryOutcome::kRunning;
+  std::string message;
+  double time = 0.0;           ///< s since the start
+  DofVector desired = DofVector::Zero();
+  DofVector desired_velocity = DofVector::Zero();
+  DofVector actual = DofVector::Zero();
+};
+
+/** @brief Tolerances of a trajectory goal, per DOF; <= 0 means the driver's default. */
+struct Tolerances {
+  DofVector path = DofVector::Zero();
+  DofVector goal = DofVector::Zero();
+  double goal_time = -1.0;     ///< s after the last point; < 0 means the default
+};
+
+/** @brief The driver. */
+class DriverCore {
+ public:
+  /**
+   * @param options validated options
+   * @param model arm model (limits)
+   * @param transmission joint <-> motor map (relative to the zero pose)
+   * @param bus an open bus; the core owns it
+   */
+  DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,
+             std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus);
+  ~DriverCore();
+
+  /** @brief Starts the control thread (reads the motors; nothing moves before init()). */
+  void start();
+  /** @brief Halts, engages the brakes and stops the control thread. */
+  void stop();
+
+  /**
+   * @brief Start-up check and enable: every motor must answer without errors; then motors hold, brakes release.
+   * @param[out] message why it refused (names the motor), or what it did
+   * @return true when the arm is enabling/enabled
+   */
+  bool init(std::string* message);
+  /** @brief Stops motion, holds, engages the brakes, switches the motors off; state kDisabled. */
+  bool halt(std::string* message);
+  /** @brief Clears motor errors and the latched fault, re-checks every motor, and enables again. */
+  bool recover(std::string* message);
+  /** @brief Stores the current motor angles as the zero pose (and in the home file). */
+  bool home(std::string* message);
+  /**
+   * @brief Engages or releases brakes by hand (only while no motion is commanded; releasing needs kEnabled).
+   * @param engage engage or release  @param motor_ids empty = all
+   */
+  bool setBrakes(bool engage, const std::vector<int>& motor_ids, std::string* message);
+
+  /**
+   * @brief Starts a trajectory (replaces a running one, which ends kPreempted).
+   * @return the trajectory id, or 0 when refused (then @p status says why)
+   */
+  uint64_t startTrajectory(const std::vector<std::string>& names, const std::vector<RawPoint>& points,
+                           const Tolerances& tolerances, TrajectoryStatus* status);
+  /** @brief Status of trajectory @p id (the latest one if it is no longer current). */
+  TrajectoryStatus trajectoryStatus(uint64_t id) const;
+  /** @brief Cancels trajectory @p id: the arm holds where it is. */
+  void cancelTrajectory(uint64_t id);
+
+  /**
+   * @brief Streaming position command (e.g. from a servo loop). Starts the command-stream watchdog.
+   * @return false (and why) when not enabled, a trajectory runs, or the target is invalid
+   */
+  bool streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions,
+                     std::string* message);
+
+  /** @brief The latest snapshot. */
+  Snapshot snapshot() const;
+  /** @brief Called from the control thread after every cycle (keep it short). */
+  void setCycleCallback(std::function<void(const Snapshot&)> cb);
+
+  const DriverOptions& options() const { return options_; }
+
+ private:
+  struct Pending;
+  struct Exchange;
+  using Clock = std::chrono::steady_clock;
+
+  void run();
+  void cycle();
+  bool exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
+  void handleReply(Exchange& ex, const snake_can::Frame& frame, Clock::time_point now);
+  bool checkMotors(bool clear_errors, std::string* message);
+  void haltNow(const std::string& fault);
+  void sendBrakes(uint32_t engage_mask);
+  void updateJoints();
+  void monitorSafety(Clock::time_point now);
+  void stepTrajectory(Clock::time_point now);
+  bool runOnThread(const std::function<bool(std::string*)>& fn, std::string* message);
+  void loadHome();
+  bool saveHome(std::string* message);
+  double seconds(Clock::time_point t) const;
+
+  DriverOptions options_;
+  snake_kinematics::ArmModel model_;
+  std::unique_ptr<Transmission> transmission_;
+  std::unique_ptr<snake_can::CanBus> bus_;
+  Clock::time_point t0_;
+
+  // Owned by the control thread.
+  std::array<MotorStatus, kMotors> motors_{};
+  std::array<bool, kMotors> encoder_seen_{};  ///< an encoder reading since the last multi-turn anchor
+  MotorVector zero_ = MotorVector::Zero();    ///< motor angles of the zero pose
+  MotorVector target_ = MotorVector::Zero();  ///< commanded motor angles (absolute)
+  bool homed_ = false;
+  DriverState state_ = DriverState::kUninitialized;
+  std::string fault_;
+  Clock::time_point enabling_since_{};
+  Clock::time_point motors_off_at_{};
+  bool motors_off_pending_ = false;
+  /// A mode command every motor gets with the next cycle instead of its position/status request.
+  enum class OneShot { kNone, kRun, kStop, kOff } oneshot_ = OneShot::kNone;
+  uint32_t brake_holding_ = snake_can::brake::kAllBrakes;
+  uint32_t brake_command_ = snake_can::brake::kAllBrakes;
+  bool brake_command_pending_ = false;
+  uint8_t brake_sequence_ = 0;
+  int status1_next_ = 0;
+  int angle_next_ = 0;
+  uint64_t cycle_count_ = 0;
+  DofVector joints_ = DofVector::Zero();
+  DofVector joint_velocities_ = DofVector::Zero();
+  Trajectory trajectory_;
+  Tolerances tolerances_;
+  Clock::time_point trajectory_start_{};
+  bool trajectory_running_ = false;
+  bool streaming_ = false;
+  Clock::time_point last_stream_{};
+  DofVector stream_target_ = DofVector::Zero();
+  std::deque<std::pair<double, uint64_t>> bits_window_;  ///< (time, bits) per cycle, last second
+  std::deque<std::pair<double, double>> rtt_window_;     ///< (time, rtt)
+  std::deque<double> cycle_times_;
+  uint64_t frames_rejected_ = 0;
+  uint64_t replies_missed_ = 0;
+  bool realtime_ = false;
+  std::string bus_error_;  ///< the last bus failure of an exchange
+
+  // Shared with other threads.
+  mutable std::mutex mutex_;
+  Snapshot snapshot_;
+  TrajectoryStatus traj_status_;
+  uint64_t next_traj_id_ = 1;
+  std::function<void(const Snapshot&)> callback_;
+  std::deque<std::function<void()>> tasks_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+}  // namespace snake_arm_driver

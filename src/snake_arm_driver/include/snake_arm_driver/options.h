@@ -1,0 +1,61 @@
+/**
+ * @file options.h
+ * @brief Typed, validated options of the arm driver (config/arm_driver.yaml).
+ */
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+namespace snake_arm_driver {
+
+constexpr int kCableMotors = 24;
+constexpr int kMotors = kCableMotors + 1;  ///< the 24 cable motors and the feed motor
+
+/** @brief A missing, malformed or out-of-range option; the message names the key. */
+class OptionsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/** @brief Everything the driver core needs besides the arm model. */
+struct DriverOptions {
+  std::string bus_uri = "sim:///tmp/snake_can.sock";
+  double cycle_rate = 100.0;             ///< Hz
+  double bitrate = 1e6;                  ///< bit/s, for the bus-load estimate
+  int realtime_priority = 30;            ///< SCHED_FIFO priority of the control thread (0 = normal scheduling)
+  double reply_timeout_fraction = 0.8;   ///< of the cycle period
+  double retry_fraction = 0.45;          ///< of the cycle period
+  int max_missed_cycles = 3;
+  int status1_per_cycle = 5;
+  double max_temperature = 70.0;         ///< degC
+  double warn_temperature = 60.0;        ///< degC
+  double command_timeout = 0.03;         ///< s
+  double max_motor_speed = 50.0 * 3.14159265358979323846 / 180.0;  ///< rad/s
+  double brake_release_delay = 0.10;     ///< s
+  double brake_engage_lead = 0.15;       ///< s
+  std::string home_file;                 ///< "~" expanded; empty = do not persist
+  std::array<int, kCableMotors> cable_motor_ids{};
+  int feed_motor_id = 25;
+  double feed_metres_per_rad = 0.02 / (2.0 * 3.14159265358979323846);
+  double default_path_tolerance = 2.0 * 3.14159265358979323846 / 180.0;  ///< rad
+  double default_goal_tolerance = 0.5 * 3.14159265358979323846 / 180.0;  ///< rad
+  double default_goal_time_tolerance = 2.0;                               ///< s
+
+  /** @brief Checks ranges and consistency. @throws OptionsError naming the key */
+  void validate() const;
+  /** @brief Motor id of motor index @p i (0..23 cable motors, 24 the feed). */
+  int motorId(int i) const { return i < kCableMotors ? cable_motor_ids[i] : feed_motor_id; }
+};
+
+/**
+ * @brief Loads and validates the `driver:` map of a YAML file.
+ * @throws OptionsError naming the file and the key
+ */
+DriverOptions loadDriverOptions(const std::string& path);
+
+/** @brief Replaces a leading "~/" by $HOME. */
+std::string expandHome(const std::string& path);
+
+}  // namespace snake_arm_driver

@@ -1,0 +1,72 @@
+/**
+ * @file trajectory.h
+ * @brief Joint trajectories for the driver: validation against the arm's limits and piecewise cubic interpolation.
+ *
+ * Degrees of freedom in the driver's order: index 0 = feed_joint (m), 1..16 = snake_joint_1..16 (rad).
+ */
+#pragma once
+
+#include <snake_kinematics/arm_model.h>
+
+#include <string>
+#include <vector>
+
+namespace snake_arm_driver {
+
+using snake_kinematics::DofVector;
+constexpr int kDof = snake_kinematics::kNumDof;
+
+/** @brief Names of the driver's degrees of freedom, in DofVector order. */
+const std::vector<std::string>& dofNames();
+
+/** @brief One waypoint as a client sends it (names order of the goal). */
+struct RawPoint {
+  double time_from_start = 0.0;    ///< s
+  std::vector<double> positions;   ///< one per goal joint
+  std::vector<double> velocities;  ///< empty, or one per goal joint
+};
+
+/** @brief Why a trajectory was refused (maps onto FollowJointTrajectory error codes). */
+enum class TrajectoryError { kNone, kInvalidJoints, kInvalidGoal };
+
+/** @brief A validated trajectory in DofVector order, starting at the arm's current position at t = 0. */
+class Trajectory {
+ public:
+  /**
+   * @brief Validates and builds a trajectory.
+   *
+   * Joints the goal does not name keep their start value. A first point later than t = 0 is preceded by the start
+   * position at t = 0. Missing velocities are estimated (zero at both ends, central differences inside).
+   * @param model joint and feed limits
+   * @param names joint names of the goal (any order, a subset of dofNames(), no repeats)
+   * @param points waypoints, strictly increasing times
+   * @param start the current position
+   * @param[out] error kInvalidJoints / kInvalidGoal on refusal
+   * @param[out] message why, naming the joint or point
+   * @return true when valid
+   */
+  bool build(const snake_kinematics::ArmModel& model, const std::vector<std::string>& names,
+             const std::vector<RawPoint>& points, const DofVector& start, TrajectoryError* error,
+             std::string* message);
+
+  /**
+   * @brief Position and velocity at time @p t (clamped to [0, duration()]).
+   * @param t s from the start  @param[out] velocity if not null
+   */
+  DofVector sample(double t, DofVector* velocity = nullptr) const;
+  /** @brief Time of the last point, s. */
+  double duration() const { return times_.empty() ? 0.0 : times_.back(); }
+  /** @brief The final position. */
+  const DofVector& goal() const { return positions_.back(); }
+  /** @brief Which DOFs the goal named (only those are checked against tolerances). */
+  const std::vector<bool>& named() const { return named_; }
+  bool empty() const { return times_.empty(); }
+
+ private:
+  std::vector<double> times_;
+  std::vector<DofVector> positions_;
+  std::vector<DofVector> velocities_;
+  std::vector<bool> named_;
+};
+
+}  // namespace snake_arm_driver

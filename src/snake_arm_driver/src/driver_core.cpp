@@ -1,0 +1,883 @@
+#include "snake_arm_driver/driver_core.h"
+
+#include <snake_can/bit_timing.h>
+#include <snake_can/brake.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <pthread.h>
+#include <sched.h>
+#include <sstream>
+
+namespace snake_arm_driver {
+
+namespace rmd = snake_can::rmd;
+namespace brake = snake_can::brake;
+using snake_can::CanError;
+using snake_can::CanStatus;
+using snake_can::Frame;
+
+const char* toString(DriverState s) {
+  switch (s) {
+    case DriverState::kUninitialized: return "uninitialized";
+    case DriverState::kEnabling: return "enabling";
+    case DriverState::kEnabled: return "enabled";
+    case DriverState::kDisabled: return "disabled";
+    case DriverState::kFault: return "fault";
+  }
+  return "?";
+}
+
+namespace {
+constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
+constexpr double kPairTime = 270e-6;  ///< s, one RMD request + reply with worst-case stuffing at 1 Mbit/s
+
+std::string motorName(int index) {
+  if (index == kCableMotors) return "feed";
+  return "cable_" + std::to_string(index / 3 + 1) + "_" + std::to_string(index % 3 + 1);
+}
+}  // namespace
+
+/// One request of an exchange and what became of it.
+struct DriverCore::Pending {
+  rmd::Request request;
+  Clock::time_point sent;
+  bool answered = false;
+  bool retried = false;
+};
+
+/// The requests of one cycle (or one transaction), per motor index, in send order.
+struct DriverCore::Exchange {
+  std::array<std::vector<Pending>, kMotors> pending;
+  std::array<bool, kMotors> replied{};  ///< at least one reply this exchange
+  bool brake_sent = false;
+  bool brake_answered = false;
+  brake::Request brake_request;
+  uint64_t bits = 0;
+};
+
+DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,
+                       std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus)
+    : options_(options), model_(model), transmission_(std::move(transmission)), bus_(std::move(bus)) {
+  options_.validate();
+  t0_ = Clock::now();
+  for (int i = 0; i < kMotors; ++i) {
+    motors_[i].id = options_.motorId(i);
+    motors_[i].name = motorName(i);
+  }
+  // Only the frames of our motors and of the brake controller.
+  std::vector<struct can_filter> filters;
+  for (int i = 0; i < kMotors; ++i) filters.push_back({rmd::canId(options_.motorId(i)), CAN_SFF_MASK});
+  filters.push_back({brake::kStatusId, CAN_SFF_MASK});
+  bus_->setFilters(filters);
+  bus_->setErrorMask(CAN_ERR_BUSOFF | CAN_ERR_CRTL);
+  bus_->setWriteTimeout(std::chrono::milliseconds(2));
+  loadHome();
+  snapshot_.homed = homed_;
+}
+
+DriverCore::~DriverCore() { stop(); }
+
+double DriverCore::seconds(Clock::time_point t) const { return std::chrono::duration<double>(t - t0_).count(); }
+
+void DriverCore::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread(&DriverCore::run, this);
+}
+
+void DriverCore::stop() {
+  if (!running_.load()) return;
+  std::string msg;
+  if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) halt(&msg);
+  // Let the brake-engage lead time pass so the motors are switched off after the brakes hold.
+  std::this_thread::sleep_for(std::chrono::duration<double>(options_.brake_engage_lead + 0.05));
+  running_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+void DriverCore::setCycleCallback(std::function<void(const Snapshot&)> cb) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  callback_ = std::move(cb);
+}
+
+Snapshot DriverCore::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return snapshot_;
+}
+
+bool DriverCore::runOnThread(const std::function<bool(std::string*)>& fn, std::string* message) {
+  if (!running_) {
+    *message = "the driver's control thread is not running";
+    return false;
+  }
+  auto result = std::make_shared<std::promise<std::pair<bool, std::string>>>();
+  auto future = result->get_future();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    tasks_.push_back([fn, result] {
+      std::string m;
+      const bool ok = fn(&m);
+      result->set_value({ok, m});
+    });
+  }
+  if (future.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
+    *message = "the control thread did not answer within 5 s";
+    return false;
+  }
+  auto r = future.get();
+  *message = r.second;
+  return r.first;
+}
+
+// ---- control thread -------------------------------------------------------------------------------------------
+
+void DriverCore::run() {
+  if (options_.realtime_priority > 0) {
+    // The cycle sleeps most of the time; real-time priority keeps its wake-ups on time on a loaded PC.
+    struct sched_param p {};
+    p.sched_priority = options_.realtime_priority;
+    realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.cycle_rate));
+  auto next = Clock::now();
+  while (running_) {
+    next += period;
+    std::deque<std::function<void()>> tasks;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      tasks.swap(tasks_);
+    }
+    for (auto& t : tasks) t();
+    cycle();
+    const auto now = Clock::now();
+    if (now > next + period) next = now;  // overrun: do not try to catch up with a burst of cycles
+    std::this_thread::sleep_until(next);
+  }
+  // Leave the arm safe: brakes engaged, motors off.
+  try {
+    sendBrakes(brake::kAllBrakes);
+    for (int i = 0; i < kMotors; ++i) bus_->write(rmd::encodeRequest(rmd::simpleRequest(options_.motorId(i), rmd::Command::kMotorOff)));
+  } catch (const CanError&) {
+  }
+}
+
+bool DriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
+  auto send = [&](const Frame& f) {
+    bus_->write(f);
+    ex.bits += snake_can::frameBitLength(f);
+  };
+  try {
+    if (bus_->busOff()) {
+      // Only reading shows the controller's restart (CAN_ERR_RESTARTED): drain what is queued first.
+      Frame f;
+      while (bus_->read(f, Clock::duration::zero()) != CanStatus::kTimeout) {
+      }
+      if (bus_->busOff()) {
+        bus_error_ = "the CAN bus is bus-off (waiting for the controller to restart)";
+        if (state_ != DriverState::kFault) haltNow(bus_error_);
+        return false;
+      }
+    }
+    if (ex.brake_sent) send(brake::encodeRequest(ex.brake_request));
+    for (int i = 0; i < kMotors; ++i)
+      for (auto& p : ex.pending[i]) {
+        p.sent = Clock::now();
+        send(rmd::encodeRequest(p.request));
+      }
+    bool retried = false;
+    while (true) {
+      const auto now = Clock::now();
+      bool all = !ex.brake_sent || ex.brake_answered;
+      for (int i = 0; i < kMotors && all; ++i)
+        for (const auto& p : ex.pending[i]) all = all && p.answered;
+      if (all || now >= deadline) break;
+      // Resend once what is still unanswered at retry_at (by then the bus has carried every first reply, so
+      // what is missing was lost).
+      // Only as many as the bus can carry, request and reply, before the deadline: more would spill into the next
+      // cycle and snowball.
+      const bool sweep = !retried && now >= retry_at;
+      int budget = sweep ? static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTime) : 0;
+      for (int i = 0; i < kMotors && budget > 0; ++i)
+        for (auto& p : ex.pending[i])
+          if (!p.answered && !p.retried && budget-- > 0) {
+            p.retried = true;
+            p.sent = Clock::now();
+            send(rmd::encodeRequest(p.request));
+          }
+      if (sweep) retried = true;
+      const auto until = retried ? deadline : std::min(deadline, retry_at);
+      Frame frame;
+      const CanStatus st = bus_->read(frame, std::max(Clock::duration::zero(), until - Clock::now()));
+      if (st == CanStatus::kOk) {
+        ex.bits += snake_can::frameBitLength(frame);
+        handleReply(ex, frame, Clock::now());
+      } else if (st == CanStatus::kBusOff) {
+        bus_error_ = "the CAN bus went bus-off";
+        if (state_ != DriverState::kFault) haltNow(bus_error_);
+        return false;
+      }
+    }
+  } catch (const CanError& e) {
+    bus_error_ = std::string("CAN bus error: ") + e.what();
+    if (state_ != DriverState::kFault) haltNow(bus_error_);
+    return false;
+  }
+  return true;
+}
+
+void DriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point now) {
+  const uint32_t id = snake_can::frameId(frame);
+  if (id == brake::kStatusId) {
+    // Any valid status is the controller's current state (the answer to a SET sent outside the cycle too).
+    auto st = brake::decodeStatus(frame);
+    if (!st) {
+      ++frames_rejected_;
+      return;
+    }
+    if (ex.brake_sent && st.value().sequence == ex.brake_request.sequence) ex.brake_answered = true;
+    brake_holding_ = st.value().holding_mask;
+    return;
+  }
+  auto decoded = rmd::decodeReply(frame);
+  if (!decoded) {
+    ++frames_rejected_;
+    return;
+  }
+  const rmd::Reply& reply = decoded.value();
+  int index = -1;
+  for (int i = 0; i < kMotors; ++i)
+    if (options_.motorId(i) == reply.motor_id) index = i;
+  if (index < 0) {
+    ++frames_rejected_;
+    return;
+  }
+  Pending* match = nullptr;
+  for (auto& p : ex.pending[index])
+    if (!p.answered && p.request.command() == reply.command()) {
+      match = &p;
+      break;
+    }
+  if (!match) {  // a reply to nothing we are waiting for (a late duplicate, or not ours): never trusted
+    ++frames_rejected_;
+    return;
+  }
+  match->answered = true;
+  ex.replied[index] = true;
+  MotorStatus& m = motors_[index];
+  m.round_trip = std::chrono::duration<double>(now - match->sent).count();
+  rtt_window_.emplace_back(seconds(now), m.round_trip);
+  if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
+    if (m.angle_known && encoder_seen_[index]) {
+      int delta = static_cast<int>(s2->encoder) - static_cast<int>(m.encoder);
+      if (delta >= kEncoderCounts / 2) delta -= kEncoderCounts;
+      if (delta < -kEncoderCounts / 2) delta += kEncoderCounts;
+      m.angle += delta * kTwoPi / kEncoderCounts;
+    }
+    m.encoder = s2->encoder;
+    encoder_seen_[index] = true;
+    m.temperature = s2->temperature_c;
+    m.current = s2->current_a;
+    m.speed = s2->speed_rad_s;
+  } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
+    m.temperature = s1->temperature_c;
+    m.voltage = s1->voltage_v;
+    m.error_flags = s1->error_state;
+  } else if (const auto* a = std::get_if<rmd::MultiTurnAngle>(&reply.body)) {
+    m.angle = a->angle_rad;
+    m.angle_known = true;
+    encoder_seen_[index] = false;  // the next status 2 re-baselines the encoder against this angle
+  }
+}
+
+void DriverCore::sendBrakes(uint32_t engage_mask) {
+  brake_command_ = engage_mask;
+  brake_command_pending_ = true;
+  // The brakes are the safety function: their command goes out now, not with the next cycle.
+  brake::Request r;
+  r.command = brake::Command::kSet;
+  r.engage_mask = engage_mask;
+  r.sequence = ++brake_sequence_;
+  bus_->write(brake::encodeRequest(r));
+}
+
+void DriverCore::haltNow(const std::string& fault) {
+  trajectory_running_ = false;
+  streaming_ = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (traj_status_.outcome == TrajectoryOutcome::kRunning) {
+      traj_status_.outcome = TrajectoryOutcome::kAborted;
+      traj_status_.message = fault.empty() ? "halted" : fault;
+    }
+  }
+  if (!fault.empty()) {
+    state_ = DriverState::kFault;
+    fault_ = fault;
+  } else if (state_ != DriverState::kFault) {
+    state_ = DriverState::kDisabled;
+  }
+  // The brakes first and at once (highest CAN priority); the motors stop with the next cycle, <= 1 period later.
+  oneshot_ = OneShot::kStop;
+  try {
+    sendBrakes(brake::kAllBrakes);
+  } catch (const CanError& e) {
+    if (fault_.empty()) fault_ = std::string("CAN bus error while halting: ") + e.what();
+    state_ = DriverState::kFault;
+  }
+  for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
+  motors_off_pending_ = true;
+  motors_off_at_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(options_.brake_engage_lead));
+}
+
+void DriverCore::cycle() {
+  const auto start = Clock::now();
+  const auto period = std::chrono::duration<double>(1.0 / options_.cycle_rate);
+  Exchange ex;
+  const bool moving = state_ == DriverState::kEnabled || state_ == DriverState::kEnabling;
+  if (moving) stepTrajectory(start);
+  for (int i = 0; i < kMotors; ++i) {
+    Pending p;
+    const int id = options_.motorId(i);
+    if (oneshot_ != OneShot::kNone) {
+      const rmd::Command c = oneshot_ == OneShot::kRun    ? rmd::Command::kMotorRun
+                             : oneshot_ == OneShot::kStop ? rmd::Command::kMotorStop
+                                                          : rmd::Command::kMotorOff;
+      p.request = rmd::simpleRequest(id, c);
+    } else {
+      p.request = moving ? rmd::positionAbsolute(id, target_[i], options_.max_motor_speed)
+                         : rmd::simpleRequest(id, rmd::Command::kReadStatus2);
+    }
+    ex.pending[i].push_back(p);
+  }
+  oneshot_ = OneShot::kNone;
+  for (int k = 0; k < options_.status1_per_cycle; ++k) {
+    const int i = (status1_next_ + k) % kMotors;
+    Pending p;
+    p.request = rmd::simpleRequest(options_.motorId(i), rmd::Command::kReadStatus1);
+    ex.pending[i].push_back(p);
+  }
+  status1_next_ = (status1_next_ + options_.status1_per_cycle) % kMotors;
+  if (cycle_count_ % 5 == 0) {  // re-anchor one motor's multi-turn angle every 5th cycle (each every 1.25 s)
+    Pending p;
+    p.request = rmd::simpleRequest(options_.motorId(angle_next_), rmd::Command::kReadMultiTurnAngle);
+    ex.pending[angle_next_].push_back(p);
+    angle_next_ = (angle_next_ + 1) % kMotors;
+  }
+  ex.brake_sent = true;
+  ex.brake_request.command = brake::Command::kRead;
+  ex.brake_request.sequence = ++brake_sequence_;
+  const auto retry_at = start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction);
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction);
+  exchange(ex, retry_at, deadline);
+
+  for (int i = 0; i < kMotors; ++i) {
+    MotorStatus& m = motors_[i];
+    m.responding = ex.replied[i];
+    m.missed_cycles = ex.replied[i] ? 0 : m.missed_cycles + 1;
+    for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
+    m.brake_holding = brake_holding_ & brake::bit(i + 1);
+  }
+  if (motors_off_pending_ && Clock::now() >= motors_off_at_) {
+    motors_off_pending_ = false;
+    oneshot_ = OneShot::kOff;  // the brakes have held for brake_engage_lead: switch the motors off
+  }
+  updateJoints();
+  const auto end = Clock::now();
+  monitorSafety(end);
+
+  if (state_ == DriverState::kEnabling) {
+    const double since = std::chrono::duration<double>(end - enabling_since_).count();
+    if (since >= options_.brake_release_delay && brake_command_ != 0) {
+      try {
+        sendBrakes(0);
+      } catch (const CanError& e) {
+        haltNow(std::string("CAN bus error releasing the brakes: ") + e.what());
+      }
+    } else if (brake_command_ == 0 && brake_holding_ == 0) {
+      state_ = DriverState::kEnabled;
+    } else if (since > options_.brake_release_delay + 1.0) {
+      std::ostringstream m;
+      m << "the brake controller did not release the brakes (holding mask 0x" << std::hex << brake_holding_ << ")";
+      haltNow(m.str());
+    }
+  }
+
+  // Statistics over the last second.
+  const double now_s = seconds(end);
+  bits_window_.emplace_back(now_s, ex.bits);
+  cycle_times_.push_back(now_s);
+  while (!bits_window_.empty() && bits_window_.front().first < now_s - 1.0) bits_window_.pop_front();
+  while (!cycle_times_.empty() && cycle_times_.front() < now_s - 1.0) cycle_times_.pop_front();
+  while (!rtt_window_.empty() && rtt_window_.front().first < now_s - 1.0) rtt_window_.pop_front();
+  uint64_t bits = 0;
+  for (const auto& b : bits_window_) bits += b.second;
+  std::vector<double> rtts;
+  for (const auto& r : rtt_window_) rtts.push_back(r.second);
+  double p99 = 0.0;
+  if (!rtts.empty()) {
+    const size_t k = std::min(rtts.size() - 1, static_cast<size_t>(0.99 * rtts.size()));
+    std::nth_element(rtts.begin(), rtts.begin() + k, rtts.end());
+    p99 = rtts[k];
+  }
+  const double span = cycle_times_.size() > 1 ? cycle_times_.back() - cycle_times_.front() : 0.0;
+  ++cycle_count_;
+
+  std::function<void(const Snapshot&)> cb;
+  Snapshot snap;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    snapshot_.state = state_;
+    snapshot_.fault = fault_;
+    snapshot_.stamp = now_s;
+    snapshot_.cycle = cycle_count_;
+    snapshot_.joints = joints_;
+    snapshot_.joint_velocities = joint_velocities_;
+    snapshot_.motors = motors_;
+    snapshot_.brake_holding_mask = brake_holding_;
+    snapshot_.homed = homed_;
+    snapshot_.cycle_rate = span > 0.0 ? (cycle_times_.size() - 1) / span : 0.0;
+    snapshot_.bus_load = span > 0.0 ? bits / (options_.bitrate * std::max(span, 1e-3)) : 0.0;
+    snapshot_.round_trip_p99 = p99;
+    snapshot_.frames_rejected = frames_rejected_;
+    snapshot_.replies_missed = replies_missed_;
+    snapshot_.trajectory_active = trajectory_running_;
+    snapshot_.realtime = realtime_;
+    snapshot_.streaming = streaming_;
+    cb = callback_;
+    snap = snapshot_;
+  }
+  if (cb) cb(snap);
+}
+
+void DriverCore::updateJoints() {
+  bool known = true;
+  MotorVector m;
+  for (int i = 0; i < kMotors; ++i) {
+    known = known && motors_[i].angle_known;
+    m[i] = motors_[i].angle - zero_[i];
+  }
+  if (!known) return;
+  const DofVector previous = joints_;
+  joints_ = transmission_->toJoints(m, joints_);
+  const double dt = 1.0 / options_.cycle_rate;
+  joint_velocities_ = 0.7 * joint_velocities_ + 0.3 * (joints_ - previous) / dt;  // light low-pass of the difference
+}
+
+void DriverCore::monitorSafety(Clock::time_point now) {
+  if (state_ != DriverState::kEnabled && state_ != DriverState::kEnabling) return;
+  for (const MotorStatus& m : motors_) {
+    std::ostringstream why;
+    if (m.missed_cycles >= options_.max_missed_cycles) {
+      why << "motor " << m.id << " (" << m.name << ") stopped answering (" << m.missed_cycles << " cycles)";
+    } else if (m.error_flags != 0) {
+      why << "motor " << m.id << " (" << m.name << ") reports error flags 0x" << std::hex << int(m.error_flags)
+          << std::dec << ((m.error_flags & rmd::kErrorOverTemperature) ? " (over-temperature)" : "")
+          << ((m.error_flags & rmd::kErrorLowVoltage) ? " (low voltage)" : "")
+          << ((m.error_flags & rmd::kErrorEncoder) ? " (encoder)" : "");
+    } else if (m.temperature >= options_.max_temperature) {
+      why << "motor " << m.id << " (" << m.name << ") over-temperature: " << m.temperature << " degC >= "
+          << options_.max_temperature;
+    }
+    if (!why.str().empty()) {
+      haltNow(why.str());
+      return;
+    }
+  }
+  if (streaming_) {
+    const double gap = std::chrono::duration<double>(now - last_stream_).count();
+    if (gap > options_.command_timeout) {
+      std::ostringstream why;
+      why << "command stream stopped: no command for " << gap << " s (limit " << options_.command_timeout << " s)";
+      haltNow(why.str());
+    }
+  }
+}
+
+void DriverCore::stepTrajectory(Clock::time_point now) {
+  if (state_ != DriverState::kEnabled) return;
+  if (streaming_) {
+    const MotorVector m = transmission_->toMotors(stream_target_);
+    for (int i = 0; i < kMotors; ++i) target_[i] = zero_[i] + m[i];
+    return;
+  }
+  if (!trajectory_running_) return;
+  const double t = std::chrono::duration<double>(now - trajectory_start_).count();
+  DofVector vel;
+  const DofVector desired = trajectory_.sample(t, &vel);
+  TrajectoryOutcome outcome = TrajectoryOutcome::kRunning;
+  std::string message;
+  const auto& named = trajectory_.named();
+  for (int j = 0; j < kDof && outcome == TrajectoryOutcome::kRunning; ++j) {
+    if (!named[j]) continue;
+    const double err = std::fabs(joints_[j] - desired[j]);
+    if (t < trajectory_.duration() && err > tolerances_.path[j]) {
+      std::ostringstream m;
+      m << dofNames()[j] << " is " << err << " from the path at t = " << t << " s (tolerance " << tolerances_.path[j]
+        << ")";
+      outcome = TrajectoryOutcome::kPathTolerance;
+      message = m.str();
+    }
+  }
+  if (outcome == TrajectoryOutcome::kRunning && t >= trajectory_.duration()) {
+    bool inside = true;
+    std::ostringstream worst;
+    for (int j = 0; j < kDof; ++j) {
+      if (!named[j]) continue;
+      const double err = std::fabs(joints_[j] - trajectory_.goal()[j]);
+      if (err > tolerances_.goal[j]) {
+        if (inside) worst << dofNames()[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
+        inside = false;
+      }
+    }
+    if (inside) {
+      outcome = TrajectoryOutcome::kSucceeded;
+      message = "goal reached";
+    } else if (t > trajectory_.duration() + tolerances_.goal_time) {
+      outcome = TrajectoryOutcome::kGoalTolerance;
+      message = worst.str() + " after the goal time tolerance";
+    }
+  }
+  if (outcome == TrajectoryOutcome::kRunning || outcome == TrajectoryOutcome::kSucceeded) {
+    const MotorVector m = transmission_->toMotors(desired);
+    for (int i = 0; i < kMotors; ++i) target_[i] = zero_[i] + m[i];
+  } else {
+    for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;  // hold where it is
+  }
+  if (outcome != TrajectoryOutcome::kRunning) trajectory_running_ = false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  traj_status_.time = t;
+  traj_status_.desired = desired;
+  traj_status_.desired_velocity = vel;
+  traj_status_.actual = joints_;
+  if (outcome != TrajectoryOutcome::kRunning) {
+    traj_status_.outcome = outcome;
+    traj_status_.message = message;
+  }
+}
+
+// ---- transactions (run on the control thread) -----------------------------------------------------------------
+
+bool DriverCore::checkMotors(bool clear_errors, std::string* message) {
+  const auto period = std::chrono::duration<double>(1.0 / options_.cycle_rate);
+  std::array<bool, kMotors> ok{};
+  std::array<bool, kMotors> answered{};
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    Exchange ex;
+    for (int i = 0; i < kMotors; ++i) {
+      if (ok[i]) continue;
+      const int id = options_.motorId(i);
+      if (clear_errors) {
+        Pending c;
+        c.request = rmd::simpleRequest(id, rmd::Command::kClearErrors);
+        ex.pending[i].push_back(c);
+      }
+      for (auto cmd : {rmd::Command::kReadStatus1, rmd::Command::kReadMultiTurnAngle, rmd::Command::kReadStatus2}) {
+        Pending p;
+        p.request = rmd::simpleRequest(id, cmd);
+        ex.pending[i].push_back(p);
+      }
+    }
+    // About 0.3 ms of bus time per request and reply, plus the cycle period as margin.
+    size_t requests = 0;
+    for (const auto& p : ex.pending) requests += p.size();
+    const auto busy = std::chrono::duration<double>(3e-4 * requests) + period;
+    const auto start = Clock::now();
+    if (!exchange(ex, start + std::chrono::duration_cast<Clock::duration>(busy),
+                  start + std::chrono::duration_cast<Clock::duration>(busy * 1.5))) {
+      *message = bus_error_;
+      return false;
+    }
+    for (int i = 0; i < kMotors; ++i) {
+      if (ok[i]) continue;
+      bool all = !ex.pending[i].empty();
+      for (const auto& p : ex.pending[i]) all = all && p.answered;
+      answered[i] = answered[i] || all;
+      ok[i] = all && motors_[i].error_flags == 0 && motors_[i].temperature < options_.max_temperature;
+    }
+  }
+  std::ostringstream bad;
+  for (int i = 0; i < kMotors; ++i) {
+    if (ok[i]) continue;
+    const MotorStatus& m = motors_[i];
+    if (!bad.str().empty()) bad << "; ";
+    bad << "motor " << m.id << " (" << m.name << ") ";
+    if (!answered[i]) {
+      bad << "does not answer";
+    } else if (m.error_flags) {
+      bad << "reports error flags 0x" << std::hex << int(m.error_flags) << std::dec;
+    } else {
+      bad << "is too hot (" << m.temperature << " degC)";
+    }
+  }
+  if (!bad.str().empty()) {
+    *message = bad.str();
+    return false;
+  }
+  if (!homed_) zero_ = [&] {
+      MotorVector z;
+      for (int i = 0; i < kMotors; ++i) z[i] = motors_[i].angle;
+      return z;
+    }();
+  updateJoints();
+  return true;
+}
+
+bool DriverCore::init(std::string* message) {
+  return runOnThread([this](std::string* msg) {
+    if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
+      *msg = "already enabled";
+      return true;
+    }
+    if (state_ == DriverState::kFault) {
+      *msg = "in fault (" + fault_ + "): call recover";
+      return false;
+    }
+    if (!checkMotors(false, msg)) {
+      *msg = "start-up check refused to enable: " + *msg;
+      fault_ = *msg;
+      return false;
+    }
+    for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
+    oneshot_ = OneShot::kRun;  // the next cycle switches every motor on; the following ones hold target_
+    fault_.clear();
+    state_ = DriverState::kEnabling;
+    enabling_since_ = Clock::now();
+    motors_off_pending_ = false;
+    *msg = std::string("all 25 motors answer without errors; enabling") + (homed_ ? "" : " (not homed: zero = now)");
+    return true;
+  }, message);
+}
+
+bool DriverCore::halt(std::string* message) {
+  return runOnThread([this](std::string* msg) {
+    haltNow("");
+    *msg = "halted: motors stopped, brakes engaged";
+    return true;
+  }, message);
+}
+
+bool DriverCore::recover(std::string* message) {
+  return runOnThread([this](std::string* msg) {
+    if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
+      *msg = "nothing to recover: enabled";
+      return true;
+    }
+    const std::string previous = fault_;
+    if (!checkMotors(true, msg)) {
+      *msg = "recover refused: " + *msg;
+      state_ = DriverState::kFault;
+      fault_ = *msg;
+      return false;
+    }
+    state_ = DriverState::kDisabled;
+    fault_.clear();
+    return true;
+  }, message) && init(message);
+}
+
+bool DriverCore::home(std::string* message) {
+  return runOnThread([this](std::string* msg) {
+    if (trajectory_running_ || streaming_) {
+      *msg = "refused: the arm is moving";
+      return false;
+    }
+    for (int i = 0; i < kMotors; ++i) {
+      if (!motors_[i].angle_known) {
+        *msg = "refused: motor " + std::to_string(motors_[i].id) + " angle unknown (run init first)";
+        return false;
+      }
+      zero_[i] = motors_[i].angle;
+    }
+    homed_ = true;
+    joints_.setZero();
+    return saveHome(msg);
+  }, message);
+}
+
+bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::string* message) {
+  return runOnThread([this, engage, motor_ids](std::string* msg) {
+    uint32_t mask = 0;
+    for (int id : motor_ids) {
+      if (id < 1 || id > brake::kBrakeCount) {
+        *msg = "no brake for motor id " + std::to_string(id);
+        return false;
+      }
+      mask |= brake::bit(id);
+    }
+    if (motor_ids.empty()) mask = brake::kAllBrakes;
+    if (!engage && state_ != DriverState::kEnabled) {
+      *msg = std::string("refused: brakes release only while the motors hold (state ") + toString(state_) + ")";
+      return false;
+    }
+    if (engage && (trajectory_running_ || streaming_)) {
+      *msg = "refused: the arm is moving";
+      return false;
+    }
+    try {
+      sendBrakes(engage ? (brake_command_ | mask) : (brake_command_ & ~mask));
+    } catch (const CanError& e) {
+      *msg = e.what();
+      return false;
+    }
+    *msg = engage ? "brakes engaged" : "brakes released";
+    return true;
+  }, message);
+}
+
+uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, const std::vector<RawPoint>& points,
+                                     const Tolerances& tolerances, TrajectoryStatus* status) {
+  uint64_t id = 0;
+  std::string message;
+  TrajectoryOutcome refusal = TrajectoryOutcome::kInvalidGoal;
+  runOnThread([&](std::string* msg) {
+    if (state_ != DriverState::kEnabled) {
+      *msg = std::string("refused: the driver is ") + toString(state_) + (fault_.empty() ? "" : " (" + fault_ + ")");
+      return false;
+    }
+    Trajectory t;
+    TrajectoryError err;
+    if (!t.build(model_, names, points, joints_, &err, msg)) {
+      refusal = err == TrajectoryError::kInvalidJoints ? TrajectoryOutcome::kInvalidJoints
+                                                       : TrajectoryOutcome::kInvalidGoal;
+      return false;
+    }
+    // The motors must be able to follow: check the motor speed the trajectory needs, cycle by cycle.
+    const double dt = 1.0 / options_.cycle_rate;
+    MotorVector prev = transmission_->toMotors(t.sample(0.0));
+    for (double s = dt; s <= t.duration() + 0.5 * dt; s += dt) {
+      const MotorVector m = transmission_->toMotors(t.sample(s));
+      for (int i = 0; i < kMotors; ++i) {
+        const double speed = std::fabs(m[i] - prev[i]) / dt;
+        if (speed > 0.9 * options_.max_motor_speed) {
+          std::ostringstream o;
+          o << "too fast: motor " << options_.motorId(i) << " (" << motorName(i) << ") would need "
+            << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
+            << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
+          *msg = o.str();
+          return false;
+        }
+      }
+      prev = m;
+    }
+    streaming_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (traj_status_.outcome == TrajectoryOutcome::kRunning && trajectory_running_) {
+        traj_status_.outcome = TrajectoryOutcome::kPreempted;
+        traj_status_.message = "replaced by a new trajectory";
+      }
+      id = next_traj_id_++;
+      traj_status_ = TrajectoryStatus();
+      traj_status_.id = id;
+      traj_status_.desired = joints_;
+      traj_status_.actual = joints_;
+    }
+    trajectory_ = t;
+    tolerances_ = tolerances;
+    for (int j = 0; j < kDof; ++j) {
+      if (tolerances_.path[j] <= 0.0) tolerances_.path[j] = j == 0 ? 0.002 : options_.default_path_tolerance;
+      if (tolerances_.goal[j] <= 0.0) tolerances_.goal[j] = j == 0 ? 0.0005 : options_.default_goal_tolerance;
+    }
+    if (tolerances_.goal_time < 0.0) tolerances_.goal_time = options_.default_goal_time_tolerance;
+    trajectory_start_ = Clock::now();
+    trajectory_running_ = true;
+    return true;
+  }, &message);
+  if (id == 0) {
+    status->outcome = refusal;
+    status->message = message;
+    return 0;
+  }
+  *status = trajectoryStatus(id);
+  return id;
+}
+
+TrajectoryStatus DriverCore::trajectoryStatus(uint64_t id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  TrajectoryStatus s = traj_status_;
+  if (id != s.id) {
+    s.outcome = TrajectoryOutcome::kPreempted;
+    s.message = "replaced by a newer trajectory";
+  }
+  return s;
+}
+
+void DriverCore::cancelTrajectory(uint64_t id) {
+  std::string msg;
+  runOnThread([this, id](std::string*) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (traj_status_.id == id && trajectory_running_) {
+      trajectory_running_ = false;
+      traj_status_.outcome = TrajectoryOutcome::kPreempted;
+      traj_status_.message = "canceled";
+      for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
+    }
+    return true;
+  }, &msg);
+}
+
+bool DriverCore::streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions,
+                               std::string* message) {
+  return runOnThread([this, names, positions](std::string* msg) {
+    if (state_ != DriverState::kEnabled) {
+      *msg = std::string("refused: the driver is ") + toString(state_);
+      return false;
+    }
+    if (trajectory_running_) {
+      *msg = "refused: a trajectory is running";
+      return false;
+    }
+    RawPoint p;
+    p.time_from_start = 0.0;
+    p.positions = positions;
+    Trajectory t;
+    TrajectoryError err;
+    if (!t.build(model_, names, {p}, streaming_ ? stream_target_ : joints_, &err, msg)) return false;
+    stream_target_ = t.goal();
+    streaming_ = true;
+    last_stream_ = Clock::now();
+    return true;
+  }, message);
+}
+
+// ---- home file --------------------------------------------------------------------------------------------------
+
+void DriverCore::loadHome() {
+  if (options_.home_file.empty()) return;
+  std::ifstream in(options_.home_file);
+  if (!in) return;
+  try {
+    const YAML::Node n = YAML::LoadFile(options_.home_file)["motor_zero_angles"];
+    if (!n || !n.IsSequence() || n.size() != kMotors) return;
+    for (int i = 0; i < kMotors; ++i) zero_[i] = n[i].as<double>();
+    homed_ = true;
+  } catch (const YAML::Exception&) {
+    homed_ = false;
+  }
+}
+
+bool DriverCore::saveHome(std::string* message) {
+  if (options_.home_file.empty()) {
+    *message = "zero pose set (not persisted: no home_file)";
+    return true;
+  }
+  std::ofstream out(options_.home_file);
+  if (!out) {
+    *message = "zero pose set, but " + options_.home_file + " cannot be written";
+    return false;
+  }
+  out << "# Motor shaft angles (rad) of the snake arm's zero pose, written by snake_arm_driver ~home.\n";
+  out << "motor_zero_angles: [";
+  out.precision(12);
+  for (int i = 0; i < kMotors; ++i) out << (i ? ", " : "") << zero_[i];
+  out << "]\n";
+  *message = "zero pose stored in " + options_.home_file;
+  return true;
+}
+
+}  // namespace snake_arm_driver

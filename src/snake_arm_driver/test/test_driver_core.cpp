@@ -1,0 +1,283 @@
+// DriverCore against the simulated bus and the RMD-L emulators: start-up check, trajectory following, frame loss,
+// and the safety reactions (dead motor, over-temperature, silenced command stream, bus-off) timed from the fault.
+#include <gtest/gtest.h>
+#include <snake_arm_driver/driver_core.h>
+#include <snake_kinematics/arm_model.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "driver_rig.h"
+
+namespace snake_arm_driver {
+namespace {
+
+using test::Clock;
+using test::SimRig;
+constexpr double kDeg = M_PI / 180.0;
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+class DriverCoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    rig_ = std::make_unique<SimRig>(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    model_ = snake_kinematics::loadArmModel(SNAKE_ARM_YAML);
+    options_ = loadDriverOptions(SNAKE_DRIVER_YAML);
+    options_.bus_uri = rig_->uri();
+    options_.home_file.clear();
+  }
+  void TearDown() override {
+    if (core_) core_->stop();
+    core_.reset();
+    rig_.reset();
+  }
+  void startCore() {
+    core_ = std::make_unique<DriverCore>(options_, model_,
+                                         std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad),
+                                         snake_can::openCanBus(options_.bus_uri));
+    core_->start();
+  }
+  bool waitFor(DriverState s, double timeout) {
+    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+    while (Clock::now() < end) {
+      if (core_->snapshot().state == s) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+  void enable() {
+    startCore();
+    std::string msg;
+    ASSERT_TRUE(core_->init(&msg)) << msg;
+    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0)) << toString(core_->snapshot().state) << ": " << core_->snapshot().fault;
+    EXPECT_EQ(core_->snapshot().brake_holding_mask, 0u);
+  }
+  // A 10 s trajectory on five joints and the feed, within the motors' 50 deg/s.
+  std::vector<RawPoint> tenSecondMove(std::vector<std::string>* names) {
+    *names = {"feed_joint", "snake_joint_2", "snake_joint_5", "snake_joint_9", "snake_joint_12", "snake_joint_15"};
+    std::vector<RawPoint> pts(3);
+    pts[0].time_from_start = 4.0;
+    pts[0].positions = {0.004, 1.5 * kDeg, -2.0 * kDeg, 2.0 * kDeg, -2.5 * kDeg, 3.0 * kDeg};
+    pts[1].time_from_start = 7.0;
+    pts[1].positions = {0.006, 2.5 * kDeg, -1.0 * kDeg, 3.0 * kDeg, -1.0 * kDeg, 4.0 * kDeg};
+    pts[2].time_from_start = 10.0;
+    pts[2].positions = {0.008, 3.0 * kDeg, 0.5 * kDeg, 3.5 * kDeg, 1.0 * kDeg, 5.0 * kDeg};
+    return pts;
+  }
+  // Runs the move; returns the largest joint error from the path (rad) seen while it ran.
+  double runMove(TrajectoryStatus* final_status) {
+    std::vector<std::string> names;
+    const auto pts = tenSecondMove(&names);
+    TrajectoryStatus st;
+    const uint64_t id = core_->startTrajectory(names, pts, Tolerances(), &st);
+    EXPECT_NE(id, 0u) << st.message;
+    double worst = 0.0;
+    while (true) {
+      st = core_->trajectoryStatus(id);
+      if (st.outcome != TrajectoryOutcome::kRunning) break;
+      for (int j = 1; j < kDof; ++j) worst = std::max(worst, std::fabs(st.desired[j] - st.actual[j]));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    *final_status = st;
+    return worst;
+  }
+
+  std::unique_ptr<SimRig> rig_;
+  snake_kinematics::ArmModel model_;
+  DriverOptions options_;
+  std::unique_ptr<DriverCore> core_;
+};
+
+TEST_F(DriverCoreTest, StartupCheckNamesTheMotorThatDoesNotAnswer) {
+  rig_->emulator().setSilent(7, true);
+  startCore();
+  std::string msg;
+  EXPECT_FALSE(core_->init(&msg));
+  EXPECT_NE(msg.find("motor 7 (cable_3_1) does not answer"), std::string::npos) << msg;
+  EXPECT_NE(core_->snapshot().state, DriverState::kEnabled);
+  rig_->emulator().setSilent(7, false);
+  EXPECT_TRUE(core_->init(&msg)) << msg;
+}
+
+TEST_F(DriverCoreTest, StartupCheckRefusesAMotorInError) {
+  rig_->emulator().setEncoderError(19, true);
+  startCore();
+  std::string msg;
+  EXPECT_FALSE(core_->init(&msg));
+  EXPECT_NE(msg.find("motor 19"), std::string::npos) << msg;
+}
+
+TEST_F(DriverCoreTest, BrakesReleaseOnlyAfterTheMotorsHold) {
+  startCore();
+  std::string msg;
+  ASSERT_TRUE(core_->init(&msg)) << msg;
+  const auto t0 = Clock::now();
+  // Brakes still hold during the release delay...
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  EXPECT_EQ(rig_->emulator().brakesHolding(), snake_can::brake::kAllBrakes);
+  for (int id = 1; id <= 25; ++id) EXPECT_EQ(rig_->emulator().motor(id).mode, snake_sim::can::MotorMode::kPosition) << id;
+  ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0));
+  EXPECT_GE(ms(Clock::now() - t0), 1e3 * options_.brake_release_delay);
+  EXPECT_EQ(rig_->emulator().brakesHolding(), 0u);
+}
+
+TEST_F(DriverCoreTest, FollowsATenSecondTrajectoryWithinHalfADegree) {
+  enable();
+  TrajectoryStatus st;
+  const double worst = runMove(&st);
+  EXPECT_EQ(st.outcome, TrajectoryOutcome::kSucceeded) << st.message;
+  std::printf("[ figures  ] largest joint error on the path: %.4f deg\n", worst / kDeg);
+  EXPECT_LT(worst, 0.5 * kDeg);
+  const Snapshot s = core_->snapshot();
+  EXPECT_NEAR(s.joints[2], 3.0 * kDeg, 0.5 * kDeg);
+  EXPECT_NEAR(s.joints[15], 5.0 * kDeg, 0.5 * kDeg);
+  EXPECT_NEAR(s.joints[0], 0.008, 0.0005);
+  EXPECT_GE(s.cycle_rate, 95.0);
+  std::printf("[ figures  ] cycle %.1f Hz, bus load %.1f %%, round trip p99 %.3f ms\n", s.cycle_rate,
+              100 * s.bus_load, 1e3 * s.round_trip_p99);
+}
+
+TEST_F(DriverCoreTest, CompletesWithFivePercentFrameLoss) {
+  enable();
+  rig_->emulator().setFrameLossRate(0.05);
+  TrajectoryStatus st;
+  const double worst = runMove(&st);
+  EXPECT_EQ(st.outcome, TrajectoryOutcome::kSucceeded) << st.message;
+  EXPECT_EQ(core_->snapshot().state, DriverState::kEnabled) << core_->snapshot().fault;
+  EXPECT_LT(worst, 0.5 * kDeg);
+  std::printf("[ figures  ] 5 %% loss: largest path error %.4f deg, replies missed %llu\n", worst / kDeg,
+              static_cast<unsigned long long>(core_->snapshot().replies_missed));
+}
+
+TEST_F(DriverCoreTest, RefusesATrajectoryTooFastForTheMotors) {
+  enable();
+  std::vector<RawPoint> pts(1);
+  pts[0].time_from_start = 1.0;
+  pts[0].positions = {20.0 * kDeg};
+  TrajectoryStatus st;
+  EXPECT_EQ(core_->startTrajectory({"snake_joint_1"}, pts, Tolerances(), &st), 0u);
+  EXPECT_EQ(st.outcome, TrajectoryOutcome::kInvalidGoal);
+  EXPECT_NE(st.message.find("too fast"), std::string::npos) << st.message;
+}
+
+// The three safety reactions of the issue, each timed from the moment the fault is injected.
+TEST_F(DriverCoreTest, DeadMotorHaltsAndBrakesWithin50ms) {
+  enable();
+  std::vector<std::string> names;
+  TrajectoryStatus st;
+  const uint64_t id = core_->startTrajectory(names, tenSecondMove(&names), Tolerances(), &st);
+  ASSERT_NE(id, 0u) << st.message;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  rig_->armBrakeWatch();
+  const auto fault = Clock::now();
+  rig_->emulator().setSilent(12, true);
+  ASSERT_TRUE(waitFor(DriverState::kFault, 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto braked = rig_->brakeEngagedAt();
+  ASSERT_NE(braked, Clock::time_point{}) << "no engage-all brake command seen on the bus";
+  std::printf("[ figures  ] dead motor -> brakes engaged command on the bus after %.1f ms\n", ms(braked - fault));
+  EXPECT_LE(ms(braked - fault), 50.0);
+  EXPECT_EQ(rig_->emulator().brakesHolding(), snake_can::brake::kAllBrakes);
+  EXPECT_NE(core_->snapshot().fault.find("motor 12"), std::string::npos) << core_->snapshot().fault;
+  EXPECT_EQ(core_->trajectoryStatus(id).outcome, TrajectoryOutcome::kAborted);
+  // Motion is refused until recover ...
+  EXPECT_EQ(core_->startTrajectory(names, tenSecondMove(&names), Tolerances(), &st), 0u);
+  std::string msg;
+  EXPECT_FALSE(core_->recover(&msg)) << "recovered with a dead motor";
+  rig_->emulator().setSilent(12, false);
+  ASSERT_TRUE(core_->recover(&msg)) << msg;
+  ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0));
+  // ... and works again after it.
+  std::vector<RawPoint> back(1);
+  back[0].time_from_start = 3.0;
+  back[0].positions = {0.0};
+  EXPECT_NE(core_->startTrajectory({"snake_joint_2"}, back, Tolerances(), &st), 0u) << st.message;
+}
+
+TEST_F(DriverCoreTest, OverTemperatureHaltsAndBrakesWithin50ms) {
+  enable();
+  rig_->armBrakeWatch();
+  const auto fault = Clock::now();
+  rig_->emulator().setOverTemperature(3, true);
+  ASSERT_TRUE(waitFor(DriverState::kFault, 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto braked = rig_->brakeEngagedAt();
+  ASSERT_NE(braked, Clock::time_point{});
+  std::printf("[ figures  ] over-temperature -> brakes engaged command after %.1f ms\n", ms(braked - fault));
+  EXPECT_LE(ms(braked - fault), 50.0);
+  EXPECT_NE(core_->snapshot().fault.find("motor 3"), std::string::npos) << core_->snapshot().fault;
+  rig_->emulator().setOverTemperature(3, false);
+  std::string msg;
+  EXPECT_TRUE(core_->recover(&msg)) << msg;
+  EXPECT_TRUE(waitFor(DriverState::kEnabled, 2.0));
+}
+
+TEST_F(DriverCoreTest, SilencedCommandStreamHaltsAndBrakesWithin50ms) {
+  enable();
+  std::string msg;
+  Clock::time_point last;
+  for (int k = 0; k < 50; ++k) {  // 0.5 s of streaming at 100 Hz
+    ASSERT_TRUE(core_->streamCommand({"snake_joint_16"}, {0.01 * k * kDeg}, &msg)) << msg;
+    last = Clock::now();
+    if (k == 49) rig_->armBrakeWatch();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(waitFor(DriverState::kFault, 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto braked = rig_->brakeEngagedAt();
+  ASSERT_NE(braked, Clock::time_point{});
+  std::printf("[ figures  ] command stream stopped -> brakes engaged command %.1f ms after the last command\n",
+              ms(braked - last));
+  EXPECT_LE(ms(braked - last), 50.0);
+  EXPECT_NE(core_->snapshot().fault.find("command stream stopped"), std::string::npos);
+  EXPECT_TRUE(core_->recover(&msg)) << msg;
+}
+
+TEST_F(DriverCoreTest, BusOffIsAFault) {
+  enable();
+  rig_->emulator().injectBusOff(0.05);
+  ASSERT_TRUE(waitFor(DriverState::kFault, 1.0));
+  EXPECT_NE(core_->snapshot().fault.find("bus"), std::string::npos) << core_->snapshot().fault;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::string msg;
+  EXPECT_TRUE(core_->recover(&msg)) << msg;
+}
+
+TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
+  char path[] = "/tmp/snake_home_XXXXXX";
+  ::close(mkstemp(path));
+  std::remove(path);
+  options_.home_file = path;
+  enable();
+  EXPECT_FALSE(core_->snapshot().homed);
+  std::vector<RawPoint> pts(1);
+  pts[0].time_from_start = 2.0;
+  pts[0].positions = {1.0 * kDeg};
+  TrajectoryStatus st;
+  const uint64_t id = core_->startTrajectory({"snake_joint_14"}, pts, Tolerances(), &st);
+  ASSERT_NE(id, 0u) << st.message;
+  while (core_->trajectoryStatus(id).outcome == TrajectoryOutcome::kRunning)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::string msg;
+  ASSERT_TRUE(core_->home(&msg)) << msg;
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(core_->snapshot().homed);
+  EXPECT_NEAR(core_->snapshot().joints[14], 0.0, 0.01 * kDeg);
+  core_->stop();
+  core_.reset();
+  startCore();  // a new driver reads the stored zero: the arm is at 0 in its joint space
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  EXPECT_TRUE(core_->snapshot().homed);
+  EXPECT_NEAR(core_->snapshot().joints[14], 0.0, 0.02 * kDeg);
+  std::remove(path);
+}
+
+}  // namespace
+}  // namespace snake_arm_driver
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

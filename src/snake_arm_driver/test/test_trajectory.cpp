@@ -1,0 +1,104 @@
+// Trajectory validation and interpolation.
+#include <gtest/gtest.h>
+#include <snake_arm_driver/trajectory.h>
+#include <snake_kinematics/arm_model.h>
+
+using namespace snake_arm_driver;
+
+namespace {
+
+class TrajectoryTest : public ::testing::Test {
+ protected:
+  void SetUp() override { model_ = snake_kinematics::loadArmModel(SNAKE_ARM_YAML); }
+  snake_kinematics::ArmModel model_;
+  TrajectoryError error_ = TrajectoryError::kNone;
+  std::string message_;
+};
+
+TEST_F(TrajectoryTest, InterpolatesThroughEveryPointFromTheStart) {
+  DofVector start = DofVector::Zero();
+  start[3] = 0.03;  // snake_joint_3: not named by the goal
+  start[4] = 0.05;  // snake_joint_4: named
+  Trajectory t;
+  std::vector<RawPoint> pts(2);
+  pts[0].time_from_start = 2.0;
+  pts[0].positions = {0.1, -0.2};
+  pts[1].time_from_start = 5.0;
+  pts[1].positions = {0.2, 0.1};
+  ASSERT_TRUE(t.build(model_, {"snake_joint_1", "snake_joint_4"}, pts, start, &error_, &message_)) << message_;
+  EXPECT_DOUBLE_EQ(t.duration(), 5.0);
+  EXPECT_NEAR(t.sample(0.0)[4], 0.05, 1e-12);  // starts where the arm is (snake_joint_4 is index 4)
+  EXPECT_NEAR(t.sample(2.0)[1], 0.1, 1e-12);
+  EXPECT_NEAR(t.sample(2.0)[4], -0.2, 1e-12);
+  EXPECT_NEAR(t.sample(5.0)[1], 0.2, 1e-12);
+  EXPECT_NEAR(t.sample(9.0)[4], 0.1, 1e-12);  // holds the goal after the end
+  EXPECT_NEAR(t.sample(3.0)[3], 0.03, 1e-12);  // joints not named keep their start value
+  DofVector v;
+  t.sample(0.0, &v);
+  EXPECT_NEAR(v.norm(), 0.0, 1e-12);  // at rest at both ends
+  t.sample(5.0, &v);
+  EXPECT_NEAR(v.norm(), 0.0, 1e-12);
+  // The interpolated velocity is the derivative of the position.
+  DofVector a, b;
+  const double h = 1e-6;
+  a = t.sample(3.3 - h);
+  b = t.sample(3.3 + h);
+  t.sample(3.3, &v);
+  EXPECT_LT(((b - a) / (2 * h) - v).norm(), 1e-6);
+  EXPECT_EQ(t.named()[1], true);
+  EXPECT_EQ(t.named()[2], false);
+}
+
+TEST_F(TrajectoryTest, UsesGivenVelocities) {
+  Trajectory t;
+  std::vector<RawPoint> pts(2);
+  pts[0].time_from_start = 1.0;
+  pts[0].positions = {0.1};
+  pts[0].velocities = {0.05};
+  pts[1].time_from_start = 2.0;
+  pts[1].positions = {0.2};
+  pts[1].velocities = {0.0};
+  ASSERT_TRUE(t.build(model_, {"snake_joint_2"}, pts, DofVector::Zero(), &error_, &message_)) << message_;
+  DofVector v;
+  t.sample(1.0 + 1e-9, &v);
+  EXPECT_NEAR(v[2], 0.05, 1e-6);
+}
+
+TEST_F(TrajectoryTest, RefusesWhatTheArmCannotDo) {
+  Trajectory t;
+  std::vector<RawPoint> pts(1);
+  pts[0].time_from_start = 1.0;
+  pts[0].positions = {0.7};  // beyond +30 deg
+  EXPECT_FALSE(t.build(model_, {"snake_joint_5"}, pts, DofVector::Zero(), &error_, &message_));
+  EXPECT_EQ(error_, TrajectoryError::kInvalidGoal);
+  EXPECT_NE(message_.find("snake_joint_5"), std::string::npos) << message_;
+
+  pts[0].positions = {0.1};
+  EXPECT_FALSE(t.build(model_, {"elbow_joint"}, pts, DofVector::Zero(), &error_, &message_));
+  EXPECT_EQ(error_, TrajectoryError::kInvalidJoints);
+  EXPECT_FALSE(t.build(model_, {"snake_joint_1", "snake_joint_1"}, {}, DofVector::Zero(), &error_, &message_));
+  EXPECT_EQ(error_, TrajectoryError::kInvalidJoints);
+
+  std::vector<RawPoint> back(2);
+  back[0].time_from_start = 2.0;
+  back[0].positions = {0.1};
+  back[1].time_from_start = 1.0;
+  back[1].positions = {0.2};
+  EXPECT_FALSE(t.build(model_, {"snake_joint_1"}, back, DofVector::Zero(), &error_, &message_));
+  EXPECT_NE(message_.find("increase"), std::string::npos);
+
+  pts[0].positions = {std::nan("")};
+  EXPECT_FALSE(t.build(model_, {"snake_joint_1"}, pts, DofVector::Zero(), &error_, &message_));
+  pts[0].positions = {0.1, 0.2};
+  EXPECT_FALSE(t.build(model_, {"snake_joint_1"}, pts, DofVector::Zero(), &error_, &message_));
+  pts[0].positions = {0.9};  // feed beyond 0.5 m
+  EXPECT_FALSE(t.build(model_, {"feed_joint"}, pts, DofVector::Zero(), &error_, &message_));
+  EXPECT_NE(message_.find("feed_joint"), std::string::npos);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
