@@ -285,5 +285,28 @@ TEST(Camera, SeesThePlateThroughTheWallHole) {
   EXPECT_NEAR(cloud.at(u, k.height / 2)[2], 1.44 - 1.10, 1e-4);
 }
 
+TEST(Camera, SeesThePipesGirthWeldThroughTheFrame) {
+  const Scene scene = loadScene(std::string(SNAKE_SCENES_DIR) + "/pipe_girth_weld.yaml");
+  CameraOptions o;
+  o.decimation = 4;
+  o.noise = false;
+  RayCastCamera camera(scene, o);
+  OrganizedCloud cloud;
+  // On the pipe's horizontal mid-plane (z = 1.0), 0.35 m before the weld cap's crown (x = 1.75 - 0.087).
+  const double crown = 1.75 - 0.084 - 0.003;
+  camera.render(lookingAlongX({crown - 0.35, 0.0, 1.0}), &cloud);
+  const Intrinsics& k = camera.intrinsics();
+  // Centre column: the cap's crown (the ring is 16 mm wide, centred on the optical axis).
+  const float* centre = cloud.at(k.width / 2, k.height / 2);
+  EXPECT_NEAR(centre[2], 0.35, 2e-4);
+  // 6 deg to the side (37 mm at 0.35 m): the bare pipe 3 mm further away, minus the curvature along y (none:
+  // the pipe's axis runs along y), so 0.353 m.
+  const int u = static_cast<int>(std::lround(k.cx + k.fx * std::tan(6.0 * M_PI / 180)));
+  EXPECT_NEAR(cloud.at(u, k.height / 2)[2], 0.353, 2e-4);
+  // Looking 10 deg up, the ray meets the pipe where its surface has turned away: farther than the crown.
+  const int v = static_cast<int>(std::lround(k.cy - k.fy * std::tan(10.0 * M_PI / 180)));
+  EXPECT_GT(cloud.at(k.width / 2, v)[2], 0.353);
+}
+
 }  // namespace
 }  // namespace snake_world

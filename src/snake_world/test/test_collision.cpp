@@ -88,6 +88,27 @@ TEST_F(ArmInScene, FullyFedArmHitsThePlate) {
   EXPECT_TRUE(plate);
 }
 
+TEST(PipeScene, StraightArmThroughTheFrameStopsShortOfThePipe) {
+  const snake_kinematics::ArmModel model = snake_kinematics::loadArmModel(SNAKE_ARM_YAML);
+  const CollisionWorld world(loadScene(std::string(SNAKE_SCENES_DIR) + "/pipe_girth_weld.yaml"));
+  DofVector x = DofVector::Zero();
+  x[0] = 0.3;  // tip at x = 1.645 m; the weld cap's crown at 1.75 - 0.087 = 1.663 m
+  CollisionReport r = world.check(armCylinders(model, Pose::Identity(), x));
+  EXPECT_FALSE(r.in_collision);
+  EXPECT_EQ(r.closest.object, "pipe/weld_cap");
+  EXPECT_NEAR(r.min_distance, 1.663 - 1.645, 2e-4);
+  x[0] = 0.35;  // 32 mm further: into the weld cap and the pipe
+  r = world.check(armCylinders(model, Pose::Identity(), x));
+  EXPECT_TRUE(r.in_collision);
+  // Base 0.28 m to the side, tip at x = 1.445 m: the arm (r = 45 mm) runs into the frame's post (inner face at
+  // y = 0.31 m, x = 1.41 .. 1.49 m).
+  x[0] = 0.1;
+  r = world.check(armCylinders(model, Pose(Eigen::Translation3d(0.0, 0.28, 0.0)), x));
+  EXPECT_TRUE(r.in_collision);
+  ASSERT_FALSE(r.contacts.empty());
+  EXPECT_EQ(r.contacts.front().object, "frame_post_left");
+}
+
 TEST(Collision, PrimitivesAndPlane) {
   Scene s = parseScene(R"(
 scene:

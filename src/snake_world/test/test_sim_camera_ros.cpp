@@ -8,6 +8,7 @@
 #include <thread>
 
 #include <diagnostic_msgs/DiagnosticStatus.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -113,6 +114,32 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
   EXPECT_EQ(info->height, 720u);
   EXPECT_NEAR(info->K[0], 640.0 / std::tan(43.5 * M_PI / 180), 1e-6);
   EXPECT_NEAR(info->K[4], 360.0 / std::tan(29.0 * M_PI / 180), 1e-6);
+}
+
+TEST(SimWorld, TrueCameraPoseCarriesTheHandEyeError) {
+  ros::NodeHandle nh;
+  geometry_msgs::PoseStamped::ConstPtr truth;
+  std::mutex mutex;
+  ros::Subscriber sub = nh.subscribe<geometry_msgs::PoseStamped>(
+      "sim/camera_true_pose", 1, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        truth = m;
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return static_cast<bool>(truth); }, 30.0));
+  // Nominal optical frame of sim_world.test: (1.10, 0, 1.045) in odom, z along +x.  The launch file's default error
+  // is (1.2, -1.2, 1.2) mm and (0.17, -0.17, 0.17) deg in the optical frame.
+  const auto& p = truth->pose.position;
+  const double offset = std::sqrt((p.x - 1.10) * (p.x - 1.10) + p.y * p.y + (p.z - 1.045) * (p.z - 1.045));
+  EXPECT_NEAR(offset, std::sqrt(3.0) * 1.2e-3, 1e-5);
+  const auto& q = truth->pose.orientation;
+  // Angle between the true and nominal rotations: nominal quaternion of rpy (-90, 0, -90) deg is (-0.5, 0.5, -0.5,
+  // 0.5) in (x, y, z, w).
+  const double dot = std::abs(-0.5 * q.x + 0.5 * q.y - 0.5 * q.z + 0.5 * q.w);
+  const double angle_deg = 2.0 * std::acos(std::min(1.0, dot)) * 180.0 / M_PI;
+  EXPECT_NEAR(angle_deg, 0.295, 0.01);
+  EXPECT_EQ(truth->header.frame_id, "odom");
 }
 
 TEST(SimWorld, SceneMarkersAreLatched) {
