@@ -20,7 +20,7 @@ find_package(catkin REQUIRED COMPONENTS snake_kinematics)
 set(SNAKE_WORLD_CORE_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
 set(SNAKE_WORLD_CORE_LIBRARIES ${catkin_LIBRARIES})
 find_package(catkin REQUIRED COMPONENTS snake_kinematics roscpp sensor_msgs geometry_msgs visualization_msgs
-  diagnostic_msgs tf2_ros tf2_eigen rostest)
+  diagnostic_msgs diagnostic_updater tf2_ros tf2_eigen rostest)
 
 catkin_package(
   INCLUDE_DIRS include

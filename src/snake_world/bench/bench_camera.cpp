@@ -1,5 +1,7 @@
 // Camera benchmark: renders the plate-behind-wall scene at 1280 x 720 from in front of the wall and prints rays per
-// second and frames per second.  Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
+// second and frames per second, by wall time and by process CPU time (the CPU figures do not depend on how busy a
+// shared machine is: wall-time rate = CPU rate x threads when the cores are free).  Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -37,19 +39,22 @@ int main(int argc, char** argv) {
     snake_world::OrganizedCloud cloud;
     camera.render(pose, &cloud);  // warm-up
     double seconds = 0.0, hits = 0.0;
+    const std::clock_t cpu_start = std::clock();
     for (int f = 0; f < frames; ++f) {
       camera.render(pose, &cloud);
       seconds += camera.lastStats().seconds;
       hits += camera.lastStats().hits;
     }
+    const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     const double rays = static_cast<double>(camera.lastStats().rays) * frames;
-    char line[512];
+    char line[768];
     std::snprintf(line, sizeof line,
                   "{\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"threads\": %d, \"frames\": %d, "
                   "\"triangles\": %zu, \"rays_per_second\": %.0f, \"frames_per_second\": %.2f, \"ms_per_frame\": "
-                  "%.2f, \"valid_fraction\": %.3f}",
+                  "%.2f, \"cpu_ms_per_frame\": %.2f, \"rays_per_cpu_second\": %.0f, \"valid_fraction\": %.3f}",
                   scene.name.c_str(), cloud.width, cloud.height, threads, frames, camera.triangleCount(),
-                  rays / seconds, frames / seconds, 1e3 * seconds / frames, hits / rays);
+                  rays / seconds, frames / seconds, 1e3 * seconds / frames, 1e3 * cpu_seconds / frames,
+                  rays / cpu_seconds, hits / rays);
     std::cout << line << std::endl;
     if (!out.empty()) std::ofstream(out) << line << "\n";
   } catch (const std::exception& e) {

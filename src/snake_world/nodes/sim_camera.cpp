@@ -3,6 +3,8 @@
 // optical frame.  Ground truth goes only to sim/: sim/camera_true_pose and the latched sim/scene_markers.
 #include <memory>
 
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
@@ -46,12 +48,30 @@ int run() {
   ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>("sim/scene_markers", 1, true);
   markers_pub.publish(snake_world::toMarkers(scene, 1e-3, ros::Time::now()));
 
+  // Health on /diagnostics: frame rate against the configured one, and the cost of the last render.
+  diagnostic_updater::Updater updater;
+  updater.setHardwareID("sim_camera/" + scene.name);
+  double min_rate = 0.5 * rate, max_rate = 1.5 * rate;
+  diagnostic_updater::FrequencyStatus frequency(
+      diagnostic_updater::FrequencyStatusParam(&min_rate, &max_rate, 0.1, 10), "depth frames");
+  updater.add(frequency);
+  bool rendering = false;
+  updater.add("render", [&](diagnostic_updater::DiagnosticStatusWrapper& status) {
+    const snake_world::RenderStats& st = camera.lastStats();
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, rendering ? "rendering" : "idle (no subscriber)");
+    status.add("ms_per_frame", 1e3 * st.seconds);
+    status.add("rays", st.rays);
+    status.add("hits", st.hits);
+    status.add("threads", options.threads);
+  });
+
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
   snake_world::OrganizedCloud cloud;
   ros::Rate loop(rate);
   while (ros::ok()) {
     ros::spinOnce();
+    updater.update();
     geometry_msgs::TransformStamped nominal;
     try {
       nominal = buffer.lookupTransform(fixed_frame, camera_frame, ros::Time(0), ros::Duration(0.1));
@@ -69,7 +89,8 @@ int run() {
     truth.header.stamp = stamp;
     truth.pose = snake_world::toPoseMsg(true_pose);
     true_pose_pub.publish(truth);
-    if (!lazy || points_pub.getNumSubscribers() > 0) {
+    rendering = !lazy || points_pub.getNumSubscribers() > 0;
+    if (rendering) {
       camera.render(true_pose, &cloud);
       auto msg = boost::make_shared<sensor_msgs::PointCloud2>();
       snake_world::toMsg(cloud, camera_frame, stamp, msg.get());
@@ -77,6 +98,7 @@ int run() {
       ROS_DEBUG_THROTTLE(5.0, "sim_camera: %.1f ms per frame, %zu of %zu rays hit",
                          1e3 * camera.lastStats().seconds, camera.lastStats().hits, camera.lastStats().rays);
     }
+    frequency.tick();
     if (!loop.sleep()) {
       ROS_WARN_THROTTLE(10.0, "sim_camera: below %.1f Hz (last render %.0f ms)", rate, 1e3 * camera.lastStats().seconds);
     }

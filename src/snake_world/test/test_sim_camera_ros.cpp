@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <diagnostic_msgs/DiagnosticStatus.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
@@ -140,6 +141,25 @@ TEST(SimWorld, TrueCameraPoseCarriesTheHandEyeError) {
   const double angle_deg = 2.0 * std::acos(std::min(1.0, dot)) * 180.0 / M_PI;
   EXPECT_NEAR(angle_deg, 0.295, 0.01);
   EXPECT_EQ(truth->header.frame_id, "odom");
+}
+
+TEST(SimWorld, CameraReportsOnDiagnostics) {
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::string hardware_id;
+  bool render = false;
+  ros::Subscriber sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 10, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& s : m->status) {
+          if (s.name.find("depth frames") != std::string::npos) hardware_id = s.hardware_id;
+          if (s.name.find("render") != std::string::npos) render = true;
+        }
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return !hardware_id.empty() && render; }, 30.0));
+  EXPECT_EQ(hardware_id, "sim_camera/plate_behind_wall");
 }
 
 TEST(SimWorld, SceneMarkersAreLatched) {
