@@ -1,6 +1,7 @@
 // Camera benchmark: renders the plate-behind-wall scene at 1280 x 720 from in front of the wall and prints rays per
 // second and frames per second, by wall time and by process CPU time (the CPU figures do not depend on how busy a
-// shared machine is: wall-time rate = CPU rate x threads when the cores are free).  Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
+// shared machine is: wall-time rate = CPU rate x threads when the cores are free).
+// Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>

@@ -29,6 +29,25 @@ void toMsg(const OrganizedCloud& cloud, const std::string& frame, const ros::Tim
   std::memcpy(msg->data.data(), cloud.xyz.data(), msg->data.size());
 }
 
+void toDepthImage(const OrganizedCloud& cloud, const std::string& frame, const ros::Time& stamp,
+                  sensor_msgs::Image* msg) {
+  msg->header.frame_id = frame;
+  msg->header.stamp = stamp;
+  msg->height = cloud.height;
+  msg->width = cloud.width;
+  msg->encoding = "16UC1";
+  msg->is_bigendian = false;
+  msg->step = 2 * cloud.width;
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  msg->data.resize(2 * n);
+  auto* out = reinterpret_cast<std::uint16_t*>(msg->data.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = cloud.xyz[3 * i + 2];
+    const float mm = std::round(1000.0f * z);
+    out[i] = std::isfinite(z) && mm >= 0.0f && mm <= 65535.0f ? static_cast<std::uint16_t>(mm) : 0;
+  }
+}
+
 sensor_msgs::CameraInfo toCameraInfo(const Intrinsics& k, const std::string& frame, const ros::Time& stamp) {
   sensor_msgs::CameraInfo info;
   info.header.frame_id = frame;
@@ -214,9 +233,7 @@ Pose readPoseOffset(const ros::NodeHandle& pnh, const std::string& prefix, const
   const Eigen::Vector3d rpy = read(prefix + "_rpy_deg", default_rpy_deg) * (M_PI / 180.0);
   Pose p = Pose::Identity();
   p.translation() = xyz;
-  p.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  p.linear() = snake_kinematics::rpyToRotation(rpy.x(), rpy.y(), rpy.z());
   return p;
 }
 

@@ -1,6 +1,6 @@
 // sim_camera: renders the scene from the TRUE camera pose (tf nominal pose * hand-eye error) and publishes what a
-// RealSense driver would: camera/depth/points (organised PointCloud2) and camera/depth/camera_info in the nominal
-// optical frame.  Ground truth goes only to sim/: sim/camera_true_pose and the latched sim/scene_markers.
+// RealSense driver would: camera/depth/points (organised PointCloud2), camera/depth/image_rect_raw (16UC1, mm) and
+// camera/depth/camera_info in the nominal optical frame (rendering only while points or image have a subscriber).  Ground truth goes only to sim/: sim/camera_true_pose and the latched sim/scene_markers.
 #include <memory>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -43,6 +43,7 @@ int run() {
            Eigen::AngleAxisd(hand_eye_error.linear()).angle() * 180.0 / M_PI);
 
   ros::Publisher points_pub = nh.advertise<sensor_msgs::PointCloud2>("camera/depth/points", 2);
+  ros::Publisher image_pub = nh.advertise<sensor_msgs::Image>("camera/depth/image_rect_raw", 2);
   ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("camera/depth/camera_info", 2);
   ros::Publisher true_pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/camera_true_pose", 2);
   ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>("sim/scene_markers", 1, true);
@@ -89,18 +90,28 @@ int run() {
     truth.header.stamp = stamp;
     truth.pose = snake_world::toPoseMsg(true_pose);
     true_pose_pub.publish(truth);
-    rendering = !lazy || points_pub.getNumSubscribers() > 0;
+    const bool want_points = !lazy || points_pub.getNumSubscribers() > 0;
+    const bool want_image = !lazy || image_pub.getNumSubscribers() > 0;
+    rendering = want_points || want_image;
     if (rendering) {
       camera.render(true_pose, &cloud);
-      auto msg = boost::make_shared<sensor_msgs::PointCloud2>();
-      snake_world::toMsg(cloud, camera_frame, stamp, msg.get());
-      points_pub.publish(msg);
+      if (want_points) {
+        auto msg = boost::make_shared<sensor_msgs::PointCloud2>();
+        snake_world::toMsg(cloud, camera_frame, stamp, msg.get());
+        points_pub.publish(msg);
+      }
+      if (want_image) {
+        auto msg = boost::make_shared<sensor_msgs::Image>();
+        snake_world::toDepthImage(cloud, camera_frame, stamp, msg.get());
+        image_pub.publish(msg);
+      }
       ROS_DEBUG_THROTTLE(5.0, "sim_camera: %.1f ms per frame, %zu of %zu rays hit",
                          1e3 * camera.lastStats().seconds, camera.lastStats().hits, camera.lastStats().rays);
     }
     frequency.tick();
     if (!loop.sleep()) {
-      ROS_WARN_THROTTLE(10.0, "sim_camera: below %.1f Hz (last render %.0f ms)", rate, 1e3 * camera.lastStats().seconds);
+      ROS_WARN_THROTTLE(10.0, "sim_camera: below %.1f Hz (last render %.0f ms)", rate,
+                        1e3 * camera.lastStats().seconds);
     }
   }
   return 0;

@@ -73,7 +73,9 @@ namespace {
 
 void checkDevice(RTCDevice device, const char* what) {
   const RTCError e = rtcGetDeviceError(device);
-  if (e != RTC_ERROR_NONE) throw WorldError(std::string("Embree: ") + what + " failed (error " + std::to_string(e) + ")");
+  if (e != RTC_ERROR_NONE) {
+    throw WorldError(std::string("Embree: ") + what + " failed (error " + std::to_string(e) + ")");
+  }
 }
 
 /// splitmix64: decorrelates (seed, frame, row) into independent stream seeds.

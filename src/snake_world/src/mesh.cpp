@@ -126,7 +126,9 @@ void addAnnulus(TriangleMesh* m, double r_out, double r_in, double z, int n, boo
 TriangleMesh boxMesh(const Eigen::Vector3d& size) {
   TriangleMesh m;
   const Eigen::Vector3d h = 0.5 * size;
-  for (int i = 0; i < 8; ++i) addVertex(&m, (i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+  for (int i = 0; i < 8; ++i) {
+    addVertex(&m, (i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+  }
   // Faces -x, +x, -y, +y, -z, +z, each wound counter-clockwise seen from outside.
   addQuad(&m, 0, 4, 6, 2);
   addQuad(&m, 1, 3, 7, 5);

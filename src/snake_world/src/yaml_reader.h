@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
+#include "snake_kinematics/arm_model.h"
 #include "snake_world/errors.h"
 
 namespace snake_world {
@@ -110,10 +111,7 @@ class Reader {
                                                  : Eigen::Vector3d::Zero();
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     out.translation() = xyz;
-    out.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                    Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                       .toRotationMatrix();
+    out.linear() = snake_kinematics::rpyToRotation(rpy.x(), rpy.y(), rpy.z());
     return out;
   }
 

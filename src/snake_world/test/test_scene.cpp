@@ -19,7 +19,9 @@ std::vector<std::string> sceneFiles() {
   if (dir == nullptr) return out;
   while (dirent* e = readdir(dir)) {
     const std::string name = e->d_name;
-    if (name.size() > 5 && name.substr(name.size() - 5) == ".yaml") out.push_back(std::string(SNAKE_SCENES_DIR) + "/" + name);
+    if (name.size() > 5 && name.substr(name.size() - 5) == ".yaml") {
+      out.push_back(std::string(SNAKE_SCENES_DIR) + "/" + name);
+    }
   }
   closedir(dir);
   return out;
@@ -66,7 +68,8 @@ TEST(SceneFiles, PlateBehindWall) {
   EXPECT_EQ(wall->shape.type, ShapeType::kWallWithHole);
   EXPECT_DOUBLE_EQ(wall->shape.hole_radius, 0.075);
   // The hole centre lies on the straight arm's axis (y = 0, z = 1.045 m) and the wall in front of the plate.
-  const Eigen::Vector3d hole = wall->pose * Eigen::Vector3d(wall->shape.hole_center.x(), wall->shape.hole_center.y(), 0);
+  const Eigen::Vector2d& c = wall->shape.hole_center;
+  const Eigen::Vector3d hole = wall->pose * Eigen::Vector3d(c.x(), c.y(), 0.0);
   EXPECT_NEAR(hole.y(), 0.0, 1e-12);
   EXPECT_NEAR(hole.z(), 1.045, 1e-12);
   EXPECT_LT(hole.x(), s.specimen.pose.translation().x());

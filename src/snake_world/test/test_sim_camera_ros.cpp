@@ -54,8 +54,8 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
         arrivals.push_back(ros::WallTime::now());
         last_cloud = m;
       });
-  ros::Subscriber info_sub =
-      nh.subscribe<sensor_msgs::CameraInfo>("camera/depth/camera_info", 10, [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
+  ros::Subscriber info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
+      "camera/depth/camera_info", 10, [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
         last_info = m;
         ++infos;

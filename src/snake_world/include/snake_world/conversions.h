@@ -14,6 +14,7 @@
 #include <ros/node_handle.h>
 #include <ros/time.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -37,6 +38,14 @@ geometry_msgs::Pose toPoseMsg(const Pose& pose);
  */
 void toMsg(const OrganizedCloud& cloud, const std::string& frame, const ros::Time& stamp,
            sensor_msgs::PointCloud2* msg);
+
+/**
+ * @brief Organised cloud -> depth image as a RealSense driver publishes it: 16UC1, depth z in millimetres, 0 where
+ *        there is no return (or beyond 65.535 m).
+ * @param cloud source  @param frame frame_id  @param stamp header stamp  @param[out] msg destination
+ */
+void toDepthImage(const OrganizedCloud& cloud, const std::string& frame, const ros::Time& stamp,
+                  sensor_msgs::Image* msg);
 
 /**
  * @brief Intrinsics -> CameraInfo (plumb_bob, zero distortion).
