@@ -1,7 +1,6 @@
 #include "snake_kinematics/differential_ik.h"
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 
 namespace snake_kinematics {
@@ -98,17 +97,49 @@ DofVector DifferentialIkSolver::limitWeights(const DofVector& q, const DofVector
   return w;
 }
 
+Twist DifferentialIkSolver::stepTwist(const Twist& error) const {
+  // Eq. 3-13: bound the step to the region where the Jacobian is valid.
+  const double step_coef = std::max({error.tail<3>().norm() / options_.step_ang_max,
+                                     error.head<3>().norm() / options_.step_pos_max, options_.step_coef_min});
+  return error / step_coef;
+}
+
+DofVector DifferentialIkSolver::weightedStep(const Jacobian& jac, const Twist& dx, const DofVector& q,
+                                             const DofVector& default_weights) const {
+  const double s = options_.singularity_threshold, lambda = options_.max_damping;
+  // Lines 9-13 on J W_d, then GetWeight and the re-solve with J' = J W (lines 14-16).
+  const DofVector dq0 = dampedPseudoInverseSolve(jac * default_weights.asDiagonal(), dx, s, lambda);
+  DofVector w = limitWeights(q, default_weights.cwiseProduct(dq0), default_weights);
+  DofVector dq = dampedPseudoInverseSolve(jac * w.asDiagonal(), dx, s, lambda);
+  // The re-solve can reverse an axis that GetWeight saw moving away from its limit; weigh such an axis for its new
+  // direction too (weights only ever decrease, so this settles in a few passes).  Without it an axis resting on a
+  // limit can block every step.
+  for (int pass = 0; pass < kWeightPasses; ++pass) {
+    const DofVector w_new = w.cwiseMin(limitWeights(q, w.cwiseProduct(dq), default_weights));
+    if (w_new == w) break;
+    w = w_new;
+    dq = dampedPseudoInverseSolve(jac * w.asDiagonal(), dx, s, lambda);
+  }
+  return w.cwiseProduct(dq);  // eq. 3-16: q += W dq'
+}
+
+double DifferentialIkSolver::limitFraction(const DofVector& q, const DofVector& step, int first) const {
+  // The direction is kept, never clamped per axis.
+  double alpha = 1.0;
+  for (int i = first; i < kNumDof; ++i) {
+    if (step[i] > 0.0) alpha = std::min(alpha, (upper_[i] - q[i]) / step[i]);
+    if (step[i] < 0.0) alpha = std::min(alpha, (lower_[i] - q[i]) / step[i]);
+  }
+  return std::max(alpha, 0.0);
+}
+
 IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed) const {
   return solve(target, seed, options_.defaultWeights());
 }
 
 IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
                                      const DofVector& default_weights) const {
-  using Clock = std::chrono::steady_clock;
-  const DifferentialIkOptions& o = options_;
-  const Clock::time_point deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout));
-
+  IkIterationMonitor monitor(options_);
   IkResult result;
   result.solution = seed;
   if (!isRigid(target) || !seed.allFinite() || !model_.withinLimits(seed) || !default_weights.allFinite() ||
@@ -116,76 +147,21 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
     result.status = IkStatus::kInvalidInput;
     return result;
   }
-  if (o.record_path) {
-    result.path.reserve(o.max_iterations + 1);
+  const bool record = options_.record_path;
+  if (record) {
+    result.path.reserve(options_.max_iterations + 1);
     result.path.push_back(seed);
   }
-
-  // Normalised error used for backtracking and stagnation: each term is 1 at one full step.
-  const auto measure = [&](const Twist& e) {
-    return e.head<3>().norm() / o.step_pos_max + e.tail<3>().norm() / o.step_ang_max;
-  };
 
   DofVector x = seed;
   Pose tool;
   Jacobian jac = toolJacobian(model_, x, &tool);
   Twist err = poseError(tool, target);
-  double metric = measure(err);
-  double best_metric = metric;
-  int since_best = 0;
+  double metric = monitor.measure(err);
 
-  for (int it = 0;; ++it) {
-    result.iterations = it;
-    result.position_error = err.head<3>().norm();
-    result.orientation_error = err.tail<3>().norm();
-    if (result.position_error <= o.position_tolerance && result.orientation_error <= o.orientation_tolerance) {
-      result.status = IkStatus::kSuccess;
-      break;
-    }
-    if (it >= o.max_iterations) {
-      result.status = IkStatus::kMaxIterations;
-      break;
-    }
-    if (o.timeout > 0.0 && Clock::now() >= deadline) {
-      result.status = IkStatus::kTimeout;
-      break;
-    }
-    if (since_best >= o.stall_iterations) {
-      result.status = IkStatus::kNoProgress;
-      break;
-    }
-
-    // Eq. 3-13: bound the step to the region where the Jacobian is valid.
-    const double step_coef = std::max({result.orientation_error / o.step_ang_max,
-                                       result.position_error / o.step_pos_max, o.step_coef_min});
-    const Twist dx = err / step_coef;
-
-    // Lines 9-13 on J W_d, then GetWeight and the re-solve with J' = J W (lines 14-16).
-    const Jacobian jw_default = jac * default_weights.asDiagonal();
-    const DofVector dq0 = dampedPseudoInverseSolve(jw_default, dx, o.singularity_threshold, o.max_damping);
-    DofVector w = limitWeights(x, default_weights.cwiseProduct(dq0), default_weights);
-    Jacobian jw = jac * w.asDiagonal();
-    DofVector dq = dampedPseudoInverseSolve(jw, dx, o.singularity_threshold, o.max_damping);
-    // The re-solve can reverse an axis that GetWeight saw moving away from its limit; weigh such an axis for its new
-    // direction too (weights only ever decrease, so this settles in a few passes).  Without it an axis resting on a
-    // limit can block every step.
-    for (int pass = 0; pass < kWeightPasses; ++pass) {
-      const DofVector w_new = w.cwiseMin(limitWeights(x, w.cwiseProduct(dq), default_weights));
-      if (w_new == w) break;
-      w = w_new;
-      jw = jac * w.asDiagonal();
-      dq = dampedPseudoInverseSolve(jw, dx, o.singularity_threshold, o.max_damping);
-    }
-    const DofVector step = w.cwiseProduct(dq);  // eq. 3-16: q += W dq'
-
-    // Largest fraction of the step that keeps every axis inside its limits (the direction is kept, never clamped).
-    double alpha = 1.0;
-    for (int i = 0; i < kNumDof; ++i) {
-      if (step[i] > 0.0) alpha = std::min(alpha, (upper_[i] - x[i]) / step[i]);
-      if (step[i] < 0.0) alpha = std::min(alpha, (lower_[i] - x[i]) / step[i]);
-    }
-    alpha = std::max(alpha, 0.0);
-
+  for (int it = 0; !monitor.stop(it, err, &result); ++it) {
+    const DofVector step = weightedStep(jac, stepTwist(err), x, default_weights);
+    double alpha = limitFraction(x, step);
     DofVector x_new;
     Pose tool_new;
     Jacobian jac_new;
@@ -196,8 +172,8 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
       x_new = (x + alpha * step).cwiseMax(lower_).cwiseMin(upper_);
       jac_new = toolJacobian(model_, x_new, &tool_new);
       err_new = poseError(tool_new, target);
-      metric_new = measure(err_new);
-      if (metric_new <= metric || b >= o.max_backtracks) break;
+      metric_new = monitor.measure(err_new);
+      if (metric_new <= metric || b >= options_.max_backtracks) break;
       alpha *= 0.5;
     }
     x = x_new;
@@ -205,16 +181,46 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
     jac = jac_new;
     err = err_new;
     metric = metric_new;
-    if (o.record_path) result.path.push_back(x);
-    if (metric < best_metric * (1.0 - 1e-3)) {
-      best_metric = metric;
-      since_best = 0;
-    } else {
-      ++since_best;
-    }
+    if (record) result.path.push_back(x);
   }
   result.solution = x;
   return result;
+}
+
+IkIterationMonitor::IkIterationMonitor(const DifferentialIkOptions& options)
+    : options_(options),
+      deadline_(std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(options.timeout))) {}
+
+double IkIterationMonitor::measure(const Twist& error) const {
+  return error.head<3>().norm() / options_.step_pos_max + error.tail<3>().norm() / options_.step_ang_max;
+}
+
+bool IkIterationMonitor::stop(int iteration, const Twist& error, IkResult* result) {
+  const double metric = measure(error);
+  if (iteration == 0 || metric < best_ * (1.0 - 1e-3)) {
+    best_ = metric;
+    since_best_ = 0;
+  } else {
+    ++since_best_;
+  }
+  result->iterations = iteration;
+  result->position_error = error.head<3>().norm();
+  result->orientation_error = error.tail<3>().norm();
+  if (result->position_error <= options_.position_tolerance &&
+      result->orientation_error <= options_.orientation_tolerance) {
+    result->status = IkStatus::kSuccess;
+  } else if (iteration >= options_.max_iterations) {
+    result->status = IkStatus::kMaxIterations;
+  } else if (options_.timeout > 0.0 && std::chrono::steady_clock::now() >= deadline_) {
+    result->status = IkStatus::kTimeout;
+  } else if (since_best_ >= options_.stall_iterations) {
+    result->status = IkStatus::kNoProgress;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace snake_kinematics

@@ -374,3 +374,37 @@ TEST_F(DifferentialIkTest, StepsRespectStepBounds) {
     }
   }
 }
+
+TEST_F(DifferentialIkTest, StepBuildingBlocks) {
+  const sk::DifferentialIkSolver solver(model_, options_);
+  // Eq. 3-13: step_coef = max(theta / 20 deg, |t| / 200 mm, 1.1).
+  sk::Twist e;
+  e << 1.0, 0, 0, 0, 0, 0.1;  // 1 m -> coef 5
+  EXPECT_TRUE(solver.stepTwist(e).isApprox(e / 5.0, 1e-15));
+  e << 0.01, 0, 0, 0, 0, 40 * kDeg;  // 40 deg -> coef 2
+  EXPECT_TRUE(solver.stepTwist(e).isApprox(e / 2.0, 1e-15));
+  e << 0.001, 0, 0, 0, 0, 0.001;  // small -> coef 1.1
+  EXPECT_TRUE(solver.stepTwist(e).isApprox(e / 1.1, 1e-15));
+  // limitFraction keeps the direction: the first axis to hit its limit decides.
+  sk::DofVector q = sk::DofVector::Zero(), step = sk::DofVector::Zero();
+  q[3] = 20 * kDeg;
+  step[3] = 20 * kDeg;   // would reach 40 deg: half of it fits
+  step[5] = -60 * kDeg;  // would reach -60 deg: half of it fits too
+  step[0] = 1.0;         // feed 0 -> 1 m: 0.5 fits
+  EXPECT_NEAR(solver.limitFraction(q, step), 0.5, 1e-15);
+  step[0] = 2.0;
+  EXPECT_NEAR(solver.limitFraction(q, step), 0.25, 1e-15);
+  EXPECT_NEAR(solver.limitFraction(q, step, 1), 0.5, 1e-15);  // feed not checked
+  // weightedStep: a zero Jacobian column or a zero default weight gives a zero step on that axis.
+  std::mt19937 rng(25);
+  const sk::DofVector x = randomConfig(rng);
+  sk::Jacobian jac = sk::toolJacobian(model_, x);
+  jac.col(4).setZero();
+  sk::DofVector wd = options_.defaultWeights();
+  wd[7] = 0.0;
+  e << 0.01, -0.02, 0.005, 0.01, 0.02, -0.01;
+  const sk::DofVector s = solver.weightedStep(jac, e, x, wd);
+  EXPECT_EQ(s[4], 0.0);
+  EXPECT_EQ(s[7], 0.0);
+  EXPECT_GT(s.norm(), 0.0);
+}

@@ -27,6 +27,7 @@
 #ifndef SNAKE_KINEMATICS_DIFFERENTIAL_IK_H
 #define SNAKE_KINEMATICS_DIFFERENTIAL_IK_H
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -97,6 +98,34 @@ struct IkResult {
 
   /// @brief True when status is kSuccess.
   bool success() const { return status == IkStatus::kSuccess; }
+};
+
+/**
+ * @brief Termination book-keeping shared by the iterative solvers (this one and the hybrid): tolerances, iteration
+ *        and time budgets, and stagnation of the normalised error |t| / step_pos_max + theta / step_ang_max.
+ */
+class IkIterationMonitor {
+ public:
+  /// @param options tolerances and budgets (referenced, must outlive the monitor); starts the clock
+  explicit IkIterationMonitor(const DifferentialIkOptions& options);
+
+  /**
+   * @brief Call once per iterate (the seed is iteration 0).  Writes iterations and errors into @p result and
+   *        returns true, with result->status set, when the solve must stop here.
+   * @param iteration index of this iterate
+   * @param error poseError(current, target)
+   * @param[out] result receives iterations, position_error, orientation_error and, on stop, status
+   */
+  bool stop(int iteration, const Twist& error, IkResult* result);
+
+  /// @brief The normalised error of @p error (1 at one full step); a step that raises it is backtracked.
+  double measure(const Twist& error) const;
+
+ private:
+  const DifferentialIkOptions& options_;
+  std::chrono::steady_clock::time_point deadline_;
+  double best_ = 0.0;
+  int since_best_ = 0;
 };
 
 /// @brief Diagnostics of one damped pseudo-inverse solve.
@@ -180,6 +209,34 @@ class DifferentialIkSolver {
    * @brief Solves with explicit default weights W_d (feed first; >= 0, 0 freezes that axis).
    */
   IkResult solve(const Pose& target, const DofVector& seed, const DofVector& default_weights) const;
+
+  /**
+   * @brief Eq. 3-13: the error twist scaled to one step, dx = e / step_coef.
+   * @param error poseError(current, target)
+   */
+  Twist stepTwist(const Twist& error) const;
+
+  /**
+   * @brief Lines 9-16 of Algorithm 2: first solve on J W_d, GetWeight, re-solve on J W (weights re-checked for the
+   *        re-solved directions), and the joint step W dq' of eq. 3-16.
+   *
+   * Columns of @p jac may be zero (the hybrid solver passes its reduced Jacobian in this layout); such axes get a zero
+   * step.  The step is NOT yet scaled to the limits: see limitFraction().
+   * @param jac 6 x 17 tool-frame Jacobian at @p q
+   * @param dx desired twist (stepTwist())
+   * @param q current configuration
+   * @param default_weights W_d
+   */
+  DofVector weightedStep(const Jacobian& jac, const Twist& dx, const DofVector& q,
+                         const DofVector& default_weights) const;
+
+  /**
+   * @brief Largest alpha in [0, 1] with q + alpha * step inside the limits for the axes first ... kNumDof - 1.
+   * @param q current configuration (inside the limits)
+   * @param step proposed step
+   * @param first first axis checked (0 = feed included)
+   */
+  double limitFraction(const DofVector& q, const DofVector& step, int first = 0) const;
 
   /**
    * @brief GetWeight of Algorithm 2 (eq. 3-17, as modified above).
