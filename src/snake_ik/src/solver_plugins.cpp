@@ -98,8 +98,11 @@ class SolverPluginBase : public IkSolverPlugin {
     return o;
   }
 
-  sk::CubicBSpline spineOf(const IkRequest& request) const {
-    return request.spine ? *request.spine : sk::spineFromConfiguration(model_, request.seed);
+  /// The request's spine, or the seed's own (then *nodes receives the seed's node parameters; else count = 0).
+  sk::CubicBSpline spineOf(const IkRequest& request, sk::FtlNodes* nodes) const {
+    *nodes = sk::FtlNodes();
+    return request.spine ? *request.spine
+                         : sk::spineFromConfiguration(model_, request.seed, sk::SpineExtension(), nodes);
   }
 
   static double positiveParam(const ros::NodeHandle& params, const std::string& key, double value) {
@@ -157,11 +160,12 @@ class FtlPlugin : public SolverPluginBase {
     o.tip_tolerance = std::min(o.tip_tolerance, 0.1 * request.position_tolerance);
     o.intersection_tolerance = std::min(o.intersection_tolerance, 0.1 * request.position_tolerance);
     const sk::FtlSolver ftl(model_, o);
-    const sk::CubicBSpline spine = spineOf(request);
+    sk::FtlNodes nodes;
+    const sk::CubicBSpline spine = spineOf(request, &nodes);
 
     IkReply reply;
     reply.solution = request.seed;
-    const sk::FtlResult placed = ftl.place(spine, request.seed);
+    const sk::FtlResult placed = ftl.place(spine, request.seed, sk::kNumSegments, nodes.count ? &nodes : nullptr);
     if (placed.status == sk::FtlStatus::kSpineEnd || placed.status == sk::FtlStatus::kInvalidInput) {
       reply.status = snake_msgs::IkStatus::INVALID_INPUT;
       reply.message = "the seed cannot be placed on the spine";
@@ -217,7 +221,9 @@ class HybridPlugin : public SolverPluginBase {
     sk::HybridIkOptions o = options_;
     o.ik = differentialOptions(o.ik, request);
     const sk::HybridIkSolver solver(model_, o);
-    return fromIkResult(solver.solve(spineOf(request), request.target, request.seed));
+    sk::FtlNodes nodes;
+    const sk::CubicBSpline spine = spineOf(request, &nodes);
+    return fromIkResult(solver.solve(spine, request.target, request.seed, nodes.count ? &nodes : nullptr));
   }
 
  private:

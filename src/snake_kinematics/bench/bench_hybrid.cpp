@@ -29,16 +29,17 @@ struct HybridState {
   HybridIkSolver solver;
   DofVector last_seed = DofVector::Constant(std::numeric_limits<double>::quiet_NaN());
   std::optional<CubicBSpline> spine;
+  FtlNodes nodes;  ///< the seed's node parameters on the spine (known from the interpolation)
 };
 
 const RegisterSolver kHybrid(30, "hybrid", [](const BenchContext& ctx) -> SolveFn {
   auto state = std::make_shared<HybridState>(ctx.model);
   return [state](const Pose& target, const DofVector& seed) {
     if (!state->spine || seed != state->last_seed) {
-      state->spine.emplace(spineFromConfiguration(state->model, seed));
+      state->spine.emplace(spineFromConfiguration(state->model, seed, SpineExtension(), &state->nodes));
       state->last_seed = seed;
     }
-    const IkResult r = state->solver.solve(*state->spine, target, seed);
+    const IkResult r = state->solver.solve(*state->spine, target, seed, &state->nodes);
     return SolveOutcome{r.solution, r.iterations};
   };
 });

@@ -194,7 +194,7 @@ void CubicBSpline::validate() const {
   if (!(maxParameter() > minParameter())) throw BSplineError("empty parameter range");
 }
 
-CubicBSpline CubicBSpline::interpolate(const Points& input) {
+CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>* parameters) {
   if (input.size() < 2) throw BSplineError("interpolation needs at least 2 points");
   Points pts = input;
   for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -203,13 +203,16 @@ CubicBSpline CubicBSpline::interpolate(const Points& input) {
       throw BSplineError("interpolation points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
   }
-  // Fewer than 4 points: split the longest leg until a cubic is possible.
+  // Fewer than 4 points: split the longest leg until a cubic is possible (input_index maps back to the input).
+  std::vector<int> input_index(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) input_index[i] = static_cast<int>(i);
   while (pts.size() < 4) {
     std::size_t longest = 1;
     for (std::size_t i = 2; i < pts.size(); ++i) {
       if ((pts[i] - pts[i - 1]).norm() > (pts[longest] - pts[longest - 1]).norm()) longest = i;
     }
     pts.insert(pts.begin() + longest, 0.5 * (pts[longest] + pts[longest - 1]));
+    input_index.insert(input_index.begin() + longest, -1);
   }
   const int n = static_cast<int>(pts.size());
   std::vector<double> params(n, 0.0);
@@ -235,6 +238,12 @@ CubicBSpline CubicBSpline::interpolate(const Points& input) {
   const Eigen::MatrixXd x = a.partialPivLu().solve(b);
   Points cp(n);
   for (int i = 0; i < n; ++i) cp[i] = x.row(i).transpose();
+  if (parameters) {
+    parameters->clear();
+    for (int i = 0; i < n; ++i) {
+      if (input_index[i] >= 0) parameters->push_back(params[i]);
+    }
+  }
   return CubicBSpline(std::move(cp), std::move(knots));
 }
 
@@ -267,6 +276,42 @@ void CubicBSpline::derivatives(double u, int order, Eigen::Vector3d* out) const 
   order = std::clamp(order, 0, 3);
   u = std::clamp(u, minParameter(), maxParameter());
   const int span = findSpan(u);
+  if (order <= 1) {
+    // Hot path of every intersection and arc-length quadrature: the cubic basis by the Cox-de Boor triangle and its
+    // first derivative from the degree-2 functions, N'_j = 3 (N_{j-1,2} / (t_{j+2} - t_{j-1}) - N_{j,2} / ...).
+    const double* t = knots_.data();
+    double n1[2];
+    double n2[3];
+    double n3[4];
+    const double l1 = u - t[span];
+    const double r1 = t[span + 1] - u;
+    const double d10 = r1 + l1;
+    n1[0] = r1 / d10;
+    n1[1] = l1 / d10;
+    const double l2 = u - t[span - 1];
+    const double r2 = t[span + 2] - u;
+    const double d20 = r1 + l2;  // t[span+1] - t[span-1]
+    const double d21 = r2 + l1;  // t[span+2] - t[span]
+    n2[0] = r1 * n1[0] / d20;
+    n2[1] = l2 * n1[0] / d20 + r2 * n1[1] / d21;
+    n2[2] = l1 * n1[1] / d21;
+    const double l3 = u - t[span - 2];
+    const double r3 = t[span + 3] - u;
+    const double d30 = r1 + l3;  // t[span+1] - t[span-2]
+    const double d31 = r2 + l2;  // t[span+2] - t[span-1]
+    const double d32 = r3 + l1;  // t[span+3] - t[span]
+    const double a0 = n2[0] / d30;
+    const double a1 = n2[1] / d31;
+    const double a2 = n2[2] / d32;
+    n3[0] = r1 * a0;
+    n3[1] = l3 * a0 + r2 * a1;
+    n3[2] = l2 * a1 + r3 * a2;
+    n3[3] = l1 * a2;
+    const Eigen::Vector3d* p = control_points_.data() + (span - kP);
+    out[0] = n3[0] * p[0] + n3[1] * p[1] + n3[2] * p[2] + n3[3] * p[3];
+    if (order == 1) out[1] = 3.0 * (-a0 * p[0] + (a0 - a1) * p[1] + (a1 - a2) * p[2] + a2 * p[3]);
+    return;
+  }
   double ders[4][4];
   basisDerivatives(span, u, order, knots_, ders);
   for (int k = 0; k <= order; ++k) {
@@ -403,8 +448,9 @@ CurveHit CubicBSpline::closestPoint(const Eigen::Vector3d& q, double u_guess) co
     const int n = static_cast<int>(control_points_.size()) - 1;
     for (int k = kP; k <= n; ++k) {
       if (!(knots_[k + 1] > knots_[k])) continue;
-      for (int i = 0; i <= 4; ++i) {
-        const double v = knots_[k] + (knots_[k + 1] - knots_[k]) * i / 4.0;
+      // Three samples per span (plus the curve end below) seed Newton; a cubic span rarely turns by more.
+      for (int i = 0; i < 3; ++i) {
+        const double v = knots_[k] + (knots_[k + 1] - knots_[k]) * i / 3.0;
         const double dist = (point(v) - q).squaredNorm();
         if (dist < best) {
           best = dist;
@@ -412,6 +458,7 @@ CurveHit CubicBSpline::closestPoint(const Eigen::Vector3d& q, double u_guess) co
         }
       }
     }
+    if ((control_points_.back() - q).squaredNorm() < best) u = umax;
   }
   u = std::clamp(u, umin, umax);
   CurveHit hit;
@@ -425,7 +472,8 @@ CurveHit CubicBSpline::closestPoint(const Eigen::Vector3d& q, double u_guess) co
     // Away from a minimum (fp <= 0) Newton would climb: take a gradient step scaled by the speed instead.
     const double step = fp > 0 ? f / fp : f / std::max(d[1].squaredNorm(), 1e-300);
     const double next = std::clamp(u - step, umin, umax);
-    const bool done = std::abs(next - u) < 1e-14 * std::max(1.0, std::abs(u));
+    // Converged when the point moves by less than 0.1 nm (or the parameter by rounding only).
+    const bool done = std::abs(next - u) * d[1].norm() < 1e-10 || std::abs(next - u) < 1e-14 * std::max(1.0, std::abs(u));
     u = next;
     if (done) break;
   }

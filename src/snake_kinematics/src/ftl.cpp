@@ -130,7 +130,13 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
   frames[0] = frame;
   for (int s = 0; s < num_segments; ++s) {
     const SegmentSurface surface = segmentSurface(frames, s);
-    const double u_guess = (guess && s < guess->count) ? guess->u[s] + guess_shift : nan;
+    double u_guess = (guess && s < guess->count) ? guess->u[s] + guess_shift : nan;
+    if (std::isnan(u_guess)) {
+      // No warm start: the node lies about l1 + l2 of arc ahead, which spares the sphere search its marching.
+      Eigen::Vector3d d[2];
+      spine.derivatives(u_from, 1, d);
+      u_guess = u_from + 0.97 * surface.rMax() / std::max(d[1].norm(), 1e-9);
+    }
     const std::optional<CurveHit> hit = spine.intersectSegmentSurface(
         surface, u_from, options_.intersection_tolerance, options_.max_intersection_iterations, u_guess);
     if (!hit) {

@@ -64,7 +64,8 @@ Twist HybridIkSolver::virtualJointColumn(const CubicBSpline& spine, double u_nod
   return column;
 }
 
-IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed) const {
+IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
+                               const FtlNodes* seed_nodes) const {
   using Clock = std::chrono::steady_clock;
   const DifferentialIkOptions& o = options_.ik;
   const Clock::time_point deadline =
@@ -78,7 +79,7 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
     result.status = IkStatus::kInvalidInput;
     return result;
   }
-  FtlResult placed = ftl_.place(spine, seed, ns);
+  FtlResult placed = ftl_.place(spine, seed, ns, seed_nodes);
   if (placed.status == FtlStatus::kSpineEnd || placed.status == FtlStatus::kInvalidInput) {
     result.status = IkStatus::kInvalidInput;
     return result;

@@ -36,7 +36,8 @@ void VirtualPathOptions::validate() const {
   extension.validate();
 }
 
-CubicBSpline spineFromConfiguration(const ArmModel& model, const DofVector& x, const SpineExtension& extension) {
+CubicBSpline spineFromConfiguration(const ArmModel& model, const DofVector& x, const SpineExtension& extension,
+                                    FtlNodes* nodes) {
   extension.validate();
   if (!x.allFinite()) throw SpineError(SpineErrorKind::kInvalidInput, "configuration is not finite");
   const FtlSolver ftl(model);
@@ -44,12 +45,20 @@ CubicBSpline spineFromConfiguration(const ArmModel& model, const DofVector& x, c
   linkFrames(model, x, &frames);
   CubicBSpline::Points pts;
   appendBaseLine(x[kFeedIndex], extension, &pts);
+  const std::size_t base_index = pts.size();
   pts.push_back(frames[0].translation());
   for (int s = 0; s < kNumSegments; ++s) pts.push_back(ftl.nodePoint(frames, s));
   const Pose& tool = frames[kToolFrameIndex];
   const int n = static_cast<int>(std::ceil(extension.forward / extension.step - 1e-9));
   for (int i = 1; i <= n; ++i) pts.push_back(tool * Eigen::Vector3d(i * extension.step, 0.0, 0.0));
-  return CubicBSpline::interpolate(pts);
+  std::vector<double> params;
+  CubicBSpline spine = CubicBSpline::interpolate(pts, &params);
+  if (nodes) {
+    nodes->base_u = params[base_index];
+    for (int s = 0; s < kNumSegments; ++s) nodes->u[s] = params[base_index + 1 + s];
+    nodes->count = kNumSegments;
+  }
+  return spine;
 }
 
 Eigen::Vector3d VirtualPath::point(double beta) const {

@@ -110,8 +110,13 @@ TEST(CubicBSpline, InterpolationPassesThroughPointsAndHelixCurvature) {
   const double r = 0.3;
   const double pitch = 0.05;
   const std::vector<Vector3d> pts = helixPoints(r, pitch, 2 * M_PI, 60);
-  const sk::CubicBSpline c = sk::CubicBSpline::interpolate(pts);
-  for (const Vector3d& p : pts) EXPECT_LT(c.closestPoint(p).residual, 1e-10);
+  std::vector<double> params;
+  const sk::CubicBSpline c = sk::CubicBSpline::interpolate(pts, &params);
+  ASSERT_EQ(params.size(), pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_LT(c.closestPoint(pts[i]).residual, 1e-10);
+    EXPECT_LT((c.point(params[i]) - pts[i]).norm(), 1e-12);
+  }
   const double k_exact = r / (r * r + pitch * pitch);
   const double length_exact = 2 * M_PI * std::sqrt(r * r + pitch * pitch);
   EXPECT_NEAR(c.length(), length_exact, 1e-5);

@@ -47,8 +47,18 @@ TEST_F(SpineTest, SpineFromConfigurationReproducesTheConfiguration) {
   sk::JointVector q;
   for (int i = 0; i < sk::kNumJoints; ++i) q[i] = 0.3 * std::cos(0.9 * i + 0.4);
   const sk::DofVector x = sk::makeDof(0.2, q);
-  const sk::CubicBSpline spine = sk::spineFromConfiguration(model_, x);
+  sk::FtlNodes nodes;
+  const sk::CubicBSpline spine = sk::spineFromConfiguration(model_, x, sk::SpineExtension(), &nodes);
   const sk::FtlSolver ftl(model_);
+  sk::LinkFrames frames;
+  sk::linkFrames(model_, x, &frames);
+  ASSERT_EQ(nodes.count, sk::kNumSegments);
+  EXPECT_LT((spine.point(nodes.base_u) - frames[0].translation()).norm(), 1e-12);
+  for (int s = 0; s < sk::kNumSegments; ++s) {
+    EXPECT_LT((spine.point(nodes.u[s]) - ftl.nodePoint(frames, s)).norm(), 1e-12) << s;
+  }
+  // The same placement with the nodes as warm start.
+  EXPECT_LT((ftl.place(spine, x, sk::kNumSegments, &nodes).solution - x).cwiseAbs().maxCoeff(), 1e-3);
   sk::DofVector start = x;
   start.tail<sk::kNumJoints>().setZero();
   const sk::FtlResult placed = ftl.place(spine, start);

@@ -125,9 +125,10 @@ class CubicBSpline {
    * @brief Global cubic interpolation through points (chord-length parameters, averaged knots, Piegl & Tiller
    *        A9.1): the curve passes exactly through every point, and u is roughly arc length.
    * @param points at least 2 finite points, consecutive points distinct (fewer than 4 are padded along the legs)
+   * @param[out] parameters if not null, the curve parameter of each input point (P(parameters[i]) = points[i])
    * @throws BSplineError otherwise
    */
-  static CubicBSpline interpolate(const Points& points);
+  static CubicBSpline interpolate(const Points& points, std::vector<double>* parameters = nullptr);
 
   /// @brief Control points.
   const Points& controlPoints() const { return control_points_; }

@@ -78,10 +78,13 @@ class HybridIkSolver {
    * @param spine spine in the mount frame; it must extend beyond the seed's spine part by the slide needed
    * @param target desired tool0 pose in the mount frame
    * @param seed start configuration within the limits
+   * @param seed_nodes optional spine parameters of the seed's base and nodes (warm start, e.g. from
+   *        spineFromConfiguration(); nullptr: found by projection)
    * @return typed result as the differential solver's; kInvalidInput also when the seed's spine part cannot be
    *         placed on the spine; path holds the seed and every iterate when options.ik.record_path
    */
-  IkResult solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed) const;
+  IkResult solve(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
+                 const FtlNodes* seed_nodes = nullptr) const;
 
   /**
    * @brief The virtual joint's Jacobian column J_v (eq. 3-43) in the tool frame.

@@ -15,6 +15,7 @@
 
 #include "snake_kinematics/arm_model.h"
 #include "snake_kinematics/bspline.h"
+#include "snake_kinematics/ftl.h"
 #include "snake_kinematics/kinematics.h"
 
 namespace snake_kinematics {
@@ -56,10 +57,12 @@ struct SpineExtension {
  * @param model arm model
  * @param x configuration
  * @param extension how far to extend behind and ahead
+ * @param[out] nodes if not null, the spine parameters of the base and of every node (a warm start for FTL and the
+ *        hybrid solver that spares them the projection)
  * @throws SpineError for a non-finite configuration or invalid extension
  */
 CubicBSpline spineFromConfiguration(const ArmModel& model, const DofVector& x,
-                                    const SpineExtension& extension = SpineExtension());
+                                    const SpineExtension& extension = SpineExtension(), FtlNodes* nodes = nullptr);
 
 /// @brief A virtual path C_v (eq. 3-34): a circular arc tangent to the tip x axis, in the tip frame.
 struct VirtualPath {
