@@ -60,6 +60,7 @@ class ArmDriverNode {
     if (!bus) return false;
     core_ = std::make_unique<DriverCore>(
         options_, model_, std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad), std::move(bus));
+    core_->start();  // before any service can reach it
 
     joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
     motor_pub_ = pnh_.advertise<snake_msgs::MotorStateArray>("motor_states", 10);
@@ -97,7 +98,6 @@ class ArmDriverNode {
     server_ = std::make_unique<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>>(
         pnh_, "follow_joint_trajectory", [this](const auto& goal) { execute(goal); }, false);
     server_->start();
-    core_->start();
     bool auto_init = false;
     pnh_.param("auto_init", auto_init, auto_init);
     if (auto_init) {

@@ -628,6 +628,24 @@ bool DriverCore::checkMotors(bool clear_errors, std::string* message) {
 }
 
 bool DriverCore::init(std::string* message) {
+  if (!startEnabling(message)) return false;
+  // Success means ready for motion: the motors hold and every brake has released.
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(options_.brake_release_delay + 2.0));
+  while (Clock::now() < end) {
+    const Snapshot s = snapshot();
+    if (s.state == DriverState::kEnabled) return true;
+    if (s.state == DriverState::kFault) {
+      *message = "enabling failed: " + s.fault;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  *message = "enabling did not finish (brakes still holding?)";
+  return false;
+}
+
+bool DriverCore::startEnabling(std::string* message) {
   return runOnThread([this](std::string* msg) {
     if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
       *msg = "already enabled";

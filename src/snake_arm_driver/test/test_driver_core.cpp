@@ -112,15 +112,42 @@ TEST_F(DriverCoreTest, StartupCheckRefusesAMotorInError) {
 TEST_F(DriverCoreTest, BrakesReleaseOnlyAfterTheMotorsHold) {
   startCore();
   std::string msg;
-  ASSERT_TRUE(core_->init(&msg)) << msg;
-  const auto t0 = Clock::now();
-  // Brakes still hold during the release delay...
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
-  EXPECT_EQ(rig_->emulator().brakesHolding(), snake_can::brake::kAllBrakes);
-  for (int id = 1; id <= 25; ++id) EXPECT_EQ(rig_->emulator().motor(id).mode, snake_sim::can::MotorMode::kPosition) << id;
-  ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0));
-  EXPECT_GE(ms(Clock::now() - t0), 1e3 * options_.brake_release_delay);
-  EXPECT_EQ(rig_->emulator().brakesHolding(), 0u);
+  bool ok = false;
+  std::thread enabling([&] { ok = core_->init(&msg); });
+  // Watch the emulated hardware: when every motor is holding position, and when the brakes have all released.
+  Clock::time_point holding{}, released{};
+  const auto end = Clock::now() + std::chrono::seconds(3);
+  while (Clock::now() < end && released == Clock::time_point{}) {
+    bool all_hold = true;
+    for (int id = 1; id <= 25; ++id) all_hold = all_hold && rig_->emulator().motor(id).mode == snake_sim::can::MotorMode::kPosition;
+    const uint32_t brakes = rig_->emulator().brakesHolding();
+    if (all_hold && holding == Clock::time_point{}) holding = Clock::now();
+    if (brakes != snake_can::brake::kAllBrakes) {
+      EXPECT_NE(holding, Clock::time_point{}) << "a brake released before every motor held";
+    }
+    if (brakes == 0) released = Clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  enabling.join();
+  ASSERT_TRUE(ok) << msg;
+  ASSERT_NE(released, Clock::time_point{});
+  std::printf("[ figures  ] motors holding -> brakes released after %.1f ms\n", ms(released - holding));
+  EXPECT_GE(ms(released - holding), 1e3 * options_.brake_release_delay - 10.0);
+  EXPECT_EQ(core_->snapshot().state, DriverState::kEnabled);
+  // Halting: the brakes engage before the motors are switched off.
+  ASSERT_TRUE(core_->halt(&msg)) << msg;
+  Clock::time_point engaged{}, off{};
+  const auto end2 = Clock::now() + std::chrono::seconds(2);
+  while (Clock::now() < end2 && off == Clock::time_point{}) {
+    if (engaged == Clock::time_point{} && rig_->emulator().brakesHolding() == snake_can::brake::kAllBrakes)
+      engaged = Clock::now();
+    if (rig_->emulator().motor(13).mode == snake_sim::can::MotorMode::kOff) off = Clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_NE(engaged, Clock::time_point{});
+  ASSERT_NE(off, Clock::time_point{});
+  std::printf("[ figures  ] brakes engaged -> motors off after %.1f ms\n", ms(off - engaged));
+  EXPECT_GE(ms(off - engaged), 1e3 * options_.brake_engage_lead - 30.0);
 }
 
 TEST_F(DriverCoreTest, FollowsATenSecondTrajectoryWithinHalfADegree) {

@@ -77,6 +77,16 @@ class DriverNode : public ::testing::Test {
     }
     return g;
   }
+  // From the end of tenSecondGoal(1.0) back to the straight arm in 10 s.
+  snake_msgs::FollowJointTrajectoryGoal returnGoal() {
+    snake_msgs::FollowJointTrajectoryGoal g = tenSecondGoal(1.0);
+    const auto last = g.trajectory.points.back().positions;
+    for (int p = 0; p < 3; ++p)
+      for (size_t j = 0; j < last.size(); ++j) g.trajectory.points[p].positions[j] = last[j] * (2 - p) / 3.0;
+    g.trajectory.points[0].time_from_start = ros::Duration(3.5);
+    g.trajectory.points[1].time_from_start = ros::Duration(6.5);
+    return g;
+  }
   // Sends the goal; returns the largest feedback error (rad) and the result code.
   double execute(const snake_msgs::FollowJointTrajectoryGoal& goal, int* code) {
     EXPECT_TRUE(client_.waitForServer(ros::Duration(20.0)));
@@ -131,7 +141,7 @@ TEST_F(DriverNode, FollowsATenSecondTrajectory) {
 TEST_F(DriverNode, CompletesWithFivePercentFrameLoss) {
   g_rig->emulator().setFrameLossRate(0.05);
   int code;
-  const double worst = execute(tenSecondGoal(0.0), &code);  // back to straight, under loss
+  const double worst = execute(returnGoal(), &code);  // back to straight, under loss
   g_rig->emulator().setFrameLossRate(0.0);
   EXPECT_EQ(code, snake_msgs::FollowJointTrajectoryResult::SUCCESSFUL);
   EXPECT_LT(worst, 0.5 * kDeg);

@@ -130,8 +130,10 @@ class DriverCore {
 
   /**
    * @brief Start-up check and enable: every motor must answer without errors; then motors hold, brakes release.
+   *
+   * Returns once the arm is ready for motion (kEnabled) or enabling failed.
    * @param[out] message why it refused (names the motor), or what it did
-   * @return true when the arm is enabling/enabled
+   * @return true when the arm is enabled
    */
   bool init(std::string* message);
   /** @brief Stops motion, holds, engages the brakes, switches the motors off; state kDisabled. */
@@ -176,6 +178,7 @@ class DriverCore {
   struct Exchange;
   using Clock = std::chrono::steady_clock;
 
+  bool startEnabling(std::string* message);
   void run();
   void cycle();
   bool exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
