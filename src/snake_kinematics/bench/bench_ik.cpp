@@ -84,7 +84,8 @@ std::vector<Problem> makeProblems(const sk::ArmModel& model, int n, unsigned see
     for (int i = 0; i < sk::kNumDof; ++i) answer[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
     sk::DofVector near = answer;
     near[sk::kFeedIndex] += std::uniform_real_distribution<double>(-kNearFeed, kNearFeed)(rng);
-    for (int i = 1; i < sk::kNumDof; ++i) near[i] += std::uniform_real_distribution<double>(-kNearJoint, kNearJoint)(rng);
+    std::uniform_real_distribution<double> joint_offset(-kNearJoint, kNearJoint);
+    for (int i = 1; i < sk::kNumDof; ++i) near[i] += joint_offset(rng);
     problems.push_back(Problem{sk::forwardKinematics(model, answer), sk::DofVector::Zero(),
                                near.cwiseMax(lo).cwiseMin(hi)});
   }

@@ -2,8 +2,8 @@
  * @file bench_solvers.h
  * @brief The solver table of bench_ik: every IK solver compared on the same targets registers itself here.
  *
- * To add a solver (e.g. K2's "hybrid"), create a file bench/bench_<name>.cpp (CMake builds every .cpp of bench/ into bench_ik,
- * no CMakeLists edit needed) containing one registration:
+ * To add a solver (e.g. K2's "hybrid"), create a file bench/bench_<name>.cpp (CMake builds every .cpp of bench/
+ * into bench_ik, no CMakeLists edit needed) containing one registration:
  *
  *   #include "bench_solvers.h"
  *   #include "snake_kinematics/hybrid_ik.h"

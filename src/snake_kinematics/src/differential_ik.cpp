@@ -9,7 +9,9 @@ namespace {
 constexpr int kWeightPasses = 4;
 
 void requirePositive(double v, const char* name) {
-  if (!(std::isfinite(v) && v > 0.0)) throw IkOptionsError(std::string("DifferentialIkOptions.") + name + " must be > 0");
+  if (!(std::isfinite(v) && v > 0.0)) {
+    throw IkOptionsError(std::string("DifferentialIkOptions.") + name + " must be > 0");
+  }
 }
 
 void requireNonNegative(double v, const char* name) {

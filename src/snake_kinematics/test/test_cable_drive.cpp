@@ -1,7 +1,11 @@
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,8 @@
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
