@@ -285,6 +285,72 @@ TEST(Camera, SeesThePlateThroughTheWallHole) {
   EXPECT_NEAR(cloud.at(u, k.height / 2)[2], 1.44 - 1.10, 1e-4);
 }
 
+TEST(Camera, WallIsWatertightAroundTheHole) {
+  // Full resolution, noise-free, from off the hole axis: every ray meeting the wall's front plane outside the hole
+  // returns that face (no ray slips through the tessellation), every ray through the hole goes past the wall.
+  const Scene scene = loadScene(std::string(SNAKE_SCENES_DIR) + "/plate_behind_wall.yaml");
+  CameraOptions o;
+  o.noise = false;
+  RayCastCamera camera(scene, o);
+  OrganizedCloud cloud;
+  const Eigen::Vector3d eye(1.10, 0.03, 1.02);
+  camera.render(lookingAlongX(eye), &cloud);
+  const double front = 1.44 - eye.x();
+  std::size_t wall = 0, hole = 0, bad_wall = 0, bad_hole = 0;
+  for (int v = 0; v < cloud.height; ++v) {
+    for (int u = 0; u < cloud.width; ++u) {
+      const float* p = cloud.at(u, v);
+      // Where the pixel's ray crosses the front plane (odom y = -x_optical, z = -y_optical).
+      const double xn = (u - camera.intrinsics().cx) / camera.intrinsics().fx;
+      const double yn = (v - camera.intrinsics().cy) / camera.intrinsics().fy;
+      const double y = eye.y() - front * xn, z = eye.z() - front * yn;
+      const double r = std::hypot(y, z - 1.045);
+      if (r > 0.075 + 1e-4 && std::abs(y) < 0.6 && z > 0.0 && z < 1.6) {
+        ++wall;
+        bad_wall += std::abs(p[2] - front) > 1e-4 ? 1 : 0;
+      } else if (r < 0.075 - 1e-4) {
+        ++hole;
+        // Past the front face: onto the hole's bore (off-axis view) or beyond the wall.
+        bad_hole += std::isfinite(p[2]) && p[2] < front - 1e-4 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(wall, 500000u);
+  EXPECT_GT(hole, 10000u);
+  EXPECT_EQ(bad_wall, 0u);
+  EXPECT_EQ(bad_hole, 0u);
+}
+
+TEST(Camera, RendersAnImportedMesh) {
+  // The 100 mm STL cube (in mm, scaled on import), centred 0.6 m ahead: its front face at depth 0.55 m.
+  const Scene with_mesh = parseScene(R"(
+scene:
+  name: mesh
+  frame: odom
+  specimen:
+    name: plate
+    pose: {xyz: [0, 0, -20]}
+    shape: plate
+    plate: {length: 0.3, width: 0.2, thickness: 0.02}
+    material: {name: steel, c_l: 5900, c_s: 3230, density: 7850, attenuation: 2.3, reference_frequency: 5.0e6}
+  obstacles:
+    - {name: cube, type: mesh, pose: {xyz: [0, 0, 0.6], rpy_deg: [0, 0, 30]}, file: unit_cube_mm.stl,
+       scale: [0.001, 0.001, 0.001]}
+)",
+                                     SNAKE_WORLD_TEST_DATA);
+  CameraOptions o;
+  o.decimation = 4;
+  o.noise = false;
+  RayCastCamera camera(with_mesh, o);
+  EXPECT_EQ(camera.triangleCount(), 12u + 12u);  // the cube and the specimen box
+  OrganizedCloud cloud;
+  camera.render(Pose::Identity(), &cloud);
+  const Intrinsics& k = camera.intrinsics();
+  EXPECT_NEAR(cloud.at(k.width / 2, k.height / 2)[2], 0.55, 1e-5);
+  // The cube spans about +-50 mm / 0.55 m = +-5.2 deg: a pixel 10 deg off axis sees nothing.
+  EXPECT_TRUE(std::isnan(cloud.at(static_cast<int>(k.cx + k.fx * std::tan(10.0 * M_PI / 180)), k.height / 2)[2]));
+}
+
 TEST(Camera, SeesThePipesGirthWeldThroughTheFrame) {
   const Scene scene = loadScene(std::string(SNAKE_SCENES_DIR) + "/pipe_girth_weld.yaml");
   CameraOptions o;
