@@ -52,7 +52,7 @@ if(CATKIN_ENABLE_TESTING)
   set(DRIVER_TEST_DEFS SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml"
       SNAKE_DRIVER_YAML="${SNAKE_REPO_ROOT}/config/arm_driver.yaml"
       SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
-  foreach(t test_options test_trajectory test_driver_core)
+  foreach(t test_driver_options test_driver_trajectory test_driver_core)
     catkin_add_gtest(${t} test/${t}.cpp TIMEOUT 300)
     target_link_libraries(${t} snake_arm_driver_core ${catkin_LIBRARIES})
     target_include_directories(${t} PRIVATE ${catkin_INCLUDE_DIRS})

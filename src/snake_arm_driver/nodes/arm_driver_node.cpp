@@ -101,10 +101,19 @@ class ArmDriverNode {
     bool auto_init = false;
     pnh_.param("auto_init", auto_init, auto_init);
     if (auto_init) {
-      std::string msg;
-      const bool ok = core_->init(&msg);
-      if (ok) ROS_INFO("snake_arm_driver: %s", msg.c_str());
-      else ROS_ERROR("snake_arm_driver: %s", msg.c_str());
+      // The motors may come up after the driver (simulator start-up, power sequencing): retry for 30 s.
+      init_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+        std::string msg;
+        if (core_->init(&msg)) {
+          ROS_INFO("snake_arm_driver: auto init: %s", msg.c_str());
+          init_timer_.stop();
+        } else if (++init_attempts_ >= 30) {
+          ROS_ERROR("snake_arm_driver: auto init gave up after 30 tries: %s", msg.c_str());
+          init_timer_.stop();
+        } else {
+          ROS_WARN_THROTTLE(5.0, "snake_arm_driver: auto init: %s; retrying", msg.c_str());
+        }
+      });
     }
     ROS_INFO("snake_arm_driver: running on %s at %.0f Hz", options_.bus_uri.c_str(), options_.cycle_rate);
     return true;
@@ -255,6 +264,8 @@ class ArmDriverNode {
   std::vector<ros::ServiceServer> services_;
   diagnostic_updater::Updater updater_;
   ros::Timer motor_timer_, diag_timer_;
+  ros::WallTimer init_timer_;
+  int init_attempts_ = 0;
   DriverState last_state_ = DriverState::kUninitialized;
   std::unique_ptr<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>> server_;
 };
