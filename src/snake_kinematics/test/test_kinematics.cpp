@@ -133,7 +133,7 @@ TEST_F(KinematicsTest, JacobianMatchesCentralDifferences) {
     }
   }
   EXPECT_LE(worst, 1e-7);
-  RecordProperty("worst_fd_error", std::to_string(worst));
+  std::cout << "worst Jacobian error against central differences: " << worst << "\n";
 }
 
 TEST_F(KinematicsTest, PoseErrorRoundTrip) {
