@@ -10,14 +10,18 @@ namespace snake_ut {
 
 namespace {
 
-double dist(const Point2& a, const Point2& b) { return std::hypot(a.x - b.x, a.z - b.z); }
+double dist(const Point2& a, const Point2& b) {
+  const double dx = a.x - b.x, dz = a.z - b.z;
+  return std::sqrt(dx * dx + dz * dz);
+}
 
 double pointSegmentDistance(const Point2& p, const Point2& a, const Point2& b) {
   const double dx = b.x - a.x, dz = b.z - a.z;
   const double len2 = dx * dx + dz * dz;
   double s = len2 > 0 ? ((p.x - a.x) * dx + (p.z - a.z) * dz) / len2 : 0.0;
   s = std::min(1.0, std::max(0.0, s));
-  return std::hypot(p.x - (a.x + s * dx), p.z - (a.z + s * dz));
+  const double ex = p.x - (a.x + s * dx), ez = p.z - (a.z + s * dz);
+  return std::sqrt(ex * ex + ez * ez);
 }
 
 // Minimises t(s) = |q(s) - e| / c1 + |p - q(s)| / c2 over s in [0, 1], q(s) = a + s (b - a). t is convex, so
@@ -84,29 +88,39 @@ RayPath RaySolver::trace(const Point2& e, const Point2& p) const {
 }
 
 RayPath RaySolver::tracePlanar(const Point2& e, const Point2& p, double c1, double c2) const {
-  // t(x) = sqrt((x - xe)^2 + ze^2) / c1 + sqrt((xp - x)^2 + zp^2) / c2 is strictly convex in x.
-  const double ze2 = e.z * e.z, zp2 = p.z * p.z;
-  double lo = std::min(e.x, p.x), hi = std::max(e.x, p.x);
-  double x = (std::fabs(p.z - e.z) > 0) ? e.x + (p.x - e.x) * (-e.z) / (p.z - e.z) : 0.5 * (lo + hi);
-  x = std::min(hi, std::max(lo, x));
-  if (hi - lo > 0) {
-    for (int it = 0; it < 100; ++it) {
-      const double u = x - e.x, v = p.x - x;
-      const double r1 = std::sqrt(u * u + ze2), r2 = std::sqrt(v * v + zp2);
-      const double g = u / (c1 * r1) - v / (c2 * r2);
-      const double h = ze2 / (c1 * r1 * r1 * r1) + zp2 / (c2 * r2 * r2 * r2);
-      if (g > 0) hi = x; else lo = x;
-      double next = h > 0 ? x - g / h : 0.5 * (lo + hi);
-      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-      const double step = std::fabs(next - x);
-      x = next;
-      if (step < 1e-14 || hi - lo < 1e-15) break;
-    }
-  }
+  const double h1 = -e.z, h2 = p.z, dx = p.x - e.x, offset = std::fabs(dx);
   RayPath r;
-  r.entry = {x, 0.0};
-  r.length1 = std::hypot(x - e.x, e.z);
-  r.length2 = std::hypot(p.x - x, p.z);
+  if (h1 > 0 && h2 > 0) {
+    // Shoot on tau = tan(angle) in the faster medium (A); Snell gives the slower medium's (B) tangent as
+    // rho tau / sqrt(1 + (1 - rho^2) tau^2), rho = c_slow / c_fast <= 1, so the lateral offset
+    // X(tau) = hA tau + hB rho tau / sqrt(1 + (1 - rho^2) tau^2) is smooth, increasing and concave: Newton from
+    // tau = 0 approaches the root from below, monotonically and quadratically (the first step is paraxial).
+    const bool first_fast = c1 >= c2;
+    const double ha = first_fast ? h1 : h2, hb = first_fast ? h2 : h1;
+    const double rho = first_fast ? c2 / c1 : c1 / c2, a = 1.0 - rho * rho;
+    double tau = 0.0;
+    for (int it = 0; it < 60 && offset > 0; ++it) {
+      const double w = 1.0 / std::sqrt(1.0 + a * tau * tau);
+      const double x = ha * tau + hb * rho * tau * w;
+      const double slope = ha + hb * rho * w * w * w;
+      const double step = (offset - x) / slope;
+      tau += step;
+      if (std::fabs(step) * slope < 1e-14) break;
+    }
+    const double tan_b = rho * tau / std::sqrt(1.0 + a * tau * tau);
+    const double lateral1 = h1 * (first_fast ? tau : tan_b);
+    r.entry = {e.x + std::copysign(std::min(lateral1, offset), dx), 0.0};
+  } else {
+    // Degenerate geometry (a point on the surface): minimise t(x) directly over the bracket.
+    double x_min = e.x;
+    goldenSectionMinimum(
+        [&](double x) { return std::hypot(x - e.x, e.z) / c1 + std::hypot(p.x - x, p.z) / c2; },
+        std::min(e.x, p.x), std::max(e.x, p.x), 1e-12, &x_min);
+    r.entry = {x_min, 0.0};
+  }
+  const double u = r.entry.x - e.x, v = p.x - r.entry.x;
+  r.length1 = std::sqrt(u * u + e.z * e.z);  // not hypot: no overflow risk at these scales, and much cheaper
+  r.length2 = std::sqrt(v * v + p.z * p.z);
   r.time = r.length1 / c1 + r.length2 / c2;
   return r;
 }
