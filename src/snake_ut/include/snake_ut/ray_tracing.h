@@ -21,8 +21,9 @@ struct RayPath {
 /**
  * @brief Fermat ray solver for one acoustic setup.
  *
- * Planar surface: the time t(x) along z = 0 is strictly convex, so a safeguarded Newton iteration on t'(x)
- * over [min(x_e, x_p), max(x_e, x_p)] converges to the global minimum in a few steps. Polyline: on each
+ * Planar surface (fast solver): Fermat's minimum satisfies Snell's law, so the solver shoots on the ray's
+ * tangent in the faster medium; the lateral offset is then increasing and concave in it and Newton from zero
+ * converges monotonically (about 4 iterations to 1e-14 m). Polyline: on each
  * segment t is convex in the segment parameter, so each segment has one minimum found the same way; the
  * global minimum is the least of those, and segments whose lower bound (point-to-segment distances over the
  * velocities) cannot beat the best time so far are skipped, which keeps it exact and fast.
