@@ -53,32 +53,36 @@ foreach(node sim_camera collision_monitor)
 endforeach()
 
 # Camera benchmark: rays per second and frame rate at 1280 x 720.
-add_executable(bench_camera bench/bench_camera.cpp)
-target_link_libraries(bench_camera snake_world)
-target_compile_definitions(bench_camera PRIVATE SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
+# Target name unique in a catkin workspace; the program is devel/lib/snake_world/bench_camera.
+add_executable(snake_world_bench_camera bench/bench_camera.cpp)
+set_target_properties(snake_world_bench_camera PROPERTIES OUTPUT_NAME bench_camera)
+target_link_libraries(snake_world_bench_camera snake_world)
+target_compile_definitions(snake_world_bench_camera PRIVATE SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
 
-install(TARGETS snake_world sim_camera collision_monitor bench_camera
+install(TARGETS snake_world sim_camera collision_monitor snake_world_bench_camera
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  # Every test/test_*.cpp is one gtest of the same name; the scene files and arm.yaml come from the repository.
+  # Every test/test_*.cpp is one gtest, target test_world_<name> (unique in a catkin workspace); the scene files and
+  # arm.yaml come from the repository.
   file(GLOB SNAKE_WORLD_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cpp")
   foreach(test_source ${SNAKE_WORLD_TESTS})
     get_filename_component(test_name ${test_source} NAME_WE)
     if(test_name STREQUAL "test_sim_camera_ros")
       continue()
     endif()
+    string(REGEX REPLACE "^test_" "test_world_" target ${test_name})
     set(test_libraries snake_world)
     if(test_name STREQUAL "test_conversions")
       set(test_libraries snake_world_conversions)
     endif()
-    catkin_add_gtest(${test_name} ${test_source})
-    if(TARGET ${test_name})
-      target_link_libraries(${test_name} ${test_libraries} ${GTEST_MAIN_LIBRARIES})
-      target_compile_definitions(${test_name} PRIVATE
+    catkin_add_gtest(${target} ${test_source})
+    if(TARGET ${target})
+      target_link_libraries(${target} ${test_libraries} ${GTEST_MAIN_LIBRARIES})
+      target_compile_definitions(${target} PRIVATE
         SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes" SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml"
         SNAKE_WORLD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
     endif()
@@ -86,8 +90,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostest: sim_camera publishes PointCloud2 + CameraInfo at full resolution (rate measured), and the collision
   # monitor reports the straight arm through the wall's hole as clear.
-  add_rostest_gtest(test_sim_camera_ros test/sim_world.test test/test_sim_camera_ros.cpp)
-  target_include_directories(test_sim_camera_ros PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(test_sim_camera_ros ${catkin_LIBRARIES})
-  add_dependencies(test_sim_camera_ros sim_camera collision_monitor)
+  add_rostest_gtest(test_world_sim_camera_ros test/sim_world.test test/test_sim_camera_ros.cpp)
+  target_include_directories(test_world_sim_camera_ros PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_world_sim_camera_ros ${catkin_LIBRARIES})
+  add_dependencies(test_world_sim_camera_ros sim_camera collision_monitor)
 endif()
