@@ -88,6 +88,10 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
   const bool overloaded = load > 1.5 * cores;
   std::cout << "[ sim_world] camera/depth/points at " << rate << " Hz, 1280x720, load average " << load << " on "
             << cores << " cores" << (overloaded ? " (overloaded: asserting the lower bound only)" : "") << std::endl;
+  // In the result XML too (stdout of a rostest node goes to its log only).
+  RecordProperty("rate_hz", std::to_string(rate));
+  RecordProperty("load_average", std::to_string(load));
+  RecordProperty("overloaded", overloaded ? "true" : "false");
   EXPECT_GE(rate, overloaded ? min_rate_overloaded : min_rate);
   EXPECT_GE(rate, min_rate_overloaded);
 
