@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
+#include <utility>
 
 namespace snake_kinematics {
 namespace {
@@ -26,6 +28,7 @@ void HybridIkOptions::validate() const {
   if (!(std::isfinite(virtual_weight) && virtual_weight > 0.0)) {
     throw IkOptionsError("HybridIkOptions.virtual_weight must be > 0");
   }
+  if (restarts < 0) throw IkOptionsError("HybridIkOptions.restarts must be >= 0");
   if (!(std::isfinite(slide_tolerance_ratio) && slide_tolerance_ratio >= 0.0 && slide_tolerance_ratio < 1.0)) {
     throw IkOptionsError("HybridIkOptions.slide_tolerance_ratio must be in [0, 1)");
   }
@@ -70,6 +73,39 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
   const DifferentialIkOptions& o = options_.ik;
   const Clock::time_point deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout));
+  IkResult best = solveOnce(spine, target, seed, seed_nodes, deadline);
+  if (best.status == IkStatus::kInvalidInput) return best;
+  int total_iterations = best.iterations;
+  // Restarts from other tails (joints m+1 ... 16) when the first attempt ends in a local minimum: first the straight
+  // tail, then reproducible pseudo-random tails within half the joint range.  The spine part stays the seed's.
+  std::mt19937 rng(12345);
+  const int m = options_.spine_joints;
+  for (int attempt = 1; attempt <= options_.restarts && !best.success(); ++attempt) {
+    if (o.timeout > 0.0 && Clock::now() >= deadline) break;
+    DofVector restart = seed;
+    for (int i = m + 1; i < kNumDof; ++i) {
+      const DhRow& row = model_.dh[i - 1];
+      restart[i] = attempt == 1 ? std::clamp(0.0, row.lower, row.upper)
+                                : std::uniform_real_distribution<double>(0.5 * row.lower, 0.5 * row.upper)(rng);
+    }
+    IkResult r = solveOnce(spine, target, restart, seed_nodes, deadline);
+    total_iterations += r.iterations;
+    const bool better = r.success() || r.position_error / o.step_pos_max + r.orientation_error / o.step_ang_max <
+                                           best.position_error / o.step_pos_max + best.orientation_error / o.step_ang_max;
+    if (better) {
+      if (o.record_path && !r.path.empty()) r.path.front() = seed;
+      best = std::move(r);
+    }
+  }
+  best.iterations = total_iterations;
+  return best;
+}
+
+IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
+                                   const FtlNodes* seed_nodes,
+                                   std::chrono::steady_clock::time_point deadline) const {
+  using Clock = std::chrono::steady_clock;
+  const DifferentialIkOptions& o = options_.ik;
   const int m = options_.spine_joints;
   const int ns = spine_segments_;
 

@@ -18,10 +18,13 @@
  *
  * Differences from the thesis, each to keep the API's guarantees: joints m+1 ... 16 keep their limits on every
  * iterate by scaling the step (as the differential solver does); a step that makes the error worse is halved up to
- * max_backtracks times; stagnation ends the solve as kNoProgress.
+ * max_backtracks times; stagnation ends an attempt as kNoProgress, after which up to `restarts` further attempts
+ * start from other tails (HybridIkOptions::restarts).
  */
 #ifndef SNAKE_KINEMATICS_HYBRID_IK_H
 #define SNAKE_KINEMATICS_HYBRID_IK_H
+
+#include <chrono>
 
 #include "snake_kinematics/arm_model.h"
 #include "snake_kinematics/bspline.h"
@@ -43,6 +46,12 @@ struct HybridIkOptions {
   /// than ftl.tip_tolerance).  The next iteration corrects the miss from the true pose; the spine part stays on the
   /// spine within ftl.intersection_tolerance regardless.  0 = always ftl.tip_tolerance (the thesis).
   double slide_tolerance_ratio = 0.1;
+  /// Further attempts when one ends without success (NO_PROGRESS / MAX_ITERATIONS): the straight tail, then
+  /// reproducible pseudo-random tails in half the joint range (joints m+1 ... 16; the spine part and the feed stay
+  /// the seed's).  The best attempt is returned; iterations count all attempts; the timeout covers all of them.
+  /// Measured on bench_ik-style near seeds: 3 of 4 failures of a single attempt were local minima that a restart
+  /// solves.  0 = one attempt (the thesis).
+  int restarts = 4;
 
   /**
    * @brief The differential defaults with singularity_threshold = max_damping = 0.05 (instead of 0.15).
@@ -100,6 +109,10 @@ class HybridIkSolver {
   const FtlSolver& ftl() const { return ftl_; }
 
  private:
+  /// One attempt of Algorithm 4 from seed, until deadline (used only when options.ik.timeout > 0).
+  IkResult solveOnce(const CubicBSpline& spine, const Pose& target, const DofVector& seed, const FtlNodes* seed_nodes,
+                     std::chrono::steady_clock::time_point deadline) const;
+
   ArmModel model_;
   HybridIkOptions options_;
   DifferentialIkSolver weights_;  ///< only for limitWeights() (eq. 3-17) on the same limits and ramps
