@@ -266,16 +266,22 @@ TEST(Camera, SeededAndIndependentOfThreadCount) {
   EXPECT_NE(ca.xyz, ca2.xyz);  // the next frame draws new noise
 }
 
-TEST(Camera, SeesThePlateThroughTheWallHole) {
-  const Scene scene = loadScene(std::string(SNAKE_SCENES_DIR) + "/plate_behind_wall.yaml");
+/// Noise-free render of a shipped scene at 320 x 180; the output intrinsics go to @p k.
+OrganizedCloud renderShippedScene(const std::string& file, const Pose& pose, Intrinsics* k) {
   CameraOptions o;
   o.decimation = 4;
   o.noise = false;
-  RayCastCamera camera(scene, o);
+  RayCastCamera camera(loadScene(std::string(SNAKE_SCENES_DIR) + "/" + file), o);
   OrganizedCloud cloud;
+  camera.render(pose, &cloud);
+  *k = camera.intrinsics();
+  return cloud;
+}
+
+TEST(Camera, SeesThePlateThroughTheWallHole) {
+  Intrinsics k;
   // 0.35 m in front of the wall (x = 1.44 .. 1.46), on the hole axis.
-  camera.render(lookingAlongX({1.10, 0.0, 1.045}), &cloud);
-  const Intrinsics& k = camera.intrinsics();
+  const OrganizedCloud cloud = renderShippedScene("plate_behind_wall.yaml", lookingAlongX({1.10, 0.0, 1.045}), &k);
   // Centre pixel: through the hole onto the weld cap (front face at x = 1.80, cap 2.5 mm proud, plate centre
   // z = 1.0, the ray at z = 1.045 hits the plate's face beside the cap).
   const float* centre = cloud.at(k.width / 2, k.height / 2);
@@ -323,21 +329,13 @@ TEST(Camera, WallIsWatertightAroundTheHole) {
 
 TEST(Camera, RendersAnImportedMesh) {
   // The 100 mm STL cube (in mm, scaled on import), centred 0.6 m ahead: its front face at depth 0.55 m.
-  const Scene with_mesh = parseScene(R"(
-scene:
-  name: mesh
-  frame: odom
-  specimen:
-    name: plate
-    pose: {xyz: [0, 0, -20]}
-    shape: plate
-    plate: {length: 0.3, width: 0.2, thickness: 0.02}
-    material: {name: steel, c_l: 5900, c_s: 3230, density: 7850, attenuation: 2.3, reference_frequency: 5.0e6}
-  obstacles:
-    - {name: cube, type: mesh, pose: {xyz: [0, 0, 0.6], rpy_deg: [0, 0, 30]}, file: unit_cube_mm.stl,
-       scale: [0.001, 0.001, 0.001]}
-)",
-                                     SNAKE_WORLD_TEST_DATA);
+  SceneObject cube;
+  cube.name = "cube";
+  cube.shape.type = ShapeType::kMesh;
+  cube.shape.mesh = std::make_shared<const TriangleMesh>(
+      loadMeshFile(std::string(SNAKE_WORLD_TEST_DATA) + "/unit_cube_mm.stl", Eigen::Vector3d::Constant(0.001)));
+  cube.pose = Pose(Eigen::Translation3d(0, 0, 0.6)) * Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ());
+  const Scene with_mesh = sceneWith({cube});
   CameraOptions o;
   o.decimation = 4;
   o.noise = false;
@@ -352,16 +350,10 @@ scene:
 }
 
 TEST(Camera, SeesThePipesGirthWeldThroughTheFrame) {
-  const Scene scene = loadScene(std::string(SNAKE_SCENES_DIR) + "/pipe_girth_weld.yaml");
-  CameraOptions o;
-  o.decimation = 4;
-  o.noise = false;
-  RayCastCamera camera(scene, o);
-  OrganizedCloud cloud;
+  Intrinsics k;
   // On the pipe's horizontal mid-plane (z = 1.0), 0.35 m before the weld cap's crown (x = 1.75 - 0.087).
   const double crown = 1.75 - 0.084 - 0.003;
-  camera.render(lookingAlongX({crown - 0.35, 0.0, 1.0}), &cloud);
-  const Intrinsics& k = camera.intrinsics();
+  const OrganizedCloud cloud = renderShippedScene("pipe_girth_weld.yaml", lookingAlongX({crown - 0.35, 0.0, 1.0}), &k);
   // Centre column: the cap's crown (the ring is 16 mm wide, centred on the optical axis).
   const float* centre = cloud.at(k.width / 2, k.height / 2);
   EXPECT_NEAR(centre[2], 0.35, 2e-4);
