@@ -473,7 +473,8 @@ CurveHit CubicBSpline::closestPoint(const Eigen::Vector3d& q, double u_guess) co
     const double step = fp > 0 ? f / fp : f / std::max(d[1].squaredNorm(), 1e-300);
     const double next = std::clamp(u - step, umin, umax);
     // Converged when the point moves by less than 0.1 nm (or the parameter by rounding only).
-    const bool done = std::abs(next - u) * d[1].norm() < 1e-10 || std::abs(next - u) < 1e-14 * std::max(1.0, std::abs(u));
+    const double du = std::abs(next - u);
+    const bool done = du * d[1].norm() < 1e-10 || du < 1e-14 * std::max(1.0, std::abs(u));
     u = next;
     if (done) break;
   }

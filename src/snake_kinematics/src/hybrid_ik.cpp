@@ -90,8 +90,10 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
     }
     IkResult r = solveOnce(spine, target, restart, seed_nodes, deadline);
     total_iterations += r.iterations;
-    const bool better = r.success() || r.position_error / o.step_pos_max + r.orientation_error / o.step_ang_max <
-                                           best.position_error / o.step_pos_max + best.orientation_error / o.step_ang_max;
+    const auto metric = [&](const IkResult& x) {
+      return x.position_error / o.step_pos_max + x.orientation_error / o.step_ang_max;
+    };
+    const bool better = r.success() || metric(r) < metric(best);
     if (better) {
       if (o.record_path && !r.path.empty()) r.path.front() = seed;
       best = std::move(r);

@@ -128,7 +128,8 @@ TEST(CubicBSpline, InterpolationPassesThroughPointsAndHelixCurvature) {
     const double t = s / std::sqrt(r * r + pitch * pitch);
     const Vector3d normal_exact(-std::cos(t), -std::sin(t), 0.0);
     EXPECT_GT(f.normal.dot(normal_exact), 0.9999) << s;
-    const Vector3d binormal_exact = Vector3d(pitch * std::sin(t), -pitch * std::cos(t), r) / std::sqrt(r * r + pitch * pitch);
+    const Vector3d binormal_exact =
+        Vector3d(pitch * std::sin(t), -pitch * std::cos(t), r) / std::sqrt(r * r + pitch * pitch);
     EXPECT_GT(f.binormal.dot(binormal_exact), 0.9999) << s;
     EXPECT_NEAR(f.tangent.cross(f.normal).dot(f.binormal), 1.0, 1e-12);
     EXPECT_NEAR(f.pose().linear().determinant(), 1.0, 1e-12);
