@@ -36,6 +36,30 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
   return done();
 }
 
+/// Keeps the latest message of a topic (callbacks run on an AsyncSpinner thread).
+template <class Msg>
+class Latest {
+ public:
+  Latest(ros::NodeHandle& nh, const std::string& topic) : sub_(nh.subscribe(topic, 10, &Latest::store, this)) {}
+  typename Msg::ConstPtr get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return msg_;
+  }
+  /// @brief Waits up to @p seconds for a first message.
+  bool wait(double seconds) const {
+    return waitFor([this] { return static_cast<bool>(get()); }, seconds);
+  }
+
+ private:
+  void store(const typename Msg::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    msg_ = m;
+  }
+  mutable std::mutex mutex_;
+  typename Msg::ConstPtr msg_;
+  ros::Subscriber sub_;
+};
+
 TEST(SimWorld, CameraPublishesAtFullResolution) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
@@ -123,16 +147,11 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
 
 TEST(SimWorld, TrueCameraPoseCarriesTheHandEyeError) {
   ros::NodeHandle nh;
-  geometry_msgs::PoseStamped::ConstPtr truth;
-  std::mutex mutex;
-  ros::Subscriber sub = nh.subscribe<geometry_msgs::PoseStamped>(
-      "sim/camera_true_pose", 1, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        truth = m;
-      });
+  Latest<geometry_msgs::PoseStamped> latest(nh, "sim/camera_true_pose");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return static_cast<bool>(truth); }, 30.0));
+  ASSERT_TRUE(latest.wait(30.0));
+  const geometry_msgs::PoseStamped::ConstPtr truth = latest.get();
   // Nominal optical frame of sim_world.test: (1.10, 0, 1.045) in odom, z along +x.  The launch file's default error
   // is (1.2, -1.2, 1.2) mm and (0.17, -0.17, 0.17) deg in the optical frame.
   const auto& p = truth->pose.position;
@@ -168,16 +187,11 @@ TEST(SimWorld, CameraReportsOnDiagnostics) {
 
 TEST(SimWorld, SceneMarkersAreLatched) {
   ros::NodeHandle nh;
-  visualization_msgs::MarkerArray::ConstPtr markers;
-  std::mutex mutex;
-  ros::Subscriber sub = nh.subscribe<visualization_msgs::MarkerArray>(
-      "sim/scene_markers", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        markers = m;
-      });
+  Latest<visualization_msgs::MarkerArray> latest(nh, "sim/scene_markers");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return static_cast<bool>(markers); }, 30.0));
+  ASSERT_TRUE(latest.wait(30.0));
+  const visualization_msgs::MarkerArray::ConstPtr markers = latest.get();
   // Plate body, weld cap, floor, wall, post, and the five defects.
   EXPECT_EQ(markers->markers.size(), 10u);
   EXPECT_EQ(markers->markers.front().header.frame_id, "odom");
@@ -185,13 +199,7 @@ TEST(SimWorld, SceneMarkersAreLatched) {
 
 TEST(SimWorld, CollisionMonitorReportsTheStraightArmClear) {
   ros::NodeHandle nh;
-  diagnostic_msgs::DiagnosticStatus::ConstPtr status;
-  std::mutex mutex;
-  ros::Subscriber sub = nh.subscribe<diagnostic_msgs::DiagnosticStatus>(
-      "sim/collisions", 10, [&](const diagnostic_msgs::DiagnosticStatus::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        status = m;
-      });
+  Latest<diagnostic_msgs::DiagnosticStatus> latest(nh, "sim/collisions");
   ros::Publisher pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   ros::AsyncSpinner spinner(1);
   spinner.start();
@@ -206,11 +214,11 @@ TEST(SimWorld, CollisionMonitorReportsTheStraightArmClear) {
       [&] {
         js.header.stamp = ros::Time::now();
         pub.publish(js);
-        std::lock_guard<std::mutex> l(mutex);
-        return static_cast<bool>(status);
+        return static_cast<bool>(latest.get());
       },
       30.0);
   ASSERT_TRUE(got) << "nothing on sim/collisions";
+  const diagnostic_msgs::DiagnosticStatus::ConstPtr status = latest.get();
   EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
   std::string in_collision, min_distance, object;
   for (const auto& kv : status->values) {
