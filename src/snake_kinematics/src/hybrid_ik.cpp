@@ -9,8 +9,6 @@
 namespace snake_kinematics {
 namespace {
 
-constexpr int kWeightPasses = 4;
-
 bool isRigid(const Pose& p) {
   if (!p.matrix().allFinite()) return false;
   const Eigen::Matrix3d& r = p.linear();
@@ -106,8 +104,11 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
 IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
                                    const FtlNodes* seed_nodes,
                                    std::chrono::steady_clock::time_point deadline) const {
-  using Clock = std::chrono::steady_clock;
-  const DifferentialIkOptions& o = options_.ik;
+  // This attempt's budget: what is left of the solve's timeout (the monitor runs its own clock).
+  DifferentialIkOptions o = options_.ik;
+  if (o.timeout > 0.0) {
+    o.timeout = std::max(1e-9, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+  }
   const int m = options_.spine_joints;
   const int ns = spine_segments_;
 
@@ -136,66 +137,24 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
   const DofVector lower = model_.lowerLimits();
   const DofVector upper = model_.upperLimits();
 
-  const auto measure = [&](const Twist& e) {
-    return e.head<3>().norm() / o.step_pos_max + e.tail<3>().norm() / o.step_ang_max;
-  };
-
+  IkIterationMonitor monitor(o);
   Pose tool;
   Jacobian jac = toolJacobian(model_, x, &tool);
   Twist err = poseError(tool, target);
-  double metric = measure(err);
-  double best_metric = metric;
-  int since_best = 0;
+  double metric = monitor.measure(err);
 
-  for (int it = 0;; ++it) {
-    result.iterations = it;
-    result.position_error = err.head<3>().norm();
-    result.orientation_error = err.tail<3>().norm();
-    if (result.position_error <= o.position_tolerance && result.orientation_error <= o.orientation_tolerance) {
-      result.status = IkStatus::kSuccess;
-      break;
-    }
-    if (it >= o.max_iterations) {
-      result.status = IkStatus::kMaxIterations;
-      break;
-    }
-    if (o.timeout > 0.0 && Clock::now() >= deadline) {
-      result.status = IkStatus::kTimeout;
-      break;
-    }
-    if (since_best >= o.stall_iterations) {
-      result.status = IkStatus::kNoProgress;
-      break;
-    }
-    const double step_coef = std::max({result.orientation_error / o.step_ang_max,
-                                       result.position_error / o.step_pos_max, o.step_coef_min});
-    const Twist dx = err / step_coef;
+  for (int it = 0; !monitor.stop(it, err, &result); ++it) {
+    const Twist dx = weights_.stepTwist(err);  // eq. 3-13
 
     // Eq. 3-44 in the 17-column layout: the virtual joint in column 0, joints 1 ... m zero.
     Jacobian reduced = jac;
     reduced.col(kFeedIndex) = virtualJointColumn(spine, nodes.u[ns - 1], tool);
     reduced.middleCols(1, m).setZero();
 
-    // Algorithm 2 lines 9-16 on the reduced Jacobian.
-    const DofVector dq0 =
-        dampedPseudoInverseSolve(reduced * default_weights.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
-    DofVector w = weights_.limitWeights(x, default_weights.cwiseProduct(dq0), default_weights);
-    DofVector dq = dampedPseudoInverseSolve(reduced * w.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
-    for (int pass = 0; pass < kWeightPasses; ++pass) {
-      const DofVector w_new = w.cwiseMin(weights_.limitWeights(x, w.cwiseProduct(dq), default_weights));
-      if (w_new == w) break;
-      w = w_new;
-      dq = dampedPseudoInverseSolve(reduced * w.asDiagonal(), dx, o.singularity_threshold, o.max_damping);
-    }
-    const DofVector step = w.cwiseProduct(dq);  // step[0] = W_v ds, step[m+1 ...] = W dq
-
+    // Algorithm 2 lines 9-16 on the reduced Jacobian: step[0] = W_v ds, step[m+1 ...] = W dq.
+    const DofVector step = weights_.weightedStep(reduced, dx, x, default_weights);
     // Joints m+1 ... 16 stay inside their limits on every iterate (direction kept); the feed is limited by FTL.
-    double alpha = 1.0;
-    for (int i = m + 1; i < kNumDof; ++i) {
-      if (step[i] > 0.0) alpha = std::min(alpha, (upper[i] - x[i]) / step[i]);
-      if (step[i] < 0.0) alpha = std::min(alpha, (lower[i] - x[i]) / step[i]);
-    }
-    alpha = std::max(alpha, 0.0);
+    double alpha = weights_.limitFraction(x, step, m + 1);
 
     DofVector x_new;
     FtlNodes nodes_new;
@@ -220,7 +179,7 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
       }
       jac_new = toolJacobian(model_, x_new, &tool_new);
       err_new = poseError(tool_new, target);
-      metric_new = measure(err_new);
+      metric_new = monitor.measure(err_new);
       if (metric_new <= metric || b >= o.max_backtracks) break;
       alpha *= 0.5;
     }
@@ -231,12 +190,6 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
     err = err_new;
     metric = metric_new;
     if (o.record_path) result.path.push_back(x);
-    if (metric < best_metric * (1.0 - 1e-3)) {
-      best_metric = metric;
-      since_best = 0;
-    } else {
-      ++since_best;
-    }
   }
   result.solution = x;
   return result;

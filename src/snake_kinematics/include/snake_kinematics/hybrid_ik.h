@@ -6,8 +6,8 @@
  * Its differential motion is a rotation about the curvature axis B of the spine's Frenet frame at the node of joint
  * m + 1 (eq. 3-36 ... 3-43): for an arc-length step ds, the tool moves with v = (T + k B x (p_tool - p_node)) ds and
  * turns by w = k B ds (both expressed in the tool frame here, like toolJacobian()).  The reduced Jacobian of
- * eq. 3-44, [J_v, J_(m+1) ... J_16], is solved exactly as in Algorithm 2 (the same step coefficient, damped
- * pseudo-inverse dampedPseudoInverseSolve(), joint-limit weights DifferentialIkSolver::limitWeights()); then
+ * eq. 3-44, [J_v, J_(m+1) ... J_16], is solved exactly as in Algorithm 2, with the differential solver's own pieces
+ * (DifferentialIkSolver::stepTwist(), weightedStep(), limitFraction() and IkIterationMonitor); then
  * Algorithm 3 moves the spine part by W_v ds (FtlSolver::advance(), which also moves the feed) and joints m+1 ... 16
  * change by W dq (eq. 3-16).
  *
@@ -115,7 +115,7 @@ class HybridIkSolver {
 
   ArmModel model_;
   HybridIkOptions options_;
-  DifferentialIkSolver weights_;  ///< only for limitWeights() (eq. 3-17) on the same limits and ramps
+  DifferentialIkSolver weights_;  ///< Algorithm 2's pieces (step, weights, limits) with the hybrid's options
   FtlSolver ftl_;
   int spine_segments_ = 4;
 };
