@@ -2,6 +2,8 @@
  * @file collision.h
  * @brief Collision monitor core: the snake arm as a chain of cylinders (forward kinematics from snake_kinematics)
  *        checked with FCL against every collidable solid of a Scene.
+ *
+ * Not modelled: self-collision between links, the drive unit and base, the probe and camera on the tool.
  */
 #ifndef SNAKE_WORLD_COLLISION_H
 #define SNAKE_WORLD_COLLISION_H
@@ -17,7 +19,7 @@
 
 namespace snake_world {
 
-/// @brief One arm link as a capsule-free cylinder between two points.
+/// @brief One arm link as a flat-ended cylinder between two points.
 struct LinkCylinder {
   std::string name;                             ///< "snake_link_<i>" (the frame the segment starts at) or "tool0"
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< axis start, scene frame, m
