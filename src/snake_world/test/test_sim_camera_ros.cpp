@@ -5,7 +5,6 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
-#include <thread>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <diagnostic_msgs/DiagnosticStatus.h>
@@ -19,11 +18,24 @@
 
 namespace {
 
-double loadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double load = 0.0;
-  in >> load;
-  return load;
+/// Idle and total CPU time of the whole machine so far (jiffies, from the first line of /proc/stat).
+struct CpuTimes {
+  double idle = 0.0;
+  double total = 0.0;
+};
+
+CpuTimes cpuTimes() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  in >> cpu;
+  CpuTimes t;
+  for (int i = 0; i < 8; ++i) {
+    double v = 0.0;
+    if (!(in >> v)) break;
+    t.total += v;
+    if (i == 3 || i == 4) t.idle += v;  // idle, iowait
+  }
+  return t;
 }
 
 
@@ -93,8 +105,9 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
     std::lock_guard<std::mutex> lock(mutex);
     arrivals.clear();
   }
-  const double load_before = loadAverage();
+  const CpuTimes cpu_before = cpuTimes();
   ros::WallDuration(measure).sleep();
+  const CpuTimes cpu_after = cpuTimes();
   std::vector<ros::WallTime> got;
   sensor_msgs::PointCloud2::ConstPtr cloud;
   sensor_msgs::CameraInfo::ConstPtr info;
@@ -106,15 +119,16 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
   }
   ASSERT_GE(got.size(), 2u);
   const double rate = (got.size() - 1) / (got.back() - got.front()).toSec();
-  const double load = std::max(load_before, loadAverage());
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  // The node itself keeps about the two cores busy; more than that in the 1-min load means other work competes.
-  const bool overloaded = load > 1.5 * cores;
-  std::cout << "[ sim_world] camera/depth/points at " << rate << " Hz, 1280x720, load average " << load << " on "
-            << cores << " cores" << (overloaded ? " (overloaded: asserting the lower bound only)" : "") << std::endl;
+  // Alone, the node needs about one of the two cores at 10 Hz (the render takes ~110 ms of CPU per frame), so the
+  // machine stays partly idle.  No idle CPU over the window means other work competed for the cores (or the node is
+  // CPU-bound): then only the lower bound is asserted.
+  const double idle = (cpu_after.idle - cpu_before.idle) / std::max(1.0, cpu_after.total - cpu_before.total);
+  const bool overloaded = idle < 0.10;
+  std::cout << "[ sim_world] camera/depth/points at " << rate << " Hz, 1280x720, machine idle " << 100.0 * idle
+            << " % of the window" << (overloaded ? " (overloaded: asserting the lower bound only)" : "") << std::endl;
   // In the result XML too (stdout of a rostest node goes to its log only).
   RecordProperty("rate_hz", std::to_string(rate));
-  RecordProperty("load_average", std::to_string(load));
+  RecordProperty("idle_fraction", std::to_string(idle));
   RecordProperty("overloaded", overloaded ? "true" : "false");
   EXPECT_GE(rate, overloaded ? min_rate_overloaded : min_rate);
   EXPECT_GE(rate, min_rate_overloaded);
