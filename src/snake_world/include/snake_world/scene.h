@@ -31,7 +31,7 @@
  *                attenuation: 2.3,              # amplitude attenuation, Np/m, at reference_frequency
  *                reference_frequency: 5.0e6,    # Hz
  *                attenuation_exponent: 1.0}     # optional (default 1): alpha(f) = attenuation (f/f_ref)^exponent
- *     defects:                       # in the specimen frame; each must lie inside the specimen's solid
+ *     defects:                       # optional; in the specimen frame; each must lie inside the specimen's solid
  *       # side-drilled hole: position = midpoint of its axis, axis = unit direction, length along it
  *       - {id: sdh_1, type: side_drilled_hole, position: [0, 0, 0.010], axis: [1, 0, 0], diameter: 0.002,
  *          length: 0.040}
@@ -43,16 +43,18 @@
  *       # grows into the material (height), length_axis = along the slot (perpendicular to axis)
  *       - {id: notch_1, type: notch, position: [0, 0, 0.020], axis: [0, 0, -1], length_axis: [1, 0, 0],
  *          length: 0.020, height: 0.002, width: 0.0003}
- *   obstacles:                       # each with name, type, pose (in `frame`) and the type's size keys
+ *   obstacles:                       # optional; each with a unique name, type, pose (in `frame`), the type's keys
  *     - {name: floor, type: plane, pose: {xyz: [0, 0, 0]}, size: [6, 6]}            # x-y rectangle, normal +z
  *     - {name: wall, type: wall_with_hole, pose: {...}, size: [1.2, 1.6, 0.02],     # width x, height y, thick z
- *        hole_diameter: 0.150, hole_center: [0, 0.245]}                              # through hole along z
+ *        hole_diameter: 0.150, hole_center: [0, 0.245]}           # through hole along z; hole_center optional
  *     - {name: post, type: box, pose: {...}, size: [0.06, 0.06, 1.0]}                # centred
  *     - {name: rod, type: cylinder, pose: {...}, radius: 0.02, length: 0.5}          # along z, centred
  *     - {name: ring, type: tube, pose: {...}, outer_radius: 0.1, inner_radius: 0.09, length: 0.05}
  *     - {name: ball, type: sphere, pose: {...}, radius: 0.05}
- *     - {name: part, type: mesh, pose: {...}, file: part.stl, scale: [0.001, 0.001, 0.001]}  # file relative
- *                                                                                  # to the scene file; assimp
+ *     - {name: part, type: mesh, pose: {...}, file: part.stl, scale: [0.001, 0.001, 0.001]}
+ *   # mesh: any format assimp reads, the path relative to the scene file; scale optional (default 1).
+ *   # A plane is one-sided for nothing: the camera sees both sides, the collision monitor treats it as a 20 mm
+ *   # slab behind its -z side.
  *   # every obstacle may add  color: [r, g, b, a]  (0..1, for rviz) and  collision: false  (camera only).
  * @endcode
  */
