@@ -53,8 +53,7 @@
  *     - {name: ball, type: sphere, pose: {...}, radius: 0.05}
  *     - {name: part, type: mesh, pose: {...}, file: part.stl, scale: [0.001, 0.001, 0.001]}
  *   # mesh: any format assimp reads, the path relative to the scene file; scale optional (default 1).
- *   # A plane is one-sided for nothing: the camera sees both sides, the collision monitor treats it as a 20 mm
- *   # slab behind its -z side.
+ *   # plane: the camera sees both sides; the collision monitor treats it as a 20 mm slab on its -z side.
  *   # every obstacle may add  color: [r, g, b, a]  (0..1, for rviz) and  collision: false  (camera only).
  * @endcode
  */
