@@ -1,6 +1,7 @@
 // sim_camera: renders the scene from the TRUE camera pose (tf nominal pose * hand-eye error) and publishes what a
 // RealSense driver would: camera/depth/points (organised PointCloud2), camera/depth/image_rect_raw (16UC1, mm) and
-// camera/depth/camera_info in the nominal optical frame (rendering only while points or image have a subscriber).  Ground truth goes only to sim/: sim/camera_true_pose and the latched sim/scene_markers.
+// camera/depth/camera_info in the nominal optical frame (rendering only while points or image have a subscriber).
+// Ground truth goes only to sim/: sim/camera_true_pose and the latched sim/scene_markers.
 #include <memory>
 
 #include <diagnostic_updater/diagnostic_updater.h>
