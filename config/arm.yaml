@@ -60,6 +60,9 @@ cable_drive:
   hole_radius: 0.040             # m
   hole_spacing_deg: 15.0
   hole_angle_offset_deg: 0.0
+  # disc_offset (m): distance from each joint axis to the cable-hole discs on either side of it.  Not given by
+  # the thesis; when absent it is link radius * tan(15 deg) = 12.06 mm (the discs just touch at the +/-30 deg
+  # limit).  Set it here once measured on the real arm.
   drum_pitch: 0.006              # m, drum groove pitch
   cable_diameter: 0.0025         # m
   drum_diameter: [0.027, 0.039, 0.055, 0.067, 0.067, 0.067, 0.064, 0.067]  # m, per segment

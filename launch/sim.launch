@@ -1,16 +1,42 @@
 <?xml version="1.0"?>
 <!-- The embedded default: the whole robot simulated behind the interfaces the hardware uses.
-     Today it brings up the robot description and a nominal joint state source; the simulated CAN bus, motor
-     emulators, plants, camera and instrument join it as they land (see README, "What runs"). -->
+     sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_motors (24 cable motors, feed motor, brakes speaking
+     RMD-L V1.61) + the real snake_arm_driver on that bus + robot_state_publisher + the world (scene, ray-cast depth
+     camera, collision monitor).  The mobile base is not simulated yet: odom -> base_link is a static identity. -->
 <launch>
   <arg name="headless" default="true" doc="No windows at all (CI, the industrial PC over ssh). Overrides rviz."/>
   <arg name="rviz" default="false" doc="Open rviz with config/snake.rviz (ignored when headless is true)."/>
   <arg name="output_dir" default="$(env HOME)/.ros/snake_sim" doc="Directory for recorded data of this run."/>
+  <arg name="scene" default="plate_behind_wall" doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld)."/>
+  <arg name="world" default="true" doc="Run the world simulation (depth camera and collision monitor)."/>
+  <arg name="bus_socket" default="/tmp/snake_can.sock" doc="Unix socket of the simulated CAN bus."/>
+  <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
+  <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
+  <param name="/sim/scene" value="$(arg scene)"/>
+
+  <node name="sim_can_bus" pkg="snake_sim" type="sim_can_bus" output="log" required="true"
+        args="--socket $(arg bus_socket) --realtime-priority 20"/>
+  <!-- The emulators join the bus once it exists (respawned until then). -->
+  <node name="sim_motors" pkg="snake_sim" type="sim_motors" output="log" respawn="true" respawn_delay="0.5"
+        args="--config $(dirname)/../config/sim_motors.yaml --bus sim://$(arg bus_socket) --frame-loss $(arg frame_loss) --realtime-priority 20"/>
+
+  <node name="snake_arm_driver" pkg="snake_arm_driver" type="snake_arm_driver_node" output="log">
+    <param name="driver_config" value="$(dirname)/../config/arm_driver.yaml"/>
+    <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
+    <param name="bus_uri" value="sim://$(arg bus_socket)"/>
+    <param name="auto_init" value="$(arg auto_init)"/>
+  </node>
 
   <include file="$(dirname)/description.launch">
-    <arg name="joint_states" value="true"/>
+    <arg name="joint_states" value="false"/>
     <arg name="rviz" value="$(eval arg('rviz') and not arg('headless'))"/>
+  </include>
+
+  <node name="odom_to_base_link" pkg="tf2_ros" type="static_transform_publisher" args="0 0 0 0 0 0 odom base_link"/>
+
+  <include if="$(arg world)" file="$(dirname)/world.launch">
+    <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
   </include>
 </launch>

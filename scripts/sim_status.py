@@ -12,7 +12,8 @@ import rosgraph
 import rosnode
 import rospy
 import tf2_ros
-from sensor_msgs.msg import JointState
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import JointState, PointCloud2
 
 
 def main():
@@ -30,7 +31,16 @@ def main():
     buf = tf2_ros.Buffer()
     tf2_ros.TransformListener(buf)
     stamps = []
+    clouds = []
+    diagnostics = {}
     rospy.Subscriber("joint_states", JointState, lambda m: stamps.append(time.time()))
+    rospy.Subscriber("camera/depth/points", PointCloud2, lambda m: clouds.append(time.time()), queue_size=2)
+
+    def on_diag(msg):
+        for st in msg.status:
+            diagnostics[st.name] = st
+
+    rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
 
     remaining = max(0.1, deadline - time.time())
     try:
@@ -38,7 +48,16 @@ def main():
     except tf2_ros.TransformException as e:
         print("status: tf tree incomplete after %.0f s: %s" % (args.timeout, e))
         return 1
-    time.sleep(2.0)
+    # The arm driver enables the arm once every motor answers (its auto init); give it the time to.
+    while time.time() < deadline:
+        st = diagnostics.get("snake_arm_driver: driver")
+        if st is not None and st.values and any(kv.key == "state" and kv.value in ("enabled", "fault")
+                                                 for kv in st.values):
+            break
+        time.sleep(0.2)
+    stamps[:] = []
+    clouds[:] = []
+    time.sleep(3.0)
 
     print("== nodes")
     for n in sorted(rosnode.get_node_names()):
@@ -51,6 +70,13 @@ def main():
     if len(stamps) > 2:
         rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
     print("== joint_states: %.1f Hz" % rate)
+    if len(clouds) > 1:
+        print("== camera/depth/points: %.1f Hz" % ((len(clouds) - 1) / (clouds[-1] - clouds[0])))
+    levels = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+    for name in sorted(diagnostics):
+        if name.endswith(": driver") or name.endswith(": bus"):
+            st = diagnostics[name]
+            print("== %s: %s %s" % (name, levels.get(st.level, st.level), st.message))
     for parent, child in (("snake_link_0", "tool0"), ("base_link", "probe"), ("base_link", "camera_depth_optical_frame")):
         t = buf.lookup_transform(parent, child, rospy.Time(0)).transform.translation
         print("== %s in %s: [%.4f, %.4f, %.4f] m" % (child, parent, t.x, t.y, t.z))

@@ -13,4 +13,7 @@
   <test_depend>robot_state_publisher</test_depend>
   <test_depend>joint_state_publisher</test_depend>
   <test_depend>snake_msgs</test_depend>
+  <test_depend>snake_sim</test_depend>
+  <test_depend>snake_arm_driver</test_depend>
+  <test_depend>snake_world</test_depend>
 </package>

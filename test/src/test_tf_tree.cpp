@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ namespace {
 
 std::map<std::string, double> g_joints;
 std::string g_arm_yaml;
+std::vector<std::string> g_skip_frames;  ///< frames a launch file legitimately lacks (it says why)
 
 Eigen::Isometry3d toEigen(const geometry_msgs::Transform& t) {
   Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
@@ -45,6 +47,7 @@ TEST_F(TfTree, EveryInterfaceFrameIsPublished) {
                                      "camera_depth_optical_frame", "left_wheel_link", "right_wheel_link"};
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) {
+    if (std::find(g_skip_frames.begin(), g_skip_frames.end(), f) != g_skip_frames.end()) continue;
     std::string err;
     EXPECT_TRUE(buffer_.canTransform("base_link", f, ros::Time(0), ros::Duration(15.0), &err)) << f << ": " << err;
   }
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "test_tf_tree");
   ros::NodeHandle pnh("~");
   pnh.getParam("joints", g_joints);
+  pnh.getParam("skip_frames", g_skip_frames);
   if (!pnh.getParam("arm_yaml", g_arm_yaml)) {
     ROS_FATAL("test_tf_tree: missing parameter ~arm_yaml");
     return 1;

@@ -8,11 +8,25 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cstring>
 #include <functional>
 #include <thread>
 
 namespace snake_sim {
 namespace can {
+
+/**
+ * @brief Removes the arguments roslaunch appends to every node (`__name:=...`, `__log:=...`, remappings `a:=b`)
+ *        so the CAN simulator programs can be launched from ROS as plain executables.
+ * @return the new argc; argv is compacted in place
+ */
+inline int stripRosArguments(int argc, char** argv) {
+  int out = 1;
+  for (int i = 1; i < argc; ++i)
+    if (std::strstr(argv[i], ":=") == nullptr) argv[out++] = argv[i];
+  argv[out] = nullptr;
+  return out;
+}
 
 /**
  * @brief While alive, SIGINT and SIGTERM call @p on_signal (from a thread of its own) instead of killing the

@@ -25,6 +25,7 @@ void usage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  argc = snake_sim::can::stripRosArguments(argc, argv);
   snake_sim::can::SimBusOptions options;
   int realtime_priority = 0;
   for (int i = 1; i < argc; ++i) {

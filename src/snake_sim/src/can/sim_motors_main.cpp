@@ -35,6 +35,7 @@ std::vector<int> parseIds(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  argc = snake_sim::can::stripRosArguments(argc, argv);
   try {
     std::string config = SNAKE_SIM_MOTORS_YAML;
     // The file is read first, then the other options override it.
