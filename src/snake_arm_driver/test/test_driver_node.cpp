@@ -172,6 +172,24 @@ TEST_F(DriverNode, DeadMotorHaltsBrakesReportsAndRecovers) {
   EXPECT_LT(worst, 0.5 * kDeg);
 }
 
+TEST_F(DriverNode, OverTemperatureHaltsBrakesReportsAndRecovers) {
+  ros::WallDuration(0.5).sleep();
+  g_rig->armBrakeWatch();
+  const auto fault = Clock::now();
+  g_rig->emulator().setOverTemperature(17, true);
+  ASSERT_TRUE(waitDiagnostic(diagnostic_msgs::DiagnosticStatus::ERROR, 2.0));
+  const auto braked = g_rig->brakeEngagedAt();
+  ASSERT_NE(braked, Clock::time_point{});
+  std::printf("[ figures  ] node: over-temperature -> brakes after %.1f ms; diagnostics: %s\n", ms(braked - fault),
+              driver_message_.c_str());
+  EXPECT_LE(ms(braked - fault), 50.0);
+  EXPECT_NE(driver_message_.find("motor 17"), std::string::npos) << driver_message_;
+  std::string msg;
+  EXPECT_FALSE(call("recover", &msg)) << "recovered while the motor is still too hot";
+  g_rig->emulator().setOverTemperature(17, false);
+  ASSERT_TRUE(call("recover", &msg)) << msg;
+}
+
 TEST_F(DriverNode, SilencedCommandStreamHaltsWithin50ms) {
   ros::WallDuration(0.5).sleep();
   sensor_msgs::JointState cmd;
