@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: brings up the simulated robot (launch/sim.launch) headless, reports what is running and where
-# the outputs go, records the run to a bag, and shuts down after DURATION seconds (0 = until Ctrl-C).
-# Environment: DURATION (default 20), OUTPUT_DIR (default output/demo-<UTC stamp>), RVIZ=true to watch it
-# (needs a display), ROS_MASTER_URI (default http://127.0.0.1:11311).
+# the outputs go, moves the arm through a trajectory (driver -> simulated CAN bus -> emulated motors), records the
+# run to a bag, and shuts down after DURATION more seconds (0 = until Ctrl-C).
+# Environment: DURATION (default 20; after the move), OUTPUT_DIR (default output/demo-<UTC stamp>), MOVE=false to
+# skip the trajectory, RVIZ=true to watch it (needs a display), ROS_MASTER_URI (default http://127.0.0.1:11311).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -37,8 +38,14 @@ if ! /usr/bin/python3 scripts/sim_status.py --timeout 30 | tee "$out/summary.txt
   tail -n 30 "$out/launch.log"
   exit 1
 fi
-rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /diagnostics >"$out/rosbag.log" 2>&1 &
+rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /diagnostics /snake_arm_driver/motor_states \
+  /camera/depth/camera_info /sim/collisions >"$out/rosbag.log" 2>&1 &
 bag_pid=$!
+
+# Drive the arm through a short trajectory with the real driver over the simulated CAN bus.
+if [ "${MOVE:-true}" = "true" ]; then
+  /usr/bin/python3 scripts/demo_move.py | tee -a "$out/summary.txt" || { echo "demo: the trajectory failed"; exit 1; }
+fi
 
 echo "demo: outputs in $out (summary.txt, sim.bag, launch.log)"
 if [ "$duration" = "0" ]; then
@@ -48,5 +55,5 @@ else
 fi
 cleanup
 trap - EXIT
-[ -f "$out/sim.bag" ] && rosbag info "$out/sim.bag" | grep -E '^(duration|messages|topics)' | tee -a "$out/summary.txt"
+[ -f "$out/sim.bag" ] && rosbag info "$out/sim.bag" | sed -n '/^duration/p;/^messages/p;/^topics/,$p' | tee -a "$out/summary.txt"
 echo "demo: done; outputs in $out"
