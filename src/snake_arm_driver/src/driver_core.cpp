@@ -92,8 +92,7 @@ void DriverCore::start() {
 void DriverCore::stop() {
   if (!running_.load()) return;
   std::string msg;
-  if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) halt(&msg);
-  // Let the brake-engage lead time pass so the motors are switched off after the brakes hold.
+  halt(&msg);  // from any state: brakes engage now, motors switch off brake_engage_lead later
   std::this_thread::sleep_for(std::chrono::duration<double>(options_.brake_engage_lead + 0.05));
   running_ = false;
   if (thread_.joinable()) thread_.join();
@@ -114,23 +113,43 @@ bool DriverCore::runOnThread(const std::function<bool(std::string*)>& fn, std::s
     *message = "the driver's control thread is not running";
     return false;
   }
-  auto result = std::make_shared<std::promise<std::pair<bool, std::string>>>();
-  auto future = result->get_future();
+  // The task may reference the caller's stack: it runs only if the caller still waits, and a caller never
+  // leaves while its task runs.
+  struct Shared {
+    std::mutex m;
+    std::condition_variable cv;
+    bool started = false, done = false, abandoned = false, ok = false;
+    std::string message;
+  };
+  auto shared = std::make_shared<Shared>();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    tasks_.push_back([fn, result] {
+    tasks_.push_back([fn, shared] {
+      {
+        std::lock_guard<std::mutex> l(shared->m);
+        if (shared->abandoned) return;
+        shared->started = true;
+      }
       std::string m;
       const bool ok = fn(&m);
-      result->set_value({ok, m});
+      std::lock_guard<std::mutex> l(shared->m);
+      shared->ok = ok;
+      shared->message = m;
+      shared->done = true;
+      shared->cv.notify_all();
     });
   }
-  if (future.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
-    *message = "the control thread did not answer within 5 s";
-    return false;
+  std::unique_lock<std::mutex> l(shared->m);
+  if (!shared->cv.wait_for(l, std::chrono::seconds(5), [&] { return shared->done; })) {
+    if (!shared->started) {
+      shared->abandoned = true;
+      *message = "the control thread did not answer within 5 s";
+      return false;
+    }
+    shared->cv.wait(l, [&] { return shared->done; });
   }
-  auto r = future.get();
-  *message = r.second;
-  return r.first;
+  *message = shared->message;
+  return shared->ok;
 }
 
 // ---- control thread -------------------------------------------------------------------------------------------
@@ -157,10 +176,12 @@ void DriverCore::run() {
     if (now > next + period) next = now;  // overrun: do not try to catch up with a burst of cycles
     std::this_thread::sleep_until(next);
   }
-  // Leave the arm safe: brakes engaged, motors off.
+  // Leave the arm safe: brakes engaged, and only then, brake_engage_lead later, the motors off.
   try {
     sendBrakes(brake::kAllBrakes);
-    for (int i = 0; i < kMotors; ++i) bus_->write(rmd::encodeRequest(rmd::simpleRequest(options_.motorId(i), rmd::Command::kMotorOff)));
+    std::this_thread::sleep_for(std::chrono::duration<double>(options_.brake_engage_lead));
+    for (int i = 0; i < kMotors; ++i)
+      bus_->write(rmd::encodeRequest(rmd::simpleRequest(options_.motorId(i), rmd::Command::kMotorOff)));
   } catch (const CanError&) {
   }
 }
@@ -201,6 +222,7 @@ bool DriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_
       // cycle and snowball.
       const bool sweep = !retried && now >= retry_at;
       int budget = sweep ? static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTime) : 0;
+      if (sweep && ex.brake_sent && !ex.brake_answered && budget-- > 0) send(brake::encodeRequest(ex.brake_request));
       for (int i = 0; i < kMotors && budget > 0; ++i)
         for (auto& p : ex.pending[i])
           if (!p.answered && !p.retried && budget-- > 0) {
@@ -240,6 +262,7 @@ void DriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point
     }
     if (ex.brake_sent && st.value().sequence == ex.brake_request.sequence) ex.brake_answered = true;
     brake_holding_ = st.value().holding_mask;
+    brake_supply_fault_ = st.value().supplyFault();
     return;
   }
   auto decoded = rmd::decodeReply(frame);
@@ -294,8 +317,8 @@ void DriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point
 }
 
 void DriverCore::sendBrakes(uint32_t engage_mask) {
+  if (engage_mask != brake_command_) brake_command_since_ = Clock::now();
   brake_command_ = engage_mask;
-  brake_command_pending_ = true;
   // The brakes are the safety function: their command goes out now, not with the next cycle.
   brake::Request r;
   r.command = brake::Command::kSet;
@@ -354,6 +377,7 @@ void DriverCore::cycle() {
     }
     ex.pending[i].push_back(p);
   }
+  const OneShot sent_oneshot = oneshot_;
   oneshot_ = OneShot::kNone;
   for (int k = 0; k < options_.status1_per_cycle; ++k) {
     const int i = (status1_next_ + k) % kMotors;
@@ -369,20 +393,28 @@ void DriverCore::cycle() {
     angle_next_ = (angle_next_ + 1) % kMotors;
   }
   ex.brake_sent = true;
-  ex.brake_request.command = brake::Command::kRead;
+  // Until the controller reports the commanded mask, every cycle repeats the command (SET is idempotent).
+  ex.brake_request.command = brake_holding_ == brake_command_ ? brake::Command::kRead : brake::Command::kSet;
+  ex.brake_request.engage_mask = ex.brake_request.command == brake::Command::kSet ? brake_command_ : 0;
   ex.brake_request.sequence = ++brake_sequence_;
   const auto retry_at = start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction);
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction);
   exchange(ex, retry_at, deadline);
 
+  // A one-shot mode command is repeated until every motor has acknowledged it (unless a newer one replaced it).
+  if (sent_oneshot != OneShot::kNone && oneshot_ == OneShot::kNone) {
+    for (int i = 0; i < kMotors; ++i)
+      if (!ex.pending[i].front().answered) oneshot_ = sent_oneshot;
+  }
+  brake_missed_cycles_ = ex.brake_answered ? 0 : brake_missed_cycles_ + 1;
   for (int i = 0; i < kMotors; ++i) {
     MotorStatus& m = motors_[i];
     m.responding = ex.replied[i];
     m.missed_cycles = ex.replied[i] ? 0 : m.missed_cycles + 1;
     for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
-    m.brake_holding = brake_holding_ & brake::bit(i + 1);
+    m.brake_holding = brake_holding_ & brake::bit(m.id);
   }
-  if (motors_off_pending_ && Clock::now() >= motors_off_at_) {
+  if (motors_off_pending_ && Clock::now() >= motors_off_at_ && brake_holding_ == brake::kAllBrakes) {
     motors_off_pending_ = false;
     oneshot_ = OneShot::kOff;  // the brakes have held for brake_engage_lead: switch the motors off
   }
@@ -463,7 +495,14 @@ void DriverCore::updateJoints() {
   }
   if (!known) return;
   const DofVector previous = joints_;
-  joints_ = transmission_->toJoints(m, joints_);
+  try {
+    joints_ = transmission_->toJoints(m, joints_);
+  } catch (const std::exception& e) {
+    joints_ = previous;
+    if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling)
+      haltNow(std::string("joint angles cannot be computed from the motor angles: ") + e.what());
+    return;
+  }
   const double dt = 1.0 / options_.cycle_rate;
   joint_velocities_ = 0.7 * joint_velocities_ + 0.3 * (joints_ - previous) / dt;  // light low-pass of the difference
 }
@@ -487,6 +526,23 @@ void DriverCore::monitorSafety(Clock::time_point now) {
       haltNow(why.str());
       return;
     }
+  }
+  if (brake_missed_cycles_ >= options_.max_missed_cycles) {
+    haltNow("the brake controller stopped answering (" + std::to_string(brake_missed_cycles_) + " cycles)");
+    return;
+  }
+  if (brake_supply_fault_) {
+    haltNow("the brake controller reports a supply fault (all brakes dropped in)");
+    return;
+  }
+  // A brake that holds although it was told to release (a dropped-in brake, a stuck one) for longer than any
+  // release takes: the motors would drive against it.
+  const uint32_t stray = brake_holding_ & ~brake_command_;
+  if (stray != 0 && std::chrono::duration<double>(now - brake_command_since_).count() > kBrakeSettleTime) {
+    std::ostringstream why;
+    why << "brakes hold against their command (mask 0x" << std::hex << stray << ")";
+    haltNow(why.str());
+    return;
   }
   if (streaming_) {
     const double gap = std::chrono::duration<double>(now - last_stream_).count();
@@ -747,41 +803,68 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
   }, message);
 }
 
+std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
+  // Sample at the cycle period, or coarser for very long trajectories (at most 20,000 samples: the check must
+  // stay short however long the goal is); the cubic pieces are smooth between waypoints.
+  const double dt = std::max(1.0 / options_.cycle_rate, t.duration() / 20000.0);
+  MotorVector prev = transmission_->toMotors(t.sample(0.0));
+  for (double s = dt; s <= t.duration() + 0.5 * dt; s += dt) {
+    const MotorVector m = transmission_->toMotors(t.sample(s));
+    for (int i = 0; i < kMotors; ++i) {
+      const double speed = std::fabs(m[i] - prev[i]) / dt;
+      if (speed > 0.9 * options_.max_motor_speed) {
+        std::ostringstream o;
+        o << "too fast: motor " << options_.motorId(i) << " (" << motorName(i) << ") would need "
+          << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
+          << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
+        return o.str();
+      }
+    }
+    prev = m;
+  }
+  return "";
+}
+
+std::string DriverCore::motionRefusal() const {
+  if (state_ != DriverState::kEnabled)
+    return std::string("refused: the driver is ") + toString(state_) + (fault_.empty() ? "" : " (" + fault_ + ")");
+  if (brake_command_ != 0 || brake_holding_ != 0) {
+    std::ostringstream o;
+    o << "refused: brakes engaged (holding mask 0x" << std::hex << brake_holding_ << ")";
+    return o.str();
+  }
+  return "";
+}
+
 uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, const std::vector<RawPoint>& points,
                                      const Tolerances& tolerances, TrajectoryStatus* status) {
-  uint64_t id = 0;
+  // Validation and the speed check run here, in the caller's thread, from the arm's latest position: the control
+  // thread only installs a checked trajectory.
+  const Snapshot snap = snapshot();
+  Trajectory t;
+  TrajectoryError err;
   std::string message;
-  TrajectoryOutcome refusal = TrajectoryOutcome::kInvalidGoal;
-  runOnThread([&](std::string* msg) {
-    if (state_ != DriverState::kEnabled) {
-      *msg = std::string("refused: the driver is ") + toString(state_) + (fault_.empty() ? "" : " (" + fault_ + ")");
-      return false;
-    }
-    Trajectory t;
-    TrajectoryError err;
-    if (!t.build(model_, names, points, joints_, &err, msg)) {
-      refusal = err == TrajectoryError::kInvalidJoints ? TrajectoryOutcome::kInvalidJoints
-                                                       : TrajectoryOutcome::kInvalidGoal;
-      return false;
-    }
-    // The motors must be able to follow: check the motor speed the trajectory needs, cycle by cycle.
-    const double dt = 1.0 / options_.cycle_rate;
-    MotorVector prev = transmission_->toMotors(t.sample(0.0));
-    for (double s = dt; s <= t.duration() + 0.5 * dt; s += dt) {
-      const MotorVector m = transmission_->toMotors(t.sample(s));
-      for (int i = 0; i < kMotors; ++i) {
-        const double speed = std::fabs(m[i] - prev[i]) / dt;
-        if (speed > 0.9 * options_.max_motor_speed) {
-          std::ostringstream o;
-          o << "too fast: motor " << options_.motorId(i) << " (" << motorName(i) << ") would need "
-            << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
-            << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
-          *msg = o.str();
-          return false;
-        }
-      }
-      prev = m;
-    }
+  if (!t.build(model_, names, points, snap.joints, &err, &message)) {
+    status->outcome = err == TrajectoryError::kInvalidJoints ? TrajectoryOutcome::kInvalidJoints
+                                                             : TrajectoryOutcome::kInvalidGoal;
+    status->message = message;
+    return 0;
+  }
+  if (t.duration() > kMaxTrajectoryDuration) {
+    status->outcome = TrajectoryOutcome::kInvalidGoal;
+    status->message = "refused: longer than " + std::to_string(int(kMaxTrajectoryDuration)) + " s";
+    return 0;
+  }
+  message = checkMotorSpeeds(t);
+  if (!message.empty()) {
+    status->outcome = TrajectoryOutcome::kInvalidGoal;
+    status->message = message;
+    return 0;
+  }
+  uint64_t id = 0;
+  runOnThread([&, t](std::string* msg) {
+    *msg = motionRefusal();
+    if (!msg->empty()) return false;
     streaming_ = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -807,7 +890,7 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
     return true;
   }, &message);
   if (id == 0) {
-    status->outcome = refusal;
+    status->outcome = TrajectoryOutcome::kInvalidGoal;
     status->message = message;
     return 0;
   }
@@ -842,20 +925,30 @@ void DriverCore::cancelTrajectory(uint64_t id) {
 bool DriverCore::streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions,
                                std::string* message) {
   return runOnThread([this, names, positions](std::string* msg) {
-    if (state_ != DriverState::kEnabled) {
-      *msg = std::string("refused: the driver is ") + toString(state_);
-      return false;
-    }
+    *msg = motionRefusal();
+    if (!msg->empty()) return false;
     if (trajectory_running_) {
       *msg = "refused: a trajectory is running";
       return false;
     }
     RawPoint p;
-    p.time_from_start = 0.0;
+    p.time_from_start = options_.command_timeout;  // validation only: a stream point is a target, not a path
     p.positions = positions;
     Trajectory t;
     TrajectoryError err;
-    if (!t.build(model_, names, {p}, streaming_ ? stream_target_ : joints_, &err, msg)) return false;
+    const DofVector from = streaming_ ? stream_target_ : joints_;
+    if (!t.build(model_, names, {p}, from, &err, msg)) return false;
+    // A stream is a sequence of small steps: one that the motors could not make within the watchdog period is
+    // refused rather than run at each motor's own speed cap (which would move the coupled cables out of step).
+    const MotorVector step = transmission_->toMotors(t.goal()) - transmission_->toMotors(from);
+    const double needed = step.cwiseAbs().maxCoeff() / options_.command_timeout;
+    if (needed > options_.max_motor_speed) {
+      std::ostringstream o;
+      o << "refused: step too large (motors would need " << needed * 180.0 / 3.14159265358979323846
+        << " deg/s to follow it within " << options_.command_timeout << " s)";
+      *msg = o.str();
+      return false;
+    }
     stream_target_ = t.goal();
     streaming_ = true;
     last_stream_ = Clock::now();
@@ -872,7 +965,10 @@ void DriverCore::loadHome() {
   try {
     const YAML::Node n = YAML::LoadFile(options_.home_file)["motor_zero_angles"];
     if (!n || !n.IsSequence() || n.size() != kMotors) return;
-    for (int i = 0; i < kMotors; ++i) zero_[i] = n[i].as<double>();
+    MotorVector z;
+    for (int i = 0; i < kMotors; ++i) z[i] = n[i].as<double>();
+    if (!z.allFinite()) return;  // a corrupt file: not homed
+    zero_ = z;
     homed_ = true;
   } catch (const YAML::Exception&) {
     homed_ = false;

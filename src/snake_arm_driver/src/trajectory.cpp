@@ -6,6 +6,10 @@
 
 namespace snake_arm_driver {
 
+namespace {
+constexpr double kStartTolerance = 1e-3;  ///< rad (m for the feed): a t = 0 point this close is the start
+}  // namespace
+
 const std::vector<std::string>& dofNames() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n{"feed_joint"};
@@ -80,6 +84,10 @@ bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vecto
           return refuse(TrajectoryError::kInvalidGoal, where.str() + ": velocity of " + names[k] + " is not finite");
         v[c] = pt.velocities[k];
       }
+    }
+    if (p == 0 && pt.time_from_start == 0.0 && (q - start).cwiseAbs().maxCoeff() > kStartTolerance) {
+      return refuse(TrajectoryError::kInvalidGoal,
+                    "point 0 at time 0 must be the current position (a step would have no time to happen)");
     }
     if (p == 0 && pt.time_from_start > 0.0) {
       times_.push_back(0.0);

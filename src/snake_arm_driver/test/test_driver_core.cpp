@@ -178,6 +178,31 @@ TEST_F(DriverCoreTest, CompletesWithFivePercentFrameLoss) {
               static_cast<unsigned long long>(core_->snapshot().replies_missed));
 }
 
+TEST_F(DriverCoreTest, RefusesMotionWithBrakesEngagedAndLargeStreamSteps) {
+  enable();
+  std::string msg;
+  EXPECT_FALSE(core_->streamCommand({"snake_joint_1"}, {10.0 * kDeg}, &msg));
+  EXPECT_NE(msg.find("step too large"), std::string::npos) << msg;
+  ASSERT_TRUE(core_->setBrakes(true, {}, &msg)) << msg;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::vector<RawPoint> pts(1);
+  pts[0].time_from_start = 3.0;
+  pts[0].positions = {0.5 * kDeg};
+  TrajectoryStatus st;
+  EXPECT_EQ(core_->startTrajectory({"snake_joint_1"}, pts, Tolerances(), &st), 0u);
+  EXPECT_NE(st.message.find("brakes engaged"), std::string::npos) << st.message;
+  ASSERT_TRUE(core_->setBrakes(false, {}, &msg)) << msg;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_NE(core_->startTrajectory({"snake_joint_1"}, pts, Tolerances(), &st), 0u) << st.message;
+}
+
+TEST_F(DriverCoreTest, BrakeSupplyFaultIsAFault) {
+  enable();
+  rig_->emulator().setBrakeSupplyFault(true);
+  ASSERT_TRUE(waitFor(DriverState::kFault, 1.0));
+  EXPECT_NE(core_->snapshot().fault.find("brake"), std::string::npos) << core_->snapshot().fault;
+}
+
 TEST_F(DriverCoreTest, RefusesATrajectoryTooFastForTheMotors) {
   enable();
   std::vector<RawPoint> pts(1);
@@ -294,10 +319,24 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   EXPECT_NEAR(core_->snapshot().joints[14], 0.0, 0.01 * kDeg);
   core_->stop();
   core_.reset();
-  startCore();  // a new driver reads the stored zero: the arm is at 0 in its joint space
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  EXPECT_TRUE(core_->snapshot().homed);
-  EXPECT_NEAR(core_->snapshot().joints[14], 0.0, 0.02 * kDeg);
+  startCore();  // a new driver reads the stored zero: the bent arm is at 0 in its joint space
+  // Wait until every motor's multi-turn angle has been read (one motor every 5th cycle).
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  bool known = false;
+  while (!known && Clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    known = true;
+    for (const auto& m : core_->snapshot().motors) known = known && m.angle_known;
+  }
+  ASSERT_TRUE(known);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const Snapshot s = core_->snapshot();
+  EXPECT_TRUE(s.homed);
+  EXPECT_NEAR(s.joints[14], 0.0, 0.02 * kDeg);
+  // ... while the motors are really away from their power-up angles (the bend of snake_joint_14 winds cables).
+  double moved = 0.0;
+  for (const auto& m : s.motors) moved = std::max(moved, std::fabs(m.angle));
+  EXPECT_GT(moved, 0.05);  // rad of motor shaft; the zero tolerance above is 0.02 deg of joint
   std::remove(path);
 }
 

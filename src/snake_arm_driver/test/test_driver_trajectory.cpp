@@ -87,6 +87,15 @@ TEST_F(TrajectoryTest, RefusesWhatTheArmCannotDo) {
   EXPECT_FALSE(t.build(model_, {"snake_joint_1"}, back, DofVector::Zero(), &error_, &message_));
   EXPECT_NE(message_.find("increase"), std::string::npos);
 
+  // A first point at t = 0 away from the current position would be a step.
+  pts[0].time_from_start = 0.0;
+  pts[0].positions = {0.2};
+  EXPECT_FALSE(t.build(model_, {"snake_joint_3"}, pts, DofVector::Zero(), &error_, &message_));
+  EXPECT_NE(message_.find("current position"), std::string::npos) << message_;
+  pts[0].positions = {0.0};
+  EXPECT_TRUE(t.build(model_, {"snake_joint_3"}, pts, DofVector::Zero(), &error_, &message_)) << message_;
+  pts[0].time_from_start = 1.0;
+
   pts[0].positions = {std::nan("")};
   EXPECT_FALSE(t.build(model_, {"snake_joint_1"}, pts, DofVector::Zero(), &error_, &message_));
   pts[0].positions = {0.1, 0.2};

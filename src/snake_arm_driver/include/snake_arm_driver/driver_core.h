@@ -179,6 +179,9 @@ class DriverCore {
   using Clock = std::chrono::steady_clock;
 
   bool startEnabling(std::string* message);
+  std::string checkMotorSpeeds(const Trajectory& t) const;
+  std::string motionRefusal() const;
+  static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
   void run();
   void cycle();
   bool exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
@@ -215,7 +218,10 @@ class DriverCore {
   enum class OneShot { kNone, kRun, kStop, kOff } oneshot_ = OneShot::kNone;
   uint32_t brake_holding_ = snake_can::brake::kAllBrakes;
   uint32_t brake_command_ = snake_can::brake::kAllBrakes;
-  bool brake_command_pending_ = false;
+  int brake_missed_cycles_ = 0;
+  Clock::time_point brake_command_since_{};  ///< when brake_command_ last changed
+  static constexpr double kBrakeSettleTime = 0.5;  ///< s, longer than any engage or release
+  bool brake_supply_fault_ = false;
   uint8_t brake_sequence_ = 0;
   int status1_next_ = 0;
   int angle_next_ = 0;
