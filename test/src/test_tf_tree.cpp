@@ -1,6 +1,8 @@
 // rostest: description.launch publishes every interface frame, and the tf tree agrees with the D-H table of
 // config/arm.yaml for the joint values the launch file was given (~joints, the same map joint_state_publisher got).
+#include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
+#include <ros/master.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_listener.h>
 #include <yaml-cpp/yaml.h>
@@ -113,6 +115,36 @@ TEST_F(TfTree, ProbeAndCameraConventions) {
   // The camera looks forward along the tool, tilted down by less than 45 degrees.
   const Eigen::Vector3d view = lookup("tool0", "camera_depth_optical_frame").linear().col(2);
   EXPECT_GT(view.x(), std::cos(M_PI / 4));
+}
+
+// Ground truth lives under sim/ and only simulator nodes may read it (ARCHITECTURE.md): checked against the
+// master's list of subscribers when the launch file names its simulator nodes (~sim_nodes).
+TEST(GroundTruth, NoProductNodeSubscribesToSim) {
+  std::vector<std::string> sim_nodes;
+  if (!ros::param::get("~sim_nodes", sim_nodes)) GTEST_SKIP() << "no ~sim_nodes given: not a simulation launch";
+  sim_nodes.push_back(ros::this_node::getName());
+  // This test reads ground truth itself (it is allowed to), so the check below sees at least one subscription.
+  ros::NodeHandle nh;
+  ros::Subscriber own = nh.subscribe<geometry_msgs::PoseStamped>(
+      "/sim/camera_true_pose", 1, boost::function<void(const geometry_msgs::PoseStamped::ConstPtr&)>([](const auto&) {}));
+  XmlRpc::XmlRpcValue request(std::string("test_tf_tree")), response, payload;
+  ros::WallDuration(3.0).sleep();  // let every node subscribe
+  ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));
+  // payload = [publishers, subscribers, services]; each entry [topic, [node, ...]]
+  int checked = 0;
+  XmlRpc::XmlRpcValue& subscribers = payload[1];
+  for (int i = 0; i < subscribers.size(); ++i) {
+    const std::string topic = subscribers[i][0];
+    if (topic.rfind("/sim/", 0) != 0) continue;
+    for (int k = 0; k < subscribers[i][1].size(); ++k) {
+      const std::string node = subscribers[i][1][k];
+      ++checked;
+      EXPECT_NE(std::find(sim_nodes.begin(), sim_nodes.end(), node), sim_nodes.end())
+          << node << " subscribes to ground truth " << topic;
+    }
+  }
+  std::printf("[ figures  ] %d subscriptions to sim/ topics checked\n", checked);
+  EXPECT_GE(checked, 1) << "the master lists no subscriber of sim/ at all, not even this test";
 }
 
 }  // namespace
