@@ -9,13 +9,18 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_can)
+find_package(catkin REQUIRED COMPONENTS snake_can snake_kinematics)
 find_package(yaml-cpp REQUIRED)
+# The ROS nodes' dependencies are found one by one so that the ROS-free libraries never link roscpp.
+find_package(roscpp REQUIRED)
+find_package(sensor_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+find_package(tf2_ros REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES snake_sim_can
-  CATKIN_DEPENDS snake_can
+  LIBRARIES snake_sim_can snake_sim_plant
+  CATKIN_DEPENDS snake_can snake_kinematics
   DEPENDS YAML_CPP
 )
 
@@ -40,7 +45,25 @@ foreach(program sim_can_bus sim_motors bench_can)
 endforeach()
 target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
 
-install(TARGETS snake_sim_can
+# ---- Arm plant: the ROS-free library (true arm from the true motor angles) and the node hosting it ----
+file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
+add_library(snake_sim_plant ${SNAKE_SIM_PLANT_SOURCES})
+target_include_directories(snake_sim_plant PUBLIC include ${catkin_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(snake_sim_plant PUBLIC ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+target_compile_options(snake_sim_plant PRIVATE -Wall -Wextra)
+
+add_executable(sim_arm_plant nodes/sim_arm_plant.cpp)
+target_include_directories(sim_arm_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
+  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
+target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
+target_compile_options(sim_arm_plant PRIVATE -Wall -Wextra)
+target_compile_definitions(sim_arm_plant PRIVATE
+  SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
+  SNAKE_SIM_ARM_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_arm_plant.yaml"
+  SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
+install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS snake_sim_can snake_sim_plant
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -61,4 +84,27 @@ if(CATKIN_ENABLE_TESTING)
       add_dependencies(${test_name} sim_can_bus sim_motors)  # test_sim_programs runs them
     endif()
   endforeach()
+  # Every test/plant/test_plant_*.cpp is one gtest target of the same name.
+  file(GLOB SNAKE_SIM_PLANT_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/plant/test_plant_*.cpp")
+  list(FILTER SNAKE_SIM_PLANT_TESTS EXCLUDE REGEX "test_plant_node\\.cpp$")  # the rostest below
+  foreach(test_source ${SNAKE_SIM_PLANT_TESTS})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    catkin_add_gtest(${test_name} ${test_source} TIMEOUT 120)
+    if(TARGET ${test_name})
+      target_link_libraries(${test_name} snake_sim_plant ${GTEST_MAIN_LIBRARIES})
+      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+      target_compile_definitions(${test_name} PRIVATE
+        SNAKE_SIM_ARM_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_arm_plant.yaml"
+        SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
+    endif()
+  endforeach()
+  # rostest: sim_arm_plant publishes the true arm under sim/ and follows the in-process motors on the bus.
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_plant_node test/plant/sim_arm_plant.test test/plant/test_plant_node.cpp)
+  if(TARGET test_plant_node)
+    target_include_directories(test_plant_node PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
+      ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
+    target_link_libraries(test_plant_node snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${GTEST_LIBRARIES})
+    add_dependencies(test_plant_node sim_arm_plant sim_can_bus)
+  endif()
 endif()

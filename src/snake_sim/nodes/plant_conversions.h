@@ -1,0 +1,41 @@
+/**
+ * @file plant_conversions.h
+ * @brief Conversions between the plant's Eigen types and ROS messages (the only place sim_arm_plant does them).
+ */
+#pragma once
+
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+
+#include <Eigen/Geometry>
+
+namespace snake_sim {
+namespace plant {
+
+/** @brief Eigen isometry -> geometry_msgs/Pose. */
+inline geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& p) {
+  geometry_msgs::Pose m;
+  m.position.x = p.translation().x();
+  m.position.y = p.translation().y();
+  m.position.z = p.translation().z();
+  const Eigen::Quaterniond q(p.linear());
+  m.orientation.x = q.x();
+  m.orientation.y = q.y();
+  m.orientation.z = q.z();
+  m.orientation.w = q.w();
+  return m;
+}
+
+/** @brief Eigen isometry -> geometry_msgs/Transform. */
+inline geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& p) {
+  const geometry_msgs::Pose pose = toPoseMsg(p);
+  geometry_msgs::Transform t;
+  t.translation.x = pose.position.x;
+  t.translation.y = pose.position.y;
+  t.translation.z = pose.position.z;
+  t.rotation = pose.orientation;
+  return t;
+}
+
+}  // namespace plant
+}  // namespace snake_sim

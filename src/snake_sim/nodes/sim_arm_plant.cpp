@@ -1,0 +1,160 @@
+// sim_arm_plant: the RMD-L motor emulators (in process, replacing the sim_motors program) and the arm plant that
+// turns their TRUE shaft angles into the true arm.  Ground truth goes only to sim/ topics and sim/ tf frames.
+#include <snake_can/can_error.h>
+#include <snake_kinematics/arm_model.h>
+#include <snake_sim/can/emulator_options.h>
+#include <snake_sim/can/motor_emulator.h>
+#include <snake_sim/plant/arm_plant.h>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "plant_conversions.h"
+
+namespace {
+
+namespace sk = snake_kinematics;
+namespace sp = snake_sim::plant;
+
+geometry_msgs::TransformStamped stamped(const sk::Pose& pose, const std::string& parent, const std::string& child,
+                                        const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform = sp::toTransformMsg(pose);
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_arm_plant");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  const std::string arm_config = pnh.param<std::string>("arm_config", SNAKE_ARM_YAML);
+  const std::string plant_config = pnh.param<std::string>("plant_config", SNAKE_SIM_ARM_PLANT_YAML);
+  const std::string motors_config = pnh.param<std::string>("motors_config", SNAKE_SIM_MOTORS_YAML);
+  const std::string bus_uri = pnh.param<std::string>("bus_uri", "");
+  const double frame_loss = pnh.param("frame_loss", -1.0);
+  const std::string prefix = pnh.param<std::string>("frame_prefix", "sim/");
+  const std::string mount_frame = pnh.param<std::string>("mount_frame", "arm_mount");
+
+  sk::ArmModel model;
+  sp::PlantOptions plant_options;
+  snake_sim::can::EmulatorOptions motor_options;
+  try {
+    model = sk::loadArmModel(arm_config);
+    plant_options = sp::loadPlantOptions(plant_config);
+    motor_options = snake_sim::can::loadEmulatorOptions(motors_config);
+    if (!bus_uri.empty()) motor_options.bus_uri = bus_uri;
+    if (frame_loss >= 0.0) motor_options.faults.frame_loss_rate = frame_loss;
+    motor_options.validate();
+    for (int id = 1; id <= sp::kNumMotors; ++id) {
+      if (std::find(motor_options.motor_ids.begin(), motor_options.motor_ids.end(), id) ==
+          motor_options.motor_ids.end())
+        throw std::invalid_argument(motors_config + ": sim_motors.motor_ids must include motor " + std::to_string(id) +
+                                    " (the plant reads ids 1..25)");
+    }
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_arm_plant: %s", e.what());
+    return 1;
+  }
+
+  // The bus server may start after us: join it once it exists.
+  std::unique_ptr<snake_sim::can::MotorEmulator> motors;
+  while (ros::ok() && !motors) {
+    try {
+      motors = std::make_unique<snake_sim::can::MotorEmulator>(motor_options);
+    } catch (const snake_can::CanError& e) {
+      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: waiting for the bus %s: %s", motor_options.bus_uri.c_str(), e.what());
+      ros::WallDuration(0.2).sleep();
+    } catch (const std::exception& e) {
+      ROS_FATAL("sim_arm_plant: %s", e.what());
+      return 1;
+    }
+  }
+  if (!motors) return 0;
+  motors->start();
+  ROS_INFO("sim_arm_plant: %zu motors%s on %s; plant at %.0f Hz, truth under %s", motor_options.motor_ids.size(),
+           motor_options.brake_controller ? " + brakes" : "", motor_options.bus_uri.c_str(), plant_options.rate,
+           prefix.c_str());
+
+  sp::ArmPlant plant(model, plant_options);
+  ros::Publisher joints_pub = nh.advertise<sensor_msgs::JointState>("sim/joint_states", 10);
+  ros::Publisher tool_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/tool_pose", 10);
+  ros::Publisher probe_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/probe_pose", 10);
+  tf2_ros::TransformBroadcaster tf;
+
+  sensor_msgs::JointState js;
+  js.name.push_back(model.feed.joint);
+  for (const sk::DhRow& row : model.dh) js.name.push_back(row.joint);
+  js.position.resize(sk::kNumDof);
+  js.velocity.resize(sk::kNumDof);
+  std::vector<std::string> link_frames;
+  for (int i = 0; i <= sk::kNumJoints; ++i) link_frames.push_back(prefix + "snake_link_" + std::to_string(i));
+
+  ros::WallTime last = ros::WallTime::now();
+  ros::WallRate rate(plant_options.rate);
+  while (ros::ok()) {
+    const std::string failure = motors->failure();
+    if (!failure.empty()) {
+      ROS_FATAL("sim_arm_plant: the motor emulators stopped: %s", failure.c_str());
+      motors->stop();
+      return 1;
+    }
+    sp::MotorVector angles;
+    for (int id = 1; id <= sp::kNumMotors; ++id) angles[id - 1] = motors->motor(id).true_angle;
+    const ros::WallTime now = ros::WallTime::now();
+    const double dt = (now - last).toSec();
+    last = now;
+    const sp::PlantState* st = nullptr;
+    try {
+      st = &plant.update(angles, dt);
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(2.0, "sim_arm_plant: %s", e.what());
+      rate.sleep();
+      continue;
+    }
+    if (!st->cable_converged)
+      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)",
+                        st->cable_residual);
+
+    const ros::Time stamp = ros::Time::now();
+    js.header.stamp = stamp;
+    for (int i = 0; i < sk::kNumDof; ++i) {
+      js.position[i] = st->dof[i];
+      js.velocity[i] = st->dof_velocity[i];
+    }
+    joints_pub.publish(js);
+    geometry_msgs::PoseStamped pose;
+    pose.header.stamp = stamp;
+    pose.header.frame_id = mount_frame;
+    pose.pose = sp::toPoseMsg(st->tool0);
+    tool_pub.publish(pose);
+    pose.pose = sp::toPoseMsg(st->probe);
+    probe_pub.publish(pose);
+
+    std::vector<geometry_msgs::TransformStamped> transforms;
+    for (int i = 0; i <= sk::kNumJoints; ++i)
+      transforms.push_back(stamped(st->frames[i], mount_frame, link_frames[i], stamp));
+    transforms.push_back(stamped(st->tool0, mount_frame, prefix + model.tip_frame, stamp));
+    transforms.push_back(stamped(st->probe, mount_frame, prefix + "probe", stamp));
+    transforms.push_back(stamped(st->camera_link, mount_frame, prefix + "camera_link", stamp));
+    transforms.push_back(stamped(st->camera_optical, mount_frame, prefix + "camera_depth_optical_frame", stamp));
+    tf.sendTransform(transforms);
+
+    ros::spinOnce();
+    rate.sleep();
+  }
+  motors->stop();
+  return 0;
+}
