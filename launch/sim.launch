@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
 <!-- The embedded default: the whole robot simulated behind the interfaces the hardware uses.
-     sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_motors (24 cable motors, feed motor, brakes speaking
-     RMD-L V1.61) + the real snake_arm_driver on that bus + robot_state_publisher + the world (scene, ray-cast depth
-     camera, collision monitor).  The mobile base is not simulated yet: odom -> base_link is a static identity. -->
+     sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_arm_plant (24 cable motors, feed motor, brakes speaking
+     RMD-L V1.61, and the arm plant with its error sources) + the real snake_arm_driver on that bus +
+     robot_state_publisher + the world (scene, ray-cast depth camera, collision monitor).  The mobile base is not simulated yet: odom -> base_link is a static identity. -->
 <launch>
   <arg name="headless" default="true" doc="No windows at all (CI, the industrial PC over ssh). Overrides rviz."/>
   <arg name="rviz" default="false" doc="Open rviz with config/snake.rviz (ignored when headless is true)."/>
@@ -18,9 +18,17 @@
 
   <node name="sim_can_bus" pkg="snake_sim" type="sim_can_bus" output="log" required="true"
         args="--socket $(arg bus_socket) --realtime-priority 20"/>
-  <!-- The emulators join the bus once it exists (respawned until then). -->
-  <node name="sim_motors" pkg="snake_sim" type="sim_motors" output="log" respawn="true" respawn_delay="0.5"
-        args="--config $(dirname)/../config/sim_motors.yaml --bus sim://$(arg bus_socket) --frame-loss $(arg frame_loss) --realtime-priority 20"/>
+  <!-- The 25 motor emulators and the brakes (in-process) plus the arm plant: true joint angles from the true motor
+       angles through the cable model with the error sources of a real cable arm (zero offsets, link lengths,
+       cable stretch under gravity and payload, backlash).  Ground truth only under sim/.  It joins the bus once
+       the bus exists (respawned until then). -->
+  <node name="sim_arm_plant" pkg="snake_sim" type="sim_arm_plant" output="log" respawn="true" respawn_delay="0.5">
+    <param name="bus_uri" value="sim://$(arg bus_socket)"/>
+    <param name="motors_config" value="$(dirname)/../config/sim_motors.yaml"/>
+    <param name="plant_config" value="$(dirname)/../config/sim_arm_plant.yaml"/>
+    <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
+    <param name="frame_loss" value="$(arg frame_loss)"/>
+  </node>
 
   <node name="snake_arm_driver" pkg="snake_arm_driver" type="snake_arm_driver_node" output="log">
     <param name="driver_config" value="$(dirname)/../config/arm_driver.yaml"/>
@@ -36,7 +44,11 @@
 
   <node name="odom_to_base_link" pkg="tf2_ros" type="static_transform_publisher" args="0 0 0 0 0 0 odom base_link"/>
 
+  <!-- The world sees the TRUE arm: the camera renders from the plant's camera pose (plus its hand-eye error), the
+       collision monitor checks the true joint angles. -->
   <include if="$(arg world)" file="$(dirname)/world.launch">
     <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
+    <arg name="camera_frame" value="sim/camera_depth_optical_frame"/>
+    <remap from="joint_states" to="sim/joint_states"/>
   </include>
 </launch>

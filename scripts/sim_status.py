@@ -80,6 +80,15 @@ def main():
     for parent, child in (("snake_link_0", "tool0"), ("base_link", "probe"), ("base_link", "camera_depth_optical_frame")):
         t = buf.lookup_transform(parent, child, rospy.Time(0)).transform.translation
         print("== %s in %s: [%.4f, %.4f, %.4f] m" % (child, parent, t.x, t.y, t.z))
+    # Simulator ground truth (a report of this tool only; product nodes never read sim/): how far the driver's
+    # open-loop estimate of the tool is from the true one of the arm plant.
+    try:
+        est = buf.lookup_transform("arm_mount", "tool0", rospy.Time(0)).transform.translation
+        true = buf.lookup_transform("arm_mount", "sim/tool0", rospy.Time(0), rospy.Duration(2.0)).transform.translation
+        err = ((est.x - true.x) ** 2 + (est.y - true.y) ** 2 + (est.z - true.z) ** 2) ** 0.5
+        print("== open-loop tool0 error (estimate vs simulated truth): %.1f mm" % (1e3 * err))
+    except tf2_ros.TransformException:
+        print("== no simulated ground truth (sim/tool0) on tf")
     if rate <= 0.0:
         print("status: joint_states is not being published")
         return 1
