@@ -13,6 +13,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED fftw3 fftw3f)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PNG REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -44,7 +45,16 @@ target_compile_options(bench_tfm PRIVATE ${SNAKE_UT_OPT_FLAGS})
 target_link_libraries(bench_tfm snake_ut_core)
 set_target_properties(bench_tfm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(TARGETS snake_ut_core bench_tfm
+# tfm_image: MFMC frames -> TFM image as HDF5 (dataset tfm) and PNG (dB, axes in mm).
+add_executable(tfm_image tools/tfm_image.cpp)
+target_include_directories(tfm_image PRIVATE src ${HDF5_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
+target_compile_definitions(tfm_image PRIVATE ${HDF5_DEFINITIONS} ${PNG_DEFINITIONS})
+target_compile_options(tfm_image PRIVATE ${SNAKE_UT_OPT_FLAGS} -Wall -Wextra)
+target_link_libraries(tfm_image snake_ut_core ${HDF5_C_LIBRARIES} ${PNG_LIBRARIES})
+set_target_properties(tfm_image PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS snake_ut_core bench_tfm tfm_image
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -63,4 +73,15 @@ if(CATKIN_ENABLE_TESTING)
                                                SNAKE_UT_MFMC_EXAMPLE="${SNAKE_UT_MFMC_EXAMPLE}")
     endif()
   endforeach()
+  catkin_add_gtest(test_tfm_image test/test_tfm_image.cpp)
+  if(TARGET test_tfm_image)
+    add_dependencies(test_tfm_image tfm_image)
+    target_include_directories(test_tfm_image PRIVATE ${HDF5_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
+    target_link_libraries(test_tfm_image snake_ut_core ${HDF5_C_LIBRARIES} ${PNG_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+    target_compile_options(test_tfm_image PRIVATE -O2)
+    target_compile_definitions(test_tfm_image PRIVATE ${HDF5_DEFINITIONS}
+                               SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
+                               SNAKE_UT_MFMC_EXAMPLE="${SNAKE_UT_MFMC_EXAMPLE}"
+                               TFM_IMAGE_EXE="$<TARGET_FILE:tfm_image>")
+  endif()
 endif()

@@ -15,5 +15,6 @@
   <build_depend>fftw3</build_depend>
   <exec_depend>fftw3</exec_depend>
   <depend>hdf5</depend>
+  <depend>libpng-dev</depend>
   <test_depend>gtest</test_depend>
 </package>

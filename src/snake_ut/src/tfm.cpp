@@ -97,17 +97,17 @@ TfmConfig loadTfmConfigFiles(const std::string& tfm_path, const std::string& pro
   if (root["couplant"]) c.setup.couplant = loadCouplant(root["couplant"], "couplant");
   if (root["front_surface"]) c.setup.surface = loadFrontSurface(root["front_surface"], "front_surface");
   if (root["specimen"]) c.setup.specimen = loadSpecimen(root["specimen"], "specimen");
-  std::string mode = "longitudinal";
-  detail::read(root, "", "wave_mode", &mode);
-  if (mode == "longitudinal") {
-    c.setup.mode = WaveMode::kLongitudinal;
-  } else if (mode == "shear") {
-    c.setup.mode = WaveMode::kShear;
-  } else {
-    throw ConfigError("wave_mode", "must be longitudinal or shear, not '" + mode + "'");
-  }
+  c.setup.mode = loadWaveMode(root);
   c.setup.validate();
   return c;
+}
+
+WaveMode loadWaveMode(const YAML::Node& root) {
+  std::string mode = "longitudinal";
+  detail::read(root, "", "wave_mode", &mode);
+  if (mode == "longitudinal") return WaveMode::kLongitudinal;
+  if (mode == "shear") return WaveMode::kShear;
+  throw ConfigError("wave_mode", "must be longitudinal or shear, not '" + mode + "'");
 }
 
 // ---------------------------------------------------------------------------------------------------------

@@ -77,6 +77,8 @@ struct TfmConfig {
 TfmOptions loadTfmOptions(const YAML::Node& node, const std::string& prefix = "tfm");
 /** @brief Loads an ImagingGrid from a YAML map. @param node map @param prefix key prefix for errors */
 ImagingGrid loadImagingGrid(const YAML::Node& node, const std::string& prefix = "tfm.grid");
+/** @brief The top-level `wave_mode` key (longitudinal when absent; ConfigError otherwise). @param root file's map */
+WaveMode loadWaveMode(const YAML::Node& root);
 /**
  * @brief Loads config/tfm.yaml style files and a probe file into one validated TfmConfig.
  * @param tfm_path file with `tfm:`, `couplant:`, `front_surface:`, `specimen:` @param probe_path probe file

@@ -1,0 +1,288 @@
+// tfm_image command-line program: synthetic SDH MFMC (peak, attributes, PNG), the Bristol example file, bad inputs.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "snake_ut/forward_model.h"
+#include "snake_ut/image_analysis.h"
+#include "snake_ut/mfmc.h"
+#include "test_helpers.h"
+
+namespace snake_ut {
+namespace {
+
+std::string tempPath(const std::string& name) {
+  return (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir()) + name;
+}
+
+struct RunResult {
+  int code = -1;
+  std::string output;  // stdout + stderr
+};
+
+// Runs tfm_image with the arguments; returns its exit code and output.
+RunResult runTool(const std::string& args) {
+  const std::string log = tempPath("tfm_image_test.log");
+  const std::string cmd = std::string(TFM_IMAGE_EXE) + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  r.output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::remove(log.c_str());
+  return r;
+}
+
+struct H5Image {
+  int nx = 0, nz = 0;
+  std::vector<float> data;
+  double x0 = 0, z0 = 0, dx = 0, dz = 0, velocity = 0;
+  int frame = -1;
+};
+
+double readAttr(hid_t ds, const char* name) {
+  double v = std::nan("");
+  const hid_t a = H5Aopen(ds, name, H5P_DEFAULT);
+  if (a >= 0) {
+    H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+    H5Aclose(a);
+  }
+  return v;
+}
+
+bool readImage(const std::string& path, const char* dataset, H5Image* out) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return false;
+  const hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT);
+  bool ok = ds >= 0;
+  if (ok) {
+    const hid_t space = H5Dget_space(ds);
+    hsize_t dims[2] = {0, 0};
+    ok = H5Sget_simple_extent_ndims(space) == 2 && H5Sget_simple_extent_dims(space, dims, nullptr) == 2;
+    H5Sclose(space);
+    const hid_t type = H5Dget_type(ds);
+    ok = ok && H5Tget_class(type) == H5T_FLOAT && H5Tget_size(type) == 4;
+    H5Tclose(type);
+    if (ok) {
+      out->nz = static_cast<int>(dims[0]);
+      out->nx = static_cast<int>(dims[1]);
+      out->data.resize(dims[0] * dims[1]);
+      ok = H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data.data()) >= 0;
+      out->x0 = readAttr(ds, "x0");
+      out->z0 = readAttr(ds, "z0");
+      out->dx = readAttr(ds, "dx");
+      out->dz = readAttr(ds, "dz");
+      out->velocity = readAttr(ds, "velocity");
+      out->frame = static_cast<int>(readAttr(ds, "frame"));
+    }
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  return ok;
+}
+
+// Width and height from the PNG header (0, 0 when the file is not a PNG).
+std::array<int, 2> pngSize(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[24] = {0};
+  in.read(reinterpret_cast<char*>(h), 24);
+  if (!in || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
+  auto be = [&](int o) { return (h[o] << 24) | (h[o + 1] << 16) | (h[o + 2] << 8) | h[o + 3]; };
+  return {be(16), be(20)};
+}
+
+// Contact setup on steel, grid 10 x 10 mm around the hole (0.1 mm pixels).
+const char kSetupYaml[] =
+    "tfm:\n"
+    "  grid: {x_min: -0.005, x_max: 0.005, z_min: 0.010, z_max: 0.020, nx: 101, nz: 101}\n"
+    "  matrix: half\n"
+    "  band_pass: {enabled: true, low: 1.5e6, high: 8.5e6, taper: 1.0e6}\n"
+    "wave_mode: longitudinal\n"
+    "couplant: {type: contact}\n"
+    "specimen: {c_l: 5900.0, c_s: 3230.0, thickness: 0.040}\n";
+
+class TfmImageTool : public testing::Test {
+ protected:
+  void SetUp() override {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    yaml_ = tempPath("tfm_image_setup.yaml");
+    std::ofstream(yaml_) << kSetupYaml;
+    mfmc_ = tempPath("tfm_image_sdh.mfmc");
+    setup_ = test::contactSteel();
+    setup_.probe.elements = 32;
+    ForwardModelOptions fm;
+    fm.samples = 1024;
+    fm.noise_rms = 1e-3;
+    const FmcSimulator sim(setup_, fm);
+    MfmcWriter w(mfmc_, setup_, fm.sampling_rate, fm.start_time, fm.samples, SampleFormat::kInt16);
+    for (int f = 0; f < 2; ++f)
+      w.append(sim.simulate({{DefectType::kSideDrilledHole, {hole_x_[f], hole_z_}, 1e-3, 1e-3, 1.0}}, f), ProbePose{});
+  }
+  void TearDown() override {
+    std::remove(yaml_.c_str());
+    std::remove(mfmc_.c_str());
+  }
+  std::string yaml_, mfmc_;
+  AcousticSetup setup_;
+  const double hole_x_[2] = {0.001, -0.002};
+  const double hole_z_ = 0.015;
+};
+
+TEST_F(TfmImageTool, SyntheticHoleImagedWithAttributesAndPng) {
+  const std::string out = tempPath("tfm_image_sdh");
+  const RunResult r = runTool("--mfmc " + mfmc_ + " --frame 1 --setup " + yaml_ + " --out " + out + " --db-range 40");
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Image im;
+  ASSERT_TRUE(readImage(out + ".h5", "tfm", &im));
+  EXPECT_EQ(im.nx, 101);
+  EXPECT_EQ(im.nz, 101);
+  EXPECT_NEAR(im.x0, -0.005, 1e-12);
+  EXPECT_NEAR(im.z0, 0.010, 1e-12);
+  EXPECT_NEAR(im.dx, 1e-4, 1e-12);
+  EXPECT_NEAR(im.dz, 1e-4, 1e-12);
+  EXPECT_DOUBLE_EQ(im.velocity, 5900.0);
+  EXPECT_EQ(im.frame, 1);
+  TfmImage t;
+  t.grid.x_min = im.x0;
+  t.grid.x_max = im.x0 + (im.nx - 1) * im.dx;
+  t.grid.z_min = im.z0;
+  t.grid.z_max = im.z0 + (im.nz - 1) * im.dz;
+  t.grid.nx = im.nx;
+  t.grid.nz = im.nz;
+  t.amplitude = im.data;
+  const ImagePeak p = findPeak(t);
+  const double err = std::hypot(p.x - hole_x_[1], p.z - (hole_z_ - 0.5e-3));  // the hole's near face
+  std::cout << "tfm_image SDH peak (" << p.x * 1e3 << ", " << p.z * 1e3 << ") mm, error " << err * 1e3 << " mm\n";
+  EXPECT_LT(err, 0.2e-3);
+  const std::array<int, 2> size = pngSize(out + ".png");
+  // 600 x 600 plot plus margins (80 left, 110 right, 40 top, 70 bottom).
+  EXPECT_EQ(size[0], 600 + 190);
+  EXPECT_EQ(size[1], 600 + 110);
+  std::remove((out + ".h5").c_str());
+  std::remove((out + ".png").c_str());
+}
+
+TEST_F(TfmImageTool, AllFramesGiveOneDatasetEach) {
+  const std::string out = tempPath("tfm_image_all");
+  const RunResult r = runTool("--mfmc " + mfmc_ + " --all --setup " + yaml_ + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (int f = 0; f < 2; ++f) {
+    char name[16];
+    std::snprintf(name, sizeof name, "tfm_%04d", f);
+    H5Image im;
+    ASSERT_TRUE(readImage(out + ".h5", name, &im)) << name;
+    EXPECT_EQ(im.frame, f);
+    TfmImage t;
+    t.grid = ImagingGrid{im.x0, im.x0 + (im.nx - 1) * im.dx, im.z0, im.z0 + (im.nz - 1) * im.dz, im.nx, im.nz};
+    t.amplitude = im.data;
+    EXPECT_NEAR(findPeak(t).x, hole_x_[f], 0.2e-3) << name;
+    const std::string png = out + std::string(name).substr(3) + ".png";
+    EXPECT_GT(pngSize(png)[0], 0) << png;
+    std::remove(png.c_str());
+  }
+  std::remove((out + ".h5").c_str());
+}
+
+TEST_F(TfmImageTool, BristolExampleFile) {
+  const std::string path = SNAKE_UT_MFMC_EXAMPLE;
+  if (!std::ifstream(path).good()) GTEST_SKIP() << "example file not found at " << path;
+  const std::string out = tempPath("tfm_image_bristol");
+  const RunResult r = runTool("--mfmc " + path + " --frame 1 --setup " + test::configPath("tfm.yaml") + " --probe " +
+                              test::configPath("probe_5l64.yaml") + " --out " + out);
+  // The 5L64 probe file does not match the file's 8 elements: refused with a message.
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("elements"), std::string::npos) << r.output;
+  const RunResult ok = runTool("--mfmc " + path + " --frame 1 --setup " + test::configPath("tfm.yaml") + " --out " +
+                               out + " --velocity-from-file");
+  ASSERT_EQ(ok.code, 0) << ok.output;
+  std::cout << ok.output;
+  H5Image im;
+  ASSERT_TRUE(readImage(out + ".h5", "tfm", &im));
+  EXPECT_GT(im.nx, 15);
+  EXPECT_GT(im.nz, 15);
+  EXPECT_DOUBLE_EQ(im.velocity, 6000.0);  // SPECIMEN_VELOCITY
+  EXPECT_EQ(im.frame, 1);
+  double sum = 0.0;
+  for (float v : im.data) {
+    ASSERT_TRUE(std::isfinite(v));
+    sum += v;
+  }
+  EXPECT_GT(sum, 0.0);
+  EXPECT_GT(pngSize(out + ".png")[0], 0);
+  std::remove((out + ".h5").c_str());
+  std::remove((out + ".png").c_str());
+}
+
+TEST_F(TfmImageTool, BadInputsExitWithCodeTwoAndAMessage) {
+  const std::string out = tempPath("tfm_image_bad");
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string bad_key = tempPath("tfm_image_bad_key.yaml");
+  std::ofstream(bad_key) << "tfm:\n  grid: {x_min: -0.005, x_max: 0.005, z_min: 0.01, z_max: 0.02, nx: 11, nz: 11}\n"
+                            "  thread: 2\n";
+  const std::string bad_value = tempPath("tfm_image_bad_value.yaml");
+  std::ofstream(bad_value) << "tfm:\n  grid: {nx: -3}\n";
+  const std::string not_yaml = tempPath("tfm_image_not_yaml.yaml");
+  std::ofstream(not_yaml) << "tfm: [unclosed\n";
+  const std::string not_mfmc = tempPath("tfm_image_not.mfmc");
+  std::ofstream(not_mfmc) << "not an HDF5 file";
+  // An MFMC whose sequence lost its TRANSMIT_LAW / RECEIVE_LAW datasets.
+  const std::string no_laws = tempPath("tfm_image_no_laws.mfmc");
+  {
+    std::ifstream src(mfmc_, std::ios::binary);
+    std::ofstream(no_laws, std::ios::binary) << src.rdbuf();
+    const hid_t f = H5Fopen(no_laws.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    bool deleted = false;
+    H5Literate(f, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
+               [](hid_t g, const char* name, const H5L_info_t*, void* op) -> herr_t {
+                 const std::string seq = std::string(name) + "/TRANSMIT_LAW";
+                 if (H5Lexists(g, seq.c_str(), H5P_DEFAULT) > 0) {
+                   H5Ldelete(g, seq.c_str(), H5P_DEFAULT);
+                   H5Ldelete(g, (std::string(name) + "/RECEIVE_LAW").c_str(), H5P_DEFAULT);
+                   *static_cast<bool*>(op) = true;
+                 }
+                 return 0;
+               },
+               &deleted);
+    H5Fclose(f);
+    ASSERT_TRUE(deleted);
+  }
+  const std::string base = " --setup " + yaml_ + " --out " + out;
+  const std::vector<Case> cases = {
+      {"--mfmc /nonexistent/x.mfmc" + base, "not found"},
+      {"--mfmc " + mfmc_ + " --frame 2" + base, "out of range"},
+      {"--mfmc " + mfmc_ + " --frame -1" + base, "--frame"},
+      {"--mfmc " + mfmc_ + " --frame abc" + base, "not a number"},
+      {"--mfmc " + mfmc_ + " --setup " + bad_key + " --out " + out, "tfm.thread"},
+      {"--mfmc " + mfmc_ + " --setup " + bad_value + " --out " + out, "tfm.grid"},
+      {"--mfmc " + mfmc_ + " --setup " + not_yaml + " --out " + out, "YAML"},
+      {"--mfmc " + mfmc_ + " --setup /nonexistent.yaml --out " + out, "not found"},
+      {"--mfmc " + not_mfmc + base, "MFMC"},
+      {"--mfmc " + no_laws + base, "LAW"},
+      {"--mfmc " + mfmc_ + base + " --grid 1,2,3", "--grid"},
+      {"--mfmc " + mfmc_ + base + " --db-range 0", "--db-range"},
+      {"--mfmc " + mfmc_ + base + " --grid -5,5,10,20,8000,8000", "pixel limit"},
+      {"--mfmc " + mfmc_ + base + " --bogus", "unknown option"},
+      {"--mfmc " + mfmc_ + " --setup " + yaml_, "--out"},
+      {"--mfmc " + mfmc_ + base + " --probe /nonexistent.yaml", "not found"},
+      {"--mfmc " + mfmc_ + " --setup " + yaml_ + " --out /nonexistent/dir/img", "cannot create"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = runTool(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+  }
+  for (const std::string& p : {bad_key, bad_value, not_yaml, not_mfmc, no_laws}) std::remove(p.c_str());
+}
+
+}  // namespace
+}  // namespace snake_ut
