@@ -63,6 +63,17 @@ target_compile_definitions(sim_arm_plant PRIVATE
   SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
 install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# ---- Base plant: the ROS-free differential drive (in snake_sim_plant) and the node hosting the wheel drives ----
+add_executable(sim_base_plant nodes/sim_base_plant.cpp)
+target_include_directories(sim_base_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
+  ${tf2_ros_INCLUDE_DIRS})
+target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
+target_compile_options(sim_base_plant PRIVATE -Wall -Wextra)
+target_compile_definitions(sim_base_plant PRIVATE
+  SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
+  SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml")
+install(TARGETS sim_base_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 install(TARGETS snake_sim_can snake_sim_plant
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -98,6 +109,15 @@ if(CATKIN_ENABLE_TESTING)
         SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
     endif()
   endforeach()
+  # The base plant's gtest (test/plant/test_base_plant.cpp; test_base_plant_node.cpp is its rostest below).
+  catkin_add_gtest(test_base_plant test/plant/test_base_plant.cpp TIMEOUT 120)
+  if(TARGET test_base_plant)
+    target_link_libraries(test_base_plant snake_sim_plant ${GTEST_MAIN_LIBRARIES})
+    target_compile_options(test_base_plant PRIVATE -Wall -Wextra)
+    target_compile_definitions(test_base_plant PRIVATE
+      SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml"
+      SNAKE_BASE_YAML="${SNAKE_REPO_ROOT}/config/base.yaml")
+  endif()
   # rostest: sim_arm_plant publishes the true arm under sim/ and follows the in-process motors on the bus.
   find_package(rostest REQUIRED)
   add_rostest_gtest(test_plant_node test/plant/sim_arm_plant.test test/plant/test_plant_node.cpp)
@@ -106,5 +126,14 @@ if(CATKIN_ENABLE_TESTING)
       ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
     target_link_libraries(test_plant_node snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${GTEST_LIBRARIES})
     add_dependencies(test_plant_node sim_arm_plant sim_can_bus)
+  endif()
+  # rostest: sim_base_plant drives the true base from 0xA2 speed commands on its own bus (server in the test).
+  add_rostest_gtest(test_base_plant_node test/plant/sim_base_plant.test test/plant/test_base_plant_node.cpp)
+  if(TARGET test_base_plant_node)
+    target_include_directories(test_base_plant_node PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
+      ${tf2_ros_INCLUDE_DIRS})
+    target_link_libraries(test_base_plant_node snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+      ${GTEST_LIBRARIES})
+    add_dependencies(test_base_plant_node sim_base_plant)
   endif()
 endif()

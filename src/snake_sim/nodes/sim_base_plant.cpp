@@ -1,0 +1,142 @@
+// sim_base_plant: the two RMD-L wheel drive emulators (in process, on the base's own bus, no brake controller) and
+// the differential-drive plant that turns their TRUE shaft rotation into the true base pose in odom.  Ground truth
+// goes only to sim/ topics and sim/ tf frames.
+#include <snake_can/can_error.h>
+#include <snake_sim/can/emulator_options.h>
+#include <snake_sim/can/motor_emulator.h>
+#include <snake_sim/plant/base_plant.h>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+namespace {
+
+namespace sp = snake_sim::plant;
+
+geometry_msgs::Pose toPoseMsg(const sp::Pose2D& p) {
+  geometry_msgs::Pose m;
+  m.position.x = p.x;
+  m.position.y = p.y;
+  m.position.z = 0.0;  // base_link lies on the floor (config/base.yaml)
+  m.orientation.z = std::sin(0.5 * p.yaw);
+  m.orientation.w = std::cos(0.5 * p.yaw);
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_base_plant");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  const std::string plant_config = pnh.param<std::string>("plant_config", SNAKE_SIM_BASE_PLANT_YAML);
+  const std::string motors_config = pnh.param<std::string>("motors_config", SNAKE_SIM_MOTORS_YAML);
+  const std::string bus_uri = pnh.param<std::string>("bus_uri", "sim:///tmp/snake_base_can.sock");
+  const double frame_loss = pnh.param("frame_loss", -1.0);
+  const std::string prefix = pnh.param<std::string>("frame_prefix", "sim/");
+  const std::string odom_frame = pnh.param<std::string>("odom_frame", "odom");
+  const std::string base_frame = pnh.param<std::string>("base_frame", "base_link");
+
+  sp::BasePlantOptions plant_options;
+  snake_sim::can::EmulatorOptions motor_options;
+  try {
+    plant_options = sp::loadBasePlantOptions(plant_config);
+    // The wheel drives take the motor model of sim_motors.yaml, with the base's ids, speed and acceleration.
+    motor_options = snake_sim::can::loadEmulatorOptions(motors_config);
+    motor_options.bus_uri = bus_uri;
+    motor_options.motor_ids = {plant_options.left_motor_id, plant_options.right_motor_id};
+    motor_options.brake_controller = false;
+    motor_options.overrides.clear();
+    motor_options.motor.max_speed = plant_options.motor_max_speed;
+    motor_options.motor.acceleration = plant_options.motor_acceleration;
+    motor_options.faults = snake_sim::can::FaultOptions();
+    if (frame_loss >= 0.0) motor_options.faults.frame_loss_rate = frame_loss;
+    motor_options.validate();
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_base_plant: %s", e.what());
+    return 1;
+  }
+
+  // The bus server may start after us: join it once it exists.
+  std::unique_ptr<snake_sim::can::MotorEmulator> motors;
+  while (ros::ok() && !motors) {
+    try {
+      motors = std::make_unique<snake_sim::can::MotorEmulator>(motor_options);
+    } catch (const snake_can::CanError& e) {
+      ROS_WARN_THROTTLE(5.0, "sim_base_plant: waiting for the bus %s: %s", motor_options.bus_uri.c_str(), e.what());
+      ros::WallDuration(0.2).sleep();
+    } catch (const std::exception& e) {
+      ROS_FATAL("sim_base_plant: %s", e.what());
+      return 1;
+    }
+  }
+  if (!motors) return 0;
+  motors->start();
+  ROS_INFO("sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
+           "truth under %s", plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(),
+           plant_options.rate, plant_options.slip.enabled ? "on" : "off", prefix.c_str());
+
+  sp::BasePlant plant(plant_options);
+  ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/base_pose", 10);
+  tf2_ros::TransformBroadcaster tf;
+  const std::string child_frame = prefix + base_frame;
+
+  double left_angle = motors->motor(plant_options.left_motor_id).true_angle;
+  double right_angle = motors->motor(plant_options.right_motor_id).true_angle;
+  ros::WallTime last = ros::WallTime::now();
+  ros::WallRate rate(plant_options.rate);
+  while (ros::ok()) {
+    const std::string failure = motors->failure();
+    if (!failure.empty()) {
+      ROS_FATAL("sim_base_plant: the motor emulators stopped: %s", failure.c_str());
+      motors->stop();
+      return 1;
+    }
+    // The mean true shaft speed over the step (true angle difference / dt), so the wheels roll exactly as far as
+    // the motors turned, whatever the loop's jitter.
+    const double left_now = motors->motor(plant_options.left_motor_id).true_angle;
+    const double right_now = motors->motor(plant_options.right_motor_id).true_angle;
+    const ros::WallTime now = ros::WallTime::now();
+    const double dt = (now - last).toSec();
+    last = now;
+    const double left_speed = dt > 0.0 ? (left_now - left_angle) / dt : 0.0;
+    const double right_speed = dt > 0.0 ? (right_now - right_angle) / dt : 0.0;
+    left_angle = left_now;
+    right_angle = right_now;
+    const sp::BaseState* st = nullptr;
+    try {
+      st = &plant.update(left_speed, right_speed, dt);
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(2.0, "sim_base_plant: %s", e.what());
+      rate.sleep();
+      continue;
+    }
+
+    const ros::Time stamp = ros::Time::now();
+    geometry_msgs::PoseStamped pose;
+    pose.header.stamp = stamp;
+    pose.header.frame_id = odom_frame;
+    pose.pose = toPoseMsg(st->pose);
+    pose_pub.publish(pose);
+
+    geometry_msgs::TransformStamped t;
+    t.header = pose.header;
+    t.child_frame_id = child_frame;
+    t.transform.translation.x = pose.pose.position.x;
+    t.transform.translation.y = pose.pose.position.y;
+    t.transform.translation.z = pose.pose.position.z;
+    t.transform.rotation = pose.pose.orientation;
+    tf.sendTransform(t);
+
+    ros::spinOnce();
+    rate.sleep();
+  }
+  motors->stop();
+  return 0;
+}

@@ -1,0 +1,225 @@
+#include <snake_sim/plant/base_plant.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace snake_sim {
+namespace plant {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+const char* const kRoot = "sim_base_plant";
+
+// Every map is checked for unknown keys, so a typo fails instead of silently keeping a default.
+void requireOnly(const YAML::Node& node, const std::string& path, const std::set<std::string>& allowed) {
+  if (!node.IsMap()) throw BasePlantOptionsError(path, "must be a map");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    if (!allowed.count(key)) throw BasePlantOptionsError(path + "." + key, "unknown key");
+  }
+}
+
+YAML::Node child(const YAML::Node& node, const std::string& path, const std::string& key) {
+  const YAML::Node c = node[key];
+  if (!c) throw BasePlantOptionsError(path + "." + key, "missing");
+  return c;
+}
+
+template <typename T>
+T get(const YAML::Node& node, const std::string& path, const std::string& key) {
+  const YAML::Node c = child(node, path, key);
+  try {
+    return c.as<T>();
+  } catch (const YAML::Exception&) {
+    throw BasePlantOptionsError(path + "." + key, "has the wrong type");
+  }
+}
+
+double getFinite(const YAML::Node& node, const std::string& path, const std::string& key) {
+  const double v = get<double>(node, path, key);
+  if (!std::isfinite(v)) throw BasePlantOptionsError(path + "." + key, "must be finite");
+  return v;
+}
+
+void require(bool ok, const std::string& key, const std::string& reason) {
+  if (!ok) throw BasePlantOptionsError(std::string(kRoot) + "." + key, reason);
+}
+
+bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+BasePlantOptions parseNode(const YAML::Node& root) {
+  const std::string p = kRoot;
+  if (!root || !root.IsMap()) throw BasePlantOptionsError(p, "missing (root key of the document)");
+  const YAML::Node n = root[p];
+  if (!n) throw BasePlantOptionsError(p, "missing (root key of the document)");
+  requireOnly(n, p, {"seed", "rate_hz", "wheels", "motors", "slip"});
+  BasePlantOptions o;
+  const long long seed = get<long long>(n, p, "seed");
+  if (seed < 0) throw BasePlantOptionsError(p + ".seed", "must be >= 0");
+  o.seed = static_cast<uint64_t>(seed);
+  o.rate = getFinite(n, p, "rate_hz");
+
+  const std::string wp = p + ".wheels";
+  const YAML::Node w = child(n, p, "wheels");
+  requireOnly(w, wp, {"radius_m", "separation_m"});
+  o.wheel_radius = getFinite(w, wp, "radius_m");
+  o.wheel_separation = getFinite(w, wp, "separation_m");
+
+  const std::string mp = p + ".motors";
+  const YAML::Node m = child(n, p, "motors");
+  requireOnly(m, mp, {"gear_ratio", "left_id", "right_id", "max_speed_deg_s", "acceleration_deg_s2"});
+  o.gear_ratio = getFinite(m, mp, "gear_ratio");
+  o.left_motor_id = get<int>(m, mp, "left_id");
+  o.right_motor_id = get<int>(m, mp, "right_id");
+  o.motor_max_speed = getFinite(m, mp, "max_speed_deg_s") * kDegToRad;
+  o.motor_acceleration = getFinite(m, mp, "acceleration_deg_s2") * kDegToRad;
+
+  const std::string sp = p + ".slip";
+  const YAML::Node s = child(n, p, "slip");
+  requireOnly(s, sp, {"enabled", "speed_std", "lateral_std", "correlation_time_s"});
+  o.slip.enabled = get<bool>(s, sp, "enabled");
+  o.slip.speed_std = getFinite(s, sp, "speed_std");
+  o.slip.lateral_std = getFinite(s, sp, "lateral_std");
+  o.slip.correlation_time = getFinite(s, sp, "correlation_time_s");
+
+  o.validate();
+  return o;
+}
+
+double wrapAngle(double a) {
+  a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+}  // namespace
+
+void BasePlantOptions::validate() const {
+  require(std::isfinite(rate) && rate > 0.0 && rate <= 1000.0, "rate_hz", "must be in (0, 1000]");
+  // Bounds: a plausible mobile base (SPEC section 2: 660 x 500 mm footprint), not arbitrary numbers.
+  require(inRange(wheel_radius, 0.01, 0.5), "wheels.radius_m", "must be in [0.01, 0.5]");
+  require(inRange(wheel_separation, 0.05, 2.0), "wheels.separation_m", "must be in [0.05, 2]");
+  require(inRange(gear_ratio, 0.01, 1000.0), "motors.gear_ratio", "must be in [0.01, 1000]");
+  // RMD ids are 1..32 (0x141 + id - 1 up to 0x160).
+  require(left_motor_id >= 1 && left_motor_id <= 32, "motors.left_id", "must be in [1, 32]");
+  require(right_motor_id >= 1 && right_motor_id <= 32, "motors.right_id", "must be in [1, 32]");
+  require(left_motor_id != right_motor_id, "motors.right_id", "must differ from motors.left_id");
+  // The 0xA2 reply carries the speed as int16 deg/s.
+  require(std::isfinite(motor_max_speed) && motor_max_speed > 0.0 && motor_max_speed <= 32767.0 * kDegToRad,
+          "motors.max_speed_deg_s", "must be in (0, 32767]");
+  require(std::isfinite(motor_acceleration) && motor_acceleration > 0.0 && motor_acceleration <= 1e6 * kDegToRad,
+          "motors.acceleration_deg_s2", "must be in (0, 1e6]");
+  require(inRange(slip.speed_std, 0.0, 0.2), "slip.speed_std", "must be in [0, 0.2]");
+  require(inRange(slip.lateral_std, 0.0, 0.2), "slip.lateral_std", "must be in [0, 0.2]");
+  require(inRange(slip.correlation_time, 1e-4, 100.0), "slip.correlation_time_s", "must be in [1e-4, 100]");
+}
+
+BasePlantOptions BasePlantOptions::withoutErrors() const {
+  BasePlantOptions o = *this;
+  o.slip.enabled = false;
+  return o;
+}
+
+BasePlantOptions loadBasePlantOptions(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw BasePlantOptionsError(path, std::string("cannot read or parse: ") + e.what());
+  }
+  return parseNode(root);
+}
+
+BasePlantOptions parseBasePlantOptions(const std::string& yaml_text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw BasePlantOptionsError("<string>", std::string("cannot parse: ") + e.what());
+  }
+  return parseNode(root);
+}
+
+BasePlant::BasePlant(const BasePlantOptions& options) : options_(options), rng_(options.seed) {
+  options_.validate();
+  // Start the slip processes in their stationary distribution (no start-up transient).
+  slip_left_ = unit_(rng_) * options_.slip.speed_std;
+  slip_right_ = unit_(rng_) * options_.slip.speed_std;
+  slip_lateral_ = unit_(rng_) * options_.slip.lateral_std;
+}
+
+double BasePlant::stepNoise(double previous, double std_dev, double dt) {
+  // Exact discretisation of the Ornstein-Uhlenbeck process: stationary std stays std_dev whatever dt is.
+  const double a = std::exp(-dt / options_.slip.correlation_time);
+  return a * previous + std::sqrt(std::max(0.0, 1.0 - a * a)) * std_dev * unit_(rng_);
+}
+
+Pose2D BasePlant::integrate(const Pose2D& start, double v, double v_y, double omega, double dt) {
+  const double th = omega * dt;
+  // s = sin(th) / omega, c = (1 - cos(th)) / omega, by their series near th = 0 (no 0 / 0, no cancellation).
+  double s, c;
+  if (std::fabs(th) < 1e-4) {
+    const double th2 = th * th;
+    s = dt * (1.0 - th2 / 6.0 + th2 * th2 / 120.0);
+    c = dt * th * (0.5 - th2 / 24.0 + th2 * th2 / 720.0);
+  } else {
+    s = std::sin(th) / omega;
+    c = (1.0 - std::cos(th)) / omega;
+  }
+  const double dx = s * v - c * v_y;  // displacement in the start body frame
+  const double dy = c * v + s * v_y;
+  const double cy = std::cos(start.yaw);
+  const double sy = std::sin(start.yaw);
+  Pose2D p;
+  p.x = start.x + cy * dx - sy * dy;
+  p.y = start.y + sy * dx + cy * dy;
+  p.yaw = wrapAngle(start.yaw + th);
+  return p;
+}
+
+const BaseState& BasePlant::update(double left_motor_speed, double right_motor_speed, double dt) {
+  if (!std::isfinite(left_motor_speed) || !std::isfinite(right_motor_speed))
+    throw std::invalid_argument("BasePlant::update: non-finite motor speed");
+  if (!std::isfinite(dt) || dt < 0.0) throw std::invalid_argument("BasePlant::update: dt must be finite and >= 0");
+  const double wl = -left_motor_speed / options_.gear_ratio;  // mirrored mount
+  const double wr = right_motor_speed / options_.gear_ratio;
+  // The noise is drawn whether or not slip is enabled, so the sequence does not depend on the switch.
+  if (dt > 0.0) {
+    slip_left_ = stepNoise(slip_left_, options_.slip.speed_std, dt);
+    slip_right_ = stepNoise(slip_right_, options_.slip.speed_std, dt);
+    slip_lateral_ = stepNoise(slip_lateral_, options_.slip.lateral_std, dt);
+  }
+  const bool slip = options_.slip.enabled;
+  const double r = options_.wheel_radius;
+  const double vl = r * wl * (slip ? 1.0 + slip_left_ : 1.0);  // ground speed of the contact points
+  const double vr = r * wr * (slip ? 1.0 + slip_right_ : 1.0);
+  const double v = 0.5 * (vl + vr);
+  const double omega = (vr - vl) / options_.wheel_separation;
+  const double v_y = slip ? slip_lateral_ * std::fabs(v) : 0.0;
+
+  state_.pose = integrate(state_.pose, v, v_y, omega, dt);
+  state_.time += dt;
+  state_.distance += std::hypot(v, v_y) * dt;
+  state_.linear_velocity = v;
+  state_.lateral_velocity = v_y;
+  state_.angular_velocity = omega;
+  state_.left_wheel_speed = wl;
+  state_.right_wheel_speed = wr;
+  state_.left_wheel_angle += wl * dt;
+  state_.right_wheel_angle += wr * dt;
+  return state_;
+}
+
+void BasePlant::motorSpeedsFor(double v, double omega, double* left_motor_speed, double* right_motor_speed) const {
+  const double r = options_.wheel_radius;
+  const double wl = (v - 0.5 * omega * options_.wheel_separation) / r;
+  const double wr = (v + 0.5 * omega * options_.wheel_separation) / r;
+  if (left_motor_speed) *left_motor_speed = -wl * options_.gear_ratio;
+  if (right_motor_speed) *right_motor_speed = wr * options_.gear_ratio;
+}
+
+}  // namespace plant
+}  // namespace snake_sim
