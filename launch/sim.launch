@@ -9,7 +9,8 @@
   <arg name="output_dir" default="$(env HOME)/.ros/snake_sim" doc="Directory for recorded data of this run."/>
   <arg name="scene" default="plate_behind_wall" doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld)."/>
   <arg name="world" default="true" doc="Run the world simulation (depth camera and collision monitor)."/>
-  <arg name="bus_socket" default="/tmp/snake_can.sock" doc="Unix socket of the simulated CAN bus."/>
+  <arg name="bus_socket" default="/tmp/snake_can.sock" doc="Unix socket of the arm's simulated CAN bus."/>
+  <arg name="base_bus_socket" default="/tmp/snake_base_can.sock" doc="Unix socket of the base's simulated CAN bus."/>
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
 
@@ -28,6 +29,17 @@
     <param name="plant_config" value="$(dirname)/../config/sim_arm_plant.yaml"/>
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="frame_loss" value="$(arg frame_loss)"/>
+  </node>
+
+  <!-- The mobile base on its own bus: two wheel drives (RMD speed control 0xA2) and the differential-drive plant
+       with wheel slip; true pose under sim/ (odom -> sim/base_link).  Until the base driver lands nothing commands
+       the wheels and odom -> base_link below is a static identity. -->
+  <node name="sim_base_can_bus" pkg="snake_sim" type="sim_can_bus" output="log" required="true"
+        args="--socket $(arg base_bus_socket) --realtime-priority 20"/>
+  <node name="sim_base_plant" pkg="snake_sim" type="sim_base_plant" output="log" respawn="true" respawn_delay="0.5">
+    <param name="bus_uri" value="sim://$(arg base_bus_socket)"/>
+    <param name="motors_config" value="$(dirname)/../config/sim_motors.yaml"/>
+    <param name="plant_config" value="$(dirname)/../config/sim_base_plant.yaml"/>
   </node>
 
   <node name="snake_arm_driver" pkg="snake_arm_driver" type="snake_arm_driver_node" output="log">
