@@ -147,6 +147,27 @@ TEST(GroundTruth, NoProductNodeSubscribesToSim) {
   EXPECT_GE(checked, 1) << "the master lists no subscriber of sim/ at all, not even this test";
 }
 
+// Every topic the launch file promises is advertised (~expected_topics).
+TEST(Topics, EveryExpectedTopicIsAdvertised) {
+  std::vector<std::string> expected;
+  if (!ros::param::get("~expected_topics", expected)) GTEST_SKIP() << "no ~expected_topics given";
+  std::vector<std::string> missing = expected;
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(30.0);
+  while (!missing.empty() && ros::WallTime::now() < end) {
+    ros::master::V_TopicInfo topics;
+    ros::master::getTopics(topics);
+    std::vector<std::string> still;
+    for (const auto& name : missing) {
+      bool found = false;
+      for (const auto& t : topics) found = found || t.name == name;
+      if (!found) still.push_back(name);
+    }
+    missing.swap(still);
+    if (!missing.empty()) ros::WallDuration(0.5).sleep();
+  }
+  for (const auto& name : missing) ADD_FAILURE() << "topic " << name << " is not advertised";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
