@@ -1,5 +1,7 @@
 #include <snake_sim/plant/base_plant.h>
 
+#include "yaml_access.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -14,36 +16,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 const char* const kRoot = "sim_base_plant";
 
-// Every map is checked for unknown keys, so a typo fails instead of silently keeping a default.
-void requireOnly(const YAML::Node& node, const std::string& path, const std::set<std::string>& allowed) {
-  if (!node.IsMap()) throw BasePlantOptionsError(path, "must be a map");
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (!allowed.count(key)) throw BasePlantOptionsError(path + "." + key, "unknown key");
-  }
-}
-
-YAML::Node child(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const YAML::Node c = node[key];
-  if (!c) throw BasePlantOptionsError(path + "." + key, "missing");
-  return c;
-}
-
-template <typename T>
-T get(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const YAML::Node c = child(node, path, key);
-  try {
-    return c.as<T>();
-  } catch (const YAML::Exception&) {
-    throw BasePlantOptionsError(path + "." + key, "has the wrong type");
-  }
-}
-
-double getFinite(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const double v = get<double>(node, path, key);
-  if (!std::isfinite(v)) throw BasePlantOptionsError(path + "." + key, "must be finite");
-  return v;
-}
+using Yaml = YamlAccess<BasePlantOptionsError>;
 
 void require(bool ok, const std::string& key, const std::string& reason) {
   if (!ok) throw BasePlantOptionsError(std::string(kRoot) + "." + key, reason);
@@ -56,35 +29,35 @@ BasePlantOptions parseNode(const YAML::Node& root) {
   if (!root || !root.IsMap()) throw BasePlantOptionsError(p, "missing (root key of the document)");
   const YAML::Node n = root[p];
   if (!n) throw BasePlantOptionsError(p, "missing (root key of the document)");
-  requireOnly(n, p, {"seed", "rate_hz", "wheels", "motors", "slip"});
+  Yaml::requireOnly(n, p, {"seed", "rate_hz", "wheels", "motors", "slip"});
   BasePlantOptions o;
-  const long long seed = get<long long>(n, p, "seed");
+  const long long seed = Yaml::get<long long>(n, p, "seed");
   if (seed < 0) throw BasePlantOptionsError(p + ".seed", "must be >= 0");
   o.seed = static_cast<uint64_t>(seed);
-  o.rate = getFinite(n, p, "rate_hz");
+  o.rate = Yaml::getFinite(n, p, "rate_hz");
 
   const std::string wp = p + ".wheels";
-  const YAML::Node w = child(n, p, "wheels");
-  requireOnly(w, wp, {"radius_m", "separation_m"});
-  o.wheel_radius = getFinite(w, wp, "radius_m");
-  o.wheel_separation = getFinite(w, wp, "separation_m");
+  const YAML::Node w = Yaml::child(n, p, "wheels");
+  Yaml::requireOnly(w, wp, {"radius_m", "separation_m"});
+  o.wheel_radius = Yaml::getFinite(w, wp, "radius_m");
+  o.wheel_separation = Yaml::getFinite(w, wp, "separation_m");
 
   const std::string mp = p + ".motors";
-  const YAML::Node m = child(n, p, "motors");
-  requireOnly(m, mp, {"gear_ratio", "left_id", "right_id", "max_speed_deg_s", "acceleration_deg_s2"});
-  o.gear_ratio = getFinite(m, mp, "gear_ratio");
-  o.left_motor_id = get<int>(m, mp, "left_id");
-  o.right_motor_id = get<int>(m, mp, "right_id");
-  o.motor_max_speed = getFinite(m, mp, "max_speed_deg_s") * kDegToRad;
-  o.motor_acceleration = getFinite(m, mp, "acceleration_deg_s2") * kDegToRad;
+  const YAML::Node m = Yaml::child(n, p, "motors");
+  Yaml::requireOnly(m, mp, {"gear_ratio", "left_id", "right_id", "max_speed_deg_s", "acceleration_deg_s2"});
+  o.gear_ratio = Yaml::getFinite(m, mp, "gear_ratio");
+  o.left_motor_id = Yaml::get<int>(m, mp, "left_id");
+  o.right_motor_id = Yaml::get<int>(m, mp, "right_id");
+  o.motor_max_speed = Yaml::getFinite(m, mp, "max_speed_deg_s") * kDegToRad;
+  o.motor_acceleration = Yaml::getFinite(m, mp, "acceleration_deg_s2") * kDegToRad;
 
   const std::string sp = p + ".slip";
-  const YAML::Node s = child(n, p, "slip");
-  requireOnly(s, sp, {"enabled", "speed_std", "lateral_std", "correlation_time_s"});
-  o.slip.enabled = get<bool>(s, sp, "enabled");
-  o.slip.speed_std = getFinite(s, sp, "speed_std");
-  o.slip.lateral_std = getFinite(s, sp, "lateral_std");
-  o.slip.correlation_time = getFinite(s, sp, "correlation_time_s");
+  const YAML::Node s = Yaml::child(n, p, "slip");
+  Yaml::requireOnly(s, sp, {"enabled", "speed_std", "lateral_std", "correlation_time_s"});
+  o.slip.enabled = Yaml::get<bool>(s, sp, "enabled");
+  o.slip.speed_std = Yaml::getFinite(s, sp, "speed_std");
+  o.slip.lateral_std = Yaml::getFinite(s, sp, "lateral_std");
+  o.slip.correlation_time = Yaml::getFinite(s, sp, "correlation_time_s");
 
   o.validate();
   return o;

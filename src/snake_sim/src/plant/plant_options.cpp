@@ -1,5 +1,7 @@
 #include <snake_sim/plant/plant_options.h>
 
+#include "yaml_access.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -11,36 +13,7 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-// Every map is checked for unknown keys, so a typo fails instead of silently keeping a default.
-void requireOnly(const YAML::Node& node, const std::string& path, const std::set<std::string>& allowed) {
-  if (!node.IsMap()) throw PlantOptionsError(path, "must be a map");
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (!allowed.count(key)) throw PlantOptionsError(path + "." + key, "unknown key");
-  }
-}
-
-YAML::Node child(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const YAML::Node c = node[key];
-  if (!c) throw PlantOptionsError(path + "." + key, "missing");
-  return c;
-}
-
-template <typename T>
-T get(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const YAML::Node c = child(node, path, key);
-  try {
-    return c.as<T>();
-  } catch (const YAML::Exception&) {
-    throw PlantOptionsError(path + "." + key, "has the wrong type");
-  }
-}
-
-double getFinite(const YAML::Node& node, const std::string& path, const std::string& key) {
-  const double v = get<double>(node, path, key);
-  if (!std::isfinite(v)) throw PlantOptionsError(path + "." + key, "must be finite");
-  return v;
-}
+using Yaml = YamlAccess<PlantOptionsError>;
 
 void require(bool ok, const std::string& key, const std::string& reason) {
   if (!ok) throw PlantOptionsError("sim_arm_plant." + key, reason);
@@ -51,37 +24,37 @@ PlantOptions parseNode(const YAML::Node& root) {
   const std::string p = "sim_arm_plant";
   const YAML::Node n = root[p];
   if (!n) throw PlantOptionsError(p, "missing (root key of the document)");
-  requireOnly(n, p, {"seed", "rate_hz", "feed", "zero_offsets", "link_lengths", "elasticity", "backlash"});
+  Yaml::requireOnly(n, p, {"seed", "rate_hz", "feed", "zero_offsets", "link_lengths", "elasticity", "backlash"});
   PlantOptions o;
-  const long long seed = get<long long>(n, p, "seed");
+  const long long seed = Yaml::get<long long>(n, p, "seed");
   if (seed < 0) throw PlantOptionsError(p + ".seed", "must be >= 0");
   o.seed = static_cast<uint64_t>(seed);
-  o.rate = getFinite(n, p, "rate_hz");
+  o.rate = Yaml::getFinite(n, p, "rate_hz");
 
-  const YAML::Node feed = child(n, p, "feed");
-  requireOnly(feed, p + ".feed", {"metres_per_motor_rev"});
-  o.feed_metres_per_motor_rev = getFinite(feed, p + ".feed", "metres_per_motor_rev");
+  const YAML::Node feed = Yaml::child(n, p, "feed");
+  Yaml::requireOnly(feed, p + ".feed", {"metres_per_motor_rev"});
+  o.feed_metres_per_motor_rev = Yaml::getFinite(feed, p + ".feed", "metres_per_motor_rev");
 
-  const YAML::Node z = child(n, p, "zero_offsets");
-  requireOnly(z, p + ".zero_offsets", {"enabled", "std_dev_deg"});
-  o.zero_offsets.enabled = get<bool>(z, p + ".zero_offsets", "enabled");
-  o.zero_offsets.std_dev = getFinite(z, p + ".zero_offsets", "std_dev_deg") * kDegToRad;
+  const YAML::Node z = Yaml::child(n, p, "zero_offsets");
+  Yaml::requireOnly(z, p + ".zero_offsets", {"enabled", "std_dev_deg"});
+  o.zero_offsets.enabled = Yaml::get<bool>(z, p + ".zero_offsets", "enabled");
+  o.zero_offsets.std_dev = Yaml::getFinite(z, p + ".zero_offsets", "std_dev_deg") * kDegToRad;
 
-  const YAML::Node l = child(n, p, "link_lengths");
-  requireOnly(l, p + ".link_lengths", {"enabled", "std_dev_m"});
-  o.link_lengths.enabled = get<bool>(l, p + ".link_lengths", "enabled");
-  o.link_lengths.std_dev = getFinite(l, p + ".link_lengths", "std_dev_m");
+  const YAML::Node l = Yaml::child(n, p, "link_lengths");
+  Yaml::requireOnly(l, p + ".link_lengths", {"enabled", "std_dev_m"});
+  o.link_lengths.enabled = Yaml::get<bool>(l, p + ".link_lengths", "enabled");
+  o.link_lengths.std_dev = Yaml::getFinite(l, p + ".link_lengths", "std_dev_m");
 
   const std::string ep = p + ".elasticity";
-  const YAML::Node e = child(n, p, "elasticity");
-  requireOnly(e, ep, {"enabled", "cable_axial_stiffness_n", "cable_lead_length_m", "link_mass_kg", "payload_mass_kg",
+  const YAML::Node e = Yaml::child(n, p, "elasticity");
+  Yaml::requireOnly(e, ep, {"enabled", "cable_axial_stiffness_n", "cable_lead_length_m", "link_mass_kg", "payload_mass_kg",
                       "payload_com_m", "gravity_m_s2", "iterations"});
-  o.elasticity.enabled = get<bool>(e, ep, "enabled");
-  o.elasticity.cable_axial_stiffness = getFinite(e, ep, "cable_axial_stiffness_n");
-  o.elasticity.cable_lead_length = getFinite(e, ep, "cable_lead_length_m");
-  o.elasticity.link_mass = getFinite(e, ep, "link_mass_kg");
-  o.elasticity.payload_mass = getFinite(e, ep, "payload_mass_kg");
-  const YAML::Node com = child(e, ep, "payload_com_m");
+  o.elasticity.enabled = Yaml::get<bool>(e, ep, "enabled");
+  o.elasticity.cable_axial_stiffness = Yaml::getFinite(e, ep, "cable_axial_stiffness_n");
+  o.elasticity.cable_lead_length = Yaml::getFinite(e, ep, "cable_lead_length_m");
+  o.elasticity.link_mass = Yaml::getFinite(e, ep, "link_mass_kg");
+  o.elasticity.payload_mass = Yaml::getFinite(e, ep, "payload_mass_kg");
+  const YAML::Node com = Yaml::child(e, ep, "payload_com_m");
   if (!com.IsSequence() || com.size() != 3) throw PlantOptionsError(ep + ".payload_com_m", "must be [x, y, z]");
   for (int i = 0; i < 3; ++i) {
     try {
@@ -90,13 +63,13 @@ PlantOptions parseNode(const YAML::Node& root) {
       throw PlantOptionsError(ep + ".payload_com_m[" + std::to_string(i) + "]", "has the wrong type");
     }
   }
-  o.elasticity.gravity = getFinite(e, ep, "gravity_m_s2");
-  o.elasticity.iterations = get<int>(e, ep, "iterations");
+  o.elasticity.gravity = Yaml::getFinite(e, ep, "gravity_m_s2");
+  o.elasticity.iterations = Yaml::get<int>(e, ep, "iterations");
 
-  const YAML::Node b = child(n, p, "backlash");
-  requireOnly(b, p + ".backlash", {"enabled", "dead_band_deg"});
-  o.backlash.enabled = get<bool>(b, p + ".backlash", "enabled");
-  o.backlash.dead_band = getFinite(b, p + ".backlash", "dead_band_deg") * kDegToRad;
+  const YAML::Node b = Yaml::child(n, p, "backlash");
+  Yaml::requireOnly(b, p + ".backlash", {"enabled", "dead_band_deg"});
+  o.backlash.enabled = Yaml::get<bool>(b, p + ".backlash", "enabled");
+  o.backlash.dead_band = Yaml::getFinite(b, p + ".backlash", "dead_band_deg") * kDegToRad;
 
   o.validate();
   return o;
