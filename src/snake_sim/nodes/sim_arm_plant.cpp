@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "join_bus.h"
 #include "plant_conversions.h"
 
 namespace {
@@ -71,16 +72,11 @@ int main(int argc, char** argv) {
 
   // The bus server may start after us: join it once it exists.
   std::unique_ptr<snake_sim::can::MotorEmulator> motors;
-  while (ros::ok() && !motors) {
-    try {
-      motors = std::make_unique<snake_sim::can::MotorEmulator>(motor_options);
-    } catch (const snake_can::CanError& e) {
-      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: waiting for the bus %s: %s", motor_options.bus_uri.c_str(), e.what());
-      ros::WallDuration(0.2).sleep();
-    } catch (const std::exception& e) {
-      ROS_FATAL("sim_arm_plant: %s", e.what());
-      return 1;
-    }
+  try {
+    motors = sp::joinBus(motor_options, "sim_arm_plant");
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_arm_plant: %s", e.what());
+    return 1;
   }
   if (!motors) return 0;
   motors->start();
