@@ -85,3 +85,9 @@ if(CATKIN_ENABLE_TESTING)
                                TFM_IMAGE_EXE="$<TARGET_FILE:tfm_image>")
   endif()
 endif()
+
+# Parts kept in their own files (each optional until it lands): the optional CUDA backend, the instrument
+# protocol and client (ROS-free), and the ut_imaging node (the only part that links roscpp).
+include(cmake/cuda.cmake OPTIONAL)
+include(cmake/instrument.cmake OPTIONAL)
+include(cmake/imaging_node.cmake OPTIONAL)
