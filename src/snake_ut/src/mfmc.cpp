@@ -223,6 +223,13 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
         s.placement_index.push_back(static_cast<int>(std::lround(v)) - 1);
       sequences_.push_back(std::move(s));
     }
+    if (H5Lexists(root.get(), "USER_TFM", H5P_DEFAULT) > 0) {
+      Handle ds(H5Dopen2(file_, "/USER_TFM/IMAGE", H5P_DEFAULT), H5Dclose);
+      if (!ds.ok()) throw MfmcError("MFMC: USER_TFM has no IMAGE");
+      const std::vector<hsize_t> d = dims(ds.get());
+      if (d.size() != 3) throw MfmcError("MFMC: USER_TFM/IMAGE must have 3 dimensions");
+      images_ = static_cast<int>(d[0]);
+    }
   } catch (...) {
     H5Fclose(file_);
     throw;
@@ -282,6 +289,45 @@ FmcData MfmcReader::readFmc(int sequence, int frame, ProbePose* pose) const {
     if (placement >= 0 && placement < static_cast<int>(s.placements.size())) *pose = s.placements[placement][0];
   }
   return fmc;
+}
+
+TfmImage MfmcReader::readImage(int index, MfmcImageRecord* record) const {
+  if (index < 0 || index >= images_) throw MfmcError("MFMC: image index out of range");
+  Handle g(H5Gopen2(file_, "/USER_TFM", H5P_DEFAULT), H5Gclose);
+  TfmImage image;
+  image.grid.nx = static_cast<int>(std::lround(scalar(g.get(), "NX", true)));
+  image.grid.nz = static_cast<int>(std::lround(scalar(g.get(), "NZ", true)));
+  const double x0 = scalar(g.get(), "X0", true), z0 = scalar(g.get(), "Z0", true);
+  image.grid.x_min = x0;
+  image.grid.z_min = z0;
+  image.grid.x_max = x0 + (image.grid.nx - 1) * scalar(g.get(), "DX", true);
+  image.grid.z_max = z0 + (image.grid.nz - 1) * scalar(g.get(), "DZ", true);
+  Handle ds(H5Dopen2(g.get(), "IMAGE", H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hsize_t start[3] = {static_cast<hsize_t>(index), 0, 0};
+  const hsize_t count[3] = {1, static_cast<hsize_t>(image.grid.nz), static_cast<hsize_t>(image.grid.nx)};
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "selecting an image");
+  Handle mem(H5Screate_simple(3, count, nullptr), H5Sclose);
+  image.amplitude.resize(image.grid.pixels());
+  check(H5Dread(ds.get(), H5T_NATIVE_FLOAT, mem.get(), space.get(), H5P_DEFAULT, image.amplitude.data()),
+        "reading USER_TFM/IMAGE");
+  if (record) {
+    const auto at = [&](const char* name) { return readDoubles(g.get(), name, false, true).at(index); };
+    const auto vec = [&](const char* name) {
+      const std::vector<double> v = readDoubles(g.get(), name, false, true);
+      return Vec3{{v.at(3 * index), v.at(3 * index + 1), v.at(3 * index + 2)}};
+    };
+    record->frame = static_cast<int>(std::lround(at("FRAME")));
+    record->scan_point = static_cast<std::uint32_t>(std::lround(at("SCAN_POINT")));
+    record->stamp = at("STAMP");
+    record->pose_valid = at("POSE_VALID") != 0.0;
+    record->pose.position = vec("PROBE_POSITION");
+    record->pose.x_direction = vec("PROBE_X_DIRECTION");
+    record->pose.y_direction = vec("PROBE_Y_DIRECTION");
+    record->coupled = at("COUPLED") != 0.0;
+    record->front_wall_db = at("FRONT_WALL_DB");
+  }
+  return image;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -450,6 +496,55 @@ void MfmcWriter::append(const FmcData& fmc, const ProbePose& pose) {
   appendRow(sequence_, "PROBE_Y_DIRECTION", H5T_NATIVE_DOUBLE, pose.y_direction.data());
   H5Fflush(file_, H5F_SCOPE_LOCAL);
   ++frames_;
+}
+
+void MfmcWriter::appendImage(const TfmImage& image, const MfmcImageRecord& record, double velocity,
+                             const std::string& path, const std::string& mode) {
+  if (file_ < 0) throw MfmcError("MFMC: writer is closed");
+  const ImagingGrid& g = image.grid;
+  if (image.amplitude.size() != g.pixels()) throw MfmcError("MFMC: image size does not match its grid");
+  const hsize_t nz = static_cast<hsize_t>(g.nz), nx = static_cast<hsize_t>(g.nx);
+  if (images_ == 0) {
+    Handle group(H5Gcreate2(file_, "USER_TFM", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!group.ok()) throw MfmcError("MFMC: cannot create USER_TFM");
+    writeStringAttribute(group.get(), "TYPE", "USER_TFM");
+    writeStringAttribute(group.get(), "PATH", path);
+    writeStringAttribute(group.get(), "MODE", mode);
+    writeDoubleAttribute(group.get(), "X0", {g.x_min});
+    writeDoubleAttribute(group.get(), "Z0", {g.z_min});
+    writeDoubleAttribute(group.get(), "DX", {g.dx()});
+    writeDoubleAttribute(group.get(), "DZ", {g.dz()});
+    writeDoubleAttribute(group.get(), "NX", {static_cast<double>(g.nx)});
+    writeDoubleAttribute(group.get(), "NZ", {static_cast<double>(g.nz)});
+    writeDoubleAttribute(group.get(), "VELOCITY", {velocity});
+    createExtensible(group.get(), "IMAGE", H5T_IEEE_F32LE, {nz, nx}, true);
+    for (const char* name : {"FRAME", "SCAN_POINT", "STAMP", "POSE_VALID", "COUPLED", "FRONT_WALL_DB"})
+      createExtensible(group.get(), name, H5T_IEEE_F64LE, {}, false);
+    for (const char* name : {"PROBE_POSITION", "PROBE_X_DIRECTION", "PROBE_Y_DIRECTION"})
+      createExtensible(group.get(), name, H5T_IEEE_F64LE, {3}, false);
+    image_grid_ = g;
+    image_velocity_ = velocity;
+  } else if (g.nx != image_grid_.nx || g.nz != image_grid_.nz || g.x_min != image_grid_.x_min ||
+             g.x_max != image_grid_.x_max || g.z_min != image_grid_.z_min || g.z_max != image_grid_.z_max ||
+             velocity != image_velocity_) {
+    throw MfmcError("MFMC: image grid or velocity changed within the run");
+  }
+  Handle group(H5Gopen2(file_, "USER_TFM", H5P_DEFAULT), H5Gclose);
+  appendRow(group.get(), "IMAGE", H5T_NATIVE_FLOAT, image.amplitude.data());
+  const auto put = [&](const char* name, double v) { appendRow(group.get(), name, H5T_NATIVE_DOUBLE, &v); };
+  put("FRAME", record.frame);
+  put("SCAN_POINT", record.scan_point);
+  put("STAMP", record.stamp);
+  put("POSE_VALID", record.pose_valid ? 1.0 : 0.0);
+  put("COUPLED", record.coupled ? 1.0 : 0.0);
+  put("FRONT_WALL_DB", record.front_wall_db);
+  const ProbePose zero{{{0, 0, 0}}, {{0, 0, 0}}, {{0, 0, 0}}};
+  const ProbePose& pose = record.pose_valid ? record.pose : zero;
+  appendRow(group.get(), "PROBE_POSITION", H5T_NATIVE_DOUBLE, pose.position.data());
+  appendRow(group.get(), "PROBE_X_DIRECTION", H5T_NATIVE_DOUBLE, pose.x_direction.data());
+  appendRow(group.get(), "PROBE_Y_DIRECTION", H5T_NATIVE_DOUBLE, pose.y_direction.data());
+  H5Fflush(file_, H5F_SCOPE_LOCAL);
+  ++images_;
 }
 
 }  // namespace snake_ut

@@ -9,6 +9,12 @@
  * PROBE_POSITION, PROBE_X_DIRECTION, PROBE_Y_DIRECTION N_P x N_probes x 3; PROBE_PLACEMENT_INDEX N_F x N_A).
  * Groups are found by their TYPE attribute, not their names. The reader accepts scalar or (1,) datasets and
  * attributes, integer or float element indices, fixed or variable-length strings, and any numeric sample type.
+ *
+ * Beside the MFMC groups the writer can keep the TFM images of the frames in a group USER_TFM (TYPE "USER_TFM",
+ * which MFMC readers skip): IMAGE N_I x nz x nx float32 (amplitude, row = z, column = x in the probe frame),
+ * attributes X0, Z0, DX, DZ (m), NX, NZ, VELOCITY (m/s), PATH, MODE; per image FRAME (0-based MFMC frame),
+ * SCAN_POINT, STAMP (s since the epoch), POSE_VALID, PROBE_POSITION, PROBE_X_DIRECTION, PROBE_Y_DIRECTION
+ * (N_I x 3), COUPLED and FRONT_WALL_DB (dB re full scale).
  */
 #pragma once
 
@@ -20,6 +26,7 @@
 
 #include "snake_ut/fmc.h"
 #include "snake_ut/models.h"
+#include "snake_ut/tfm.h"
 
 namespace snake_ut {
 
@@ -74,6 +81,17 @@ struct MfmcSequence {
   std::vector<int> placement_index; ///< N_F x N_A, 0-based placement per A-scan (empty when absent)
 };
 
+/** @brief What goes with a TFM image in the USER_TFM group (grid, path and mode are per file). */
+struct MfmcImageRecord {
+  int frame = -1;                ///< 0-based MFMC frame the image was formed from (-1: none)
+  std::uint32_t scan_point = 0;  ///< scan point index
+  double stamp = 0.0;            ///< s since the epoch, acquisition time
+  bool pose_valid = false;       ///< false: the pose was unknown (stored as zeros)
+  ProbePose pose;                ///< probe pose in the run's reference frame
+  bool coupled = false;          ///< front-wall gate result
+  double front_wall_db = 0.0;    ///< dB re full scale
+};
+
 /** @brief Read access to an MFMC file. */
 class MfmcReader {
  public:
@@ -97,9 +115,14 @@ class MfmcReader {
    * @param sequence index @param frame 0-based @param pose placement of the first A-scan's probe (optional)
    */
   FmcData readFmc(int sequence, int frame, ProbePose* pose = nullptr) const;
+  /** @brief Images in the USER_TFM group (0 when absent). */
+  int images() const { return images_; }
+  /** @brief One stored TFM image with its record. @param index 0-based @param record filled when not null */
+  TfmImage readImage(int index, MfmcImageRecord* record = nullptr) const;
 
  private:
   std::int64_t file_;
+  int images_ = 0;
   std::string version_;
   std::vector<MfmcProbe> probes_;
   std::vector<MfmcSequence> sequences_;
@@ -123,13 +146,24 @@ class MfmcWriter {
   void append(const FmcData& fmc, const ProbePose& pose);
   /** @brief Frames written so far. */
   int frames() const { return frames_; }
+  /**
+   * @brief Appends a TFM image to the USER_TFM group (created at the first image; the grid, velocity, path and
+   *        mode of later images must match it). @param image amplitude image @param record its metadata
+   * @param velocity part velocity used (m/s) @param path "contact", "wedge" or "immersion" @param mode e.g. "LL"
+   */
+  void appendImage(const TfmImage& image, const MfmcImageRecord& record, double velocity, const std::string& path,
+                   const std::string& mode);
+  /** @brief Images written so far. */
+  int images() const { return images_; }
   /** @brief Flushes and closes (also done by the destructor). */
   void close();
 
  private:
   std::int64_t file_;
   std::int64_t sequence_;
-  int elements_, samples_, frames_ = 0;
+  int elements_, samples_, frames_ = 0, images_ = 0;
+  ImagingGrid image_grid_;
+  double image_velocity_ = 0.0;
   double sampling_rate_, start_time_;
   SampleFormat format_;
   double int16_scale_ = 0.0;
