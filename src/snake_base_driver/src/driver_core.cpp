@@ -1,0 +1,548 @@
+#include "snake_base_driver/driver_core.h"
+
+#include <snake_can/bit_timing.h>
+
+#include <algorithm>
+#include <cmath>
+#include <pthread.h>
+#include <sched.h>
+#include <sstream>
+
+namespace snake_base_driver {
+
+namespace rmd = snake_can::rmd;
+using snake_can::CanError;
+using snake_can::CanStatus;
+using snake_can::Frame;
+
+const char* toString(BaseState s) {
+  switch (s) {
+    case BaseState::kStarting: return "starting";
+    case BaseState::kRunning: return "running";
+    case BaseState::kStopped: return "stopped";
+    case BaseState::kFault: return "fault";
+  }
+  return "?";
+}
+
+namespace {
+constexpr double kTwoPi = 2.0 * M_PI;
+constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
+constexpr double kPairTime = 270e-6;     ///< s, one RMD request + reply with worst-case stuffing at 1 Mbit/s
+constexpr double kRecoverTimeout = 1.0;  ///< s for both motors to pass the check after recover()
+
+std::string describeFlags(uint8_t flags) {
+  std::ostringstream o;
+  o << "0x" << std::hex << int(flags) << std::dec;
+  std::string sep = " (";
+  if (flags & rmd::kErrorLowVoltage) o << sep << "low voltage", sep = ", ";
+  if (flags & rmd::kErrorOverTemperature) o << sep << "over-temperature", sep = ", ";
+  if (flags & rmd::kErrorEncoder) o << sep << "encoder", sep = ", ";
+  if (sep == ", ") o << ")";
+  return o.str();
+}
+}  // namespace
+
+/// One request of an exchange and what became of it.
+struct BaseDriverCore::Pending {
+  rmd::Request request;
+  Clock::time_point sent;
+  bool answered = false;
+  bool retried = false;
+};
+
+/// The requests of one cycle, per wheel, in send order.
+struct BaseDriverCore::Exchange {
+  std::array<std::vector<Pending>, kWheels> pending;
+  std::array<bool, kWheels> replied{};
+  uint64_t bits = 0;
+};
+
+BaseDriverCore::BaseDriverCore(const BaseDriverOptions& options, std::unique_ptr<snake_can::CanBus> bus)
+    : options_(options),
+      bus_(std::move(bus)),
+      kinematics_(options.wheel_radius, options.wheel_separation),
+      odometry_(options) {
+  options_.validate();
+  t0_ = Clock::now();
+  for (int i = 0; i < kWheels; ++i) {
+    motors_[i].id = motorId(i);
+    motors_[i].name = i == kLeft ? "left" : "right";
+  }
+  bus_->setFilters({{rmd::canId(options_.left.id), CAN_SFF_MASK}, {rmd::canId(options_.right.id), CAN_SFF_MASK}});
+  bus_->setErrorMask(CAN_ERR_BUSOFF | CAN_ERR_CRTL);
+  bus_->setWriteTimeout(std::chrono::milliseconds(2));
+  snapshot_.motors = motors_;
+  snapshot_.fault = "waiting for the first cycle";
+}
+
+BaseDriverCore::~BaseDriverCore() { stop(); }
+
+double BaseDriverCore::seconds(Clock::time_point t) const { return std::chrono::duration<double>(t - t0_).count(); }
+
+std::string BaseDriverCore::motorLabel(int i) const {
+  return "motor " + std::to_string(motors_[i].id) + " (" + motors_[i].name + ")";
+}
+
+void BaseDriverCore::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread(&BaseDriverCore::run, this);
+}
+
+void BaseDriverCore::stop() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+void BaseDriverCore::setCycleCallback(std::function<void(const Snapshot&)> cb) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  callback_ = std::move(cb);
+}
+
+Snapshot BaseDriverCore::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return snapshot_;
+}
+
+CommandResult BaseDriverCore::setVelocity(double v, double omega, std::string* message) {
+  std::ostringstream why;
+  if (!std::isfinite(v) || !std::isfinite(omega)) {
+    why << "rejected: " << (!std::isfinite(v) ? "linear velocity " : "angular velocity ")
+        << (!std::isfinite(v) ? v : omega) << " is not finite (command ignored; the watchdog keeps counting)";
+    *message = why.str();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++commands_rejected_;
+    return CommandResult::kRejected;
+  }
+  const Twist2D limited = limitTwist({v, omega}, options_);
+  CommandResult result = CommandResult::kAccepted;
+  message->clear();
+  if (limited.v != v || limited.omega != omega) {
+    result = CommandResult::kClamped;
+    if (std::fabs(v) > options_.max_linear_velocity)
+      why << "linear velocity " << v << " m/s exceeds the limit " << options_.max_linear_velocity << " m/s; ";
+    if (std::fabs(omega) > options_.max_angular_velocity)
+      why << "angular velocity " << omega << " rad/s exceeds the limit " << options_.max_angular_velocity
+          << " rad/s; ";
+    if (why.str().empty()) why << "a wheel would exceed its top speed " << options_.maxWheelSpeed() << " rad/s; ";
+    why << "clamped to (" << limited.v << " m/s, " << limited.omega << " rad/s)";
+    *message = why.str();
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (result == CommandResult::kClamped) ++commands_clamped_;
+  target_ = limited;
+  last_command_ = Clock::now();
+  have_command_ = true;
+  return result;
+}
+
+bool BaseDriverCore::stopMotion(std::string* message) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!running_) {
+    *message = "the driver's control thread is not running";
+    return false;
+  }
+  stop_request_ = true;
+  if (!state_cv_.wait_for(lock, std::chrono::seconds(1), [&] { return !stop_request_; })) {
+    *message = "the control thread did not answer within 1 s";
+    return false;
+  }
+  *message = "stopped: both motors hold (0x81) until ~recover";
+  return true;
+}
+
+bool BaseDriverCore::recover(std::string* message) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!running_) {
+    *message = "the driver's control thread is not running";
+    return false;
+  }
+  if (snapshot_.state == BaseState::kRunning && !stop_request_) {
+    *message = "nothing to recover: running";
+    return true;
+  }
+  const uint64_t done = recover_done_;
+  recover_request_ = true;
+  if (!state_cv_.wait_for(lock, std::chrono::duration<double>(kRecoverTimeout + 1.0),
+                          [&] { return recover_done_ != done; })) {
+    *message = "the control thread did not answer in time";
+    return false;
+  }
+  *message = recover_message_;
+  return recover_ok_;
+}
+
+// ---- control thread -------------------------------------------------------------------------------------------
+
+void BaseDriverCore::run() {
+  if (options_.realtime_priority > 0) {
+    struct sched_param p {};
+    p.sched_priority = options_.realtime_priority;
+    realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.cycle_rate));
+  auto next = Clock::now();
+  while (running_) {
+    next += period;
+    cycle();
+    const auto now = Clock::now();
+    if (now > next + period) next = now;  // overrun: no burst of catch-up cycles
+    std::this_thread::sleep_until(next);
+  }
+  // Leave the base standing: both motors stop and hold.
+  for (int i = 0; i < kWheels; ++i) {
+    try {
+      bus_->write(rmd::encodeRequest(rmd::simpleRequest(motorId(i), rmd::Command::kMotorStop)));
+    } catch (const CanError&) {
+    }
+  }
+}
+
+bool BaseDriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
+  auto send = [&](const Frame& f) {
+    bus_->write(f);
+    ex.bits += snake_can::frameBitLength(f);
+  };
+  try {
+    if (bus_->busOff()) {
+      Frame f;  // only reading shows the controller's restart: drain what is queued first
+      while (bus_->read(f, Clock::duration::zero()) != CanStatus::kTimeout) {
+      }
+      if (bus_->busOff()) {
+        if (state_ != BaseState::kFault) stopNow(BaseState::kFault, "the CAN bus is bus-off");
+        return false;
+      }
+    }
+    for (int i = 0; i < kWheels; ++i)
+      for (auto& p : ex.pending[i]) {
+        p.sent = Clock::now();
+        send(rmd::encodeRequest(p.request));
+      }
+    bool retried = false;
+    while (true) {
+      const auto now = Clock::now();
+      bool all = true;
+      for (int i = 0; i < kWheels; ++i)
+        for (const auto& p : ex.pending[i]) all = all && p.answered;
+      if (all || now >= deadline) break;
+      // Resend once what is still unanswered at retry_at, as many as the bus carries before the deadline.
+      if (!retried && now >= retry_at) {
+        retried = true;
+        int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTime);
+        for (int i = 0; i < kWheels; ++i)
+          for (auto& p : ex.pending[i])
+            if (!p.answered && budget-- > 0) {
+              p.retried = true;
+              p.sent = Clock::now();
+              send(rmd::encodeRequest(p.request));
+            }
+      }
+      const auto until = retried ? deadline : std::min(deadline, retry_at);
+      Frame frame;
+      const CanStatus st = bus_->read(frame, std::max(Clock::duration::zero(), until - Clock::now()));
+      if (st == CanStatus::kOk) {
+        ex.bits += snake_can::frameBitLength(frame);
+        handleReply(ex, frame, Clock::now());
+      } else if (st == CanStatus::kBusOff) {
+        if (state_ != BaseState::kFault) stopNow(BaseState::kFault, "the CAN bus went bus-off");
+        return false;
+      }
+    }
+  } catch (const CanError& e) {
+    if (state_ != BaseState::kFault) stopNow(BaseState::kFault, std::string("CAN bus error: ") + e.what());
+    return false;
+  }
+  return true;
+}
+
+void BaseDriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point now) {
+  auto decoded = rmd::decodeReply(frame);
+  if (!decoded) {
+    ++frames_rejected_;
+    return;
+  }
+  const rmd::Reply& reply = decoded.value();
+  const int i = reply.motor_id == options_.left.id ? kLeft : reply.motor_id == options_.right.id ? kRight : -1;
+  Pending* match = nullptr;
+  if (i >= 0)
+    for (auto& p : ex.pending[i])
+      if (!p.answered && p.request.command() == reply.command()) {
+        match = &p;
+        break;
+      }
+  if (!match) {  // a late duplicate or a reply to nothing we wait for: never trusted
+    ++frames_rejected_;
+    return;
+  }
+  match->answered = true;
+  ex.replied[i] = true;
+  WheelMotorStatus& m = motors_[i];
+  m.round_trip = std::chrono::duration<double>(now - match->sent).count();
+  figures_.addRoundTrip(seconds(now), m.round_trip);
+  if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
+    trackEncoder(i, *s2, now);
+  } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
+    m.temperature = s1->temperature_c;
+    m.voltage = s1->voltage_v;
+    m.error_flags = s1->error_state;
+    m.status1_seen = true;
+  } else if (const auto* a = std::get_if<rmd::MultiTurnAngle>(&reply.body)) {
+    if (state_ == BaseState::kStarting) {
+      m.angle = a->angle_rad;
+      m.angle_known = true;
+      encoder_seen_[i] = false;  // the next status 2 sets the encoder baseline against this angle
+    }
+  }
+}
+
+void BaseDriverCore::trackEncoder(int i, const rmd::Status2& s2, Clock::time_point now) {
+  WheelMotorStatus& m = motors_[i];
+  if (m.angle_known && encoder_seen_[i]) {
+    // The encoder gives the angle modulo one turn; the turn count is the one nearest to what the mean reported
+    // speed predicts over the time since the previous reading.
+    const double dt = std::chrono::duration<double>(now - encoder_time_[i]).count();
+    const double predicted = 0.5 * (m.speed + s2.speed_rad_s) * dt * kEncoderCounts / kTwoPi;
+    const int raw = static_cast<int>(s2.encoder) - static_cast<int>(m.encoder);
+    const double delta = raw + kEncoderCounts * std::round((predicted - raw) / kEncoderCounts);
+    m.angle += delta * kTwoPi / kEncoderCounts;
+  }
+  if (m.angle_known) {
+    encoder_seen_[i] = true;
+    encoder_updated_[i] = true;
+  }
+  encoder_time_[i] = now;
+  m.encoder = s2.encoder;
+  m.speed = s2.speed_rad_s;
+  m.temperature = s2.temperature_c;
+  m.current = s2.current_a;
+}
+
+void LastSecondFigures::addCycle(double t, uint64_t bits) {
+  cycles_.emplace_back(t, bits);
+  bits_ += bits;
+  while (cycles_.front().first < t - 1.0) {
+    bits_ -= cycles_.front().second;
+    cycles_.pop_front();
+  }
+  while (!round_trips_.empty() && round_trips_.front().first < t - 1.0) round_trips_.pop_front();
+}
+
+double LastSecondFigures::roundTripP99() const {
+  if (round_trips_.empty()) return 0.0;
+  std::vector<double> v;
+  v.reserve(round_trips_.size());
+  for (const auto& r : round_trips_) v.push_back(r.second);
+  const auto k = v.begin() + std::min(v.size() - 1, static_cast<size_t>(0.99 * v.size()));
+  std::nth_element(v.begin(), k, v.end());
+  return *k;
+}
+
+void BaseDriverCore::updateOdometry() {
+  // Both wheels from readings of the same cycle; a wheel that missed a reply is caught up with the next one.
+  if (!odometry_valid_ || !encoder_updated_[kLeft] || !encoder_updated_[kRight]) return;
+  const double dl = wheelSign(kLeft) * (motors_[kLeft].angle - odom_angle_[kLeft]) / options_.gear_ratio;
+  const double dr = wheelSign(kRight) * (motors_[kRight].angle - odom_angle_[kRight]) / options_.gear_ratio;
+  odometry_.update(dl, dr);
+  odom_angle_[kLeft] = motors_[kLeft].angle;
+  odom_angle_[kRight] = motors_[kRight].angle;
+}
+
+void BaseDriverCore::stopNow(BaseState state, const std::string& why) {
+  state_ = state;
+  fault_ = why;
+  commanded_ = Twist2D();
+  stop_pending_ = true;  // 0x81 to both motors in place of the next cycle's requests (<= 1 period)
+}
+
+void BaseDriverCore::monitor() {
+  for (int i = 0; i < kWheels; ++i) {
+    const WheelMotorStatus& m = motors_[i];
+    std::ostringstream why;
+    if (m.missed_cycles >= options_.max_missed_cycles)
+      why << motorLabel(i) << " does not answer (" << m.missed_cycles << " cycles)";
+    else if (m.error_flags)
+      why << motorLabel(i) << " reports error flags " << describeFlags(m.error_flags);
+    else if (m.temperature >= options_.max_temperature)
+      why << motorLabel(i) << " is too hot (" << m.temperature << " degC, limit " << options_.max_temperature << ")";
+    if (!why.str().empty()) {
+      stopNow(BaseState::kFault, why.str());
+      return;
+    }
+  }
+}
+
+void BaseDriverCore::checkStartup(Clock::time_point now) {
+  std::ostringstream bad;
+  for (int i = 0; i < kWheels; ++i) {
+    const WheelMotorStatus& m = motors_[i];
+    std::string why;
+    if (!m.angle_known || !m.status1_seen || !encoder_seen_[i]) why = "does not answer";
+    else if (m.error_flags) why = "reports error flags " + describeFlags(m.error_flags);
+    else if (m.temperature >= options_.max_temperature) why = "is too hot (" + std::to_string(int(m.temperature)) + " degC)";
+    if (!why.empty()) bad << (bad.str().empty() ? "" : "; ") << motorLabel(i) << " " << why;
+  }
+  if (bad.str().empty()) {
+    for (int i = 0; i < kWheels; ++i) {
+      if (!odometry_valid_) start_angle_[i] = motors_[i].angle;
+      odom_angle_[i] = motors_[i].angle;  // a rotation while a motor was not tracked is not odometry
+    }
+    odometry_valid_ = true;
+    state_ = BaseState::kRunning;
+    fault_.clear();
+    commanded_ = Twist2D();
+    if (recovering_) {
+      recovering_ = false;
+      std::lock_guard<std::mutex> lock(mutex_);
+      recover_ok_ = true;
+      recover_message_ = "recovered: both motors answer without errors; running";
+      ++recover_done_;
+      state_cv_.notify_all();
+    }
+    return;
+  }
+  if (recovering_ && now >= recover_deadline_) {
+    recovering_ = false;
+    state_ = BaseState::kFault;
+    fault_ = "recover refused: " + bad.str();
+    std::lock_guard<std::mutex> lock(mutex_);
+    recover_ok_ = false;
+    recover_message_ = fault_;
+    ++recover_done_;
+    state_cv_.notify_all();
+    return;
+  }
+  fault_ = "start-up check: " + bad.str();
+}
+
+void BaseDriverCore::cycle() {
+  const auto start = Clock::now();
+  const double dt = 1.0 / options_.cycle_rate;
+  const auto period = std::chrono::duration<double>(dt);
+  Twist2D target;
+  bool watchdog = false;
+  double command_age = -1.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_request_) {
+      stop_request_ = false;
+      if (state_ != BaseState::kFault) stopNow(BaseState::kStopped, "stopped by ~stop");
+      state_cv_.notify_all();
+    }
+    if (recover_request_) {
+      recover_request_ = false;
+      if (state_ == BaseState::kRunning) {
+        recover_ok_ = true;
+        recover_message_ = "nothing to recover: running";
+        ++recover_done_;
+        state_cv_.notify_all();
+      } else {
+        // Clear the error flags and check both motors again, re-anchoring their angles.
+        state_ = BaseState::kStarting;
+        recovering_ = true;
+        recover_deadline_ = start + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(kRecoverTimeout));
+        clear_errors_ = true;
+        for (auto& m : motors_) {
+          m.angle_known = false;
+          m.status1_seen = false;
+          m.error_flags = 0;
+          m.missed_cycles = 0;
+        }
+      }
+    }
+    if (have_command_) command_age = std::chrono::duration<double>(start - last_command_).count();
+    watchdog = !have_command_ || command_age > options_.cmd_timeout;
+    if (!watchdog) target = target_;
+  }
+  commanded_ = state_ == BaseState::kRunning ? rampTwist(commanded_, target, dt, options_) : Twist2D();
+  const WheelSpeeds wheels = kinematics_.toWheels(commanded_);
+
+  Exchange ex;
+  for (int i = 0; i < kWheels; ++i) {
+    const int id = motorId(i);
+    auto add = [&](const rmd::Request& r) {
+      Pending p;
+      p.request = r;
+      ex.pending[i].push_back(p);
+    };
+    if (stop_pending_) {
+      add(rmd::simpleRequest(id, rmd::Command::kMotorStop));
+      motors_[i].commanded_speed = 0.0;
+    } else if (state_ == BaseState::kRunning) {
+      const double speed = wheelSign(i) * (i == kLeft ? wheels.left : wheels.right) * options_.gear_ratio;
+      motors_[i].commanded_speed = speed;
+      add(rmd::speedControl(id, speed));
+    } else if (state_ == BaseState::kStarting) {
+      if (clear_errors_) add(rmd::simpleRequest(id, rmd::Command::kClearErrors));
+      if (!motors_[i].angle_known) add(rmd::simpleRequest(id, rmd::Command::kReadMultiTurnAngle));
+      add(rmd::simpleRequest(id, rmd::Command::kReadStatus1));
+      add(rmd::simpleRequest(id, rmd::Command::kReadStatus2));
+    } else {
+      add(rmd::simpleRequest(id, rmd::Command::kReadStatus2));
+    }
+    if (state_ != BaseState::kStarting && i == status1_next_) add(rmd::simpleRequest(id, rmd::Command::kReadStatus1));
+  }
+  status1_next_ = (status1_next_ + 1) % kWheels;
+  stop_pending_ = false;
+  clear_errors_ = false;
+  encoder_updated_ = {false, false};
+
+  const bool ok = exchange(ex, start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction),
+                           start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction));
+  const auto now = Clock::now();
+  for (int i = 0; i < kWheels; ++i) {
+    for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
+    motors_[i].responding = ex.replied[i];
+    motors_[i].missed_cycles = ex.replied[i] ? 0 : motors_[i].missed_cycles + 1;
+  }
+  if (ok) {
+    updateOdometry();
+    if (state_ == BaseState::kStarting) checkStartup(now);
+    else if (state_ != BaseState::kFault) monitor();
+  }
+
+  const double t = seconds(now);
+  figures_.addCycle(t, ex.bits);
+  ++cycle_count_;
+
+  Snapshot s;
+  s.state = state_;
+  s.fault = fault_;
+  s.stamp = t;
+  s.cycle = cycle_count_;
+  s.pose = odometry_.pose();
+  s.pose_covariance = odometry_.covariance();
+  s.distance = odometry_.distance();
+  WheelSpeeds measured;
+  measured.left = wheelSign(kLeft) * motors_[kLeft].speed / options_.gear_ratio;
+  measured.right = wheelSign(kRight) * motors_[kRight].speed / options_.gear_ratio;
+  s.measured = kinematics_.toTwist(measured);
+  s.commanded = commanded_;
+  s.target = target;
+  for (int i = 0; i < kWheels; ++i) {
+    s.wheel_angle[i] = odometry_valid_ ? wheelSign(i) * (motors_[i].angle - start_angle_[i]) / options_.gear_ratio : 0.0;
+    s.wheel_speed[i] = i == kLeft ? measured.left : measured.right;
+  }
+  s.motors = motors_;
+  s.watchdog_fired = watchdog;
+  s.command_age = command_age;
+  s.cycle_rate = figures_.cycleRate();
+  s.bus_load = figures_.bitRate() / options_.bitrate;
+  s.round_trip_p99 = figures_.roundTripP99();
+  s.frames_rejected = frames_rejected_;
+  s.replies_missed = replies_missed_;
+  s.realtime = realtime_;
+  s.odometry_valid = odometry_valid_;
+  std::function<void(const Snapshot&)> cb;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s.commands_rejected = commands_rejected_;
+    s.commands_clamped = commands_clamped_;
+    snapshot_ = s;
+    cb = callback_;
+  }
+  if (cb) cb(s);
+}
+
+}  // namespace snake_base_driver
