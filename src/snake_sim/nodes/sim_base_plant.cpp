@@ -4,11 +4,13 @@
 #include <snake_can/can_error.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/motor_emulator.h>
+#include <snake_kinematics/arm_model.h>
 #include <snake_sim/plant/base_plant.h>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
@@ -44,10 +46,16 @@ int main(int argc, char** argv) {
   const std::string prefix = pnh.param<std::string>("frame_prefix", "sim/");
   const std::string odom_frame = pnh.param<std::string>("odom_frame", "odom");
   const std::string base_frame = pnh.param<std::string>("base_frame", "base_link");
+  // The true arm hangs off the true base: with ~arm_config the node publishes the static <prefix>base_link ->
+  // <prefix>arm_mount of that arm.yaml (the mount the URDF's base_link -> arm_mount is generated from).
+  const std::string arm_config = pnh.param<std::string>("arm_config", "");
+  const std::string mount_frame = pnh.param<std::string>("mount_frame", prefix + "arm_mount");
 
   sp::BasePlantOptions plant_options;
   snake_sim::can::EmulatorOptions motor_options;
+  snake_kinematics::Pose mount = snake_kinematics::Pose::Identity();
   try {
+    if (!arm_config.empty()) mount = snake_kinematics::loadArmModel(arm_config).mount;
     plant_options = sp::loadBasePlantOptions(plant_config);
     // The wheel drives take the motor model of sim_motors.yaml, with the base's ids, speed and acceleration.
     motor_options = snake_sim::can::loadEmulatorOptions(motors_config);
@@ -83,6 +91,22 @@ int main(int argc, char** argv) {
   ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/base_pose", 10);
   tf2_ros::TransformBroadcaster tf;
   const std::string child_frame = prefix + base_frame;
+  tf2_ros::StaticTransformBroadcaster static_tf;
+  if (!arm_config.empty()) {
+    geometry_msgs::TransformStamped m;
+    m.header.stamp = ros::Time::now();
+    m.header.frame_id = child_frame;
+    m.child_frame_id = mount_frame;
+    m.transform.translation.x = mount.translation().x();
+    m.transform.translation.y = mount.translation().y();
+    m.transform.translation.z = mount.translation().z();
+    const Eigen::Quaterniond q(mount.linear());
+    m.transform.rotation.x = q.x();
+    m.transform.rotation.y = q.y();
+    m.transform.rotation.z = q.z();
+    m.transform.rotation.w = q.w();
+    static_tf.sendTransform(m);
+  }
 
   double left_angle = motors->motor(plant_options.left_motor_id).true_angle;
   double right_angle = motors->motor(plant_options.right_motor_id).true_angle;
