@@ -115,6 +115,7 @@ __global__ void sumPairs(const int32_t* __restrict__ delays, int pixels, int ele
   const float2* a = h;
   for (int i = i0; i < i1; ++i) {
     const int32_t di = column[i * stride + t];
+#pragma unroll 4  // independent gathers in flight: the loop is bound by memory latency, occupancy by shared memory
     for (int j = half ? i : 0; j < elements; ++j, a += samples) {
       const int32_t s = di + column[j * stride + t];
       const int k = s >> kFracBits;  // floor: arithmetic shift
@@ -217,6 +218,11 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
   if (!c.stream) {
     const std::string reason = unavailableReason();
     if (!reason.empty()) throw CudaError("TfmEngineCuda: no CUDA device: " + reason);
+    int count = 0;
+    check(cudaGetDeviceCount(&count), "cudaGetDeviceCount");
+    if (device_ >= count)
+      throw CudaError("TfmEngineCuda: device " + std::to_string(device_) + " requested, " + std::to_string(count) +
+                      " present");
     check(cudaSetDevice(device_), "cudaSetDevice");
     cudaDeviceProp prop;
     check(cudaGetDeviceProperties(&prop, device_), "cudaGetDeviceProperties");

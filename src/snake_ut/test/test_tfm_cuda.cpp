@@ -125,4 +125,6 @@ TEST(TfmCuda, DelayTableCachedPerSetupAndDataChecked) {
   EXPECT_LT(relativeError(moved, cpu.form(fmc, setup)), 1e-4);
   const FmcData small(32, 32, 512, 60e6, 0.0, SampleFormat::kFloat32);
   EXPECT_THROW(engine.form(small, setup), DataError);
+  TfmEngineCuda absent(smallOptions(), 4096);
+  EXPECT_THROW(absent.form(fmc, setup), CudaError);
 }
