@@ -17,8 +17,10 @@ if(CMAKE_CUDA_COMPILER)
   add_library(snake_ut_cuda OBJECT src/tfm_cuda.cu)
   set_target_properties(snake_ut_cuda PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(snake_ut_cuda PRIVATE include ${FFTW3_INCLUDE_DIRS})
-  target_compile_options(snake_ut_cuda PRIVATE -O3 $<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=-Wall,-Wextra>)
+  target_compile_options(snake_ut_cuda PRIVATE -O3 -Xcompiler=-Wall,-Wextra)
   target_link_libraries(snake_ut_core PRIVATE snake_ut_cuda CUDA::cudart_static)
+  # snake_ut_core was made before the architectures were known (CMP0104: they must not be empty where CUDA links).
+  set_target_properties(snake_ut_core PROPERTIES CUDA_ARCHITECTURES "${CMAKE_CUDA_ARCHITECTURES}")
   target_compile_definitions(snake_ut_core PUBLIC SNAKE_UT_HAVE_CUDA)
   message(STATUS "snake_ut: CUDA backend built with ${CMAKE_CUDA_COMPILER} (${CMAKE_CUDA_COMPILER_VERSION}), "
                  "architectures ${CMAKE_CUDA_ARCHITECTURES}")
