@@ -203,7 +203,8 @@ struct TfmEngine::Cache {
   int samples = 0;
   int tile = 0;
   int tiles = 0;
-  std::vector<int32_t> delays;              // [tile][element][q], 16.16 fixed-point sample index halves
+  std::vector<int32_t> delays;              // [tile][block][element][q % 8], 16.16 fixed-point sample index
+                                            // halves (block = q / 8), plus kTfmBlock slack values at the end
   std::vector<uint32_t> pixel_of;           // [tile][q] flat image index, UINT32_MAX for padding
   int pad_front = 0;
   int padded_length = 0;                    // complex samples per pair buffer
@@ -235,16 +236,14 @@ void TfmEngine::parallelFor(int count, F&& body) {
   }
 }
 
-namespace {
-
-std::vector<double> setupSignature(const AcousticSetup& s, const ImagingGrid& g, const FmcData& fmc, int tile) {
+std::vector<double> delayTableSignature(const AcousticSetup& s, const ImagingGrid& g, const FmcData& fmc) {
   std::vector<double> v = {static_cast<double>(s.probe.elements), s.probe.pitch, s.probe.element_width,
                            static_cast<double>(static_cast<int>(s.couplant.type)), s.couplant.velocity,
                            s.couplant.angle, s.couplant.height, s.couplant.x_offset, s.specimen.c_l,
                            s.specimen.c_s, static_cast<double>(static_cast<int>(s.mode)),
                            static_cast<double>(s.surface.planar), g.x_min, g.x_max, g.z_min, g.z_max,
                            static_cast<double>(g.nx), static_cast<double>(g.nz), fmc.samplingRate(),
-                           fmc.startTime(), static_cast<double>(fmc.sampleCount()), static_cast<double>(tile)};
+                           fmc.startTime(), static_cast<double>(fmc.sampleCount())};
   for (const auto& p : s.surface.points) {
     v.push_back(p.x);
     v.push_back(p.z);
@@ -252,12 +251,20 @@ std::vector<double> setupSignature(const AcousticSetup& s, const ImagingGrid& g,
   return v;
 }
 
-bool sameSignature(const std::vector<double>& a, const std::vector<double>& b) {
+bool sameDelayTableSignature(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!(a[i] == b[i]) && !(std::isnan(a[i]) && std::isnan(b[i]))) return false;
   }
   return true;
+}
+
+namespace {
+
+std::vector<double> setupSignature(const AcousticSetup& s, const ImagingGrid& g, const FmcData& fmc, int tile) {
+  std::vector<double> v = delayTableSignature(s, g, fmc);
+  v.push_back(static_cast<double>(tile));
+  return v;
 }
 
 }  // namespace
@@ -275,7 +282,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   c.samples = fmc.sampleCount();
   c.tile = T;
   c.tiles = tiles_x * tiles_z;
-  c.delays.assign(static_cast<std::size_t>(c.tiles) * E * T, 0);
+  c.delays.assign(static_cast<std::size_t>(c.tiles) * E * T + detail::kTfmBlock, 0);
   c.pixel_of.assign(static_cast<std::size_t>(c.tiles) * T, std::numeric_limits<uint32_t>::max());
 
   const RaySolver solver(setup);
@@ -304,7 +311,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
           continue;
         }
         const int32_t v = static_cast<int32_t>(std::lround(s * kFixedOne));
-        d[static_cast<std::size_t>(e) * T + q] = v;
+        d[(static_cast<std::size_t>(q / detail::kTfmBlock) * E + e) * detail::kTfmBlock + q % detail::kTfmBlock] = v;
         lo[worker] = std::min(lo[worker], v);
         hi[worker] = std::max(hi[worker], v);
       }
@@ -341,13 +348,12 @@ void TfmEngine::preprocess(const FmcData& fmc) {
     c.transformers.clear();
     for (int t = 0; t < threads_; ++t)
       c.transformers.emplace_back(new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass));
-    c.scratch.assign(threads_, std::vector<float>(4 * static_cast<std::size_t>(N)));
+    c.scratch.assign(threads_, std::vector<float>(2 * static_cast<std::size_t>(N)));
   }
   const bool half = options_.matrix == MatrixMode::kHalf;
   parallelFor(E, [&](int i, int worker) {
     float* a = c.scratch[worker].data();
     float* b = a + N;
-    auto* z = reinterpret_cast<std::complex<float>*>(a + 2 * N);
     for (int j = half ? i : 0; j < E; ++j) {
       fmc.ascan(i, j, a);
       if (half && j != i) {
@@ -355,9 +361,8 @@ void TfmEngine::preprocess(const FmcData& fmc) {
         fmc.ascan(j, i, b);
         for (int t = 0; t < N; ++t) a[t] += b[t];
       }
-      c.transformers[worker]->transform(a, z);
       float* dst = &c.analytic[(static_cast<std::size_t>(c.pair_index[i * E + j]) * c.padded_length + c.pad_front) * 2];
-      std::copy(reinterpret_cast<const float*>(z), reinterpret_cast<const float*>(z) + 2 * N, dst);
+      c.transformers[worker]->transform(a, reinterpret_cast<std::complex<float>*>(dst));
     }
   });
 }
@@ -374,7 +379,7 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
   Cache& c = *cache_;
   const std::vector<double> sig = setupSignature(setup, options_.grid, fmc, options_.tile_pixels);
   timings_ = TfmTimings{};
-  if (!sameSignature(sig, c.signature)) {
+  if (!sameDelayTableSignature(sig, c.signature)) {
     c.signature.clear();
     buildDelays(setup, fmc);
     c.signature = sig;

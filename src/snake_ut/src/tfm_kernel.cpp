@@ -2,107 +2,129 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
-#include <cstdlib>
 
 namespace snake_ut {
 namespace detail {
 
 namespace {
 
-// One pair's contribution to the tile. Written so the compiler vectorises the index arithmetic; the sample
-// fetch is a gather either way. h points at the start of the pair buffer (the delays include the front padding).
-template <int kUnused>
-__attribute__((always_inline)) inline void accumulatePair(const float* __restrict h, const int32_t* __restrict di, const int32_t* __restrict dj,
-                           int tile, float* __restrict re, float* __restrict im) {
-  constexpr float kScale = 1.0f / 65536.0f;
-  for (int q = 0; q < tile; ++q) {
-    const uint32_t d = static_cast<uint32_t>(di[q]) + static_cast<uint32_t>(dj[q]);
-    const uint32_t k = d >> 16;
-    const float f = static_cast<float>(d & 0xFFFF) * kScale;
-    const float* s = h + 2 * k;
-    re[q] += s[0] + f * (s[2] - s[0]);
-    im[q] += s[1] + f * (s[3] - s[1]);
-  }
-}
+constexpr float kScale = 1.0f / 65536.0f;
 
-template <int kVariant>
-__attribute__((always_inline)) inline void sumTileImpl(const KernelArgs& a, const int32_t* delays, float* re, float* im) {
+// Portable loop, same layout and summation order per pixel as the x86 kernel: per transmitter i and block of
+// kTfmBlock pixels, the receivers j stream past; the pair buffers of (i, j0), (i, j0 + 1), ... are consecutive.
+void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float* im) {
   const int E = a.elements, T = a.tile;
+  const std::size_t pair_stride = static_cast<std::size_t>(a.padded_length) * 2;
   std::fill(re, re + T, 0.0f);
   std::fill(im, im + T, 0.0f);
   for (int i = 0; i < E; ++i) {
-    const int32_t* di = delays + static_cast<std::size_t>(i) * T;
-    for (int j = a.half ? i : 0; j < E; ++j) {
-      const float* h = a.analytic + static_cast<std::size_t>(a.pair_index[i * E + j]) * a.padded_length * 2;
-      accumulatePair<kVariant>(h, di, delays + static_cast<std::size_t>(j) * T, T, re, im);
+    const int j0 = a.half ? i : 0;
+    const float* h0 = a.analytic + static_cast<std::size_t>(a.pair_index[i * E + j0]) * pair_stride;
+    for (int q = 0; q < T; q += kTfmBlock) {
+      const int32_t* block = delays + static_cast<std::size_t>(q) * E;
+      const int32_t* di = block + i * kTfmBlock;
+      float sr[kTfmBlock] = {}, si[kTfmBlock] = {};
+      const float* h = h0;
+      for (int j = j0; j < E; ++j, h += pair_stride) {
+        const int32_t* dj = block + j * kTfmBlock;
+        for (int p = 0; p < kTfmBlock; ++p) {
+          const uint32_t d = static_cast<uint32_t>(di[p]) + static_cast<uint32_t>(dj[p]);
+          const float f = static_cast<float>(d & 0xFFFF) * kScale;
+          const float* s = h + 2 * (d >> 16);
+          sr[p] += s[0] + f * (s[2] - s[0]);
+          si[p] += s[1] + f * (s[3] - s[1]);
+        }
+      }
+      for (int p = 0; p < kTfmBlock; ++p) {
+        re[q + p] += sr[p];
+        im[q + p] += si[p];
+      }
     }
   }
 }
 
-void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float* im) {
-  sumTileImpl<0>(a, delays, re, im);
-}
-
 #if defined(__x86_64__) && defined(__GNUC__)
 #define SNAKE_UT_HAVE_AVX2_CLONE 1
-// Hand-scheduled x86 kernel. Per transmitter i and block of 8 pixels the accumulators stay in registers
-// while the receivers j stream past; one unaligned 16-byte load fetches samples k and k+1 (re, im, re, im)
-// of a pixel, and the interpolation weights (1 - f, f) are applied in lane pairs that a final hadd folds.
-// 128-bit vectors on purpose: on the 2-core Zen host 256-bit ops are split in two and gathers are slow.
+// Hand-scheduled x86 kernel (measured on the 2-core Zen-1 host, see README "TFM engine"). Per transmitter i and
+// block of 8 pixels the accumulators stay in registers while the receivers j stream past:
+// - one unaligned 16-byte load fetches samples k and k+1 (re, im, re, im) of a pixel and one FMA applies the
+//   weights (g, g, f, f), so a pixel costs one load, one shuffle and one FMA per pair;
+// - the weights are kept in units of 2^-16 (g = 65536 - F, f = F with F the 16-bit fraction, both exact in float),
+//   which saves the multiply; the block's sums are scaled back by 2^-16 (exact) at the end;
+// - the sample indices of receiver j + 1 are stored while receiver j is summed and read back as 64-bit scalar
+//   loads (two indices each), which is cheaper on AMD than vpextrd and keeps the store-to-load latency off the
+//   critical path;
+// - 128-bit arithmetic for the weights: on Zen 1 256-bit ops are split in two and gathers are slow.
 __attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const int32_t* delays, float* re,
                                                       float* im) {
   const int E = a.elements, T = a.tile;
-  const __m128i mask = _mm_set1_epi32(0xFFFF);
-  const __m128 scale = _mm_set1_ps(1.0f / 65536.0f);
-  const __m128 one = _mm_set1_ps(1.0f);
-  alignas(16) uint32_t k[8];
+  const __m128i frac_mask = _mm_set1_epi32(0xFFFF);
+  const __m128 full = _mm_set1_ps(65536.0f);
+  const __m128 unscale = _mm_set1_ps(kScale);
+  alignas(32) uint32_t k[2][kTfmBlock];
   std::fill(re, re + T, 0.0f);
   std::fill(im, im + T, 0.0f);
   const double* base = reinterpret_cast<const double*>(a.analytic);  // one complex float = 8 bytes
+  const std::size_t pair_stride = static_cast<std::size_t>(a.padded_length);
   for (int i = 0; i < E; ++i) {
-    const int32_t* di = delays + static_cast<std::size_t>(i) * T;
     const int j0 = a.half ? i : 0;
-    for (int q = 0; q < T; q += 8) {
-      __m128 r01 = _mm_setzero_ps(), r23 = _mm_setzero_ps(), r45 = _mm_setzero_ps(), r67 = _mm_setzero_ps();
-      __m128 i01 = _mm_setzero_ps(), i23 = _mm_setzero_ps(), i45 = _mm_setzero_ps(), i67 = _mm_setzero_ps();
-      const __m128i* dq = reinterpret_cast<const __m128i*>(di + q);
-      for (int j = j0; j < E; ++j) {
-        // Delays include half the front padding each, so the pair sum is a non-negative index into the buffer.
-        const double* h = base + static_cast<std::size_t>(a.pair_index[i * E + j]) * a.padded_length;
-        const int32_t* dj = delays + static_cast<std::size_t>(j) * T + q;
-        const __m128i d0 = _mm_add_epi32(_mm_loadu_si128(dq), _mm_loadu_si128(reinterpret_cast<const __m128i*>(dj)));
-        const __m128i d1 =
-            _mm_add_epi32(_mm_loadu_si128(dq + 1), _mm_loadu_si128(reinterpret_cast<const __m128i*>(dj + 4)));
-        _mm_store_si128(reinterpret_cast<__m128i*>(k), _mm_srli_epi32(d0, 16));
-        _mm_store_si128(reinterpret_cast<__m128i*>(k + 4), _mm_srli_epi32(d1, 16));
-        // Read the indices back as scalar loads (2 per cycle) rather than let the compiler turn them into
-        // vpextrd, which costs two micro-ops each on AMD.
-        __asm__ __volatile__("" : "+m"(k));
-        const __m128 f0 = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(d0, mask)), scale);
-        const __m128 f1 = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(d1, mask)), scale);
-        const __m128 g0 = _mm_sub_ps(one, f0), g1 = _mm_sub_ps(one, f1);
+    const double* h0 = base + static_cast<std::size_t>(a.pair_index[i * E + j0]) * pair_stride;
+    for (int q = 0; q < T; q += kTfmBlock) {
+      const int32_t* block = delays + static_cast<std::size_t>(q) * E;
+      const __m256i di = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(block + i * kTfmBlock));
+      const int32_t* dj = block + j0 * kTfmBlock;
+      const int32_t* const end = block + E * kTfmBlock;
+      // Delays include half the front padding each, so the pair sum is a non-negative index into the buffer.
+      __m256i d = _mm256_add_epi32(di, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dj)));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(k[0]), _mm256_srli_epi32(d, 16));
+      int cur = 0;
+      __m128 a0 = _mm_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
+      for (const double* h = h0; dj < end; h += pair_stride) {
+        const __m128 f0 = _mm_cvtepi32_ps(_mm_and_si128(_mm256_castsi256_si128(d), frac_mask));
+        const __m128 f1 = _mm_cvtepi32_ps(_mm_and_si128(_mm256_extracti128_si256(d, 1), frac_mask));
+        const __m128 g0 = _mm_sub_ps(full, f0), g1 = _mm_sub_ps(full, f1);
         const __m128 w01 = _mm_unpacklo_ps(g0, f0), w23 = _mm_unpackhi_ps(g0, f0);
         const __m128 w45 = _mm_unpacklo_ps(g1, f1), w67 = _mm_unpackhi_ps(g1, f1);
-#define SNAKE_UT_PAIR(A, B, W, R, I)                                                       \
-  {                                                                                        \
-    const __m128 va = _mm_loadu_ps(reinterpret_cast<const float*>(h + k[A]));              \
-    const __m128 vb = _mm_loadu_ps(reinterpret_cast<const float*>(h + k[B]));              \
-    R = _mm_fmadd_ps(_mm_shuffle_ps(va, vb, _MM_SHUFFLE(2, 0, 2, 0)), W, R);               \
-    I = _mm_fmadd_ps(_mm_shuffle_ps(va, vb, _MM_SHUFFLE(3, 1, 3, 1)), W, I);               \
-  }
-        SNAKE_UT_PAIR(0, 1, w01, r01, i01)
-        SNAKE_UT_PAIR(2, 3, w23, r23, i23)
-        SNAKE_UT_PAIR(4, 5, w45, r45, i45)
-        SNAKE_UT_PAIR(6, 7, w67, r67, i67)
-#undef SNAKE_UT_PAIR
+        // Next receiver's indices (on the last pass this reads kTfmBlock slack values and stores unused indices).
+        dj += kTfmBlock;
+        d = _mm256_add_epi32(di, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dj)));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(k[cur ^ 1]), _mm256_srli_epi32(d, 16));
+        __asm__ __volatile__("" : "+m"(k));  // keep the index round trip through memory (no vpextrd)
+        uint64_t k01, k23, k45, k67;
+        std::memcpy(&k01, k[cur], 8);
+        std::memcpy(&k23, k[cur] + 2, 8);
+        std::memcpy(&k45, k[cur] + 4, 8);
+        std::memcpy(&k67, k[cur] + 6, 8);
+        cur ^= 1;
+#define SNAKE_UT_SAMPLES(K) _mm_loadu_ps(reinterpret_cast<const float*>(h + (K)))
+#define SNAKE_UT_LO(W) _mm_permute_ps(W, 0x50)  // (g, g, f, f) of the first pixel of a weight pair
+#define SNAKE_UT_HI(W) _mm_permute_ps(W, 0xFA)  // ... of the second
+        a0 = _mm_fmadd_ps(SNAKE_UT_LO(w01), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k01)), a0);
+        a1 = _mm_fmadd_ps(SNAKE_UT_HI(w01), SNAKE_UT_SAMPLES(k01 >> 32), a1);
+        a2 = _mm_fmadd_ps(SNAKE_UT_LO(w23), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k23)), a2);
+        a3 = _mm_fmadd_ps(SNAKE_UT_HI(w23), SNAKE_UT_SAMPLES(k23 >> 32), a3);
+        a4 = _mm_fmadd_ps(SNAKE_UT_LO(w45), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k45)), a4);
+        a5 = _mm_fmadd_ps(SNAKE_UT_HI(w45), SNAKE_UT_SAMPLES(k45 >> 32), a5);
+        a6 = _mm_fmadd_ps(SNAKE_UT_LO(w67), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k67)), a6);
+        a7 = _mm_fmadd_ps(SNAKE_UT_HI(w67), SNAKE_UT_SAMPLES(k67 >> 32), a7);
+#undef SNAKE_UT_SAMPLES
+#undef SNAKE_UT_LO
+#undef SNAKE_UT_HI
       }
-      _mm_storeu_ps(re + q, _mm_add_ps(_mm_loadu_ps(re + q), _mm_hadd_ps(r01, r23)));
-      _mm_storeu_ps(re + q + 4, _mm_add_ps(_mm_loadu_ps(re + q + 4), _mm_hadd_ps(r45, r67)));
-      _mm_storeu_ps(im + q, _mm_add_ps(_mm_loadu_ps(im + q), _mm_hadd_ps(i01, i23)));
-      _mm_storeu_ps(im + q + 4, _mm_add_ps(_mm_loadu_ps(im + q + 4), _mm_hadd_ps(i45, i67)));
+      // a_p = (g re_k, g im_k, f re_k1, f im_k1) summed: fold lanes (0, 2) and (1, 3), then undo the 2^16 scale.
+      const __m128 s01 = _mm_add_ps(_mm_unpacklo_ps(a0, a1), _mm_unpackhi_ps(a0, a1));  // re0 re1 im0 im1
+      const __m128 s23 = _mm_add_ps(_mm_unpacklo_ps(a2, a3), _mm_unpackhi_ps(a2, a3));
+      const __m128 s45 = _mm_add_ps(_mm_unpacklo_ps(a4, a5), _mm_unpackhi_ps(a4, a5));
+      const __m128 s67 = _mm_add_ps(_mm_unpacklo_ps(a6, a7), _mm_unpackhi_ps(a6, a7));
+      _mm_storeu_ps(re + q, _mm_fmadd_ps(_mm_movelh_ps(s01, s23), unscale, _mm_loadu_ps(re + q)));
+      _mm_storeu_ps(re + q + 4, _mm_fmadd_ps(_mm_movelh_ps(s45, s67), unscale, _mm_loadu_ps(re + q + 4)));
+      _mm_storeu_ps(im + q, _mm_fmadd_ps(_mm_movehl_ps(s23, s01), unscale, _mm_loadu_ps(im + q)));
+      _mm_storeu_ps(im + q + 4, _mm_fmadd_ps(_mm_movehl_ps(s67, s45), unscale, _mm_loadu_ps(im + q + 4)));
     }
   }
 }

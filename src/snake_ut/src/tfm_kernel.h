@@ -7,19 +7,23 @@
 namespace snake_ut {
 namespace detail {
 
+// Pixels per register block: the kernels keep one block's accumulators in registers while the receivers stream past.
+constexpr int kTfmBlock = 8;
+
 struct KernelArgs {
   int elements = 0;
-  int tile = 0;               // pixels per tile (multiple of 8)
+  int tile = 0;               // pixels per tile (multiple of kTfmBlock)
   bool half = true;           // sum j >= i only
   int padded_length = 0;      // complex samples per pair buffer
   int pad_front = 0;          // zero samples before sample 0
   const float* analytic = nullptr;   // pairs x padded_length x (re, im)
-  const int* pair_index = nullptr;   // [i * E + j] -> pair buffer
+  const int* pair_index = nullptr;   // [i * E + j] -> pair buffer; consecutive in j for every i
 };
 
 // Accumulates sum_ij h_ij(d_i + d_j) for the tile's pixels into re[0..tile), im[0..tile) (overwritten).
-// delays: [element][tile] 16.16 fixed-point sample offsets whose pairwise sum is the (non-negative) index
-// into the padded pair buffer, front padding included.
+// delays: [block][element][kTfmBlock] 16.16 fixed-point sample offsets (block = tile pixels q / kTfmBlock) whose
+// pairwise sum is the (non-negative) index into the padded pair buffer, front padding included. The kernels may
+// read (and ignore) kTfmBlock values past the tile's last block, so the table needs that much slack at its end.
 void sumTile(const KernelArgs& args, const int32_t* delays, float* re, float* im, bool portable);
 
 // "avx2-fma" or "generic", whichever sumTile uses on this CPU.

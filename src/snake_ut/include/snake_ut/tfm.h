@@ -104,8 +104,9 @@ struct TfmTimings {
 /**
  * @brief Fast multi-threaded CPU TFM engine.
  *
- * Delays tau_e(r) * fs are kept per element and pixel as 16.16 fixed-point integers in tile-major order;
- * the table is rebuilt only when the setup, grid, sampling rate, start time or A-scan length changes.
+ * Delays tau_e(r) * fs are kept per element and pixel as 16.16 fixed-point integers, per tile in blocks of
+ * 8 pixels x all elements so that the receivers of one block stream contiguously past the kernel;
+ * the table is rebuilt only when delayTableSignature() or the tile size changes.
  * The analytic A-scans are zero-padded so that every delay sum of the grid indexes valid memory, which
  * keeps the inner loop free of branches. Linear interpolation between the two neighbouring samples.
  */
@@ -145,6 +146,15 @@ class TfmEngine {
   TfmTimings timings_;
   std::unique_ptr<Cache> cache_;
 };
+
+/**
+ * @brief Everything a TFM delay table depends on (probe, couplant, specimen, wave mode, surface, grid, sampling
+ *        rate, start time, A-scan length) as numbers: TfmEngine rebuilds its table when this changes.
+ * @param setup acoustic setup @param grid pixels @param fmc frame (only its timing and size are used)
+ */
+std::vector<double> delayTableSignature(const AcousticSetup& setup, const ImagingGrid& grid, const FmcData& fmc);
+/** @brief True when two delayTableSignature() results are equal (NaN equals NaN). @param a @param b signatures */
+bool sameDelayTableSignature(const std::vector<double>& a, const std::vector<double>& b);
 
 /**
  * @brief Straightforward double-precision reference TFM: full matrix, delays traced per pixel and element,
