@@ -194,7 +194,13 @@ std::string TfmEngineCuda::unavailableReason() {
   const cudaError_t e = cudaGetDeviceCount(&n);
   if (e != cudaSuccess) {
     cudaGetLastError();
-    return std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e);
+    int driver = 0, runtime = 0;
+    cudaDriverGetVersion(&driver);  // 0: no driver installed
+    cudaRuntimeGetVersion(&runtime);
+    auto version = [](int v) { return std::to_string(v / 1000) + "." + std::to_string(v % 1000 / 10); };
+    return std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e) +
+           (driver == 0 ? std::string(" (no NVIDIA driver installed)")
+                        : " (the driver supports CUDA " + version(driver) + ", this runtime is " + version(runtime) + ")");
   }
   return n > 0 ? "" : "no CUDA device present";
 }
