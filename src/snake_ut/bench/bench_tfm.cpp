@@ -31,6 +31,51 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// First "cpu MHz" of /proc/cpuinfo (what the kernel reports; under a hypervisor often the nominal clock); 0 if absent.
+double procCpuMhz() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.compare(0, 7, "cpu MHz") == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return std::atof(line.c_str() + colon + 1);
+    }
+  }
+  return 0.0;
+}
+
+// The core clock as this thread sees it: a chain of dependent integer adds retires one per cycle on every x86
+// core of the last decade, timed in thread CPU time so that other processes on the host do not count. 0 elsewhere.
+double measuredClockHz() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  auto thread_now = [] {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+  };
+  double best = 0.0;
+  for (int rep = 0; rep < 3; ++rep) {
+    const long n = 50000000;
+    long x = 0;
+    const double t0 = thread_now();
+    for (long i = 0; i < n; ++i) __asm__ volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
+    const double dt = thread_now() - t0;
+    if (dt > 0) best = std::max(best, 4.0 * n / dt);
+  }
+  return best;
+#else
+  return 0.0;
+#endif
+}
+
+// 1-minute load average (how busy the shared host was), -1 if unreadable.
+double loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  double l = -1.0;
+  f >> l;
+  return f ? l : -1.0;
+}
+
 void usage() {
   std::cerr << "usage: bench_tfm --out FILE [--frames N] [--threads N] [--nx N] [--nz N] [--naive-pixels N]"
                " [--setup contact|wedge] [--tile N] [--matrix half|full]\n";
@@ -101,6 +146,7 @@ int main(int argc, char** argv) {
     opt.tile_pixels = tile;
     opt.matrix = matrix == "full" ? MatrixMode::kFull : MatrixMode::kHalf;
     TfmEngine engine(opt);
+    const double load_before = loadAverage();
 
     const double t_build0 = now();
     TfmImage image = engine.form(fmc, setup);  // builds and caches the delay table
@@ -118,6 +164,7 @@ int main(int argc, char** argv) {
     const double fps = frames / total;
     // The host is shared: CPU seconds per frame show what the engine costs whatever else runs beside it.
     const double cpu_per_frame = (cpuNow() - cpu0) / frames;
+    const double load_after = loadAverage();
 
     // Reference on an evenly spaced subset of pixels plus a patch around the first hole, scaled to the grid.
     std::vector<std::size_t> subset;
@@ -148,7 +195,12 @@ int main(int argc, char** argv) {
 
     const int E = setup.probe.elements;
     const double pairs = opt.matrix == MatrixMode::kHalf ? E * (E + 1) / 2.0 : double(E) * E;
-    char buf[4096];
+    const double pair_pixels = pairs * n_pix;
+    const double clock_hz = measuredClockHz();
+    const double proc_mhz = procCpuMhz();
+    // CPU cycles of the whole frame (preprocessing included) per pair-pixel sum, from the process CPU time.
+    const double cycles_per_pair_pixel = clock_hz > 0 ? cpu_per_frame * clock_hz / pair_pixels : 0.0;
+    char buf[6144];
     std::snprintf(buf, sizeof buf,
                   "{\n"
                   "  \"fps\": %.3f,\n"
@@ -169,6 +221,13 @@ int main(int argc, char** argv) {
                   "  \"max_rel_err\": %.3e,\n"
                   "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude\",\n"
                   "  \"pair_sums_per_s\": %.4e,\n"
+                  "  \"pair_sums_per_cpu_s\": %.4e,\n"
+                  "  \"clock_ghz_measured\": %.3f,\n"
+                  "  \"cpu_mhz_proc\": %.1f,\n"
+                  "  \"cycles_per_pair_pixel\": %.3f,\n"
+                  "  \"cycles_note\": \"cpu_s_per_frame (all threads, preprocessing included) x clock_ghz_measured (dependent"
+                  " add chain in thread CPU time; /proc/cpuinfo shows the hypervisor's nominal clock) / pair-pixel sums\",\n"
+                  "  \"load_average_1min\": [%.2f, %.2f],\n"
                   "  \"frame_s\": %.4f,\n"
                   "  \"preprocess_s\": %.4f,\n"
                   "  \"sum_s\": %.4f,\n"
@@ -183,7 +242,8 @@ int main(int argc, char** argv) {
                   "}\n",
                   fps, engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
                   fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
-                  opt.tile_pixels, max_rel_err, pairs * n_pix * fps, total / frames, pre / frames, sum / frames,
+                  opt.tile_pixels, max_rel_err, pair_pixels * fps, pair_pixels / cpu_per_frame, clock_hz * 1e-9, proc_mhz,
+                  cycles_per_pair_pixel, load_before, load_after, total / frames, pre / frames, sum / frames,
                   table_s, first_frame, frames, cpu_per_frame, engine.threads() / cpu_per_frame,
                   std::thread::hardware_concurrency());
     std::ofstream f(out);
