@@ -2,7 +2,9 @@
 <!-- The embedded default: the whole robot simulated behind the interfaces the hardware uses.
      sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_arm_plant (24 cable motors, feed motor, brakes speaking
      RMD-L V1.61, and the arm plant with its error sources) + the real snake_arm_driver on that bus +
-     robot_state_publisher + the world (scene, ray-cast depth camera, collision monitor).  The mobile base is not simulated yet: odom -> base_link is a static identity. -->
+     robot_state_publisher + the world (scene, ray-cast depth camera, collision monitor).  On a second bus the mobile
+     base: sim_base_plant (two wheel drives, differential drive with slip) and the real snake_base_driver, whose wheel
+     odometry is odom -> base_link.  Ground truth: odom -> sim/base_link -> sim/arm_mount -> sim/... -->
 <launch>
   <arg name="headless" default="true" doc="No windows at all (CI, the industrial PC over ssh). Overrides rviz."/>
   <arg name="rviz" default="false" doc="Open rviz with config/snake.rviz (ignored when headless is true)."/>
@@ -29,17 +31,28 @@
     <param name="plant_config" value="$(dirname)/../config/sim_arm_plant.yaml"/>
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="frame_loss" value="$(arg frame_loss)"/>
+    <param name="mount_frame" value="sim/arm_mount"/>
   </node>
 
   <!-- The mobile base on its own bus: two wheel drives (RMD speed control 0xA2) and the differential-drive plant
-       with wheel slip; true pose under sim/ (odom -> sim/base_link).  Until the base driver lands nothing commands
-       the wheels and odom -> base_link below is a static identity. -->
+       with wheel slip; true pose under sim/ (odom -> sim/base_link), and the true arm mount sim/base_link ->
+       sim/arm_mount from arm.yaml (the URDF's base_link -> arm_mount), under which the arm plant hangs the true arm.
+       The base driver commands the wheels from cmd_vel and publishes the estimate odom -> base_link (wheel
+       odometry), odom, and the wheel joints on joint_states (robot_state_publisher merges them by name with the
+       arm driver's). -->
   <node name="sim_base_can_bus" pkg="snake_sim" type="sim_can_bus" output="log" required="true"
         args="--socket $(arg base_bus_socket) --realtime-priority 20"/>
   <node name="sim_base_plant" pkg="snake_sim" type="sim_base_plant" output="log" respawn="true" respawn_delay="0.5">
     <param name="bus_uri" value="sim://$(arg base_bus_socket)"/>
     <param name="motors_config" value="$(dirname)/../config/sim_motors.yaml"/>
     <param name="plant_config" value="$(dirname)/../config/sim_base_plant.yaml"/>
+    <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
+    <param name="mount_frame" value="sim/arm_mount"/>
+  </node>
+  <node name="base_driver" pkg="snake_base_driver" type="base_driver" output="log">
+    <param name="driver_config" value="$(dirname)/../config/base_driver.yaml"/>
+    <param name="base_config" value="$(dirname)/../config/base.yaml"/>
+    <param name="bus_uri" value="sim://$(arg base_bus_socket)"/>
   </node>
 
   <node name="snake_arm_driver" pkg="snake_arm_driver" type="snake_arm_driver_node" output="log">
@@ -54,10 +67,9 @@
     <arg name="rviz" value="$(eval arg('rviz') and not arg('headless'))"/>
   </include>
 
-  <node name="odom_to_base_link" pkg="tf2_ros" type="static_transform_publisher" args="0 0 0 0 0 0 odom base_link"/>
-
-  <!-- The world sees the TRUE arm: the camera renders from the plant's camera pose (plus its hand-eye error), the
-       collision monitor checks the true joint angles. -->
+  <!-- The world sees the TRUE arm on the TRUE base: the camera renders from the plant's camera pose (plus its
+       hand-eye error), the collision monitor checks the true joint angles from the true base pose. -->
+  <param if="$(arg world)" name="/collision_monitor/base_frame" value="sim/base_link"/>
   <include if="$(arg world)" file="$(dirname)/world.launch">
     <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
     <arg name="camera_frame" value="sim/camera_depth_optical_frame"/>

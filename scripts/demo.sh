@@ -38,7 +38,7 @@ if ! /usr/bin/python3 scripts/sim_status.py --timeout 30 | tee "$out/summary.txt
   tail -n 30 "$out/launch.log"
   exit 1
 fi
-rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /diagnostics /snake_arm_driver/motor_states \
+rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /odom /diagnostics /snake_arm_driver/motor_states \
   /camera/depth/camera_info /sim/collisions >"$out/rosbag.log" 2>&1 &
 bag_pid=$!
 

@@ -33,7 +33,10 @@ def main():
     stamps = []
     clouds = []
     diagnostics = {}
-    rospy.Subscriber("joint_states", JointState, lambda m: stamps.append(time.time()))
+    base_stamps = []
+    # Two drivers publish joint_states (robot_state_publisher merges them by name): the arm's and the wheels'.
+    rospy.Subscriber("joint_states", JointState,
+                     lambda m: (stamps if "feed_joint" in m.name else base_stamps).append(time.time()))
     rospy.Subscriber("camera/depth/points", PointCloud2, lambda m: clouds.append(time.time()), queue_size=2)
 
     def on_diag(msg):
@@ -56,6 +59,7 @@ def main():
             break
         time.sleep(0.2)
     stamps[:] = []
+    base_stamps[:] = []
     clouds[:] = []
     time.sleep(3.0)
 
@@ -69,7 +73,10 @@ def main():
     rate = 0.0
     if len(stamps) > 2:
         rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-    print("== joint_states: %.1f Hz" % rate)
+    base_rate = 0.0
+    if len(base_stamps) > 2:
+        base_rate = (len(base_stamps) - 1) / (base_stamps[-1] - base_stamps[0])
+    print("== joint_states: %.1f Hz (arm driver), %.1f Hz (base driver, wheels)" % (rate, base_rate))
     if len(clouds) > 1:
         print("== camera/depth/points: %.1f Hz" % ((len(clouds) - 1) / (clouds[-1] - clouds[0])))
     levels = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
@@ -84,9 +91,13 @@ def main():
     # open-loop estimate of the tool is from the true one of the arm plant.
     try:
         est = buf.lookup_transform("arm_mount", "tool0", rospy.Time(0)).transform.translation
-        true = buf.lookup_transform("arm_mount", "sim/tool0", rospy.Time(0), rospy.Duration(2.0)).transform.translation
+        true = buf.lookup_transform("sim/arm_mount", "sim/tool0", rospy.Time(0), rospy.Duration(2.0)).transform.translation
         err = ((est.x - true.x) ** 2 + (est.y - true.y) ** 2 + (est.z - true.z) ** 2) ** 0.5
         print("== open-loop tool0 error (estimate vs simulated truth): %.1f mm" % (1e3 * err))
+        est = buf.lookup_transform("odom", "base_link", rospy.Time(0)).transform.translation
+        true = buf.lookup_transform("odom", "sim/base_link", rospy.Time(0), rospy.Duration(2.0)).transform.translation
+        err = ((est.x - true.x) ** 2 + (est.y - true.y) ** 2) ** 0.5
+        print("== base odometry error (odom -> base_link vs simulated truth): %.1f mm" % (1e3 * err))
     except tf2_ros.TransformException:
         print("== no simulated ground truth (sim/tool0) on tf")
     if rate <= 0.0:

@@ -15,5 +15,6 @@
   <test_depend>snake_msgs</test_depend>
   <test_depend>snake_sim</test_depend>
   <test_depend>snake_arm_driver</test_depend>
+  <test_depend>snake_base_driver</test_depend>
   <test_depend>snake_world</test_depend>
 </package>

@@ -168,6 +168,65 @@ TEST(Topics, EveryExpectedTopicIsAdvertised) {
   for (const auto& name : missing) ADD_FAILURE() << "topic " << name << " is not advertised";
 }
 
+// Every topic the launch file promises a subscriber for has one (~expected_subscribed, e.g. /cmd_vel), and every
+// node it promises runs (~expected_nodes).
+TEST(Graph, ExpectedSubscribersAndNodesRun) {
+  std::vector<std::string> topics, nodes;
+  const bool have_topics = ros::param::get("~expected_subscribed", topics);
+  const bool have_nodes = ros::param::get("~expected_nodes", nodes);
+  if (!have_topics && !have_nodes) GTEST_SKIP() << "no ~expected_subscribed / ~expected_nodes given";
+  std::vector<std::string> missing_topics = topics, missing_nodes = nodes;
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(30.0);
+  while ((!missing_topics.empty() || !missing_nodes.empty()) && ros::WallTime::now() < end) {
+    XmlRpc::XmlRpcValue request(std::string("test_tf_tree")), response, payload;
+    ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));
+    XmlRpc::XmlRpcValue& subscribers = payload[1];
+    std::vector<std::string> still;
+    for (const auto& name : missing_topics) {
+      bool found = false;
+      for (int i = 0; i < subscribers.size(); ++i)
+        found = found || (static_cast<std::string>(subscribers[i][0]) == name && subscribers[i][1].size() > 0);
+      if (!found) still.push_back(name);
+    }
+    missing_topics.swap(still);
+    std::vector<std::string> running;
+    ros::master::getNodes(running);
+    still.clear();
+    for (const auto& n : missing_nodes)
+      if (std::find(running.begin(), running.end(), n) == running.end()) still.push_back(n);
+    missing_nodes.swap(still);
+    if (!missing_topics.empty() || !missing_nodes.empty()) ros::WallDuration(0.5).sleep();
+  }
+  for (const auto& name : missing_topics) ADD_FAILURE() << "nobody subscribes to " << name;
+  for (const auto& n : missing_nodes) ADD_FAILURE() << "node " << n << " is not running";
+}
+
+// The simulated truth does not hang off the estimate (~truth_prefix, e.g. "sim/"): every true frame reaches the
+// scene frame odom through true frames only, and the true mount equals the description's base_link -> arm_mount.
+TEST_F(TfTree, TruthChainIsIndependentOfTheEstimate) {
+  std::string prefix;
+  if (!ros::param::get("~truth_prefix", prefix)) GTEST_SKIP() << "no ~truth_prefix given: not a simulation launch";
+  for (const std::string leaf : {"camera_depth_optical_frame", "tool0", "probe"}) {
+    std::string frame = prefix + leaf, err;
+    ASSERT_TRUE(buffer_.canTransform("odom", frame, ros::Time(0), ros::Duration(15.0), &err)) << frame << ": " << err;
+    std::string chain = frame;
+    for (int depth = 0; depth < 64 && frame != "odom"; ++depth) {
+      std::string parent;
+      ASSERT_TRUE(buffer_._getParent(frame, ros::Time(0), parent)) << "no parent of " << frame;
+      EXPECT_TRUE(parent == "odom" || parent.rfind(prefix, 0) == 0)
+          << "the true frame " << frame << " hangs off the estimated frame " << parent;
+      frame = parent;
+      chain += " <- " + frame;
+    }
+    EXPECT_EQ(frame, "odom") << chain;
+    if (leaf == "camera_depth_optical_frame") std::printf("[ figures  ] truth chain: %s\n", chain.c_str());
+  }
+  const Eigen::Isometry3d est = lookup("base_link", "arm_mount");
+  const Eigen::Isometry3d truth = lookup(prefix + "base_link", prefix + "arm_mount");
+  EXPECT_LT((est.translation() - truth.translation()).norm(), 1e-9);
+  EXPECT_LT((est.linear() - truth.linear()).norm(), 1e-9);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
