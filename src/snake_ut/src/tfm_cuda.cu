@@ -184,7 +184,8 @@ TfmEngineCuda::TfmEngineCuda(const TfmOptions& options, int device)
     : options_(options), device_(device), impl_(new Impl) {
   options_.validate("tfm");
   if (device_ < 0) throw ConfigError("device", "must be >= 0");
-  threads_ = options_.threads > 0 ? options_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads_ = options_.threads > 0 ? options_.threads : hw;
 }
 
 TfmEngineCuda::~TfmEngineCuda() = default;
@@ -200,7 +201,8 @@ std::string TfmEngineCuda::unavailableReason() {
     auto version = [](int v) { return std::to_string(v / 1000) + "." + std::to_string(v % 1000 / 10); };
     return std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e) +
            (driver == 0 ? std::string(" (no NVIDIA driver installed)")
-                        : " (the driver supports CUDA " + version(driver) + ", this runtime is " + version(runtime) + ")");
+                        : " (the driver supports CUDA " + version(driver) + ", this runtime is " + version(runtime) +
+                              ")");
   }
   return n > 0 ? "" : "no CUDA device present";
 }

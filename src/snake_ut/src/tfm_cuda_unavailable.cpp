@@ -17,7 +17,8 @@ struct TfmEngineCuda::Impl {};
 TfmEngineCuda::TfmEngineCuda(const TfmOptions& options, int device) : options_(options), device_(device) {
   options_.validate("tfm");
   if (device_ < 0) throw ConfigError("device", "must be >= 0");
-  threads_ = options_.threads > 0 ? options_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads_ = options_.threads > 0 ? options_.threads : hw;
 }
 
 TfmEngineCuda::~TfmEngineCuda() = default;
