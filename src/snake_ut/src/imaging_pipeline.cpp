@@ -1,0 +1,427 @@
+#include "snake_ut/imaging_pipeline.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+#include "yaml_helpers.h"
+
+namespace snake_ut {
+
+namespace {
+
+double toDb(double amplitude, double full_scale) {
+  return amplitude > 0.0 ? 20.0 * std::log10(amplitude / full_scale) : -200.0;
+}
+
+// Echo amplitude in a gate, robust to noise: the rectified pulse-echo A-scans (e, e), each shifted by its own
+// reference time t_ref[e], are averaged over the elements and smoothed over one period of the centre
+// frequency; the peak of that trace times pi / 2 (the mean of |sin|) reads as the echo's amplitude. A coherent
+// echo keeps its level, white noise drops to about 1.25 sigma instead of the 3.5 sigma a raw peak would show.
+// The gate spans [t_ref[e] + a, t_ref[e] + b]; -1 when it misses the record on every element.
+double gateAmplitude(const FmcData& fmc, const std::vector<double>& t_ref, double a, double b, double fc) {
+  const double fs = fmc.samplingRate();
+  const int n = static_cast<int>(t_ref.size());
+  const int length = std::max(1, static_cast<int>(std::floor((b - a) * fs)) + 1);
+  std::vector<double> sum(length, 0.0);
+  std::vector<int> count(length, 0);
+  for (int e = 0; e < n; ++e) {
+    const int first = static_cast<int>(std::lround((t_ref[e] + a - fmc.startTime()) * fs));
+    for (int k = std::max(0, -first); k < length && first + k < fmc.sampleCount(); ++k) {
+      sum[k] += std::fabs(fmc.sample(e, e, first + k));
+      ++count[k];
+    }
+  }
+  const int period = std::max(1, static_cast<int>(std::lround(fs / fc)));
+  double best = -1.0, window = 0.0;
+  int window_count = 0;
+  for (int k = 0; k < length; ++k) {
+    if (count[k] == 0) continue;
+    window += sum[k] / count[k];
+    ++window_count;
+    if (k >= period && count[k - period] > 0) {
+      window -= sum[k - period] / count[k - period];
+      --window_count;
+    }
+    if (window_count == period || (length < period && k == length - 1))
+      best = std::max(best, M_PI / 2 * window / window_count);
+  }
+  return best;
+}
+
+}  // namespace
+
+void FrontWallGateOptions::validate(const std::string& prefix) const {
+  detail::require(std::isfinite(full_scale) && full_scale > 0, detail::joinKey(prefix, "full_scale"),
+                  "must be > 0");
+  detail::require(std::isfinite(width) && width > 0 && width < 1e-3, detail::joinKey(prefix, "width"),
+                  "must be in (0, 1 ms)");
+  detail::require(std::isfinite(interface_min_db) && interface_min_db <= 0,
+                  detail::joinKey(prefix, "interface_min_db"), "must be <= 0 dB re full scale");
+  detail::require(std::isfinite(part_min_db) && part_min_db <= 0, detail::joinKey(prefix, "part_min_db"),
+                  "must be <= 0 dB re full scale");
+}
+
+GateResult evaluateFrontWallGate(const FmcData& fmc, const AcousticSetup& setup, const FrontWallGateOptions& o) {
+  GateResult r;
+  const std::vector<Point2> elements = setup.elementPositions();
+  const int n = std::min({fmc.txCount(), fmc.rxCount(), static_cast<int>(elements.size())});
+  if (n < 1) throw DataError("front-wall gate: the frame has no pulse-echo A-scans");
+  const bool contact = setup.couplant.type == CouplingType::kContact;
+  const double c1 = setup.couplant.velocity, c_part = setup.specimen.c_l;
+  // Pulse-echo specular paths are normal to the planar surfaces: straight down through couplant and part.
+  std::vector<double> t_interface(n);
+  double part_time = 0.0;  // interface to back wall and back
+  for (int e = 0; e < n; ++e) {
+    const double surface = setup.surface.heightAt(elements[e].x);
+    t_interface[e] = contact ? fmc.startTime() : 2.0 * std::max(0.0, surface - elements[e].z) / c1;
+    part_time = std::max(part_time, 2.0 * (setup.specimen.thickness - surface) / c_part);
+  }
+  r.interface_time = contact ? 0.0 : t_interface[n / 2];
+  const double fc = setup.probe.centre_frequency, w = o.width;
+  const double interface_peak = contact ? gateAmplitude(fmc, t_interface, 0.0, w, fc)
+                                        : gateAmplitude(fmc, t_interface, -0.5 * w, 0.5 * w, fc);
+  const double part_peak = contact ? gateAmplitude(fmc, t_interface, w, part_time + w, fc)
+                                   : gateAmplitude(fmc, t_interface, 0.5 * w, part_time + w, fc);
+  r.front_wall_db = toDb(std::max(0.0, interface_peak), o.full_scale);
+  r.part_db = toDb(std::max(0.0, part_peak), o.full_scale);
+  if (!contact && interface_peak < 0.0) {
+    r.reason = "the interface echo (expected at " + std::to_string(r.interface_time * 1e6) +
+               " us) is outside the record";
+  } else if (!contact && r.front_wall_db < o.interface_min_db) {
+    r.reason = "no interface echo: " + std::to_string(r.front_wall_db) + " dB < " + std::to_string(o.interface_min_db) +
+               " dB re full scale (couplant path missing or probe off the part)";
+  } else if (part_peak < 0.0) {
+    r.reason = "the part gate is outside the record";
+  } else if (r.part_db < o.part_min_db) {
+    r.reason = "no echo from the part: " + std::to_string(r.part_db) + " dB < " + std::to_string(o.part_min_db) +
+               " dB re full scale (no sound enters the part)";
+  }
+  r.coupled = !o.enabled || r.reason.empty();
+  return r;
+}
+
+const char* toString(CouplingType type) {
+  switch (type) {
+    case CouplingType::kContact:
+      return "contact";
+    case CouplingType::kWedge:
+      return "wedge";
+    case CouplingType::kImmersion:
+      return "immersion";
+  }
+  return "unknown";
+}
+
+const char* modeString(WaveMode mode) { return mode == WaveMode::kShear ? "TT" : "LL"; }
+
+std::vector<std::uint8_t> toDecibelView(const TfmImage& image, double dynamic_range_db) {
+  if (!(dynamic_range_db > 0)) throw DataError("dB view: the dynamic range must be > 0 dB");
+  std::vector<float> db = image.amplitude;
+  toDecibel(db, static_cast<float>(-dynamic_range_db));
+  std::vector<std::uint8_t> out(db.size());
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    const double v = 255.0 * (1.0 + db[i] / dynamic_range_db);
+    out[i] = static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, v))));
+  }
+  return out;
+}
+
+ImagingPipeline::ImagingPipeline(const TfmConfig& config, const FrontWallGateOptions& gate)
+    : config_(config), gate_(gate), engine_(config.tfm) {
+  config_.setup.validate();
+  gate_.validate();
+}
+
+ImagingResult ImagingPipeline::process(const FmcData& fmc) {
+  const int n = config_.setup.probe.elements;
+  if (fmc.txCount() != n || fmc.rxCount() != n)
+    throw DataError("frame is " + std::to_string(fmc.txCount()) + " x " + std::to_string(fmc.rxCount()) +
+                    " A-scans but the probe has " + std::to_string(n) + " elements");
+  ImagingResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  r.image = engine_.form(fmc, config_.setup);
+  r.form_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.peak = findPeak(r.image);
+  r.gate = evaluateFrontWallGate(fmc, config_.setup, gate_);
+  return r;
+}
+
+void StorageOptions::validate(const std::string& prefix) const {
+  detail::require(!enabled || !directory.empty(), detail::joinKey(prefix, "directory"), "must not be empty");
+  detail::require(!file_prefix.empty() && file_prefix.find('/') == std::string::npos,
+                  detail::joinKey(prefix, "file_prefix"),
+                  "must be a non-empty file name without '/'");
+}
+
+StorageSession::StorageSession(const StorageOptions& options, const AcousticSetup& setup)
+    : options_(options), setup_(setup) {
+  options_.validate();
+  setup_.validate();
+}
+
+void StorageSession::store(const FmcData& fmc, const ImagingResult& result, const FrameRecord& record) {
+  if (!options_.enabled) throw DataError("storage is disabled (storage.enabled: false)");
+  if (!writer_) {
+    std::error_code ec;
+    std::filesystem::create_directories(options_.directory, ec);
+    if (ec) throw MfmcError("cannot create the storage directory " + options_.directory + ": " + ec.message());
+    char stamp[32];
+    const std::time_t now = static_cast<std::time_t>(record.stamp > 0 ? record.stamp : std::time(nullptr));
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    std::strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &utc);
+    std::string path = options_.directory + "/" + options_.file_prefix + "_" + stamp + ".mfmc";
+    for (int k = 2; std::filesystem::exists(path); ++k)  // two runs within one second
+      path = options_.directory + "/" + options_.file_prefix + "_" + stamp + "_" + std::to_string(k) + ".mfmc";
+    writer_ = std::make_unique<MfmcWriter>(path, setup_, fmc.samplingRate(), fmc.startTime(), fmc.sampleCount(),
+                                           fmc.format());
+    path_ = path;
+  }
+  const ProbePose zero{{{0, 0, 0}}, {{0, 0, 0}}, {{0, 0, 0}}};
+  writer_->append(fmc, record.pose_valid ? record.pose : zero);
+  if (options_.images) {
+    MfmcImageRecord image_record;
+    image_record.frame = writer_->frames() - 1;
+    image_record.scan_point = record.scan_point_index;
+    image_record.stamp = record.stamp;
+    image_record.pose_valid = record.pose_valid;
+    image_record.pose = record.pose;
+    image_record.coupled = result.gate.coupled;
+    image_record.front_wall_db = result.gate.front_wall_db;
+    writer_->appendImage(result.image, image_record, setup_.partVelocity(), toString(setup_.couplant.type),
+                         modeString(setup_.mode));
+  }
+}
+
+void StorageSession::close() {
+  if (writer_) writer_->close();
+  writer_.reset();
+  path_.clear();
+}
+
+void ReconnectOptions::validate(const std::string& prefix) const {
+  detail::require(std::isfinite(initial_delay) && initial_delay > 0 && initial_delay <= 60,
+                  detail::joinKey(prefix, "initial_delay"), "must be in (0, 60] s");
+  detail::require(std::isfinite(max_delay) && max_delay >= initial_delay && max_delay <= 600,
+                  detail::joinKey(prefix, "max_delay"), "must be in [initial_delay, 600] s");
+}
+
+InstrumentSession::InstrumentSession(const InstrumentClient::Options& client, const AcquisitionConfig& acquisition,
+                                     const ReconnectOptions& reconnect)
+    : client_(client), acquisition_(acquisition), reconnect_(reconnect) {
+  acquisition_.validate();
+  reconnect_.validate();
+  state_.last_error = "not connected yet";
+}
+
+InstrumentSession::~InstrumentSession() { stop(); }
+
+void InstrumentSession::start() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (running_) return;
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+}
+
+void InstrumentSession::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_ = false;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  std::lock_guard<std::mutex> lock(mutex_);
+  client_.close();
+  state_.connected = false;
+}
+
+void InstrumentSession::fail(const std::string& what) {
+  client_.close();
+  state_.connected = false;
+  state_.last_error = what;
+  ++state_.failures;
+  cv_.notify_all();
+}
+
+void InstrumentSession::run() {
+  double delay = reconnect_.initial_delay;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (running_) {
+    if (state_.connected) {
+      cv_.wait(lock, [this] { return !running_ || !state_.connected; });
+      delay = reconnect_.initial_delay;  // a session that was up restarts the backoff
+      continue;
+    }
+    // The connect runs under the lock: acquire() must not use the client meanwhile, and its bounded
+    // connect_timeout + io_timeout keep callers waiting no longer than one attempt.
+    try {
+      client_.connect();
+      acquisition_.checkAgainst(client_.info());
+      client_.configure(acquisition_);
+      state_.connected = true;
+      state_.info = client_.info();
+      state_.have_info = true;
+      state_.last_error.clear();
+      state_.retry_in = 0.0;
+      ++state_.connects;
+      cv_.notify_all();
+      continue;
+    } catch (const std::exception& e) {
+      fail(std::string("connecting to ") + client_.options().host + ":" + std::to_string(client_.options().port) +
+           ": " + e.what());
+    }
+    state_.retry_in = delay;
+    cv_.wait_for(lock, std::chrono::duration<double>(delay), [this] { return !running_; });
+    delay = std::min(reconnect_.max_delay, 2.0 * delay);
+  }
+}
+
+bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!state_.connected) {
+    *why = "instrument not connected (" + state_.last_error + ")";
+    return false;
+  }
+  try {
+    *out = client_.trigger();
+    return true;
+  } catch (const InstrumentError& e) {
+    *why = std::string("trigger failed (") + toString(e.kind()) + "): " + e.what();
+    if (!client_.connected()) fail(*why);
+    else state_.last_error = *why;
+  } catch (const std::exception& e) {
+    *why = std::string("trigger failed: ") + e.what();
+    fail(*why);
+  }
+  return false;
+}
+
+SessionState InstrumentSession::state() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return state_;
+}
+
+bool InstrumentSession::waitConnected(double timeout) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return cv_.wait_for(lock, std::chrono::duration<double>(timeout), [this] { return state_.connected; });
+}
+
+void ImagingNodeOptions::validate() const {
+  instrument.validate("instrument");
+  reconnect.validate("instrument.reconnect");
+  acquisition.validate("acquisition");
+  tfm.setup.validate();
+  tfm.tfm.validate("tfm");
+  gate.validate("gate");
+  storage.validate("storage");
+  detail::require(static_cast<int>(acquisition.elements) == tfm.setup.probe.elements, "acquisition.elements",
+                  "must equal the probe's element count (" + std::to_string(tfm.setup.probe.elements) + ")");
+  detail::require(std::isfinite(dynamic_range_db) && dynamic_range_db > 0 && dynamic_range_db <= 200,
+                  "display.dynamic_range_db", "must be in (0, 200] dB");
+  detail::require(std::isfinite(stream_max_rate) && stream_max_rate > 0 && stream_max_rate <= 100,
+                  "stream.max_rate", "must be in (0, 100] Hz");
+  detail::require(std::isfinite(stream_rate) && stream_rate >= 0 && stream_rate <= stream_max_rate, "stream.rate",
+                  "must be in [0, stream.max_rate] Hz");
+  detail::require(!probe_frame.empty() && probe_frame.rfind("sim/", 0) != 0, "frames.probe",
+                  "must be a non-empty frame outside sim/ (ground truth is for tests only)");
+  detail::require(!reference_frame.empty() && reference_frame.rfind("sim/", 0) != 0, "frames.reference",
+                  "must be a non-empty frame outside sim/ (ground truth is for tests only)");
+  detail::require(std::isfinite(tf_timeout) && tf_timeout >= 0 && tf_timeout <= 5, "frames.tf_timeout",
+                  "must be in [0, 5] s");
+}
+
+namespace {
+
+// Integers of a bounded width (port, element count, bits) read as int first so that range errors name the key.
+template <typename T>
+void readBounded(const YAML::Node& node, const std::string& prefix, const char* key, T* value, long long lo,
+                 long long hi) {
+  long long v = static_cast<long long>(*value);
+  detail::read(node, prefix, key, &v);
+  detail::require(v >= lo && v <= hi, detail::joinKey(prefix, key),
+                  "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  *value = static_cast<T>(v);
+}
+
+std::string resolve(const std::string& base_dir, const std::string& file) {
+  return file.empty() || file[0] == '/' ? file : base_dir + "/" + file;
+}
+
+}  // namespace
+
+ImagingNodeOptions loadImagingNodeOptions(const std::string& path) {
+  const YAML::Node root = detail::loadFile(path);
+  if (!root.IsMap()) throw ConfigError(path, "expected a map at the top level");
+  detail::checkKeys(root, "", {"instrument", "acquisition", "setup", "gate", "display", "storage", "stream", "frames"});
+  ImagingNodeOptions o;
+  const YAML::Node in = root["instrument"];
+  detail::checkKeys(in, "instrument", {"host", "port", "connect_timeout", "io_timeout", "client_name", "reconnect"});
+  detail::read(in, "instrument", "host", &o.instrument.host);
+  readBounded(in, "instrument", "port", &o.instrument.port, 1, 65535);
+  detail::read(in, "instrument", "connect_timeout", &o.instrument.connect_timeout);
+  detail::read(in, "instrument", "io_timeout", &o.instrument.io_timeout);
+  detail::read(in, "instrument", "client_name", &o.instrument.client_name);
+  const YAML::Node rc = in ? in["reconnect"] : YAML::Node();
+  detail::checkKeys(rc, "instrument.reconnect", {"initial_delay", "max_delay"});
+  detail::read(rc, "instrument.reconnect", "initial_delay", &o.reconnect.initial_delay);
+  detail::read(rc, "instrument.reconnect", "max_delay", &o.reconnect.max_delay);
+
+  const YAML::Node acq = root["acquisition"];
+  detail::checkKeys(acq, "acquisition",
+                    {"elements", "samples", "sampling_rate", "start_time", "gain_db", "bits", "prf"});
+  readBounded(acq, "acquisition", "elements", &o.acquisition.elements, 1, 65535);
+  readBounded(acq, "acquisition", "samples", &o.acquisition.samples, 1, 0xffffffffll);
+  detail::read(acq, "acquisition", "sampling_rate", &o.acquisition.sampling_rate);
+  detail::read(acq, "acquisition", "start_time", &o.acquisition.start_time);
+  detail::read(acq, "acquisition", "gain_db", &o.acquisition.gain_db);
+  readBounded(acq, "acquisition", "bits", &o.acquisition.bits, 1, 255);
+  detail::read(acq, "acquisition", "prf", &o.acquisition.prf);
+
+  const YAML::Node setup = root["setup"];
+  detail::checkKeys(setup, "setup", {"tfm", "probe"});
+  detail::require(setup && setup["tfm"] && setup["probe"], "setup", "needs `tfm` and `probe` file names");
+  detail::read(setup, "setup", "tfm", &o.tfm_file);
+  detail::read(setup, "setup", "probe", &o.probe_file);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  o.tfm_file = resolve(dir.empty() ? "." : dir, o.tfm_file);
+  o.probe_file = resolve(dir.empty() ? "." : dir, o.probe_file);
+  o.tfm = loadTfmConfigFiles(o.tfm_file, o.probe_file);
+
+  const YAML::Node gate = root["gate"];
+  detail::checkKeys(gate, "gate", {"enabled", "full_scale", "width", "interface_min_db", "part_min_db"});
+  detail::read(gate, "gate", "enabled", &o.gate.enabled);
+  detail::read(gate, "gate", "full_scale", &o.gate.full_scale);
+  detail::read(gate, "gate", "width", &o.gate.width);
+  detail::read(gate, "gate", "interface_min_db", &o.gate.interface_min_db);
+  detail::read(gate, "gate", "part_min_db", &o.gate.part_min_db);
+
+  const YAML::Node display = root["display"];
+  detail::checkKeys(display, "display", {"dynamic_range_db"});
+  detail::read(display, "display", "dynamic_range_db", &o.dynamic_range_db);
+
+  const YAML::Node storage = root["storage"];
+  detail::checkKeys(storage, "storage", {"enabled", "directory", "file_prefix", "images"});
+  detail::read(storage, "storage", "enabled", &o.storage.enabled);
+  detail::read(storage, "storage", "directory", &o.storage.directory);
+  detail::read(storage, "storage", "file_prefix", &o.storage.file_prefix);
+  detail::read(storage, "storage", "images", &o.storage.images);
+
+  const YAML::Node stream = root["stream"];
+  detail::checkKeys(stream, "stream", {"rate", "max_rate"});
+  detail::read(stream, "stream", "rate", &o.stream_rate);
+  detail::read(stream, "stream", "max_rate", &o.stream_max_rate);
+
+  const YAML::Node frames = root["frames"];
+  detail::checkKeys(frames, "frames", {"probe", "reference", "tf_timeout"});
+  detail::read(frames, "frames", "probe", &o.probe_frame);
+  detail::read(frames, "frames", "reference", &o.reference_frame);
+  detail::read(frames, "frames", "tf_timeout", &o.tf_timeout);
+  o.validate();
+  return o;
+}
+
+}  // namespace snake_ut
