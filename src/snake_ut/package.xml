@@ -5,7 +5,7 @@
   <description>
     Phased-array ultrasonic imaging core (no roscpp): probe, wedge and specimen models, FMC container,
     analytic-signal processing (FFTW), a multi-threaded TFM engine with Fermat refraction, and an FMC
-    forward model for the instrument emulator.
+    forward model for the instrument emulator; the ut_imaging node (instrument client, TFM images, storage).
   </description>
   <maintainer email="dev@example.com">snake-arm developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -16,5 +16,15 @@
   <exec_depend>fftw3</exec_depend>
   <depend>hdf5</depend>
   <depend>libpng-dev</depend>
+  <!-- the ut_imaging node only (the core library links none of them) -->
+  <depend>roscpp</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>snake_msgs</depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>
