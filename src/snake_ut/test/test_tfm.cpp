@@ -32,6 +32,16 @@ double maxRelativeDifference(const TfmImage& a, const TfmImage& b) {
   return diff / peak;
 }
 
+TfmOptions engineOptions(const ImagingGrid& grid, MatrixMode matrix, int threads, bool portable, int tile) {
+  TfmOptions opt;
+  opt.grid = grid;
+  opt.matrix = matrix;
+  opt.threads = threads;
+  opt.portable_kernel = portable;
+  opt.tile_pixels = tile;
+  return opt;
+}
+
 }  // namespace
 
 // Theoretical lateral resolution used here: a TFM image of a point is the product of the transmit and the
@@ -73,13 +83,7 @@ TEST(Tfm, EngineEqualsNaiveReference) {
     for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
       for (int threads : {1, 2}) {
         for (bool portable : {false, true}) {
-          TfmOptions opt;
-          opt.grid = grid;
-          opt.matrix = matrix;
-          opt.threads = threads;
-          opt.portable_kernel = portable;
-          opt.tile_pixels = 256;
-          TfmEngine engine(opt);
+          TfmEngine engine(engineOptions(grid, matrix, threads, portable, 256));
           const double err = maxRelativeDifference(engine.form(fmc, setup), ref);
           EXPECT_LT(err, 1e-4) << "matrix " << (matrix == MatrixMode::kHalf ? "half" : "full") << " threads "
                                << threads << " kernel " << engine.kernelName();
@@ -87,6 +91,49 @@ TEST(Tfm, EngineEqualsNaiveReference) {
       }
     }
   }
+}
+
+// The delay table is laid out in blocks of 8 pixels per tile; tiles of one block, tiles larger than the grid and
+// partial tiles (13 x 7 pixels) must all give the reference image, in both kernels, with both matrix modes.
+TEST(Tfm, EveryTileShapeEqualsNaiveReference) {
+  const AcousticSetup setup = test::wedgeSteel();
+  const FmcData fmc = scattererFmc(setup, {{DefectType::kSideDrilledHole, {0.001, 0.014}, 1e-3, 1e-3, 1.0}}, 5e-3, 12);
+  const ImagingGrid grid = ImagingGrid::centred(0.001, 0.014, 0.25e-3, 13, 7);
+  const TfmImage ref = naiveTfm(fmc, setup, grid, BandPassOptions{});
+  for (int tile : {8, 24, 256, 2048}) {
+    for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
+      TfmImage images[2];
+      for (bool portable : {false, true}) {
+        TfmEngine engine(engineOptions(grid, matrix, 0, portable, tile));
+        images[portable] = engine.form(fmc, setup);
+        EXPECT_LT(maxRelativeDifference(images[portable], ref), 1e-4)
+            << "tile " << tile << " kernel " << engine.kernelName();
+      }
+      // Same summation order per pixel: the fast and the portable kernel agree far below the reference tolerance.
+      EXPECT_LT(maxRelativeDifference(images[0], images[1]), 1e-5) << "tile " << tile;
+    }
+  }
+}
+
+TEST(Tfm, DelayTableSignature) {
+  AcousticSetup setup = test::wedgeSteel();
+  setup.couplant.x_offset = std::nan("");
+  const FmcData fmc(64, 64, 512, 60e6, 1e-6, SampleFormat::kFloat32);
+  const ImagingGrid grid = ImagingGrid::centred(0.0, 0.01, 0.5e-3, 16, 16);
+  const std::vector<double> sig = delayTableSignature(setup, grid, fmc);
+  EXPECT_TRUE(sameDelayTableSignature(sig, delayTableSignature(setup, grid, fmc)));  // NaN x_offset equals NaN
+  AcousticSetup higher = setup;
+  higher.couplant.height += 1e-4;
+  EXPECT_FALSE(sameDelayTableSignature(sig, delayTableSignature(higher, grid, fmc)));
+  ImagingGrid wider = grid;
+  wider.nx += 1;
+  EXPECT_FALSE(sameDelayTableSignature(sig, delayTableSignature(setup, wider, fmc)));
+  const FmcData later(64, 64, 512, 60e6, 2e-6, SampleFormat::kFloat32);
+  EXPECT_FALSE(sameDelayTableSignature(sig, delayTableSignature(setup, grid, later)));
+  AcousticSetup curved = setup;
+  curved.surface = FrontSurface::arc(0.1, -0.05, 0.05, 40);
+  EXPECT_FALSE(sameDelayTableSignature(sig, delayTableSignature(curved, grid, fmc)));
+  EXPECT_FALSE(sameDelayTableSignature(sig, std::vector<double>(sig.begin(), sig.end() - 1)));
 }
 
 TEST(Tfm, DelayTableCachedPerSetup) {
