@@ -18,6 +18,7 @@
 #include "snake_ut/errors.h"
 #include "snake_ut/ray_tracing.h"
 #include "snake_ut/signal.h"
+#include "snake_ut/tfm.h"
 #include "snake_ut/tfm_cuda.h"
 
 namespace snake_ut {
@@ -139,24 +140,6 @@ __global__ void magnitude(const float2* __restrict__ acc, int pixels, float* __r
   if (p < pixels) out[p] = sqrtf(acc[p].x * acc[p].x + acc[p].y * acc[p].y);
 }
 
-// ---------------------------------------------------------------------------------------------------------
-
-/** What the delay table depends on; a change of any value rebuilds it. */
-std::vector<double> delaySignature(const AcousticSetup& s, const ImagingGrid& g, const FmcData& fmc) {
-  const Couplant& c = s.couplant;
-  std::vector<double> v = {double(s.probe.elements), s.probe.pitch, double(int(c.type)), c.velocity, c.angle,
-                           c.height, c.x_offset, s.specimen.c_l, s.specimen.c_s, double(int(s.mode)),
-                           double(s.surface.planar), g.x_min, g.x_max, g.z_min, g.z_max, double(g.nx),
-                           double(g.nz), fmc.samplingRate(), fmc.startTime(), double(fmc.sampleCount())};
-  for (const Point2& p : s.surface.points) v.insert(v.end(), {p.x, p.z});
-  return v;
-}
-
-bool sameValues(const std::vector<double>& a, const std::vector<double>& b) {
-  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
-                    [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); });
-}
-
 }  // namespace
 
 struct TfmEngineCuda::Impl {
@@ -242,8 +225,8 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
   timings_ = TfmTimings{};
 
   // Delay table, on the CPU by the package's ray solver, uploaded once per setup.
-  const std::vector<double> sig = delaySignature(setup, g, fmc);
-  if (!sameValues(sig, c.signature)) {
+  const std::vector<double> sig = delayTableSignature(setup, g, fmc);
+  if (!sameDelayTableSignature(sig, c.signature)) {
     c.signature.clear();
     const int pixels = static_cast<int>(g.pixels());
     int block = kMaxBlock;
