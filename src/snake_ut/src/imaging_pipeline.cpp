@@ -221,7 +221,7 @@ InstrumentSession::InstrumentSession(const InstrumentClient::Options& client, co
 InstrumentSession::~InstrumentSession() { stop(); }
 
 void InstrumentSession::start() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(state_mutex_);
   if (running_) return;
   running_ = true;
   thread_ = std::thread([this] { run(); });
@@ -229,18 +229,20 @@ void InstrumentSession::start() {
 
 void InstrumentSession::stop() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(state_mutex_);
     running_ = false;
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> client_lock(client_mutex_);
   client_.close();
+  std::lock_guard<std::mutex> lock(state_mutex_);
   state_.connected = false;
 }
 
 void InstrumentSession::fail(const std::string& what) {
   client_.close();
+  std::lock_guard<std::mutex> lock(state_mutex_);
   state_.connected = false;
   state_.last_error = what;
   ++state_.failures;
@@ -249,31 +251,40 @@ void InstrumentSession::fail(const std::string& what) {
 
 void InstrumentSession::run() {
   double delay = reconnect_.initial_delay;
-  std::unique_lock<std::mutex> lock(mutex_);
-  while (running_) {
-    if (state_.connected) {
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(state_mutex_);
       cv_.wait(lock, [this] { return !running_ || !state_.connected; });
-      delay = reconnect_.initial_delay;  // a session that was up restarts the backoff
-      continue;
+      if (!running_) return;
     }
-    // The connect runs under the lock: acquire() must not use the client meanwhile, and its bounded
-    // connect_timeout + io_timeout keep callers waiting no longer than one attempt.
-    try {
-      client_.connect();
-      acquisition_.checkAgainst(client_.info());
-      client_.configure(acquisition_);
-      state_.connected = true;
-      state_.info = client_.info();
-      state_.have_info = true;
-      state_.last_error.clear();
-      state_.retry_in = 0.0;
-      ++state_.connects;
-      cv_.notify_all();
-      continue;
-    } catch (const std::exception& e) {
-      fail(std::string("connecting to ") + client_.options().host + ":" + std::to_string(client_.options().port) +
-           ": " + e.what());
+    // The client is busy for at most connect_timeout + io_timeout here; state() and the decision in acquire()
+    // take only the state lock, so diagnostics and refusals never wait for an attempt.
+    bool ok = false;
+    {
+      std::lock_guard<std::mutex> client_lock(client_mutex_);
+      try {
+        client_.connect();
+        acquisition_.checkAgainst(client_.info());
+        client_.configure(acquisition_);
+        ok = true;
+      } catch (const std::exception& e) {
+        fail(std::string("connecting to ") + client_.options().host + ":" + std::to_string(client_.options().port) +
+             ": " + e.what());
+      }
+      if (ok) {
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        state_.connected = true;
+        state_.info = client_.info();
+        state_.have_info = true;
+        state_.last_error.clear();
+        state_.retry_in = 0.0;
+        ++state_.connects;
+        delay = reconnect_.initial_delay;  // a session that comes up restarts the backoff
+        cv_.notify_all();
+        continue;
+      }
     }
+    std::unique_lock<std::mutex> lock(state_mutex_);
     state_.retry_in = delay;
     cv_.wait_for(lock, std::chrono::duration<double>(delay), [this] { return !running_; });
     delay = std::min(reconnect_.max_delay, 2.0 * delay);
@@ -281,9 +292,16 @@ void InstrumentSession::run() {
 }
 
 bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!state_.connected) {
-    *why = "instrument not connected (" + state_.last_error + ")";
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    if (!state_.connected) {
+      *why = "instrument not connected (" + state_.last_error + ")";
+      return false;
+    }
+  }
+  std::lock_guard<std::mutex> client_lock(client_mutex_);
+  if (!client_.connected()) {  // dropped between the check and the lock
+    *why = "instrument not connected (the link dropped)";
     return false;
   }
   try {
@@ -291,8 +309,12 @@ bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
     return true;
   } catch (const InstrumentError& e) {
     *why = std::string("trigger failed (") + toString(e.kind()) + "): " + e.what();
-    if (!client_.connected()) fail(*why);
-    else state_.last_error = *why;
+    if (!client_.connected()) {
+      fail(*why);
+    } else {
+      std::lock_guard<std::mutex> lock(state_mutex_);
+      state_.last_error = *why;
+    }
   } catch (const std::exception& e) {
     *why = std::string("trigger failed: ") + e.what();
     fail(*why);
@@ -301,12 +323,12 @@ bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
 }
 
 SessionState InstrumentSession::state() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(state_mutex_);
   return state_;
 }
 
 bool InstrumentSession::waitConnected(double timeout) const {
-  std::unique_lock<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(state_mutex_);
   return cv_.wait_for(lock, std::chrono::duration<double>(timeout), [this] { return state_.connected; });
 }
 

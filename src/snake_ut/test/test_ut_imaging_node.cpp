@@ -1,6 +1,7 @@
 // rostests of the ut_imaging node. The test process is the instrument: a TCP server speaking snake_ut's
 // instrument protocol (instrument_protocol.h) that synthesises FMC frames of a side-drilled hole with the
 // forward model, and can drop the connection on request. ~serve false leaves the port closed (no instrument).
+// Each test starts the node itself (on the port it just chose) and stops it afterwards.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -15,6 +16,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <csignal>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -37,7 +39,7 @@ const Point2 kHole{0.002, 0.018};  // SDH centre, 1 mm diameter: its echo comes 
 // One client at a time; frames from FmcSimulator with the configured samples, rate, start time, gain and bits.
 class TestInstrument {
  public:
-  explicit TestInstrument(int port) {
+  explicit TestInstrument(int port = 0) {
     const std::string dir = SNAKE_UT_TEST_DIR;
     config_ = loadTfmConfigFiles(dir + "/ut_imaging_test_tfm.yaml", dir + "/ut_imaging_test_probe.yaml");
     forward_ = loadForwardModelOptions(YAML::LoadFile(dir + "/ut_imaging_test_tfm.yaml")["forward_model"]);
@@ -50,6 +52,9 @@ class TestInstrument {
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0 || ::listen(listen_fd_, 4) != 0)
       throw std::runtime_error("test instrument: cannot listen on port " + std::to_string(port));
+    socklen_t len = sizeof(a);
+    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
     thread_ = std::thread([this] { run(); });
   }
   ~TestInstrument() {
@@ -60,6 +65,7 @@ class TestInstrument {
   // Closes the current session, as a crashing or rebooting instrument would.
   void drop() { drop_ = true; }
   int sessions() const { return sessions_; }
+  int port() const { return port_; }
 
  private:
   void run() {
@@ -151,7 +157,7 @@ class TestInstrument {
 
   TfmConfig config_;
   ForwardModelOptions forward_;
-  int listen_fd_ = -1;
+  int listen_fd_ = -1, port_ = 0;
   std::atomic<bool> running_{true}, drop_{false};
   std::atomic<int> sessions_{0};
   std::thread thread_;
@@ -180,15 +186,37 @@ struct Images {
 
 }  // namespace
 
+// A port nothing listens on (bound, read, closed).
+int freePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(a);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+// The test instrument (or nothing) on a free port, then the node under test started on that port: ports are never
+// fixed, so parallel runs on one machine cannot collide.
 class UtImaging : public ::testing::Test {
  protected:
   void SetUp() override {
     ros::NodeHandle pnh("~");
     bool serve = true;
     pnh.param("serve", serve, serve);
-    int port = 5691;
-    pnh.param("port", port, port);
-    if (serve) instrument_ = std::make_unique<TestInstrument>(port);
+    if (serve) instrument_ = std::make_unique<TestInstrument>();
+    port_ = serve ? instrument_->port() : freePort();
+    const std::string config = "_config:=" + kConfig, port = "_port:=" + std::to_string(port_);
+    node_ = ::fork();
+    if (node_ == 0) {
+      ::execl(UT_IMAGING_EXE, UT_IMAGING_EXE, "__name:=ut_imaging", config.c_str(), port.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ASSERT_GT(node_, 0);
     ASSERT_TRUE(ros::service::waitForService("ut_imaging/acquire", ros::Duration(30.0)));
     ros::NodeHandle nh;
     const auto keep = [this](sensor_msgs::Image* slot, bool count) {
@@ -208,7 +236,22 @@ class UtImaging : public ::testing::Test {
     for (int i = 0; i < 50 && subs_[0].getNumPublishers() == 0; ++i) ros::WallDuration(0.1).sleep();
   }
 
+  void TearDown() override {
+    subs_.clear();
+    if (node_ > 0) {
+      ::kill(node_, SIGINT);
+      int status = 0;
+      for (int i = 0; i < 100 && ::waitpid(node_, &status, WNOHANG) == 0; ++i) ros::WallDuration(0.1).sleep();
+      if (::waitpid(node_, &status, WNOHANG) == 0) {
+        ::kill(node_, SIGKILL);
+        ::waitpid(node_, &status, 0);
+      }
+    }
+  }
+
   std::unique_ptr<TestInstrument> instrument_;
+  int port_ = 0;
+  pid_t node_ = -1;
   std::vector<ros::Subscriber> subs_;
   Images images_;
 };
@@ -336,8 +379,8 @@ TEST_F(UtImaging, StreamsAndReportsDiagnostics) {
     streamed = images_.count - before;
   }
   std::printf("streamed %d images in 3 s at 4 Hz\n", streamed);
-  EXPECT_GE(streamed, 9);
-  EXPECT_LE(streamed, 14);
+  EXPECT_GE(streamed, 10);  // 12 +- the frame in flight at either end
+  EXPECT_LE(streamed, 15);
   ros::WallDuration(0.5).sleep();
   {
     std::lock_guard<std::mutex> l(images_.mutex);
@@ -351,7 +394,7 @@ TEST_F(UtImaging, StreamsAndReportsDiagnostics) {
   for (int i = 0; i < 50; ++i) {
     {
       std::lock_guard<std::mutex> l(m);
-      if (!instrument_status.name.empty()) break;
+      if (instrument_status.level == diagnostic_msgs::DiagnosticStatus::OK && !instrument_status.name.empty()) break;
     }
     ros::WallDuration(0.1).sleep();
   }
@@ -383,7 +426,8 @@ TEST_F(UtImaging, FailsWithAMessageWithoutInstrument) {
     const snake_msgs::AcquireFrame srv = acquireUntil(0.0);
     EXPECT_FALSE(srv.response.success);
     EXPECT_NE(srv.response.message.find("instrument not connected"), std::string::npos) << srv.response.message;
-    EXPECT_NE(srv.response.message.find("127.0.0.1:5692"), std::string::npos) << srv.response.message;
+    EXPECT_NE(srv.response.message.find("127.0.0.1:" + std::to_string(port_)), std::string::npos)
+        << srv.response.message;
     ros::WallDuration(0.5).sleep();
   }
   EXPECT_TRUE(ros::service::exists("ut_imaging/acquire", false));  // still up

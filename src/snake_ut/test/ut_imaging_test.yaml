@@ -1,8 +1,8 @@
 # ut_imaging rostests: a 16-element probe on the wedge of config/tfm.yaml, a small grid, the test's own
-# instrument (test_ut_imaging_node.cpp) on a free port. Loaded by test_ut_imaging_node and test_imaging_pipeline.
+# instrument (test_ut_imaging_node.cpp) on a free port. Loaded by test_ut_imaging_node (the node under test).
 instrument:
   host: 127.0.0.1
-  port: 5691
+  port: 5600               # the tests pass ~port (a free one)
   connect_timeout: 1.0
   io_timeout: 2.0
   client_name: ut_imaging_test

@@ -178,8 +178,9 @@ struct SessionState {
  * @brief The instrument link: a thread keeps it connected and configured (exponential backoff between
  *        attempts); acquire() triggers one frame from any thread and fails with a message while disconnected.
  *
- * The client is not thread-safe: every use is under one mutex. A timeout, closed or protocol error drops the
- * link and wakes the thread to reconnect.
+ * The client is not thread-safe: every use is under one mutex; the state has its own, so state() and a refusal
+ * while disconnected never wait for a connection attempt. A timeout, closed or protocol error drops the link
+ * and wakes the thread to reconnect.
  */
 class InstrumentSession {
  public:
@@ -204,12 +205,13 @@ class InstrumentSession {
 
  private:
   void run();
-  void fail(const std::string& what);  // called with mutex_ held
+  void fail(const std::string& what);  // called with client_mutex_ held
 
   InstrumentClient client_;
   AcquisitionConfig acquisition_;
   ReconnectOptions reconnect_;
-  mutable std::mutex mutex_;
+  std::mutex client_mutex_;          // every use of client_
+  mutable std::mutex state_mutex_;   // state_, running_
   mutable std::condition_variable cv_;
   SessionState state_;
   bool running_ = false;
