@@ -4,7 +4,7 @@ instrument:
   host: 127.0.0.1          # the phased-array module (sim: snake_sim's sim_instrument)
   port: 5600
   connect_timeout: 2.0     # s, TCP connect + hello/info
-  io_timeout: 3.0          # s, each request until its full reply (one FMC frame is 16 MiB at 64 x 2048)
+  io_timeout: 8.0          # s, each request until its full reply (16 MiB at 64 x 2048; the emulator synthesises it)
   client_name: ut_imaging
   reconnect:
     initial_delay: 0.5     # s before the first retry; doubles up to max_delay
