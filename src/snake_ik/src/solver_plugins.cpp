@@ -122,6 +122,7 @@ IkReply fromIkResult(const sk::IkResult& r) {
   reply.status = toMsgStatus(r.status);
   reply.solution = r.solution;
   reply.iterations = static_cast<uint32_t>(std::max(0, r.iterations));
+  reply.spine_joints = r.spine_joints;
   if (!r.success()) reply.message = sk::toString(r.status);
   return reply;
 }
@@ -213,6 +214,12 @@ class HybridPlugin : public SolverPluginBase {
       throw PluginInitError("spine_joints", "must be even and in [2, 14], got " + std::to_string(m));
     }
     options_.spine_joints = m;
+    int keep = options_.min_spine_joints;
+    if (params.getParam("min_spine_joints", keep) && (keep < 0 || keep > m || keep % 2 != 0)) {
+      throw PluginInitError("min_spine_joints",
+                            "must be even and in [0, spine_joints = " + std::to_string(m) + "], got " + std::to_string(keep));
+    }
+    options_.min_spine_joints = keep;
     options_.virtual_weight = positiveParam(params, "virtual_weight", options_.virtual_weight);
     options_.ftl.feed_gain = positiveParam(params, "feed_gain", options_.ftl.feed_gain);
   }

@@ -3,9 +3,10 @@
 // bench_ik's interface gives a target and a seed only, while the hybrid also needs a spine.  The spine is the seed's
 // own shape (spineFromConfiguration(): base line behind the arm, the segment nodes, 0.5 m ahead of tool0), built
 // inside the timed call; only when the seed equals the previous call's seed (the straight-arm start) is the spine
-// reused, as a spine manager would keep it between solves.  The hybrid keeps joints 1-8 on that spine, so from the
-// straight arm it can reach only targets whose first 8 joints are (close to) straight: bench_ik's targets are fully
-// random 16-joint configurations, and its straight-arm success rate measures exactly that restriction.
+// reused, as a spine manager would keep it between solves.  The hybrid keeps joints 1-8 on that spine while its
+// tail can reach the target from there and otherwise releases spine joints (HybridIkOptions::min_spine_joints = 0,
+// the default): bench_ik's targets are fully random 16-joint configurations, so from the straight arm most of them
+// need joints 1-8 bent, i.e. a release (bench_ik reports the share of solves that kept all 8 on the spine).
 #include "bench_solvers.h"
 
 #include <memory>
@@ -40,7 +41,7 @@ const RegisterSolver kHybrid(30, "hybrid", [](const BenchContext& ctx) -> SolveF
       state->last_seed = seed;
     }
     const IkResult r = state->solver.solve(*state->spine, target, seed, &state->nodes);
-    return SolveOutcome{r.solution, r.iterations};
+    return SolveOutcome{r.solution, r.iterations, r.spine_joints};
   };
 });
 

@@ -102,7 +102,10 @@ struct Stats {
   double median_iterations = -1.0;
   double median_position_error_m = 0.0;
   double median_orientation_error_rad = 0.0;
+  double whole_spine_rate = -1.0;  ///< spine solvers: share of solves that kept every spine joint on the spine
 };
+
+constexpr int kHybridSpineJoints = 8;  // bench_hybrid.cpp: the real arm's 4 segments on the spine
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -117,7 +120,7 @@ Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std:
   using Clock = std::chrono::steady_clock;
   const sk::DofVector lo = model.lowerLimits(), hi = model.upperLimits();
   std::vector<double> ms, iterations, pos_err, ori_err;
-  int ok = 0;
+  int ok = 0, spine_solves = 0, whole_spine = 0;
   Stats s;
   for (const Problem& p : problems) {
     const sk::DofVector& seed = near ? p.near_seed : p.straight_seed;
@@ -126,6 +129,10 @@ Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std:
     const Clock::time_point t1 = Clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     if (out.iterations >= 0) iterations.push_back(out.iterations);
+    if (out.spine_joints >= 0) {
+      ++spine_solves;
+      whole_spine += out.spine_joints == kHybridSpineJoints;
+    }
     const sk::DofVector& x = out.solution;
     double joint_violation = 0.0;
     for (int i = 1; i < sk::kNumDof; ++i) joint_violation = std::max({joint_violation, x[i] - hi[i], lo[i] - x[i]});
@@ -149,6 +156,7 @@ Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std:
   if (!iterations.empty()) s.median_iterations = percentile(iterations, 0.5);
   s.median_position_error_m = percentile(pos_err, 0.5);
   s.median_orientation_error_rad = percentile(ori_err, 0.5);
+  if (spine_solves > 0) s.whole_spine_rate = static_cast<double>(whole_spine) / spine_solves;
   return s;
 }
 
@@ -171,6 +179,7 @@ std::string statsJson(const Stats& s, const Stats* nr_jl, const std::string& ind
     << indent << "  \"median_iterations\": " << (s.median_iterations < 0 ? "null" : num(s.median_iterations)) << ",\n"
     << indent << "  \"median_position_error_m\": " << num(s.median_position_error_m) << ",\n"
     << indent << "  \"median_orientation_error_rad\": " << num(s.median_orientation_error_rad);
+  if (s.whole_spine_rate >= 0) o << ",\n" << indent << "  \"whole_spine_rate\": " << num(s.whole_spine_rate);
   if (nr_jl) {
     o << ",\n" << indent << "  \"median_speedup_vs_kdl_nr_jl\": " << num(nr_jl->median_ms / s.median_ms) << ",\n"
       << indent << "  \"p95_speedup_vs_kdl_nr_jl\": " << num(nr_jl->p95_ms / s.p95_ms) << ",\n"

@@ -45,6 +45,7 @@ struct BenchContext {
 struct SolveOutcome {
   DofVector solution;
   int iterations = -1;
+  int spine_joints = -1;  ///< hybrid: joints that stayed on the spine (-1: not a spine solver)
 };
 
 /// @brief One timed solve.

@@ -224,20 +224,42 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   }
   for (int j = 1; j <= n - 4; ++j) knots[j + kP] = (params[j] + params[j + 1] + params[j + 2]) / 3.0;
 
-  // The collocation matrix is banded (4 non-zeros a row) but small; a dense LU keeps this simple.
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  // The collocation matrix has 4 non-zeros a row, at columns span - 3 ... span, and is totally positive (de Boor),
+  // so Gaussian elimination without pivoting is stable: a banded solve (columns i - 3 ... i + 3 of row i) costs
+  // O(n) instead of a dense LU's O(n^3); spineFromConfiguration() runs inside IK solves.
+  constexpr int kBand = 3;
+  constexpr int kWidth = 2 * kBand + 1;
+  std::vector<double> band(static_cast<std::size_t>(n) * kWidth, 0.0);  // row i, column c at [i * kWidth + c - i + kBand]
+  const auto at = [&](int row, int col) -> double& { return band[row * kWidth + col - row + kBand]; };
   CubicBSpline shape(Points(n, Eigen::Vector3d::Zero()), knots);
   for (int i = 0; i < n; ++i) {
     const int span = shape.findSpan(params[i]);
     double ders[4][4];
     basisDerivatives(span, params[i], 0, knots, ders);
-    for (int j = 0; j <= kP; ++j) a(i, span - kP + j) = ders[0][j];
+    for (int j = 0; j <= kP; ++j) {
+      const int col = span - kP + j;
+      if (std::abs(col - i) > kBand) {
+        if (ders[0][j] != 0.0) throw BSplineError("interpolation: collocation matrix outside its band");
+        continue;
+      }
+      at(i, col) = ders[0][j];
+    }
   }
-  Eigen::MatrixXd b(n, 3);
-  for (int i = 0; i < n; ++i) b.row(i) = pts[i].transpose();
-  const Eigen::MatrixXd x = a.partialPivLu().solve(b);
-  Points cp(n);
-  for (int i = 0; i < n; ++i) cp[i] = x.row(i).transpose();
+  Points cp(pts);
+  for (int k = 0; k < n; ++k) {
+    const double pivot = at(k, k);
+    if (!(std::abs(pivot) > 1e-300)) throw BSplineError("interpolation: singular collocation matrix");
+    for (int i = k + 1; i <= std::min(n - 1, k + kBand); ++i) {
+      const double f = at(i, k) / pivot;
+      if (f == 0.0) continue;
+      for (int c = k; c <= std::min(n - 1, k + kBand); ++c) at(i, c) -= f * at(k, c);
+      cp[i] -= f * cp[k];
+    }
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    for (int c = k + 1; c <= std::min(n - 1, k + kBand); ++c) cp[k] -= at(k, c) * cp[c];
+    cp[k] /= at(k, k);
+  }
   if (parameters) {
     parameters->clear();
     for (int i = 0; i < n; ++i) {
@@ -543,6 +565,37 @@ std::optional<CurveHit> CubicBSpline::intersectSegmentSurface(const SegmentSurfa
   };
   const double sphere_tolerance = std::max(0.25 * tolerance, 1e-9);
   int iterations = 0;
+  // Warm start (our addition): Newton on g(P(u)) from u_guess.  Inside the FTL and hybrid loops the guess is the
+  // node of a nearby configuration, so this converges in one or two steps; the thesis's bracketing below runs only
+  // when it does not (no guess, no convergence, or a root outside the r_min ... r_max shell, i.e. another crossing).
+  if (std::isfinite(u_guess) && u_guess > u_from) {
+    const Eigen::Matrix3d rt = to_segment.linear();
+    double u = std::min(u_guess, maxParameter());
+    Eigen::Vector3d d[2];
+    for (int k = 0; k < 6; ++k) {
+      derivatives(u, 1, d);
+      const Eigen::Vector3d q = to_segment * d[0];
+      const double rho = std::hypot(q.x(), q.y());
+      const double h = std::hypot(rho - surface.l1, q.z());
+      if (!(rho > 1e-12 && h > 1e-12)) break;
+      const double gu = h - surface.l2;
+      ++iterations;
+      if (std::abs(gu) <= tolerance) {
+        const double r = (d[0] - origin).norm();
+        if (u > u_from && r <= surface.rMax() + tolerance && r >= surface.rMin() - tolerance) {
+          return CurveHit{u, d[0], std::abs(gu), iterations};
+        }
+        break;
+      }
+      const double c = (rho - surface.l1) / (h * rho);
+      const Eigen::Vector3d grad_q(c * q.x(), c * q.y(), q.z() / h);
+      const double slope = grad_q.dot(rt * d[1]);  // dg/du
+      if (!(std::abs(slope) > 1e-12)) break;
+      const double u_next = u - gu / slope;
+      if (!(u_next > u_from && u_next <= maxParameter())) break;
+      u = u_next;
+    }
+  }
   // Outer bracket: the r_max sphere (every point there lies outside the torus tube, so g >= 0).
   double u_hi;
   double g_hi;

@@ -141,7 +141,15 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed) 
 
 IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
                                      const DofVector& default_weights) const {
-  IkIterationMonitor monitor(options_);
+  return solve(target, seed, default_weights, options_.max_iterations, options_.timeout);
+}
+
+IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed, const DofVector& default_weights,
+                                     int max_iterations, double timeout) const {
+  DifferentialIkOptions budget = options_;  // the monitor keeps a reference: it must outlive the loop
+  budget.max_iterations = std::max(0, std::min(max_iterations, options_.max_iterations));
+  budget.timeout = timeout;
+  IkIterationMonitor monitor(budget);
   IkResult result;
   result.solution = seed;
   if (!isRigid(target) || !seed.allFinite() || !model_.withinLimits(seed) || !default_weights.allFinite() ||
@@ -151,7 +159,7 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
   }
   const bool record = options_.record_path;
   if (record) {
-    result.path.reserve(options_.max_iterations + 1);
+    result.path.reserve(budget.max_iterations + 1);
     result.path.push_back(seed);
   }
 

@@ -218,6 +218,14 @@ TEST(CubicBSpline, SegmentSurfaceIntersectionMatchesEq329) {
   const auto warm = c.intersectSegmentSurface(s, u0, 0.02e-3, 300, hit->u);
   ASSERT_TRUE(warm.has_value());
   EXPECT_NEAR(warm->u, hit->u, 1e-4);
+  // Newton from an offset guess (the FTL and hybrid loops pass the node of a nearby configuration): the same
+  // crossing within the tolerance, from either side.
+  for (double offset : {-0.03, -0.01, 0.004, 0.02, 0.05}) {
+    const auto near = c.intersectSegmentSurface(s, u0, 0.02e-3, 300, hit->u + offset);
+    ASSERT_TRUE(near.has_value()) << offset;
+    EXPECT_LE(near->residual, 0.02e-3) << offset;
+    EXPECT_LT((near->point - hit->point).norm(), 0.1e-3) << offset;
+  }
   // A curve climbing steeper than the distal joint's 30 deg: the crossing lies inside the r_min sphere and
   // needs a distal angle beyond the limit (the caller limits it).
   const sk::CubicBSpline steep({Vector3d(-0.1, 0, 0), Vector3d(0, 0, 0), Vector3d(0.05, 0, 0.06),

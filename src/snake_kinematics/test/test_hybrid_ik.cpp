@@ -1,6 +1,10 @@
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <utility>
+#include <string>
+#include <functional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -101,6 +105,8 @@ TEST_F(HybridTest, VirtualColumnPredictsTheSlideOnACurvedSpine) {
 }
 
 TEST_F(HybridTest, SolvesReachableTargetsOnBothSpines) {
+  // The thesis's Algorithm 4 alone (no spine release): every answer keeps joints 1-8 on the spine.
+  options_.min_spine_joints = options_.spine_joints;
   const sk::HybridIkSolver solver(model_, options_);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> feed(0.05, 0.45);
@@ -117,6 +123,7 @@ TEST_F(HybridTest, SolvesReachableTargetsOnBothSpines) {
       for (const sk::DofVector& p : r.path) EXPECT_TRUE(model_.withinLimits(p));
       if (!r.success()) continue;
       ++ok;
+      EXPECT_EQ(r.spine_joints, 8);
       // Independent check of the answer and of the spine part staying on the spine.
       const sk::Pose got = sk::forwardKinematics(model_, r.solution);
       EXPECT_LE((got.translation() - target.translation()).norm(), options_.ik.position_tolerance * 1.0001);
@@ -127,6 +134,79 @@ TEST_F(HybridTest, SolvesReachableTargetsOnBothSpines) {
     }
     EXPECT_GE(ok, n * 9 / 10) << "solved " << ok << " of " << n;
   }
+}
+
+TEST_F(HybridTest, ReleaseKeepsTheSpineWhereTheTailCanReach) {
+  // Default options (release allowed) on the same kind of targets: all are solved, and nearly all without leaving
+  // the spine; where a release happened, the joints reported as kept are still on it.
+  const sk::HybridIkSolver solver(model_, options_);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> feed(0.05, 0.45);
+  for (const sk::CubicBSpline& spine : {straightSpine(), curvedSpine()}) {
+    int ok = 0, kept = 0;
+    const int n = 60;
+    for (int k = 0; k < n; ++k) {
+      const sk::Pose target = sk::forwardKinematics(model_, reachable(solver, spine, feed(rng), &rng));
+      sk::DofVector seed = sk::DofVector::Zero();
+      seed[sk::kFeedIndex] = 0.25;
+      const sk::IkResult r = solver.solve(spine, target, seed);
+      EXPECT_TRUE(model_.withinLimits(r.solution));
+      if (!r.success()) continue;
+      ++ok;
+      kept += r.spine_joints == options_.spine_joints;
+      ASSERT_GE(r.spine_joints, 0);
+      ASSERT_EQ(r.spine_joints % 2, 0);
+      sk::LinkFrames f;
+      sk::linkFrames(model_, r.solution, &f);
+      for (int s = 0; s < r.spine_joints / 2; ++s) {
+        EXPECT_LT(spine.closestPoint(solver.ftl().nodePoint(f, s)).residual, 0.05e-3) << k << " segment " << s;
+      }
+    }
+    RecordProperty("kept_whole_spine", kept);
+    std::printf("release on hybrid-reachable targets: %d of %d solved, %d kept all 8 joints on the spine\n", ok, n, kept);
+    EXPECT_EQ(ok, n);
+    EXPECT_GE(kept, n * 85 / 100) << "kept the whole spine part in " << kept << " of " << n;
+  }
+}
+
+TEST_F(HybridTest, ReleaseReachesTargetsOffTheSpine) {
+  // Fully random configurations (bench_ik's targets) from the straight arm on a straight spine: Algorithm 4 alone
+  // reaches few of them (joints 1-8 must stay straight); with release every one is solved, within the limits.
+  std::mt19937 rng(21);
+  const sk::DofVector lo = model_.lowerLimits(), hi = model_.upperLimits();
+  std::vector<sk::Pose> targets;
+  for (int k = 0; k < 40; ++k) {
+    sk::DofVector x;
+    for (int i = 0; i < sk::kNumDof; ++i) x[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
+    targets.push_back(sk::forwardKinematics(model_, x));
+  }
+  const sk::CubicBSpline spine = straightSpine();
+  const sk::HybridIkSolver released(model_, options_);
+  sk::HybridIkOptions strict_options = options_;
+  strict_options.min_spine_joints = strict_options.spine_joints;
+  strict_options.restarts = 0;
+  const sk::HybridIkSolver strict(model_, strict_options);
+  int ok = 0, strict_ok = 0, left_spine = 0;
+  for (const sk::Pose& target : targets) {
+    const sk::IkResult r = released.solve(spine, target, sk::DofVector::Zero());
+    EXPECT_TRUE(model_.withinLimits(r.solution));
+    for (const sk::DofVector& p : r.path) EXPECT_TRUE(model_.withinLimits(p));
+    if (r.success()) {
+      ++ok;
+      const sk::Pose got = sk::forwardKinematics(model_, r.solution);
+      EXPECT_LE((got.translation() - target.translation()).norm(), options_.ik.position_tolerance * 1.0001);
+      EXPECT_LE(sk::rotationDistance(got, target), options_.ik.orientation_tolerance * 1.0001);
+    }
+    left_spine += r.spine_joints < options_.spine_joints;
+    const sk::IkResult s = strict.solve(spine, target, sk::DofVector::Zero());
+    strict_ok += s.success();
+    if (!s.success()) EXPECT_EQ(s.spine_joints, 8);
+  }
+  std::printf("random targets from the straight arm: %d of 40 with release (%d left the spine), %d without\n", ok,
+              left_spine, strict_ok);
+  EXPECT_EQ(ok, 40);
+  EXPECT_GE(left_spine, 25);
+  EXPECT_LE(strict_ok, 12) << "Algorithm 4 alone should reach only targets with nearly straight joints 1-8";
 }
 
 TEST_F(HybridTest, NearSeedAlwaysSucceeds) {
@@ -171,12 +251,28 @@ TEST_F(HybridTest, OtherSpineLengthsAndInvalidInput) {
   // A spine that ends before the spine part: cannot be placed.
   EXPECT_EQ(solver.solve(straightSpine(0.3), sk::Pose::Identity(), sk::DofVector::Zero()).status,
             sk::IkStatus::kInvalidInput);
-  for (int bad_m : {0, 3, 16}) {
+  // Every invalid option is refused by name.
+  const std::vector<std::pair<std::string, std::function<void(sk::HybridIkOptions*)>>> invalid = {
+      {"spine_joints", [](sk::HybridIkOptions* x) { x->spine_joints = 0; }},
+      {"spine_joints", [](sk::HybridIkOptions* x) { x->spine_joints = 3; }},
+      {"spine_joints", [](sk::HybridIkOptions* x) { x->spine_joints = 16; }},
+      {"virtual_weight", [](sk::HybridIkOptions* x) { x->virtual_weight = 0.0; }},
+      {"min_spine_joints", [](sk::HybridIkOptions* x) { x->min_spine_joints = -2; }},
+      {"min_spine_joints", [](sk::HybridIkOptions* x) { x->min_spine_joints = 1; }},
+      {"min_spine_joints", [](sk::HybridIkOptions* x) { x->min_spine_joints = 10; }},
+      {"release_window", [](sk::HybridIkOptions* x) { x->release_window = 0; }},
+      {"release_ratio", [](sk::HybridIkOptions* x) { x->release_ratio = 1.0; }},
+      {"release_ratio_near", [](sk::HybridIkOptions* x) { x->release_ratio_near = 0.0; }},
+      {"release_share", [](sk::HybridIkOptions* x) { x->release_share = -0.1; }},
+  };
+  for (const auto& [key, spoil] : invalid) {
     o = options_;
-    o.spine_joints = bad_m;
-    EXPECT_THROW(sk::HybridIkSolver(model_, o), sk::IkOptionsError) << bad_m;
+    spoil(&o);
+    try {
+      sk::HybridIkSolver rejected(model_, o);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const sk::IkOptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
   }
-  o = options_;
-  o.virtual_weight = 0.0;
-  EXPECT_THROW(sk::HybridIkSolver(model_, o), sk::IkOptionsError);
 }

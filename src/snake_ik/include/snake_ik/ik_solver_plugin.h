@@ -58,6 +58,7 @@ struct IkReply {
   double orientation_error = 0.0;  ///< rad, rotation angle between the reached and the target orientation
   uint32_t iterations = 0;         ///< solver iterations (FTL: feed updates)
   double solve_time = 0.0;         ///< s, wall clock
+  int spine_joints = -1;           ///< hybrid: joints 1..k still on the spine (below spine_joints after a release)
 
   /// @brief True when status is SUCCESS.
   bool success() const { return status == snake_msgs::IkStatus::SUCCESS; }

@@ -95,6 +95,9 @@ struct IkResult {
   double position_error = 0.0;                ///< m, at the last iterate
   double orientation_error = 0.0;             ///< rad, at the last iterate
   std::vector<DofVector> path;                ///< seed followed by every iterate (if record_path)
+  /// Hybrid solver only: joints 1 ... k still on the spine at the last iterate (k < spine_joints after a spine
+  /// release, 0 when the arm left the spine entirely); -1 for the other solvers.
+  int spine_joints = -1;
 
   /// @brief True when status is kSuccess.
   bool success() const { return status == IkStatus::kSuccess; }
@@ -155,13 +158,17 @@ Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(co
                                                                             DampedSolveInfo* info = nullptr) {
   static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
-  const Matrix6d jjt = jac * jac.transpose();
+  // Evaluate J (often an expression such as J W) once, and form J J^T coefficient-wise: for 6 x 17 Eigen would
+  // otherwise pick its blocked GEMM path, which costs more than the product itself at this size.
+  const Eigen::Matrix<double, 6, Derived::ColsAtCompileTime> j = jac;
+  Matrix6d jjt;
+  jjt.noalias() = j.lazyProduct(j.transpose());
   const double s2 = singularity_threshold * singularity_threshold;
   if (!info) {
     const Eigen::LLT<Matrix6d> shifted(jjt - s2 * Matrix6d::Identity());
     if (shifted.info() == Eigen::Success) {
       const Eigen::LLT<Matrix6d> llt(jjt);  // sigma_min > s: the plain pseudo-inverse
-      return jac.transpose() * llt.solve(dx);
+      return j.transpose() * llt.solve(dx);
     }
   }
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(jjt);  // eigenvalues ascending: sigma_i^2
@@ -180,7 +187,7 @@ Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(co
     info->sigma_min = sigma_min;
     info->damping = std::sqrt(lambda2);
   }
-  return jac.transpose() * (eig.eigenvectors() * y);
+  return j.transpose() * (eig.eigenvectors() * y);
 }
 
 /**
@@ -209,6 +216,13 @@ class DifferentialIkSolver {
    * @brief Solves with explicit default weights W_d (feed first; >= 0, 0 freezes that axis).
    */
   IkResult solve(const Pose& target, const DofVector& seed, const DofVector& default_weights) const;
+
+  /**
+   * @brief As solve(target, seed, default_weights) with a smaller budget: at most @p max_iterations iterations and
+   *        @p timeout seconds (0 = none) instead of the options' (the hybrid solver's last stage uses what is left).
+   */
+  IkResult solve(const Pose& target, const DofVector& seed, const DofVector& default_weights, int max_iterations,
+                 double timeout) const;
 
   /**
    * @brief Eq. 3-13: the error twist scaled to one step, dx = e / step_coef.

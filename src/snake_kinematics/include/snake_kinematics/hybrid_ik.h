@@ -8,8 +8,11 @@
  * turns by w = k B ds (both expressed in the tool frame here, like toolJacobian()).  The reduced Jacobian of
  * eq. 3-44, [J_v, J_(m+1) ... J_16], is solved exactly as in Algorithm 2, with the differential solver's own pieces
  * (DifferentialIkSolver::stepTwist(), weightedStep(), limitFraction() and IkIterationMonitor); then
- * Algorithm 3 moves the spine part by W_v ds (FtlSolver::advance(), which also moves the feed) and joints m+1 ... 16
- * change by W dq (eq. 3-16).
+ * Algorithm 3 moves the spine part by W_v ds and joints m+1 ... 16 change by W dq (eq. 3-16).  The slide is one FTL
+ * pass (FtlSolver::place()) at the feed that a secant ratio predicts for it (the tip node's arc per unit feed,
+ * measured on the previous slide; 1 at the start, exact while the spine part keeps its shape) instead of
+ * Algorithm 3's feed iteration to the exact slide: the slide need not be exact, since the next iteration starts
+ * from the true pose, and one pass per iteration is what makes the solver fast.
  *
  * The virtual joint's coordinate, for its limit weight and in the weight vector, is the feed (index 0 of the
  * DofVector): sliding the spine part by ds moves the base by about ds, so the feed's limits and feed_margin bound it.
@@ -20,6 +23,16 @@
  * iterate by scaling the step (as the differential solver does); a step that makes the error worse is halved up to
  * max_backtracks times; stagnation ends an attempt as kNoProgress, after which up to `restarts` further attempts
  * start from other tails (HybridIkOptions::restarts).
+ *
+ * Spine release (our addition, HybridIkOptions::min_spine_joints): Algorithm 4 reaches only targets that the tail
+ * joints can reach while joints 1 ... m lie on the given spine.  When a stage stops converging (its error does not
+ * fall fast enough over release_window iterations, or over one iteration near the target), while the tail touches its
+ * limits, spine joints are released (the two most distal ones, and down to
+ * the first one that a whole-arm step would move much: release_share) and the solve goes on from the current
+ * iterate, down to min_spine_joints; a stage with m = 0 is
+ * Algorithm 2 on the whole arm.  IkResult::spine_joints reports how many joints stayed on the spine.  With
+ * min_spine_joints = spine_joints the solver is the thesis's Algorithm 4 alone (use it when the spine threads an
+ * obstacle and leaving it is not allowed).
  */
 #ifndef SNAKE_KINEMATICS_HYBRID_IK_H
 #define SNAKE_KINEMATICS_HYBRID_IK_H
@@ -42,16 +55,28 @@ struct HybridIkOptions {
   FtlOptions ftl;               ///< Algorithm 3 parameters used for the spine part
   int spine_joints = 8;         ///< m: joints 1 ... m follow the spine (even, 2 ... 14); the real arm uses 8
   double virtual_weight = 75.0; ///< W_v of the virtual joint (the real arm uses 75)
-  /// Inexact slides: an iteration's FTL motion of W_v ds may miss by slide_tolerance_ratio |W_v ds| (never less
-  /// than ftl.tip_tolerance).  The next iteration corrects the miss from the true pose; the spine part stays on the
-  /// spine within ftl.intersection_tolerance regardless.  0 = always ftl.tip_tolerance (the thesis).
-  double slide_tolerance_ratio = 0.1;
   /// Further attempts when one ends without success (NO_PROGRESS / MAX_ITERATIONS): the straight tail, then
   /// reproducible pseudo-random tails in half the joint range (joints m+1 ... 16; the spine part and the feed stay
   /// the seed's).  The best attempt is returned; iterations count all attempts; the timeout covers all of them.
   /// Measured on bench_ik-style near seeds: 3 of 4 failures of a single attempt were local minima that a restart
   /// solves.  0 = one attempt (the thesis).
   int restarts = 4;
+  /// Spine release floor (even, 0 ... spine_joints; see the file comment).  0: the arm may leave the spine entirely
+  /// when the target needs it; spine_joints: never released (the thesis).
+  int min_spine_joints = 0;
+  /// A stage that may still release must bring its normalised error below release_ratio times the value it had
+  /// release_window iterations before, else it ends and releases two joints.  Ignored when no release is left.
+  int release_window = 2;
+  double release_ratio = 0.5;  ///< see release_window (0, 1)
+  /// Near the target (normalised error below one step) a stage must divide its error by 1 / release_ratio_near
+  /// every iteration.  Lower releases sooner (faster, but more often where the spine would have held): measured on
+  /// 200 hybrid-reachable targets from a straight tail on a straight / curved spine, 0.5 kept the whole spine part
+  /// in 86 / 93 %, 0.8 in 90 / 96 %, 0.95 in 92 / 99 %, with bench_ik-style near-seed medians of 40, 46 and 48 us
+  /// (CPU time, this machine).
+  double release_ratio_near = 0.8;
+  /// A release frees at least two joints, and every spine joint from the first one that Algorithm 2's step on the
+  /// whole arm moves by more than release_share of its largest joint motion (whole segments; 1: two at a time).
+  double release_share = 0.2;
 
   /**
    * @brief The differential defaults with singularity_threshold = max_damping = 0.05 (instead of 0.15).
@@ -109,15 +134,25 @@ class HybridIkSolver {
   const FtlSolver& ftl() const { return ftl_; }
 
  private:
-  /// One attempt of Algorithm 4 from seed, until deadline (used only when options.ik.timeout > 0).
+  using TimePoint = std::chrono::steady_clock::time_point;
+  /// One attempt from seed: Algorithm 4 with spine_joints, then the release stages; until deadline (used only when
+  /// options.ik.timeout > 0).
   IkResult solveOnce(const CubicBSpline& spine, const Pose& target, const DofVector& seed, const FtlNodes* seed_nodes,
-                     std::chrono::steady_clock::time_point deadline) const;
+                     TimePoint deadline) const;
+  /// True when one of joints m+1 ... 16 is within theta_e of a limit.
+  bool nearLimit(const DofVector& x, int m) const;
+  /// How many spine joints stay on the spine after a release from m at x (see HybridIkOptions::release_share).
+  int releasedSpineJoints(const Pose& target, const DofVector& x, int m) const;
+  /// One stage of Algorithm 4 with m joints on the spine and at most max_iterations iterations; may_release enables
+  /// the stage's convergence test.  *nodes_out receives the spine parameters of the last iterate's nodes.
+  IkResult solveStage(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
+                      const FtlNodes* seed_nodes, TimePoint deadline, int m, int max_iterations, bool may_release,
+                      FtlNodes* nodes_out) const;
 
   ArmModel model_;
   HybridIkOptions options_;
   DifferentialIkSolver weights_;  ///< Algorithm 2's pieces (step, weights, limits) with the hybrid's options
   FtlSolver ftl_;
-  int spine_segments_ = 4;
 };
 
 }  // namespace snake_kinematics
