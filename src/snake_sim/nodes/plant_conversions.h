@@ -1,6 +1,7 @@
 /**
  * @file plant_conversions.h
- * @brief Conversions between the plant's Eigen types and ROS messages (the only place sim_arm_plant does them).
+ * @brief Conversions between the simulator's Eigen types and ROS messages (the only place the snake_sim nodes do
+ *        them).
  */
 #pragma once
 
@@ -35,6 +36,15 @@ inline geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& p) {
   t.translation.z = pose.position.z;
   t.rotation = pose.orientation;
   return t;
+}
+
+/** @brief geometry_msgs/Transform -> Eigen isometry. */
+inline Eigen::Isometry3d fromTransformMsg(const geometry_msgs::Transform& t) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z);
+  const Eigen::Quaterniond q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
+  p.linear() = q.normalized().toRotationMatrix();
+  return p;
 }
 
 }  // namespace plant
