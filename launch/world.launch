@@ -1,5 +1,7 @@
 <?xml version="1.0"?>
-<!-- The simulated world (snake_world): the ray-cast depth camera and the arm collision monitor for one scene.
+<!-- The simulated world (snake_world): the ray-cast depth camera and the arm collision monitor for one scene, and
+     the phased-array instrument emulator (snake_sim sim_instrument: TCP server of the instrument protocol, FMC
+     frames synthesised from the TRUE probe pose in tf against the scene's specimen).
      Needs tf (odom -> ... -> camera_depth_optical_frame, odom -> base_link) and joint_states from the rest of the
      simulation; publishes camera/depth/points, camera/depth/camera_info and, for tests and rviz only, sim/...  -->
 <launch>
@@ -19,6 +21,14 @@
        doc="True minus nominal camera rotation, roll pitch yaw in deg, optical frame (about 0.3 deg by default)."/>
   <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz); checks run on new joint_states."/>
 
+  <arg name="instrument" default="true" doc="Run the phased-array instrument emulator (sim_instrument, TCP server)."/>
+  <arg name="instrument_port" default="5600"
+       doc="TCP port of the instrument emulator (0: any free port, see ~bound_port)."/>
+  <arg name="instrument_config" default="$(dirname)/../config/sim_instrument.yaml"
+       doc="Instrument emulator options: server, limits, timing, probe/specimen geometry, faults."/>
+  <arg name="probe_frame" default="sim/probe"
+       doc="TRUE probe frame (contact face centre, z into the part, x along the row) the emulator looks up in tf."/>
+
   <node pkg="snake_world" type="sim_camera" name="sim_camera" output="screen" required="false">
     <param name="scene" value="$(arg scene)"/>
     <param name="fixed_frame" value="$(arg fixed_frame)"/>
@@ -37,5 +47,14 @@
     <param name="arm_yaml" value="$(arg arm_yaml)"/>
     <param name="fixed_frame" value="$(arg fixed_frame)"/>
     <param name="rate" value="$(arg collision_rate)"/>
+  </node>
+
+  <node if="$(arg instrument)" pkg="snake_sim" type="sim_instrument" name="sim_instrument" output="screen">
+    <param name="config" value="$(arg instrument_config)"/>
+    <param name="port" value="$(arg instrument_port)"/>
+    <param name="scene" value="$(arg scene)"/>
+    <param name="probe_config" value="$(dirname)/../config/probe_5l64.yaml"/>
+    <param name="tfm_config" value="$(dirname)/../config/tfm.yaml"/>
+    <param name="probe_frame" value="$(arg probe_frame)"/>
   </node>
 </launch>
