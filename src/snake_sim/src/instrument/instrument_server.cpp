@@ -190,9 +190,11 @@ struct InstrumentServer::Impl {
     }
     if (stop_answering) return;  // fault: the bytes vanish
     parser.feed(buf, static_cast<std::size_t>(n));
+    bool consumed = false;
     while (client_fd >= 0) {
       auto event = parser.next();
       if (!event) break;
+      consumed = true;
       if (event->error != ProtocolErrorCode::kNone) {
         sendError(event->request_id, event->error, event->detail);
       } else {
@@ -200,9 +202,10 @@ struct InstrumentServer::Impl {
         handle(*event->message);
       }
     }
+    // A message still incomplete is timed from the read that started it (after the last one completed).
     if (!parser.midMessage()) {
       mid_message = false;
-    } else if (!mid_message) {
+    } else if (!mid_message || consumed) {
       mid_message = true;
       message_started = Clock::now();
     }
