@@ -25,8 +25,9 @@ base_driver:
   odometry:
     # Each wheel's travel error has the variance wheel_travel_std^2 * |travel| (random slip, uncorrelated between
     # steps), propagated through the differential-drive motion model into the pose covariance.  With the slip of
-    # config/sim_base_plant.yaml (2 % per wheel, 10 ms correlation) a wheel travelling 5 mm per 10 ms step has
-    # 0.02^2 * 0.005 m = (0.0014 m)^2 per metre: 0.002 leaves a margin for other speeds.
+    # config/sim_base_plant.yaml (2 % per wheel, Gauss-Markov with 10 ms correlation) a wheel travelling 5 mm per
+    # 10 ms step has 0.02^2 * 0.005 m = (0.0014 m)^2 per metre, times (1 + e^-1) / (1 - e^-1) = 2.16 for the
+    # correlation of consecutive steps: (0.0021 m)^2 per metre.
     wheel_travel_std_m_per_sqrt_m: 0.002
     linear_velocity_std_m_s: 0.01     # twist covariance floor (speed read-out 1 deg/s at the motor)
     angular_velocity_std_rad_s: 0.02

@@ -1,7 +1,7 @@
 // base_driver node: a thin ROS adapter around BaseDriverCore (see driver_core.h for the behaviour).
 //
 // Parameters: ~driver_config (config/base_driver.yaml), ~base_config (config/base.yaml), ~bus_uri (overrides the
-// file), ~publish_tf (default true).
+// file), ~publish_tf (default true), ~publish_rate (Hz, default 50; odom, tf, joint_states).
 // Topics: cmd_vel (geometry_msgs/Twist, in), odom (nav_msgs/Odometry), tf odom -> base_link, joint_states (the two
 // wheel joints), /diagnostics.  Services: ~stop, ~recover (std_srvs/Trigger).
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -11,6 +11,8 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 namespace snake_base_driver {
@@ -35,6 +37,14 @@ class BaseDriverNode {
       return false;
     }
     pnh_.param("publish_tf", publish_tf_, true);
+    double publish_rate = 50.0;
+    pnh_.param("publish_rate", publish_rate, publish_rate);
+    if (!std::isfinite(publish_rate) || publish_rate <= 0.0 || publish_rate > options_.cycle_rate) {
+      ROS_FATAL("base_driver: ~publish_rate %g must be in (0, cycle_rate = %g] Hz", publish_rate, options_.cycle_rate);
+      return false;
+    }
+    // Every publish_every-th cycle: the control loop runs at cycle_rate, the topics need less (tf listeners pay).
+    publish_every_ = std::max<uint64_t>(1, static_cast<uint64_t>(std::lround(options_.cycle_rate / publish_rate)));
     std::unique_ptr<snake_can::CanBus> bus;
     while (ros::ok() && !bus) {
       try {
@@ -54,9 +64,9 @@ class BaseDriverNode {
 
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
     joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
-    // odom, tf and joint_states every cycle, once both motors' angles are anchored.
+    // odom, tf and joint_states at ~publish_rate, once both motors' angles are anchored.
     core_->setCycleCallback([this](const Snapshot& s) {
-      if (!s.odometry_valid) return;
+      if (!s.odometry_valid || s.cycle % publish_every_ != 0) return;
       const ros::Time stamp = ros::Time::now();
       odom_pub_.publish(toOdometry(s, options_, stamp));
       joint_pub_.publish(toJointState(s, options_, stamp));
@@ -199,6 +209,7 @@ class BaseDriverNode {
   ros::NodeHandle nh_, pnh_;
   BaseDriverOptions options_;
   bool publish_tf_ = true;
+  uint64_t publish_every_ = 2;
   std::unique_ptr<BaseDriverCore> core_;
   ros::Publisher odom_pub_, joint_pub_;
   tf2_ros::TransformBroadcaster tf_;
