@@ -130,12 +130,13 @@ void InstrumentClient::connect() {
   HelloRequest hello;
   hello.client_name = options_.client_name;
   const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-  const Message reply = request(MessageType::kHello, encodeHello(hello), MessageType::kInfo, left > 0 ? left : 0.0);
   InstrumentInfo info;
   try {
+    const Message reply = request(MessageType::kHello, encodeHello(hello), MessageType::kInfo, left > 0 ? left : 0.0);
     info = decodeInfo(reply.payload);
   } catch (const InstrumentError& e) {
-    fail(InstrumentErrorKind::kProtocol, where + ": " + e.what(), e.remoteCode());
+    // No session without info: every failure of the exchange closes the connection.
+    fail(e.kind(), where + ": " + e.what(), e.remoteCode());
   }
   if (info.protocol_version != kInstrumentProtocolVersion) {
     fail(InstrumentErrorKind::kProtocol, where + ": instrument speaks protocol version " +

@@ -244,6 +244,18 @@ TEST(InstrumentClient, VersionMismatchIsProtocolError) {
   EXPECT_FALSE(client.connected());
 }
 
+TEST(InstrumentClient, HelloRefusedClosesTheConnection) {
+  ScriptedPeer peer([](const Message& m) {
+    return errorReply(m, ProtocolErrorCode::kUnsupportedVersion, "client speaks version 1, the instrument 2");
+  });
+  InstrumentClient client(optionsFor(peer.port()));
+  const InstrumentError e = expectError([&] { client.connect(); });
+  EXPECT_EQ(e.kind(), InstrumentErrorKind::kRemote);
+  EXPECT_EQ(e.remoteCode(), ProtocolErrorCode::kUnsupportedVersion);
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(expectError([&] { client.info(); }).kind(), InstrumentErrorKind::kClosed);
+}
+
 TEST(InstrumentClient, SilentInstrumentTimesOutAndCloses) {
   AcquisitionConfig seen;
   ScriptedPeer peer([&](const Message& m) {

@@ -6,6 +6,7 @@
  * One request at a time, replies matched by request id; not thread-safe (use it from one thread).
  * After kTimeout, kClosed or kProtocol the connection is closed (a late reply would desynchronise the stream):
  * connected() turns false and the caller reconnects with connect(). kRemote and kConfig leave it open.
+ * Each connect() opens a new session on the instrument: configure() again before trigger().
  */
 #pragma once
 
@@ -38,7 +39,8 @@ class InstrumentClient {
   InstrumentClient& operator=(const InstrumentClient&) = delete;
 
   /**
-   * @brief TCP connect + hello/info exchange (version check); closes a previous connection first.
+   * @brief TCP connect + hello/info exchange (version check); closes a previous connection first, and the
+   *        connection again on any failure (connected() is then false).
    * @throws InstrumentError kConnect (no TCP connection), kTimeout, kRefused (busy), kProtocol (bad reply or
    *         protocol version other than kInstrumentProtocolVersion), kClosed, kRemote
    */
