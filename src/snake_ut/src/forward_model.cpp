@@ -9,6 +9,8 @@
 #include <random>
 #include <thread>
 
+#include <boost/random/normal_distribution.hpp>
+
 #include "fftw_lock.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/ray_tracing.h"
@@ -240,6 +242,8 @@ FmcData FmcSimulator::simulate(const std::vector<Defect>& defects, std::uint32_t
                (std::exp(-s2 * (f - fc) * (f - fc)) + std::exp(-s2 * (f + fc) * (f + fc)));
     alpha[k] = setup_.specimen.alpha(f);
   }
+  const double exponent = setup_.specimen.attenuation_exponent;
+  const bool attenuation_geometric = k_hi > k_lo && (exponent == 0.0 || exponent == 1.0);
   const double gain = std::pow(10.0, options_.gain_db / 20.0);
   const bool quantise = options_.bits > 0;
   const double full = quantise ? std::ldexp(1.0, options_.bits - 1) - 1.0 : 1.0;
@@ -258,8 +262,10 @@ FmcData FmcSimulator::simulate(const std::vector<Defect>& defects, std::uint32_t
     }
     std::vector<Echo> echoes;
     for (int tx = first; tx < E; tx += step) {
-      std::mt19937 rng(options_.seed * 2654435761u + 7919u * frame + 104729u * static_cast<std::uint32_t>(tx));
-      std::normal_distribution<double> noise(0.0, options_.noise_rms);
+      // Boost's ziggurat normal on a 64-bit Mersenne twister: about 3x faster than std::normal_distribution's polar
+      // method, which was half the cost of a frame.
+      std::mt19937_64 rng(options_.seed * 2654435761u + 7919u * frame + 104729u * static_cast<std::uint32_t>(tx));
+      boost::random::normal_distribution<double> noise(0.0, options_.noise_rms);
       for (int rx = 0; rx < E; ++rx) {
         echoes.clear();
         addWalls(tx, rx, &echoes);
@@ -268,14 +274,27 @@ FmcData FmcSimulator::simulate(const std::vector<Defect>& defects, std::uint32_t
         for (const Echo& e : echoes) {
           const double t = e.time - options_.start_time;
           if (t < -6.0 * sigma_t_ || t > window + 6.0 * sigma_t_ || e.amplitude == 0.0) continue;
-          // exp(-i 2 pi f t) by recurrence over the bins.
-          const std::complex<double> step_phase = std::polar(1.0, -2.0 * M_PI * df * t);
-          std::complex<double> w = std::polar(1.0, -2.0 * M_PI * k_lo * df * t);
-          for (int k = k_lo; k <= k_hi; ++k) {
-            const double a = e.amplitude * pulse[k] * std::exp(-alpha[k] * e.part_length);
-            spec[k][0] += a * w.real();
-            spec[k][1] += a * w.imag();
-            w *= step_phase;
+          // exp(-i 2 pi f t) by recurrence over the bins; with attenuation linear in f (or constant) its factor
+          // exp(-alpha(f) L) is a geometric sequence too and joins the recurrence, else it is evaluated per bin.
+          if (attenuation_geometric) {
+            const double decay = std::exp(-(alpha[k_lo + 1] - alpha[k_lo]) * e.part_length);
+            const std::complex<double> step = std::polar(decay, -2.0 * M_PI * df * t);
+            std::complex<double> w =
+                std::polar(e.amplitude * std::exp(-alpha[k_lo] * e.part_length), -2.0 * M_PI * k_lo * df * t);
+            for (int k = k_lo; k <= k_hi; ++k) {
+              spec[k][0] += pulse[k] * w.real();
+              spec[k][1] += pulse[k] * w.imag();
+              w *= step;
+            }
+          } else {
+            const std::complex<double> step_phase = std::polar(1.0, -2.0 * M_PI * df * t);
+            std::complex<double> w = std::polar(1.0, -2.0 * M_PI * k_lo * df * t);
+            for (int k = k_lo; k <= k_hi; ++k) {
+              const double a = e.amplitude * pulse[k] * std::exp(-alpha[k] * e.part_length);
+              spec[k][0] += a * w.real();
+              spec[k][1] += a * w.imag();
+              w *= step_phase;
+            }
           }
         }
         fftw_execute(plan);
