@@ -1,8 +1,8 @@
 # Entry points.  Each target installs what it needs (scripts/setup.sh is idempotent) and builds first.
 #   make demo      the main job: the simulated robot, headless (DURATION=20 s by default)
 #   make test      build + every test; closing line "N passed, N failed, N skipped"
-#   make bench-ik  IK benchmark -> bench/results/ik.json
-.PHONY: all setup build test demo urdf bench-ik bench-can bench-tfm clean
+#   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu)
+.PHONY: all setup build test demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
 
 all: build
 
@@ -33,6 +33,11 @@ bench-can: build
 bench-tfm: build
 	mkdir -p bench/results
 	devel/lib/snake_ut/bench_tfm --out bench/results/tfm.json
+
+# GPU frame rates (64 and 128 elements) of the optional CUDA backend; null with the reason where there is no GPU.
+bench-tfm-gpu: build
+	mkdir -p bench/results
+	devel/lib/snake_ut/bench_tfm_cuda --out bench/results/tfm_gpu.json
 
 clean:
 	rm -rf build devel install
