@@ -18,14 +18,22 @@ find_package(geometry_msgs REQUIRED)
 find_package(tf2_ros REQUIRED)
 find_package(std_srvs REQUIRED)
 find_package(diagnostic_updater REQUIRED)
-# The instrument emulator's ROS-free core: snake_ut (protocol, forward model) and snake_world (scene loader).
-find_package(snake_ut REQUIRED)
-find_package(snake_world REQUIRED)
+# The instrument emulator's ROS-free core needs snake_ut (protocol, forward model) and snake_world (scene loader)
+# from the workspace; a workspace without them still builds the rest of the simulator, and says so.
+find_package(snake_ut QUIET)
+find_package(snake_world QUIET)
+if(snake_ut_FOUND AND snake_world_FOUND)
+  set(SNAKE_SIM_INSTRUMENT ON)
+else()
+  set(SNAKE_SIM_INSTRUMENT OFF)
+  message(WARNING "snake_sim: snake_ut or snake_world not in this workspace: the instrument emulator (sim_instrument) "
+                  "and its tests are not built")
+endif()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES snake_sim_can snake_sim_plant snake_sim_instrument
-  CATKIN_DEPENDS snake_can snake_kinematics snake_ut snake_world
+  LIBRARIES snake_sim_can snake_sim_plant
+  CATKIN_DEPENDS snake_can snake_kinematics
   DEPENDS YAML_CPP
 )
 
@@ -80,27 +88,34 @@ target_compile_definitions(sim_base_plant PRIVATE
 install(TARGETS sim_base_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Phased-array instrument emulator: the ROS-free TCP server + frame synthesis, and the node hosting it ----
-file(GLOB SNAKE_SIM_INSTRUMENT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/instrument/*.cpp")
-add_library(snake_sim_instrument ${SNAKE_SIM_INSTRUMENT_SOURCES})
-target_include_directories(snake_sim_instrument PUBLIC include ${snake_ut_INCLUDE_DIRS} ${snake_world_INCLUDE_DIRS}
-  ${YAML_CPP_INCLUDE_DIR})
-target_link_libraries(snake_sim_instrument PUBLIC ${snake_ut_LIBRARIES} ${snake_world_LIBRARIES} ${YAML_CPP_LIBRARIES})
-target_compile_options(snake_sim_instrument PRIVATE -Wall -Wextra)
+# (library snake_sim_instrument is for this package's node and tests; it is not exported)
+if(SNAKE_SIM_INSTRUMENT)
+  file(GLOB SNAKE_SIM_INSTRUMENT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/instrument/*.cpp")
+  add_library(snake_sim_instrument ${SNAKE_SIM_INSTRUMENT_SOURCES})
+  target_include_directories(snake_sim_instrument PUBLIC include ${snake_ut_INCLUDE_DIRS} ${snake_world_INCLUDE_DIRS}
+    ${YAML_CPP_INCLUDE_DIR})
+  target_link_libraries(snake_sim_instrument PUBLIC ${snake_ut_LIBRARIES} ${snake_world_LIBRARIES}
+    ${YAML_CPP_LIBRARIES})
+  target_compile_options(snake_sim_instrument PRIVATE -Wall -Wextra)
 
-add_executable(sim_instrument nodes/sim_instrument.cpp)
-target_include_directories(sim_instrument PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
-  ${tf2_ros_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
-target_link_libraries(sim_instrument snake_sim_instrument ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
-  ${diagnostic_updater_LIBRARIES})
-target_compile_options(sim_instrument PRIVATE -Wall -Wextra)
-target_compile_definitions(sim_instrument PRIVATE
-  SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
-  SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
-  SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
-  SNAKE_SCENE_YAML="${SNAKE_REPO_ROOT}/config/scenes/plate_behind_wall.yaml")
-install(TARGETS sim_instrument RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  add_executable(sim_instrument nodes/sim_instrument.cpp)
+  target_include_directories(sim_instrument PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
+    ${tf2_ros_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+  target_link_libraries(sim_instrument snake_sim_instrument ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+    ${diagnostic_updater_LIBRARIES})
+  target_compile_options(sim_instrument PRIVATE -Wall -Wextra)
+  target_compile_definitions(sim_instrument PRIVATE
+    SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
+    SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
+    SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
+    SNAKE_SCENE_YAML="${SNAKE_REPO_ROOT}/config/scenes/plate_behind_wall.yaml")
+  install(TARGETS sim_instrument snake_sim_instrument
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
 
-install(TARGETS snake_sim_can snake_sim_plant snake_sim_instrument
+install(TARGETS snake_sim_can snake_sim_plant
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -163,29 +178,31 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_base_plant_node sim_base_plant)
   endif()
   # Every test/instrument/test_sim_instrument_*.cpp but the node test is one gtest target of the same name.
-  file(GLOB SNAKE_SIM_INSTRUMENT_TESTS CONFIGURE_DEPENDS
-    "${CMAKE_CURRENT_SOURCE_DIR}/test/instrument/test_sim_instrument_*.cpp")
-  list(FILTER SNAKE_SIM_INSTRUMENT_TESTS EXCLUDE REGEX "test_sim_instrument_node\\.cpp$")  # the rostest below
-  foreach(test_source ${SNAKE_SIM_INSTRUMENT_TESTS})
-    get_filename_component(test_name ${test_source} NAME_WE)
-    catkin_add_gtest(${test_name} ${test_source})
-    if(TARGET ${test_name})
-      target_link_libraries(${test_name} snake_sim_instrument ${GTEST_MAIN_LIBRARIES})
-      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
-      target_compile_definitions(${test_name} PRIVATE
-        SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
-        SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
-        SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
-        SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
+  if(SNAKE_SIM_INSTRUMENT)
+    file(GLOB SNAKE_SIM_INSTRUMENT_TESTS CONFIGURE_DEPENDS
+      "${CMAKE_CURRENT_SOURCE_DIR}/test/instrument/test_sim_instrument_*.cpp")
+    list(FILTER SNAKE_SIM_INSTRUMENT_TESTS EXCLUDE REGEX "test_sim_instrument_node\\.cpp$")  # the rostest below
+    foreach(test_source ${SNAKE_SIM_INSTRUMENT_TESTS})
+      get_filename_component(test_name ${test_source} NAME_WE)
+      catkin_add_gtest(${test_name} ${test_source})
+      if(TARGET ${test_name})
+        target_link_libraries(${test_name} snake_sim_instrument ${GTEST_MAIN_LIBRARIES})
+        target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+        target_compile_definitions(${test_name} PRIVATE
+          SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
+          SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
+          SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
+          SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
+      endif()
+    endforeach()
+    # rostest: sim_instrument serves a client (configure, trigger, busy, garbage) with the probe pose from tf.
+    add_rostest_gtest(test_sim_instrument_node test/instrument/sim_instrument.test
+      test/instrument/test_sim_instrument_node.cpp)
+    if(TARGET test_sim_instrument_node)
+      target_include_directories(test_sim_instrument_node PRIVATE ${roscpp_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
+      target_link_libraries(test_sim_instrument_node ${snake_ut_LIBRARIES} ${roscpp_LIBRARIES} ${GTEST_LIBRARIES})
+      target_include_directories(test_sim_instrument_node PRIVATE ${snake_ut_INCLUDE_DIRS})
+      add_dependencies(test_sim_instrument_node sim_instrument)
     endif()
-  endforeach()
-  # rostest: sim_instrument serves a client (configure, trigger, busy, garbage) with the probe pose from tf.
-  add_rostest_gtest(test_sim_instrument_node test/instrument/sim_instrument.test
-    test/instrument/test_sim_instrument_node.cpp)
-  if(TARGET test_sim_instrument_node)
-    target_include_directories(test_sim_instrument_node PRIVATE ${roscpp_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
-    target_link_libraries(test_sim_instrument_node ${snake_ut_LIBRARIES} ${roscpp_LIBRARIES} ${GTEST_LIBRARIES})
-    target_include_directories(test_sim_instrument_node PRIVATE ${snake_ut_INCLUDE_DIRS})
-    add_dependencies(test_sim_instrument_node sim_instrument)
   endif()
 endif()
