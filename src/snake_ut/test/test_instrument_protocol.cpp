@@ -64,6 +64,22 @@ TEST(InstrumentProtocol, Crc32KnownVector) {
   EXPECT_EQ(crc32(nullptr, 0), 0u);
 }
 
+TEST(InstrumentProtocol, Crc32MatchesBitwiseReference) {
+  auto reference = [](const std::vector<std::uint8_t>& d) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (std::uint8_t b : d) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  std::vector<std::uint8_t> d;
+  for (std::size_t n = 0; n < 100; ++n) {  // every alignment of the 8-byte blocks and their tail
+    EXPECT_EQ(crc32(d.data(), d.size()), reference(d)) << n << " bytes";
+    d.push_back(static_cast<std::uint8_t>(n * 37 + 11));
+  }
+}
+
 TEST(InstrumentProtocol, HeaderLayoutIsLittleEndian) {
   const auto bytes = encodeMessage(MessageType::kConfigure, 0x01020304u, {0xAA, 0xBB});
   ASSERT_EQ(bytes.size(), kInstrumentHeaderSize + 2);

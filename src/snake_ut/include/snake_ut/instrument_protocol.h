@@ -274,8 +274,8 @@ struct ParseEvent {
  *
  * Recovery: a header with a bad magic, version or type or an oversized length yields one error event and the
  * parser skips ahead to the next occurrence of the magic (garbage produces one error per run of garbage); a CRC
- * mismatch yields an error and drops that message. Buffered bytes never exceed kInstrumentHeaderSize plus the
- * current message's limit.
+ * mismatch yields an error and drops that message. When next() is called until it returns nothing after each
+ * feed(), buffered bytes never exceed kInstrumentHeaderSize plus the current message's limit (and the last feed).
  */
 class StreamParser {
  public:
