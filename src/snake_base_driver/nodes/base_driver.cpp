@@ -154,7 +154,8 @@ class BaseDriverNode {
     if (s.state == BaseState::kFault) st.summary(DiagnosticStatus::ERROR, "fault: " + s.fault);
     else if (s.state == BaseState::kStopped) st.summary(DiagnosticStatus::WARN, s.fault + " (call ~recover)");
     else if (s.state == BaseState::kStarting) st.summary(DiagnosticStatus::WARN, s.fault);
-    else if (s.watchdog_fired && s.command_age >= 0.0) st.summary(DiagnosticStatus::OK, "running, no cmd_vel (stopped by the watchdog)");
+    else if (s.watchdog_fired && s.command_age >= 0.0)
+      st.summary(DiagnosticStatus::OK, "running, no cmd_vel (stopped by the watchdog)");
     else st.summary(DiagnosticStatus::OK, "running");
     st.add("state", toString(s.state));
     st.add("fault", s.fault);

@@ -379,7 +379,8 @@ void BaseDriverCore::checkStartup(Clock::time_point now) {
     std::string why;
     if (!m.angle_known || !m.status1_seen || !encoder_seen_[i]) why = "does not answer";
     else if (m.error_flags) why = "reports error flags " + describeFlags(m.error_flags);
-    else if (m.temperature >= options_.max_temperature) why = "is too hot (" + std::to_string(int(m.temperature)) + " degC)";
+    else if (m.temperature >= options_.max_temperature)
+      why = "is too hot (" + std::to_string(int(m.temperature)) + " degC)";
     if (!why.empty()) bad << (bad.str().empty() ? "" : "; ") << motorLabel(i) << " " << why;
   }
   if (bad.str().empty()) {
@@ -488,8 +489,8 @@ void BaseDriverCore::cycle() {
   clear_errors_ = false;
   encoder_updated_ = {false, false};
 
-  const bool ok = exchange(ex, start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction),
-                           start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction));
+  auto at = [&](double fraction) { return start + std::chrono::duration_cast<Clock::duration>(period * fraction); };
+  const bool ok = exchange(ex, at(options_.retry_fraction), at(options_.reply_timeout_fraction));
   const auto now = Clock::now();
   for (int i = 0; i < kWheels; ++i) {
     for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
@@ -521,7 +522,8 @@ void BaseDriverCore::cycle() {
   s.commanded = commanded_;
   s.target = target;
   for (int i = 0; i < kWheels; ++i) {
-    s.wheel_angle[i] = odometry_valid_ ? wheelSign(i) * (motors_[i].angle - start_angle_[i]) / options_.gear_ratio : 0.0;
+    s.wheel_angle[i] =
+        odometry_valid_ ? wheelSign(i) * (motors_[i].angle - start_angle_[i]) / options_.gear_ratio : 0.0;
     s.wheel_speed[i] = i == kLeft ? measured.left : measured.right;
   }
   s.motors = motors_;

@@ -22,7 +22,8 @@ class WheelRig {
   /** @param name a test name (a unique socket in /tmp), or an absolute socket path */
   explicit WheelRig(const std::string& name) {
     snake_sim::can::SimBusOptions bus;
-    bus.socket_path = name.rfind('/', 0) == 0 ? name : "/tmp/snake_base_" + name + "_" + std::to_string(::getpid()) + ".sock";
+    bus.socket_path =
+        name.rfind('/', 0) == 0 ? name : "/tmp/snake_base_" + name + "_" + std::to_string(::getpid()) + ".sock";
     // The bus and the emulated firmware run under SCHED_FIFO where permitted (inherited by their threads).
     struct sched_param normal {};
     const int old_policy = ::sched_getscheduler(0);

@@ -55,8 +55,12 @@ class BaseCore : public ::testing::Test {
     right0_ = rig_.emulator().motor(options_.right.id).true_angle;
   }
   // True wheel angles (rolling forwards positive) since startCore(), from the emulators' true shaft angles.
-  double trueLeftWheel() { return -(rig_.emulator().motor(options_.left.id).true_angle - left0_) / options_.gear_ratio; }
-  double trueRightWheel() { return (rig_.emulator().motor(options_.right.id).true_angle - right0_) / options_.gear_ratio; }
+  double trueLeftWheel() {
+    return -(rig_.emulator().motor(options_.left.id).true_angle - left0_) / options_.gear_ratio;
+  }
+  double trueRightWheel() {
+    return (rig_.emulator().motor(options_.right.id).true_angle - right0_) / options_.gear_ratio;
+  }
   bool atRest() {
     const Snapshot s = core_->snapshot();
     return std::fabs(s.measured.v) < 1e-3 && std::fabs(s.measured.omega) < 1e-3 &&

@@ -188,7 +188,8 @@ TEST_F(BaseDriverNode, DriveForwardAndTurnOdometryAgreesWithTruth) {
   }
   // A quarter turn on the spot at 0.5 rad/s (0.083 rad of ramp to rest at 1.5 rad/s^2).
   const double yaw0 = yawOf(odom().pose.pose.orientation);
-  ASSERT_TRUE(driveUntil(0.0, 0.5, [&] { return yawOf(odom().pose.pose.orientation) - yaw0 >= M_PI / 2 - 0.083; }, 10.0));
+  auto turned = [&] { return yawOf(odom().pose.pose.orientation) - yaw0; };
+  ASSERT_TRUE(driveUntil(0.0, 0.5, [&] { return turned() >= M_PI / 2 - 0.083; }, 10.0));
   ASSERT_TRUE(stopAndSettle());
   EXPECT_NEAR(yawOf(odom().pose.pose.orientation) - yaw0, M_PI / 2, 0.05);
   expectOdomMatchesTruth("then a quarter turn", 0.02);

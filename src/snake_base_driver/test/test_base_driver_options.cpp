@@ -71,7 +71,8 @@ TEST(BaseDriverOptions, MissingKeyIsNamed) {
 }
 
 TEST(BaseDriverOptions, UnknownKeyIsNamed) {
-  const std::string e = loadError(editedDriverYaml([](YAML::Node& r) { r["base_driver"]["limits"]["max_jerk"] = 3.0; }));
+  const std::string e =
+      loadError(editedDriverYaml([](YAML::Node& r) { r["base_driver"]["limits"]["max_jerk"] = 3.0; }));
   EXPECT_NE(e.find("base_driver.limits.max_jerk"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown"), std::string::npos) << e;
 }
