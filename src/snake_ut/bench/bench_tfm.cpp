@@ -225,8 +225,9 @@ int main(int argc, char** argv) {
                   "  \"clock_ghz_measured\": %.3f,\n"
                   "  \"cpu_mhz_proc\": %.1f,\n"
                   "  \"cycles_per_pair_pixel\": %.3f,\n"
-                  "  \"cycles_note\": \"cpu_s_per_frame (all threads, preprocessing included) x clock_ghz_measured (dependent"
-                  " add chain in thread CPU time; /proc/cpuinfo shows the hypervisor's nominal clock) / pair-pixel sums\",\n"
+                  "  \"cycles_note\": \"cpu_s_per_frame (all threads, preprocessing included) x clock_ghz_measured"
+                  " (dependent add chain in thread CPU time; /proc/cpuinfo shows the hypervisor's nominal clock)"
+                  " / pair-pixel sums\",\n"
                   "  \"load_average_1min\": [%.2f, %.2f],\n"
                   "  \"frame_s\": %.4f,\n"
                   "  \"preprocess_s\": %.4f,\n"
@@ -242,8 +243,8 @@ int main(int argc, char** argv) {
                   "}\n",
                   fps, engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
                   fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
-                  opt.tile_pixels, max_rel_err, pair_pixels * fps, pair_pixels / cpu_per_frame, clock_hz * 1e-9, proc_mhz,
-                  cycles_per_pair_pixel, load_before, load_after, total / frames, pre / frames, sum / frames,
+                  opt.tile_pixels, max_rel_err, pair_pixels * fps, pair_pixels / cpu_per_frame, clock_hz * 1e-9,
+                  proc_mhz, cycles_per_pair_pixel, load_before, load_after, total / frames, pre / frames, sum / frames,
                   table_s, first_frame, frames, cpu_per_frame, engine.threads() / cpu_per_frame,
                   std::thread::hardware_concurrency());
     std::ofstream f(out);

@@ -204,7 +204,7 @@ struct TfmEngine::Cache {
   int tile = 0;
   int tiles = 0;
   std::vector<int32_t> delays;              // [tile][block][element][q % 8], 16.16 fixed-point sample index
-                                            // halves (block = q / 8), plus kTfmBlock slack values at the end
+                                            // halves (block = q / 8)
   std::vector<uint32_t> pixel_of;           // [tile][q] flat image index, UINT32_MAX for padding
   int pad_front = 0;
   int padded_length = 0;                    // complex samples per pair buffer
@@ -282,7 +282,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   c.samples = fmc.sampleCount();
   c.tile = T;
   c.tiles = tiles_x * tiles_z;
-  c.delays.assign(static_cast<std::size_t>(c.tiles) * E * T + detail::kTfmBlock, 0);
+  c.delays.assign(static_cast<std::size_t>(c.tiles) * E * T, 0);
   c.pixel_of.assign(static_cast<std::size_t>(c.tiles) * T, std::numeric_limits<uint32_t>::max());
 
   const RaySolver solver(setup);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>
-#include <cstring>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -50,23 +49,21 @@ void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define SNAKE_UT_HAVE_AVX2_CLONE 1
-// Hand-scheduled x86 kernel (measured on the 2-core Zen-1 host, see README "TFM engine"). Per transmitter i and
-// block of 8 pixels the accumulators stay in registers while the receivers j stream past:
+// Hand-scheduled x86 kernel (measured on the 2-core Zen-1 host, see README "TFM engine (CPU)"). Per transmitter i
+// and block of 8 pixels the accumulators stay in registers while the receivers j stream past:
 // - one unaligned 16-byte load fetches samples k and k+1 (re, im, re, im) of a pixel and one FMA applies the
 //   weights (g, g, f, f), so a pixel costs one load, one shuffle and one FMA per pair;
 // - the weights are kept in units of 2^-16 (g = 65536 - F, f = F with F the 16-bit fraction, both exact in float),
 //   which saves the multiply; the block's sums are scaled back by 2^-16 (exact) at the end;
-// - the sample indices of receiver j + 1 are stored while receiver j is summed and read back as 64-bit scalar
-//   loads (two indices each), which is cheaper on AMD than vpextrd and keeps the store-to-load latency off the
-//   critical path;
-// - 128-bit arithmetic for the weights: on Zen 1 256-bit ops are split in two and gathers are slow.
+// - the sample index of a pixel is computed in a general register, (d_i + d_j) >> 16 with the transmitter's eight
+//   delays held in registers: no vector-to-scalar extracts (two micro-ops each on AMD) and no store/reload;
+// - 128-bit vectors: on Zen 1 256-bit ops are split in two and gathers are slow.
 __attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const int32_t* delays, float* re,
                                                       float* im) {
   const int E = a.elements, T = a.tile;
   const __m128i frac_mask = _mm_set1_epi32(0xFFFF);
   const __m128 full = _mm_set1_ps(65536.0f);
   const __m128 unscale = _mm_set1_ps(kScale);
-  alignas(32) uint32_t k[2][kTfmBlock];
   std::fill(re, re + T, 0.0f);
   std::fill(im, im + T, 0.0f);
   const double* base = reinterpret_cast<const double*>(a.analytic);  // one complex float = 8 bytes
@@ -76,42 +73,34 @@ __attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const 
     const double* h0 = base + static_cast<std::size_t>(a.pair_index[i * E + j0]) * pair_stride;
     for (int q = 0; q < T; q += kTfmBlock) {
       const int32_t* block = delays + static_cast<std::size_t>(q) * E;
-      const __m256i di = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(block + i * kTfmBlock));
-      const int32_t* dj = block + j0 * kTfmBlock;
-      const int32_t* const end = block + E * kTfmBlock;
-      // Delays include half the front padding each, so the pair sum is a non-negative index into the buffer.
-      __m256i d = _mm256_add_epi32(di, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dj)));
-      _mm256_store_si256(reinterpret_cast<__m256i*>(k[0]), _mm256_srli_epi32(d, 16));
-      int cur = 0;
+      const int32_t* di = block + i * kTfmBlock;
+      const __m128i di0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(di));
+      const __m128i di1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(di + 4));
+      const uint32_t e0 = di[0], e1 = di[1], e2 = di[2], e3 = di[3], e4 = di[4], e5 = di[5], e6 = di[6], e7 = di[7];
       __m128 a0 = _mm_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
-      for (const double* h = h0; dj < end; h += pair_stride) {
-        const __m128 f0 = _mm_cvtepi32_ps(_mm_and_si128(_mm256_castsi256_si128(d), frac_mask));
-        const __m128 f1 = _mm_cvtepi32_ps(_mm_and_si128(_mm256_extracti128_si256(d, 1), frac_mask));
+      const double* h = h0;
+      const int32_t* const end = block + E * kTfmBlock;
+      for (const int32_t* dj = block + j0 * kTfmBlock; dj < end; dj += kTfmBlock, h += pair_stride) {
+        const __m128i d0 = _mm_add_epi32(di0, _mm_loadu_si128(reinterpret_cast<const __m128i*>(dj)));
+        const __m128i d1 = _mm_add_epi32(di1, _mm_loadu_si128(reinterpret_cast<const __m128i*>(dj + 4)));
+        const __m128 f0 = _mm_cvtepi32_ps(_mm_and_si128(d0, frac_mask));
+        const __m128 f1 = _mm_cvtepi32_ps(_mm_and_si128(d1, frac_mask));
         const __m128 g0 = _mm_sub_ps(full, f0), g1 = _mm_sub_ps(full, f1);
         const __m128 w01 = _mm_unpacklo_ps(g0, f0), w23 = _mm_unpackhi_ps(g0, f0);
         const __m128 w45 = _mm_unpacklo_ps(g1, f1), w67 = _mm_unpackhi_ps(g1, f1);
-        // Next receiver's indices (on the last pass this reads kTfmBlock slack values and stores unused indices).
-        dj += kTfmBlock;
-        d = _mm256_add_epi32(di, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dj)));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(k[cur ^ 1]), _mm256_srli_epi32(d, 16));
-        __asm__ __volatile__("" : "+m"(k));  // keep the index round trip through memory (no vpextrd)
-        uint64_t k01, k23, k45, k67;
-        std::memcpy(&k01, k[cur], 8);
-        std::memcpy(&k23, k[cur] + 2, 8);
-        std::memcpy(&k45, k[cur] + 4, 8);
-        std::memcpy(&k67, k[cur] + 6, 8);
-        cur ^= 1;
-#define SNAKE_UT_SAMPLES(K) _mm_loadu_ps(reinterpret_cast<const float*>(h + (K)))
+        const uint32_t* u = reinterpret_cast<const uint32_t*>(dj);
+        // Delays include half the front padding each, so the pair sum is a non-negative index into the buffer.
+#define SNAKE_UT_SAMPLES(P) _mm_loadu_ps(reinterpret_cast<const float*>(h + ((e##P + u[P]) >> 16)))
 #define SNAKE_UT_LO(W) _mm_permute_ps(W, 0x50)  // (g, g, f, f) of the first pixel of a weight pair
 #define SNAKE_UT_HI(W) _mm_permute_ps(W, 0xFA)  // ... of the second
-        a0 = _mm_fmadd_ps(SNAKE_UT_LO(w01), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k01)), a0);
-        a1 = _mm_fmadd_ps(SNAKE_UT_HI(w01), SNAKE_UT_SAMPLES(k01 >> 32), a1);
-        a2 = _mm_fmadd_ps(SNAKE_UT_LO(w23), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k23)), a2);
-        a3 = _mm_fmadd_ps(SNAKE_UT_HI(w23), SNAKE_UT_SAMPLES(k23 >> 32), a3);
-        a4 = _mm_fmadd_ps(SNAKE_UT_LO(w45), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k45)), a4);
-        a5 = _mm_fmadd_ps(SNAKE_UT_HI(w45), SNAKE_UT_SAMPLES(k45 >> 32), a5);
-        a6 = _mm_fmadd_ps(SNAKE_UT_LO(w67), SNAKE_UT_SAMPLES(static_cast<uint32_t>(k67)), a6);
-        a7 = _mm_fmadd_ps(SNAKE_UT_HI(w67), SNAKE_UT_SAMPLES(k67 >> 32), a7);
+        a0 = _mm_fmadd_ps(SNAKE_UT_LO(w01), SNAKE_UT_SAMPLES(0), a0);
+        a1 = _mm_fmadd_ps(SNAKE_UT_HI(w01), SNAKE_UT_SAMPLES(1), a1);
+        a2 = _mm_fmadd_ps(SNAKE_UT_LO(w23), SNAKE_UT_SAMPLES(2), a2);
+        a3 = _mm_fmadd_ps(SNAKE_UT_HI(w23), SNAKE_UT_SAMPLES(3), a3);
+        a4 = _mm_fmadd_ps(SNAKE_UT_LO(w45), SNAKE_UT_SAMPLES(4), a4);
+        a5 = _mm_fmadd_ps(SNAKE_UT_HI(w45), SNAKE_UT_SAMPLES(5), a5);
+        a6 = _mm_fmadd_ps(SNAKE_UT_LO(w67), SNAKE_UT_SAMPLES(6), a6);
+        a7 = _mm_fmadd_ps(SNAKE_UT_HI(w67), SNAKE_UT_SAMPLES(7), a7);
 #undef SNAKE_UT_SAMPLES
 #undef SNAKE_UT_LO
 #undef SNAKE_UT_HI

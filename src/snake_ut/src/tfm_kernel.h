@@ -22,8 +22,7 @@ struct KernelArgs {
 
 // Accumulates sum_ij h_ij(d_i + d_j) for the tile's pixels into re[0..tile), im[0..tile) (overwritten).
 // delays: [block][element][kTfmBlock] 16.16 fixed-point sample offsets (block = tile pixels q / kTfmBlock) whose
-// pairwise sum is the (non-negative) index into the padded pair buffer, front padding included. The kernels may
-// read (and ignore) kTfmBlock values past the tile's last block, so the table needs that much slack at its end.
+// pairwise sum is the (non-negative) index into the padded pair buffer, front padding included.
 void sumTile(const KernelArgs& args, const int32_t* delays, float* re, float* im, bool portable);
 
 // "avx2-fma" or "generic", whichever sumTile uses on this CPU.
