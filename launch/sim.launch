@@ -75,4 +75,12 @@
     <arg name="camera_frame" value="sim/camera_depth_optical_frame"/>
     <remap from="joint_states" to="sim/joint_states"/>
   </include>
+
+  <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire
+       triggers one FMC frame, forms the TFM image and publishes it with the probe pose from tf (odom <- probe);
+       stored runs (one MFMC file each) go to output_dir/ut. -->
+  <node name="ut_imaging" pkg="snake_ut" type="ut_imaging" output="log">
+    <param name="config" value="$(dirname)/../config/ut_imaging.yaml"/>
+    <param name="storage_directory" value="$(arg output_dir)/ut"/>
+  </node>
 </launch>
