@@ -7,7 +7,7 @@ find_package(catkin REQUIRED)
 catkin_package()
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs)
+  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen)
   find_package(yaml-cpp REQUIRED)
   find_package(Eigen3 REQUIRED)
   get_filename_component(WORKSPACE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
@@ -29,4 +29,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(description_tf_bent.test DEPENDENCIES test_tf_tree)
   add_rostest(sim_bringup.test DEPENDENCIES test_tf_tree)
   add_rostest(replay.test DEPENDENCIES test_tf_tree)
+
+  # The ultrasonic chain end to end: snake_sim's sim_instrument and snake_ut's ut_imaging over TCP.
+  add_rostest_gtest(test_ut_chain ut_chain.test src/test_ut_chain.cpp)
+  target_link_libraries(test_ut_chain ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+  add_dependencies(test_ut_chain ${catkin_EXPORTED_TARGETS})
 endif()
