@@ -217,7 +217,7 @@ class Chain {
       if (near(frame, "sim/probe", truth) && near(frame, "probe", estimate)) break;
       ros::WallDuration(0.05).sleep();
     }
-    ros::WallDuration(0.3).sleep();  // the other nodes' listeners get the same latched message
+    ros::WallDuration(0.5).sleep();  // the other nodes' listeners get the same latched message
   }
 
   /** @brief Calls ~acquire until it succeeds or `timeout` s pass; returns the last call. */
