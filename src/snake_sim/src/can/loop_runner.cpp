@@ -8,6 +8,8 @@
 
 #include <cerrno>
 #include <exception>
+#include <stdexcept>
+#include <string>
 
 namespace snake_sim {
 namespace can {
@@ -26,7 +28,9 @@ void LoopRunner::run(const std::function<void()>& loop) {
   loop();
 }
 
-void LoopRunner::start(std::function<void()> loop) {
+bool LoopRunner::start(std::function<void()> loop, int realtime_priority) {
+  if (realtime_priority < 0 || realtime_priority > 99)
+    throw std::invalid_argument("realtime priority must be in [0, 99], not " + std::to_string(realtime_priority));
   running_ = true;
   thread_ = std::thread([this, loop = std::move(loop)] {
     try {
@@ -36,6 +40,10 @@ void LoopRunner::start(std::function<void()> loop) {
       failure_ = e.what();
     }
   });
+  if (realtime_priority == 0) return true;
+  struct sched_param p;
+  p.sched_priority = realtime_priority;
+  return ::pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
 }
 
 void LoopRunner::stop() {
@@ -58,6 +66,24 @@ std::string LoopRunner::failure() const {
   std::lock_guard<std::mutex> lock(failure_mutex_);
   return failure_;
 }
+
+PriorityInheritanceMutex::PriorityInheritanceMutex() {
+  pthread_mutexattr_t attr;
+  ::pthread_mutexattr_init(&attr);
+  int e = ::pthread_mutexattr_setprotocol(&attr, PTHREAD_PRIO_INHERIT);
+  if (e == 0) e = ::pthread_mutex_init(&mutex_, &attr);
+  ::pthread_mutexattr_destroy(&attr);
+  if (e != 0) snake_can::throwSystemError(snake_can::CanStatus::kIoError, "priority-inheritance mutex", e);
+}
+
+PriorityInheritanceMutex::~PriorityInheritanceMutex() { ::pthread_mutex_destroy(&mutex_); }
+
+void PriorityInheritanceMutex::lock() {
+  const int e = ::pthread_mutex_lock(&mutex_);
+  if (e != 0) snake_can::throwSystemError(snake_can::CanStatus::kIoError, "mutex lock", e);
+}
+
+void PriorityInheritanceMutex::unlock() { ::pthread_mutex_unlock(&mutex_); }
 
 bool setRealtimePriority(int priority) {
   if (priority < 1 || priority > 99) return false;

@@ -49,7 +49,7 @@ struct MotorEmulator::Impl {
   EmulatorOptions options;
   std::unique_ptr<snake_can::CanBus> bus;
   LoopRunner* runner = nullptr;
-  mutable std::mutex mutex;
+  mutable PriorityInheritanceMutex mutex;
   mutable std::map<int, Motor> motors;
   BrakeBank brakes;
   Clock::time_point t0 = Clock::now();
@@ -262,7 +262,7 @@ struct MotorEmulator::Impl {
     ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // reply latencies are ~0.2 ms: keep the timer precise
     double next = -1.0;
     {
-      std::lock_guard<std::mutex> lock(mutex);
+      std::lock_guard<PriorityInheritanceMutex> lock(mutex);
       next = service(now());
     }
     while (runner->running()) {
@@ -278,7 +278,7 @@ struct MotorEmulator::Impl {
       const int r = ::ppoll(fds, 2, timeout, nullptr);
       if (r < 0 && errno != EINTR) throw CanError(CanStatus::kIoError, "emulator poll failed");
       if (r > 0 && (fds[1].revents & POLLIN)) runner->drain();
-      std::lock_guard<std::mutex> lock(mutex);
+      std::lock_guard<PriorityInheritanceMutex> lock(mutex);
       if (r > 0 && (fds[0].revents & (POLLIN | POLLERR | POLLHUP))) {
         Frame f;
         for (;;) {
@@ -313,14 +313,14 @@ void MotorEmulator::run() {
   runner_.run([this] { impl_->loop(); });
 }
 
-void MotorEmulator::start() {
-  runner_.start([this] { impl_->loop(); });
+bool MotorEmulator::start(int realtime_priority) {
+  return runner_.start([this] { impl_->loop(); }, realtime_priority);
 }
 
 void MotorEmulator::stop() { runner_.stop(); }
 
 MotorSnapshot MotorEmulator::motor(int id) const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   const double t = impl_->now();
   Motor& m = impl_->motor(id);
   impl_->advance(m, t);
@@ -340,56 +340,56 @@ MotorSnapshot MotorEmulator::motor(int id) const {
 }
 
 uint32_t MotorEmulator::brakesHolding() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   return impl_->brakes.holdingMask(impl_->now());
 }
 
 EmulatorStats MotorEmulator::stats() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   return impl_->stats;
 }
 
 void MotorEmulator::setFrameLossRate(double p) {
   if (!(p >= 0 && p <= 1)) throw std::invalid_argument("frame loss rate must be in [0, 1]");
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   impl_->loss = p;
 }
 
 void MotorEmulator::setSilent(int id, bool silent) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   impl_->motor(id).silent = silent;
 }
 
 void MotorEmulator::setOverTemperature(int id, bool on) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   Motor& m = impl_->motor(id);
   impl_->advance(m, impl_->now());
   m.model.setOverTemperatureFault(on);
 }
 
 void MotorEmulator::setEncoderError(int id, bool on) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   Motor& m = impl_->motor(id);
   impl_->advance(m, impl_->now());
   m.model.setEncoderFault(on);
 }
 
 void MotorEmulator::setSupplyVoltage(int id, double volts) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   Motor& m = impl_->motor(id);
   impl_->advance(m, impl_->now());
   m.model.setSupplyVoltage(volts);
 }
 
 void MotorEmulator::setLoadCurrent(int id, double amps) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   Motor& m = impl_->motor(id);
   impl_->advance(m, impl_->now());
   m.model.setLoadCurrent(amps);
 }
 
 void MotorEmulator::setBrakeSupplyFault(bool on) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   const double t = impl_->now();
   impl_->advanceAll(t);
   impl_->brakes.setSupplyFault(on, t);
@@ -398,14 +398,14 @@ void MotorEmulator::setBrakeSupplyFault(bool on) {
 void MotorEmulator::injectBusOff(double duration_s) {
   if (!(duration_s > 0)) throw std::invalid_argument("bus-off duration must be > 0");
   {
-    std::lock_guard<std::mutex> lock(impl_->mutex);
+    std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
     impl_->startBusOff(impl_->now(), duration_s);
   }
   runner_.wake();  // the loop must wake for the restart
 }
 
 void MotorEmulator::powerCycle(int id) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
   Motor& m = impl_->motor(id);
   impl_->advance(m, impl_->now());
   m.model.powerCycle();

@@ -5,11 +5,15 @@
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
 
+#include <dirent.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 using namespace snake_can;
@@ -176,6 +180,37 @@ TEST_F(EmulatorTest, EngagedBrakeHoldsAndTheMotorDrawsCurrent) {
   std::this_thread::sleep_for(milliseconds(100));
   EXPECT_NEAR(angle(2), caught, 1e-9);
   EXPECT_LT(caught, 30.0 * kDeg);
+}
+
+/** Threads of this process under SCHED_FIFO. */
+int realtimeThreads() {
+  int n = 0;
+  if (DIR* d = ::opendir("/proc/self/task")) {
+    while (const dirent* e = ::readdir(d))
+      if (e->d_name[0] != '.' && ::sched_getscheduler(std::atoi(e->d_name)) == SCHED_FIFO) ++n;
+    ::closedir(d);
+  }
+  return n;
+}
+
+TEST_F(EmulatorTest, RealtimePriorityIsThatOfTheLoopThreadOnly) {
+  emulator_ = std::make_unique<MotorEmulator>(options_);
+  EXPECT_THROW(emulator_->start(100), std::invalid_argument);
+  EXPECT_THROW(emulator_->start(-1), std::invalid_argument);
+  const int before = realtimeThreads();
+  const bool permitted = emulator_->start(20);
+  host_ = openCanBus(server_->uri());
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (server_->stats().endpoints < 2 && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+  // The caller keeps its scheduling; where permitted exactly one more thread (the loop) runs SCHED_FIFO.
+  EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);
+  EXPECT_EQ(realtimeThreads(), before + (permitted ? 1 : 0));
+  if (!permitted) std::printf("SCHED_FIFO not permitted here: the loop runs with normal scheduling\n");
+  // It answers, and motor() (the plant's reader, sharing the priority-inheritance mutex) works beside it.
+  const auto reply = transact(rmd::simpleRequest(2, rmd::Command::kReadStatus2));
+  EXPECT_TRUE(reply.ok()) << reply.reason();
+  EXPECT_TRUE(std::isfinite(emulator_->motor(2).true_angle));
+  EXPECT_EQ(emulator_->stats().replies, 1u);
 }
 
 TEST_F(EmulatorTest, SilentMotorStopsAnswering) {

@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pthread.h>
+
 #include <atomic>
 #include <functional>
 #include <mutex>
@@ -26,8 +28,14 @@ class LoopRunner {
 
   /** @brief Runs @p loop in the calling thread; its exceptions propagate. */
   void run(const std::function<void()>& loop);
-  /** @brief Runs @p loop in a background thread; an exception ends it and is kept in failure(). */
-  void start(std::function<void()> loop);
+  /**
+   * @brief Runs @p loop in a background thread; an exception ends it and is kept in failure().
+   * @param realtime_priority SCHED_FIFO priority (1..99) of that thread alone; 0 = the caller's scheduling
+   * @return false where the system does not permit that priority (the loop runs anyway, with the caller's
+   *         scheduling); true otherwise
+   * @throws std::invalid_argument for a priority outside 0..99
+   */
+  bool start(std::function<void()> loop, int realtime_priority = 0);
   /** @brief Clears the flag, wakes the loop and joins the background thread (thread-safe). */
   void stop();
   /** @brief Makes the loop's poll() return. */
@@ -48,6 +56,26 @@ class LoopRunner {
   std::thread thread_;
   mutable std::mutex failure_mutex_;
   std::string failure_;
+};
+
+/**
+ * @brief A mutex with priority inheritance (PTHREAD_PRIO_INHERIT), BasicLockable for std::lock_guard: a
+ *        normal-priority thread holding it (e.g. a plant reading the motors) runs at the priority of a real-time
+ *        loop waiting for it, so that CPU load on the normal thread cannot stall the loop behind the lock.
+ */
+class PriorityInheritanceMutex {
+ public:
+  /** @brief Throws snake_can::CanError(kIoError) if the system has no priority-inheritance mutexes. */
+  PriorityInheritanceMutex();
+  ~PriorityInheritanceMutex();
+  PriorityInheritanceMutex(const PriorityInheritanceMutex&) = delete;
+  PriorityInheritanceMutex& operator=(const PriorityInheritanceMutex&) = delete;
+
+  void lock();
+  void unlock();
+
+ private:
+  pthread_mutex_t mutex_;
 };
 
 /**

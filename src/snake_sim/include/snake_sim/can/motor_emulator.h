@@ -63,8 +63,15 @@ class MotorEmulator {
 
   /** @brief Runs the event loop in the calling thread until stop(). */
   void run();
-  /** @brief Runs the event loop in a background thread. */
-  void start();
+  /**
+   * @brief Runs the event loop in a background thread.
+   * @param realtime_priority SCHED_FIFO priority (1..99) of that thread only, as a real motor is never starved by
+   *        the host's other work; 0 = the caller's scheduling. The fault API and motor() share a
+   *        priority-inheritance mutex with the loop, so a normal-priority reader cannot stall it.
+   * @return false where that priority is not permitted (the loop runs anyway with the caller's scheduling)
+   * @throws std::invalid_argument for a priority outside 0..99
+   */
+  bool start(int realtime_priority = 0);
   /** @brief Ends the loop (thread-safe) and joins the background thread. */
   void stop();
   /** @brief Why a background loop ended early, e.g. the bus server went away ("" while it runs). */
