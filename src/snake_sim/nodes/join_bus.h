@@ -1,6 +1,7 @@
 /**
  * @file join_bus.h
- * @brief Start-up shared by the plant nodes: host the motor emulators on a bus that may not exist yet.
+ * @brief Start-up shared by the plant nodes: host the motor emulators on a bus that may not exist yet, and run
+ *        their loop under SCHED_FIFO (`~realtime_priority`) so that CPU load does not make a live motor look dead.
  */
 #pragma once
 
@@ -32,6 +33,37 @@ inline std::unique_ptr<can::MotorEmulator> joinBus(const can::EmulatorOptions& o
     }
   }
   return nullptr;
+}
+
+/**
+ * @brief Reads `~realtime_priority`: the SCHED_FIFO priority of the emulators' thread, 0 = normal scheduling.
+ * @throws std::invalid_argument naming the parameter when it is not an integer in 0..99
+ */
+inline int realtimePriorityParam(const ros::NodeHandle& pnh) {
+  int priority = 0;
+  if (pnh.hasParam("realtime_priority") && !pnh.getParam("realtime_priority", priority))
+    throw std::invalid_argument("~realtime_priority must be an integer in [0, 99] (0 = normal scheduling)");
+  if (priority < 0 || priority > 99)
+    throw std::invalid_argument("~realtime_priority must be in [0, 99] (0 = normal scheduling), not " +
+                                std::to_string(priority));
+  return priority;
+}
+
+/**
+ * @brief Starts the emulators' loop in its own thread at @p realtime_priority (SCHED_FIFO; the node's other
+ *        threads, with the plant maths and ROS, keep normal scheduling). Where the system refuses it the loop runs
+ *        with normal scheduling and a warning says why that matters.
+ */
+inline void startEmulators(can::MotorEmulator& motors, int realtime_priority, const std::string& node) {
+  if (motors.start(realtime_priority)) {
+    if (realtime_priority > 0)
+      ROS_INFO("%s: motor emulators under SCHED_FIFO priority %d", node.c_str(), realtime_priority);
+    return;
+  }
+  ROS_WARN("%s: SCHED_FIFO priority %d not permitted (needs CAP_SYS_NICE or an rtprio limit), the motor emulators "
+           "run with normal scheduling: under CPU load their replies can come late enough for the driver to fault "
+           "a live motor as not answering",
+           node.c_str(), realtime_priority);
 }
 
 }  // namespace plant

@@ -52,7 +52,9 @@ int main(int argc, char** argv) {
   sk::ArmModel model;
   sp::PlantOptions plant_options;
   snake_sim::can::EmulatorOptions motor_options;
+  int realtime_priority = 0;
   try {
+    realtime_priority = sp::realtimePriorityParam(pnh);
     model = sk::loadArmModel(arm_config);
     plant_options = sp::loadPlantOptions(plant_config);
     motor_options = snake_sim::can::loadEmulatorOptions(motors_config);
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!motors) return 0;
-  motors->start();
+  sp::startEmulators(*motors, realtime_priority, "sim_arm_plant");
   ROS_INFO("sim_arm_plant: %zu motors%s on %s; plant at %.0f Hz, truth under %s", motor_options.motor_ids.size(),
            motor_options.brake_controller ? " + brakes" : "", motor_options.bus_uri.c_str(), plant_options.rate,
            prefix.c_str());

@@ -54,7 +54,9 @@ int main(int argc, char** argv) {
   sp::BasePlantOptions plant_options;
   snake_sim::can::EmulatorOptions motor_options;
   snake_kinematics::Pose mount = snake_kinematics::Pose::Identity();
+  int realtime_priority = 0;
   try {
+    realtime_priority = sp::realtimePriorityParam(pnh);
     if (!arm_config.empty()) mount = snake_kinematics::loadArmModel(arm_config).mount;
     plant_options = sp::loadBasePlantOptions(plant_config);
     // The wheel drives take the motor model of sim_motors.yaml, with the base's ids, speed and acceleration.
@@ -82,7 +84,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!motors) return 0;
-  motors->start();
+  sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
   ROS_INFO("sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
            "truth under %s", plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(),
            plant_options.rate, plant_options.slip.enabled ? "on" : "off", prefix.c_str());
