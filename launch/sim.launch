@@ -32,6 +32,9 @@
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="frame_loss" value="$(arg frame_loss)"/>
     <param name="mount_frame" value="sim/arm_mount"/>
+    <!-- Real motors are separate hardware: their emulators' thread runs SCHED_FIFO like the bus, or CPU load makes
+         live motors look dead to the driver (normal scheduling with a warning where not permitted). -->
+    <param name="realtime_priority" value="20"/>
   </node>
 
   <!-- The mobile base on its own bus: two wheel drives (RMD speed control 0xA2) and the differential-drive plant
@@ -48,6 +51,7 @@
     <param name="plant_config" value="$(dirname)/../config/sim_base_plant.yaml"/>
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="mount_frame" value="sim/arm_mount"/>
+    <param name="realtime_priority" value="20"/>
   </node>
   <node name="base_driver" pkg="snake_base_driver" type="base_driver" output="log">
     <param name="driver_config" value="$(dirname)/../config/base_driver.yaml"/>
