@@ -10,7 +10,9 @@ if(CATKIN_ENABLE_TESTING)
   find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen)
   find_package(yaml-cpp REQUIRED)
   find_package(Eigen3 REQUIRED)
-  get_filename_component(WORKSPACE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+  # REALPATH first: the package may be reached through a symlinked workspace.
+  get_filename_component(SYSTEM_TESTS_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+  get_filename_component(WORKSPACE_ROOT "${SYSTEM_TESTS_REAL_DIR}/.." ABSOLUTE)
   include_directories(${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
 
   # Shipped configuration and the generated URDF agree (no ROS master needed).

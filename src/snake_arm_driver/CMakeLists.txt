@@ -18,7 +18,9 @@ catkin_package(
   DEPENDS YAML_CPP
 )
 
-get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+# REALPATH first: the package may be reached through a symlinked workspace.
+get_filename_component(SNAKE_ARM_DRIVER_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+get_filename_component(SNAKE_REPO_ROOT "${SNAKE_ARM_DRIVER_REAL_DIR}/../.." ABSOLUTE)
 
 # ROS-free core: options, trajectories, transmission, the CAN cycle and state machine.
 add_library(snake_arm_driver_core src/options.cpp src/trajectory.cpp src/transmission.cpp src/driver_core.cpp)
