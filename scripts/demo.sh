@@ -39,7 +39,7 @@ if ! /usr/bin/python3 scripts/sim_status.py --timeout 30 | tee "$out/summary.txt
   exit 1
 fi
 rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /odom /diagnostics /snake_arm_driver/motor_states \
-  /camera/depth/camera_info /sim/collisions >"$out/rosbag.log" 2>&1 &
+  /camera/depth/camera_info /sim/collisions /ut_imaging/info /ut_imaging/image_db >"$out/rosbag.log" 2>&1 &
 bag_pid=$!
 
 # Drive the arm through a short trajectory with the real driver over the simulated CAN bus.
@@ -47,7 +47,10 @@ if [ "${MOVE:-true}" = "true" ]; then
   /usr/bin/python3 scripts/demo_move.py | tee -a "$out/summary.txt" || { echo "demo: the trajectory failed"; exit 1; }
 fi
 
-echo "demo: outputs in $out (summary.txt, sim.bag, launch.log)"
+# One FMC/TFM acquisition through ut_imaging and the simulated instrument (stored under $out/ut).
+/usr/bin/python3 scripts/demo_acquire.py | tee -a "$out/summary.txt" || { echo "demo: the ultrasonic acquisition failed"; exit 1; }
+
+echo "demo: outputs in $out (summary.txt, sim.bag, launch.log, ut/)"
 if [ "$duration" = "0" ]; then
   echo "demo: running until Ctrl-C"; wait "$launch_pid"
 else
