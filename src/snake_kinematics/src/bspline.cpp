@@ -561,7 +561,9 @@ std::optional<CurveHit> CubicBSpline::intersectSegmentSurface(const SegmentSurfa
   const Eigen::Isometry3d to_segment = surface.frame.inverse();
   auto g = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d q = to_segment * p;
-    return std::hypot(std::hypot(q.x(), q.y()) - surface.l1, q.z()) - surface.l2;
+    // sqrt rather than std::hypot: metre-scale values cannot overflow, and hypot's care costs 20 ns a call here.
+    const double radial = std::sqrt(q.x() * q.x() + q.y() * q.y()) - surface.l1;
+    return std::sqrt(radial * radial + q.z() * q.z()) - surface.l2;
   };
   const double sphere_tolerance = std::max(0.25 * tolerance, 1e-9);
   int iterations = 0;
@@ -575,8 +577,8 @@ std::optional<CurveHit> CubicBSpline::intersectSegmentSurface(const SegmentSurfa
     for (int k = 0; k < 6; ++k) {
       derivatives(u, 1, d);
       const Eigen::Vector3d q = to_segment * d[0];
-      const double rho = std::hypot(q.x(), q.y());
-      const double h = std::hypot(rho - surface.l1, q.z());
+      const double rho = std::sqrt(q.x() * q.x() + q.y() * q.y());
+      const double h = std::sqrt((rho - surface.l1) * (rho - surface.l1) + q.z() * q.z());
       if (!(rho > 1e-12 && h > 1e-12)) break;
       const double gu = h - surface.l2;
       ++iterations;
