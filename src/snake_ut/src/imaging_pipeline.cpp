@@ -292,6 +292,25 @@ void InstrumentSession::run() {
 }
 
 bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
+  bool closed_on_use = false;
+  if (acquireOnce(out, why, &closed_on_use)) return true;
+  if (!closed_on_use) return false;
+  // The link was found dead only now (the instrument restarted or dropped us while idle).  The connection thread
+  // reconnects at once after a drop; wait for that (one connect + configure) and try this scan point once more
+  // instead of failing it.
+  const double wait = client_.options().connect_timeout + client_.options().io_timeout;
+  if (!waitConnected(wait)) {
+    *why += "; not reconnected within " + std::to_string(wait) + " s";
+    return false;
+  }
+  std::string again;
+  if (acquireOnce(out, &again, &closed_on_use)) return true;
+  *why += "; after reconnecting: " + again;
+  return false;
+}
+
+bool InstrumentSession::acquireOnce(FmcFrameMessage* out, std::string* why, bool* closed_on_use) {
+  *closed_on_use = false;
   {
     std::lock_guard<std::mutex> lock(state_mutex_);
     if (!state_.connected) {
@@ -309,6 +328,7 @@ bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
     return true;
   } catch (const InstrumentError& e) {
     *why = std::string("trigger failed (") + toString(e.kind()) + "): " + e.what();
+    *closed_on_use = e.kind() == InstrumentErrorKind::kClosed;
     if (!client_.connected()) {
       fail(*why);
     } else {

@@ -332,11 +332,9 @@ TEST_F(UtImaging, ReconnectsAfterTheInstrumentDrops) {
   instrument_->drop();
   const auto t0 = std::chrono::steady_clock::now();
   ros::WallDuration(0.2).sleep();
-  srv = acquireUntil(0.0);  // the first call after the drop finds the link closed
-  if (!srv.response.success) {
-    EXPECT_NE(srv.response.message.find("trigger failed"), std::string::npos) << srv.response.message;
-    srv = acquireUntil(10.0);
-  }
+  // The first call after the drop finds the link closed; the session reconnects and repeats the trigger, so the
+  // scan point is not lost.
+  srv = acquireUntil(0.0);
   ASSERT_TRUE(srv.response.success) << srv.response.message;
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("acquiring again %.2f s after the drop\n", dt);

@@ -195,8 +195,9 @@ class InstrumentSession {
   void start();
   /** @brief Stops the thread and closes the link. */
   void stop();
-  /** @brief One frame; false with *why set when disconnected or the trigger failed. @param out frame
-   *  @param why reason on failure */
+  /** @brief One frame; false with *why set when disconnected or the trigger failed.  A link found closed by this
+   *  trigger (the instrument dropped it while idle) is reconnected and the trigger repeated once.
+   *  @param out frame @param why reason on failure */
   bool acquire(FmcFrameMessage* out, std::string* why);
   /** @brief Snapshot of the state. */
   SessionState state() const;
@@ -205,6 +206,7 @@ class InstrumentSession {
 
  private:
   void run();
+  bool acquireOnce(FmcFrameMessage* out, std::string* why, bool* closed_on_use);
   void fail(const std::string& what);  // called with client_mutex_ held
 
   InstrumentClient client_;
