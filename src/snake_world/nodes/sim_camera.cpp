@@ -48,7 +48,9 @@ int run() {
   ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("camera/depth/camera_info", 2);
   ros::Publisher true_pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/camera_true_pose", 2);
   ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>("sim/scene_markers", 1, true);
-  markers_pub.publish(snake_world::toMarkers(scene, 1e-3, ros::Time::now()));
+  // Stamp 0 ("the latest transform"): the markers are latched, and a display that starts later would otherwise
+  // wait for a transform at the start-up time that its tf buffer never held, and drop them.
+  markers_pub.publish(snake_world::toMarkers(scene, 1e-3, ros::Time(0)));
 
   // Health on /diagnostics: frame rate against the configured one, and the cost of the last render.
   diagnostic_updater::Updater updater;
