@@ -34,7 +34,6 @@ const char* toString(DriverState s) {
 namespace {
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
-constexpr double kPairTime = 270e-6;  ///< s, one RMD request + reply with worst-case stuffing at 1 Mbit/s
 
 std::string motorName(int index) {
   if (index == kCableMotors) return "feed";
@@ -221,7 +220,8 @@ bool DriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_
       // Only as many as the bus can carry, request and reply, before the deadline: more would spill into the next
       // cycle and snowball.
       const bool sweep = !retried && now >= retry_at;
-      int budget = sweep ? static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTime) : 0;
+      const double left = std::chrono::duration<double>(deadline - now).count();
+      int budget = sweep ? static_cast<int>(left / rmd::kPairTimeWorstCase) : 0;
       if (sweep && ex.brake_sent && !ex.brake_answered && budget-- > 0) send(brake::encodeRequest(ex.brake_request));
       for (int i = 0; i < kMotors && budget > 0; ++i)
         for (auto& p : ex.pending[i])
@@ -514,10 +514,7 @@ void DriverCore::monitorSafety(Clock::time_point now) {
     if (m.missed_cycles >= options_.max_missed_cycles) {
       why << "motor " << m.id << " (" << m.name << ") stopped answering (" << m.missed_cycles << " cycles)";
     } else if (m.error_flags != 0) {
-      why << "motor " << m.id << " (" << m.name << ") reports error flags 0x" << std::hex << int(m.error_flags)
-          << std::dec << ((m.error_flags & rmd::kErrorOverTemperature) ? " (over-temperature)" : "")
-          << ((m.error_flags & rmd::kErrorLowVoltage) ? " (low voltage)" : "")
-          << ((m.error_flags & rmd::kErrorEncoder) ? " (encoder)" : "");
+      why << "motor " << m.id << " (" << m.name << ") reports error flags " << rmd::describeErrorFlags(m.error_flags);
     } else if (m.temperature >= options_.max_temperature) {
       why << "motor " << m.id << " (" << m.name << ") over-temperature: " << m.temperature << " degC >= "
           << options_.max_temperature;

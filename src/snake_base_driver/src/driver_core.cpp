@@ -28,19 +28,7 @@ const char* toString(BaseState s) {
 namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
-constexpr double kPairTime = 270e-6;     ///< s, one RMD request + reply with worst-case stuffing at 1 Mbit/s
 constexpr double kRecoverTimeout = 1.0;  ///< s for both motors to pass the check after recover()
-
-std::string describeFlags(uint8_t flags) {
-  std::ostringstream o;
-  o << "0x" << std::hex << int(flags) << std::dec;
-  std::string sep = " (";
-  if (flags & rmd::kErrorLowVoltage) o << sep << "low voltage", sep = ", ";
-  if (flags & rmd::kErrorOverTemperature) o << sep << "over-temperature", sep = ", ";
-  if (flags & rmd::kErrorEncoder) o << sep << "encoder", sep = ", ";
-  if (sep == ", ") o << ")";
-  return o.str();
-}
 }  // namespace
 
 /// One request of an exchange and what became of it.
@@ -229,7 +217,7 @@ bool BaseDriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::t
       // Resend once what is still unanswered at retry_at, as many as the bus carries before the deadline.
       if (!retried && now >= retry_at) {
         retried = true;
-        int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTime);
+        int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / rmd::kPairTimeWorstCase);
         for (int i = 0; i < kWheels; ++i)
           for (auto& p : ex.pending[i])
             if (!p.answered && budget-- > 0) {
@@ -362,7 +350,7 @@ void BaseDriverCore::monitor() {
     if (m.missed_cycles >= options_.max_missed_cycles)
       why << motorLabel(i) << " does not answer (" << m.missed_cycles << " cycles)";
     else if (m.error_flags)
-      why << motorLabel(i) << " reports error flags " << describeFlags(m.error_flags);
+      why << motorLabel(i) << " reports error flags " << rmd::describeErrorFlags(m.error_flags);
     else if (m.temperature >= options_.max_temperature)
       why << motorLabel(i) << " is too hot (" << m.temperature << " degC, limit " << options_.max_temperature << ")";
     if (!why.str().empty()) {
@@ -378,7 +366,7 @@ void BaseDriverCore::checkStartup(Clock::time_point now) {
     const WheelMotorStatus& m = motors_[i];
     std::string why;
     if (!m.angle_known || !m.status1_seen || !encoder_seen_[i]) why = "does not answer";
-    else if (m.error_flags) why = "reports error flags " + describeFlags(m.error_flags);
+    else if (m.error_flags) why = "reports error flags " + rmd::describeErrorFlags(m.error_flags);
     else if (m.temperature >= options_.max_temperature)
       why = "is too hot (" + std::to_string(int(m.temperature)) + " degC)";
     if (!why.empty()) bad << (bad.str().empty() ? "" : "; ") << motorLabel(i) << " " << why;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -346,6 +347,17 @@ size_t ReplyMatcher::outstanding(int motor_id) const {
 }
 
 void ReplyMatcher::clear(int motor_id) { pending_.erase(motor_id); }
+
+std::string describeErrorFlags(uint8_t flags) {
+  std::ostringstream o;
+  o << "0x" << std::hex << int(flags) << std::dec;
+  std::string sep = " (";
+  if (flags & kErrorLowVoltage) o << sep << "low voltage", sep = ", ";
+  if (flags & kErrorOverTemperature) o << sep << "over-temperature", sep = ", ";
+  if (flags & kErrorEncoder) o << sep << "encoder", sep = ", ";
+  if (sep == ", ") o << ")";
+  return o.str();
+}
 
 }  // namespace rmd
 }  // namespace snake_can

@@ -1,5 +1,6 @@
 // CAN 2.0 bit-length model against frames worked out by hand.
 #include <snake_can/bit_timing.h>
+#include <snake_can/rmd.h>
 #include <snake_can/can_error.h>
 
 #include <gtest/gtest.h>
@@ -41,6 +42,7 @@ TEST(BitTiming, RmdPositionRequest) {
   EXPECT_DOUBLE_EQ(frameDuration(f, 1e6), 120e-6);
   // SPEC section 7: one request + reply per motor is 222 (our count; SPEC rounds to 228) .. 270 bits.
   EXPECT_EQ(2 * frameBitLength(f, Stuffing::kWorstCase), 270);
+  EXPECT_DOUBLE_EQ(rmd::kPairTimeWorstCase, 2 * frameBitLength(f, Stuffing::kWorstCase) / 1e6);  // drivers' budget
 }
 
 // 7FF#FFFFFFFFFFFFFFFF: SOF 0, then 11 recessive id bits, RTR/IDE/r0 dominant, DLC 1000, 64 ones.

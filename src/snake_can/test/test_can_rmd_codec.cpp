@@ -218,3 +218,11 @@ TEST(RmdCodec, ReplyMatcherPairsInOrderAndCountsLoss) {
   m.clear(2);
   EXPECT_EQ(m.match(encodeReply(Reply{2, Echo{Command::kMotorRun}})).error(), DecodeError::kUnexpectedReply);
 }
+
+TEST(RmdCodec, ErrorFlagsAreDescribedForMessages) {
+  EXPECT_EQ(describeErrorFlags(0), "0x0");
+  EXPECT_EQ(describeErrorFlags(kErrorOverTemperature), "0x8 (over-temperature)");
+  EXPECT_EQ(describeErrorFlags(kErrorLowVoltage | kErrorOverTemperature | kErrorEncoder),
+            "0x89 (low voltage, over-temperature, encoder)");
+  EXPECT_EQ(describeErrorFlags(0x02), "0x2");  // a bit the codec does not name: the value alone
+}

@@ -52,6 +52,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <string>
 #include <variant>
 
 namespace snake_can {
@@ -93,6 +94,13 @@ enum ErrorBits : uint8_t {
   kErrorOverTemperature = 1u << 3,
   kErrorEncoder = 1u << 7,  ///< emulator-only, see the file comment
 };
+
+/** @brief The error byte for messages, e.g. "0x9 (low voltage, over-temperature)". @param flags STATUS1 DATA[7] */
+std::string describeErrorFlags(uint8_t flags);
+
+/// s, one request + reply pair at 1 Mbit/s with worst-case stuffing (270 bits, bit_timing.h): what a driver budgets
+/// per exchange when it decides how many requests still fit before its cycle deadline.
+constexpr double kPairTimeWorstCase = 270e-6;
 
 // ---- requests ---------------------------------------------------------------------------------------------
 
