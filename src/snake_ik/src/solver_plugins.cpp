@@ -216,8 +216,8 @@ class HybridPlugin : public SolverPluginBase {
     options_.spine_joints = m;
     int keep = options_.min_spine_joints;
     if (params.getParam("min_spine_joints", keep) && (keep < 0 || keep > m || keep % 2 != 0)) {
-      throw PluginInitError("min_spine_joints",
-                            "must be even and in [0, spine_joints = " + std::to_string(m) + "], got " + std::to_string(keep));
+      throw PluginInitError("min_spine_joints", "must be even and in [0, spine_joints = " + std::to_string(m) +
+                                                    "], got " + std::to_string(keep));
     }
     options_.min_spine_joints = keep;
     options_.virtual_weight = positiveParam(params, "virtual_weight", options_.virtual_weight);

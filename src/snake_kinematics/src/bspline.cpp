@@ -229,7 +229,8 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   // O(n) instead of a dense LU's O(n^3); spineFromConfiguration() runs inside IK solves.
   constexpr int kBand = 3;
   constexpr int kWidth = 2 * kBand + 1;
-  std::vector<double> band(static_cast<std::size_t>(n) * kWidth, 0.0);  // row i, column c at [i * kWidth + c - i + kBand]
+  // Row i, column c at [i * kWidth + c - i + kBand].
+  std::vector<double> band(static_cast<std::size_t>(n) * kWidth, 0.0);
   const auto at = [&](int row, int col) -> double& { return band[row * kWidth + col - row + kBand]; };
   CubicBSpline shape(Points(n, Eigen::Vector3d::Zero()), knots);
   for (int i = 0; i < n; ++i) {

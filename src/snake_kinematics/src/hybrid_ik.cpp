@@ -9,6 +9,11 @@
 namespace snake_kinematics {
 namespace {
 
+/// Seconds left until @p deadline, at least 1 ns (a budget of 0 would mean "no limit" to the monitor).
+double secondsLeft(std::chrono::steady_clock::time_point deadline) {
+  return std::max(1e-9, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+}
+
 bool isRigid(const Pose& p) {
   if (!p.matrix().allFinite()) return false;
   const Eigen::Matrix3d& r = p.linear();
@@ -113,9 +118,6 @@ IkResult HybridIkSolver::solve(const CubicBSpline& spine, const Pose& target, co
 IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
                                    const FtlNodes* seed_nodes, TimePoint deadline) const {
   const DifferentialIkOptions& o = options_.ik;
-  const auto left = [&] {
-    return std::max(1e-9, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
-  };
   int m = options_.spine_joints;
   int used = 0;
   std::vector<DofVector> path;
@@ -129,13 +131,15 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
       r = solveStage(spine, target, x, guess, deadline, m, o.max_iterations - used, may_release, &nodes);
     } else {
       // Every joint released: Algorithm 2 on the whole arm, the feed a joint again, for what is left of the budget.
-      r = weights_.solve(target, x, o.defaultWeights(), o.max_iterations - used, o.timeout > 0.0 ? left() : 0.0);
+      const double timeout = o.timeout > 0.0 ? secondsLeft(deadline) : 0.0;
+      r = weights_.solve(target, x, o.defaultWeights(), o.max_iterations - used, timeout);
     }
     if (r.status == IkStatus::kInvalidInput && used == 0) return r;  // the seed itself is unusable
     used += r.iterations;
     if (o.record_path) path.insert(path.end(), r.path.begin() + (path.empty() ? 0 : 1), r.path.end());
     r.spine_joints = m;
-    const bool budget_left = used < o.max_iterations && (o.timeout <= 0.0 || std::chrono::steady_clock::now() < deadline);
+    const bool budget_left =
+        used < o.max_iterations && (o.timeout <= 0.0 || std::chrono::steady_clock::now() < deadline);
     if (r.success() || !may_release || !budget_left || r.status == IkStatus::kInvalidInput) break;
     // Release: at least the two most distal spine joints, and down to the first spine joint that Algorithm 2's step
     // on the whole arm would move by more than release_share of its largest joint motion (releasing two at a time
@@ -181,7 +185,7 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
   DifferentialIkOptions o = options_.ik;
   o.max_iterations = std::max(0, max_iterations);
   if (o.timeout > 0.0) {
-    o.timeout = std::max(1e-9, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+    o.timeout = secondsLeft(deadline);
   }
   const int ns = m / 2;
 

@@ -163,7 +163,8 @@ TEST_F(HybridTest, ReleaseKeepsTheSpineWhereTheTailCanReach) {
       }
     }
     RecordProperty("kept_whole_spine", kept);
-    std::printf("release on hybrid-reachable targets: %d of %d solved, %d kept all 8 joints on the spine\n", ok, n, kept);
+    std::printf("release on hybrid-reachable targets: %d of %d solved, %d kept all 8 joints on the spine\n", ok, n,
+                kept);
     EXPECT_EQ(ok, n);
     EXPECT_GE(kept, n * 85 / 100) << "kept the whole spine part in " << kept << " of " << n;
   }
