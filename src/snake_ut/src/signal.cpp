@@ -93,24 +93,29 @@ double bandGain(const BandPassOptions& b, double f) {
 }  // namespace
 
 template <typename Real>
-AnalyticSignal<Real>::AnalyticSignal(int n, double fs, const BandPassOptions& band_pass) : n_(n) {
+AnalyticSignal<Real>::AnalyticSignal(int n, double fs, const BandPassOptions& band_pass, int upsample)
+    : n_(n), upsample_(upsample) {
   if (n < 2) throw DataError("AnalyticSignal: length must be >= 2");
   if (!(fs > 0)) throw DataError("AnalyticSignal: sampling rate must be > 0");
+  if (upsample < 1 || upsample > 64) throw DataError("AnalyticSignal: upsampling factor must be in [1, 64]");
+  if (n > (1 << 30) / upsample) throw DataError("AnalyticSignal: length x upsampling factor is too large");
   band_pass.validate();
   using F = Fftw<Real>;
   const int half = n / 2;
   gain_.assign(half + 1, 0);
   for (int k = 0; k <= half; ++k) {
-    // One-sided spectrum doubled except DC and Nyquist, and 1/n for the unnormalised FFTW inverse.
+    // One-sided spectrum doubled except DC and Nyquist, and 1/n for the unnormalised FFTW inverse (1/n, not
+    // 1/(n U), also when upsampling: the zero-padded inverse sums the same bins, so amplitudes are unchanged).
     const double one_sided = (k == 0 || (n % 2 == 0 && k == half)) ? 1.0 : 2.0;
     gain_[k] = static_cast<Real>(one_sided * bandGain(band_pass, k * fs / n) / n);
   }
+  const int m = n * upsample;
   real_buf_ = F::alloc(sizeof(Real) * n);
-  spec_buf_ = F::alloc(sizeof(typename F::Complex) * n);
-  out_buf_ = F::alloc(sizeof(typename F::Complex) * n);
+  spec_buf_ = F::alloc(sizeof(typename F::Complex) * m);
+  out_buf_ = F::alloc(sizeof(typename F::Complex) * m);
   std::lock_guard<std::mutex> lock(plannerMutex());
   forward_ = F::r2c(n, static_cast<Real*>(real_buf_), static_cast<typename F::Complex*>(spec_buf_));
-  inverse_ = F::c2c(n, static_cast<typename F::Complex*>(spec_buf_), static_cast<typename F::Complex*>(out_buf_));
+  inverse_ = F::c2c(m, static_cast<typename F::Complex*>(spec_buf_), static_cast<typename F::Complex*>(out_buf_));
 }
 
 template <typename Real>
@@ -137,9 +142,11 @@ void AnalyticSignal<Real>::transform(const Real* in, std::complex<Real>* out) {
     spec[2 * k] *= gain_[k];
     spec[2 * k + 1] *= gain_[k];
   }
-  std::fill(spec + 2 * (half + 1), spec + 2 * n_, Real(0));
+  // Negative frequencies zeroed (analytic), and with upsampling the bins above n / 2 of the longer inverse too.
+  const int m = n_ * upsample_;
+  std::fill(spec + 2 * (half + 1), spec + 2 * m, Real(0));
   F::execute(inverse_);
-  std::memcpy(out, out_buf_, sizeof(std::complex<Real>) * n_);
+  std::memcpy(out, out_buf_, sizeof(std::complex<Real>) * m);
 }
 
 template class AnalyticSignal<float>;

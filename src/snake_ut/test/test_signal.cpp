@@ -102,6 +102,68 @@ TEST(AnalyticSignal, PlansAreReusedAndPrecisionsAgree) {
   EXPECT_THROW(AnalyticSignal<float>(1, kFs), DataError);
 }
 
+// Upsampling by U zero-pads the one-sided spectrum: a sampled tone cos(2 pi k t / T) on a bin becomes
+// exp(i 2 pi k t / T) at the instants t = m / (U fs) in between the samples too, with unchanged amplitude.
+TEST(AnalyticSignal, UpsampledToneIsTheAnalyticToneInBetween) {
+  const int k = 171;  // ~5 MHz, whole periods in the record
+  std::vector<double> x(kN);
+  for (int i = 0; i < kN; ++i) x[i] = 0.7 * std::cos(2 * M_PI * k * i / kN + 0.3);
+  BandPassOptions off;
+  off.enabled = false;
+  for (int u : {2, 3, 8}) {
+    AnalyticSignal<double> h(kN, kFs, off, u);
+    ASSERT_EQ(h.outputLength(), kN * u);
+    EXPECT_EQ(h.upsample(), u);
+    std::vector<std::complex<double>> z(static_cast<std::size_t>(kN) * u);
+    h.transform(x.data(), z.data());
+    double worst = 0, worst_between = 0;
+    for (int m = 0; m < kN * u; ++m) {
+      const std::complex<double> truth = 0.7 * std::polar(1.0, 2 * M_PI * k * m / (kN * double(u)) + 0.3);
+      const double e = std::abs(z[m] - truth);
+      worst = std::max(worst, e);
+      if (m % u != 0) worst_between = std::max(worst_between, e);
+    }
+    EXPECT_LT(worst, 1e-9) << "upsample " << u;
+    EXPECT_LT(worst_between, 1e-9) << "upsample " << u;
+  }
+  // float: the same within float rounding.
+  std::vector<float> xf(x.begin(), x.end());
+  AnalyticSignal<float> hf(kN, kFs, off, 2);
+  std::vector<std::complex<float>> zf(2 * kN);
+  hf.transform(xf.data(), zf.data());
+  double worst = 0;
+  for (int m = 0; m < 2 * kN; ++m) {
+    const std::complex<double> truth = 0.7 * std::polar(1.0, 2 * M_PI * k * m / (2.0 * kN) + 0.3);
+    worst = std::max(worst, std::abs(std::complex<double>(zf[m]) - truth));
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+// U = 1 is the plain transform, and the upsampled record holds it at every U-th sample (band-pass included).
+TEST(AnalyticSignal, UpsamplingKeepsTheOriginalSamples) {
+  const std::vector<double> x = burst(12e-6, 0.15e-6, 5e6);
+  BandPassOptions bp;
+  AnalyticSignal<double> plain(kN, kFs, bp), one(kN, kFs, bp, 1), four(kN, kFs, bp, 4);
+  EXPECT_EQ(one.outputLength(), kN);
+  std::vector<std::complex<double>> a(kN), b(kN), c(4 * kN);
+  plain.transform(x.data(), a.data());
+  one.transform(x.data(), b.data());
+  four.transform(x.data(), c.data());
+  double worst = 0;
+  for (int i = 0; i < kN; ++i) {
+    ASSERT_EQ(a[i], b[i]);
+    worst = std::max(worst, std::abs(c[4 * i] - a[i]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  // In between, the burst's envelope peak is the same height (no interpolation loss).
+  double peak1 = 0, peak4 = 0;
+  for (int i = 0; i < kN; ++i) peak1 = std::max(peak1, std::abs(a[i]));
+  for (int m = 0; m < 4 * kN; ++m) peak4 = std::max(peak4, std::abs(c[m]));
+  EXPECT_NEAR(peak4, peak1, 0.02 * peak1);
+  EXPECT_THROW(AnalyticSignal<double>(kN, kFs, bp, 0), DataError);
+  EXPECT_THROW(AnalyticSignal<double>(kN, kFs, bp, 65), DataError);
+}
+
 TEST(Signal, EnvelopeAndDecibel) {
   const std::vector<std::complex<float>> z = {{3, 4}, {0, 1}, {0, 0}};
   const std::vector<float> e = envelope(z);

@@ -29,10 +29,13 @@ struct BandPassOptions {
 BandPassOptions loadBandPass(const YAML::Node& node, const std::string& prefix = "band_pass");
 
 /**
- * @brief Analytic signal x + i H{x} of real sequences of one length, optionally band-passed.
+ * @brief Analytic signal x + i H{x} of real sequences of one length, optionally band-passed and upsampled.
  *
  * Plans are created in the constructor (FFTW_ESTIMATE, under a process-wide lock since the FFTW planner is
  * not thread-safe) and reused by every transform() call. One object per thread. Real = float or double.
+ * With an upsampling factor U > 1 the one-sided spectrum is zero-padded to n U bins before the inverse
+ * transform (band-limited interpolation, exact for a band-limited record): output sample m is the analytic
+ * signal at time m / (U fs), with the same amplitudes as for U = 1, whose samples it holds at m = U k.
  */
 template <typename Real>
 class AnalyticSignal {
@@ -40,21 +43,31 @@ class AnalyticSignal {
   /**
    * @brief Plans the transforms.
    * @param n samples per sequence (>= 2) @param sampling_rate Hz @param band_pass filter applied in the same pass
+   * @param upsample output samples per input sample, 1..64 (DataError otherwise)
    */
-  AnalyticSignal(int n, double sampling_rate, const BandPassOptions& band_pass = BandPassOptions{});
+  AnalyticSignal(int n, double sampling_rate, const BandPassOptions& band_pass = BandPassOptions{},
+                 int upsample = 1);
   ~AnalyticSignal();
   AnalyticSignal(const AnalyticSignal&) = delete;
   AnalyticSignal& operator=(const AnalyticSignal&) = delete;
 
-  /** @brief in[0..n) real -> out[0..n) analytic (band-passed). @param in real samples @param out analytic */
+  /**
+   * @brief in[0..n) real -> out[0..n U) analytic (band-passed, upsampled). @param in real samples
+   * @param out analytic, outputLength() values
+   */
   void transform(const Real* in, std::complex<Real>* out);
-  /** @brief Sequence length. */
+  /** @brief Input sequence length n. */
   int length() const { return n_; }
+  /** @brief Upsampling factor U. */
+  int upsample() const { return upsample_; }
+  /** @brief Output samples per transform: n U. */
+  int outputLength() const { return n_ * upsample_; }
   /** @brief Frequency-domain gain applied to bin k (0..n/2) (band-pass times analytic factor). @param k bin */
   Real gain(int k) const { return gain_[k]; }
 
  private:
   int n_;
+  int upsample_;
   std::vector<Real> gain_;
   void* real_buf_;
   void* spec_buf_;
