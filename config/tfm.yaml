@@ -13,6 +13,9 @@ tfm:
   threads: 0               # 0: all hardware threads
   tile_pixels: 1024        # pixels per cache tile (multiple of 8)
   band_pass: {enabled: true, low: 1.5e6, high: 8.5e6, taper: 1.0e6}
+  interpolation: nearest   # nearest | linear: sample read at tau_i + tau_j (nearest: round half up)
+  upsample: 2              # 1..8: analytic record upsampled (zero-padded spectrum) first; nearest on x2 is both
+                           # faster and more accurate than linear on x1 (src/snake_ut/README.md "TFM engine")
 wave_mode: longitudinal    # or shear
 couplant:                  # the probe sits on a Rexolite wedge
   type: wedge              # contact | wedge | immersion

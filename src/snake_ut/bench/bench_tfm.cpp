@@ -1,6 +1,8 @@
 // TFM benchmark: 64-element FMC (2,048 samples) into a 1,024 x 512 grid.
 // Usage: bench_tfm --out bench/results/tfm.json [--frames N] [--threads N] [--nx N] [--nz N]
-//                  [--naive-pixels N] [--setup contact|wedge]
+//                  [--naive-pixels N] [--setup contact|wedge] [--tile N] [--matrix half|full]
+//                  [--interpolation nearest|linear] [--upsample U]
+// Also times today's linear engine on the raw record (fps_linear_x1) in the same run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -78,14 +80,23 @@ double loadAverage() {
 
 void usage() {
   std::cerr << "usage: bench_tfm --out FILE [--frames N] [--threads N] [--nx N] [--nz N] [--naive-pixels N]"
-               " [--setup contact|wedge] [--tile N] [--matrix half|full]\n";
+               " [--setup contact|wedge] [--tile N] [--matrix half|full] [--interpolation nearest|linear]"
+               " [--upsample U]\n";
+}
+
+// Wall seconds per frame of `engine` over `frames` frames (after one untimed frame that builds the delay table).
+double secondsPerFrame(TfmEngine& engine, const FmcData& fmc, const AcousticSetup& setup, int frames) {
+  engine.form(fmc, setup);
+  const double t0 = now();
+  for (int f = 0; f < frames; ++f) engine.form(fmc, setup);
+  return (now() - t0) / frames;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out, setup_name = "contact", matrix = "half";
-  int frames = 5, threads = 0, nx = 1024, nz = 512, naive_pixels = 512, tile = 1024;
+  std::string out, setup_name = "contact", matrix = "half", interpolation = "nearest";
+  int frames = 5, threads = 0, nx = 1024, nz = 512, naive_pixels = 512, tile = 1024, upsample = 2;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -104,12 +115,14 @@ int main(int argc, char** argv) {
     else if (a == "--setup") setup_name = next();
     else if (a == "--tile") tile = std::stoi(next());
     else if (a == "--matrix") matrix = next();
+    else if (a == "--interpolation") interpolation = next();
+    else if (a == "--upsample") upsample = std::stoi(next());
     else {
       usage();
       return 2;
     }
   }
-  if (out.empty() || frames < 1 || naive_pixels < 1) {
+  if (out.empty() || frames < 1 || naive_pixels < 1 || (interpolation != "nearest" && interpolation != "linear")) {
     usage();
     return 2;
   }
@@ -145,6 +158,8 @@ int main(int argc, char** argv) {
     opt.threads = threads;
     opt.tile_pixels = tile;
     opt.matrix = matrix == "full" ? MatrixMode::kFull : MatrixMode::kHalf;
+    opt.interpolation = interpolation == "linear" ? TfmInterpolation::kLinear : TfmInterpolation::kNearest;
+    opt.upsample = upsample;
     TfmEngine engine(opt);
     const double load_before = loadAverage();
 
@@ -165,6 +180,17 @@ int main(int argc, char** argv) {
     // The host is shared: CPU seconds per frame show what the engine costs whatever else runs beside it.
     const double cpu_per_frame = (cpuNow() - cpu0) / frames;
     const double load_after = loadAverage();
+    // Today's engine (linear interpolation on the raw record), same grid, threads and tiles, timed in this run.
+    TfmOptions linear_opt = opt;
+    linear_opt.interpolation = TfmInterpolation::kLinear;
+    linear_opt.upsample = 1;
+    std::string linear_kernel;
+    double linear_frame_s = 0.0;
+    {
+      TfmEngine linear(linear_opt);
+      linear_kernel = linear.kernelName();
+      linear_frame_s = secondsPerFrame(linear, fmc, setup, frames);
+    }
 
     // Reference on an evenly spaced subset of pixels plus a patch around the first hole, scaled to the grid.
     std::vector<std::size_t> subset;
@@ -184,7 +210,7 @@ int main(int argc, char** argv) {
     std::sort(subset.begin(), subset.end());
     subset.erase(std::unique(subset.begin(), subset.end()), subset.end());
     const double tn0 = now();
-    const TfmImage ref = naiveTfm(fmc, setup, opt.grid, opt.band_pass, subset);
+    const TfmImage ref = naiveTfm(fmc, setup, opt, subset);
     const double naive_s = now() - tn0;
     const double naive_frame_s = naive_s * static_cast<double>(n_pix) / subset.size();
     double ref_max = 0.0, err = 0.0;
@@ -204,6 +230,11 @@ int main(int argc, char** argv) {
     std::snprintf(buf, sizeof buf,
                   "{\n"
                   "  \"fps\": %.3f,\n"
+                  "  \"fps_linear_x1\": %.3f,\n"
+                  "  \"fps_linear_x1_note\": \"the linear engine on the raw record (interpolation linear, upsample 1,"
+                  " kernel %s), same grid, threads and tiles, timed in this run after the main engine\",\n"
+                  "  \"interpolation\": \"%s\",\n"
+                  "  \"upsample\": %d,\n"
                   "  \"threads\": %d,\n"
                   "  \"fps_naive\": %.6f,\n"
                   "  \"naive_pixels_timed\": %zu,\n"
@@ -219,7 +250,8 @@ int main(int argc, char** argv) {
                   "  \"kernel\": \"%s\",\n"
                   "  \"tile_pixels\": %d,\n"
                   "  \"max_rel_err\": %.3e,\n"
-                  "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude\",\n"
+                  "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude;"
+                  " the reference (naiveTfm) uses the engine's interpolation and upsampling\",\n"
                   "  \"pair_sums_per_s\": %.4e,\n"
                   "  \"pair_sums_per_cpu_s\": %.4e,\n"
                   "  \"clock_ghz_measured\": %.3f,\n"
@@ -241,7 +273,8 @@ int main(int argc, char** argv) {
                   " themselves (the machine is shared)\",\n"
                   "  \"hardware_threads\": %u\n"
                   "}\n",
-                  fps, engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
+                  fps, 1.0 / linear_frame_s, linear_kernel.c_str(), interpolation.c_str(), opt.upsample,
+                  engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
                   fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
                   opt.tile_pixels, max_rel_err, pair_pixels * fps, pair_pixels / cpu_per_frame, clock_hz * 1e-9,
                   proc_mhz, cycles_per_pair_pixel, load_before, load_after, total / frames, pre / frames, sum / frames,

@@ -80,7 +80,7 @@ std::string runElements(int elements, const std::string& setup_name, MatrixMode 
   for (int k = 0; k < naive_pixels; ++k) subset.push_back(std::min(n_pix - 1, (k * n_pix) / naive_pixels + k % 97));
   std::sort(subset.begin(), subset.end());
   subset.erase(std::unique(subset.begin(), subset.end()), subset.end());
-  const TfmImage ref = naiveTfm(fmc, setup, opt.grid, opt.band_pass, subset);
+  const TfmImage ref = naiveTfm(fmc, setup, opt, subset);
   double ref_max = 0.0, err = 0.0;
   for (std::size_t p : subset) {
     ref_max = std::max(ref_max, static_cast<double>(ref.amplitude[p]));

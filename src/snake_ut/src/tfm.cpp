@@ -51,6 +51,9 @@ void TfmOptions::validate(const std::string& p) const {
   require(tile_pixels >= 8 && tile_pixels <= 65536 && tile_pixels % 8 == 0, joinKey(p, "tile_pixels"),
           "must be a multiple of 8 in [8, 65536]");
   band_pass.validate(joinKey(p, "band_pass"));
+  require(interpolation == TfmInterpolation::kNearest || interpolation == TfmInterpolation::kLinear,
+          joinKey(p, "interpolation"), "must be nearest or linear");
+  require(upsample >= 1 && upsample <= 8, joinKey(p, "upsample"), "must be an integer in [1, 8]");
 }
 
 ImagingGrid loadImagingGrid(const YAML::Node& n, const std::string& p) {
@@ -67,22 +70,19 @@ ImagingGrid loadImagingGrid(const YAML::Node& n, const std::string& p) {
 }
 
 TfmOptions loadTfmOptions(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"grid", "matrix", "threads", "tile_pixels", "portable_kernel", "band_pass"});
+  detail::checkKeys(n, p,
+                    {"grid", "matrix", "threads", "tile_pixels", "portable_kernel", "band_pass", "interpolation",
+                     "upsample"});
   TfmOptions o;
   if (n["grid"]) o.grid = loadImagingGrid(n["grid"], joinKey(p, "grid"));
-  std::string matrix = "half";
-  detail::read(n, p, "matrix", &matrix);
-  if (matrix == "half") {
-    o.matrix = MatrixMode::kHalf;
-  } else if (matrix == "full") {
-    o.matrix = MatrixMode::kFull;
-  } else {
-    throw ConfigError(joinKey(p, "matrix"), "must be half or full, not '" + matrix + "'");
-  }
+  o.matrix = detail::readChoice(n, p, "matrix", o.matrix, {{"half", MatrixMode::kHalf}, {"full", MatrixMode::kFull}});
   detail::read(n, p, "threads", &o.threads);
   detail::read(n, p, "tile_pixels", &o.tile_pixels);
   detail::read(n, p, "portable_kernel", &o.portable_kernel);
   if (n["band_pass"]) o.band_pass = loadBandPass(n["band_pass"], joinKey(p, "band_pass"));
+  o.interpolation = detail::readChoice(n, p, "interpolation", o.interpolation,
+                                       {{"nearest", TfmInterpolation::kNearest}, {"linear", TfmInterpolation::kLinear}});
+  detail::read(n, p, "upsample", &o.upsample);
   o.validate(p);
   return o;
 }
@@ -192,6 +192,10 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 constexpr int kFracBits = 16;
 constexpr double kFixedOne = 65536.0;
 constexpr int kTileWidth = 32;  // pixels per tile row; tiles are compact blocks so each pair's time window is short
+// Per element, in (upsampled) samples: the 16.16 delay fits int32 (30000 x 2^16 < 2^31).
+constexpr double kMaxDelaySamples = 30000.0;
+// Padded pair buffer, in (upsampled) samples: indices fit 16 bits and pair sums (+ 1/2) stay below 2^32.
+constexpr int64_t kMaxPaddedLength = 65536;
 
 }  // namespace
 
@@ -225,7 +229,9 @@ TfmEngine::TfmEngine(const TfmOptions& options) : options_(options), cache_(new 
 
 TfmEngine::~TfmEngine() = default;
 
-std::string TfmEngine::kernelName() const { return detail::tfmKernelName(options_.portable_kernel); }
+std::string TfmEngine::kernelName() const {
+  return detail::tfmKernelName(options_.portable_kernel, options_.interpolation == TfmInterpolation::kNearest);
+}
 
 template <typename F>
 void TfmEngine::parallelFor(int count, F&& body) {
@@ -279,7 +285,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   const int tiles_x = (g.nx + tw - 1) / tw;
   const int tiles_z = (g.nz + tile_rows - 1) / tile_rows;
   c.elements = E;
-  c.samples = fmc.sampleCount();
+  c.samples = fmc.sampleCount() * options_.upsample;
   c.tile = T;
   c.tiles = tiles_x * tiles_z;
   c.delays.assign(static_cast<std::size_t>(c.tiles) * E * T, 0);
@@ -287,7 +293,8 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
 
   const RaySolver solver(setup);
   const std::vector<Point2> elements = setup.elementPositions();
-  const double fs = fmc.samplingRate();
+  // Delays in samples of the upsampled record: fs U.
+  const double fs = fmc.samplingRate() * options_.upsample;
   const double half_start = 0.5 * fmc.startTime() * fs;
   std::vector<int32_t> lo(threads_, std::numeric_limits<int32_t>::max());
   std::vector<int32_t> hi(threads_, std::numeric_limits<int32_t>::min());
@@ -306,7 +313,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
       const Point2 p{g.x(ix), g.z(iz)};
       for (int e = 0; e < E; ++e) {
         const double s = solver.time(elements[e], p) * fs - half_start;
-        if (!(std::fabs(s) < 15000.0)) {
+        if (!(std::fabs(s) < kMaxDelaySamples)) {
           too_far = true;
           continue;
         }
@@ -317,15 +324,26 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
       }
     }
   });
-  if (too_far) throw DataError("TfmEngine: a pixel lies more than 15000 samples away; shrink the grid");
+  if (too_far)
+    throw DataError("TfmEngine: a pixel lies more than 30000 samples (of the record upsampled x" +
+                    std::to_string(options_.upsample) + ") away; shrink the grid or lower tfm.upsample");
   const int64_t min_d = *std::min_element(lo.begin(), lo.end());
   const int64_t max_d = *std::max_element(hi.begin(), hi.end());
   // Sample index of a pair sum is (d_i + d_j) >> 16; pad so that it and the next sample are always inside.
   const int64_t min_k = (2 * min_d) >> kFracBits;
   const int64_t max_k = ((2 * max_d) >> kFracBits) + 1;
-  c.pad_front = static_cast<int>(std::max<int64_t>(0, -min_k)) + 1;
-  c.pad_front += c.pad_front % 2;  // even, so that each delay can carry half of it exactly
-  c.padded_length = c.pad_front + static_cast<int>(std::max<int64_t>(c.samples, max_k + 1)) + 2;
+  // (Nearest reads (d_i + d_j + 2^15) >> 16, at most max_k as well.)
+  int64_t pad_front = std::max<int64_t>(0, -min_k) + 1;
+  pad_front += pad_front % 2;  // even, so that each delay can carry half of it exactly
+  const int64_t padded_length = pad_front + std::max<int64_t>(c.samples, max_k + 1) + 2;
+  if (padded_length > kMaxPaddedLength)
+    throw DataError("TfmEngine: the grid's delays span " + std::to_string(padded_length) +
+                    " samples of the record upsampled x" + std::to_string(options_.upsample) + " (" +
+                    std::to_string(pad_front) + " before its start, " + std::to_string(c.samples) +
+                    " recorded), more than the kernel's 16-bit sample index reaches (" +
+                    std::to_string(kMaxPaddedLength) + "); shrink the grid or lower tfm.upsample");
+  c.pad_front = static_cast<int>(pad_front);
+  c.padded_length = static_cast<int>(padded_length);
   const int32_t half_pad = static_cast<int32_t>(c.pad_front / 2) << kFracBits;
   for (int32_t& v : c.delays) v += half_pad;
 
@@ -343,11 +361,12 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
 
 void TfmEngine::preprocess(const FmcData& fmc) {
   Cache& c = *cache_;
-  const int E = c.elements, N = c.samples;
+  const int E = c.elements, N = fmc.sampleCount();  // c.samples = N x upsample analytic samples per pair
   if (c.transformers.size() != static_cast<std::size_t>(threads_)) {
     c.transformers.clear();
     for (int t = 0; t < threads_; ++t)
-      c.transformers.emplace_back(new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass));
+      c.transformers.emplace_back(
+          new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass, options_.upsample));
     c.scratch.assign(threads_, std::vector<float>(2 * static_cast<std::size_t>(N)));
   }
   const bool half = options_.matrix == MatrixMode::kHalf;
@@ -394,6 +413,7 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
   const int T = c.tile;
   std::vector<std::vector<float>> acc(threads_, std::vector<float>(2 * static_cast<std::size_t>(T)));
   detail::KernelArgs args;
+  args.nearest = options_.interpolation == TfmInterpolation::kNearest;
   args.elements = E;
   args.tile = T;
   args.half = options_.matrix == MatrixMode::kHalf;
@@ -419,22 +439,29 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
 
 // ---------------------------------------------------------------------------------------------------------
 
-TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const ImagingGrid& grid,
-                  const BandPassOptions& band_pass, const std::vector<std::size_t>& pixel_subset) {
+TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptions& options,
+                  const std::vector<std::size_t>& pixel_subset) {
   setup.validate();
+  const ImagingGrid& grid = options.grid;
   grid.validate("grid");
+  options.band_pass.validate("band_pass");
+  // A reference may be finer than the engine allows (1..8).
+  require(options.upsample >= 1 && options.upsample <= 64, "upsample", "naiveTfm: must be in [1, 64]");
   const int E = setup.probe.elements, N = fmc.sampleCount();
   if (fmc.txCount() != E || fmc.rxCount() != E) throw DataError("naiveTfm: FMC size does not match the probe");
-  const double fs = fmc.samplingRate(), t0 = fmc.startTime();
-  AnalyticSignal<double> hilbert(N, fs, band_pass);
-  std::vector<std::complex<double>> h(static_cast<std::size_t>(E) * E * N);
+  const int U = options.upsample;
+  const long M = static_cast<long>(N) * U;  // samples of the upsampled analytic record
+  const double fs = fmc.samplingRate() * U, t0 = fmc.startTime();
+  const bool nearest = options.interpolation == TfmInterpolation::kNearest;
+  AnalyticSignal<double> hilbert(N, fmc.samplingRate(), options.band_pass, U);
+  std::vector<std::complex<double>> h(static_cast<std::size_t>(E) * E * M);
   std::vector<double> real(N);
   std::vector<float> tmp(N);
   for (int i = 0; i < E; ++i) {
     for (int j = 0; j < E; ++j) {
       fmc.ascan(i, j, tmp.data());
       for (int t = 0; t < N; ++t) real[t] = tmp[t];
-      hilbert.transform(real.data(), &h[(static_cast<std::size_t>(i) * E + j) * N]);
+      hilbert.transform(real.data(), &h[(static_cast<std::size_t>(i) * E + j) * M]);
     }
   }
   const RaySolver solver(setup);
@@ -447,6 +474,7 @@ TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const ImagingG
     pixels.resize(grid.pixels());
     for (std::size_t k = 0; k < pixels.size(); ++k) pixels[k] = k;
   }
+  auto sample = [M](const std::complex<double>* a, long k) { return (k >= 0 && k < M) ? a[k] : 0.0; };
   std::vector<double> tau(E);
   for (std::size_t pixel : pixels) {
     const Point2 p{grid.x(static_cast<int>(pixel % grid.nx)), grid.z(static_cast<int>(pixel / grid.nx))};
@@ -455,13 +483,15 @@ TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const ImagingG
     for (int i = 0; i < E; ++i) {
       for (int j = 0; j < E; ++j) {
         const double s = (tau[i] + tau[j] - t0) * fs;
-        const double k = std::floor(s);
-        const double f = s - k;
-        const long k0 = static_cast<long>(k);
-        const std::complex<double>* a = &h[(static_cast<std::size_t>(i) * E + j) * N];
-        const std::complex<double> v0 = (k0 >= 0 && k0 < N) ? a[k0] : 0.0;
-        const std::complex<double> v1 = (k0 + 1 >= 0 && k0 + 1 < N) ? a[k0 + 1] : 0.0;
-        sum += v0 * (1.0 - f) + v1 * f;
+        const std::complex<double>* a = &h[(static_cast<std::size_t>(i) * E + j) * M];
+        if (nearest) {
+          sum += sample(a, static_cast<long>(std::floor(s + 0.5)));  // round half up
+        } else {
+          const double k = std::floor(s);
+          const double f = s - k;
+          const long k0 = static_cast<long>(k);
+          sum += sample(a, k0) * (1.0 - f) + sample(a, k0 + 1) * f;
+        }
       }
     }
     image.amplitude[pixel] = static_cast<float>(std::abs(sum));

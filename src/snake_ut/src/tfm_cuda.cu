@@ -27,7 +27,9 @@ namespace {
 
 constexpr int kFracBits = 16;
 constexpr double kFixedOne = 65536.0;
-constexpr double kMaxDelaySamples = 15000.0;  // per element, as TfmEngine: a sum of two always fits in int32
+// Per element, in samples of the upsampled record, so that a signed sum of two (+ 1/2) always fits in int32 (the
+// CPU engine, which pads its records, allows 30000).
+constexpr double kMaxDelaySamples = 15000.0;
 constexpr int kChunks = 8;                    // upload + sum pieces per frame, overlapping the CPU transforms
 constexpr int kMaxBlock = 128;                // pixels (threads) per block
 constexpr std::size_t kPreferredShared = 32 * 1024;  // delays per block in shared memory, bytes
@@ -99,10 +101,12 @@ void parallelFor(int threads, int count, F&& body) {
 
 /**
  * acc[p] += sum over transmitters i in [i0, i1), receivers j (from i when half) of h_ij at sample (d_i + d_j)
- * in 16.16 fixed point, linearly interpolated, zero outside [0, samples). delays: [element][pixel];
+ * in 16.16 fixed point, zero outside [0, samples): kNearest the sample (d_i + d_j + 2^15) >> 16 (round half up,
+ * as TfmEngine), else linearly interpolated. delays: [element][pixel];
  * h: the pairs of rows i0.. in order, `samples` values each. Each thread keeps its pixel's delays in its own
  * column of shared memory ([element][thread]: conflict-free, no synchronisation needed).
  */
+template <bool kNearest>
 __global__ void sumPairs(const int32_t* __restrict__ delays, int pixels, int elements, int i0, int i1, int half,
                          const float2* __restrict__ h, int samples, float2* __restrict__ acc) {
   extern __shared__ int32_t column[];
@@ -119,12 +123,19 @@ __global__ void sumPairs(const int32_t* __restrict__ delays, int pixels, int ele
 #pragma unroll 4  // independent gathers in flight: the loop is bound by memory latency, occupancy by shared memory
     for (int j = half ? i : 0; j < elements; ++j, a += samples) {
       const int32_t s = di + column[j * stride + t];
-      const int k = s >> kFracBits;  // floor: arithmetic shift
-      const float f = static_cast<float>(s & 0xFFFF) * (1.0f / 65536.0f);
-      const float2 v0 = static_cast<unsigned>(k) < n ? __ldg(a + k) : zero;
-      const float2 v1 = static_cast<unsigned>(k + 1) < n ? __ldg(a + k + 1) : zero;
-      re += v0.x + f * (v1.x - v0.x);
-      im += v0.y + f * (v1.y - v0.y);
+      if (kNearest) {
+        const int k = (s + (1 << (kFracBits - 1))) >> kFracBits;  // floor(s + 1/2): arithmetic shift
+        const float2 v = static_cast<unsigned>(k) < n ? __ldg(a + k) : zero;
+        re += v.x;
+        im += v.y;
+      } else {
+        const int k = s >> kFracBits;  // floor: arithmetic shift
+        const float f = static_cast<float>(s & 0xFFFF) * (1.0f / 65536.0f);
+        const float2 v0 = static_cast<unsigned>(k) < n ? __ldg(a + k) : zero;
+        const float2 v1 = static_cast<unsigned>(k + 1) < n ? __ldg(a + k + 1) : zero;
+        re += v0.x + f * (v1.x - v0.x);
+        im += v0.y + f * (v1.y - v0.y);
+      }
     }
   }
   if (p < pixels) {
@@ -196,6 +207,8 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const int E = setup.probe.elements, N = fmc.sampleCount();
+  const int U = options_.upsample, M = N * U;  // M: samples per pair of the upsampled analytic record
+  const bool nearest = options_.interpolation == TfmInterpolation::kNearest;
   if (fmc.txCount() != E || fmc.rxCount() != E)
     throw DataError("TfmEngineCuda::form: FMC is " + std::to_string(fmc.txCount()) + "x" +
                     std::to_string(fmc.rxCount()) + " but the probe has " + std::to_string(E) + " elements");
@@ -235,11 +248,14 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
     if (shared > static_cast<std::size_t>(c.shared_limit))
       throw DataError("TfmEngineCuda::form: " + std::to_string(E) + " elements need " + std::to_string(shared) +
                       " bytes of shared memory per block, the device has " + std::to_string(c.shared_limit));
-    check(cudaFuncSetAttribute(sumPairs, cudaFuncAttributeMaxDynamicSharedMemorySize, static_cast<int>(shared)),
+    check(cudaFuncSetAttribute(sumPairs<true>, cudaFuncAttributeMaxDynamicSharedMemorySize, static_cast<int>(shared)),
+          "cudaFuncSetAttribute");
+    check(cudaFuncSetAttribute(sumPairs<false>, cudaFuncAttributeMaxDynamicSharedMemorySize, static_cast<int>(shared)),
           "cudaFuncSetAttribute");
     const RaySolver solver(setup);
     const std::vector<Point2> el = setup.elementPositions();
-    const double fs = fmc.samplingRate(), half_start = 0.5 * fmc.startTime() * fs;
+    // Delays in samples of the upsampled record (fs U), rounded as TfmEngine rounds them.
+    const double fs = fmc.samplingRate() * U, half_start = 0.5 * fmc.startTime() * fs;
     std::vector<int32_t> d(static_cast<std::size_t>(E) * pixels);
     std::atomic<bool> too_far{false};
     parallelFor(threads_, g.nz, [&](int iz, int) {
@@ -255,7 +271,9 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
         }
       }
     });
-    if (too_far) throw DataError("TfmEngineCuda: a pixel lies more than 15000 samples away; shrink the grid");
+    if (too_far)
+      throw DataError("TfmEngineCuda: a pixel lies more than 15000 samples (of the record upsampled x" +
+                      std::to_string(U) + ") away; shrink the grid or lower tfm.upsample");
 
     const bool half = options_.matrix == MatrixMode::kHalf;
     c.row_pair0.assign(E + 1, 0);
@@ -271,7 +289,7 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
     }
     c.chunk_row0.push_back(E);
 
-    const std::size_t values = static_cast<std::size_t>(c.pairs) * N;
+    const std::size_t values = static_cast<std::size_t>(c.pairs) * M;
     c.delays.resize(d.size(), "cudaMalloc(delays)");
     c.analytic.resize(values, "cudaMalloc(analytic)");
     c.acc.resize(pixels, "cudaMalloc(accumulator)");
@@ -281,10 +299,10 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
           "cudaMemcpy(delays)");
     c.transformers.clear();
     for (int w = 0; w < threads_; ++w)
-      c.transformers.emplace_back(new AnalyticSignal<float>(N, fs, options_.band_pass));
+      c.transformers.emplace_back(new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass, U));
     c.scratch.assign(threads_, std::vector<float>(2 * static_cast<std::size_t>(N)));
     c.elements = E;
-    c.samples = N;
+    c.samples = M;
     c.pixels = pixels;
     c.block = block;
     c.signature = sig;
@@ -307,8 +325,8 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
       float* a = c.scratch[w].data();
       float* b = a + N;
       for (int i = next_row.fetch_add(1); i < E && !stop; i = next_row.fetch_add(1)) {
-        std::complex<float>* dst = c.host.get() + static_cast<std::size_t>(c.row_pair0[i]) * N;
-        for (int j = half ? i : 0; j < E; ++j, dst += N) {
+        std::complex<float>* dst = c.host.get() + static_cast<std::size_t>(c.row_pair0[i]) * M;
+        for (int j = half ? i : 0; j < E; ++j, dst += M) {
           fmc.ascan(i, j, a);
           if (half && j != i) {
             fmc.ascan(j, i, b);  // reciprocity: h_ij and h_ji share the delay tau_i + tau_j
@@ -346,13 +364,14 @@ TfmImage TfmEngineCuda::form(const FmcData& fmc, const AcousticSetup& setup) {
         cv.wait(l, [&] { return stop || rows_done[k] == i1 - i0; });
         if (error) std::rethrow_exception(error);
       }
-      const std::size_t first = static_cast<std::size_t>(c.row_pair0[i0]) * N;
-      const std::size_t count = static_cast<std::size_t>(c.row_pair0[i1] - c.row_pair0[i0]) * N;
+      const std::size_t first = static_cast<std::size_t>(c.row_pair0[i0]) * M;
+      const std::size_t count = static_cast<std::size_t>(c.row_pair0[i1] - c.row_pair0[i0]) * M;
       check(cudaMemcpyAsync(c.analytic.get() + first, c.host.get() + first, count * sizeof(float2),
                             cudaMemcpyHostToDevice, c.stream),
             "cudaMemcpyAsync(analytic)");
-      sumPairs<<<blocks, c.block, shared, c.stream>>>(c.delays.get(), c.pixels, E, i0, i1, half ? 1 : 0,
-                                                      c.analytic.get() + first, N, c.acc.get());
+      const auto kernel = nearest ? sumPairs<true> : sumPairs<false>;
+      kernel<<<blocks, c.block, shared, c.stream>>>(c.delays.get(), c.pixels, E, i0, i1, half ? 1 : 0,
+                                                    c.analytic.get() + first, M, c.acc.get());
       check(cudaGetLastError(), "sumPairs launch");
     }
     join();

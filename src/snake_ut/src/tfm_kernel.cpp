@@ -14,8 +14,12 @@ namespace {
 
 constexpr float kScale = 1.0f / 65536.0f;
 
-// Portable loop, same layout and summation order per pixel as the x86 kernel: per transmitter i and block of
+constexpr uint32_t kHalfSample = 0x8000;  // 1/2 in 16.16: nearest = floor(d_i + d_j + 1/2)
+
+// Portable loops, same layout and summation order per pixel as the x86 kernels: per transmitter i and block of
 // kTfmBlock pixels, the receivers j stream past; the pair buffers of (i, j0), (i, j0 + 1), ... are consecutive.
+// kNearest: the sample at (d_i + d_j + 2^15) >> 16; else linear interpolation between samples k and k + 1.
+template <bool kNearest>
 void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float* im) {
   const int E = a.elements, T = a.tile;
   const std::size_t pair_stride = static_cast<std::size_t>(a.padded_length) * 2;
@@ -32,11 +36,18 @@ void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float
       for (int j = j0; j < E; ++j, h += pair_stride) {
         const int32_t* dj = block + j * kTfmBlock;
         for (int p = 0; p < kTfmBlock; ++p) {
-          const uint32_t d = static_cast<uint32_t>(di[p]) + static_cast<uint32_t>(dj[p]);
-          const float f = static_cast<float>(d & 0xFFFF) * kScale;
-          const float* s = h + 2 * (d >> 16);
-          sr[p] += s[0] + f * (s[2] - s[0]);
-          si[p] += s[1] + f * (s[3] - s[1]);
+          if (kNearest) {
+            const uint32_t d = static_cast<uint32_t>(di[p]) + kHalfSample + static_cast<uint32_t>(dj[p]);
+            const float* s = h + 2 * (d >> 16);
+            sr[p] += s[0];
+            si[p] += s[1];
+          } else {
+            const uint32_t d = static_cast<uint32_t>(di[p]) + static_cast<uint32_t>(dj[p]);
+            const float f = static_cast<float>(d & 0xFFFF) * kScale;
+            const float* s = h + 2 * (d >> 16);
+            sr[p] += s[0] + f * (s[2] - s[0]);
+            si[p] += s[1] + f * (s[3] - s[1]);
+          }
         }
       }
       for (int p = 0; p < kTfmBlock; ++p) {
@@ -117,34 +128,94 @@ __attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const 
     }
   }
 }
+
+// Nearest-sample x86 kernel (measured on the 2-core Zen-1 host, see README "TFM engine (CPU)"): per pair-pixel one
+// 8-byte load of the complex sample and half an add, no weights.
+// - Two pixels' receiver delays come with one 64-bit load and are added to the transmitter's two delays packed in
+//   one register, E = (e_0 + 2^15) | (e_1 + 2^15) << 32 (SWAR: no carry crosses the halves since every half-sum is
+//   below 2^32, see sumTile); the sample indices are bits 16..31 (bextr) and 48..63 (shift) of the sum.
+// - The two pixels' samples are combined into one register (vmovsd + vmovhpd: re0 im0 re1 im1) and added with one
+//   vaddps: 1.39 cycles per pair-pixel against 1.44 for one vmovsd + vaddps per pixel (whole frame, same runs).
+// - 128-bit vectors, as the linear kernel.
+__attribute__((target("avx2,bmi"))) void sumTileAvx2Nearest(const KernelArgs& a, const int32_t* delays, float* re,
+                                                            float* im) {
+  const int E = a.elements, T = a.tile;
+  std::fill(re, re + T, 0.0f);
+  std::fill(im, im + T, 0.0f);
+  const double* base = reinterpret_cast<const double*>(a.analytic);  // one complex float = 8 bytes
+  const std::size_t pair_stride = static_cast<std::size_t>(a.padded_length);
+  auto pack = [](const uint32_t* e) {
+    return (static_cast<uint64_t>(e[0]) + kHalfSample) | ((static_cast<uint64_t>(e[1]) + kHalfSample) << 32);
+  };
+  for (int i = 0; i < E; ++i) {
+    const int j0 = a.half ? i : 0;
+    const double* h0 = base + static_cast<std::size_t>(a.pair_index[i * E + j0]) * pair_stride;
+    for (int q = 0; q < T; q += kTfmBlock) {
+      const int32_t* block = delays + static_cast<std::size_t>(q) * E;
+      const uint32_t* di = reinterpret_cast<const uint32_t*>(block + i * kTfmBlock);
+      const uint64_t e01 = pack(di), e23 = pack(di + 2), e45 = pack(di + 4), e67 = pack(di + 6);
+      __m128 a01 = _mm_setzero_ps(), a23 = a01, a45 = a01, a67 = a01;  // re_p im_p re_p+1 im_p+1
+      const double* h = h0;
+      const int32_t* const end = block + E * kTfmBlock;
+      for (const int32_t* dj = block + j0 * kTfmBlock; dj < end; dj += kTfmBlock, h += pair_stride) {
+        const uint64_t* u = reinterpret_cast<const uint64_t*>(dj);
+        const uint64_t s01 = e01 + u[0], s23 = e23 + u[1], s45 = e45 + u[2], s67 = e67 + u[3];
+#define SNAKE_UT_TWO(S) _mm_castpd_ps(_mm_loadh_pd(_mm_load_sd(h + _bextr_u64(S, 16, 16)), h + ((S) >> 48)))
+        a01 = _mm_add_ps(a01, SNAKE_UT_TWO(s01));
+        a23 = _mm_add_ps(a23, SNAKE_UT_TWO(s23));
+        a45 = _mm_add_ps(a45, SNAKE_UT_TWO(s45));
+        a67 = _mm_add_ps(a67, SNAKE_UT_TWO(s67));
+#undef SNAKE_UT_TWO
+      }
+      _mm_storeu_ps(re + q, _mm_add_ps(_mm_shuffle_ps(a01, a23, 0x88), _mm_loadu_ps(re + q)));
+      _mm_storeu_ps(re + q + 4, _mm_add_ps(_mm_shuffle_ps(a45, a67, 0x88), _mm_loadu_ps(re + q + 4)));
+      _mm_storeu_ps(im + q, _mm_add_ps(_mm_shuffle_ps(a01, a23, 0xDD), _mm_loadu_ps(im + q)));
+      _mm_storeu_ps(im + q + 4, _mm_add_ps(_mm_shuffle_ps(a45, a67, 0xDD), _mm_loadu_ps(im + q + 4)));
+    }
+  }
+}
 #endif
 
 using KernelFn = void (*)(const KernelArgs&, const int32_t*, float*, float*);
 
-KernelFn pickKernel() {
-  // SNAKE_UT_KERNEL=generic forces the portable loop (for comparisons and for testing both paths).
+struct Kernels {
+  KernelFn linear = sumTileGeneric<false>;
+  KernelFn nearest = sumTileGeneric<true>;
+};
+
+Kernels pickKernels() {
+  // SNAKE_UT_KERNEL=generic forces the portable loops (for comparisons and for testing both paths).
+  Kernels k;
   const char* force = std::getenv("SNAKE_UT_KERNEL");
-  if (force && std::string(force) == "generic") return sumTileGeneric;
+  if (force && std::string(force) == "generic") return k;
 #ifdef SNAKE_UT_HAVE_AVX2_CLONE
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return sumTileAvx2;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) k.linear = sumTileAvx2;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi")) k.nearest = sumTileAvx2Nearest;
 #endif
-  return sumTileGeneric;
+  return k;
 }
 
-const KernelFn kKernel = pickKernel();
+const Kernels kKernels = pickKernels();
+
+KernelFn kernelFor(bool portable, bool nearest) {
+  if (portable) return nearest ? sumTileGeneric<true> : sumTileGeneric<false>;
+  return nearest ? kKernels.nearest : kKernels.linear;
+}
 
 }  // namespace
 
 void sumTile(const KernelArgs& args, const int32_t* delays, float* re, float* im, bool portable) {
-  (portable ? sumTileGeneric : kKernel)(args, delays, re, im);
+  kernelFor(portable, args.nearest)(args, delays, re, im);
 }
 
-std::string tfmKernelName(bool portable) {
+std::string tfmKernelName(bool portable, bool nearest) {
+  const KernelFn k = kernelFor(portable, nearest);
 #ifdef SNAKE_UT_HAVE_AVX2_CLONE
-  if (!portable && kKernel == sumTileAvx2) return "avx2-fma";
+  if (k == sumTileAvx2) return "avx2-fma";
+  if (k == sumTileAvx2Nearest) return "avx2-nearest";
 #endif
-  return "generic";
+  return k == sumTileGeneric<true> ? "generic-nearest" : "generic";
 }
 
 }  // namespace detail

@@ -5,6 +5,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "snake_ut/errors.h"
 
@@ -35,6 +36,24 @@ void read(const YAML::Node& node, const std::string& prefix, const char* key, T*
   } catch (const YAML::Exception&) {
     throw ConfigError(joinKey(prefix, key), "wrong type");
   }
+}
+
+// Reads a string key that must name one of `choices`; absent: `fallback`; else ConfigError "must be a or b, not 'x'".
+template <typename T>
+T readChoice(const YAML::Node& node, const std::string& prefix, const char* key, T fallback,
+             std::initializer_list<std::pair<const char*, T>> choices) {
+  std::string value;
+  if (!node || !node[key]) return fallback;
+  read(node, prefix, key, &value);
+  std::string names;
+  std::size_t k = 0;
+  for (const auto& c : choices) {
+    if (value == c.first) return c.second;
+    if (k > 0) names += k + 1 == choices.size() ? " or " : ", ";
+    names += c.first;
+    ++k;
+  }
+  throw ConfigError(joinKey(prefix, key), "must be " + names + ", not '" + value + "'");
 }
 
 // Reads an angle given in degrees (key ends in _deg) into radians.

@@ -75,6 +75,8 @@ TEST(Models, LoadsShippedTfmConfig) {
   EXPECT_NEAR(c.tfm.grid.dz(), 1e-4, 1e-12);
   EXPECT_EQ(c.tfm.matrix, MatrixMode::kHalf);
   EXPECT_TRUE(c.tfm.band_pass.enabled);
+  EXPECT_EQ(c.tfm.interpolation, TfmInterpolation::kNearest);
+  EXPECT_EQ(c.tfm.upsample, 2);
   const ForwardModelOptions fm = loadForwardModelOptions(YAML::LoadFile(test::configPath("tfm.yaml"))["forward_model"]);
   EXPECT_DOUBLE_EQ(fm.sampling_rate, 60e6);
   EXPECT_EQ(fm.samples, 2048);
@@ -101,6 +103,22 @@ TEST(Models, BadValuesNameTheKey) {
   EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{tile_pixels: 12}")); }), "tfm.tile_pixels");
   EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{band_pass: {low: 9.0e6, high: 2.0e6}}")); }),
             "tfm.band_pass.high");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{interpolation: cubic}")); }), "tfm.interpolation");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{interpolation: [nearest]}")); }), "tfm.interpolation");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 0}")); }), "tfm.upsample");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 9}")); }), "tfm.upsample");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 2.5}")); }), "tfm.upsample");
+  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 4, interpolation: linear}")); }), "");
+  try {
+    loadTfmOptions(YAML::Load("{interpolation: cubic}"));
+    ADD_FAILURE() << "interpolation: cubic accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("must be nearest or linear, not 'cubic'"), std::string::npos) << e.what();
+  }
+  const TfmOptions linear4 = loadTfmOptions(YAML::Load("{upsample: 4, interpolation: linear, matrix: full}"));
+  EXPECT_EQ(linear4.upsample, 4);
+  EXPECT_EQ(linear4.interpolation, TfmInterpolation::kLinear);
+  EXPECT_EQ(linear4.matrix, MatrixMode::kFull);
   EXPECT_EQ(failingKey([] { loadForwardModelOptions(YAML::Load("{bits: 40}")); }), "forward_model.bits");
   EXPECT_EQ(failingKey([] { loadDefects(YAML::Load("[{type: crack, z: 0.01}]")); }), "defects[0].type");
   EXPECT_EQ(failingKey([] { loadDefects(YAML::Load("[{type: sdh, z: -0.01}]")); }), "defects[0].z");

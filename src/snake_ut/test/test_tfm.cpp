@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
 
 #include "snake_ut/errors.h"
 #include "snake_ut/forward_model.h"
@@ -32,9 +35,37 @@ double maxRelativeDifference(const TfmImage& a, const TfmImage& b) {
   return diff / peak;
 }
 
-TfmOptions engineOptions(const ImagingGrid& grid, MatrixMode matrix, int threads, bool portable, int tile) {
+// Sample lookups the engine and the reference are compared in: the default (nearest on the x2 record), today's
+// linear on the raw record, and linear on an upsampled one.
+struct Lookup {
+  TfmInterpolation interpolation;
+  int upsample;
+  std::string name() const {
+    return std::string(interpolation == TfmInterpolation::kNearest ? "nearest" : "linear") + " x" +
+           std::to_string(upsample);
+  }
+};
+const std::vector<Lookup> kLookups = {
+    {TfmInterpolation::kNearest, 2}, {TfmInterpolation::kLinear, 1}, {TfmInterpolation::kLinear, 2}};
+
+// Engine vs naiveTfm. Linear: 1e-4 (float32 sums). Nearest: the reference rounds the exact delay, the engine the
+// sum of two delays each rounded to 2^-16 sample, so a pair whose exact delay lies within ~2^-16 of a half picks
+// the neighbouring sample: measured 46 and 38 of 3.5 million pairs in EngineEqualsNaiveReference (contact, wedge),
+// 1.6e-4 and 4.6e-4 of the peak, while the engine equals a reference with the engine's rounded delays to 2.4e-7
+// (a scratch check). A wrong index (off by one sample everywhere) costs ~0.1, so 1e-3 still tells it apart.
+double tolerance(const Lookup& lookup) { return lookup.interpolation == TfmInterpolation::kNearest ? 1e-3 : 1e-4; }
+
+TfmOptions lookupOptions(const ImagingGrid& grid, const Lookup& lookup) {
   TfmOptions opt;
   opt.grid = grid;
+  opt.interpolation = lookup.interpolation;
+  opt.upsample = lookup.upsample;
+  return opt;
+}
+
+TfmOptions engineOptions(const ImagingGrid& grid, MatrixMode matrix, int threads, bool portable, int tile,
+                         const Lookup& lookup) {
+  TfmOptions opt = lookupOptions(grid, lookup);
   opt.matrix = matrix;
   opt.threads = threads;
   opt.portable_kernel = portable;
@@ -79,14 +110,17 @@ TEST(Tfm, EngineEqualsNaiveReference) {
                                       {DefectType::kPoint, {-0.004, 0.017}, 1e-3, 1e-3, 0.5}},
                                      5e-3, 12);
     ImagingGrid grid = ImagingGrid::centred(-0.001, 0.016, 0.2e-3, 37, 23);  // 851 pixels: partial tiles too
-    const TfmImage ref = naiveTfm(fmc, setup, grid, BandPassOptions{});
-    for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
-      for (int threads : {1, 2}) {
-        for (bool portable : {false, true}) {
-          TfmEngine engine(engineOptions(grid, matrix, threads, portable, 256));
-          const double err = maxRelativeDifference(engine.form(fmc, setup), ref);
-          EXPECT_LT(err, 1e-4) << "matrix " << (matrix == MatrixMode::kHalf ? "half" : "full") << " threads "
-                               << threads << " kernel " << engine.kernelName();
+    for (const Lookup& lookup : kLookups) {
+      const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup));
+      for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
+        for (int threads : {1, 2}) {
+          for (bool portable : {false, true}) {
+            TfmEngine engine(engineOptions(grid, matrix, threads, portable, 256, lookup));
+            const double err = maxRelativeDifference(engine.form(fmc, setup), ref);
+            EXPECT_LT(err, tolerance(lookup))
+                << lookup.name() << " matrix " << (matrix == MatrixMode::kHalf ? "half" : "full") << " threads "
+                << threads << " kernel " << engine.kernelName();
+          }
         }
       }
     }
@@ -99,20 +133,131 @@ TEST(Tfm, EveryTileShapeEqualsNaiveReference) {
   const AcousticSetup setup = test::wedgeSteel();
   const FmcData fmc = scattererFmc(setup, {{DefectType::kSideDrilledHole, {0.001, 0.014}, 1e-3, 1e-3, 1.0}}, 5e-3, 12);
   const ImagingGrid grid = ImagingGrid::centred(0.001, 0.014, 0.25e-3, 13, 7);
-  const TfmImage ref = naiveTfm(fmc, setup, grid, BandPassOptions{});
-  for (int tile : {8, 24, 256, 2048}) {
-    for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
+  for (const Lookup& lookup : kLookups) {
+    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup));
+    for (int tile : {8, 24, 256, 2048}) {
+      for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
+        TfmImage images[2];
+        for (bool portable : {false, true}) {
+          TfmEngine engine(engineOptions(grid, matrix, 0, portable, tile, lookup));
+          images[portable] = engine.form(fmc, setup);
+          EXPECT_LT(maxRelativeDifference(images[portable], ref), tolerance(lookup))
+              << lookup.name() << " tile " << tile << " kernel " << engine.kernelName();
+        }
+        // Same summation order per pixel: the fast and the portable kernel agree far below the reference tolerance.
+        EXPECT_LT(maxRelativeDifference(images[0], images[1]), 1e-5) << lookup.name() << " tile " << tile;
+      }
+    }
+  }
+}
+
+// Contact as well as wedge, every tile shape, the default lookup: the fast nearest kernel against the portable one
+// and the reference.
+TEST(Tfm, NearestKernelsAgreeForContactAndWedge) {
+  for (const AcousticSetup& setup : {test::contactSteel(), test::wedgeSteel()}) {
+    const FmcData fmc =
+        scattererFmc(setup, {{DefectType::kSideDrilledHole, {-0.001, 0.012}, 1e-3, 1e-3, 1.0}}, 5e-3, 12);
+    const ImagingGrid grid = ImagingGrid::centred(-0.001, 0.012, 0.15e-3, 21, 11);
+    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, kLookups[0]));
+    for (int tile : {8, 40, 2048}) {
       TfmImage images[2];
       for (bool portable : {false, true}) {
-        TfmEngine engine(engineOptions(grid, matrix, 0, portable, tile));
+        TfmEngine engine(engineOptions(grid, MatrixMode::kHalf, 2, portable, tile, kLookups[0]));
+        EXPECT_NE(engine.kernelName().find("nearest"), std::string::npos) << engine.kernelName();
         images[portable] = engine.form(fmc, setup);
-        EXPECT_LT(maxRelativeDifference(images[portable], ref), 1e-4)
+        EXPECT_LT(maxRelativeDifference(images[portable], ref), tolerance(kLookups[0]))
             << "tile " << tile << " kernel " << engine.kernelName();
       }
-      // Same summation order per pixel: the fast and the portable kernel agree far below the reference tolerance.
       EXPECT_LT(maxRelativeDifference(images[0], images[1]), 1e-5) << "tile " << tile;
     }
   }
+}
+
+// Why the record is upsampled: against a finely upsampled (x16) linear reference, which is the band-limited image
+// to within 1 - cos(pi f / (16 fs)) < 0.2 %, nearest on the x2 record is closer than linear on the raw record
+// (linear loses up to 1 - cos(pi f / fs) of the amplitude between samples, nearest x2 only shifts each pair's
+// phase by at most pi f / (2 fs), and those errors average out over the pairs). 16 elements, 1,024 samples
+// (the x16 reference holds 16 x 16 x 16,384 complex doubles).
+TEST(Tfm, NearestOnUpsampledRecordBeatsLinearOnRawRecord) {
+  AcousticSetup setup = test::contactSteel();
+  setup.probe.elements = 16;
+  ForwardModelOptions fm;
+  fm.front_wall = fm.back_wall = false;
+  fm.noise_rms = 0.0;
+  fm.bits = 0;
+  fm.samples = 1024;
+  const std::vector<Defect> defects = {{DefectType::kSideDrilledHole, {0.0008, 0.012}, 1e-3, 1e-3, 1.0},
+                                       {DefectType::kPoint, {-0.003, 0.018}, 1e-3, 1e-3, 0.7}};
+  const FmcData fmc = FmcSimulator(setup, fm).simulate(defects);
+  const ImagingGrid grid = ImagingGrid::centred(-0.001, 0.015, 0.1e-3, 61, 81);
+  const TfmImage fine = naiveTfm(fmc, setup, lookupOptions(grid, {TfmInterpolation::kLinear, 16}));
+  const double err_nearest2 = maxRelativeDifference(naiveTfm(fmc, setup, lookupOptions(grid, kLookups[0])), fine);
+  const double err_linear1 = maxRelativeDifference(naiveTfm(fmc, setup, lookupOptions(grid, kLookups[1])), fine);
+  TfmEngine nearest(lookupOptions(grid, kLookups[0])), linear(lookupOptions(grid, kLookups[1]));
+  const double engine_nearest2 = maxRelativeDifference(nearest.form(fmc, setup), fine);
+  const double engine_linear1 = maxRelativeDifference(linear.form(fmc, setup), fine);
+  std::cout << "max error re the x16 reference (fraction of its peak): nearest x2 " << err_nearest2
+            << " (engine " << engine_nearest2 << "), linear x1 " << err_linear1 << " (engine " << engine_linear1
+            << ")\n";
+  RecordProperty("nearest_x2_error", std::to_string(err_nearest2));
+  RecordProperty("linear_x1_error", std::to_string(err_linear1));
+  EXPECT_LT(err_nearest2, err_linear1);
+  EXPECT_LT(engine_nearest2, engine_linear1);
+  // The peak itself: linear x1 reads it low, nearest x2 within a fraction of that.
+  const ImagePeak pf = findPeak(fine);
+  const double peak_nearest2 = findPeak(nearest.form(fmc, setup)).value / pf.value;
+  const double peak_linear1 = findPeak(linear.form(fmc, setup)).value / pf.value;
+  std::cout << "peak re the x16 reference: nearest x2 " << peak_nearest2 << ", linear x1 " << peak_linear1 << "\n";
+  EXPECT_LT(std::fabs(peak_nearest2 - 1.0), std::fabs(peak_linear1 - 1.0));
+}
+
+TEST(Tfm, KernelNamesFollowTheOptions) {
+  TfmOptions opt;
+  opt.grid = ImagingGrid::centred(0.0, 0.01, 0.5e-3, 8, 8);
+  const std::string fast = TfmEngine(opt).kernelName();
+  EXPECT_TRUE(fast == "avx2-nearest" || fast == "generic-nearest") << fast;
+  opt.portable_kernel = true;
+  EXPECT_EQ(TfmEngine(opt).kernelName(), "generic-nearest");
+  opt.interpolation = TfmInterpolation::kLinear;
+  EXPECT_EQ(TfmEngine(opt).kernelName(), "generic");
+  opt.portable_kernel = false;
+  const std::string linear = TfmEngine(opt).kernelName();
+  EXPECT_TRUE(linear == "avx2-fma" || linear == "generic") << linear;
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") && !std::getenv("SNAKE_UT_KERNEL"))
+    EXPECT_EQ(fast, "avx2-nearest");
+#endif
+}
+
+// The nearest kernel adds two pixels' 16.16 delay sums in one 64-bit register and reads 16-bit sample indices:
+// a grid whose delays span more than 65,536 samples of the upsampled record is refused, never wrapped.
+TEST(Tfm, DelaySpanBeyondSixteenBitIndexIsDataError) {
+  AcousticSetup setup = test::contactSteel();
+  setup.probe.elements = 16;
+  // Start 121 us after the pulse: the shallow pixel's sum lies ~58,000 samples (x8) before the record, the deep
+  // one (0.418 m) ~10,000 after its start: each delay within the per-element limit, the span not.
+  const FmcData fmc(16, 16, 512, 60e6, 121e-6, SampleFormat::kFloat32);
+  TfmOptions opt;
+  opt.grid.x_min = opt.grid.x_max = 0.0;
+  opt.grid.nx = 1;
+  opt.grid.z_min = 0.001;
+  opt.grid.z_max = 0.418;
+  opt.grid.nz = 2;
+  opt.upsample = 8;
+  for (TfmInterpolation interpolation : {TfmInterpolation::kNearest, TfmInterpolation::kLinear}) {
+    opt.interpolation = interpolation;
+    TfmEngine engine(opt);
+    try {
+      engine.form(fmc, setup);
+      ADD_FAILURE() << "a delay span beyond 65,536 samples was accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("65536"), std::string::npos) << e.what();
+    }
+  }
+  // Upsampled x2 instead, the same grid fits.
+  opt.upsample = 2;
+  TfmEngine engine(opt);
+  EXPECT_NO_THROW(engine.form(fmc, setup));
 }
 
 TEST(Tfm, DelayTableSignature) {
@@ -187,5 +332,10 @@ TEST(Tfm, RejectsMismatchedData) {
   EXPECT_THROW(TfmEngine{opt}, ConfigError);
   opt.tile_pixels = 64;
   opt.grid.nx = 0;
+  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  opt.grid.nx = 8;
+  opt.upsample = 9;
+  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  opt.upsample = 0;
   EXPECT_THROW(TfmEngine{opt}, ConfigError);
 }

@@ -1,9 +1,11 @@
 // TfmEngineCuda: equal to the CPU engine and to the naive reference where a CUDA device is present (64 and 128
-// elements, contact and wedge, half and full matrix); without CUDA or a device, the typed error.
+// elements, contact and wedge, half and full matrix, nearest x2 / linear x1 / linear x2); without CUDA or a device,
+// the typed error.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "snake_ut/errors.h"
 #include "snake_ut/forward_model.h"
@@ -90,20 +92,33 @@ TEST(TfmCuda, EqualsCpuEngineAndReference) {
     for (bool wedge : {false, true}) {
       const AcousticSetup setup = withElements(wedge ? test::wedgeSteel() : test::contactSteel(), elements);
       const FmcData fmc = holesFmc(setup);
-      const TfmOptions base = smallOptions();
-      const TfmImage ref = naiveTfm(fmc, setup, base.grid, base.band_pass);
-      for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
-        TfmOptions opt = base;
-        opt.matrix = matrix;
-        TfmEngineCuda gpu(opt);
-        TfmEngine cpu(opt);
-        const TfmImage image = gpu.form(fmc, setup);
-        const std::string what = std::to_string(elements) + (wedge ? " elements, wedge, " : " elements, contact, ") +
-                                 (matrix == MatrixMode::kHalf ? "half" : "full") + " matrix on " + gpu.deviceName();
-        EXPECT_LT(relativeError(image, ref), 1e-4) << what << " vs naiveTfm";
-        EXPECT_LT(relativeError(image, cpu.form(fmc, setup)), 1e-4) << what << " vs TfmEngine";
-        EXPECT_LT(relativeError(gpu.form(fmc, setup), image), 1e-6) << what << ": second frame (cached table)";
-        EXPECT_EQ(gpu.delayTableBuilds(), 1);
+      // The default (nearest on the x2 record), linear on the raw record and linear on the x2 record.
+      for (const auto& lookup : {std::make_pair(TfmInterpolation::kNearest, 2),
+                                 std::make_pair(TfmInterpolation::kLinear, 1),
+                                 std::make_pair(TfmInterpolation::kLinear, 2)}) {
+        TfmOptions base = smallOptions();
+        base.interpolation = lookup.first;
+        base.upsample = lookup.second;
+        const TfmImage ref = naiveTfm(fmc, setup, base);
+        for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
+          TfmOptions opt = base;
+          opt.matrix = matrix;
+          TfmEngineCuda gpu(opt);
+          TfmEngine cpu(opt);
+          const TfmImage image = gpu.form(fmc, setup);
+          const std::string what =
+              std::to_string(elements) + (wedge ? " elements, wedge, " : " elements, contact, ") +
+              (matrix == MatrixMode::kHalf ? "half" : "full") + " matrix, " +
+              (lookup.first == TfmInterpolation::kNearest ? "nearest x" : "linear x") + std::to_string(lookup.second) +
+              " on " + gpu.deviceName();
+          // Nearest: the reference rounds exact delays, the engines the sum of two 16.16 delays (see test_tfm.cpp:
+          // a few pairs in a million take the neighbouring sample, up to ~5e-4 of the peak); same rounding as the CPU.
+          const double ref_tolerance = lookup.first == TfmInterpolation::kNearest ? 1e-3 : 1e-4;
+          EXPECT_LT(relativeError(image, ref), ref_tolerance) << what << " vs naiveTfm";
+          EXPECT_LT(relativeError(image, cpu.form(fmc, setup)), 1e-4) << what << " vs TfmEngine";
+          EXPECT_LT(relativeError(gpu.form(fmc, setup), image), 1e-6) << what << ": second frame (cached table)";
+          EXPECT_EQ(gpu.delayTableBuilds(), 1);
+        }
       }
     }
   }

@@ -5,6 +5,8 @@ tfm:
   threads: 2
   tile_pixels: 1024
   band_pass: {enabled: true, low: 1.5e6, high: 8.5e6, taper: 1.0e6}
+  interpolation: nearest
+  upsample: 2
 wave_mode: longitudinal
 couplant: {type: wedge, velocity: 2330.0, density: 1180.0, angle_deg: 10.0, height: 0.008}
 front_surface: {type: planar}

@@ -54,6 +54,17 @@ struct ImagingGrid {
 /** @brief Full matrix: all N^2 A-scans; half: h_ij + h_ji summed once (same image for FMC, half the work). */
 enum class MatrixMode { kFull, kHalf };
 
+/**
+ * @brief How a pair's sample at the delay tau_i + tau_j is read from its (upsampled) analytic record.
+ *
+ * kNearest: the nearest sample, round half up (one load and one add per pair-pixel); on a record upsampled
+ * by U the time error is at most 1 / (2 U fs), a phase error of at most pi f / (U fs) (0.13 rad at 5 MHz for
+ * fs = 60 MHz, U = 2) and no amplitude loss. kLinear: linear interpolation between the two neighbouring
+ * samples, which loses up to 1 - cos(pi f / (U fs)) of the amplitude between samples (3.4 % at 5 MHz, 8.6 % at
+ * 8 MHz for U = 1).
+ */
+enum class TfmInterpolation { kNearest, kLinear };
+
 /** @brief Engine options. */
 struct TfmOptions {
   ImagingGrid grid;                      ///< pixels
@@ -62,6 +73,12 @@ struct TfmOptions {
   int tile_pixels = 1024;                ///< pixels per cache tile (multiple of 8)
   bool portable_kernel = false;          ///< true: always the generic C++ inner loop (tests, comparisons)
   BandPassOptions band_pass;             ///< applied with the analytic transform
+  /// YAML `interpolation: nearest | linear`; nearest on the x2 record is faster and more accurate than linear
+  /// on the raw one (src/snake_ut/README.md "TFM engine (CPU)").
+  TfmInterpolation interpolation = TfmInterpolation::kNearest;
+  /// YAML `upsample`: the analytic record is upsampled by this integer factor (1..8, band-limited: zero-padded
+  /// spectrum) before the delay-and-sum; applies to both interpolations. Memory grows with it (pairs x samples x U).
+  int upsample = 2;
 
   /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "tfm") const;
@@ -107,8 +124,10 @@ struct TfmTimings {
  * Delays tau_e(r) * fs are kept per element and pixel as 16.16 fixed-point integers, per tile in blocks of
  * 8 pixels x all elements so that the receivers of one block stream contiguously past the kernel;
  * the table is rebuilt only when delayTableSignature() or the tile size changes.
- * The analytic A-scans are zero-padded so that every delay sum of the grid indexes valid memory, which
- * keeps the inner loop free of branches. Linear interpolation between the two neighbouring samples.
+ * Delays are in units of the upsampled record's samples (TfmOptions::upsample). The analytic A-scans are
+ * upsampled and zero-padded so that every delay sum of the grid indexes valid memory, which keeps the inner
+ * loop free of branches; the padded record must stay within 65,536 samples (16-bit sample indices, DataError
+ * otherwise). Nearest sample (index (d_i + d_j + 2^15) >> 16) or linear interpolation (TfmOptions::interpolation).
  */
 class TfmEngine {
  public:
@@ -130,7 +149,10 @@ class TfmEngine {
   int delayTableBuilds() const { return builds_; }
   /** @brief Timings of the last form() call. */
   const TfmTimings& lastTimings() const { return timings_; }
-  /** @brief Inner loop in use: "avx2-fma" (chosen at run time when the CPU has it) or "generic". */
+  /**
+   * @brief Inner loop in use: "avx2-nearest" / "avx2-fma" (linear), chosen at run time when the CPU has
+   *        AVX2 (+ BMI1 / FMA), else "generic-nearest" / "generic".
+   */
   std::string kernelName() const;
 
  private:
@@ -157,12 +179,15 @@ std::vector<double> delayTableSignature(const AcousticSetup& setup, const Imagin
 bool sameDelayTableSignature(const std::vector<double>& a, const std::vector<double>& b);
 
 /**
- * @brief Straightforward double-precision reference TFM: full matrix, delays traced per pixel and element,
- *        linear interpolation (zero outside the record).
- * @param fmc frame @param setup acoustic setup @param grid pixels @param band_pass same filter as the engine
+ * @brief Straightforward double-precision reference TFM: full matrix, delays traced per pixel and element, on
+ *        the analytic record upsampled by options.upsample (AnalyticSignal<double>); nearest sample (round half
+ *        up of the exact delay) or linear interpolation as options.interpolation says; zero outside the record.
+ * @param fmc frame @param setup acoustic setup
+ * @param options grid, band_pass, interpolation and upsample (here 1..64, finer references allowed) as for the
+ *        engine (matrix, threads, tiles unused)
  * @param pixel_subset if non-empty, only these flat pixel indices are computed (others are 0)
  */
-TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const ImagingGrid& grid,
-                  const BandPassOptions& band_pass, const std::vector<std::size_t>& pixel_subset = {});
+TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptions& options,
+                  const std::vector<std::size_t>& pixel_subset = {});
 
 }  // namespace snake_ut

@@ -28,12 +28,14 @@ class CudaError : public std::runtime_error {
 /**
  * @brief TFM on a CUDA GPU with the same form(fmc, setup) -> TfmImage contract as TfmEngine.
  *
- * Delays tau_e(r) * fs are traced on the CPU by RaySolver (options.threads workers), stored as 16.16
- * fixed-point integers per element and pixel exactly as TfmEngine rounds them, cached per setup (rebuilt
- * when delayTableSignature() changes, as TfmEngine) and uploaded once. Each frame the analytic signal (band-pass included) is formed on the CPU with
- * AnalyticSignal<float>, half or full matrix as TfmEngine does (half: h_ij + h_ji summed once); the pairs
- * are uploaded in chunks from pinned memory while the CPU works on the next chunk, and the GPU sums each
- * chunk into a complex accumulator per pixel (linear interpolation, zero outside the record), then takes |.|.
+ * Delays tau_e(r) * fs U (U = options.upsample) are traced on the CPU by RaySolver (options.threads workers),
+ * stored as 16.16 fixed-point integers per element and pixel exactly as TfmEngine rounds them (at most 15000
+ * upsampled samples per element, DataError beyond), cached per setup (rebuilt when delayTableSignature()
+ * changes, as TfmEngine) and uploaded once. Each frame the analytic signal (band-pass included, upsampled x U)
+ * is formed on the CPU with AnalyticSignal<float>, half or full matrix as TfmEngine does (half: h_ij + h_ji
+ * summed once); the pairs are uploaded in chunks from pinned memory while the CPU works on the next chunk, and
+ * the GPU sums each chunk into a complex accumulator per pixel (options.interpolation: nearest sample, round
+ * half up, or linear interpolation; zero outside the record), then takes |.|.
  * The constructor never touches the GPU: a missing device is reported by form() (CudaError).
  * Not thread-safe: one object per thread.
  */
