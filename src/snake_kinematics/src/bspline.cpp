@@ -21,6 +21,49 @@ constexpr std::array<double, 8> kGaussW = {0.1012285362903763, 0.222381034453374
 
 bool finite(const Eigen::Vector3d& p) { return p.allFinite(); }
 
+/// 1 / (t[span+1] - t[span]), 1 / (t[span+1] - t[span-1]), 1 / (t[span+2] - t[span]), 1 / (t[span+1] - t[span-2]),
+/// 1 / (t[span+2] - t[span-1]), 1 / (t[span+3] - t[span]): the knot differences of cubicBasis().
+void spanReciprocals(const double* t, int span, double inv[6]) {
+  inv[0] = 1.0 / (t[span + 1] - t[span]);
+  inv[1] = 1.0 / (t[span + 1] - t[span - 1]);
+  inv[2] = 1.0 / (t[span + 2] - t[span]);
+  inv[3] = 1.0 / (t[span + 1] - t[span - 2]);
+  inv[4] = 1.0 / (t[span + 2] - t[span - 1]);
+  inv[5] = 1.0 / (t[span + 3] - t[span]);
+}
+
+/// The degree-1 and degree-2 rows of cubicBasis()'s Cox-de Boor triangle (for the derivatives).
+struct CubicBasisTriangle {
+  double n1[2], n2[3];
+};
+
+/// The four non-zero cubic basis functions N_{span-3+j,3}(u) in closed form (the Cox-de Boor triangle unrolled),
+/// with the span's knot reciprocals @p inv (spanReciprocals()): no division.
+void cubicBasis(const double* t, int span, double u, const double inv[6], double out[4],
+                CubicBasisTriangle* tri = nullptr) {
+  CubicBasisTriangle local;
+  CubicBasisTriangle& b = tri ? *tri : local;
+  const double l1 = u - t[span];
+  const double r1 = t[span + 1] - u;
+  b.n1[0] = r1 * inv[0];
+  b.n1[1] = l1 * inv[0];
+  const double l2 = u - t[span - 1];
+  const double r2 = t[span + 2] - u;
+  const double c0 = b.n1[0] * inv[1], c1 = b.n1[1] * inv[2];
+  b.n2[0] = r1 * c0;
+  b.n2[1] = l2 * c0 + r2 * c1;
+  b.n2[2] = l1 * c1;
+  const double l3 = u - t[span - 2];
+  const double r3 = t[span + 3] - u;
+  const double a0 = b.n2[0] * inv[3];
+  const double a1 = b.n2[1] * inv[4];
+  const double a2 = b.n2[2] * inv[5];
+  out[0] = r1 * a0;
+  out[1] = l3 * a0 + r2 * a1;
+  out[2] = l2 * a1 + r3 * a2;
+  out[3] = l1 * a2;
+}
+
 /**
  * Basis functions N_{span-3+j,3}(u) and their derivatives up to n_der (Piegl & Tiller, The NURBS Book, A2.3),
  * specialised to degree 3: ders[k][j] = d^k N_{span-3+j} / du^k.
@@ -152,10 +195,24 @@ double SegmentSurface::signedDistance(const Eigen::Vector3d& p) const {
 }
 
 std::array<double, 2> SegmentSurface::anglesFor(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d q = frame.inverse() * p;
-  const double s = std::clamp(sign * q.z() / l2, -1.0, 1.0);
+  const Angles a = anglesWithCosines(p);
+  return {a.ti, a.tj};
+}
+
+SegmentSurface::Angles SegmentSurface::anglesWithCosines(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d q = frame.linear().transpose() * (p - frame.translation());
+  Angles a;
+  a.sin_tj = std::clamp(sign * q.z() / l2, -1.0, 1.0);
+  a.cos_tj = std::sqrt(1.0 - a.sin_tj * a.sin_tj);  // tj = asin(.) lies in [-pi/2, pi/2]
   // atan2 instead of eq. 3-33's arcsin(y / (l1 + cos(tj) l2)): identical on S, and defined off it.
-  return {std::atan2(q.y(), q.x()), std::asin(s)};
+  a.ti = std::atan2(q.y(), q.x());
+  a.tj = std::asin(a.sin_tj);
+  const double rho = std::sqrt(q.x() * q.x() + q.y() * q.y());
+  if (rho > 0.0) {
+    a.cos_ti = q.x() / rho;
+    a.sin_ti = q.y() / rho;
+  }
+  return a;
 }
 
 Eigen::Vector3d SegmentSurface::distalPoint(double ti, double tj) const {
@@ -166,11 +223,21 @@ Eigen::Vector3d SegmentSurface::distalPoint(double ti, double tj) const {
 CubicBSpline::CubicBSpline(Points control_points) : control_points_(std::move(control_points)) {
   knots_ = polygonKnots(control_points_);
   validate();
+  buildSpanReciprocals();
 }
 
 CubicBSpline::CubicBSpline(Points control_points, std::vector<double> knots)
     : control_points_(std::move(control_points)), knots_(std::move(knots)) {
   validate();
+  buildSpanReciprocals();
+}
+
+void CubicBSpline::buildSpanReciprocals() {
+  const int n = static_cast<int>(control_points_.size()) - 1;
+  span_reciprocals_.assign(static_cast<std::size_t>(n + 1) * 6, 0.0);
+  for (int k = kP; k <= n; ++k) {
+    if (knots_[k + 1] > knots_[k]) spanReciprocals(knots_.data(), k, &span_reciprocals_[static_cast<std::size_t>(k) * 6]);
+  }
 }
 
 void CubicBSpline::validate() const {
@@ -197,9 +264,10 @@ void CubicBSpline::validate() const {
 CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>* parameters) {
   if (input.size() < 2) throw BSplineError("interpolation needs at least 2 points");
   Points pts = input;
+  std::vector<double> legs(pts.size(), 0.0);  // |p_i - p_(i-1)|, the chord-length parameter steps
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (!finite(pts[i])) throw BSplineError("interpolation point " + std::to_string(i) + " is not finite");
-    if (i > 0 && !((pts[i] - pts[i - 1]).norm() > 1e-12)) {
+    if (i > 0 && !((legs[i] = (pts[i] - pts[i - 1]).norm()) > 1e-12)) {
       throw BSplineError("interpolation points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
   }
@@ -216,7 +284,8 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   }
   const int n = static_cast<int>(pts.size());
   std::vector<double> params(n, 0.0);
-  for (int i = 1; i < n; ++i) params[i] = params[i - 1] + (pts[i] - pts[i - 1]).norm();
+  const bool split = n != static_cast<int>(input.size());  // the legs changed where points were inserted
+  for (int i = 1; i < n; ++i) params[i] = params[i - 1] + (split ? (pts[i] - pts[i - 1]).norm() : legs[i]);
   std::vector<double> knots(n + 4);
   for (int i = 0; i < 4; ++i) {
     knots[i] = 0.0;
@@ -232,26 +301,34 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   // Row i, column c at [i * kWidth + c - i + kBand].
   std::vector<double> band(static_cast<std::size_t>(n) * kWidth, 0.0);
   const auto at = [&](int row, int col) -> double& { return band[row * kWidth + col - row + kBand]; };
-  CubicBSpline shape(Points(n, Eigen::Vector3d::Zero()), knots);
+  // The result's knots are known before its control points: its span table (no further division) serves the
+  // collocation rows.  The parameters increase, so each one's knot span follows from the previous one's (the last
+  // lies in the last non-empty span, n - 1).
+  CubicBSpline result(Points(n, Eigen::Vector3d::Zero()), std::move(knots));
+  const double* t = result.knots_.data();
+  int span = kP;
   for (int i = 0; i < n; ++i) {
-    const int span = shape.findSpan(params[i]);
-    double ders[4][4];
-    basisDerivatives(span, params[i], 0, knots, ders);
+    while (span < n - 1 && params[i] >= t[span + 1]) ++span;
+    double basis[4];
+    cubicBasis(t, span, params[i], &result.span_reciprocals_[static_cast<std::size_t>(span) * 6], basis);
     for (int j = 0; j <= kP; ++j) {
       const int col = span - kP + j;
       if (std::abs(col - i) > kBand) {
-        if (ders[0][j] != 0.0) throw BSplineError("interpolation: collocation matrix outside its band");
+        if (basis[j] != 0.0) throw BSplineError("interpolation: collocation matrix outside its band");
         continue;
       }
-      at(i, col) = ders[0][j];
+      at(i, col) = basis[j];
     }
   }
-  Points cp(pts);
+  Points& cp = result.control_points_;
+  cp = pts;
+  std::vector<double> inv_pivot(n);
   for (int k = 0; k < n; ++k) {
     const double pivot = at(k, k);
     if (!(std::abs(pivot) > 1e-300)) throw BSplineError("interpolation: singular collocation matrix");
+    inv_pivot[k] = 1.0 / pivot;
     for (int i = k + 1; i <= std::min(n - 1, k + kBand); ++i) {
-      const double f = at(i, k) / pivot;
+      const double f = at(i, k) * inv_pivot[k];
       if (f == 0.0) continue;
       for (int c = k; c <= std::min(n - 1, k + kBand); ++c) at(i, c) -= f * at(k, c);
       cp[i] -= f * cp[k];
@@ -259,7 +336,10 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   }
   for (int k = n - 1; k >= 0; --k) {
     for (int c = k + 1; c <= std::min(n - 1, k + kBand); ++c) cp[k] -= at(k, c) * cp[c];
-    cp[k] /= at(k, k);
+    cp[k] *= inv_pivot[k];
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!finite(cp[i])) throw BSplineError("interpolation: control point " + std::to_string(i) + " is not finite");
   }
   if (parameters) {
     parameters->clear();
@@ -267,7 +347,7 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
       if (input_index[i] >= 0) parameters->push_back(params[i]);
     }
   }
-  return CubicBSpline(std::move(cp), std::move(knots));
+  return result;
 }
 
 int CubicBSpline::findSpan(double u) const {
@@ -282,15 +362,15 @@ int CubicBSpline::findSpan(double u) const {
     while (k < n && knots_[k + 1] <= knots_[kP]) ++k;
     return k;
   }
+  // The last k with t_k <= u (t_kP <= u < t_(n+1) here), by a branch-free bisection: the comparison becomes a
+  // conditional move, so a search costs no mispredicted branches (it runs in every evaluation).
+  const double* t = knots_.data();
   int lo = kP;
-  int hi = n + 1;
-  while (hi - lo > 1) {
-    const int mid = (lo + hi) / 2;
-    if (u < knots_[mid]) {
-      hi = mid;
-    } else {
-      lo = mid;
-    }
+  int len = n + 1 - kP;
+  while (len > 1) {
+    const int half = len / 2;
+    lo = u < t[lo + half] ? lo : lo + half;
+    len -= half;
   }
   return lo;
 }
@@ -299,40 +379,26 @@ void CubicBSpline::derivatives(double u, int order, Eigen::Vector3d* out) const 
   order = std::clamp(order, 0, 3);
   u = std::clamp(u, minParameter(), maxParameter());
   const int span = findSpan(u);
-  if (order <= 1) {
-    // Hot path of every intersection and arc-length quadrature: the cubic basis by the Cox-de Boor triangle and its
-    // first derivative from the degree-2 functions, N'_j = 3 (N_{j-1,2} / (t_{j+2} - t_{j-1}) - N_{j,2} / ...).
-    const double* t = knots_.data();
-    double n1[2];
-    double n2[3];
+  if (order <= 2) {
+    // Hot path of every intersection, closest point, Frenet frame and arc-length quadrature: the cubic basis by the
+    // Cox-de Boor triangle, the first derivative from the degree-2 functions (C' = sum_k N_{k,2} R_k with
+    // R_k = 3 (P_{k+1} - P_k) / (t_{k+4} - t_{k+1})) and the second from the degree-1 functions
+    // (C'' = sum_k N_{k,1} 2 (R_{k+1} - R_k) / (t_{k+3} - t_{k+1}), degree-2 knot indexing).
+    const double* inv = &span_reciprocals_[static_cast<std::size_t>(span) * 6];
+    CubicBasisTriangle b;
     double n3[4];
-    const double l1 = u - t[span];
-    const double r1 = t[span + 1] - u;
-    const double d10 = r1 + l1;
-    n1[0] = r1 / d10;
-    n1[1] = l1 / d10;
-    const double l2 = u - t[span - 1];
-    const double r2 = t[span + 2] - u;
-    const double d20 = r1 + l2;  // t[span+1] - t[span-1]
-    const double d21 = r2 + l1;  // t[span+2] - t[span]
-    n2[0] = r1 * n1[0] / d20;
-    n2[1] = l2 * n1[0] / d20 + r2 * n1[1] / d21;
-    n2[2] = l1 * n1[1] / d21;
-    const double l3 = u - t[span - 2];
-    const double r3 = t[span + 3] - u;
-    const double d30 = r1 + l3;  // t[span+1] - t[span-2]
-    const double d31 = r2 + l2;  // t[span+2] - t[span-1]
-    const double d32 = r3 + l1;  // t[span+3] - t[span]
-    const double a0 = n2[0] / d30;
-    const double a1 = n2[1] / d31;
-    const double a2 = n2[2] / d32;
-    n3[0] = r1 * a0;
-    n3[1] = l3 * a0 + r2 * a1;
-    n3[2] = l2 * a1 + r3 * a2;
-    n3[3] = l1 * a2;
+    cubicBasis(knots_.data(), span, u, inv, n3, &b);
+    const double *n1 = b.n1, *n2 = b.n2;
+    const double a0 = n2[0] * inv[3], a1 = n2[1] * inv[4], a2 = n2[2] * inv[5];
     const Eigen::Vector3d* p = control_points_.data() + (span - kP);
     out[0] = n3[0] * p[0] + n3[1] * p[1] + n3[2] * p[2] + n3[3] * p[3];
     if (order == 1) out[1] = 3.0 * (-a0 * p[0] + (a0 - a1) * p[1] + (a1 - a2) * p[2] + a2 * p[3]);
+    if (order <= 1) return;
+    const Eigen::Vector3d r0 = (3.0 * inv[3]) * (p[1] - p[0]);
+    const Eigen::Vector3d r1v = (3.0 * inv[4]) * (p[2] - p[1]);
+    const Eigen::Vector3d r2v = (3.0 * inv[5]) * (p[3] - p[2]);
+    out[1] = n2[0] * r0 + n2[1] * r1v + n2[2] * r2v;
+    out[2] = (2.0 * n1[0] * inv[1]) * (r1v - r0) + (2.0 * n1[1] * inv[2]) * (r2v - r1v);
     return;
   }
   double ders[4][4];
@@ -647,6 +713,7 @@ void CubicBSpline::appendControlPoint(const Eigen::Vector3d& p) {
   for (int i = 1; i <= kP; ++i) knots_[knots_.size() - 1 - i] = end + leg;
   control_points_.push_back(p);
   arc_table_valid_ = false;
+  buildSpanReciprocals();
 }
 
 void CubicBSpline::removeLastControlPoint() {
@@ -657,6 +724,7 @@ void CubicBSpline::removeLastControlPoint() {
   knots_.erase(knots_.begin() + static_cast<long>(n - 1));
   for (int i = 0; i <= kP; ++i) knots_[knots_.size() - 1 - i] = last_interior;
   arc_table_valid_ = false;
+  buildSpanReciprocals();
 }
 
 void CubicBSpline::setControlPoint(std::size_t index, const Eigen::Vector3d& p) {

@@ -75,6 +75,26 @@ TEST(CubicBSpline, DerivativesMatchFiniteDifferences) {
   }
 }
 
+TEST(CubicBSpline, FastPathsMatchTheGeneralBasisDerivatives) {
+  // Orders 0 ... 2 take the closed-form cubic path, order 3 the general Cox-de Boor derivative table: on every
+  // span, knots included, and at both ends the two must agree to rounding.
+  const sk::CubicBSpline c = wavyCurve();
+  std::vector<double> us = c.knots();
+  for (double u = c.minParameter(); u <= c.maxParameter(); u += 0.0173) us.push_back(u);
+  for (double u : us) {
+    Vector3d general[4];
+    c.derivatives(u, 3, general);
+    for (int order = 0; order <= 2; ++order) {
+      Vector3d fast[4];
+      c.derivatives(u, order, fast);
+      for (int k = 0; k <= order; ++k) {
+        EXPECT_LT((fast[k] - general[k]).norm(), 1e-12 * (1 + general[k].norm())) << "u " << u << " order " << order
+                                                                                  << " derivative " << k;
+      }
+    }
+  }
+}
+
 TEST(CubicBSpline, StraightControlPolygonGivesStraightUnitSpeedCurve) {
   // Equally spaced collinear control points: the curve is the segment, its length the polygon's.
   std::vector<Vector3d> pts;

@@ -75,6 +75,14 @@ struct SegmentSurface {
    * @return {ti, tj}
    */
   std::array<double, 2> anglesFor(const Eigen::Vector3d& p) const;
+  /// @brief anglesFor() with the cosines and sines of both angles (from the geometry, without sin/cos calls).
+  struct Angles {
+    double ti = 0.0, tj = 0.0;          ///< as anglesFor()
+    double cos_ti = 1.0, sin_ti = 0.0;  ///< of ti
+    double cos_tj = 1.0, sin_tj = 0.0;  ///< of tj
+  };
+  /// @brief See Angles. @param p point in curve coordinates
+  Angles anglesWithCosines(const Eigen::Vector3d& p) const;
   /**
    * @brief Distal point (curve coordinates) for the joint angles (eq. 3-29).
    * @param ti angle of the proximal joint  @param tj angle of the distal joint
@@ -250,9 +258,12 @@ class CubicBSpline {
   /// Arc length of [a, b] inside one span by 8-point Gauss-Legendre.
   double spanArcLength(double a, double b) const;
   void validate() const;
+  /// Fills span_reciprocals_ from the knots (after every knot change).
+  void buildSpanReciprocals();
 
   Points control_points_;
   std::vector<double> knots_;
+  std::vector<double> span_reciprocals_;  // [span * 6 + i]: the 6 knot-difference reciprocals of span (0: empty)
   mutable std::vector<double> arc_table_;  // arc_table_[k - kDegree] = length from start to t_k
   mutable bool arc_table_valid_ = false;
 };
