@@ -51,6 +51,7 @@ FtlSolver::FtlSolver(const ArmModel& model, const FtlOptions& options) : model_(
     if (std::abs(distal.cos_alpha) > kGeometryEps) {
       throw FtlError("FTL (eq. 3-29) needs alpha = +-90 deg on " + distal.joint);
     }
+    surface_offset_[s] = dhTransform(model_.dh[2 * s], 1.0, 0.0);  // the proximal joint at theta = 0
     l1_[s] = distal.a;
     sign_[s] = distal.sin_alpha > 0 ? 1.0 : -1.0;
     if (s + 1 < kNumSegments) {
@@ -70,10 +71,9 @@ FtlSolver::FtlSolver(const ArmModel& model, const FtlOptions& options) : model_(
 }
 
 SegmentSurface FtlSolver::segmentSurface(const LinkFrames& frames, int s) const {
-  const DhRow& proximal = model_.dh[2 * s];
   const DhRow& distal = model_.dh[2 * s + 1];
   SegmentSurface surface;
-  surface.frame = frames[2 * s] * dhTransform(proximal, -proximal.theta_offset);
+  surface.frame = composeRigid(frames[2 * s], surface_offset_[s]);
   surface.l1 = l1_[s];
   surface.l2 = l2_[s];
   surface.sign = sign_[s];
@@ -83,7 +83,8 @@ SegmentSurface FtlSolver::segmentSurface(const LinkFrames& frames, int s) const 
 }
 
 Eigen::Vector3d FtlSolver::nodePoint(const LinkFrames& frames, int s) const {
-  return frames[2 * s + 2] * Eigen::Vector3d(l2_[s], 0.0, 0.0);
+  const Pose& f = frames[2 * s + 2];
+  return f.translation() + l2_[s] * f.linear().col(0);
 }
 
 bool FtlSolver::validInput(const DofVector& x, int num_segments, FtlResult* result) const {
@@ -145,16 +146,19 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
     }
     const DhRow& proximal = model_.dh[2 * s];
     const DhRow& distal = model_.dh[2 * s + 1];
-    const std::array<double, 2> angles = surface.anglesFor(hit->point);
-    const double qi_raw = angles[0] - proximal.theta_offset;
-    const double qj_raw = angles[1] - distal.theta_offset;
+    const SegmentSurface::Angles angles = surface.anglesWithCosines(hit->point);
+    const double qi_raw = angles.ti - proximal.theta_offset;
+    const double qj_raw = angles.tj - distal.theta_offset;
     const double qi = std::clamp(qi_raw, proximal.lower, proximal.upper);
     const double qj = std::clamp(qj_raw, distal.lower, distal.upper);
     if (qi != qi_raw || qj != qj_raw) result.joints_limited = true;
     result.solution[2 * s + 1] = qi;
     result.solution[2 * s + 2] = qj;
-    frames[2 * s + 1] = frames[2 * s] * dhTransform(proximal, qi);
-    frames[2 * s + 2] = frames[2 * s + 1] * dhTransform(distal, qj);
+    // Unlimited angles reuse the geometry's cosines and sines (theta = angle); limited ones are recomputed.
+    const Pose ti = qi == qi_raw ? dhTransform(proximal, angles.cos_ti, angles.sin_ti) : dhTransform(proximal, qi);
+    const Pose tj = qj == qj_raw ? dhTransform(distal, angles.cos_tj, angles.sin_tj) : dhTransform(distal, qj);
+    frames[2 * s + 1] = composeRigid(frames[2 * s], ti);
+    frames[2 * s + 2] = composeRigid(frames[2 * s + 1], tj);
     const double residual = (nodePoint(frames, s) - hit->point).norm();
     result.max_node_residual = std::max({result.max_node_residual, residual, hit->residual});
     if (hit->residual > options_.intersection_tolerance) result.status = FtlStatus::kMaxIterations;
@@ -166,10 +170,10 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
 }
 
 FtlResult FtlSolver::place(const CubicBSpline& spine, const DofVector& x, int num_segments,
-                           const FtlNodes* guess) const {
+                           const FtlNodes* guess, double guess_shift) const {
   FtlResult result;
   if (!validInput(x, num_segments, &result)) return result;
-  return placeImpl(spine, x, num_segments, guess, 0.0);
+  return placeImpl(spine, x, num_segments, guess, std::isfinite(guess_shift) ? guess_shift : 0.0);
 }
 
 FtlResult FtlSolver::advance(const CubicBSpline& spine, const DofVector& x, double distance, int num_segments,

@@ -5,15 +5,6 @@
 namespace snake_kinematics {
 namespace {
 
-/// Rigid product without the generic 4x4 path (both operands are isometries).
-inline Pose compose(const Pose& a, const Pose& b) {
-  Pose out;
-  out.linear().noalias() = a.linear() * b.linear();
-  out.translation().noalias() = a.linear() * b.translation();
-  out.translation() += a.translation();
-  return out;
-}
-
 inline Pose feedTransform(double feed) {
   Pose t = Pose::Identity();
   t.translation().x() = feed;
@@ -32,8 +23,10 @@ Eigen::Vector3d quaternionLog(Eigen::Quaterniond q) {
 
 Pose dhTransform(const DhRow& row, double q) {
   const double theta = q + row.theta_offset;
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
+  return dhTransform(row, std::cos(theta), std::sin(theta));
+}
+
+Pose dhTransform(const DhRow& row, double c, double s) {
   const double ca = row.cos_alpha;
   const double sa = row.sin_alpha;
   Pose t;
@@ -53,8 +46,8 @@ JointVector jointsOf(const DofVector& x) { return x.tail<kNumJoints>(); }
 
 Pose forwardKinematicsBase(const ArmModel& model, const JointVector& q) {
   Pose t = dhTransform(model.dh[0], q[0]);
-  for (int i = 1; i < kNumJoints; ++i) t = compose(t, dhTransform(model.dh[i], q[i]));
-  return compose(t, model.tool);
+  for (int i = 1; i < kNumJoints; ++i) t = composeRigid(t, dhTransform(model.dh[i], q[i]));
+  return composeRigid(t, model.tool);
 }
 
 Pose forwardKinematics(const ArmModel& model, const DofVector& x) {
@@ -66,8 +59,8 @@ Pose forwardKinematics(const ArmModel& model, const DofVector& x) {
 void linkFrames(const ArmModel& model, const DofVector& x, LinkFrames* frames) {
   LinkFrames& f = *frames;
   f[0] = feedTransform(x[kFeedIndex]);
-  for (int i = 1; i <= kNumJoints; ++i) f[i] = compose(f[i - 1], dhTransform(model.dh[i - 1], x[i]));
-  f[kToolFrameIndex] = compose(f[kNumJoints], model.tool);
+  for (int i = 1; i <= kNumJoints; ++i) f[i] = composeRigid(f[i - 1], dhTransform(model.dh[i - 1], x[i]));
+  f[kToolFrameIndex] = composeRigid(f[kNumJoints], model.tool);
 }
 
 Jacobian toolJacobian(const ArmModel& model, const DofVector& x, Pose* tool_pose) {
@@ -81,7 +74,7 @@ Jacobian toolJacobian(const ArmModel& model, const DofVector& x, Pose* tool_pose
     // (p x c)_z = p_x c_y - p_y c_x for each column c of [n o a].
     jac.block<3, 1>(0, i) = p.x() * r.row(1).transpose() - p.y() * r.row(0).transpose();
     jac.block<3, 1>(3, i) = r.row(2).transpose();
-    u = compose(dhTransform(model.dh[i - 1], x[i]), u);
+    u = composeRigid(dhTransform(model.dh[i - 1], x[i]), u);
   }
   // Feed: translation along x of the frame before snake_link_0 (same orientation): [n_x o_x a_x].
   jac.block<3, 1>(0, kFeedIndex) = u.linear().row(0).transpose();

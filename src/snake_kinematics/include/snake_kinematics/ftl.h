@@ -103,9 +103,11 @@ class FtlSolver {
    * @param x configuration (its feed is used; joints after the placed segments are kept)
    * @param num_segments 1 ... 8
    * @param guess optional node parameters of a nearby placement (warm start; nullptr: none)
+   * @param guess_shift added to every parameter of @p guess: where the arm slid along the spine since the guess,
+   *        about the feed change divided by the spine's speed |dC/du| (1 for a chord-length spine)
    */
   FtlResult place(const CubicBSpline& spine, const DofVector& x, int num_segments = kNumSegments,
-                  const FtlNodes* guess = nullptr) const;
+                  const FtlNodes* guess = nullptr, double guess_shift = 0.0) const;
 
   /**
    * @brief Algorithm 3: moves the arm along the spine so that the last placed node advances by @p distance of arc
@@ -155,6 +157,7 @@ class FtlSolver {
   std::array<double, kNumSegments> l1_{};
   std::array<double, kNumSegments> l2_{};
   std::array<double, kNumSegments> sign_{};
+  std::array<Pose, kNumSegments> surface_offset_;  ///< proximal D-H transform at theta = 0: segment frame from frame 2s
 };
 
 }  // namespace snake_kinematics

@@ -35,6 +35,23 @@ using Twist = Eigen::Matrix<double, 6, 1>;
  * @param q joint variable, rad (the row's theta_offset is added)
  */
 Pose dhTransform(const DhRow& row, double q);
+/**
+ * @brief dhTransform() for a known cosine and sine of theta = q + theta_offset.
+ * @param row the D-H row of joint i  @param cos_theta cos(q + offset)  @param sin_theta sin(q + offset)
+ */
+Pose dhTransform(const DhRow& row, double cos_theta, double sin_theta);
+
+/**
+ * @brief a * b for rigid transforms, without Eigen's general 4 x 4 product.
+ * @param a left transform  @param b right transform
+ */
+EIGEN_ALWAYS_INLINE Pose composeRigid(const Pose& a, const Pose& b) {
+  Pose out;
+  out.linear().noalias() = a.linear() * b.linear();
+  out.translation().noalias() = a.linear() * b.translation();
+  out.translation() += a.translation();
+  return out;
+}
 
 /**
  * @brief Packs a feed and 16 joint angles into a DofVector.
