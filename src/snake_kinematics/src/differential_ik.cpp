@@ -110,9 +110,11 @@ DofVector DifferentialIkSolver::weightedStep(const Jacobian& jac, const Twist& d
                                              const DofVector& default_weights) const {
   const double s = options_.singularity_threshold, lambda = options_.max_damping;
   // Lines 9-13 on J W_d, then GetWeight and the re-solve with J' = J W (lines 14-16).
-  const DofVector dq0 = dampedPseudoInverseSolve(jac * default_weights.asDiagonal(), dx, s, lambda);
+  const DofVector dq0 = weightedDampedPseudoInverseSolve<kNumDof>(jac, default_weights, dx, s, lambda);
   DofVector w = limitWeights(q, default_weights.cwiseProduct(dq0), default_weights);
-  DofVector dq = dampedPseudoInverseSolve(jac * w.asDiagonal(), dx, s, lambda);
+  // No axis inside its limit ramp: the re-solve would repeat dq0 exactly (and the passes below would stop at once).
+  if (w == default_weights) return w.cwiseProduct(dq0);
+  DofVector dq = weightedDampedPseudoInverseSolve<kNumDof>(jac, w, dx, s, lambda);
   // The re-solve can reverse an axis that GetWeight saw moving away from its limit; weigh such an axis for its new
   // direction too (weights only ever decrease, so this settles in a few passes).  Without it an axis resting on a
   // limit can block every step.
@@ -120,7 +122,7 @@ DofVector DifferentialIkSolver::weightedStep(const Jacobian& jac, const Twist& d
     const DofVector w_new = w.cwiseMin(limitWeights(q, w.cwiseProduct(dq), default_weights));
     if (w_new == w) break;
     w = w_new;
-    dq = dampedPseudoInverseSolve(jac * w.asDiagonal(), dx, s, lambda);
+    dq = weightedDampedPseudoInverseSolve<kNumDof>(jac, w, dx, s, lambda);
   }
   return w.cwiseProduct(dq);  // eq. 3-16: q += W dq'
 }
@@ -145,7 +147,8 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed,
 }
 
 IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed, const DofVector& default_weights,
-                                     int max_iterations, double timeout) const {
+                                     int max_iterations, double timeout, const Jacobian* seed_jacobian,
+                                     const Pose* seed_tool) const {
   DifferentialIkOptions budget = options_;  // the monitor keeps a reference: it must outlive the loop
   budget.max_iterations = std::max(0, std::min(max_iterations, options_.max_iterations));
   budget.timeout = timeout;
@@ -165,7 +168,13 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed, 
 
   DofVector x = seed;
   Pose tool;
-  Jacobian jac = toolJacobian(model_, x, &tool);
+  Jacobian jac;
+  if (seed_jacobian && seed_tool) {
+    jac = *seed_jacobian;
+    tool = *seed_tool;
+  } else {
+    jac = toolJacobian(model_, x, &tool);
+  }
   Twist err = poseError(tool, target);
   double metric = monitor.measure(err);
 

@@ -160,6 +160,30 @@ TEST(DampedPseudoInverse, CholeskyFastPathAgreesWithEigenPath) {
   EXPECT_GT(damped, 50);
 }
 
+TEST(DampedPseudoInverse, WeightedSolveEqualsTheSolveOfTheWeightedJacobian) {
+  // weightedDampedPseudoInverseSolve(J, w) never forms J W; it must equal the solve of J W (both branches, zero
+  // weights included, as the hybrid solver's frozen spine columns have).
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(0.0, 2.0);
+  for (int n = 0; n < 200; ++n) {
+    Eigen::Matrix<double, 6, 17> j;
+    for (int k = 0; k < j.size(); ++k) j.data()[k] = g(rng);
+    j.row(n % 6) *= std::pow(10.0, -3.0 * (n % 5) / 4.0);
+    Eigen::Matrix<double, 17, 1> w;
+    for (int k = 0; k < 17; ++k) w[k] = (n + k) % 7 == 0 ? 0.0 : u(rng);
+    sk::Twist dx;
+    for (int k = 0; k < 6; ++k) dx[k] = g(rng);
+    const Eigen::Matrix<double, 17, 1> weighted = sk::weightedDampedPseudoInverseSolve<17>(j, w, dx, 0.5, 0.3);
+    const Eigen::Matrix<double, 6, 17> jw = j * w.asDiagonal();
+    const Eigen::Matrix<double, 17, 1> formed = sk::dampedPseudoInverseSolve(jw, dx, 0.5, 0.3);
+    EXPECT_LT((weighted - formed).norm(), 1e-9 * (1 + formed.norm())) << n;
+    for (int k = 0; k < 17; ++k) {
+      if (w[k] == 0.0) EXPECT_EQ(weighted[k], 0.0) << n;
+    }
+  }
+}
+
 TEST(DampedPseudoInverse, DampsBelowThreshold) {
   // Rank-deficient: the last row is zero, so sigma_min = 0 and lambda = lambda_max.
   Eigen::Matrix<double, 6, 8> j = Eigen::Matrix<double, 6, 8>::Zero();
@@ -261,6 +285,25 @@ TEST_F(DifferentialIkTest, FromNearSeedAlwaysSucceeds) {
     checkResult(r, target, seed);
     EXPECT_TRUE(r.success()) << k << ": " << sk::toString(r.status) << " pos " << r.position_error << " ang "
                              << r.orientation_error;
+  }
+}
+
+TEST_F(DifferentialIkTest, GivenSeedJacobianChangesNothing) {
+  // The hybrid solver's last stage hands over the Jacobian it already has: the solve must be the same.
+  const sk::DifferentialIkSolver solver(model_, options_);
+  std::mt19937 rng(33);
+  for (int k = 0; k < 50; ++k) {
+    const sk::DofVector answer = randomConfig(rng);
+    const sk::Pose target = sk::forwardKinematics(model_, answer);
+    const sk::DofVector seed = nearSeed(answer, rng);
+    sk::Pose tool;
+    const sk::Jacobian jac = sk::toolJacobian(model_, seed, &tool);
+    const sk::IkResult a = solver.solve(target, seed, options_.defaultWeights(), options_.max_iterations, 0.0);
+    const sk::IkResult b =
+        solver.solve(target, seed, options_.defaultWeights(), options_.max_iterations, 0.0, &jac, &tool);
+    EXPECT_EQ(a.solution, b.solution) << k;
+    EXPECT_EQ(a.iterations, b.iterations) << k;
+    EXPECT_EQ(a.status, b.status) << k;
   }
 }
 

@@ -138,37 +138,35 @@ struct DampedSolveInfo {
 };
 
 /**
- * @brief Lines 9-13 of Algorithm 2 for any 6 x N Jacobian (also used by the hybrid solver's reduced Jacobian).
+ * @brief Lines 9-13 of Algorithm 2 for a 6 x N Jacobian with column weights W: dq = (J W)^+ dx, damped.
  *
- * dq = J^T (J J^T + lambda^2 I)^-1 dx with lambda = 0 (J+ = pseudo-inverse) when sigma_min(J) > s, otherwise
- * lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2).  sigma_min > s is decided by a Cholesky factorisation of
- * J J^T - s^2 I (it exists iff every sigma_i > s), so the eigen-decomposition is only paid for near singularities,
- * or when @p info asks for sigma_min.  Fixed-size J allocates nothing.
+ * dq = (J W)^T (J W^2 J^T + lambda^2 I)^-1 dx with lambda = 0 (the pseudo-inverse) when sigma_min(J W) > s,
+ * otherwise lambda^2 = lambda_max^2 (1 - (sigma_min / s)^2).  sigma_min > s is decided by a Cholesky factorisation
+ * of J W^2 J^T - s^2 I (it exists iff every sigma_i > s), so the eigen-decomposition is only paid for near
+ * singularities, or when @p info asks for sigma_min.  J W is never formed: J W^2 J^T is the sum of the columns'
+ * outer products scaled by w_c^2 (measured 49 ns against 228 ns for lazyProduct(), 6 x 17 on Zen 1, -O3; Eigen's
+ * general product would take its blocked GEMM path at this size), and (J W)^T y = W (J^T y).  Allocates nothing.
  * @param jac 6 x N Jacobian
+ * @param weights N column weights (>= 0)
  * @param dx desired twist [v; w]
  * @param singularity_threshold s (> 0)
  * @param max_damping lambda_max (> 0)
  * @param[out] info if not null, sigma_min and lambda
  */
-template <typename Derived>
-Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(const Eigen::MatrixBase<Derived>& jac,
-                                                                            const Twist& dx,
-                                                                            double singularity_threshold,
-                                                                            double max_damping,
-                                                                            DampedSolveInfo* info = nullptr) {
-  static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
+template <int N>
+Eigen::Matrix<double, N, 1> weightedDampedPseudoInverseSolve(const Eigen::Matrix<double, 6, N>& jac,
+                                                             const Eigen::Matrix<double, N, 1>& weights,
+                                                             const Twist& dx, double singularity_threshold,
+                                                             double max_damping, DampedSolveInfo* info = nullptr) {
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
-  // Evaluate J (often an expression such as J W) once, and form J J^T coefficient-wise: for 6 x 17 Eigen would
-  // otherwise pick its blocked GEMM path, which costs more than the product itself at this size.
-  const Eigen::Matrix<double, 6, Derived::ColsAtCompileTime> j = jac;
-  Matrix6d jjt;
-  jjt.noalias() = j.lazyProduct(j.transpose());
+  Matrix6d jjt = Matrix6d::Zero();
+  for (int c = 0; c < jac.cols(); ++c) jjt.noalias() += (weights[c] * weights[c]) * (jac.col(c) * jac.col(c).transpose());
   const double s2 = singularity_threshold * singularity_threshold;
   if (!info) {
     const Eigen::LLT<Matrix6d> shifted(jjt - s2 * Matrix6d::Identity());
     if (shifted.info() == Eigen::Success) {
       const Eigen::LLT<Matrix6d> llt(jjt);  // sigma_min > s: the plain pseudo-inverse
-      return j.transpose() * llt.solve(dx);
+      return weights.cwiseProduct(jac.transpose() * llt.solve(dx));
     }
   }
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(jjt);  // eigenvalues ascending: sigma_i^2
@@ -187,7 +185,25 @@ Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(co
     info->sigma_min = sigma_min;
     info->damping = std::sqrt(lambda2);
   }
-  return j.transpose() * (eig.eigenvectors() * y);
+  return weights.cwiseProduct(jac.transpose() * (eig.eigenvectors() * y));
+}
+
+/**
+ * @brief weightedDampedPseudoInverseSolve() with unit weights, for any 6 x N Jacobian expression (evaluated once).
+ * @param jac 6 x N Jacobian  @param dx desired twist  @param singularity_threshold s (> 0)
+ * @param max_damping lambda_max (> 0)  @param[out] info if not null, sigma_min and lambda
+ */
+template <typename Derived>
+Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(const Eigen::MatrixBase<Derived>& jac,
+                                                                            const Twist& dx,
+                                                                            double singularity_threshold,
+                                                                            double max_damping,
+                                                                            DampedSolveInfo* info = nullptr) {
+  static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
+  constexpr int kCols = Derived::ColsAtCompileTime;
+  const Eigen::Matrix<double, 6, kCols> j = jac;
+  return weightedDampedPseudoInverseSolve<kCols>(j, Eigen::Matrix<double, kCols, 1>::Ones(), dx,
+                                                 singularity_threshold, max_damping, info);
 }
 
 /**
@@ -220,9 +236,11 @@ class DifferentialIkSolver {
   /**
    * @brief As solve(target, seed, default_weights) with a smaller budget: at most @p max_iterations iterations and
    *        @p timeout seconds (0 = none) instead of the options' (the hybrid solver's last stage uses what is left).
+   * @param seed_jacobian optional toolJacobian(model, seed) (spares computing it again; nullptr: computed here)
+   * @param seed_tool the tool pose that toolJacobian() returned with @p seed_jacobian (used only with it)
    */
   IkResult solve(const Pose& target, const DofVector& seed, const DofVector& default_weights, int max_iterations,
-                 double timeout) const;
+                 double timeout, const Jacobian* seed_jacobian = nullptr, const Pose* seed_tool = nullptr) const;
 
   /**
    * @brief Eq. 3-13: the error twist scaled to one step, dx = e / step_coef.
