@@ -122,17 +122,19 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
   int used = 0;
   std::vector<DofVector> path;
   DofVector x = seed;
-  FtlNodes nodes;
+  StageEnd stage_end;
   const FtlNodes* guess = seed_nodes;
   IkResult r;
   for (;;) {
     const bool may_release = m > options_.min_spine_joints;
     if (m > 0) {
-      r = solveStage(spine, target, x, guess, deadline, m, o.max_iterations - used, may_release, &nodes);
+      r = solveStage(spine, target, x, guess, deadline, m, o.max_iterations - used, may_release, &stage_end);
     } else {
       // Every joint released: Algorithm 2 on the whole arm, the feed a joint again, for what is left of the budget.
       const double timeout = o.timeout > 0.0 ? secondsLeft(deadline) : 0.0;
-      r = weights_.solve(target, x, o.defaultWeights(), o.max_iterations - used, timeout);
+      // From the last stage's iterate, whose Jacobian and tool pose that stage left (x is that iterate).
+      r = weights_.solve(target, x, o.defaultWeights(), o.max_iterations - used, timeout, &stage_end.jac,
+                         &stage_end.tool);
     }
     if (r.status == IkStatus::kInvalidInput && used == 0) return r;  // the seed itself is unusable
     used += r.iterations;
@@ -145,8 +147,8 @@ IkResult HybridIkSolver::solveOnce(const CubicBSpline& spine, const Pose& target
     // on the whole arm would move by more than release_share of its largest joint motion (releasing two at a time
     // would retry stages that cannot succeed either).  The nodes of the joints kept are the warm start.
     x = r.solution;
-    guess = &nodes;
-    m = std::max(options_.min_spine_joints, releasedSpineJoints(target, x, m));
+    guess = &stage_end.nodes;
+    m = std::max(options_.min_spine_joints, releasedSpineJoints(target, x, m, stage_end.jac, stage_end.tool));
   }
   r.iterations = used;
   r.path = std::move(path);
@@ -162,9 +164,8 @@ bool HybridIkSolver::nearLimit(const DofVector& x, int m) const {
   return false;
 }
 
-int HybridIkSolver::releasedSpineJoints(const Pose& target, const DofVector& x, int m) const {
-  Pose tool;
-  const Jacobian jac = toolJacobian(model_, x, &tool);
+int HybridIkSolver::releasedSpineJoints(const Pose& target, const DofVector& x, int m, const Jacobian& jac,
+                                        const Pose& tool) const {
   const DofVector step =
       weights_.weightedStep(jac, weights_.stepTwist(poseError(tool, target)), x, options_.ik.defaultWeights());
   const double largest = step.tail<kNumJoints>().cwiseAbs().maxCoeff();
@@ -180,7 +181,7 @@ int HybridIkSolver::releasedSpineJoints(const Pose& target, const DofVector& x, 
 
 IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
                                     const FtlNodes* seed_nodes, TimePoint deadline, int m, int max_iterations,
-                                    bool may_release, FtlNodes* nodes_out) const {
+                                    bool may_release, StageEnd* end) const {
   // This stage's budget: what is left of the solve's iterations and timeout (the monitor runs its own clock).
   DifferentialIkOptions o = options_.ik;
   o.max_iterations = std::max(0, max_iterations);
@@ -264,6 +265,7 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
     Twist err_new;
     double metric_new = 0.0;
     double feed_step = 0.0;
+    bool worse_on_limits = false;
     for (int b = 0;; ++b) {
       DofVector moved = x;
       moved.tail(kNumJoints - m) = (x + alpha * step).tail(kNumJoints - m).cwiseMax(lower.tail(kNumJoints - m))
@@ -273,7 +275,8 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
       // next iterate's true pose and is corrected there.
       feed_step = alpha * step[kFeedIndex] / node_per_feed;
       moved[kFeedIndex] = std::clamp(x[kFeedIndex] + feed_step, lower[kFeedIndex], upper[kFeedIndex]);
-      const FtlResult slid = ftl_.place(spine, moved, ns, &nodes);
+      // The last nodes, shifted by the feed change (chord-length spine: du = ds), start the intersections.
+      const FtlResult slid = ftl_.place(spine, moved, ns, &nodes, moved[kFeedIndex] - x[kFeedIndex]);
       if (slid.status == FtlStatus::kSpineEnd || slid.status == FtlStatus::kInvalidInput) {
         moved[kFeedIndex] = x[kFeedIndex];  // cannot slide this way: keep the spine part, move the rest
         x_new = moved;
@@ -287,7 +290,17 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
       err_new = poseError(tool_new, target);
       metric_new = monitor.measure(err_new);
       if (metric_new <= metric || b >= o.max_backtracks) break;
+      // A tail that touches its limits and a step that makes the error worse: halving it would only creep along
+      // the limits, so a stage that may still release ends here (HybridIkOptions::release_on_worse_step).
+      if (options_.release_on_worse_step && may_release && limited_since == it) {
+        worse_on_limits = true;
+        break;
+      }
       alpha *= 0.5;
+    }
+    if (worse_on_limits) {
+      result.status = IkStatus::kNoProgress;  // the caller releases from the current (better) iterate
+      break;
     }
     const double fed = x_new[kFeedIndex] - x[kFeedIndex];
     if (std::abs(fed) > 1e-6) {
@@ -307,7 +320,9 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
     if (o.record_path) result.path.push_back(x);
   }
   result.solution = x;
-  *nodes_out = nodes;
+  end->nodes = nodes;
+  end->jac = jac;
+  end->tool = tool;
   return result;
 }
 

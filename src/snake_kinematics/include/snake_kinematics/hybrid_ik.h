@@ -27,7 +27,7 @@
  * Spine release (our addition, HybridIkOptions::min_spine_joints): Algorithm 4 reaches only targets that the tail
  * joints can reach while joints 1 ... m lie on the given spine.  When a stage stops converging (its error does not
  * fall fast enough over release_window iterations, or over one iteration near the target), while the tail touches its
- * limits, spine joints are released (the two most distal ones, and down to
+ * limits (or a step made the error worse there: release_on_worse_step), spine joints are released (the two most distal ones, and down to
  * the first one that a whole-arm step would move much: release_share) and the solve goes on from the current
  * iterate, down to min_spine_joints; a stage with m = 0 is
  * Algorithm 2 on the whole arm.  IkResult::spine_joints reports how many joints stayed on the spine.  With
@@ -77,6 +77,11 @@ struct HybridIkOptions {
   /// A release frees at least two joints, and every spine joint from the first one that Algorithm 2's step on the
   /// whole arm moves by more than release_share of its largest joint motion (whole segments; 1: two at a time).
   double release_share = 0.2;
+  /// A stage that may release also ends at once when its step, with the tail touching its limits, makes the error
+  /// worse (instead of halving it up to max_backtracks times).  Measured on bench_ik's near seeds: 99 % of the
+  /// backtracks happened in such iterations of stages that released afterwards; ending there cut the median solve
+  /// from 43 to 36 us while the whole spine part was kept in 379 instead of 405 of 1,000 solves.
+  bool release_on_worse_step = true;
 
   /**
    * @brief The differential defaults with singularity_threshold = max_damping = 0.05 (instead of 0.15).
@@ -142,12 +147,18 @@ class HybridIkSolver {
   /// True when one of joints m+1 ... 16 is within theta_e of a limit.
   bool nearLimit(const DofVector& x, int m) const;
   /// How many spine joints stay on the spine after a release from m at x (see HybridIkOptions::release_share).
-  int releasedSpineJoints(const Pose& target, const DofVector& x, int m) const;
+  int releasedSpineJoints(const Pose& target, const DofVector& x, int m, const Jacobian& jac, const Pose& tool) const;
+  /// Where a stage ended: the spine parameters of its last iterate's nodes, and that iterate's Jacobian and pose.
+  struct StageEnd {
+    FtlNodes nodes;
+    Jacobian jac;
+    Pose tool;
+  };
   /// One stage of Algorithm 4 with m joints on the spine and at most max_iterations iterations; may_release enables
-  /// the stage's convergence test.  *nodes_out receives the spine parameters of the last iterate's nodes.
+  /// the stage's convergence test.  *end receives the last iterate's nodes, Jacobian and tool pose.
   IkResult solveStage(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
                       const FtlNodes* seed_nodes, TimePoint deadline, int m, int max_iterations, bool may_release,
-                      FtlNodes* nodes_out) const;
+                      StageEnd* end) const;
 
   ArmModel model_;
   HybridIkOptions options_;
