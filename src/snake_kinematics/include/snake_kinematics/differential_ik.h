@@ -160,7 +160,10 @@ Eigen::Matrix<double, N, 1> weightedDampedPseudoInverseSolve(const Eigen::Matrix
                                                              double max_damping, DampedSolveInfo* info = nullptr) {
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
   Matrix6d jjt = Matrix6d::Zero();
-  for (int c = 0; c < jac.cols(); ++c) jjt.noalias() += (weights[c] * weights[c]) * (jac.col(c) * jac.col(c).transpose());
+  for (int c = 0; c < jac.cols(); ++c) {
+    // Zero weights (frozen axes: the hybrid solver's spine joints) add nothing.
+    if (weights[c] != 0.0) jjt.noalias() += (weights[c] * weights[c]) * (jac.col(c) * jac.col(c).transpose());
+  }
   const double s2 = singularity_threshold * singularity_threshold;
   if (!info) {
     const Eigen::LLT<Matrix6d> shifted(jjt - s2 * Matrix6d::Identity());
