@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const MatrixMode matrix = matrix_name == "full" ? MatrixMode::kFull : MatrixMode::kHalf;
+  const bool nearest = TfmOptions{}.interpolation == TfmInterpolation::kNearest;  // the engine's default lookup
   std::string body;
   int rc = 0;
   if (!TfmEngineCuda::available()) {
@@ -148,6 +149,8 @@ int main(int argc, char** argv) {
   }
   const std::string json = "{\n" + body + "  \"nx\": 1024,\n  \"nz\": 512,\n  \"samples\": 2048,\n  \"setup\": " +
                            quoted(setup_name) + ",\n  \"matrix\": " + quoted(matrix_name) +
+                           ",\n  \"interpolation\": " + quoted(nearest ? "nearest" : "linear") +
+                           ",\n  \"upsample\": " + std::to_string(TfmOptions{}.upsample) +
                            ",\n  \"frames_timed\": " + std::to_string(frames) +
                            ",\n  \"note\": \"frame_s = preprocess_s (CPU analytic signal, uploads and sums of"
                            " earlier chunks overlapping) + gpu_tail_s (last chunk, |.|, image download);"
