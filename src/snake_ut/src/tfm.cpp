@@ -440,7 +440,7 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
 // ---------------------------------------------------------------------------------------------------------
 
 TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptions& options,
-                  const std::vector<std::size_t>& pixel_subset) {
+                  const std::vector<std::size_t>& pixel_subset, NaiveDelays delays) {
   setup.validate();
   const ImagingGrid& grid = options.grid;
   grid.validate("grid");
@@ -476,13 +476,19 @@ TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptio
   }
   auto sample = [M](const std::complex<double>* a, long k) { return (k >= 0 && k < M) ? a[k] : 0.0; };
   std::vector<double> tau(E);
+  // kEngineRounding: each element's delay in samples, less half the start offset, rounded to 2^-16 (TfmEngine).
+  std::vector<int64_t> fixed(E);
+  const bool rounded = delays == NaiveDelays::kEngineRounding;
   for (std::size_t pixel : pixels) {
     const Point2 p{grid.x(static_cast<int>(pixel % grid.nx)), grid.z(static_cast<int>(pixel / grid.nx))};
-    for (int e = 0; e < E; ++e) tau[e] = solver.time(elements[e], p);
+    for (int e = 0; e < E; ++e) {
+      tau[e] = solver.time(elements[e], p);
+      fixed[e] = std::llround((tau[e] * fs - 0.5 * t0 * fs) * 65536.0);
+    }
     std::complex<double> sum(0.0, 0.0);
     for (int i = 0; i < E; ++i) {
       for (int j = 0; j < E; ++j) {
-        const double s = (tau[i] + tau[j] - t0) * fs;
+        const double s = rounded ? static_cast<double>(fixed[i] + fixed[j]) / 65536.0 : (tau[i] + tau[j] - t0) * fs;
         const std::complex<double>* a = &h[(static_cast<std::size_t>(i) * E + j) * M];
         if (nearest) {
           sum += sample(a, static_cast<long>(std::floor(s + 0.5)));  // round half up

@@ -48,12 +48,16 @@ struct Lookup {
 const std::vector<Lookup> kLookups = {
     {TfmInterpolation::kNearest, 2}, {TfmInterpolation::kLinear, 1}, {TfmInterpolation::kLinear, 2}};
 
-// Engine vs naiveTfm. Linear: 1e-4 (float32 sums). Nearest: the reference rounds the exact delay, the engine the
-// sum of two delays each rounded to 2^-16 sample, so a pair whose exact delay lies within ~2^-16 of a half picks
-// the neighbouring sample: measured 46 and 38 of 3.5 million pairs in EngineEqualsNaiveReference (contact, wedge),
-// 1.6e-4 and 4.6e-4 of the peak, while the engine equals a reference with the engine's rounded delays to 2.4e-7
-// (a scratch check). A wrong index (off by one sample everywhere) costs ~0.1, so 1e-3 still tells it apart.
-double tolerance(const Lookup& lookup) { return lookup.interpolation == TfmInterpolation::kNearest ? 1e-3 : 1e-4; }
+// Engine vs naiveTfm. Against the reference with the engine's delay rounding (NaiveDelays::kEngineRounding): 1e-4
+// for every lookup (float32 sums). Against exact pair delays, nearest: a pair whose exact delay lies within ~2^-16
+// sample of a rounding boundary takes the neighbouring sample in the engine, whose two element delays are each
+// rounded to 2^-16 sample: measured 46 and 38 of 3.5 million pairs in EngineEqualsNaiveReference (contact,
+// wedge), 1.6e-4 and 4.6e-4 of the peak. A wrong index (off by one sample everywhere) costs ~0.1, so 1e-3 there
+// still tells it apart.
+constexpr double kTolerance = 1e-4;
+double exactDelayTolerance(const Lookup& lookup) {
+  return lookup.interpolation == TfmInterpolation::kNearest ? 1e-3 : kTolerance;
+}
 
 TfmOptions lookupOptions(const ImagingGrid& grid, const Lookup& lookup) {
   TfmOptions opt;
@@ -111,15 +115,17 @@ TEST(Tfm, EngineEqualsNaiveReference) {
                                      5e-3, 12);
     ImagingGrid grid = ImagingGrid::centred(-0.001, 0.016, 0.2e-3, 37, 23);  // 851 pixels: partial tiles too
     for (const Lookup& lookup : kLookups) {
-      const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup));
+      const TfmImage exact = naiveTfm(fmc, setup, lookupOptions(grid, lookup));
+      const TfmImage rounded = naiveTfm(fmc, setup, lookupOptions(grid, lookup), {}, NaiveDelays::kEngineRounding);
       for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
         for (int threads : {1, 2}) {
           for (bool portable : {false, true}) {
             TfmEngine engine(engineOptions(grid, matrix, threads, portable, 256, lookup));
-            const double err = maxRelativeDifference(engine.form(fmc, setup), ref);
-            EXPECT_LT(err, tolerance(lookup))
-                << lookup.name() << " matrix " << (matrix == MatrixMode::kHalf ? "half" : "full") << " threads "
-                << threads << " kernel " << engine.kernelName();
+            const TfmImage image = engine.form(fmc, setup);
+            const std::string what = lookup.name() + " matrix " + (matrix == MatrixMode::kHalf ? "half" : "full") +
+                                     " threads " + std::to_string(threads) + " kernel " + engine.kernelName();
+            EXPECT_LT(maxRelativeDifference(image, rounded), kTolerance) << what;
+            EXPECT_LT(maxRelativeDifference(image, exact), exactDelayTolerance(lookup)) << what;
           }
         }
       }
@@ -134,14 +140,14 @@ TEST(Tfm, EveryTileShapeEqualsNaiveReference) {
   const FmcData fmc = scattererFmc(setup, {{DefectType::kSideDrilledHole, {0.001, 0.014}, 1e-3, 1e-3, 1.0}}, 5e-3, 12);
   const ImagingGrid grid = ImagingGrid::centred(0.001, 0.014, 0.25e-3, 13, 7);
   for (const Lookup& lookup : kLookups) {
-    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup));
+    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup), {}, NaiveDelays::kEngineRounding);
     for (int tile : {8, 24, 256, 2048}) {
       for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
         TfmImage images[2];
         for (bool portable : {false, true}) {
           TfmEngine engine(engineOptions(grid, matrix, 0, portable, tile, lookup));
           images[portable] = engine.form(fmc, setup);
-          EXPECT_LT(maxRelativeDifference(images[portable], ref), tolerance(lookup))
+          EXPECT_LT(maxRelativeDifference(images[portable], ref), kTolerance)
               << lookup.name() << " tile " << tile << " kernel " << engine.kernelName();
         }
         // Same summation order per pixel: the fast and the portable kernel agree far below the reference tolerance.
@@ -158,14 +164,14 @@ TEST(Tfm, NearestKernelsAgreeForContactAndWedge) {
     const FmcData fmc =
         scattererFmc(setup, {{DefectType::kSideDrilledHole, {-0.001, 0.012}, 1e-3, 1e-3, 1.0}}, 5e-3, 12);
     const ImagingGrid grid = ImagingGrid::centred(-0.001, 0.012, 0.15e-3, 21, 11);
-    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, kLookups[0]));
+    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, kLookups[0]), {}, NaiveDelays::kEngineRounding);
     for (int tile : {8, 40, 2048}) {
       TfmImage images[2];
       for (bool portable : {false, true}) {
         TfmEngine engine(engineOptions(grid, MatrixMode::kHalf, 2, portable, tile, kLookups[0]));
         EXPECT_NE(engine.kernelName().find("nearest"), std::string::npos) << engine.kernelName();
         images[portable] = engine.form(fmc, setup);
-        EXPECT_LT(maxRelativeDifference(images[portable], ref), tolerance(kLookups[0]))
+        EXPECT_LT(maxRelativeDifference(images[portable], ref), kTolerance)
             << "tile " << tile << " kernel " << engine.kernelName();
       }
       EXPECT_LT(maxRelativeDifference(images[0], images[1]), 1e-5) << "tile " << tile;

@@ -100,6 +100,7 @@ TEST(TfmCuda, EqualsCpuEngineAndReference) {
         base.interpolation = lookup.first;
         base.upsample = lookup.second;
         const TfmImage ref = naiveTfm(fmc, setup, base);
+        const TfmImage rounded = naiveTfm(fmc, setup, base, {}, NaiveDelays::kEngineRounding);
         for (MatrixMode matrix : {MatrixMode::kHalf, MatrixMode::kFull}) {
           TfmOptions opt = base;
           opt.matrix = matrix;
@@ -111,9 +112,10 @@ TEST(TfmCuda, EqualsCpuEngineAndReference) {
               (matrix == MatrixMode::kHalf ? "half" : "full") + " matrix, " +
               (lookup.first == TfmInterpolation::kNearest ? "nearest x" : "linear x") + std::to_string(lookup.second) +
               " on " + gpu.deviceName();
-          // Nearest: the reference rounds exact delays, the engines the sum of two 16.16 delays (see test_tfm.cpp:
-          // a few pairs in a million take the neighbouring sample, up to ~5e-4 of the peak); same rounding as the CPU.
+          // Nearest against exact delays: the engines round each element's delay to 16.16 (see test_tfm.cpp: a few
+          // pairs in 10^5 take the neighbouring sample, up to ~5e-4 of the peak); the GPU rounds as the CPU does.
           const double ref_tolerance = lookup.first == TfmInterpolation::kNearest ? 1e-3 : 1e-4;
+          EXPECT_LT(relativeError(image, rounded), 1e-4) << what << " vs naiveTfm with the engine's delay rounding";
           EXPECT_LT(relativeError(image, ref), ref_tolerance) << what << " vs naiveTfm";
           EXPECT_LT(relativeError(image, cpu.form(fmc, setup)), 1e-4) << what << " vs TfmEngine";
           EXPECT_LT(relativeError(gpu.form(fmc, setup), image), 1e-6) << what << ": second frame (cached table)";

@@ -186,8 +186,13 @@ bool sameDelayTableSignature(const std::vector<double>& a, const std::vector<dou
  * @param options grid, band_pass, interpolation and upsample (here 1..64, finer references allowed) as for the
  *        engine (matrix, threads, tiles unused)
  * @param pixel_subset if non-empty, only these flat pixel indices are computed (others are 0)
+ * @param delays kExact: the pair delay tau_i + tau_j in double; kEngineRounding: each element's delay first
+ *        rounded to 2^-16 sample as TfmEngine stores it (16.16 fixed point).  The nearest lookup of the two differs
+ *        only where the exact pair delay lies within 2^-16 sample of a rounding boundary (about 1 pair in 10^5):
+ *        there the engine takes the neighbouring sample, a few 1e-4 of the peak.
  */
+enum class NaiveDelays { kExact, kEngineRounding };
 TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptions& options,
-                  const std::vector<std::size_t>& pixel_subset = {});
+                  const std::vector<std::size_t>& pixel_subset = {}, NaiveDelays delays = NaiveDelays::kExact);
 
 }  // namespace snake_ut
