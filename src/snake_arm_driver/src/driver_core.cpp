@@ -1,6 +1,5 @@
 #include "snake_arm_driver/driver_core.h"
 
-#include <snake_can/bit_timing.h>
 #include <snake_can/brake.h>
 #include <yaml-cpp/yaml.h>
 
@@ -40,24 +39,6 @@ std::string motorName(int index) {
   return "cable_" + std::to_string(index / 3 + 1) + "_" + std::to_string(index % 3 + 1);
 }
 }  // namespace
-
-/// One request of an exchange and what became of it.
-struct DriverCore::Pending {
-  rmd::Request request;
-  Clock::time_point sent;
-  bool answered = false;
-  bool retried = false;
-};
-
-/// The requests of one cycle (or one transaction), per motor index, in send order.
-struct DriverCore::Exchange {
-  std::array<std::vector<Pending>, kMotors> pending;
-  std::array<bool, kMotors> replied{};  ///< at least one reply this exchange
-  bool brake_sent = false;
-  bool brake_answered = false;
-  brake::Request brake_request;
-  uint64_t bits = 0;
-};
 
 DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,
                        std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus)
@@ -185,113 +166,44 @@ void DriverCore::run() {
   }
 }
 
-bool DriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
-  auto send = [&](const Frame& f) {
-    bus_->write(f);
-    ex.bits += snake_can::frameBitLength(f);
-  };
-  try {
-    if (bus_->busOff()) {
-      // Only reading shows the controller's restart (CAN_ERR_RESTARTED): drain what is queued first.
-      Frame f;
-      while (bus_->read(f, Clock::duration::zero()) != CanStatus::kTimeout) {
-      }
-      if (bus_->busOff()) {
-        bus_error_ = "the CAN bus is bus-off (waiting for the controller to restart)";
-        if (state_ != DriverState::kFault) haltNow(bus_error_);
-        return false;
-      }
-    }
-    if (ex.brake_sent) send(brake::encodeRequest(ex.brake_request));
-    for (int i = 0; i < kMotors; ++i)
-      for (auto& p : ex.pending[i]) {
-        p.sent = Clock::now();
-        send(rmd::encodeRequest(p.request));
-      }
-    bool retried = false;
-    while (true) {
-      const auto now = Clock::now();
-      bool all = !ex.brake_sent || ex.brake_answered;
-      for (int i = 0; i < kMotors && all; ++i)
-        for (const auto& p : ex.pending[i]) all = all && p.answered;
-      if (all || now >= deadline) break;
-      // Resend once what is still unanswered at retry_at (by then the bus has carried every first reply, so
-      // what is missing was lost).
-      // Only as many as the bus can carry, request and reply, before the deadline: more would spill into the next
-      // cycle and snowball.
-      const bool sweep = !retried && now >= retry_at;
-      const double left = std::chrono::duration<double>(deadline - now).count();
-      int budget = sweep ? static_cast<int>(left / rmd::kPairTimeWorstCase) : 0;
-      if (sweep && ex.brake_sent && !ex.brake_answered && budget-- > 0) send(brake::encodeRequest(ex.brake_request));
-      for (int i = 0; i < kMotors && budget > 0; ++i)
-        for (auto& p : ex.pending[i])
-          if (!p.answered && !p.retried && budget-- > 0) {
-            p.retried = true;
-            p.sent = Clock::now();
-            send(rmd::encodeRequest(p.request));
-          }
-      if (sweep) retried = true;
-      const auto until = retried ? deadline : std::min(deadline, retry_at);
-      Frame frame;
-      const CanStatus st = bus_->read(frame, std::max(Clock::duration::zero(), until - Clock::now()));
-      if (st == CanStatus::kOk) {
-        ex.bits += snake_can::frameBitLength(frame);
-        handleReply(ex, frame, Clock::now());
-      } else if (st == CanStatus::kBusOff) {
-        bus_error_ = "the CAN bus went bus-off";
-        if (state_ != DriverState::kFault) haltNow(bus_error_);
-        return false;
-      }
-    }
-  } catch (const CanError& e) {
-    bus_error_ = std::string("CAN bus error: ") + e.what();
-    if (state_ != DriverState::kFault) haltNow(bus_error_);
-    return false;
+snake_can::rmd::Exchange DriverCore::newExchange() const {
+  std::vector<int> ids(kMotors);
+  for (int i = 0; i < kMotors; ++i) ids[i] = options_.motorId(i);
+  return snake_can::rmd::Exchange(std::move(ids));
+}
+
+bool DriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline,
+                          const brake::Request* brake_request) {
+  if (brake_request) ex.setExtra(brake::encodeRequest(*brake_request));
+  const uint64_t rejected_before = ex.rejected();
+  const std::string error = ex.run(
+      *bus_, retry_at, deadline,
+      [&](int index, const rmd::Reply& reply, double round_trip) { handleReply(index, reply, round_trip, Clock::now()); },
+      [&](const Frame& frame) { return handleBrakeFrame(ex, frame, brake_request); });
+  frames_rejected_ += ex.rejected() - rejected_before;
+  if (error.empty()) return true;
+  bus_error_ = error;
+  if (state_ != DriverState::kFault) haltNow(bus_error_);
+  return false;
+}
+
+bool DriverCore::handleBrakeFrame(snake_can::rmd::Exchange& ex, const Frame& frame, const brake::Request* sent) {
+  if (snake_can::frameId(frame) != brake::kStatusId) return false;
+  // Any valid status is the controller's current state (the answer to a SET sent outside the cycle too).
+  auto st = brake::decodeStatus(frame);
+  if (!st) {
+    ++frames_rejected_;
+    return true;
   }
+  if (sent && st.value().sequence == sent->sequence) ex.markExtraAnswered();
+  brake_holding_ = st.value().holding_mask;
+  brake_supply_fault_ = st.value().supplyFault();
   return true;
 }
 
-void DriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point now) {
-  const uint32_t id = snake_can::frameId(frame);
-  if (id == brake::kStatusId) {
-    // Any valid status is the controller's current state (the answer to a SET sent outside the cycle too).
-    auto st = brake::decodeStatus(frame);
-    if (!st) {
-      ++frames_rejected_;
-      return;
-    }
-    if (ex.brake_sent && st.value().sequence == ex.brake_request.sequence) ex.brake_answered = true;
-    brake_holding_ = st.value().holding_mask;
-    brake_supply_fault_ = st.value().supplyFault();
-    return;
-  }
-  auto decoded = rmd::decodeReply(frame);
-  if (!decoded) {
-    ++frames_rejected_;
-    return;
-  }
-  const rmd::Reply& reply = decoded.value();
-  int index = -1;
-  for (int i = 0; i < kMotors; ++i)
-    if (options_.motorId(i) == reply.motor_id) index = i;
-  if (index < 0) {
-    ++frames_rejected_;
-    return;
-  }
-  Pending* match = nullptr;
-  for (auto& p : ex.pending[index])
-    if (!p.answered && p.request.command() == reply.command()) {
-      match = &p;
-      break;
-    }
-  if (!match) {  // a reply to nothing we are waiting for (a late duplicate, or not ours): never trusted
-    ++frames_rejected_;
-    return;
-  }
-  match->answered = true;
-  ex.replied[index] = true;
+void DriverCore::handleReply(int index, const rmd::Reply& reply, double round_trip, Clock::time_point now) {
   MotorStatus& m = motors_[index];
-  m.round_trip = std::chrono::duration<double>(now - match->sent).count();
+  m.round_trip = round_trip;
   rtt_window_.emplace_back(seconds(now), m.round_trip);
   if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
     if (m.angle_known && encoder_seen_[index]) {
@@ -360,58 +272,52 @@ void DriverCore::haltNow(const std::string& fault) {
 void DriverCore::cycle() {
   const auto start = Clock::now();
   const auto period = std::chrono::duration<double>(1.0 / options_.cycle_rate);
-  Exchange ex;
+  snake_can::rmd::Exchange ex = newExchange();
   const bool moving = state_ == DriverState::kEnabled || state_ == DriverState::kEnabling;
   if (moving) stepTrajectory(start);
   for (int i = 0; i < kMotors; ++i) {
-    Pending p;
     const int id = options_.motorId(i);
     if (oneshot_ != OneShot::kNone) {
       const rmd::Command c = oneshot_ == OneShot::kRun    ? rmd::Command::kMotorRun
                              : oneshot_ == OneShot::kStop ? rmd::Command::kMotorStop
                                                           : rmd::Command::kMotorOff;
-      p.request = rmd::simpleRequest(id, c);
+      ex.add(i, rmd::simpleRequest(id, c));
     } else {
-      p.request = moving ? rmd::positionAbsolute(id, target_[i], options_.max_motor_speed)
-                         : rmd::simpleRequest(id, rmd::Command::kReadStatus2);
+      ex.add(i, moving ? rmd::positionAbsolute(id, target_[i], options_.max_motor_speed)
+                       : rmd::simpleRequest(id, rmd::Command::kReadStatus2));
     }
-    ex.pending[i].push_back(p);
   }
   const OneShot sent_oneshot = oneshot_;
   oneshot_ = OneShot::kNone;
   for (int k = 0; k < options_.status1_per_cycle; ++k) {
     const int i = (status1_next_ + k) % kMotors;
-    Pending p;
-    p.request = rmd::simpleRequest(options_.motorId(i), rmd::Command::kReadStatus1);
-    ex.pending[i].push_back(p);
+    ex.add(i, rmd::simpleRequest(options_.motorId(i), rmd::Command::kReadStatus1));
   }
   status1_next_ = (status1_next_ + options_.status1_per_cycle) % kMotors;
   if (cycle_count_ % 5 == 0) {  // re-anchor one motor's multi-turn angle every 5th cycle (each every 1.25 s)
-    Pending p;
-    p.request = rmd::simpleRequest(options_.motorId(angle_next_), rmd::Command::kReadMultiTurnAngle);
-    ex.pending[angle_next_].push_back(p);
+    ex.add(angle_next_, rmd::simpleRequest(options_.motorId(angle_next_), rmd::Command::kReadMultiTurnAngle));
     angle_next_ = (angle_next_ + 1) % kMotors;
   }
-  ex.brake_sent = true;
   // Until the controller reports the commanded mask, every cycle repeats the command (SET is idempotent).
-  ex.brake_request.command = brake_holding_ == brake_command_ ? brake::Command::kRead : brake::Command::kSet;
-  ex.brake_request.engage_mask = ex.brake_request.command == brake::Command::kSet ? brake_command_ : 0;
-  ex.brake_request.sequence = ++brake_sequence_;
+  brake::Request brake_request;
+  brake_request.command = brake_holding_ == brake_command_ ? brake::Command::kRead : brake::Command::kSet;
+  brake_request.engage_mask = brake_request.command == brake::Command::kSet ? brake_command_ : 0;
+  brake_request.sequence = ++brake_sequence_;
   const auto retry_at = start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction);
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction);
-  exchange(ex, retry_at, deadline);
+  exchange(ex, retry_at, deadline, &brake_request);
 
   // A one-shot mode command is repeated until every motor has acknowledged it (unless a newer one replaced it).
   if (sent_oneshot != OneShot::kNone && oneshot_ == OneShot::kNone) {
     for (int i = 0; i < kMotors; ++i)
-      if (!ex.pending[i].front().answered) oneshot_ = sent_oneshot;
+      if (!ex.answered(i, 0)) oneshot_ = sent_oneshot;
   }
-  brake_missed_cycles_ = ex.brake_answered ? 0 : brake_missed_cycles_ + 1;
+  brake_missed_cycles_ = ex.extraAnswered() ? 0 : brake_missed_cycles_ + 1;
+  replies_missed_ += ex.unanswered();
   for (int i = 0; i < kMotors; ++i) {
     MotorStatus& m = motors_[i];
-    m.responding = ex.replied[i];
-    m.missed_cycles = ex.replied[i] ? 0 : m.missed_cycles + 1;
-    for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
+    m.responding = ex.replied(i);
+    m.missed_cycles = ex.replied(i) ? 0 : m.missed_cycles + 1;
     m.brake_holding = brake_holding_ & brake::bit(m.id);
   }
   if (motors_off_pending_ && Clock::now() >= motors_off_at_ && brake_holding_ == brake::kAllBrakes) {
@@ -441,7 +347,7 @@ void DriverCore::cycle() {
 
   // Statistics over the last second.
   const double now_s = seconds(end);
-  bits_window_.emplace_back(now_s, ex.bits);
+  bits_window_.emplace_back(now_s, ex.bits());
   cycle_times_.push_back(now_s);
   while (!bits_window_.empty() && bits_window_.front().first < now_s - 1.0) bits_window_.pop_front();
   while (!cycle_times_.empty() && cycle_times_.front() < now_s - 1.0) cycle_times_.pop_front();
@@ -620,25 +526,16 @@ bool DriverCore::checkMotors(bool clear_errors, std::string* message) {
   std::array<bool, kMotors> ok{};
   std::array<bool, kMotors> answered{};
   for (int attempt = 0; attempt < 3; ++attempt) {
-    Exchange ex;
+    snake_can::rmd::Exchange ex = newExchange();
     for (int i = 0; i < kMotors; ++i) {
       if (ok[i]) continue;
       const int id = options_.motorId(i);
-      if (clear_errors) {
-        Pending c;
-        c.request = rmd::simpleRequest(id, rmd::Command::kClearErrors);
-        ex.pending[i].push_back(c);
-      }
-      for (auto cmd : {rmd::Command::kReadStatus1, rmd::Command::kReadMultiTurnAngle, rmd::Command::kReadStatus2}) {
-        Pending p;
-        p.request = rmd::simpleRequest(id, cmd);
-        ex.pending[i].push_back(p);
-      }
+      if (clear_errors) ex.add(i, rmd::simpleRequest(id, rmd::Command::kClearErrors));
+      for (auto cmd : {rmd::Command::kReadStatus1, rmd::Command::kReadMultiTurnAngle, rmd::Command::kReadStatus2})
+        ex.add(i, rmd::simpleRequest(id, cmd));
     }
     // About 0.3 ms of bus time per request and reply, plus the cycle period as margin.
-    size_t requests = 0;
-    for (const auto& p : ex.pending) requests += p.size();
-    const auto busy = std::chrono::duration<double>(3e-4 * requests) + period;
+    const auto busy = std::chrono::duration<double>(3e-4 * ex.totalRequests()) + period;
     const auto start = Clock::now();
     if (!exchange(ex, start + std::chrono::duration_cast<Clock::duration>(busy),
                   start + std::chrono::duration_cast<Clock::duration>(busy * 1.5))) {
@@ -647,8 +544,7 @@ bool DriverCore::checkMotors(bool clear_errors, std::string* message) {
     }
     for (int i = 0; i < kMotors; ++i) {
       if (ok[i]) continue;
-      bool all = !ex.pending[i].empty();
-      for (const auto& p : ex.pending[i]) all = all && p.answered;
+      const bool all = ex.allAnswered(i);
       answered[i] = answered[i] || all;
       ok[i] = all && motors_[i].error_flags == 0 && motors_[i].temperature < options_.max_temperature;
     }

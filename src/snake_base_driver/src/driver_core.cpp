@@ -1,6 +1,5 @@
 #include "snake_base_driver/driver_core.h"
 
-#include <snake_can/bit_timing.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,21 +29,6 @@ constexpr double kTwoPi = 2.0 * M_PI;
 constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
 constexpr double kRecoverTimeout = 1.0;  ///< s for both motors to pass the check after recover()
 }  // namespace
-
-/// One request of an exchange and what became of it.
-struct BaseDriverCore::Pending {
-  rmd::Request request;
-  Clock::time_point sent;
-  bool answered = false;
-  bool retried = false;
-};
-
-/// The requests of one cycle, per wheel, in send order.
-struct BaseDriverCore::Exchange {
-  std::array<std::vector<Pending>, kWheels> pending;
-  std::array<bool, kWheels> replied{};
-  uint64_t bits = 0;
-};
 
 BaseDriverCore::BaseDriverCore(const BaseDriverOptions& options, std::unique_ptr<snake_can::CanBus> bus)
     : options_(options),
@@ -187,86 +171,21 @@ void BaseDriverCore::run() {
   }
 }
 
-bool BaseDriverCore::exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
-  auto send = [&](const Frame& f) {
-    bus_->write(f);
-    ex.bits += snake_can::frameBitLength(f);
-  };
-  try {
-    if (bus_->busOff()) {
-      Frame f;  // only reading shows the controller's restart: drain what is queued first
-      while (bus_->read(f, Clock::duration::zero()) != CanStatus::kTimeout) {
-      }
-      if (bus_->busOff()) {
-        if (state_ != BaseState::kFault) stopNow(BaseState::kFault, "the CAN bus is bus-off");
-        return false;
-      }
-    }
-    for (int i = 0; i < kWheels; ++i)
-      for (auto& p : ex.pending[i]) {
-        p.sent = Clock::now();
-        send(rmd::encodeRequest(p.request));
-      }
-    bool retried = false;
-    while (true) {
-      const auto now = Clock::now();
-      bool all = true;
-      for (int i = 0; i < kWheels; ++i)
-        for (const auto& p : ex.pending[i]) all = all && p.answered;
-      if (all || now >= deadline) break;
-      // Resend once what is still unanswered at retry_at, as many as the bus carries before the deadline.
-      if (!retried && now >= retry_at) {
-        retried = true;
-        int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / rmd::kPairTimeWorstCase);
-        for (int i = 0; i < kWheels; ++i)
-          for (auto& p : ex.pending[i])
-            if (!p.answered && budget-- > 0) {
-              p.retried = true;
-              p.sent = Clock::now();
-              send(rmd::encodeRequest(p.request));
-            }
-      }
-      const auto until = retried ? deadline : std::min(deadline, retry_at);
-      Frame frame;
-      const CanStatus st = bus_->read(frame, std::max(Clock::duration::zero(), until - Clock::now()));
-      if (st == CanStatus::kOk) {
-        ex.bits += snake_can::frameBitLength(frame);
-        handleReply(ex, frame, Clock::now());
-      } else if (st == CanStatus::kBusOff) {
-        if (state_ != BaseState::kFault) stopNow(BaseState::kFault, "the CAN bus went bus-off");
-        return false;
-      }
-    }
-  } catch (const CanError& e) {
-    if (state_ != BaseState::kFault) stopNow(BaseState::kFault, std::string("CAN bus error: ") + e.what());
-    return false;
-  }
-  return true;
+bool BaseDriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
+  const uint64_t rejected_before = ex.rejected();
+  const std::string error =
+      ex.run(*bus_, retry_at, deadline, [&](int i, const rmd::Reply& reply, double round_trip) {
+        handleReply(i, reply, round_trip, Clock::now());
+      });
+  frames_rejected_ += ex.rejected() - rejected_before;
+  if (error.empty()) return true;
+  if (state_ != BaseState::kFault) stopNow(BaseState::kFault, error);
+  return false;
 }
 
-void BaseDriverCore::handleReply(Exchange& ex, const Frame& frame, Clock::time_point now) {
-  auto decoded = rmd::decodeReply(frame);
-  if (!decoded) {
-    ++frames_rejected_;
-    return;
-  }
-  const rmd::Reply& reply = decoded.value();
-  const int i = reply.motor_id == options_.left.id ? kLeft : reply.motor_id == options_.right.id ? kRight : -1;
-  Pending* match = nullptr;
-  if (i >= 0)
-    for (auto& p : ex.pending[i])
-      if (!p.answered && p.request.command() == reply.command()) {
-        match = &p;
-        break;
-      }
-  if (!match) {  // a late duplicate or a reply to nothing we wait for: never trusted
-    ++frames_rejected_;
-    return;
-  }
-  match->answered = true;
-  ex.replied[i] = true;
+void BaseDriverCore::handleReply(int i, const rmd::Reply& reply, double round_trip, Clock::time_point now) {
   WheelMotorStatus& m = motors_[i];
-  m.round_trip = std::chrono::duration<double>(now - match->sent).count();
+  m.round_trip = round_trip;
   figures_.addRoundTrip(seconds(now), m.round_trip);
   if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
     trackEncoder(i, *s2, now);
@@ -447,14 +366,10 @@ void BaseDriverCore::cycle() {
   commanded_ = state_ == BaseState::kRunning ? rampTwist(commanded_, target, dt, options_) : Twist2D();
   const WheelSpeeds wheels = kinematics_.toWheels(commanded_);
 
-  Exchange ex;
+  snake_can::rmd::Exchange ex({motorId(kLeft), motorId(kRight)});
   for (int i = 0; i < kWheels; ++i) {
     const int id = motorId(i);
-    auto add = [&](const rmd::Request& r) {
-      Pending p;
-      p.request = r;
-      ex.pending[i].push_back(p);
-    };
+    auto add = [&](const rmd::Request& r) { ex.add(i, r); };
     if (stop_pending_) {
       add(rmd::simpleRequest(id, rmd::Command::kMotorStop));
       motors_[i].commanded_speed = 0.0;
@@ -480,10 +395,10 @@ void BaseDriverCore::cycle() {
   auto at = [&](double fraction) { return start + std::chrono::duration_cast<Clock::duration>(period * fraction); };
   const bool ok = exchange(ex, at(options_.retry_fraction), at(options_.reply_timeout_fraction));
   const auto now = Clock::now();
+  replies_missed_ += ex.unanswered();
   for (int i = 0; i < kWheels; ++i) {
-    for (const auto& p : ex.pending[i]) replies_missed_ += p.answered ? 0 : 1;
-    motors_[i].responding = ex.replied[i];
-    motors_[i].missed_cycles = ex.replied[i] ? 0 : motors_[i].missed_cycles + 1;
+    motors_[i].responding = ex.replied(i);
+    motors_[i].missed_cycles = ex.replied(i) ? 0 : motors_[i].missed_cycles + 1;
   }
   if (ok) {
     updateOdometry();
@@ -492,7 +407,7 @@ void BaseDriverCore::cycle() {
   }
 
   const double t = seconds(now);
-  figures_.addCycle(t, ex.bits);
+  figures_.addCycle(t, ex.bits());
   ++cycle_count_;
 
   Snapshot s;

@@ -30,6 +30,7 @@
 #include <snake_can/brake.h>
 #include <snake_can/can_bus.h>
 #include <snake_can/rmd.h>
+#include <snake_can/rmd_exchange.h>
 
 #include <array>
 #include <atomic>
@@ -174,8 +175,6 @@ class DriverCore {
   const DriverOptions& options() const { return options_; }
 
  private:
-  struct Pending;
-  struct Exchange;
   using Clock = std::chrono::steady_clock;
 
   bool startEnabling(std::string* message);
@@ -184,8 +183,15 @@ class DriverCore {
   static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
   void run();
   void cycle();
-  bool exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
-  void handleReply(Exchange& ex, const snake_can::Frame& frame, Clock::time_point now);
+  /// A new exchange for the 25 motors (motor index i has motorId(i)).
+  snake_can::rmd::Exchange newExchange() const;
+  /// Runs @p ex (the brake request as its extra frame, if set); false, with the driver halted, on a bus failure.
+  bool exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline,
+                const snake_can::brake::Request* brake_request = nullptr);
+  void handleReply(int index, const snake_can::rmd::Reply& reply, double round_trip, Clock::time_point now);
+  /// Brake controller status frames (any valid one is its current state); true when @p frame was one.
+  bool handleBrakeFrame(snake_can::rmd::Exchange& ex, const snake_can::Frame& frame,
+                        const snake_can::brake::Request* sent);
   bool checkMotors(bool clear_errors, std::string* message);
   void haltNow(const std::string& fault);
   void sendBrakes(uint32_t engage_mask);

@@ -30,6 +30,7 @@
 #include <snake_base_driver/options.h>
 #include <snake_can/can_bus.h>
 #include <snake_can/rmd.h>
+#include <snake_can/rmd_exchange.h>
 
 #include <array>
 #include <atomic>
@@ -158,14 +159,13 @@ class BaseDriverCore {
   const BaseDriverOptions& options() const { return options_; }
 
  private:
-  struct Pending;
-  struct Exchange;
   using Clock = std::chrono::steady_clock;
 
   void run();
   void cycle();
-  bool exchange(Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
-  void handleReply(Exchange& ex, const snake_can::Frame& frame, Clock::time_point now);
+  /// Runs @p ex; false, with both wheels stopped and a fault, on a bus failure.
+  bool exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline);
+  void handleReply(int i, const snake_can::rmd::Reply& reply, double round_trip, Clock::time_point now);
   void trackEncoder(int i, const snake_can::rmd::Status2& s2, Clock::time_point now);
   void updateOdometry();
   void monitor();

@@ -1,0 +1,267 @@
+// rmd::Exchange, the request/reply cycle both drivers run: matching, the one retry and its bus budget, the extra
+// frame of another protocol, rejected frames, and the bus failures it reports instead of throwing.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <map>
+#include <thread>
+
+#include "snake_can/brake.h"
+#include "snake_can/can_error.h"
+#include "snake_can/rmd_exchange.h"
+
+namespace sc = snake_can;
+namespace rmd = snake_can::rmd;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+namespace {
+
+/// The firmware's answer to a request (the fields do not matter here, only what it answers).
+sc::Frame replyTo(const sc::Frame& request) {
+  const rmd::Request r = rmd::decodeRequest(request).value();
+  rmd::Reply reply;
+  reply.motor_id = r.motor_id;
+  switch (r.command()) {
+    case rmd::Command::kReadStatus1:
+      reply.body = rmd::Status1{rmd::Command::kReadStatus1, 31.0, 24.0, 0};
+      break;
+    case rmd::Command::kReadMultiTurnAngle:
+      reply.body = rmd::MultiTurnAngle{1.5};
+      break;
+    default:
+      reply.body = rmd::Status2{r.command(), 30.0, 0.1, 0.0, 1000};
+      break;
+  }
+  return rmd::encodeReply(reply);
+}
+
+/// A bus whose "motors" answer every request at once, except the ones the test drops.
+class FakeBus : public sc::CanBus {
+ public:
+  /// How many first copies of requests to (motor id, command) are lost.
+  std::map<std::pair<int, rmd::Command>, int> drop;
+  std::vector<sc::Frame> written;
+  std::deque<sc::Frame> inbox;
+  bool bus_off = false;
+  bool bus_off_on_read = false;
+  bool fail_writes = false;
+  bool answer_brake = true;
+
+  void write(const sc::Frame& f) override {
+    if (fail_writes) throw sc::CanError(sc::CanStatus::kBufferFull, "transmit queue full");
+    written.push_back(f);
+    if (sc::frameId(f) == sc::brake::kCommandId) {
+      if (!answer_brake) return;
+      sc::brake::Status st;
+      st.sequence = sc::brake::decodeRequest(f).value().sequence;
+      inbox.push_back(sc::brake::encodeStatus(st));
+      return;
+    }
+    const rmd::Request r = rmd::decodeRequest(f).value();
+    int& lost = drop[{r.motor_id, r.command()}];
+    if (lost > 0) {
+      --lost;
+      return;
+    }
+    inbox.push_back(replyTo(f));
+  }
+  sc::CanStatus read(sc::Frame& f, std::chrono::nanoseconds timeout) override {
+    if (bus_off_on_read) return sc::CanStatus::kBusOff;
+    if (inbox.empty()) {
+      std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(timeout, milliseconds(1)));
+      return sc::CanStatus::kTimeout;
+    }
+    f = inbox.front();
+    inbox.pop_front();
+    return sc::CanStatus::kOk;
+  }
+  void setFilters(const std::vector<struct can_filter>&) override {}
+  void setErrorMask(can_err_mask_t) override {}
+  void setReceiveOwn(bool) override {}
+  void setWriteTimeout(std::chrono::nanoseconds) override {}
+  bool busOff() const override { return bus_off; }
+  int fd() const override { return -1; }
+  const std::string& uri() const override { return uri_; }
+
+  int copiesOf(int motor_id, rmd::Command c) const {
+    int n = 0;
+    for (const auto& f : written) {
+      if (sc::frameId(f) == sc::brake::kCommandId) continue;
+      const rmd::Request r = rmd::decodeRequest(f).value();
+      n += r.motor_id == motor_id && r.command() == c;
+    }
+    return n;
+  }
+
+ private:
+  std::string uri_ = "fake://";
+};
+
+struct Outcome {
+  std::string error;
+  std::vector<std::pair<int, rmd::Command>> replies;
+  double seconds = 0.0;
+};
+
+Outcome run(rmd::Exchange& ex, FakeBus& bus, double retry_s, double deadline_s,
+        const rmd::Exchange::FrameHandler& other = rmd::Exchange::FrameHandler()) {
+  Outcome r;
+  const auto t0 = Clock::now();
+  r.error = ex.run(
+      bus, t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(retry_s)),
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(deadline_s)),
+      [&](int index, const rmd::Reply& reply, double rtt) {
+        EXPECT_GE(rtt, 0.0);
+        r.replies.emplace_back(index, reply.command());
+      },
+      other);
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+TEST(RmdExchange, MatchesEveryReplyAndEndsAsSoonAsAllAreAnswered) {
+  FakeBus bus;
+  rmd::Exchange ex({3, 7});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus1));
+  ex.add(1, rmd::positionAbsolute(7, 0.5, 10.0));
+  const Outcome r = run(ex, bus, 0.5, 1.0);
+  EXPECT_EQ(r.error, "");
+  EXPECT_LT(r.seconds, 0.2);  // did not wait for the retry time
+  ASSERT_EQ(r.replies.size(), 3u);
+  EXPECT_EQ(r.replies[2], std::make_pair(1, rmd::Command::kPositionAbsolute));
+  EXPECT_TRUE(ex.allAnswered(0));
+  EXPECT_TRUE(ex.allAnswered(1));
+  EXPECT_TRUE(ex.replied(0) && ex.replied(1));
+  EXPECT_EQ(ex.unanswered(), 0u);
+  EXPECT_EQ(ex.totalRequests(), 3u);
+  EXPECT_EQ(ex.rejected(), 0u);
+  EXPECT_GT(ex.bits(), 6u * 44u);  // 3 requests + 3 replies, each at least a 44-bit header
+  EXPECT_FALSE(ex.extraAnswered());
+}
+
+TEST(RmdExchange, ResendsALostRequestOnceAtTheRetryTime) {
+  FakeBus bus;
+  bus.drop[{3, rmd::Command::kReadStatus1}] = 1;  // the first copy is lost
+  bus.drop[{4, rmd::Command::kReadStatus1}] = 2;  // both copies are lost
+  rmd::Exchange ex({3, 4});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus1));
+  ex.add(1, rmd::simpleRequest(4, rmd::Command::kReadStatus1));
+  const Outcome r = run(ex, bus, 0.02, 0.06);
+  EXPECT_EQ(r.error, "");
+  EXPECT_TRUE(ex.answered(0, 0));
+  EXPECT_FALSE(ex.answered(1, 0));
+  EXPECT_FALSE(ex.replied(1));
+  EXPECT_EQ(ex.unanswered(), 1u);
+  EXPECT_EQ(bus.copiesOf(3, rmd::Command::kReadStatus1), 2);
+  EXPECT_EQ(bus.copiesOf(4, rmd::Command::kReadStatus1), 2);  // one retry only
+  EXPECT_GE(r.seconds, 0.058);                                 // waited for the deadline
+  EXPECT_LT(r.seconds, 0.2);
+}
+
+TEST(RmdExchange, RetriesOnlyWhatTheBusCarriesBeforeTheDeadline) {
+  // 2.7 ms between the retry time and the deadline carry 10 request/reply pairs (270 us each): of 20 lost requests
+  // at most 10 are resent (fewer if the retry sweep starts late).
+  FakeBus bus;
+  std::vector<int> ids;
+  for (int m = 1; m <= 20; ++m) {
+    ids.push_back(m);
+    bus.drop[{m, rmd::Command::kReadStatus2}] = 5;
+  }
+  rmd::Exchange ex(ids);
+  for (int m = 0; m < 20; ++m) ex.add(m, rmd::simpleRequest(m + 1, rmd::Command::kReadStatus2));
+  run(ex, bus, 0.010, 0.0127);
+  int resent = 0;
+  for (int m = 1; m <= 20; ++m) resent += bus.copiesOf(m, rmd::Command::kReadStatus2) - 1;
+  EXPECT_LE(resent, 10);
+  EXPECT_GE(resent, 1);
+  EXPECT_EQ(ex.unanswered(), 20u);
+}
+
+TEST(RmdExchange, UntrustedFramesAreRejectedNotMatched) {
+  FakeBus bus;
+  rmd::Exchange ex({3});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  // Queued before the exchange: another command's reply, an unknown motor's, garbage, then the real one.
+  bus.inbox.push_back(replyTo(rmd::encodeRequest(rmd::simpleRequest(3, rmd::Command::kReadStatus1))));
+  bus.inbox.push_back(replyTo(rmd::encodeRequest(rmd::simpleRequest(9, rmd::Command::kReadStatus2))));
+  sc::Frame garbage{};
+  garbage.can_id = 0x243;
+  garbage.can_dlc = 3;
+  bus.inbox.push_back(garbage);
+  const Outcome r = run(ex, bus, 0.02, 0.05);
+  EXPECT_EQ(r.error, "");
+  EXPECT_TRUE(ex.allAnswered(0));
+  EXPECT_EQ(r.replies.size(), 1u);
+  EXPECT_EQ(ex.rejected(), 3u);
+}
+
+TEST(RmdExchange, ExtraFrameIsSentFirstAndRetriedUntilItsAnswer) {
+  FakeBus bus;
+  bus.answer_brake = false;
+  rmd::Exchange ex({3});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  sc::brake::Request br;
+  br.command = sc::brake::Command::kRead;
+  br.sequence = 42;
+  ex.setExtra(sc::brake::encodeRequest(br));
+  int offered = 0;
+  const auto other = [&](const sc::Frame& f) {
+    ++offered;
+    if (sc::frameId(f) != sc::brake::kStatusId) return false;
+    if (sc::brake::decodeStatus(f).value().sequence == 42) ex.markExtraAnswered();
+    return true;
+  };
+  Outcome r = run(ex, bus, 0.01, 0.03, other);
+  EXPECT_EQ(sc::frameId(bus.written.front()), sc::brake::kCommandId);
+  EXPECT_FALSE(ex.extraAnswered());
+  int brake_copies = 0;
+  for (const auto& f : bus.written) brake_copies += sc::frameId(f) == sc::brake::kCommandId;
+  EXPECT_EQ(brake_copies, 2);  // sent, then retried once
+  EXPECT_GE(r.seconds, 0.028);  // the exchange waited for the brake's answer
+
+  FakeBus answering;
+  rmd::Exchange ex2({3});
+  ex2.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  ex2.setExtra(sc::brake::encodeRequest(br));
+  const auto other2 = [&](const sc::Frame& f) {
+    if (sc::frameId(f) != sc::brake::kStatusId) return false;
+    ex2.markExtraAnswered();
+    return true;
+  };
+  r = run(ex2, answering, 0.5, 1.0, other2);
+  EXPECT_TRUE(ex2.extraAnswered());
+  EXPECT_TRUE(ex2.allAnswered(0));
+  EXPECT_LT(r.seconds, 0.2);
+  EXPECT_EQ(ex2.rejected(), 0u);
+  EXPECT_GT(offered, 0);
+}
+
+TEST(RmdExchange, BusFailuresAreReportedNotThrown) {
+  rmd::Exchange ex({3});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  FakeBus off;
+  off.bus_off = true;
+  EXPECT_EQ(run(ex, off, 0.01, 0.02).error, "the CAN bus is bus-off (waiting for the controller to restart)");
+  EXPECT_TRUE(off.written.empty());
+
+  FakeBus going_off;
+  going_off.drop[{3, rmd::Command::kReadStatus2}] = 2;
+  going_off.bus_off_on_read = true;
+  rmd::Exchange ex2({3});
+  ex2.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  EXPECT_EQ(run(ex2, going_off, 0.01, 0.02).error, "the CAN bus went bus-off");
+
+  FakeBus full;
+  full.fail_writes = true;
+  rmd::Exchange ex3({3});
+  ex3.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  const std::string e = run(ex3, full, 0.01, 0.02).error;
+  EXPECT_EQ(e.rfind("CAN bus error: ", 0), 0u) << e;
+  EXPECT_NE(e.find("transmit queue full"), std::string::npos) << e;
+
+  EXPECT_THROW(ex3.add(1, rmd::simpleRequest(4, rmd::Command::kReadStatus2)), std::out_of_range);
+}
