@@ -35,11 +35,12 @@ struct Args {
   std::string out = "bench/results/ik.json";
   int samples = 1000;
   unsigned seed = 42;
+  int repeats = 3;
 };
 
 [[noreturn]] void usage(const std::string& error) {
   std::cerr << "bench_ik: " << error << "\nusage: bench_ik [--arm FILE] [--urdf FILE] [--out FILE] [--samples N]"
-            << " [--seed S]\n";
+            << " [--seed S] [--repeats R]\n";
   std::exit(2);
 }
 
@@ -61,6 +62,9 @@ Args parseArgs(int argc, char** argv) {
       if (a.samples < 1) usage("--samples must be >= 1");
     } else if (flag == "--seed") {
       a.seed = static_cast<unsigned>(std::strtoul(value.c_str(), nullptr, 10));
+    } else if (flag == "--repeats") {
+      a.repeats = std::atoi(value.c_str());
+      if (a.repeats < 1) usage("--repeats must be >= 1");
     } else {
       usage("unknown flag " + flag);
     }
@@ -115,19 +119,31 @@ double percentile(std::vector<double> v, double p) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// Every target is solved in `repeats` passes over all targets (a solver's state, such as the hybrid's spine of the
+// last seed, carries over between consecutive targets only, as in one pass); per target the fastest pass counts,
+// so a burst of load from other jobs on this shared machine does not decide a ratio. The answers are the first
+// pass's (the solvers are deterministic).
 Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std::vector<Problem>& problems,
-          bool near) {
+          bool near, int repeats) {
   using Clock = std::chrono::steady_clock;
   const sk::DofVector lo = model.lowerLimits(), hi = model.upperLimits();
-  std::vector<double> ms, iterations, pos_err, ori_err;
+  std::vector<double> ms(problems.size(), INFINITY), iterations, pos_err, ori_err;
+  std::vector<sk::bench::SolveOutcome> outcomes(problems.size());
+  for (int r = 0; r < repeats; ++r) {
+    for (std::size_t k = 0; k < problems.size(); ++k) {
+      const Problem& p = problems[k];
+      const Clock::time_point t0 = Clock::now();
+      sk::bench::SolveOutcome out = solve(p.target, near ? p.near_seed : p.straight_seed);
+      const Clock::time_point t1 = Clock::now();
+      ms[k] = std::min(ms[k], std::chrono::duration<double, std::milli>(t1 - t0).count());
+      if (r == 0) outcomes[k] = std::move(out);
+    }
+  }
   int ok = 0, spine_solves = 0, whole_spine = 0;
   Stats s;
-  for (const Problem& p : problems) {
-    const sk::DofVector& seed = near ? p.near_seed : p.straight_seed;
-    const Clock::time_point t0 = Clock::now();
-    const sk::bench::SolveOutcome out = solve(p.target, seed);
-    const Clock::time_point t1 = Clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const Problem& p = problems[k];
+    const sk::bench::SolveOutcome& out = outcomes[k];
     if (out.iterations >= 0) iterations.push_back(out.iterations);
     if (out.spine_joints >= 0) {
       ++spine_solves;
@@ -217,7 +233,7 @@ int main(int argc, char** argv) {
   for (const auto& entry : table) {
     const sk::bench::SolveFn solve = entry.make(ctx);
     for (const bool near : {false, true}) {
-      results[entry.name][near ? "near_seed" : "straight_arm"] = run(solve, model, problems, near);
+      results[entry.name][near ? "near_seed" : "straight_arm"] = run(solve, model, problems, near, args.repeats);
       std::cerr << "bench_ik: " << entry.name << (near ? " near_seed" : " straight_arm") << " done\n";
     }
   }
@@ -227,6 +243,9 @@ int main(int argc, char** argv) {
        << "  \"benchmark\": \"ik\",\n"
        << "  \"samples\": " << args.samples << ",\n"
        << "  \"seed\": " << args.seed << ",\n"
+       << "  \"repeats\": " << args.repeats << ",\n"
+       << "  \"timing\": \"every target solved in repeats passes over all targets (solver state carries over between "
+          "consecutive targets only); per target the fastest pass counts; answers from the first pass\",\n"
        << "  \"targets\": \"forward kinematics of uniform random in-limit configurations (feed + 16 joints), full 6-D "
           "pose of tool0 in arm_mount\",\n"
        << "  \"starts\": {\"straight_arm\": \"all zeros\", \"near_seed\": \"answer + U(-5 deg, 5 deg) per joint, "
