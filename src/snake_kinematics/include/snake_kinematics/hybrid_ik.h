@@ -79,8 +79,8 @@ struct HybridIkOptions {
   double release_share = 0.2;
   /// A stage that may release also ends at once when its step, with the tail touching its limits, makes the error
   /// worse (instead of halving it up to max_backtracks times).  Measured on bench_ik's near seeds: 99 % of the
-  /// backtracks happened in such iterations of stages that released afterwards; ending there cut the median solve
-  /// from 43 to 36 us while the whole spine part was kept in 379 instead of 405 of 1,000 solves.
+  /// backtracks happened in such iterations of stages that released afterwards; ending there cuts the median total
+  /// (spine included) from 33.7 to 29.5 us while the whole spine part is kept in 437 instead of 444 of 1,000 solves.
   bool release_on_worse_step = true;
 
   /**
