@@ -36,6 +36,7 @@ storage:
 stream:
   rate: 0.0                # Hz at start-up (0: off; ~stream and ~stream_rate switch it)
   max_rate: 20.0           # Hz
+  store: false             # also store every streamed frame in the run file (16 MiB each at 64 x 2048: mind the disk)
 frames:
   probe: probe             # image frame_id and the tf source of the probe pose
   reference: odom          # frame of the stored probe pose

@@ -1,7 +1,7 @@
 // ut_imaging node: a thin ROS adapter around snake_ut's imaging core (imaging_pipeline.h).
 //
 // Parameters: ~config (config/ut_imaging.yaml, required); optional overrides of the file: ~host, ~port,
-// ~storage_directory, ~stream_rate (Hz).
+// ~storage_directory, ~stream_rate (Hz), ~stream_store (bool).
 // Services: ~acquire (snake_msgs/AcquireFrame: one frame per scan point), ~stream (std_srvs/SetBool).
 // Topics: ~image (sensor_msgs/Image 32FC1 amplitude, frame_id probe, row = z, column = x), ~image_db (mono8 dB
 // view), ~info (snake_msgs/TfmImageInfo), ~fmc_info (snake_msgs/FmcFrameInfo), /diagnostics.
@@ -45,6 +45,7 @@ class UtImagingNode {
       }
       pnh_.getParam("storage_directory", options_.storage.directory);
       pnh_.getParam("stream_rate", options_.stream_rate);
+      pnh_.getParam("stream_store", options_.stream_store);
       options_.validate();
       pipeline_ = std::make_unique<ImagingPipeline>(options_.tfm, options_.gate);
       storage_ = std::make_unique<StorageSession>(options_.storage, options_.tfm.setup);
@@ -77,7 +78,7 @@ class UtImagingNode {
     });
 
     session_->start();
-    setStreaming(options_.stream_rate);
+    setStreaming(options_.stream_rate, options_.stream_store);
     ROS_INFO("ut_imaging: instrument %s:%u, %s, %d x %d pixels, storage %s", options_.instrument.host.c_str(),
              options_.instrument.port, toString(options_.tfm.setup.couplant.type), options_.tfm.tfm.grid.nx,
              options_.tfm.tfm.grid.nz, options_.storage.enabled ? options_.storage.directory.c_str() : "off");
@@ -85,7 +86,7 @@ class UtImagingNode {
   }
 
   void shutdown() {
-    setStreaming(0.0);
+    setStreaming(0.0, false);
     if (session_) session_->stop();
     std::lock_guard<std::mutex> lock(acquire_mutex_);
     if (storage_) storage_->close();
@@ -177,19 +178,27 @@ class UtImagingNode {
   bool onStream(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
     double rate = options_.stream_rate > 0 ? options_.stream_rate : std::min(1.0, options_.stream_max_rate);
     pnh_.getParam("stream_rate", rate);
+    bool store = options_.stream_store;
+    pnh_.getParam("stream_store", store);
     if (req.data && !(rate > 0 && rate <= options_.stream_max_rate)) {
       res.success = false;
       res.message = "~stream_rate " + std::to_string(rate) + " Hz is outside (0, " +
                     std::to_string(options_.stream_max_rate) + "] Hz";
       return true;
     }
-    setStreaming(req.data ? rate : 0.0);
+    if (req.data && store && !options_.storage.enabled) {
+      res.success = false;
+      res.message = "~stream_store is true but storage is disabled (storage.enabled: false)";
+      return true;
+    }
+    setStreaming(req.data ? rate : 0.0, store);
     res.success = true;
-    res.message = req.data ? "streaming at " + std::to_string(rate) + " Hz" : "streaming stopped";
+    res.message = req.data ? "streaming at " + std::to_string(rate) + " Hz" + (store ? ", storing every frame" : "")
+                           : "streaming stopped";
     return true;
   }
 
-  void setStreaming(double rate) {
+  void setStreaming(double rate, bool store) {
     std::lock_guard<std::mutex> lock(stream_mutex_);
     streaming_ = false;
     if (stream_thread_.joinable()) stream_thread_.join();
@@ -197,13 +206,13 @@ class UtImagingNode {
     max_rate_ = rate > 0 ? 2.0 * rate : 1e9;
     if (rate <= 0) return;
     streaming_ = true;
-    stream_thread_ = std::thread([this, rate] {
+    stream_thread_ = std::thread([this, rate, store] {
       ros::WallRate r(rate);
-      std::uint32_t count = 0;
+      std::uint32_t count = 0;  // the stored frames' scan point index: the stream's frame count
       while (streaming_ && ros::ok()) {
         snake_msgs::TfmImageInfo info;
         std::string message;
-        if (!acquireOnce(count++, false, &info, &message))
+        if (!acquireOnce(count++, store, &info, &message))
           ROS_WARN_THROTTLE(5.0, "ut_imaging: stream: %s", message.c_str());
         r.sleep();
       }

@@ -368,6 +368,7 @@ void ImagingNodeOptions::validate() const {
                   "stream.max_rate", "must be in (0, 100] Hz");
   detail::require(std::isfinite(stream_rate) && stream_rate >= 0 && stream_rate <= stream_max_rate, "stream.rate",
                   "must be in [0, stream.max_rate] Hz");
+  detail::require(!stream_store || storage.enabled, "stream.store", "needs storage.enabled: true");
   detail::require(!probe_frame.empty() && probe_frame.rfind("sim/", 0) != 0, "frames.probe",
                   "must be a non-empty frame outside sim/ (ground truth is for tests only)");
   detail::require(!reference_frame.empty() && reference_frame.rfind("sim/", 0) != 0, "frames.reference",
@@ -453,9 +454,10 @@ ImagingNodeOptions loadImagingNodeOptions(const std::string& path) {
   detail::read(storage, "storage", "images", &o.storage.images);
 
   const YAML::Node stream = root["stream"];
-  detail::checkKeys(stream, "stream", {"rate", "max_rate"});
+  detail::checkKeys(stream, "stream", {"rate", "max_rate", "store"});
   detail::read(stream, "stream", "rate", &o.stream_rate);
   detail::read(stream, "stream", "max_rate", &o.stream_max_rate);
+  detail::read(stream, "stream", "store", &o.stream_store);
 
   const YAML::Node frames = root["frames"];
   detail::checkKeys(frames, "frames", {"probe", "reference", "tf_timeout"});

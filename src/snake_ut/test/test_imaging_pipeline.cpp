@@ -234,6 +234,7 @@ TEST(ImagingNodeOptions, LoadsTheShippedFile) {
   EXPECT_EQ(o.reference_frame, "odom");
   EXPECT_DOUBLE_EQ(o.dynamic_range_db, 40.0);
   EXPECT_GT(o.reconnect.max_delay, o.reconnect.initial_delay);
+  EXPECT_FALSE(o.stream_store);
 }
 
 TEST(ImagingNodeOptions, BadValuesNameTheirKey) {
@@ -255,6 +256,7 @@ TEST(ImagingNodeOptions, BadValuesNameTheirKey) {
       {"gate", "part_min_db", "abc", "gate.part_min_db"},
       {"display", "dynamic_range_db", "0", "display.dynamic_range_db"},
       {"stream", "rate", "50", "stream.rate"},
+      {"stream", "store", "maybe", "stream.store"},
       {"frames", "probe", "sim/probe", "frames.probe"},
       {"storage", "file_prefix", "a/b", "storage.file_prefix"},
   };
@@ -273,6 +275,26 @@ TEST(ImagingNodeOptions, BadValuesNameTheirKey) {
     }
   }
   EXPECT_THROW(loadImagingNodeOptions(dir + "/missing.yaml"), ConfigError);
+}
+
+TEST(ImagingNodeOptions, StoredStreamNeedsStorage) {
+  const std::string dir = tempDir("snake_ut_options_stream");
+  std::filesystem::create_directories(dir);
+  YAML::Node n = YAML::Clone(YAML::LoadFile(test::configPath("ut_imaging.yaml")));
+  n["setup"]["tfm"] = test::configPath("tfm.yaml");
+  n["setup"]["probe"] = test::configPath("probe_5l64.yaml");
+  n["stream"]["store"] = true;
+  n["storage"]["enabled"] = false;
+  std::ofstream(dir + "/stream.yaml") << n;
+  try {
+    loadImagingNodeOptions(dir + "/stream.yaml");
+    ADD_FAILURE() << "stream.store without storage was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "stream.store") << e.what();
+  }
+  n["storage"]["enabled"] = true;
+  std::ofstream(dir + "/stream.yaml") << n;
+  EXPECT_TRUE(loadImagingNodeOptions(dir + "/stream.yaml").stream_store);
 }
 
 TEST(InstrumentSession, FailsWithAMessageWhileNobodyListens) {

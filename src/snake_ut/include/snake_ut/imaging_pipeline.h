@@ -233,6 +233,7 @@ struct ImagingNodeOptions {
   StorageOptions storage;                ///< `storage:`
   double stream_rate = 0.0;              ///< `stream.rate` (Hz), 0: no streaming at start-up
   double stream_max_rate = 20.0;         ///< `stream.max_rate` (Hz), the cap for ~stream and the parameter
+  bool stream_store = false;             ///< `stream.store`: streamed frames go to the run file too (needs storage)
   std::string probe_frame = "probe";     ///< `frames.probe`, image frame_id and the tf source
   std::string reference_frame = "odom";  ///< `frames.reference`, the frame of the stored probe pose
   double tf_timeout = 0.2;               ///< `frames.tf_timeout` (s), lookup wait at the acquisition stamp
