@@ -270,10 +270,24 @@ TEST(CubicBSpline, AppendRemoveKeepClampedKnotsAndEarlierShape) {
   // Local support: spans that do not touch the last 3 control points are unchanged.
   const double u_safe = original.knots()[original.controlPoints().size() - 3];
   for (double u = 0; u < u_safe; u += 0.02) EXPECT_LT((c.point(u) - original.point(u)).norm(), 1e-14) << u;
+  // The per-span knot tables follow the new knots: the appended curve equals one built from its polygon and knots.
+  const sk::CubicBSpline rebuilt(c.controlPoints(), c.knots());
+  for (double u = c.minParameter(); u <= c.maxParameter(); u += 0.013) {
+    Vector3d a[3], b[3];
+    c.derivatives(u, 2, a);
+    rebuilt.derivatives(u, 2, b);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(a[k], b[k]) << u << " derivative " << k;
+  }
   c.removeLastControlPoint();
   EXPECT_EQ(c.controlPoints().size(), original.controlPoints().size());
   EXPECT_EQ(c.knots(), original.knots());
   for (double u = 0; u <= original.maxParameter(); u += 0.02) EXPECT_LT((c.point(u) - original.point(u)).norm(), 1e-14);
+  for (double u = 0; u <= original.maxParameter(); u += 0.02) {
+    Vector3d a[3], b[3];
+    c.derivatives(u, 2, a);
+    original.derivatives(u, 2, b);
+    EXPECT_LT((a[2] - b[2]).norm(), 1e-9 * (1 + b[2].norm())) << u;
+  }
   // The arc-length table follows modifications.
   c.setControlPoint(6, Vector3d(1.3, 0.0, 0.0));
   EXPECT_NEAR(c.length(), simpsonLength(c, c.minParameter(), c.maxParameter()), 1e-9);
