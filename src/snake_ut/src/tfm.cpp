@@ -205,6 +205,7 @@ struct TfmEngine::Cache {
   std::vector<double> signature;
   int elements = 0;
   int samples = 0;
+  int kept = 0;                             // analytic samples [0, kept) stored per pair (the grid reads no later one)
   int tile = 0;
   int tiles = 0;
   std::vector<int32_t> delays;              // [tile][block][element][q % 8], 16.16 fixed-point sample index
@@ -218,6 +219,7 @@ struct TfmEngine::Cache {
   std::unique_ptr<ThreadPool> pool;
   std::vector<std::unique_ptr<AnalyticSignal<float>>> transformers;  // one per worker
   std::vector<std::vector<float>> scratch;  // per worker
+  std::vector<std::vector<std::complex<float>>> record;  // per worker: the whole analytic record when kept < samples
 };
 
 TfmEngine::TfmEngine(const TfmOptions& options) : options_(options), cache_(new Cache) {
@@ -335,13 +337,17 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   // (Nearest reads (d_i + d_j + 2^15) >> 16, at most max_k as well.)
   int64_t pad_front = std::max<int64_t>(0, -min_k) + 1;
   pad_front += pad_front % 2;  // even, so that each delay can carry half of it exactly
-  const int64_t padded_length = pad_front + std::max<int64_t>(c.samples, max_k + 1) + 2;
+  // Only the samples the grid reads are kept (indices up to max_k): a long record imaged near its start costs no
+  // memory, and the 16-bit index limit is the grid's reach, not the record's length.
+  const int64_t kept = std::clamp<int64_t>(max_k + 1, 0, c.samples);
+  const int64_t padded_length = pad_front + std::max<int64_t>(kept, max_k + 1) + 2;
   if (padded_length > kMaxPaddedLength)
     throw DataError("TfmEngine: the grid's delays span " + std::to_string(padded_length) +
                     " samples of the record upsampled x" + std::to_string(options_.upsample) + " (" +
-                    std::to_string(pad_front) + " before its start, " + std::to_string(c.samples) +
-                    " recorded), more than the kernel's 16-bit sample index reaches (" +
-                    std::to_string(kMaxPaddedLength) + "); shrink the grid or lower tfm.upsample");
+                    std::to_string(pad_front) + " before its start, up to sample " + std::to_string(max_k) +
+                    " of " + std::to_string(c.samples) + " recorded), more than the kernel's 16-bit sample index "
+                    "reaches (" + std::to_string(kMaxPaddedLength) + "); shrink the grid or lower tfm.upsample");
+  c.kept = static_cast<int>(kept);
   c.pad_front = static_cast<int>(pad_front);
   c.padded_length = static_cast<int>(padded_length);
   const int32_t half_pad = static_cast<int32_t>(c.pad_front / 2) << kFracBits;
@@ -368,7 +374,9 @@ void TfmEngine::preprocess(const FmcData& fmc) {
       c.transformers.emplace_back(
           new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass, options_.upsample));
     c.scratch.assign(threads_, std::vector<float>(2 * static_cast<std::size_t>(N)));
+    c.record.assign(threads_, std::vector<std::complex<float>>(c.kept < c.samples ? c.samples : 0));
   }
+  if (c.kept <= 0) return;  // the grid reads nothing of the record: every pair buffer stays zero
   const bool half = options_.matrix == MatrixMode::kHalf;
   parallelFor(E, [&](int i, int worker) {
     float* a = c.scratch[worker].data();
@@ -380,8 +388,15 @@ void TfmEngine::preprocess(const FmcData& fmc) {
         fmc.ascan(j, i, b);
         for (int t = 0; t < N; ++t) a[t] += b[t];
       }
-      float* dst = &c.analytic[(static_cast<std::size_t>(c.pair_index[i * E + j]) * c.padded_length + c.pad_front) * 2];
-      c.transformers[worker]->transform(a, reinterpret_cast<std::complex<float>*>(dst));
+      auto* dst = reinterpret_cast<std::complex<float>*>(
+          &c.analytic[(static_cast<std::size_t>(c.pair_index[i * E + j]) * c.padded_length + c.pad_front) * 2]);
+      if (c.kept == c.samples) {
+        c.transformers[worker]->transform(a, dst);
+      } else {
+        std::complex<float>* whole = c.record[worker].data();
+        c.transformers[worker]->transform(a, whole);
+        std::copy(whole, whole + c.kept, dst);
+      }
     }
   });
 }

@@ -266,6 +266,30 @@ TEST(Tfm, DelaySpanBeyondSixteenBitIndexIsDataError) {
   EXPECT_NO_THROW(engine.form(fmc, setup));
 }
 
+// Only the samples the grid reads are kept per pair: a record longer than the 16-bit index reaches (34,000 samples,
+// 68,000 upsampled x2) imaged near its start works and equals the reference.
+TEST(Tfm, LongRecordImagedNearItsStart) {
+  AcousticSetup setup = test::contactSteel();
+  setup.probe.elements = 8;
+  ForwardModelOptions fm;
+  fm.front_wall = false;
+  fm.back_wall = false;
+  fm.noise_rms = 0.0;
+  fm.gain_db = 20.0;
+  fm.samples = 34000;
+  const FmcData fmc = FmcSimulator(setup, fm).simulate({{DefectType::kSideDrilledHole, {0.0, 0.012}, 1e-3, 1e-3, 1.0}});
+  ASSERT_EQ(fmc.sampleCount(), 34000);
+  const ImagingGrid grid = ImagingGrid::centred(0.0, 0.0115, 0.2e-3, 15, 11);
+  for (const Lookup& lookup : {kLookups[0], kLookups[1]}) {
+    TfmEngine engine(lookupOptions(grid, lookup));
+    const TfmImage image = engine.form(fmc, setup);
+    const TfmImage ref = naiveTfm(fmc, setup, lookupOptions(grid, lookup), {}, NaiveDelays::kEngineRounding);
+    EXPECT_LT(maxRelativeDifference(image, ref), kTolerance) << lookup.name();
+    const ImagePeak peak = findPeak(image);
+    EXPECT_NEAR(peak.z, 0.0115, 0.3e-3) << lookup.name();  // the hole's top
+  }
+}
+
 TEST(Tfm, DelayTableSignature) {
   AcousticSetup setup = test::wedgeSteel();
   setup.couplant.x_offset = std::nan("");
