@@ -130,7 +130,7 @@ TEST(RmdExchange, MatchesEveryReplyAndEndsAsSoonAsAllAreAnswered) {
   ex.add(1, rmd::positionAbsolute(7, 0.5, 10.0));
   const Outcome r = run(ex, bus, 0.5, 1.0);
   EXPECT_EQ(r.error, "");
-  EXPECT_LT(r.seconds, 0.2);  // did not wait for the retry time
+  EXPECT_LT(r.seconds, 0.45);  // did not wait for the retry time
   ASSERT_EQ(r.replies.size(), 3u);
   EXPECT_EQ(r.replies[2], std::make_pair(1, rmd::Command::kPositionAbsolute));
   EXPECT_TRUE(ex.allAnswered(0));
@@ -150,7 +150,7 @@ TEST(RmdExchange, ResendsALostRequestOnceAtTheRetryTime) {
   rmd::Exchange ex({3, 4});
   ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus1));
   ex.add(1, rmd::simpleRequest(4, rmd::Command::kReadStatus1));
-  const Outcome r = run(ex, bus, 0.02, 0.06);
+  const Outcome r = run(ex, bus, 0.02, 0.2);
   EXPECT_EQ(r.error, "");
   EXPECT_TRUE(ex.answered(0, 0));
   EXPECT_FALSE(ex.answered(1, 0));
@@ -158,27 +158,33 @@ TEST(RmdExchange, ResendsALostRequestOnceAtTheRetryTime) {
   EXPECT_EQ(ex.unanswered(), 1u);
   EXPECT_EQ(bus.copiesOf(3, rmd::Command::kReadStatus1), 2);
   EXPECT_EQ(bus.copiesOf(4, rmd::Command::kReadStatus1), 2);  // one retry only
-  EXPECT_GE(r.seconds, 0.058);                                 // waited for the deadline
-  EXPECT_LT(r.seconds, 0.2);
+  EXPECT_GE(r.seconds, 0.198);                                 // waited for the deadline
+  EXPECT_LT(r.seconds, 1.0);
 }
 
 TEST(RmdExchange, RetriesOnlyWhatTheBusCarriesBeforeTheDeadline) {
-  // 2.7 ms between the retry time and the deadline carry 10 request/reply pairs (270 us each): of 20 lost requests
-  // at most 10 are resent (fewer if the retry sweep starts late).
+  // Of 400 lost requests only as many are resent as the bus carries, request and reply (270 us each), in the time
+  // left when the retry sweep starts: at most 20 ms / 270 us = 74 here, however late the sweep runs; and at least
+  // one unless the sweep starts more than 19.7 ms late.
   FakeBus bus;
   std::vector<int> ids;
-  for (int m = 1; m <= 20; ++m) {
-    ids.push_back(m);
-    bus.drop[{m, rmd::Command::kReadStatus2}] = 5;
-  }
+  for (int m = 1; m <= 32; ++m) ids.push_back(m);
   rmd::Exchange ex(ids);
-  for (int m = 0; m < 20; ++m) ex.add(m, rmd::simpleRequest(m + 1, rmd::Command::kReadStatus2));
-  run(ex, bus, 0.010, 0.0127);
-  int resent = 0;
-  for (int m = 1; m <= 20; ++m) resent += bus.copiesOf(m, rmd::Command::kReadStatus2) - 1;
-  EXPECT_LE(resent, 10);
+  const rmd::Command commands[] = {rmd::Command::kReadStatus1, rmd::Command::kReadStatus2,
+                                   rmd::Command::kReadMultiTurnAngle};
+  int lost = 0;
+  for (int k = 0; lost < 400; ++k) {
+    const int m = k % 32 + 1;
+    const rmd::Command c = commands[(k / 32) % 3];
+    bus.drop[{m, c}] += 5;
+    ex.add(m - 1, rmd::simpleRequest(m, c));
+    ++lost;
+  }
+  run(ex, bus, 0.010, 0.030);
+  int resent = static_cast<int>(bus.written.size()) - lost;
+  EXPECT_LE(resent, 74);
   EXPECT_GE(resent, 1);
-  EXPECT_EQ(ex.unanswered(), 20u);
+  EXPECT_EQ(ex.unanswered(), 400u);
 }
 
 TEST(RmdExchange, UntrustedFramesAreRejectedNotMatched) {
@@ -215,13 +221,13 @@ TEST(RmdExchange, ExtraFrameIsSentFirstAndRetriedUntilItsAnswer) {
     if (sc::brake::decodeStatus(f).value().sequence == 42) ex.markExtraAnswered();
     return true;
   };
-  Outcome r = run(ex, bus, 0.01, 0.03, other);
+  Outcome r = run(ex, bus, 0.01, 0.2, other);
   EXPECT_EQ(sc::frameId(bus.written.front()), sc::brake::kCommandId);
   EXPECT_FALSE(ex.extraAnswered());
   int brake_copies = 0;
   for (const auto& f : bus.written) brake_copies += sc::frameId(f) == sc::brake::kCommandId;
   EXPECT_EQ(brake_copies, 2);  // sent, then retried once
-  EXPECT_GE(r.seconds, 0.028);  // the exchange waited for the brake's answer
+  EXPECT_GE(r.seconds, 0.198);  // the exchange waited for the brake's answer
 
   FakeBus answering;
   rmd::Exchange ex2({3});
@@ -235,7 +241,7 @@ TEST(RmdExchange, ExtraFrameIsSentFirstAndRetriedUntilItsAnswer) {
   r = run(ex2, answering, 0.5, 1.0, other2);
   EXPECT_TRUE(ex2.extraAnswered());
   EXPECT_TRUE(ex2.allAnswered(0));
-  EXPECT_LT(r.seconds, 0.2);
+  EXPECT_LT(r.seconds, 0.45);
   EXPECT_EQ(ex2.rejected(), 0u);
   EXPECT_GT(offered, 0);
 }

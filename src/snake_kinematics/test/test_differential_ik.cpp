@@ -304,6 +304,13 @@ TEST_F(DifferentialIkTest, GivenSeedJacobianChangesNothing) {
     EXPECT_EQ(a.solution, b.solution) << k;
     EXPECT_EQ(a.iterations, b.iterations) << k;
     EXPECT_EQ(a.status, b.status) << k;
+    // And it is used: a different Jacobian changes the first step (the solve still converges from there).
+    const sk::Jacobian other = 1.2 * jac;
+    const sk::IkResult c =
+        solver.solve(target, seed, options_.defaultWeights(), options_.max_iterations, 0.0, &other, &tool);
+    ASSERT_GE(a.path.size(), 2u);
+    ASSERT_GE(c.path.size(), 2u);
+    EXPECT_NE(a.path[1], c.path[1]) << k;
   }
 }
 

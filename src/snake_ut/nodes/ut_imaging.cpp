@@ -208,11 +208,11 @@ class UtImagingNode {
     streaming_ = true;
     stream_thread_ = std::thread([this, rate, store] {
       ros::WallRate r(rate);
-      std::uint32_t count = 0;  // the stored frames' scan point index: the stream's frame count
       while (streaming_ && ros::ok()) {
         snake_msgs::TfmImageInfo info;
         std::string message;
-        if (!acquireOnce(count++, store, &info, &message))
+        // Scan point index of a streamed frame: the node's stream frame count, over all streams of this run.
+        if (!acquireOnce(stream_frames_++, store, &info, &message))
           ROS_WARN_THROTTLE(5.0, "ut_imaging: stream: %s", message.c_str());
         r.sleep();
       }
@@ -273,6 +273,7 @@ class UtImagingNode {
   bool last_connected_ = false;
   std::mutex acquire_mutex_, status_mutex_;
   std::atomic<bool> streaming_{false};
+  std::uint32_t stream_frames_ = 0;  // streamed frames since start-up (only the stream thread touches it)
   std::thread stream_thread_;
   std::atomic<bool> tf_ok_{true};
   GateResult last_result_;

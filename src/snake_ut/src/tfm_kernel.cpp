@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -158,8 +159,14 @@ __attribute__((target("avx2,bmi"))) void sumTileAvx2Nearest(const KernelArgs& a,
       const double* h = h0;
       const int32_t* const end = block + E * kTfmBlock;
       for (const int32_t* dj = block + j0 * kTfmBlock; dj < end; dj += kTfmBlock, h += pair_stride) {
-        const uint64_t* u = reinterpret_cast<const uint64_t*>(dj);
-        const uint64_t s01 = e01 + u[0], s23 = e23 + u[1], s45 = e45 + u[2], s67 = e67 + u[3];
+        // The 8 receiver delays as 4 packed pairs: one 64-bit scalar load each (memcpy: no aliasing; one 32-byte
+        // copy would become a vector load plus 4 vector-to-GPR extracts, measured 25 % slower on Zen 1).
+        const auto pair = [dj](int k) {
+          uint64_t v;
+          std::memcpy(&v, dj + 2 * k, sizeof v);
+          return v;
+        };
+        const uint64_t s01 = e01 + pair(0), s23 = e23 + pair(1), s45 = e45 + pair(2), s67 = e67 + pair(3);
 #define SNAKE_UT_TWO(S) _mm_castpd_ps(_mm_loadh_pd(_mm_load_sd(h + _bextr_u64(S, 16, 16)), h + ((S) >> 48)))
         a01 = _mm_add_ps(a01, SNAKE_UT_TWO(s01));
         a23 = _mm_add_ps(a23, SNAKE_UT_TWO(s23));

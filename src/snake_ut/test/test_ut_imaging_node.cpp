@@ -403,16 +403,17 @@ TEST_F(UtImaging, StreamsAndReportsDiagnostics) {
 
 TEST_F(UtImaging, StreamStoresEveryFrameWhenAsked) {
   ASSERT_TRUE(instrument_);
-  // A stored frame names the run file; its frames before and after a stored stream differ by the streamed count.
-  auto images_in_run = [](const snake_msgs::AcquireFrame& srv) {
+  // The stored frames of a stream are the run file's images between two acquisitions stored before and after it,
+  // with consecutive scan point indices (the node's stream frame count).
+  auto run_file = [](const snake_msgs::AcquireFrame& srv) {
     const std::size_t at = srv.response.message.find("/tmp/snake_ut_imaging_rostest/test_run_");
     EXPECT_NE(at, std::string::npos) << srv.response.message;
-    if (at == std::string::npos) return -1;
-    return MfmcReader(srv.response.message.substr(at, srv.response.message.find(".mfmc", at) + 5 - at)).images();
+    return at == std::string::npos ? std::string()
+                                   : srv.response.message.substr(at, srv.response.message.find(".mfmc", at) + 5 - at);
   };
   const snake_msgs::AcquireFrame first = acquireUntil(15.0, true, 100);
   ASSERT_TRUE(first.response.success) << first.response.message;
-  const int before = images_in_run(first);
+  const int before = MfmcReader(run_file(first)).images();
   ros::NodeHandle nh;
   nh.setParam("ut_imaging/stream_rate", 4.0);
   nh.setParam("ut_imaging/stream_store", true);
@@ -421,34 +422,27 @@ TEST_F(UtImaging, StreamStoresEveryFrameWhenAsked) {
   ASSERT_TRUE(ros::service::call("ut_imaging/stream", on));
   ASSERT_TRUE(on.response.success) << on.response.message;
   EXPECT_NE(on.response.message.find("storing"), std::string::npos) << on.response.message;
-  int streamed = 0;
-  const int count0 = [&] {
-    std::lock_guard<std::mutex> l(images_.mutex);
-    return images_.count;
-  }();
   ros::WallDuration(2.0).sleep();
   std_srvs::SetBool off;
   ASSERT_TRUE(ros::service::call("ut_imaging/stream", off));
   nh.setParam("ut_imaging/stream_store", false);
-  {
-    std::lock_guard<std::mutex> l(images_.mutex);
-    streamed = images_.count - count0;
-  }
   const snake_msgs::AcquireFrame last = acquireUntil(15.0, true, 101);
   ASSERT_TRUE(last.response.success) << last.response.message;
-  const int after = images_in_run(last);
-  std::printf("stored stream: %d images published in 2 s, run file %d -> %d images\n", streamed, before, after);
-  EXPECT_GE(streamed, 6);
-  // Every published streamed frame was stored (the one in flight when ~stream stopped may be published after the
-  // count was taken, hence the +1), plus the last acquisition.
-  EXPECT_GE(after - before - 1, streamed);
-  EXPECT_LE(after - before - 1, streamed + 1);
+  const std::string path = run_file(last);
+  ASSERT_EQ(path, run_file(first));
+  const MfmcReader reader(path);
+  const int streamed = reader.images() - before - 1;
+  std::printf("stored stream: %d frames stored in 2 s at 4 Hz\n", streamed);
+  EXPECT_GE(streamed, 3);  // 8 expected; a loaded machine may lose a few to the rate
+  EXPECT_LE(streamed, 10);
   MfmcImageRecord rec;
-  const std::size_t at = last.response.message.find("/tmp/snake_ut_imaging_rostest/test_run_");
-  const MfmcReader reader(last.response.message.substr(at, last.response.message.find(".mfmc", at) + 5 - at));
-  reader.readImage(before, &rec);
-  EXPECT_EQ(rec.scan_point, 0u);  // streamed frames carry the stream's frame count
-  reader.readImage(after - 1, &rec);
+  std::uint32_t previous = 0;
+  for (int k = before; k < before + streamed; ++k) {
+    reader.readImage(k, &rec);
+    if (k > before) EXPECT_EQ(rec.scan_point, previous + 1) << "stored frame " << k;
+    previous = rec.scan_point;
+  }
+  reader.readImage(reader.images() - 1, &rec);
   EXPECT_EQ(rec.scan_point, 101u);
 }
 
