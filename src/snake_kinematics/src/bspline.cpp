@@ -236,7 +236,8 @@ void CubicBSpline::buildSpanReciprocals() {
   const int n = static_cast<int>(control_points_.size()) - 1;
   span_reciprocals_.assign(static_cast<std::size_t>(n + 1) * 6, 0.0);
   for (int k = kP; k <= n; ++k) {
-    if (knots_[k + 1] > knots_[k]) spanReciprocals(knots_.data(), k, &span_reciprocals_[static_cast<std::size_t>(k) * 6]);
+    if (knots_[k + 1] > knots_[k])
+      spanReciprocals(knots_.data(), k, &span_reciprocals_[static_cast<std::size_t>(k) * 6]);
   }
 }
 
@@ -264,10 +265,9 @@ void CubicBSpline::validate() const {
 CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>* parameters) {
   if (input.size() < 2) throw BSplineError("interpolation needs at least 2 points");
   Points pts = input;
-  std::vector<double> legs(pts.size(), 0.0);  // |p_i - p_(i-1)|, the chord-length parameter steps
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (!finite(pts[i])) throw BSplineError("interpolation point " + std::to_string(i) + " is not finite");
-    if (i > 0 && !((legs[i] = (pts[i] - pts[i - 1]).norm()) > 1e-12)) {
+    if (i > 0 && !((pts[i] - pts[i - 1]).norm() > 1e-12)) {
       throw BSplineError("interpolation points " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
   }
@@ -284,8 +284,7 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   }
   const int n = static_cast<int>(pts.size());
   std::vector<double> params(n, 0.0);
-  const bool split = n != static_cast<int>(input.size());  // the legs changed where points were inserted
-  for (int i = 1; i < n; ++i) params[i] = params[i - 1] + (split ? (pts[i] - pts[i - 1]).norm() : legs[i]);
+  for (int i = 1; i < n; ++i) params[i] = params[i - 1] + (pts[i] - pts[i - 1]).norm();
   std::vector<double> knots(n + 4);
   for (int i = 0; i < 4; ++i) {
     knots[i] = 0.0;
@@ -304,7 +303,7 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   // The result's knots are known before its control points: its span table (no further division) serves the
   // collocation rows.  The parameters increase, so each one's knot span follows from the previous one's (the last
   // lies in the last non-empty span, n - 1).
-  CubicBSpline result(Points(n, Eigen::Vector3d::Zero()), std::move(knots));
+  CubicBSpline result(pts, std::move(knots));  // control points: the right-hand side, solved in place below
   const double* t = result.knots_.data();
   int span = kP;
   for (int i = 0; i < n; ++i) {
@@ -321,7 +320,6 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
     }
   }
   Points& cp = result.control_points_;
-  cp = pts;
   std::vector<double> inv_pivot(n);
   for (int k = 0; k < n; ++k) {
     const double pivot = at(k, k);
@@ -389,16 +387,14 @@ void CubicBSpline::derivatives(double u, int order, Eigen::Vector3d* out) const 
     double n3[4];
     cubicBasis(knots_.data(), span, u, inv, n3, &b);
     const double *n1 = b.n1, *n2 = b.n2;
-    const double a0 = n2[0] * inv[3], a1 = n2[1] * inv[4], a2 = n2[2] * inv[5];
     const Eigen::Vector3d* p = control_points_.data() + (span - kP);
     out[0] = n3[0] * p[0] + n3[1] * p[1] + n3[2] * p[2] + n3[3] * p[3];
-    if (order == 1) out[1] = 3.0 * (-a0 * p[0] + (a0 - a1) * p[1] + (a1 - a2) * p[2] + a2 * p[3]);
-    if (order <= 1) return;
+    if (order == 0) return;
     const Eigen::Vector3d r0 = (3.0 * inv[3]) * (p[1] - p[0]);
-    const Eigen::Vector3d r1v = (3.0 * inv[4]) * (p[2] - p[1]);
-    const Eigen::Vector3d r2v = (3.0 * inv[5]) * (p[3] - p[2]);
-    out[1] = n2[0] * r0 + n2[1] * r1v + n2[2] * r2v;
-    out[2] = (2.0 * n1[0] * inv[1]) * (r1v - r0) + (2.0 * n1[1] * inv[2]) * (r2v - r1v);
+    const Eigen::Vector3d r1 = (3.0 * inv[4]) * (p[2] - p[1]);
+    const Eigen::Vector3d r2 = (3.0 * inv[5]) * (p[3] - p[2]);
+    out[1] = n2[0] * r0 + n2[1] * r1 + n2[2] * r2;
+    if (order == 2) out[2] = (2.0 * n1[0] * inv[1]) * (r1 - r0) + (2.0 * n1[1] * inv[2]) * (r2 - r1);
     return;
   }
   double ders[4][4];
