@@ -178,7 +178,9 @@ bool DriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_
   const uint64_t rejected_before = ex.rejected();
   const std::string error = ex.run(
       *bus_, retry_at, deadline,
-      [&](int index, const rmd::Reply& reply, double round_trip) { handleReply(index, reply, round_trip, Clock::now()); },
+      [&](int index, const rmd::Reply& reply, double round_trip) {
+        handleReply(index, reply, round_trip, Clock::now());
+      },
       [&](const Frame& frame) { return handleBrakeFrame(ex, frame, brake_request); });
   frames_rejected_ += ex.rejected() - rejected_before;
   if (error.empty()) return true;

@@ -81,7 +81,8 @@ TfmOptions loadTfmOptions(const YAML::Node& n, const std::string& p) {
   detail::read(n, p, "portable_kernel", &o.portable_kernel);
   if (n["band_pass"]) o.band_pass = loadBandPass(n["band_pass"], joinKey(p, "band_pass"));
   o.interpolation = detail::readChoice(n, p, "interpolation", o.interpolation,
-                                       {{"nearest", TfmInterpolation::kNearest}, {"linear", TfmInterpolation::kLinear}});
+                                       {{"nearest", TfmInterpolation::kNearest},
+                                        {"linear", TfmInterpolation::kLinear}});
   detail::read(n, p, "upsample", &o.upsample);
   o.validate(p);
   return o;

@@ -27,12 +27,11 @@
  * Spine release (our addition, HybridIkOptions::min_spine_joints): Algorithm 4 reaches only targets that the tail
  * joints can reach while joints 1 ... m lie on the given spine.  When a stage stops converging (its error does not
  * fall fast enough over release_window iterations, or over one iteration near the target), while the tail touches its
- * limits (or a step made the error worse there: release_on_worse_step), spine joints are released (the two most distal ones, and down to
- * the first one that a whole-arm step would move much: release_share) and the solve goes on from the current
- * iterate, down to min_spine_joints; a stage with m = 0 is
- * Algorithm 2 on the whole arm.  IkResult::spine_joints reports how many joints stayed on the spine.  With
- * min_spine_joints = spine_joints the solver is the thesis's Algorithm 4 alone (use it when the spine threads an
- * obstacle and leaving it is not allowed).
+ * limits (or a step made the error worse there: release_on_worse_step), spine joints are released (the two most
+ * distal ones, and down to the first one that a whole-arm step would move much: release_share) and the solve goes
+ * on from the current iterate, down to min_spine_joints; a stage with m = 0 is Algorithm 2 on the whole arm.
+ * IkResult::spine_joints reports how many joints stayed on the spine.  With min_spine_joints = spine_joints the
+ * solver is the thesis's Algorithm 4 alone (use it when the spine threads an obstacle and leaving it is not allowed).
  */
 #ifndef SNAKE_KINEMATICS_HYBRID_IK_H
 #define SNAKE_KINEMATICS_HYBRID_IK_H
