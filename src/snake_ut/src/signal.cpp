@@ -132,7 +132,7 @@ AnalyticSignal<Real>::~AnalyticSignal() {
 }
 
 template <typename Real>
-void AnalyticSignal<Real>::transform(const Real* in, std::complex<Real>* out) {
+void AnalyticSignal<Real>::transform(const Real* in, std::complex<Real>* out, int count) {
   using F = Fftw<Real>;
   std::memcpy(real_buf_, in, sizeof(Real) * n_);
   F::execute(forward_);
@@ -146,7 +146,8 @@ void AnalyticSignal<Real>::transform(const Real* in, std::complex<Real>* out) {
   const int m = n_ * upsample_;
   std::fill(spec + 2 * (half + 1), spec + 2 * m, Real(0));
   F::execute(inverse_);
-  std::memcpy(out, out_buf_, sizeof(std::complex<Real>) * m);
+  const int written = count < 0 ? m : std::min(count, m);
+  std::memcpy(out, out_buf_, sizeof(std::complex<Real>) * written);
 }
 
 template class AnalyticSignal<float>;

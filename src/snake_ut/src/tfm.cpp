@@ -220,7 +220,6 @@ struct TfmEngine::Cache {
   std::unique_ptr<ThreadPool> pool;
   std::vector<std::unique_ptr<AnalyticSignal<float>>> transformers;  // one per worker
   std::vector<std::vector<float>> scratch;  // per worker
-  std::vector<std::vector<std::complex<float>>> record;  // per worker: the whole analytic record when kept < samples
 };
 
 TfmEngine::TfmEngine(const TfmOptions& options) : options_(options), cache_(new Cache) {
@@ -341,7 +340,7 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   // Only the samples the grid reads are kept (indices up to max_k): a long record imaged near its start costs no
   // memory, and the 16-bit index limit is the grid's reach, not the record's length.
   const int64_t kept = std::clamp<int64_t>(max_k + 1, 0, c.samples);
-  const int64_t padded_length = pad_front + std::max<int64_t>(kept, max_k + 1) + 2;
+  const int64_t padded_length = pad_front + std::max<int64_t>(0, max_k + 1) + 2;
   if (padded_length > kMaxPaddedLength)
     throw DataError("TfmEngine: the grid's delays span " + std::to_string(padded_length) +
                     " samples of the record upsampled x" + std::to_string(options_.upsample) + " (" +
@@ -375,7 +374,6 @@ void TfmEngine::preprocess(const FmcData& fmc) {
       c.transformers.emplace_back(
           new AnalyticSignal<float>(N, fmc.samplingRate(), options_.band_pass, options_.upsample));
     c.scratch.assign(threads_, std::vector<float>(2 * static_cast<std::size_t>(N)));
-    c.record.assign(threads_, std::vector<std::complex<float>>(c.kept < c.samples ? c.samples : 0));
   }
   if (c.kept <= 0) return;  // the grid reads nothing of the record: every pair buffer stays zero
   const bool half = options_.matrix == MatrixMode::kHalf;
@@ -391,13 +389,7 @@ void TfmEngine::preprocess(const FmcData& fmc) {
       }
       auto* dst = reinterpret_cast<std::complex<float>*>(
           &c.analytic[(static_cast<std::size_t>(c.pair_index[i * E + j]) * c.padded_length + c.pad_front) * 2]);
-      if (c.kept == c.samples) {
-        c.transformers[worker]->transform(a, dst);
-      } else {
-        std::complex<float>* whole = c.record[worker].data();
-        c.transformers[worker]->transform(a, whole);
-        std::copy(whole, whole + c.kept, dst);
-      }
+      c.transformers[worker]->transform(a, dst, c.kept);
     }
   });
 }
@@ -499,7 +491,7 @@ TfmImage naiveTfm(const FmcData& fmc, const AcousticSetup& setup, const TfmOptio
     const Point2 p{grid.x(static_cast<int>(pixel % grid.nx)), grid.z(static_cast<int>(pixel / grid.nx))};
     for (int e = 0; e < E; ++e) {
       tau[e] = solver.time(elements[e], p);
-      fixed[e] = std::llround((tau[e] * fs - 0.5 * t0 * fs) * 65536.0);
+      if (rounded) fixed[e] = std::llround((tau[e] * fs - 0.5 * t0 * fs) * 65536.0);
     }
     std::complex<double> sum(0.0, 0.0);
     for (int i = 0; i < E; ++i) {

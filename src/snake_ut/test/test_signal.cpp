@@ -160,6 +160,14 @@ TEST(AnalyticSignal, UpsamplingKeepsTheOriginalSamples) {
   for (int i = 0; i < kN; ++i) peak1 = std::max(peak1, std::abs(a[i]));
   for (int m = 0; m < 4 * kN; ++m) peak4 = std::max(peak4, std::abs(c[m]));
   EXPECT_NEAR(peak4, peak1, 0.02 * peak1);
+  // A leading part only: the same samples, and nothing written past it.
+  std::vector<std::complex<double>> part(4 * kN, std::complex<double>(7.0, 7.0));
+  four.transform(x.data(), part.data(), 100);
+  for (int m = 0; m < 100; ++m) ASSERT_EQ(part[m], c[m]) << m;
+  for (int m = 100; m < 4 * kN; ++m) ASSERT_EQ(part[m], std::complex<double>(7.0, 7.0)) << m;
+  std::fill(part.begin(), part.end(), std::complex<double>(7.0, 7.0));
+  four.transform(x.data(), part.data(), 0);
+  EXPECT_EQ(part[0], std::complex<double>(7.0, 7.0));  // count 0 writes nothing
   EXPECT_THROW(AnalyticSignal<double>(kN, kFs, bp, 0), DataError);
   EXPECT_THROW(AnalyticSignal<double>(kN, kFs, bp, 65), DataError);
 }

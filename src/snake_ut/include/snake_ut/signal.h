@@ -53,9 +53,10 @@ class AnalyticSignal {
 
   /**
    * @brief in[0..n) real -> out[0..n U) analytic (band-passed, upsampled). @param in real samples
-   * @param out analytic, outputLength() values
+   * @param out analytic, outputLength() values (or @p count)
+   * @param count how many leading output samples to write, clamped to [0, outputLength()]; -1: all
    */
-  void transform(const Real* in, std::complex<Real>* out);
+  void transform(const Real* in, std::complex<Real>* out, int count = -1);
   /** @brief Input sequence length n. */
   int length() const { return n_; }
   /** @brief Upsampling factor U. */
