@@ -62,7 +62,7 @@ target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REP
 file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
 add_library(snake_sim_plant ${SNAKE_SIM_PLANT_SOURCES})
 target_include_directories(snake_sim_plant PUBLIC include ${catkin_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
-target_link_libraries(snake_sim_plant PUBLIC ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+target_link_libraries(snake_sim_plant PUBLIC snake_sim_can ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
 target_compile_options(snake_sim_plant PRIVATE -Wall -Wextra)
 
 add_executable(sim_arm_plant nodes/sim_arm_plant.cpp)
@@ -157,6 +157,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_options(test_base_plant PRIVATE -Wall -Wextra)
     target_compile_definitions(test_base_plant PRIVATE
       SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml"
+      SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
       SNAKE_BASE_YAML="${SNAKE_REPO_ROOT}/config/base.yaml")
   endif()
   # rostest: sim_arm_plant publishes the true arm under sim/ and follows the in-process motors on the bus.

@@ -32,14 +32,9 @@ class WheelRig {
     server_ = std::make_unique<snake_sim::can::SimBusServer>(bus);
     server_->start();
     plant_ = snake_sim::plant::loadBasePlantOptions(SNAKE_SIM_BASE_PLANT_YAML);
-    snake_sim::can::EmulatorOptions emu = snake_sim::can::loadEmulatorOptions(SNAKE_SIM_MOTORS_YAML);
+    snake_sim::can::EmulatorOptions emu =
+        snake_sim::plant::wheelDriveEmulatorOptions(plant_, snake_sim::can::loadEmulatorOptions(SNAKE_SIM_MOTORS_YAML));
     emu.bus_uri = server_->uri();
-    emu.motor_ids = {plant_.left_motor_id, plant_.right_motor_id};
-    emu.brake_controller = false;
-    emu.overrides.clear();
-    emu.motor.max_speed = plant_.motor_max_speed;
-    emu.motor.acceleration = plant_.motor_acceleration;
-    emu.faults = snake_sim::can::FaultOptions();
     emulator_ = std::make_unique<snake_sim::can::MotorEmulator>(emu);
     emulator_->start();
     ::sched_setscheduler(0, old_policy, &normal);

@@ -60,14 +60,8 @@ int main(int argc, char** argv) {
     if (!arm_config.empty()) mount = snake_kinematics::loadArmModel(arm_config).mount;
     plant_options = sp::loadBasePlantOptions(plant_config);
     // The wheel drives take the motor model of sim_motors.yaml, with the base's ids, speed and acceleration.
-    motor_options = snake_sim::can::loadEmulatorOptions(motors_config);
+    motor_options = sp::wheelDriveEmulatorOptions(plant_options, snake_sim::can::loadEmulatorOptions(motors_config));
     motor_options.bus_uri = bus_uri;
-    motor_options.motor_ids = {plant_options.left_motor_id, plant_options.right_motor_id};
-    motor_options.brake_controller = false;
-    motor_options.overrides.clear();
-    motor_options.motor.max_speed = plant_options.motor_max_speed;
-    motor_options.motor.acceleration = plant_options.motor_acceleration;
-    motor_options.faults = snake_sim::can::FaultOptions();
     if (frame_loss >= 0.0) motor_options.faults.frame_loss_rate = frame_loss;
     motor_options.validate();
   } catch (const std::exception& e) {

@@ -194,5 +194,15 @@ void BasePlant::motorSpeedsFor(double v, double omega, double* left_motor_speed,
   if (right_motor_speed) *right_motor_speed = wr * options_.gear_ratio;
 }
 
+can::EmulatorOptions wheelDriveEmulatorOptions(const BasePlantOptions& plant, can::EmulatorOptions motors) {
+  motors.motor_ids = {plant.left_motor_id, plant.right_motor_id};
+  motors.brake_controller = false;
+  motors.overrides.clear();
+  motors.motor.max_speed = plant.motor_max_speed;
+  motors.motor.acceleration = plant.motor_acceleration;
+  motors.faults = can::FaultOptions();
+  return motors;
+}
+
 }  // namespace plant
 }  // namespace snake_sim

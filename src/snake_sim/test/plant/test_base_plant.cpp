@@ -47,6 +47,23 @@ std::string refusedKey(const std::string& yaml) {
   return "<accepted>";
 }
 
+TEST(BasePlantOptions, WheelDrivesTakeTheArmMotorModelWithTheBaseIdsAndLimits) {
+  const BasePlantOptions o = snake_sim::plant::loadBasePlantOptions(SNAKE_SIM_BASE_PLANT_YAML);
+  snake_sim::can::EmulatorOptions arm = snake_sim::can::loadEmulatorOptions(SNAKE_SIM_MOTORS_YAML);
+  arm.bus_uri = "sim:///tmp/wheels.sock";
+  arm.faults.frame_loss_rate = 0.2;
+  const snake_sim::can::EmulatorOptions w = snake_sim::plant::wheelDriveEmulatorOptions(o, arm);
+  EXPECT_EQ(w.motor_ids, (std::vector<int>{o.left_motor_id, o.right_motor_id}));
+  EXPECT_FALSE(w.brake_controller);
+  EXPECT_TRUE(w.overrides.empty());
+  EXPECT_DOUBLE_EQ(w.motor.max_speed, o.motor_max_speed);
+  EXPECT_DOUBLE_EQ(w.motor.acceleration, o.motor_acceleration);
+  EXPECT_DOUBLE_EQ(w.faults.frame_loss_rate, snake_sim::can::FaultOptions().frame_loss_rate);
+  EXPECT_EQ(w.bus_uri, arm.bus_uri);
+  EXPECT_DOUBLE_EQ(w.motor.max_current, arm.motor.max_current);  // the rest of the motor model is the arm's
+  EXPECT_NO_THROW(w.validate());
+}
+
 TEST(BasePlantOptions, ShippedYamlLoadsAndAgreesWithBaseYaml) {
   const BasePlantOptions o = snake_sim::plant::loadBasePlantOptions(SNAKE_SIM_BASE_PLANT_YAML);
   const YAML::Node wheels = YAML::LoadFile(SNAKE_BASE_YAML)["base"]["wheels"];

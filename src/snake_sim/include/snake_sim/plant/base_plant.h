@@ -20,6 +20,8 @@
  */
 #pragma once
 
+#include <snake_sim/can/emulator_options.h>
+
 #include <cstdint>
 #include <random>
 #include <stdexcept>
@@ -79,6 +81,13 @@ BasePlantOptions loadBasePlantOptions(const std::string& path);
 
 /** @brief Same, from YAML text (for tests). */
 BasePlantOptions parseBasePlantOptions(const std::string& yaml_text);
+
+/**
+ * @brief The wheel drives' emulator options: the motor model of @p motors (config/sim_motors.yaml) with the base's
+ *        two motor ids, top speed and acceleration; no brake controller, no per-motor overrides, no faults.
+ * @param plant the base plant options  @param motors the arm's emulator options as loaded (bus_uri is kept)
+ */
+can::EmulatorOptions wheelDriveEmulatorOptions(const BasePlantOptions& plant, can::EmulatorOptions motors);
 
 /** @brief Planar pose in odom: position in m, yaw in rad (wrapped to (-pi, pi]). */
 struct Pose2D {
