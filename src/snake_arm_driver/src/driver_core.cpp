@@ -175,14 +175,13 @@ snake_can::rmd::Exchange DriverCore::newExchange() const {
 bool DriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline,
                           const brake::Request* brake_request) {
   if (brake_request) ex.setExtra(brake::encodeRequest(*brake_request));
-  const uint64_t rejected_before = ex.rejected();
   const std::string error = ex.run(
       *bus_, retry_at, deadline,
       [&](int index, const rmd::Reply& reply, double round_trip) {
         handleReply(index, reply, round_trip, Clock::now());
       },
       [&](const Frame& frame) { return handleBrakeFrame(ex, frame, brake_request); });
-  frames_rejected_ += ex.rejected() - rejected_before;
+  frames_rejected_ += ex.rejected();  // every exchange is new: all its rejections are this run's
   if (error.empty()) return true;
   bus_error_ = error;
   if (state_ != DriverState::kFault) haltNow(bus_error_);

@@ -172,12 +172,11 @@ void BaseDriverCore::run() {
 }
 
 bool BaseDriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
-  const uint64_t rejected_before = ex.rejected();
   const std::string error =
       ex.run(*bus_, retry_at, deadline, [&](int i, const rmd::Reply& reply, double round_trip) {
         handleReply(i, reply, round_trip, Clock::now());
       });
-  frames_rejected_ += ex.rejected() - rejected_before;
+  frames_rejected_ += ex.rejected();  // every exchange is new: all its rejections are this run's
   if (error.empty()) return true;
   if (state_ != BaseState::kFault) stopNow(BaseState::kFault, error);
   return false;
