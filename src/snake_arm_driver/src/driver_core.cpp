@@ -219,9 +219,7 @@ void DriverCore::handleReply(int index, const rmd::Reply& reply, double round_tr
     m.current = s2->current_a;
     m.speed = s2->speed_rad_s;
   } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
-    m.temperature = s1->temperature_c;
-    m.voltage = s1->voltage_v;
-    m.error_flags = s1->error_state;
+    m.apply(*s1);
   } else if (const auto* a = std::get_if<rmd::MultiTurnAngle>(&reply.body)) {
     m.angle = a->angle_rad;
     m.angle_known = true;

@@ -189,9 +189,7 @@ void BaseDriverCore::handleReply(int i, const rmd::Reply& reply, double round_tr
   if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
     trackEncoder(i, *s2, now);
   } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
-    m.temperature = s1->temperature_c;
-    m.voltage = s1->voltage_v;
-    m.error_flags = s1->error_state;
+    m.apply(*s1);
     m.status1_seen = true;
   } else if (const auto* a = std::get_if<rmd::MultiTurnAngle>(&reply.body)) {
     if (state_ == BaseState::kStarting) {

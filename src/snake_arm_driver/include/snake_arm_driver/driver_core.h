@@ -50,22 +50,9 @@ enum class DriverState { kUninitialized, kEnabling, kEnabled, kDisabled, kFault 
 /** @brief Name of a state ("enabled", ...). */
 const char* toString(DriverState s);
 
-/** @brief What the driver knows of one motor. */
-struct MotorStatus {
-  int id = 0;
-  std::string name;            ///< cable_<segment>_<cable> (1-based) or feed
-  double angle = 0.0;          ///< rad, multi-turn, motor shaft, as the firmware counts it
-  double speed = 0.0;          ///< rad/s
-  double current = 0.0;        ///< A
-  double temperature = 0.0;    ///< degC
-  double voltage = 0.0;        ///< V
-  uint16_t encoder = 0;
-  uint8_t error_flags = 0;     ///< status-1 error byte
-  bool responding = false;     ///< answered in the last cycle
-  int missed_cycles = 0;       ///< consecutive cycles without any reply
-  double round_trip = 0.0;     ///< s, last request -> reply
+/** @brief What the driver knows of one motor: its readings (name cable_<segment>_<cable>, 1-based, or feed). */
+struct MotorStatus : snake_can::rmd::MotorReadings {
   bool brake_holding = true;
-  bool angle_known = false;    ///< a 0x92 read has anchored the multi-turn angle
 };
 
 /** @brief A consistent picture of the driver after one cycle. */

@@ -54,22 +54,9 @@ const char* toString(BaseState s);
 enum Wheel { kLeft = 0, kRight = 1 };
 constexpr int kWheels = 2;
 
-/** @brief What the driver knows of one wheel drive. */
-struct WheelMotorStatus {
-  int id = 0;
-  std::string name;           ///< "left" / "right"
-  double angle = 0.0;         ///< rad, multi-turn, motor shaft as the firmware counts it
-  double speed = 0.0;         ///< rad/s, motor shaft, reported
-  double current = 0.0;       ///< A
-  double temperature = 0.0;   ///< degC
-  double voltage = 0.0;       ///< V
-  uint16_t encoder = 0;
-  uint8_t error_flags = 0;    ///< status-1 error byte
-  bool responding = false;    ///< answered in the last cycle
-  int missed_cycles = 0;      ///< consecutive cycles without any reply
-  double round_trip = 0.0;    ///< s, last request -> reply
-  bool angle_known = false;   ///< a 0x92 read has anchored the multi-turn angle
-  bool status1_seen = false;  ///< a status-1 reply arrived since the last (re)check
+/** @brief What the driver knows of one wheel drive: its readings (name "left" / "right"). */
+struct WheelMotorStatus : snake_can::rmd::MotorReadings {
+  bool status1_seen = false;     ///< a status-1 reply arrived since the last (re)check
   double commanded_speed = 0.0;  ///< rad/s, motor shaft, the last 0xA2
 };
 

@@ -17,6 +17,30 @@
 namespace snake_can {
 namespace rmd {
 
+/** @brief What a driver knows of one RMD motor from its replies (both drivers extend it). */
+struct MotorReadings {
+  int id = 0;
+  std::string name;
+  double angle = 0.0;        ///< rad, multi-turn, motor shaft, as the firmware counts it
+  double speed = 0.0;        ///< rad/s, motor shaft, reported
+  double current = 0.0;      ///< A
+  double temperature = 0.0;  ///< degC
+  double voltage = 0.0;      ///< V
+  uint16_t encoder = 0;
+  uint8_t error_flags = 0;   ///< status-1 error byte
+  bool responding = false;   ///< answered in the last cycle
+  int missed_cycles = 0;     ///< consecutive cycles without any reply
+  double round_trip = 0.0;   ///< s, last request -> reply
+  bool angle_known = false;  ///< a 0x92 read has anchored the multi-turn angle
+
+  /** @brief Takes a STATUS1 reply (0x9A / 0x9B): temperature, voltage, error flags. @param s1 the reply */
+  void apply(const Status1& s1) {
+    temperature = s1.temperature_c;
+    voltage = s1.voltage_v;
+    error_flags = s1.error_state;
+  }
+};
+
 /**
  * @brief The requests of one cycle or transaction, per motor index in send order, and what became of them.
  *
