@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>snake_common</name>
+  <version>0.1.0</version>
+  <description>What every package of the workspace shares: the strict YAML options reader (typed errors naming the
+    file and key path), Status/Fault types, the fixed-rate control loop with cycle statistics, JointState helpers by
+    joint name, and CMake helpers (warnings).</description>
+  <maintainer email="dev@snake-inspect.example">Snake inspection developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>sensor_msgs</depend>
+  <depend>yaml-cpp</depend>
+  <test_depend>rosunit</test_depend>
+</package>
