@@ -51,12 +51,15 @@ std::string stringAttribute(hid_t obj, const char* name) {
     H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, &value);
     return s;
   }
-  const std::size_t n = H5Tget_size(type.get());
+  // One byte more than stored: a null-padded string that fills its size (h5py's fixed-length strings) keeps its last
+  // character in a null-terminated memory type.
+  const std::size_t n = H5Tget_size(type.get()) + 1;
   std::string s(n, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), n);
   check(H5Aread(attr.get(), mem.get(), &s[0]), std::string("reading attribute ") + name);
-  return s.substr(0, s.find('\0'));
+  s.resize(s.find('\0'));
+  return s.substr(0, s.find_last_not_of(' ') + 1);  // space-padded (Fortran) strings too
 }
 
 // Numeric attribute or dataset contents as doubles (scalar or any shape, flattened).
