@@ -62,15 +62,19 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   set(SNAKE_UT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../config)
-  # The Bristol example file lives in the shared data folder beside the repository (skipped where absent).
-  set(SNAKE_UT_MFMC_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/../../../shared/data/mfmc/bristol-example.mfmc)
+  # Cross-tool MFMC check: test/mfmc_h5py.py (Debian's python3-h5py, independent of MfmcWriter / MfmcReader)
+  # writes the files our reader reads and checks the files ours writes; generated files go to the build tree.
+  set(SNAKE_UT_MFMC_H5PY_DEFINITIONS SNAKE_UT_PYTHON="${PYTHON_EXECUTABLE}"
+      SNAKE_UT_MFMC_H5PY="${CMAKE_CURRENT_SOURCE_DIR}/test/mfmc_h5py.py"
+      SNAKE_UT_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_data")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/test_data)
   foreach(t test_models test_signal test_tfm test_forward_model test_imaging test_mfmc)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_ut_core ${GTEST_MAIN_LIBRARIES})
       target_compile_options(${t} PRIVATE -O2)
       target_compile_definitions(${t} PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
-                                               SNAKE_UT_MFMC_EXAMPLE="${SNAKE_UT_MFMC_EXAMPLE}")
+                                               ${SNAKE_UT_MFMC_H5PY_DEFINITIONS})
     endif()
   endforeach()
   catkin_add_gtest(test_tfm_image test/test_tfm_image.cpp)
@@ -81,7 +85,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_options(test_tfm_image PRIVATE -O2)
     target_compile_definitions(test_tfm_image PRIVATE ${HDF5_DEFINITIONS}
                                SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
-                               SNAKE_UT_MFMC_EXAMPLE="${SNAKE_UT_MFMC_EXAMPLE}"
+                               ${SNAKE_UT_MFMC_H5PY_DEFINITIONS}
                                TFM_IMAGE_EXE="$<TARGET_FILE:tfm_image>")
   endif()
 endif()

@@ -26,5 +26,8 @@
   <depend>diagnostic_updater</depend>
   <depend>snake_msgs</depend>
   <test_depend>gtest</test_depend>
+  <!-- test/mfmc_h5py.py, the independent MFMC writer and checker of the cross-tool tests -->
+  <test_depend>python3-h5py</test_depend>
+  <test_depend>python3-numpy</test_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -1,6 +1,12 @@
 // Shared fixtures of the snake_ut tests.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "snake_ut/models.h"
@@ -27,6 +33,33 @@ inline AcousticSetup wedgeSteel() {
   s.couplant.height = 0.008;
   return s;
 }
+
+/// Exit code and output (stdout and stderr together) of a command.
+struct CommandResult {
+  int code = -1;  ///< exit status; -1 when the command did not exit normally
+  std::string output;
+};
+
+// Runs `command` through the shell, its output collected in the file `log` (removed afterwards).
+inline CommandResult runCommand(const std::string& command, const std::string& log) {
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  CommandResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  r.output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::remove(log.c_str());
+  return r;
+}
+
+#ifdef SNAKE_UT_MFMC_H5PY
+// A file in the build tree's test data folder (generated files of the cross-tool MFMC check).
+inline std::string dataPath(const std::string& name) { return std::string(SNAKE_UT_TEST_DATA_DIR) + "/" + name; }
+
+// Runs test/mfmc_h5py.py (h5py: an MFMC writer and checker independent of MfmcWriter / MfmcReader).
+inline CommandResult runMfmcH5py(const std::string& args) {
+  return runCommand(std::string(SNAKE_UT_PYTHON) + " " + SNAKE_UT_MFMC_H5PY + " " + args, dataPath("mfmc_h5py.log"));
+}
+#endif
 
 }  // namespace test
 }  // namespace snake_ut

@@ -1,10 +1,13 @@
-// MFMC reader on the Bristol example file, and writer/reader round trips of FMC frames with probe poses.
+// MFMC reader on files written by h5py (test/mfmc_h5py.py), h5py reading our writer's files, and writer/reader
+// round trips of FMC frames with probe poses.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <string>
+#include <vector>
 
 #include "snake_ut/forward_model.h"
 #include "snake_ut/mfmc.h"
@@ -18,52 +21,185 @@ std::string tempPath(const std::string& name) {
   return (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir()) + name;
 }
 
+// The test contract of test/mfmc_h5py.py (its docstring): raw sample of frame f, transmit element i, receive
+// element j, time sample t; and probe placement b.
+int h5pyPattern(int f, int i, int j, int t) { return (31 * f + 7 * i + 3 * j + t) % 201 - 100; }
+
+ProbePose h5pyPlacement(int b) {
+  const double a = 0.1 * b;
+  ProbePose p;
+  p.position = {0.01 * b, -0.02, 0.3 + 0.001 * b};
+  p.x_direction = {std::cos(a), std::sin(a), 0.0};
+  p.y_direction = {-std::sin(a), std::cos(a), 0.0};
+  return p;
+}
+
+void expectPose(const ProbePose& got, const ProbePose& want, const std::string& what) {
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(got.position[k], want.position[k], 1e-15) << what;
+    EXPECT_NEAR(got.x_direction[k], want.x_direction[k], 1e-15) << what;
+    EXPECT_NEAR(got.y_direction[k], want.y_direction[k], 1e-15) << what;
+  }
+}
+
 }  // namespace
 
-TEST(Mfmc, ReadsBristolExample) {
-  const std::string path = SNAKE_UT_MFMC_EXAMPLE;
-  if (!std::ifstream(path).good()) GTEST_SKIP() << "example file not found at " << path;
+// Files written by h5py (test/mfmc_h5py.py) follow the layout of Bristol's example file: (1,) attributes, float
+// placement indices and element shapes, variable-length strings, scalar ELEMENT datasets in one-element laws,
+// gzip-compressed int8 samples, USER_ items and an untyped group beside the MFMC groups.
+TEST(Mfmc, ReadsPlaneWaveFileWrittenByH5py) {
+  const std::string path = test::dataPath("h5py_plane.mfmc");
+  const int n = 8, nt = 2000;
+  const double pitch = 1e-3, c_l = 6000.0, steer = 10.0 * M_PI / 180.0;
+  const test::CommandResult w = test::runMfmcH5py(
+      "write " + path +
+      " --layout plane --content pattern --elements 8 --pitch 1e-3 --width 0.8e-3 --frames 2 --samples 2000"
+      " --time-step 1e-8 --c-l 6000 --c-s 3000 --steer-deg 10");
+  ASSERT_EQ(w.code, 0) << w.output;
   const MfmcReader r(path);
   EXPECT_EQ(r.version(), "2.0.0");
   ASSERT_EQ(r.probes().size(), 1u);
   const MfmcProbe& p = r.probes()[0];
   EXPECT_DOUBLE_EQ(p.centre_frequency, 5e6);
   ASSERT_EQ(p.element_position.size(), 8u);
-  EXPECT_DOUBLE_EQ(p.element_position[0][0], -0.0035);
-  EXPECT_DOUBLE_EQ(p.element_position[3][0], -0.0005);
-  EXPECT_DOUBLE_EQ(p.element_major[1][1], 0.005);
-  EXPECT_DOUBLE_EQ(p.element_minor[2][0], 0.0004);
+  ASSERT_EQ(p.element_major.size(), 8u);
+  ASSERT_EQ(p.element_minor.size(), 8u);
+  ASSERT_EQ(p.element_shape.size(), 8u);
+  for (int e = 0; e < n; ++e) {
+    EXPECT_NEAR(p.element_position[e][0], (e - 3.5) * pitch, 1e-15) << e;
+    EXPECT_DOUBLE_EQ(p.element_major[e][1], 0.005);
+    EXPECT_DOUBLE_EQ(p.element_minor[e][0], 0.0004);
+    EXPECT_EQ(p.element_shape[e], 1.0);
+  }
   ASSERT_EQ(r.sequences().size(), 1u);
   const MfmcSequence& s = r.sequences()[0];
   EXPECT_DOUBLE_EQ(s.time_step, 1e-8);
   EXPECT_DOUBLE_EQ(s.start_time, 0.0);
   EXPECT_DOUBLE_EQ(s.shear_velocity, 3000.0);
-  EXPECT_DOUBLE_EQ(s.longitudinal_velocity, 6000.0);
+  EXPECT_DOUBLE_EQ(s.longitudinal_velocity, c_l);
   EXPECT_EQ(s.frames, 2);
-  EXPECT_EQ(s.ascans, 8);
-  EXPECT_EQ(s.samples, 100000);
+  EXPECT_EQ(s.ascans, n);
+  EXPECT_EQ(s.samples, nt);
   ASSERT_EQ(s.laws.size(), 9u);
-  // One transmit law firing all 8 elements, one receive law per element.
+  // One transmit law firing all 8 elements with plane-wave delays, one receive law per element.
   const MfmcLaw& tx = s.laws[s.transmit_law[0]];
-  EXPECT_EQ(tx.element.size(), 8u);
-  for (int a = 0; a < 8; ++a) {
+  ASSERT_EQ(tx.element.size(), 8u);
+  ASSERT_EQ(tx.probe.size(), 8u);
+  ASSERT_EQ(tx.delay.size(), 8u);
+  for (int k = 0; k < n; ++k) {
+    EXPECT_EQ(tx.element[k], k + 1);
+    EXPECT_EQ(tx.probe[k], 0);
+    EXPECT_NEAR(tx.delay[k], (k - 3.5) * pitch * std::sin(steer) / c_l, 1e-20);
+  }
+  for (int a = 0; a < n; ++a) {
+    EXPECT_EQ(s.transmit_law[a], s.transmit_law[0]);
     const MfmcLaw& rx = s.laws[s.receive_law[a]];
     ASSERT_EQ(rx.element.size(), 1u);
     EXPECT_EQ(rx.element[0], a + 1);
+    ASSERT_EQ(rx.probe.size(), 1u);
     EXPECT_EQ(rx.probe[0], 0);
+    EXPECT_TRUE(rx.delay.empty());
   }
+  EXPECT_EQ(s.probe_list, std::vector<int>{0});
   ASSERT_EQ(s.placements.size(), 2u);
-  EXPECT_DOUBLE_EQ(s.placements[1][0].position[0], 0.003);
-  EXPECT_DOUBLE_EQ(s.placements[1][0].x_direction[0], 1.0);
-  EXPECT_DOUBLE_EQ(s.placements[1][0].y_direction[1], 1.0);
+  for (int b = 0; b < 2; ++b) {
+    ASSERT_EQ(s.placements[b].size(), 1u);
+    expectPose(s.placements[b][0], h5pyPlacement(b), "placement " + std::to_string(b));
+  }
   ASSERT_EQ(s.placement_index.size(), 16u);
-  EXPECT_EQ(s.placement_index[8], 1);
-  // int8 samples of frame 2, A-scan 3, first 12 samples, as h5dump shows them.
-  const std::vector<float> frame = r.readFrame(0, 1);
-  const float expected[] = {38, -7, -60, -77, 40, -102, 10, 126, 94, -39, -37, -102};
-  for (int t = 0; t < 12; ++t) EXPECT_EQ(frame[2 * 100000 + t], expected[t]) << "sample " << t;
+  for (int a = 0; a < 16; ++a) EXPECT_EQ(s.placement_index[a], a / n) << a;
+  for (int f = 0; f < 2; ++f) {
+    const std::vector<float> frame = r.readFrame(0, f);
+    ASSERT_EQ(frame.size(), static_cast<std::size_t>(n) * nt);
+    for (int a = 0; a < n; ++a)
+      for (int t = 0; t < nt; ++t)
+        ASSERT_EQ(frame[static_cast<std::size_t>(a) * nt + t], h5pyPattern(f, 0, a, t)) << f << " " << a << " " << t;
+  }
   EXPECT_THROW(r.readFmc(0, 0), MfmcError);  // a plane-wave transmit law is not FMC
   EXPECT_THROW(r.readFrame(0, 2), MfmcError);
+}
+
+// FMC written by h5py in the other A-scan order (receiver-major), with float ELEMENT indices, fixed-length LAW
+// TYPE strings, int16 samples and frame f at placement N_F - 1 - f: readFmc follows the laws and the placement
+// index, not the storage order.
+TEST(Mfmc, ReadsFmcFileWrittenByH5py) {
+  const std::string path = test::dataPath("h5py_fmc.mfmc");
+  const int n = 6, nf = 3, nt = 64;
+  const test::CommandResult w = test::runMfmcH5py("write " + path + " --layout fmc --content pattern --elements 6" +
+                                                  " --frames 3 --samples 64 --time-step 2e-8 --start-time 1e-6");
+  ASSERT_EQ(w.code, 0) << w.output;
+  const MfmcReader r(path);
+  ASSERT_EQ(r.sequences().size(), 1u);
+  const MfmcSequence& s = r.sequences()[0];
+  EXPECT_EQ(s.ascans, n * n);
+  EXPECT_EQ(s.laws.size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(s.placements.size(), static_cast<std::size_t>(nf));
+  for (int f = 0; f < nf; ++f) {
+    ProbePose pose;
+    const FmcData back = r.readFmc(0, f, &pose);
+    ASSERT_EQ(back.txCount(), n);
+    ASSERT_EQ(back.rxCount(), n);
+    ASSERT_EQ(back.sampleCount(), nt);
+    EXPECT_DOUBLE_EQ(back.samplingRate(), 5e7);
+    EXPECT_DOUBLE_EQ(back.startTime(), 1e-6);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int t = 0; t < nt; ++t)
+          ASSERT_EQ(back.sample(i, j, t), h5pyPattern(f, i, j, t)) << f << " " << i << " " << j << " " << t;
+    expectPose(pose, h5pyPlacement(nf - 1 - f), "frame " + std::to_string(f));
+  }
+}
+
+// Our writer's files read by h5py: test/mfmc_h5py.py checks the layout against the specification and the samples,
+// poses and TFM images against the test pattern.
+TEST(Mfmc, H5pyReadsFilesOfOurWriter) {
+  AcousticSetup setup = test::contactSteel();
+  setup.probe.elements = 4;
+  const int nf = 3, nt = 40;
+  const double fs = 50e6, t0 = 2e-6;
+  const auto write = [&](const std::string& path, const std::vector<int>& frame_order) {
+    MfmcWriter w(path, setup, fs, t0, nt, SampleFormat::kInt16);
+    for (int f : frame_order) {
+      FmcData d(4, 4, nt, fs, t0, SampleFormat::kInt16, 1e-3);
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+          for (int t = 0; t < nt; ++t) d.int16Data()[d.index(i, j, t)] = static_cast<int16_t>(h5pyPattern(f, i, j, t));
+      w.append(d, h5pyPlacement(f));
+    }
+    for (int k = 0; k < 2; ++k) {
+      TfmImage image;
+      image.grid = ImagingGrid{-0.002, 0.003, 0.010, 0.014, 6, 5};
+      image.amplitude.resize(image.grid.pixels());
+      for (int iz = 0; iz < 5; ++iz)
+        for (int ix = 0; ix < 6; ++ix) image.amplitude[iz * 6 + ix] = static_cast<float>(k + 0.01 * iz + 0.001 * ix);
+      MfmcImageRecord record;
+      record.frame = k;
+      record.scan_point = 10 + k;
+      record.stamp = 1.7e9 + k;
+      record.pose_valid = k % 2 == 0;
+      record.pose = h5pyPlacement(k);
+      record.coupled = true;
+      record.front_wall_db = -3.0;
+      w.appendImage(image, record, 5900.0, "contact", "LL");
+    }
+  };
+  const std::string expected = " --elements 4 --pitch 0.6e-3 --frames 3 --samples 40 --time-step 2e-8" +
+                               std::string(" --start-time 2e-6 --frequency 5e6 --c-l 5900 --c-s 3230") +
+                               " --images 2 --image-size 5,6";
+  const std::string path = test::dataPath("ours_for_h5py.mfmc");
+  write(path, {0, 1, 2});
+  const test::CommandResult ok = test::runMfmcH5py("check " + path + expected);
+  std::cout << ok.output;
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  // The check can fail: with frames 1 and 2 stored in each other's place the samples and poses are wrong.
+  const std::string swapped = test::dataPath("ours_for_h5py_swapped.mfmc");
+  write(swapped, {0, 2, 1});
+  const test::CommandResult bad = test::runMfmcH5py("check " + swapped + expected);
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("MFMC_DATA frame 1"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("PROBE_POSITION of frame 1"), std::string::npos) << bad.output;
+  std::remove(path.c_str());
+  std::remove(swapped.c_str());
 }
 
 TEST(Mfmc, RoundTripsFmcFramesWithPoses) {

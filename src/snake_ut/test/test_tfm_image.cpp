@@ -1,4 +1,4 @@
-// tfm_image command-line program: synthetic SDH MFMC (peak, attributes, PNG), the Bristol example file, bad inputs.
+// tfm_image command-line program: synthetic SDH MFMC (peak, attributes, PNG), files written by h5py, bad inputs.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -22,22 +22,11 @@ std::string tempPath(const std::string& name) {
   return (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir()) + name;
 }
 
-struct RunResult {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using RunResult = test::CommandResult;
 
 // Runs tfm_image with the arguments; returns its exit code and output.
 RunResult runTool(const std::string& args) {
-  const std::string log = tempPath("tfm_image_test.log");
-  const std::string cmd = std::string(TFM_IMAGE_EXE) + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  r.output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  std::remove(log.c_str());
-  return r;
+  return test::runCommand(std::string(TFM_IMAGE_EXE) + " " + args, tempPath("tfm_image_test.log"));
 }
 
 struct H5Image {
@@ -190,34 +179,50 @@ TEST_F(TfmImageTool, AllFramesGiveOneDatasetEach) {
   std::remove((out + ".h5").c_str());
 }
 
-TEST_F(TfmImageTool, BristolExampleFile) {
-  const std::string path = SNAKE_UT_MFMC_EXAMPLE;
-  if (!std::ifstream(path).good()) GTEST_SKIP() << "example file not found at " << path;
-  const std::string out = tempPath("tfm_image_bristol");
-  const RunResult r = runTool("--mfmc " + path + " --frame 1 --setup " + test::configPath("tfm.yaml") + " --probe " +
-                              test::configPath("probe_5l64.yaml") + " --out " + out);
-  // The 5L64 probe file does not match the file's 8 elements: refused with a message.
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("elements"), std::string::npos) << r.output;
-  const RunResult ok = runTool("--mfmc " + path + " --frame 1 --setup " + test::configPath("tfm.yaml") + " --out " +
-                               out + " --velocity-from-file");
-  ASSERT_EQ(ok.code, 0) << ok.output;
-  std::cout << ok.output;
-  H5Image im;
-  ASSERT_TRUE(readImage(out + ".h5", "tfm", &im));
-  EXPECT_GT(im.nx, 15);
-  EXPECT_GT(im.nz, 15);
-  EXPECT_DOUBLE_EQ(im.velocity, 6000.0);  // SPECIMEN_VELOCITY
-  EXPECT_EQ(im.frame, 1);
-  double sum = 0.0;
-  for (float v : im.data) {
-    ASSERT_TRUE(std::isfinite(v));
-    sum += v;
+// Point-reflector files written by h5py (test/mfmc_h5py.py, independent of MfmcWriter): the plane-wave layout of
+// Bristol's example file (one transmit law firing every element with steering DELAYs, int8 samples) goes through
+// the transmit-law delay-and-sum, the FMC layout (receiver-major A-scans, float indices) through TfmEngine; both put
+// the peak on the reflector of the requested frame with the file's SPECIMEN_VELOCITY.
+TEST_F(TfmImageTool, FilesWrittenByH5pyImageTheReflector) {
+  const double x_frame1 = 0.001 + 0.001, z = 0.012;  // --reflector 0.001,0.012, --reflector-step 0.001
+  for (const std::string layout : {"plane", "fmc"}) {
+    const std::string path = test::dataPath("h5py_" + layout + "_echo.mfmc");
+    const test::CommandResult w =
+        test::runMfmcH5py("write " + path + " --layout " + layout + " --content echo --elements 16 --pitch 0.6e-3" +
+                          " --frames 2 --samples 1000 --time-step 1e-8 --c-l 6000 --c-s 3000 --steer-deg 30" +
+                          " --reflector 0.001,0.012 --reflector-step 0.001");
+    ASSERT_EQ(w.code, 0) << w.output;
+    const std::string out = tempPath("tfm_image_h5py_" + layout);
+    if (layout == "plane") {
+      // The 5L64 probe file does not match the file's 16 elements: refused with a message.
+      const RunResult r = runTool("--mfmc " + path + " --frame 1 --setup " + yaml_ + " --probe " +
+                                  test::configPath("probe_5l64.yaml") + " --out " + out);
+      EXPECT_EQ(r.code, 2) << r.output;
+      EXPECT_NE(r.output.find("elements"), std::string::npos) << r.output;
+    }
+    const RunResult ok =
+        runTool("--mfmc " + path + " --frame 1 --setup " + yaml_ + " --out " + out + " --velocity-from-file");
+    ASSERT_EQ(ok.code, 0) << ok.output;
+    std::cout << ok.output;
+    EXPECT_NE(ok.output.find(layout == "fmc" ? "FMC (TfmEngine)" : "transmit-law delay-and-sum"), std::string::npos)
+        << ok.output;
+    H5Image im;
+    ASSERT_TRUE(readImage(out + ".h5", "tfm", &im));
+    EXPECT_DOUBLE_EQ(im.velocity, 6000.0);  // SPECIMEN_VELOCITY = [shear, longitudinal]
+    EXPECT_EQ(im.frame, 1);
+    TfmImage t;
+    t.grid = ImagingGrid{im.x0, im.x0 + (im.nx - 1) * im.dx, im.z0, im.z0 + (im.nz - 1) * im.dz, im.nx, im.nz};
+    t.amplitude = im.data;
+    for (float v : im.data) ASSERT_TRUE(std::isfinite(v));
+    const ImagePeak p = findPeak(t);
+    const double err = std::hypot(p.x - x_frame1, p.z - z);
+    std::cout << layout << ": peak (" << p.x * 1e3 << ", " << p.z * 1e3 << ") mm, error " << err * 1e3 << " mm\n";
+    EXPECT_LT(err, 0.1e-3) << layout;  // without the DELAYs or with the YAML's 5900 m/s: 0.2-0.3 mm
+    EXPECT_GT(pngSize(out + ".png")[0], 0);
+    std::remove((out + ".h5").c_str());
+    std::remove((out + ".png").c_str());
+    std::remove(path.c_str());
   }
-  EXPECT_GT(sum, 0.0);
-  EXPECT_GT(pngSize(out + ".png")[0], 0);
-  std::remove((out + ".h5").c_str());
-  std::remove((out + ".png").c_str());
 }
 
 TEST_F(TfmImageTool, BadInputsExitWithCodeTwoAndAMessage) {
