@@ -173,7 +173,7 @@ TEST(Config, EveryShippedYamlParses) {
   EXPECT_GE(count, 2);
 }
 
-// ARCHITECTURE.md style rule 8: every launch argument documents itself (`roslaunch --ros-args` shows it).
+// docs/architecture.md style rule 8: every launch argument documents itself (`roslaunch --ros-args` shows it).
 TEST(Launch, EveryArgumentHasDoc) {
   const std::regex arg_tag("<arg\\s[^>]*>");
   int count = 0;

@@ -117,7 +117,7 @@ TEST_F(TfTree, ProbeAndCameraConventions) {
   EXPECT_GT(view.x(), std::cos(M_PI / 4));
 }
 
-// Ground truth lives under sim/ and only simulator nodes may read it (ARCHITECTURE.md): checked against the
+// Ground truth lives under sim/ and only simulator nodes may read it (docs/architecture.md): checked against the
 // master's list of subscribers when the launch file names its simulator nodes (~sim_nodes).
 TEST(GroundTruth, NoProductNodeSubscribesToSim) {
   std::vector<std::string> sim_nodes;
