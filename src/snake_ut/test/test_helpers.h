@@ -2,6 +2,7 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -57,7 +58,8 @@ inline std::string dataPath(const std::string& name) { return std::string(SNAKE_
 
 // Runs test/mfmc_h5py.py (h5py: an MFMC writer and checker independent of MfmcWriter / MfmcReader).
 inline CommandResult runMfmcH5py(const std::string& args) {
-  return runCommand(std::string(SNAKE_UT_PYTHON) + " " + SNAKE_UT_MFMC_H5PY + " " + args, dataPath("mfmc_h5py.log"));
+  return runCommand(std::string(SNAKE_UT_PYTHON) + " " + SNAKE_UT_MFMC_H5PY + " " + args,
+                    dataPath("mfmc_h5py_" + std::to_string(getpid()) + ".log"));
 }
 #endif
 

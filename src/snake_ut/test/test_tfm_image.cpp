@@ -192,7 +192,7 @@ TEST_F(TfmImageTool, FilesWrittenByH5pyImageTheReflector) {
                           " --frames 2 --samples 1000 --time-step 1e-8 --c-l 6000 --c-s 3000 --steer-deg 30" +
                           " --reflector 0.001,0.012 --reflector-step 0.001");
     ASSERT_EQ(w.code, 0) << w.output;
-    const std::string out = tempPath("tfm_image_h5py_" + layout);
+    const std::string out = test::dataPath("tfm_image_h5py_" + layout);
     if (layout == "plane") {
       // The 5L64 probe file does not match the file's 16 elements: refused with a message.
       const RunResult r = runTool("--mfmc " + path + " --frame 1 --setup " + yaml_ + " --probe " +
