@@ -117,6 +117,7 @@ TEST(Mfmc, ReadsPlaneWaveFileWrittenByH5py) {
   }
   EXPECT_THROW(r.readFmc(0, 0), MfmcError);  // a plane-wave transmit law is not FMC
   EXPECT_THROW(r.readFrame(0, 2), MfmcError);
+  std::remove(path.c_str());
 }
 
 // FMC written by h5py in the other A-scan order (receiver-major), with float ELEMENT indices, fixed-length LAW
@@ -148,6 +149,7 @@ TEST(Mfmc, ReadsFmcFileWrittenByH5py) {
           ASSERT_EQ(back.sample(i, j, t), h5pyPattern(f, i, j, t)) << f << " " << i << " " << j << " " << t;
     expectPose(pose, h5pyPlacement(nf - 1 - f), "frame " + std::to_string(f));
   }
+  std::remove(path.c_str());
 }
 
 // Our writer's files read by h5py: test/mfmc_h5py.py checks the layout against the specification and the samples,
