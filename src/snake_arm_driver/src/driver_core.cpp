@@ -696,23 +696,41 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
 }
 
 std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
-  // Sample at the cycle period, or coarser for very long trajectories (at most 20,000 samples: the check must
-  // stay short however long the goal is); the cubic pieces are smooth between waypoints.
-  const double dt = std::max(1.0 / options_.cycle_rate, t.duration() / 20000.0);
-  MotorVector prev = transmission_->toMotors(t.sample(0.0));
-  for (double s = dt; s <= t.duration() + 0.5 * dt; s += dt) {
-    const MotorVector m = transmission_->toMotors(t.sample(s));
-    for (int i = 0; i < kMotors; ++i) {
-      const double speed = std::fabs(m[i] - prev[i]) / dt;
-      if (speed > 0.9 * options_.max_motor_speed) {
-        std::ostringstream o;
-        o << "too fast: motor " << options_.motorId(i) << " (" << motorName(i) << ") would need "
-          << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
-          << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
-        return o.str();
+  // Motor speeds at instants along the interpolated path: the joint velocity mapped through the transmission by a
+  // central difference, exact to first order whatever the trajectory's length (a difference of successive
+  // samples misses a move shorter than the sample step). At least 32 instants a piece and one a cycle, at most
+  // 20,000 in all, so the check stays short however long the goal is.
+  const std::vector<double>& times = t.times();
+  const double period = 1.0 / options_.cycle_rate;
+  std::vector<std::size_t> per_piece(times.size() > 1 ? times.size() - 1 : 0);
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < per_piece.size(); ++k) {
+    per_piece[k] = std::max<std::size_t>(32, static_cast<std::size_t>(std::ceil((times[k + 1] - times[k]) / period)));
+    total += per_piece[k];
+  }
+  const double scale = total > 20000 ? 20000.0 / static_cast<double>(total) : 1.0;
+  for (std::size_t k = 0; k < per_piece.size(); ++k) {
+    const std::size_t n = std::max<std::size_t>(32, static_cast<std::size_t>(scale * static_cast<double>(per_piece[k])));
+    const double t0 = times[k], h = times[k + 1] - times[k];
+    for (std::size_t i = 0; i <= n; ++i) {
+      const double s = t0 + h * static_cast<double>(i) / static_cast<double>(n);
+      DofVector v;
+      const DofVector q = t.sample(s, &v);
+      const double vmax = v.cwiseAbs().maxCoeff();
+      if (vmax == 0.0) continue;
+      const double dt = 1e-5 / vmax;  // a step of 1e-5 rad (m) along the path
+      const MotorVector m = (transmission_->toMotors(q + dt * v) - transmission_->toMotors(q - dt * v)) / (2.0 * dt);
+      for (int j = 0; j < kMotors; ++j) {
+        const double speed = std::fabs(m[j]);
+        if (speed > 0.9 * options_.max_motor_speed) {
+          std::ostringstream o;
+          o << "too fast: motor " << options_.motorId(j) << " (" << motorName(j) << ") would need "
+            << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
+            << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
+          return o.str();
+        }
       }
     }
-    prev = m;
   }
   return "";
 }

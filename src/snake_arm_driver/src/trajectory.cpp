@@ -99,20 +99,72 @@ bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vecto
     velocities_.push_back(v);
     previous = pt.time_from_start;
   }
-  if (!have_velocities) {
-    // Zero at both ends; inside, the slope of the chord through the neighbours (a C1 Catmull-Rom-like spline).
-    const size_t n = times_.size();
-    for (size_t i = 0; i < n; ++i) {
-      if (i == 0 || i + 1 == n) {
-        velocities_[i].setZero();
-      } else {
-        velocities_[i] = (positions_[i + 1] - positions_[i - 1]) / (times_[i + 1] - times_[i - 1]);
-      }
-    }
-  }
+  if (!have_velocities) estimateVelocities();
+  const std::string outside = checkPathLimits(lower, upper);
+  if (!outside.empty()) return refuse(TrajectoryError::kInvalidGoal, outside);
   *error = TrajectoryError::kNone;
   message->clear();
   return true;
+}
+
+void Trajectory::estimateVelocities() {
+  // Zero at both ends; inside, the monotone piecewise-cubic (PCHIP, Fritsch-Carlson/Butland) slope: zero where the
+  // waypoints turn, else a weighted harmonic mean of the neighbouring chords. Each piece then stays between its
+  // two waypoints, so a path through waypoints inside the limits stays inside them (a plain chord slope overshoots
+  // where a move ends on a plateau).
+  const size_t n = times_.size();
+  for (size_t i = 0; i < n; ++i) {
+    velocities_[i].setZero();
+    if (i == 0 || i + 1 == n) continue;
+    const double h0 = times_[i] - times_[i - 1], h1 = times_[i + 1] - times_[i];
+    for (int j = 0; j < kDof; ++j) {
+      const double d0 = (positions_[i][j] - positions_[i - 1][j]) / h0;
+      const double d1 = (positions_[i + 1][j] - positions_[i][j]) / h1;
+      if (d0 * d1 <= 0.0) continue;
+      const double w0 = 2.0 * h1 + h0, w1 = h1 + 2.0 * h0;
+      velocities_[i][j] = (w0 + w1) / (w0 / d0 + w1 / d1);
+    }
+  }
+}
+
+std::string Trajectory::checkPathLimits(const DofVector& lower, const DofVector& upper) const {
+  // The driver runs the cubic Hermite pieces, not the waypoints: find each piece's extrema in closed form (its
+  // derivative is a quadratic in the piece's normalised time s) and compare them with the limits.
+  for (size_t k = 1; k < times_.size(); ++k) {
+    const double h = times_[k] - times_[k - 1];
+    for (int j = 0; j < kDof; ++j) {
+      const double p0 = positions_[k - 1][j], p1 = positions_[k][j];
+      const double m0 = velocities_[k - 1][j] * h, m1 = velocities_[k][j] * h;
+      const double a = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1, b = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1,
+                   c = m0;
+      double roots[2];
+      int count = 0;
+      if (std::fabs(a) < 1e-15) {
+        if (std::fabs(b) > 1e-15) roots[count++] = -c / b;
+      } else {
+        const double disc = b * b - 4.0 * a * c;
+        if (disc >= 0.0) {
+          const double r = std::sqrt(disc);
+          roots[count++] = (-b - r) / (2.0 * a);
+          roots[count++] = (-b + r) / (2.0 * a);
+        }
+      }
+      for (int r = 0; r < count; ++r) {
+        const double s = roots[r];
+        if (!(s > 0.0 && s < 1.0)) continue;
+        const double s2 = s * s, s3 = s2 * s;
+        const double x = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
+        if (x < lower[j] - 1e-9 || x > upper[j] + 1e-9) {
+          std::ostringstream m;
+          m << "the interpolated path leaves the limits: " << dofNames()[j] << " would reach " << x << " at t = "
+            << times_[k - 1] + s * h << " s, between the points at " << times_[k - 1] << " s and " << times_[k]
+            << " s (limits [" << lower[j] << ", " << upper[j] << "]); lower the velocities there or add points";
+          return m.str();
+        }
+      }
+    }
+  }
+  return "";
 }
 
 DofVector Trajectory::sample(double t, DofVector* velocity) const {

@@ -214,6 +214,22 @@ TEST_F(DriverCoreTest, RefusesATrajectoryTooFastForTheMotors) {
   EXPECT_NE(st.message.find("too fast"), std::string::npos) << st.message;
 }
 
+// A trajectory shorter than one control cycle is checked too (it used to skip the speed check below 5 ms).
+TEST_F(DriverCoreTest, RefusesAMoveShorterThanACycleThatIsTooFast) {
+  enable();
+  std::vector<RawPoint> pts(1);
+  pts[0].time_from_start = 0.001;
+  pts[0].positions = {0.3};
+  TrajectoryStatus st;
+  EXPECT_EQ(core_->startTrajectory({"snake_joint_16"}, pts, Tolerances(), &st), 0u);
+  EXPECT_EQ(st.outcome, TrajectoryOutcome::kInvalidGoal);
+  EXPECT_NE(st.message.find("too fast"), std::string::npos) << st.message;
+  pts[0].positions = {0.2};
+  EXPECT_EQ(core_->startTrajectory({"feed_joint"}, pts, Tolerances(), &st), 0u);
+  EXPECT_NE(st.message.find("too fast"), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("feed"), std::string::npos) << st.message;
+}
+
 // The three safety reactions of the issue, each timed from the moment the fault is injected.
 TEST_F(DriverCoreTest, DeadMotorHaltsAndBrakesWithin50ms) {
   enable();

@@ -1,5 +1,10 @@
 // Trajectory validation and interpolation.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
 #include <snake_arm_driver/trajectory.h>
 #include <snake_kinematics/arm_model.h>
 
@@ -103,6 +108,73 @@ TEST_F(TrajectoryTest, RefusesWhatTheArmCannotDo) {
   pts[0].positions = {0.9};  // feed beyond 0.5 m
   EXPECT_FALSE(t.build(model_, {"feed_joint"}, pts, DofVector::Zero(), &error_, &message_));
   EXPECT_NE(message_.find("feed_joint"), std::string::npos);
+}
+
+
+// Points (10 s, 0.45 rad, v 0.08) and (20 s, 0.50 rad, v 0) on snake_joint_16 swing to 0.583 rad in between: the
+// waypoints are inside the +-30 deg limit but the path the driver would run is not.
+TEST_F(TrajectoryTest, RefusesGivenVelocitiesThatSwingPastALimit) {
+  std::vector<RawPoint> pts(2);
+  pts[0].time_from_start = 10.0;
+  pts[0].positions = {0.45};
+  pts[0].velocities = {0.08};
+  pts[1].time_from_start = 20.0;
+  pts[1].positions = {0.50};
+  pts[1].velocities = {0.0};
+  Trajectory t;
+  EXPECT_FALSE(t.build(model_, {"snake_joint_16"}, pts, DofVector::Zero(), &error_, &message_));
+  EXPECT_EQ(error_, TrajectoryError::kInvalidGoal);
+  EXPECT_NE(message_.find("snake_joint_16"), std::string::npos) << message_;
+  EXPECT_NE(message_.find("interpolated path"), std::string::npos) << message_;
+  // The same points at a velocity that keeps the piece inside the limit are taken.
+  pts[0].velocities = {0.005};
+  EXPECT_TRUE(t.build(model_, {"snake_joint_16"}, pts, DofVector::Zero(), &error_, &message_)) << message_;
+}
+
+double peakOf(const Trajectory& t, int dof) {
+  double peak = 0.0;
+  for (int i = 0; i <= 30000; ++i) peak = std::max(peak, std::fabs(t.sample(t.duration() * i / 30000.0)[dof]));
+  return peak;
+}
+
+// Without velocities, (5 s, -0.5235), (15 s, 0.5235), (30 s, 0.5235) overshot to 0.542 rad with chord slopes; the
+// estimated slopes now keep every piece between its waypoints.
+TEST_F(TrajectoryTest, EstimatedVelocitiesDoNotOvershootAWaypoint) {
+  std::vector<RawPoint> pts(3);
+  pts[0].time_from_start = 5.0;
+  pts[0].positions = {-0.5235};
+  pts[1].time_from_start = 15.0;
+  pts[1].positions = {0.5235};
+  pts[2].time_from_start = 30.0;
+  pts[2].positions = {0.5235};
+  Trajectory t;
+  ASSERT_TRUE(t.build(model_, {"snake_joint_16"}, pts, DofVector::Zero(), &error_, &message_)) << message_;
+  EXPECT_LE(peakOf(t, 16), 0.5235 + 1e-12);
+  EXPECT_NEAR(t.sample(15.0)[16], 0.5235, 1e-12);
+}
+
+TEST_F(TrajectoryTest, EveryEstimatedPieceStaysBetweenItsWaypoints) {
+  std::srand(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<RawPoint> pts(6);
+    double time = 0.0;
+    for (auto& p : pts) {
+      time += 0.2 + 3.0 * std::rand() / RAND_MAX;
+      p.time_from_start = time;
+      p.positions = {(2.0 * std::rand() / RAND_MAX - 1.0) * 0.5};
+    }
+    Trajectory t;
+    ASSERT_TRUE(t.build(model_, {"snake_joint_7"}, pts, DofVector::Zero(), &error_, &message_)) << message_;
+    const auto& times = t.times();
+    for (size_t k = 1; k < times.size(); ++k) {
+      const double a = t.sample(times[k - 1])[7], b = t.sample(times[k])[7];
+      for (int i = 1; i < 100; ++i) {
+        const double x = t.sample(times[k - 1] + (times[k] - times[k - 1]) * i / 100.0)[7];
+        EXPECT_GE(x, std::min(a, b) - 1e-12);
+        EXPECT_LE(x, std::max(a, b) + 1e-12);
+      }
+    }
+  }
 }
 
 }  // namespace

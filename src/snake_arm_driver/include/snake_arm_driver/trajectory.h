@@ -36,7 +36,9 @@ class Trajectory {
    * @brief Validates and builds a trajectory.
    *
    * Joints the goal does not name keep their start value. A first point later than t = 0 is preceded by the start
-   * position at t = 0. Missing velocities are estimated (zero at both ends, central differences inside).
+   * position at t = 0. Missing velocities are estimated so that the path cannot overshoot a waypoint (zero at both
+   * ends and where the waypoints turn, monotone cubic slopes inside). The interpolated path, not only the
+   * waypoints, must stay inside the limits: with given velocities a piece that swings past a limit is refused.
    * @param model joint and feed limits
    * @param names joint names of the goal (any order, a subset of dofNames(), no repeats)
    * @param points waypoints, strictly increasing times
@@ -61,8 +63,14 @@ class Trajectory {
   /** @brief Which DOFs the goal named (only those are checked against tolerances). */
   const std::vector<bool>& named() const { return named_; }
   bool empty() const { return times_.empty(); }
+  /** @brief Times of the points (the first is 0), s. */
+  const std::vector<double>& times() const { return times_; }
 
  private:
+  void estimateVelocities();
+  /** @brief "" if every interpolated piece stays inside [lower, upper], else why not (joint, value, time). */
+  std::string checkPathLimits(const DofVector& lower, const DofVector& upper) const;
+
   std::vector<double> times_;
   std::vector<DofVector> positions_;
   std::vector<DofVector> velocities_;
