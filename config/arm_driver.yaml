@@ -11,7 +11,8 @@ driver:
   status1_per_cycle: 2         # motors whose error flags (0x9A) are read each cycle, round robin
   max_temperature: 70.0        # degC: at or above -> fault (over-temperature)
   warn_temperature: 60.0       # degC: diagnostics WARN
-  command_timeout: 0.03        # s: while streaming on ~command, a gap longer than this -> fault (stream >= 50 Hz)
+  command_timeout: 0.1         # s: while streaming on ~command, a gap longer than this -> fault; stream at >= 50 Hz
+                               # (5 periods: rospy and a loaded PC jitter by tens of ms)
   max_motor_speed_deg: 50.0    # deg/s, motor shaft; the real arm's cap
   brake_release_delay: 0.10    # s: a motor holds position this long before its brake releases
   brake_engage_lead: 0.15      # s: a brake engages this long before its motor is switched off

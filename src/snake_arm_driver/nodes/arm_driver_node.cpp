@@ -14,7 +14,12 @@
 #include <snake_msgs/SetBrakes.h>
 #include <std_srvs/Trigger.h>
 
+#include <condition_variable>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
 
 namespace snake_arm_driver {
 
@@ -67,6 +72,15 @@ class ArmDriverNode {
     // joint_states every cycle, once every motor's multi-turn angle is known.
     core_->setCycleCallback([this](const Snapshot& s) {
       if (joints_known(s)) joint_pub_.publish(toJointState(s, ros::Time::now()));
+      if (s.state != cycle_state_) {
+        // A state change (a fault above all) wakes the diagnostics thread now, not at its next period.
+        cycle_state_ = s.state;
+        {
+          std::lock_guard<std::mutex> lock(diag_mutex_);
+          diag_wake_ = true;
+        }
+        diag_cv_.notify_one();
+      }
     });
     command_sub_ = pnh_.subscribe("command", 10, &ArmDriverNode::onCommand, this);
     services_.push_back(pnh_.advertiseService("init", &ArmDriverNode::onInit, this));
@@ -87,13 +101,7 @@ class ArmDriverNode {
     motor_timer_ = nh_.createTimer(ros::Duration(1.0 / std::max(motor_rate, 0.1)), [this](const ros::TimerEvent&) {
       motor_pub_.publish(toMotorStates(core_->snapshot(), ros::Time::now()));
     });
-    diag_timer_ = nh_.createTimer(ros::Duration(0.1), [this](const ros::TimerEvent&) {
-      const Snapshot s = core_->snapshot();
-      // A new fault is published at once, not at the updater's next period.
-      if (s.state != last_state_) updater_.force_update();
-      else updater_.update();
-      last_state_ = s.state;
-    });
+    diag_thread_ = std::thread([this] { diagnosticsLoop(); });
 
     server_ = std::make_unique<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>>(
         pnh_, "follow_joint_trajectory", [this](const auto& goal) { execute(goal); }, false);
@@ -120,6 +128,12 @@ class ArmDriverNode {
   }
 
   void shutdown() {
+    {
+      std::lock_guard<std::mutex> lock(diag_mutex_);
+      diag_stop_ = true;
+    }
+    diag_cv_.notify_one();
+    if (diag_thread_.joinable()) diag_thread_.join();
     if (server_) server_->shutdown();
     if (core_) core_->stop();
   }
@@ -131,10 +145,36 @@ class ArmDriverNode {
     return true;
   }
 
+  /**
+   * The updater belongs to this thread alone: it publishes every updater period, and at once (within a cycle of
+   * the event) when the cycle callback reports a change of state, so a fault is on /diagnostics in well under
+   * 50 ms instead of waiting for a 0.1 s timer.
+   */
+  void diagnosticsLoop() {
+    std::unique_lock<std::mutex> lock(diag_mutex_);
+    while (!diag_stop_) {
+      diag_cv_.wait_for(lock, std::chrono::milliseconds(50), [this] { return diag_wake_ || diag_stop_; });
+      if (diag_stop_) break;
+      const bool force = diag_wake_;
+      diag_wake_ = false;
+      lock.unlock();
+      if (force) updater_.force_update();
+      else updater_.update();
+      lock.lock();
+    }
+  }
+
   void onCommand(const sensor_msgs::JointState::ConstPtr& msg) {
     std::string why;
-    if (!core_->streamCommand(msg->name, msg->position, &why))
-      ROS_WARN_THROTTLE(1.0, "snake_arm_driver: ~command refused: %s", why.c_str());
+    if (core_->streamCommand(msg->name, msg->position, &why)) return;
+    // One throttle per reason: a frequent refusal must not hide a different one. The reason is the message up to
+    // its first digit, so "step of 3.1 deg" and "step of 4.2 deg" share a throttle.
+    const std::string reason = why.substr(0, why.find_first_of("0123456789"));
+    const ros::WallTime now = ros::WallTime::now();
+    auto it = command_refusals_.find(reason);
+    if (it != command_refusals_.end() && (now - it->second).toSec() < 1.0) return;
+    command_refusals_[reason] = now;
+    ROS_WARN("snake_arm_driver: ~command refused: %s", why.c_str());
   }
 
   bool trigger(bool ok, const std::string& msg, std_srvs::Trigger::Response& res, const char* what) {
@@ -169,8 +209,18 @@ class ArmDriverNode {
   void execute(const snake_msgs::FollowJointTrajectoryGoalConstPtr& goal) {
     snake_msgs::FollowJointTrajectoryResult result;
     TrajectoryStatus status;
+    Tolerances tolerances;
+    try {
+      tolerances = toTolerances(*goal);
+    } catch (const std::invalid_argument& e) {
+      result.error_code = snake_msgs::FollowJointTrajectoryResult::INVALID_JOINTS;
+      result.error_string = std::string("refused: ") + e.what();
+      ROS_WARN("snake_arm_driver: trajectory refused: %s", e.what());
+      server_->setAborted(result, result.error_string);
+      return;
+    }
     const uint64_t id = core_->startTrajectory(goal->trajectory.joint_names, toRawPoints(goal->trajectory),
-                                               toTolerances(*goal), &status);
+                                               tolerances, &status);
     if (id == 0) {
       result.error_code = toErrorCode(status.outcome);
       result.error_string = status.message;
@@ -263,10 +313,16 @@ class ArmDriverNode {
   ros::Subscriber command_sub_;
   std::vector<ros::ServiceServer> services_;
   diagnostic_updater::Updater updater_;
-  ros::Timer motor_timer_, diag_timer_;
+  ros::Timer motor_timer_;
+  std::thread diag_thread_;
+  std::mutex diag_mutex_;
+  std::condition_variable diag_cv_;
+  bool diag_wake_ = false;
+  bool diag_stop_ = false;
+  DriverState cycle_state_ = DriverState::kUninitialized;  // control thread only
+  std::map<std::string, ros::WallTime> command_refusals_;   // ~command callback only
   ros::WallTimer init_timer_;
   int init_attempts_ = 0;
-  DriverState last_state_ = DriverState::kUninitialized;
   std::unique_ptr<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>> server_;
 };
 

@@ -1,6 +1,8 @@
 #include "snake_arm_driver/conversions.h"
 
+#include <algorithm>
 #include <limits>
+#include <stdexcept>
 
 namespace snake_arm_driver {
 
@@ -50,14 +52,19 @@ std::vector<RawPoint> toRawPoints(const trajectory_msgs::JointTrajectory& t) {
 Tolerances toTolerances(const snake_msgs::FollowJointTrajectoryGoal& goal) {
   Tolerances t;
   const auto& names = dofNames();
-  auto apply = [&](const std::vector<snake_msgs::JointTolerance>& list, DofVector* out) {
-    for (const auto& tol : list)
-      for (int j = 0; j < kDof; ++j)
-        if (names[j] == tol.name)
-          (*out)[j] = tol.position < 0.0 ? std::numeric_limits<double>::infinity() : tol.position;
+  auto apply = [&](const std::vector<snake_msgs::JointTolerance>& list, const char* field, DofVector* out) {
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto& tol = list[k];
+      const auto it = std::find(names.begin(), names.end(), tol.name);
+      if (it == names.end())
+        throw std::invalid_argument(std::string(field) + "[" + std::to_string(k) + "] names unknown joint '" +
+                                    tol.name + "'");
+      // Negative: no limit (the FollowJointTrajectory convention); NaN is passed on for the core to refuse.
+      (*out)[it - names.begin()] = tol.position < 0.0 ? std::numeric_limits<double>::infinity() : tol.position;
+    }
   };
-  apply(goal.path_tolerance, &t.path);
-  apply(goal.goal_tolerance, &t.goal);
+  apply(goal.path_tolerance, "path_tolerance", &t.path);
+  apply(goal.goal_tolerance, "goal_tolerance", &t.goal);
   t.goal_time = goal.goal_time_tolerance.isZero() ? -1.0 : goal.goal_time_tolerance.toSec();
   return t;
 }

@@ -695,6 +695,16 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
   }, message);
 }
 
+std::string DriverCore::checkTolerances(const Tolerances& tolerances) const {
+  // NaN compares false with everything: taken as a tolerance it would silently mean "no tolerance".
+  for (int j = 0; j < kDof; ++j) {
+    if (std::isnan(tolerances.path[j])) return "refused: the path tolerance of " + dofNames()[j] + " is not a number";
+    if (std::isnan(tolerances.goal[j])) return "refused: the goal tolerance of " + dofNames()[j] + " is not a number";
+  }
+  if (std::isnan(tolerances.goal_time)) return "refused: the goal time tolerance is not a number";
+  return "";
+}
+
 std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
   // Motor speeds at instants along the interpolated path: the joint velocity mapped through the transmission by a
   // central difference, exact to first order whatever the trajectory's length (a difference of successive
@@ -765,7 +775,8 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
     status->message = "refused: longer than " + std::to_string(int(kMaxTrajectoryDuration)) + " s";
     return 0;
   }
-  message = checkMotorSpeeds(t);
+  message = checkTolerances(tolerances);
+  if (message.empty()) message = checkMotorSpeeds(t);
   if (!message.empty()) {
     status->outcome = TrajectoryOutcome::kInvalidGoal;
     status->message = message;
@@ -848,14 +859,15 @@ bool DriverCore::streamCommand(const std::vector<std::string>& names, const std:
     TrajectoryError err;
     const DofVector from = streaming_ ? stream_target_ : joints_;
     if (!t.build(model_, names, {p}, from, &err, msg)) return false;
-    // A stream is a sequence of small steps: one that the motors could not make within the watchdog period is
-    // refused rather than run at each motor's own speed cap (which would move the coupled cables out of step).
+    // A stream is a sequence of small steps: one that the motors could not make within the period of the slowest
+    // documented stream (50 Hz) is refused rather than run at each motor's own speed cap (which would move the
+    // coupled cables out of step). The watchdog is longer than that period, for jitter, and must not widen it.
     const MotorVector step = transmission_->toMotors(t.goal()) - transmission_->toMotors(from);
-    const double needed = step.cwiseAbs().maxCoeff() / options_.command_timeout;
+    const double needed = step.cwiseAbs().maxCoeff() / kSlowestStreamPeriod;
     if (needed > options_.max_motor_speed) {
       std::ostringstream o;
       o << "refused: step too large (motors would need " << needed * 180.0 / 3.14159265358979323846
-        << " deg/s to follow it within " << options_.command_timeout << " s)";
+        << " deg/s to follow it within " << kSlowestStreamPeriod << " s, one period of a 50 Hz stream)";
       *msg = o.str();
       return false;
     }

@@ -282,6 +282,20 @@ TEST_F(DriverCoreTest, OverTemperatureHaltsAndBrakesWithin50ms) {
   EXPECT_TRUE(waitFor(DriverState::kEnabled, 2.0));
 }
 
+// The documented stream rate (>= 50 Hz) with the jitter of a rospy publisher on a loaded PC (periods of 20 ms
+// +- 15 ms) must not trip the watchdog (it did at 30 ms).
+TEST_F(DriverCoreTest, AJitteryFiftyHertzStreamDoesNotTripTheWatchdog) {
+  enable();
+  std::string msg;
+  std::srand(11);
+  for (int k = 0; k < 100; ++k) {  // 2 s
+    ASSERT_TRUE(core_->streamCommand({"snake_joint_16"}, {0.005 * k * kDeg}, &msg)) << msg;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5 + std::rand() % 31));
+    ASSERT_EQ(core_->snapshot().state, DriverState::kEnabled) << "after " << k << " commands: "
+                                                                << core_->snapshot().fault;
+  }
+}
+
 TEST_F(DriverCoreTest, SilencedCommandStreamHaltsAndBrakesWithin50ms) {
   enable();
   std::string msg;
@@ -298,7 +312,8 @@ TEST_F(DriverCoreTest, SilencedCommandStreamHaltsAndBrakesWithin50ms) {
   ASSERT_NE(braked, Clock::time_point{});
   std::printf("[ figures  ] command stream stopped -> brakes engaged command %.1f ms after the last command\n",
               ms(braked - last));
-  EXPECT_LE(ms(braked - last), 50.0);
+  // The watchdog fires command_timeout after the last command; the brakes follow within 30 ms of that.
+  EXPECT_LE(ms(braked - last), 1e3 * options_.command_timeout + 30.0);
   EXPECT_NE(core_->snapshot().fault.find("command stream stopped"), std::string::npos);
   EXPECT_TRUE(core_->recover(&msg)) << msg;
 }

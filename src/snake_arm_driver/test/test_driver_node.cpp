@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <snake_arm_driver/options.h>
 #include <snake_msgs/FollowJointTrajectoryAction.h>
 #include <std_srvs/Trigger.h>
 
@@ -40,6 +41,7 @@ class DriverNode : public ::testing::Test {
     for (const auto& s : m->status)
       if (s.name.find("snake_arm_driver: driver") != std::string::npos) {
         std::lock_guard<std::mutex> lock(mutex_);
+        if (s.level == diagnostic_msgs::DiagnosticStatus::ERROR && driver_level_ != s.level) error_at_ = Clock::now();
         driver_level_ = s.level;
         driver_message_ = s.message;
       }
@@ -53,6 +55,10 @@ class DriverNode : public ::testing::Test {
     }
     *message = t.response.message;
     return t.response.success;
+  }
+  Clock::time_point errorAt() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_at_;
   }
   bool waitDiagnostic(int level, double timeout) {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
@@ -108,6 +114,7 @@ class DriverNode : public ::testing::Test {
   int joint_states_ = 0;
   sensor_msgs::JointState last_js_;
   int driver_level_ = -1;
+  Clock::time_point error_at_{};
   std::string driver_message_;
 };
 
@@ -156,9 +163,10 @@ TEST_F(DriverNode, DeadMotorHaltsBrakesReportsAndRecovers) {
   ASSERT_TRUE(waitDiagnostic(diagnostic_msgs::DiagnosticStatus::ERROR, 2.0));
   const auto braked = g_rig->brakeEngagedAt();
   ASSERT_NE(braked, Clock::time_point{});
-  std::printf("[ figures  ] node: dead motor -> brakes after %.1f ms; diagnostics: %s\n", ms(braked - fault),
-              driver_message_.c_str());
+  std::printf("[ figures  ] node: dead motor -> brakes after %.1f ms, ERROR on /diagnostics after %.1f ms; %s\n",
+              ms(braked - fault), ms(errorAt() - fault), driver_message_.c_str());
   EXPECT_LE(ms(braked - fault), 50.0);
+  EXPECT_LE(ms(errorAt() - fault), 50.0) << "the fault must be on /diagnostics at once, not at the next period";
   EXPECT_NE(driver_message_.find("motor 5"), std::string::npos) << driver_message_;
   int code;
   client_.sendGoal(tenSecondGoal(0.5));
@@ -180,9 +188,10 @@ TEST_F(DriverNode, OverTemperatureHaltsBrakesReportsAndRecovers) {
   ASSERT_TRUE(waitDiagnostic(diagnostic_msgs::DiagnosticStatus::ERROR, 2.0));
   const auto braked = g_rig->brakeEngagedAt();
   ASSERT_NE(braked, Clock::time_point{});
-  std::printf("[ figures  ] node: over-temperature -> brakes after %.1f ms; diagnostics: %s\n", ms(braked - fault),
-              driver_message_.c_str());
+  std::printf("[ figures  ] node: over-temperature -> brakes after %.1f ms, ERROR on /diagnostics after %.1f ms; %s\n",
+              ms(braked - fault), ms(errorAt() - fault), driver_message_.c_str());
   EXPECT_LE(ms(braked - fault), 50.0);
+  EXPECT_LE(ms(errorAt() - fault), 50.0);
   EXPECT_NE(driver_message_.find("motor 17"), std::string::npos) << driver_message_;
   std::string msg;
   EXPECT_FALSE(call("recover", &msg)) << "recovered while the motor is still too hot";
@@ -190,7 +199,7 @@ TEST_F(DriverNode, OverTemperatureHaltsBrakesReportsAndRecovers) {
   ASSERT_TRUE(call("recover", &msg)) << msg;
 }
 
-TEST_F(DriverNode, SilencedCommandStreamHaltsWithin50ms) {
+TEST_F(DriverNode, SilencedCommandStreamHaltsWithin30msOfTheWatchdog) {
   ros::WallDuration(0.5).sleep();
   sensor_msgs::JointState cmd;
   cmd.name = {"snake_joint_16"};
@@ -207,7 +216,11 @@ TEST_F(DriverNode, SilencedCommandStreamHaltsWithin50ms) {
   const auto braked = g_rig->brakeEngagedAt();
   ASSERT_NE(braked, Clock::time_point{});
   std::printf("[ figures  ] node: stream stopped -> brakes %.1f ms after the last command\n", ms(braked - last));
-  EXPECT_LE(ms(braked - last), 50.0);
+  // The watchdog fires command_timeout after the last command (rospy-friendly for a >= 50 Hz stream), the
+  // brakes follow within 30 ms.
+  const double timeout_ms = 1e3 * snake_arm_driver::loadDriverOptions(SNAKE_DRIVER_YAML).command_timeout;
+  EXPECT_GE(ms(braked - last), timeout_ms - 5.0);
+  EXPECT_LE(ms(braked - last), timeout_ms + 30.0);
   EXPECT_NE(driver_message_.find("command stream"), std::string::npos) << driver_message_;
   std::string msg;
   EXPECT_TRUE(call("recover", &msg)) << msg;

@@ -166,8 +166,11 @@ class DriverCore {
 
   bool startEnabling(std::string* message);
   std::string checkMotorSpeeds(const Trajectory& t) const;
+  /** @brief "" when every tolerance is a number (NaN would silently disable the check), else why not. */
+  std::string checkTolerances(const Tolerances& tolerances) const;
   std::string motionRefusal() const;
   static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
+  static constexpr double kSlowestStreamPeriod = 0.02;       ///< s: ~command is documented at >= 50 Hz
   void run();
   void cycle();
   /// A new exchange for the 25 motors (motor index i has motorId(i)).

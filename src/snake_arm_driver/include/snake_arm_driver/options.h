@@ -31,7 +31,7 @@ struct DriverOptions {
   int status1_per_cycle = 5;
   double max_temperature = 70.0;         ///< degC
   double warn_temperature = 60.0;        ///< degC
-  double command_timeout = 0.03;         ///< s
+  double command_timeout = 0.1;          ///< s (five periods of the >= 50 Hz stream)
   double max_motor_speed = 50.0 * 3.14159265358979323846 / 180.0;  ///< rad/s
   double brake_release_delay = 0.10;     ///< s
   double brake_engage_lead = 0.15;       ///< s
