@@ -2,7 +2,9 @@
 # Builds the catkin workspace from the repository root with Debian's ROS and /usr/bin/python3.
 # Extra arguments go to catkin_make (e.g. `scripts/build.sh run_tests`).
 # Environment: BUILD_TYPE (default Release), JOBS (default: number of cores),
-#              PACKAGES (";"-separated whitelist; default empty = every package; not sticky between runs).
+#              PACKAGES (";"-separated whitelist; default empty = every package; not sticky between runs),
+#              SNAKE_WERROR=1 or CI=true: warnings are errors on every target that calls snake_common_warnings()
+#              (passed as -DSNAKE_WERROR=ON, else OFF, so it is not sticky between runs either).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -13,9 +15,12 @@ if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 jobs="${JOBS:-$(nproc)}"
+werror=OFF
+if [ "${CI:-}" = "true" ] || [ "${SNAKE_WERROR:-0}" = "1" ]; then werror=ON; fi
 exec catkin_make --source . -j"$jobs" \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
   -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DCATKIN_WHITELIST_PACKAGES="${PACKAGES:-}" \
+  -DSNAKE_WERROR="$werror" \
   "${launcher[@]}" "$@"

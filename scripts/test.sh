@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, runs every test (gtest + rostest) and prints the closing line
 # "N passed, N failed, N skipped" from catkin_test_results.  Exits non-zero on any failure or when no test ran.
+# SNAKE_STRICT_CHECKS=1 adds the source checks (scripts/check_format.sh, scripts/check_lint.sh) as one test each,
+# written as JUnit files under build/test_results/snake_checks/ so the summary counts them.
 set -o pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -16,6 +18,12 @@ rm -rf build/test_results
 scripts/build.sh tests || { echo "test: building tests failed"; echo "0 passed, 1 failed"; exit 1; }
 JOBS=1 scripts/build.sh run_tests
 run_rc=$?
+if [ "${SNAKE_STRICT_CHECKS:-0}" = "1" ]; then
+  # A folder no package owns: run_tests empties each package's own result folder before its tests.
+  checks=build/test_results/snake_checks
+  scripts/junit_check.py clang_format "$checks/clang_format.xml" -- scripts/check_format.sh
+  scripts/junit_check.py catkin_lint "$checks/catkin_lint.xml" -- scripts/check_lint.sh
+fi
 
 # --verbose names every failed test case; result files with skips are listed (their XML says why).
 summary="$(catkin_test_results --verbose build/test_results 2>&1)"
