@@ -1,8 +1,9 @@
 # Entry points.  Each target installs what it needs (scripts/setup.sh is idempotent) and builds first.
 #   make demo      the main job: the simulated robot, headless (DURATION=20 s by default)
 #   make test      build + every test; closing line "N passed, N failed, N skipped"
+#   make test-stress  the same suite with two busy CPU hogs beside it (scripts/test_stress.sh), same closing line
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu)
-.PHONY: all setup build test demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
+.PHONY: all setup build test test-stress demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
 
 all: build
 
@@ -14,6 +15,9 @@ build: setup
 
 test:
 	scripts/test.sh
+
+test-stress:
+	scripts/test_stress.sh
 
 demo: build
 	scripts/demo.sh
