@@ -37,7 +37,9 @@ catkin_package(
   DEPENDS YAML_CPP
 )
 
-# REALPATH first: the package may be reached through a symlinked workspace.
+# The shipped YAML files at the repository root, for the tests only: the installed programs and nodes take every
+# data file from a parameter or an option (the launch files give share/snake_bringup/config/...), never a built-in
+# source-tree path. REALPATH first: the package may be reached through a symlinked workspace.
 get_filename_component(SNAKE_SIM_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
 get_filename_component(SNAKE_REPO_ROOT "${SNAKE_SIM_REAL_DIR}/../.." ABSOLUTE)
 
@@ -56,7 +58,6 @@ foreach(program sim_can_bus sim_motors bench_can)
   target_compile_options(${program} PRIVATE -Wall -Wextra)
   install(TARGETS ${program} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
-target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
 
 # ---- Arm plant: the ROS-free library (true arm from the true motor angles) and the node hosting it ----
 file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
@@ -70,10 +71,6 @@ target_include_directories(sim_arm_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor
   ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
 target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
 target_compile_options(sim_arm_plant PRIVATE -Wall -Wextra)
-target_compile_definitions(sim_arm_plant PRIVATE
-  SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
-  SNAKE_SIM_ARM_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_arm_plant.yaml"
-  SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
 install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Base plant: the ROS-free differential drive (in snake_sim_plant) and the node hosting the wheel drives ----
@@ -82,9 +79,6 @@ target_include_directories(sim_base_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${geome
   ${tf2_ros_INCLUDE_DIRS})
 target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
 target_compile_options(sim_base_plant PRIVATE -Wall -Wextra)
-target_compile_definitions(sim_base_plant PRIVATE
-  SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
-  SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml")
 install(TARGETS sim_base_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Phased-array instrument emulator: the ROS-free TCP server + frame synthesis, and the node hosting it ----
@@ -104,11 +98,6 @@ if(SNAKE_SIM_INSTRUMENT)
   target_link_libraries(sim_instrument snake_sim_instrument ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
     ${diagnostic_updater_LIBRARIES})
   target_compile_options(sim_instrument PRIVATE -Wall -Wextra)
-  target_compile_definitions(sim_instrument PRIVATE
-    SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
-    SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
-    SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
-    SNAKE_SCENE_YAML="${SNAKE_REPO_ROOT}/config/scenes/plate_behind_wall.yaml")
   install(TARGETS sim_instrument snake_sim_instrument
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -29,6 +29,7 @@ catkin_package(
   DEPENDS EIGEN3 YAML_CPP
 )
 
+# The repository's config/ for the tests only; installed programs carry no source-tree path.
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 file(GLOB SNAKE_WORLD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
@@ -57,7 +58,6 @@ endforeach()
 add_executable(snake_world_bench_camera bench/bench_camera.cpp)
 set_target_properties(snake_world_bench_camera PROPERTIES OUTPUT_NAME bench_camera)
 target_link_libraries(snake_world_bench_camera snake_world)
-target_compile_definitions(snake_world_bench_camera PRIVATE SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
 
 install(TARGETS snake_world sim_camera collision_monitor snake_world_bench_camera
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

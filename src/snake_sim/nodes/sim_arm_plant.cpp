@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "join_bus.h"
+#include "path_param.h"
 #include "plant_conversions.h"
 
 namespace {
@@ -41,9 +42,6 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_arm_plant");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  const std::string arm_config = pnh.param<std::string>("arm_config", SNAKE_ARM_YAML);
-  const std::string plant_config = pnh.param<std::string>("plant_config", SNAKE_SIM_ARM_PLANT_YAML);
-  const std::string motors_config = pnh.param<std::string>("motors_config", SNAKE_SIM_MOTORS_YAML);
   const std::string bus_uri = pnh.param<std::string>("bus_uri", "");
   const double frame_loss = pnh.param("frame_loss", -1.0);
   const std::string prefix = pnh.param<std::string>("frame_prefix", "sim/");
@@ -54,6 +52,9 @@ int main(int argc, char** argv) {
   snake_sim::can::EmulatorOptions motor_options;
   int realtime_priority = 0;
   try {
+    const std::string arm_config = snake_sim::requiredPathParam(pnh, "arm_config", "config/arm.yaml");
+    const std::string plant_config = snake_sim::requiredPathParam(pnh, "plant_config", "config/sim_arm_plant.yaml");
+    const std::string motors_config = snake_sim::requiredPathParam(pnh, "motors_config", "config/sim_motors.yaml");
     realtime_priority = sp::realtimePriorityParam(pnh);
     model = sk::loadArmModel(arm_config);
     plant_options = sp::loadPlantOptions(plant_config);

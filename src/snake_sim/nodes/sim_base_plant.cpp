@@ -18,6 +18,7 @@
 #include <string>
 
 #include "join_bus.h"
+#include "path_param.h"
 
 namespace {
 
@@ -39,8 +40,6 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_base_plant");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  const std::string plant_config = pnh.param<std::string>("plant_config", SNAKE_SIM_BASE_PLANT_YAML);
-  const std::string motors_config = pnh.param<std::string>("motors_config", SNAKE_SIM_MOTORS_YAML);
   const std::string bus_uri = pnh.param<std::string>("bus_uri", "sim:///tmp/snake_base_can.sock");
   const double frame_loss = pnh.param("frame_loss", -1.0);
   const std::string prefix = pnh.param<std::string>("frame_prefix", "sim/");
@@ -56,6 +55,8 @@ int main(int argc, char** argv) {
   snake_kinematics::Pose mount = snake_kinematics::Pose::Identity();
   int realtime_priority = 0;
   try {
+    const std::string plant_config = snake_sim::requiredPathParam(pnh, "plant_config", "config/sim_base_plant.yaml");
+    const std::string motors_config = snake_sim::requiredPathParam(pnh, "motors_config", "config/sim_motors.yaml");
     realtime_priority = sp::realtimePriorityParam(pnh);
     if (!arm_config.empty()) mount = snake_kinematics::loadArmModel(arm_config).mount;
     plant_options = sp::loadBasePlantOptions(plant_config);

@@ -2,6 +2,7 @@
 // client speaks with the real module) whose FMC frames are synthesised from the TRUE probe pose (tf, under sim/)
 // against the scene's specimen and its defects.  Thin: everything but tf, services and diagnostics is in
 // snake_sim_instrument (ROS-free).
+#include "path_param.h"
 #include "plant_conversions.h"
 
 #include <snake_sim/instrument/instrument_options.h>
@@ -28,10 +29,6 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_instrument");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  const std::string config_file = pnh.param<std::string>("config", SNAKE_SIM_INSTRUMENT_YAML);
-  const std::string scene_file = pnh.param<std::string>("scene", SNAKE_SCENE_YAML);
-  const std::string probe_file = pnh.param<std::string>("probe_config", SNAKE_PROBE_YAML);
-  const std::string tfm_file = pnh.param<std::string>("tfm_config", SNAKE_TFM_YAML);
   const std::string probe_frame = pnh.param<std::string>("probe_frame", "sim/probe");
   const double tf_timeout = pnh.param("tf_timeout", 0.2);
   const int port = pnh.param("port", -1);               // -1: the config file's
@@ -41,6 +38,10 @@ int main(int argc, char** argv) {
   snake_world::Scene scene;
   std::unique_ptr<si::FrameSynthesizer> synth;
   try {
+    const std::string config_file = snake_sim::requiredPathParam(pnh, "config", "config/sim_instrument.yaml");
+    const std::string scene_file = snake_sim::requiredPathParam(pnh, "scene", "config/scenes/plate_behind_wall.yaml");
+    const std::string probe_file = snake_sim::requiredPathParam(pnh, "probe_config", "config/probe_5l64.yaml");
+    const std::string tfm_file = snake_sim::requiredPathParam(pnh, "tfm_config", "config/tfm.yaml");
     config = si::loadSimInstrumentConfig(config_file);
     if (port >= 0) config.server.port = port;
     if (compliance >= 0.0) config.geometry.compliance = compliance;

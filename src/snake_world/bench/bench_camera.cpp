@@ -2,6 +2,8 @@
 // second and frames per second, by wall time and by process CPU time (the CPU figures do not depend on how busy a
 // shared machine is: wall-time rate = CPU rate x threads when the cores are free).
 // Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
+// The scene defaults to config/scenes/plate_behind_wall.yaml under the working directory (run from the repository
+// root, or name the file: the program carries no built-in source-tree path).
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -12,7 +14,7 @@
 #include "snake_world/depth_camera.h"
 
 int main(int argc, char** argv) {
-  std::string scene_path = std::string(SNAKE_SCENES_DIR) + "/plate_behind_wall.yaml";
+  std::string scene_path = "config/scenes/plate_behind_wall.yaml";
   int frames = 20, threads = 2;
   std::string out;
   int positional = 0;

@@ -13,16 +13,15 @@ namespace {
 
 void usage(FILE* out) {
   std::fprintf(out,
-               "usage: sim_motors [--config FILE] [--bus URI] [--seed N] [--frame-loss P] [--silent IDS]\n"
+               "usage: sim_motors --config FILE [--bus URI] [--seed N] [--frame-loss P] [--silent IDS]\n"
                "                  [--over-temperature IDS] [--encoder-error IDS] [--bus-off-at S]\n"
                "                  [--bus-off-duration S] [--realtime-priority P]\n"
-               "  --config FILE   options YAML (default %s)\n"
+               "  --config FILE   options YAML (config/sim_motors.yaml of the repository or of share/snake_bringup)\n"
                "  --bus URI       bus to join, overrides the file (e.g. sim:///tmp/snake_can.sock)\n"
                "  IDS             comma-separated motor ids, e.g. 3,7\n"
                "  --frame-loss P  probability each request / reply is lost\n"
                "  --bus-off-at S  put the bus bus-off S seconds after start, for --bus-off-duration S\n"
-               "  --realtime-priority P  run under SCHED_FIFO priority P where permitted (default 0: normal)\n",
-               SNAKE_SIM_MOTORS_YAML);
+               "  --realtime-priority P  run under SCHED_FIFO priority P where permitted (default 0: normal)\n");
 }
 
 std::vector<int> parseIds(const std::string& s) {
@@ -37,17 +36,24 @@ std::vector<int> parseIds(const std::string& s) {
 int main(int argc, char** argv) {
   argc = snake_sim::can::stripRosArguments(argc, argv);
   try {
-    std::string config = SNAKE_SIM_MOTORS_YAML;
-    // The file is read first, then the other options override it.
-    for (int i = 1; i + 1 < argc; ++i)
-      if (std::string(argv[i]) == "--config") config = argv[i + 1];
-    snake_sim::can::EmulatorOptions o = snake_sim::can::loadEmulatorOptions(config);
+    std::string config;  // no built-in path: the program runs the same from the source tree and an install space
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "-h" || a == "--help") {
         usage(stdout);
         return 0;
       }
+      // The file is read first, then the other options override it.
+      if (a == "--config" && i + 1 < argc) config = argv[i + 1];
+    }
+    if (config.empty()) {
+      std::fprintf(stderr, "sim_motors: --config FILE is required (e.g. config/sim_motors.yaml)\n");
+      usage(stderr);
+      return 2;
+    }
+    snake_sim::can::EmulatorOptions o = snake_sim::can::loadEmulatorOptions(config);
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
       if (i + 1 >= argc) {
         std::fprintf(stderr, "sim_motors: unknown option or missing value: %s\n", a.c_str());
         usage(stderr);
