@@ -12,10 +12,21 @@ if command -v ccache >/dev/null 2>&1; then
   export CCACHE_BASEDIR="$root"   # relative paths in the hash: clean clones elsewhere share the cache
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
+# This workspace's own devel and install spaces are not parents of itself: with devel/setup.bash sourced, CMake
+# would record them in the install space's setup files, and an install space would then pull in the source tree.
+if [ -n "${CMAKE_PREFIX_PATH:-}" ]; then
+  CMAKE_PREFIX_PATH="$(echo "$CMAKE_PREFIX_PATH" | tr ':' '\n' | grep -v -x -F -e "$root/devel" -e "$root/install" |
+    paste -s -d ':' || true)"
+  export CMAKE_PREFIX_PATH
+fi
+# Source paths in __FILE__ (ROS log locations, assertions) and debug info relative to the repository root: no
+# installed binary carries the path of the tree it was built in (scripts/test_install.sh checks it).
+prefix_map="-ffile-prefix-map=$root/="
 jobs="${JOBS:-$(nproc)}"
 exec catkin_make --source . -j"$jobs" \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
+  -DCMAKE_C_FLAGS="$prefix_map" -DCMAKE_CXX_FLAGS="$prefix_map" \
   -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DCATKIN_WHITELIST_PACKAGES="${PACKAGES:-}" \
   "${launcher[@]}" "$@"
