@@ -4,26 +4,37 @@
 # run to a bag, and shuts down after DURATION more seconds (0 = until Ctrl-C).
 # Environment: DURATION (default 20; after the move), OUTPUT_DIR (default output/demo-<UTC stamp>), MOVE=false to
 # skip the trajectory, RVIZ=true to watch it (needs a display), ROS_MASTER_URI (default http://127.0.0.1:11311).
+# Runs from the source tree (scripts/demo.sh, devel space, outputs under the repository's output/) or from an install
+# space (<prefix>/lib/snake_bringup/demo.sh, outputs under ./output/).
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$root"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)"
+if [ -d "$here/../../share/snake_bringup/launch" ]; then
+  prefix="$(cd "$here/../.." && pwd)"   # installed as <prefix>/lib/snake_bringup/demo.sh
+  setup="$prefix/setup.bash"; launch_file="$prefix/share/snake_bringup/launch/sim.launch"; tools="$here"
+  out_root="$PWD/output"
+else
+  root="$(cd "$here/.." && pwd)"
+  cd "$root"
+  setup="$root/devel/setup.bash"; launch_file="launch/sim.launch"; tools="scripts"
+  out_root="$root/output"
+fi
 export PATH="/usr/bin:/bin:$PATH"
 set +u  # ROS's setup scripts read unset variables
-# shellcheck disable=SC1091
-source devel/setup.bash
+# shellcheck disable=SC1090
+source "$setup"
 set -u
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://127.0.0.1:11311}"
 export ROS_IP="${ROS_IP:-127.0.0.1}"
 duration="${DURATION:-20}"
-out="${OUTPUT_DIR:-$root/output/demo-$(date -u +%Y%m%dT%H%M%SZ)}"
+out="${OUTPUT_DIR:-$out_root/demo-$(date -u +%Y%m%dT%H%M%SZ)}"
 mkdir -p "$out"
 port="${ROS_MASTER_URI##*:}"; port="${port%%/*}"
 
 headless=true; rviz=false
 if [ "${RVIZ:-false}" = "true" ]; then headless=false; rviz=true; fi
 
-echo "demo: starting launch/sim.launch (headless=$headless) on $ROS_MASTER_URI; log in $out/launch.log"
-roslaunch -p "$port" launch/sim.launch headless:=$headless rviz:=$rviz output_dir:="$out" >"$out/launch.log" 2>&1 &
+echo "demo: starting $launch_file (headless=$headless) on $ROS_MASTER_URI; log in $out/launch.log"
+roslaunch -p "$port" "$launch_file" headless:=$headless rviz:=$rviz output_dir:="$out" >"$out/launch.log" 2>&1 &
 launch_pid=$!
 cleanup() {
   if [ -n "${bag_pid:-}" ]; then kill -INT "$bag_pid" 2>/dev/null || true; wait "$bag_pid" 2>/dev/null || true; fi
@@ -33,7 +44,7 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-if ! /usr/bin/python3 scripts/sim_status.py --timeout 30 | tee "$out/summary.txt"; then
+if ! /usr/bin/python3 "$tools/sim_status.py" --timeout 30 | tee "$out/summary.txt"; then
   echo "demo: the simulated robot did not come up; last lines of $out/launch.log:"
   tail -n 30 "$out/launch.log"
   exit 1
@@ -44,11 +55,11 @@ bag_pid=$!
 
 # Drive the arm through a short trajectory with the real driver over the simulated CAN bus.
 if [ "${MOVE:-true}" = "true" ]; then
-  /usr/bin/python3 scripts/demo_move.py | tee -a "$out/summary.txt" || { echo "demo: the trajectory failed"; exit 1; }
+  /usr/bin/python3 "$tools/demo_move.py" | tee -a "$out/summary.txt" || { echo "demo: the trajectory failed"; exit 1; }
 fi
 
 # One FMC/TFM acquisition through ut_imaging and the simulated instrument (stored under $out/ut).
-/usr/bin/python3 scripts/demo_acquire.py | tee -a "$out/summary.txt" || { echo "demo: the ultrasonic acquisition failed"; exit 1; }
+/usr/bin/python3 "$tools/demo_acquire.py" | tee -a "$out/summary.txt" || { echo "demo: the ultrasonic acquisition failed"; exit 1; }
 
 echo "demo: outputs in $out (summary.txt, sim.bag, launch.log, ut/)"
 if [ "$duration" = "0" ]; then
