@@ -15,6 +15,8 @@
   <arg name="base_bus_socket" default="/tmp/snake_base_can.sock" doc="Unix socket of the base's simulated CAN bus."/>
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
+  <arg name="instrument_port" default="5600"
+       doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -77,6 +79,7 @@
   <include if="$(arg world)" file="$(dirname)/world.launch">
     <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
     <arg name="camera_frame" value="sim/camera_depth_optical_frame"/>
+    <arg name="instrument_port" value="$(arg instrument_port)"/>
     <remap from="joint_states" to="sim/joint_states"/>
   </include>
 
@@ -86,5 +89,6 @@
   <node name="ut_imaging" pkg="snake_ut" type="ut_imaging" output="log">
     <param name="config" value="$(dirname)/../config/ut_imaging.yaml"/>
     <param name="storage_directory" value="$(arg output_dir)/ut"/>
+    <param name="port" value="$(arg instrument_port)"/>
   </node>
 </launch>
