@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Sources the workspace, then runs the given command (default: the simulated inspection, scripts/demo.sh).
+# Sources the install space, then runs the given command (default: the simulated inspection,
+# /opt/snake/lib/snake_bringup/demo.sh; on the robot: roslaunch snake_bringup robot.launch).
 set -e
 export PATH="/usr/bin:/bin:$PATH"
+set +u
 # shellcheck disable=SC1091
-source /opt/snake_ws/devel/setup.bash
-cd /opt/snake_ws
+source /opt/snake/setup.bash
 exec "$@"

@@ -16,6 +16,10 @@ rm -rf build/test_results
 scripts/build.sh tests || { echo "test: building tests failed"; echo "0 passed, 1 failed"; exit 1; }
 JOBS=1 scripts/build.sh run_tests
 run_rc=$?
+# The install space: installed into a temporary prefix and brought up from a clean environment (its JUnit result
+# goes to build/test_results/snake_install/, counted below).
+scripts/test_install.sh
+install_rc=$?
 
 # --verbose names every failed test case; result files with skips are listed (their XML says why).
 summary="$(catkin_test_results --verbose build/test_results 2>&1)"
@@ -28,6 +32,7 @@ failed=$((errors + failures))
 passed=$((total - failed - skipped))
 rc=0
 if [ "$run_rc" -ne 0 ]; then echo "test: run_tests exited with $run_rc"; rc=1; fi
+if [ "$install_rc" -ne 0 ]; then echo "test: the install-space test exited with $install_rc"; rc=1; fi
 if [ "$failed" -ne 0 ]; then rc=1; fi
 if [ "$total" -eq 0 ]; then echo "test: no test ran"; rc=1; fi
 echo "$passed passed, $failed failed, $skipped skipped"

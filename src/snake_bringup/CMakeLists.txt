@@ -10,10 +10,10 @@ catkin_package()
 
 # Side by side under share/snake_bringup, as at the repository root: the launch files find their files with
 # $(dirname)/../config/... and $(dirname)/../urdf/..., the same in the source tree and in the install space.
-# (The trailing slash installs the linked folders' contents, not the links.)
-install(DIRECTORY config/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
-install(DIRECTORY launch/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
-install(DIRECTORY urdf/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/urdf)
+# ("DIR/./" installs the linked folder's contents; "DIR/" would install the link itself.)
+install(DIRECTORY config/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
+install(DIRECTORY launch/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
+install(DIRECTORY urdf/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/urdf)
 
 # Operator scripts, in lib/snake_bringup: the demo and its helpers (status report, a trajectory, an ultrasonic
 # acquisition). Development scripts (setup, build, tests, URDF generation) stay in the source tree.

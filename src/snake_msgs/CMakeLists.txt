@@ -13,3 +13,10 @@ add_action_files(FILES ${_actions})
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs trajectory_msgs actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs trajectory_msgs actionlib_msgs)
+
+# genpy installs the devel space's Python package with the byte code it compiles there, which names devel/ paths
+# (tracebacks would point into the build tree): the install space keeps the sources only; Python compiles its own.
+install(CODE "file(GLOB_RECURSE _pyc \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION}/*.pyc\")
+if(_pyc)
+  file(REMOVE \${_pyc})
+endif()")
