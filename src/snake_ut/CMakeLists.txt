@@ -7,7 +7,7 @@ endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS snake_common)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED fftw3 fftw3f)
@@ -18,7 +18,8 @@ find_package(PNG REQUIRED)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_ut_core
-  DEPENDS
+  CATKIN_DEPENDS snake_common
+  DEPENDS YAML_CPP
 )
 
 # Portable optimisation only: the AVX2 kernel is chosen at run time (see src/tfm_kernel.cpp), never -march=native.
@@ -35,22 +36,27 @@ add_library(snake_ut_core
   src/image_analysis.cpp
   src/mfmc.cpp
 )
-target_include_directories(snake_ut_core PUBLIC include ${FFTW3_INCLUDE_DIRS} PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(snake_ut_core PUBLIC include ${snake_common_INCLUDE_DIRS} ${FFTW3_INCLUDE_DIRS}
+  PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(snake_ut_core PRIVATE ${HDF5_DEFINITIONS})
-target_compile_options(snake_ut_core PRIVATE ${SNAKE_UT_OPT_FLAGS} -Wall -Wextra)
-target_link_libraries(snake_ut_core PUBLIC ${FFTW3_LIBRARIES} yaml-cpp Threads::Threads PRIVATE ${HDF5_C_LIBRARIES})
+target_compile_options(snake_ut_core PRIVATE ${SNAKE_UT_OPT_FLAGS})
+target_link_libraries(snake_ut_core PUBLIC ${snake_common_LIBRARIES} ${FFTW3_LIBRARIES} yaml-cpp Threads::Threads
+  PRIVATE ${HDF5_C_LIBRARIES})
+snake_common_warnings(snake_ut_core)
 
 add_executable(bench_tfm bench/bench_tfm.cpp)
 target_compile_options(bench_tfm PRIVATE ${SNAKE_UT_OPT_FLAGS})
 target_link_libraries(bench_tfm snake_ut_core)
+snake_common_warnings(bench_tfm)
 set_target_properties(bench_tfm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # tfm_image: MFMC frames -> TFM image as HDF5 (dataset tfm) and PNG (dB, axes in mm).
 add_executable(tfm_image tools/tfm_image.cpp)
 target_include_directories(tfm_image PRIVATE src ${HDF5_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
 target_compile_definitions(tfm_image PRIVATE ${HDF5_DEFINITIONS} ${PNG_DEFINITIONS})
-target_compile_options(tfm_image PRIVATE ${SNAKE_UT_OPT_FLAGS} -Wall -Wextra)
+target_compile_options(tfm_image PRIVATE ${SNAKE_UT_OPT_FLAGS})
 target_link_libraries(tfm_image snake_ut_core ${HDF5_C_LIBRARIES} ${PNG_LIBRARIES})
+snake_common_warnings(tfm_image)
 set_target_properties(tfm_image PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -75,6 +81,7 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_options(${t} PRIVATE -O2)
       target_compile_definitions(${t} PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
                                                ${SNAKE_UT_MFMC_H5PY_DEFINITIONS})
+      snake_common_warnings(${t})
     endif()
   endforeach()
   catkin_add_gtest(test_tfm_image test/test_tfm_image.cpp)
@@ -87,6 +94,7 @@ if(CATKIN_ENABLE_TESTING)
                                SNAKE_UT_CONFIG_DIR="${SNAKE_UT_CONFIG_DIR}"
                                ${SNAKE_UT_MFMC_H5PY_DEFINITIONS}
                                TFM_IMAGE_EXE="$<TARGET_FILE:tfm_image>")
+    snake_common_warnings(test_tfm_image)
   endif()
 endif()
 

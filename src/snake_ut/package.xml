@@ -11,6 +11,7 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>snake_common</depend>
   <depend>yaml-cpp</depend>
   <build_depend>fftw3</build_depend>
   <exec_depend>fftw3</exec_depend>

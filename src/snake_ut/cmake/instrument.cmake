@@ -9,7 +9,8 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${t} test/${t}.cpp TIMEOUT 120)
     if(TARGET ${t})
       target_link_libraries(${t} snake_ut_core ${GTEST_MAIN_LIBRARIES})
-      target_compile_options(${t} PRIVATE -O2 -Wall -Wextra)
+      target_compile_options(${t} PRIVATE -O2)
+      snake_common_warnings(${t})
     endif()
   endforeach()
 
@@ -28,15 +29,23 @@ if(CATKIN_ENABLE_TESTING)
       COMMAND ${SNAKE_UT_CLANGXX} -fsanitize=fuzzer,address,undefined ${SNAKE_UT_FUZZ_DIR}/probe.cpp
               -o ${SNAKE_UT_FUZZ_DIR}/probe
       RESULT_VARIABLE probe_result OUTPUT_QUIET ERROR_VARIABLE probe_error)
-    if(probe_result EQUAL 0)
+    # The parser throws snake_common::OptionsError (AcquisitionConfig::validate): its source is built in too.
+    if(TARGET snake_common)
+      get_target_property(snake_common_dir snake_common SOURCE_DIR)
+    endif()
+    if(probe_result EQUAL 0 AND NOT snake_common_dir)
+      set(SNAKE_UT_FUZZ_SKIP "snake_common is not built in this workspace (its options.cpp is needed)")
+    elseif(probe_result EQUAL 0)
       set(SNAKE_UT_FUZZER ${SNAKE_UT_FUZZ_DIR}/fuzz_instrument_parser)
       set(fuzz_sources
         ${CMAKE_CURRENT_LIST_DIR}/../test/fuzz/fuzz_instrument_parser.cpp
         ${CMAKE_CURRENT_LIST_DIR}/../src/instrument_protocol.cpp
-        ${CMAKE_CURRENT_LIST_DIR}/../src/fmc.cpp)
+        ${CMAKE_CURRENT_LIST_DIR}/../src/fmc.cpp
+        ${snake_common_dir}/src/options.cpp)
       add_custom_command(OUTPUT ${SNAKE_UT_FUZZER}
         COMMAND ${SNAKE_UT_CLANGXX} -std=c++17 -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
-                -fno-sanitize-recover=all -I${CMAKE_CURRENT_LIST_DIR}/../include ${fuzz_sources} -o ${SNAKE_UT_FUZZER}
+                -fno-sanitize-recover=all -I${CMAKE_CURRENT_LIST_DIR}/../include -I${snake_common_dir}/include
+                ${fuzz_sources} -lyaml-cpp -o ${SNAKE_UT_FUZZER}
         DEPENDS ${fuzz_sources} ${CMAKE_CURRENT_LIST_DIR}/../include/snake_ut/instrument_protocol.h
         COMMENT "Building the instrument parser fuzzer with ${SNAKE_UT_CLANGXX}")
       add_custom_target(snake_ut_fuzz_instrument_parser DEPENDS ${SNAKE_UT_FUZZER})
@@ -48,6 +57,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_instrument_fuzz test/test_instrument_fuzz.cpp TIMEOUT 300)
   if(TARGET test_instrument_fuzz)
     target_link_libraries(test_instrument_fuzz ${GTEST_MAIN_LIBRARIES})
+    snake_common_warnings(test_instrument_fuzz)
     target_compile_definitions(test_instrument_fuzz PRIVATE
       SNAKE_UT_FUZZER="${SNAKE_UT_FUZZER}" SNAKE_UT_FUZZ_SKIP="${SNAKE_UT_FUZZ_SKIP}"
       SNAKE_UT_FUZZ_CORPUS="${CMAKE_CURRENT_LIST_DIR}/../test/fuzz_corpus"

@@ -1,7 +1,6 @@
 #include "snake_ut/forward_model.h"
 
 #include <fftw3.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,9 +11,9 @@
 #include <boost/random/normal_distribution.hpp>
 
 #include "fftw_lock.h"
+#include "options_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/ray_tracing.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 
@@ -33,50 +32,63 @@ void ForwardModelOptions::validate(const std::string& p) const {
           "must be > 0 m");
 }
 
-ForwardModelOptions loadForwardModelOptions(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"sampling_rate", "samples", "start_time", "front_wall", "back_wall", "coupling_loss",
-                           "noise_rms", "gain_db", "bits", "seed", "reference_distance"});
+ForwardModelOptions loadForwardModelOptions(const snake_common::OptionsReader& r) {
   ForwardModelOptions o;
-  detail::read(n, p, "sampling_rate", &o.sampling_rate);
-  detail::read(n, p, "samples", &o.samples);
-  detail::read(n, p, "start_time", &o.start_time);
-  detail::read(n, p, "front_wall", &o.front_wall);
-  detail::read(n, p, "back_wall", &o.back_wall);
-  detail::read(n, p, "coupling_loss", &o.coupling_loss);
-  detail::read(n, p, "noise_rms", &o.noise_rms);
-  detail::read(n, p, "gain_db", &o.gain_db);
-  detail::read(n, p, "bits", &o.bits);
-  detail::read(n, p, "seed", &o.seed);
-  detail::read(n, p, "reference_distance", &o.reference_distance);
-  o.validate(p);
+  o.sampling_rate = r.get<double>("sampling_rate", o.sampling_rate);
+  o.samples = r.get<int>("samples", o.samples);
+  o.start_time = r.get<double>("start_time", o.start_time);
+  o.front_wall = r.get<bool>("front_wall", o.front_wall);
+  o.back_wall = r.get<bool>("back_wall", o.back_wall);
+  o.coupling_loss = r.get<bool>("coupling_loss", o.coupling_loss);
+  o.noise_rms = r.get<double>("noise_rms", o.noise_rms);
+  o.gain_db = r.get<double>("gain_db", o.gain_db);
+  o.bits = r.get<int>("bits", o.bits);
+  o.seed = r.get<std::uint32_t>("seed", o.seed);
+  o.reference_distance = r.get<double>("reference_distance", o.reference_distance);
+  detail::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
 
-std::vector<Defect> loadDefects(const YAML::Node& n, const std::string& p) {
+ForwardModelOptions loadForwardModelOptions(const YAML::Node& node, const std::string& prefix) {
+  if (!node.IsDefined() || node.IsNull())
+    throw snake_common::OptionsError(snake_common::OptionsErrorKind::kMissing, "", prefix, "missing map");
+  const snake_common::OptionsReader r = snake_common::OptionsReader::fromNode(node, "", prefix);
+  const ForwardModelOptions o = loadForwardModelOptions(r);
+  r.finish();
+  return o;
+}
+
+ForwardModelOptions loadForwardModelFile(const std::string& path) {
+  const snake_common::OptionsReader r = snake_common::OptionsReader::fromFile(path, "forward_model");
+  const ForwardModelOptions o = loadForwardModelOptions(r);
+  r.finish();
+  return o;
+}
+
+std::vector<Defect> loadDefects(const snake_common::OptionsReader& parent, const std::string& key) {
   std::vector<Defect> out;
-  if (!n) return out;
-  require(n.IsSequence(), p, "expected a sequence of defects");
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    const std::string k = p + "[" + std::to_string(i) + "]";
-    detail::checkKeys(n[i], k, {"type", "x", "z", "diameter", "height", "amplitude"});
+  if (!parent.has(key)) {
+    parent.ignore(key);
+    return out;
+  }
+  for (const snake_common::OptionsReader& r : parent.mapList(key)) {
     Defect d;
-    std::string type = "sdh";
-    detail::read(n[i], k, "type", &type);
-    if (type == "sdh") d.type = DefectType::kSideDrilledHole;
-    else if (type == "fbh") d.type = DefectType::kFlatBottomHole;
-    else if (type == "notch") d.type = DefectType::kNotch;
-    else if (type == "point") d.type = DefectType::kPoint;
-    else throw ConfigError(joinKey(k, "type"), "must be sdh, fbh, notch or point, not '" + type + "'");
-    detail::read(n[i], k, "x", &d.position.x);
-    detail::read(n[i], k, "z", &d.position.z);
-    detail::read(n[i], k, "diameter", &d.diameter);
-    detail::read(n[i], k, "height", &d.height);
-    detail::read(n[i], k, "amplitude", &d.amplitude);
-    require(std::isfinite(d.position.x) && std::isfinite(d.position.z) && d.position.z > 0, joinKey(k, "z"),
-            "defect must lie in the part (z > 0)");
-    require(std::isfinite(d.diameter) && d.diameter > 0 && d.diameter < 1, joinKey(k, "diameter"), "must be in (0, 1) m");
-    require(std::isfinite(d.height) && d.height > 0 && d.height < 1, joinKey(k, "height"), "must be in (0, 1) m");
-    require(std::isfinite(d.amplitude) && d.amplitude >= 0, joinKey(k, "amplitude"), "must be >= 0");
+    d.type = r.getChoice("type",
+                         {{"sdh", DefectType::kSideDrilledHole},
+                          {"fbh", DefectType::kFlatBottomHole},
+                          {"notch", DefectType::kNotch},
+                          {"point", DefectType::kPoint}},
+                         DefectType::kSideDrilledHole);
+    d.position.x = r.get<double>("x");
+    d.position.z = r.get<double>("z");
+    d.diameter = r.get<double>("diameter", d.diameter);
+    d.height = r.get<double>("height", d.height);
+    d.amplitude = r.get<double>("amplitude", d.amplitude);
+    if (!(std::isfinite(d.position.x) && std::isfinite(d.position.z) && d.position.z > 0))
+      r.fail("z", "defect must lie in the part (z > 0)");
+    if (!(std::isfinite(d.diameter) && d.diameter > 0 && d.diameter < 1)) r.fail("diameter", "must be in (0, 1) m");
+    if (!(std::isfinite(d.height) && d.height > 0 && d.height < 1)) r.fail("height", "must be in (0, 1) m");
+    if (!(std::isfinite(d.amplitude) && d.amplitude >= 0)) r.fail("amplitude", "must be >= 0");
     out.push_back(d);
   }
   return out;

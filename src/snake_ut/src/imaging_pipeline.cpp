@@ -1,13 +1,11 @@
 #include "snake_ut/imaging_pipeline.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
 
-#include "yaml_helpers.h"
+#include "options_util.h"
 
 namespace snake_ut {
 
@@ -379,17 +377,6 @@ void ImagingNodeOptions::validate() const {
 
 namespace {
 
-// Integers of a bounded width (port, element count, bits) read as int first so that range errors name the key.
-template <typename T>
-void readBounded(const YAML::Node& node, const std::string& prefix, const char* key, T* value, long long lo,
-                 long long hi) {
-  long long v = static_cast<long long>(*value);
-  detail::read(node, prefix, key, &v);
-  detail::require(v >= lo && v <= hi, detail::joinKey(prefix, key),
-                  "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  *value = static_cast<T>(v);
-}
-
 std::string resolve(const std::string& base_dir, const std::string& file) {
   return file.empty() || file[0] == '/' ? file : base_dir + "/" + file;
 }
@@ -397,74 +384,69 @@ std::string resolve(const std::string& base_dir, const std::string& file) {
 }  // namespace
 
 ImagingNodeOptions loadImagingNodeOptions(const std::string& path) {
-  const YAML::Node root = detail::loadFile(path);
-  if (!root.IsMap()) throw ConfigError(path, "expected a map at the top level");
-  detail::checkKeys(root, "", {"instrument", "acquisition", "setup", "gate", "display", "storage", "stream", "frames"});
+  using snake_common::OptionsReader;
+  const OptionsReader root = OptionsReader::fromFile(path);
   ImagingNodeOptions o;
-  const YAML::Node in = root["instrument"];
-  detail::checkKeys(in, "instrument", {"host", "port", "connect_timeout", "io_timeout", "client_name", "reconnect"});
-  detail::read(in, "instrument", "host", &o.instrument.host);
-  readBounded(in, "instrument", "port", &o.instrument.port, 1, 65535);
-  detail::read(in, "instrument", "connect_timeout", &o.instrument.connect_timeout);
-  detail::read(in, "instrument", "io_timeout", &o.instrument.io_timeout);
-  detail::read(in, "instrument", "client_name", &o.instrument.client_name);
-  const YAML::Node rc = in ? in["reconnect"] : YAML::Node();
-  detail::checkKeys(rc, "instrument.reconnect", {"initial_delay", "max_delay"});
-  detail::read(rc, "instrument.reconnect", "initial_delay", &o.reconnect.initial_delay);
-  detail::read(rc, "instrument.reconnect", "max_delay", &o.reconnect.max_delay);
+  // Where the instrument is must be said: a default address would silently talk to whatever listens there.
+  const OptionsReader in = root.map("instrument");
+  o.instrument.host = in.get<std::string>("host");
+  o.instrument.port = static_cast<std::uint16_t>(in.getInt("port", 1, 65535));
+  o.instrument.connect_timeout = in.get<double>("connect_timeout", o.instrument.connect_timeout);
+  o.instrument.io_timeout = in.get<double>("io_timeout", o.instrument.io_timeout);
+  o.instrument.client_name = in.get<std::string>("client_name", o.instrument.client_name);
+  if (in.has("reconnect")) {
+    const OptionsReader rc = in.map("reconnect");
+    o.reconnect.initial_delay = rc.get<double>("initial_delay", o.reconnect.initial_delay);
+    o.reconnect.max_delay = rc.get<double>("max_delay", o.reconnect.max_delay);
+  }
 
-  const YAML::Node acq = root["acquisition"];
-  detail::checkKeys(acq, "acquisition",
-                    {"elements", "samples", "sampling_rate", "start_time", "gain_db", "bits", "prf"});
-  readBounded(acq, "acquisition", "elements", &o.acquisition.elements, 1, 65535);
-  readBounded(acq, "acquisition", "samples", &o.acquisition.samples, 1, 0xffffffffll);
-  detail::read(acq, "acquisition", "sampling_rate", &o.acquisition.sampling_rate);
-  detail::read(acq, "acquisition", "start_time", &o.acquisition.start_time);
-  detail::read(acq, "acquisition", "gain_db", &o.acquisition.gain_db);
-  readBounded(acq, "acquisition", "bits", &o.acquisition.bits, 1, 255);
-  detail::read(acq, "acquisition", "prf", &o.acquisition.prf);
+  // The aperture is the probe's (checked against it in validate()); the other settings have safe defaults.
+  const OptionsReader acq = root.map("acquisition");
+  o.acquisition.elements = static_cast<std::uint16_t>(acq.getInt("elements", 1, kMaxElements));
+  o.acquisition.samples = static_cast<std::uint32_t>(
+      acq.getInt("samples", 1, static_cast<int>(kMaxSamplesPerAscan), static_cast<int>(o.acquisition.samples)));
+  o.acquisition.sampling_rate = acq.get<double>("sampling_rate", o.acquisition.sampling_rate);
+  o.acquisition.start_time = acq.get<double>("start_time", o.acquisition.start_time);
+  o.acquisition.gain_db = acq.get<double>("gain_db", o.acquisition.gain_db);
+  o.acquisition.bits = static_cast<std::uint8_t>(acq.getInt("bits", 8, 16, o.acquisition.bits));
+  o.acquisition.prf = acq.get<double>("prf", o.acquisition.prf);
 
-  const YAML::Node setup = root["setup"];
-  detail::checkKeys(setup, "setup", {"tfm", "probe"});
-  detail::require(setup && setup["tfm"] && setup["probe"], "setup", "needs `tfm` and `probe` file names");
-  detail::read(setup, "setup", "tfm", &o.tfm_file);
-  detail::read(setup, "setup", "probe", &o.probe_file);
+  const OptionsReader setup = root.map("setup");
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  o.tfm_file = resolve(dir.empty() ? "." : dir, o.tfm_file);
-  o.probe_file = resolve(dir.empty() ? "." : dir, o.probe_file);
+  o.tfm_file = resolve(dir.empty() ? "." : dir, setup.get<std::string>("tfm"));
+  o.probe_file = resolve(dir.empty() ? "." : dir, setup.get<std::string>("probe"));
   o.tfm = loadTfmConfigFiles(o.tfm_file, o.probe_file);
 
-  const YAML::Node gate = root["gate"];
-  detail::checkKeys(gate, "gate", {"enabled", "full_scale", "width", "interface_min_db", "part_min_db"});
-  detail::read(gate, "gate", "enabled", &o.gate.enabled);
-  detail::read(gate, "gate", "full_scale", &o.gate.full_scale);
-  detail::read(gate, "gate", "width", &o.gate.width);
-  detail::read(gate, "gate", "interface_min_db", &o.gate.interface_min_db);
-  detail::read(gate, "gate", "part_min_db", &o.gate.part_min_db);
-
-  const YAML::Node display = root["display"];
-  detail::checkKeys(display, "display", {"dynamic_range_db"});
-  detail::read(display, "display", "dynamic_range_db", &o.dynamic_range_db);
-
-  const YAML::Node storage = root["storage"];
-  detail::checkKeys(storage, "storage", {"enabled", "directory", "file_prefix", "images"});
-  detail::read(storage, "storage", "enabled", &o.storage.enabled);
-  detail::read(storage, "storage", "directory", &o.storage.directory);
-  detail::read(storage, "storage", "file_prefix", &o.storage.file_prefix);
-  detail::read(storage, "storage", "images", &o.storage.images);
-
-  const YAML::Node stream = root["stream"];
-  detail::checkKeys(stream, "stream", {"rate", "max_rate", "store"});
-  detail::read(stream, "stream", "rate", &o.stream_rate);
-  detail::read(stream, "stream", "max_rate", &o.stream_max_rate);
-  detail::read(stream, "stream", "store", &o.stream_store);
-
-  const YAML::Node frames = root["frames"];
-  detail::checkKeys(frames, "frames", {"probe", "reference", "tf_timeout"});
-  detail::read(frames, "frames", "probe", &o.probe_frame);
-  detail::read(frames, "frames", "reference", &o.reference_frame);
-  detail::read(frames, "frames", "tf_timeout", &o.tf_timeout);
-  o.validate();
+  if (root.has("gate")) {
+    const OptionsReader gate = root.map("gate");
+    o.gate.enabled = gate.get<bool>("enabled", o.gate.enabled);
+    o.gate.full_scale = gate.get<double>("full_scale", o.gate.full_scale);
+    o.gate.width = gate.get<double>("width", o.gate.width);
+    o.gate.interface_min_db = gate.get<double>("interface_min_db", o.gate.interface_min_db);
+    o.gate.part_min_db = gate.get<double>("part_min_db", o.gate.part_min_db);
+  }
+  if (root.has("display")) o.dynamic_range_db = root.map("display").get<double>("dynamic_range_db", o.dynamic_range_db);
+  if (root.has("storage")) {
+    const OptionsReader storage = root.map("storage");
+    o.storage.enabled = storage.get<bool>("enabled", o.storage.enabled);
+    o.storage.directory = storage.get<std::string>("directory", o.storage.directory);
+    o.storage.file_prefix = storage.get<std::string>("file_prefix", o.storage.file_prefix);
+    o.storage.images = storage.get<bool>("images", o.storage.images);
+  }
+  if (root.has("stream")) {
+    const OptionsReader stream = root.map("stream");
+    o.stream_rate = stream.get<double>("rate", o.stream_rate);
+    o.stream_max_rate = stream.get<double>("max_rate", o.stream_max_rate);
+    o.stream_store = stream.get<bool>("store", o.stream_store);
+  }
+  if (root.has("frames")) {
+    const OptionsReader frames = root.map("frames");
+    o.probe_frame = frames.get<std::string>("probe", o.probe_frame);
+    o.reference_frame = frames.get<std::string>("reference", o.reference_frame);
+    o.tf_timeout = frames.get<double>("tf_timeout", o.tf_timeout);
+  }
+  root.finish();
+  detail::validateIn(root, [&] { o.validate(); });
   return o;
 }
 

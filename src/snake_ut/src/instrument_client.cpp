@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
 
 namespace snake_ut {
@@ -37,21 +38,20 @@ int msLeft(Clock::time_point deadline) {
 
 void checkTimeout(double value, const std::string& key) {
   if (!std::isfinite(value) || value <= 0.0 || value > 60.0) {
-    throw ConfigError(key, std::to_string(value) + " s is outside (0, 60]");
+    detail::invalid(key, std::to_string(value) + " s is outside (0, 60]");
   }
 }
 
 }  // namespace
 
 void InstrumentClient::Options::validate(const std::string& prefix) const {
-  if (host.empty()) throw ConfigError(prefix + ".host", "empty");
-  if (port == 0) throw ConfigError(prefix + ".port", "0 is not a port");
+  if (host.empty()) detail::invalid(prefix + ".host", "empty");
+  if (port == 0) detail::invalid(prefix + ".port", "0 is not a port");
   checkTimeout(connect_timeout, prefix + ".connect_timeout");
   checkTimeout(io_timeout, prefix + ".io_timeout");
   if (client_name.empty() || client_name.size() > kMaxNameLength) {
-    throw ConfigError(prefix + ".client_name",
-                      "length " + std::to_string(client_name.size()) + " is outside [1, " +
-                          std::to_string(kMaxNameLength) + "]");
+    detail::invalid(prefix + ".client_name", "length " + std::to_string(client_name.size()) + " is outside [1, " +
+                                                 std::to_string(kMaxNameLength) + "]");
   }
 }
 

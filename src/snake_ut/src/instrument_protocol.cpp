@@ -9,6 +9,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
 
 namespace snake_ut {
@@ -191,7 +192,7 @@ std::string fmt(double v) {
 
 void checkRange(double v, double lo, double hi, bool lo_open, const std::string& key, const char* unit) {
   if (!std::isfinite(v) || v > hi || (lo_open ? v <= lo : v < lo)) {
-    throw ConfigError(key, fmt(v) + " is outside " + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "] " + unit);
+    detail::invalid(key, fmt(v) + " is outside " + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "] " + unit);
   }
 }
 
@@ -257,22 +258,22 @@ InstrumentError::InstrumentError(InstrumentErrorKind kind, const std::string& wh
 
 void AcquisitionConfig::validate(const std::string& prefix) const {
   if (elements < 1 || elements > kMaxElements) {
-    throw ConfigError(prefix + ".elements", std::to_string(elements) + " is outside [1, " +
-                                                std::to_string(kMaxElements) + "]");
+    detail::invalid(prefix + ".elements",
+                    std::to_string(elements) + " is outside [1, " + std::to_string(kMaxElements) + "]");
   }
   if (samples < 1 || samples > kMaxSamplesPerAscan) {
-    throw ConfigError(prefix + ".samples", std::to_string(samples) + " is outside [1, " +
-                                               std::to_string(kMaxSamplesPerAscan) + "]");
+    detail::invalid(prefix + ".samples",
+                    std::to_string(samples) + " is outside [1, " + std::to_string(kMaxSamplesPerAscan) + "]");
   }
   const std::uint64_t total = static_cast<std::uint64_t>(elements) * elements * samples;
   if (total > kMaxFrameSamples) {
-    throw ConfigError(prefix + ".samples", "elements^2 x samples = " + std::to_string(total) +
-                                               " is above the frame limit " + std::to_string(kMaxFrameSamples));
+    detail::invalid(prefix + ".samples", "elements^2 x samples = " + std::to_string(total) +
+                                             " is above the frame limit " + std::to_string(kMaxFrameSamples));
   }
   checkRange(sampling_rate, 0.0, 1e9, true, prefix + ".sampling_rate", "Hz");
   checkRange(start_time, 0.0, 1e-3, false, prefix + ".start_time", "s");
   checkRange(gain_db, -20.0, 80.0, false, prefix + ".gain_db", "dB");
-  if (bits < 8 || bits > 16) throw ConfigError(prefix + ".bits", std::to_string(bits) + " is outside [8, 16]");
+  if (bits < 8 || bits > 16) detail::invalid(prefix + ".bits", std::to_string(bits) + " is outside [8, 16]");
   checkRange(prf, 0.0, 100e3, true, prefix + ".prf", "Hz");
 }
 

@@ -3,13 +3,14 @@
 #include <cmath>
 #include <limits>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 
 using detail::joinKey;
 using detail::require;
+using snake_common::OptionsErrorKind;
 
 namespace {
 bool finite(double v) { return std::isfinite(v); }
@@ -114,104 +115,93 @@ std::vector<Point2> AcousticSetup::elementPositions() const {
   return pos;
 }
 
-LinearArray loadLinearArray(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"name", "elements", "pitch", "element_width", "elevation", "centre_frequency",
-                           "bandwidth"});
+LinearArray loadLinearArray(const snake_common::OptionsReader& r) {
+  // The probe is hardware: a file that leaves out one of its dimensions is wrong, not defaulted.
   LinearArray a;
-  detail::read(n, p, "name", &a.name);
-  detail::read(n, p, "elements", &a.elements);
-  detail::read(n, p, "pitch", &a.pitch);
-  detail::read(n, p, "element_width", &a.element_width);
-  detail::read(n, p, "elevation", &a.elevation);
-  detail::read(n, p, "centre_frequency", &a.centre_frequency);
-  detail::read(n, p, "bandwidth", &a.bandwidth);
-  a.validate(p);
+  a.name = r.get<std::string>("name", a.name);
+  a.elements = r.get<int>("elements");
+  a.pitch = r.get<double>("pitch");
+  a.element_width = r.get<double>("element_width");
+  a.elevation = r.get<double>("elevation");
+  a.centre_frequency = r.get<double>("centre_frequency");
+  a.bandwidth = r.get<double>("bandwidth");
+  detail::validateIn(r, [&] { a.validate(r.path()); });
   return a;
 }
 
-Couplant loadCouplant(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"type", "velocity", "density", "angle_deg", "height", "x_offset"});
+Couplant loadCouplant(const snake_common::OptionsReader& r) {
   Couplant c;
   c.x_offset = std::numeric_limits<double>::quiet_NaN();
-  std::string type = "contact";
-  detail::read(n, p, "type", &type);
-  if (type == "contact") {
-    c.type = CouplingType::kContact;
-  } else if (type == "wedge") {
-    c.type = CouplingType::kWedge;
-  } else if (type == "immersion" || type == "water") {
-    c.type = CouplingType::kImmersion;
+  c.type = r.getChoice<CouplingType>("type", {{"contact", CouplingType::kContact},
+                                              {"wedge", CouplingType::kWedge},
+                                              {"immersion", CouplingType::kImmersion},
+                                              {"water", CouplingType::kImmersion}});
+  if (c.type == CouplingType::kImmersion) {
     c.velocity = 1480.0;
     c.density = 1000.0;
-  } else {
-    throw ConfigError(joinKey(p, "type"), "must be contact, wedge or immersion, not '" + type + "'");
   }
-  detail::read(n, p, "velocity", &c.velocity);
-  detail::read(n, p, "density", &c.density);
-  detail::readDeg(n, p, "angle_deg", &c.angle);
-  detail::read(n, p, "height", &c.height);
-  detail::read(n, p, "x_offset", &c.x_offset);
-  c.validate(p);
+  // A wedge is hardware (its geometry and material must be given); a water path is water unless said otherwise.
+  const bool wedge = c.type == CouplingType::kWedge;
+  c.velocity = wedge ? r.get<double>("velocity") : r.get<double>("velocity", c.velocity);
+  c.density = r.get<double>("density", c.density);
+  c.angle = (wedge ? r.get<double>("angle_deg") : r.get<double>("angle_deg", 0.0)) * detail::kDegToRad;
+  c.height = c.type == CouplingType::kContact ? r.get<double>("height", c.height) : r.get<double>("height");
+  c.x_offset = r.get<double>("x_offset", c.x_offset);
+  detail::validateIn(r, [&] { c.validate(r.path()); });
   return c;
 }
 
-Specimen loadSpecimen(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"material", "c_l", "c_s", "density", "attenuation", "reference_frequency",
-                           "attenuation_exponent", "thickness"});
+Specimen loadSpecimen(const snake_common::OptionsReader& r) {
   Specimen s;
-  detail::read(n, p, "material", &s.material);
-  detail::read(n, p, "c_l", &s.c_l);
-  detail::read(n, p, "c_s", &s.c_s);
-  detail::read(n, p, "density", &s.density);
-  detail::read(n, p, "attenuation", &s.attenuation);
-  detail::read(n, p, "reference_frequency", &s.reference_frequency);
-  detail::read(n, p, "attenuation_exponent", &s.attenuation_exponent);
-  detail::read(n, p, "thickness", &s.thickness);
-  s.validate(p);
+  s.material = r.get<std::string>("material", s.material);
+  s.c_l = r.get<double>("c_l", s.c_l);
+  s.c_s = r.get<double>("c_s", s.c_s);
+  s.density = r.get<double>("density", s.density);
+  s.attenuation = r.get<double>("attenuation", s.attenuation);
+  s.reference_frequency = r.get<double>("reference_frequency", s.reference_frequency);
+  s.attenuation_exponent = r.get<double>("attenuation_exponent", s.attenuation_exponent);
+  s.thickness = r.get<double>("thickness", s.thickness);
+  detail::validateIn(r, [&] { s.validate(r.path()); });
   return s;
 }
 
-FrontSurface loadFrontSurface(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"type", "points", "radius", "x_min", "x_max", "segments"});
+FrontSurface loadFrontSurface(const snake_common::OptionsReader& r) {
+  enum class Kind { kPlanar, kPolyline, kArc };
+  const Kind kind = r.getChoice<Kind>(
+      "type", {{"planar", Kind::kPlanar}, {"polyline", Kind::kPolyline}, {"arc", Kind::kArc}}, Kind::kPlanar);
   FrontSurface s;
-  std::string type = "planar";
-  detail::read(n, p, "type", &type);
-  if (type == "planar") return s;
-  if (type == "polyline") {
+  if (kind == Kind::kPlanar) return s;
+  if (kind == Kind::kPolyline) {
     s.planar = false;
-    const YAML::Node pts = n["points"];
-    require(pts && pts.IsSequence(), joinKey(p, "points"), "a polyline needs a sequence of [x, z] points");
-    for (const auto& pt : pts) {
-      require(pt.IsSequence() && pt.size() == 2, joinKey(p, "points"), "each point must be [x, z]");
+    const YAML::Node pts = r.raw("points");
+    if (!pts.IsSequence()) r.fail("points", "a polyline needs a list of [x, z] points", OptionsErrorKind::kWrongType);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const std::string key = "points[" + std::to_string(i) + "]";
+      if (!pts[i].IsSequence() || pts[i].size() != 2) r.fail(key, "each point must be [x, z]");
       try {
-        s.points.push_back({pt[0].as<double>(), pt[1].as<double>()});
+        s.points.push_back({pts[i][0].as<double>(), pts[i][1].as<double>()});
       } catch (const YAML::Exception&) {
-        throw ConfigError(joinKey(p, "points"), "wrong type");
+        r.fail(key, "must be two numbers [x, z]", OptionsErrorKind::kWrongType);
       }
     }
-  } else if (type == "arc") {
-    double radius = 0, x_min = -0.03, x_max = 0.03;
-    int segments = 64;
-    detail::read(n, p, "radius", &radius);
-    detail::read(n, p, "x_min", &x_min);
-    detail::read(n, p, "x_max", &x_max);
-    detail::read(n, p, "segments", &segments);
-    require(std::isfinite(radius) && std::fabs(radius) > 1e-3, joinKey(p, "radius"), "|radius| must exceed 1 mm");
-    require(x_max > x_min && std::fabs(x_min) < std::fabs(radius) && std::fabs(x_max) < std::fabs(radius),
-            joinKey(p, "x_min"), "x range must be increasing and inside the arc");
-    require(segments >= 2 && segments <= 100000, joinKey(p, "segments"), "must be in [2, 100000]");
-    s = FrontSurface::arc(radius, x_min, x_max, segments);
   } else {
-    throw ConfigError(joinKey(p, "type"), "must be planar, polyline or arc, not '" + type + "'");
+    const double radius = r.get<double>("radius");
+    const double x_min = r.get<double>("x_min", -0.03), x_max = r.get<double>("x_max", 0.03);
+    const int segments = r.getInt("segments", 2, 100000, 64);
+    if (!(std::isfinite(radius) && std::fabs(radius) > 1e-3)) r.fail("radius", "|radius| must exceed 1 mm");
+    if (!(x_max > x_min && std::fabs(x_min) < std::fabs(radius) && std::fabs(x_max) < std::fabs(radius)))
+      r.fail("x_min", "x range must be increasing and inside the arc");
+    s = FrontSurface::arc(radius, x_min, x_max, segments);
   }
-  s.validate(p);
+  detail::validateIn(r, [&] { s.validate(r.path()); });
   return s;
 }
 
 LinearArray loadProbeFile(const std::string& path) {
-  const YAML::Node root = detail::loadFile(path);
-  require(root["probe"].IsDefined(), "probe", "missing in " + path);
-  return loadLinearArray(root["probe"], "probe");
+  const snake_common::OptionsReader root = snake_common::OptionsReader::fromFile(path, "probe");
+  const LinearArray a = loadLinearArray(root);
+  root.finish();
+  return a;
 }
 
 }  // namespace snake_ut

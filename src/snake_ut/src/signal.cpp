@@ -8,8 +8,8 @@
 #include <mutex>
 
 #include "fftw_lock.h"
+#include "options_util.h"
 #include "snake_ut/errors.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 
@@ -24,14 +24,13 @@ void BandPassOptions::validate(const std::string& p) const {
           "must be in [0, 2 (high - low)] Hz");
 }
 
-BandPassOptions loadBandPass(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"enabled", "low", "high", "taper"});
+BandPassOptions loadBandPass(const snake_common::OptionsReader& r) {
   BandPassOptions b;
-  detail::read(n, p, "enabled", &b.enabled);
-  detail::read(n, p, "low", &b.low);
-  detail::read(n, p, "high", &b.high);
-  detail::read(n, p, "taper", &b.taper);
-  b.validate(p);
+  b.enabled = r.get<bool>("enabled", b.enabled);
+  b.low = r.get<double>("low", b.low);
+  b.high = r.get<double>("high", b.high);
+  b.taper = r.get<double>("taper", b.taper);
+  detail::validateIn(r, [&] { b.validate(r.path()); });
   return b;
 }
 

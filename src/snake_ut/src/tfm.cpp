@@ -1,7 +1,5 @@
 #include "snake_ut/tfm.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,10 +9,10 @@
 #include <mutex>
 #include <thread>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/ray_tracing.h"
 #include "tfm_kernel.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 
@@ -56,59 +54,71 @@ void TfmOptions::validate(const std::string& p) const {
   require(upsample >= 1 && upsample <= 8, joinKey(p, "upsample"), "must be an integer in [1, 8]");
 }
 
-ImagingGrid loadImagingGrid(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p, {"x_min", "x_max", "z_min", "z_max", "nx", "nz"});
+ImagingGrid loadImagingGrid(const snake_common::OptionsReader& r) {
   ImagingGrid g;
-  detail::read(n, p, "x_min", &g.x_min);
-  detail::read(n, p, "x_max", &g.x_max);
-  detail::read(n, p, "z_min", &g.z_min);
-  detail::read(n, p, "z_max", &g.z_max);
-  detail::read(n, p, "nx", &g.nx);
-  detail::read(n, p, "nz", &g.nz);
-  g.validate(p);
+  g.x_min = r.get<double>("x_min", g.x_min);
+  g.x_max = r.get<double>("x_max", g.x_max);
+  g.z_min = r.get<double>("z_min", g.z_min);
+  g.z_max = r.get<double>("z_max", g.z_max);
+  g.nx = r.get<int>("nx", g.nx);
+  g.nz = r.get<int>("nz", g.nz);
+  detail::validateIn(r, [&] { g.validate(r.path()); });
   return g;
 }
 
-TfmOptions loadTfmOptions(const YAML::Node& n, const std::string& p) {
-  detail::checkKeys(n, p,
-                    {"grid", "matrix", "threads", "tile_pixels", "portable_kernel", "band_pass", "interpolation",
-                     "upsample"});
+TfmOptions loadTfmOptions(const snake_common::OptionsReader& r) {
   TfmOptions o;
-  if (n["grid"]) o.grid = loadImagingGrid(n["grid"], joinKey(p, "grid"));
-  o.matrix = detail::readChoice(n, p, "matrix", o.matrix, {{"half", MatrixMode::kHalf}, {"full", MatrixMode::kFull}});
-  detail::read(n, p, "threads", &o.threads);
-  detail::read(n, p, "tile_pixels", &o.tile_pixels);
-  detail::read(n, p, "portable_kernel", &o.portable_kernel);
-  if (n["band_pass"]) o.band_pass = loadBandPass(n["band_pass"], joinKey(p, "band_pass"));
-  o.interpolation = detail::readChoice(n, p, "interpolation", o.interpolation,
-                                       {{"nearest", TfmInterpolation::kNearest},
-                                        {"linear", TfmInterpolation::kLinear}});
-  detail::read(n, p, "upsample", &o.upsample);
-  o.validate(p);
+  if (r.has("grid")) o.grid = loadImagingGrid(r.map("grid"));
+  o.matrix = r.getChoice("matrix", {{"half", MatrixMode::kHalf}, {"full", MatrixMode::kFull}}, o.matrix);
+  o.threads = r.get<int>("threads", o.threads);
+  o.tile_pixels = r.get<int>("tile_pixels", o.tile_pixels);
+  o.portable_kernel = r.get<bool>("portable_kernel", o.portable_kernel);
+  if (r.has("band_pass")) o.band_pass = loadBandPass(r.map("band_pass"));
+  o.interpolation =
+      r.getChoice("interpolation", {{"nearest", TfmInterpolation::kNearest}, {"linear", TfmInterpolation::kLinear}},
+                  o.interpolation);
+  o.upsample = r.get<int>("upsample", o.upsample);
+  detail::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
 
-TfmConfig loadTfmConfigFiles(const std::string& tfm_path, const std::string& probe_path) {
-  const YAML::Node root = detail::loadFile(tfm_path);
-  detail::checkKeys(root, "", {"tfm", "couplant", "front_surface", "specimen", "wave_mode", "forward_model"});
-  TfmConfig c;
-  require(root["tfm"].IsDefined(), "tfm", "missing in " + tfm_path);
-  c.tfm = loadTfmOptions(root["tfm"], "tfm");
-  c.setup.probe = loadProbeFile(probe_path);
-  if (root["couplant"]) c.setup.couplant = loadCouplant(root["couplant"], "couplant");
-  if (root["front_surface"]) c.setup.surface = loadFrontSurface(root["front_surface"], "front_surface");
-  if (root["specimen"]) c.setup.specimen = loadSpecimen(root["specimen"], "specimen");
-  c.setup.mode = loadWaveMode(root);
-  c.setup.validate();
-  return c;
+WaveMode loadWaveMode(const snake_common::OptionsReader& root) {
+  return root.getChoice("wave_mode", {{"longitudinal", WaveMode::kLongitudinal}, {"shear", WaveMode::kShear}},
+                        WaveMode::kLongitudinal);
 }
 
-WaveMode loadWaveMode(const YAML::Node& root) {
-  std::string mode = "longitudinal";
-  detail::read(root, "", "wave_mode", &mode);
-  if (mode == "longitudinal") return WaveMode::kLongitudinal;
-  if (mode == "shear") return WaveMode::kShear;
-  throw ConfigError("wave_mode", "must be longitudinal or shear, not '" + mode + "'");
+TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root) {
+  TfmSetupFile f;
+  f.tfm = loadTfmOptions(root.map("tfm"));
+  if (root.has("couplant")) {
+    const snake_common::OptionsReader c = root.map("couplant");
+    f.setup.couplant = loadCouplant(c);
+    f.couplant_x_offset = c.has("x_offset");
+  }
+  if (root.has("front_surface")) f.setup.surface = loadFrontSurface(root.map("front_surface"));
+  f.setup.mode = loadWaveMode(root);
+  if (root.has("specimen")) {
+    const snake_common::OptionsReader s = root.map("specimen");
+    f.setup.specimen = loadSpecimen(s);
+    f.specimen_velocity = s.has(f.setup.mode == WaveMode::kShear ? "c_s" : "c_l");
+  }
+  root.ignore("forward_model");  // the instrument emulator's (loadForwardModelFile)
+  root.finish();
+  return f;
+}
+
+TfmConfig loadTfmConfigFiles(const std::string& tfm_path, const std::string& probe_path) {
+  TfmConfig c;
+  const TfmSetupFile f = loadTfmSetup(snake_common::OptionsReader::fromFile(tfm_path));
+  c.tfm = f.tfm;
+  c.setup = f.setup;
+  c.setup.probe = loadProbeFile(probe_path);
+  try {
+    c.setup.validate();
+  } catch (const snake_common::OptionsError& e) {
+    throw e.withFile(tfm_path + " + " + probe_path);
+  }
+  return c;
 }
 
 // ---------------------------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/ray_tracing.h"
 #include "snake_ut/signal.h"
@@ -177,7 +178,7 @@ struct TfmEngineCuda::Impl {
 TfmEngineCuda::TfmEngineCuda(const TfmOptions& options, int device)
     : options_(options), device_(device), impl_(new Impl) {
   options_.validate("tfm");
-  if (device_ < 0) throw ConfigError("device", "must be >= 0");
+  if (device_ < 0) detail::invalid("device", "must be >= 0");
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads_ = options_.threads > 0 ? options_.threads : hw;
 }

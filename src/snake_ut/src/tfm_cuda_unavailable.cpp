@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <thread>
 
+#include "options_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/tfm_cuda.h"
 
@@ -16,7 +17,7 @@ struct TfmEngineCuda::Impl {};
 
 TfmEngineCuda::TfmEngineCuda(const TfmOptions& options, int device) : options_(options), device_(device) {
   options_.validate("tfm");
-  if (device_ < 0) throw ConfigError("device", "must be >= 0");
+  if (device_ < 0) detail::invalid("device", "must be >= 0");
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads_ = options_.threads > 0 ? options_.threads : hw;
 }

@@ -233,11 +233,20 @@ TEST(ForwardModel, NoiseAndQuantisation) {
 }
 
 TEST(ForwardModel, LoadsDefectsAndOptions) {
-  const std::vector<Defect> d = loadDefects(YAML::Load(
-      "[{type: sdh, x: 0.001, z: 0.02, diameter: 1.0e-3}, {type: fbh, x: 0.0, z: 0.03, diameter: 2.0e-3},"
-      " {type: notch, x: -0.005, z: 0.04, height: 2.0e-3}]"));
+  const snake_common::OptionsReader scene = snake_common::OptionsReader::fromString(
+      "defects: [{type: sdh, x: 0.001, z: 0.02, diameter: 1.0e-3}, {type: fbh, x: 0.0, z: 0.03, diameter: 2.0e-3},"
+      " {type: notch, x: -0.005, z: 0.04, height: 2.0e-3}]",
+      "scene.yaml");
+  const std::vector<Defect> d = loadDefects(scene);
+  scene.finish();
   ASSERT_EQ(d.size(), 3u);
   EXPECT_EQ(d[1].type, DefectType::kFlatBottomHole);
   EXPECT_DOUBLE_EQ(d[2].height, 2e-3);
-  EXPECT_THROW(FmcSimulator(test::contactSteel(), loadForwardModelOptions(YAML::Load("{samples: 4}"))), ConfigError);
+  EXPECT_THROW(loadForwardModelOptions(YAML::Load("{samples: 4}")), snake_common::OptionsError);
+  // The node overload refuses what the reader refuses, and an absent map.
+  EXPECT_THROW(loadForwardModelOptions(YAML::Load("{sample: 4}")), snake_common::OptionsError);
+  EXPECT_THROW(loadForwardModelOptions(YAML::Node()), snake_common::OptionsError);
+  ForwardModelOptions bad;
+  bad.samples = 4;
+  EXPECT_THROW(FmcSimulator(test::contactSteel(), bad), snake_common::OptionsError);
 }

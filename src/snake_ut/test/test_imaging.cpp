@@ -19,9 +19,7 @@ TfmConfig shippedConfig() {
   return loadTfmConfigFiles(test::configPath("tfm.yaml"), test::configPath("probe_5l64.yaml"));
 }
 
-ForwardModelOptions shippedForwardModel() {
-  return loadForwardModelOptions(YAML::LoadFile(test::configPath("tfm.yaml"))["forward_model"]);
-}
+ForwardModelOptions shippedForwardModel() { return loadForwardModelFile(test::configPath("tfm.yaml")); }
 
 Defect sdh(double x, double z, double d = 1e-3) { return {DefectType::kSideDrilledHole, {x, z}, d, 1e-3, 1.0}; }
 

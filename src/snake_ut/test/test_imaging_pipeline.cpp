@@ -119,11 +119,11 @@ TEST(FrontWallGate, RecordTooShortIsSaidSo) {
   EXPECT_NE(r.reason.find("outside the record"), std::string::npos) << r.reason;
   FrontWallGateOptions bad;
   bad.width = 0.0;
-  EXPECT_THROW(bad.validate(), ConfigError);
+  EXPECT_THROW(bad.validate(), snake_common::OptionsError);
   try {
     bad.validate();
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "gate.width");
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), "gate.width");
   }
 }
 
@@ -270,11 +270,30 @@ TEST(ImagingNodeOptions, BadValuesNameTheirKey) {
     try {
       loadImagingNodeOptions(path);
       ADD_FAILURE() << c.expected_key << " = " << c.value << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_EQ(e.key().rfind(c.expected_key, 0), 0u) << e.what();
+    } catch (const snake_common::OptionsError& e) {
+      EXPECT_EQ(e.keyPath().rfind(c.expected_key, 0), 0u) << e.what();
     }
   }
-  EXPECT_THROW(loadImagingNodeOptions(dir + "/missing.yaml"), ConfigError);
+  EXPECT_THROW(loadImagingNodeOptions(dir + "/missing.yaml"), snake_common::OptionsError);
+  // What says where the instrument is, and the aperture it drives, must be in the file: never a default.
+  for (const auto& [section, key] : {std::make_pair("instrument", "port"), std::make_pair("instrument", "host"),
+                                     std::make_pair("acquisition", "elements"), std::make_pair("setup", "probe")}) {
+    YAML::Node n = YAML::Clone(good);
+    n["setup"]["tfm"] = test::configPath("tfm.yaml");
+    n["setup"]["probe"] = test::configPath("probe_5l64.yaml");
+    n[section].remove(key);
+    const std::string path = dir + "/without.yaml";
+    std::ofstream(path) << n;
+    const std::string expected = std::string(section) + "." + key;
+    try {
+      loadImagingNodeOptions(path);
+      ADD_FAILURE() << "a file without " << expected << " was accepted";
+    } catch (const snake_common::OptionsError& e) {
+      EXPECT_EQ(e.kind(), snake_common::OptionsErrorKind::kMissing) << e.what();
+      EXPECT_EQ(e.keyPath(), expected) << e.what();
+      EXPECT_EQ(std::string(e.what()), path + ": " + expected + ": missing key");
+    }
+  }
 }
 
 TEST(ImagingNodeOptions, StoredStreamNeedsStorage) {
@@ -289,8 +308,8 @@ TEST(ImagingNodeOptions, StoredStreamNeedsStorage) {
   try {
     loadImagingNodeOptions(dir + "/stream.yaml");
     ADD_FAILURE() << "stream.store without storage was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "stream.store") << e.what();
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), "stream.store") << e.what();
   }
   n["storage"]["enabled"] = true;
   std::ofstream(dir + "/stream.yaml") << n;
@@ -320,5 +339,5 @@ TEST(InstrumentSession, FailsWithAMessageWhileNobodyListens) {
   session.stop();
   ReconnectOptions bad;
   bad.max_delay = 0.1;
-  EXPECT_THROW(InstrumentSession(client, AcquisitionConfig{}, bad), ConfigError);
+  EXPECT_THROW(InstrumentSession(client, AcquisitionConfig{}, bad), snake_common::OptionsError);
 }

@@ -165,8 +165,8 @@ TEST(InstrumentClient, OptionsValidated) {
   auto key = [](InstrumentClient::Options o) {
     try {
       InstrumentClient c(o);
-    } catch (const ConfigError& e) {
-      return e.key();
+    } catch (const snake_common::OptionsError& e) {
+      return e.keyPath();
     }
     return std::string("none");
   };
@@ -320,7 +320,7 @@ TEST(InstrumentClient, ConfigBeyondLimitsIsNotSent) {
   EXPECT_EQ(expectError([&] { client.configure(c); }).kind(), InstrumentErrorKind::kConfig);
   c = smallConfig();
   c.bits = 4;
-  EXPECT_THROW(client.configure(c), ConfigError);
+  EXPECT_THROW(client.configure(c), snake_common::OptionsError);
   EXPECT_EQ(peer.requests(), before);
   EXPECT_TRUE(client.connected());
 }

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "snake_ut/errors.h"
 #include "snake_ut/forward_model.h"
@@ -14,14 +15,37 @@ using namespace snake_ut;
 
 namespace {
 
-// The key of the ConfigError thrown by f, or "" when none is thrown.
-template <typename F>
-std::string failingKey(F f) {
+// The 5L64 of config/probe_5l64.yaml as a flow map.
+const char kProbe[] =
+    "{elements: 64, pitch: 0.6e-3, element_width: 0.5e-3, elevation: 10.0e-3, centre_frequency: 5.0e6, "
+    "bandwidth: 0.6}";
+
+// @p yaml (a map) with @p key set to @p value (YAML), or removed for value "~remove".
+std::string with(const std::string& yaml, const std::string& key, const std::string& value) {
+  YAML::Node n = YAML::Load(yaml);
+  if (value == "~remove") {
+    n.remove(key);
+  } else {
+    n[key] = YAML::Load(value);
+  }
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  return out.c_str();
+}
+
+// Loads `root: yaml` of a document "test.yaml" with load(reader of root) and finish(); the key path of the
+// OptionsError thrown, or "" when none is.
+template <typename L>
+std::string failingKey(const std::string& root, const std::string& yaml, L load) {
   try {
-    f();
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(e.key(), 0), 0u) << "message must start with the key: " << e.what();
-    return e.key();
+    const snake_common::OptionsReader r =
+        snake_common::OptionsReader::fromString(root + ": " + yaml, "test.yaml", root);
+    load(r);
+    r.finish();
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("test.yaml: " + e.keyPath() + ": ", 0), 0u)
+        << "the message must name the file and the key: " << e.what();
+    return e.keyPath();
   }
   return "";
 }
@@ -77,53 +101,103 @@ TEST(Models, LoadsShippedTfmConfig) {
   EXPECT_TRUE(c.tfm.band_pass.enabled);
   EXPECT_EQ(c.tfm.interpolation, TfmInterpolation::kNearest);
   EXPECT_EQ(c.tfm.upsample, 2);
-  const ForwardModelOptions fm = loadForwardModelOptions(YAML::LoadFile(test::configPath("tfm.yaml"))["forward_model"]);
+  const ForwardModelOptions fm = loadForwardModelFile(test::configPath("tfm.yaml"));
   EXPECT_DOUBLE_EQ(fm.sampling_rate, 60e6);
   EXPECT_EQ(fm.samples, 2048);
   EXPECT_EQ(fm.bits, 12);
 }
 
 TEST(Models, BadValuesNameTheKey) {
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{pitch: -1.0}")); }), "probe.pitch");
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{elements: 0}")); }), "probe.elements");
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{element_width: 1.0e-3}")); }), "probe.element_width");
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{elements: sixty}")); }), "probe.elements");
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{pich: 0.6e-3}")); }), "probe.pich");
-  EXPECT_EQ(failingKey([] { loadCouplant(YAML::Load("{type: gel}")); }), "couplant.type");
-  EXPECT_EQ(failingKey([] { loadCouplant(YAML::Load("{type: wedge, height: 0.01, angle_deg: 85}")); }),
-            "couplant.angle_deg");
-  EXPECT_EQ(failingKey([] { loadCouplant(YAML::Load("{type: wedge, height: -0.01}")); }), "couplant.height");
-  EXPECT_EQ(failingKey([] { loadSpecimen(YAML::Load("{c_s: 7000}")); }), "specimen.c_s");
-  EXPECT_EQ(failingKey([] { loadSpecimen(YAML::Load("{attenuation: -1}")); }), "specimen.attenuation");
-  EXPECT_EQ(failingKey([] { loadFrontSurface(YAML::Load("{type: polyline, points: [[0.0, 0.0], [-1.0, 0.0]]}")); }),
+  const auto probe = [](const snake_common::OptionsReader& r) { loadLinearArray(r); };
+  EXPECT_EQ(failingKey("probe", kProbe, probe), "");
+  EXPECT_EQ(failingKey("probe", with(kProbe, "pitch", "-1.0"), probe), "probe.pitch");
+  EXPECT_EQ(failingKey("probe", with(kProbe, "elements", "0"), probe), "probe.elements");
+  EXPECT_EQ(failingKey("probe", with(kProbe, "element_width", "1.0e-3"), probe), "probe.element_width");
+  EXPECT_EQ(failingKey("probe", with(kProbe, "elements", "sixty"), probe), "probe.elements");
+  EXPECT_EQ(failingKey("probe", with(kProbe, "pich", "0.6e-3"), probe), "probe.pich");
+  // The probe is hardware: none of its dimensions defaults.
+  for (const char* key : {"elements", "pitch", "element_width", "elevation", "centre_frequency", "bandwidth"})
+    EXPECT_EQ(failingKey("probe", with(kProbe, key, "~remove"), probe), std::string("probe.") + key);
+  const auto couplant = [](const snake_common::OptionsReader& r) { loadCouplant(r); };
+  const std::string wedge = "{type: wedge, velocity: 2330.0, angle_deg: 10.0, height: 0.008}";
+  EXPECT_EQ(failingKey("couplant", wedge, couplant), "");
+  EXPECT_EQ(failingKey("couplant", "{type: gel}", couplant), "couplant.type");
+  EXPECT_EQ(failingKey("couplant", "{velocity: 2330.0}", couplant), "couplant.type");
+  EXPECT_EQ(failingKey("couplant", with(wedge, "angle_deg", "85"), couplant), "couplant.angle_deg");
+  EXPECT_EQ(failingKey("couplant", with(wedge, "height", "-0.01"), couplant), "couplant.height");
+  for (const char* key : {"velocity", "angle_deg", "height"})
+    EXPECT_EQ(failingKey("couplant", with(wedge, key, "~remove"), couplant), std::string("couplant.") + key);
+  EXPECT_EQ(failingKey("couplant", "{type: immersion}", couplant), "couplant.height");
+  EXPECT_EQ(failingKey("couplant", "{type: contact}", couplant), "");
+  const auto specimen = [](const snake_common::OptionsReader& r) { loadSpecimen(r); };
+  EXPECT_EQ(failingKey("specimen", "{c_s: 7000}", specimen), "specimen.c_s");
+  EXPECT_EQ(failingKey("specimen", "{attenuation: -1}", specimen), "specimen.attenuation");
+  const auto surface = [](const snake_common::OptionsReader& r) { loadFrontSurface(r); };
+  EXPECT_EQ(failingKey("front_surface", "{type: polyline, points: [[0.0, 0.0], [-1.0, 0.0]]}", surface),
             "front_surface.points");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{grid: {nx: 0}}")); }), "tfm.grid.nx");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{grid: {x_min: 0.01, x_max: 0.0}}")); }), "tfm.grid.x_max");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{matrix: quarter}")); }), "tfm.matrix");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{tile_pixels: 12}")); }), "tfm.tile_pixels");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{band_pass: {low: 9.0e6, high: 2.0e6}}")); }),
-            "tfm.band_pass.high");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{interpolation: cubic}")); }), "tfm.interpolation");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{interpolation: [nearest]}")); }), "tfm.interpolation");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 0}")); }), "tfm.upsample");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 9}")); }), "tfm.upsample");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 2.5}")); }), "tfm.upsample");
-  EXPECT_EQ(failingKey([] { loadTfmOptions(YAML::Load("{upsample: 4, interpolation: linear}")); }), "");
+  EXPECT_EQ(failingKey("front_surface", "{type: polyline, points: [[0.0, 0.0], [1.0, a]]}", surface),
+            "front_surface.points[1]");
+  EXPECT_EQ(failingKey("front_surface", "{type: arc}", surface), "front_surface.radius");
+  const auto tfm = [](const snake_common::OptionsReader& r) { loadTfmOptions(r); };
+  EXPECT_EQ(failingKey("tfm", "{grid: {nx: 0}}", tfm), "tfm.grid.nx");
+  EXPECT_EQ(failingKey("tfm", "{grid: {x_min: 0.01, x_max: 0.0}}", tfm), "tfm.grid.x_max");
+  EXPECT_EQ(failingKey("tfm", "{grid: {nx: 10, ny: 10}}", tfm), "tfm.grid.ny");
+  EXPECT_EQ(failingKey("tfm", "{matrix: quarter}", tfm), "tfm.matrix");
+  EXPECT_EQ(failingKey("tfm", "{tile_pixels: 12}", tfm), "tfm.tile_pixels");
+  EXPECT_EQ(failingKey("tfm", "{band_pass: {low: 9.0e6, high: 2.0e6}}", tfm), "tfm.band_pass.high");
+  EXPECT_EQ(failingKey("tfm", "{interpolation: cubic}", tfm), "tfm.interpolation");
+  EXPECT_EQ(failingKey("tfm", "{interpolation: [nearest]}", tfm), "tfm.interpolation");
+  EXPECT_EQ(failingKey("tfm", "{upsample: 0}", tfm), "tfm.upsample");
+  EXPECT_EQ(failingKey("tfm", "{upsample: 9}", tfm), "tfm.upsample");
+  EXPECT_EQ(failingKey("tfm", "{upsample: 2.5}", tfm), "tfm.upsample");
+  EXPECT_EQ(failingKey("tfm", "{upsample: 4, interpolation: linear}", tfm), "");
   try {
-    loadTfmOptions(YAML::Load("{interpolation: cubic}"));
+    loadTfmOptions(snake_common::OptionsReader::fromString("tfm: {interpolation: cubic}", "test.yaml", "tfm"));
     ADD_FAILURE() << "interpolation: cubic accepted";
-  } catch (const ConfigError& e) {
+  } catch (const snake_common::OptionsError& e) {
     EXPECT_NE(std::string(e.what()).find("must be nearest or linear, not 'cubic'"), std::string::npos) << e.what();
   }
-  const TfmOptions linear4 = loadTfmOptions(YAML::Load("{upsample: 4, interpolation: linear, matrix: full}"));
+  const TfmOptions linear4 = loadTfmOptions(snake_common::OptionsReader::fromString(
+      "tfm: {upsample: 4, interpolation: linear, matrix: full}", "test.yaml", "tfm"));
   EXPECT_EQ(linear4.upsample, 4);
   EXPECT_EQ(linear4.interpolation, TfmInterpolation::kLinear);
   EXPECT_EQ(linear4.matrix, MatrixMode::kFull);
-  EXPECT_EQ(failingKey([] { loadForwardModelOptions(YAML::Load("{bits: 40}")); }), "forward_model.bits");
-  EXPECT_EQ(failingKey([] { loadDefects(YAML::Load("[{type: crack, z: 0.01}]")); }), "defects[0].type");
-  EXPECT_EQ(failingKey([] { loadDefects(YAML::Load("[{type: sdh, z: -0.01}]")); }), "defects[0].z");
-  // Valid files still load after the negative cases.
-  EXPECT_EQ(failingKey([] { loadLinearArray(YAML::Load("{elements: 32}")); }), "");
+  const auto forward = [](const snake_common::OptionsReader& r) { loadForwardModelOptions(r); };
+  EXPECT_EQ(failingKey("forward_model", "{bits: 40}", forward), "forward_model.bits");
+  EXPECT_EQ(failingKey("forward_model", "{bitz: 12}", forward), "forward_model.bitz");
+  const auto defects = [](const snake_common::OptionsReader& r) { loadDefects(r, "defects"); };
+  EXPECT_EQ(failingKey("scene", "{defects: [{type: crack, x: 0, z: 0.01}]}", defects), "scene.defects[0].type");
+  EXPECT_EQ(failingKey("scene", "{defects: [{type: sdh, x: 0, z: -0.01}]}", defects), "scene.defects[0].z");
+  EXPECT_EQ(failingKey("scene", "{defects: [{type: sdh, z: 0.01}]}", defects), "scene.defects[0].x");
+  EXPECT_EQ(failingKey("scene", "{defects: [{x: 0, z: 0.01, depth: 1}]}", defects), "scene.defects[0].depth");
+  EXPECT_EQ(failingKey("scene", "{}", defects), "");
+}
+
+TEST(Models, TfmFilesRefuseUnknownKeysAndNameTheirFile) {
+  const std::string dir = (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir());
+  const std::string tfm = dir + "tfm_unknown_key.yaml", probe = dir + "probe_missing_key.yaml";
+  YAML::Node n = YAML::LoadFile(test::configPath("tfm.yaml"));
+  n["specimen"]["c_ll"] = 5900.0;
+  std::ofstream(tfm) << n;
+  try {
+    loadTfmConfigFiles(tfm, test::configPath("probe_5l64.yaml"));
+    ADD_FAILURE() << "specimen.c_ll accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.kind(), snake_common::OptionsErrorKind::kUnknownKey);
+    EXPECT_EQ(e.file(), tfm);
+    EXPECT_EQ(e.keyPath(), "specimen.c_ll");
+  }
+  YAML::Node p = YAML::LoadFile(test::configPath("probe_5l64.yaml"));
+  p["probe"].remove("pitch");
+  std::ofstream(probe) << p;
+  try {
+    loadTfmConfigFiles(test::configPath("tfm.yaml"), probe);
+    ADD_FAILURE() << "a probe without pitch accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.kind(), snake_common::OptionsErrorKind::kMissing);
+    EXPECT_EQ(e.file(), probe);
+    EXPECT_EQ(e.keyPath(), "probe.pitch");
+  }
 }
 
 TEST(Models, ElementPositions) {

@@ -230,8 +230,9 @@ TEST(Tfm, KernelNamesFollowTheOptions) {
   const std::string linear = TfmEngine(opt).kernelName();
   EXPECT_TRUE(linear == "avx2-fma" || linear == "generic") << linear;
 #if defined(__x86_64__)
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") && !std::getenv("SNAKE_UT_KERNEL"))
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") && !std::getenv("SNAKE_UT_KERNEL")) {
     EXPECT_EQ(fast, "avx2-nearest");
+  }
 #endif
 }
 
@@ -359,13 +360,13 @@ TEST(Tfm, RejectsMismatchedData) {
   FmcData small(32, 32, 512, 60e6, 0.0, SampleFormat::kFloat32);
   EXPECT_THROW(engine.form(small, test::contactSteel()), DataError);
   opt.tile_pixels = 7;
-  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  EXPECT_THROW(TfmEngine{opt}, snake_common::OptionsError);
   opt.tile_pixels = 64;
   opt.grid.nx = 0;
-  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  EXPECT_THROW(TfmEngine{opt}, snake_common::OptionsError);
   opt.grid.nx = 8;
   opt.upsample = 9;
-  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  EXPECT_THROW(TfmEngine{opt}, snake_common::OptionsError);
   opt.upsample = 0;
-  EXPECT_THROW(TfmEngine{opt}, ConfigError);
+  EXPECT_THROW(TfmEngine{opt}, snake_common::OptionsError);
 }

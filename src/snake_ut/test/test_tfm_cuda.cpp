@@ -53,9 +53,9 @@ TfmOptions smallOptions() {
 
 TEST(TfmCuda, OptionsValidatedWithOrWithoutCuda) {
   TfmOptions opt = smallOptions();
-  EXPECT_THROW(TfmEngineCuda(opt, -1), ConfigError);
+  EXPECT_THROW(TfmEngineCuda(opt, -1), snake_common::OptionsError);
   opt.grid.nx = 0;
-  EXPECT_THROW(TfmEngineCuda{opt}, ConfigError);
+  EXPECT_THROW(TfmEngineCuda{opt}, snake_common::OptionsError);
 }
 
 #ifndef SNAKE_UT_HAVE_CUDA

@@ -439,7 +439,9 @@ TEST_F(UtImaging, StreamStoresEveryFrameWhenAsked) {
   std::uint32_t previous = 0;
   for (int k = before; k < before + streamed; ++k) {
     reader.readImage(k, &rec);
-    if (k > before) EXPECT_EQ(rec.scan_point, previous + 1) << "stored frame " << k;
+    if (k > before) {
+      EXPECT_EQ(rec.scan_point, previous + 1) << "stored frame " << k;
+    }
     previous = rec.scan_point;
   }
   reader.readImage(reader.images() - 1, &rec);
@@ -503,6 +505,13 @@ TEST_F(UtImaging, InvalidConfigurationExitsNamingTheKey) {
   std::tie(code, out) = run("_config:=" + kConfig + " _port:=0");
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("~port"), std::string::npos) << out;
+  // Where the instrument is must be said in the file: no default port, even when ~port would override it.
+  n["acquisition"]["elements"] = 16;
+  n["instrument"].remove("port");
+  std::ofstream(bad) << n;
+  std::tie(code, out) = run("_config:=" + bad + " _port:=5600");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("instrument.port: missing key"), std::string::npos) << out;
 }
 
 int main(int argc, char** argv) {

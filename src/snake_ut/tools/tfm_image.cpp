@@ -13,9 +13,8 @@
  * the transmit wavefront taken as the earliest arrival min_k(delay_k + tau_k(r)) over the law's elements.
  * Every input problem ends with exit code 2 and a message naming it.
  */
-#include <png.h>
 #include <hdf5.h>
-#include <yaml-cpp/yaml.h>
+#include <png.h>
 
 #include <algorithm>
 #include <chrono>
@@ -39,7 +38,6 @@
 #include "snake_ut/ray_tracing.h"
 #include "snake_ut/signal.h"
 #include "snake_ut/tfm.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 namespace tools {
@@ -143,7 +141,7 @@ Options parseArgs(int argc, char** argv) {
         throw InputError("--grid: NX and NZ must be in [2, 8192]");
       try {
         o.grid.validate("--grid");
-      } catch (const ConfigError& e) {
+      } catch (const snake_common::OptionsError& e) {
         throw InputError(e.what());
       }
       o.has_grid = true;
@@ -161,35 +159,10 @@ Options parseArgs(int argc, char** argv) {
   return o;
 }
 
-/** @brief What the YAML setup file gives. */
-struct SetupFile {
-  TfmOptions tfm;               ///< engine options and grid
-  AcousticSetup setup;          ///< couplant, surface, specimen, wave mode (probe filled later)
-  bool couplant_x_offset = false;  ///< the YAML fixes couplant.x_offset
-  bool specimen_velocity = false;  ///< the YAML gives the part velocity of the chosen wave mode
-};
-
-/** @brief Loads a tfm.yaml style file (ConfigError naming the bad key). @param path file */
-SetupFile loadSetupFile(const std::string& path) {
+/** @brief Loads a tfm.yaml style file (snake_common::OptionsError naming the file and key). @param path file */
+TfmSetupFile loadSetupFile(const std::string& path) {
   if (!std::ifstream(path).good()) throw InputError("setup file not found: " + path);
-  const YAML::Node root = detail::loadFile(path);
-  if (!root.IsMap()) throw ConfigError(path, "expected a YAML map at the top level");
-  detail::checkKeys(root, "", {"tfm", "couplant", "front_surface", "specimen", "wave_mode", "forward_model"});
-  SetupFile s;
-  detail::require(root["tfm"].IsDefined(), "tfm", "missing in " + path);
-  s.tfm = loadTfmOptions(root["tfm"], "tfm");
-  if (root["couplant"]) {
-    s.setup.couplant = loadCouplant(root["couplant"], "couplant");
-    s.couplant_x_offset = root["couplant"].IsMap() && root["couplant"]["x_offset"].IsDefined();
-  }
-  if (root["front_surface"]) s.setup.surface = loadFrontSurface(root["front_surface"], "front_surface");
-  s.setup.mode = loadWaveMode(root);
-  if (root["specimen"]) {
-    s.setup.specimen = loadSpecimen(root["specimen"], "specimen");
-    s.specimen_velocity = root["specimen"].IsMap() &&
-                          root["specimen"][s.setup.mode == WaveMode::kShear ? "c_s" : "c_l"].IsDefined();
-  }
-  return s;
+  return loadTfmSetup(snake_common::OptionsReader::fromFile(path));
 }
 
 namespace {
@@ -666,7 +639,7 @@ int run(int argc, char** argv) {
   const auto t_start = std::chrono::steady_clock::now();
   const Options o = parseArgs(argc, argv);
   if (!std::ifstream(o.mfmc).good()) throw InputError("MFMC file not found: " + o.mfmc);
-  SetupFile sf = loadSetupFile(o.setup);
+  TfmSetupFile sf = loadSetupFile(o.setup);
   const MfmcReader reader(o.mfmc);
   if (reader.sequences().empty()) throw InputError("MFMC: " + o.mfmc + " has no SEQUENCE group");
   if (o.sequence < 0 || o.sequence >= static_cast<int>(reader.sequences().size()))
@@ -709,7 +682,7 @@ int run(int argc, char** argv) {
   }
   try {
     setup.validate();
-  } catch (const ConfigError& e) {
+  } catch (const snake_common::OptionsError& e) {
     throw InputError(std::string("setup does not suit the MFMC probe: ") + e.what());
   }
   // Grid.
@@ -801,7 +774,7 @@ int main(int argc, char** argv) {
     std::cerr << "tfm_image: " << e.what() << "\n";
     if (std::string(e.what()).rfind("help requested", 0) != 0) std::cerr << snake_ut::tools::kUsage;
     return 2;
-  } catch (const snake_ut::ConfigError& e) {
+  } catch (const snake_common::OptionsError& e) {
     std::cerr << "tfm_image: bad setup: " << e.what() << "\n";
     return 2;
   } catch (const snake_ut::MfmcError& e) {

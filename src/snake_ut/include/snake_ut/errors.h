@@ -1,8 +1,14 @@
 /**
  * @file errors.h
  * @brief Typed exceptions of the snake_ut core library.
+ *
+ * Configuration errors are snake_common::OptionsError (snake_common/options.h): every loader reads its YAML through
+ * snake_common::OptionsReader and every validate() throws through snake_common::require, so one error type names
+ * the file (where there is one), the dotted key path and the reason. Catch snake_common::OptionsError.
  */
 #pragma once
+
+#include <snake_common/options.h>
 
 #include <stdexcept>
 #include <string>
@@ -10,25 +16,21 @@
 namespace snake_ut {
 
 /**
- * @brief A configuration value is missing, has the wrong type or is out of range.
- *
- * The message always starts with the dotted key (e.g. "probe.pitch"), which key() returns alone.
+ * @brief An OptionsError built from a key and a reason, for code outside snake_ut that still throws it by hand
+ *        (snake_ut itself throws snake_common::OptionsError). Catch snake_common::OptionsError, its base.
  */
-class ConfigError : public std::runtime_error {
+class ConfigError : public snake_common::OptionsError {
  public:
   /**
-   * @brief Builds the error.
+   * @brief Builds the error (kind kInvalid, no file).
    * @param key dotted path of the offending key, e.g. "tfm.grid.nx"
    * @param reason what is wrong with it
    */
   ConfigError(const std::string& key, const std::string& reason)
-      : std::runtime_error(key + ": " + reason), key_(key) {}
+      : snake_common::OptionsError(snake_common::OptionsErrorKind::kInvalid, "", key, reason) {}
 
-  /** @brief The dotted key that failed validation. */
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
+  /** @brief The dotted key that failed validation (keyPath()). */
+  const std::string& key() const { return keyPath(); }
 };
 
 /** @brief Data handed to an algorithm do not match its setup (sizes, sampling, ranges). */

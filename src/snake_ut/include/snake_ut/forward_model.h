@@ -16,6 +16,8 @@
  */
 #pragma once
 
+#include <snake_common/options.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,21 +63,32 @@ struct ForwardModelOptions {
   std::uint32_t seed = 1;        ///< noise seed (deterministic)
   double reference_distance = 1e-3;  ///< m, spreading normalisation (1/sqrt(r / reference_distance))
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "forward_model") const;
 };
 
-/** @brief Loads ForwardModelOptions from a YAML map. @param node map @param prefix key prefix for errors */
+/** @brief ForwardModelOptions of a `forward_model:` map (every key optional). @param map reader of the map
+ *  @throws snake_common::OptionsError naming the key path */
+ForwardModelOptions loadForwardModelOptions(const snake_common::OptionsReader& map);
+/**
+ * @brief The same from an already parsed YAML map (kept for callers that hold a node); unknown keys are refused.
+ * @param node the map (absent or null: OptionsError kMissing) @param prefix its key path in errors
+ */
 ForwardModelOptions loadForwardModelOptions(const YAML::Node& node, const std::string& prefix = "forward_model");
+/** @brief The `forward_model:` map of a config/tfm.yaml style file (other top-level keys are not read).
+ *  @param path YAML file @throws snake_common::OptionsError naming the file and the key path */
+ForwardModelOptions loadForwardModelFile(const std::string& path);
 
-/** @brief Loads a defect list (sequence of maps with `type`, `x`, `z`, `diameter`, `height`, `amplitude`).
- *  @param node YAML sequence @param prefix key prefix for errors */
-std::vector<Defect> loadDefects(const YAML::Node& node, const std::string& prefix = "defects");
+/** @brief The defects listed under @p key of @p parent (a list of maps: `type` sdh | fbh | notch | point, default
+ *  sdh; `x`, `z` required; `diameter`, `height`, `amplitude` optional); none when the key is absent.
+ *  @param parent reader of the map holding the list @param key its key @throws snake_common::OptionsError */
+std::vector<Defect> loadDefects(const snake_common::OptionsReader& parent, const std::string& key = "defects");
 
 /** @brief Synthesises FMC frames for one setup. */
 class FmcSimulator {
  public:
-  /** @brief Validates (ConfigError) and precomputes the pulse spectrum. @param setup acoustics @param options model */
+  /** @brief Validates (snake_common::OptionsError) and precomputes the pulse spectrum.
+   *  @param setup acoustics @param options model */
   FmcSimulator(const AcousticSetup& setup, const ForwardModelOptions& options);
 
   /** @brief One FMC frame (int16 when bits > 0, float otherwise). @param defects reflectors @param frame noise

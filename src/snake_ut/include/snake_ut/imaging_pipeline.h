@@ -47,7 +47,7 @@ struct FrontWallGateOptions {
   double interface_min_db = -30;  ///< dB re full scale the interface echo must reach (wedge, immersion)
   double part_min_db = -35;       ///< dB re full scale the part's echoes must reach (all paths); above the noise
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "gate") const;
 };
 
@@ -88,7 +88,7 @@ struct ImagingResult {
 /** @brief FMC -> TFM image + gate with one TfmEngine (its delay tables are built once per setup and grid). */
 class ImagingPipeline {
  public:
-  /** @brief Validates the setup and options (ConfigError). @param config TFM options + acoustic setup
+  /** @brief Validates the setup and options (snake_common::OptionsError). @param config TFM options + acoustic setup
    *  @param gate gate options */
   ImagingPipeline(const TfmConfig& config, const FrontWallGateOptions& gate);
 
@@ -113,7 +113,7 @@ struct StorageOptions {
   std::string file_prefix = "ut_run";  ///< file name: FILE_PREFIX_YYYYMMDDTHHMMSSZ.mfmc
   bool images = true;                  ///< also store the TFM images (group USER_TFM)
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "storage") const;
 };
 
@@ -134,7 +134,8 @@ struct FrameRecord {
  */
 class StorageSession {
  public:
-  /** @brief Validates the options (ConfigError); creates nothing yet. @param options @param setup acoustics */
+  /** @brief Validates the options (snake_common::OptionsError); creates nothing yet.
+   *  @param options @param setup acoustics */
   StorageSession(const StorageOptions& options, const AcousticSetup& setup);
 
   /** @brief Appends the frame (and its image). Throws MfmcError / DataError. @param fmc frame
@@ -238,11 +239,13 @@ struct ImagingNodeOptions {
   std::string reference_frame = "odom";  ///< `frames.reference`, the frame of the stored probe pose
   double tf_timeout = 0.2;               ///< `frames.tf_timeout` (s), lookup wait at the acquisition stamp
 
-  /** @brief Throws ConfigError naming the first invalid key (also the probe vs acquisition element count). */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key (also the probe vs acquisition element
+   *  count). */
   void validate() const;
 };
 
-/** @brief Loads and validates config/ut_imaging.yaml (ConfigError naming the key). @param path YAML file */
+/** @brief Loads and validates config/ut_imaging.yaml (snake_common::OptionsError naming the file and the key).
+ *  @param path YAML file */
 ImagingNodeOptions loadImagingNodeOptions(const std::string& path);
 
 }  // namespace snake_ut

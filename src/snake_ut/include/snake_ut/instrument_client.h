@@ -28,11 +28,11 @@ class InstrumentClient {
     double io_timeout = 2.0;              ///< s, each request until its complete reply, (0, 60]
     std::string client_name = "snake_ut"; ///< sent in hello (1..kMaxNameLength bytes)
 
-    /** @brief Throws ConfigError naming the first invalid field. @param prefix key prefix */
+    /** @brief Throws snake_common::OptionsError naming the first invalid field. @param prefix key prefix */
     void validate(const std::string& prefix = "instrument") const;
   };
 
-  /** @brief Validates the options (ConfigError); does not connect. @param options connection options */
+  /** @brief Validates the options (snake_common::OptionsError); does not connect. @param options connection options */
   explicit InstrumentClient(const Options& options);
   ~InstrumentClient();
   InstrumentClient(const InstrumentClient&) = delete;
@@ -54,8 +54,9 @@ class InstrumentClient {
 
   /**
    * @brief Sends the acquisition configuration and waits for the ack.
-   * @throws ConfigError from config.validate(); InstrumentError kConfig (beyond info() limits, or refused by the
-   *         instrument: remoteCode kInvalidConfig), kRemote (other error reply), kTimeout, kClosed, kProtocol
+   * @throws snake_common::OptionsError from config.validate(); InstrumentError kConfig (beyond info() limits, or
+   *         refused by the instrument: remoteCode kInvalidConfig), kRemote (other error reply), kTimeout, kClosed,
+   *         kProtocol
    */
   void configure(const AcquisitionConfig& config);
   /** @brief The last configuration the instrument accepted (frame time, bytes). */

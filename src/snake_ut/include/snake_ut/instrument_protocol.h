@@ -150,7 +150,7 @@ struct AcquisitionConfig {
   std::uint8_t bits = 12;       ///< A/D resolution, 8..16
   double prf = 25e3;            ///< pulse repetition frequency (Hz), (0, 100 kHz]
 
-  /** @brief Throws ConfigError naming the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "acquisition") const;
   /** @brief Throws InstrumentError(kConfig) naming the first field beyond the instrument's @p info limits. */
   void checkAgainst(const InstrumentInfo& info) const;

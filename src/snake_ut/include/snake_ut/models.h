@@ -8,13 +8,11 @@
  */
 #pragma once
 
+#include <snake_common/options.h>
+
 #include <limits>
 #include <string>
 #include <vector>
-
-namespace YAML {
-class Node;
-}
 
 namespace snake_ut {
 
@@ -34,7 +32,7 @@ struct LinearArray {
   double centre_frequency = 5.0e6;  ///< Hz
   double bandwidth = 0.6;           ///< fractional -6 dB bandwidth (0..2)
 
-  /** @brief Throws ConfigError naming the key of the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "probe") const;
   /** @brief Active aperture, first to last element edge (m). */
   double aperture() const { return (elements - 1) * pitch + element_width; }
@@ -61,7 +59,7 @@ struct Couplant {
   double height = 0.0;                         ///< first element's centre above the surface (m)
   double x_offset = std::numeric_limits<double>::quiet_NaN();  ///< x of the first element (m); NaN: centre the array
 
-  /** @brief Throws ConfigError naming the key of the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "couplant") const;
 };
 
@@ -79,7 +77,7 @@ struct Specimen {
   double attenuation_exponent = 1.0; ///< alpha(f) = attenuation * (f / reference_frequency)^exponent
   double thickness = 0.040;          ///< back wall at z = thickness (m)
 
-  /** @brief Throws ConfigError naming the key of the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "specimen") const;
   /** @brief Velocity of the chosen wave mode. @param mode longitudinal or shear */
   double velocity(WaveMode mode) const { return mode == WaveMode::kShear ? c_s : c_l; }
@@ -96,7 +94,7 @@ struct FrontSurface {
   bool planar = true;          ///< true: the line z = 0
   std::vector<Point2> points;  ///< polyline vertices when !planar (>= 2, x strictly increasing)
 
-  /** @brief Throws ConfigError naming the key of the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "front_surface") const;
   /** @brief Surface height at x (planar: 0; polyline: linear between vertices, clamped). @param x m */
   double heightAt(double x) const;
@@ -114,7 +112,7 @@ struct AcousticSetup {
   Specimen specimen;       ///< the part
   WaveMode mode = WaveMode::kLongitudinal;  ///< imaging wave mode in the part
 
-  /** @brief Validates every member; throws ConfigError. */
+  /** @brief Validates every member; throws snake_common::OptionsError. */
   void validate() const;
   /** @brief Element centre positions in the imaging plane (m). */
   std::vector<Point2> elementPositions() const;
@@ -122,16 +120,25 @@ struct AcousticSetup {
   double partVelocity() const { return specimen.velocity(mode); }
 };
 
-/** @brief Loads a LinearArray from the YAML map `node` (keys as in config/probe_5l64.yaml). @param node map
- *  @param prefix dotted key prefix used in error messages */
-LinearArray loadLinearArray(const YAML::Node& node, const std::string& prefix = "probe");
-/** @brief Loads a Couplant from a YAML map. @param node map @param prefix key prefix for errors */
-Couplant loadCouplant(const YAML::Node& node, const std::string& prefix = "couplant");
-/** @brief Loads a Specimen from a YAML map. @param node map @param prefix key prefix for errors */
-Specimen loadSpecimen(const YAML::Node& node, const std::string& prefix = "specimen");
-/** @brief Loads a FrontSurface from a YAML map. @param node map @param prefix key prefix for errors */
-FrontSurface loadFrontSurface(const YAML::Node& node, const std::string& prefix = "front_surface");
-/** @brief Loads the probe from a file with a top-level `probe:` map. @param path YAML file */
+/// @name Loaders
+/// Each reads one map through snake_common::OptionsReader (keys as in config/probe_5l64.yaml and config/tfm.yaml),
+/// validates what it read and throws snake_common::OptionsError naming the file and the key path (the reader's
+/// path is the prefix: "probe.pitch"). Keys of the map nobody reads are refused by the caller's finish().
+/// @{
+/** @brief The probe (hardware): elements, pitch, element_width, elevation, centre_frequency and bandwidth are
+ *  required, name is optional. @param map the `probe:` map */
+LinearArray loadLinearArray(const snake_common::OptionsReader& map);
+/** @brief type (contact | wedge | immersion) is required; a wedge needs velocity, angle_deg and height, a water
+ *  path its height (velocity and density default to water's). @param map the `couplant:` map */
+Couplant loadCouplant(const snake_common::OptionsReader& map);
+/** @brief Every key optional (defaults: steel). @param map the `specimen:` map */
+Specimen loadSpecimen(const snake_common::OptionsReader& map);
+/** @brief type planar (default) | polyline (points) | arc (radius; x_min, x_max, segments optional).
+ *  @param map the `front_surface:` map */
+FrontSurface loadFrontSurface(const snake_common::OptionsReader& map);
+/// @}
+/** @brief Loads the probe from a file with a top-level `probe:` map (other top-level keys are not read).
+ *  @param path YAML file @throws snake_common::OptionsError */
 LinearArray loadProbeFile(const std::string& path);
 
 }  // namespace snake_ut

@@ -4,13 +4,11 @@
  */
 #pragma once
 
+#include <snake_common/options.h>
+
 #include <complex>
 #include <string>
 #include <vector>
-
-namespace YAML {
-class Node;
-}
 
 namespace snake_ut {
 
@@ -21,12 +19,13 @@ struct BandPassOptions {
   double high = 8.5e6;  ///< upper -6 dB edge (Hz)
   double taper = 1.0e6; ///< width of each raised-cosine edge (Hz)
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "band_pass") const;
 };
 
-/** @brief Loads BandPassOptions from a YAML map. @param node map @param prefix key prefix for errors */
-BandPassOptions loadBandPass(const YAML::Node& node, const std::string& prefix = "band_pass");
+/** @brief Loads BandPassOptions (every key optional). @param map e.g. `tfm.band_pass`
+ *  @throws snake_common::OptionsError */
+BandPassOptions loadBandPass(const snake_common::OptionsReader& map);
 
 /**
  * @brief Analytic signal x + i H{x} of real sequences of one length, optionally band-passed and upsampled.

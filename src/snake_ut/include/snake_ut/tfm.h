@@ -15,13 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <snake_common/options.h>
+
 #include "snake_ut/fmc.h"
 #include "snake_ut/models.h"
 #include "snake_ut/signal.h"
-
-namespace YAML {
-class Node;
-}
 
 namespace snake_ut {
 
@@ -34,7 +32,7 @@ struct ImagingGrid {
   int nx = 191;           ///< columns (>= 1)
   int nz = 201;           ///< rows (>= 1)
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "grid") const;
   /** @brief Column spacing (m); 0 for one column. */
   double dx() const { return nx > 1 ? (x_max - x_min) / (nx - 1) : 0.0; }
@@ -80,7 +78,7 @@ struct TfmOptions {
   /// spectrum) before the delay-and-sum; applies to both interpolations. Memory grows with it (pairs x samples x U).
   int upsample = 2;
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "tfm") const;
 };
 
@@ -90,17 +88,37 @@ struct TfmConfig {
   AcousticSetup setup;  ///< `couplant:`, `front_surface:`, `specimen:`, `wave_mode` (probe from its own file)
 };
 
-/** @brief Loads TfmOptions from the YAML map `node`. @param node map @param prefix key prefix for errors */
-TfmOptions loadTfmOptions(const YAML::Node& node, const std::string& prefix = "tfm");
-/** @brief Loads an ImagingGrid from a YAML map. @param node map @param prefix key prefix for errors */
-ImagingGrid loadImagingGrid(const YAML::Node& node, const std::string& prefix = "tfm.grid");
-/** @brief The top-level `wave_mode` key (longitudinal when absent; ConfigError otherwise). @param root file's map */
-WaveMode loadWaveMode(const YAML::Node& root);
+/** @brief What a config/tfm.yaml style file gives, with what it leaves to the caller (tfm_image fills the gaps
+ *  from the MFMC file it images). */
+struct TfmSetupFile {
+  TfmOptions tfm;                  ///< `tfm:` map
+  AcousticSetup setup;             ///< `couplant:`, `front_surface:`, `specimen:`, `wave_mode` (default probe)
+  bool couplant_x_offset = false;  ///< the file fixes couplant.x_offset
+  bool specimen_velocity = false;  ///< the file gives the part velocity of the chosen wave mode (c_l or c_s)
+};
+
+/// @name Loaders
+/// Through snake_common::OptionsReader; each validates what it read and throws snake_common::OptionsError naming
+/// the file and the key path (the reader's path is the prefix).
+/// @{
+/** @brief TfmOptions of a `tfm:` map (every key optional). @param map reader of the map */
+TfmOptions loadTfmOptions(const snake_common::OptionsReader& map);
+/** @brief An ImagingGrid of a `grid:` map (every key optional). @param map reader of the map */
+ImagingGrid loadImagingGrid(const snake_common::OptionsReader& map);
+/** @brief The top-level `wave_mode` key: longitudinal (default) or shear. @param root reader of the file */
+WaveMode loadWaveMode(const snake_common::OptionsReader& root);
+/**
+ * @brief A whole config/tfm.yaml style document: `tfm:` (required), `couplant:`, `front_surface:`, `specimen:`,
+ *        `wave_mode` (optional); `forward_model:` is left to loadForwardModelFile(); any other key is refused.
+ * @param root reader of the document (its finish() is called)
+ */
+TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root);
 /**
  * @brief Loads config/tfm.yaml style files and a probe file into one validated TfmConfig.
- * @param tfm_path file with `tfm:`, `couplant:`, `front_surface:`, `specimen:` @param probe_path probe file
+ * @param tfm_path file for loadTfmSetup() @param probe_path file for loadProbeFile()
  */
 TfmConfig loadTfmConfigFiles(const std::string& tfm_path, const std::string& probe_path);
+/// @}
 
 /** @brief A TFM amplitude image, row-major: value(ix, iz) = amplitude[iz * nx + ix]. */
 struct TfmImage {
@@ -131,7 +149,7 @@ struct TfmTimings {
  */
 class TfmEngine {
  public:
-  /** @brief Validates options (ConfigError) and starts no threads yet. @param options engine options */
+  /** @brief Validates options (snake_common::OptionsError) and starts no threads yet. @param options engine options */
   explicit TfmEngine(const TfmOptions& options);
   ~TfmEngine();
 

@@ -27,7 +27,7 @@ void decodeAny(const snake_ut::Message& m) {
       case MessageType::kStatusRequest: snake_ut::expectEmptyPayload(m.payload, m.header.type); break;
     }
   } catch (const snake_ut::InstrumentError&) {
-  } catch (const snake_ut::ConfigError&) {
+  } catch (const snake_common::OptionsError&) {
   }
 }
 
