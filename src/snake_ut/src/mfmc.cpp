@@ -7,32 +7,48 @@
 #include <functional>
 #include <map>
 
+#include "hdf5_util.h"
+
 namespace snake_ut {
+
+namespace h5 {
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw MfmcError("MFMC: " + what);
+}
+
+namespace {
+Handle dataspace(const std::vector<hsize_t>& d) {
+  return Handle(d.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr),
+                H5Sclose);
+}
+}  // namespace
+
+void writeAttribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                    const void* value) {
+  const Handle space = dataspace(dims);
+  const Handle attr(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) throw MfmcError(std::string("MFMC: cannot create attribute ") + name);
+  check(H5Awrite(attr.get(), mem_type, value), std::string("writing attribute ") + name);
+}
+
+void writeDataset(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                  const void* data) {
+  const Handle space = dataspace(dims);
+  const Handle ds(H5Dcreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) throw MfmcError(std::string("MFMC: cannot create ") + name);
+  check(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), std::string("writing ") + name);
+}
+
+}  // namespace h5
 
 namespace {
 
 static_assert(sizeof(hid_t) == sizeof(std::int64_t), "hid_t is stored as int64_t");
 
-// Closes an HDF5 handle on scope exit.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
-  ~Handle() {
-    if (id_ >= 0) closer_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*closer_)(hid_t);
-};
-
-void check(herr_t status, const std::string& what) {
-  if (status < 0) throw MfmcError("MFMC: " + what);
-}
+using h5::check;
+using h5::Handle;
+using h5::writeDataset;
 
 // Reads a string attribute (variable or fixed length); "" when absent.
 std::string stringAttribute(hid_t obj, const char* name) {
@@ -341,26 +357,13 @@ void writeStringAttribute(hid_t obj, const char* name, const std::string& value)
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   const char* p = value.c_str();
-  check(H5Awrite(attr.get(), type.get(), &p), std::string("writing attribute ") + name);
+  h5::writeAttribute(obj, name, type.get(), type.get(), {}, &p);
 }
 
+// (1,) and longer double attributes, as MFMC files carry them.
 void writeDoubleAttribute(hid_t obj, const char* name, const std::vector<double>& v) {
-  const hsize_t n = v.size();
-  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle attr(H5Acreate2(obj, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, v.data()), std::string("writing attribute ") + name);
-}
-
-void writeDataset(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& d,
-                  const void* data) {
-  Handle space(d.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr),
-               H5Sclose);
-  Handle ds(H5Dcreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
-  if (!ds.ok()) throw MfmcError(std::string("MFMC: cannot create ") + name);
-  check(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), std::string("writing ") + name);
+  h5::writeAttribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {v.size()}, v.data());
 }
 
 // Extensible dataset with `frames` = 0 rows of shape `row`, chunked one row per chunk.

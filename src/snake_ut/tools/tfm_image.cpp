@@ -31,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "hdf5_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/fmc.h"
 #include "snake_ut/mfmc.h"
@@ -344,33 +345,7 @@ TfmImage lawDelayAndSum(const std::vector<float>& samples, const MfmcSequence& s
 }
 
 // ------------------------------------------------------------------------------------------------------------
-// HDF5 output.
-
-namespace {
-
-void h5check(herr_t status, const std::string& what) {
-  if (status < 0) throw InputError("HDF5: cannot write " + what);
-}
-
-// Scalar attribute of file type `file_type` from memory of type `mem_type`.
-void writeAttribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr = H5Acreate2(obj, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
-  const herr_t st = attr < 0 ? -1 : H5Awrite(attr, mem_type, value);
-  if (attr >= 0) H5Aclose(attr);
-  H5Sclose(space);
-  h5check(st, std::string("attribute ") + name);
-}
-
-void writeAttribute(hid_t obj, const char* name, double value) {
-  writeAttribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
-}
-
-void writeAttribute(hid_t obj, const char* name, int value) {
-  writeAttribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
-}
-
-}  // namespace
+// HDF5 output, with the MFMC module's handles and writers (src/hdf5_util.h).
 
 /** @brief One formed image with what the HDF5 attributes record. */
 struct FrameImage {
@@ -382,44 +357,41 @@ struct FrameImage {
 
 /**
  * @brief Writes the images to an HDF5 file: dataset `tfm` (one frame) or `tfm_NNNN` (one per frame),
- *        float32 nz x nx, with attributes x0, z0, dx, dz (m), velocity (m/s), frame, nx, nz.
+ *        float32 nz x nx, with scalar attributes x0, z0, dx, dz (m), velocity (m/s) as float64, frame, nx, nz as
+ *        int32. Throws InputError naming the file and what could not be written.
  * @param path file (truncated) @param images images @param per_frame_names true: `tfm_NNNN` names
  */
 void writeHdf5(const std::string& path, const std::vector<FrameImage>& images, bool per_frame_names) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw InputError("cannot create " + path);
+  const h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw InputError("cannot create " + path);
+  const auto f64 = [](hid_t obj, const char* name, double v) {
+    h5::writeAttribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &v);
+  };
+  const auto i32 = [](hid_t obj, const char* name, int v) {
+    h5::writeAttribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}, &v);
+  };
   try {
     for (const FrameImage& fi : images) {
       const ImagingGrid& g = fi.image.grid;
       char name[32];
       std::snprintf(name, sizeof name, per_frame_names ? "tfm_%04d" : "tfm", fi.frame);
-      const hsize_t dims[2] = {static_cast<hsize_t>(g.nz), static_cast<hsize_t>(g.nx)};
-      const hid_t space = H5Screate_simple(2, dims, nullptr);
-      const hid_t ds = H5Dcreate2(file, name, H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-      H5Sclose(space);
-      if (ds < 0) throw InputError(std::string("HDF5: cannot create dataset ") + name);
-      try {
-        h5check(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, fi.image.amplitude.data()), name);
-        writeAttribute(ds, "x0", g.x_min);
-        writeAttribute(ds, "z0", g.z_min);
-        writeAttribute(ds, "dx", g.dx());
-        writeAttribute(ds, "dz", g.dz());
-        writeAttribute(ds, "velocity", fi.velocity);
-        writeAttribute(ds, "frame", fi.frame);
-        writeAttribute(ds, "nx", g.nx);
-        writeAttribute(ds, "nz", g.nz);
-      } catch (...) {
-        H5Dclose(ds);
-        throw;
-      }
-      H5Dclose(ds);
+      h5::writeDataset(file.get(), name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                       {static_cast<hsize_t>(g.nz), static_cast<hsize_t>(g.nx)}, fi.image.amplitude.data());
+      const h5::Handle ds(H5Dopen2(file.get(), name, H5P_DEFAULT), H5Dclose);
+      f64(ds.get(), "x0", g.x_min);
+      f64(ds.get(), "z0", g.z_min);
+      f64(ds.get(), "dx", g.dx());
+      f64(ds.get(), "dz", g.dz());
+      f64(ds.get(), "velocity", fi.velocity);
+      i32(ds.get(), "frame", fi.frame);
+      i32(ds.get(), "nx", g.nx);
+      i32(ds.get(), "nz", g.nz);
     }
-  } catch (...) {
-    H5Fclose(file);
-    throw;
+    h5::check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing");
+  } catch (const MfmcError& e) {
+    throw InputError("HDF5 output " + path + ": " + e.what());
   }
-  if (H5Fclose(file) < 0) throw InputError("cannot close " + path);
 }
 
 // ------------------------------------------------------------------------------------------------------------
