@@ -16,6 +16,8 @@ sim_instrument:
   send_timeout_s: 5.0            # a client that takes no frame bytes this long is dropped
   temperature_c: 38.0
   refused_linger_s: 0.2          # a refused (busy) connection is drained this long so the error reaches it
+  idle_timeout_s: 60.0           # a session without a request this long is closed (error idle_timeout)
+  takeover_idle_s: 10.0          # a new client's hello takes over a session idle this long (error taken_over)
   geometry:
     compliance_m: 0.002          # the end effector's compliance closes gaps up to 2 mm
     max_tilt_deg: 10.0           # probe z against the surface normal beyond this: coupling lost

@@ -139,6 +139,9 @@ int main(int argc, char** argv) {
     stat.add("port", server.port());
     stat.add("sessions", s.sessions);
     stat.add("refused (busy)", s.refused);
+    stat.add("closed idle", s.idle_closed);
+    stat.add("taken over", s.taken_over);
+    stat.add("client idle (s)", s.client_idle);
     stat.add("frames sent", s.frames_sent);
     stat.add("errors sent", s.errors_sent);
     stat.add("last error", s.last_error);

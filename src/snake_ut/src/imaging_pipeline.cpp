@@ -247,13 +247,52 @@ void InstrumentSession::fail(const std::string& what) {
   cv_.notify_all();
 }
 
+void InstrumentSession::release(const std::string& why) {
+  client_.close();
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  state_.connected = false;
+  state_.released = true;
+  state_.released_reason = why;
+  ++state_.releases;
+  cv_.notify_all();
+}
+
+void InstrumentSession::lost(const InstrumentError& e, const std::string& what) {
+  if (endsSession(e.remoteCode())) {
+    release(what);
+  } else {
+    fail(what);
+  }
+}
+
+void InstrumentSession::checkLink() {
+  std::unique_lock<std::mutex> client_lock(client_mutex_, std::try_to_lock);
+  if (!client_lock.owns_lock() || !client_.connected()) return;  // a request in flight finds a closure itself
+  if (const std::optional<InstrumentError> e = client_.checkSession()) lost(*e, e->what());
+}
+
 void InstrumentSession::run() {
+  // While connected the link is looked at this often: an instrument that ends an idle session says so unasked,
+  // and the state should show it then, not at the next trigger.
+  constexpr std::chrono::milliseconds kCheckPeriod(250);
   double delay = reconnect_.initial_delay;
   while (true) {
+    bool connected = false;
     {
       std::unique_lock<std::mutex> lock(state_mutex_);
-      cv_.wait(lock, [this] { return !running_ || !state_.connected; });
+      // Released: nothing to do until acquire() wants the instrument again (reopen()) or stop().
+      cv_.wait(lock, [this] { return !running_ || state_.connected || !state_.released; });
       if (!running_) return;
+      if (state_.connected) {
+        cv_.wait_for(lock, kCheckPeriod, [this] { return !running_ || !state_.connected; });
+        if (!running_) return;
+        connected = state_.connected;
+      }
+      if (!connected && state_.released) continue;
+    }
+    if (connected) {
+      checkLink();
+      continue;
     }
     // The client is busy for at most connect_timeout + io_timeout here; state() and the decision in acquire()
     // take only the state lock, so diagnostics and refusals never wait for an attempt.
@@ -289,19 +328,46 @@ void InstrumentSession::run() {
   }
 }
 
+bool InstrumentSession::reopen(std::string* why) {
+  std::unique_lock<std::mutex> lock(state_mutex_);
+  if (state_.connected) return true;
+  if (!running_) {
+    *why = "instrument not connected (the session is stopped)";
+    return false;
+  }
+  state_.released = false;
+  cv_.notify_all();
+  // One attempt: connect + hello + configure, or its failure; a busy instrument fails at once, not after the wait.
+  const std::uint32_t failures = state_.failures;
+  const double wait = client_.options().connect_timeout + client_.options().io_timeout;
+  if (cv_.wait_for(lock, std::chrono::duration<double>(wait),
+                   [&] { return !running_ || state_.connected || state_.failures != failures; }) &&
+      state_.connected)
+    return true;
+  *why = "instrument not connected (" +
+         (state_.failures != failures ? state_.last_error : "not reconnected within " + std::to_string(wait) + " s") +
+         ")";
+  return false;
+}
+
 bool InstrumentSession::acquire(FmcFrameMessage* out, std::string* why) {
+  bool released = false;
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    released = state_.released;
+  }
+  // The instrument ended the idle session (idle timeout, or another client took it over): open a new one now.
+  if (released && !reopen(why)) return false;
   bool closed_on_use = false;
   if (acquireOnce(out, why, &closed_on_use)) return true;
   if (!closed_on_use) return false;
-  // The link was found dead only now (the instrument restarted or dropped us while idle).  The connection thread
-  // reconnects at once after a drop; wait for that (one connect + configure) and try this scan point once more
-  // instead of failing it.
-  const double wait = client_.options().connect_timeout + client_.options().io_timeout;
-  if (!waitConnected(wait)) {
-    *why += "; not reconnected within " + std::to_string(wait) + " s";
+  // The link was found closed only now (the instrument restarted, dropped us or ended the session while idle).
+  // Reconnect (one connect + configure) and try this scan point once more instead of failing it.
+  std::string again;
+  if (!reopen(&again)) {
+    *why += "; " + again;
     return false;
   }
-  std::string again;
   if (acquireOnce(out, &again, &closed_on_use)) return true;
   *why += "; after reconnecting: " + again;
   return false;
@@ -319,6 +385,7 @@ bool InstrumentSession::acquireOnce(FmcFrameMessage* out, std::string* why, bool
   std::lock_guard<std::mutex> client_lock(client_mutex_);
   if (!client_.connected()) {  // dropped between the check and the lock
     *why = "instrument not connected (the link dropped)";
+    *closed_on_use = true;
     return false;
   }
   try {
@@ -328,7 +395,7 @@ bool InstrumentSession::acquireOnce(FmcFrameMessage* out, std::string* why, bool
     *why = std::string("trigger failed (") + toString(e.kind()) + "): " + e.what();
     *closed_on_use = e.kind() == InstrumentErrorKind::kClosed;
     if (!client_.connected()) {
-      fail(*why);
+      lost(e, *why);
     } else {
       std::lock_guard<std::mutex> lock(state_mutex_);
       state_.last_error = *why;

@@ -188,6 +188,45 @@ InstrumentStatus InstrumentClient::status() {
   }
 }
 
+std::optional<InstrumentError> InstrumentClient::checkSession() {
+  if (fd_ < 0) return InstrumentError(InstrumentErrorKind::kClosed, "instrument: not connected");
+  try {
+    std::uint8_t chunk[4096];
+    for (;;) {
+      while (auto event = parser_.next()) {
+        if (event->error != ProtocolErrorCode::kNone) {
+          fail(InstrumentErrorKind::kProtocol,
+               std::string("instrument stream while idle: ") + toString(event->error) + ": " + event->detail);
+        }
+        const Message& m = *event->message;
+        if (m.header.type != MessageType::kError || m.header.request_id != 0) {
+          fail(InstrumentErrorKind::kProtocol, std::string("instrument sent ") + toString(m.header.type) +
+                                                   " (request " + std::to_string(m.header.request_id) +
+                                                   ") while no request was open");
+        }
+        ErrorMessage e;
+        try {
+          e = decodeError(m.payload);
+        } catch (const InstrumentError& bad) {
+          fail(InstrumentErrorKind::kProtocol, bad.what(), bad.remoteCode());
+        }
+        const std::string what = std::string("instrument error ") + toString(e.code) + ": " + e.text;
+        fail(endsSession(e.code) ? InstrumentErrorKind::kClosed : InstrumentErrorKind::kProtocol, what, e.code);
+      }
+      const ssize_t got = ::recv(fd_, chunk, sizeof chunk, MSG_DONTWAIT);
+      if (got == 0) fail(InstrumentErrorKind::kClosed, "the instrument closed the connection");
+      if (got < 0) {
+        if (errno == EINTR) continue;
+        if (errno == EAGAIN || errno == EWOULDBLOCK) return std::nullopt;
+        fail(InstrumentErrorKind::kClosed, std::string("recv: ") + std::strerror(errno));
+      }
+      parser_.feed(chunk, static_cast<std::size_t>(got));
+    }
+  } catch (const InstrumentError& e) {
+    return e;
+  }
+}
+
 Message InstrumentClient::request(MessageType type, const std::vector<std::uint8_t>& payload, MessageType expected,
                                   double timeout) {
   if (fd_ < 0) throw InstrumentError(InstrumentErrorKind::kClosed, std::string(toString(type)) + ": not connected");
@@ -204,6 +243,7 @@ Message InstrumentClient::request(MessageType type, const std::vector<std::uint8
     }
     const std::string what = std::string(toString(type)) + ": instrument error " + toString(e.code) + ": " + e.text;
     if (e.code == ProtocolErrorCode::kBusy) fail(InstrumentErrorKind::kRefused, what, e.code);  // it hangs up
+    if (endsSession(e.code)) fail(InstrumentErrorKind::kClosed, what, e.code);  // idle timeout, takeover
     if (e.code == ProtocolErrorCode::kInvalidConfig) throw InstrumentError(InstrumentErrorKind::kConfig, what, e.code);
     throw InstrumentError(InstrumentErrorKind::kRemote, what, e.code);
   }

@@ -236,8 +236,14 @@ const char* toString(ProtocolErrorCode code) {
     case ProtocolErrorCode::kHelloRequired: return "hello_required";
     case ProtocolErrorCode::kTimeout: return "timeout";
     case ProtocolErrorCode::kInternal: return "internal";
+    case ProtocolErrorCode::kIdleTimeout: return "idle_timeout";
+    case ProtocolErrorCode::kTakenOver: return "taken_over";
   }
   return "unknown";
+}
+
+bool endsSession(ProtocolErrorCode code) {
+  return code == ProtocolErrorCode::kIdleTimeout || code == ProtocolErrorCode::kTakenOver;
 }
 
 const char* toString(InstrumentErrorKind kind) {

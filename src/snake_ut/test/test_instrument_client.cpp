@@ -236,11 +236,12 @@ TEST(InstrumentClient, BusyIsRefused) {
 }
 
 TEST(InstrumentClient, VersionMismatchIsProtocolError) {
-  ScriptedPeer peer([](const Message& m) { return reply(MessageType::kInfo, m, encodeInfo(testInfo(2))); });
+  // A version-1 instrument: no session lifetime rules.
+  ScriptedPeer peer([](const Message& m) { return reply(MessageType::kInfo, m, encodeInfo(testInfo(1))); });
   InstrumentClient client(optionsFor(peer.port()));
   const InstrumentError e = expectError([&] { client.connect(); });
   EXPECT_EQ(e.kind(), InstrumentErrorKind::kProtocol);
-  EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("version 1"), std::string::npos) << e.what();
   EXPECT_FALSE(client.connected());
 }
 
@@ -359,4 +360,62 @@ TEST(InstrumentClient, FrameOfTheWrongShapeIsProtocolError) {
   client.connect();
   client.configure(smallConfig());
   EXPECT_EQ(expectError([&] { client.trigger(); }).kind(), InstrumentErrorKind::kProtocol);
+}
+
+TEST(InstrumentClient, SessionEndedWhileIdleIsFoundByCheckSession) {
+  AcquisitionConfig seen;
+  // Info, then at once the unsolicited end of the session and the hang-up (as after the idle timeout).
+  ScriptedPeer peer([&](const Message& m) {
+    Reply r = goodInstrument(m, &seen);
+    if (m.header.type == MessageType::kHello) {
+      const auto end =
+          encodeMessage(MessageType::kError, 0, encodeError({ProtocolErrorCode::kIdleTimeout, "no request for 60 s"}));
+      r.bytes.insert(r.bytes.end(), end.begin(), end.end());
+      r.hang_up = true;
+    }
+    return r;
+  });
+  InstrumentClient client(optionsFor(peer.port()));
+  client.connect();
+  std::optional<InstrumentError> e;
+  for (int i = 0; i < 200 && !e; ++i) {  // the bytes may arrive after connect() returned
+    e = client.checkSession();
+    if (!e) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind(), InstrumentErrorKind::kClosed);
+  EXPECT_EQ(e->remoteCode(), ProtocolErrorCode::kIdleTimeout);
+  EXPECT_TRUE(endsSession(e->remoteCode()));
+  EXPECT_NE(std::string(e->what()).find("no request for 60 s"), std::string::npos) << e->what();
+  EXPECT_FALSE(client.connected());
+}
+
+TEST(InstrumentClient, OpenSessionShowsNothingToCheckSession) {
+  AcquisitionConfig seen;
+  ScriptedPeer peer([&](const Message& m) { return goodInstrument(m, &seen); });
+  InstrumentClient client(optionsFor(peer.port()));
+  EXPECT_EQ(client.checkSession()->kind(), InstrumentErrorKind::kClosed);  // not connected yet
+  client.connect();
+  EXPECT_FALSE(client.checkSession());
+  EXPECT_TRUE(client.connected());
+  client.configure(smallConfig());
+  EXPECT_NO_THROW(client.trigger());
+}
+
+TEST(InstrumentClient, TakenOverAnswersTheNextRequestAsClosed) {
+  AcquisitionConfig seen;
+  ScriptedPeer peer([&](const Message& m) {
+    if (m.header.type != MessageType::kStatusRequest) return goodInstrument(m, &seen);
+    Reply r{encodeMessage(MessageType::kError, 0,
+                          encodeError({ProtocolErrorCode::kTakenOver, "taken over by calibration"}))};
+    r.hang_up = true;
+    return r;
+  });
+  InstrumentClient client(optionsFor(peer.port()));
+  client.connect();
+  const InstrumentError e = expectError([&] { client.status(); });
+  EXPECT_EQ(e.kind(), InstrumentErrorKind::kClosed);
+  EXPECT_EQ(e.remoteCode(), ProtocolErrorCode::kTakenOver);
+  EXPECT_NE(std::string(e.what()).find("calibration"), std::string::npos) << e.what();
+  EXPECT_FALSE(client.connected());
 }

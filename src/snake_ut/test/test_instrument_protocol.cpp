@@ -84,7 +84,7 @@ TEST(InstrumentProtocol, HeaderLayoutIsLittleEndian) {
   const auto bytes = encodeMessage(MessageType::kConfigure, 0x01020304u, {0xAA, 0xBB});
   ASSERT_EQ(bytes.size(), kInstrumentHeaderSize + 2);
   EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 4), "SNUT");
-  EXPECT_EQ(bytes[4], 1);  // version
+  EXPECT_EQ(bytes[4], 2);  // version 2 (session lifetime: idle_timeout, taken_over)
   EXPECT_EQ(bytes[5], 0);
   EXPECT_EQ(bytes[6], 0x10);  // type configure
   EXPECT_EQ(bytes[7], 0x00);
@@ -196,6 +196,13 @@ TEST(InstrumentProtocol, ConfigureAckStatusErrorRoundTrip) {
   expectPrefixesRefused(encodeError({ProtocolErrorCode::kBusy, "busy"}), [](const auto& p) { decodeError(p); });
   EXPECT_STREQ(toString(ProtocolErrorCode::kBusy), "busy");
   EXPECT_STREQ(toString(static_cast<ProtocolErrorCode>(999)), "unknown");
+  // Version 2: the lifetime rules' codes, the only ones that end a session without a failure.
+  EXPECT_STREQ(toString(ProtocolErrorCode::kIdleTimeout), "idle_timeout");
+  EXPECT_STREQ(toString(ProtocolErrorCode::kTakenOver), "taken_over");
+  EXPECT_EQ(static_cast<int>(ProtocolErrorCode::kIdleTimeout), 13);
+  EXPECT_EQ(static_cast<int>(ProtocolErrorCode::kTakenOver), 14);
+  for (int code = 0; code <= 14; ++code)
+    EXPECT_EQ(endsSession(static_cast<ProtocolErrorCode>(code)), code == 13 || code == 14) << code;
 }
 
 TEST(InstrumentProtocol, FmcFrameRoundTrip) {
@@ -275,8 +282,8 @@ TEST(InstrumentProtocol, AcquisitionConfigValidation) {
   auto key = [](AcquisitionConfig c) {
     try {
       c.validate();
-    } catch (const ConfigError& e) {
-      return e.key();
+    } catch (const snake_common::OptionsError& e) {
+      return e.keyPath();
     }
     return std::string("none");
   };
@@ -392,7 +399,7 @@ TEST(InstrumentParser, BadHeaderFields) {
   };
   auto m = encodeMessage(MessageType::kTrigger, 5, {});
   auto bad_version = m;
-  bad_version[4] = 2;
+  bad_version[4] = 1;  // a version-1 peer
   ParseEvent e = first(bad_version, StreamDirection::kToInstrument);
   EXPECT_EQ(e.error, ProtocolErrorCode::kUnsupportedVersion);
   EXPECT_EQ(e.request_id, 5u);

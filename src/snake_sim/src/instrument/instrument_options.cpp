@@ -49,6 +49,10 @@ void ServerOptions::validate(const std::string& p) const {
   require(std::isfinite(temperature), p + ".temperature_c", "must be finite");
   require(std::isfinite(refused_linger) && refused_linger >= 0.0 && refused_linger <= 5.0, p + ".refused_linger_s",
           "must be in [0, 5]");
+  require(std::isfinite(idle_timeout) && idle_timeout > 0.0 && idle_timeout <= 86400.0, p + ".idle_timeout_s",
+          "must be in (0, 86400]");
+  require(std::isfinite(takeover_idle) && takeover_idle >= 0.0 && takeover_idle <= idle_timeout, p + ".takeover_idle_s",
+          "must be in [0, idle_timeout_s]");
 }
 
 void GeometryOptions::validate(const std::string& p) const {
@@ -76,9 +80,10 @@ SimInstrumentConfig loadSimInstrumentConfig(const std::string& path) {
   const std::string p = "sim_instrument";
   if (!root.IsMap() || !root[p]) throw ConfigError(p, "missing (root key of " + path + ")");
   const YAML::Node n = root[p];
-  Yaml::requireOnly(n, p, {"bind_address", "port", "identity", "limits", "link_rate_bit_s", "emulate_timing",
-                           "message_timeout_s", "send_timeout_s", "temperature_c", "refused_linger_s", "geometry",
-                           "faults"});
+  Yaml::requireOnly(n, p,
+                    {"bind_address", "port", "identity", "limits", "link_rate_bit_s", "emulate_timing",
+                     "message_timeout_s", "send_timeout_s", "temperature_c", "refused_linger_s", "idle_timeout_s",
+                     "takeover_idle_s", "geometry", "faults"});
   SimInstrumentConfig c;
   ServerOptions& s = c.server;
   s.bind_address = Yaml::get<std::string>(n, p, "bind_address");
@@ -108,6 +113,8 @@ SimInstrumentConfig loadSimInstrumentConfig(const std::string& path) {
   s.send_timeout = Yaml::getFinite(n, p, "send_timeout_s");
   s.temperature = Yaml::getFinite(n, p, "temperature_c");
   s.refused_linger = Yaml::getFinite(n, p, "refused_linger_s");
+  s.idle_timeout = Yaml::getFinite(n, p, "idle_timeout_s");
+  s.takeover_idle = Yaml::getFinite(n, p, "takeover_idle_s");
   s.validate(p);
 
   const std::string gp = p + ".geometry";

@@ -12,8 +12,11 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -50,11 +53,18 @@ struct InstrumentServer::Impl {
   ServerStats stats;
   Clock::time_point started = Clock::now();
 
-  // Session state, touched by the server thread only.
+  // Session state, touched by the server thread only (last_activity also read by stats(), under stats_mutex).
   int client_fd = -1;
   snake_ut::StreamParser parser{snake_ut::StreamDirection::kToInstrument};
   bool hello = false, configured = false, mid_message = false;
-  Clock::time_point message_started;
+  Clock::time_point message_started, last_activity;
+  // Connections that arrived while a session is open: each may take the session over with its hello.
+  struct Pending {
+    int fd;
+    snake_ut::StreamParser parser{snake_ut::StreamDirection::kToInstrument};
+    Clock::time_point until;  // it must say hello before this
+  };
+  std::vector<std::unique_ptr<Pending>> pending;
   snake_ut::AcquisitionConfig config;
   std::uint32_t frame_index = 0, session_frames = 0, session_errors = 0;
   struct Refused {
@@ -80,6 +90,8 @@ struct InstrumentServer::Impl {
     while (!stopping) {
       std::vector<pollfd> fds = {{wake_fd, POLLIN, 0}, {listen_fd, POLLIN, 0}};
       if (client_fd >= 0) fds.push_back({client_fd, POLLIN, 0});
+      const std::size_t first_pending = fds.size();
+      for (const auto& p : pending) fds.push_back({p->fd, POLLIN, 0});
       const std::size_t first_refused = fds.size();
       for (const Refused& r : refused) fds.push_back({r.fd, POLLIN, 0});
       if (::poll(fds.data(), fds.size(), 50) < 0 && errno != EINTR) break;
@@ -93,13 +105,28 @@ struct InstrumentServer::Impl {
       const bool client_ready = client_fd >= 0 && fds.size() > 2 && fds[2].fd == client_fd &&
                                 (fds[2].revents & (POLLIN | POLLHUP | POLLERR));
       if (client_ready) readClient();
+      servicePending(fds, first_pending);
       serviceRefused(fds, first_refused);
       if (fds[1].revents & POLLIN) acceptOne();
       checkMessageTimeout();
+      checkIdleTimeout();
     }
     if (client_fd >= 0) closeClient("server stopped");
+    for (const auto& p : pending) ::close(p->fd);
+    pending.clear();
     for (const Refused& r : refused) ::close(r.fd);
     refused.clear();
+  }
+
+  void noteActivity() {
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> lock(stats_mutex);
+    last_activity = now;
+  }
+
+  double idleSeconds() const {
+    std::lock_guard<std::mutex> lock(stats_mutex);
+    return secondsSince(last_activity, Clock::now());
   }
 
   void acceptOne() {
@@ -108,33 +135,124 @@ struct InstrumentServer::Impl {
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     if (client_fd >= 0) {
-      // One client at a time: say why, stop sending, and drain what the refused client sends until it hangs up.
-      std::string holder;
-      updateStats([&](ServerStats& s) {
-        holder = s.client_name;
-        ++s.refused;
-        ++s.errors_sent;
-      });
-      const std::string text =
-          "busy: another client" + (holder.empty() ? std::string() : " (" + holder + ")") + " holds the instrument";
-      const auto bytes =
-          snake_ut::encodeMessage(MessageType::kError, 0, snake_ut::encodeError({ProtocolErrorCode::kBusy, text}));
-      if (::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL) < 0) {
-        // The refused client is gone already.
-      }
-      ::shutdown(fd, SHUT_WR);
-      refused.push_back({fd, Clock::now() + toDuration(options.refused_linger)});
+      // One client at a time: its hello decides (takeover of an idle session, or busy).
+      auto p = std::make_unique<Pending>();
+      p->fd = fd;
+      p->until = Clock::now() + toDuration(options.message_timeout);
+      pending.push_back(std::move(p));
       return;
     }
+    openSession(fd, snake_ut::StreamParser(snake_ut::StreamDirection::kToInstrument));
+  }
+
+  void openSession(int fd, snake_ut::StreamParser&& bytes_so_far) {
     client_fd = fd;
-    parser.clear();
+    parser = std::move(bytes_so_far);
     hello = configured = mid_message = false;
     frame_index = session_frames = session_errors = 0;
+    noteActivity();
     updateStats([](ServerStats& s) {
       ++s.sessions;
       s.client_connected = true;
       s.client_name.clear();
     });
+  }
+
+  /** @brief Says why, stops sending, and drains what the refused client sends until it hangs up (or lingers out). */
+  void refuse(int fd, std::uint32_t request_id, const std::string& why) {
+    std::string holder;
+    updateStats([&](ServerStats& s) {
+      holder = s.client_name;
+      ++s.refused;
+      ++s.errors_sent;
+    });
+    const double idle = idleSeconds();
+    char detail[160];
+    std::snprintf(detail, sizeof detail, " holds the instrument (idle %.1f s; a hello takes over after %.1f s idle)",
+                  idle, options.takeover_idle);
+    const std::string text = "busy: another client" + (holder.empty() ? std::string() : " (" + holder + ")") + detail +
+                             (why.empty() ? "" : "; " + why);
+    const auto bytes = snake_ut::encodeMessage(MessageType::kError, request_id,
+                                               snake_ut::encodeError({ProtocolErrorCode::kBusy, text}));
+    if (::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL) < 0) {
+      // The refused client is gone already.
+    }
+    ::shutdown(fd, SHUT_WR);
+    refused.push_back({fd, Clock::now() + toDuration(options.refused_linger)});
+  }
+
+  /** @brief Ends the open session by the lifetime rules: error @p code (request id 0) naming why, then close. */
+  void endSession(ProtocolErrorCode code, const std::string& text) {
+    updateStats([&](ServerStats& s) {
+      ++s.errors_sent;
+      ++(code == ProtocolErrorCode::kTakenOver ? s.taken_over : s.idle_closed);
+    });
+    sendAll(snake_ut::encodeMessage(MessageType::kError, 0, snake_ut::encodeError({code, text})));
+    if (client_fd >= 0) closeClient(std::string(toString(code)) + ": " + text);
+  }
+
+  // A new connection's first message: a hello takes over an idle session (or a free instrument); anything else,
+  // a hello while the holder is active, or nothing within the message timeout is refused as busy.
+  void servicePending(const std::vector<pollfd>& fds, std::size_t first) {
+    const auto now = Clock::now();
+    std::vector<std::unique_ptr<Pending>> kept;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      std::unique_ptr<Pending>& p = pending[i];
+      std::optional<snake_ut::ParseEvent> event;
+      bool gone = false;
+      if (first + i < fds.size() && (fds[first + i].revents & (POLLIN | POLLHUP | POLLERR))) {
+        std::uint8_t buf[4096];
+        const ssize_t n = ::recv(p->fd, buf, sizeof buf, 0);
+        if (n > 0) {
+          p->parser.feed(buf, static_cast<std::size_t>(n));
+          event = p->parser.next();
+        } else {
+          gone = n == 0 || (errno != EAGAIN && errno != EINTR);
+        }
+      }
+      if (gone) {
+        ::close(p->fd);
+        continue;
+      }
+      // Only a hello this instrument would accept takes over: a peer of another version must not end a session.
+      std::optional<snake_ut::HelloRequest> hello_request;
+      if (event && event->message && event->message->header.type == MessageType::kHello) {
+        try {
+          hello_request = snake_ut::decodeHello(event->message->payload);
+        } catch (const InstrumentError&) {
+        }
+        if (hello_request && hello_request->protocol_version != snake_ut::kInstrumentProtocolVersion)
+          hello_request.reset();
+      }
+      if (hello_request && client_fd >= 0 && idleSeconds() > options.takeover_idle) {
+        char text[160];
+        std::snprintf(text, sizeof text, "taken over by %s after %.1f s idle", hello_request->client_name.c_str(),
+                      idleSeconds());
+        endSession(ProtocolErrorCode::kTakenOver, text);
+      }
+      if ((event || now >= p->until) && client_fd >= 0) {
+        std::string why;
+        if (!event) why = "no hello within " + std::to_string(options.message_timeout) + " s";
+        else if (!hello_request)
+          why = "the first request must be a valid version-" + std::to_string(snake_ut::kInstrumentProtocolVersion) +
+                " hello";
+        refuse(p->fd, event && event->message ? event->message->header.request_id : event ? event->request_id : 0, why);
+        continue;
+      }
+      if (client_fd < 0) {  // free (the holder left, or was taken over): this one gets the session
+        openSession(p->fd, std::move(p->parser));
+        if (event && event->message) {
+          updateStats([](ServerStats& s) { ++s.messages_received; });
+          handle(*event->message);
+        } else if (event) {
+          sendError(event->request_id, event->error, event->detail);
+        }
+        processParsed();
+        continue;
+      }
+      kept.push_back(std::move(p));
+    }
+    pending.swap(kept);
   }
 
   void serviceRefused(const std::vector<pollfd>& fds, std::size_t first) {
@@ -175,6 +293,16 @@ struct InstrumentServer::Impl {
                                                   " s: its bytes were dropped");
   }
 
+  void checkIdleTimeout() {
+    if (client_fd < 0 || mid_message) return;
+    const double idle = idleSeconds();
+    if (idle <= options.idle_timeout) return;
+    char text[96];
+    std::snprintf(text, sizeof text, "no request for %.1f s (idle timeout %.1f s): the session is closed", idle,
+                  options.idle_timeout);
+    endSession(ProtocolErrorCode::kIdleTimeout, text);
+  }
+
   void readClient() {
     std::uint8_t buf[65536];
     const ssize_t n = ::recv(client_fd, buf, sizeof buf, 0);
@@ -188,8 +316,21 @@ struct InstrumentServer::Impl {
       }
       return;
     }
+    noteActivity();
     if (stop_answering) return;  // fault: the bytes vanish
     parser.feed(buf, static_cast<std::size_t>(n));
+    const bool consumed = processParsed();
+    // A message still incomplete is timed from the read that started it (after the last one completed).
+    if (!parser.midMessage()) {
+      mid_message = false;
+    } else if (!mid_message || consumed) {
+      mid_message = true;
+      message_started = Clock::now();
+    }
+  }
+
+  /** @brief Handles every complete message in the parser; whether there was one. */
+  bool processParsed() {
     bool consumed = false;
     while (client_fd >= 0) {
       auto event = parser.next();
@@ -202,13 +343,7 @@ struct InstrumentServer::Impl {
         handle(*event->message);
       }
     }
-    // A message still incomplete is timed from the read that started it (after the last one completed).
-    if (!parser.midMessage()) {
-      mid_message = false;
-    } else if (!mid_message || consumed) {
-      mid_message = true;
-      message_started = Clock::now();
-    }
+    return consumed;
   }
 
   void handle(const Message& m) {
@@ -357,6 +492,7 @@ struct InstrumentServer::Impl {
       pollfd p{client_fd, POLLOUT, 0};
       ::poll(&p, 1, 10);
     }
+    if (client_fd >= 0) noteActivity();  // idle is counted from the last reply
     return client_fd >= 0;
   }
 };
@@ -423,7 +559,9 @@ void InstrumentServer::corruptNextFrames(int count) { impl_->corrupt += count; }
 
 ServerStats InstrumentServer::stats() const {
   std::lock_guard<std::mutex> lock(impl_->stats_mutex);
-  return impl_->stats;
+  ServerStats s = impl_->stats;
+  s.client_idle = s.client_connected ? secondsSince(impl_->last_activity, Clock::now()) : 0.0;
+  return s;
 }
 
 }  // namespace instrument

@@ -42,11 +42,14 @@ snake_ut::FmcData patternFrame(const snake_ut::AcquisitionConfig& c, std::uint32
 }
 
 struct Rig {
-  explicit Rig(bool timing = false, si::FrameSource source = patternFrame) {
+  explicit Rig(bool timing = false, si::FrameSource source = patternFrame, double idle_timeout = 60.0,
+               double takeover_idle = 10.0) {
     si::ServerOptions o;
     o.port = 0;
     o.emulate_timing = timing;
     o.message_timeout = 0.3;
+    o.idle_timeout = idle_timeout;
+    o.takeover_idle = takeover_idle;
     server = std::make_unique<si::InstrumentServer>(o, source);
     server->start();
   }
@@ -221,6 +224,95 @@ TEST(SimInstrumentServer, SecondClientRefusedFirstKeepsServing) {
   EXPECT_NO_THROW(second.connect());
 }
 
+// Waits (bounded) until @p done() holds; for the server's state, which its own thread changes.
+template <typename F>
+bool waitUntil(double timeout, F done) {
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  while (!done()) {
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+// issue 12, defect 10: a client that says hello and stays idle must not hold the instrument for ever.
+TEST(SimInstrumentServer, AnIdleClientLosesTheSessionToTheIdleTimeout) {
+  Rig rig(false, patternFrame, 1.5, 1.5);  // idle timeout 1.5 s; no takeover before it
+  snake_ut::InstrumentClient idle(rig.clientOptions("idle_tool"));
+  idle.connect();
+  // Refused while the holder is not idle long enough; the refusal says who holds it, and when a hello may take over.
+  snake_ut::InstrumentClient second(rig.clientOptions("ut_imaging"));
+  const snake_ut::InstrumentError busy = expectError([&] { second.connect(); });
+  EXPECT_EQ(busy.kind(), InstrumentErrorKind::kRefused) << busy.what();
+  EXPECT_NE(std::string(busy.what()).find("idle_tool"), std::string::npos) << busy.what();
+  EXPECT_NE(std::string(busy.what()).find("takes over after 1.5 s idle"), std::string::npos) << busy.what();
+  // The server closes the idle session by itself, saying why: the holder finds it closed, not failed.
+  ASSERT_TRUE(waitUntil(10.0, [&] { return !rig.server->stats().client_connected; }));
+  si::ServerStats st = rig.server->stats();
+  EXPECT_EQ(st.idle_closed, 1u);
+  EXPECT_NE(st.last_error.find("idle_timeout"), std::string::npos) << st.last_error;
+  std::optional<snake_ut::InstrumentError> end;
+  ASSERT_TRUE(waitUntil(5.0, [&] { return (end = idle.checkSession()).has_value(); }));
+  EXPECT_EQ(end->kind(), InstrumentErrorKind::kClosed) << end->what();
+  EXPECT_EQ(end->remoteCode(), ProtocolErrorCode::kIdleTimeout) << end->what();
+  // Now the second client gets in and works.
+  second.connect();
+  second.configure(config(4, 64));
+  EXPECT_NO_THROW(second.trigger());
+  EXPECT_EQ(rig.server->stats().client_name, "ut_imaging");
+}
+
+TEST(SimInstrumentServer, AHelloTakesOverAnIdleSessionButNotAnActiveOne) {
+  Rig rig(false, patternFrame, 60.0, 1.0);  // no idle timeout in this test; takeover after 1 s idle
+  snake_ut::InstrumentClient holder(rig.clientOptions("holder"));
+  holder.connect();
+  holder.configure(config(4, 64));
+  snake_ut::InstrumentClient newcomer(rig.clientOptions("newcomer"));
+  // Active (its configure was just answered): refused.
+  EXPECT_EQ(expectError([&] { newcomer.connect(); }).kind(), InstrumentErrorKind::kRefused);
+  EXPECT_NO_THROW(holder.trigger());
+  EXPECT_EQ(rig.server->stats().taken_over, 0u);
+  // Idle for longer than the takeover time (the server's own measure): the newcomer's hello takes the instrument.
+  ASSERT_TRUE(waitUntil(10.0, [&] { return rig.server->stats().client_idle > 1.05; }));
+  newcomer.connect();
+  newcomer.configure(config(2, 32));
+  EXPECT_EQ(newcomer.trigger().fmc.sampleCount(), 32);
+  si::ServerStats st = rig.server->stats();
+  EXPECT_EQ(st.taken_over, 1u);
+  EXPECT_EQ(st.client_name, "newcomer");
+  EXPECT_EQ(st.refused, 1u);
+  // The previous holder was told, with the newcomer's name, and is closed.
+  const snake_ut::InstrumentError e = expectError([&] { holder.trigger(); });
+  EXPECT_EQ(e.kind(), InstrumentErrorKind::kClosed) << e.what();
+  EXPECT_EQ(e.remoteCode(), ProtocolErrorCode::kTakenOver) << e.what();
+  EXPECT_NE(std::string(e.what()).find("taken over by newcomer"), std::string::npos) << e.what();
+  EXPECT_FALSE(holder.connected());
+}
+
+TEST(SimInstrumentServer, ANewConnectionMustSayHelloToTakeOver) {
+  Rig rig(false, patternFrame, 60.0, 0.0);  // any idle holder can be taken over at once
+  snake_ut::InstrumentClient holder(rig.clientOptions("holder"));
+  holder.connect();
+  {
+    Raw silent(rig.server->port());  // says nothing: refused after message_timeout (0.3 s)
+    silent.expectErrorCode(ProtocolErrorCode::kBusy, 0);
+  }
+  {
+    Raw rude(rig.server->port());  // starts with another request
+    rude.request(MessageType::kStatusRequest, 4);
+    EXPECT_NE(rude.expectErrorCode(ProtocolErrorCode::kBusy, 4).find("must be a valid version-"), std::string::npos);
+  }
+  {
+    Raw old(rig.server->port());  // a hello of another version does not end the session
+    old.request(MessageType::kHello, 5, snake_ut::encodeHello({snake_ut::kInstrumentProtocolVersion - 1, "old"}));
+    old.expectErrorCode(ProtocolErrorCode::kBusy, 5);
+  }
+  EXPECT_EQ(rig.server->stats().taken_over, 0u);
+  EXPECT_EQ(rig.server->stats().refused, 3u);
+  EXPECT_NO_THROW(holder.status());
+  EXPECT_TRUE(holder.connected());
+}
+
 TEST(SimInstrumentServer, GarbageGetsAnErrorAndTheServerKeepsServing) {
   Rig rig;
   Raw raw(rig.server->port());
@@ -239,7 +331,7 @@ TEST(SimInstrumentServer, EveryBadMessageGetsItsError) {
   Raw raw(rig.server->port());
   raw.request(MessageType::kStatusRequest, 1);
   raw.expectErrorCode(ProtocolErrorCode::kHelloRequired, 1);
-  raw.request(MessageType::kHello, 2, snake_ut::encodeHello({2, "future"}));
+  raw.request(MessageType::kHello, 2, snake_ut::encodeHello({snake_ut::kInstrumentProtocolVersion + 1, "future"}));
   raw.expectErrorCode(ProtocolErrorCode::kUnsupportedVersion, 2);
   raw.hello(3);
   // Oversized: the length alone is refused.
@@ -254,7 +346,7 @@ TEST(SimInstrumentServer, EveryBadMessageGetsItsError) {
   raw.expectErrorCode(ProtocolErrorCode::kBadCrc, 5);
   // Wrong header version, unknown type, a reply type sent to the instrument.
   auto v2 = snake_ut::encodeMessage(MessageType::kTrigger, 6, {});
-  v2[4] = 2;
+  v2[4] = snake_ut::kInstrumentProtocolVersion + 1;
   raw.send(v2);
   raw.expectErrorCode(ProtocolErrorCode::kUnsupportedVersion, 6);
   raw.request(MessageType::kStatus, 7, snake_ut::encodeStatus({}));
@@ -365,7 +457,13 @@ TEST(SimInstrumentServer, FrameSourceFailureIsAnInternalError) {
 TEST(SimInstrumentServer, OptionsValidated) {
   si::ServerOptions o;
   o.port = 70000;
-  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_ut::ConfigError);
+  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_common::OptionsError);
+  o = si::ServerOptions();
+  o.takeover_idle = o.idle_timeout + 1.0;
+  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_common::OptionsError);
+  o = si::ServerOptions();
+  o.idle_timeout = 0.0;
+  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_common::OptionsError);
   o = si::ServerOptions();
   o.bind_address = "not-an-address";
   o.port = 0;

@@ -160,19 +160,23 @@ struct ReconnectOptions {
   double initial_delay = 0.5;  ///< s before the first retry
   double max_delay = 5.0;      ///< s, the delay doubles up to this
 
-  /** @brief Throws ConfigError naming the first invalid key. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "reconnect") const;
 };
 
 /** @brief What the session looks like now (copied under its lock). */
 struct SessionState {
-  bool connected = false;      ///< connected and configured
-  InstrumentInfo info;         ///< valid once connected at least once
-  bool have_info = false;      ///< info is filled
-  std::string last_error;      ///< last failure ("" when none)
-  std::uint32_t connects = 0;  ///< successful connect + configure cycles
-  std::uint32_t failures = 0;  ///< failed attempts and lost connections
-  double retry_in = 0.0;       ///< s until the next attempt when disconnected
+  bool connected = false;       ///< connected and configured
+  bool released = false;        ///< the instrument ended the idle session (idle timeout, takeover): not an error;
+                                ///< the next acquire() opens a new one
+  std::string released_reason;  ///< what the instrument said when it ended the session
+  InstrumentInfo info;          ///< valid once connected at least once
+  bool have_info = false;       ///< info is filled
+  std::string last_error;       ///< last failure ("" when none)
+  std::uint32_t connects = 0;   ///< successful connect + configure cycles
+  std::uint32_t failures = 0;   ///< failed attempts and lost connections
+  std::uint32_t releases = 0;   ///< sessions the instrument ended by its lifetime rules
+  double retry_in = 0.0;        ///< s until the next attempt when disconnected
 };
 
 /**
@@ -181,11 +185,14 @@ struct SessionState {
  *
  * The client is not thread-safe: every use is under one mutex; the state has its own, so state() and a refusal
  * while disconnected never wait for a connection attempt. A timeout, closed or protocol error drops the link
- * and wakes the thread to reconnect.
+ * and wakes the thread to reconnect. Session lifetime (instrument_protocol.h): while connected the thread looks at
+ * the link every 0.25 s; when the instrument ends the idle session (idle_timeout) or another client takes it over
+ * (taken_over), the session is released, not failed, and is not reopened until the next acquire() needs it, so an
+ * idle node never holds the instrument.
  */
 class InstrumentSession {
  public:
-  /** @brief Validates everything (ConfigError); starts nothing. */
+  /** @brief Validates everything (snake_common::OptionsError); starts nothing. */
   InstrumentSession(const InstrumentClient::Options& client, const AcquisitionConfig& acquisition,
                     const ReconnectOptions& reconnect);
   ~InstrumentSession();
@@ -196,8 +203,9 @@ class InstrumentSession {
   void start();
   /** @brief Stops the thread and closes the link. */
   void stop();
-  /** @brief One frame; false with *why set when disconnected or the trigger failed.  A link found closed by this
-   *  trigger (the instrument dropped it while idle) is reconnected and the trigger repeated once.
+  /** @brief One frame; false with *why set when disconnected or the trigger failed. A released session is reopened
+   *  first (one connect + configure); a link found closed by this trigger (the instrument dropped it or ended it
+   *  while idle) is reconnected and the trigger repeated once.
    *  @param out frame @param why reason on failure */
   bool acquire(FmcFrameMessage* out, std::string* why);
   /** @brief Snapshot of the state. */
@@ -208,7 +216,12 @@ class InstrumentSession {
  private:
   void run();
   bool acquireOnce(FmcFrameMessage* out, std::string* why, bool* closed_on_use);
-  void fail(const std::string& what);  // called with client_mutex_ held
+  bool reopen(std::string* why);  // clears released, waits for one connection attempt
+  void checkLink();               // reads what the idle instrument sent (client_mutex_ taken if free)
+  // Called with client_mutex_ held: the link is gone by failure, by the lifetime rules, or by either (from e).
+  void fail(const std::string& what);
+  void release(const std::string& why);
+  void lost(const InstrumentError& e, const std::string& what);
 
   InstrumentClient client_;
   AcquisitionConfig acquisition_;

@@ -7,10 +7,14 @@
  * After kTimeout, kClosed or kProtocol the connection is closed (a late reply would desynchronise the stream):
  * connected() turns false and the caller reconnects with connect(). kRemote and kConfig leave it open.
  * Each connect() opens a new session on the instrument: configure() again before trigger().
+ * Session lifetime (instrument_protocol.h): the instrument ends an idle session with error idle_timeout, or when
+ * another client takes it over with taken_over; the client reports either as kClosed with that remoteCode()
+ * (endsSession() is true), from the request that finds it or from checkSession() while idle.
  */
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "snake_ut/instrument_protocol.h"
@@ -71,6 +75,14 @@ class InstrumentClient {
 
   /** @brief Queries the instrument state. @throws InstrumentError kRemote, kTimeout, kClosed, kProtocol */
   InstrumentStatus status();
+
+  /**
+   * @brief Between requests, without blocking: reads what the instrument sent unsolicited and finds whether it
+   *        closed the session (idle timeout, takeover, hang-up). Closes the connection when it did.
+   * @return nothing while the session is open; else the error (kClosed, with remoteCode() idle_timeout or
+   *         taken_over where the instrument said why; kProtocol for anything else it sent unasked)
+   */
+  std::optional<InstrumentError> checkSession();
 
   /** @brief The options in use. */
   const Options& options() const { return options_; }

@@ -16,6 +16,20 @@
  * @endcode
  * Strings are u16 length + bytes (no terminator), each with its own limit. The full layout of every payload,
  * the error codes and the version policy are in src/snake_sim/README.md.
+ *
+ * Session lifetime (version 2). One session per TCP connection and one session at a time; a session starts with
+ * hello and lasts until either side closes the connection. Idle means: no request received from the host since the
+ * instrument's last reply (or since hello).
+ * - Idle timeout: the instrument closes a session idle for its idle timeout (the emulator: idle_timeout_s, 60 s),
+ *   first sending error idle_timeout (request id 0, the text says how long it was idle).
+ * - Takeover: a hello on a new connection while a session is open takes the instrument over when that session has
+ *   been idle for more than the takeover time (the emulator: takeover_idle_s, 10 s): the holder gets error
+ *   taken_over (request id 0, the text names the newcomer) and is closed, the newcomer gets info. Otherwise the
+ *   newcomer gets error busy (naming the holder, how long it has been idle and the takeover time) and is closed;
+ *   so does a new connection that sends no hello within the message timeout.
+ * - The host: a session closed with idle_timeout or taken_over is lost, not failed (InstrumentErrorKind::kClosed
+ *   with that remote code). The host opens a new one (connect, hello, configure) when it needs the instrument
+ *   again; it must not reconnect at once only to hold the instrument while idle.
  */
 #pragma once
 
@@ -31,7 +45,7 @@
 namespace snake_ut {
 
 /** @brief Protocol version spoken by this library (header field `version`). */
-constexpr std::uint16_t kInstrumentProtocolVersion = 1;
+constexpr std::uint16_t kInstrumentProtocolVersion = 2;
 /** @brief Header magic: the bytes 'S' 'N' 'U' 'T' read as a little-endian u32. */
 constexpr std::uint32_t kInstrumentMagic = 0x54554E53u;
 /** @brief Header size in bytes. */
@@ -88,7 +102,12 @@ enum class ProtocolErrorCode : std::uint16_t {
   kHelloRequired = 10,      ///< a request other than hello opened the session
   kTimeout = 11,            ///< a message started but did not complete in time
   kInternal = 12,           ///< the instrument failed (e.g. frame synthesis); the session continues
+  kIdleTimeout = 13,        ///< unsolicited: the session was idle too long and is closed after this (version 2)
+  kTakenOver = 14,          ///< unsolicited: another client's hello took the idle session over; closed after this
 };
+
+/** @brief Whether @p code ends the session by the lifetime rules (idle_timeout, taken_over): lost, not failed. */
+bool endsSession(ProtocolErrorCode code);
 
 /** @brief Short lower-case name of an error code ("bad_magic", "busy", ...; "unknown" otherwise). */
 const char* toString(ProtocolErrorCode code);
@@ -97,7 +116,8 @@ const char* toString(ProtocolErrorCode code);
 enum class InstrumentErrorKind {
   kConnect,   ///< TCP connection could not be made (refused, unreachable, bad host)
   kTimeout,   ///< no (complete) answer within the timeout
-  kClosed,    ///< the peer closed the connection, or the client is not connected
+  kClosed,    ///< the peer closed the connection (remoteCode idle_timeout / taken_over when it said why), or the
+              ///< client is not connected
   kProtocol,  ///< the peer broke the protocol (bad framing, CRC, unexpected reply, version mismatch)
   kRefused,   ///< the instrument refused the session (busy: another client holds it)
   kRemote,    ///< the instrument answered with an error message (see remoteCode())

@@ -26,6 +26,8 @@ struct ServerOptions {
   double send_timeout = 5.0;      ///< s a frame may wait for the client to take it before the session is dropped
   double temperature = 38.0;      ///< deg C reported in status
   double refused_linger = 0.2;    ///< s a refused connection is drained before it is closed (so "busy" arrives)
+  double idle_timeout = 60.0;     ///< s without a request after which a session is closed (error idle_timeout)
+  double takeover_idle = 10.0;    ///< s idle after which a new client's hello takes the session over (<= idle_timeout)
 
   /** @brief Throws snake_ut::ConfigError naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "sim_instrument") const;

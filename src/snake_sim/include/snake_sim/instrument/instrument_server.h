@@ -3,9 +3,12 @@
  * @brief ROS-free TCP server of the phased-array instrument emulator, speaking snake_ut's instrument protocol
  *        (protocol: src/snake_sim/README.md).
  *
- * One client at a time: a second connection gets an error "busy" (request id 0) and is closed. Every message is
- * validated; bad ones get an error reply and the session goes on. A trigger is answered after the time the real
- * module takes (elements / PRF acquisition + frame bytes at the link rate) when timing is emulated.
+ * One client at a time, with the session lifetime rules of snake_ut/instrument_protocol.h: a session idle for
+ * ServerOptions::idle_timeout is closed with error idle_timeout; a hello on a new connection takes over a session
+ * idle for more than ServerOptions::takeover_idle (the holder gets taken_over), else the newcomer gets "busy" in
+ * reply to its first message (or after message_timeout without one) and is closed. Every message is validated; bad
+ * ones get an error reply and the session goes on. A trigger is answered after the time the real module takes
+ * (elements / PRF acquisition + frame bytes at the link rate) when timing is emulated.
  * Faults for tests: drop the connection, stop answering, corrupt the next frames.
  */
 #pragma once
@@ -32,11 +35,14 @@ using FrameSource = std::function<snake_ut::FmcData(const snake_ut::AcquisitionC
 struct ServerStats {
   std::uint64_t sessions = 0;           ///< clients accepted
   std::uint64_t refused = 0;            ///< connections refused as busy
+  std::uint64_t idle_closed = 0;        ///< sessions closed by the idle timeout
+  std::uint64_t taken_over = 0;         ///< sessions ended by another client's hello
   std::uint64_t frames_sent = 0;        ///< fmc_frame messages sent
   std::uint64_t errors_sent = 0;        ///< error messages sent (busy included)
   std::uint64_t messages_received = 0;  ///< complete, valid messages received
   bool client_connected = false;        ///< a session is open
   std::string client_name;              ///< from the hello of the open session
+  double client_idle = 0.0;             ///< s since the open session's last request or reply (0 without one)
   std::string last_error;               ///< text of the last error sent
   double last_frame_time = 0.0;         ///< s, acquisition + transfer time of the last frame
 };
