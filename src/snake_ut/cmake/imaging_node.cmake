@@ -1,6 +1,7 @@
-# ut_imaging: its ROS-free logic goes into snake_ut_core (src/imaging_pipeline.cpp); the node is the only part
-# of snake_ut that links roscpp. The ROS packages are found one by one so that snake_ut_core never sees them.
-target_sources(snake_ut_core PRIVATE src/imaging_pipeline.cpp)
+# ut_imaging: its ROS-free logic goes into snake_ut_core (src/imaging_pipeline.cpp, src/acquisition_workflow.cpp);
+# the node is the only part of snake_ut that links roscpp. The ROS packages are found one by one so that
+# snake_ut_core never sees them.
+target_sources(snake_ut_core PRIVATE src/imaging_pipeline.cpp src/acquisition_workflow.cpp)
 
 # REALPATH first: the package may be reached through a symlinked workspace.
 get_filename_component(SNAKE_UT_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
@@ -32,8 +33,17 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_imaging_pipeline test/test_imaging_pipeline.cpp TIMEOUT 300)
   if(TARGET test_imaging_pipeline)
     target_link_libraries(test_imaging_pipeline snake_ut_core ${GTEST_MAIN_LIBRARIES})
-    target_compile_options(test_imaging_pipeline PRIVATE -O2 -Wall -Wextra)
+    target_compile_options(test_imaging_pipeline PRIVATE -O2)
     target_compile_definitions(test_imaging_pipeline PRIVATE SNAKE_UT_CONFIG_DIR="${SNAKE_UT_REPO_ROOT}/config")
+    snake_common_warnings(test_imaging_pipeline)
+  endif()
+  # The workflow of the node without ROS, against the fake instrument of test/fake_instrument.h.
+  catkin_add_gtest(test_acquisition_workflow test/test_acquisition_workflow.cpp TIMEOUT 300)
+  if(TARGET test_acquisition_workflow)
+    target_link_libraries(test_acquisition_workflow snake_ut_core ${GTEST_MAIN_LIBRARIES})
+    target_compile_options(test_acquisition_workflow PRIVATE -O2)
+    target_compile_definitions(test_acquisition_workflow PRIVATE SNAKE_UT_TEST_DIR="${SNAKE_UT_REAL_DIR}/test")
+    snake_common_warnings(test_acquisition_workflow)
   endif()
   # rostests: the test process is the instrument (test_ut_imaging_node.cpp); one .test per behaviour.
   find_package(rostest REQUIRED)

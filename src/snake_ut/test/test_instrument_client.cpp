@@ -14,8 +14,10 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <thread>
 
+#include "fake_instrument.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/instrument_client.h"
 
@@ -33,15 +35,9 @@ struct Reply {
 class ScriptedPeer {
  public:
   explicit ScriptedPeer(std::function<Reply(const Message&)> script) : script_(std::move(script)) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    EXPECT_EQ(::listen(listen_fd_, 4), 0);
-    socklen_t len = sizeof a;
-    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
+    int port = 0;
+    listen_fd_ = test::listenOnLoopback(&port);
+    port_ = static_cast<std::uint16_t>(port);
     thread_ = std::thread([this] { serve(); });
   }
   ~ScriptedPeer() {

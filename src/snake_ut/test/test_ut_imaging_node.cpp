@@ -1,17 +1,14 @@
-// rostests of the ut_imaging node. The test process is the instrument: a TCP server speaking snake_ut's
-// instrument protocol (instrument_protocol.h) that synthesises FMC frames of a side-drilled hole with the
-// forward model, and can drop the connection on request. ~serve false leaves the port closed (no instrument).
+// rostests of the ut_imaging node. The test process is the instrument (fake_instrument.h): a TCP server speaking
+// snake_ut's instrument protocol that synthesises FMC frames of a side-drilled hole with the forward model, and can
+// drop the connection on request. ~serve false leaves the port closed (no instrument).
 // Each test starts the node itself (on the port it just chose) and stops it afterwards.
-#include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <ros/ros.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
 #include <sensor_msgs/Image.h>
-#include <std_srvs/SetBool.h>
 #include <snake_msgs/AcquireFrame.h>
 #include <snake_msgs/TfmImageInfo.h>
-#include <sys/socket.h>
+#include <std_srvs/SetBool.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -25,8 +22,7 @@
 #include <mutex>
 #include <thread>
 
-#include "snake_ut/forward_model.h"
-#include "snake_ut/instrument_protocol.h"
+#include "fake_instrument.h"
 #include "snake_ut/mfmc.h"
 
 using namespace snake_ut;
@@ -34,134 +30,7 @@ using namespace snake_ut;
 namespace {
 
 const std::string kConfig = std::string(SNAKE_UT_TEST_DIR) + "/ut_imaging_test.yaml";
-const Point2 kHole{0.002, 0.018};  // SDH centre, 1 mm diameter: its echo comes from z = 17.5 mm
-
-// One client at a time; frames from FmcSimulator with the configured samples, rate, start time, gain and bits.
-class TestInstrument {
- public:
-  explicit TestInstrument(int port = 0) {
-    const std::string dir = SNAKE_UT_TEST_DIR;
-    config_ = loadTfmConfigFiles(dir + "/ut_imaging_test_tfm.yaml", dir + "/ut_imaging_test_probe.yaml");
-    forward_ = loadForwardModelOptions(YAML::LoadFile(dir + "/ut_imaging_test_tfm.yaml")["forward_model"]);
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    const int one = 1;
-    ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0 || ::listen(listen_fd_, 4) != 0)
-      throw std::runtime_error("test instrument: cannot listen on port " + std::to_string(port));
-    socklen_t len = sizeof(a);
-    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~TestInstrument() {
-    running_ = false;
-    thread_.join();
-    ::close(listen_fd_);
-  }
-  // Closes the current session, as a crashing or rebooting instrument would.
-  void drop() { drop_ = true; }
-  int sessions() const { return sessions_; }
-  int port() const { return port_; }
-
- private:
-  void run() {
-    while (running_) {
-      pollfd p{listen_fd_, POLLIN, 0};
-      if (::poll(&p, 1, 100) <= 0) continue;
-      const int fd = ::accept(listen_fd_, nullptr, nullptr);
-      if (fd < 0) continue;
-      ++sessions_;
-      serve(fd);
-      ::close(fd);
-    }
-  }
-
-  void reply(int fd, MessageType type, std::uint32_t id, const std::vector<std::uint8_t>& payload) {
-    const std::vector<std::uint8_t> bytes = encodeMessage(type, id, payload);
-    for (std::size_t sent = 0; sent < bytes.size();) {
-      const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return;
-      sent += static_cast<std::size_t>(n);
-    }
-  }
-
-  void serve(int fd) {
-    StreamParser parser(StreamDirection::kToInstrument);
-    std::vector<std::uint8_t> buf(65536);
-    std::uint32_t frame_index = 0;
-    std::unique_ptr<FmcSimulator> sim;
-    drop_ = false;
-    while (running_ && !drop_) {
-      pollfd p{fd, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      const ssize_t n = ::recv(fd, buf.data(), buf.size(), 0);
-      if (n <= 0) return;
-      parser.feed(buf.data(), static_cast<std::size_t>(n));
-      while (auto event = parser.next()) {
-        if (!event->message) return;
-        const Message& m = *event->message;
-        const std::uint32_t id = m.header.request_id;
-        if (m.header.type == MessageType::kHello) {
-          InstrumentInfo info;
-          info.model = "test instrument";
-          info.serial = "T-0001";
-          info.firmware = "1.0";
-          info.protocol_version = kInstrumentProtocolVersion;
-          info.max_elements = 128;
-          info.max_samples = 16384;
-          info.max_sampling_rate = 100e6;
-          info.max_prf = 100e3;
-          reply(fd, MessageType::kInfo, id, encodeInfo(info));
-        } else if (m.header.type == MessageType::kConfigure) {
-          const AcquisitionConfig c = decodeConfigure(m.payload);
-          ForwardModelOptions fm = forward_;
-          fm.samples = static_cast<int>(c.samples);
-          fm.sampling_rate = c.sampling_rate;
-          fm.start_time = c.start_time;
-          fm.gain_db = c.gain_db;
-          fm.bits = c.bits;
-          AcousticSetup setup = config_.setup;
-          setup.probe.elements = c.elements;
-          sim = std::make_unique<FmcSimulator>(setup, fm);
-          ConfigureAck ack;
-          ack.frame_time = c.acquisitionTime();
-          ack.frame_bytes = static_cast<std::uint32_t>(c.frameMessageBytes());
-          reply(fd, MessageType::kAck, id, encodeAck(ack));
-        } else if (m.header.type == MessageType::kTrigger && sim) {
-          Defect hole;
-          hole.position = kHole;
-          FmcFrameMessage frame;
-          frame.frame_index = frame_index;
-          frame.instrument_time = frame_index * 0.1;
-          frame.fmc = sim->simulate({hole}, frame_index++);
-          reply(fd, MessageType::kFmcFrame, id, encodeFmcFrame(frame));
-        } else if (m.header.type == MessageType::kStatusRequest) {
-          InstrumentStatus s;
-          s.frames_sent = frame_index;
-          s.configured = sim != nullptr;
-          s.state = sim ? "configured" : "idle";
-          reply(fd, MessageType::kStatus, id, encodeStatus(s));
-        } else {
-          ErrorMessage e;
-          e.code = ProtocolErrorCode::kNotConfigured;
-          e.text = "configure first";
-          reply(fd, MessageType::kError, id, encodeError(e));
-        }
-      }
-    }
-  }
-
-  TfmConfig config_;
-  ForwardModelOptions forward_;
-  int listen_fd_ = -1, port_ = 0;
-  std::atomic<bool> running_{true}, drop_{false};
-  std::atomic<int> sessions_{0};
-  std::thread thread_;
-};
+const Point2 kHole = test::kFakeHole;
 
 // Calls ~acquire until it succeeds or the timeout passes; returns the last response.
 snake_msgs::AcquireFrame acquireUntil(double timeout, bool store = false, std::uint32_t scan_point = 0) {
@@ -188,15 +57,9 @@ struct Images {
 
 // A port nothing listens on (bound, read, closed).
 int freePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof(a);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(fd);
-  return ntohs(a.sin_port);
+  int port = 0;
+  ::close(test::listenOnLoopback(&port));
+  return port;
 }
 
 // The test instrument (or nothing) on a free port, then the node under test started on that port: ports are never
@@ -207,7 +70,7 @@ class UtImaging : public ::testing::Test {
     ros::NodeHandle pnh("~");
     bool serve = true;
     pnh.param("serve", serve, serve);
-    if (serve) instrument_ = std::make_unique<TestInstrument>();
+    if (serve) instrument_ = std::make_unique<test::FakeInstrument>(SNAKE_UT_TEST_DIR);
     port_ = serve ? instrument_->port() : freePort();
     const std::string config = "_config:=" + kConfig, port = "_port:=" + std::to_string(port_);
     node_ = ::fork();
@@ -249,7 +112,7 @@ class UtImaging : public ::testing::Test {
     }
   }
 
-  std::unique_ptr<TestInstrument> instrument_;
+  std::unique_ptr<test::FakeInstrument> instrument_;
   int port_ = 0;
   pid_t node_ = -1;
   std::vector<ros::Subscriber> subs_;

@@ -10,12 +10,10 @@
 #include <sensor_msgs/image_encodings.h>
 #include <snake_msgs/FmcFrameInfo.h>
 #include <snake_msgs/TfmImageInfo.h>
-#include <tf2/LinearMath/Matrix3x3.h>
-#include <tf2/LinearMath/Quaternion.h>
 
 #include <cstring>
 
-#include "snake_ut/imaging_pipeline.h"
+#include "snake_ut/acquisition_workflow.h"
 
 namespace snake_ut {
 
@@ -48,40 +46,32 @@ inline sensor_msgs::Image toDecibelImage(const std::vector<std::uint8_t>& view, 
   return m;
 }
 
-/** @brief The probe pose of a transform reference <- probe. @param t transform from tf2 */
-inline geometry_msgs::PoseStamped toPoseStamped(const geometry_msgs::TransformStamped& t) {
-  geometry_msgs::PoseStamped p;
-  p.header = t.header;
-  p.pose.position.x = t.transform.translation.x;
-  p.pose.position.y = t.transform.translation.y;
-  p.pose.position.z = t.transform.translation.z;
-  p.pose.orientation = t.transform.rotation;
+/** @brief The probe pose of a transform reference <- probe (tf2's answer). @param t transform */
+inline StampedProbePose toStampedProbePose(const geometry_msgs::TransformStamped& t) {
+  StampedProbePose p;
+  p.valid = true;
+  p.frame = t.header.frame_id;
+  p.position = {{t.transform.translation.x, t.transform.translation.y, t.transform.translation.z}};
+  p.orientation = {{t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w}};
   return p;
 }
 
-/** @brief An unknown pose, flagged: empty frame_id and an all-zero (invalid) quaternion. @param stamp when */
-inline geometry_msgs::PoseStamped invalidPose(const ros::Time& stamp) {
-  geometry_msgs::PoseStamped p;
-  p.header.stamp = stamp;
-  p.pose.orientation.w = 0.0;
-  return p;
-}
-
-/** @brief Whether a pose came from tf (see invalidPose). @param p pose */
-inline bool poseValid(const geometry_msgs::PoseStamped& p) {
-  const auto& q = p.pose.orientation;
-  return !p.header.frame_id.empty() && q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w > 0.5;
-}
-
-/** @brief MFMC probe placement: position and the probe's x and y axes in the reference frame. @param p pose */
-inline ProbePose toProbePose(const geometry_msgs::PoseStamped& p) {
-  ProbePose out;
-  out.position = {{p.pose.position.x, p.pose.position.y, p.pose.position.z}};
-  const auto& q = p.pose.orientation;
-  const tf2::Matrix3x3 r(tf2::Quaternion(q.x, q.y, q.z, q.w).normalized());
-  out.x_direction = {{r[0][0], r[1][0], r[2][0]}};
-  out.y_direction = {{r[0][1], r[1][1], r[2][1]}};
-  return out;
+/** @brief The pose for the messages; an unknown one is flagged by an empty frame_id and an all-zero (invalid)
+ *  quaternion. @param p pose @param stamp acquisition stamp */
+inline geometry_msgs::PoseStamped toPoseStamped(const StampedProbePose& p, const ros::Time& stamp) {
+  geometry_msgs::PoseStamped m;
+  m.header.stamp = stamp;
+  m.pose.orientation.w = 0.0;
+  if (!p.valid) return m;
+  m.header.frame_id = p.frame;
+  m.pose.position.x = p.position[0];
+  m.pose.position.y = p.position[1];
+  m.pose.position.z = p.position[2];
+  m.pose.orientation.x = p.orientation[0];
+  m.pose.orientation.y = p.orientation[1];
+  m.pose.orientation.z = p.orientation[2];
+  m.pose.orientation.w = p.orientation[3];
+  return m;
 }
 
 /** @brief Metadata of a formed frame. @param r result @param setup acoustics @param header stamp + probe frame
