@@ -383,7 +383,7 @@ struct InstrumentServer::Impl {
     try {
       c.validate();
       c.checkAgainst(options.info);
-    } catch (const std::exception& e) {  // snake_ut::ConfigError or InstrumentError(kConfig), both naming the field
+    } catch (const std::exception& e) {  // OptionsError or InstrumentError(kConfig), both naming the field
       sendError(m.header.request_id, ProtocolErrorCode::kInvalidConfig, e.what());
       return;
     }

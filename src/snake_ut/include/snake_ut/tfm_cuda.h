@@ -42,7 +42,7 @@ class CudaError : public std::runtime_error {
 class TfmEngineCuda {
  public:
   /**
-   * @brief Validates options (ConfigError). tile_pixels and portable_kernel do not apply here.
+   * @brief Validates options (snake_common::OptionsError). tile_pixels and portable_kernel do not apply here.
    * @param options engine options (grid, matrix, threads for the CPU part, band_pass)
    * @param device CUDA device ordinal (>= 0)
    */
