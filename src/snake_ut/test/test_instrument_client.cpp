@@ -14,8 +14,10 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <thread>
 
+#include "fake_instrument.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/instrument_client.h"
 
@@ -33,15 +35,9 @@ struct Reply {
 class ScriptedPeer {
  public:
   explicit ScriptedPeer(std::function<Reply(const Message&)> script) : script_(std::move(script)) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    EXPECT_EQ(::listen(listen_fd_, 4), 0);
-    socklen_t len = sizeof a;
-    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
+    int port = 0;
+    listen_fd_ = test::listenOnLoopback(&port);
+    port_ = static_cast<std::uint16_t>(port);
     thread_ = std::thread([this] { serve(); });
   }
   ~ScriptedPeer() {
@@ -165,8 +161,8 @@ TEST(InstrumentClient, OptionsValidated) {
   auto key = [](InstrumentClient::Options o) {
     try {
       InstrumentClient c(o);
-    } catch (const ConfigError& e) {
-      return e.key();
+    } catch (const snake_common::OptionsError& e) {
+      return e.keyPath();
     }
     return std::string("none");
   };
@@ -236,11 +232,12 @@ TEST(InstrumentClient, BusyIsRefused) {
 }
 
 TEST(InstrumentClient, VersionMismatchIsProtocolError) {
-  ScriptedPeer peer([](const Message& m) { return reply(MessageType::kInfo, m, encodeInfo(testInfo(2))); });
+  // A version-1 instrument: no session lifetime rules.
+  ScriptedPeer peer([](const Message& m) { return reply(MessageType::kInfo, m, encodeInfo(testInfo(1))); });
   InstrumentClient client(optionsFor(peer.port()));
   const InstrumentError e = expectError([&] { client.connect(); });
   EXPECT_EQ(e.kind(), InstrumentErrorKind::kProtocol);
-  EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("version 1"), std::string::npos) << e.what();
   EXPECT_FALSE(client.connected());
 }
 
@@ -320,7 +317,7 @@ TEST(InstrumentClient, ConfigBeyondLimitsIsNotSent) {
   EXPECT_EQ(expectError([&] { client.configure(c); }).kind(), InstrumentErrorKind::kConfig);
   c = smallConfig();
   c.bits = 4;
-  EXPECT_THROW(client.configure(c), ConfigError);
+  EXPECT_THROW(client.configure(c), snake_common::OptionsError);
   EXPECT_EQ(peer.requests(), before);
   EXPECT_TRUE(client.connected());
 }
@@ -359,4 +356,62 @@ TEST(InstrumentClient, FrameOfTheWrongShapeIsProtocolError) {
   client.connect();
   client.configure(smallConfig());
   EXPECT_EQ(expectError([&] { client.trigger(); }).kind(), InstrumentErrorKind::kProtocol);
+}
+
+TEST(InstrumentClient, SessionEndedWhileIdleIsFoundByCheckSession) {
+  AcquisitionConfig seen;
+  // Info, then at once the unsolicited end of the session and the hang-up (as after the idle timeout).
+  ScriptedPeer peer([&](const Message& m) {
+    Reply r = goodInstrument(m, &seen);
+    if (m.header.type == MessageType::kHello) {
+      const auto end =
+          encodeMessage(MessageType::kError, 0, encodeError({ProtocolErrorCode::kIdleTimeout, "no request for 60 s"}));
+      r.bytes.insert(r.bytes.end(), end.begin(), end.end());
+      r.hang_up = true;
+    }
+    return r;
+  });
+  InstrumentClient client(optionsFor(peer.port()));
+  client.connect();
+  std::optional<InstrumentError> e;
+  for (int i = 0; i < 200 && !e; ++i) {  // the bytes may arrive after connect() returned
+    e = client.checkSession();
+    if (!e) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind(), InstrumentErrorKind::kClosed);
+  EXPECT_EQ(e->remoteCode(), ProtocolErrorCode::kIdleTimeout);
+  EXPECT_TRUE(endsSession(e->remoteCode()));
+  EXPECT_NE(std::string(e->what()).find("no request for 60 s"), std::string::npos) << e->what();
+  EXPECT_FALSE(client.connected());
+}
+
+TEST(InstrumentClient, OpenSessionShowsNothingToCheckSession) {
+  AcquisitionConfig seen;
+  ScriptedPeer peer([&](const Message& m) { return goodInstrument(m, &seen); });
+  InstrumentClient client(optionsFor(peer.port()));
+  EXPECT_EQ(client.checkSession()->kind(), InstrumentErrorKind::kClosed);  // not connected yet
+  client.connect();
+  EXPECT_FALSE(client.checkSession());
+  EXPECT_TRUE(client.connected());
+  client.configure(smallConfig());
+  EXPECT_NO_THROW(client.trigger());
+}
+
+TEST(InstrumentClient, TakenOverAnswersTheNextRequestAsClosed) {
+  AcquisitionConfig seen;
+  ScriptedPeer peer([&](const Message& m) {
+    if (m.header.type != MessageType::kStatusRequest) return goodInstrument(m, &seen);
+    Reply r{encodeMessage(MessageType::kError, 0,
+                          encodeError({ProtocolErrorCode::kTakenOver, "taken over by calibration"}))};
+    r.hang_up = true;
+    return r;
+  });
+  InstrumentClient client(optionsFor(peer.port()));
+  client.connect();
+  const InstrumentError e = expectError([&] { client.status(); });
+  EXPECT_EQ(e.kind(), InstrumentErrorKind::kClosed);
+  EXPECT_EQ(e.remoteCode(), ProtocolErrorCode::kTakenOver);
+  EXPECT_NE(std::string(e.what()).find("calibration"), std::string::npos) << e.what();
+  EXPECT_FALSE(client.connected());
 }
