@@ -7,7 +7,8 @@ find_package(catkin REQUIRED)
 catkin_package()
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen)
+  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen
+    snake_common snake_kinematics snake_world snake_ut snake_sim)
   find_package(yaml-cpp REQUIRED)
   find_package(Eigen3 REQUIRED)
   # REALPATH first: the package may be reached through a symlinked workspace.
@@ -19,6 +20,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_description src/test_description.cpp)
   target_compile_definitions(test_description PRIVATE WORKSPACE_ROOT="${WORKSPACE_ROOT}")
   target_link_libraries(test_description ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
+
+  # Every shipped YAML loads through its typed loader; a file no loader claims fails (no ROS master needed).
+  # snake_sim_instrument is snake_sim's own (not exported) library: a target of this catkin_make workspace.
+  catkin_add_gtest(test_config src/test_config.cpp)
+  target_compile_definitions(test_config PRIVATE WORKSPACE_ROOT="${WORKSPACE_ROOT}")
+  target_link_libraries(test_config snake_sim_instrument ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
   # snake_msgs' trajectory action is wire-compatible with control_msgs'.
   catkin_add_gtest(test_msgs src/test_msgs.cpp)
@@ -36,4 +43,6 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_ut_chain ut_chain.test src/test_ut_chain.cpp)
   target_link_libraries(test_ut_chain ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
   add_dependencies(test_ut_chain ${catkin_EXPORTED_TARGETS})
+
+  snake_common_warnings(test_description test_config test_msgs test_tf_tree test_ut_chain)
 endif()

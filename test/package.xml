@@ -12,6 +12,8 @@
   <test_depend>urdf</test_depend>
   <test_depend>robot_state_publisher</test_depend>
   <test_depend>joint_state_publisher</test_depend>
+  <test_depend>snake_common</test_depend>
+  <test_depend>snake_kinematics</test_depend>
   <test_depend>snake_msgs</test_depend>
   <test_depend>snake_sim</test_depend>
   <test_depend>snake_arm_driver</test_depend>

@@ -8,8 +8,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-set(SNAKE_IK_CATKIN_DEPS roscpp pluginlib snake_kinematics snake_msgs geometry_msgs sensor_msgs)
-find_package(catkin REQUIRED COMPONENTS ${SNAKE_IK_CATKIN_DEPS})
+set(SNAKE_IK_CATKIN_DEPS roscpp pluginlib snake_common snake_kinematics snake_msgs geometry_msgs sensor_msgs)
+find_package(catkin REQUIRED COMPONENTS ${SNAKE_IK_CATKIN_DEPS} tf2_eigen)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 catkin_package(
@@ -25,7 +25,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 add_library(snake_ik_plugins src/conversions.cpp src/solver_plugins.cpp)
 add_dependencies(snake_ik_plugins ${catkin_EXPORTED_TARGETS})
 target_link_libraries(snake_ik_plugins ${catkin_LIBRARIES})
-target_compile_options(snake_ik_plugins PRIVATE -Wall -Wextra)
+snake_common_warnings(snake_ik_plugins)
 
 install(TARGETS snake_ik_plugins
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -41,11 +41,13 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_ik_conversions snake_ik_plugins ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
     get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
     target_compile_definitions(test_ik_conversions PRIVATE SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
+    snake_common_warnings(test_ik_conversions)
   endif()
   # One generic plugin test, run once per plugin by rostest (test/ik_plugin.test, parameter "plugin").
   add_executable(test_ik_plugin EXCLUDE_FROM_ALL test/test_ik_plugin.cpp)
   target_include_directories(test_ik_plugin PRIVATE ${GTEST_INCLUDE_DIRS})
   target_link_libraries(test_ik_plugin snake_ik_plugins ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  snake_common_warnings(test_ik_plugin)
   if(TARGET tests)
     add_dependencies(tests test_ik_plugin)
   endif()

@@ -14,11 +14,13 @@
 
   <depend>roscpp</depend>
   <depend>pluginlib</depend>
+  <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
   <depend>snake_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>eigen</depend>
+  <build_depend>tf2_eigen</build_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.10)
 project(snake_kinematics)
 
-# ROS-free core library: Eigen + yaml-cpp only.  KDL / kdl_parser / urdf are used by the tests and by
+# ROS-free core library: Eigen, yaml-cpp and snake_common's options reader only.  KDL / kdl_parser / urdf are used by the tests and by
 # the bench_ik program to compare against an independent implementation built from urdf/snake.urdf.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -10,6 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED)
+# The strict options reader (core library only, no ROS) and snake_common_warnings().
+find_package(snake_common REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(orocos_kdl REQUIRED)
@@ -33,8 +35,8 @@ add_library(snake_kinematics ${SNAKE_KINEMATICS_SOURCES})
 target_include_directories(snake_kinematics PUBLIC include)
 # SYSTEM: GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's eigen-solver.
 target_include_directories(snake_kinematics SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
-target_link_libraries(snake_kinematics PUBLIC ${YAML_CPP_LIBRARIES})
-target_compile_options(snake_kinematics PRIVATE -Wall -Wextra)
+target_link_libraries(snake_kinematics PUBLIC snake_common ${YAML_CPP_LIBRARIES})
+snake_common_warnings(snake_kinematics)
 
 # Comparison helpers against KDL (tests and bench only).
 set(SNAKE_KDL_INCLUDE_DIRS ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS} ${urdf_INCLUDE_DIRS})
@@ -47,7 +49,7 @@ if(SNAKE_BENCH_SOURCES)
   add_executable(bench_ik ${SNAKE_BENCH_SOURCES})
   target_include_directories(bench_ik PRIVATE bench test ${SNAKE_KDL_INCLUDE_DIRS})
   target_link_libraries(bench_ik snake_kinematics ${SNAKE_KDL_LIBRARIES})
-  target_compile_options(bench_ik PRIVATE -Wall -Wextra)
+  snake_common_warnings(bench_ik)
   install(TARGETS bench_ik RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
@@ -67,6 +69,7 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET ${test_name})
       target_include_directories(${test_name} PRIVATE test ${SNAKE_KDL_INCLUDE_DIRS})
       target_link_libraries(${test_name} snake_kinematics ${SNAKE_KDL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+      snake_common_warnings(${test_name})
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_ARM_YAML="${SNAKE_ARM_YAML}" SNAKE_URDF="${SNAKE_URDF}"
         SNAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")

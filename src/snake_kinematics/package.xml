@@ -12,6 +12,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
 
+  <depend>snake_common</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
 

@@ -11,11 +11,15 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS snake_can snake_kinematics)
 find_package(yaml-cpp REQUIRED)
+# The strict options reader (core library, no ROS), JointState by name (snake_common_ros, for the nodes) and
+# snake_common_warnings().
+find_package(snake_common REQUIRED)
 # The ROS nodes' dependencies are found one by one so that the ROS-free libraries never link roscpp.
 find_package(roscpp REQUIRED)
 find_package(sensor_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(tf2_ros REQUIRED)
+find_package(tf2_eigen REQUIRED)
 find_package(std_srvs REQUIRED)
 find_package(diagnostic_updater REQUIRED)
 # The instrument emulator's ROS-free core needs snake_ut (protocol, forward model) and snake_world (scene loader)
@@ -33,7 +37,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_sim_can snake_sim_plant
-  CATKIN_DEPENDS snake_can snake_kinematics
+  CATKIN_DEPENDS snake_can snake_common snake_kinematics
   DEPENDS YAML_CPP
 )
 
@@ -45,15 +49,15 @@ get_filename_component(SNAKE_REPO_ROOT "${SNAKE_SIM_REAL_DIR}/../.." ABSOLUTE)
 file(GLOB SNAKE_SIM_CAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/can/*.cpp")
 list(FILTER SNAKE_SIM_CAN_SOURCES EXCLUDE REGEX "_main\\.cpp$")
 add_library(snake_sim_can ${SNAKE_SIM_CAN_SOURCES})
-target_include_directories(snake_sim_can PUBLIC include ${catkin_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
-target_link_libraries(snake_sim_can PUBLIC ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
-target_compile_options(snake_sim_can PRIVATE -Wall -Wextra)
+target_include_directories(snake_sim_can PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(snake_sim_can PUBLIC snake_common ${catkin_LIBRARIES})
+snake_common_warnings(snake_sim_can)
 
 foreach(program sim_can_bus sim_motors bench_can)
   add_executable(${program} src/can/${program}_main.cpp)
   set_target_properties(${program} PROPERTIES OUTPUT_NAME ${program})
   target_link_libraries(${program} snake_sim_can)
-  target_compile_options(${program} PRIVATE -Wall -Wextra)
+  snake_common_warnings(${program})
   install(TARGETS ${program} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
@@ -61,15 +65,16 @@ target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REP
 # ---- Arm plant: the ROS-free library (true arm from the true motor angles) and the node hosting it ----
 file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
 add_library(snake_sim_plant ${SNAKE_SIM_PLANT_SOURCES})
-target_include_directories(snake_sim_plant PUBLIC include ${catkin_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
-target_link_libraries(snake_sim_plant PUBLIC snake_sim_can ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
-target_compile_options(snake_sim_plant PRIVATE -Wall -Wextra)
+target_include_directories(snake_sim_plant PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(snake_sim_plant PUBLIC snake_sim_can snake_common ${catkin_LIBRARIES})
+snake_common_warnings(snake_sim_plant)
 
 add_executable(sim_arm_plant nodes/sim_arm_plant.cpp)
 target_include_directories(sim_arm_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
-  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
-target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
-target_compile_options(sim_arm_plant PRIVATE -Wall -Wextra)
+  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS})
+target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can snake_common_ros ${roscpp_LIBRARIES}
+  ${tf2_ros_LIBRARIES})
+snake_common_warnings(sim_arm_plant)
 target_compile_definitions(sim_arm_plant PRIVATE
   SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
   SNAKE_SIM_ARM_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_arm_plant.yaml"
@@ -79,9 +84,9 @@ install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATI
 # ---- Base plant: the ROS-free differential drive (in snake_sim_plant) and the node hosting the wheel drives ----
 add_executable(sim_base_plant nodes/sim_base_plant.cpp)
 target_include_directories(sim_base_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
-  ${tf2_ros_INCLUDE_DIRS})
+  ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS})
 target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
-target_compile_options(sim_base_plant PRIVATE -Wall -Wextra)
+snake_common_warnings(sim_base_plant)
 target_compile_definitions(sim_base_plant PRIVATE
   SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
   SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml")
@@ -92,18 +97,16 @@ install(TARGETS sim_base_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINAT
 if(SNAKE_SIM_INSTRUMENT)
   file(GLOB SNAKE_SIM_INSTRUMENT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/instrument/*.cpp")
   add_library(snake_sim_instrument ${SNAKE_SIM_INSTRUMENT_SOURCES})
-  target_include_directories(snake_sim_instrument PUBLIC include ${snake_ut_INCLUDE_DIRS} ${snake_world_INCLUDE_DIRS}
-    ${YAML_CPP_INCLUDE_DIR})
-  target_link_libraries(snake_sim_instrument PUBLIC ${snake_ut_LIBRARIES} ${snake_world_LIBRARIES}
-    ${YAML_CPP_LIBRARIES})
-  target_compile_options(snake_sim_instrument PRIVATE -Wall -Wextra)
+  target_include_directories(snake_sim_instrument PUBLIC include ${snake_ut_INCLUDE_DIRS} ${snake_world_INCLUDE_DIRS})
+  target_link_libraries(snake_sim_instrument PUBLIC snake_common ${snake_ut_LIBRARIES} ${snake_world_LIBRARIES})
+  snake_common_warnings(snake_sim_instrument)
 
   add_executable(sim_instrument nodes/sim_instrument.cpp)
   target_include_directories(sim_instrument PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
-    ${tf2_ros_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+    ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
   target_link_libraries(sim_instrument snake_sim_instrument ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
     ${diagnostic_updater_LIBRARIES})
-  target_compile_options(sim_instrument PRIVATE -Wall -Wextra)
+  snake_common_warnings(sim_instrument)
   target_compile_definitions(sim_instrument PRIVATE
     SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
     SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
@@ -129,7 +132,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${test_name} ${test_source} TIMEOUT 120)
     if(TARGET ${test_name})
       target_link_libraries(${test_name} snake_sim_can ${GTEST_MAIN_LIBRARIES})
-      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+      snake_common_warnings(${test_name})
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
         SNAKE_SIM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/lib/snake_sim")
@@ -144,7 +147,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${test_name} ${test_source} TIMEOUT 120)
     if(TARGET ${test_name})
       target_link_libraries(${test_name} snake_sim_plant ${GTEST_MAIN_LIBRARIES})
-      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+      snake_common_warnings(${test_name})
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_ARM_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_arm_plant.yaml"
         SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml")
@@ -154,7 +157,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_base_plant test/plant/test_base_plant.cpp TIMEOUT 120)
   if(TARGET test_base_plant)
     target_link_libraries(test_base_plant snake_sim_plant ${GTEST_MAIN_LIBRARIES})
-    target_compile_options(test_base_plant PRIVATE -Wall -Wextra)
+    snake_common_warnings(test_base_plant)
     target_compile_definitions(test_base_plant PRIVATE
       SNAKE_SIM_BASE_PLANT_YAML="${SNAKE_REPO_ROOT}/config/sim_base_plant.yaml"
       SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
@@ -168,6 +171,7 @@ if(CATKIN_ENABLE_TESTING)
       ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
     target_link_libraries(test_plant_node snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${GTEST_LIBRARIES})
     add_dependencies(test_plant_node sim_arm_plant sim_can_bus)
+    snake_common_warnings(test_plant_node)
   endif()
   # rostest: sim_base_plant drives the true base from 0xA2 speed commands on its own bus (server in the test).
   add_rostest_gtest(test_base_plant_node test/plant/sim_base_plant.test test/plant/test_base_plant_node.cpp)
@@ -177,6 +181,7 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_base_plant_node snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
       ${GTEST_LIBRARIES})
     add_dependencies(test_base_plant_node sim_base_plant)
+    snake_common_warnings(test_base_plant_node)
   endif()
   # Every test/instrument/test_sim_instrument_*.cpp but the node test is one gtest target of the same name.
   if(SNAKE_SIM_INSTRUMENT)
@@ -188,7 +193,7 @@ if(CATKIN_ENABLE_TESTING)
       catkin_add_gtest(${test_name} ${test_source})
       if(TARGET ${test_name})
         target_link_libraries(${test_name} snake_sim_instrument ${GTEST_MAIN_LIBRARIES})
-        target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+        snake_common_warnings(${test_name})
         target_compile_definitions(${test_name} PRIVATE
           SNAKE_SIM_INSTRUMENT_YAML="${SNAKE_REPO_ROOT}/config/sim_instrument.yaml"
           SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
@@ -204,6 +209,7 @@ if(CATKIN_ENABLE_TESTING)
       target_link_libraries(test_sim_instrument_node ${snake_ut_LIBRARIES} ${roscpp_LIBRARIES} ${GTEST_LIBRARIES})
       target_include_directories(test_sim_instrument_node PRIVATE ${snake_ut_INCLUDE_DIRS})
       add_dependencies(test_sim_instrument_node sim_instrument)
+      snake_common_warnings(test_sim_instrument_node)
     endif()
   endif()
 endif()

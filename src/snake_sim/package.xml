@@ -16,12 +16,14 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>snake_can</depend>
+  <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
   <depend>yaml-cpp</depend>
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>tf2_ros</depend>
+  <build_depend>tf2_eigen</build_depend>
   <depend>std_srvs</depend>
   <depend>diagnostic_updater</depend>
   <depend>snake_ut</depend>

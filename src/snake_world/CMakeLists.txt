@@ -10,6 +10,8 @@ endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+# The strict options reader (core library only, no ROS) and snake_common_warnings().
+find_package(snake_common REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(fcl REQUIRED)
 find_package(assimp REQUIRED)
@@ -25,7 +27,7 @@ find_package(catkin REQUIRED COMPONENTS snake_kinematics roscpp sensor_msgs geom
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_world
-  CATKIN_DEPENDS snake_kinematics
+  CATKIN_DEPENDS snake_common snake_kinematics
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -33,11 +35,11 @@ get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOL
 
 file(GLOB SNAKE_WORLD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(snake_world ${SNAKE_WORLD_SOURCES})
-target_include_directories(snake_world PUBLIC include ${SNAKE_WORLD_CORE_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR}
-  PRIVATE src)
-target_link_libraries(snake_world PUBLIC ${SNAKE_WORLD_CORE_LIBRARIES} ${YAML_CPP_LIBRARIES} Eigen3::Eigen
+target_include_directories(snake_world PUBLIC include ${SNAKE_WORLD_CORE_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(snake_world
+  PUBLIC snake_common ${SNAKE_WORLD_CORE_LIBRARIES} ${YAML_CPP_LIBRARIES} Eigen3::Eigen
   PRIVATE embree fcl ${ASSIMP_LIBRARIES} Threads::Threads)
-target_compile_options(snake_world PRIVATE -Wall -Wextra)
+snake_common_warnings(snake_world)
 
 # Nodes: thin adapters, all ROS <-> core conversions in include/snake_world/conversions.h.
 add_library(snake_world_conversions STATIC nodes/conversions.cpp)
@@ -45,10 +47,11 @@ target_include_directories(snake_world_conversions PUBLIC include ${catkin_INCLU
 target_link_libraries(snake_world_conversions PUBLIC snake_world ${catkin_LIBRARIES})
 set_target_properties(snake_world_conversions PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_dependencies(snake_world_conversions ${catkin_EXPORTED_TARGETS})
+snake_common_warnings(snake_world_conversions)
 foreach(node sim_camera collision_monitor)
   add_executable(${node} nodes/${node}.cpp)
   target_link_libraries(${node} snake_world_conversions)
-  target_compile_options(${node} PRIVATE -Wall -Wextra)
+  snake_common_warnings(${node})
   add_dependencies(${node} ${catkin_EXPORTED_TARGETS})
 endforeach()
 
@@ -57,6 +60,7 @@ endforeach()
 add_executable(snake_world_bench_camera bench/bench_camera.cpp)
 set_target_properties(snake_world_bench_camera PROPERTIES OUTPUT_NAME bench_camera)
 target_link_libraries(snake_world_bench_camera snake_world)
+snake_common_warnings(snake_world_bench_camera)
 target_compile_definitions(snake_world_bench_camera PRIVATE SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes")
 
 install(TARGETS snake_world sim_camera collision_monitor snake_world_bench_camera
@@ -82,6 +86,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${target} ${test_source})
     if(TARGET ${target})
       target_link_libraries(${target} ${test_libraries} ${GTEST_MAIN_LIBRARIES})
+      snake_common_warnings(${target})
       target_compile_definitions(${target} PRIVATE
         SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes" SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml"
         SNAKE_WORLD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
@@ -94,4 +99,5 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_world_sim_camera_ros PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_world_sim_camera_ros ${catkin_LIBRARIES})
   add_dependencies(test_world_sim_camera_ros sim_camera collision_monitor)
+  snake_common_warnings(test_world_sim_camera_ros)
 endif()

@@ -13,6 +13,7 @@
   <buildtool_depend>catkin</buildtool_depend>
 
   <!-- Core library. -->
+  <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>

@@ -1,5 +1,7 @@
-// The generated URDF, config/arm.yaml and config/base.yaml describe the same robot, and every shipped YAML parses.
+// The generated URDF, config/arm.yaml (through the arm model's loader) and config/base.yaml describe the same robot;
+// every launch argument documents itself.
 #include <gtest/gtest.h>
+#include <snake_kinematics/arm_model.h>
 #include <urdf/model.h>
 #include <yaml-cpp/yaml.h>
 
@@ -43,11 +45,13 @@ double deg(double d) { return d * M_PI / 180.0; }
 class Description : public ::testing::Test {
  protected:
   void SetUp() override {
-    arm_ = YAML::LoadFile(kRoot + "/config/arm.yaml");
+    arm_ = snake_kinematics::loadArmModel(kRoot + "/config/arm.yaml");
+    // base.yaml's body, casters and mast are the URDF generator's alone (no C++ loader reads them): checked raw.
     base_ = YAML::LoadFile(kRoot + "/config/base.yaml");
     ASSERT_TRUE(model_.initFile(kRoot + "/urdf/snake.urdf")) << "urdf/snake.urdf does not parse";
   }
-  YAML::Node arm_, base_;
+  snake_kinematics::ArmModel arm_;
+  YAML::Node base_;
   urdf::Model model_;
 };
 
@@ -61,69 +65,68 @@ TEST_F(Description, GeneratedUrdfIsUpToDate) {
 }
 
 TEST_F(Description, SnakeJointsMatchDhTable) {
-  const YAML::Node dh = arm_["arm"]["dh"];
-  ASSERT_EQ(dh.size(), 16u);
-  for (size_t i = 0; i < dh.size(); ++i) {
-    const std::string name = dh[i]["joint"].as<std::string>();
-    SCOPED_TRACE(name);
-    EXPECT_EQ(name, "snake_joint_" + std::to_string(i + 1));
-    auto joint = model_.getJoint(name);
+  for (std::size_t i = 0; i < arm_.dh.size(); ++i) {
+    const snake_kinematics::DhRow& row = arm_.dh[i];
+    SCOPED_TRACE(row.joint);
+    EXPECT_EQ(row.joint, "snake_joint_" + std::to_string(i + 1));
+    auto joint = model_.getJoint(row.joint);
     ASSERT_TRUE(joint) << "joint missing from the URDF";
     EXPECT_EQ(joint->type, urdf::Joint::REVOLUTE);
     EXPECT_EQ(joint->parent_link_name, "snake_link_" + std::to_string(i));
     EXPECT_EQ(joint->child_link_name, "snake_link_" + std::to_string(i + 1));
     const auto& o = joint->parent_to_joint_origin_transform;
-    EXPECT_NEAR(o.position.x, dh[i]["a"].as<double>(), 1e-12);
+    EXPECT_NEAR(o.position.x, row.a, 1e-12);
     EXPECT_NEAR(o.position.y, 0.0, 1e-12);
     EXPECT_NEAR(o.position.z, 0.0, 1e-12);
     double roll, pitch, yaw;
     o.rotation.getRPY(roll, pitch, yaw);
-    EXPECT_NEAR(roll, deg(dh[i]["alpha_deg"].as<double>()), 1e-9);
+    EXPECT_NEAR(roll, row.alpha, 1e-9);
     EXPECT_NEAR(pitch, 0.0, 1e-12);
     EXPECT_NEAR(yaw, 0.0, 1e-12);
     EXPECT_DOUBLE_EQ(joint->axis.z, 1.0);
     ASSERT_TRUE(joint->limits);
-    EXPECT_NEAR(joint->limits->lower, deg(dh[i]["lower_deg"].as<double>()), 1e-9);
-    EXPECT_NEAR(joint->limits->upper, deg(dh[i]["upper_deg"].as<double>()), 1e-9);
+    EXPECT_NEAR(joint->limits->lower, row.lower, 1e-9);
+    EXPECT_NEAR(joint->limits->upper, row.upper, 1e-9);
     // SPEC section 4: joints alternate yaw (odd) and pitch (even), with shaft (61 mm) and cylinder (89 mm) parts.
     if (i == 0) {
-      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.0);
+      EXPECT_DOUBLE_EQ(row.a, 0.0);
     } else if ((i + 1) % 2 == 0) {
-      EXPECT_DOUBLE_EQ(dh[i]["alpha_deg"].as<double>(), 90.0);
-      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.061);
+      EXPECT_NEAR(row.alpha, deg(90.0), 1e-15);
+      EXPECT_DOUBLE_EQ(row.a, 0.061);
     } else {
-      EXPECT_DOUBLE_EQ(dh[i]["alpha_deg"].as<double>(), -90.0);
-      EXPECT_DOUBLE_EQ(dh[i]["a"].as<double>(), 0.089);
+      EXPECT_NEAR(row.alpha, deg(-90.0), 1e-15);
+      EXPECT_DOUBLE_EQ(row.a, 0.089);
     }
   }
 }
 
 TEST_F(Description, FeedToolAndMountMatchArmYaml) {
-  const YAML::Node a = arm_["arm"];
-  auto feed = model_.getJoint(a["feed"]["joint"].as<std::string>());
+  auto feed = model_.getJoint(arm_.feed.joint);
   ASSERT_TRUE(feed);
   EXPECT_EQ(feed->type, urdf::Joint::PRISMATIC);
   EXPECT_EQ(feed->parent_link_name, "arm_mount");
   EXPECT_DOUBLE_EQ(feed->axis.x, 1.0);
-  EXPECT_NEAR(feed->limits->lower, a["feed"]["lower"].as<double>(), 1e-12);
-  EXPECT_NEAR(feed->limits->upper, a["feed"]["upper"].as<double>(), 1e-12);
+  EXPECT_NEAR(feed->limits->lower, arm_.feed.lower, 1e-12);
+  EXPECT_NEAR(feed->limits->upper, arm_.feed.upper, 1e-12);
 
   auto tool = model_.getJoint("tool0_joint");
   ASSERT_TRUE(tool);
   EXPECT_EQ(tool->parent_link_name, "snake_link_16");
-  EXPECT_NEAR(tool->parent_to_joint_origin_transform.position.x, a["tool"]["xyz"][0].as<double>(), 1e-12);
-  EXPECT_NEAR(a["tool"]["xyz"][0].as<double>(), 0.114, 1e-12);
+  EXPECT_NEAR(tool->parent_to_joint_origin_transform.position.x, arm_.tool.translation().x(), 1e-12);
+  EXPECT_NEAR(arm_.tool.translation().x(), 0.114, 1e-12);
 
   auto mount = model_.getJoint("arm_mount_joint");
   ASSERT_TRUE(mount);
-  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.x, 0.120, 1e-12);
-  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.z, 1.045, 1e-12);
+  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.x, arm_.mount.translation().x(), 1e-12);
+  EXPECT_NEAR(mount->parent_to_joint_origin_transform.position.z, arm_.mount.translation().z(), 1e-12);
+  EXPECT_NEAR(arm_.mount.translation().x(), 0.120, 1e-12);
+  EXPECT_NEAR(arm_.mount.translation().z(), 1.045, 1e-12);
 
   // Straight arm: the a_(i-1) plus the tool offset add up to the 1225 mm of SPEC section 4.
-  double length = a["tool"]["xyz"][0].as<double>();
-  for (const auto& row : a["dh"]) length += row["a"].as<double>();
+  double length = arm_.tool.translation().x();
+  for (const auto& row : arm_.dh) length += row.a;
   EXPECT_NEAR(length, 1.225, 1e-12);
-  EXPECT_DOUBLE_EQ(a["link_diameter"].as<double>(), 0.090);
+  EXPECT_DOUBLE_EQ(arm_.link_diameter, 0.090);
 }
 
 TEST_F(Description, BaseMatchesBaseYaml) {
@@ -155,22 +158,6 @@ TEST_F(Description, EveryLinkOfTheInterfaceExists) {
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) EXPECT_TRUE(model_.getLink(f)) << f;
   EXPECT_EQ(model_.getRoot()->name, "base_link");
-}
-
-// Guards every configuration file (current and future) against syntax errors; the typed loaders of each package
-// validate their own files' contents in that package's tests.
-TEST(Config, EveryShippedYamlParses) {
-  int count = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(kRoot + "/config")) {
-    if (entry.path().extension() != ".yaml") continue;
-    SCOPED_TRACE(entry.path().string());
-    EXPECT_NO_THROW({
-      YAML::Node n = YAML::LoadFile(entry.path().string());
-      EXPECT_TRUE(n.IsMap()) << "top level must be a map";
-    });
-    ++count;
-  }
-  EXPECT_GE(count, 2);
 }
 
 // ARCHITECTURE.md style rule 8: every launch argument documents itself (`roslaunch --ros-args` shows it).

@@ -1,11 +1,13 @@
 // rostest: description.launch publishes every interface frame, and the tf tree agrees with the D-H table of
-// config/arm.yaml for the joint values the launch file was given (~joints, the same map joint_state_publisher got).
+// config/arm.yaml (read by the arm model's loader) for the joint values the launch file was given (~joints, the same
+// map joint_state_publisher got).
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <ros/master.h>
 #include <ros/ros.h>
+#include <snake_kinematics/arm_model.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
-#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -19,13 +21,6 @@ std::map<std::string, double> g_joints;
 std::string g_arm_yaml;
 std::vector<std::string> g_skip_frames;  ///< frames a launch file legitimately lacks (it says why)
 
-Eigen::Isometry3d toEigen(const geometry_msgs::Transform& t) {
-  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  m.translation() << t.translation.x, t.translation.y, t.translation.z;
-  m.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).toRotationMatrix();
-  return m;
-}
-
 double joint(const std::string& name) {
   auto it = g_joints.find(name);
   return it == g_joints.end() ? 0.0 : it->second;
@@ -38,7 +33,7 @@ class TfTree : public ::testing::Test {
     std::string err;
     EXPECT_TRUE(buffer_.canTransform(parent, child, ros::Time(0), ros::Duration(15.0), &err))
         << parent << " -> " << child << ": " << err;
-    return toEigen(buffer_.lookupTransform(parent, child, ros::Time(0)).transform);
+    return tf2::transformToEigen(buffer_.lookupTransform(parent, child, ros::Time(0)));
   }
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
@@ -56,29 +51,24 @@ TEST_F(TfTree, EveryInterfaceFrameIsPublished) {
 }
 
 TEST_F(TfTree, ChainMatchesDhTable) {
-  const YAML::Node arm = YAML::LoadFile(g_arm_yaml)["arm"];
-  Eigen::Isometry3d expected = Eigen::Isometry3d::Identity();
-  const auto& m = arm["mount"]["xyz"];
-  expected.translation() << m[0].as<double>(), m[1].as<double>(), m[2].as<double>();
-  expected.translate(Eigen::Vector3d(joint("feed_joint"), 0, 0));  // F0' = F0 * Tx(d)
+  const snake_kinematics::ArmModel arm = snake_kinematics::loadArmModel(g_arm_yaml);
+  Eigen::Isometry3d expected = arm.mount;
+  expected.translate(Eigen::Vector3d(joint(arm.feed.joint), 0, 0));  // F0' = F0 * Tx(d)
   EXPECT_TRUE(lookup("base_link", "snake_link_0").isApprox(expected, 1e-6));
   const Eigen::Isometry3d base_to_link0 = expected;
-  for (size_t i = 0; i < arm["dh"].size(); ++i) {
-    const auto& row = arm["dh"][i];
-    expected.rotate(Eigen::AngleAxisd(row["alpha_deg"].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitX()));
-    expected.translate(Eigen::Vector3d(row["a"].as<double>(), 0, 0));
-    expected.rotate(Eigen::AngleAxisd(joint(row["joint"].as<std::string>()), Eigen::Vector3d::UnitZ()));
+  for (std::size_t i = 0; i < arm.dh.size(); ++i) {
+    const snake_kinematics::DhRow& row = arm.dh[i];
+    // Craig: Rx(alpha_(i-1)) Tx(a_(i-1)) Rz(theta_i + offset_i) Tz(d_i), composed here by hand.
+    expected.rotate(Eigen::AngleAxisd(row.alpha, Eigen::Vector3d::UnitX()));
+    expected.translate(Eigen::Vector3d(row.a, 0, 0));
+    expected.rotate(Eigen::AngleAxisd(joint(row.joint) + row.theta_offset, Eigen::Vector3d::UnitZ()));
+    expected.translate(Eigen::Vector3d(0, 0, row.d));
     const std::string link = "snake_link_" + std::to_string(i + 1);
     const Eigen::Isometry3d got = lookup("base_link", link);
     EXPECT_LT((got.translation() - expected.translation()).norm(), 1e-6) << link;
     EXPECT_LT((got.linear() - expected.linear()).norm(), 1e-6) << link;
   }
-  const auto& txyz = arm["tool"]["xyz"];
-  const auto& trpy = arm["tool"]["rpy_deg"];
-  expected.translate(Eigen::Vector3d(txyz[0].as<double>(), txyz[1].as<double>(), txyz[2].as<double>()));
-  expected.rotate(Eigen::AngleAxisd(trpy[2].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
-                  Eigen::AngleAxisd(trpy[1].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(trpy[0].as<double>() * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  expected = expected * arm.tool;
   const Eigen::Isometry3d tool = lookup("base_link", "tool0");
   EXPECT_LT((tool.translation() - expected.translation()).norm(), 1e-6);
   EXPECT_LT((tool.linear() - expected.linear()).norm(), 1e-6);

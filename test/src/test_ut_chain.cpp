@@ -10,6 +10,8 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <snake_msgs/AcquireFrame.h>
+#include <snake_ut/imaging_pipeline.h>
+#include <snake_world/scene.h>
 #include <std_srvs/Trigger.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -48,26 +50,6 @@ struct ChainParams {
 };
 ChainParams g_params;
 
-/** @brief Scene pose `{xyz, rpy_deg}`: URDF fixed-axis R = Rz(yaw) Ry(pitch) Rx(roll). */
-Eigen::Isometry3d poseFromYaml(const YAML::Node& pose) {
-  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  const YAML::Node& xyz = pose["xyz"];
-  m.translation() << xyz[0].as<double>(), xyz[1].as<double>(), xyz[2].as<double>();
-  if (pose["rpy_deg"]) {
-    const YAML::Node& rpy = pose["rpy_deg"];
-    const double k = M_PI / 180.0;
-    m.linear() = (Eigen::AngleAxisd(rpy[2].as<double>() * k, Eigen::Vector3d::UnitZ()) *
-                  Eigen::AngleAxisd(rpy[1].as<double>() * k, Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(rpy[0].as<double>() * k, Eigen::Vector3d::UnitX()))
-                     .toRotationMatrix();
-  }
-  return m;
-}
-
-Eigen::Vector3d vectorFromYaml(const YAML::Node& v) {
-  return Eigen::Vector3d(v[0].as<double>(), v[1].as<double>(), v[2].as<double>());
-}
-
 /** @brief What the test needs of the scene: the plate and one side-drilled hole (specimen frame). */
 struct PlateWithHole {
   std::string frame;            ///< scene frame (odom)
@@ -79,19 +61,20 @@ struct PlateWithHole {
 };
 
 PlateWithHole loadPlateWithHole(const std::string& file, const std::string& defect) {
-  const YAML::Node scene = YAML::LoadFile(file)["scene"];
-  const YAML::Node specimen = scene["specimen"];
-  if (specimen["shape"].as<std::string>() != "plate") throw std::runtime_error(file + ": specimen is not a plate");
+  const snake_world::Scene scene = snake_world::loadScene(file);
+  const snake_world::Specimen& specimen = scene.specimen;
+  if (specimen.shape != snake_world::SpecimenShape::kPlate)
+    throw std::runtime_error(file + ": specimen is not a plate");
   PlateWithHole p;
-  p.frame = scene["frame"].as<std::string>();
-  p.specimen = poseFromYaml(specimen["pose"]);
-  p.thickness = specimen["plate"]["thickness"].as<double>();
-  for (const YAML::Node& d : specimen["defects"]) {
-    if (d["id"].as<std::string>() != defect) continue;
-    if (d["type"].as<std::string>() != "side_drilled_hole") throw std::runtime_error(defect + " is not an SDH");
-    p.hole = vectorFromYaml(d["position"]);
-    p.hole_axis = vectorFromYaml(d["axis"]).normalized();
-    p.hole_radius = 0.5 * d["diameter"].as<double>();
+  p.frame = scene.frame;
+  p.specimen = specimen.pose;
+  p.thickness = specimen.thickness;
+  for (const snake_world::Defect& d : specimen.defects) {
+    if (d.id != defect) continue;
+    if (d.type != snake_world::DefectType::kSideDrilledHole) throw std::runtime_error(defect + " is not an SDH");
+    p.hole = d.position;
+    p.hole_axis = d.axis;
+    p.hole_radius = 0.5 * d.diameter;
     return p;
   }
   throw std::runtime_error(file + ": no defect " + defect);
@@ -280,10 +263,9 @@ class Chain {
 
   bool near(const std::string& parent, const std::string& child, const Eigen::Isometry3d& want) {
     if (!buffer_.canTransform(parent, child, ros::Time(0))) return false;
-    const geometry_msgs::Transform t = buffer_.lookupTransform(parent, child, ros::Time(0)).transform;
-    const Eigen::Quaterniond q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
-    const Eigen::Vector3d p(t.translation.x, t.translation.y, t.translation.z);
-    return (p - want.translation()).norm() < 1e-9 && q.angularDistance(Eigen::Quaterniond(want.linear())) < 1e-9;
+    const Eigen::Isometry3d got = tf2::transformToEigen(buffer_.lookupTransform(parent, child, ros::Time(0)));
+    return (got.translation() - want.translation()).norm() < 1e-9 &&
+           Eigen::Quaterniond(got.linear()).angularDistance(Eigen::Quaterniond(want.linear())) < 1e-9;
   }
 
   tf2_ros::Buffer buffer_;
@@ -320,7 +302,7 @@ class UtChain : public ::testing::Test {
     plate_ = loadPlateWithHole(g_params.scene, g_params.defect);
     truth_ = probeOverHole(plate_, g_params.row_offset);
     estimate_ = truth_ * Eigen::Translation3d(0.0, g_params.estimate_offset, 0.0);
-    config_ = YAML::LoadFile(g_params.ut_imaging_config);
+    options_ = snake_ut::loadImagingNodeOptions(g_params.ut_imaging_config);
   }
 
   void putProbe(double lift) {
@@ -330,7 +312,7 @@ class UtChain : public ::testing::Test {
 
   PlateWithHole plate_;
   Eigen::Isometry3d truth_, estimate_;
-  YAML::Node config_;
+  snake_ut::ImagingNodeOptions options_;  ///< the product's configuration, as ut_imaging loads it
 };
 
 // (5) The product never names a frame under sim/: neither its parameters nor its configuration file; the
@@ -349,13 +331,14 @@ TEST_F(UtChain, ProductNamesNoTruthFrame) {
     }
   }
   EXPECT_GE(product_params, 3) << "ut_imaging's parameters (~config, ~host, ~port) not found";
+  // Every scalar of the file, whichever option it is (a check of the text, so read raw).
   std::vector<std::string> sim_names;
-  collectSimNames(config_, g_params.ut_imaging_config, &sim_names);
+  collectSimNames(YAML::LoadFile(g_params.ut_imaging_config), g_params.ut_imaging_config, &sim_names);
   for (const std::string& s : sim_names) ADD_FAILURE() << "product configuration names a truth frame: " << s;
   std::string truth_frame;
   ASSERT_TRUE(ros::param::get(g_params.instrument_node + "/probe_frame", truth_frame));
   EXPECT_EQ(truth_frame.rfind("sim/", 0), 0u) << truth_frame;
-  EXPECT_NE(config_["frames"]["probe"].as<std::string>(), truth_frame);
+  EXPECT_NE(options_.probe_frame, truth_frame);
   RecordProperty("product_parameters", product_params);
 }
 
@@ -371,14 +354,13 @@ TEST_F(UtChain, ImagesTheHoleWhereTheSceneHasIt) {
   const snake_msgs::TfmImageInfo& info = srv.response.info;
   EXPECT_TRUE(info.coupled) << srv.response.message;
 
-  // The grid of the product's TFM setup (setup.tfm relative to the configuration's folder).
-  const std::filesystem::path folder = std::filesystem::path(g_params.ut_imaging_config).parent_path();
-  const YAML::Node grid = YAML::LoadFile((folder / config_["setup"]["tfm"].as<std::string>()).string())["tfm"]["grid"];
-  EXPECT_EQ(info.nx, grid["nx"].as<std::uint32_t>());
-  EXPECT_EQ(info.nz, grid["nz"].as<std::uint32_t>());
-  EXPECT_NEAR(info.x0, grid["x_min"].as<double>(), 1e-9);
-  EXPECT_NEAR(info.z0, grid["z_min"].as<double>(), 1e-9);
-  EXPECT_EQ(info.header.frame_id, config_["frames"]["probe"].as<std::string>());
+  // The grid of the product's TFM setup (setup.tfm, loaded with the configuration).
+  const snake_ut::ImagingGrid& grid = options_.tfm.tfm.grid;
+  EXPECT_EQ(info.nx, static_cast<std::uint32_t>(grid.nx));
+  EXPECT_EQ(info.nz, static_cast<std::uint32_t>(grid.nz));
+  EXPECT_NEAR(info.x0, grid.x_min, 1e-9);
+  EXPECT_NEAR(info.z0, grid.z_min, 1e-9);
+  EXPECT_EQ(info.header.frame_id, options_.probe_frame);
   sensor_msgs::Image im;
   ASSERT_TRUE(g_chain->image(info, &im)) << "no ~image with the stamp of the reply";
   EXPECT_EQ(im.encoding, "32FC1");
@@ -391,7 +373,7 @@ TEST_F(UtChain, ImagesTheHoleWhereTheSceneHasIt) {
   ASSERT_LT(std::abs(centre.y()), 1e-9) << "the hole's centre is not in the imaging plane";
   const Eigen::Vector2d top(centre.x(), centre.z() - plate_.hole_radius);
   // Front-wall and back-wall zones: the gate width of the product's configuration, as depth in the part.
-  const double zone = 0.5 * config_["gate"]["width"].as<double>() * info.velocity;
+  const double zone = 0.5 * options_.gate.width * info.velocity;
   const double lambda = info.velocity / 5.0e6;
   const ImageFigures f = measure(im, info, zone, plate_.thickness - zone, top, 3.0 * lambda);
   ASSERT_GT(f.background_pixels, 100);
@@ -414,7 +396,7 @@ TEST_F(UtChain, ImagesTheHoleWhereTheSceneHasIt) {
   // The pose in the reply is the product's estimate (odom -> probe), not the truth.
   const geometry_msgs::Point& p = info.probe_pose.pose.position;
   const Eigen::Vector3d reported(p.x, p.y, p.z);
-  EXPECT_EQ(info.probe_pose.header.frame_id, config_["frames"]["reference"].as<std::string>());
+  EXPECT_EQ(info.probe_pose.header.frame_id, options_.reference_frame);
   EXPECT_LT((reported - estimate_.translation()).norm(), 1e-6);
   EXPECT_NEAR((reported - truth_.translation()).norm(), g_params.estimate_offset, 1e-6);
 }

@@ -125,6 +125,34 @@ double OptionsReader::getFinite(const std::string& key) const {
   return v;
 }
 
+double OptionsReader::getPositive(const std::string& key) const {
+  const double v = getFinite(key);
+  if (!(v > 0.0)) fail(key, "must be > 0");
+  return v;
+}
+
+double OptionsReader::getNonNegative(const std::string& key) const {
+  const double v = getFinite(key);
+  if (!(v >= 0.0)) fail(key, "must be >= 0");
+  return v;
+}
+
+std::string OptionsReader::getNonEmpty(const std::string& key) const {
+  std::string v = get<std::string>(key);
+  if (v.empty()) fail(key, "must not be empty");
+  return v;
+}
+
+std::vector<double> OptionsReader::getFiniteList(const std::string& key, std::size_t size) const {
+  std::vector<double> v = getList<double>(key, size);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]))
+      throw OptionsError(OptionsErrorKind::kOutOfRange, file(), keyPath(key) + "[" + std::to_string(i) + "]",
+                         "must be a finite number");
+  }
+  return v;
+}
+
 namespace {
 std::string number(double v) {
   char buf[32];

@@ -96,6 +96,34 @@ TEST(OptionsReader, OutOfRangeNamesTheValue) {
   EXPECT_NE(std::string(e.what()).find("must be fast or slow, not 'fastt'"), std::string::npos) << e.what();
 }
 
+TEST(OptionsReader, FiniteListNamesTheItem) {
+  const OptionsReader r =
+      OptionsReader::fromString("d: {xyz: [1, 2.5, 3], bad: [0, .inf], word: [1, x]}", "t.yaml", "d");
+  EXPECT_EQ(r.getFiniteList("xyz", 3), (std::vector<double>{1.0, 2.5, 3.0}));
+  EXPECT_EQ(errorOf([&] { r.getFiniteList("xyz", 2); }).kind(), OptionsErrorKind::kOutOfRange);
+  const OptionsError e = errorOf([&] { r.getFiniteList("bad"); });
+  EXPECT_EQ(e.kind(), OptionsErrorKind::kOutOfRange);
+  EXPECT_EQ(e.keyPath(), "d.bad[1]");
+  EXPECT_EQ(errorOf([&] { r.getFiniteList("word"); }).kind(), OptionsErrorKind::kWrongType);
+}
+
+TEST(OptionsReader, PositiveAndNonEmpty) {
+  const OptionsReader r = OptionsReader::fromString("d: {len: 0.5, zero: 0, neg: -1, inf: .inf, name: arm, empty: ''}",
+                                                    "t.yaml", "d");
+  EXPECT_DOUBLE_EQ(r.getPositive("len"), 0.5);
+  for (const char* key : {"zero", "neg", "inf"}) {
+    const OptionsError e = errorOf([&] { r.getPositive(key); });
+    EXPECT_EQ(e.kind(), OptionsErrorKind::kOutOfRange) << key;
+    EXPECT_EQ(e.keyPath(), std::string("d.") + key);
+  }
+  EXPECT_DOUBLE_EQ(r.getNonNegative("zero"), 0.0);
+  EXPECT_EQ(errorOf([&] { r.getNonNegative("neg"); }).keyPath(), "d.neg");
+  EXPECT_EQ(errorOf([&] { r.getNonNegative("inf"); }).kind(), OptionsErrorKind::kOutOfRange);
+  EXPECT_EQ(r.getNonEmpty("name"), "arm");
+  EXPECT_EQ(errorOf([&] { r.getNonEmpty("empty"); }).kind(), OptionsErrorKind::kOutOfRange);
+  EXPECT_EQ(errorOf([&] { r.getNonEmpty("absent"); }).kind(), OptionsErrorKind::kMissing);
+}
+
 TEST(OptionsReader, UnknownKeyAnywhereBelowIsRefused) {
   const OptionsReader r = OptionsReader::fromString(
       "d: {max_missed_cycles: 3, max_misssed_cycles: 4, sub: {a: 1, b: 2}}", "t.yaml", "d");

@@ -1,8 +1,10 @@
 #include "snake_ik/conversions.h"
 
 #include <cmath>
+#include <vector>
 
 #include <snake_msgs/IkStatus.h>
+#include <tf2_eigen/tf2_eigen.h>
 
 namespace snake_ik {
 
@@ -59,58 +61,29 @@ const char* msgStatusName(uint8_t status) {
 }
 
 snake_kinematics::Pose fromMsg(const geometry_msgs::Pose& msg) {
-  Eigen::Quaterniond q(msg.orientation.w, msg.orientation.x, msg.orientation.y, msg.orientation.z);
+  Eigen::Quaterniond q;
+  tf2::fromMsg(msg.orientation, q);
+  Eigen::Vector3d t;
+  tf2::fromMsg(msg.position, t);
   snake_kinematics::Pose p = snake_kinematics::Pose::Identity();
   const double n = q.norm();
   // A zero or NaN quaternion stays NaN so that the solvers answer INVALID_INPUT instead of guessing a rotation.
   p.linear() = n > 0.0 ? Eigen::Matrix3d(Eigen::Quaterniond(q.coeffs() / n)) : Eigen::Matrix3d::Constant(NAN);
-  p.translation() << msg.position.x, msg.position.y, msg.position.z;
+  p.translation() = t;
   return p;
 }
 
-geometry_msgs::Pose toMsg(const snake_kinematics::Pose& pose) {
-  const Eigen::Quaterniond q(pose.linear());
-  geometry_msgs::Pose msg;
-  msg.position.x = pose.translation().x();
-  msg.position.y = pose.translation().y();
-  msg.position.z = pose.translation().z();
-  msg.orientation.w = q.w();
-  msg.orientation.x = q.x();
-  msg.orientation.y = q.y();
-  msg.orientation.z = q.z();
-  return msg;
-}
+geometry_msgs::Pose toMsg(const snake_kinematics::Pose& pose) { return tf2::toMsg(pose); }
 
 snake_kinematics::DofVector fromJointState(const sensor_msgs::JointState& msg,
                                            const snake_kinematics::ArmModel& model) {
-  using snake_kinematics::kNumDof;
-  if (msg.position.size() != msg.name.size()) {
-    throw JointStateError("JointState has " + std::to_string(msg.name.size()) + " names but " +
-                          std::to_string(msg.position.size()) + " positions");
-  }
   snake_kinematics::DofVector x;
-  for (int i = 0; i < kNumDof; ++i) {
-    const std::string& name = i == 0 ? model.feed.joint : model.dh[i - 1].joint;
-    int found = -1;
-    for (std::size_t k = 0; k < msg.name.size(); ++k) {
-      if (msg.name[k] != name) continue;
-      if (found >= 0) throw JointStateError("JointState names " + name + " twice");
-      found = static_cast<int>(k);
-    }
-    if (found < 0) throw JointStateError("JointState lacks " + name);
-    if (!std::isfinite(msg.position[found])) throw JointStateError("JointState position of " + name + " is not finite");
-    x[i] = msg.position[found];
-  }
+  snake_common::positionsByName(msg, model.jointNames(), x.data());
   return x;
 }
 
 sensor_msgs::JointState toJointState(const snake_kinematics::DofVector& x, const snake_kinematics::ArmModel& model) {
-  sensor_msgs::JointState msg;
-  for (int i = 0; i < snake_kinematics::kNumDof; ++i) {
-    msg.name.push_back(i == 0 ? model.feed.joint : model.dh[i - 1].joint);
-    msg.position.push_back(x[i]);
-  }
-  return msg;
+  return snake_common::makeJointState(model.jointNames(), std::vector<double>(x.data(), x.data() + x.size()));
 }
 
 }  // namespace snake_ik

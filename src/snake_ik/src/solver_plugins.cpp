@@ -4,6 +4,7 @@
 #include <exception>
 #include <memory>
 
+#include <snake_common/options.h>
 #include <pluginlib/class_list_macros.hpp>
 
 #include "snake_ik/conversions.h"
@@ -36,8 +37,8 @@ class SolverPluginBase : public IkSolverPlugin {
   void initialize(const std::string& arm_yaml, const ros::NodeHandle& params) override {
     try {
       model_ = sk::loadArmModel(arm_yaml);
-    } catch (const sk::ArmModelError& e) {
-      throw PluginInitError(e.key() == "<file>" ? arm_yaml : e.key(), e.what());
+    } catch (const snake_common::OptionsError& e) {
+      throw PluginInitError(e.keyPath().empty() ? arm_yaml : e.keyPath(), e.what());
     }
     int max_iterations = max_iterations_;
     if (params.getParam("max_iterations", max_iterations) && max_iterations < 1) {

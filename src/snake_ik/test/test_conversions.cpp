@@ -59,13 +59,13 @@ TEST(Conversions, JointStateByName) {
   try {
     snake_ik::fromJointState(missing, model);
     ADD_FAILURE() << "no exception";
-  } catch (const snake_ik::JointStateError& e) {
+  } catch (const snake_common::JointStateError& e) {
     EXPECT_NE(std::string(e.what()).find("snake_joint_5"), std::string::npos) << e.what();
   }
   sensor_msgs::JointState nan = snake_ik::toJointState(x, model);
   nan.position[2] = NAN;
-  EXPECT_THROW(snake_ik::fromJointState(nan, model), snake_ik::JointStateError);
+  EXPECT_THROW(snake_ik::fromJointState(nan, model), snake_common::JointStateError);
   sensor_msgs::JointState twice = snake_ik::toJointState(x, model);
   twice.name[1] = "snake_joint_2";
-  EXPECT_THROW(snake_ik::fromJointState(twice, model), snake_ik::JointStateError);
+  EXPECT_THROW(snake_ik::fromJointState(twice, model), snake_common::JointStateError);
 }

@@ -2,8 +2,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <snake_common/options.h>
 
 #include "snake_kinematics/arm_model.h"
 
@@ -26,14 +28,20 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
-/// Expects parseArmModel to throw ArmModelError whose key() is @p key and whose message names it.
-void expectError(const std::string& yaml, const std::string& key) {
+using snake_common::OptionsError;
+using snake_common::OptionsErrorKind;
+
+/// Expects parseArmModel to throw one OptionsError of @p kind whose key path is @p key and whose message names the
+/// source and the key.
+void expectError(const std::string& yaml, const std::string& key, OptionsErrorKind kind) {
   try {
-    sk::parseArmModel(yaml);
+    sk::parseArmModel(yaml, "edited_arm.yaml");
     ADD_FAILURE() << "no exception, expected one naming " << key;
-  } catch (const sk::ArmModelError& e) {
-    EXPECT_EQ(e.key(), key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), key) << e.what();
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    EXPECT_EQ(e.file(), "edited_arm.yaml");
+    EXPECT_EQ(std::string(e.what()).rfind("edited_arm.yaml: " + key, 0), 0u) << e.what();
   }
 }
 
@@ -120,7 +128,13 @@ TEST(ArmModel, RpyIsUrdfFixedAxis) {
 }
 
 TEST(ArmModel, MissingFileNamesPath) {
-  EXPECT_THROW(sk::loadArmModel("/nonexistent/arm.yaml"), sk::ArmModelError);
+  try {
+    sk::loadArmModel("/nonexistent/arm.yaml");
+    ADD_FAILURE() << "no exception";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.kind(), OptionsErrorKind::kFile);
+    EXPECT_EQ(e.file(), "/nonexistent/arm.yaml");
+  }
 }
 
 TEST(ArmModel, InvalidYamlNamesKey) {
@@ -128,43 +142,70 @@ TEST(ArmModel, InvalidYamlNamesKey) {
   const std::string row3 = "{joint: snake_joint_4, alpha_deg:   90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, "
                            "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
   ASSERT_NE(y.find(row3), std::string::npos);
+  constexpr OptionsErrorKind kMissing = OptionsErrorKind::kMissing;
+  constexpr OptionsErrorKind kRange = OptionsErrorKind::kOutOfRange;
+  constexpr OptionsErrorKind kType = OptionsErrorKind::kWrongType;
   // Missing keys at every level.
-  expectError(replaced(y, "base_frame: snake_link_0", "xbase_frame: snake_link_0"), "arm.base_frame");
-  expectError(replaced(y, "    weight: 200.0", "    xweight: 200.0"), "arm.feed.weight");
-  expectError(replaced(y, row3, "{joint: snake_joint_4, alpha_deg: 90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, "
-                                "upper_deg: 30.0, weight: 1.0}"),
-              "arm.dh[3].lower_deg");
-  expectError(replaced(y, "tool: {xyz", "tool_: {xyz"), "arm.tool");
-  expectError(replaced(y, "drum_pitch: 0.006", "drum_pitchx: 0.006"), "cable_drive.drum_pitch");
+  expectError(replaced(y, "base_frame: snake_link_0", "xbase_frame: snake_link_0"), "arm.base_frame", kMissing);
+  expectError(replaced(y, "    weight: 200.0", "    xweight: 200.0"), "arm.feed.weight", kMissing);
+  expectError(replaced(y, row3,
+                       "{joint: snake_joint_4, alpha_deg: 90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, "
+                       "upper_deg: 30.0, weight: 1.0}"),
+              "arm.dh[3].lower_deg", kMissing);
+  expectError(replaced(y, "tool: {xyz", "tool_: {xyz"), "arm.tool", kMissing);
+  expectError(replaced(y, "drum_pitch: 0.006", "drum_pitchx: 0.006"), "cable_drive.drum_pitch", kMissing);
   expectError(replaced(y, "probe: {xyz: [0.072, 0.0, 0.0], rpy_deg", "probe: {xyz: [0.072, 0.0, 0.0], rpy"),
-              "end_effector.probe.rpy_deg");
+              "end_effector.probe.rpy_deg", kMissing);
   // Limits <= 0 / sign errors.
-  expectError(replaced(y, row3, replaced(row3, "upper_deg: 30.0", "upper_deg: 0.0")), "arm.dh[3].upper_deg");
-  expectError(replaced(y, row3, replaced(row3, "lower_deg: -30.0", "lower_deg: 5.0")), "arm.dh[3].lower_deg");
-  expectError(replaced(y, "upper: 0.500", "upper: 0.0"), "arm.feed.upper");
-  expectError(replaced(y, "hole_radius: 0.040", "hole_radius: -0.040"), "cable_drive.hole_radius");
-  expectError(replaced(y, "hole_radius: 0.040", "hole_radius: 0.050"), "cable_drive.hole_radius");
-  expectError(replaced(y, "slack_fraction: 0.3", "slack_fraction: 1.5"), "cable_drive.slack_fraction");
-  expectError(replaced(y, row3, replaced(row3, "weight: 1.0", "weight: -1.0")), "arm.dh[3].weight");
+  expectError(replaced(y, row3, replaced(row3, "upper_deg: 30.0", "upper_deg: 0.0")), "arm.dh[3].upper_deg", kRange);
+  expectError(replaced(y, row3, replaced(row3, "lower_deg: -30.0", "lower_deg: 5.0")), "arm.dh[3].lower_deg", kRange);
+  expectError(replaced(y, "upper: 0.500", "upper: 0.0"), "arm.feed.upper", kRange);
+  expectError(replaced(y, "hole_radius: 0.040", "hole_radius: -0.040"), "cable_drive.hole_radius", kRange);
+  expectError(replaced(y, "hole_radius: 0.040", "hole_radius: 0.050"), "cable_drive.hole_radius", kRange);
+  expectError(replaced(y, "slack_fraction: 0.3", "slack_fraction: 1.5"), "cable_drive.slack_fraction", kRange);
+  expectError(replaced(y, row3, replaced(row3, "weight: 1.0", "weight: -1.0")), "arm.dh[3].weight", kRange);
   // NaN / inf / not a number.
-  expectError(replaced(y, row3, replaced(row3, "a: 0.061", "a: .nan")), "arm.dh[3].a");
-  expectError(replaced(y, "link_diameter: 0.090", "link_diameter: .inf"), "arm.link_diameter");
-  expectError(replaced(y, "max_velocity: 0.05", "max_velocity: fast"), "arm.feed.max_velocity");
-  expectError(replaced(y, "gear_ratio: [25, 28", "gear_ratio: [25, .nan"), "cable_drive.gear_ratio[1]");
+  expectError(replaced(y, row3, replaced(row3, "a: 0.061", "a: .nan")), "arm.dh[3].a", kRange);
+  expectError(replaced(y, "link_diameter: 0.090", "link_diameter: .inf"), "arm.link_diameter", kRange);
+  expectError(replaced(y, "max_velocity: 0.05", "max_velocity: fast"), "arm.feed.max_velocity", kType);
+  expectError(replaced(y, "gear_ratio: [25, 28", "gear_ratio: [25, .nan"), "cable_drive.gear_ratio[1]", kRange);
+  expectError(replaced(y, "base_frame: snake_link_0", "base_frame: [snake_link_0]"), "arm.base_frame", kType);
   // Wrong counts.
-  expectError(replaced(y, "    - " + row3 + "  # pitch\n", ""), "arm.dh");
+  expectError(replaced(y, "    - " + row3 + "  # pitch\n", ""), "arm.dh", kRange);
   expectError(replaced(y, "gear_ratio: [25, 28, 28, 25, 16, 7, 4, 4]", "gear_ratio: [25, 28, 28, 25, 16, 7, 4]"),
-              "cable_drive.gear_ratio");
-  expectError(replaced(y, "mount: {xyz: [0.120, 0.0, 1.045]", "mount: {xyz: [0.120, 0.0]"), "arm.mount.xyz");
-  // Not YAML at all / wrong structure.
-  expectError("arm: [unclosed", "<document>");
-  expectError("42", "<document>");
-  expectError("other: 1", "arm");
+              "cable_drive.gear_ratio", kRange);
+  expectError(replaced(y, "mount: {xyz: [0.120, 0.0, 1.045]", "mount: {xyz: [0.120, 0.0]"), "arm.mount.xyz", kRange);
+  // Not YAML at all / wrong structure: the file is named, no key.
+  expectError("arm: [unclosed", "", OptionsErrorKind::kFile);
+  expectError("42", "", kType);
+  expectError("other: 1", "arm", kMissing);
+}
+
+TEST(ArmModel, UnknownKeysAreRefusedAtEveryLevel) {
+  const std::string y = shippedYaml();
+  constexpr OptionsErrorKind kUnknown = OptionsErrorKind::kUnknownKey;
+  expectError(y + "\nextra_section: {a: 1}\n", "extra_section", kUnknown);
+  expectError(replaced(y, "    weight: 200.0", "    weight: 200.0\n    wieght: 1.0"), "arm.feed.wieght", kUnknown);
+  expectError(replaced(y, "weight: 1.0}  # pitch", "weight: 1.0, offset: 0}  # pitch"), "arm.dh[1].offset", kUnknown);
+  expectError(replaced(y, "tool: {xyz: [0.114, 0.0, 0.0],", "tool: {xyz: [0.114, 0.0, 0.0], rpy: [0, 0, 0],"),
+              "arm.tool.rpy", kUnknown);
+  expectError(replaced(y, "slack_fraction: 0.3", "slack_fraction: 0.3\n  slack: 0.3"), "cable_drive.slack", kUnknown);
+  // A typo of the optional disc_offset is not silently the default.
+  expectError(replaced(y, "slack_fraction: 0.3", "slack_fraction: 0.3\n  disc_ofset: 0.015"), "cable_drive.disc_ofset",
+              kUnknown);
 }
 
 TEST(ArmModel, DhRowMustBeMap) {
   const std::string y = shippedYaml();
   const std::string row0 = "{joint: snake_joint_1, alpha_deg:    0.0, a: 0.000, d: 0.0, theta_offset_deg: 0.0, "
                            "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
-  expectError(replaced(y, row0, "5"), "arm.dh[0]");
+  expectError(replaced(y, row0, "5"), "arm.dh[0]", OptionsErrorKind::kWrongType);
+}
+
+TEST(ArmModel, JointNamesInDofOrder) {
+  const sk::ArmModel m = sk::loadArmModel(SNAKE_ARM_YAML);
+  const std::vector<std::string> names = m.jointNames();
+  ASSERT_EQ(names.size(), static_cast<std::size_t>(sk::kNumDof));
+  EXPECT_EQ(names[sk::kFeedIndex], m.feed.joint);
+  for (int i = 0; i < sk::kNumJoints; ++i) EXPECT_EQ(names[i + 1], m.dh[i].joint);
 }

@@ -71,7 +71,9 @@ TEST(CubicBSpline, DerivativesMatchFiniteDifferences) {
     // The third derivative is constant per span: compare only away from knots.
     bool near_knot = false;
     for (double t : c.knots()) near_knot |= std::abs(t - u) < 2 * h;
-    if (!near_knot) EXPECT_LT((d[3] - (dp[2] - dm[2]) / (2 * h)).norm(), 1e-4 * (1 + d[3].norm())) << u;
+    if (!near_knot) {
+      EXPECT_LT((d[3] - (dp[2] - dm[2]) / (2 * h)).norm(), 1e-4 * (1 + d[3].norm())) << u;
+    }
   }
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <snake_common/options.h>
 
 #include "snake_kinematics/cable_drive.h"
 
@@ -48,13 +49,13 @@ TEST(CableDrive, DiscOffsetDefaultAndValidation) {
   EXPECT_NEAR(m.cable_drive.disc_offset, 0.045 * std::tan(15 * kDeg), 1e-15);
   EXPECT_DOUBLE_EQ(modelWithDiscOffset("0.015").cable_drive.disc_offset, 0.015);
   // Must exceed hole_radius * tan(15 deg) = 0.0107 m (positive gaps) and fit twice on the 61 mm link.
-  EXPECT_THROW(modelWithDiscOffset("0.010"), sk::ArmModelError);
-  EXPECT_THROW(modelWithDiscOffset("0.031"), sk::ArmModelError);
-  EXPECT_THROW(modelWithDiscOffset(".nan"), sk::ArmModelError);
+  EXPECT_THROW(modelWithDiscOffset("0.010"), snake_common::OptionsError);
+  EXPECT_THROW(modelWithDiscOffset("0.031"), snake_common::OptionsError);
+  EXPECT_THROW(modelWithDiscOffset(".nan"), snake_common::OptionsError);
   try {
     modelWithDiscOffset("0.010");
-  } catch (const sk::ArmModelError& e) {
-    EXPECT_EQ(e.key(), "cable_drive.disc_offset");
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), "cable_drive.disc_offset");
   }
 }
 

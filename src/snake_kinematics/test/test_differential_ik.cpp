@@ -179,7 +179,9 @@ TEST(DampedPseudoInverse, WeightedSolveEqualsTheSolveOfTheWeightedJacobian) {
     const Eigen::Matrix<double, 17, 1> formed = sk::dampedPseudoInverseSolve(jw, dx, 0.5, 0.3);
     EXPECT_LT((weighted - formed).norm(), 1e-9 * (1 + formed.norm())) << n;
     for (int k = 0; k < 17; ++k) {
-      if (w[k] == 0.0) EXPECT_EQ(weighted[k], 0.0) << n;
+      if (w[k] == 0.0) {
+        EXPECT_EQ(weighted[k], 0.0) << n;
+      }
     }
   }
 }

@@ -201,7 +201,9 @@ TEST_F(HybridTest, ReleaseReachesTargetsOffTheSpine) {
     left_spine += r.spine_joints < options_.spine_joints;
     const sk::IkResult s = strict.solve(spine, target, sk::DofVector::Zero());
     strict_ok += s.success();
-    if (!s.success()) EXPECT_EQ(s.spine_joints, 8);
+    if (!s.success()) {
+      EXPECT_EQ(s.spine_joints, 8);
+    }
   }
   std::printf("random targets from the straight arm: %d of 40 with release (%d left the spine), %d without\n", ok,
               left_spine, strict_ok);

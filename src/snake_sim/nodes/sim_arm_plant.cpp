@@ -1,6 +1,7 @@
 // sim_arm_plant: the RMD-L motor emulators (in process, replacing the sim_motors program) and the arm plant that
 // turns their TRUE shaft angles into the true arm.  Ground truth goes only to sim/ topics and sim/ tf frames.
 #include <snake_can/can_error.h>
+#include <snake_common/joint_state.h>
 #include <snake_kinematics/arm_model.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/motor_emulator.h>
@@ -10,6 +11,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <algorithm>
@@ -18,7 +20,6 @@
 #include <vector>
 
 #include "join_bus.h"
-#include "plant_conversions.h"
 
 namespace {
 
@@ -27,11 +28,10 @@ namespace sp = snake_sim::plant;
 
 geometry_msgs::TransformStamped stamped(const sk::Pose& pose, const std::string& parent, const std::string& child,
                                         const ros::Time& stamp) {
-  geometry_msgs::TransformStamped t;
+  geometry_msgs::TransformStamped t = tf2::eigenToTransform(pose);
   t.header.stamp = stamp;
   t.header.frame_id = parent;
   t.child_frame_id = child;
-  t.transform = sp::toTransformMsg(pose);
   return t;
 }
 
@@ -92,11 +92,8 @@ int main(int argc, char** argv) {
   ros::Publisher probe_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/probe_pose", 10);
   tf2_ros::TransformBroadcaster tf;
 
-  sensor_msgs::JointState js;
-  js.name.push_back(model.feed.joint);
-  for (const sk::DhRow& row : model.dh) js.name.push_back(row.joint);
-  js.position.resize(sk::kNumDof);
-  js.velocity.resize(sk::kNumDof);
+  sensor_msgs::JointState js = snake_common::makeJointState(model.jointNames(), std::vector<double>(sk::kNumDof),
+                                                            std::vector<double>(sk::kNumDof));
   std::vector<std::string> link_frames;
   for (int i = 0; i <= sk::kNumJoints; ++i) link_frames.push_back(prefix + "snake_link_" + std::to_string(i));
 
@@ -136,9 +133,9 @@ int main(int argc, char** argv) {
     geometry_msgs::PoseStamped pose;
     pose.header.stamp = stamp;
     pose.header.frame_id = mount_frame;
-    pose.pose = sp::toPoseMsg(st->tool0);
+    pose.pose = tf2::toMsg(st->tool0);
     tool_pub.publish(pose);
-    pose.pose = sp::toPoseMsg(st->probe);
+    pose.pose = tf2::toMsg(st->probe);
     probe_pub.publish(pose);
 
     std::vector<geometry_msgs::TransformStamped> transforms;

@@ -10,6 +10,7 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -23,14 +24,9 @@ namespace {
 
 namespace sp = snake_sim::plant;
 
-geometry_msgs::Pose toPoseMsg(const sp::Pose2D& p) {
-  geometry_msgs::Pose m;
-  m.position.x = p.x;
-  m.position.y = p.y;
-  m.position.z = 0.0;  // base_link lies on the floor (config/base.yaml)
-  m.orientation.z = std::sin(0.5 * p.yaw);
-  m.orientation.w = std::cos(0.5 * p.yaw);
-  return m;
+Eigen::Isometry3d toIsometry(const sp::Pose2D& p) {
+  // base_link lies on the floor (config/base.yaml).
+  return Eigen::Isometry3d(Eigen::Translation3d(p.x, p.y, 0.0) * Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()));
 }
 
 }  // namespace
@@ -89,18 +85,10 @@ int main(int argc, char** argv) {
   const std::string child_frame = prefix + base_frame;
   tf2_ros::StaticTransformBroadcaster static_tf;
   if (!arm_config.empty()) {
-    geometry_msgs::TransformStamped m;
+    geometry_msgs::TransformStamped m = tf2::eigenToTransform(mount);
     m.header.stamp = ros::Time::now();
     m.header.frame_id = child_frame;
     m.child_frame_id = mount_frame;
-    m.transform.translation.x = mount.translation().x();
-    m.transform.translation.y = mount.translation().y();
-    m.transform.translation.z = mount.translation().z();
-    const Eigen::Quaterniond q(mount.linear());
-    m.transform.rotation.x = q.x();
-    m.transform.rotation.y = q.y();
-    m.transform.rotation.z = q.z();
-    m.transform.rotation.w = q.w();
     static_tf.sendTransform(m);
   }
 
@@ -136,19 +124,16 @@ int main(int argc, char** argv) {
     }
 
     const ros::Time stamp = ros::Time::now();
+    const Eigen::Isometry3d base = toIsometry(st->pose);
     geometry_msgs::PoseStamped pose;
     pose.header.stamp = stamp;
     pose.header.frame_id = odom_frame;
-    pose.pose = toPoseMsg(st->pose);
+    pose.pose = tf2::toMsg(base);
     pose_pub.publish(pose);
 
-    geometry_msgs::TransformStamped t;
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(base);
     t.header = pose.header;
     t.child_frame_id = child_frame;
-    t.transform.translation.x = pose.pose.position.x;
-    t.transform.translation.y = pose.pose.position.y;
-    t.transform.translation.z = pose.pose.position.z;
-    t.transform.rotation = pose.pose.orientation;
     tf.sendTransform(t);
 
     ros::spinOnce();

@@ -2,12 +2,9 @@
 // client speaks with the real module) whose FMC frames are synthesised from the TRUE probe pose (tf, under sim/)
 // against the scene's specimen and its defects.  Thin: everything but tf, services and diagnostics is in
 // snake_sim_instrument (ROS-free).
-#include "plant_conversions.h"
-
 #include <snake_sim/instrument/instrument_options.h>
 #include <snake_sim/instrument/instrument_server.h>
 #include <snake_sim/instrument/probe_view.h>
-#include <snake_ut/forward_model.h>
 #include <snake_ut/tfm.h>
 #include <snake_world/scene.h>
 
@@ -15,8 +12,8 @@
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <mutex>
@@ -48,8 +45,7 @@ int main(int argc, char** argv) {
     config.geometry.validate("~");
     scene = snake_world::loadScene(scene_file);
     const snake_ut::TfmConfig tfm = snake_ut::loadTfmConfigFiles(tfm_file, probe_file);
-    const snake_ut::ForwardModelOptions model =
-        snake_ut::loadForwardModelOptions(YAML::LoadFile(tfm_file)["forward_model"], "forward_model");
+    const snake_ut::ForwardModelOptions model = si::loadForwardModelFile(tfm_file);
     if (config.server.info.max_elements > tfm.setup.probe.elements) {
       throw std::invalid_argument(config_file + ": sim_instrument.limits.max_elements " +
                                   std::to_string(config.server.info.max_elements) + " above the probe's " +
@@ -74,7 +70,7 @@ int main(int argc, char** argv) {
     } catch (const tf2::TransformException& e) {
       throw std::runtime_error("no probe pose " + scene.frame + " -> " + probe_frame + ": " + e.what());
     }
-    const snake_world::Pose probe_in_specimen = specimen_inverse * snake_sim::plant::fromTransformMsg(t.transform);
+    const snake_world::Pose probe_in_specimen = specimen_inverse * tf2::transformToEigen(t);
     si::ProbeView view;
     snake_ut::FmcData fmc = synth->synthesize(probe_in_specimen, acquisition, frame, &view);
     std::lock_guard<std::mutex> lock(view_mutex);

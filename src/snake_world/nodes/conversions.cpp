@@ -1,5 +1,6 @@
 #include "snake_world/conversions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -139,17 +140,13 @@ visualization_msgs::MarkerArray toMarkers(const Scene& scene, double chord_toler
 
 void updateFromJointState(const sensor_msgs::JointState& msg, const snake_kinematics::ArmModel& model,
                           snake_kinematics::DofVector* x, std::array<bool, snake_kinematics::kNumDof>* seen) {
+  // Not snake_common::positionsByName: the arm's joints may come in several messages, so absent ones are kept.
+  const std::vector<std::string> names = model.jointNames();
   const std::size_t n = std::min(msg.name.size(), msg.position.size());
   for (std::size_t i = 0; i < n; ++i) {
-    int index = -1;
-    if (msg.name[i] == model.feed.joint) {
-      index = snake_kinematics::kFeedIndex;
-    } else {
-      for (int j = 0; j < snake_kinematics::kNumJoints; ++j) {
-        if (msg.name[i] == model.dh[j].joint) index = j + 1;
-      }
-    }
-    if (index < 0 || !std::isfinite(msg.position[i])) continue;
+    const auto it = std::find(names.begin(), names.end(), msg.name[i]);
+    if (it == names.end() || !std::isfinite(msg.position[i])) continue;
+    const auto index = it - names.begin();
     (*x)[index] = msg.position[i];
     (*seen)[index] = true;
   }
@@ -213,7 +210,7 @@ CameraOptions readCameraOptions(const ros::NodeHandle& pnh) {
   } catch (const ConfigError& e) {
     // CameraOptions names its fields; the parameters of the angles carry a _deg suffix.
     const bool angle = e.key() == "horizontal_fov" || e.key() == "vertical_fov" || e.key() == "dropout_start_angle";
-    throw ConfigError("~" + e.key() + (angle ? "_deg" : ""), std::string(e.what()));
+    throw ConfigError("~" + e.key() + (angle ? "_deg" : ""), e.reason());
   }
   return o;
 }

@@ -1,13 +1,11 @@
 #include "snake_world/scene.h"
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
-#include <yaml-cpp/yaml.h>
+#include <snake_common/options.h>
 
-#include "yaml_reader.h"
+#include "snake_kinematics/arm_model.h"
 
 namespace snake_world {
 
@@ -45,98 +43,131 @@ bool Specimen::contains(const Eigen::Vector3d& p, double tolerance) const {
 
 namespace {
 
-using yaml_reader::Reader;
+using snake_common::OptionsErrorKind;
+using snake_common::OptionsReader;
 
-Shape readShape(const Reader& r, const std::string& base_dir) {
+Eigen::VectorXd vector(const OptionsReader& r, const std::string& key, int n) {
+  const std::vector<double> v = r.getFiniteList(key, n);
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+}
+
+Eigen::VectorXd positiveVector(const OptionsReader& r, const std::string& key, int n) {
+  const Eigen::VectorXd v = vector(r, key, n);
+  if (!(v.minCoeff() > 0.0)) r.fail(key, "every entry must be > 0");
+  return v;
+}
+
+/// Any non-zero vector, normalised.
+Eigen::Vector3d unitVector3(const OptionsReader& r, const std::string& key) {
+  const Eigen::Vector3d v = vector(r, key, 3);
+  if (!(v.norm() > 1e-12)) r.fail(key, "must be a non-zero direction");
+  return v.normalized();
+}
+
+Eigen::Vector4d unitInterval4(const OptionsReader& r, const std::string& key) {
+  const Eigen::Vector4d v = vector(r, key, 4);
+  if (v.minCoeff() < 0.0 || v.maxCoeff() > 1.0) r.fail(key, "every entry must lie in [0, 1]");
+  return v;
+}
+
+Pose pose(const OptionsReader& r, const std::string& key) {
+  return snake_kinematics::readOrigin(r, key, /*rpy_optional=*/true);
+}
+
+Shape readShape(const OptionsReader& r, const std::string& base_dir) {
   Shape s;
-  const std::string type = r.string("type");
-  if (type == "box") {
-    s.type = ShapeType::kBox;
-    s.size = r.positiveVector3("size");
-  } else if (type == "cylinder") {
-    s.type = ShapeType::kCylinder;
-    s.radius = r.positive("radius");
-    s.length = r.positive("length");
-  } else if (type == "tube") {
-    s.type = ShapeType::kTube;
-    s.radius = r.positive("outer_radius");
-    s.inner_radius = r.positive("inner_radius");
-    if (s.inner_radius >= s.radius) r.fail("inner_radius", "must be < outer_radius");
-    s.length = r.positive("length");
-  } else if (type == "sphere") {
-    s.type = ShapeType::kSphere;
-    s.radius = r.positive("radius");
-  } else if (type == "plane") {
-    s.type = ShapeType::kPlane;
-    const Eigen::Vector2d size = r.positiveVector2("size");
-    s.size = Eigen::Vector3d(size.x(), size.y(), 0.0);
-  } else if (type == "wall_with_hole") {
-    s.type = ShapeType::kWallWithHole;
-    s.size = r.positiveVector3("size");
-    s.hole_radius = 0.5 * r.positive("hole_diameter");
-    s.hole_center = r.has("hole_center") ? r.vector2("hole_center") : Eigen::Vector2d::Zero();
-    if (std::abs(s.hole_center.x()) + s.hole_radius >= 0.5 * s.size.x() ||
-        std::abs(s.hole_center.y()) + s.hole_radius >= 0.5 * s.size.y()) {
-      r.fail("hole_center", "the hole must lie inside the wall (size / 2 minus the hole radius)");
+  s.type = r.getChoice<ShapeType>("type", {{"box", ShapeType::kBox},
+                                           {"cylinder", ShapeType::kCylinder},
+                                           {"tube", ShapeType::kTube},
+                                           {"sphere", ShapeType::kSphere},
+                                           {"plane", ShapeType::kPlane},
+                                           {"wall_with_hole", ShapeType::kWallWithHole},
+                                           {"mesh", ShapeType::kMesh}});
+  switch (s.type) {
+    case ShapeType::kBox: s.size = positiveVector(r, "size", 3); break;
+    case ShapeType::kCylinder:
+      s.radius = r.getPositive("radius");
+      s.length = r.getPositive("length");
+      break;
+    case ShapeType::kTube:
+      s.radius = r.getPositive("outer_radius");
+      s.inner_radius = r.getPositive("inner_radius");
+      if (s.inner_radius >= s.radius) r.fail("inner_radius", "must be < outer_radius");
+      s.length = r.getPositive("length");
+      break;
+    case ShapeType::kSphere: s.radius = r.getPositive("radius"); break;
+    case ShapeType::kPlane: {
+      const Eigen::Vector2d size = positiveVector(r, "size", 2);
+      s.size = Eigen::Vector3d(size.x(), size.y(), 0.0);
+      break;
     }
-  } else if (type == "mesh") {
-    s.type = ShapeType::kMesh;
-    const std::string file = r.string("file");
-    s.mesh_file = (!file.empty() && file[0] == '/') ? file : base_dir + "/" + file;
-    s.mesh_scale = r.has("scale") ? r.positiveVector3("scale") : Eigen::Vector3d::Ones();
-    try {
-      s.mesh = std::make_shared<const TriangleMesh>(loadMeshFile(s.mesh_file, s.mesh_scale));
-    } catch (const WorldError& e) {
-      r.fail("file", e.what());
+    case ShapeType::kWallWithHole:
+      s.size = positiveVector(r, "size", 3);
+      s.hole_radius = 0.5 * r.getPositive("hole_diameter");
+      s.hole_center = r.has("hole_center") ? Eigen::Vector2d(vector(r, "hole_center", 2)) : Eigen::Vector2d::Zero();
+      r.ignore("hole_center");
+      if (std::abs(s.hole_center.x()) + s.hole_radius >= 0.5 * s.size.x() ||
+          std::abs(s.hole_center.y()) + s.hole_radius >= 0.5 * s.size.y()) {
+        r.fail("hole_center", "the hole must lie inside the wall (size / 2 minus the hole radius)");
+      }
+      break;
+    case ShapeType::kMesh: {
+      const std::string file = r.getNonEmpty("file");
+      s.mesh_file = file[0] == '/' ? file : base_dir + "/" + file;
+      s.mesh_scale = r.has("scale") ? Eigen::Vector3d(positiveVector(r, "scale", 3)) : Eigen::Vector3d::Ones();
+      r.ignore("scale");
+      try {
+        s.mesh = std::make_shared<const TriangleMesh>(loadMeshFile(s.mesh_file, s.mesh_scale));
+      } catch (const WorldError& e) {
+        r.fail("file", e.what(), OptionsErrorKind::kInvalid);
+      }
+      break;
     }
-  } else {
-    r.fail("type", "unknown shape type '" + type + "' (box, cylinder, tube, sphere, plane, wall_with_hole, mesh)");
   }
   return s;
 }
 
-Material readMaterial(const Reader& r) {
+Material readMaterial(const OptionsReader& r) {
   Material m;
-  m.name = r.string("name");
-  m.c_l = r.positive("c_l");
-  m.c_s = r.positive("c_s");
+  m.name = r.getNonEmpty("name");
+  m.c_l = r.getPositive("c_l");
+  m.c_s = r.getPositive("c_s");
   if (m.c_s >= m.c_l) r.fail("c_s", "must be < c_l");
-  m.density = r.positive("density");
-  m.attenuation = r.nonNegative("attenuation");
-  m.reference_frequency = r.positive("reference_frequency");
-  m.attenuation_exponent = r.has("attenuation_exponent") ? r.nonNegative("attenuation_exponent") : 1.0;
+  m.density = r.getPositive("density");
+  m.attenuation = r.getNonNegative("attenuation");
+  m.reference_frequency = r.getPositive("reference_frequency");
+  m.attenuation_exponent = r.has("attenuation_exponent") ? r.getNonNegative("attenuation_exponent") : 1.0;
+  r.ignore("attenuation_exponent");
   return m;
 }
 
-Defect readDefect(const Reader& r, const Specimen& specimen) {
+Defect readDefect(const OptionsReader& r, const Specimen& specimen) {
   Defect d;
-  d.id = r.string("id");
-  const std::string type = r.string("type");
-  d.position = r.vector3("position");
-  d.axis = r.unitVector3("axis");
+  d.id = r.getNonEmpty("id");
+  d.type = r.getChoice<DefectType>("type", {{"side_drilled_hole", DefectType::kSideDrilledHole},
+                                            {"flat_bottom_hole", DefectType::kFlatBottomHole},
+                                            {"notch", DefectType::kNotch}});
+  d.position = vector(r, "position", 3);
+  d.axis = unitVector3(r, "axis");
   std::vector<Eigen::Vector3d> extremes;
-  if (type == "side_drilled_hole" || type == "flat_bottom_hole") {
-    d.type = type == "side_drilled_hole" ? DefectType::kSideDrilledHole : DefectType::kFlatBottomHole;
-    d.diameter = r.positive("diameter");
-    d.length = r.positive("length");
-    if (d.type == DefectType::kSideDrilledHole) {
-      extremes = {d.position - 0.5 * d.length * d.axis, d.position + 0.5 * d.length * d.axis};
-    } else {
-      extremes = {d.position, d.position + d.length * d.axis};
-    }
-  } else if (type == "notch") {
-    d.type = DefectType::kNotch;
-    d.length_axis = r.unitVector3("length_axis");
+  if (d.type == DefectType::kNotch) {
+    d.length_axis = unitVector3(r, "length_axis");
     if (std::abs(d.length_axis.dot(d.axis)) > 1e-6) r.fail("length_axis", "must be perpendicular to axis");
-    d.length = r.positive("length");
-    d.height = r.positive("height");
-    d.width = r.positive("width");
+    d.length = r.getPositive("length");
+    d.height = r.getPositive("height");
+    d.width = r.getPositive("width");
     for (double s : {-0.5, 0.5}) {
       extremes.push_back(d.position + s * d.length * d.length_axis);
       extremes.push_back(d.position + s * d.length * d.length_axis + d.height * d.axis);
     }
   } else {
-    r.fail("type", "unknown defect type '" + type + "' (side_drilled_hole, flat_bottom_hole, notch)");
+    d.diameter = r.getPositive("diameter");
+    d.length = r.getPositive("length");
+    if (d.type == DefectType::kSideDrilledHole) {
+      extremes = {d.position - 0.5 * d.length * d.axis, d.position + 0.5 * d.length * d.axis};
+    } else {
+      extremes = {d.position, d.position + d.length * d.axis};
+    }
   }
   for (const Eigen::Vector3d& p : extremes) {
     if (!specimen.contains(p, 1e-9)) r.fail("position", "the defect reaches outside the specimen's solid");
@@ -144,74 +175,74 @@ Defect readDefect(const Reader& r, const Specimen& specimen) {
   return d;
 }
 
-Specimen readSpecimen(const Reader& r) {
+Specimen readSpecimen(const OptionsReader& r) {
   Specimen s;
-  s.name = r.string("name");
-  s.pose = r.pose("pose");
-  const std::string shape = r.string("shape");
-  if (shape == "plate") {
-    s.shape = SpecimenShape::kPlate;
-    const Reader p = r.child("plate");
-    s.length = p.positive("length");
-    s.width = p.positive("width");
-    s.thickness = p.positive("thickness");
-  } else if (shape == "pipe") {
-    s.shape = SpecimenShape::kPipe;
-    const Reader p = r.child("pipe");
-    s.outer_diameter = p.positive("outer_diameter");
-    s.thickness = p.positive("wall_thickness");
-    if (2.0 * s.thickness >= s.outer_diameter) p.fail("wall_thickness", "must be < outer_diameter / 2");
-    s.length = p.positive("length");
+  s.name = r.getNonEmpty("name");
+  s.pose = pose(r, "pose");
+  s.shape = r.getChoice<SpecimenShape>("shape", {{"plate", SpecimenShape::kPlate}, {"pipe", SpecimenShape::kPipe}});
+  if (s.shape == SpecimenShape::kPlate) {
+    const OptionsReader p = r.map("plate");
+    s.length = p.getPositive("length");
+    s.width = p.getPositive("width");
+    s.thickness = p.getPositive("thickness");
   } else {
-    r.fail("shape", "unknown specimen shape '" + shape + "' (plate, pipe)");
+    const OptionsReader p = r.map("pipe");
+    s.outer_diameter = p.getPositive("outer_diameter");
+    s.thickness = p.getPositive("wall_thickness");
+    if (2.0 * s.thickness >= s.outer_diameter) p.fail("wall_thickness", "must be < outer_diameter / 2");
+    s.length = p.getPositive("length");
   }
   if (r.has("weld")) {
-    const Reader w = r.child("weld");
+    const OptionsReader w = r.map("weld");
     s.weld.present = true;
-    s.weld.cap_width = w.positive("cap_width");
-    s.weld.cap_height = w.positive("cap_height");
+    s.weld.cap_width = w.getPositive("cap_width");
+    s.weld.cap_height = w.getPositive("cap_height");
     const double limit = s.shape == SpecimenShape::kPlate ? s.width : s.length;
     if (s.weld.cap_width >= limit) w.fail("cap_width", "must be smaller than the specimen across the weld");
   }
-  s.material = readMaterial(r.child("material"));
+  r.ignore("weld");
+  s.material = readMaterial(r.map("material"));
   if (r.has("defects")) {
-    const std::vector<Reader> defects = r.list("defects");
     std::set<std::string> ids;
-    for (const Reader& d : defects) {
+    for (const OptionsReader& d : r.mapList("defects")) {
       s.defects.push_back(readDefect(d, s));
-      if (!ids.insert(s.defects.back().id).second) d.fail("id", "duplicate defect id '" + s.defects.back().id + "'");
-    }
-  }
-  return s;
-}
-
-SceneObject readObstacle(const Reader& r, const std::string& base_dir) {
-  SceneObject o;
-  o.name = r.string("name");
-  o.shape = readShape(r, base_dir);
-  o.pose = r.pose("pose");
-  if (r.has("color")) o.color = r.unitInterval4("color");
-  if (r.has("collision")) o.collision = r.boolean("collision");
-  return o;
-}
-
-Scene readScene(const YAML::Node& root, const std::string& base_dir) {
-  const Reader top(root, "");
-  const Reader r = top.child("scene");
-  Scene scene;
-  scene.name = r.string("name");
-  scene.frame = r.string("frame");
-  if (r.has("chord_tolerance")) scene.chord_tolerance = r.positive("chord_tolerance");
-  scene.specimen = readSpecimen(r.child("specimen"));
-  std::set<std::string> names{scene.specimen.name, scene.specimen.name + "/weld_cap"};
-  if (r.has("obstacles")) {
-    for (const Reader& o : r.list("obstacles")) {
-      scene.obstacles.push_back(readObstacle(o, base_dir));
-      if (!names.insert(scene.obstacles.back().name).second) {
-        o.fail("name", "duplicate object name '" + scene.obstacles.back().name + "'");
+      if (!ids.insert(s.defects.back().id).second) {
+        d.fail("id", "duplicate defect id '" + s.defects.back().id + "'", OptionsErrorKind::kInvalid);
       }
     }
   }
+  r.ignore("defects");
+  return s;
+}
+
+SceneObject readObstacle(const OptionsReader& r, const std::string& base_dir) {
+  SceneObject o;
+  o.name = r.getNonEmpty("name");
+  o.shape = readShape(r, base_dir);
+  o.pose = pose(r, "pose");
+  if (r.has("color")) o.color = unitInterval4(r, "color");
+  o.collision = r.get<bool>("collision", true);
+  r.ignore("color");
+  return o;
+}
+
+Scene readScene(const OptionsReader& r, const std::string& base_dir) {
+  Scene scene;
+  scene.name = r.getNonEmpty("name");
+  scene.frame = r.getNonEmpty("frame");
+  if (r.has("chord_tolerance")) scene.chord_tolerance = r.getPositive("chord_tolerance");
+  r.ignore("chord_tolerance");
+  scene.specimen = readSpecimen(r.map("specimen"));
+  std::set<std::string> names{scene.specimen.name, scene.specimen.name + "/weld_cap"};
+  if (r.has("obstacles")) {
+    for (const OptionsReader& o : r.mapList("obstacles")) {
+      scene.obstacles.push_back(readObstacle(o, base_dir));
+      if (!names.insert(scene.obstacles.back().name).second) {
+        o.fail("name", "duplicate object name '" + scene.obstacles.back().name + "'", OptionsErrorKind::kInvalid);
+      }
+    }
+  }
+  r.ignore("obstacles");
   return scene;
 }
 
@@ -274,29 +305,24 @@ TriangleMesh tessellate(const Shape& shape, double chord_tolerance) {
   return TriangleMesh();
 }
 
-Scene parseScene(const std::string& yaml_text, const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("<file>", std::string("YAML parse error: ") + e.what());
-  }
-  return readScene(root, base_dir);
+namespace {
+Scene readDocument(const OptionsReader& root, const std::string& base_dir) {
+  const Scene scene = readScene(root.map("scene"), base_dir);
+  // Every reader of a scene file (camera, collision monitor, instrument emulator) reads it through here, so a key
+  // this reader does not take is a mistake, beside `scene` as well as in it.
+  root.finish();
+  return scene;
+}
+}  // namespace
+
+Scene parseScene(const std::string& yaml_text, const std::string& base_dir, const std::string& source) {
+  return readDocument(OptionsReader::fromString(yaml_text, source), base_dir);
 }
 
 Scene loadScene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("<file>", "cannot read '" + path + "'");
-  std::stringstream text;
-  text << in.rdbuf();
   const std::size_t slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  try {
-    return parseScene(text.str(), dir);
-  } catch (const ConfigError& e) {
-    if (e.key() == "<file>") throw ConfigError("<file>", path + ": " + e.what());
-    throw;
-  }
+  return readDocument(OptionsReader::fromFile(path), dir);
 }
 
 }  // namespace snake_world

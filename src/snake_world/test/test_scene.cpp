@@ -126,13 +126,19 @@ std::string replaced(const std::string& from, const std::string& to) {
   return s.replace(at, from.size(), to);
 }
 
-void expectKeyError(const std::string& yaml, const std::string& key) {
+using snake_common::OptionsError;
+using snake_common::OptionsErrorKind;
+
+/// Expects one OptionsError of @p kind naming the source and the key path @p key.
+void expectKeyError(const std::string& yaml, const std::string& key,
+                    OptionsErrorKind kind = OptionsErrorKind::kOutOfRange) {
   try {
-    parseScene(yaml);
+    parseScene(yaml, ".", "edited_scene.yaml");
     ADD_FAILURE() << "no error, expected one naming " << key;
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), key) << e.what();
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("edited_scene.yaml: " + key, 0), 0u) << e.what();
   }
 }
 
@@ -144,10 +150,12 @@ TEST(SceneParse, GoodSceneParses) {
 }
 
 TEST(SceneParse, BadValuesNameTheirKey) {
+  constexpr OptionsErrorKind kType = OptionsErrorKind::kWrongType;
+  constexpr OptionsErrorKind kMissing = OptionsErrorKind::kMissing;
   expectKeyError(replaced("thickness: 0.02", "thickness: -0.02"), "scene.specimen.plate.thickness");
   expectKeyError(replaced("c_s: 3230", "c_s: 6000"), "scene.specimen.material.c_s");
-  expectKeyError(replaced("density: 7850, ", ""), "scene.specimen.material.density");
-  expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: abc"), "scene.obstacles[0].hole_diameter");
+  expectKeyError(replaced("density: 7850, ", ""), "scene.specimen.material.density", kMissing);
+  expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: abc"), "scene.obstacles[0].hole_diameter", kType);
   expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: 1.5"), "scene.obstacles[0].hole_center");
   expectKeyError(replaced("type: wall_with_hole", "type: torus"), "scene.obstacles[0].type");
   expectKeyError(replaced("size: [1, 1, 0.02]", "size: [1, 1]"), "scene.obstacles[0].size");
@@ -155,10 +163,33 @@ TEST(SceneParse, BadValuesNameTheirKey) {
   // An SDH 40 mm long at x = 0.14 sticks out of a 300 mm plate.
   expectKeyError(replaced("position: [0, 0, 0.01]", "position: [0.14, 0, 0.01]"), "scene.specimen.defects[0].position");
   expectKeyError(replaced("shape: plate", "shape: cone"), "scene.specimen.shape");
-  expectKeyError(replaced("frame: odom", "frame: [1]"), "scene.frame");
+  expectKeyError(replaced("frame: odom", "frame: [1]"), "scene.frame", kType);
   expectKeyError(replaced("xyz: [1.0, 0, 1.0]", "xyz: [1.0, 0, .nan]"), "scene.specimen.pose.xyz[2]");
-  expectKeyError("scene: {name: x}", "scene.frame");
-  expectKeyError("{{{", "<file>");
+  expectKeyError("scene: {name: x}", "scene.frame", kMissing);
+  expectKeyError("{{{", "", OptionsErrorKind::kFile);
+}
+
+TEST(SceneParse, UnknownKeysAreRefused) {
+  constexpr OptionsErrorKind kUnknown = OptionsErrorKind::kUnknownKey;
+  expectKeyError(std::string(kGoodScene) + "extra: 1\n", "extra", kUnknown);
+  expectKeyError(replaced("  frame: odom", "  frame: odom\n  fram: map"), "scene.fram", kUnknown);
+  expectKeyError(replaced("hole_diameter: 0.15", "hole_diameter: 0.15, radius: 0.1"), "scene.obstacles[0].radius",
+                 kUnknown);
+  expectKeyError(replaced("length: 0.04}", "length: 0.04, height: 0.001}"), "scene.specimen.defects[0].height",
+                 kUnknown);
+  expectKeyError(replaced("pose: {xyz: [1.0, 0, 1.0]}", "pose: {xyz: [1.0, 0, 1.0], rpy: [0, 0, 0]}"),
+                 "scene.specimen.pose.rpy", kUnknown);
+  // The other shape's dimensions beside the chosen one are a mistake, not ignored.
+  expectKeyError(replaced("    plate: {", "    pipe: {length: 1}\n    plate: {"), "scene.specimen.pipe", kUnknown);
+  expectKeyError(replaced("reference_frequency: 5.0e6}", "reference_frequency: 5.0e6, attenuation_exp: 1}"),
+                 "scene.specimen.material.attenuation_exp", kUnknown);
+}
+
+TEST(SceneParse, DuplicateNamesAreInvalid) {
+  expectKeyError(replaced("  obstacles:\n",
+                          "  obstacles:\n    - {name: wall, type: sphere, pose: {xyz: [3, 0, 0]}, "
+                          "radius: 0.1}\n"),
+                 "scene.obstacles[1].name", OptionsErrorKind::kInvalid);
 }
 
 TEST(SceneParse, MeshEntryImportsWithAssimp) {
@@ -170,9 +201,10 @@ TEST(SceneParse, MeshEntryImportsWithAssimp) {
   ASSERT_TRUE(s.obstacles[0].shape.mesh);
   EXPECT_EQ(s.obstacles[0].shape.mesh->triangles.size(), 12u);
   EXPECT_NEAR(s.obstacles[0].shape.mesh->area(), 6 * 0.1 * 0.1, 1e-9);
-  expectKeyError(replaced("  obstacles:\n", "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, "
-                                            "file: missing.stl}\n"),
-                 "scene.obstacles[0].file");
+  expectKeyError(replaced("  obstacles:\n",
+                          "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, "
+                          "file: missing.stl}\n"),
+                 "scene.obstacles[0].file", OptionsErrorKind::kInvalid);
 }
 
 TEST(Tessellation, AreasMatchTheSolids) {

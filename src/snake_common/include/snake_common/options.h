@@ -122,9 +122,17 @@ class OptionsReader {
   int getInt(const std::string& key, int lo, int hi, int fallback) const;
   /** @brief Required finite number. */
   double getFinite(const std::string& key) const;
+  /** @brief Required finite number > 0 (a length, a mass, a rate). @throws OptionsError kOutOfRange "must be > 0" */
+  double getPositive(const std::string& key) const;
+  /** @brief Required finite number >= 0. @throws OptionsError kOutOfRange "must be >= 0" */
+  double getNonNegative(const std::string& key) const;
+  /** @brief Required string that is not empty (a name, a frame). @throws OptionsError kOutOfRange when empty */
+  std::string getNonEmpty(const std::string& key) const;
   /** @brief Required list; @p size 0 = any length. Each item converted to T (errors name "key[i]"). */
   template <class T>
   std::vector<T> getList(const std::string& key, std::size_t size = 0) const;
+  /** @brief Required list of finite numbers; @p size 0 = any length. @throws OptionsError naming "key[i]" */
+  std::vector<double> getFiniteList(const std::string& key, std::size_t size = 0) const;
   /**
    * @brief Required string that must be one of @p choices; returns its value.
    * @throws OptionsError kOutOfRange "must be a, b or c, not 'x'"

@@ -6,11 +6,10 @@
 #define SNAKE_IK_CONVERSIONS_H
 
 #include <cstdint>
-#include <stdexcept>
-#include <string>
 
 #include <geometry_msgs/Pose.h>
 #include <sensor_msgs/JointState.h>
+#include <snake_common/joint_state.h>
 
 #include "snake_kinematics/arm_model.h"
 #include "snake_kinematics/differential_ik.h"
@@ -30,22 +29,15 @@ uint8_t toMsgStatus(snake_kinematics::FtlStatus status);
 /// @brief Name of a snake_msgs::IkStatus value ("SUCCESS", ..., "INVALID_INPUT"; "UNKNOWN" otherwise).
 const char* msgStatusName(uint8_t status);
 
-/// @brief geometry_msgs/Pose -> Eigen isometry (the quaternion is normalised).
+/// @brief geometry_msgs/Pose -> Eigen isometry (tf2_eigen; the quaternion is normalised, a zero one gives NaN).
 snake_kinematics::Pose fromMsg(const geometry_msgs::Pose& msg);
-/// @brief Eigen isometry -> geometry_msgs/Pose.
+/// @brief Eigen isometry -> geometry_msgs/Pose (tf2_eigen).
 geometry_msgs::Pose toMsg(const snake_kinematics::Pose& pose);
 
-/// @brief Thrown by fromJointState() when a joint is missing or not finite; what() names it.
-class JointStateError : public std::invalid_argument {
- public:
-  /// @param what description naming the joint
-  explicit JointStateError(const std::string& what) : std::invalid_argument(what) {}
-};
-
 /**
- * @brief Configuration from a JointState by joint name (model.feed.joint, model.dh[i].joint), any order, extra
- *        joints ignored.
- * @throws JointStateError when a joint is missing, duplicated or its position is not finite
+ * @brief Configuration from a JointState by joint name (ArmModel::jointNames(), any order, extra joints ignored).
+ * @throws snake_common::JointStateError naming the joint when one is missing, duplicated or its position is not
+ *         finite
  */
 snake_kinematics::DofVector fromJointState(const sensor_msgs::JointState& msg, const snake_kinematics::ArmModel& model);
 

@@ -14,10 +14,14 @@
 #define SNAKE_KINEMATICS_ARM_MODEL_H
 
 #include <array>
-#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
+
+namespace snake_common {
+class OptionsReader;
+}  // namespace snake_common
 
 namespace snake_kinematics {
 
@@ -39,26 +43,6 @@ using Pose = Eigen::Isometry3d;
 using JointVector = Eigen::Matrix<double, kNumJoints, 1>;
 /// Feed (index 0, m) followed by snake_joint_1..16 (rad).
 using DofVector = Eigen::Matrix<double, kNumDof, 1>;
-
-/**
- * @brief Thrown when the arm YAML is missing a key, has the wrong number of rows or an invalid value.
- *
- * what() names the offending key with its full path, e.g. "arm.dh[3].lower_deg".
- */
-class ArmModelError : public std::runtime_error {
- public:
-  /**
-   * @param key full path of the offending key
-   * @param reason what is wrong with it
-   */
-  ArmModelError(const std::string& key, const std::string& reason)
-      : std::runtime_error("arm model: '" + key + "': " + reason), key_(key) {}
-  /// @brief Full path of the offending key.
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
-};
 
 /// @brief One Craig D-H row (joint i, parameters alpha_(i-1), a_(i-1) of the preceding link).
 struct DhRow {
@@ -136,22 +120,35 @@ struct ArmModel {
   bool withinLimits(const DofVector& x) const;
   /// @brief Largest amount by which @p x exceeds a limit (0 when all limits hold); rad for joints, m for feed.
   double limitViolation(const DofVector& x) const;
+  /// @brief Joint names in DofVector order: the feed joint, then snake_joint_1..16 as the D-H rows name them.
+  std::vector<std::string> jointNames() const;
 };
 
 /**
- * @brief Loads and validates the arm model from a YAML file (config/arm.yaml).
+ * @brief Loads and validates the arm model from a YAML file (config/arm.yaml: top-level maps `arm`, `end_effector`,
+ *        `cable_drive` and nothing else).
  * @param path file path
- * @throws ArmModelError naming the key on a missing key, wrong row count, NaN/inf or out-of-range value,
- *         or (key "<file>") when the file cannot be read or parsed
+ * @throws snake_common::OptionsError naming the file and the dotted key path ("arm.dh[3].lower_deg") on a missing
+ *         key, a wrong type or row count, a NaN/inf or out-of-range value or an unknown key; kind kFile (empty key
+ *         path) when the file cannot be read or parsed
  */
 ArmModel loadArmModel(const std::string& path);
 
 /**
  * @brief Parses and validates an arm model from YAML text (same format as config/arm.yaml).
- * @param yaml_text the document
- * @throws ArmModelError as loadArmModel()
+ * @param yaml_text the document  @param source names the text in errors
+ * @throws snake_common::OptionsError as loadArmModel()
  */
-ArmModel parseArmModel(const std::string& yaml_text);
+ArmModel parseArmModel(const std::string& yaml_text, const std::string& source = "<string>");
+
+/**
+ * @brief Reads the URDF-style origin `{xyz: [x, y, z], rpy_deg: [roll, pitch, yaw]}` of map @p key (the form of
+ *        arm.yaml's mounts and of the scene files' poses); another key in it fails the document's finish().
+ * @param parent map holding @p key  @param key name of the pose map
+ * @param rpy_optional true: a missing `rpy_deg` is the identity rotation
+ * @throws snake_common::OptionsError naming "key.xyz[i]" etc.
+ */
+Pose readOrigin(const snake_common::OptionsReader& parent, const std::string& key, bool rpy_optional = false);
 
 /**
  * @brief URDF-style fixed-axis roll-pitch-yaw rotation, R = Rz(yaw) * Ry(pitch) * Rx(roll).

@@ -1,6 +1,7 @@
 #include <snake_sim/can/motor_model.h>
 
 #include <snake_can/rmd.h>
+#include <snake_common/options.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,35 +15,37 @@ constexpr double kTwoPi = 2.0 * M_PI;
 constexpr double kMaxStep = 0.0005;  // s: fine enough that a 1 ms move segment is resolved
 constexpr double kOverTemperatureMargin = 5.0;
 
-void require(bool ok, const std::string& where, const char* field, const char* rule) {
-  if (!ok) throw std::invalid_argument(where + field + ": " + rule);
+// The fields' names in errors are the YAML keys of sim_motors.yaml (units in the name), under the caller's path.
+void require(bool ok, const std::string& path, const char* key, const char* rule) {
+  snake_common::require(ok, path + "." + key, rule);
 }
 
 }  // namespace
 
-void MotorParams::validate(const std::string& where) const {
-  require(max_speed > 0, where, "max_speed", "must be > 0");
-  require(acceleration > 0, where, "acceleration", "must be > 0");
-  require(max_current > 0 && max_current <= snake_can::rmd::kIqMaxAmps, where, "max_current", "must be in (0, 33] A");
-  require(std::fabs(load_current) <= max_current, where, "load_current", "must not exceed max_current");
-  require(viscous_current >= 0, where, "viscous_current", "must be >= 0");
-  require(inertia_current >= 0, where, "inertia_current", "must be >= 0");
-  require(stall_gain >= 0, where, "stall_gain", "must be >= 0");
-  require(winding_resistance > 0, where, "winding_resistance", "must be > 0");
-  require(thermal_resistance > 0, where, "thermal_resistance", "must be > 0");
-  require(thermal_time_constant > 0, where, "thermal_time_constant", "must be > 0");
-  require(ambient_temperature > -40 && ambient_temperature < 100, where, "ambient_temperature", "must be in (-40, 100)");
-  require(over_temperature > ambient_temperature && over_temperature < 122, where, "over_temperature",
+void MotorParams::validate(const std::string& path) const {
+  require(max_speed > 0, path, "max_speed_deg_s", "must be > 0");
+  require(acceleration > 0, path, "acceleration_deg_s2", "must be > 0");
+  require(max_current > 0 && max_current <= snake_can::rmd::kIqMaxAmps, path, "max_current_a", "must be in (0, 33] A");
+  require(std::fabs(load_current) <= max_current, path, "load_current_a", "must not exceed max_current_a");
+  require(viscous_current >= 0, path, "viscous_current_a_per_deg_s", "must be >= 0");
+  require(inertia_current >= 0, path, "inertia_current_a_per_deg_s2", "must be >= 0");
+  require(stall_gain >= 0, path, "stall_gain_a_per_deg", "must be >= 0");
+  require(winding_resistance > 0, path, "winding_resistance_ohm", "must be > 0");
+  require(thermal_resistance > 0, path, "thermal_resistance_c_per_w", "must be > 0");
+  require(thermal_time_constant > 0, path, "thermal_time_constant_s", "must be > 0");
+  require(ambient_temperature > -40 && ambient_temperature < 100, path, "ambient_temperature_c",
+          "must be in (-40, 100)");
+  require(over_temperature > ambient_temperature && over_temperature < 122, path, "over_temperature_c",
           "must be above ambient and below 122 degC (int8 reply)");
-  require(supply_voltage > 0 && supply_voltage < 6553, where, "supply_voltage", "must be in (0, 6553) V");
-  require(low_voltage >= 0 && low_voltage < supply_voltage, where, "low_voltage", "must be below supply_voltage");
-  require(std::isfinite(initial_angle), where, "initial_angle", "must be finite");
-  require(encoder_offset <= snake_can::rmd::kEncoderMax, where, "encoder_offset", "must be 0..16383");
+  require(supply_voltage > 0 && supply_voltage < 6553, path, "supply_voltage_v", "must be in (0, 6553) V");
+  require(low_voltage >= 0 && low_voltage < supply_voltage, path, "low_voltage_v", "must be below supply_voltage_v");
+  require(std::isfinite(initial_angle), path, "initial_angle_deg", "must be finite");
+  require(encoder_offset <= snake_can::rmd::kEncoderMax, path, "encoder_offset", "must be 0..16383");
 }
 
-void BrakeParams::validate() const {
-  if (!(engage_time >= 0 && engage_time < 10)) throw std::invalid_argument("brakes.engage_time: must be in [0, 10) s");
-  if (!(release_time >= 0 && release_time < 10)) throw std::invalid_argument("brakes.release_time: must be in [0, 10) s");
+void BrakeParams::validate(const std::string& path) const {
+  require(engage_time >= 0 && engage_time < 10, path, "engage_time_s", "must be in [0, 10) s");
+  require(release_time >= 0 && release_time < 10, path, "release_time_s", "must be in [0, 10) s");
 }
 
 MotorModel::MotorModel(const MotorParams& params)

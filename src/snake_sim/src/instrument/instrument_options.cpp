@@ -1,9 +1,6 @@
 #include <snake_sim/instrument/instrument_options.h>
-#include <snake_ut/errors.h>
 
-#include "../plant/yaml_access.h"
-
-#include <yaml-cpp/yaml.h>
+#include <snake_common/options.h>
 
 #include <cmath>
 
@@ -13,12 +10,8 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-using snake_ut::ConfigError;
-using Yaml = plant::YamlAccess<ConfigError>;
-
-void require(bool ok, const std::string& key, const std::string& reason) {
-  if (!ok) throw ConfigError(key, reason);
-}
+using snake_common::OptionsReader;
+using snake_common::require;
 
 void requirePositive(double v, const std::string& key) { require(std::isfinite(v) && v > 0.0, key, "must be > 0"); }
 
@@ -67,65 +60,53 @@ void FaultOptions::validate(const std::string& p) const {
 }
 
 SimInstrumentConfig loadSimInstrumentConfig(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path, std::string("cannot read or parse: ") + e.what());
-  }
-  const std::string p = "sim_instrument";
-  if (!root.IsMap() || !root[p]) throw ConfigError(p, "missing (root key of " + path + ")");
-  const YAML::Node n = root[p];
-  Yaml::requireOnly(n, p, {"bind_address", "port", "identity", "limits", "link_rate_bit_s", "emulate_timing",
-                           "message_timeout_s", "send_timeout_s", "temperature_c", "refused_linger_s", "geometry",
-                           "faults"});
+  const OptionsReader root = OptionsReader::fromFile(path);
+  const OptionsReader n = root.map("sim_instrument");
   SimInstrumentConfig c;
   ServerOptions& s = c.server;
-  s.bind_address = Yaml::get<std::string>(n, p, "bind_address");
-  s.port = Yaml::get<int>(n, p, "port");
-  const std::string ip = p + ".identity";
-  const YAML::Node id = Yaml::child(n, p, "identity");
-  Yaml::requireOnly(id, ip, {"model", "serial", "firmware"});
-  s.info.model = Yaml::get<std::string>(id, ip, "model");
-  s.info.serial = Yaml::get<std::string>(id, ip, "serial");
-  s.info.firmware = Yaml::get<std::string>(id, ip, "firmware");
-  const std::string lp = p + ".limits";
-  const YAML::Node lim = Yaml::child(n, p, "limits");
-  Yaml::requireOnly(lim, lp, {"max_elements", "max_samples", "max_sampling_rate_hz", "max_prf_hz"});
-  const int max_elements = Yaml::get<int>(lim, lp, "max_elements");
-  require(max_elements >= 1 && max_elements <= snake_ut::kMaxElements, lp + ".max_elements",
-          "must be in [1, " + std::to_string(snake_ut::kMaxElements) + "]");
-  s.info.max_elements = static_cast<std::uint16_t>(max_elements);
-  const long long max_samples = Yaml::get<long long>(lim, lp, "max_samples");
-  require(max_samples >= 1 && max_samples <= snake_ut::kMaxSamplesPerAscan, lp + ".max_samples",
-          "must be in [1, " + std::to_string(snake_ut::kMaxSamplesPerAscan) + "]");
+  s.bind_address = n.get<std::string>("bind_address");
+  s.port = n.get<int>("port");
+  const OptionsReader id = n.map("identity");
+  s.info.model = id.get<std::string>("model");
+  s.info.serial = id.get<std::string>("serial");
+  s.info.firmware = id.get<std::string>("firmware");
+  const OptionsReader lim = n.map("limits");
+  s.info.max_elements = static_cast<std::uint16_t>(lim.getInt("max_elements", 1, snake_ut::kMaxElements));
+  const long long max_samples = lim.get<long long>("max_samples");
+  if (max_samples < 1 || max_samples > snake_ut::kMaxSamplesPerAscan)
+    lim.fail("max_samples", "must be in [1, " + std::to_string(snake_ut::kMaxSamplesPerAscan) + "]");
   s.info.max_samples = static_cast<std::uint32_t>(max_samples);
-  s.info.max_sampling_rate = Yaml::getFinite(lim, lp, "max_sampling_rate_hz");
-  s.info.max_prf = Yaml::getFinite(lim, lp, "max_prf_hz");
-  s.link_rate = Yaml::getFinite(n, p, "link_rate_bit_s");
-  s.emulate_timing = Yaml::get<bool>(n, p, "emulate_timing");
-  s.message_timeout = Yaml::getFinite(n, p, "message_timeout_s");
-  s.send_timeout = Yaml::getFinite(n, p, "send_timeout_s");
-  s.temperature = Yaml::getFinite(n, p, "temperature_c");
-  s.refused_linger = Yaml::getFinite(n, p, "refused_linger_s");
-  s.validate(p);
+  s.info.max_sampling_rate = lim.getFinite("max_sampling_rate_hz");
+  s.info.max_prf = lim.getFinite("max_prf_hz");
+  s.link_rate = n.getFinite("link_rate_bit_s");
+  s.emulate_timing = n.get<bool>("emulate_timing");
+  s.message_timeout = n.getFinite("message_timeout_s");
+  s.send_timeout = n.getFinite("send_timeout_s");
+  s.temperature = n.getFinite("temperature_c");
+  s.refused_linger = n.getFinite("refused_linger_s");
 
-  const std::string gp = p + ".geometry";
-  const YAML::Node g = Yaml::child(n, p, "geometry");
-  Yaml::requireOnly(g, gp, {"compliance_m", "max_tilt_deg", "elevation_beam_width_m", "min_elevation_factor"});
-  c.geometry.compliance = Yaml::getFinite(g, gp, "compliance_m");
-  c.geometry.max_tilt = Yaml::getFinite(g, gp, "max_tilt_deg") * kDegToRad;
-  c.geometry.elevation_beam_width = Yaml::getFinite(g, gp, "elevation_beam_width_m");
-  c.geometry.min_elevation_factor = Yaml::getFinite(g, gp, "min_elevation_factor");
-  c.geometry.validate(gp);
+  const OptionsReader g = n.map("geometry");
+  c.geometry.compliance = g.getFinite("compliance_m");
+  c.geometry.max_tilt = g.getFinite("max_tilt_deg") * kDegToRad;
+  c.geometry.elevation_beam_width = g.getFinite("elevation_beam_width_m");
+  c.geometry.min_elevation_factor = g.getFinite("min_elevation_factor");
 
-  const std::string fp = p + ".faults";
-  const YAML::Node f = Yaml::child(n, p, "faults");
-  Yaml::requireOnly(f, fp, {"stop_answering", "corrupt_frames"});
-  c.faults.stop_answering = Yaml::get<bool>(f, fp, "stop_answering");
-  c.faults.corrupt_frames = Yaml::get<int>(f, fp, "corrupt_frames");
-  c.faults.validate(fp);
+  const OptionsReader f = n.map("faults");
+  c.faults.stop_answering = f.get<bool>("stop_answering");
+  c.faults.corrupt_frames = f.get<int>("corrupt_frames");
+  root.finish();
+  try {
+    s.validate(n.path());
+    c.geometry.validate(g.path());
+    c.faults.validate(f.path());
+  } catch (const snake_common::OptionsError& e) {
+    throw e.withFile(path);
+  }
   return c;
+}
+
+snake_ut::ForwardModelOptions loadForwardModelFile(const std::string& tfm_path) {
+  return snake_ut::loadForwardModelOptions(OptionsReader::fromFile(tfm_path).raw("forward_model"), "forward_model");
 }
 
 }  // namespace instrument

@@ -1,65 +1,56 @@
 #include <snake_sim/plant/base_plant.h>
 
-#include "yaml_access.h"
-
-#include <yaml-cpp/yaml.h>
+#include <snake_common/options.h>
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 namespace snake_sim {
 namespace plant {
 namespace {
 
+using snake_common::OptionsReader;
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
-const char* const kRoot = "sim_base_plant";
-
-using Yaml = YamlAccess<BasePlantOptionsError>;
 
 void require(bool ok, const std::string& key, const std::string& reason) {
-  if (!ok) throw BasePlantOptionsError(std::string(kRoot) + "." + key, reason);
+  snake_common::require(ok, "sim_base_plant." + key, reason);
 }
 
 bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
-BasePlantOptions parseNode(const YAML::Node& root) {
-  const std::string p = kRoot;
-  if (!root || !root.IsMap()) throw BasePlantOptionsError(p, "missing (root key of the document)");
-  const YAML::Node n = root[p];
-  if (!n) throw BasePlantOptionsError(p, "missing (root key of the document)");
-  Yaml::requireOnly(n, p, {"seed", "rate_hz", "wheels", "motors", "slip"});
+BasePlantOptions readDocument(const OptionsReader& root) {
+  const OptionsReader n = root.map("sim_base_plant");
   BasePlantOptions o;
-  const long long seed = Yaml::get<long long>(n, p, "seed");
-  if (seed < 0) throw BasePlantOptionsError(p + ".seed", "must be >= 0");
+  const long long seed = n.get<long long>("seed");
+  if (seed < 0) n.fail("seed", "must be >= 0");
   o.seed = static_cast<uint64_t>(seed);
-  o.rate = Yaml::getFinite(n, p, "rate_hz");
+  o.rate = n.getFinite("rate_hz");
 
-  const std::string wp = p + ".wheels";
-  const YAML::Node w = Yaml::child(n, p, "wheels");
-  Yaml::requireOnly(w, wp, {"radius_m", "separation_m"});
-  o.wheel_radius = Yaml::getFinite(w, wp, "radius_m");
-  o.wheel_separation = Yaml::getFinite(w, wp, "separation_m");
+  const OptionsReader w = n.map("wheels");
+  o.wheel_radius = w.getFinite("radius_m");
+  o.wheel_separation = w.getFinite("separation_m");
 
-  const std::string mp = p + ".motors";
-  const YAML::Node m = Yaml::child(n, p, "motors");
-  Yaml::requireOnly(m, mp, {"gear_ratio", "left_id", "right_id", "max_speed_deg_s", "acceleration_deg_s2"});
-  o.gear_ratio = Yaml::getFinite(m, mp, "gear_ratio");
-  o.left_motor_id = Yaml::get<int>(m, mp, "left_id");
-  o.right_motor_id = Yaml::get<int>(m, mp, "right_id");
-  o.motor_max_speed = Yaml::getFinite(m, mp, "max_speed_deg_s") * kDegToRad;
-  o.motor_acceleration = Yaml::getFinite(m, mp, "acceleration_deg_s2") * kDegToRad;
+  const OptionsReader m = n.map("motors");
+  o.gear_ratio = m.getFinite("gear_ratio");
+  o.left_motor_id = m.get<int>("left_id");
+  o.right_motor_id = m.get<int>("right_id");
+  o.motor_max_speed = m.getFinite("max_speed_deg_s") * kDegToRad;
+  o.motor_acceleration = m.getFinite("acceleration_deg_s2") * kDegToRad;
 
-  const std::string sp = p + ".slip";
-  const YAML::Node s = Yaml::child(n, p, "slip");
-  Yaml::requireOnly(s, sp, {"enabled", "speed_std", "lateral_std", "correlation_time_s"});
-  o.slip.enabled = Yaml::get<bool>(s, sp, "enabled");
-  o.slip.speed_std = Yaml::getFinite(s, sp, "speed_std");
-  o.slip.lateral_std = Yaml::getFinite(s, sp, "lateral_std");
-  o.slip.correlation_time = Yaml::getFinite(s, sp, "correlation_time_s");
+  const OptionsReader s = n.map("slip");
+  o.slip.enabled = s.get<bool>("enabled");
+  o.slip.speed_std = s.getFinite("speed_std");
+  o.slip.lateral_std = s.getFinite("lateral_std");
+  o.slip.correlation_time = s.getFinite("correlation_time_s");
 
-  o.validate();
+  root.finish();
+  try {
+    o.validate();
+  } catch (const snake_common::OptionsError& error) {
+    throw error.withFile(root.file());
+  }
   return o;
 }
 
@@ -96,24 +87,10 @@ BasePlantOptions BasePlantOptions::withoutErrors() const {
   return o;
 }
 
-BasePlantOptions loadBasePlantOptions(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw BasePlantOptionsError(path, std::string("cannot read or parse: ") + e.what());
-  }
-  return parseNode(root);
-}
+BasePlantOptions loadBasePlantOptions(const std::string& path) { return readDocument(OptionsReader::fromFile(path)); }
 
-BasePlantOptions parseBasePlantOptions(const std::string& yaml_text) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw BasePlantOptionsError("<string>", std::string("cannot parse: ") + e.what());
-  }
-  return parseNode(root);
+BasePlantOptions parseBasePlantOptions(const std::string& yaml_text, const std::string& source) {
+  return readDocument(OptionsReader::fromString(yaml_text, source));
 }
 
 BasePlant::BasePlant(const BasePlantOptions& options) : options_(options), rng_(options.seed) {

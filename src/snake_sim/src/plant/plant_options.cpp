@@ -1,77 +1,60 @@
 #include <snake_sim/plant/plant_options.h>
 
-#include "yaml_access.h"
-
-#include <yaml-cpp/yaml.h>
+#include <snake_common/options.h>
 
 #include <cmath>
-#include <set>
 
 namespace snake_sim {
 namespace plant {
 namespace {
 
+using snake_common::OptionsReader;
+
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-using Yaml = YamlAccess<PlantOptionsError>;
-
 void require(bool ok, const std::string& key, const std::string& reason) {
-  if (!ok) throw PlantOptionsError("sim_arm_plant." + key, reason);
+  snake_common::require(ok, "sim_arm_plant." + key, reason);
 }
 
-PlantOptions parseNode(const YAML::Node& root) {
-  if (!root || !root.IsMap()) throw PlantOptionsError("sim_arm_plant", "missing (root key of the document)");
-  const std::string p = "sim_arm_plant";
-  const YAML::Node n = root[p];
-  if (!n) throw PlantOptionsError(p, "missing (root key of the document)");
-  Yaml::requireOnly(n, p, {"seed", "rate_hz", "feed", "zero_offsets", "link_lengths", "elasticity", "backlash"});
+PlantOptions readDocument(const OptionsReader& root) {
+  const OptionsReader n = root.map("sim_arm_plant");
   PlantOptions o;
-  const long long seed = Yaml::get<long long>(n, p, "seed");
-  if (seed < 0) throw PlantOptionsError(p + ".seed", "must be >= 0");
+  const long long seed = n.get<long long>("seed");
+  if (seed < 0) n.fail("seed", "must be >= 0");
   o.seed = static_cast<uint64_t>(seed);
-  o.rate = Yaml::getFinite(n, p, "rate_hz");
+  o.rate = n.getFinite("rate_hz");
 
-  const YAML::Node feed = Yaml::child(n, p, "feed");
-  Yaml::requireOnly(feed, p + ".feed", {"metres_per_motor_rev"});
-  o.feed_metres_per_motor_rev = Yaml::getFinite(feed, p + ".feed", "metres_per_motor_rev");
+  o.feed_metres_per_motor_rev = n.map("feed").getFinite("metres_per_motor_rev");
 
-  const YAML::Node z = Yaml::child(n, p, "zero_offsets");
-  Yaml::requireOnly(z, p + ".zero_offsets", {"enabled", "std_dev_deg"});
-  o.zero_offsets.enabled = Yaml::get<bool>(z, p + ".zero_offsets", "enabled");
-  o.zero_offsets.std_dev = Yaml::getFinite(z, p + ".zero_offsets", "std_dev_deg") * kDegToRad;
+  const OptionsReader z = n.map("zero_offsets");
+  o.zero_offsets.enabled = z.get<bool>("enabled");
+  o.zero_offsets.std_dev = z.getFinite("std_dev_deg") * kDegToRad;
 
-  const YAML::Node l = Yaml::child(n, p, "link_lengths");
-  Yaml::requireOnly(l, p + ".link_lengths", {"enabled", "std_dev_m"});
-  o.link_lengths.enabled = Yaml::get<bool>(l, p + ".link_lengths", "enabled");
-  o.link_lengths.std_dev = Yaml::getFinite(l, p + ".link_lengths", "std_dev_m");
+  const OptionsReader l = n.map("link_lengths");
+  o.link_lengths.enabled = l.get<bool>("enabled");
+  o.link_lengths.std_dev = l.getFinite("std_dev_m");
 
-  const std::string ep = p + ".elasticity";
-  const YAML::Node e = Yaml::child(n, p, "elasticity");
-  Yaml::requireOnly(e, ep, {"enabled", "cable_axial_stiffness_n", "cable_lead_length_m", "link_mass_kg", "payload_mass_kg",
-                      "payload_com_m", "gravity_m_s2", "iterations"});
-  o.elasticity.enabled = Yaml::get<bool>(e, ep, "enabled");
-  o.elasticity.cable_axial_stiffness = Yaml::getFinite(e, ep, "cable_axial_stiffness_n");
-  o.elasticity.cable_lead_length = Yaml::getFinite(e, ep, "cable_lead_length_m");
-  o.elasticity.link_mass = Yaml::getFinite(e, ep, "link_mass_kg");
-  o.elasticity.payload_mass = Yaml::getFinite(e, ep, "payload_mass_kg");
-  const YAML::Node com = Yaml::child(e, ep, "payload_com_m");
-  if (!com.IsSequence() || com.size() != 3) throw PlantOptionsError(ep + ".payload_com_m", "must be [x, y, z]");
-  for (int i = 0; i < 3; ++i) {
-    try {
-      o.elasticity.payload_com[i] = com[i].as<double>();
-    } catch (const YAML::Exception&) {
-      throw PlantOptionsError(ep + ".payload_com_m[" + std::to_string(i) + "]", "has the wrong type");
-    }
+  const OptionsReader e = n.map("elasticity");
+  o.elasticity.enabled = e.get<bool>("enabled");
+  o.elasticity.cable_axial_stiffness = e.getFinite("cable_axial_stiffness_n");
+  o.elasticity.cable_lead_length = e.getFinite("cable_lead_length_m");
+  o.elasticity.link_mass = e.getFinite("link_mass_kg");
+  o.elasticity.payload_mass = e.getFinite("payload_mass_kg");
+  const std::vector<double> com = e.getFiniteList("payload_com_m", 3);
+  for (int i = 0; i < 3; ++i) o.elasticity.payload_com[i] = com[i];
+  o.elasticity.gravity = e.getFinite("gravity_m_s2");
+  o.elasticity.iterations = e.get<int>("iterations");
+
+  const OptionsReader b = n.map("backlash");
+  o.backlash.enabled = b.get<bool>("enabled");
+  o.backlash.dead_band = b.getFinite("dead_band_deg") * kDegToRad;
+
+  root.finish();
+  try {
+    o.validate();
+  } catch (const snake_common::OptionsError& error) {
+    throw error.withFile(root.file());
   }
-  o.elasticity.gravity = Yaml::getFinite(e, ep, "gravity_m_s2");
-  o.elasticity.iterations = Yaml::get<int>(e, ep, "iterations");
-
-  const YAML::Node b = Yaml::child(n, p, "backlash");
-  Yaml::requireOnly(b, p + ".backlash", {"enabled", "dead_band_deg"});
-  o.backlash.enabled = Yaml::get<bool>(b, p + ".backlash", "enabled");
-  o.backlash.dead_band = Yaml::getFinite(b, p + ".backlash", "dead_band_deg") * kDegToRad;
-
-  o.validate();
   return o;
 }
 
@@ -113,24 +96,10 @@ PlantOptions PlantOptions::withoutErrors() const {
   return o;
 }
 
-PlantOptions loadPlantOptions(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw PlantOptionsError(path, std::string("cannot read or parse: ") + e.what());
-  }
-  return parseNode(root);
-}
+PlantOptions loadPlantOptions(const std::string& path) { return readDocument(OptionsReader::fromFile(path)); }
 
-PlantOptions parsePlantOptions(const std::string& yaml_text) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw PlantOptionsError("<string>", std::string("cannot parse: ") + e.what());
-  }
-  return parseNode(root);
+PlantOptions parsePlantOptions(const std::string& yaml_text, const std::string& source) {
+  return readDocument(OptionsReader::fromString(yaml_text, source));
 }
 
 }  // namespace plant

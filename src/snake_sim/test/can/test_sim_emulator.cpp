@@ -2,6 +2,7 @@
 #include <snake_can/bit_timing.h>
 #include <snake_can/brake.h>
 #include <snake_can/rmd.h>
+#include <snake_common/options.h>
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
 
@@ -343,26 +344,39 @@ TEST(EmulatorOptions, LoadsTheShippedYaml) {
   EXPECT_LT(o.faults.bus_off_at, 0.0);
 }
 
-TEST(EmulatorOptions, ErrorsNameTheKey) {
-  auto message = [](const std::string& yaml) {
+TEST(EmulatorOptions, ErrorsNameTheFileAndKey) {
+  using snake_common::OptionsErrorKind;
+  // "<kind> <key path>" of the error parsing @p yaml, "accepted" if none.
+  auto error = [](const std::string& yaml) {
     try {
       parseEmulatorOptions(yaml, "test.yaml");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
+    } catch (const snake_common::OptionsError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("test.yaml: " + e.keyPath(), 0), 0u) << e.what();
+      return std::string(snake_common::toString(e.kind())) + " " + e.keyPath();
     }
     return std::string("accepted");
   };
-  EXPECT_NE(message("sim_motors: {motor: {max_speed_deg_s: -1}}").find("max_speed"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {motor: {max_sped_deg_s: 10}}").find("max_sped_deg_s: unknown key"),
-            std::string::npos);
-  EXPECT_NE(message("sim_motors: {motor_ids: [1, 40]}").find("motor_ids"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {faults: {frame_loss_rate: 2}}").find("frame_loss_rate"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {faults: {silent_motors: [30]}}").find("silent_motors"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {reply_latency_s: [0.001]}").find("reply_latency_s"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {overrides: [{id: 26}]}").find("overrides"), std::string::npos);
-  EXPECT_NE(message("other: {}").find("sim_motors"), std::string::npos);
-  EXPECT_NE(message("sim_motors: {seed: abc}").find("seed"), std::string::npos);
-  EXPECT_EQ(message("sim_motors: {motor_ids: [5], brakes: {engage_time_s: 0.01}}"), "accepted");
+  EXPECT_EQ(error("sim_motors: {motor: {max_speed_deg_s: -1}}"), "out of range sim_motors.motor.max_speed_deg_s");
+  EXPECT_EQ(error("sim_motors: {motor: {max_sped_deg_s: 10}}"), "unknown key sim_motors.motor.max_sped_deg_s");
+  EXPECT_EQ(error("sim_motors: {motor_ids: [1, 40]}"), "out of range sim_motors.motor_ids");
+  EXPECT_EQ(error("sim_motors: {faults: {frame_loss_rate: 2}}"), "out of range sim_motors.faults.frame_loss_rate");
+  EXPECT_EQ(error("sim_motors: {faults: {silent_motors: [30]}}"), "out of range sim_motors.faults.silent_motors");
+  EXPECT_EQ(error("sim_motors: {reply_latency_s: [0.001]}"), "out of range sim_motors.reply_latency_s");
+  EXPECT_EQ(error("sim_motors: {overrides: [{id: 26}]}"), "out of range sim_motors.overrides[0].id");
+  EXPECT_EQ(error("sim_motors: {overrides: [{load_current_a: 1}]}"), "missing key sim_motors.overrides[0].id");
+  EXPECT_EQ(error("sim_motors: {overrides: [{id: 3, max_current_a: 50}]}"),
+            "out of range sim_motors.overrides[0].max_current_a");
+  EXPECT_EQ(error("sim_motors: {brakes: {engage_time_s: 20}}"), "out of range sim_motors.brakes.engage_time_s");
+  EXPECT_EQ(error("other: {}"), "missing key sim_motors");
+  EXPECT_EQ(error("sim_motors: {}\nother: {}"), "unknown key other");
+  EXPECT_EQ(error("sim_motors: {seed: abc}"), "wrong type sim_motors.seed");
+  EXPECT_EQ(error("sim_motors: {motor: [1]}"), "wrong type sim_motors.motor");
+  EXPECT_EQ(error("sim_motors: [unclosed"), "unreadable file ");
+  EXPECT_EQ(error("sim_motors: {motor_ids: [5], brakes: {engage_time_s: 0.01}}"), "accepted");
+  const EmulatorOptions o = parseEmulatorOptions("sim_motors: {motor_ids: [5], brakes: {engage_time_s: 0.01}}");
+  EXPECT_EQ(o.motor_ids, std::vector<int>{5});
+  EXPECT_DOUBLE_EQ(o.brakes.engage_time, 0.01);
+  EXPECT_DOUBLE_EQ(o.brakes.release_time, BrakeParams().release_time);  // absent keys keep their defaults
 }
 
 // The firmware answers one request after the other: with jittered latency, replies still come in order.

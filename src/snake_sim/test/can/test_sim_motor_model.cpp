@@ -1,5 +1,6 @@
 // Motor physics and firmware state on simulated time.
 #include <snake_can/rmd.h>
+#include <snake_common/options.h>
 #include <snake_sim/can/motor_model.h>
 
 #include <gtest/gtest.h>
@@ -206,13 +207,14 @@ TEST(BrakeBank, EngageAndReleaseTakeTheirTime) {
   EXPECT_FALSE(b.holding(5, 4.03));
 }
 
-TEST(MotorParams, ValidationNamesTheField) {
+TEST(MotorParams, ValidationNamesTheYamlKey) {
   MotorParams p;
   p.max_current = 40.0;
   try {
-    p.validate("motor.");
+    p.validate("sim_motors.motor");
     FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("motor.max_current"), std::string::npos) << e.what();
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.keyPath(), "sim_motors.motor.max_current_a") << e.what();
+    EXPECT_EQ(e.kind(), snake_common::OptionsErrorKind::kOutOfRange);
   }
 }

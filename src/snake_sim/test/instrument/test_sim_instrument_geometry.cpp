@@ -1,5 +1,6 @@
 // Probe pose -> 2-D acoustic scene and FMC: a probe over a known SDH sees it at the right depth; a lifted or tilted
 // probe loses coupling (no part echoes); elevation factor; pipe curvature; the shipped scenes and probe/tfm files.
+#include <snake_sim/instrument/instrument_options.h>
 #include <snake_sim/instrument/probe_view.h>
 #include <snake_ut/errors.h>
 #include <snake_ut/ray_tracing.h>
@@ -7,7 +8,6 @@
 #include <snake_world/scene.h>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 
@@ -40,8 +40,7 @@ snake_ut::TfmConfig tfmConfig() { return snake_ut::loadTfmConfigFiles(SNAKE_TFM_
 
 /** @brief The shipped forward model with the noise turned down, so echo times and absences are exact. */
 snake_ut::ForwardModelOptions modelOptions() {
-  snake_ut::ForwardModelOptions o =
-      snake_ut::loadForwardModelOptions(YAML::LoadFile(SNAKE_TFM_YAML)["forward_model"], "forward_model");
+  snake_ut::ForwardModelOptions o = si::loadForwardModelFile(SNAKE_TFM_YAML);
   o.noise_rms = 1e-6;
   return o;
 }

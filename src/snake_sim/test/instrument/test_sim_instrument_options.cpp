@@ -1,6 +1,6 @@
 // config/sim_instrument.yaml loads; every bad key is named.
+#include <snake_common/options.h>
 #include <snake_sim/instrument/instrument_options.h>
-#include <snake_ut/errors.h>
 
 #include <gtest/gtest.h>
 
@@ -21,14 +21,17 @@ std::string shipped() {
   return ss.str();
 }
 
-/** @brief Key named by the error of loading @p text ("none" when it loads). */
+const std::string kTestFile = ::testing::TempDir() + "/sim_instrument_test.yaml";
+
+/** @brief Key path named by the error of loading @p text ("file" for a file error, "none" when it loads). */
 std::string errorKey(const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/sim_instrument_test.yaml";
-  std::ofstream(path) << text;
+  std::ofstream(kTestFile) << text;
   try {
-    si::loadSimInstrumentConfig(path);
-  } catch (const snake_ut::ConfigError& e) {
-    return e.key();
+    si::loadSimInstrumentConfig(kTestFile);
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_EQ(e.file(), kTestFile) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(kTestFile + ": " + e.keyPath(), 0), 0u) << e.what();
+    return e.kind() == snake_common::OptionsErrorKind::kFile ? "file" : e.keyPath();
   }
   return "none";
 }
@@ -75,5 +78,8 @@ TEST(SimInstrumentOptions, BadKeysNamed) {
   EXPECT_EQ(errorKey(replaced("serial: \"SIM-0001\"", "serial: \"\"")), "sim_instrument.identity.serial");
   EXPECT_EQ(errorKey(replaced("  temperature_c: 38.0\n", "")), "sim_instrument.temperature_c");
   EXPECT_EQ(errorKey("other: 1\n"), "sim_instrument");
-  EXPECT_EQ(errorKey("sim_instrument: [unclosed\n"), ::testing::TempDir() + "/sim_instrument_test.yaml");
+  EXPECT_EQ(errorKey("sim_instrument: [unclosed\n"), "file");
+  EXPECT_EQ(errorKey(shipped() + "sim_motors: {}\n"), "sim_motors");  // nothing else beside sim_instrument
+  EXPECT_EQ(errorKey(replaced("stop_answering: false", "stop_answering: false\n    stop_answer: true")),
+            "sim_instrument.faults.stop_answer");
 }

@@ -1,6 +1,7 @@
 // The emulator's TCP server against snake_ut's InstrumentClient and raw sockets: session, timing, one client at a
 // time, error replies to garbage / truncated / oversized / bad-CRC / invalid input (and the server keeps serving),
 // injected faults.
+#include <snake_common/options.h>
 #include <snake_sim/instrument/instrument_server.h>
 #include <snake_ut/instrument_client.h>
 
@@ -365,7 +366,7 @@ TEST(SimInstrumentServer, FrameSourceFailureIsAnInternalError) {
 TEST(SimInstrumentServer, OptionsValidated) {
   si::ServerOptions o;
   o.port = 70000;
-  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_ut::ConfigError);
+  EXPECT_THROW(si::InstrumentServer(o, patternFrame), snake_common::OptionsError);
   o = si::ServerOptions();
   o.bind_address = "not-an-address";
   o.port = 0;

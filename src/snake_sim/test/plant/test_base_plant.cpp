@@ -1,6 +1,7 @@
 // BasePlant: exact differential-drive kinematics with the slip off (straight line, turn in place, closed circle,
 // the mirrored left motor), a plausible odometry drift with the slip on, the shipped YAML agreeing with
 // config/base.yaml, and bad YAML refused by key.
+#include <snake_common/options.h>
 #include <snake_sim/plant/base_plant.h>
 
 #include <gtest/gtest.h>
@@ -14,9 +15,10 @@
 
 namespace {
 
+using snake_common::OptionsError;
+using snake_common::OptionsErrorKind;
 using snake_sim::plant::BasePlant;
 using snake_sim::plant::BasePlantOptions;
-using snake_sim::plant::BasePlantOptionsError;
 using snake_sim::plant::BaseState;
 using snake_sim::plant::Pose2D;
 
@@ -38,11 +40,14 @@ std::string edited(const std::string& from, const std::string& to) {
   return s;
 }
 
-std::string refusedKey(const std::string& yaml) {
+/// The key path of the one error parsing @p yaml raises (which must be of @p kind), "<accepted>" if none.
+std::string refusedKey(const std::string& yaml, OptionsErrorKind kind = OptionsErrorKind::kOutOfRange) {
   try {
-    snake_sim::plant::parseBasePlantOptions(yaml);
-  } catch (const BasePlantOptionsError& e) {
-    return e.key();
+    snake_sim::plant::parseBasePlantOptions(yaml, "edited.yaml");
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("edited.yaml: " + e.keyPath(), 0), 0u) << e.what();
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    return e.keyPath();
   }
   return "<accepted>";
 }
@@ -80,11 +85,16 @@ TEST(BasePlantOptions, ShippedYamlLoadsAndAgreesWithBaseYaml) {
 }
 
 TEST(BasePlantOptions, BadYamlIsRefusedByKey) {
-  EXPECT_EQ(refusedKey("other: {}"), "sim_base_plant");
+  constexpr OptionsErrorKind kMissing = OptionsErrorKind::kMissing;
+  constexpr OptionsErrorKind kType = OptionsErrorKind::kWrongType;
+  constexpr OptionsErrorKind kUnknown = OptionsErrorKind::kUnknownKey;
+  EXPECT_EQ(refusedKey("other: {}", kMissing), "sim_base_plant");
   EXPECT_EQ(refusedKey(edited("    radius_m: 0.085", "    radius_m: -0.085")), "sim_base_plant.wheels.radius_m");
-  EXPECT_EQ(refusedKey(edited("    radius_m: 0.085", "    radius_mm: 85")), "sim_base_plant.wheels.radius_mm");
-  EXPECT_EQ(refusedKey(edited("    separation_m: 0.420\n", "")), "sim_base_plant.wheels.separation_m");
-  EXPECT_EQ(refusedKey(edited("gear_ratio: 10.0", "gear_ratio: ten")), "sim_base_plant.motors.gear_ratio");
+  EXPECT_EQ(refusedKey(edited("    radius_m: 0.085", "    radius_mm: 85"), kMissing), "sim_base_plant.wheels.radius_m");
+  EXPECT_EQ(refusedKey(edited("    radius_m: 0.085", "    radius_m: 0.085\n    radius_mm: 85"), kUnknown),
+            "sim_base_plant.wheels.radius_mm");
+  EXPECT_EQ(refusedKey(edited("    separation_m: 0.420\n", ""), kMissing), "sim_base_plant.wheels.separation_m");
+  EXPECT_EQ(refusedKey(edited("gear_ratio: 10.0", "gear_ratio: ten"), kType), "sim_base_plant.motors.gear_ratio");
   EXPECT_EQ(refusedKey(edited("gear_ratio: 10.0", "gear_ratio: .nan")), "sim_base_plant.motors.gear_ratio");
   EXPECT_EQ(refusedKey(edited("right_id: 2", "right_id: 1")), "sim_base_plant.motors.right_id");
   EXPECT_EQ(refusedKey(edited("left_id: 1", "left_id: 0")), "sim_base_plant.motors.left_id");
@@ -95,13 +105,13 @@ TEST(BasePlantOptions, BadYamlIsRefusedByKey) {
             "sim_base_plant.slip.correlation_time_s");
   EXPECT_EQ(refusedKey(edited("  seed: 1", "  seed: -1")), "sim_base_plant.seed");
   EXPECT_EQ(refusedKey(edited("rate_hz: 100.0", "rate_hz: 0.0")), "sim_base_plant.rate_hz");
-  EXPECT_EQ(refusedKey(edited("  slip:", "  skid: {}\n  slip:")), "sim_base_plant.skid");
+  EXPECT_EQ(refusedKey(edited("  slip:", "  skid: {}\n  slip:"), kUnknown), "sim_base_plant.skid");
   EXPECT_EQ(refusedKey(shipped()), "<accepted>");
-  EXPECT_THROW(snake_sim::plant::loadBasePlantOptions("/nonexistent/sim_base_plant.yaml"), BasePlantOptionsError);
-  EXPECT_THROW(snake_sim::plant::parseBasePlantOptions("sim_base_plant: [unclosed"), BasePlantOptionsError);
+  EXPECT_EQ(refusedKey("sim_base_plant: [unclosed", OptionsErrorKind::kFile), "");
+  EXPECT_THROW(snake_sim::plant::loadBasePlantOptions("/nonexistent/sim_base_plant.yaml"), OptionsError);
   BasePlantOptions bad = ideal();
   bad.wheel_separation = 0.0;
-  EXPECT_THROW(BasePlant{bad}, BasePlantOptionsError);
+  EXPECT_THROW(BasePlant{bad}, OptionsError);
 }
 
 TEST(BasePlant, EqualWheelSpeedsDriveStraightAtRTimesOmega) {

@@ -8,14 +8,17 @@
 #include <stdexcept>
 #include <string>
 
+#include <snake_common/options.h>
+
 namespace snake_world {
 
 /**
- * @brief A scene file or an options struct has a missing, malformed or out-of-range value.
+ * @brief An options struct or a node parameter has a missing, malformed or out-of-range value (scene files fail
+ *        with the snake_common::OptionsError their reader throws; this is the same error without a file).
  *
- * what() names the offending key with its full path, e.g. "scene.obstacles[2].hole_diameter".
+ * what() is "<key>: <reason>", the key with its full path, e.g. "~horizontal_fov_deg".
  */
-class ConfigError : public std::runtime_error {
+class ConfigError : public snake_common::OptionsError {
  public:
   /**
    * @brief Builds the error.
@@ -23,12 +26,9 @@ class ConfigError : public std::runtime_error {
    * @param reason what is wrong with it
    */
   ConfigError(const std::string& key, const std::string& reason)
-      : std::runtime_error("'" + key + "': " + reason), key_(key) {}
+      : snake_common::OptionsError(snake_common::OptionsErrorKind::kOutOfRange, "", key, reason) {}
   /// @brief Full path of the offending key.
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
+  const std::string& key() const { return keyPath(); }
 };
 
 /// @brief A library call failed at run time (Embree device, mesh import); what() says which and why.

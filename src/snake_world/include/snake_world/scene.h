@@ -185,8 +185,9 @@ struct Scene {
 /**
  * @brief Loads and validates a scene file; mesh files are imported (relative to the scene file's directory).
  * @param path file path
- * @throws ConfigError naming the key on a missing, malformed or out-of-range value, or key "<file>" when the file
- *         cannot be read or parsed
+ * @throws snake_common::OptionsError naming the file and the dotted key path ("scene.obstacles[2].hole_diameter")
+ *         on a missing, malformed, out-of-range or unknown key (kind kFile, no key path, when the file cannot be
+ *         read or parsed)
  */
 Scene loadScene(const std::string& path);
 
@@ -194,9 +195,11 @@ Scene loadScene(const std::string& path);
  * @brief Parses and validates a scene from YAML text.
  * @param yaml_text the document
  * @param base_dir directory that relative mesh paths are resolved against
- * @throws ConfigError as loadScene()
+ * @param source names the text in errors
+ * @throws snake_common::OptionsError as loadScene()
  */
-Scene parseScene(const std::string& yaml_text, const std::string& base_dir = ".");
+Scene parseScene(const std::string& yaml_text, const std::string& base_dir = ".",
+                 const std::string& source = "<string>");
 
 /**
  * @brief Triangle mesh of a shape in its own frame (a plane becomes its rectangle).

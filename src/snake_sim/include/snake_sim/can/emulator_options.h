@@ -3,7 +3,9 @@
  * @brief Typed options of the motor emulators (sim_motors), loadable from config/sim_motors.yaml.
  *
  * The YAML keys carry their unit (`_deg_s`, `_a`, `_s`, ...); angles are converted to radians on load, so the
- * struct is SI. Unknown keys and out-of-range values fail with a message naming the key.
+ * struct is SI. Every key is optional (absent: the struct's default); unknown keys, wrong types and out-of-range
+ * values fail with a snake_common::OptionsError naming the file and the dotted key path, e.g.
+ * "sim_motors.yaml: sim_motors.motor.max_current_a: must be in (0, 33] A".
  */
 #pragma once
 
@@ -43,16 +45,16 @@ struct EmulatorOptions {
   EmulatorOptions();
   /** @brief The parameters of motor @p id. */
   const MotorParams& paramsFor(int id) const;
-  /** @brief Throws std::invalid_argument naming the bad key. */
+  /** @brief Throws snake_common::OptionsError (no file) naming the bad key ("sim_motors.faults.frame_loss_rate"). */
   void validate() const;
 };
 
 /**
- * @brief Loads and validates options from a YAML file (root key `sim_motors`).
- * @throws std::invalid_argument naming the file and the bad key; std::runtime_error if unreadable
+ * @brief Loads and validates options from a YAML file (root key `sim_motors`, nothing else beside it).
+ * @throws snake_common::OptionsError naming the file and the bad key (kind kFile when it cannot be read or parsed)
  */
 EmulatorOptions loadEmulatorOptions(const std::string& path);
-/** @brief Same, from YAML text (for tests); @p origin names it in messages. */
+/** @brief Same, from YAML text (for tests); @p origin names it in errors. */
 EmulatorOptions parseEmulatorOptions(const std::string& yaml_text, const std::string& origin = "<string>");
 
 }  // namespace can

@@ -53,7 +53,7 @@ class MotorEmulator {
  public:
   /**
    * @brief Builds the motors and joins the bus.
-   * @param options validated here (std::invalid_argument)
+   * @param options validated here (snake_common::OptionsError)
    * @param bus the bus to use; nullptr opens options.bus_uri (snake_can::CanError if that fails)
    */
   explicit MotorEmulator(EmulatorOptions options, std::unique_ptr<snake_can::CanBus> bus = nullptr);

@@ -45,8 +45,11 @@ struct MotorParams {
   double low_voltage = 18.0;              ///< V: low-voltage protection threshold
   double initial_angle = 0.0;             ///< rad: multi-turn angle at power-up
   uint16_t encoder_offset = 0;            ///< encoder zero stored in ROM (0..16383)
-  /** @brief Throws std::invalid_argument naming the bad field (prefixed by @p where). */
-  void validate(const std::string& where) const;
+  /**
+   * @brief Throws snake_common::OptionsError (kOutOfRange, no file) naming the bad field by its sim_motors.yaml key.
+   * @param path dotted path of the map the parameters come from, e.g. "sim_motors.motor" ("...max_current_a")
+   */
+  void validate(const std::string& path) const;
 };
 
 /** @brief What the firmware is doing. */
@@ -136,7 +139,8 @@ class MotorModel {
 struct BrakeParams {
   double engage_time = 0.02;   ///< s from command to holding
   double release_time = 0.03;  ///< s from command to free
-  void validate() const;
+  /** @brief As MotorParams::validate(). @param path dotted path of the map, e.g. "sim_motors.brakes" */
+  void validate(const std::string& path = "sim_motors.brakes") const;
 };
 
 /** @brief The 25 power-off brakes of the brake controller (all engaged at power-up). */

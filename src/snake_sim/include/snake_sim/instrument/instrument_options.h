@@ -1,11 +1,12 @@
 /**
  * @file instrument_options.h
  * @brief Typed options of the phased-array instrument emulator (server, probe/specimen geometry, faults), loadable
- *        from config/sim_instrument.yaml. Missing, unknown and out-of-range keys fail with snake_ut::ConfigError
- *        naming the full key, e.g. "sim_instrument.geometry.compliance_m".
+ *        from config/sim_instrument.yaml. Missing, unknown, wrongly typed and out-of-range keys fail with a
+ *        snake_common::OptionsError naming the file and the full key, e.g. "sim_instrument.geometry.compliance_m".
  */
 #pragma once
 
+#include <snake_ut/forward_model.h>
 #include <snake_ut/instrument_protocol.h>
 
 #include <cstdint>
@@ -27,7 +28,7 @@ struct ServerOptions {
   double temperature = 38.0;      ///< deg C reported in status
   double refused_linger = 0.2;    ///< s a refused connection is drained before it is closed (so "busy" arrives)
 
-  /** @brief Throws snake_ut::ConfigError naming the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError (no file) naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "sim_instrument") const;
 };
 
@@ -38,7 +39,7 @@ struct GeometryOptions {
   double elevation_beam_width = 0.0; ///< m, one-way -6 dB width across the element row; 0: the probe's elevation
   double min_elevation_factor = 1e-3;  ///< defects whose two-way elevation factor is below this are left out
 
-  /** @brief Throws snake_ut::ConfigError naming the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError (no file) naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "sim_instrument.geometry") const;
 };
 
@@ -47,7 +48,7 @@ struct FaultOptions {
   bool stop_answering = false;  ///< read requests but answer none
   int corrupt_frames = 0;       ///< the next N frames go out with a payload byte flipped after the CRC
 
-  /** @brief Throws snake_ut::ConfigError naming the first invalid field. @param prefix key prefix */
+  /** @brief Throws snake_common::OptionsError (no file) naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "sim_instrument.faults") const;
 };
 
@@ -60,9 +61,17 @@ struct SimInstrumentConfig {
 
 /**
  * @brief Loads and validates config/sim_instrument.yaml.
- * @throws snake_ut::ConfigError naming the key (or the file when it cannot be read or parsed)
+ * @throws snake_common::OptionsError naming the file and the key (kind kFile when it cannot be read or parsed)
  */
 SimInstrumentConfig loadSimInstrumentConfig(const std::string& path);
+
+/**
+ * @brief The emulator's forward model: the `forward_model` section of a config/tfm.yaml style file (its other
+ *        sections are snake_ut::loadTfmConfigFiles()'s).
+ * @throws snake_common::OptionsError when the file cannot be read or has no forward_model, snake_ut::ConfigError
+ *         naming a bad key in it
+ */
+snake_ut::ForwardModelOptions loadForwardModelFile(const std::string& tfm_path);
 
 }  // namespace instrument
 }  // namespace snake_sim

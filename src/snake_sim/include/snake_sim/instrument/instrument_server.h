@@ -44,7 +44,10 @@ struct ServerStats {
 /** @brief The emulator's TCP server. */
 class InstrumentServer {
  public:
-  /** @brief Validates the options (ConfigError); does not listen yet. @param options server @param source frames */
+  /**
+   * @brief Validates the options (snake_common::OptionsError); does not listen yet.
+   * @param options server  @param source frames
+   */
   InstrumentServer(const ServerOptions& options, FrameSource source);
   ~InstrumentServer();
   InstrumentServer(const InstrumentServer&) = delete;

@@ -63,7 +63,8 @@ class FrameSynthesizer {
    * @param model forward-model options (noise, walls, seed); sampling, samples, start time, gain and bits come from
    *        each acquisition configuration
    * @param geometry coupling and projection options
-   * @throws snake_ut::ConfigError when an option is invalid
+   * @throws snake_ut::ConfigError when the setup or the model is invalid, snake_common::OptionsError when the
+   *         geometry options are
    */
   FrameSynthesizer(const snake_world::Specimen& specimen, const snake_ut::AcousticSetup& setup,
                    const snake_ut::ForwardModelOptions& model, const GeometryOptions& geometry);

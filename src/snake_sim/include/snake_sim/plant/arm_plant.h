@@ -58,7 +58,7 @@ class ArmPlant {
   /**
    * @brief Draws the seeded errors and builds the perturbed model.
    * @param model the nominal arm (config/arm.yaml)
-   * @param options validated here (PlantOptionsError)
+   * @param options validated here (snake_common::OptionsError)
    */
   ArmPlant(const snake_kinematics::ArmModel& model, const PlantOptions& options);
 

@@ -30,22 +30,6 @@
 namespace snake_sim {
 namespace plant {
 
-/** @brief Thrown on a missing, unknown or out-of-range key of sim_base_plant.yaml; key() is its full path. */
-class BasePlantOptionsError : public std::invalid_argument {
- public:
-  /**
-   * @param key full path of the offending key, e.g. "sim_base_plant.wheels.radius_m"
-   * @param reason what is wrong with it
-   */
-  BasePlantOptionsError(const std::string& key, const std::string& reason)
-      : std::invalid_argument("sim base plant options: '" + key + "': " + reason), key_(key) {}
-  /** @brief Full path of the offending key. */
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
-};
-
 /** @brief Wheel slip noise (all dimensionless ratios of the wheel speed). */
 struct BaseSlipOptions {
   bool enabled = true;
@@ -67,20 +51,20 @@ struct BasePlantOptions {
   double motor_acceleration = 10000.0 * 3.14159265358979323846 / 180.0;  ///< rad/s^2, given to the emulated motors
   BaseSlipOptions slip;
 
-  /** @brief Throws BasePlantOptionsError naming the bad key. */
+  /** @brief Throws snake_common::OptionsError (no file) naming the bad key, e.g. "sim_base_plant.wheels.radius_m". */
   void validate() const;
   /** @brief The same options with the slip noise switched off (the ideal base). */
   BasePlantOptions withoutErrors() const;
 };
 
 /**
- * @brief Loads and validates options from a YAML file (root key `sim_base_plant`).
- * @throws BasePlantOptionsError naming the key (key "<file>" when the file cannot be read or parsed)
+ * @brief Loads and validates options from a YAML file (root key `sim_base_plant`, nothing else beside it).
+ * @throws snake_common::OptionsError naming the file and the key (kind kFile when it cannot be read or parsed)
  */
 BasePlantOptions loadBasePlantOptions(const std::string& path);
 
-/** @brief Same, from YAML text (for tests). */
-BasePlantOptions parseBasePlantOptions(const std::string& yaml_text);
+/** @brief Same, from YAML text (for tests); @p source names it in errors. */
+BasePlantOptions parseBasePlantOptions(const std::string& yaml_text, const std::string& source = "<string>");
 
 /**
  * @brief The wheel drives' emulator options: the motor model of @p motors (config/sim_motors.yaml) with the base's
@@ -113,7 +97,7 @@ struct BaseState {
 /** @brief The differential-drive base plant. */
 class BasePlant {
  public:
-  /** @param options validated here (BasePlantOptionsError) */
+  /** @param options validated here (snake_common::OptionsError) */
   explicit BasePlant(const BasePlantOptions& options);
 
   /**

@@ -3,34 +3,17 @@
  * @brief Typed options of the simulated arm plant (ArmPlant), loadable from config/sim_arm_plant.yaml.
  *
  * The YAML keys carry their unit (`_deg`, `_m`, `_kg`, `_n`, ...); angles are converted to radians on load, so the
- * struct is SI.  Missing keys, unknown keys and out-of-range values fail with a PlantOptionsError naming the key
- * with its full path, e.g. "sim_arm_plant.backlash.dead_band_deg".
+ * struct is SI.  Missing keys, unknown keys, wrong types and out-of-range values fail with a snake_common::OptionsError
+ * naming the file and the key with its full path, e.g. "sim_arm_plant.backlash.dead_band_deg".
  */
 #pragma once
 
 #include <array>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 
 namespace snake_sim {
 namespace plant {
-
-/** @brief Thrown on a missing, unknown or out-of-range key; key() is its full path. */
-class PlantOptionsError : public std::invalid_argument {
- public:
-  /**
-   * @param key full path of the offending key
-   * @param reason what is wrong with it
-   */
-  PlantOptionsError(const std::string& key, const std::string& reason)
-      : std::invalid_argument("sim arm plant options: '" + key + "': " + reason), key_(key) {}
-  /** @brief Full path of the offending key. */
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
-};
 
 /** @brief Joint zero offsets: the joint's true zero differs from the one the cable map assumes. */
 struct ZeroOffsetOptions {
@@ -78,20 +61,20 @@ struct PlantOptions {
   ElasticityOptions elasticity;
   BacklashOptions backlash;
 
-  /** @brief Throws PlantOptionsError naming the bad key. */
+  /** @brief Throws snake_common::OptionsError (no file) naming the bad key, e.g. "sim_arm_plant.rate_hz". */
   void validate() const;
   /** @brief The same options with every error source switched off (the nominal arm). */
   PlantOptions withoutErrors() const;
 };
 
 /**
- * @brief Loads and validates options from a YAML file (root key `sim_arm_plant`).
- * @throws PlantOptionsError naming the key (key "<file>" when the file cannot be read or parsed)
+ * @brief Loads and validates options from a YAML file (root key `sim_arm_plant`, nothing else beside it).
+ * @throws snake_common::OptionsError naming the file and the key (kind kFile when it cannot be read or parsed)
  */
 PlantOptions loadPlantOptions(const std::string& path);
 
-/** @brief Same, from YAML text (for tests). */
-PlantOptions parsePlantOptions(const std::string& yaml_text);
+/** @brief Same, from YAML text (for tests); @p source names it in errors. */
+PlantOptions parsePlantOptions(const std::string& yaml_text, const std::string& source = "<string>");
 
 }  // namespace plant
 }  // namespace snake_sim
