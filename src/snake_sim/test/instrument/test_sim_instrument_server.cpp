@@ -1,6 +1,7 @@
 // The emulator's TCP server against snake_ut's InstrumentClient and raw sockets: session, timing, one client at a
 // time, error replies to garbage / truncated / oversized / bad-CRC / invalid input (and the server keeps serving),
 // injected faults.
+#include <snake_common/options.h>
 #include <snake_sim/instrument/instrument_server.h>
 #include <snake_ut/instrument_client.h>
 
