@@ -13,7 +13,10 @@ if ! command -v catkin_lint >/dev/null 2>&1; then
   echo "check_lint: catkin_lint not found (Debian package catkin-lint; scripts/setup.sh installs it)"
   exit 2
 fi
-catkin_lint --offline --strict -W1 --color never "$@" src test
+# external_interface_path is not checked: catkin exports no CMake targets (other packages and the install space get
+# include paths from catkin_package()), so a PUBLIC include path only reaches targets of the same package, and the
+# core libraries give external paths PUBLIC where their own headers include those libraries (Eigen, yaml-cpp, FFTW).
+catkin_lint --offline --strict -W1 --color never --ignore external_interface_path "$@" src test
 rc=$?
 if [ "$rc" -eq 0 ]; then echo "check_lint: clean"; else echo "check_lint: catkin_lint found problems (exit $rc)"; fi
 exit "$rc"

@@ -3,12 +3,14 @@ project(snake_system_tests)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED)
+if(CATKIN_ENABLE_TESTING)
+  set(SYSTEM_TESTS_COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen
+    snake_common snake_kinematics snake_world snake_ut snake_sim)
+endif()
+find_package(catkin REQUIRED COMPONENTS ${SYSTEM_TESTS_COMPONENTS})
 catkin_package()
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen
-    snake_common snake_kinematics snake_world snake_ut snake_sim)
   find_package(yaml-cpp REQUIRED)
   find_package(Eigen3 REQUIRED)
   # REALPATH first: the package may be reached through a symlinked workspace.

@@ -16,6 +16,8 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs
 
 # genpy installs the devel space's Python package with the byte code it compiles there, which names devel/ paths
 # (tracebacks would point into the build tree): the install space keeps the sources only; Python compiles its own.
+# DESTDIR is read when the install runs (staged installs), not at configure time.
+#catkin_lint: ignore_once env_var
 install(CODE "file(GLOB_RECURSE _pyc \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION}/*.pyc\")
 if(_pyc)
   file(REMOVE \${_pyc})

@@ -1,5 +1,7 @@
-cmake_minimum_required(VERSION 3.0.2)
+cmake_minimum_required(VERSION 3.10)
 project(snake_ut)
+# Include paths are given per target (the core library must not see ROS headers), not directory-wide.
+#catkin_lint: ignore unused_catkin_include_dirs
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
@@ -18,7 +20,8 @@ find_package(PNG REQUIRED)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_ut_core
-  CATKIN_DEPENDS snake_common
+  # The ROS packages the node runs with (catkin_lint: what a package finds and runs with is declared here).
+  CATKIN_DEPENDS snake_common roscpp sensor_msgs geometry_msgs std_srvs snake_msgs
   DEPENDS YAML_CPP
 )
 

@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.10)
 project(snake_world)
+# Include paths are given per target: the core library gets snake_kinematics' only, the nodes catkin's (a superset).
+#catkin_lint: ignore duplicate_include_path
 
 # ROS-free core library (scene model, mesh import, ray-cast camera, collision) + thin ROS nodes.
 set(CMAKE_CXX_STANDARD 17)
@@ -18,16 +20,16 @@ find_package(assimp REQUIRED)
 find_package(Threads REQUIRED)
 
 # The core links only snake_kinematics from the catkin world; the nodes get the ROS packages.
-find_package(catkin REQUIRED COMPONENTS snake_kinematics)
-set(SNAKE_WORLD_CORE_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
-set(SNAKE_WORLD_CORE_LIBRARIES ${catkin_LIBRARIES})
 find_package(catkin REQUIRED COMPONENTS snake_kinematics roscpp sensor_msgs geometry_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater tf2_ros tf2_eigen rostest)
+set(SNAKE_WORLD_CORE_INCLUDE_DIRS ${snake_kinematics_INCLUDE_DIRS})
+set(SNAKE_WORLD_CORE_LIBRARIES ${snake_kinematics_LIBRARIES})
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_world
-  CATKIN_DEPENDS snake_common snake_kinematics
+  # The ROS packages the nodes run with (catkin_lint: what a package finds and runs with is declared here).
+  CATKIN_DEPENDS snake_common snake_kinematics roscpp sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
 

@@ -178,6 +178,33 @@ TEST(Launch, EveryArgumentHasDoc) {
   EXPECT_GE(count, 3);
 }
 
+// Every rostest of the workspace gives its test a time-limit: a hung node fails its test instead of stalling the
+// suite (rostest's own default is 60 s, too short for some and silent about the choice).
+TEST(Rostest, EveryTestHasATimeLimit) {
+  const std::regex test_tag("<test\\s[^>]*>");
+  const std::regex limit("time-limit=\"([0-9.]+)\"");
+  int count = 0;
+  for (auto entry = std::filesystem::recursive_directory_iterator(kRoot);
+       entry != std::filesystem::recursive_directory_iterator(); ++entry) {
+    const std::string name = entry->path().filename().string();
+    if (entry->is_directory() && (name == "build" || name == "devel" || name == "install" || name[0] == '.')) {
+      entry.disable_recursion_pending();  // build trees and hidden folders hold no rostest of ours
+      continue;
+    }
+    if (entry->path().extension() != ".test") continue;
+    const std::string path = entry->path().string();
+    const std::string text = readFile(path);
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), test_tag); it != std::sregex_iterator(); ++it) {
+      const std::string tag = it->str();
+      std::smatch m;
+      ASSERT_TRUE(std::regex_search(tag, m, limit)) << path << ": no time-limit in " << tag;
+      EXPECT_GT(std::stod(m[1].str()), 0.0) << path << ": " << tag;
+      ++count;
+    }
+  }
+  EXPECT_GE(count, 15);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
