@@ -30,3 +30,9 @@ sim_arm_plant:
   backlash:                    # per-joint dead band with hysteresis (cable slack, disc clearance)
     enabled: true
     dead_band_deg: 0.2
+  # The true arm against the limits of config/arm.yaml (sim_arm_plant's diagnostics and sim/limit_violations): a
+  # joint commanded exactly to its limit reads a little past it through the errors above (zero offset, 3 sigma
+  # 0.9 deg; half the dead band, 0.1 deg; the elastic sag), so only what lies beyond this allowance is a violation.
+  limit_monitor:
+    joint_tolerance_deg: 1.5
+    feed_tolerance_m: 0.002

@@ -49,6 +49,10 @@ PlantOptions readDocument(const OptionsReader& root) {
   o.backlash.enabled = b.get<bool>("enabled");
   o.backlash.dead_band = b.getFinite("dead_band_deg") * kDegToRad;
 
+  const OptionsReader lm = n.map("limit_monitor");
+  o.limit_monitor.joint_tolerance = lm.getFinite("joint_tolerance_deg") * kDegToRad;
+  o.limit_monitor.feed_tolerance = lm.getFinite("feed_tolerance_m");
+
   root.finish();
   try {
     o.validate();
@@ -85,6 +89,12 @@ void PlantOptions::validate() const {
   require(e.iterations >= 1 && e.iterations <= 20, "elasticity.iterations", "must be in [1, 20]");
   require(std::isfinite(backlash.dead_band) && backlash.dead_band >= 0.0 && backlash.dead_band <= 5.0 * kDegToRad,
           "backlash.dead_band_deg", "must be in [0, 5]");
+  require(std::isfinite(limit_monitor.joint_tolerance) && limit_monitor.joint_tolerance >= 0.0 &&
+              limit_monitor.joint_tolerance <= 5.0 * kDegToRad,
+          "limit_monitor.joint_tolerance_deg", "must be in [0, 5]");
+  require(std::isfinite(limit_monitor.feed_tolerance) && limit_monitor.feed_tolerance >= 0.0 &&
+              limit_monitor.feed_tolerance <= 0.05,
+          "limit_monitor.feed_tolerance_m", "must be in [0, 0.05]");
 }
 
 PlantOptions PlantOptions::withoutErrors() const {

@@ -51,6 +51,15 @@ struct BacklashOptions {
   double dead_band = 0.2 * 3.14159265358979323846 / 180.0;  ///< rad, full width of the dead band
 };
 
+/**
+ * @brief What the true arm may read past a limit before it counts as a violation (limit_monitor.h): the plant's
+ *        error sources put a joint commanded exactly to its limit a little past it (zero offset, dead band, sag).
+ */
+struct LimitMonitorOptions {
+  double joint_tolerance = 1.5 * 3.14159265358979323846 / 180.0;  ///< rad
+  double feed_tolerance = 0.002;                                 ///< m
+};
+
 /** @brief Everything the plant needs besides the arm model. */
 struct PlantOptions {
   uint64_t seed = 1;                         ///< seed of the random error sources
@@ -60,6 +69,7 @@ struct PlantOptions {
   LinkLengthOptions link_lengths;
   ElasticityOptions elasticity;
   BacklashOptions backlash;
+  LimitMonitorOptions limit_monitor;
 
   /** @brief Throws snake_common::OptionsError (no file) naming the bad key, e.g. "sim_arm_plant.rate_hz". */
   void validate() const;
