@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "snake_common/options.h"
 
 #include <cstdlib>
@@ -98,6 +99,36 @@ OptionsReader OptionsReader::fromNode(const YAML::Node& node, const std::string&
   return OptionsReader(doc, 0, path);
 }
 
+namespace {
+/** @brief Levenshtein distance of two short keys. */
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace
+
+std::string OptionsReader::misspelling(const Map& m, const std::string& key) {
+  // A key nobody has asked for, within two edits of the missing one: most likely the same key, mistyped.
+  if (!m.node.IsMap()) return "";
+  for (const auto& item : m.node) {
+    const std::string other = item.first.Scalar();
+    if (other == key || m.read.count(other)) continue;
+    if (editDistance(other, key) <= std::min<std::size_t>(2, key.size() / 2))
+      return " (the map has '" + other + "': a misspelling?)";
+  }
+  return "";
+}
+
 OptionsReader::Map& OptionsReader::self() const { return doc_->maps[index_]; }
 const std::string& OptionsReader::file() const { return doc_->file; }
 
@@ -110,7 +141,7 @@ YAML::Node OptionsReader::child(const std::string& key) const {
   Map& m = self();
   m.read.insert(key);
   const YAML::Node n = m.node[key];
-  if (!n) throw OptionsError(OptionsErrorKind::kMissing, file(), keyPath(key), "missing key");
+  if (!n) throw OptionsError(OptionsErrorKind::kMissing, file(), keyPath(key), "missing key" + misspelling(m, key));
   if (n.IsNull()) throw OptionsError(OptionsErrorKind::kMissing, file(), keyPath(key), "has no value");
   return n;
 }

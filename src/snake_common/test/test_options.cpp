@@ -124,6 +124,18 @@ TEST(OptionsReader, PositiveAndNonEmpty) {
   EXPECT_EQ(errorOf([&] { r.getNonEmpty("absent"); }).kind(), OptionsErrorKind::kMissing);
 }
 
+TEST(OptionsReader, AMissingKeyNamesItsLikelyMisspelling) {
+  const OptionsReader r = OptionsReader::fromString("d: {prot: 5600, host: a, pot: 1}", "t.yaml", "d");
+  EXPECT_EQ(r.get<std::string>("host"), "a");
+  const OptionsError e = errorOf([&] { r.get<int>("port"); });
+  EXPECT_EQ(e.kind(), OptionsErrorKind::kMissing);
+  EXPECT_EQ(e.keyPath(), "d.port");
+  EXPECT_NE(std::string(e.what()).find("the map has 'prot': a misspelling?"), std::string::npos) << e.what();
+  // A key already read, or one too far from the missing name, is no suggestion.
+  EXPECT_EQ(std::string(errorOf([&] { r.get<int>("hast"); }).what()).find("misspelling"), std::string::npos);
+  EXPECT_EQ(std::string(errorOf([&] { r.get<int>("elements"); }).what()).find("misspelling"), std::string::npos);
+}
+
 TEST(OptionsReader, UnknownKeyAnywhereBelowIsRefused) {
   const OptionsReader r = OptionsReader::fromString(
       "d: {max_missed_cycles: 3, max_misssed_cycles: 4, sub: {a: 1, b: 2}}", "t.yaml", "d");

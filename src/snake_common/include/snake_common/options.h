@@ -186,6 +186,8 @@ class OptionsReader {
   template <class T>
   T convert(const YAML::Node& n, const std::string& key_path) const;
   Map& self() const;
+  /// " (the map has 'prot': a misspelling?)" for a missing @p key, or empty.
+  static std::string misspelling(const Map& m, const std::string& key);
 
   std::shared_ptr<Document> doc_;
   std::size_t index_ = 0;

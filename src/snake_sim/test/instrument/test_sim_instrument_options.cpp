@@ -66,7 +66,15 @@ TEST(SimInstrumentOptions, ShippedFileLoads) {
 
 TEST(SimInstrumentOptions, BadKeysNamed) {
   EXPECT_EQ(errorKey(replaced("port: 5600", "port: 70000")), "sim_instrument.port");
-  EXPECT_EQ(errorKey(replaced("port: 5600", "prot: 5600")), "sim_instrument.prot");
+  // A misspelt key: the required one is missing, and the error names the misspelling too.
+  EXPECT_EQ(errorKey(replaced("port: 5600", "prot: 5600")), "sim_instrument.port");
+  try {
+    std::ofstream(kTestFile) << replaced("port: 5600", "prot: 5600");
+    si::loadSimInstrumentConfig(kTestFile);
+    ADD_FAILURE() << "a misspelt port loaded";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("'prot'"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(errorKey(replaced("max_elements: 64", "max_elements: 129")), "sim_instrument.limits.max_elements");
   EXPECT_EQ(errorKey(replaced("max_prf_hz: 25.0e3", "max_prf_hz: -1")), "sim_instrument.limits.max_prf_hz");
   EXPECT_EQ(errorKey(replaced("link_rate_bit_s: 1.0e9", "link_rate_bit_s: .nan")), "sim_instrument.link_rate_bit_s");
