@@ -34,6 +34,8 @@ SIM_NODES = ["/sim_can_bus", "/sim_arm_plant", "/sim_base_can_bus", "/sim_base_p
              "/ut_imaging"]
 ROBOT_NODES = ["/snake_arm_driver", "/base_driver", "/robot_state_publisher", "/camera/realsense2_camera",
                "/ut_imaging"]
+# Programs sim.launch starts that are not ROS nodes (the simulated CAN buses): checked as processes.
+PLAIN_PROGRAMS = ["/sim_can_bus", "/sim_base_can_bus"]
 SIMULATOR_PACKAGES = ["snake_sim", "snake_world"]
 
 
@@ -265,18 +267,49 @@ class Checks:
         # Every node alive, and each runs the program of the install space (/proc/PID/exe of the node's pid).
         problems = []
         for node in SIM_NODES:
-            wait_for("node %s registered" % node, lambda: node in rosnode.get_node_names())
-            if not rosnode.rosnode_ping(node, max_count=1, verbose=False):
-                problems.append("%s does not answer" % node)
-                continue
-            uri = rosnode.get_api_uri(rospy.get_master(), node)
-            code, _, pid = rosnode.ServerProxy(uri).getPid("/check_install")
-            exe = os.path.realpath("/proc/%d/exe" % pid) if code == 1 else "?"
+            if node in PLAIN_PROGRAMS:
+                # Not a ROS node (no master connection): found by the __name:= roslaunch gives its command line.
+                pids = [pid for pid, argv in processes() if "__name:=" + node.lstrip("/") in argv]
+                if len(pids) != 1:
+                    problems.append("%s: %d processes (expected 1)" % (node, len(pids)))
+                    continue
+                pid = pids[0]
+            else:
+                wait_for("node %s registered" % node, lambda: node in rosnode.get_node_names())
+                if not rosnode.rosnode_ping(node, max_count=1, verbose=False):
+                    problems.append("%s does not answer" % node)
+                    continue
+                uri = rosnode.get_api_uri(rospy.get_master(), node)
+                code, _, pid = rosnode.ServerProxy(uri).getPid("/check_install")
+                if code != 1:
+                    pid = -1
+            exe = os.path.realpath("/proc/%d/exe" % pid) if pid > 0 else "?"
             # Python nodes run /usr/bin/python3; robot_state_publisher is Debian's.
             if node != "/robot_state_publisher" and not under(exe, self.prefix):
                 problems.append("%s runs %s, not a program of the install space" % (node, exe))
         require(not problems, "\n".join(problems))
         require(launch.poll() is None, "roslaunch exited with %s" % launch.returncode)
+
+
+def processes():
+    """(pid, argv) of every process this user can read."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/cmdline" % entry, "rb") as f:
+                argv = f.read().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        out.append((int(entry), argv))
+    return out
+
+
+def xml_text(text):
+    """Text JUnit XML can carry: terminal colour codes and other control characters removed."""
+    text = re.sub(r"\x1b\[[0-9;]*[A-Za-z]", "", text)
+    return re.sub(r"[\x00-\x08\x0b\x0c\x0e-\x1f]", "", text)
 
 
 def free_port():
@@ -304,6 +337,7 @@ def write_junit(path, results, total_time):
         case = ET.SubElement(suite, "testcase", classname="snake_install.InstallSpace", name=name,
                              time="%.3f" % seconds)
         if failure:
+            failure = xml_text(failure)
             ET.SubElement(case, "failure", message=failure.splitlines()[0][:200]).text = failure
     os.makedirs(os.path.dirname(path), exist_ok=True)
     ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
