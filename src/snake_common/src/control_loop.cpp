@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 namespace snake_common {
@@ -16,6 +18,24 @@ bool setRealtimePriority(int priority) {
   p.sched_priority = priority;
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
 }
+
+PriorityInheritanceMutex::PriorityInheritanceMutex() {
+  pthread_mutexattr_t attr;
+  ::pthread_mutexattr_init(&attr);
+  int e = ::pthread_mutexattr_setprotocol(&attr, PTHREAD_PRIO_INHERIT);
+  if (e == 0) e = ::pthread_mutex_init(&mutex_, &attr);
+  ::pthread_mutexattr_destroy(&attr);
+  if (e != 0) throw std::system_error(e, std::generic_category(), "priority-inheritance mutex");
+}
+
+PriorityInheritanceMutex::~PriorityInheritanceMutex() { ::pthread_mutex_destroy(&mutex_); }
+
+void PriorityInheritanceMutex::lock() {
+  const int e = ::pthread_mutex_lock(&mutex_);
+  if (e != 0) throw std::system_error(e, std::generic_category(), "priority-inheritance mutex lock");
+}
+
+void PriorityInheritanceMutex::unlock() { ::pthread_mutex_unlock(&mutex_); }
 
 double DurationHistogram::upperEdge(int i) {
   // 0.1 ms * 2^(i/1.5...): edges 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500 ms, 1 s, then open.
@@ -70,7 +90,7 @@ FixedRateLoop::FixedRateLoop(double rate_hz, int realtime_priority) : priority_(
 void FixedRateLoop::run(const std::function<bool()>& body) {
   const bool rt = setRealtimePriority(priority_);
   {
-    std::lock_guard<std::mutex> l(stats_mutex_);
+    std::lock_guard<PriorityInheritanceMutex> l(stats_mutex_);
     stats_.realtime = rt;
   }
   auto next = Clock::now();
@@ -80,7 +100,7 @@ void FixedRateLoop::run(const std::function<bool()>& body) {
     const bool go_on = body();
     const auto end = Clock::now();
     {
-      std::lock_guard<std::mutex> l(stats_mutex_);
+      std::lock_guard<PriorityInheritanceMutex> l(stats_mutex_);
       ++stats_.cycles;
       stats_.last_busy = std::chrono::duration<double>(end - start).count();
       stats_.busy.add(stats_.last_busy);
@@ -95,7 +115,7 @@ void FixedRateLoop::run(const std::function<bool()>& body) {
     next += period_;
     if (end > next + period_) {
       // Overrun by more than a period: start again from now rather than run a burst of catch-up cycles.
-      std::lock_guard<std::mutex> l(stats_mutex_);
+      std::lock_guard<PriorityInheritanceMutex> l(stats_mutex_);
       ++stats_.overruns;
       next = end;
     }
@@ -104,12 +124,12 @@ void FixedRateLoop::run(const std::function<bool()>& body) {
 }
 
 CycleStatistics FixedRateLoop::statistics() const {
-  std::lock_guard<std::mutex> l(stats_mutex_);
+  std::lock_guard<PriorityInheritanceMutex> l(stats_mutex_);
   return stats_;
 }
 
 void FixedRateLoop::resetStatistics() {
-  std::lock_guard<std::mutex> l(stats_mutex_);
+  std::lock_guard<PriorityInheritanceMutex> l(stats_mutex_);
   const bool rt = stats_.realtime;
   stats_ = CycleStatistics();
   stats_.realtime = rt;

@@ -1,10 +1,17 @@
 #include "snake_common/control_loop.h"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 using snake_common::DurationHistogram;
 using snake_common::FixedRateLoop;
@@ -74,4 +81,93 @@ TEST(FixedRateLoop, AnOverrunDoesNotCauseABurstOfCycles) {
   EXPECT_GE(s.busy.max(), 0.025);
   loop.resetStatistics();
   EXPECT_EQ(loop.statistics().cycles, 0u);
+}
+
+namespace {
+
+double threadCpuSeconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+bool pinToCpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return ::pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+
+// The classic inversion on one CPU: a normal thread holds the lock, a SCHED_FIFO 30 thread waits for it, a SCHED_FIFO
+// 20 thread spins for 100 ms. Returns how long the high-priority thread waited, or a negative value where real-time
+// scheduling is not permitted.
+template <class Mutex>
+double highPriorityWaitBehindASpinner(int cpu) {
+  Mutex m;
+  std::atomic<bool> locked{false}, high_started{false}, permitted{true};
+  double waited = -1.0;
+  std::thread low([&] {
+    pinToCpu(cpu);
+    std::lock_guard<Mutex> l(m);
+    locked = true;
+    while (!high_started) std::this_thread::yield();
+    const double end = threadCpuSeconds() + 0.02;  // 20 ms of its own CPU time under the lock
+    while (threadCpuSeconds() < end) {
+    }
+  });
+  while (!locked) std::this_thread::yield();
+  std::thread high([&] {
+    pinToCpu(cpu);
+    if (!snake_common::setRealtimePriority(30)) permitted = false;
+    high_started = true;
+    if (!permitted) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::lock_guard<Mutex> l(m);
+    waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  std::thread middle([&] {
+    pinToCpu(cpu);
+    while (!high_started) std::this_thread::yield();
+    if (!permitted || !snake_common::setRealtimePriority(20)) return;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    while (std::chrono::steady_clock::now() < end) {
+    }
+  });
+  high.join();
+  middle.join();
+  low.join();
+  return permitted ? waited : -1.0;
+}
+
+}  // namespace
+
+TEST(PriorityInheritanceMutex, ExcludesLikeAMutex) {
+  snake_common::PriorityInheritanceMutex m;
+  long counter = 0;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 20000; ++i) {
+        std::lock_guard<snake_common::PriorityInheritanceMutex> l(m);
+        ++counter;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(counter, 80000);
+}
+
+TEST(PriorityInheritanceMutex, AHolderPreemptedByAMiddlePriorityThreadStillReleasesIt) {
+  cpu_set_t allowed;
+  ASSERT_EQ(::sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  int cpu = 0;
+  while (cpu < CPU_SETSIZE && !CPU_ISSET(cpu, &allowed)) ++cpu;
+  // The control: behind a std::mutex the waiter starves for the spinner's 100 ms (the holder cannot run).
+  const double plain = highPriorityWaitBehindASpinner<std::mutex>(cpu);
+  if (plain < 0.0) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  // With priority inheritance the holder runs at the waiter's priority and finishes its 20 ms.
+  const double inherited = highPriorityWaitBehindASpinner<snake_common::PriorityInheritanceMutex>(cpu);
+  std::printf("[ figures  ] wait behind a preempted holder: std::mutex %.1f ms, priority inheritance %.1f ms\n",
+              1e3 * plain, 1e3 * inherited);
+  EXPECT_GE(plain, 0.09);
+  EXPECT_LT(inherited, 0.06);
 }

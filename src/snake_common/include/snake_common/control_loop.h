@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pthread.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -20,6 +22,27 @@ namespace snake_common {
  * @return false (nothing changes) where the system does not permit it, or for priority 0
  */
 bool setRealtimePriority(int priority);
+
+/**
+ * @brief A mutex with priority inheritance (PTHREAD_PRIO_INHERIT), BasicLockable for std::lock_guard. A
+ *        normal-priority thread holding it runs at the priority of the real-time thread waiting for it, so CPU load
+ *        on normal threads cannot stall a real-time loop behind a lock it shares with them (a std::mutex can).
+ */
+class PriorityInheritanceMutex {
+ public:
+  /** @throws std::system_error where the system has no priority-inheritance mutexes */
+  PriorityInheritanceMutex();
+  ~PriorityInheritanceMutex();
+  PriorityInheritanceMutex(const PriorityInheritanceMutex&) = delete;
+  PriorityInheritanceMutex& operator=(const PriorityInheritanceMutex&) = delete;
+
+  /** @throws std::system_error (a deadlock the system detects, or an invalid mutex) */
+  void lock();
+  void unlock();
+
+ private:
+  pthread_mutex_t mutex_;
+};
 
 /** @brief Histogram of durations with fixed, log-spaced bins (0.1 ms .. 1 s), for periods and latencies. */
 class DurationHistogram {
@@ -91,7 +114,7 @@ class FixedRateLoop {
   Clock::duration period_;
   int priority_;
   std::atomic<bool> running_{true};  // cleared by stop(), even before run()
-  mutable std::mutex stats_mutex_;
+  mutable PriorityInheritanceMutex stats_mutex_;  // statistics() is read by normal-priority threads
   CycleStatistics stats_;
 };
 
