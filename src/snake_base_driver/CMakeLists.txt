@@ -7,14 +7,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS roscpp diagnostic_updater geometry_msgs nav_msgs sensor_msgs std_srvs tf2_ros
-  snake_can)
+  tf2_eigen snake_can snake_common)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_base_driver_core
-  CATKIN_DEPENDS snake_can
+  CATKIN_DEPENDS snake_can snake_common
   DEPENDS YAML_CPP
 )
 
@@ -27,19 +27,19 @@ add_library(snake_base_driver_core src/options.cpp src/diff_drive.cpp src/driver
 target_include_directories(snake_base_driver_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
 target_include_directories(snake_base_driver_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(snake_base_driver_core PUBLIC ${YAML_CPP_LIBRARIES} pthread)
-# Only the ROS-free library of the catkin dependencies: the core must not link roscpp.
+# Only the ROS-free libraries of the catkin dependencies (snake_can, snake_common but not snake_common_ros): the
+# core must not link roscpp.
 foreach(lib ${catkin_LIBRARIES})
-  if(lib MATCHES "snake_can")
+  if(lib MATCHES "snake_can" OR lib MATCHES "(^|/)(lib)?snake_common(\\.so)?$")
     target_link_libraries(snake_base_driver_core PUBLIC ${lib})
   endif()
 endforeach()
-target_compile_options(snake_base_driver_core PRIVATE -Wall -Wextra)
 
 # The node: ROS adapter.
 add_executable(base_driver nodes/base_driver.cpp src/conversions.cpp)
 target_link_libraries(base_driver snake_base_driver_core ${catkin_LIBRARIES})
 add_dependencies(base_driver ${catkin_EXPORTED_TARGETS})
-target_compile_options(base_driver PRIVATE -Wall -Wextra)
+snake_common_warnings(snake_base_driver_core base_driver)
 
 install(TARGETS snake_base_driver_core base_driver
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -60,6 +60,7 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${t} snake_base_driver_core ${catkin_LIBRARIES})
     target_include_directories(${t} PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_definitions(${t} PRIVATE ${BASE_DRIVER_TEST_DEFS})
+    snake_common_warnings(${t})
   endforeach()
   # rostests of the node, one per behaviour: against sim_base_plant (drive, timeout, nan) and against the wheel
   # drive emulators hosted by the test process, which injects the faults (fault).
@@ -68,6 +69,7 @@ if(CATKIN_ENABLE_TESTING)
     ${GTEST_LIBRARIES})
   target_include_directories(test_base_driver_node PRIVATE ${GTEST_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
   target_compile_definitions(test_base_driver_node PRIVATE ${BASE_DRIVER_TEST_DEFS})
+  snake_common_warnings(test_base_driver_node)
   add_dependencies(test_base_driver_node ${catkin_EXPORTED_TARGETS})
   add_dependencies(tests test_base_driver_node)
   foreach(t base_driver_drive base_driver_timeout base_driver_nan base_driver_fault)

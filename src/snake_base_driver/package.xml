@@ -15,7 +15,9 @@
   <depend>sensor_msgs</depend>
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
   <depend>snake_can</depend>
+  <depend>snake_common</depend>
   <depend>yaml-cpp</depend>
   <depend>eigen</depend>
   <test_depend>rostest</test_depend>

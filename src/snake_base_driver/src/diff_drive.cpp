@@ -27,8 +27,8 @@ Twist2D rampTwist(const Twist2D& current, const Twist2D& target, double dt, cons
   const double dv = target.v - current.v;
   const double dw = target.omega - current.omega;
   // The fraction of the remaining change this step may make, the tighter of the two limits.
-  const double need = std::max(std::fabs(dv) / (o.max_linear_acceleration * dt),
-                               std::fabs(dw) / (o.max_angular_acceleration * dt));
+  const double need =
+      std::max(std::fabs(dv) / (o.max_linear_acceleration * dt), std::fabs(dw) / (o.max_angular_acceleration * dt));
   if (need <= 1.0) return target;
   return {current.v + dv / need, current.omega + dw / need};
 }

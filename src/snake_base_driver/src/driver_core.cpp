@@ -1,25 +1,27 @@
 #include "snake_base_driver/driver_core.h"
 
-
 #include <algorithm>
 #include <cmath>
-#include <pthread.h>
-#include <sched.h>
 #include <sstream>
 
 namespace snake_base_driver {
 
 namespace rmd = snake_can::rmd;
 using snake_can::CanError;
-using snake_can::CanStatus;
-using snake_can::Frame;
+using snake_common::Fault;
+using snake_common::FaultCode;
+using snake_common::Status;
 
 const char* toString(BaseState s) {
   switch (s) {
-    case BaseState::kStarting: return "starting";
-    case BaseState::kRunning: return "running";
-    case BaseState::kStopped: return "stopped";
-    case BaseState::kFault: return "fault";
+    case BaseState::kStarting:
+      return "starting";
+    case BaseState::kRunning:
+      return "running";
+    case BaseState::kStopped:
+      return "stopped";
+    case BaseState::kFault:
+      return "fault";
   }
   return "?";
 }
@@ -45,7 +47,7 @@ BaseDriverCore::BaseDriverCore(const BaseDriverOptions& options, std::unique_ptr
   bus_->setErrorMask(CAN_ERR_BUSOFF | CAN_ERR_CRTL);
   bus_->setWriteTimeout(std::chrono::milliseconds(2));
   snapshot_.motors = motors_;
-  snapshot_.fault = "waiting for the first cycle";
+  snapshot_.fault = Fault{FaultCode::kNotReady, "waiting for the first cycle", "", -1};
 }
 
 BaseDriverCore::~BaseDriverCore() { stop(); }
@@ -57,112 +59,25 @@ std::string BaseDriverCore::motorLabel(int i) const {
 }
 
 void BaseDriverCore::start() {
-  if (running_.exchange(true)) return;
-  thread_ = std::thread(&BaseDriverCore::run, this);
+  if (loop_) return;
+  loop_ = std::make_unique<snake_common::FixedRateLoop>(options_.cycle_rate, options_.realtime_priority);
+  running_ = true;
+  thread_ = std::thread([this] {
+    loop_->run([this] {
+      cycle();
+      return true;
+    });
+    leaveStanding();
+  });
 }
 
 void BaseDriverCore::stop() {
   if (!running_.exchange(false)) return;
+  loop_->stop();
   if (thread_.joinable()) thread_.join();
 }
 
-void BaseDriverCore::setCycleCallback(std::function<void(const Snapshot&)> cb) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  callback_ = std::move(cb);
-}
-
-Snapshot BaseDriverCore::snapshot() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return snapshot_;
-}
-
-CommandResult BaseDriverCore::setVelocity(double v, double omega, std::string* message) {
-  std::ostringstream why;
-  if (!std::isfinite(v) || !std::isfinite(omega)) {
-    why << "rejected: " << (!std::isfinite(v) ? "linear velocity " : "angular velocity ")
-        << (!std::isfinite(v) ? v : omega) << " is not finite (command ignored; the watchdog keeps counting)";
-    *message = why.str();
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++commands_rejected_;
-    return CommandResult::kRejected;
-  }
-  const Twist2D limited = limitTwist({v, omega}, options_);
-  CommandResult result = CommandResult::kAccepted;
-  message->clear();
-  if (limited.v != v || limited.omega != omega) {
-    result = CommandResult::kClamped;
-    if (std::fabs(v) > options_.max_linear_velocity)
-      why << "linear velocity " << v << " m/s exceeds the limit " << options_.max_linear_velocity << " m/s; ";
-    if (std::fabs(omega) > options_.max_angular_velocity)
-      why << "angular velocity " << omega << " rad/s exceeds the limit " << options_.max_angular_velocity
-          << " rad/s; ";
-    if (why.str().empty()) why << "a wheel would exceed its top speed " << options_.maxWheelSpeed() << " rad/s; ";
-    why << "clamped to (" << limited.v << " m/s, " << limited.omega << " rad/s)";
-    *message = why.str();
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (result == CommandResult::kClamped) ++commands_clamped_;
-  target_ = limited;
-  last_command_ = Clock::now();
-  have_command_ = true;
-  return result;
-}
-
-bool BaseDriverCore::stopMotion(std::string* message) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (!running_) {
-    *message = "the driver's control thread is not running";
-    return false;
-  }
-  stop_request_ = true;
-  if (!state_cv_.wait_for(lock, std::chrono::seconds(1), [&] { return !stop_request_; })) {
-    *message = "the control thread did not answer within 1 s";
-    return false;
-  }
-  *message = "stopped: both motors hold (0x81) until ~recover";
-  return true;
-}
-
-bool BaseDriverCore::recover(std::string* message) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (!running_) {
-    *message = "the driver's control thread is not running";
-    return false;
-  }
-  if (snapshot_.state == BaseState::kRunning && !stop_request_) {
-    *message = "nothing to recover: running";
-    return true;
-  }
-  const uint64_t done = recover_done_;
-  recover_request_ = true;
-  if (!state_cv_.wait_for(lock, std::chrono::duration<double>(kRecoverTimeout + 1.0),
-                          [&] { return recover_done_ != done; })) {
-    *message = "the control thread did not answer in time";
-    return false;
-  }
-  *message = recover_message_;
-  return recover_ok_;
-}
-
-// ---- control thread -------------------------------------------------------------------------------------------
-
-void BaseDriverCore::run() {
-  if (options_.realtime_priority > 0) {
-    struct sched_param p {};
-    p.sched_priority = options_.realtime_priority;
-    realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
-  }
-  const auto period =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.cycle_rate));
-  auto next = Clock::now();
-  while (running_) {
-    next += period;
-    cycle();
-    const auto now = Clock::now();
-    if (now > next + period) next = now;  // overrun: no burst of catch-up cycles
-    std::this_thread::sleep_until(next);
-  }
-  // Leave the base standing: both motors stop and hold.
+void BaseDriverCore::leaveStanding() {
   for (int i = 0; i < kWheels; ++i) {
     try {
       bus_->write(rmd::encodeRequest(rmd::simpleRequest(motorId(i), rmd::Command::kMotorStop)));
@@ -171,21 +86,119 @@ void BaseDriverCore::run() {
   }
 }
 
+void BaseDriverCore::setCycleCallback(std::function<void(const Snapshot&)> cb) {
+  Lock lock(mutex_);
+  callback_ = std::move(cb);
+}
+
+Snapshot BaseDriverCore::snapshot() const {
+  Lock lock(mutex_);
+  return snapshot_;
+}
+
+snake_common::CycleStatistics BaseDriverCore::loopStatistics() const {
+  return loop_ ? loop_->statistics() : snake_common::CycleStatistics();
+}
+
+CommandOutcome BaseDriverCore::setVelocity(double v, double omega) {
+  CommandOutcome out;
+  if (!std::isfinite(v) || !std::isfinite(omega)) {
+    const bool linear = !std::isfinite(v);
+    std::ostringstream why;
+    why << (linear ? v : omega) << " is not finite (command ignored; the watchdog keeps counting)";
+    out.result = CommandResult::kRejected;
+    out.status = Status::error(FaultCode::kInvalidArgument, why.str(), linear ? "linear velocity" : "angular velocity");
+    Lock lock(mutex_);
+    ++commands_rejected_;
+    return out;
+  }
+  const Twist2D limited = limitTwist({v, omega}, options_);
+  if (limited.v != v || limited.omega != omega) {
+    std::ostringstream why;
+    std::string subject;
+    if (std::fabs(v) > options_.max_linear_velocity) {
+      subject = "linear velocity";
+      why << v << " m/s exceeds the limit " << options_.max_linear_velocity << " m/s; ";
+    }
+    if (std::fabs(omega) > options_.max_angular_velocity) {
+      why << (subject.empty() ? "" : "angular velocity ") << omega << " rad/s exceeds the limit "
+          << options_.max_angular_velocity << " rad/s; ";
+      if (subject.empty()) subject = "angular velocity";
+    }
+    if (subject.empty()) {
+      subject = "wheel speed";
+      why << "a wheel would exceed its top speed " << options_.maxWheelSpeed() << " rad/s; ";
+    }
+    why << "clamped to (" << limited.v << " m/s, " << limited.omega << " rad/s)";
+    out.result = CommandResult::kClamped;
+    out.status = Status::error(FaultCode::kOutOfRange, why.str(), subject);
+  }
+  Lock lock(mutex_);
+  if (out.result == CommandResult::kClamped) ++commands_clamped_;
+  target_ = limited;
+  last_command_ = Clock::now();
+  have_command_ = true;
+  return out;
+}
+
+bool BaseDriverCore::waitForControlThread(const std::function<bool()>& done, double timeout) const {
+  // Polling, not a condition variable: the control thread must never take a lock a waiting normal thread may hold.
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  while (true) {
+    {
+      Lock lock(mutex_);
+      if (done()) return true;
+    }
+    if (Clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+Status BaseDriverCore::stopMotion() {
+  uint64_t done = 0;
+  {
+    Lock lock(mutex_);
+    if (!running_) return Status::error(FaultCode::kNotReady, "the driver's control thread is not running");
+    stop_request_ = true;
+    done = stops_done_;
+  }
+  if (!waitForControlThread([&] { return stops_done_ != done; }, 1.0))
+    return Status::error(FaultCode::kTimeout, "the control thread did not answer within 1 s");
+  return Status::ok();
+}
+
+Status BaseDriverCore::recover() {
+  uint64_t done = 0;
+  {
+    Lock lock(mutex_);
+    if (!running_) return Status::error(FaultCode::kNotReady, "the driver's control thread is not running");
+    if (snapshot_.state == BaseState::kRunning && !stop_request_) return Status::ok();
+    recover_request_ = true;
+    done = recovers_done_;
+  }
+  if (!waitForControlThread([&] { return recovers_done_ != done; }, kRecoverTimeout + 1.0))
+    return Status::error(FaultCode::kTimeout, "the control thread did not answer in time");
+  Lock lock(mutex_);
+  return recover_result_;
+}
+
+// ---- control thread -------------------------------------------------------------------------------------------
+
 bool BaseDriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_at, Clock::time_point deadline) {
-  const std::string error =
-      ex.run(*bus_, retry_at, deadline, [&](int i, const rmd::Reply& reply, double round_trip) {
-        handleReply(i, reply, round_trip, Clock::now());
-      });
+  const std::string error = ex.run(*bus_, retry_at, deadline, [&](int i, const rmd::Reply& reply, double round_trip) {
+    handleReply(i, reply, round_trip, Clock::now());
+  });
   frames_rejected_ += ex.rejected();  // every exchange is new: all its rejections are this run's
   if (error.empty()) return true;
-  if (state_ != BaseState::kFault) stopNow(BaseState::kFault, error);
+  if (state_ != BaseState::kFault) stopNow(BaseState::kFault, Fault{FaultCode::kBus, error, "bus", -1});
   return false;
 }
 
 void BaseDriverCore::handleReply(int i, const rmd::Reply& reply, double round_trip, Clock::time_point now) {
   WheelMotorStatus& m = motors_[i];
   m.round_trip = round_trip;
-  figures_.addRoundTrip(seconds(now), m.round_trip);
+  figures_.addRoundTrip(seconds(now), round_trip);
+  round_trip_.add(round_trip);
   if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
     trackEncoder(i, *s2, now);
   } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
@@ -252,72 +265,77 @@ void BaseDriverCore::updateOdometry() {
   odom_angle_[kRight] = motors_[kRight].angle;
 }
 
-void BaseDriverCore::stopNow(BaseState state, const std::string& why) {
+void BaseDriverCore::stopNow(BaseState state, const Fault& why) {
   state_ = state;
   fault_ = why;
   commanded_ = Twist2D();
   stop_pending_ = true;  // 0x81 to both motors in place of the next cycle's requests (<= 1 period)
 }
 
+Fault BaseDriverCore::motorFault(int i) const {
+  const WheelMotorStatus& m = motors_[i];
+  std::ostringstream why;
+  FaultCode code = FaultCode::kNone;
+  if (state_ == BaseState::kStarting ? !m.angle_known || !m.status1_seen || !encoder_seen_[i]
+                                     : m.missed_cycles >= options_.max_missed_cycles) {
+    code = FaultCode::kNoReply;
+    why << "does not answer";
+    if (state_ != BaseState::kStarting) why << " (" << m.missed_cycles << " cycles)";
+  } else if (m.error_flags) {
+    code = FaultCode::kDevice;
+    why << "reports error flags " << rmd::describeErrorFlags(m.error_flags);
+  } else if (m.temperature >= options_.max_temperature) {
+    code = FaultCode::kDevice;
+    why << "is too hot (" << m.temperature << " degC, limit " << options_.max_temperature << " degC)";
+  }
+  if (code == FaultCode::kNone) return Fault();
+  return Fault{code, why.str(), motorLabel(i), m.id};
+}
+
 void BaseDriverCore::monitor() {
+  for (int i = 0; i < kWheels; ++i) motors_[i].fault = motorFault(i);
   for (int i = 0; i < kWheels; ++i) {
-    const WheelMotorStatus& m = motors_[i];
-    std::ostringstream why;
-    if (m.missed_cycles >= options_.max_missed_cycles)
-      why << motorLabel(i) << " does not answer (" << m.missed_cycles << " cycles)";
-    else if (m.error_flags)
-      why << motorLabel(i) << " reports error flags " << rmd::describeErrorFlags(m.error_flags);
-    else if (m.temperature >= options_.max_temperature)
-      why << motorLabel(i) << " is too hot (" << m.temperature << " degC, limit " << options_.max_temperature << ")";
-    if (!why.str().empty()) {
-      stopNow(BaseState::kFault, why.str());
+    if (motors_[i].fault.code != FaultCode::kNone) {
+      stopNow(BaseState::kFault, motors_[i].fault);
       return;
     }
   }
 }
 
+void BaseDriverCore::finishRecover(const Status& result) {
+  recovering_ = false;
+  recover_answer_ = result;
+  recover_answered_ = true;  // handed over with the cycle's snapshot, so the caller sees the state it reports
+}
+
 void BaseDriverCore::checkStartup(Clock::time_point now) {
-  std::ostringstream bad;
+  Fault first;
   for (int i = 0; i < kWheels; ++i) {
-    const WheelMotorStatus& m = motors_[i];
-    std::string why;
-    if (!m.angle_known || !m.status1_seen || !encoder_seen_[i]) why = "does not answer";
-    else if (m.error_flags) why = "reports error flags " + rmd::describeErrorFlags(m.error_flags);
-    else if (m.temperature >= options_.max_temperature)
-      why = "is too hot (" + std::to_string(int(m.temperature)) + " degC)";
-    if (!why.empty()) bad << (bad.str().empty() ? "" : "; ") << motorLabel(i) << " " << why;
+    motors_[i].fault = motorFault(i);
+    const Fault& f = motors_[i].fault;
+    if (f.code == FaultCode::kNone) continue;
+    if (first.code == FaultCode::kNone)
+      first = f;
+    else
+      first.message += "; also " + f.describe();
   }
-  if (bad.str().empty()) {
+  if (first.code == FaultCode::kNone) {
     for (int i = 0; i < kWheels; ++i) {
       if (!odometry_valid_) start_angle_[i] = motors_[i].angle;
       odom_angle_[i] = motors_[i].angle;  // a rotation while a motor was not tracked is not odometry
     }
     odometry_valid_ = true;
     state_ = BaseState::kRunning;
-    fault_.clear();
+    fault_ = Fault();
     commanded_ = Twist2D();
-    if (recovering_) {
-      recovering_ = false;
-      std::lock_guard<std::mutex> lock(mutex_);
-      recover_ok_ = true;
-      recover_message_ = "recovered: both motors answer without errors; running";
-      ++recover_done_;
-      state_cv_.notify_all();
-    }
+    if (recovering_) finishRecover(Status::ok());
     return;
   }
+  fault_ = first;
   if (recovering_ && now >= recover_deadline_) {
-    recovering_ = false;
     state_ = BaseState::kFault;
-    fault_ = "recover refused: " + bad.str();
-    std::lock_guard<std::mutex> lock(mutex_);
-    recover_ok_ = false;
-    recover_message_ = fault_;
-    ++recover_done_;
-    state_cv_.notify_all();
-    return;
+    finishRecover(Status(first));
   }
-  fault_ = "start-up check: " + bad.str();
 }
 
 void BaseDriverCore::cycle() {
@@ -328,25 +346,24 @@ void BaseDriverCore::cycle() {
   bool watchdog = false;
   double command_age = -1.0;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    Lock lock(mutex_);
     if (stop_request_) {
       stop_request_ = false;
-      if (state_ != BaseState::kFault) stopNow(BaseState::kStopped, "stopped by ~stop");
-      state_cv_.notify_all();
+      if (state_ != BaseState::kFault)
+        stopNow(BaseState::kStopped,
+                Fault{FaultCode::kNotReady, "stopped on request: both motors hold until recover", "", -1});
+      stop_answered_ = true;
     }
     if (recover_request_) {
       recover_request_ = false;
       if (state_ == BaseState::kRunning) {
-        recover_ok_ = true;
-        recover_message_ = "nothing to recover: running";
-        ++recover_done_;
-        state_cv_.notify_all();
+        finishRecover(Status::ok());
       } else {
         // Clear the error flags and check both motors again, re-anchoring their angles.
         state_ = BaseState::kStarting;
         recovering_ = true;
-        recover_deadline_ = start + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(kRecoverTimeout));
+        recover_deadline_ =
+            start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kRecoverTimeout));
         clear_errors_ = true;
         for (auto& m : motors_) {
           m.angle_known = false;
@@ -389,28 +406,43 @@ void BaseDriverCore::cycle() {
   clear_errors_ = false;
   encoder_updated_ = {false, false};
 
-  auto at = [&](double fraction) { return start + std::chrono::duration_cast<Clock::duration>(period * fraction); };
-  const bool ok = exchange(ex, at(options_.retry_fraction), at(options_.reply_timeout_fraction));
+  // The reply window counts from sending, not from the wake-up: time the thread spent before (a late wake-up, the
+  // shared lock) must not eat into the motors' time to answer.
+  const auto sent = Clock::now();
+  auto at = [&](double fraction) { return sent + std::chrono::duration_cast<Clock::duration>(period * fraction); };
+  const auto deadline = at(options_.reply_timeout_fraction);
+  const bool ok = exchange(ex, at(options_.retry_fraction), deadline);
   const auto now = Clock::now();
-  replies_missed_ += ex.unanswered();
+  const std::size_t missing = ex.unanswered();
+  replies_missed_ += missing;
+  if (missing > 0 && ok) {
+    // The exchange waited to its deadline: how late the control thread got round to ending it tells whether a
+    // missing reply is the driver's doing (it was not running) or the bus's and the motor's (nothing came).
+    const double late = std::chrono::duration<double>(now - deadline).count();
+    exchange_end_.add(std::max(0.0, late));
+    if (late > kLateExchangeEnd) replies_missed_driver_late_ += missing;
+  }
   for (int i = 0; i < kWheels; ++i) {
     motors_[i].responding = ex.replied(i);
     motors_[i].missed_cycles = ex.replied(i) ? 0 : motors_[i].missed_cycles + 1;
   }
   if (ok) {
     updateOdometry();
-    if (state_ == BaseState::kStarting) checkStartup(now);
-    else if (state_ != BaseState::kFault) monitor();
+    if (state_ == BaseState::kStarting)
+      checkStartup(now);
+    else if (state_ == BaseState::kRunning)
+      monitor();
+    else
+      for (int i = 0; i < kWheels; ++i) motors_[i].fault = motorFault(i);
   }
 
-  const double t = seconds(now);
-  figures_.addCycle(t, ex.bits());
+  figures_.addCycle(seconds(now), ex.bits());
   ++cycle_count_;
 
   Snapshot s;
   s.state = state_;
   s.fault = fault_;
-  s.stamp = t;
+  s.time = now;
   s.cycle = cycle_count_;
   s.pose = odometry_.pose();
   s.pose_covariance = odometry_.covariance();
@@ -434,16 +466,24 @@ void BaseDriverCore::cycle() {
   s.round_trip_p99 = figures_.roundTripP99();
   s.frames_rejected = frames_rejected_;
   s.replies_missed = replies_missed_;
-  s.realtime = realtime_;
+  s.replies_missed_driver_late = replies_missed_driver_late_;
+  s.round_trip = round_trip_;
+  s.exchange_end = exchange_end_;
   s.odometry_valid = odometry_valid_;
   std::function<void(const Snapshot&)> cb;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    Lock lock(mutex_);
     s.commands_rejected = commands_rejected_;
     s.commands_clamped = commands_clamped_;
     snapshot_ = s;
     cb = callback_;
+    if (stop_answered_) ++stops_done_;
+    if (recover_answered_) {
+      recover_result_ = recover_answer_;
+      ++recovers_done_;
+    }
   }
+  stop_answered_ = recover_answered_ = false;
   if (cb) cb(s);
 }
 

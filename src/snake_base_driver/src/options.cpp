@@ -1,71 +1,20 @@
 #include "snake_base_driver/options.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <set>
 
 namespace snake_base_driver {
 namespace {
 
+using snake_common::finiteIn;
+using snake_common::OptionsReader;
+using snake_common::require;
+
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-/// Strict access to one YAML map: every key read is named by its full path in errors, unknown keys are refused.
-class MapReader {
- public:
-  MapReader(const YAML::Node& parent, const std::string& key, const std::string& path) : path_(path + "." + key) {
-    node_ = parent[key];
-    if (!node_ || !node_.IsMap()) throw OptionsError(path_ + ": missing map");
-  }
-  template <class T>
-  T get(const std::string& key) {
-    seen_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n) throw OptionsError(path_ + "." + key + ": missing key");
-    try {
-      return n.as<T>();
-    } catch (const YAML::Exception& e) {
-      throw OptionsError(path_ + "." + key + ": wrong type (" + e.msg + ")");
-    }
-  }
-  MapReader map(const std::string& key) {
-    seen_.insert(key);
-    return MapReader(node_, key, path_);
-  }
-  /// Marks a key as known without reading it (keys of base.yaml that belong to the URDF generator).
-  void ignore(const std::string& key) { seen_.insert(key); }
-  void refuseUnknown() const {
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!seen_.count(key)) throw OptionsError(path_ + "." + key + ": unknown key");
-    }
-  }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  std::set<std::string> seen_;
-};
-
-void require(bool ok, const std::string& key, const std::string& why) {
-  if (!ok) throw OptionsError(key + " " + why);
-}
-
-bool finiteIn(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
-
-YAML::Node loadFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw OptionsError(path + ": " + e.what());
-  }
-}
-
-WheelMotorOptions readMotor(MapReader m) {
+WheelMotorOptions readMotor(const OptionsReader& m) {
   WheelMotorOptions w;
   w.id = m.get<int>("id");
   w.mirrored = m.get<bool>("mirrored");
-  m.refuseUnknown();
   return w;
 }
 
@@ -73,7 +22,7 @@ WheelMotorOptions readMotor(MapReader m) {
 
 void BaseDriverOptions::validate() const {
   require(bus_uri.find("://") != std::string::npos, "base_driver.bus_uri",
-          "must be a URI such as sim:///path or socketcan://can0");
+          "must be a URI such as sim:///path or socketcan://can0, not '" + bus_uri + "'");
   require(finiteIn(cycle_rate, 10.0, 500.0), "base_driver.cycle_rate_hz", "must be in [10, 500] Hz");
   require(finiteIn(bitrate, 10e3, 1e6), "base_driver.bitrate", "must be in [10 kbit/s, 1 Mbit/s]");
   require(realtime_priority >= 0 && realtime_priority <= 99, "base_driver.realtime_priority", "must be in [0, 99]");
@@ -93,18 +42,18 @@ void BaseDriverOptions::validate() const {
           "base_driver.motors.max_speed_deg_s", "must be in (0, 20000) deg/s");
   require(finiteIn(wheel_radius, 0.01, 1.0), "base.wheels.radius", "must be in [0.01, 1] m");
   require(finiteIn(wheel_separation, 0.05, 5.0), "base.wheels.separation", "must be in [0.05, 5] m");
-  require(!left_joint.empty() && !right_joint.empty() && left_joint != right_joint, "base.wheels.left_joint",
-          "and right_joint must be two different names");
-  require(!base_frame.empty() && !odom_frame.empty() && base_frame != odom_frame, "base_driver.odom_frame",
-          "and base.frame must be two different frames");
+  require(!left_joint.empty() && !right_joint.empty() && left_joint != right_joint, "base.wheels.right_joint",
+          "must be a name other than left_joint's");
+  require(!base_frame.empty(), "base.frame", "must not be empty");
+  require(!odom_frame.empty() && base_frame != odom_frame, "base_driver.odom_frame",
+          "must be a frame other than base.frame");
   require(std::isfinite(max_linear_velocity) && max_linear_velocity > 0.0 && max_linear_velocity <= 10.0,
           "base.limits.max_linear_velocity", "must be in (0, 10] m/s");
   require(std::isfinite(max_angular_velocity) && max_angular_velocity > 0.0 && max_angular_velocity <= 10.0,
           "base.limits.max_angular_velocity", "must be in (0, 10] rad/s");
   require(std::isfinite(max_linear_acceleration) && max_linear_acceleration > 0.0 && max_linear_acceleration <= 20.0,
           "base_driver.limits.max_linear_acceleration_m_s2", "must be in (0, 20]");
-  require(std::isfinite(max_angular_acceleration) && max_angular_acceleration > 0.0 &&
-              max_angular_acceleration <= 40.0,
+  require(std::isfinite(max_angular_acceleration) && max_angular_acceleration > 0.0 && max_angular_acceleration <= 40.0,
           "base_driver.limits.max_angular_acceleration_rad_s2", "must be in (0, 40]");
   require(finiteIn(cmd_timeout, 0.02, 10.0), "base_driver.cmd_timeout_s", "must be in [0.02, 10] s");
   require(cmd_timeout * cycle_rate >= 2.0, "base_driver.cmd_timeout_s", "must span at least two cycles");
@@ -118,56 +67,52 @@ void BaseDriverOptions::validate() const {
 
 BaseDriverOptions loadBaseDriverOptions(const std::string& driver_yaml, const std::string& base_yaml) {
   BaseDriverOptions o;
-  try {
-    const YAML::Node droot = loadFile(driver_yaml);
-    MapReader d(droot, "base_driver", driver_yaml);
-    o.bus_uri = d.get<std::string>("bus_uri");
-    o.cycle_rate = d.get<double>("cycle_rate_hz");
-    o.bitrate = d.get<double>("bitrate");
-    o.realtime_priority = d.get<int>("realtime_priority");
-    o.reply_timeout_fraction = d.get<double>("reply_timeout_fraction");
-    o.retry_fraction = d.get<double>("retry_fraction");
-    o.max_missed_cycles = d.get<int>("max_missed_cycles");
-    o.max_temperature = d.get<double>("max_temperature_c");
-    o.warn_temperature = d.get<double>("warn_temperature_c");
-    o.odom_frame = d.get<std::string>("odom_frame");
-    o.cmd_timeout = d.get<double>("cmd_timeout_s");
-    MapReader motors = d.map("motors");
-    o.gear_ratio = motors.get<double>("gear_ratio");
-    o.max_motor_speed = motors.get<double>("max_speed_deg_s") * kDeg;
-    o.left = readMotor(motors.map("left"));
-    o.right = readMotor(motors.map("right"));
-    motors.refuseUnknown();
-    MapReader limits = d.map("limits");
-    o.max_linear_acceleration = limits.get<double>("max_linear_acceleration_m_s2");
-    o.max_angular_acceleration = limits.get<double>("max_angular_acceleration_rad_s2");
-    limits.refuseUnknown();
-    MapReader odom = d.map("odometry");
-    o.wheel_travel_std = odom.get<double>("wheel_travel_std_m_per_sqrt_m");
-    o.linear_velocity_std = odom.get<double>("linear_velocity_std_m_s");
-    o.angular_velocity_std = odom.get<double>("angular_velocity_std_rad_s");
-    odom.refuseUnknown();
-    d.refuseUnknown();
+  const OptionsReader d = OptionsReader::fromFile(driver_yaml, "base_driver");
+  o.bus_uri = d.get<std::string>("bus_uri");
+  o.cycle_rate = d.get<double>("cycle_rate_hz");
+  o.bitrate = d.get<double>("bitrate");
+  o.realtime_priority = d.get<int>("realtime_priority");
+  o.reply_timeout_fraction = d.get<double>("reply_timeout_fraction");
+  o.retry_fraction = d.get<double>("retry_fraction");
+  o.max_missed_cycles = d.get<int>("max_missed_cycles");
+  o.max_temperature = d.get<double>("max_temperature_c");
+  o.warn_temperature = d.get<double>("warn_temperature_c");
+  o.odom_frame = d.get<std::string>("odom_frame");
+  o.cmd_timeout = d.get<double>("cmd_timeout_s");
+  const OptionsReader motors = d.map("motors");
+  o.gear_ratio = motors.get<double>("gear_ratio");
+  o.max_motor_speed = motors.get<double>("max_speed_deg_s") * kDeg;
+  o.left = readMotor(motors.map("left"));
+  o.right = readMotor(motors.map("right"));
+  const OptionsReader limits = d.map("limits");
+  o.max_linear_acceleration = limits.get<double>("max_linear_acceleration_m_s2");
+  o.max_angular_acceleration = limits.get<double>("max_angular_acceleration_rad_s2");
+  const OptionsReader odom = d.map("odometry");
+  o.wheel_travel_std = odom.get<double>("wheel_travel_std_m_per_sqrt_m");
+  o.linear_velocity_std = odom.get<double>("linear_velocity_std_m_s");
+  o.angular_velocity_std = odom.get<double>("angular_velocity_std_rad_s");
+  d.finish();
 
-    // The geometry is config/base.yaml's; the keys the URDF generator alone uses are left to it.
-    const YAML::Node broot = loadFile(base_yaml);
-    MapReader b(broot, "base", base_yaml);
-    o.base_frame = b.get<std::string>("frame");
-    MapReader wheels = b.map("wheels");
-    o.wheel_radius = wheels.get<double>("radius");
-    o.wheel_separation = wheels.get<double>("separation");
-    o.left_joint = wheels.get<std::string>("left_joint");
-    o.right_joint = wheels.get<std::string>("right_joint");
-    MapReader blimits = b.map("limits");
-    o.max_linear_velocity = blimits.get<double>("max_linear_velocity");
-    o.max_angular_velocity = blimits.get<double>("max_angular_velocity");
-  } catch (const YAML::Exception& e) {
-    throw OptionsError(driver_yaml + " / " + base_yaml + ": " + e.what());
-  }
+  const OptionsReader b = OptionsReader::fromFile(base_yaml, "base");
+  o.base_frame = b.get<std::string>("frame");
+  const OptionsReader wheels = b.map("wheels");
+  o.wheel_radius = wheels.get<double>("radius");
+  o.wheel_separation = wheels.get<double>("separation");
+  o.left_joint = wheels.get<std::string>("left_joint");
+  o.right_joint = wheels.get<std::string>("right_joint");
+  const OptionsReader blimits = b.map("limits");
+  o.max_linear_velocity = blimits.get<double>("max_linear_velocity");
+  o.max_angular_velocity = blimits.get<double>("max_angular_velocity");
+  // The body, its casters and mast are the URDF generator's (scripts/generate_urdf.py); a key neither takes is an
+  // error here, so a misspelling in base.yaml does not pass unnoticed.
+  for (const char* key : {"length", "width", "height", "ground_clearance", "mass", "casters", "mast"}) b.ignore(key);
+  for (const char* key : {"width", "x"}) wheels.ignore(key);
+  b.finish();
+
   try {
     o.validate();
   } catch (const OptionsError& e) {
-    throw OptionsError(driver_yaml + " / " + base_yaml + ": " + e.what());
+    throw e.withFile(e.keyPath().rfind("base.", 0) == 0 ? base_yaml : driver_yaml);
   }
   return o;
 }

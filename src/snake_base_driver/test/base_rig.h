@@ -3,12 +3,12 @@
 // acceleration), so that a test injects faults through the emulator's API and reads the true motor angles.
 #pragma once
 
+#include <sched.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/loop_runner.h>
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
 #include <snake_sim/plant/base_plant.h>
-#include <sched.h>
 #include <unistd.h>
 
 #include <memory>

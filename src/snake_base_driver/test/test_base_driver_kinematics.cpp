@@ -3,7 +3,6 @@
 #include <snake_base_driver/diff_drive.h>
 
 #include <Eigen/Dense>
-
 #include <cmath>
 
 namespace {
@@ -57,7 +56,9 @@ TEST(DiffDrive, RampRespectsTheAccelerationLimits) {
     EXPECT_LE(std::fabs(n.v - t.v), o.max_linear_acceleration * dt + 1e-12);
     EXPECT_LE(std::fabs(n.omega - t.omega), o.max_angular_acceleration * dt + 1e-12);
     // Both components arrive together: the ramp keeps the commanded curvature all the way.
-    if (n.omega != 0.0) EXPECT_NEAR(n.v / n.omega, 2.0, 1e-9);
+    if (n.omega != 0.0) {
+      EXPECT_NEAR(n.v / n.omega, 2.0, 1e-9);
+    }
     t = n;
     ++steps;
   }

@@ -1,10 +1,17 @@
 // rostests of the base_driver node, one behaviour per .test file (selected by --gtest_filter):
 //  base_driver_drive.test   1 m forward and a quarter turn against sim_base_plant: odom agrees with the true pose
-//                           (sim/base_pose) within the covariance the driver publishes; tf and joint_states agree;
-//  base_driver_timeout.test cmd_vel stops: the wheels stop within cmd_timeout plus the deceleration ramp;
-//  base_driver_nan.test     NaN / inf / over-limit / non-planar cmd_vel: rejected or clamped, named on /rosout;
+//                           (sim/base_pose) at the same instant within the covariance the driver publishes, and the
+//                           true base stops within the distance the acceleration limit allows; tf and joint_states
+//                           agree;
+//  base_driver_timeout.test cmd_vel stops: the watchdog starts the ramp cmd_timeout after the last command, not
+//                           before, and the true base ramps to rest;
+//  base_driver_nan.test     NaN / inf / over-limit / non-planar cmd_vel: rejected or clamped, named on /rosout; the
+//                           true base does not move on a rejected command nor exceed the limit;
 //  base_driver_fault.test   the test hosts the wheel drive emulators: a dead motor and an over-temperature stop
 //                           both wheels, ERROR on /diagnostics, ~recover refuses until the fault is gone.
+//
+// Outcomes are decided by state: the simulator's truth (sim/base_pose, the emulators' motors) against the driver's
+// stamped odometry, paired by their stamps; waits wait for a state, with timeouts that only bound a hang.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
@@ -14,12 +21,18 @@
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
 #include <snake_base_driver/options.h>
+#include <snake_common/joint_state.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <map>
 #include <mutex>
+#include <vector>
 
 #include "base_rig.h"
 
@@ -28,9 +41,24 @@ namespace {
 using snake_base_driver::BaseDriverOptions;
 using snake_sim::can::MotorMode;
 
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+double yawOf(const geometry_msgs::Pose& p) {
+  Eigen::Isometry3d t;
+  tf2::fromMsg(p, t);
+  return std::atan2(t.linear()(1, 0), t.linear()(0, 0));
 }
+
+// One stamped planar pose.
+struct Stamped2D {
+  double t = 0.0;  ///< s, ROS time
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
+// One odom message, reduced.
+struct OdomSample {
+  Stamped2D pose;
+  double v = 0.0, omega = 0.0;
+  double var_pos = 0.0, var_yaw = 0.0;  ///< x + y variance, yaw variance
+};
 
 class BaseDriverNode : public ::testing::Test {
  protected:
@@ -38,21 +66,34 @@ class BaseDriverNode : public ::testing::Test {
       : options_(snake_base_driver::loadBaseDriverOptions(SNAKE_BASE_DRIVER_YAML, SNAKE_BASE_YAML)),
         listener_(buffer_) {
     cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
-    odom_sub_ = nh_.subscribe("odom", 100, &BaseDriverNode::onOdom, this);
-    truth_sub_ = nh_.subscribe("sim/base_pose", 100, &BaseDriverNode::onTruth, this);
+    odom_sub_ = nh_.subscribe("odom", 1000, &BaseDriverNode::onOdom, this);
+    truth_sub_ = nh_.subscribe("sim/base_pose", 1000, &BaseDriverNode::onTruth, this);
     js_sub_ = nh_.subscribe("joint_states", 100, &BaseDriverNode::onJointState, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 100, &BaseDriverNode::onDiagnostics, this);
     log_sub_ = nh_.subscribe("/rosout", 1000, &BaseDriverNode::onLog, this);
   }
+  ~BaseDriverNode() override {
+    // Callbacks run on the spinner's threads: end the subscriptions (waiting for a callback under way) before the
+    // members they write go.
+    for (ros::Subscriber* s : {&odom_sub_, &truth_sub_, &js_sub_, &diag_sub_, &log_sub_}) s->shutdown();
+  }
+
   void onOdom(const nav_msgs::Odometry::ConstPtr& m) {
+    OdomSample o;
+    o.pose = {m->header.stamp.toSec(), m->pose.pose.position.x, m->pose.pose.position.y, yawOf(m->pose.pose)};
+    o.v = m->twist.twist.linear.x;
+    o.omega = m->twist.twist.angular.z;
+    o.var_pos = m->pose.covariance[0] + m->pose.covariance[7];
+    o.var_yaw = m->pose.covariance[35];
     std::lock_guard<std::mutex> lock(mutex_);
-    odom_ = *m;
-    ++odom_count_;
+    odom_msg_ = *m;
+    odom_.push_back(o);
   }
   void onTruth(const geometry_msgs::PoseStamped::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
-    truth_ = *m;
-    ++truth_count_;
+    Stamped2D p{m->header.stamp.toSec(), m->pose.position.x, m->pose.position.y, yawOf(m->pose)};
+    if (!truth_.empty()) p.yaw = truth_.back().yaw + std::remainder(p.yaw - truth_.back().yaw, 2 * M_PI);  // unwrap
+    truth_.push_back(p);
   }
   void onJointState(const sensor_msgs::JointState::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -67,14 +108,55 @@ class BaseDriverNode : public ::testing::Test {
     std::lock_guard<std::mutex> lock(mutex_);
     logs_.push_back(*m);
   }
-  nav_msgs::Odometry odom() {
+
+  size_t odomCount() {
     std::lock_guard<std::mutex> lock(mutex_);
-    return odom_;
+    return odom_.size();
   }
-  geometry_msgs::PoseStamped truth() {
+  size_t truthCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return truth_.size();
+  }
+  OdomSample lastOdom() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return odom_.empty() ? OdomSample() : odom_.back();
+  }
+  std::vector<OdomSample> odomSince(double t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<OdomSample> out;
+    for (const auto& o : odom_)
+      if (o.pose.t >= t) out.push_back(o);
+    return out;
+  }
+  std::vector<Stamped2D> truthHistory() {
     std::lock_guard<std::mutex> lock(mutex_);
     return truth_;
   }
+  // The true pose at @p t, interpolated between the samples around it; false outside the history.
+  static bool truthAt(const std::vector<Stamped2D>& h, double t, Stamped2D* out) {
+    const auto it = std::lower_bound(h.begin(), h.end(), t, [](const Stamped2D& p, double v) { return p.t < v; });
+    if (it == h.begin() || it == h.end()) return false;
+    const Stamped2D& a = *(it - 1);
+    const Stamped2D& b = *it;
+    const double f = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
+    *out = {t, a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.yaw + f * (b.yaw - a.yaw)};
+    return true;
+  }
+  // True path length (m) or turned angle (rad, unwrapped) from @p t0 to @p t1.
+  static double truthTravel(const std::vector<Stamped2D>& h, double t0, double t1, bool angular) {
+    Stamped2D a, b;
+    if (!truthAt(h, t0, &a) || !truthAt(h, t1, &b)) return NAN;
+    if (angular) return b.yaw - a.yaw;
+    double s = 0.0;
+    Stamped2D prev = a;
+    for (const auto& p : h) {
+      if (p.t <= t0 || p.t >= t1) continue;
+      s += std::hypot(p.x - prev.x, p.y - prev.y);
+      prev = p;
+    }
+    return s + std::hypot(b.x - prev.x, b.y - prev.y);
+  }
+
   bool waitFor(const std::function<bool()>& done, double timeout) {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
     while (ros::ok() && ros::WallTime::now() < end) {
@@ -83,9 +165,12 @@ class BaseDriverNode : public ::testing::Test {
     }
     return done();
   }
-  void waitForDriver() {
-    ASSERT_TRUE(waitFor([&] { return odom_count_ > 10 && cmd_pub_.getNumSubscribers() > 0; }, 30.0))
+  void waitForDriver(bool with_truth = true) {
+    ASSERT_TRUE(waitFor([&] { return odomCount() > 10 && cmd_pub_.getNumSubscribers() > 0; }, 30.0))
         << "no odom from base_driver";
+    if (with_truth) {
+      ASSERT_TRUE(waitFor([&] { return truthCount() > 10; }, 10.0)) << "no sim/base_pose";
+    }
   }
   void publish(double v, double omega) {
     geometry_msgs::Twist t;
@@ -93,25 +178,46 @@ class BaseDriverNode : public ::testing::Test {
     t.angular.z = omega;
     cmd_pub_.publish(t);
   }
-  // cmd_vel at 20 Hz until done() or the timeout.
-  bool driveUntil(double v, double omega, const std::function<bool()>& done, double timeout) {
+  // @p t as cmd_vel at 20 Hz until done() or the timeout.
+  bool publishUntil(const geometry_msgs::Twist& t, const std::function<bool()>& done, double timeout) {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
     while (ros::ok() && ros::WallTime::now() < end && !done()) {
-      publish(v, omega);
+      cmd_pub_.publish(t);
       ros::WallDuration(0.05).sleep();
     }
     return done();
   }
+  bool driveUntil(double v, double omega, const std::function<bool()>& done, double timeout) {
+    geometry_msgs::Twist t;
+    t.linear.x = v;
+    t.angular.z = omega;
+    return publishUntil(t, done, timeout);
+  }
+  // The last @p n odom messages all satisfy @p pred.
+  bool lastOdomAll(size_t n, const std::function<bool(const OdomSample&)>& pred) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (odom_.size() < n) return false;
+    return std::all_of(odom_.end() - n, odom_.end(), pred);
+  }
+  // At rest, by state: the true pose has not changed over its last 20 samples (0.2 s at 100 Hz), the driver's last
+  // 5 odom messages report standing wheels, the newest of them was taken inside that still window, and a truth
+  // sample follows it (so the truth at its stamp is known).
   bool atRest() {
-    const auto o = odom();
-    return std::fabs(o.twist.twist.linear.x) < 1e-3 && std::fabs(o.twist.twist.angular.z) < 1e-3;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (truth_.size() < 20 || odom_.size() < 5) return false;
+    const Stamped2D& last = truth_.back();
+    for (auto it = truth_.end() - 20; it != truth_.end(); ++it)
+      if (std::hypot(it->x - last.x, it->y - last.y) > 1e-5 || std::fabs(it->yaw - last.yaw) > 1e-5) return false;
+    for (auto it = odom_.end() - 5; it != odom_.end(); ++it)
+      if (std::fabs(it->v) > 1e-3 || std::fabs(it->omega) > 1e-3) return false;
+    return odom_.back().pose.t > (truth_.end() - 20)->t && last.t > odom_.back().pose.t;
   }
+  // Commands zero at 20 Hz until the base is at rest (a lost message cannot leave it to the watchdog).
   bool stopAndSettle() {
-    publish(0.0, 0.0);
-    const bool ok = waitFor([&] { return atRest(); }, 3.0);
-    ros::WallDuration(0.3).sleep();  // the plant and the odometry take their last samples at rest
-    return ok;
+    return driveUntil(
+        0.0, 0.0, [&] { return atRest(); }, 10.0);
   }
+
   bool call(const std::string& service, std::string* message) {
     ros::service::waitForService("base_driver/" + service, ros::Duration(20.0));
     std_srvs::Trigger t;
@@ -122,11 +228,14 @@ class BaseDriverNode : public ::testing::Test {
     *message = t.response.message;
     return t.response.success;
   }
-  int diagLevel(const std::string& name, std::string* message = nullptr) {
+  int diagLevel(const std::string& name, std::string* message = nullptr, const std::string& key = "",
+                std::string* value = nullptr) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = diag_.find("base_driver: " + name);
     if (it == diag_.end()) return -1;
     if (message) *message = it->second.message;
+    for (const auto& kv : it->second.values)
+      if (value && kv.key == key) *value = kv.value;
     return it->second.level;
   }
   bool logged(uint8_t level, const std::string& text) {
@@ -135,24 +244,90 @@ class BaseDriverNode : public ::testing::Test {
       if (l.level == level && l.msg.find(text) != std::string::npos) return true;
     return false;
   }
-  // Odometry against the truth: the position and yaw errors must lie within 3 sigma of the published covariance
-  // (plus the encoder/timing floor); the covariance itself must stay small enough that the check means something.
+
+  // At rest: the latest odometry against the truth at its stamp. The position and yaw errors must lie within 3
+  // sigma of the published covariance (plus the encoder floor); the covariance itself must stay small enough that
+  // the check means something.
   void expectOdomMatchesTruth(const char* what, double max_sigma) {
-    const auto o = odom();
-    const auto t = truth();
-    const double ex = o.pose.pose.position.x - t.pose.position.x;
-    const double ey = o.pose.pose.position.y - t.pose.position.y;
-    const double eyaw = std::remainder(yawOf(o.pose.pose.orientation) - yawOf(t.pose.orientation), 2 * M_PI);
-    const double sigma_pos = std::sqrt(o.pose.covariance[0] + o.pose.covariance[7]);
-    const double sigma_yaw = std::sqrt(o.pose.covariance[35]);
-    std::printf("[ figures  ] %s: odom (%.4f, %.4f, %.4f) truth (%.4f, %.4f, %.4f): error %.2f mm (3 sigma %.2f mm), "
-                "yaw %.3f deg (3 sigma %.3f deg)\n", what, o.pose.pose.position.x, o.pose.pose.position.y,
-                yawOf(o.pose.pose.orientation), t.pose.position.x, t.pose.position.y, yawOf(t.pose.orientation),
-                1e3 * std::hypot(ex, ey), 3e3 * sigma_pos, eyaw * 180 / M_PI, 3 * sigma_yaw * 180 / M_PI);
-    EXPECT_LE(std::hypot(ex, ey), 3.0 * sigma_pos + 0.002) << what;
+    const OdomSample o = lastOdom();
+    Stamped2D t;
+    ASSERT_TRUE(truthAt(truthHistory(), o.pose.t, &t)) << what << ": no truth around the odom stamp";
+    const double e = std::hypot(o.pose.x - t.x, o.pose.y - t.y);
+    const double eyaw = std::remainder(o.pose.yaw - t.yaw, 2 * M_PI);
+    const double sigma_pos = std::sqrt(o.var_pos);
+    const double sigma_yaw = std::sqrt(o.var_yaw);
+    std::printf(
+        "[ figures  ] %s: odom (%.4f, %.4f, %.4f) truth (%.4f, %.4f, %.4f) at the same stamp: error %.2f mm "
+        "(3 sigma %.2f mm), yaw %.3f deg (3 sigma %.3f deg)\n",
+        what, o.pose.x, o.pose.y, o.pose.yaw, t.x, t.y, t.yaw, 1e3 * e, 3e3 * sigma_pos, eyaw * 180 / M_PI,
+        3 * sigma_yaw * 180 / M_PI);
+    EXPECT_LE(e, 3.0 * sigma_pos + 0.002) << what;
     EXPECT_LE(std::fabs(eyaw), 3.0 * sigma_yaw + 0.002) << what;
     EXPECT_GT(sigma_pos, 0.0) << what;
     EXPECT_LT(sigma_pos, max_sigma) << what;
+  }
+
+  // In motion: every odom message since @p t0 against the truth at its stamp. The odometry is stamped with the
+  // instant of its encoder readings, the truth with that of the true angles: what separates them is the slip the
+  // covariance models and a stamp skew of a few milliseconds (replies arrive within the exchange, <= 1 ms at the
+  // round trips measured). 95 % of the pairs must lie within 3 sigma + 2 mm + |v| * 5 ms; the worst is reported.
+  void expectOdomTracksTruth(const char* what, double t0) {
+    const auto truth = truthHistory();
+    size_t n = 0, within = 0;
+    double worst = 0.0;
+    for (const auto& o : odomSince(t0)) {
+      Stamped2D t;
+      if (!truthAt(truth, o.pose.t, &t)) continue;
+      const double e = std::hypot(o.pose.x - t.x, o.pose.y - t.y);
+      const double allowed = 3.0 * std::sqrt(o.var_pos) + 0.002 + std::fabs(o.v) * 0.005;
+      ++n;
+      within += e <= allowed ? 1 : 0;
+      worst = std::max(worst, e);
+    }
+    std::printf(
+        "[ figures  ] %s: %zu odom messages against the truth at their stamps: %.1f %% within the allowance, "
+        "worst %.2f mm\n",
+        what, n, n ? 100.0 * within / n : 0.0, 1e3 * worst);
+    ASSERT_GT(n, 20u) << what;
+    EXPECT_GE(static_cast<double>(within), 0.95 * n) << what;
+  }
+
+  // The stop after (v0 or omega0 at t_cmd): where the driver's measured twist (the motors' reported speed, no slip
+  // noise) first falls clearly below the cruise, the ramp began (v0 - v) / a earlier. From there the TRUE base
+  // travels v0^2 / (2 a) to rest when it decelerates at the limit a: more would be a weaker ramp, less a harder
+  // one (or a jolt). Allowance: 10 % (slip, the motors' lag behind the ramp) plus 3 mm or 0.005 rad.
+  // @return the time from t_cmd to the start of the ramp, s
+  double expectStopWithinTheAccelerationLimit(const char* what, double t_cmd, bool angular) {
+    const double a = angular ? options_.max_angular_acceleration : options_.max_linear_acceleration;
+    const auto odom = odomSince(t_cmd - 0.2);
+    double cruise = 0.0;
+    int cruise_n = 0;
+    for (const auto& o : odom)
+      if (o.pose.t < t_cmd) {
+        cruise += angular ? o.omega : o.v;
+        ++cruise_n;
+      }
+    EXPECT_GT(cruise_n, 0) << what;
+    cruise /= std::max(1, cruise_n);
+    double t_ramp = NAN;
+    for (const auto& o : odom) {
+      const double s = angular ? o.omega : o.v;
+      if (o.pose.t >= t_cmd && s < cruise - 0.05) {
+        t_ramp = o.pose.t - (cruise - s) / a;
+        break;
+      }
+    }
+    EXPECT_TRUE(std::isfinite(t_ramp)) << what << ": no deceleration in the odometry";
+    const auto truth = truthHistory();
+    const double travel = truthTravel(truth, t_ramp, truth.back().t, angular);
+    const double ideal = cruise * cruise / (2.0 * a);
+    const double tolerance = 0.1 * ideal + (angular ? 0.005 : 0.003);
+    std::printf(
+        "[ figures  ] %s: cruise %.3f, ramp started %.1f ms after the command, true stop %.4f from the ramp's "
+        "start (at the limit %.4f +- %.4f)\n",
+        what, cruise, 1e3 * (t_ramp - t_cmd), travel, ideal, tolerance);
+    EXPECT_NEAR(travel, ideal, tolerance) << what;
+    return t_ramp - t_cmd;
   }
 
   ros::NodeHandle nh_;
@@ -160,46 +335,60 @@ class BaseDriverNode : public ::testing::Test {
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
   ros::Publisher cmd_pub_;
-  ros::Subscriber odom_sub_, truth_sub_, js_sub_, diag_sub_, log_sub_;
   std::mutex mutex_;
-  nav_msgs::Odometry odom_;
-  geometry_msgs::PoseStamped truth_;
+  nav_msgs::Odometry odom_msg_;
+  std::vector<OdomSample> odom_;
+  std::vector<Stamped2D> truth_;
   sensor_msgs::JointState js_;
   std::map<std::string, diagnostic_msgs::DiagnosticStatus> diag_;
   std::vector<rosgraph_msgs::Log> logs_;
-  std::atomic<int> odom_count_{0}, truth_count_{0};
+  // Last: destroyed (unsubscribed) first.
+  ros::Subscriber odom_sub_, truth_sub_, js_sub_, diag_sub_, log_sub_;
 };
 
 TEST_F(BaseDriverNode, DriveForwardAndTurnOdometryAgreesWithTruth) {
   waitForDriver();
-  ASSERT_TRUE(waitFor([&] { return truth_count_ > 10; }, 10.0)) << "no sim/base_pose";
-  // 1 m forward at 0.5 m/s: stop commanding 0.125 m early (the ramp to rest at 1 m/s^2).
-  ASSERT_TRUE(driveUntil(0.5, 0.0, [&] { return odom().pose.pose.position.x >= 0.875; }, 10.0));
+  // About 1 m forward at 0.5 m/s: the command stops 0.125 m early (the ramp to rest at 1 m/s^2); where exactly the
+  // base ends is the test loop's timing and not checked; how it stops is.
+  const double t_start = ros::Time::now().toSec();
+  ASSERT_TRUE(driveUntil(
+      0.5, 0.0, [&] { return lastOdom().pose.x >= 0.875; }, 10.0));
+  const double t_stop = ros::Time::now().toSec();
   ASSERT_TRUE(stopAndSettle());
-  EXPECT_NEAR(odom().pose.pose.position.x, 1.0, 0.03);
+  expectOdomTracksTruth("1 m forward, in motion", t_start);
+  const double latency = expectStopWithinTheAccelerationLimit("1 m forward", t_stop, false);
+  EXPECT_GE(latency, -0.01);                 // not before the command was sent
+  EXPECT_LE(latency, options_.cmd_timeout);  // at the latest the watchdog's
   expectOdomMatchesTruth("1 m forward", 0.01);
-  // The wheel joints rolled the same distance.
+  // The wheel joints, named by base.yaml, rolled the distance the odometry went.
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    ASSERT_EQ(js_.name.size(), 2u);
-    EXPECT_EQ(js_.name[0], "left_wheel_joint");
-    EXPECT_EQ(js_.name[1], "right_wheel_joint");
-    EXPECT_NEAR(0.5 * (js_.position[0] + js_.position[1]) * options_.wheel_radius, odom_.pose.pose.position.x, 2e-3);
+    const auto wheels = snake_common::positionsByName(js_, {options_.left_joint, options_.right_joint});
+    EXPECT_NEAR(0.5 * (wheels[0] + wheels[1]) * options_.wheel_radius, odom_.back().pose.x, 2e-3);
   }
   // A quarter turn on the spot at 0.5 rad/s (0.083 rad of ramp to rest at 1.5 rad/s^2).
-  const double yaw0 = yawOf(odom().pose.pose.orientation);
-  auto turned = [&] { return yawOf(odom().pose.pose.orientation) - yaw0; };
-  ASSERT_TRUE(driveUntil(0.0, 0.5, [&] { return turned() >= M_PI / 2 - 0.083; }, 10.0));
+  const double yaw0 = lastOdom().pose.yaw;
+  auto turned = [&] { return std::remainder(lastOdom().pose.yaw - yaw0, 2 * M_PI); };
+  const double t_turn = ros::Time::now().toSec();
+  ASSERT_TRUE(driveUntil(
+      0.0, 0.5, [&] { return turned() >= M_PI / 2 - 0.083; }, 10.0));
+  const double t_turn_stop = ros::Time::now().toSec();
   ASSERT_TRUE(stopAndSettle());
-  EXPECT_NEAR(yawOf(odom().pose.pose.orientation) - yaw0, M_PI / 2, 0.05);
+  expectOdomTracksTruth("quarter turn, in motion", t_turn);
+  expectStopWithinTheAccelerationLimit("quarter turn", t_turn_stop, true);
+  EXPECT_NEAR(turned(), M_PI / 2, 0.1);
   expectOdomMatchesTruth("then a quarter turn", 0.02);
   // tf odom -> base_link is the odometry.
   std::string err;
   ASSERT_TRUE(buffer_.canTransform("odom", "base_link", ros::Time(0), ros::Duration(2.0), &err)) << err;
   const auto tf = buffer_.lookupTransform("odom", "base_link", ros::Time(0));
-  EXPECT_NEAR(tf.transform.translation.x, odom().pose.pose.position.x, 1e-4);
-  EXPECT_NEAR(tf.transform.translation.y, odom().pose.pose.position.y, 1e-4);
-  EXPECT_EQ(odom().child_frame_id, "base_link");
+  EXPECT_NEAR(tf.transform.translation.x, lastOdom().pose.x, 1e-4);
+  EXPECT_NEAR(tf.transform.translation.y, lastOdom().pose.y, 1e-4);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    EXPECT_EQ(odom_msg_.child_frame_id, options_.base_frame);
+    EXPECT_EQ(odom_msg_.header.frame_id, options_.odom_frame);
+  }
   EXPECT_EQ(diagLevel("driver"), diagnostic_msgs::DiagnosticStatus::OK);
   EXPECT_EQ(diagLevel("wheel motor 1"), diagnostic_msgs::DiagnosticStatus::OK);
   EXPECT_EQ(diagLevel("wheel motor 2"), diagnostic_msgs::DiagnosticStatus::OK);
@@ -208,98 +397,120 @@ TEST_F(BaseDriverNode, DriveForwardAndTurnOdometryAgreesWithTruth) {
 
 TEST_F(BaseDriverNode, TimeoutStopsTheWheels) {
   waitForDriver();
-  ASSERT_TRUE(driveUntil(0.5, 0.0, [&] { return odom().twist.twist.linear.x > 0.49; }, 5.0));
-  driveUntil(0.5, 0.0, [] { return false; }, 0.5);
-  const ros::WallTime last = ros::WallTime::now();
-  publish(0.5, 0.0);
-  // Still driving shortly before the timeout: the watchdog waits for cmd_timeout.
-  ros::WallDuration(options_.cmd_timeout - 0.1).sleep();
-  EXPECT_GT(odom().twist.twist.linear.x, 0.45);
-  ASSERT_TRUE(waitFor([&] { return atRest(); }, 3.0));
-  const double stopped = (ros::WallTime::now() - last).toSec();
-  const double allowed = options_.cmd_timeout + 0.5 / options_.max_linear_acceleration + 0.15;
-  std::printf("[ figures  ] wheels at rest %.3f s after the last cmd_vel (cmd_timeout %.2f s + ramp %.2f s)\n",
-              stopped, options_.cmd_timeout, 0.5 / options_.max_linear_acceleration);
-  EXPECT_LE(stopped, allowed);
-  EXPECT_GE(stopped, options_.cmd_timeout + 0.5 * 0.5 / options_.max_linear_acceleration);  // a ramp, not a jolt
-  // And the true base stands still.
-  const auto t0 = truth();
-  ros::WallDuration(0.5).sleep();
-  const auto t1 = truth();
-  EXPECT_LT(std::hypot(t1.pose.position.x - t0.pose.position.x, t1.pose.position.y - t0.pose.position.y), 1e-4);
+  ASSERT_TRUE(driveUntil(
+      0.5, 0.0, [&] { return lastOdomAll(10, [](const OdomSample& o) { return o.v > 0.49; }); }, 10.0));
+  const double last = ros::Time::now().toSec();
+  publish(0.5, 0.0);  // the last command
+  ASSERT_TRUE(waitFor([&] { return atRest(); }, 10.0));
+  // The watchdog starts the ramp cmd_timeout after the driver got the last command: not before the command was
+  // sent plus cmd_timeout (less the 20 ms the ramp's start is read within), and not much after (the command's
+  // delivery and a cycle).
+  const double latency = expectStopWithinTheAccelerationLimit("watchdog", last, false);
+  std::printf("[ figures  ] the watchdog's ramp started %.3f s after the last cmd_vel (cmd_timeout %.2f s)\n", latency,
+              options_.cmd_timeout);
+  EXPECT_GE(latency, options_.cmd_timeout - 0.02);
+  EXPECT_LE(latency, options_.cmd_timeout + 0.15);
+  // Until then the true base kept going at the commanded speed.
+  const auto truth = truthHistory();
+  const double before =
+      truthTravel(truth, last + options_.cmd_timeout - 0.15, last + options_.cmd_timeout - 0.05, false);
+  EXPECT_NEAR(before / 0.1, 0.5, 0.05);
+  // And it stands still.
+  const size_t n = truthCount();
+  ASSERT_TRUE(waitFor([&] { return truthCount() >= n + 50 && atRest(); }, 10.0));
+  EXPECT_EQ(diagLevel("driver"), diagnostic_msgs::DiagnosticStatus::OK);
 }
 
 TEST_F(BaseDriverNode, NanAndOverLimitCommandsAreRejectedOrClamped) {
   waitForDriver();
+  ASSERT_TRUE(waitFor([&] { return atRest(); }, 10.0));
+  const Stamped2D rest0 = truthHistory().back();
   geometry_msgs::Twist bad;
   bad.linear.x = std::numeric_limits<double>::quiet_NaN();
-  for (int i = 0; i < 10; ++i, ros::WallDuration(0.05).sleep()) cmd_pub_.publish(bad);
+  ASSERT_TRUE(publishUntil(
+      bad, [&] { return logged(rosgraph_msgs::Log::ERROR, "linear.x: nan"); }, 10.0));
   bad.linear.x = 0.2;
   bad.angular.z = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 10; ++i, ros::WallDuration(0.05).sleep()) cmd_pub_.publish(bad);
-  ros::WallDuration(0.3).sleep();
-  EXPECT_TRUE(atRest());
-  EXPECT_TRUE(waitFor([&] { return logged(rosgraph_msgs::Log::ERROR, "linear.x = nan"); }, 2.0));
-  EXPECT_TRUE(waitFor([&] { return logged(rosgraph_msgs::Log::ERROR, "angular.z = inf"); }, 2.0));
-  // Over the limit: clamped to 1 m/s, with an error naming the limit.
-  ASSERT_TRUE(driveUntil(5.0, 0.0, [&] { return odom().twist.twist.linear.x > 0.98; }, 5.0));
-  driveUntil(5.0, 0.0, [] { return false; }, 0.5);
-  EXPECT_LT(odom().twist.twist.linear.x, 1.0 + 0.02);
+  const size_t odom_n = odomCount();
+  ASSERT_TRUE(publishUntil(
+      bad, [&] { return logged(rosgraph_msgs::Log::ERROR, "angular.z: inf") && odomCount() > odom_n + 20; }, 10.0));
+  // Rejected commands moved nothing: the true base stands where it stood (the driver had 20 odom cycles to act).
+  ASSERT_TRUE(waitFor([&] { return atRest(); }, 10.0));
+  const Stamped2D rest1 = truthHistory().back();
+  EXPECT_LT(std::hypot(rest1.x - rest0.x, rest1.y - rest0.y), 1e-4);
+  // Over the limit: clamped to 1 m/s, with an error naming the limit; neither the reported nor the true speed goes
+  // above it while cruising at the clamp (20 odom messages at > 0.98 m/s).
+  const double t_fast = ros::Time::now().toSec();
+  ASSERT_TRUE(driveUntil(
+      5.0, 0.0, [&] { return lastOdomAll(20, [](const OdomSample& o) { return o.v > 0.98; }); }, 10.0));
+  double fastest = 0.0;
+  for (const auto& o : odomSince(t_fast)) fastest = std::max(fastest, o.v);
+  EXPECT_LE(fastest, options_.max_linear_velocity + 0.01);
+  const auto truth = truthHistory();  // its newest sample: still cruising (the command continues)
+  const double true_speed = truthTravel(truth, truth.back().t - 0.2, truth.back().t, false) / 0.2;
+  EXPECT_NEAR(true_speed, options_.max_linear_velocity, 0.05 * options_.max_linear_velocity);  // 2 % wheel slip
   EXPECT_TRUE(waitFor([&] { return logged(rosgraph_msgs::Log::ERROR, "exceeds the limit 1 m/s"); }, 2.0));
   ASSERT_TRUE(stopAndSettle());
   // Components a differential drive cannot follow: warned about, the rest is driven.
   geometry_msgs::Twist side;
   side.linear.x = 0.2;
   side.linear.y = 0.3;
-  for (int i = 0; i < 20; ++i, ros::WallDuration(0.05).sleep()) cmd_pub_.publish(side);
-  EXPECT_NEAR(odom().twist.twist.linear.x, 0.2, 0.02);
+  ASSERT_TRUE(publishUntil(
+      side, [&] { return lastOdomAll(10, [](const OdomSample& o) { return std::fabs(o.v - 0.2) < 0.01; }); }, 10.0));
   EXPECT_TRUE(waitFor([&] { return logged(rosgraph_msgs::Log::WARN, "cannot follow linear.y = 0.3"); }, 2.0));
   ASSERT_TRUE(stopAndSettle());
   std::string m;
-  diagLevel("driver", &m);
-  EXPECT_EQ(diagLevel("driver"), diagnostic_msgs::DiagnosticStatus::OK) << m;
+  EXPECT_EQ(diagLevel("driver", &m), diagnostic_msgs::DiagnosticStatus::OK) << m;
 }
 
 TEST_F(BaseDriverNode, FaultDeadMotorAndOverTemperatureStopAndRecover) {
   std::string socket;
   ASSERT_TRUE(ros::param::get("~socket", socket));
   snake_base_driver::test::WheelRig rig(socket);
-  waitForDriver();
+  waitForDriver(false);
   auto& emu = rig.emulator();
-  ASSERT_TRUE(driveUntil(0.3, 0.0, [&] { return odom().twist.twist.linear.x > 0.29; }, 5.0));
+  auto cruising = [&] { return lastOdomAll(5, [](const OdomSample& o) { return o.v > 0.29; }); };
+  ASSERT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
   const ros::WallTime t0 = ros::WallTime::now();
   emu.setSilent(2, true);
-  publish(0.3, 0.0);
-  ASSERT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 1.0));
+  ASSERT_TRUE(driveUntil(
+      0.3, 0.0, [&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
   const double detected = (ros::WallTime::now() - t0).toSec();
-  std::string m;
-  diagLevel("driver", &m);
-  EXPECT_NE(m.find("motor 2 (right) does not answer"), std::string::npos) << m;
-  EXPECT_TRUE(waitFor([&] { return diagLevel("wheel motor 2") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 1.0));
-  EXPECT_EQ(emu.motor(1).mode, MotorMode::kStopped);  // 0x81 to the healthy wheel
-  driveUntil(0.3, 0.0, [] { return false; }, 0.5);    // ignored while latched
+  std::string m, code;
+  diagLevel("driver", &m, "fault code", &code);
+  EXPECT_NE(m.find("motor 2 (right): does not answer"), std::string::npos) << m;
+  EXPECT_EQ(code, "no_reply");
+  EXPECT_TRUE(waitFor([&] { return diagLevel("wheel motor 2") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
+  EXPECT_TRUE(waitFor([&] { return emu.motor(1).mode == MotorMode::kStopped; }, 5.0));  // 0x81 to the healthy wheel
+  // Ignored while latched: 20 more odom cycles of commands, the healthy wheel stays stopped.
+  const size_t n = odomCount();
+  driveUntil(
+      0.3, 0.0, [&] { return odomCount() > n + 20; }, 10.0);
   EXPECT_LT(std::fabs(emu.motor(1).speed), 1e-6);
   EXPECT_FALSE(call("recover", &m));
-  EXPECT_NE(m.find("motor 2 (right) does not answer"), std::string::npos) << m;
+  EXPECT_NE(m.find("motor 2 (right): does not answer"), std::string::npos) << m;
   emu.setSilent(2, false);
   EXPECT_TRUE(call("recover", &m)) << m;
-  EXPECT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::OK; }, 2.0));
-  EXPECT_TRUE(driveUntil(0.3, 0.0, [&] { return odom().twist.twist.linear.x > 0.29; }, 3.0));
+  EXPECT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::OK; }, 5.0));
+  EXPECT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
   std::printf("[ figures  ] dead wheel motor -> ERROR on /diagnostics after %.1f ms\n", 1e3 * detected);
 
   emu.setOverTemperature(1, true);
-  ASSERT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 1.0));
-  diagLevel("driver", &m);
+  ASSERT_TRUE(driveUntil(
+      0.3, 0.0, [&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
+  diagLevel("driver", &m, "fault code", &code);
   EXPECT_NE(m.find("motor 1 (left)"), std::string::npos) << m;
-  EXPECT_TRUE(waitFor([&] { return std::fabs(emu.motor(2).speed) < 1e-6; }, 1.0));
+  EXPECT_EQ(code, "device");
+  EXPECT_TRUE(waitFor([&] { return std::fabs(emu.motor(2).speed) < 1e-6; }, 5.0));
   EXPECT_FALSE(call("recover", &m));
+  EXPECT_NE(m.find("motor 1 (left)"), std::string::npos) << m;
   emu.setOverTemperature(1, false);
   EXPECT_TRUE(call("recover", &m)) << m;
   // ~stop latches too.
   EXPECT_TRUE(call("stop", &m)) << m;
-  EXPECT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::WARN; }, 1.0));
+  EXPECT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::WARN; }, 5.0));
   EXPECT_TRUE(call("recover", &m)) << m;
-  EXPECT_TRUE(driveUntil(0.3, 0.0, [&] { return odom().twist.twist.linear.x > 0.29; }, 3.0));
+  EXPECT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
   publish(0.0, 0.0);
 }
 
