@@ -11,6 +11,7 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>snake_common</depend>
   <depend>yaml-cpp</depend>
   <build_depend>fftw3</build_depend>
   <exec_depend>fftw3</exec_depend>
@@ -26,5 +27,8 @@
   <depend>diagnostic_updater</depend>
   <depend>snake_msgs</depend>
   <test_depend>gtest</test_depend>
+  <!-- test/mfmc_h5py.py, the independent MFMC writer and checker of the cross-tool tests -->
+  <test_depend>python3-h5py</test_depend>
+  <test_depend>python3-numpy</test_depend>
   <test_depend>rostest</test_depend>
 </package>
