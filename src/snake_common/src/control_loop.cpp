@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -59,7 +60,7 @@ double DurationHistogram::quantile(double q) const {
   std::uint64_t acc = 0;
   for (int i = 0; i < kBins; ++i) {
     acc += bins_[i];
-    if (static_cast<double>(acc) >= want) return i == kBins - 1 ? max_ : upperEdge(i);
+    if (static_cast<double>(acc) >= want) return i == kBins - 1 ? max_ : std::min(upperEdge(i), max_);
   }
   return max_;
 }

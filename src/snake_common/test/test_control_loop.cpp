@@ -23,7 +23,8 @@ TEST(DurationHistogram, BinsAndQuantiles) {
   EXPECT_EQ(h.count(), 100u);
   EXPECT_DOUBLE_EQ(h.max(), 0.03);
   EXPECT_DOUBLE_EQ(h.quantile(0.5), 1e-3);
-  EXPECT_DOUBLE_EQ(h.quantile(0.95), 5e-2);
+  EXPECT_DOUBLE_EQ(h.quantile(0.95), 0.03);  // the bin's edge is 50 ms, but no sample lies above 30 ms
+  EXPECT_DOUBLE_EQ(h.quantile(0.85), 1e-3);
   EXPECT_EQ(h.toString(), "<1ms:90 <50ms:10");
   h.add(100.0);
   EXPECT_EQ(h.bins()[DurationHistogram::kBins - 1], 1u);

@@ -55,7 +55,10 @@ class DurationHistogram {
   std::uint64_t count() const { return count_; }
   double max() const { return max_; }
   double mean() const { return count_ ? sum_ / static_cast<double>(count_) : 0.0; }
-  /** @brief Smallest bin edge below which at least fraction @p q of the samples lie (0 without samples). */
+  /**
+   * @brief An upper bound of the @p q quantile: the smallest bin edge below which at least fraction @p q of the
+   *        samples lie, or the largest sample where that is smaller (0 without samples).
+   */
   double quantile(double q) const;
   const std::array<std::uint64_t, kBins>& bins() const { return bins_; }
   /** @brief "<0.5ms:12 <1ms:3 ..." (non-empty bins only). */
