@@ -27,11 +27,15 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include "base_rig.h"
@@ -100,8 +104,13 @@ class BaseDriverNode : public ::testing::Test {
     js_ = *m;
   }
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    const ros::WallTime now = ros::WallTime::now();
     std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& s : m->status) diag_[s.name] = s;
+    for (const auto& s : m->status) {
+      const auto it = diag_.find(s.name);
+      if (it == diag_.end() || it->second.level != s.level) diag_changed_[s.name] = now;
+      diag_[s.name] = s;
+    }
   }
   void onLog(const rosgraph_msgs::Log::ConstPtr& m) {
     if (m->name != "/base_driver") return;
@@ -238,6 +247,18 @@ class BaseDriverNode : public ::testing::Test {
       if (value && kv.key == key) *value = kv.value;
     return it->second.level;
   }
+  // The value of @p key in the status @p name; "" if absent.
+  std::string diagValue(const std::string& name, const std::string& key) {
+    std::string v;
+    diagLevel(name, nullptr, key, &v);
+    return v;
+  }
+  // When the status @p name last changed its level, as received here (wall clock); zero if never seen.
+  ros::WallTime diagChangedAt(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = diag_changed_.find("base_driver: " + name);
+    return it == diag_changed_.end() ? ros::WallTime() : it->second;
+  }
   bool logged(uint8_t level, const std::string& text) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& l : logs_)
@@ -330,6 +351,43 @@ class BaseDriverNode : public ::testing::Test {
     return t_ramp - t_cmd;
   }
 
+  // Seconds from a fault's injection to the healthy wheel's stop (its emulator in kStopped: the driver's 0x81) and
+  // to the driver's ERROR on /diagnostics (its receipt here).
+  struct FaultTimings {
+    double stop_s = NAN, error_s = NAN;
+  };
+  // Injects a fault while commands keep coming at 20 Hz from another thread; waits, polling every 1 ms, for the
+  // healthy wheel (motor @p healthy_id) to be stopped and for ERROR on /diagnostics.
+  FaultTimings injectFault(const std::function<void()>& inject, snake_sim::can::MotorEmulator& emu, int healthy_id) {
+    FaultTimings f;
+    EXPECT_NE(emu.motor(healthy_id).mode, MotorMode::kStopped);
+    std::atomic<bool> streaming{true};
+    std::thread stream([&] {
+      while (streaming && ros::ok()) {
+        publish(0.3, 0.0);
+        ros::WallDuration(0.05).sleep();
+      }
+    });
+    const ros::WallTime t0 = ros::WallTime::now();
+    inject();
+    const ros::WallTime end = t0 + ros::WallDuration(5.0);
+    bool error = false;
+    while (ros::WallTime::now() < end && (!std::isfinite(f.stop_s) || !error)) {
+      if (!std::isfinite(f.stop_s) && emu.motor(healthy_id).mode == MotorMode::kStopped)
+        f.stop_s = (ros::WallTime::now() - t0).toSec();
+      if (!error && diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR) {
+        error = true;
+        f.error_s = (diagChangedAt("driver") - t0).toSec();
+      }
+      ros::WallDuration(0.001).sleep();
+    }
+    streaming = false;
+    stream.join();
+    EXPECT_TRUE(std::isfinite(f.stop_s)) << "the healthy wheel (motor " << healthy_id << ") was not stopped";
+    EXPECT_TRUE(error) << "no ERROR on /diagnostics";
+    return f;
+  }
+
   ros::NodeHandle nh_;
   BaseDriverOptions options_;
   tf2_ros::Buffer buffer_;
@@ -341,6 +399,7 @@ class BaseDriverNode : public ::testing::Test {
   std::vector<Stamped2D> truth_;
   sensor_msgs::JointState js_;
   std::map<std::string, diagnostic_msgs::DiagnosticStatus> diag_;
+  std::map<std::string, ros::WallTime> diag_changed_;  ///< when each status last changed its level (receipt)
   std::vector<rosgraph_msgs::Log> logs_;
   // Last: destroyed (unsubscribed) first.
   ros::Subscriber odom_sub_, truth_sub_, js_sub_, diag_sub_, log_sub_;
@@ -393,6 +452,28 @@ TEST_F(BaseDriverNode, DriveForwardAndTurnOdometryAgreesWithTruth) {
   EXPECT_EQ(diagLevel("wheel motor 1"), diagnostic_msgs::DiagnosticStatus::OK);
   EXPECT_EQ(diagLevel("wheel motor 2"), diagnostic_msgs::DiagnosticStatus::OK);
   EXPECT_EQ(diagLevel("bus"), diagnostic_msgs::DiagnosticStatus::OK);
+  // The control loop's cycle statistics (snake_common::FixedRateLoop) are on /diagnostics: the cycles count up, and
+  // with absolute deadlines the mean period is the configured one.
+  const long cycles0 = std::atol(diagValue("bus", "cycles").c_str());
+  ASSERT_TRUE(waitFor([&] { return std::atol(diagValue("bus", "cycles").c_str()) > cycles0; }, 5.0));
+  double period_mean = NAN, period_p99 = NAN, period_max = NAN;
+  ASSERT_EQ(std::sscanf(diagValue("bus", "period mean / p99 / max (ms)").c_str(), "%lf / %lf / %lf", &period_mean,
+                        &period_p99, &period_max),
+            3);
+  EXPECT_NEAR(period_mean, 1e3 / options_.cycle_rate, 0.02e3 / options_.cycle_rate);
+  for (const char* key :
+       {"overruns", "real-time control thread", "cycle busy mean / p99 / max (ms)",
+        "wake-up lateness mean / p99 / max (ms)", "round trip mean / p99 / max (ms)", "period histogram"})
+    EXPECT_FALSE(diagValue("bus", key).empty()) << key;
+  std::printf(
+      "[ figures  ] cycle statistics on /diagnostics after the drive: %s cycles, %s overruns, real-time %s; period "
+      "%s ms; busy %s ms; wake-up lateness %s ms; round trip %s ms; replies missed %s (driver late %s)\n",
+      diagValue("bus", "cycles").c_str(), diagValue("bus", "overruns").c_str(),
+      diagValue("bus", "real-time control thread").c_str(), diagValue("bus", "period mean / p99 / max (ms)").c_str(),
+      diagValue("bus", "cycle busy mean / p99 / max (ms)").c_str(),
+      diagValue("bus", "wake-up lateness mean / p99 / max (ms)").c_str(),
+      diagValue("bus", "round trip mean / p99 / max (ms)").c_str(), diagValue("bus", "replies missed").c_str(),
+      diagValue("bus", "replies missed, driver late").c_str());
 }
 
 TEST_F(BaseDriverNode, TimeoutStopsTheWheels) {
@@ -471,21 +552,17 @@ TEST_F(BaseDriverNode, FaultDeadMotorAndOverTemperatureStopAndRecover) {
   auto& emu = rig.emulator();
   auto cruising = [&] { return lastOdomAll(5, [](const OdomSample& o) { return o.v > 0.29; }); };
   ASSERT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
-  const ros::WallTime t0 = ros::WallTime::now();
-  emu.setSilent(2, true);
-  ASSERT_TRUE(driveUntil(
-      0.3, 0.0, [&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
-  const double detected = (ros::WallTime::now() - t0).toSec();
+  const FaultTimings dead = injectFault([&] { emu.setSilent(2, true); }, emu, 1);
   std::string m, code;
   diagLevel("driver", &m, "fault code", &code);
   EXPECT_NE(m.find("motor 2 (right): does not answer"), std::string::npos) << m;
   EXPECT_EQ(code, "no_reply");
   EXPECT_TRUE(waitFor([&] { return diagLevel("wheel motor 2") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
-  EXPECT_TRUE(waitFor([&] { return emu.motor(1).mode == MotorMode::kStopped; }, 5.0));  // 0x81 to the healthy wheel
   // Ignored while latched: 20 more odom cycles of commands, the healthy wheel stays stopped.
   const size_t n = odomCount();
   driveUntil(
       0.3, 0.0, [&] { return odomCount() > n + 20; }, 10.0);
+  EXPECT_EQ(emu.motor(1).mode, MotorMode::kStopped);
   EXPECT_LT(std::fabs(emu.motor(1).speed), 1e-6);
   EXPECT_FALSE(call("recover", &m));
   EXPECT_NE(m.find("motor 2 (right): does not answer"), std::string::npos) << m;
@@ -493,11 +570,8 @@ TEST_F(BaseDriverNode, FaultDeadMotorAndOverTemperatureStopAndRecover) {
   EXPECT_TRUE(call("recover", &m)) << m;
   EXPECT_TRUE(waitFor([&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::OK; }, 5.0));
   EXPECT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
-  std::printf("[ figures  ] dead wheel motor -> ERROR on /diagnostics after %.1f ms\n", 1e3 * detected);
 
-  emu.setOverTemperature(1, true);
-  ASSERT_TRUE(driveUntil(
-      0.3, 0.0, [&] { return diagLevel("driver") == diagnostic_msgs::DiagnosticStatus::ERROR; }, 5.0));
+  const FaultTimings hot = injectFault([&] { emu.setOverTemperature(1, true); }, emu, 2);
   diagLevel("driver", &m, "fault code", &code);
   EXPECT_NE(m.find("motor 1 (left)"), std::string::npos) << m;
   EXPECT_EQ(code, "device");
@@ -512,6 +586,16 @@ TEST_F(BaseDriverNode, FaultDeadMotorAndOverTemperatureStopAndRecover) {
   EXPECT_TRUE(call("recover", &m)) << m;
   EXPECT_TRUE(driveUntil(0.3, 0.0, cruising, 10.0));
   publish(0.0, 0.0);
+  // Measured, not decided: the decision is the state (0x81 reached the healthy wheel, ERROR came); the core test
+  // counts the cycles to the fault. Wall clock from the injection, polled every 1 ms.
+  std::printf(
+      "[ figures  ] dead wheel motor: healthy wheel stopped (0x81) after %.1f ms, ERROR on /diagnostics after %.1f "
+      "ms (max_missed_cycles %d at %.0f Hz)\n",
+      1e3 * dead.stop_s, 1e3 * dead.error_s, options_.max_missed_cycles, options_.cycle_rate);
+  std::printf(
+      "[ figures  ] over-temperature: healthy wheel stopped (0x81) after %.1f ms, ERROR on /diagnostics after "
+      "%.1f ms\n",
+      1e3 * hot.stop_s, 1e3 * hot.error_s);
 }
 
 }  // namespace
