@@ -8,25 +8,24 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS roscpp diagnostic_updater geometry_msgs nav_msgs sensor_msgs std_srvs tf2_ros
   tf2_eigen snake_can snake_common)
-find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_base_driver_core
   CATKIN_DEPENDS snake_can snake_common
-  DEPENDS YAML_CPP
 )
 
 # REALPATH first: the package may be reached through a symlinked workspace.
 get_filename_component(BASE_DRIVER_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
 get_filename_component(SNAKE_REPO_ROOT "${BASE_DRIVER_REAL_DIR}/../.." ABSOLUTE)
 
-# ROS-free core: options, kinematics and odometry, the CAN cycle and state machine.
+# ROS-free core: options (YAML only through snake_common::OptionsReader), kinematics and odometry, the CAN cycle
+# and state machine.
 add_library(snake_base_driver_core src/options.cpp src/diff_drive.cpp src/driver_core.cpp)
-target_include_directories(snake_base_driver_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_include_directories(snake_base_driver_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_include_directories(snake_base_driver_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(snake_base_driver_core PUBLIC ${YAML_CPP_LIBRARIES} pthread)
+target_link_libraries(snake_base_driver_core PUBLIC pthread)
 # Only the ROS-free libraries of the catkin dependencies (snake_can, snake_common but not snake_common_ros): the
 # core must not link roscpp.
 foreach(lib ${catkin_LIBRARIES})
@@ -51,6 +50,7 @@ set(BASE_DRIVER_ROS_LIBRARIES ${catkin_LIBRARIES})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(catkin REQUIRED COMPONENTS rostest snake_sim)
+  find_package(yaml-cpp REQUIRED)  # the options test writes edited copies of the shipped files
   set(BASE_DRIVER_TEST_DEFS SNAKE_BASE_YAML="${SNAKE_REPO_ROOT}/config/base.yaml"
       SNAKE_BASE_DRIVER_YAML="${SNAKE_REPO_ROOT}/config/base_driver.yaml"
       SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
@@ -62,6 +62,9 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(${t} PRIVATE ${BASE_DRIVER_TEST_DEFS})
     snake_common_warnings(${t})
   endforeach()
+  if(TARGET test_base_driver_options)
+    target_link_libraries(test_base_driver_options ${YAML_CPP_LIBRARIES})
+  endif()
   # rostests of the node, one per behaviour: against sim_base_plant (drive, timeout, nan) and against the wheel
   # drive emulators hosted by the test process, which injects the faults (fault).
   add_executable(test_base_driver_node EXCLUDE_FROM_ALL test/test_base_driver_node.cpp)

@@ -18,8 +18,8 @@
   <depend>tf2_eigen</depend>
   <depend>snake_can</depend>
   <depend>snake_common</depend>
-  <depend>yaml-cpp</depend>
   <depend>eigen</depend>
   <test_depend>rostest</test_depend>
+  <test_depend>yaml-cpp</test_depend>
   <test_depend>snake_sim</test_depend>
 </package>
