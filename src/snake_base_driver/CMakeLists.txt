@@ -66,16 +66,18 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_base_driver_options ${YAML_CPP_LIBRARIES})
   endif()
   # rostests of the node, one per behaviour: against sim_base_plant (drive, timeout, nan) and against the wheel
-  # drive emulators hosted by the test process, which injects the faults (fault).
+  # drive emulators hosted by the test process, which injects the faults (fault); the node as a process of the test
+  # with bad configurations (bad_config).
   add_executable(test_base_driver_node EXCLUDE_FROM_ALL test/test_base_driver_node.cpp)
   target_link_libraries(test_base_driver_node snake_base_driver_core ${BASE_DRIVER_ROS_LIBRARIES} ${catkin_LIBRARIES}
-    ${GTEST_LIBRARIES})
+    ${GTEST_LIBRARIES} ${YAML_CPP_LIBRARIES})
   target_include_directories(test_base_driver_node PRIVATE ${GTEST_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
-  target_compile_definitions(test_base_driver_node PRIVATE ${BASE_DRIVER_TEST_DEFS})
+  target_compile_definitions(test_base_driver_node PRIVATE ${BASE_DRIVER_TEST_DEFS}
+    BASE_DRIVER_EXE="$<TARGET_FILE:base_driver>")
   snake_common_warnings(test_base_driver_node)
   add_dependencies(test_base_driver_node ${catkin_EXPORTED_TARGETS})
   add_dependencies(tests test_base_driver_node)
-  foreach(t base_driver_drive base_driver_timeout base_driver_nan base_driver_fault)
+  foreach(t base_driver_drive base_driver_timeout base_driver_nan base_driver_fault base_driver_bad_config)
     add_rostest(test/${t}.test DEPENDENCIES test_base_driver_node base_driver)
   endforeach()
 endif()

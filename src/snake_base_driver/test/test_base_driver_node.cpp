@@ -7,6 +7,8 @@
 //                           before, and the true base ramps to rest;
 //  base_driver_nan.test     NaN / inf / over-limit / non-planar cmd_vel: rejected or clamped, named on /rosout; the
 //                           true base does not move on a rejected command nor exceed the limit;
+//  base_driver_bad_config.test  the node as a process with an unknown key, a mistyped or out-of-range value, a
+//                           missing, mistyped or unknown parameter: exit status 1 and a line naming file and key;
 //  base_driver_fault.test   the test hosts the wheel drive emulators: a dead motor and an over-temperature stop
 //                           both wheels, ERROR on /diagnostics, ~recover refuses until the fault is gone.
 //
@@ -23,19 +25,24 @@
 #include <snake_base_driver/options.h>
 #include <snake_common/joint_state.h>
 #include <std_srvs/Trigger.h>
+#include <sys/wait.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "base_rig.h"
@@ -598,6 +605,65 @@ TEST_F(BaseDriverNode, FaultDeadMotorAndOverTemperatureStopAndRecover) {
       "[ figures  ] over-temperature: healthy wheel stopped (0x81) after %.1f ms, ERROR on /diagnostics after "
       "%.1f ms\n",
       1e3 * hot.stop_s, 1e3 * hot.error_s);
+}
+
+// Run as a process beside the test (the master is rostest's): an unusable configuration or parameter stops the
+// node at once with exit status 1 and one line naming the file and key, or the parameter.
+TEST_F(BaseDriverNode, InvalidConfigurationExitsNamingTheKey) {
+  int instance = 0;  // _param:= values stay on the master: a fresh node name per run
+  const auto run = [&instance](const std::string& args) {
+    const std::string cmd =
+        std::string(BASE_DRIVER_EXE) + " __name:=base_driver_bad_" + std::to_string(++instance) + " " + args + " 2>&1";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char line[512];
+    while (p && std::fgets(line, sizeof(line), p)) out += line;
+    const int status = p ? ::pclose(p) : -1;
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, out);
+  };
+  const std::string tag = std::to_string(::getpid());
+  const auto write = [&](const std::string& source, const std::string& name,
+                         const std::function<void(YAML::Node&)>& edit) {
+    YAML::Node n = YAML::LoadFile(source);
+    edit(n);
+    const std::string path = "/tmp/test_base_driver_node_" + name + "_" + tag + ".yaml";
+    std::ofstream(path) << n;
+    return path;
+  };
+  const std::string good =
+      std::string("_driver_config:=") + SNAKE_BASE_DRIVER_YAML + " _base_config:=" + SNAKE_BASE_YAML;
+  // An unknown key in base_driver.yaml.
+  const std::string unknown =
+      write(SNAKE_BASE_DRIVER_YAML, "unknown", [](YAML::Node& n) { n["base_driver"]["limits"]["max_jerk"] = 3.0; });
+  auto [code, out] = run("_driver_config:=" + unknown + " _base_config:=" + SNAKE_BASE_YAML);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find(unknown), std::string::npos) << out;
+  EXPECT_NE(out.find("base_driver.limits.max_jerk"), std::string::npos) << out;
+  // A value of the wrong type in base.yaml.
+  const std::string typed =
+      write(SNAKE_BASE_YAML, "typed", [](YAML::Node& n) { n["base"]["wheels"]["radius"] = "big"; });
+  std::tie(code, out) = run(std::string("_driver_config:=") + SNAKE_BASE_DRIVER_YAML + " _base_config:=" + typed);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find(typed), std::string::npos) << out;
+  EXPECT_NE(out.find("base.wheels.radius"), std::string::npos) << out;
+  // A value out of its range, named in the file it came from.
+  const std::string range =
+      write(SNAKE_BASE_DRIVER_YAML, "range", [](YAML::Node& n) { n["base_driver"]["cycle_rate_hz"] = 5000.0; });
+  std::tie(code, out) = run("_driver_config:=" + range + " _base_config:=" + SNAKE_BASE_YAML);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find(range), std::string::npos) << out;
+  EXPECT_NE(out.find("base_driver.cycle_rate_hz"), std::string::npos) << out;
+  // Parameters: missing, of the wrong type, unknown.
+  std::tie(code, out) = run(std::string("_base_config:=") + SNAKE_BASE_YAML);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("~driver_config"), std::string::npos) << out;
+  std::tie(code, out) = run(good + " _publish_rate:=fast");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("~publish_rate"), std::string::npos) << out;
+  std::tie(code, out) = run(good + " _publish_hz:=10.0");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("~publish_hz"), std::string::npos) << out;
+  for (const auto& f : {unknown, typed, range}) std::remove(f.c_str());
 }
 
 }  // namespace
