@@ -15,9 +15,11 @@
   <depend>sensor_msgs</depend>
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
   <depend>snake_can</depend>
-  <depend>yaml-cpp</depend>
+  <depend>snake_common</depend>
   <depend>eigen</depend>
   <test_depend>rostest</test_depend>
+  <test_depend>yaml-cpp</test_depend>
   <test_depend>snake_sim</test_depend>
 </package>
