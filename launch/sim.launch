@@ -2,7 +2,7 @@
 <!-- The embedded default: the whole robot simulated behind the interfaces the hardware uses.
      sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_arm_plant (24 cable motors, feed motor, brakes speaking
      RMD-L V1.61, and the arm plant with its error sources) + the real snake_arm_driver on that bus +
-     robot_state_publisher + the world (scene, ray-cast depth camera, collision monitor).  On a second bus the mobile
+     robot_state_publisher + the world (scene, ray-cast depth camera, instrument; the collision monitor where asked).  On a second bus the mobile
      base: sim_base_plant (two wheel drives, differential drive with slip) and the real snake_base_driver, whose wheel
      odometry is odom -> base_link.  Ground truth: odom -> sim/base_link -> sim/arm_mount -> sim/... -->
 <launch>
@@ -10,11 +10,16 @@
   <arg name="rviz" default="false" doc="Open rviz with config/snake.rviz (ignored when headless is true)."/>
   <arg name="output_dir" default="$(env HOME)/.ros/snake_sim" doc="Directory for recorded data of this run."/>
   <arg name="scene" default="plate_behind_wall" doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld)."/>
-  <arg name="world" default="true" doc="Run the world simulation (depth camera and collision monitor)."/>
+  <arg name="world" default="true" doc="Run the world simulation (depth camera, instrument, collision monitor)."/>
+  <arg name="collision_monitor" default="false"
+       doc="Run the world's collision monitor (sim/collisions, a test-only node: about a third of a core at 20 Hz)."/>
+  <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz) when the monitor runs."/>
   <arg name="bus_socket" default="/tmp/snake_can.sock" doc="Unix socket of the arm's simulated CAN bus."/>
   <arg name="base_bus_socket" default="/tmp/snake_base_can.sock" doc="Unix socket of the base's simulated CAN bus."/>
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
+  <arg name="instrument_port" default="5600"
+       doc="TCP port of the simulated ultrasonic instrument (sim_instrument serves it, ut_imaging connects to it)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -77,6 +82,9 @@
   <include if="$(arg world)" file="$(dirname)/world.launch">
     <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
     <arg name="camera_frame" value="sim/camera_depth_optical_frame"/>
+    <arg name="instrument_port" value="$(arg instrument_port)"/>
+    <arg name="collision_monitor" value="$(arg collision_monitor)"/>
+    <arg name="collision_rate" value="$(arg collision_rate)"/>
     <remap from="joint_states" to="sim/joint_states"/>
   </include>
 
@@ -86,5 +94,6 @@
   <node name="ut_imaging" pkg="snake_ut" type="ut_imaging" output="log">
     <param name="config" value="$(dirname)/../config/ut_imaging.yaml"/>
     <param name="storage_directory" value="$(arg output_dir)/ut"/>
+    <param name="port" value="$(arg instrument_port)"/>
   </node>
 </launch>

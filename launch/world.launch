@@ -19,6 +19,7 @@
        doc="True minus nominal camera position, m, in the optical frame (about 2 mm by default)."/>
   <arg name="hand_eye_error_rpy_deg" default="[0.17, -0.17, 0.17]"
        doc="True minus nominal camera rotation, roll pitch yaw in deg, optical frame (about 0.3 deg by default)."/>
+  <arg name="collision_monitor" default="true" doc="Run the collision monitor (test-only: sim/collisions)."/>
   <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz); checks run on new joint_states."/>
 
   <arg name="instrument" default="true" doc="Run the phased-array instrument emulator (sim_instrument, TCP server)."/>
@@ -42,7 +43,8 @@
     <rosparam param="hand_eye_error_rpy_deg" subst_value="true">$(arg hand_eye_error_rpy_deg)</rosparam>
   </node>
 
-  <node pkg="snake_world" type="collision_monitor" name="collision_monitor" output="screen">
+  <node if="$(arg collision_monitor)" pkg="snake_world" type="collision_monitor" name="collision_monitor"
+        output="screen">
     <param name="scene" value="$(arg scene)"/>
     <param name="arm_yaml" value="$(arg arm_yaml)"/>
     <param name="fixed_frame" value="$(arg fixed_frame)"/>

@@ -18,8 +18,8 @@ catkin_package(
 )
 include(cmake/snake_common-extras.cmake)  # the same helpers for this package's own targets
 
-# ROS-free core: options reader, Status/Fault, control loop.
-add_library(snake_common src/options.cpp src/status.cpp src/control_loop.cpp)
+# ROS-free core: options reader, Status/Fault, control loop, command-line flags.
+add_library(snake_common src/options.cpp src/status.cpp src/control_loop.cpp src/command_line.cpp)
 target_include_directories(snake_common PUBLIC include ${YAML_CPP_INCLUDE_DIR})
 target_link_libraries(snake_common PUBLIC ${YAML_CPP_LIBRARIES} pthread)
 
@@ -36,11 +36,11 @@ install(TARGETS snake_common snake_common_ros
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_options test_control_loop test_status)
+  foreach(t test_options test_control_loop test_status test_command_line)
     catkin_add_gtest(${t} test/${t}.cpp)
     target_link_libraries(${t} snake_common ${GTEST_MAIN_LIBRARIES})
   endforeach()
   catkin_add_gtest(test_joint_state test/test_joint_state.cpp)
   target_link_libraries(test_joint_state snake_common_ros ${GTEST_MAIN_LIBRARIES})
-  snake_common_warnings(test_options test_control_loop test_status test_joint_state)
+  snake_common_warnings(test_options test_control_loop test_status test_command_line test_joint_state)
 endif()

@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_can snake_kinematics)
+find_package(catkin REQUIRED COMPONENTS snake_can snake_common snake_kinematics)
 find_package(yaml-cpp REQUIRED)
 # The ROS nodes' dependencies are found one by one so that the ROS-free libraries never link roscpp.
 find_package(roscpp REQUIRED)
@@ -33,7 +33,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_sim_can snake_sim_plant
-  CATKIN_DEPENDS snake_can snake_kinematics
+  CATKIN_DEPENDS snake_can snake_common snake_kinematics
   DEPENDS YAML_CPP
 )
 
@@ -57,6 +57,9 @@ foreach(program sim_can_bus sim_motors bench_can)
   install(TARGETS ${program} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 target_compile_definitions(sim_motors PRIVATE SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
+# Started by roslaunch, sim_can_bus is also a ROS node: its real-time figures on /diagnostics.
+target_include_directories(sim_can_bus PRIVATE nodes ${roscpp_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+target_link_libraries(sim_can_bus ${roscpp_LIBRARIES} ${diagnostic_updater_LIBRARIES})
 
 # ---- Arm plant: the ROS-free library (true arm from the true motor angles) and the node hosting it ----
 file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
@@ -67,8 +70,9 @@ target_compile_options(snake_sim_plant PRIVATE -Wall -Wextra)
 
 add_executable(sim_arm_plant nodes/sim_arm_plant.cpp)
 target_include_directories(sim_arm_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
-  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
-target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
+  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+  ${diagnostic_updater_LIBRARIES})
 target_compile_options(sim_arm_plant PRIVATE -Wall -Wextra)
 target_compile_definitions(sim_arm_plant PRIVATE
   SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
@@ -79,8 +83,9 @@ install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATI
 # ---- Base plant: the ROS-free differential drive (in snake_sim_plant) and the node hosting the wheel drives ----
 add_executable(sim_base_plant nodes/sim_base_plant.cpp)
 target_include_directories(sim_base_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
-  ${tf2_ros_INCLUDE_DIRS})
-target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
+  ${tf2_ros_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+  ${diagnostic_updater_LIBRARIES})
 target_compile_options(sim_base_plant PRIVATE -Wall -Wextra)
 target_compile_definitions(sim_base_plant PRIVATE
   SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
@@ -133,7 +138,7 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
         SNAKE_SIM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/lib/snake_sim")
-      add_dependencies(${test_name} sim_can_bus sim_motors)  # test_sim_programs runs them
+      add_dependencies(${test_name} sim_can_bus sim_motors bench_can)  # test_sim_programs runs them
     endif()
   endforeach()
   # Every test/plant/test_plant_*.cpp is one gtest target of the same name.

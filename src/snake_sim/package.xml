@@ -16,6 +16,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>snake_can</depend>
+  <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
   <depend>yaml-cpp</depend>
   <depend>roscpp</depend>

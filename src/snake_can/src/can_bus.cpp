@@ -5,6 +5,10 @@
 
 namespace snake_can {
 
+void CanBus::writeBatch(const Frame* frames, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) write(frames[i]);
+}
+
 Frame CanBus::readOrThrow(std::chrono::nanoseconds timeout) {
   Frame f;
   const CanStatus s = read(f, timeout);

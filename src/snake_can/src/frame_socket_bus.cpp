@@ -12,13 +12,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 #include <thread>
+#include <vector>
 
 namespace snake_can {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 CanStatus statusOfErrno(int err) {
   switch (err) {
@@ -44,26 +44,28 @@ socklen_t makeUnixAddress(const std::string& path, struct sockaddr_un& addr) {
   return static_cast<socklen_t>(offsetof(struct sockaddr_un, sun_path) + path.size());
 }
 
-FrameSocketBus::FrameSocketBus(int fd, std::string uri, bool user_space_filter)
-    : fd_(fd), uri_(std::move(uri)), user_space_filter_(user_space_filter) {}
+FrameSocketBus::FrameSocketBus(int fd, std::string uri, bool user_space_filter, bool batch_records)
+    : fd_(fd), uri_(std::move(uri)), user_space_filter_(user_space_filter), batch_records_(batch_records) {}
 
 FrameSocketBus::~FrameSocketBus() { ::close(fd_); }
 
-void FrameSocketBus::write(const Frame& frame) {
-  if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kInvalidArgument, "DLC above 8 on " + uri_);
+void FrameSocketBus::refuseWhileBusOff(const Frame& frame) const {
   // Error frames are the simulator's fault injection (e.g. the restart): they must pass a bus-off.
   if (bus_off_ && !isErrorFrame(frame))
     throw CanError(CanStatus::kBusOff, "cannot send " + toString(frame) + " on " + uri_);
+}
+
+void FrameSocketBus::sendRecord(const void* data, std::size_t size, const std::string& what) {
   const auto deadline = Clock::now() + write_timeout_;
   for (;;) {
-    const ssize_t n = ::send(fd_, &frame, sizeof frame, MSG_DONTWAIT | MSG_NOSIGNAL);
-    if (n == static_cast<ssize_t>(sizeof frame)) return;
+    const ssize_t n = ::send(fd_, data, size, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n == static_cast<ssize_t>(size)) return;
     if (n >= 0) throw CanError(CanStatus::kIoError, "short write on " + uri_);
     const int err = errno;
     if (err == EINTR) continue;
     if (err == EAGAIN) {
       if (!detail::waitFd(fd_, POLLOUT, deadline))
-        throw CanError(CanStatus::kTimeout, "no transmit queue space on " + uri_ + " in time");
+        throw CanError(CanStatus::kTimeout, "no transmit queue space for " + what + " on " + uri_ + " in time");
       continue;
     }
     if (err == ENOBUFS) {
@@ -76,29 +78,70 @@ void FrameSocketBus::write(const Frame& frame) {
   }
 }
 
+void FrameSocketBus::write(const Frame& frame) {
+  if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kInvalidArgument, "DLC above 8 on " + uri_);
+  refuseWhileBusOff(frame);
+  sendRecord(&frame, sizeof frame, toString(frame));
+}
+
+bool FrameSocketBus::receive() {
+  // Large enough for the biggest batch record; a single frame or a control record is smaller.
+  alignas(8) char buf[simBatchRecordSize(kSimMaxBatch)];
+  for (;;) {
+    const ssize_t n = ::recv(fd_, buf, batch_records_ ? sizeof buf : sizeof(Frame), MSG_DONTWAIT);
+    if (n == static_cast<ssize_t>(sizeof(Frame))) {
+      Received r;
+      std::memcpy(&r.frame, buf, sizeof r.frame);
+      r.time = Clock::now();
+      rx_.push_back(r);
+      return true;
+    }
+    if (n == 0) throw CanError(CanStatus::kClosed, "peer closed " + uri_);
+    if (n > 0) {
+      SimBatchHeader h;
+      if (batch_records_ && static_cast<size_t>(n) >= sizeof h) {
+        std::memcpy(&h, buf, sizeof h);
+        if (h.magic == kSimBatchMagic && h.count >= 1 && h.count <= kSimMaxBatch &&
+            static_cast<size_t>(n) == simBatchRecordSize(h.count)) {
+          for (uint32_t i = 0; i < h.count; ++i) {
+            SimTimedFrame t;
+            std::memcpy(&t, buf + sizeof h + i * sizeof t, sizeof t);
+            rx_.push_back(Received{t.frame, Clock::time_point(std::chrono::nanoseconds(t.time_ns))});
+          }
+          return true;
+        }
+      }
+      throw CanError(CanStatus::kProtocolError, "record of " + std::to_string(n) + " bytes on " + uri_);
+    }
+    const int err = errno;
+    if (err == EINTR) continue;
+    if (err == EAGAIN) return false;
+    throwSystemError(statusOfErrno(err), "recv on " + uri_, err);
+  }
+}
+
 CanStatus FrameSocketBus::read(Frame& frame, std::chrono::nanoseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   for (;;) {
-    const ssize_t n = ::recv(fd_, &frame, sizeof frame, MSG_DONTWAIT);
-    if (n == static_cast<ssize_t>(sizeof frame)) {
-      if (isErrorFrame(frame)) {
-        const CanStatus s = detail::classifyErrorFrame(frame, bus_off_, error_mask_.load());
-        if (s != CanStatus::kOk) return s;
-        continue;
-      }
-      if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kProtocolError, "DLC above 8 received on " + uri_);
-      if (user_space_filter_) {
-        std::lock_guard<std::mutex> lock(option_mutex_);
-        if (!filter_.accepts(frame)) continue;
-      }
-      return CanStatus::kOk;
+    if (rx_.empty() && !receive()) {
+      if (timeout <= std::chrono::nanoseconds::zero() || !detail::waitFd(fd_, POLLIN, deadline))
+        return CanStatus::kTimeout;
+      continue;
     }
-    if (n == 0) throw CanError(CanStatus::kClosed, "peer closed " + uri_);
-    if (n > 0) throw CanError(CanStatus::kProtocolError, "record of " + std::to_string(n) + " bytes on " + uri_);
-    const int err = errno;
-    if (err == EINTR) continue;
-    if (err != EAGAIN) throwSystemError(statusOfErrno(err), "recv on " + uri_, err);
-    if (timeout <= std::chrono::nanoseconds::zero() || !detail::waitFd(fd_, POLLIN, deadline)) return CanStatus::kTimeout;
+    frame = rx_.front().frame;
+    last_time_ = rx_.front().time;
+    rx_.pop_front();
+    if (isErrorFrame(frame)) {
+      const CanStatus s = detail::classifyErrorFrame(frame, bus_off_, error_mask_.load());
+      if (s != CanStatus::kOk) return s;
+      continue;
+    }
+    if (frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kProtocolError, "DLC above 8 received on " + uri_);
+    if (user_space_filter_) {
+      std::lock_guard<std::mutex> lock(option_mutex_);
+      if (!filter_.accepts(frame)) continue;
+    }
+    return CanStatus::kOk;
   }
 }
 
@@ -185,18 +228,59 @@ void SocketCanBus::applyErrorMask(can_err_mask_t mask) {
     throwSystemError(CanStatus::kIoError, "CAN_RAW_ERR_FILTER on " + uri(), errno);
 }
 
-SimCanBus::SimCanBus(const std::string& path) : FrameSocketBus(connectSimSocket(path), "sim://" + path, true) {}
+SimCanBus::SimCanBus(const std::string& path)
+    : FrameSocketBus(connectSimSocket(path), "sim://" + path, true, true) {}
 
 void SimCanBus::setFilters(const std::vector<struct can_filter>& filters) {
   std::lock_guard<std::mutex> lock(option_mutex_);
   filter_.set(filters);
 }
 
-void SimCanBus::setReceiveOwn(bool enable) {
+void SimCanBus::sendControl() {
   SimControl control;
-  control.flags = enable ? kSimFlagRecvOwn : 0;
+  control.flags = flags_;
   if (::send(fd(), &control, sizeof control, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof control))
     throwSystemError(CanStatus::kIoError, "sending options to " + uri(), errno);
+}
+
+void SimCanBus::setReceiveOwn(bool enable) {
+  flags_ = enable ? (flags_ | kSimFlagRecvOwn) : (flags_ & ~kSimFlagRecvOwn);
+  sendControl();
+}
+
+void SimCanBus::setBatchedDelivery(bool enable) {
+  flags_ = enable ? (flags_ | kSimFlagBatched) : (flags_ & ~kSimFlagBatched);
+  sendControl();
+}
+
+void SimCanBus::writeBatch(const Frame* frames, std::size_t count) {
+  std::vector<TimedFrame> timed(count);
+  for (std::size_t i = 0; i < count; ++i) timed[i] = TimedFrame{frames[i], Clock::time_point()};
+  writeTimed(timed.data(), count);
+}
+
+void SimCanBus::writeTimed(const TimedFrame* frames, std::size_t count) {
+  alignas(8) char buf[simBatchRecordSize(kSimMaxBatch)];
+  for (std::size_t done = 0; done < count;) {
+    const std::size_t n = std::min(kSimMaxBatch, count - done);
+    SimBatchHeader h;
+    h.count = static_cast<uint32_t>(n);
+    std::memcpy(buf, &h, sizeof h);
+    for (std::size_t i = 0; i < n; ++i) {
+      const TimedFrame& f = frames[done + i];
+      if (f.frame.can_dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kInvalidArgument, "DLC above 8 on " + uri());
+      refuseWhileBusOff(f.frame);
+      SimTimedFrame t;
+      std::memset(&t, 0, sizeof t);
+      t.frame = f.frame;
+      t.time_ns = f.time == Clock::time_point()
+                      ? 0
+                      : std::chrono::duration_cast<std::chrono::nanoseconds>(f.time.time_since_epoch()).count();
+      std::memcpy(buf + sizeof h + i * sizeof t, &t, sizeof t);
+    }
+    sendRecord(buf, simBatchRecordSize(n), std::to_string(n) + " frames");
+    done += n;
+  }
 }
 
 }  // namespace snake_can

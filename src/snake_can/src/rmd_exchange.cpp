@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "snake_can/bit_timing.h"
 #include "snake_can/can_error.h"
@@ -54,9 +55,16 @@ bool Exchange::done() const {
 
 std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_point deadline,
                           const ReplyHandler& on_reply, const FrameHandler& on_other) {
+  // A burst goes to the bus in one call (the sim bus carries it in one record): all its frames are queued at once,
+  // as a driver's burst of writes is; the bus arbitrates them by id either way.
+  std::vector<Frame> burst;
   auto send = [&](const Frame& f) {
-    bus.write(f);
+    burst.push_back(f);
     bits_ += frameBitLength(f);
+  };
+  auto flush = [&] {
+    if (!burst.empty()) bus.writeBatch(burst.data(), burst.size());
+    burst.clear();
   };
   try {
     if (bus.busOff()) {
@@ -72,6 +80,7 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
         p.sent = Clock::now();
         send(encodeRequest(p.request));
       }
+    flush();
     bool retried = false;
     while (true) {
       const auto now = Clock::now();
@@ -88,6 +97,7 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
               p.sent = Clock::now();
               send(encodeRequest(p.request));
             }
+        flush();
       }
       const auto until = retried ? deadline : std::min(deadline, retry_at);
       Frame frame;

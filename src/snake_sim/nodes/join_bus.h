@@ -53,17 +53,19 @@ inline int realtimePriorityParam(const ros::NodeHandle& pnh) {
  * @brief Starts the emulators' loop in its own thread at @p realtime_priority (SCHED_FIFO; the node's other
  *        threads, with the plant maths and ROS, keep normal scheduling). Where the system refuses it the loop runs
  *        with normal scheduling and a warning says why that matters.
+ * @return true when the loop runs under SCHED_FIFO
  */
-inline void startEmulators(can::MotorEmulator& motors, int realtime_priority, const std::string& node) {
+inline bool startEmulators(can::MotorEmulator& motors, int realtime_priority, const std::string& node) {
   if (motors.start(realtime_priority)) {
     if (realtime_priority > 0)
       ROS_INFO("%s: motor emulators under SCHED_FIFO priority %d", node.c_str(), realtime_priority);
-    return;
+    return realtime_priority > 0;
   }
   ROS_WARN("%s: SCHED_FIFO priority %d not permitted (needs CAP_SYS_NICE or an rtprio limit), the motor emulators "
            "run with normal scheduling: under CPU load their replies can come late enough for the driver to fault "
-           "a live motor as not answering",
-           node.c_str(), realtime_priority);
+           "a live motor as not answering (see '%s: motor emulators' on /diagnostics)",
+           node.c_str(), realtime_priority, node.c_str());
+  return false;
 }
 
 }  // namespace plant

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "join_bus.h"
+#include "plant_loop.h"
 #include "plant_conversions.h"
 
 namespace {
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!motors) return 0;
-  sp::startEmulators(*motors, realtime_priority, "sim_arm_plant");
+  const bool realtime = sp::startEmulators(*motors, realtime_priority, "sim_arm_plant");
   ROS_INFO("sim_arm_plant: %zu motors%s on %s; plant at %.0f Hz, truth under %s", motor_options.motor_ids.size(),
            motor_options.brake_controller ? " + brakes" : "", motor_options.bus_uri.c_str(), plant_options.rate,
            prefix.c_str());
@@ -99,16 +100,10 @@ int main(int argc, char** argv) {
   js.velocity.resize(sk::kNumDof);
   std::vector<std::string> link_frames;
   for (int i = 0; i <= sk::kNumJoints; ++i) link_frames.push_back(prefix + "snake_link_" + std::to_string(i));
+  std::vector<geometry_msgs::TransformStamped> transforms;
 
   ros::WallTime last = ros::WallTime::now();
-  ros::WallRate rate(plant_options.rate);
-  while (ros::ok()) {
-    const std::string failure = motors->failure();
-    if (!failure.empty()) {
-      ROS_FATAL("sim_arm_plant: the motor emulators stopped: %s", failure.c_str());
-      motors->stop();
-      return 1;
-    }
+  return sp::runPlantLoop(*motors, realtime, plant_options.rate, motor_options.bus_uri, "sim_arm_plant", [&] {
     sp::MotorVector angles;
     for (int id = 1; id <= sp::kNumMotors; ++id) angles[id - 1] = motors->motor(id).true_angle;
     const ros::WallTime now = ros::WallTime::now();
@@ -119,8 +114,7 @@ int main(int argc, char** argv) {
       st = &plant.update(angles, dt);
     } catch (const std::exception& e) {
       ROS_ERROR_THROTTLE(2.0, "sim_arm_plant: %s", e.what());
-      rate.sleep();
-      continue;
+      return;
     }
     if (!st->cable_converged)
       ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)",
@@ -141,7 +135,7 @@ int main(int argc, char** argv) {
     pose.pose = sp::toPoseMsg(st->probe);
     probe_pub.publish(pose);
 
-    std::vector<geometry_msgs::TransformStamped> transforms;
+    transforms.clear();
     for (int i = 0; i <= sk::kNumJoints; ++i)
       transforms.push_back(stamped(st->frames[i], mount_frame, link_frames[i], stamp));
     transforms.push_back(stamped(st->tool0, mount_frame, prefix + model.tip_frame, stamp));
@@ -149,10 +143,5 @@ int main(int argc, char** argv) {
     transforms.push_back(stamped(st->camera_link, mount_frame, prefix + "camera_link", stamp));
     transforms.push_back(stamped(st->camera_optical, mount_frame, prefix + "camera_depth_optical_frame", stamp));
     tf.sendTransform(transforms);
-
-    ros::spinOnce();
-    rate.sleep();
-  }
-  motors->stop();
-  return 0;
+  });
 }

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "join_bus.h"
+#include "plant_loop.h"
 
 namespace {
 
@@ -78,7 +79,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!motors) return 0;
-  sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
+  const bool realtime = sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
   ROS_INFO("sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
            "truth under %s", plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(),
            plant_options.rate, plant_options.slip.enabled ? "on" : "off", prefix.c_str());
@@ -107,14 +108,7 @@ int main(int argc, char** argv) {
   double left_angle = motors->motor(plant_options.left_motor_id).true_angle;
   double right_angle = motors->motor(plant_options.right_motor_id).true_angle;
   ros::WallTime last = ros::WallTime::now();
-  ros::WallRate rate(plant_options.rate);
-  while (ros::ok()) {
-    const std::string failure = motors->failure();
-    if (!failure.empty()) {
-      ROS_FATAL("sim_base_plant: the motor emulators stopped: %s", failure.c_str());
-      motors->stop();
-      return 1;
-    }
+  return sp::runPlantLoop(*motors, realtime, plant_options.rate, motor_options.bus_uri, "sim_base_plant", [&] {
     // The mean true shaft speed over the step (true angle difference / dt), so the wheels roll exactly as far as
     // the motors turned, whatever the loop's jitter.
     const double left_now = motors->motor(plant_options.left_motor_id).true_angle;
@@ -131,8 +125,7 @@ int main(int argc, char** argv) {
       st = &plant.update(left_speed, right_speed, dt);
     } catch (const std::exception& e) {
       ROS_ERROR_THROTTLE(2.0, "sim_base_plant: %s", e.what());
-      rate.sleep();
-      continue;
+      return;
     }
 
     const ros::Time stamp = ros::Time::now();
@@ -150,10 +143,5 @@ int main(int argc, char** argv) {
     t.transform.translation.z = pose.pose.position.z;
     t.transform.rotation = pose.pose.orientation;
     tf.sendTransform(t);
-
-    ros::spinOnce();
-    rate.sleep();
-  }
-  motors->stop();
-  return 0;
+  });
 }

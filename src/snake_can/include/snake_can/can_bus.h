@@ -17,6 +17,7 @@
 #include <snake_can/can_frame.h>
 
 #include <chrono>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,13 @@ class CanBus {
    *         kInterfaceDown, kClosed, kInvalidArgument (DLC > 8), kIoError
    */
   virtual void write(const Frame& frame) = 0;
+
+  /**
+   * @brief Queues @p count frames for transmission in this order, as write() each (the default does exactly
+   *        that); a backend may carry them in fewer system calls (the sim bus: one record of up to 64 frames).
+   * @throws CanError as write(); the frames before the one that failed may have been sent
+   */
+  virtual void writeBatch(const Frame* frames, std::size_t count);
 
   /**
    * @brief Waits up to @p timeout for the next frame that passes the filters.

@@ -14,6 +14,9 @@
 #include <sys/un.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
 #include <mutex>
 
 namespace snake_can {
@@ -21,6 +24,8 @@ namespace snake_can {
 /** @brief Shared implementation over a datagram socket of 16-byte can_frame records. */
 class FrameSocketBus : public CanBus {
  public:
+  using Clock = std::chrono::steady_clock;
+
   ~FrameSocketBus() override;
   FrameSocketBus(const FrameSocketBus&) = delete;
   FrameSocketBus& operator=(const FrameSocketBus&) = delete;
@@ -34,21 +39,44 @@ class FrameSocketBus : public CanBus {
   const std::string& uri() const override { return uri_; }
 
  protected:
-  /** @brief Takes ownership of the connected, non-blocking socket @p fd. */
-  FrameSocketBus(int fd, std::string uri, bool user_space_filter);
+  /**
+   * @brief Takes ownership of the connected, non-blocking socket @p fd.
+   * @param batch_records the peer may also send sim batch records (sim_protocol.h), several frames each
+   */
+  FrameSocketBus(int fd, std::string uri, bool user_space_filter, bool batch_records = false);
   /** @brief Backend hook: pass the error mask on (kernel) — the base keeps its own copy for reporting. */
   virtual void applyErrorMask(can_err_mask_t /*mask*/) {}
+  /**
+   * @brief Sends one record, waiting up to the write timeout for queue space.
+   * @param what the record in words, for the error message
+   * @throws CanError as write()
+   */
+  void sendRecord(const void* data, std::size_t size, const std::string& what);
+  /** @brief Throws CanError(kBusOff) while bus-off (error frames pass: they are the simulator's restart). */
+  void refuseWhileBusOff(const Frame& frame) const;
+  /** @brief Bus time of the frame read() returned last (the receive time where the record carried none). */
+  Clock::time_point lastFrameTime() const { return last_time_; }
 
   FrameFilter filter_;  ///< user-space filter (used when the backend has no kernel filter)
   std::mutex option_mutex_;
 
  private:
+  struct Received {
+    Frame frame;
+    Clock::time_point time;
+  };
+  /** Receives one record into rx_; false when the socket has none (EAGAIN). */
+  bool receive();
+
   int fd_;
   std::string uri_;
   bool user_space_filter_;
+  bool batch_records_;
   std::atomic<bool> bus_off_{false};
   std::atomic<can_err_mask_t> error_mask_{0};
   std::chrono::nanoseconds write_timeout_{std::chrono::milliseconds(50)};
+  std::deque<Received> rx_;  // frames of a batch record not yet returned (reader thread only)
+  Clock::time_point last_time_{};
 };
 
 /** @brief Raw SocketCAN (PF_CAN, SOCK_RAW, CAN_RAW) on a kernel interface. */
@@ -70,6 +98,12 @@ class SocketCanBus : public FrameSocketBus {
 /** @brief Client of the snake_sim user-space bus (sim_protocol.h). */
 class SimCanBus : public FrameSocketBus {
  public:
+  /** @brief A frame with a time (CLOCK_MONOTONIC, the steady clock). */
+  struct TimedFrame {
+    Frame frame;
+    Clock::time_point time;
+  };
+
   /**
    * @brief Connects to the bus server's SOCK_SEQPACKET socket at @p path ("@name": abstract namespace).
    * @throws CanError kIoError when nothing listens there
@@ -77,6 +111,27 @@ class SimCanBus : public FrameSocketBus {
   explicit SimCanBus(const std::string& path);
   void setFilters(const std::vector<struct can_filter>& filters) override;
   void setReceiveOwn(bool enable) override;
+  /** @brief One batch record per 64 frames instead of one record per frame (same order, same timing model). */
+  void writeBatch(const Frame* frames, std::size_t count) override;
+
+  /**
+   * @brief Sends frames that may take part in arbitration only from their time on (a device's reply that is ready
+   *        after its firmware latency), in batch records, so a device need not wake up when each one is due.
+   * @throws CanError as write()
+   */
+  void writeTimed(const TimedFrame* frames, std::size_t count);
+  /**
+   * @brief Asks the server for batched delivery (kSimFlagBatched): frames arrive several per record, up to the
+   *        server's batch window after their end on the bus, each with its bus time (lastFrameTime()).
+   * @throws CanError(kIoError) when the option cannot be sent
+   */
+  void setBatchedDelivery(bool enable);
+  /** @brief The end of the last read() frame on the bus (batched delivery); its receive time otherwise. */
+  Clock::time_point frameTime() const { return lastFrameTime(); }
+
+ private:
+  void sendControl();
+  uint32_t flags_ = 0;
 };
 
 /**

@@ -3,6 +3,8 @@
 #include <snake_can/bit_timing.h>
 #include <snake_can/brake.h>
 #include <snake_can/rmd.h>
+#include <snake_common/command_line.h>
+#include <snake_common/control_loop.h>
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
 
@@ -33,32 +35,25 @@ struct Args {
 
 Args parse(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "-h" || k == "--help") {
-      std::printf("usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS] [--realtime-priority P]\n"
-                  "  runs sim bus + N emulated RMD-L motors in-process; each cycle sends 0xA4 to every motor and\n"
-                  "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n"
-                  "  --realtime-priority 20 (SCHED_FIFO where permitted, as a real driver runs; 0 = normal scheduling)\n");
-      std::exit(0);
+  try {
+    snake_common::CommandLine cl(argc, argv);
+    while (cl.next()) {
+      if (cl.is("-h") || cl.is("--help")) {
+        std::printf("usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS] [--realtime-priority P]\n"
+                    "  runs sim bus + N emulated RMD-L motors in-process; each cycle sends 0xA4 to every motor and\n"
+                    "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n"
+                    "  --realtime-priority 20 (SCHED_FIFO where permitted, as a real driver runs; 0 = normal scheduling)\n");
+        std::exit(0);
+      }
+      if (cl.is("--out")) a.out = cl.value();
+      else if (cl.is("--seconds")) a.seconds = cl.number(0.01, 3600.0);
+      else if (cl.is("--motors")) a.motors = static_cast<int>(cl.integer(1, 25));
+      else if (cl.is("--bitrate")) a.bitrate = cl.number(1.0, 1e7);
+      else if (cl.is("--realtime-priority")) a.realtime_priority = static_cast<int>(cl.integer(0, 99));
+      else cl.unknown();
     }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "bench_can: %s needs a value\n", k.c_str());
-      std::exit(2);
-    }
-    const std::string v = argv[++i];
-    if (k == "--out") a.out = v;
-    else if (k == "--seconds") a.seconds = std::stod(v);
-    else if (k == "--motors") a.motors = std::stoi(v);
-    else if (k == "--bitrate") a.bitrate = std::stod(v);
-    else if (k == "--realtime-priority") a.realtime_priority = std::stoi(v);
-    else {
-      std::fprintf(stderr, "bench_can: unknown option %s\n", k.c_str());
-      std::exit(2);
-    }
-  }
-  if (a.motors < 1 || a.motors > 25 || !(a.seconds > 0) || !(a.bitrate > 0)) {
-    std::fprintf(stderr, "bench_can: need 1 <= motors <= 25, seconds > 0, bitrate > 0\n");
+  } catch (const snake_common::FlagError& e) {
+    std::fprintf(stderr, "bench_can: %s\n", e.what());
     std::exit(2);
   }
   return a;
@@ -88,7 +83,7 @@ int main(int argc, char** argv) {
   try {
     ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
     // Before any thread starts: the bus and emulator threads inherit the policy.
-    const bool realtime = args.realtime_priority > 0 && snake_sim::can::setRealtimePriority(args.realtime_priority);
+    const bool realtime = args.realtime_priority > 0 && snake_common::setRealtimePriority(args.realtime_priority);
     snake_sim::can::SimBusOptions bus_options;
     bus_options.socket_path = "@snake_bench_can_" + std::to_string(::getpid());
     bus_options.bitrate = args.bitrate;

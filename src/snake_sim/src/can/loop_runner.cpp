@@ -1,6 +1,7 @@
 #include <snake_sim/can/loop_runner.h>
 
 #include <snake_can/can_error.h>
+#include <snake_common/control_loop.h>
 
 #include <sched.h>
 #include <sys/eventfd.h>
@@ -85,12 +86,7 @@ void PriorityInheritanceMutex::lock() {
 
 void PriorityInheritanceMutex::unlock() { ::pthread_mutex_unlock(&mutex_); }
 
-bool setRealtimePriority(int priority) {
-  if (priority < 1 || priority > 99) return false;
-  struct sched_param p;
-  p.sched_priority = priority;
-  return ::sched_setscheduler(0, SCHED_FIFO, &p) == 0;
-}
+bool setRealtimePriority(int priority) { return snake_common::setRealtimePriority(priority); }
 
 }  // namespace can
 }  // namespace snake_sim

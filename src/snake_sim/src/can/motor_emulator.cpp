@@ -1,6 +1,7 @@
 #include <snake_sim/can/motor_emulator.h>
 
 #include <snake_can/brake.h>
+#include <snake_can/frame_socket_bus.h>
 #include <snake_can/rmd.h>
 
 #include <poll.h>
@@ -16,6 +17,7 @@
 #include <queue>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 namespace snake_sim {
 namespace can {
@@ -61,10 +63,29 @@ struct MotorEmulator::Impl {
   double bus_off_until = -1.0;
   double bus_off_at = -1.0;
   EmulatorStats stats;
+  snake_can::SimCanBus* sim = nullptr;               // the bus when it is the simulator's: batched, timed frames
+  std::vector<snake_can::SimCanBus::TimedFrame> batch;  // sim: replies of the record being handled
+  std::vector<double> batch_due;                     // ... their due times (s since t0)
+  RealtimeWindow window;                             // since the last takeRealtimeWindow()
+  double window_start = 0.0;
 
   explicit Impl(EmulatorOptions o) : options(std::move(o)), brakes(options.brakes), rng(options.seed) {}
 
   double now() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  double toSeconds(Clock::time_point t) const { return std::chrono::duration<double>(t - t0).count(); }
+  Clock::time_point toTime(double s) const {
+    return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+
+  /** Counts one reply handed to the bus at @p t, due at @p due. */
+  void timeReply(double t, double due) {
+    stats.realtime.add(t - due, kLateReplyThreshold);
+    window.add(t - due, kLateReplyThreshold);
+  }
+  void timeWake(double lateness) {
+    stats.realtime.wake_lateness.add(std::max(0.0, lateness));
+    window.wake_lateness.add(std::max(0.0, lateness));
+  }
 
   bool hasBrake(int id) const { return options.brake_controller && id >= 1 && id <= brake::kBrakeCount; }
 
@@ -104,7 +125,28 @@ struct MotorEmulator::Impl {
     // One firmware answers in order: a reply never overtakes the previous reply of the same device.
     double& last = last_due[f.can_id];
     last = std::max(t + latency, last);
-    outgoing.push(Outgoing{last, seq++, f});
+    if (sim) {
+      batch.push_back(snake_can::SimCanBus::TimedFrame{f, toTime(last)});
+      batch_due.push_back(last);
+    } else {
+      outgoing.push(Outgoing{last, seq++, f});
+    }
+  }
+
+  /** sim: hands the replies of one record to the bus in one record, each with its due time. */
+  void sendBatch() {
+    if (batch.empty()) return;
+    const double t = now();
+    try {
+      sim->writeTimed(batch.data(), batch.size());
+      ++stats.records;
+      stats.replies += batch.size();
+      for (double due : batch_due) timeReply(t, due);
+    } catch (const CanError&) {
+      stats.write_errors += batch.size();
+    }
+    batch.clear();
+    batch_due.clear();
   }
 
   static rmd::Status2 status2(const MotorModel& m, rmd::Command c) {
@@ -217,7 +259,10 @@ struct MotorEmulator::Impl {
   void writeFrame(const Frame& f) {
     try {
       bus->write(f);
-      if (!snake_can::isErrorFrame(f)) ++stats.replies;
+      if (!snake_can::isErrorFrame(f)) {
+        ++stats.replies;
+        ++stats.records;
+      }
     } catch (const CanError&) {
       ++stats.write_errors;
     }
@@ -227,6 +272,8 @@ struct MotorEmulator::Impl {
     bus->write(snake_can::makeBusOffFrame(false));
     bus_off_until = t + duration;
     while (!outgoing.empty()) outgoing.pop();  // a controller in bus-off sends nothing
+    batch.clear();
+    batch_due.clear();
   }
 
   /** Sends due replies and runs the bus-off schedule; returns the next time something is due (or < 0). */
@@ -246,6 +293,7 @@ struct MotorEmulator::Impl {
     }
     while (!outgoing.empty() && outgoing.top().due <= t) {
       writeFrame(outgoing.top().frame);
+      timeReply(now(), outgoing.top().due);
       outgoing.pop();
     }
     double next = -1.0;
@@ -279,14 +327,25 @@ struct MotorEmulator::Impl {
       if (r < 0 && errno != EINTR) throw CanError(CanStatus::kIoError, "emulator poll failed");
       if (r > 0 && (fds[1].revents & POLLIN)) runner->drain();
       std::lock_guard<PriorityInheritanceMutex> lock(mutex);
+      if (next >= 0 && r == 0) timeWake(now() - next);
       if (r > 0 && (fds[0].revents & (POLLIN | POLLERR | POLLHUP))) {
         Frame f;
         for (;;) {
           const CanStatus s = bus->read(f, std::chrono::nanoseconds(0));
           if (s == CanStatus::kTimeout) break;
-          if (s == CanStatus::kOk) handle(f, now());
+          if (s != CanStatus::kOk) continue;
           // Error frames here are another endpoint's fault injection: the firmware has nothing to answer.
+          const double t = now();
+          if (sim) {
+            // The request reached the firmware when it ended on the bus, however late this thread woke for it.
+            const double ended = toSeconds(sim->frameTime());
+            timeWake(t - ended);
+            handle(f, std::min(t, ended));
+          } else {
+            handle(f, t);
+          }
         }
+        if (sim) sendBatch();
       }
       next = service(now());
     }
@@ -304,6 +363,9 @@ MotorEmulator::MotorEmulator(EmulatorOptions options, std::unique_ptr<snake_can:
   for (int id : d.options.faults.encoder_error_motors) d.motor(id).model.setEncoderFault(true);
   d.bus_off_at = d.options.faults.bus_off_at;
   d.bus = bus ? std::move(bus) : snake_can::openCanBus(d.options.bus_uri);
+  d.sim = dynamic_cast<snake_can::SimCanBus*>(d.bus.get());
+  if (d.sim) d.sim->setBatchedDelivery(true);
+  d.stats.batched = d.sim != nullptr;
   d.runner = &runner_;
 }
 
@@ -346,7 +408,19 @@ uint32_t MotorEmulator::brakesHolding() const {
 
 EmulatorStats MotorEmulator::stats() const {
   std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
-  return impl_->stats;
+  EmulatorStats s = impl_->stats;
+  s.realtime.seconds = impl_->now();
+  return s;
+}
+
+RealtimeWindow MotorEmulator::takeRealtimeWindow() {
+  std::lock_guard<PriorityInheritanceMutex> lock(impl_->mutex);
+  RealtimeWindow w = impl_->window;
+  const double t = impl_->now();
+  w.seconds = t - impl_->window_start;
+  impl_->window = RealtimeWindow();
+  impl_->window_start = t;
+  return w;
 }
 
 void MotorEmulator::setFrameLossRate(double p) {

@@ -1,4 +1,7 @@
 // sim_motors: the RMD-L motor and brake-controller emulators as a standalone program (see motor_emulator.h).
+#include <snake_can/rmd.h>
+#include <snake_common/command_line.h>
+#include <snake_common/control_loop.h>
 #include <snake_sim/can/motor_emulator.h>
 
 #include "signals.h"
@@ -6,7 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <sstream>
+#include <limits>
 #include <string>
 
 namespace {
@@ -25,54 +28,47 @@ void usage(FILE* out) {
                SNAKE_SIM_MOTORS_YAML);
 }
 
-std::vector<int> parseIds(const std::string& s) {
-  std::vector<int> ids;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) ids.push_back(std::stoi(item));
-  return ids;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   argc = snake_sim::can::stripRosArguments(argc, argv);
   try {
     std::string config = SNAKE_SIM_MOTORS_YAML;
-    // The file is read first, then the other options override it.
-    for (int i = 1; i + 1 < argc; ++i)
-      if (std::string(argv[i]) == "--config") config = argv[i + 1];
-    snake_sim::can::EmulatorOptions o = snake_sim::can::loadEmulatorOptions(config);
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "-h" || a == "--help") {
-        usage(stdout);
-        return 0;
+    snake_sim::can::EmulatorOptions o;
+    int priority = 0;
+    try {
+      // The file is read first, then the other options override it.
+      snake_common::CommandLine first(argc, argv);
+      while (first.next()) {
+        if (first.is("-h") || first.is("--help")) {
+          usage(stdout);
+          return 0;
+        }
+        if (first.is("--config")) config = first.value();
       }
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "sim_motors: unknown option or missing value: %s\n", a.c_str());
-        usage(stderr);
-        return 2;
+      o = snake_sim::can::loadEmulatorOptions(config);
+      const int max_id = snake_can::rmd::kMaxMotorId;
+      snake_common::CommandLine cl(argc, argv);
+      while (cl.next()) {
+        if (cl.is("--config")) cl.value();
+        else if (cl.is("--bus")) o.bus_uri = cl.value();
+        else if (cl.is("--seed")) o.seed = static_cast<uint64_t>(cl.integer(0, std::numeric_limits<long long>::max()));
+        else if (cl.is("--frame-loss")) o.faults.frame_loss_rate = cl.number(0.0, 1.0);
+        else if (cl.is("--silent")) o.faults.silent_motors = cl.integers(1, max_id);
+        else if (cl.is("--over-temperature")) o.faults.over_temperature_motors = cl.integers(1, max_id);
+        else if (cl.is("--encoder-error")) o.faults.encoder_error_motors = cl.integers(1, max_id);
+        else if (cl.is("--bus-off-at")) o.faults.bus_off_at = cl.number(0.0, 1e9);
+        else if (cl.is("--bus-off-duration")) o.faults.bus_off_duration = cl.number(1e-6, 1e9);
+        else if (cl.is("--realtime-priority")) priority = static_cast<int>(cl.integer(0, 99));
+        else cl.unknown();
       }
-      const std::string v = argv[++i];
-      if (a == "--config") continue;
-      else if (a == "--bus") o.bus_uri = v;
-      else if (a == "--seed") o.seed = std::stoull(v);
-      else if (a == "--frame-loss") o.faults.frame_loss_rate = std::stod(v);
-      else if (a == "--silent") o.faults.silent_motors = parseIds(v);
-      else if (a == "--over-temperature") o.faults.over_temperature_motors = parseIds(v);
-      else if (a == "--encoder-error") o.faults.encoder_error_motors = parseIds(v);
-      else if (a == "--bus-off-at") o.faults.bus_off_at = std::stod(v);
-      else if (a == "--bus-off-duration") o.faults.bus_off_duration = std::stod(v);
-      else if (a == "--realtime-priority") {
-        if (!snake_sim::can::setRealtimePriority(std::stoi(v)))
-          std::fprintf(stderr, "sim_motors: SCHED_FIFO %s not permitted, running with normal scheduling\n", v.c_str());
-      }
-      else {
-        std::fprintf(stderr, "sim_motors: unknown option %s\n", a.c_str());
-        usage(stderr);
-        return 2;
-      }
+    } catch (const snake_common::FlagError& e) {
+      std::fprintf(stderr, "sim_motors: %s\n", e.what());
+      usage(stderr);
+      return 2;
     }
+    if (priority > 0 && !snake_common::setRealtimePriority(priority))
+      std::fprintf(stderr, "sim_motors: SCHED_FIFO %d not permitted, running with normal scheduling\n", priority);
     snake_sim::can::MotorEmulator emulator(o);
     snake_sim::can::TerminationSignals signals([&emulator] { emulator.stop(); });
     std::printf("sim_motors: %zu motors%s on %s\n", o.motor_ids.size(), o.brake_controller ? " + brakes" : "",

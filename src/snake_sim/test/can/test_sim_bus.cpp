@@ -1,14 +1,20 @@
 // The simulated bus: relaying between endpoints, the timing model, arbitration, socketcand, bus-off.
 #include <snake_can/bit_timing.h>
 #include <snake_can/can_bus.h>
+#include <snake_can/frame_socket_bus.h>
+#include <snake_can/sim_protocol.h>
 #include <snake_can/socketcand.h>
 #include <snake_sim/can/sim_bus_server.h>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <sys/socket.h>
+
 #include <atomic>
+#include <cstring>
 #include <thread>
+#include <vector>
 
 using namespace snake_can;
 using snake_sim::can::SimBusOptions;
@@ -24,15 +30,19 @@ std::string uniqueSocket() {
 }
 
 struct Bus {
-  explicit Bus(double bitrate = 1e6, std::string socketcand = "") {
+  explicit Bus(double bitrate = 1e6, std::string socketcand = "", double batch_window = 1e-3) {
     SimBusOptions o;
     o.socket_path = uniqueSocket();
     o.bitrate = bitrate;
+    o.batch_window = batch_window;
     o.socketcand_address = std::move(socketcand);
     server = std::make_unique<SimBusServer>(o);
     server->start();
   }
   std::unique_ptr<CanBus> connect() { return openCanBus(server->uri()); }
+  std::unique_ptr<SimCanBus> connectSim() {
+    return std::make_unique<SimCanBus>(server->uri().substr(std::string("sim://").size()));
+  }
   /** Waits until the server has seen @p n endpoints (connect() returns before the server accepts). */
   void waitEndpoints(size_t n) {
     const auto until = Clock::now() + std::chrono::seconds(2);
@@ -43,6 +53,8 @@ struct Bus {
 };
 
 Frame rmdRequest() { return makeFrame(0x141, {0xA4, 0x00, 0x32, 0x00, 0x10, 0x27, 0x00, 0x00}); }  // 120 bits
+
+double since(Clock::time_point t0, Clock::time_point t) { return std::chrono::duration<double>(t - t0).count(); }
 
 }  // namespace
 
@@ -224,6 +236,163 @@ TEST(SimBus, ClientSeesServerGoing) {
   }
 }
 
+// A batch record of 40 frames is one system call for the writer and one record for the server; on the bus the
+// frames keep their order and the bit-length timing of 40 single writes.
+TEST(SimBus, ABatchRecordKeepsTheOrderAndTheTimingOfSingleFrames) {
+  Bus bus(125000.0);
+  auto a = bus.connect();
+  auto b = bus.connect();
+  bus.waitEndpoints(2);
+  std::vector<Frame> burst;
+  for (int i = 0; i < 40; ++i) burst.push_back(makeFrame(0x141, {0xA4, 0x00, 0x32, 0x00, 0x10, 0x27, 0x00,
+                                                                 static_cast<uint8_t>(i)}));
+  const uint64_t records_before = bus.server->stats().records_received;
+  const auto t0 = Clock::now();
+  a->writeBatch(burst.data(), burst.size());
+  Frame got;
+  std::vector<double> at;
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_EQ(b->read(got, milliseconds(1000)), CanStatus::kOk) << i;
+    at.push_back(since(t0, Clock::now()));
+    EXPECT_EQ(got.data[7], i) << "frame order";
+  }
+  // The stuffing of the last data byte varies with i: every frame is 119..121 bits.
+  for (int i = 0; i < 40; ++i) EXPECT_GE(at[i], ((i + 1) * 119 - kInterframeBits) / 125000.0) << i;
+  EXPECT_LT(at.back(), (40 * 121) / 125000.0 * 1.25 + 0.005);
+  const auto until = Clock::now() + std::chrono::seconds(1);  // the server counts a copy after handing it out
+  while (bus.server->stats().deliveries < 40 && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+  const auto s = bus.server->stats();
+  EXPECT_EQ(s.frames, 40u);
+  EXPECT_EQ(s.records_received - records_before, 1u);  // one record for 40 frames
+  EXPECT_EQ(s.deliveries, 40u);
+  EXPECT_EQ(s.realtime.events, 40u);  // every copy handed out was timed
+}
+
+// A timed frame takes part in arbitration only from its time on: a frame written later but due earlier goes first
+// on an idle bus; once both wait for a busy bus, the lower id wins as always.
+TEST(SimBus, TimedFramesCompeteFromTheirTimeOn) {
+  Bus bus(125000.0);
+  auto a = bus.connectSim();
+  auto rx = bus.connect();
+  bus.waitEndpoints(2);
+  Frame f;
+  const auto t0 = Clock::now();
+  // Idle bus: 0x100 may start only at t0 + 20 ms, 0x200 at t0 + 5 ms: 0x200 first although its id is higher.
+  const SimCanBus::TimedFrame idle[] = {{makeFrame(0x100, {1}), t0 + milliseconds(20)},
+                                        {makeFrame(0x200, {2}), t0 + milliseconds(5)}};
+  a->writeTimed(idle, 2);
+  ASSERT_EQ(rx->read(f, milliseconds(1000)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x200u);
+  EXPECT_GE(since(t0, Clock::now()), 0.005 + (frameBitLength(f) - kInterframeBits) / 125000.0);
+  ASSERT_EQ(rx->read(f, milliseconds(1000)), CanStatus::kOk);
+  EXPECT_EQ(frameId(f), 0x100u);
+  EXPECT_GE(since(t0, Clock::now()), 0.020);
+
+  // Busy bus: an 8-byte frame (~1 ms) from t1 + 1 ms, the two others due while it is on the bus: by the time the bus
+  // is free both wait, and the lower id wins. (All times are the frames' own, so a late server changes nothing.)
+  using std::chrono::microseconds;
+  const auto t1 = Clock::now();
+  const SimCanBus::TimedFrame busy[] = {{makeFrame(0x7F0, {1, 2, 3, 4, 5, 6, 7, 8}), t1 + microseconds(1000)},
+                                        {makeFrame(0x300, {3}), t1 + microseconds(1200)},
+                                        {makeFrame(0x150, {4}), t1 + microseconds(1500)}};
+  a->writeTimed(busy, 3);
+  std::vector<uint32_t> order;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(rx->read(f, milliseconds(1000)), CanStatus::kOk);
+    order.push_back(frameId(f));
+  }
+  EXPECT_EQ(order, (std::vector<uint32_t>{0x7F0, 0x150, 0x300}));
+}
+
+// An endpoint that asks for batched delivery gets back-to-back frames several per record, each with the time it
+// ended on the bus: exactly the bit-length schedule, never handed out before that time.
+TEST(SimBus, BatchedDeliveryCarriesTheBusTimeOfEveryFrame) {
+  Bus bus(1e6);
+  auto a = bus.connect();
+  auto b = bus.connectSim();
+  b->setBatchedDelivery(true);
+  bus.waitEndpoints(2);
+  const Frame f = rmdRequest();
+  const int bits = frameBitLength(f, Stuffing::kActual);
+  std::vector<Frame> burst(16, f);
+  a->writeBatch(burst.data(), burst.size());
+  Frame got;
+  std::vector<Clock::time_point> ended, received;
+  for (int i = 0; i < 16; ++i) {
+    ASSERT_EQ(b->read(got, milliseconds(1000)), CanStatus::kOk) << i;
+    received.push_back(Clock::now());
+    ended.push_back(b->frameTime());
+  }
+  for (int i = 1; i < 16; ++i)
+    EXPECT_NEAR(since(ended[i - 1], ended[i]), bits / 1e6, 1e-6) << i;  // back to back on the bus
+  for (int i = 0; i < 16; ++i) EXPECT_GE(received[i], ended[i]) << "handed out before its end on the bus: " << i;
+  // 16 frames of 120 us in 1 ms holds: a handful of records, not 16.
+  const auto until = Clock::now() + std::chrono::seconds(1);  // the server counts a copy after handing it out
+  while (bus.server->stats().deliveries < 16 && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+  const auto s = bus.server->stats();
+  EXPECT_LE(s.records_sent, 6u);
+  EXPECT_EQ(s.deliveries, 16u);
+}
+
+// A batched endpoint is not kept waiting when there is nothing to batch: the bus falls idle after each of two
+// frames written far apart, and each comes in its own record (well before the 10 ms window would end).
+TEST(SimBus, BatchedDeliveryDoesNotHoldFramesOnAnIdleBus) {
+  Bus bus(1e6, "", 0.01);
+  auto a = bus.connect();
+  auto b = bus.connectSim();
+  b->setBatchedDelivery(true);
+  bus.waitEndpoints(2);
+  Frame got;
+  for (int i = 0; i < 2; ++i) {
+    a->write(rmdRequest());
+    ASSERT_EQ(b->read(got, milliseconds(1000)), CanStatus::kOk);
+    std::this_thread::sleep_for(milliseconds(30));
+  }
+  EXPECT_EQ(bus.server->stats().records_sent, 2u);
+}
+
+// The real-time figures: each window holds what happened since the previous one.
+TEST(SimBus, RealtimeWindowsCountTheDeliveries) {
+  Bus bus(1e6);
+  auto a = bus.connect();
+  auto b = bus.connect();
+  bus.waitEndpoints(2);
+  bus.server->takeRealtimeWindow();
+  Frame got;
+  for (int i = 0; i < 5; ++i) {
+    a->write(rmdRequest());
+    ASSERT_EQ(b->read(got, milliseconds(1000)), CanStatus::kOk);
+  }
+  const auto until = Clock::now() + std::chrono::seconds(1);
+  while (bus.server->stats().deliveries < 5 && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+  const auto w = bus.server->takeRealtimeWindow();
+  EXPECT_EQ(w.events, 5u);
+  EXPECT_EQ(w.lateness.count(), 5u);
+  EXPECT_GT(w.seconds, 0.0);
+  EXPECT_EQ(bus.server->takeRealtimeWindow().events, 0u);
+  EXPECT_EQ(bus.server->stats().realtime.events, 5u);
+}
+
+// A record the protocol does not know (a batch whose size does not match its count) drops the endpoint.
+TEST(SimBus, AMalformedBatchRecordDropsTheEndpoint) {
+  Bus bus;
+  const std::string path = bus.server->uri().substr(std::string("sim://").size());
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET, 0);
+  struct sockaddr_un addr;
+  const socklen_t len = makeUnixAddress(path, addr);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<struct sockaddr*>(&addr), len), 0);
+  bus.waitEndpoints(1);
+  char rec[simBatchRecordSize(2)] = {};
+  SimBatchHeader h;
+  h.count = 3;  // but only two frames follow
+  std::memcpy(rec, &h, sizeof h);
+  ASSERT_EQ(::send(fd, rec, sizeof rec, 0), static_cast<ssize_t>(sizeof rec));
+  char buf[16];
+  EXPECT_EQ(::recv(fd, buf, sizeof buf, 0), 0);  // closed by the server
+  ::close(fd);
+  EXPECT_GE(bus.server->stats().rejected, 1u);
+}
+
 TEST(SimBus, RejectsBadOptions) {
   SimBusOptions o;
   o.socket_path = uniqueSocket();
@@ -234,4 +403,26 @@ TEST(SimBus, RejectsBadOptions) {
   EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
   o.socketcand_address = "not-an-ip:1234";
   EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
+  o.socketcand_address = "";
+  o.batch_window = 0.5;
+  EXPECT_THROW(SimBusServer{o}, std::invalid_argument);
+}
+
+TEST(SimBus, SocketcandAddressErrorsSayWhatIsWrong) {
+  using snake_sim::can::parseSocketcandAddress;
+  EXPECT_EQ(parseSocketcandAddress("127.0.0.1:29536"), (std::pair<std::string, uint16_t>{"127.0.0.1", 29536}));
+  EXPECT_EQ(parseSocketcandAddress("0.0.0.0:0").second, 0);
+  auto why = [](const std::string& a) {
+    try {
+      parseSocketcandAddress(a);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(why("127.0.0.1:abc"), "'127.0.0.1:abc': port 'abc' is not an integer in [0, 65535]");
+  EXPECT_EQ(why("127.0.0.1:70000"), "'127.0.0.1:70000': port '70000' is not an integer in [0, 65535]");
+  EXPECT_EQ(why("127.0.0.1:"), "'127.0.0.1:': port '' is not an integer in [0, 65535]");
+  EXPECT_EQ(why("localhost"), "'localhost' is not IPV4-ADDRESS:PORT");
+  EXPECT_EQ(why("host:80"), "'host:80': 'host' is not a dotted IPv4 address");
 }

@@ -1,6 +1,7 @@
 // Motor and brake emulators on the simulated bus, driven through the real codecs, and their faults.
 #include <snake_can/bit_timing.h>
 #include <snake_can/brake.h>
+#include <snake_can/frame_socket_bus.h>
 #include <snake_can/rmd.h>
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
@@ -388,4 +389,65 @@ TEST_F(EmulatorTest, RepliesOfOneMotorKeepTheRequestOrder) {
   }
   EXPECT_EQ(matched, 30);
   EXPECT_EQ(matcher.lost(), 0u);
+}
+
+// On the simulator's bus a reply starts on the bus exactly when the firmware latency after its request's end says,
+// however late the emulator's thread ran: the emulator hands it over with that time (a batched host sees the bus
+// times: reply end - request end = latency + the reply's own frame time).
+TEST_F(EmulatorTest, OnTheSimBusRepliesStartExactlyAfterTheFirmwareLatency) {
+  options_.reply_latency_min = 0.0005;
+  options_.reply_latency_max = 0.0005;
+  startEmulator();
+  SimCanBus host(server_->uri().substr(std::string("sim://").size()));
+  host.setBatchedDelivery(true);
+  host.setReceiveOwn(true);  // the request's own end on the bus
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (server_->stats().endpoints < 3 && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
+  for (int id = 1; id <= 3; ++id) {
+    const rmd::Request r = rmd::simpleRequest(id, rmd::Command::kReadStatus2);
+    host.write(rmd::encodeRequest(r));
+    // Request and reply share the motor's id: the request's own copy ends first, the reply after it.
+    Frame f;
+    ASSERT_EQ(host.read(f, milliseconds(500)), CanStatus::kOk) << id;
+    ASSERT_TRUE(sameFrame(f, rmd::encodeRequest(r))) << toString(f);
+    const Clock::time_point request_end = host.frameTime();
+    ASSERT_EQ(host.read(f, milliseconds(500)), CanStatus::kOk) << id;
+    const Clock::time_point reply_end = host.frameTime();
+    const auto decoded = rmd::decodeReplyTo(f, r);
+    ASSERT_TRUE(decoded.ok()) << toString(f);
+    const rmd::Reply reply = decoded.value();
+    const double expected = 0.0005 + (frameBitLength(rmd::encodeReply(reply), Stuffing::kActual) - kInterframeBits) / 1e6;
+    EXPECT_NEAR(std::chrono::duration<double>(reply_end - request_end).count(), expected, 2e-6) << "motor " << id;
+  }
+  const EmulatorStats s = emulator_->stats();
+  EXPECT_TRUE(s.batched);
+  EXPECT_EQ(s.realtime.events, s.replies);
+  EXPECT_GE(s.replies, 3u);
+}
+
+// A burst of requests to many motors is answered in few bus writes (one per batch of requests the bus delivered).
+TEST_F(EmulatorTest, OnTheSimBusABurstIsAnsweredInFewWrites) {
+  options_.motor_ids = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  startEmulator();
+  std::vector<Frame> burst;
+  std::vector<rmd::Request> requests;
+  for (int id = 1; id <= 12; ++id) {
+    requests.push_back(rmd::simpleRequest(id, rmd::Command::kReadStatus2));
+    burst.push_back(rmd::encodeRequest(requests.back()));
+  }
+  host_->writeBatch(burst.data(), burst.size());
+  rmd::ReplyMatcher matcher;
+  for (const auto& r : requests) matcher.sent(r);
+  Frame f;
+  int matched = 0;
+  const auto deadline = Clock::now() + milliseconds(500);
+  while (matched < 12 && Clock::now() < deadline)
+    if (host_->read(f, deadline - Clock::now()) == CanStatus::kOk && matcher.match(f).ok()) ++matched;
+  EXPECT_EQ(matched, 12);
+  const EmulatorStats s = emulator_->stats();
+  EXPECT_EQ(s.replies, 12u);
+  EXPECT_LT(s.records, 12u);  // 12 requests of 120 us arrive in records of up to 1 ms of traffic
+  const RealtimeWindow w = emulator_->takeRealtimeWindow();
+  EXPECT_EQ(w.events, 12u);
+  EXPECT_EQ(emulator_->takeRealtimeWindow().events, 0u);
 }

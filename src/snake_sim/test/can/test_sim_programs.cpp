@@ -3,6 +3,7 @@
 #include <snake_can/socketcand.h>
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -11,6 +12,8 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -24,11 +27,17 @@ namespace {
 
 class Child {
  public:
-  explicit Child(std::vector<std::string> args) {
+  /** Starts @p args; with @p stderr_path its standard error goes to that file. */
+  explicit Child(std::vector<std::string> args, const std::string& stderr_path = "") {
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (!stderr_path.empty())
+      posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
   }
   ~Child() {
     if (pid_ > 0) {
@@ -37,6 +46,18 @@ class Child {
     }
   }
   bool running() const { return pid_ > 0; }
+  /** The exit status once it ends by itself (-1 if it runs on for 5 s, or did not start). */
+  int exitStatus() {
+    for (int i = 0; i < 500 && pid_ > 0; ++i) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return -1;
+  }
   /** SIGTERM, then the exit status (-1 if it had to be killed). */
   int terminate() {
     ::kill(pid_, SIGTERM);
@@ -117,4 +138,50 @@ TEST(SimPrograms, BusAndMotorsServeAHostOverSimAndSocketcand) {
 
   EXPECT_EQ(motors.terminate(), 0);
   EXPECT_EQ(bus.terminate(), 0);
+}
+
+// A bad value of any flag stops the program with status 2 and a message naming the flag and the value (never a
+// bare "stoi", never a silent default).
+TEST(SimPrograms, EveryBadFlagIsRefusedByName) {
+  const std::string bin = SNAKE_SIM_BIN_DIR;
+  const std::string err = ::testing::TempDir() + "/sim_programs_stderr_" + std::to_string(::getpid());
+  const std::string socket = "@snake_sim_test_flags_" + std::to_string(::getpid());
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{bin + "/sim_can_bus", "--socket", socket, "--socketcand", "127.0.0.1:abc"},
+       "--socketcand: '127.0.0.1:abc': port 'abc' is not an integer in [0, 65535]"},
+      {{bin + "/sim_can_bus", "--socket", socket, "--realtime-priority", "abc"},
+       "--realtime-priority: 'abc' is not an integer"},
+      {{bin + "/sim_can_bus", "--socket", socket, "--realtime-priority", "120"},
+       "--realtime-priority: '120' is outside [0, 99]"},
+      {{bin + "/sim_can_bus", "--socket", socket, "--bitrate", "1e6x"}, "--bitrate: '1e6x' is not a number"},
+      {{bin + "/sim_can_bus", "--socket", socket, "--batch-window", "0.5"}, "--batch-window: '0.5' is outside"},
+      {{bin + "/sim_can_bus", "--socket"}, "--socket: needs a value"},
+      {{bin + "/sim_can_bus", "--sokcet", socket}, "--sokcet: unknown option"},
+      {{bin + "/sim_motors", "--config", SNAKE_SIM_MOTORS_YAML, "--frame-loss", "lots"},
+       "--frame-loss: 'lots' is not a number"},
+      {{bin + "/sim_motors", "--config", SNAKE_SIM_MOTORS_YAML, "--silent", "3,x"},
+       "--silent: '3,x' is not a comma-separated list of integers"},
+      {{bin + "/sim_motors", "--config", SNAKE_SIM_MOTORS_YAML, "--seed", "-1"}, "--seed: '-1' is outside"},
+      {{bin + "/sim_motors", "--config", SNAKE_SIM_MOTORS_YAML, "--realtime-priority", "abc"},
+       "--realtime-priority: 'abc' is not an integer"},
+      {{bin + "/sim_motors", "--config"}, "--config: needs a value"},
+      {{bin + "/bench_can", "--seconds", "abc"}, "--seconds: 'abc' is not a number"},
+      {{bin + "/bench_can", "--motors", "26"}, "--motors: '26' is outside [1, 25]"},
+  };
+  for (const Case& c : cases) {
+    std::string line;
+    for (const auto& a : c.args) line += a + " ";
+    Child child(c.args, err);
+    ASSERT_TRUE(child.running()) << line;
+    EXPECT_EQ(child.exitStatus(), 2) << line;
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find(c.says), std::string::npos) << line << "\nsaid: " << text.str();
+  }
+  ::unlink(err.c_str());
 }

@@ -81,6 +81,7 @@ class PriorityInheritanceMutex {
 /**
  * @brief Puts the calling thread, and the threads it starts afterwards, under SCHED_FIFO at @p priority (1..99),
  *        so that a loaded machine delays wake-ups less; the loops sleep in poll() and use little CPU.
+ *        snake_common::setRealtimePriority under the name the drivers' test rigs use.
  * @return false (and nothing changes) where the system does not permit it
  */
 bool setRealtimePriority(int priority);

@@ -9,6 +9,16 @@
  * An engaged brake locks its motor's shaft (MotorModel::advance). Motors are advanced lazily to the wall
  * clock whenever a frame arrives or a snapshot is taken, so an idle emulator sleeps in poll().
  *
+ * On the simulator's own bus (`sim://`, snake_can::SimCanBus) the emulator asks for batched delivery: requests come
+ * several per record, each with the time it ended on the bus, and the replies to a record go back in one record,
+ * each with the time its firmware latency makes it ready from (sim_protocol.h). The bus then starts each reply
+ * exactly when the firmware would have had it ready, however late the emulator's thread ran (as long as the reply
+ * reaches the server before the bus would have carried it), and the emulator wakes once per record instead of twice
+ * per frame. On any other bus it sends each reply itself when it is due.
+ *
+ * Real time: every reply is timed (handed to the bus minus its due time; 0 when handed over early with its time)
+ * and a reply later than kLateReplyThreshold counts as late (EmulatorStats::realtime, takeRealtimeWindow()).
+ *
  * The fault API is thread-safe and meant for tests and for the simulator's ROS fault service.
  */
 #pragma once
@@ -17,6 +27,7 @@
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/loop_runner.h>
 #include <snake_sim/can/motor_model.h>
+#include <snake_sim/can/realtime_window.h>
 
 #include <memory>
 
@@ -46,7 +57,14 @@ struct EmulatorStats {
   uint64_t lost = 0;           ///< requests or replies dropped by the frame-loss fault
   uint64_t unanswered = 0;     ///< requests to a silent motor or during bus-off
   uint64_t write_errors = 0;   ///< replies the bus refused
+  uint64_t records = 0;        ///< bus writes of replies (one record carries many replies on a sim:// bus)
+  bool batched = false;        ///< the bus delivers and takes frames in batch records (sim://)
+  RealtimeWindow realtime;     ///< since start: lateness of every reply; wake_lateness: how late a wake-up came
+                               ///< (after a request's end on the bus, or after a reply's due time)
 };
+
+/** @brief A reply handed to the bus later than this after its due time counts as late (s). */
+constexpr double kLateReplyThreshold = 2e-3;
 
 /** @brief The emulator. */
 class MotorEmulator {
@@ -82,6 +100,8 @@ class MotorEmulator {
   /** @brief Mask of holding brakes now (bit i-1 = motor i). */
   uint32_t brakesHolding() const;
   EmulatorStats stats() const;
+  /** @brief The replies' lateness since the previous call (or since start); starts a new window. */
+  RealtimeWindow takeRealtimeWindow();
 
   // ---- fault injection ----
   /** @brief Probability (0..1) that each received request and each reply is lost. */

@@ -21,16 +21,30 @@
  *
  * Error frames written by an endpoint are fault injection: they are relayed at once to every other endpoint;
  * CAN_ERR_BUSOFF puts the bus bus-off (queued and later data frames are dropped) until CAN_ERR_RESTARTED.
+ *
+ * Batching (snake_can/sim_protocol.h): an endpoint may write several frames in one batch record, each with the
+ * time from which it may take part in arbitration (a device's reply that will be ready after its firmware latency);
+ * the schedule above is unchanged, the frames only cost the endpoint and the server one system call. An endpoint
+ * that asks for batched delivery (an emulator of many devices) gets the frames that ended on the bus in one record,
+ * each with its end time, at most SimBusOptions::batch_window after the oldest of them ended, or at once when the
+ * bus falls idle (nothing to wait for). Other endpoints (a driver) get every frame alone at its end, as before.
+ *
+ * Real time: the server measures how late it hands frames out (after the end of their end-of-frame, plus the batch
+ * window for batched endpoints) and how late its loop wakes; a copy handed out more than late_threshold late is
+ * counted (SimBusStats::late_deliveries, takeRealtimeWindow()): when the host cannot give the simulator the CPU it
+ * needs, the simulator says so instead of letting a driver see a live motor as dead.
  */
 #pragma once
 
 #include <snake_can/can_frame.h>
 #include <snake_sim/can/loop_runner.h>
+#include <snake_sim/can/realtime_window.h>
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace snake_sim {
 namespace can {
@@ -41,9 +55,19 @@ struct SimBusOptions {
   double bitrate = 1e6;                              ///< bit/s, > 0
   std::string socketcand_address;                    ///< "HOST:PORT" to serve socketcand ("" = none; port 0 = any)
   std::string socketcand_channel = "can0";           ///< the bus name socketcand clients must open
-  /** @brief Throws std::invalid_argument naming the bad option. */
+  double batch_window = 1e-3;     ///< s, [0, 0.01]: longest hold of a frame for a batched endpoint (0 = none)
+  double late_threshold = 1e-3;   ///< s, (0, 1]: a frame handed out later than this after it was due is late
+  /** @brief Throws std::invalid_argument naming the bad option and its value. */
   void validate() const;
 };
+
+/**
+ * @brief Splits a socketcand listen address "IPV4-ADDRESS:PORT" (port 0 = any free one).
+ * @return the host and the port
+ * @throws std::invalid_argument saying what is wrong with @p address (no colon, port not an integer in 0..65535,
+ *         host not a dotted IPv4 address)
+ */
+std::pair<std::string, uint16_t> parseSocketcandAddress(const std::string& address);
 
 /** @brief Counters of the bus since start. */
 struct SimBusStats {
@@ -56,6 +80,10 @@ struct SimBusStats {
   uint64_t rejected = 0;          ///< malformed records / socketcand requests refused
   size_t endpoints = 0;           ///< endpoints connected now
   bool bus_off = false;           ///< the bus is bus-off now
+  uint64_t records_received = 0;  ///< records read from sim endpoints (a batch record of many frames counts once)
+  uint64_t records_sent = 0;      ///< records written to sim endpoints
+  uint64_t late_deliveries = 0;   ///< frame copies handed out more than late_threshold after they were due
+  RealtimeWindow realtime;        ///< since start: delivery lateness of every copy, the loop's wake-up lateness
 };
 
 /** @brief The bus server. */
@@ -86,6 +114,12 @@ class SimBusServer {
   std::string uri() const { return "sim://" + options_.socket_path; }
   /** @brief A snapshot of the counters. */
   SimBusStats stats() const;
+  /**
+   * @brief What the loop measured since the previous call (or since start), and starts a new window: events are
+   *        frame copies handed out, late those later than late_threshold, lateness per copy.
+   */
+  RealtimeWindow takeRealtimeWindow();
+  const SimBusOptions& options() const { return options_; }
 
  private:
   struct Impl;
