@@ -19,7 +19,7 @@
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
   <arg name="instrument_port" default="5600"
-       doc="TCP port of the simulated ultrasonic instrument (sim_instrument serves it, ut_imaging connects to it)."/>
+       doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>

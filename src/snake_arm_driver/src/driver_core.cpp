@@ -695,24 +695,52 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
   }, message);
 }
 
+std::string DriverCore::checkTolerances(const Tolerances& tolerances) const {
+  // NaN compares false with everything: taken as a tolerance it would silently mean "no tolerance".
+  for (int j = 0; j < kDof; ++j) {
+    if (std::isnan(tolerances.path[j])) return "refused: the path tolerance of " + dofNames()[j] + " is not a number";
+    if (std::isnan(tolerances.goal[j])) return "refused: the goal tolerance of " + dofNames()[j] + " is not a number";
+  }
+  if (std::isnan(tolerances.goal_time)) return "refused: the goal time tolerance is not a number";
+  return "";
+}
+
 std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
-  // Sample at the cycle period, or coarser for very long trajectories (at most 20,000 samples: the check must
-  // stay short however long the goal is); the cubic pieces are smooth between waypoints.
-  const double dt = std::max(1.0 / options_.cycle_rate, t.duration() / 20000.0);
-  MotorVector prev = transmission_->toMotors(t.sample(0.0));
-  for (double s = dt; s <= t.duration() + 0.5 * dt; s += dt) {
-    const MotorVector m = transmission_->toMotors(t.sample(s));
-    for (int i = 0; i < kMotors; ++i) {
-      const double speed = std::fabs(m[i] - prev[i]) / dt;
-      if (speed > 0.9 * options_.max_motor_speed) {
-        std::ostringstream o;
-        o << "too fast: motor " << options_.motorId(i) << " (" << motorName(i) << ") would need "
-          << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
-          << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
-        return o.str();
+  // Motor speeds at instants along the interpolated path: the joint velocity mapped through the transmission by a
+  // central difference, exact to first order whatever the trajectory's length (a difference of successive
+  // samples misses a move shorter than the sample step). At least 32 instants a piece and one a cycle, at most
+  // 20,000 in all, so the check stays short however long the goal is.
+  const std::vector<double>& times = t.times();
+  const double period = 1.0 / options_.cycle_rate;
+  std::vector<std::size_t> per_piece(times.size() > 1 ? times.size() - 1 : 0);
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < per_piece.size(); ++k) {
+    per_piece[k] = std::max<std::size_t>(32, static_cast<std::size_t>(std::ceil((times[k + 1] - times[k]) / period)));
+    total += per_piece[k];
+  }
+  const double scale = total > 20000 ? 20000.0 / static_cast<double>(total) : 1.0;
+  for (std::size_t k = 0; k < per_piece.size(); ++k) {
+    const std::size_t n = std::max<std::size_t>(32, static_cast<std::size_t>(scale * static_cast<double>(per_piece[k])));
+    const double t0 = times[k], h = times[k + 1] - times[k];
+    for (std::size_t i = 0; i <= n; ++i) {
+      const double s = t0 + h * static_cast<double>(i) / static_cast<double>(n);
+      DofVector v;
+      const DofVector q = t.sample(s, &v);
+      const double vmax = v.cwiseAbs().maxCoeff();
+      if (vmax == 0.0) continue;
+      const double dt = 1e-5 / vmax;  // a step of 1e-5 rad (m) along the path
+      const MotorVector m = (transmission_->toMotors(q + dt * v) - transmission_->toMotors(q - dt * v)) / (2.0 * dt);
+      for (int j = 0; j < kMotors; ++j) {
+        const double speed = std::fabs(m[j]);
+        if (speed > 0.9 * options_.max_motor_speed) {
+          std::ostringstream o;
+          o << "too fast: motor " << options_.motorId(j) << " (" << motorName(j) << ") would need "
+            << speed * 180.0 / 3.14159265358979323846 << " deg/s at t = " << s << " s (limit 90 % of "
+            << options_.max_motor_speed * 180.0 / 3.14159265358979323846 << ")";
+          return o.str();
+        }
       }
     }
-    prev = m;
   }
   return "";
 }
@@ -747,7 +775,8 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
     status->message = "refused: longer than " + std::to_string(int(kMaxTrajectoryDuration)) + " s";
     return 0;
   }
-  message = checkMotorSpeeds(t);
+  message = checkTolerances(tolerances);
+  if (message.empty()) message = checkMotorSpeeds(t);
   if (!message.empty()) {
     status->outcome = TrajectoryOutcome::kInvalidGoal;
     status->message = message;
@@ -830,14 +859,15 @@ bool DriverCore::streamCommand(const std::vector<std::string>& names, const std:
     TrajectoryError err;
     const DofVector from = streaming_ ? stream_target_ : joints_;
     if (!t.build(model_, names, {p}, from, &err, msg)) return false;
-    // A stream is a sequence of small steps: one that the motors could not make within the watchdog period is
-    // refused rather than run at each motor's own speed cap (which would move the coupled cables out of step).
+    // A stream is a sequence of small steps: one that the motors could not make within the period of the slowest
+    // documented stream (50 Hz) is refused rather than run at each motor's own speed cap (which would move the
+    // coupled cables out of step). The watchdog is longer than that period, for jitter, and must not widen it.
     const MotorVector step = transmission_->toMotors(t.goal()) - transmission_->toMotors(from);
-    const double needed = step.cwiseAbs().maxCoeff() / options_.command_timeout;
+    const double needed = step.cwiseAbs().maxCoeff() / kSlowestStreamPeriod;
     if (needed > options_.max_motor_speed) {
       std::ostringstream o;
       o << "refused: step too large (motors would need " << needed * 180.0 / 3.14159265358979323846
-        << " deg/s to follow it within " << options_.command_timeout << " s)";
+        << " deg/s to follow it within " << kSlowestStreamPeriod << " s, one period of a 50 Hz stream)";
       *msg = o.str();
       return false;
     }

@@ -13,9 +13,8 @@
  * the transmit wavefront taken as the earliest arrival min_k(delay_k + tau_k(r)) over the law's elements.
  * Every input problem ends with exit code 2 and a message naming it.
  */
-#include <png.h>
 #include <hdf5.h>
-#include <yaml-cpp/yaml.h>
+#include <png.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "hdf5_util.h"
 #include "snake_ut/errors.h"
 #include "snake_ut/fmc.h"
 #include "snake_ut/mfmc.h"
@@ -39,7 +39,6 @@
 #include "snake_ut/ray_tracing.h"
 #include "snake_ut/signal.h"
 #include "snake_ut/tfm.h"
-#include "yaml_helpers.h"
 
 namespace snake_ut {
 namespace tools {
@@ -143,7 +142,7 @@ Options parseArgs(int argc, char** argv) {
         throw InputError("--grid: NX and NZ must be in [2, 8192]");
       try {
         o.grid.validate("--grid");
-      } catch (const ConfigError& e) {
+      } catch (const snake_common::OptionsError& e) {
         throw InputError(e.what());
       }
       o.has_grid = true;
@@ -161,35 +160,10 @@ Options parseArgs(int argc, char** argv) {
   return o;
 }
 
-/** @brief What the YAML setup file gives. */
-struct SetupFile {
-  TfmOptions tfm;               ///< engine options and grid
-  AcousticSetup setup;          ///< couplant, surface, specimen, wave mode (probe filled later)
-  bool couplant_x_offset = false;  ///< the YAML fixes couplant.x_offset
-  bool specimen_velocity = false;  ///< the YAML gives the part velocity of the chosen wave mode
-};
-
-/** @brief Loads a tfm.yaml style file (ConfigError naming the bad key). @param path file */
-SetupFile loadSetupFile(const std::string& path) {
+/** @brief Loads a tfm.yaml style file (snake_common::OptionsError naming the file and key). @param path file */
+TfmSetupFile loadSetupFile(const std::string& path) {
   if (!std::ifstream(path).good()) throw InputError("setup file not found: " + path);
-  const YAML::Node root = detail::loadFile(path);
-  if (!root.IsMap()) throw ConfigError(path, "expected a YAML map at the top level");
-  detail::checkKeys(root, "", {"tfm", "couplant", "front_surface", "specimen", "wave_mode", "forward_model"});
-  SetupFile s;
-  detail::require(root["tfm"].IsDefined(), "tfm", "missing in " + path);
-  s.tfm = loadTfmOptions(root["tfm"], "tfm");
-  if (root["couplant"]) {
-    s.setup.couplant = loadCouplant(root["couplant"], "couplant");
-    s.couplant_x_offset = root["couplant"].IsMap() && root["couplant"]["x_offset"].IsDefined();
-  }
-  if (root["front_surface"]) s.setup.surface = loadFrontSurface(root["front_surface"], "front_surface");
-  s.setup.mode = loadWaveMode(root);
-  if (root["specimen"]) {
-    s.setup.specimen = loadSpecimen(root["specimen"], "specimen");
-    s.specimen_velocity = root["specimen"].IsMap() &&
-                          root["specimen"][s.setup.mode == WaveMode::kShear ? "c_s" : "c_l"].IsDefined();
-  }
-  return s;
+  return loadTfmSetup(snake_common::OptionsReader::fromFile(path));
 }
 
 namespace {
@@ -371,33 +345,7 @@ TfmImage lawDelayAndSum(const std::vector<float>& samples, const MfmcSequence& s
 }
 
 // ------------------------------------------------------------------------------------------------------------
-// HDF5 output.
-
-namespace {
-
-void h5check(herr_t status, const std::string& what) {
-  if (status < 0) throw InputError("HDF5: cannot write " + what);
-}
-
-// Scalar attribute of file type `file_type` from memory of type `mem_type`.
-void writeAttribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr = H5Acreate2(obj, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
-  const herr_t st = attr < 0 ? -1 : H5Awrite(attr, mem_type, value);
-  if (attr >= 0) H5Aclose(attr);
-  H5Sclose(space);
-  h5check(st, std::string("attribute ") + name);
-}
-
-void writeAttribute(hid_t obj, const char* name, double value) {
-  writeAttribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
-}
-
-void writeAttribute(hid_t obj, const char* name, int value) {
-  writeAttribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
-}
-
-}  // namespace
+// HDF5 output, with the MFMC module's handles and writers (src/hdf5_util.h).
 
 /** @brief One formed image with what the HDF5 attributes record. */
 struct FrameImage {
@@ -409,44 +357,41 @@ struct FrameImage {
 
 /**
  * @brief Writes the images to an HDF5 file: dataset `tfm` (one frame) or `tfm_NNNN` (one per frame),
- *        float32 nz x nx, with attributes x0, z0, dx, dz (m), velocity (m/s), frame, nx, nz.
+ *        float32 nz x nx, with scalar attributes x0, z0, dx, dz (m), velocity (m/s) as float64, frame, nx, nz as
+ *        int32. Throws InputError naming the file and what could not be written.
  * @param path file (truncated) @param images images @param per_frame_names true: `tfm_NNNN` names
  */
 void writeHdf5(const std::string& path, const std::vector<FrameImage>& images, bool per_frame_names) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw InputError("cannot create " + path);
+  const h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw InputError("cannot create " + path);
+  const auto f64 = [](hid_t obj, const char* name, double v) {
+    h5::writeAttribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &v);
+  };
+  const auto i32 = [](hid_t obj, const char* name, int v) {
+    h5::writeAttribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, {}, &v);
+  };
   try {
     for (const FrameImage& fi : images) {
       const ImagingGrid& g = fi.image.grid;
       char name[32];
       std::snprintf(name, sizeof name, per_frame_names ? "tfm_%04d" : "tfm", fi.frame);
-      const hsize_t dims[2] = {static_cast<hsize_t>(g.nz), static_cast<hsize_t>(g.nx)};
-      const hid_t space = H5Screate_simple(2, dims, nullptr);
-      const hid_t ds = H5Dcreate2(file, name, H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-      H5Sclose(space);
-      if (ds < 0) throw InputError(std::string("HDF5: cannot create dataset ") + name);
-      try {
-        h5check(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, fi.image.amplitude.data()), name);
-        writeAttribute(ds, "x0", g.x_min);
-        writeAttribute(ds, "z0", g.z_min);
-        writeAttribute(ds, "dx", g.dx());
-        writeAttribute(ds, "dz", g.dz());
-        writeAttribute(ds, "velocity", fi.velocity);
-        writeAttribute(ds, "frame", fi.frame);
-        writeAttribute(ds, "nx", g.nx);
-        writeAttribute(ds, "nz", g.nz);
-      } catch (...) {
-        H5Dclose(ds);
-        throw;
-      }
-      H5Dclose(ds);
+      h5::writeDataset(file.get(), name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                       {static_cast<hsize_t>(g.nz), static_cast<hsize_t>(g.nx)}, fi.image.amplitude.data());
+      const h5::Handle ds(H5Dopen2(file.get(), name, H5P_DEFAULT), H5Dclose);
+      f64(ds.get(), "x0", g.x_min);
+      f64(ds.get(), "z0", g.z_min);
+      f64(ds.get(), "dx", g.dx());
+      f64(ds.get(), "dz", g.dz());
+      f64(ds.get(), "velocity", fi.velocity);
+      i32(ds.get(), "frame", fi.frame);
+      i32(ds.get(), "nx", g.nx);
+      i32(ds.get(), "nz", g.nz);
     }
-  } catch (...) {
-    H5Fclose(file);
-    throw;
+    h5::check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing");
+  } catch (const MfmcError& e) {
+    throw InputError("HDF5 output " + path + ": " + e.what());
   }
-  if (H5Fclose(file) < 0) throw InputError("cannot close " + path);
 }
 
 // ------------------------------------------------------------------------------------------------------------
@@ -666,7 +611,7 @@ int run(int argc, char** argv) {
   const auto t_start = std::chrono::steady_clock::now();
   const Options o = parseArgs(argc, argv);
   if (!std::ifstream(o.mfmc).good()) throw InputError("MFMC file not found: " + o.mfmc);
-  SetupFile sf = loadSetupFile(o.setup);
+  TfmSetupFile sf = loadSetupFile(o.setup);
   const MfmcReader reader(o.mfmc);
   if (reader.sequences().empty()) throw InputError("MFMC: " + o.mfmc + " has no SEQUENCE group");
   if (o.sequence < 0 || o.sequence >= static_cast<int>(reader.sequences().size()))
@@ -709,7 +654,7 @@ int run(int argc, char** argv) {
   }
   try {
     setup.validate();
-  } catch (const ConfigError& e) {
+  } catch (const snake_common::OptionsError& e) {
     throw InputError(std::string("setup does not suit the MFMC probe: ") + e.what());
   }
   // Grid.
@@ -801,7 +746,7 @@ int main(int argc, char** argv) {
     std::cerr << "tfm_image: " << e.what() << "\n";
     if (std::string(e.what()).rfind("help requested", 0) != 0) std::cerr << snake_ut::tools::kUsage;
     return 2;
-  } catch (const snake_ut::ConfigError& e) {
+  } catch (const snake_common::OptionsError& e) {
     std::cerr << "tfm_image: bad setup: " << e.what() << "\n";
     return 2;
   } catch (const snake_ut::MfmcError& e) {

@@ -16,16 +16,15 @@ namespace {
 
 void usage(FILE* out) {
   std::fprintf(out,
-               "usage: sim_motors [--config FILE] [--bus URI] [--seed N] [--frame-loss P] [--silent IDS]\n"
+               "usage: sim_motors --config FILE [--bus URI] [--seed N] [--frame-loss P] [--silent IDS]\n"
                "                  [--over-temperature IDS] [--encoder-error IDS] [--bus-off-at S]\n"
                "                  [--bus-off-duration S] [--realtime-priority P]\n"
-               "  --config FILE   options YAML (default %s)\n"
+               "  --config FILE   options YAML (config/sim_motors.yaml of the repository or of share/snake_bringup)\n"
                "  --bus URI       bus to join, overrides the file (e.g. sim:///tmp/snake_can.sock)\n"
                "  IDS             comma-separated motor ids, e.g. 3,7\n"
                "  --frame-loss P  probability each request / reply is lost\n"
                "  --bus-off-at S  put the bus bus-off S seconds after start, for --bus-off-duration S\n"
-               "  --realtime-priority P  run under SCHED_FIFO priority P where permitted (default 0: normal)\n",
-               SNAKE_SIM_MOTORS_YAML);
+               "  --realtime-priority P  run under SCHED_FIFO priority P where permitted (default 0: normal)\n");
 }
 
 }  // namespace
@@ -33,7 +32,7 @@ void usage(FILE* out) {
 int main(int argc, char** argv) {
   argc = snake_sim::can::stripRosArguments(argc, argv);
   try {
-    std::string config = SNAKE_SIM_MOTORS_YAML;
+    std::string config;  // no built-in path: the program runs the same from the source tree and an install space
     snake_sim::can::EmulatorOptions o;
     int priority = 0;
     try {
@@ -46,6 +45,7 @@ int main(int argc, char** argv) {
         }
         if (first.is("--config")) config = first.value();
       }
+      if (config.empty()) throw snake_common::FlagError("--config", "", "is required (e.g. config/sim_motors.yaml)");
       o = snake_sim::can::loadEmulatorOptions(config);
       const int max_id = snake_can::rmd::kMaxMotorId;
       snake_common::CommandLine cl(argc, argv);
