@@ -89,6 +89,9 @@ TEST(SimBus, RelaysBetweenThreeEndpointsLikeVcan) {
   c->write(makeFrame(0x141, {7}));
   ASSERT_EQ(b->read(f, milliseconds(500)), CanStatus::kOk);
   EXPECT_EQ(frameId(f), 0x141u);
+  // 0x141 wins arbitration when both wait; 0x142 (filtered out at b) then starts after 0x141 was handed out.
+  const auto until = Clock::now() + std::chrono::seconds(1);
+  while (bus.server->stats().frames < 5u && Clock::now() < until) std::this_thread::sleep_for(milliseconds(1));
   EXPECT_EQ(bus.server->stats().frames, 5u);
 }
 
