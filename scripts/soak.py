@@ -6,7 +6,9 @@ For --duration seconds: one ut_imaging ~acquire every --acquire-period s, one ar
 FollowJointTrajectory action), while it records
   - unprompted faults: every entry of a driver's status (snake_arm_driver: ..., base_driver: ...) into ERROR on
     /diagnostics, with its message (nothing here provokes one); after a fault of the arm driver it calls ~recover
-    so that the run goes on measuring;
+    so that the run goes on measuring.  A motor's "not answering" (its reply missed in the cycle of that report,
+    which the driver tolerates up to max_missed_cycles in a row) is counted apart as a missed-reply report, with
+    the driver's own count of missed replies; the driver's fault "motor N stopped answering (3 cycles)" is a fault;
   - the simulator's own real-time reports: its statuses ("sim_can_bus: ...", "sim_arm_plant: ...", ...) at WARN or
     ERROR, i.e. the simulator saying it could not keep real time;
   - trajectories sent / succeeded (with the failures' messages), acquisitions ok / failed;
@@ -53,6 +55,7 @@ class Recorder:
         self.lock = threading.Lock()
         self.levels = {}          # status name -> last level
         self.faults = []          # unprompted driver faults: {t, name, message}
+        self.missed = []          # a motor's "not answering" for one report (a missed reply, tolerated): {t, name}
         self.sim_reports = {}     # simulator status name -> {reports at WARN / ERROR, last such message}
         self.sim_last = {}        # simulator status name -> its last level, message and values
         self.sim_late = []        # each simulator report at WARN / ERROR, with its time (to line up with faults)
@@ -74,8 +77,11 @@ class Recorder:
                     self.arm_values = {kv.key: kv.value for kv in st.values}
                     self.arm_state = self.arm_values.get("state")
                 if st.name.startswith(DRIVER_PREFIXES) and level == DiagnosticStatus.ERROR and previous != level:
-                    self.faults.append({"t": round(time.monotonic() - self.t0, 2), "name": st.name,
-                                        "message": st.message})
+                    entry = {"t": round(time.monotonic() - self.t0, 2), "name": st.name, "message": st.message}
+                    if ": motor " in st.name and st.message == "not answering":
+                        self.missed.append(entry)
+                    else:
+                        self.faults.append(entry)
                 if st.name.startswith(SIM_PREFIXES):
                     self.sim_last[st.name] = {"level": int(level), "message": st.message,
                                               "values": {kv.key: kv.value for kv in st.values}}
@@ -152,6 +158,36 @@ class UsageSampler(threading.Thread):
             self.samples.append(node_usage.sample(self.nodes))
 
 
+class RssSampler(threading.Thread):
+    """Every period: each node's RSS (MiB), so that growth can be told from a working set still settling."""
+
+    def __init__(self, nodes, period, stop_at):
+        super().__init__(daemon=True)
+        self.nodes, self.period, self.stop_at = nodes, period, stop_at
+        self.t0 = time.monotonic()
+        self.samples = []
+        self.lock = threading.Lock()
+
+    def run(self):
+        while time.monotonic() < self.stop_at:
+            s = node_usage.sample(self.nodes)
+            with self.lock:
+                self.samples.append((round(s["t"] - self.t0), {n: round(p[2] / 1024.0, 1)
+                                                               for n, p in s["procs"].items()}))
+            time.sleep(max(0.0, min(self.period, self.stop_at - time.monotonic())))
+
+    def series(self):
+        """{"t_s": [...], node: [...]} for the nodes whose RSS changed at all."""
+        with self.lock:
+            samples = list(self.samples)
+        out = {"t_s": [t for t, _ in samples]}
+        for name in sorted(self.nodes):
+            values = [v.get(name) for _, v in samples]
+            if len(set(values)) > 1:
+                out[name] = values
+        return out
+
+
 def trajectory_goal(rng, max_deg, move_s):
     goal = FollowJointTrajectoryGoal()
     goal.trajectory.joint_names = list(MOVED_JOINTS)
@@ -185,16 +221,18 @@ def main():
     ap.add_argument("--acquire-period", type=float, default=2.0)
     ap.add_argument("--trajectory-period", type=float, default=20.0)
     ap.add_argument("--move-time", type=float, default=12.0, help="s from the start of a trajectory to its target")
-    ap.add_argument("--max-target-deg", type=float, default=5.0,
-                    help="targets within +- this (deg; 5 deg in 12 s keeps the cable motors well below the driver's "
-                         "speed limit)")
+    ap.add_argument("--max-target-deg", type=float, default=3.0,
+                    help="targets within +- this (deg; 3 deg in 12 s keeps the cable motors below the driver's speed "
+                         "limit: a move from -5 to +5 deg of these joints needs 45 deg/s of a cable motor)")
     ap.add_argument("--max-true-deg", type=float, default=30.0, help="limit of the true joints (deg)")
     ap.add_argument("--startup-timeout", type=float, default=120.0)
     ap.add_argument("--usage-window", type=float, default=20.0, help="s of each CPU / RSS window (start, end)")
     ap.add_argument("--warmup", type=float, default=-1.0,
                     help="s of load before the start window (buffers of the first acquisitions are not growth); "
-                         "default min(60, duration / 4)")
+                         "default min(60, duration / 2): the frame buffers of the instrument emulator and "
+                         "ut_imaging settle within the first minute")
     ap.add_argument("--rss-growth-mib", type=float, default=8.0, help="largest RSS growth of a node that is flat")
+    ap.add_argument("--rss-period", type=float, default=30.0, help="s between the RSS samples of rss_series_mib")
     ap.add_argument("--launch-pid", type=int, default=0, help="the roslaunch process (for the CPU / RSS figures)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--json", default="", help="also write the result here")
@@ -226,13 +264,15 @@ def main():
 
     t_start = time.monotonic()
     stop_at = t_start + args.duration
-    warmup = args.warmup if args.warmup >= 0 else min(60.0, args.duration / 4.0)
+    warmup = args.warmup if args.warmup >= 0 else min(60.0, args.duration / 2.0)
     window = min(args.usage_window, max(1.0, (args.duration - warmup) / 2.0))
     sampler = UsageSampler(nodes, [t_start + warmup, t_start + warmup + window, stop_at - window, stop_at])
     acquirer = Acquirer(args.acquire_period, stop_at)
+    rss_sampler = RssSampler(nodes, args.rss_period, stop_at)
     if ok_up:
         acquirer.start()
         sampler.start()
+        rss_sampler.start()
     rng = random.Random(args.seed)
     sent, succeeded, failed, recoveries = 0, 0, [], 0
     next_traj = t_start
@@ -273,6 +313,7 @@ def main():
 
     with rec.lock:
         faults = list(rec.faults)
+        missed = list(rec.missed)
         sim_reports = dict(rec.sim_reports)
         sim_last = dict(rec.sim_last)
         sim_late = list(rec.sim_late)
@@ -280,17 +321,22 @@ def main():
         max_true = math.degrees(rec.max_true)
         max_joint = rec.max_true_joint
         true_messages = rec.true_messages
+    # Growth: the lower RSS of the two samples of the end window minus that of the start window, so that a transient
+    # (a frame buffer alive at one sample) is no growth, while a leak, which never gives memory back, still shows.
     rss = {}
     if usage_start and usage_end:
-        for name, end in usage_end["nodes"].items():
-            if name in usage_start["nodes"]:
-                rss[name] = round(end["rss_mib"] - usage_start["nodes"][name]["rss_mib"], 1)
+        s0, s1, s2, s3 = [x["procs"] for x in sampler.samples]
+        for name in usage_end["nodes"]:
+            if all(name in x for x in (s0, s1, s2, s3)):
+                rss[name] = round((min(s2[name][2], s3[name][2]) - min(s0[name][2], s1[name][2])) / 1024.0, 1)
     growing = {n: g for n, g in rss.items() if g > args.rss_growth_mib}
     result = {
         "duration_s": round(time.monotonic() - t_start, 1),
         "startup": startup,
         "unprompted_faults": len(faults),
         "faults": faults[:50],
+        "missed_reply_reports": len(missed),
+        "missed_reply_report_list": missed[:50],
         "arm_recoveries": recoveries,
         "simulator_realtime_reports": sim_reports,
         "simulator_late_windows": sim_late,
@@ -306,6 +352,7 @@ def main():
         "usage_start": usage_start,
         "usage_end": usage_end,
         "rss_growth_mib": rss,
+        "rss_series_mib": rss_sampler.series(),
     }
     cases = [
         ("startup", ok_up, "the system did not come up: %s" % json.dumps(startup)),
