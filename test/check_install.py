@@ -198,7 +198,8 @@ class Checks:
                "output_dir:=%s" % os.path.join(self.work, "output"),
                "bus_socket:=%s" % os.path.join(self.work, "arm_can.sock"),
                "base_bus_socket:=%s" % os.path.join(self.work, "base_can.sock"),
-               "instrument_port:=%d" % instrument_port]
+               "instrument_port:=%d" % instrument_port,
+               "collision_monitor:=true"]  # off by default (a test-only node); the installed one must run too
         with open(log_path, "w") as log:
             launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
