@@ -159,30 +159,48 @@ class UsageSampler(threading.Thread):
 
 
 class RssSampler(threading.Thread):
-    """Every period: each node's RSS (MiB), so that growth can be told from a working set still settling."""
+    """Each node's RSS (MiB) every period, so that growth can be told from a frame buffer that comes and goes.
+
+    The instrument emulator and ut_imaging hold a frame-sized buffer only while they work on a frame (their RSS
+    swings by ~30 MiB with each acquisition), so one sample per window says nothing: growth() compares medians.
+    """
 
     def __init__(self, nodes, period, stop_at):
         super().__init__(daemon=True)
         self.nodes, self.period, self.stop_at = nodes, period, stop_at
-        self.t0 = time.monotonic()
-        self.samples = []
+        self.samples = []  # (monotonic time, {node: rss MiB})
         self.lock = threading.Lock()
 
     def run(self):
         while time.monotonic() < self.stop_at:
             s = node_usage.sample(self.nodes)
             with self.lock:
-                self.samples.append((round(s["t"] - self.t0), {n: round(p[2] / 1024.0, 1)
-                                                               for n, p in s["procs"].items()}))
+                self.samples.append((s["t"], {n: p[2] / 1024.0 for n, p in s["procs"].items()}))
             time.sleep(max(0.0, min(self.period, self.stop_at - time.monotonic())))
 
-    def series(self):
-        """{"t_s": [...], node: [...]} for the nodes whose RSS changed at all."""
+    def _window(self, name, t0, t1):
         with self.lock:
-            samples = list(self.samples)
-        out = {"t_s": [t for t, _ in samples]}
+            values = sorted(v[name] for t, v in self.samples if t0 <= t <= t1 and name in v)
+        return values[len(values) // 2] if values else None
+
+    def growth(self, start_window, end_window):
+        """{node: median RSS over end_window - median over start_window (MiB)} for every node sampled in both."""
+        out = {}
         for name in sorted(self.nodes):
-            values = [v.get(name) for _, v in samples]
+            a, b = self._window(name, *start_window), self._window(name, *end_window)
+            if a is not None and b is not None:
+                out[name] = round(b - a, 1)
+        return out
+
+    def series(self, t_begin, step):
+        """{"t_s": [...], node: [median MiB per step]} for the nodes whose RSS changed at all."""
+        with self.lock:
+            last = self.samples[-1][0] if self.samples else t_begin
+        times = [t_begin + k * step for k in range(int((last - t_begin) // step) + 1)]
+        out = {"t_s": [round(t - t_begin) for t in times]}
+        for name in sorted(self.nodes):
+            values = [self._window(name, t, t + step) for t in times]
+            values = [round(v, 1) if v is not None else None for v in values]
             if len(set(values)) > 1:
                 out[name] = values
         return out
@@ -232,7 +250,8 @@ def main():
                          "default min(60, duration / 2): the frame buffers of the instrument emulator and "
                          "ut_imaging settle within the first minute")
     ap.add_argument("--rss-growth-mib", type=float, default=8.0, help="largest RSS growth of a node that is flat")
-    ap.add_argument("--rss-period", type=float, default=30.0, help="s between the RSS samples of rss_series_mib")
+    ap.add_argument("--rss-period", type=float, default=0.7,
+                    help="s between RSS samples (not a divisor of the acquisition period)")
     ap.add_argument("--launch-pid", type=int, default=0, help="the roslaunch process (for the CPU / RSS figures)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--json", default="", help="also write the result here")
@@ -321,14 +340,12 @@ def main():
         max_true = math.degrees(rec.max_true)
         max_joint = rec.max_true_joint
         true_messages = rec.true_messages
-    # Growth: the lower RSS of the two samples of the end window minus that of the start window, so that a transient
-    # (a frame buffer alive at one sample) is no growth, while a leak, which never gives memory back, still shows.
-    rss = {}
-    if usage_start and usage_end:
-        s0, s1, s2, s3 = [x["procs"] for x in sampler.samples]
-        for name in usage_end["nodes"]:
-            if all(name in x for x in (s0, s1, s2, s3)):
-                rss[name] = round((min(s2[name][2], s3[name][2]) - min(s0[name][2], s1[name][2])) / 1024.0, 1)
+    # Growth: the median RSS over the end window minus that over the start window (the CPU windows).
+    rss = rss_sampler.growth((t_start + warmup, t_start + warmup + window), (stop_at - window, stop_at)) \
+        if ok_up else {}
+    for f in faults:
+        f["simulator_late_reports_within_3s"] = [x["name"] + " at " + str(x["t"]) + ": " + x["message"]
+                                                 for x in sim_late if abs(x["t"] - f["t"]) <= 3.0]
     growing = {n: g for n, g in rss.items() if g > args.rss_growth_mib}
     result = {
         "duration_s": round(time.monotonic() - t_start, 1),
@@ -352,7 +369,7 @@ def main():
         "usage_start": usage_start,
         "usage_end": usage_end,
         "rss_growth_mib": rss,
-        "rss_series_mib": rss_sampler.series(),
+        "rss_series_mib": rss_sampler.series(t_start, 30.0),
     }
     cases = [
         ("startup", ok_up, "the system did not come up: %s" % json.dumps(startup)),
