@@ -42,7 +42,8 @@ CanUri parseCanUri(const std::string& uri) {
     const size_t slash = rest.find('/');
     const size_t colon = rest.rfind(':', slash);
     if (slash == std::string::npos || colon == std::string::npos || colon == 0 || slash + 1 >= rest.size())
-      throw CanError(CanStatus::kInvalidArgument, "socketcand URI '" + uri + "' must be socketcand://HOST:PORT/CHANNEL");
+      throw CanError(CanStatus::kInvalidArgument,
+                     "socketcand URI '" + uri + "' must be socketcand://HOST:PORT/CHANNEL");
     u.scheme = CanUri::Scheme::kSocketcand;
     u.host = rest.substr(0, colon);
     const std::string port = rest.substr(colon + 1, slash - colon - 1);

@@ -11,8 +11,8 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <thread>
 #include <vector>
@@ -228,8 +228,7 @@ void SocketCanBus::applyErrorMask(can_err_mask_t mask) {
     throwSystemError(CanStatus::kIoError, "CAN_RAW_ERR_FILTER on " + uri(), errno);
 }
 
-SimCanBus::SimCanBus(const std::string& path)
-    : FrameSocketBus(connectSimSocket(path), "sim://" + path, true, true) {}
+SimCanBus::SimCanBus(const std::string& path) : FrameSocketBus(connectSimSocket(path), "sim://" + path, true, true) {}
 
 void SimCanBus::setFilters(const std::vector<struct can_filter>& filters) {
   std::lock_guard<std::mutex> lock(option_mutex_);

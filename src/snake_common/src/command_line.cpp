@@ -63,8 +63,9 @@ std::vector<int> parseFlagIntegers(const std::string& flag, const std::string& t
     try {
       out.push_back(static_cast<int>(parseFlagInteger(flag, item, min, max)));
     } catch (const FlagError& e) {
-      throw FlagError(flag, text, "is not a comma-separated list of integers in [" + std::to_string(min) + ", " +
-                                      std::to_string(max) + "] (item '" + item + "' " + e.reason() + ")");
+      throw FlagError(flag, text,
+                      "is not a comma-separated list of integers in [" + std::to_string(min) + ", " +
+                          std::to_string(max) + "] (item '" + item + "' " + e.reason() + ")");
     }
     if (comma == std::string::npos) break;
     start = comma + 1;

@@ -7,8 +7,8 @@
 
 using snake_common::CommandLine;
 using snake_common::FlagError;
-using snake_common::parseFlagIntegers;
 using snake_common::parseFlagInteger;
+using snake_common::parseFlagIntegers;
 using snake_common::parseFlagNumber;
 
 namespace {

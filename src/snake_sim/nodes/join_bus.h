@@ -61,10 +61,11 @@ inline bool startEmulators(can::MotorEmulator& motors, int realtime_priority, co
       ROS_INFO("%s: motor emulators under SCHED_FIFO priority %d", node.c_str(), realtime_priority);
     return realtime_priority > 0;
   }
-  ROS_WARN("%s: SCHED_FIFO priority %d not permitted (needs CAP_SYS_NICE or an rtprio limit), the motor emulators "
-           "run with normal scheduling: under CPU load their replies can come late enough for the driver to fault "
-           "a live motor as not answering (see '%s: motor emulators' on /diagnostics)",
-           node.c_str(), realtime_priority, node.c_str());
+  ROS_WARN(
+      "%s: SCHED_FIFO priority %d not permitted (needs CAP_SYS_NICE or an rtprio limit), the motor emulators "
+      "run with normal scheduling: under CPU load their replies can come late enough for the driver to fault "
+      "a live motor as not answering (see '%s: motor emulators' on /diagnostics)",
+      node.c_str(), realtime_priority, node.c_str());
   return false;
 }
 

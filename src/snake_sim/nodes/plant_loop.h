@@ -65,10 +65,10 @@ inline int runPlantLoop(can::MotorEmulator& motors, bool realtime, double rate_h
       plant.hardware_id = hardware_id;
       if (c.overruns > 0)
         plant.summary(diagnostic_msgs::DiagnosticStatus::WARN,
-                      std::to_string(c.overruns) + " cycles more than a period late in the last second: the truth "
-                      "(sim/ topics and tf) comes late");
-      else
-        plant.summary(diagnostic_msgs::DiagnosticStatus::OK, "on time");
+                      std::to_string(c.overruns) +
+                          " cycles more than a period late in the last second: the truth "
+                          "(sim/ topics and tf) comes late");
+      else plant.summary(diagnostic_msgs::DiagnosticStatus::OK, "on time");
       plant.add("rate [Hz]", rate_hz);
       plant.add("cycles (window)", c.cycles);
       plant.add("overruns (window)", c.overruns);

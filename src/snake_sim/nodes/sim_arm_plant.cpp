@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "join_bus.h"
-#include "plant_loop.h"
 #include "path_param.h"
 #include "plant_conversions.h"
+#include "plant_loop.h"
 
 namespace {
 
@@ -118,8 +118,7 @@ int main(int argc, char** argv) {
       return;
     }
     if (!st->cable_converged)
-      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)",
-                        st->cable_residual);
+      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)", st->cable_residual);
 
     const ros::Time stamp = ros::Time::now();
     js.header.stamp = stamp;

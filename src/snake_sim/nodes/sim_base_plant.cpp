@@ -2,9 +2,9 @@
 // the differential-drive plant that turns their TRUE shaft rotation into the true base pose in odom.  Ground truth
 // goes only to sim/ topics and sim/ tf frames.
 #include <snake_can/can_error.h>
+#include <snake_kinematics/arm_model.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/motor_emulator.h>
-#include <snake_kinematics/arm_model.h>
 #include <snake_sim/plant/base_plant.h>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -18,8 +18,8 @@
 #include <string>
 
 #include "join_bus.h"
-#include "plant_loop.h"
 #include "path_param.h"
+#include "plant_loop.h"
 
 namespace {
 
@@ -81,9 +81,11 @@ int main(int argc, char** argv) {
   }
   if (!motors) return 0;
   const bool realtime = sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
-  ROS_INFO("sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
-           "truth under %s", plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(),
-           plant_options.rate, plant_options.slip.enabled ? "on" : "off", prefix.c_str());
+  ROS_INFO(
+      "sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
+      "truth under %s",
+      plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(), plant_options.rate,
+      plant_options.slip.enabled ? "on" : "off", prefix.c_str());
 
   sp::BasePlant plant(plant_options);
   ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/base_pose", 10);

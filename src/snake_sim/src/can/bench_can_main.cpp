@@ -39,10 +39,11 @@ Args parse(int argc, char** argv) {
     snake_common::CommandLine cl(argc, argv);
     while (cl.next()) {
       if (cl.is("-h") || cl.is("--help")) {
-        std::printf("usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS] [--realtime-priority P]\n"
-                    "  runs sim bus + N emulated RMD-L motors in-process; each cycle sends 0xA4 to every motor and\n"
-                    "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n"
-                    "  --realtime-priority 20 (SCHED_FIFO where permitted, as a real driver runs; 0 = normal scheduling)\n");
+        std::printf(
+            "usage: bench_can [--out FILE] [--seconds S] [--motors N] [--bitrate BPS] [--realtime-priority P]\n"
+            "  runs sim bus + N emulated RMD-L motors in-process; each cycle sends 0xA4 to every motor and\n"
+            "  waits for every status reply. Default: --out bench/results/can.json --seconds 3 --motors 25\n"
+            "  --realtime-priority 20 (SCHED_FIFO where permitted, as a real driver runs; 0 = normal scheduling)\n");
         std::exit(0);
       }
       if (cl.is("--out")) a.out = cl.value();
@@ -103,9 +104,8 @@ int main(int argc, char** argv) {
     // Release the brakes and enable the motors, as the driver does before motion.
     brake::Request release{brake::Command::kSet, 0, 1};
     host->write(brake::encodeRequest(release));
-    if (!readUntil(*host, Clock::now() + timeout, [&](const snake_can::Frame& f) {
-          return static_cast<bool>(brake::decodeStatusTo(f, release));
-        }))
+    if (!readUntil(*host, Clock::now() + timeout,
+                   [&](const snake_can::Frame& f) { return static_cast<bool>(brake::decodeStatusTo(f, release)); }))
       throw std::runtime_error("the brake controller did not answer");
     for (int id = 1; id <= args.motors; ++id) {
       const rmd::Request run = rmd::simpleRequest(id, rmd::Command::kMotorRun);
@@ -203,17 +203,17 @@ int main(int argc, char** argv) {
                  "  \"pair_bits_worst_case\": %d,\n"
                  "  \"spec_limit_24_motors_hz\": [%.1f, %.1f]\n"
                  "}\n",
-                 args.motors, args.bitrate, realtime ? args.realtime_priority : 0, args.motors, elapsed, static_cast<unsigned long long>(cycles), rate,
-                 bits_per_cycle, limit, rate / limit, 1e3 * percentile(latencies, 0.5),
-                 1e3 * percentile(latencies, 0.99), 1e3 * percentile(latencies, 1.0),
+                 args.motors, args.bitrate, realtime ? args.realtime_priority : 0, args.motors, elapsed,
+                 static_cast<unsigned long long>(cycles), rate, bits_per_cycle, limit, rate / limit,
+                 1e3 * percentile(latencies, 0.5), 1e3 * percentile(latencies, 0.99), 1e3 * percentile(latencies, 1.0),
                  static_cast<unsigned long long>(missing), static_cast<unsigned long long>(rejected),
                  bus_stats.busy_s / std::chrono::duration<double>(Clock::now() - t_begin).count(),
                  static_cast<unsigned long long>(bus_stats.dropped_overflow), pair_min, pair_max,
                  args.bitrate / (24.0 * pair_max), args.bitrate / (24.0 * pair_min));
     std::fclose(out);
-    std::printf("bench_can: %.1f cycles/s of %d motors, limit %.1f Hz (%.0f bits/cycle), ratio %.3f, p99 %.3f ms -> %s\n",
-                rate, args.motors, limit, bits_per_cycle, rate / limit, 1e3 * percentile(latencies, 0.99),
-                args.out.c_str());
+    std::printf(
+        "bench_can: %.1f cycles/s of %d motors, limit %.1f Hz (%.0f bits/cycle), ratio %.3f, p99 %.3f ms -> %s\n", rate,
+        args.motors, limit, bits_per_cycle, rate / limit, 1e3 * percentile(latencies, 0.99), args.out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_can: %s\n", e.what());
     return 1;

@@ -63,10 +63,10 @@ struct MotorEmulator::Impl {
   double bus_off_until = -1.0;
   double bus_off_at = -1.0;
   EmulatorStats stats;
-  snake_can::SimCanBus* sim = nullptr;               // the bus when it is the simulator's: batched, timed frames
+  snake_can::SimCanBus* sim = nullptr;                  // the bus when it is the simulator's: batched, timed frames
   std::vector<snake_can::SimCanBus::TimedFrame> batch;  // sim: replies of the record being handled
-  std::vector<double> batch_due;                     // ... their due times (s since t0)
-  RealtimeWindow window;                             // since the last takeRealtimeWindow()
+  std::vector<double> batch_due;                        // ... their due times (s since t0)
+  RealtimeWindow window;                                // since the last takeRealtimeWindow()
   double window_start = 0.0;
 
   explicit Impl(EmulatorOptions o) : options(std::move(o)), brakes(options.brakes), rng(options.seed) {}
@@ -181,9 +181,18 @@ struct MotorEmulator::Impl {
     reply.motor_id = m.id;
     const rmd::Command c = req.command();
     switch (c) {
-      case rmd::Command::kMotorOff: model.off(); reply.body = rmd::Echo{c}; break;
-      case rmd::Command::kMotorStop: model.stop(); reply.body = rmd::Echo{c}; break;
-      case rmd::Command::kMotorRun: model.run(); reply.body = rmd::Echo{c}; break;
+      case rmd::Command::kMotorOff:
+        model.off();
+        reply.body = rmd::Echo{c};
+        break;
+      case rmd::Command::kMotorStop:
+        model.stop();
+        reply.body = rmd::Echo{c};
+        break;
+      case rmd::Command::kMotorRun:
+        model.run();
+        reply.body = rmd::Echo{c};
+        break;
       case rmd::Command::kWriteZeroToRom: reply.body = rmd::ZeroWritten{model.writeZeroToRom()}; break;
       case rmd::Command::kReadMultiTurnAngle: reply.body = rmd::MultiTurnAngle{model.angle()}; break;
       case rmd::Command::kReadStatus1: reply.body = status1(model, c); break;

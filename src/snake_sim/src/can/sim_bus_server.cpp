@@ -36,9 +36,8 @@ std::pair<std::string, uint16_t> parseSocketcandAddress(const std::string& addre
     throw std::invalid_argument("'" + address + "' is not IPV4-ADDRESS:PORT");
   const std::string host = address.substr(0, colon);
   const std::string port = address.substr(colon + 1);
-  const bool digits = !port.empty() && port.size() <= 5 && std::all_of(port.begin(), port.end(), [](char c) {
-    return c >= '0' && c <= '9';
-  });
+  const bool digits = !port.empty() && port.size() <= 5 &&
+                      std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (!digits || std::stol(port) > 65535)
     throw std::invalid_argument("'" + address + "': port '" + port + "' is not an integer in [0, 65535]");
   struct in_addr a;
@@ -79,8 +78,8 @@ struct Endpoint {
   bool closed = false;
   std::vector<snake_can::SimTimedFrame> outbox;  // batched: frames ended on the bus, not yet handed out
   Clock::time_point flush_due{};                 // batched: the oldest outbox frame's end + the batch window
-  std::string rx;  // socketcand: partial messages
-  std::string tx;  // socketcand: unsent bytes
+  std::string rx;                                // socketcand: partial messages
+  std::string tx;                                // socketcand: unsent bytes
 };
 
 struct Pending {
@@ -116,7 +115,9 @@ double realTimeNow() {
   return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
 }
 
-Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
 
 double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -229,19 +230,23 @@ struct SimBusServer::Impl {
         Frame f;
         std::memcpy(&f, rec, sizeof f);
         enqueue(f, &e, now, now);
-      } else if (n == sizeof control && (std::memcpy(&control, rec, sizeof control), control.magic == snake_can::kSimControlMagic)) {
+      } else if (n == sizeof control &&
+                 (std::memcpy(&control, rec, sizeof control), control.magic == snake_can::kSimControlMagic)) {
         e.recv_own = (control.flags & snake_can::kSimFlagRecvOwn) != 0;
         const bool batched = (control.flags & snake_can::kSimFlagBatched) != 0;
         if (e.batched && !batched) flushEndpoint(e, now);
         e.batched = batched;
-      } else if (static_cast<size_t>(n) >= sizeof batch && (std::memcpy(&batch, rec, sizeof batch), batch.magic == snake_can::kSimBatchMagic) &&
+      } else if (static_cast<size_t>(n) >= sizeof batch &&
+                 (std::memcpy(&batch, rec, sizeof batch), batch.magic == snake_can::kSimBatchMagic) &&
                  batch.count >= 1 && batch.count <= snake_can::kSimMaxBatch &&
                  static_cast<size_t>(n) == snake_can::simBatchRecordSize(batch.count)) {
         for (uint32_t k = 0; k < batch.count; ++k) {
           snake_can::SimTimedFrame t;
           std::memcpy(&t, rec + sizeof batch + k * sizeof t, sizeof t);
           const Clock::time_point arrival =
-              t.time_ns == 0 ? now : Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(t.time_ns)));
+              t.time_ns == 0
+                  ? now
+                  : Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(t.time_ns)));
           enqueue(t.frame, &e, arrival, now);
         }
       } else {
@@ -280,7 +285,8 @@ struct SimBusServer::Impl {
           } catch (const CanError& err) {
             count(&SimBusStats::rejected);
             std::string why = err.what();
-            std::replace_if(why.begin(), why.end(), [](char c) { return c == '<' || c == '>'; }, ' ');
+            std::replace_if(
+                why.begin(), why.end(), [](char c) { return c == '<' || c == '>'; }, ' ');
             reply(e, "< error " + why + " >");
           }
           return;
@@ -530,7 +536,8 @@ struct SimBusServer::Impl {
         timeout = &ts;
       }
       const int r = ::ppoll(fds.data(), fds.size(), timeout, nullptr);
-      if (r < 0 && errno != EINTR) throw CanError(CanStatus::kIoError, std::string("sim bus poll: ") + std::strerror(errno));
+      if (r < 0 && errno != EINTR)
+        throw CanError(CanStatus::kIoError, std::string("sim bus poll: ") + std::strerror(errno));
       Clock::time_point now = Clock::now();
       if (wake_at != Clock::time_point::max() && now >= wake_at) {
         std::lock_guard<PriorityInheritanceMutex> lock(stats_mutex);
@@ -602,7 +609,8 @@ SimBusServer::SimBusServer(SimBusOptions options) : options_(std::move(options))
     impl_->tcp_fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     const int one = 1;
     ::setsockopt(impl_->tcp_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    if (::bind(impl_->tcp_fd, reinterpret_cast<struct sockaddr*>(&in), sizeof in) < 0 || ::listen(impl_->tcp_fd, 16) < 0)
+    if (::bind(impl_->tcp_fd, reinterpret_cast<struct sockaddr*>(&in), sizeof in) < 0 ||
+        ::listen(impl_->tcp_fd, 16) < 0)
       snake_can::throwSystemError(CanStatus::kIoError, "cannot serve socketcand at " + options_.socketcand_address,
                                   errno);
     socklen_t in_len = sizeof in;

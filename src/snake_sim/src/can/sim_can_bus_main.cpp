@@ -7,12 +7,12 @@
 #include "realtime_diagnostics.h"
 #include "signals.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
-#include <pthread.h>
-#include <sched.h>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -24,19 +24,20 @@ namespace {
 namespace sc = snake_sim::can;
 
 void usage(FILE* out) {
-  std::fprintf(out,
-               "usage: sim_can_bus [--socket PATH] [--bitrate BPS] [--socketcand HOST:PORT] [--socketcand-channel NAME]\n"
-               "                   [--realtime-priority P] [--batch-window S] [--late-threshold S]\n"
-               "  --socket PATH            SOCK_SEQPACKET socket of the bus (default /tmp/snake_can.sock;\n"
-               "                           @name = abstract); clients use sim://PATH\n"
-               "  --bitrate BPS            bus bit rate for the timing model, (0, 1e7] (default 1000000)\n"
-               "  --socketcand HOST:PORT   also serve the socketcand protocol on this IPv4 address (port 0 = any)\n"
-               "  --socketcand-channel N   bus name socketcand clients open (default can0)\n"
-               "  --realtime-priority P    run under SCHED_FIFO priority P (0..99) where permitted (default 0: normal)\n"
-               "  --batch-window S         longest hold of a frame for an endpoint that asked for batched delivery,\n"
-               "                           [0, 0.01] s (default 0.001)\n"
-               "  --late-threshold S       a frame handed out later than this after it was due is late (default 0.001)\n"
-               "Launched by roslaunch (__name:=...), it publishes '<node>: bus' on /diagnostics every second.\n");
+  std::fprintf(
+      out,
+      "usage: sim_can_bus [--socket PATH] [--bitrate BPS] [--socketcand HOST:PORT] [--socketcand-channel NAME]\n"
+      "                   [--realtime-priority P] [--batch-window S] [--late-threshold S]\n"
+      "  --socket PATH            SOCK_SEQPACKET socket of the bus (default /tmp/snake_can.sock;\n"
+      "                           @name = abstract); clients use sim://PATH\n"
+      "  --bitrate BPS            bus bit rate for the timing model, (0, 1e7] (default 1000000)\n"
+      "  --socketcand HOST:PORT   also serve the socketcand protocol on this IPv4 address (port 0 = any)\n"
+      "  --socketcand-channel N   bus name socketcand clients open (default can0)\n"
+      "  --realtime-priority P    run under SCHED_FIFO priority P (0..99) where permitted (default 0: normal)\n"
+      "  --batch-window S         longest hold of a frame for an endpoint that asked for batched delivery,\n"
+      "                           [0, 0.01] s (default 0.001)\n"
+      "  --late-threshold S       a frame handed out later than this after it was due is late (default 0.001)\n"
+      "Launched by roslaunch (__name:=...), it publishes '<node>: bus' on /diagnostics every second.\n");
 }
 
 bool launchedByRos(int argc, char** argv) {
@@ -159,13 +160,13 @@ int main(int argc, char** argv) {
       server.run();
     }
     const auto s = server.stats();
-    std::printf("sim_can_bus: %llu frames, %llu bits, %llu dropped (overflow), %llu dropped (bus-off), %llu late "
-                "(> %.1f ms; lateness %s)\n",
-                static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bits),
-                static_cast<unsigned long long>(s.dropped_overflow),
-                static_cast<unsigned long long>(s.dropped_bus_off),
-                static_cast<unsigned long long>(s.late_deliveries), options.late_threshold * 1e3,
-                s.realtime.lateness.toString().c_str());
+    std::printf(
+        "sim_can_bus: %llu frames, %llu bits, %llu dropped (overflow), %llu dropped (bus-off), %llu late "
+        "(> %.1f ms; lateness %s)\n",
+        static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bits),
+        static_cast<unsigned long long>(s.dropped_overflow), static_cast<unsigned long long>(s.dropped_bus_off),
+        static_cast<unsigned long long>(s.late_deliveries), options.late_threshold * 1e3,
+        s.realtime.lateness.toString().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_can_bus: %s\n", e.what());
     return 1;

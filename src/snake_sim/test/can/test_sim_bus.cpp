@@ -247,8 +247,8 @@ TEST(SimBus, ABatchRecordKeepsTheOrderAndTheTimingOfSingleFrames) {
   auto b = bus.connect();
   bus.waitEndpoints(2);
   std::vector<Frame> burst;
-  for (int i = 0; i < 40; ++i) burst.push_back(makeFrame(0x141, {0xA4, 0x00, 0x32, 0x00, 0x10, 0x27, 0x00,
-                                                                 static_cast<uint8_t>(i)}));
+  for (int i = 0; i < 40; ++i)
+    burst.push_back(makeFrame(0x141, {0xA4, 0x00, 0x32, 0x00, 0x10, 0x27, 0x00, static_cast<uint8_t>(i)}));
   const uint64_t records_before = bus.server->stats().records_received;
   const auto t0 = Clock::now();
   a->writeBatch(burst.data(), burst.size());

@@ -155,7 +155,7 @@ TEST_F(EmulatorTest, PositionMoveWithSpeedLimitTakesTheRightTime) {
   }
   EXPECT_NEAR(t_reached, 0.25, 0.03);
   EXPECT_NEAR(mid_speed, 100.0 * kDeg, 1.0 * kDeg);  // cruising at the limit (1 dps resolution)
-  std::this_thread::sleep_for(milliseconds(20));  // the last 0.005 deg take ~2 ms more
+  std::this_thread::sleep_for(milliseconds(20));     // the last 0.005 deg take ~2 ms more
   EXPECT_NEAR(emulator_->motor(1).angle, 20.0 * kDeg, 1e-9);
   EXPECT_EQ(emulator_->motor(1).speed, 0.0);
 }
@@ -277,7 +277,8 @@ TEST_F(EmulatorTest, EncoderErrorFreezesTheReading) {
   std::this_thread::sleep_for(milliseconds(50));
   EXPECT_GT(emulator_->motor(1).true_angle, 1.0 * kDeg);
   emulator_->setEncoderError(2, false);
-  EXPECT_EQ(std::get<rmd::Status1>(transact(rmd::simpleRequest(2, rmd::Command::kClearErrors)).value().body).error_state, 0);
+  EXPECT_EQ(
+      std::get<rmd::Status1>(transact(rmd::simpleRequest(2, rmd::Command::kClearErrors)).value().body).error_state, 0);
 }
 
 TEST_F(EmulatorTest, BusOffSilencesTheBusUntilRestart) {
@@ -416,7 +417,8 @@ TEST_F(EmulatorTest, OnTheSimBusRepliesStartExactlyAfterTheFirmwareLatency) {
     const auto decoded = rmd::decodeReplyTo(f, r);
     ASSERT_TRUE(decoded.ok()) << toString(f);
     const rmd::Reply reply = decoded.value();
-    const double expected = 0.0005 + (frameBitLength(rmd::encodeReply(reply), Stuffing::kActual) - kInterframeBits) / 1e6;
+    const double expected =
+        0.0005 + (frameBitLength(rmd::encodeReply(reply), Stuffing::kActual) - kInterframeBits) / 1e6;
     EXPECT_NEAR(std::chrono::duration<double>(reply_end - request_end).count(), expected, 2e-6) << "motor " << id;
   }
   const EmulatorStats s = emulator_->stats();

@@ -43,7 +43,7 @@ struct MotorSnapshot {
   double current = 0.0;      ///< A
   double temperature = 0.0;  ///< degC as reported
   uint16_t encoder = 0;
-  uint8_t error_state = 0;   ///< rmd::ErrorBits
+  uint8_t error_state = 0;  ///< rmd::ErrorBits
   MotorMode mode = MotorMode::kIdle;
   bool brake_holding = true;
   bool silent = false;
@@ -51,16 +51,16 @@ struct MotorSnapshot {
 
 /** @brief Counters since start. */
 struct EmulatorStats {
-  uint64_t requests = 0;       ///< frames for an emulated device accepted
-  uint64_t replies = 0;        ///< replies sent
-  uint64_t rejected = 0;       ///< malformed frames for an emulated device
-  uint64_t lost = 0;           ///< requests or replies dropped by the frame-loss fault
-  uint64_t unanswered = 0;     ///< requests to a silent motor or during bus-off
-  uint64_t write_errors = 0;   ///< replies the bus refused
-  uint64_t records = 0;        ///< bus writes of replies (one record carries many replies on a sim:// bus)
-  bool batched = false;        ///< the bus delivers and takes frames in batch records (sim://)
-  RealtimeWindow realtime;     ///< since start: lateness of every reply; wake_lateness: how late a wake-up came
-                               ///< (after a request's end on the bus, or after a reply's due time)
+  uint64_t requests = 0;      ///< frames for an emulated device accepted
+  uint64_t replies = 0;       ///< replies sent
+  uint64_t rejected = 0;      ///< malformed frames for an emulated device
+  uint64_t lost = 0;          ///< requests or replies dropped by the frame-loss fault
+  uint64_t unanswered = 0;    ///< requests to a silent motor or during bus-off
+  uint64_t write_errors = 0;  ///< replies the bus refused
+  uint64_t records = 0;       ///< bus writes of replies (one record carries many replies on a sim:// bus)
+  bool batched = false;       ///< the bus delivers and takes frames in batch records (sim://)
+  RealtimeWindow realtime;    ///< since start: lateness of every reply; wake_lateness: how late a wake-up came
+                              ///< (after a request's end on the bus, or after a reply's due time)
 };
 
 /** @brief A reply handed to the bus later than this after its due time counts as late (s). */

@@ -16,11 +16,11 @@ namespace can {
 
 /** @brief Lateness of a loop's timed events over a window (or since start). */
 struct RealtimeWindow {
-  double seconds = 0.0;                            ///< length of the window
-  uint64_t events = 0;                             ///< timed events (frames handed out, replies sent)
-  uint64_t late = 0;                               ///< events later than the threshold
-  snake_common::DurationHistogram lateness;        ///< per event: how late it was (s, >= 0)
-  snake_common::DurationHistogram wake_lateness;   ///< the loop's timed wake-ups: after their planned time (s)
+  double seconds = 0.0;                           ///< length of the window
+  uint64_t events = 0;                            ///< timed events (frames handed out, replies sent)
+  uint64_t late = 0;                              ///< events later than the threshold
+  snake_common::DurationHistogram lateness;       ///< per event: how late it was (s, >= 0)
+  snake_common::DurationHistogram wake_lateness;  ///< the loop's timed wake-ups: after their planned time (s)
 
   /** @brief Counts one event @p lateness_s late (negative: early, counted as 0), late when above @p threshold. */
   void add(double lateness_s, double threshold);

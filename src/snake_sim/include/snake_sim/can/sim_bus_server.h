@@ -12,8 +12,8 @@
  * space included) and is delivered to every other endpoint when its end-of-frame has been sent — never
  * earlier. A frame written while the bus is idle starts at once. Every queued frame competes on its own, as
  * if each endpoint had one transmit mailbox per frame (so the frames of a multi-motor emulator endpoint
- * arbitrate like the separate nodes they stand for); vcan itself has no arbitration at all. The schedule runs on virtual time, so a late
- * wake-up of the server delays delivery but never shortens the bus time of later frames.
+ * arbitrate like the separate nodes they stand for); vcan itself has no arbitration at all. The schedule runs on
+ * virtual time, so a late wake-up of the server delays delivery but never shortens the bus time of later frames.
  *
  * Delivery is like vcan with CAN_RAW_LOOPBACK on and CAN_RAW_RECV_OWN_MSGS off: a sender does not receive its
  * own frame unless it asked (SimControl kSimFlagRecvOwn). An endpoint whose receive buffer is full loses the
@@ -52,11 +52,11 @@ namespace can {
 /** @brief Options of the bus server (sim_can_bus command line). */
 struct SimBusOptions {
   std::string socket_path = "/tmp/snake_can.sock";  ///< "@name": Linux abstract socket
-  double bitrate = 1e6;                              ///< bit/s, > 0
-  std::string socketcand_address;                    ///< "HOST:PORT" to serve socketcand ("" = none; port 0 = any)
-  std::string socketcand_channel = "can0";           ///< the bus name socketcand clients must open
-  double batch_window = 1e-3;     ///< s, [0, 0.01]: longest hold of a frame for a batched endpoint (0 = none)
-  double late_threshold = 1e-3;   ///< s, (0, 1]: a frame handed out later than this after it was due is late
+  double bitrate = 1e6;                             ///< bit/s, > 0
+  std::string socketcand_address;                   ///< "HOST:PORT" to serve socketcand ("" = none; port 0 = any)
+  std::string socketcand_channel = "can0";          ///< the bus name socketcand clients must open
+  double batch_window = 1e-3;    ///< s, [0, 0.01]: longest hold of a frame for a batched endpoint (0 = none)
+  double late_threshold = 1e-3;  ///< s, (0, 1]: a frame handed out later than this after it was due is late
   /** @brief Throws std::invalid_argument naming the bad option and its value. */
   void validate() const;
 };
