@@ -2,8 +2,10 @@
 #   make demo      the main job: the simulated robot, headless (DURATION=20 s by default)
 #   make test      build + every test; closing line "N passed, N failed, N skipped"
 #   make test-stress  the same suite with two busy CPU hogs beside it (scripts/test_stress.sh), same closing line
+#   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
+#                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu)
-.PHONY: all setup build test test-stress demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
+.PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
 
 all: build
 
@@ -18,6 +20,9 @@ test:
 
 test-stress:
 	scripts/test_stress.sh
+
+soak: build
+	scripts/soak.sh --duration $${DURATION:-1800}
 
 demo: build
 	scripts/demo.sh

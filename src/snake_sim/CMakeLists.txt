@@ -9,14 +9,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_can snake_kinematics)
+# snake_common: the strict options reader (core library, no ROS), JointState by name (snake_common_ros, for the
+# nodes) and snake_common_warnings().
+find_package(catkin REQUIRED COMPONENTS snake_can snake_common snake_kinematics)
 find_package(yaml-cpp REQUIRED)
-# The strict options reader (core library, no ROS), JointState by name (snake_common_ros, for the nodes) and
-# snake_common_warnings().
-find_package(snake_common REQUIRED)
 # The ROS nodes' dependencies are found one by one so that the ROS-free libraries never link roscpp.
 find_package(roscpp REQUIRED)
 find_package(sensor_msgs REQUIRED)
+find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(tf2_ros REQUIRED)
 find_package(tf2_eigen REQUIRED)
@@ -62,6 +62,9 @@ foreach(program sim_can_bus sim_motors bench_can)
   snake_common_warnings(${program})
   install(TARGETS ${program} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+# Started by roslaunch, sim_can_bus is also a ROS node: its real-time figures on /diagnostics.
+target_include_directories(sim_can_bus PRIVATE nodes ${roscpp_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+target_link_libraries(sim_can_bus ${roscpp_LIBRARIES} ${diagnostic_updater_LIBRARIES})
 
 # ---- Arm plant: the ROS-free library (true arm from the true motor angles) and the node hosting it ----
 file(GLOB SNAKE_SIM_PLANT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/plant/*.cpp")
@@ -72,17 +75,19 @@ snake_common_warnings(snake_sim_plant)
 
 add_executable(sim_arm_plant nodes/sim_arm_plant.cpp)
 target_include_directories(sim_arm_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
-  ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS})
+  ${std_msgs_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS}
+  ${diagnostic_updater_INCLUDE_DIRS})
 target_link_libraries(sim_arm_plant snake_sim_plant snake_sim_can snake_common_ros ${roscpp_LIBRARIES}
-  ${tf2_ros_LIBRARIES})
+  ${tf2_ros_LIBRARIES} ${diagnostic_updater_LIBRARIES})
 snake_common_warnings(sim_arm_plant)
 install(TARGETS sim_arm_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Base plant: the ROS-free differential drive (in snake_sim_plant) and the node hosting the wheel drives ----
 add_executable(sim_base_plant nodes/sim_base_plant.cpp)
 target_include_directories(sim_base_plant PRIVATE ${roscpp_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS}
-  ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS})
-target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES})
+  ${tf2_ros_INCLUDE_DIRS} ${tf2_eigen_INCLUDE_DIRS} ${diagnostic_updater_INCLUDE_DIRS})
+target_link_libraries(sim_base_plant snake_sim_plant snake_sim_can ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+  ${diagnostic_updater_LIBRARIES})
 snake_common_warnings(sim_base_plant)
 install(TARGETS sim_base_plant RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -125,7 +130,7 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_definitions(${test_name} PRIVATE
         SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml"
         SNAKE_SIM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/lib/snake_sim")
-      add_dependencies(${test_name} sim_can_bus sim_motors)  # test_sim_programs runs them
+      add_dependencies(${test_name} sim_can_bus sim_motors bench_can)  # test_sim_programs runs them
     endif()
   endforeach()
   # Every test/plant/test_plant_*.cpp is one gtest target of the same name.

@@ -21,6 +21,7 @@
   <depend>yaml-cpp</depend>
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>tf2_ros</depend>
   <build_depend>tf2_eigen</build_depend>

@@ -1,5 +1,6 @@
 // rostest of sim_arm_plant (test/plant/sim_arm_plant.test): the true arm is published under sim/ at the plant rate,
-// off the nominal arm by the plant's errors, and follows the motors of the in-process emulator on the bus.
+// off the nominal arm by the plant's errors, and follows the motors of the in-process emulator on the bus; a true
+// feed past its limit is counted on sim/limit_violations.
 #include <snake_can/brake.h>
 #include <snake_can/can_bus.h>
 #include <snake_can/rmd.h>
@@ -8,11 +9,13 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/UInt64.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 
@@ -24,6 +27,7 @@ struct Recorder {
   geometry_msgs::PoseStamped tool;
   int joint_messages = 0;
   int tool_messages = 0;
+  std::uint64_t limit_violations = 0;  ///< sim/limit_violations (latched)
 };
 
 bool spinUntil(const std::function<bool()>& done, double timeout_s, snake_can::CanBus* bus = nullptr) {
@@ -53,6 +57,10 @@ TEST(SimArmPlantNode, PublishesTheTrueArmAndFollowsTheMotors) {
     std::lock_guard<std::mutex> lock(rec.mutex);
     rec.tool = *m;
     ++rec.tool_messages;
+  });
+  ros::Subscriber lv = nh.subscribe<std_msgs::UInt64>("sim/limit_violations", 10, [&rec](const auto& m) {
+    std::lock_guard<std::mutex> lock(rec.mutex);
+    rec.limit_violations = m->data;
   });
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener(tf_buffer);
@@ -102,6 +110,18 @@ TEST(SimArmPlantNode, PublishesTheTrueArmAndFollowsTheMotors) {
       5.0, bus.get());
   EXPECT_TRUE(fed) << "feed " << rec.joints.position[0];
   EXPECT_GT(rec.tool.pose.position.x, p.x + 0.019);
+  EXPECT_EQ(rec.limit_violations, 0u) << "the true arm left its limits inside them";
+
+  // Past the feed's lower limit (0 m) by more than the 2 mm allowance: the plant counts the true states there.
+  bus->write(snake_can::rmd::encodeRequest(snake_can::rmd::positionAbsolute(25, -0.5 * M_PI, 4.0 * M_PI)));
+  const bool counted = spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(rec.mutex);
+        return rec.limit_violations > 0;
+      },
+      5.0, bus.get());
+  EXPECT_TRUE(counted) << "feed " << rec.joints.position[0] << " m and no violation counted";
+  EXPECT_LT(rec.joints.position[0], -0.002);
 }
 
 }  // namespace
