@@ -69,7 +69,8 @@ roslaunch -p "$master_port" launch/sim.launch headless:=true output_dir:="$out/s
   "${launch_args[@]}" >"$out/launch.log" 2>&1 &
 launch_pid=$!
 for _ in $(seq 1 "$hogs"); do
-  sh -c 'while :; do :; done' &
+  # Spins, and stops by itself once this script is gone (even after a SIGKILL that skips the cleanup).
+  sh -c 'while kill -0 "$1" 2>/dev/null; do i=0; while [ $i -lt 20000 ]; do i=$((i + 1)); done; done' hog "$$" &
   hog_pids+=($!)
 done
 

@@ -35,6 +35,8 @@ done
 echo "test-stress: $hogs CPU hogs running beside the tests (pids ${pids[*]}, $(nproc) cores)"
 
 start=$(date +%s)
+# The suite's short soak brings two hogs of its own unless told otherwise: these are already running.
+export SNAKE_SOAK_HOGS="${SNAKE_SOAK_HOGS:-0}"
 scripts/test.sh 2>&1 | tee "$log"
 rc=${PIPESTATUS[0]}
 stop_hogs

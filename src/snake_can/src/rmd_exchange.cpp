@@ -84,7 +84,18 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
     bool retried = false;
     while (true) {
       const auto now = Clock::now();
-      if (done() || now >= deadline) break;
+      if (done()) break;
+      if (now >= deadline) {
+        // Past the deadline: what the bus already holds still counts. When this thread was not scheduled in time
+        // (CPU load, a stalled host), the replies wait in its receive queue: those motors did answer, and blaming
+        // them for the caller's lateness would fault a healthy bus.
+        Frame frame;
+        while (!done() && bus.read(frame, Clock::duration::zero()) == CanStatus::kOk) {
+          bits_ += frameBitLength(frame);
+          dispatch(frame, Clock::now(), on_reply, on_other);
+        }
+        break;
+      }
       const bool sweep = !retried && now >= retry_at;
       if (sweep) {
         retried = true;

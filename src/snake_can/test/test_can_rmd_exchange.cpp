@@ -48,7 +48,16 @@ class FakeBus : public sc::CanBus {
   bool fail_writes = false;
   bool answer_brake = true;
 
+  /// The caller's thread is preempted this long after its first write (a loaded machine), while the motors answer.
+  std::chrono::nanoseconds stall_after_first_write{0};
+
   void write(const sc::Frame& f) override {
+    if (written.empty() && stall_after_first_write.count() > 0) {
+      written.push_back(f);
+      inbox.push_back(replyTo(f));
+      std::this_thread::sleep_for(stall_after_first_write);
+      return;
+    }
     if (fail_writes) throw sc::CanError(sc::CanStatus::kBufferFull, "transmit queue full");
     written.push_back(f);
     if (sc::frameId(f) == sc::brake::kCommandId) {
@@ -160,6 +169,22 @@ TEST(RmdExchange, ResendsALostRequestOnceAtTheRetryTime) {
   EXPECT_EQ(bus.copiesOf(4, rmd::Command::kReadStatus1), 2);  // one retry only
   EXPECT_GE(r.seconds, 0.198);                                 // waited for the deadline
   EXPECT_LT(r.seconds, 1.0);
+}
+
+TEST(RmdExchange, RepliesQueuedWhileTheCallerWasLateStillCount) {
+  // The driver's thread loses the CPU right after sending and wakes past the cycle's deadline: the replies are in
+  // its queue, so every motor answered (before: all but none were "unanswered", and three such cycles faulted).
+  FakeBus bus;
+  bus.stall_after_first_write = milliseconds(30);
+  rmd::Exchange ex({3, 4, 5});
+  for (int i = 0; i < 3; ++i) ex.add(i, rmd::simpleRequest(3 + i, rmd::Command::kReadStatus2));
+  const Outcome r = run(ex, bus, 0.005, 0.01);
+  EXPECT_EQ(r.error, "");
+  EXPECT_GE(r.seconds, 0.03);  // the stall happened
+  EXPECT_EQ(r.replies.size(), 3u);
+  EXPECT_EQ(ex.unanswered(), 0u);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(ex.replied(i)) << "motor " << 3 + i;
+  EXPECT_EQ(bus.copiesOf(3, rmd::Command::kReadStatus2), 1);  // nothing resent past the deadline
 }
 
 TEST(RmdExchange, RetriesOnlyWhatTheBusCarriesBeforeTheDeadline) {
