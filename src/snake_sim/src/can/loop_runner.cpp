@@ -68,24 +68,6 @@ std::string LoopRunner::failure() const {
   return failure_;
 }
 
-PriorityInheritanceMutex::PriorityInheritanceMutex() {
-  pthread_mutexattr_t attr;
-  ::pthread_mutexattr_init(&attr);
-  int e = ::pthread_mutexattr_setprotocol(&attr, PTHREAD_PRIO_INHERIT);
-  if (e == 0) e = ::pthread_mutex_init(&mutex_, &attr);
-  ::pthread_mutexattr_destroy(&attr);
-  if (e != 0) snake_can::throwSystemError(snake_can::CanStatus::kIoError, "priority-inheritance mutex", e);
-}
-
-PriorityInheritanceMutex::~PriorityInheritanceMutex() { ::pthread_mutex_destroy(&mutex_); }
-
-void PriorityInheritanceMutex::lock() {
-  const int e = ::pthread_mutex_lock(&mutex_);
-  if (e != 0) snake_can::throwSystemError(snake_can::CanStatus::kIoError, "mutex lock", e);
-}
-
-void PriorityInheritanceMutex::unlock() { ::pthread_mutex_unlock(&mutex_); }
-
 bool setRealtimePriority(int priority) { return snake_common::setRealtimePriority(priority); }
 
 }  // namespace can

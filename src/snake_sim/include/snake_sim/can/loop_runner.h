@@ -5,7 +5,7 @@
  */
 #pragma once
 
-#include <pthread.h>
+#include <snake_common/control_loop.h>
 
 #include <atomic>
 #include <functional>
@@ -58,25 +58,8 @@ class LoopRunner {
   std::string failure_;
 };
 
-/**
- * @brief A mutex with priority inheritance (PTHREAD_PRIO_INHERIT), BasicLockable for std::lock_guard: a
- *        normal-priority thread holding it (e.g. a plant reading the motors) runs at the priority of a real-time
- *        loop waiting for it, so that CPU load on the normal thread cannot stall the loop behind the lock.
- */
-class PriorityInheritanceMutex {
- public:
-  /** @brief Throws snake_can::CanError(kIoError) if the system has no priority-inheritance mutexes. */
-  PriorityInheritanceMutex();
-  ~PriorityInheritanceMutex();
-  PriorityInheritanceMutex(const PriorityInheritanceMutex&) = delete;
-  PriorityInheritanceMutex& operator=(const PriorityInheritanceMutex&) = delete;
-
-  void lock();
-  void unlock();
-
- private:
-  pthread_mutex_t mutex_;
-};
+/// The priority-inheritance mutex the emulators share with the plants (snake_common's, one implementation).
+using snake_common::PriorityInheritanceMutex;
 
 /**
  * @brief Puts the calling thread, and the threads it starts afterwards, under SCHED_FIFO at @p priority (1..99),
