@@ -6,14 +6,20 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS roscpp diagnostic_updater geometry_msgs nav_msgs sensor_msgs std_srvs tf2_ros
-  tf2_eigen snake_can snake_common)
+# One find_package(catkin): the tests' packages (rostest, snake_sim for the simulated wheel drives) join it when
+# testing; each target links what it uses (the core only snake_can and snake_common, the node no simulator).
+set(BASE_DRIVER_COMPONENTS roscpp diagnostic_updater geometry_msgs nav_msgs sensor_msgs std_srvs tf2_ros tf2_eigen
+  snake_can snake_common)
+if(CATKIN_ENABLE_TESTING)
+  list(APPEND BASE_DRIVER_COMPONENTS rostest snake_sim)
+endif()
+find_package(catkin REQUIRED COMPONENTS ${BASE_DRIVER_COMPONENTS})
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_base_driver_core
-  CATKIN_DEPENDS snake_can snake_common
+  CATKIN_DEPENDS snake_can snake_common roscpp geometry_msgs nav_msgs sensor_msgs std_srvs
 )
 
 # REALPATH first: the package may be reached through a symlinked workspace.
@@ -36,7 +42,9 @@ endforeach()
 
 # The node: ROS adapter.
 add_executable(base_driver nodes/base_driver.cpp src/conversions.cpp)
-target_link_libraries(base_driver snake_base_driver_core ${catkin_LIBRARIES})
+set(BASE_DRIVER_ROS_LIBRARIES ${roscpp_LIBRARIES} ${diagnostic_updater_LIBRARIES} ${tf2_ros_LIBRARIES}
+  ${snake_common_LIBRARIES} ${snake_can_LIBRARIES})
+target_link_libraries(base_driver snake_base_driver_core ${BASE_DRIVER_ROS_LIBRARIES})
 add_dependencies(base_driver ${catkin_EXPORTED_TARGETS})
 snake_common_warnings(snake_base_driver_core base_driver)
 
@@ -46,10 +54,7 @@ install(TARGETS snake_base_driver_core base_driver
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
-set(BASE_DRIVER_ROS_LIBRARIES ${catkin_LIBRARIES})
-
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS rostest snake_sim)
   find_package(yaml-cpp REQUIRED)  # the options test writes edited copies of the shipped files
   set(BASE_DRIVER_TEST_DEFS SNAKE_BASE_YAML="${SNAKE_REPO_ROOT}/config/base.yaml"
       SNAKE_BASE_DRIVER_YAML="${SNAKE_REPO_ROOT}/config/base_driver.yaml"

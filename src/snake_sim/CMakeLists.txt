@@ -37,7 +37,8 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_sim_can snake_sim_plant
-  CATKIN_DEPENDS snake_can snake_common snake_kinematics
+  # roscpp and the messages: what the nodes run with (found one by one above, so the libraries never link them).
+  CATKIN_DEPENDS snake_can snake_common snake_kinematics roscpp geometry_msgs sensor_msgs std_msgs std_srvs
   DEPENDS YAML_CPP
 )
 

@@ -153,8 +153,9 @@ TEST_F(Description, BaseMatchesBaseYaml) {
 }
 
 TEST_F(Description, EveryLinkOfTheInterfaceExists) {
-  std::vector<std::string> frames = {"base_link", "arm_mount", "feed_link", "tool0", "probe", "camera_link",
-                                     "camera_depth_optical_frame", "left_wheel_link", "right_wheel_link"};
+  std::vector<std::string> frames = {
+      "base_link",       "arm_mount",       "feed_link", "tool0", "probe", "camera_link", "camera_depth_optical_frame",
+      "left_wheel_link", "right_wheel_link"};
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) EXPECT_TRUE(model_.getLink(f)) << f;
   EXPECT_EQ(model_.getRoot()->name, "base_link");

@@ -40,8 +40,9 @@ class TfTree : public ::testing::Test {
 };
 
 TEST_F(TfTree, EveryInterfaceFrameIsPublished) {
-  std::vector<std::string> frames = {"arm_mount", "feed_link", "tool0", "probe", "camera_link",
-                                     "camera_depth_optical_frame", "left_wheel_link", "right_wheel_link"};
+  std::vector<std::string> frames = {"arm_mount",       "feed_link",       "tool0",
+                                     "probe",           "camera_link",     "camera_depth_optical_frame",
+                                     "left_wheel_link", "right_wheel_link"};
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) {
     if (std::find(g_skip_frames.begin(), g_skip_frames.end(), f) != g_skip_frames.end()) continue;
@@ -116,7 +117,8 @@ TEST(GroundTruth, NoProductNodeSubscribesToSim) {
   // This test reads ground truth itself (it is allowed to), so the check below sees at least one subscription.
   ros::NodeHandle nh;
   ros::Subscriber own = nh.subscribe<geometry_msgs::PoseStamped>(
-      "/sim/camera_true_pose", 1, boost::function<void(const geometry_msgs::PoseStamped::ConstPtr&)>([](const auto&) {}));
+      "/sim/camera_true_pose", 1,
+      boost::function<void(const geometry_msgs::PoseStamped::ConstPtr&)>([](const auto&) {}));
   XmlRpc::XmlRpcValue request(std::string("test_tf_tree")), response, payload;
   ros::WallDuration(3.0).sleep();  // let every node subscribe
   ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));

@@ -52,12 +52,12 @@ ChainParams g_params;
 
 /** @brief What the test needs of the scene: the plate and one side-drilled hole (specimen frame). */
 struct PlateWithHole {
-  std::string frame;            ///< scene frame (odom)
-  Eigen::Isometry3d specimen;   ///< specimen frame in the scene frame; front face z = 0, z into the plate
-  double thickness = 0.0;       ///< m
-  Eigen::Vector3d hole;         ///< hole centre (a point of its axis), specimen frame
-  Eigen::Vector3d hole_axis;    ///< unit
-  double hole_radius = 0.0;     ///< m
+  std::string frame;           ///< scene frame (odom)
+  Eigen::Isometry3d specimen;  ///< specimen frame in the scene frame; front face z = 0, z into the plate
+  double thickness = 0.0;      ///< m
+  Eigen::Vector3d hole;        ///< hole centre (a point of its axis), specimen frame
+  Eigen::Vector3d hole_axis;   ///< unit
+  double hole_radius = 0.0;    ///< m
 };
 
 PlateWithHole loadPlateWithHole(const std::string& file, const std::string& defect) {
@@ -379,12 +379,13 @@ TEST_F(UtChain, ImagesTheHoleWhereTheSceneHasIt) {
   ASSERT_GT(f.background_pixels, 100);
   const double ex = f.peak_x - top.x(), ez = f.peak_z - top.y();
   const double snr_db = 20.0 * std::log10(f.peak / f.background_rms);
-  std::printf("hole %s: centre x %.3f z %.3f mm in the probe frame, top z %.3f mm; brightest spot x %.3f z %.3f mm "
-              "(error x %+.3f z %+.3f mm), SNR %.1f dB (background rms over %d pixels), image peak %.4g, "
-              "front wall %.1f dB, search band z %.2f..%.2f mm\n",
-              g_params.defect.c_str(), centre.x() * 1e3, centre.z() * 1e3, top.y() * 1e3, f.peak_x * 1e3,
-              f.peak_z * 1e3, ex * 1e3, ez * 1e3, snr_db, f.background_pixels, info.peak_amplitude,
-              info.front_wall_amplitude, zone * 1e3, (plate_.thickness - zone) * 1e3);
+  std::printf(
+      "hole %s: centre x %.3f z %.3f mm in the probe frame, top z %.3f mm; brightest spot x %.3f z %.3f mm "
+      "(error x %+.3f z %+.3f mm), SNR %.1f dB (background rms over %d pixels), image peak %.4g, "
+      "front wall %.1f dB, search band z %.2f..%.2f mm\n",
+      g_params.defect.c_str(), centre.x() * 1e3, centre.z() * 1e3, top.y() * 1e3, f.peak_x * 1e3, f.peak_z * 1e3,
+      ex * 1e3, ez * 1e3, snr_db, f.background_pixels, info.peak_amplitude, info.front_wall_amplitude, zone * 1e3,
+      (plate_.thickness - zone) * 1e3);
   EXPECT_LT(std::abs(ex), 0.5e-3);
   EXPECT_LT(std::abs(ez), 0.5e-3);
   EXPECT_GE(snr_db, 12.0);
@@ -412,10 +413,11 @@ TEST_F(UtChain, LiftedProbeIsNotCoupled) {
   const snake_msgs::AcquireFrame back = g_chain->acquire(30.0);
   ASSERT_TRUE(back.response.success) << back.response.message;
   EXPECT_TRUE(back.response.info.coupled) << back.response.message;
-  std::printf("lifted %.1f mm: coupled %d, front wall %.1f dB (%s); back on the surface: coupled %d, front wall "
-              "%.1f dB\n",
-              g_params.lift * 1e3, lifted.response.info.coupled, lifted.response.info.front_wall_amplitude,
-              lifted.response.message.c_str(), back.response.info.coupled, back.response.info.front_wall_amplitude);
+  std::printf(
+      "lifted %.1f mm: coupled %d, front wall %.1f dB (%s); back on the surface: coupled %d, front wall "
+      "%.1f dB\n",
+      g_params.lift * 1e3, lifted.response.info.coupled, lifted.response.info.front_wall_amplitude,
+      lifted.response.message.c_str(), back.response.info.coupled, back.response.info.front_wall_amplitude);
   RecordProperty("front_wall_db_lifted", std::to_string(lifted.response.info.front_wall_amplitude));
 }
 

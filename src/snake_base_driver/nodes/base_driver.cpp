@@ -194,10 +194,8 @@ class BaseDriverNode {
         joint_pub_.publish(toJointState(s, options_, stamp));
         if (publish_tf_) tf_.sendTransform(toTransform(s, options_, stamp));
       }
-      if (s.state != last_state)
-        updater_.force_update();  // a new fault is published at once
-      else
-        updater_.update();
+      if (s.state != last_state) updater_.force_update();  // a new fault is published at once
+      else updater_.update();
       last_state = s.state;
     }
   }
@@ -235,20 +233,16 @@ class BaseDriverNode {
     const snake_common::Status st = core_->stopMotion();
     res.success = st.isOk();
     res.message = st ? "stopped: both motors hold (0x81) until ~recover" : "stop failed: " + st.message();
-    if (st)
-      ROS_INFO("base_driver: %s", res.message.c_str());
-    else
-      ROS_ERROR("base_driver: %s", res.message.c_str());
+    if (st) ROS_INFO("base_driver: %s", res.message.c_str());
+    else ROS_ERROR("base_driver: %s", res.message.c_str());
     return true;
   }
   bool onRecover(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     const snake_common::Status st = core_->recover();
     res.success = st.isOk();
     res.message = st ? "recovered: both motors answer without errors; running" : "recover refused: " + st.message();
-    if (st)
-      ROS_INFO("base_driver: %s", res.message.c_str());
-    else
-      ROS_ERROR("base_driver: %s", res.message.c_str());
+    if (st) ROS_INFO("base_driver: %s", res.message.c_str());
+    else ROS_ERROR("base_driver: %s", res.message.c_str());
     return true;
   }
 
@@ -256,16 +250,12 @@ class BaseDriverNode {
     const Snapshot s = core_->snapshot();
     using diagnostic_msgs::DiagnosticStatus;
     const std::string why = s.fault.describe();
-    if (s.state == BaseState::kFault)
-      st.summary(DiagnosticStatus::ERROR, "fault: " + why);
-    else if (s.state == BaseState::kStopped)
-      st.summary(DiagnosticStatus::WARN, why + " (call ~recover)");
-    else if (s.state == BaseState::kStarting)
-      st.summary(DiagnosticStatus::WARN, "start-up check: " + why);
+    if (s.state == BaseState::kFault) st.summary(DiagnosticStatus::ERROR, "fault: " + why);
+    else if (s.state == BaseState::kStopped) st.summary(DiagnosticStatus::WARN, why + " (call ~recover)");
+    else if (s.state == BaseState::kStarting) st.summary(DiagnosticStatus::WARN, "start-up check: " + why);
     else if (s.watchdog_fired && s.command_age >= 0.0)
       st.summary(DiagnosticStatus::OK, "running, no cmd_vel (stopped by the watchdog)");
-    else
-      st.summary(DiagnosticStatus::OK, "running");
+    else st.summary(DiagnosticStatus::OK, "running");
     st.add("state", toString(s.state));
     st.add("fault", why);
     st.add("fault code", snake_common::toString(s.fault.code));
@@ -284,12 +274,9 @@ class BaseDriverNode {
     const Snapshot s = core_->snapshot();
     const snake_common::CycleStatistics loop = core_->loopStatistics();
     using diagnostic_msgs::DiagnosticStatus;
-    if (s.cycle_rate < 0.9 * options_.cycle_rate)
-      st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
-    else if (s.bus_load > 0.9)
-      st.summary(DiagnosticStatus::WARN, "bus load above 90 %");
-    else
-      st.summary(DiagnosticStatus::OK, "ok");
+    if (s.cycle_rate < 0.9 * options_.cycle_rate) st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
+    else if (s.bus_load > 0.9) st.summary(DiagnosticStatus::WARN, "bus load above 90 %");
+    else st.summary(DiagnosticStatus::OK, "ok");
     st.add("uri", options_.bus_uri);
     st.addf("cycle rate (Hz)", "%.1f", s.cycle_rate);
     st.addf("bus load (%)", "%.2f", 100.0 * s.bus_load);
@@ -311,14 +298,11 @@ class BaseDriverNode {
     const Snapshot s = core_->snapshot();
     const WheelMotorStatus& m = s.motors[i];
     using diagnostic_msgs::DiagnosticStatus;
-    if (m.fault.code != FaultCode::kNone)
-      st.summary(DiagnosticStatus::ERROR, m.fault.message);
+    if (m.fault.code != FaultCode::kNone) st.summary(DiagnosticStatus::ERROR, m.fault.message);
     else if (m.missed_cycles > 0)
       st.summary(DiagnosticStatus::WARN, "missed " + std::to_string(m.missed_cycles) + " cycle(s)");
-    else if (m.temperature >= options_.warn_temperature)
-      st.summary(DiagnosticStatus::WARN, "hot");
-    else
-      st.summary(DiagnosticStatus::OK, "ok");
+    else if (m.temperature >= options_.warn_temperature) st.summary(DiagnosticStatus::WARN, "hot");
+    else st.summary(DiagnosticStatus::OK, "ok");
     st.add("wheel", m.name);
     st.add("joint", i == kLeft ? options_.left_joint : options_.right_joint);
     st.add("fault code", snake_common::toString(m.fault.code));

@@ -14,14 +14,10 @@ using snake_common::Status;
 
 const char* toString(BaseState s) {
   switch (s) {
-    case BaseState::kStarting:
-      return "starting";
-    case BaseState::kRunning:
-      return "running";
-    case BaseState::kStopped:
-      return "stopped";
-    case BaseState::kFault:
-      return "fault";
+    case BaseState::kStarting: return "starting";
+    case BaseState::kRunning: return "running";
+    case BaseState::kStopped: return "stopped";
+    case BaseState::kFault: return "fault";
   }
   return "?";
 }
@@ -314,10 +310,8 @@ void BaseDriverCore::checkStartup(Clock::time_point now) {
     motors_[i].fault = motorFault(i);
     const Fault& f = motors_[i].fault;
     if (f.code == FaultCode::kNone) continue;
-    if (first.code == FaultCode::kNone)
-      first = f;
-    else
-      first.message += "; also " + f.describe();
+    if (first.code == FaultCode::kNone) first = f;
+    else first.message += "; also " + f.describe();
   }
   if (first.code == FaultCode::kNone) {
     for (int i = 0; i < kWheels; ++i) {
@@ -428,10 +422,8 @@ void BaseDriverCore::cycle() {
   }
   if (ok) {
     updateOdometry();
-    if (state_ == BaseState::kStarting)
-      checkStartup(now);
-    else if (state_ == BaseState::kRunning)
-      monitor();
+    if (state_ == BaseState::kStarting) checkStartup(now);
+    else if (state_ == BaseState::kRunning) monitor();
     else
       for (int i = 0; i < kWheels; ++i) motors_[i].fault = motorFault(i);
   }

@@ -73,8 +73,7 @@ std::string DurationHistogram::toString() const {
     const double e = upperEdge(i);
     if (std::isinf(e))
       std::snprintf(buf, sizeof(buf), ">%gms:%llu", upperEdge(i - 1) * 1e3, static_cast<unsigned long long>(bins_[i]));
-    else
-      std::snprintf(buf, sizeof(buf), "<%gms:%llu", e * 1e3, static_cast<unsigned long long>(bins_[i]));
+    else std::snprintf(buf, sizeof(buf), "<%gms:%llu", e * 1e3, static_cast<unsigned long long>(bins_[i]));
     if (!s.empty()) s += ' ';
     s += buf;
   }

@@ -1,5 +1,5 @@
-#include <algorithm>
 #include "snake_common/options.h"
+#include <algorithm>
 
 #include <cstdlib>
 #include <limits>
@@ -8,18 +8,12 @@ namespace snake_common {
 
 const char* toString(OptionsErrorKind kind) {
   switch (kind) {
-    case OptionsErrorKind::kFile:
-      return "unreadable file";
-    case OptionsErrorKind::kMissing:
-      return "missing key";
-    case OptionsErrorKind::kWrongType:
-      return "wrong type";
-    case OptionsErrorKind::kOutOfRange:
-      return "out of range";
-    case OptionsErrorKind::kUnknownKey:
-      return "unknown key";
-    case OptionsErrorKind::kInvalid:
-      return "invalid";
+    case OptionsErrorKind::kFile: return "unreadable file";
+    case OptionsErrorKind::kMissing: return "missing key";
+    case OptionsErrorKind::kWrongType: return "wrong type";
+    case OptionsErrorKind::kOutOfRange: return "out of range";
+    case OptionsErrorKind::kUnknownKey: return "unknown key";
+    case OptionsErrorKind::kInvalid: return "invalid";
   }
   return "invalid";
 }
@@ -209,8 +203,8 @@ double OptionsReader::getInRange(const std::string& key, double lo, double hi, d
 int OptionsReader::getInt(const std::string& key, int lo, int hi) const {
   const long long v = get<long long>(key);
   if (v < lo || v > hi)
-    fail(key, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " +
-                  std::to_string(v));
+    fail(key,
+         "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + std::to_string(v));
   return static_cast<int>(v);
 }
 

@@ -108,8 +108,8 @@ TEST(OptionsReader, FiniteListNamesTheItem) {
 }
 
 TEST(OptionsReader, PositiveAndNonEmpty) {
-  const OptionsReader r = OptionsReader::fromString("d: {len: 0.5, zero: 0, neg: -1, inf: .inf, name: arm, empty: ''}",
-                                                    "t.yaml", "d");
+  const OptionsReader r =
+      OptionsReader::fromString("d: {len: 0.5, zero: 0, neg: -1, inf: .inf, name: arm, empty: ''}", "t.yaml", "d");
   EXPECT_DOUBLE_EQ(r.getPositive("len"), 0.5);
   for (const char* key : {"zero", "neg", "inf"}) {
     const OptionsError e = errorOf([&] { r.getPositive(key); });
@@ -137,8 +137,8 @@ TEST(OptionsReader, AMissingKeyNamesItsLikelyMisspelling) {
 }
 
 TEST(OptionsReader, UnknownKeyAnywhereBelowIsRefused) {
-  const OptionsReader r = OptionsReader::fromString(
-      "d: {max_missed_cycles: 3, max_misssed_cycles: 4, sub: {a: 1, b: 2}}", "t.yaml", "d");
+  const OptionsReader r =
+      OptionsReader::fromString("d: {max_missed_cycles: 3, max_misssed_cycles: 4, sub: {a: 1, b: 2}}", "t.yaml", "d");
   r.getInt("max_missed_cycles", 1, 100);
   const OptionsReader sub = r.map("sub");
   sub.get<int>("a");

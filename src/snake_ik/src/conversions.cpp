@@ -11,16 +11,11 @@ namespace snake_ik {
 uint8_t toMsgStatus(snake_kinematics::IkStatus status) {
   using snake_kinematics::IkStatus;
   switch (status) {
-    case IkStatus::kSuccess:
-      return snake_msgs::IkStatus::SUCCESS;
-    case IkStatus::kMaxIterations:
-      return snake_msgs::IkStatus::MAX_ITERATIONS;
-    case IkStatus::kTimeout:
-      return snake_msgs::IkStatus::TIMEOUT;
-    case IkStatus::kNoProgress:
-      return snake_msgs::IkStatus::NO_PROGRESS;
-    case IkStatus::kInvalidInput:
-      return snake_msgs::IkStatus::INVALID_INPUT;
+    case IkStatus::kSuccess: return snake_msgs::IkStatus::SUCCESS;
+    case IkStatus::kMaxIterations: return snake_msgs::IkStatus::MAX_ITERATIONS;
+    case IkStatus::kTimeout: return snake_msgs::IkStatus::TIMEOUT;
+    case IkStatus::kNoProgress: return snake_msgs::IkStatus::NO_PROGRESS;
+    case IkStatus::kInvalidInput: return snake_msgs::IkStatus::INVALID_INPUT;
   }
   return snake_msgs::IkStatus::INVALID_INPUT;
 }
@@ -28,35 +23,24 @@ uint8_t toMsgStatus(snake_kinematics::IkStatus status) {
 uint8_t toMsgStatus(snake_kinematics::FtlStatus status) {
   using snake_kinematics::FtlStatus;
   switch (status) {
-    case FtlStatus::kSuccess:
-      return snake_msgs::IkStatus::SUCCESS;
-    case FtlStatus::kMaxIterations:
-      return snake_msgs::IkStatus::MAX_ITERATIONS;
+    case FtlStatus::kSuccess: return snake_msgs::IkStatus::SUCCESS;
+    case FtlStatus::kMaxIterations: return snake_msgs::IkStatus::MAX_ITERATIONS;
     case FtlStatus::kFeedLimit:
-    case FtlStatus::kSpineEnd:
-      return snake_msgs::IkStatus::UNREACHABLE;
-    case FtlStatus::kInvalidInput:
-      return snake_msgs::IkStatus::INVALID_INPUT;
+    case FtlStatus::kSpineEnd: return snake_msgs::IkStatus::UNREACHABLE;
+    case FtlStatus::kInvalidInput: return snake_msgs::IkStatus::INVALID_INPUT;
   }
   return snake_msgs::IkStatus::INVALID_INPUT;
 }
 
 const char* msgStatusName(uint8_t status) {
   switch (status) {
-    case snake_msgs::IkStatus::SUCCESS:
-      return "SUCCESS";
-    case snake_msgs::IkStatus::MAX_ITERATIONS:
-      return "MAX_ITERATIONS";
-    case snake_msgs::IkStatus::TIMEOUT:
-      return "TIMEOUT";
-    case snake_msgs::IkStatus::NO_PROGRESS:
-      return "NO_PROGRESS";
-    case snake_msgs::IkStatus::UNREACHABLE:
-      return "UNREACHABLE";
-    case snake_msgs::IkStatus::INVALID_INPUT:
-      return "INVALID_INPUT";
-    default:
-      return "UNKNOWN";
+    case snake_msgs::IkStatus::SUCCESS: return "SUCCESS";
+    case snake_msgs::IkStatus::MAX_ITERATIONS: return "MAX_ITERATIONS";
+    case snake_msgs::IkStatus::TIMEOUT: return "TIMEOUT";
+    case snake_msgs::IkStatus::NO_PROGRESS: return "NO_PROGRESS";
+    case snake_msgs::IkStatus::UNREACHABLE: return "UNREACHABLE";
+    case snake_msgs::IkStatus::INVALID_INPUT: return "INVALID_INPUT";
+    default: return "UNKNOWN";
   }
 }
 

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <pluginlib/class_loader.hpp>
 #include <ros/ros.h>
 #include <snake_msgs/IkStatus.h>
+#include <pluginlib/class_loader.hpp>
 
 #include "snake_ik/conversions.h"
 #include "snake_ik/ik_solver_plugin.h"
@@ -76,9 +76,7 @@ class IkPluginTest : public ::testing::Test {
 
 }  // namespace
 
-TEST_F(IkPluginTest, NameMatchesTheRegisteredClass) {
-  EXPECT_EQ("snake_ik/" + solver_->solverName(), g_plugin);
-}
+TEST_F(IkPluginTest, NameMatchesTheRegisteredClass) { EXPECT_EQ("snake_ik/" + solver_->solverName(), g_plugin); }
 
 TEST_F(IkPluginTest, SolvesTheSameTargetsAsEveryOtherPlugin) {
   int k = 0;

@@ -90,8 +90,8 @@ std::vector<Problem> makeProblems(const sk::ArmModel& model, int n, unsigned see
     near[sk::kFeedIndex] += std::uniform_real_distribution<double>(-kNearFeed, kNearFeed)(rng);
     std::uniform_real_distribution<double> joint_offset(-kNearJoint, kNearJoint);
     for (int i = 1; i < sk::kNumDof; ++i) near[i] += joint_offset(rng);
-    problems.push_back(Problem{sk::forwardKinematics(model, answer), sk::DofVector::Zero(),
-                               near.cwiseMax(lo).cwiseMin(hi)});
+    problems.push_back(
+        Problem{sk::forwardKinematics(model, answer), sk::DofVector::Zero(), near.cwiseMax(lo).cwiseMin(hi)});
   }
   return problems;
 }
@@ -123,8 +123,8 @@ double percentile(std::vector<double> v, double p) {
 // last seed, carries over between consecutive targets only, as in one pass); per target the fastest pass counts,
 // so a burst of load from other jobs on this shared machine does not decide a ratio. The answers are the first
 // pass's (the solvers are deterministic).
-Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std::vector<Problem>& problems,
-          bool near, int repeats) {
+Stats run(const sk::bench::SolveFn& solve, const sk::ArmModel& model, const std::vector<Problem>& problems, bool near,
+          int repeats) {
   using Clock = std::chrono::steady_clock;
   const sk::DofVector lo = model.lowerLimits(), hi = model.upperLimits();
   std::vector<double> ms(problems.size(), INFINITY), iterations, pos_err, ori_err;
@@ -197,7 +197,8 @@ std::string statsJson(const Stats& s, const Stats* nr_jl, const std::string& ind
     << indent << "  \"median_orientation_error_rad\": " << num(s.median_orientation_error_rad);
   if (s.whole_spine_rate >= 0) o << ",\n" << indent << "  \"whole_spine_rate\": " << num(s.whole_spine_rate);
   if (nr_jl) {
-    o << ",\n" << indent << "  \"median_speedup_vs_kdl_nr_jl\": " << num(nr_jl->median_ms / s.median_ms) << ",\n"
+    o << ",\n"
+      << indent << "  \"median_speedup_vs_kdl_nr_jl\": " << num(nr_jl->median_ms / s.median_ms) << ",\n"
       << indent << "  \"p95_speedup_vs_kdl_nr_jl\": " << num(nr_jl->p95_ms / s.p95_ms) << ",\n"
       << indent << "  \"success_rate_minus_kdl_nr_jl\": " << num(s.success_rate - nr_jl->success_rate);
   }
@@ -250,8 +251,8 @@ int main(int argc, char** argv) {
           "pose of tool0 in arm_mount\",\n"
        << "  \"starts\": {\"straight_arm\": \"all zeros\", \"near_seed\": \"answer + U(-5 deg, 5 deg) per joint, "
           "U(-10 mm, 10 mm) feed, clipped to the limits\"},\n"
-       << "  \"success\": {\"position_m\": " << num(kPositionTolerance) << ", \"orientation_rad\": "
-       << num(kOrientationTolerance) << ", \"limits\": \"all held, no tolerance\"},\n"
+       << "  \"success\": {\"position_m\": " << num(kPositionTolerance)
+       << ", \"orientation_rad\": " << num(kOrientationTolerance) << ", \"limits\": \"all held, no tolerance\"},\n"
        << "  \"solvers\": {";
   bool first = true;
   for (const auto& entry : table) {
@@ -261,8 +262,8 @@ int main(int argc, char** argv) {
     for (const char* start : {"straight_arm", "near_seed"}) {
       const bool kdl_reference = entry.name == "kdl_nr_jl" || results.count("kdl_nr_jl") == 0;
       const Stats* nr_jl = kdl_reference ? nullptr : &results["kdl_nr_jl"][start];
-      json << (first_start ? "\n" : ",\n") << "      \"" << start << "\": "
-           << statsJson(results[entry.name][start], nr_jl, "      ");
+      json << (first_start ? "\n" : ",\n") << "      \"" << start
+           << "\": " << statsJson(results[entry.name][start], nr_jl, "      ");
       first_start = false;
     }
     json << "\n    }";

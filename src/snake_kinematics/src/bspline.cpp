@@ -127,8 +127,9 @@ std::vector<double> polygonKnots(const CubicBSpline::Points& cp) {
   std::vector<double> cumulative(n, 0.0);
   for (int i = 1; i < n; ++i) {
     const double leg = (cp[i] - cp[i - 1]).norm();
-    if (!(leg > 1e-12)) throw BSplineError("control points " + std::to_string(i - 1) + " and " +
-                                           std::to_string(i) + " coincide (or are not finite)");
+    if (!(leg > 1e-12))
+      throw BSplineError("control points " + std::to_string(i - 1) + " and " + std::to_string(i) +
+                         " coincide (or are not finite)");
     cumulative[i] = cumulative[i - 1] + leg;
   }
   std::vector<double> knots(n + 4);
@@ -724,8 +725,8 @@ void CubicBSpline::removeLastControlPoint() {
 }
 
 void CubicBSpline::setControlPoint(std::size_t index, const Eigen::Vector3d& p) {
-  if (index >= control_points_.size()) throw BSplineError("control point index " + std::to_string(index) +
-                                                          " out of range");
+  if (index >= control_points_.size())
+    throw BSplineError("control point index " + std::to_string(index) + " out of range");
   if (!finite(p)) throw BSplineError("control point " + std::to_string(index) + " is not finite");
   control_points_[index] = p;
   arc_table_valid_ = false;

@@ -30,16 +30,11 @@ bool isRigid(const Pose& p) {
 
 const char* toString(IkStatus status) {
   switch (status) {
-    case IkStatus::kSuccess:
-      return "SUCCESS";
-    case IkStatus::kMaxIterations:
-      return "MAX_ITERATIONS";
-    case IkStatus::kTimeout:
-      return "TIMEOUT";
-    case IkStatus::kNoProgress:
-      return "NO_PROGRESS";
-    case IkStatus::kInvalidInput:
-      return "INVALID_INPUT";
+    case IkStatus::kSuccess: return "SUCCESS";
+    case IkStatus::kMaxIterations: return "MAX_ITERATIONS";
+    case IkStatus::kTimeout: return "TIMEOUT";
+    case IkStatus::kNoProgress: return "NO_PROGRESS";
+    case IkStatus::kInvalidInput: return "INVALID_INPUT";
   }
   return "UNKNOWN";
 }
@@ -208,9 +203,8 @@ IkResult DifferentialIkSolver::solve(const Pose& target, const DofVector& seed, 
 
 IkIterationMonitor::IkIterationMonitor(const DifferentialIkOptions& options)
     : options_(options),
-      deadline_(std::chrono::steady_clock::now() +
-                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double>(options.timeout))) {}
+      deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                       std::chrono::duration<double>(options.timeout))) {}
 
 double IkIterationMonitor::measure(const Twist& error) const {
   return error.head<3>().norm() / options_.step_pos_max + error.tail<3>().norm() / options_.step_ang_max;

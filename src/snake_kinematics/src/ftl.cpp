@@ -17,16 +17,11 @@ void requirePositive(double v, const char* name) {
 
 const char* toString(FtlStatus status) {
   switch (status) {
-    case FtlStatus::kSuccess:
-      return "SUCCESS";
-    case FtlStatus::kMaxIterations:
-      return "MAX_ITERATIONS";
-    case FtlStatus::kFeedLimit:
-      return "FEED_LIMIT";
-    case FtlStatus::kSpineEnd:
-      return "SPINE_END";
-    case FtlStatus::kInvalidInput:
-      return "INVALID_INPUT";
+    case FtlStatus::kSuccess: return "SUCCESS";
+    case FtlStatus::kMaxIterations: return "MAX_ITERATIONS";
+    case FtlStatus::kFeedLimit: return "FEED_LIMIT";
+    case FtlStatus::kSpineEnd: return "SPINE_END";
+    case FtlStatus::kInvalidInput: return "INVALID_INPUT";
   }
   return "UNKNOWN";
 }
@@ -77,8 +72,8 @@ SegmentSurface FtlSolver::segmentSurface(const LinkFrames& frames, int s) const 
   surface.l1 = l1_[s];
   surface.l2 = l2_[s];
   surface.sign = sign_[s];
-  surface.max_distal_angle = std::max(std::abs(distal.lower + distal.theta_offset),
-                                      std::abs(distal.upper + distal.theta_offset));
+  surface.max_distal_angle =
+      std::max(std::abs(distal.lower + distal.theta_offset), std::abs(distal.upper + distal.theta_offset));
   return surface;
 }
 
@@ -116,8 +111,8 @@ FtlNodes FtlSolver::projectNodes(const CubicBSpline& spine, const DofVector& x, 
   return nodes;
 }
 
-FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, int num_segments,
-                               const FtlNodes* guess, double guess_shift) const {
+FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, int num_segments, const FtlNodes* guess,
+                               double guess_shift) const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   FtlResult result;
   result.solution = x;
@@ -138,8 +133,8 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
       spine.derivatives(u_from, 1, d);
       u_guess = u_from + 0.97 * surface.rMax() / std::max(d[1].norm(), 1e-9);
     }
-    const std::optional<CurveHit> hit = spine.intersectSegmentSurface(
-        surface, u_from, options_.intersection_tolerance, options_.max_intersection_iterations, u_guess);
+    const std::optional<CurveHit> hit = spine.intersectSegmentSurface(surface, u_from, options_.intersection_tolerance,
+                                                                      options_.max_intersection_iterations, u_guess);
     if (!hit) {
       result.status = FtlStatus::kSpineEnd;
       return result;
@@ -169,8 +164,8 @@ FtlResult FtlSolver::placeImpl(const CubicBSpline& spine, const DofVector& x, in
   return result;
 }
 
-FtlResult FtlSolver::place(const CubicBSpline& spine, const DofVector& x, int num_segments,
-                           const FtlNodes* guess, double guess_shift) const {
+FtlResult FtlSolver::place(const CubicBSpline& spine, const DofVector& x, int num_segments, const FtlNodes* guess,
+                           double guess_shift) const {
   FtlResult result;
   if (!validInput(x, num_segments, &result)) return result;
   return placeImpl(spine, x, num_segments, guess, std::isfinite(guess_shift) ? guess_shift : 0.0);

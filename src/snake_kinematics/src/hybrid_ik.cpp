@@ -61,10 +61,7 @@ HybridIkOptions HybridIkOptions::withModelWeights(const ArmModel& model) {
 }
 
 HybridIkSolver::HybridIkSolver(const ArmModel& model, const HybridIkOptions& options)
-    : model_(model),
-      options_((options.validate(), options)),
-      weights_(model, options.ik),
-      ftl_(model, options.ftl) {}
+    : model_(model), options_((options.validate(), options)), weights_(model, options.ik), ftl_(model, options.ftl) {}
 
 Twist HybridIkSolver::virtualJointColumn(const CubicBSpline& spine, double u_node, const Pose& tool_pose) const {
   const TnbFrame f = spine.tnbFrame(u_node);
@@ -223,7 +220,7 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
   // Normalised errors of the last release_window + 1 iterates (ring), for the stage's convergence test.
   const int window = options_.release_window;
   std::vector<double> history(window + 1, metric);
-  int limited_since = -1;  // last iteration whose step or iterate touched the tail's limits
+  int limited_since = -1;      // last iteration whose step or iterate touched the tail's limits
   double node_per_feed = 1.0;  // d(arc of the tip node) / d(feed): 1 where the spine part keeps its shape
 
   for (int it = 0;; ++it) {
@@ -234,11 +231,11 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
     // error several times) one iteration is the window, with release_ratio_near.
     const double last = history[it % (window + 1)];
     const double prev = it >= 1 ? history[(it + window) % (window + 1)] : last;  // iterate it - 1
-    const double before = history[(it + 1) % (window + 1)];                     // iterate it - window
+    const double before = history[(it + 1) % (window + 1)];                      // iterate it - window
     const bool tail_limited = limited_since >= 0 && it - limited_since <= window;
     const bool slow_near = it >= 1 && prev < 1.0 && last > options_.release_ratio_near * prev;
-    const bool slow_far = it >= window && last > std::max(options_.release_ratio * before,
-                                                          before - options_.release_ratio * window);
+    const bool slow_far =
+        it >= window && last > std::max(options_.release_ratio * before, before - options_.release_ratio * window);
     if (may_release && tail_limited && (slow_near || slow_far)) {
       result.status = IkStatus::kNoProgress;  // not converging with m joints on the spine: the caller releases
       break;
@@ -268,7 +265,9 @@ IkResult HybridIkSolver::solveStage(const CubicBSpline& spine, const Pose& targe
     bool worse_on_limits = false;
     for (int b = 0;; ++b) {
       DofVector moved = x;
-      moved.tail(kNumJoints - m) = (x + alpha * step).tail(kNumJoints - m).cwiseMax(lower.tail(kNumJoints - m))
+      moved.tail(kNumJoints - m) = (x + alpha * step)
+                                       .tail(kNumJoints - m)
+                                       .cwiseMax(lower.tail(kNumJoints - m))
                                        .cwiseMin(upper.tail(kNumJoints - m));
       // Algorithm 4 line 17: the spine part slides by W_v ds along the spine.  One FTL pass at the feed that the
       // secant ratio (node arc per feed, measured on the last slide) predicts for that slide; a miss shows in the

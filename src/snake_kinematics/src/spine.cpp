@@ -115,8 +115,7 @@ void VirtualPathSpine::checkFollowable(const VirtualPath& path) const {
       throw SpineError(SpineErrorKind::kUnfollowable,
                        "virtual path (alpha " + std::to_string(path.alpha) + " rad, radius " +
                            std::to_string(path.radius) + " m) needs joint angles (" + std::to_string(qi) + ", " +
-                           std::to_string(qj) + ") rad in segment " + std::to_string(k) +
-                           " beyond the joint limits");
+                           std::to_string(qj) + ") rad in segment " + std::to_string(k) + " beyond the joint limits");
     }
     Pose f = surface.frame * Pose(Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitZ()));
     f = f * dhTransform(distal, qj);

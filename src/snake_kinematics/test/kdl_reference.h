@@ -10,13 +10,13 @@
 #include <stdexcept>
 #include <string>
 
+#include <urdf/model.h>
 #include <Eigen/Geometry>
 #include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
-#include <urdf/model.h>
 
 namespace snake_kinematics {
 namespace testing {

@@ -121,9 +121,10 @@ TEST(ArmModel, LimitsAndWeightsVectors) {
 
 TEST(ArmModel, RpyIsUrdfFixedAxis) {
   const Eigen::Matrix3d r = sk::rpyToRotation(0.1, -0.2, 0.3);
-  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
-                                    Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
-                                    Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  const Eigen::Matrix3d expected =
+      (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   EXPECT_TRUE(r.isApprox(expected, 1e-15));
 }
 
@@ -139,8 +140,9 @@ TEST(ArmModel, MissingFileNamesPath) {
 
 TEST(ArmModel, InvalidYamlNamesKey) {
   const std::string y = shippedYaml();
-  const std::string row3 = "{joint: snake_joint_4, alpha_deg:   90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, "
-                           "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
+  const std::string row3 =
+      "{joint: snake_joint_4, alpha_deg:   90.0, a: 0.061, d: 0.0, theta_offset_deg: 0.0, "
+      "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
   ASSERT_NE(y.find(row3), std::string::npos);
   constexpr OptionsErrorKind kMissing = OptionsErrorKind::kMissing;
   constexpr OptionsErrorKind kRange = OptionsErrorKind::kOutOfRange;
@@ -197,8 +199,9 @@ TEST(ArmModel, UnknownKeysAreRefusedAtEveryLevel) {
 
 TEST(ArmModel, DhRowMustBeMap) {
   const std::string y = shippedYaml();
-  const std::string row0 = "{joint: snake_joint_1, alpha_deg:    0.0, a: 0.000, d: 0.0, theta_offset_deg: 0.0, "
-                           "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
+  const std::string row0 =
+      "{joint: snake_joint_1, alpha_deg:    0.0, a: 0.000, d: 0.0, theta_offset_deg: 0.0, "
+      "lower_deg: -30.0, upper_deg: 30.0, weight: 1.0}";
   expectError(replaced(y, row0, "5"), "arm.dh[0]", OptionsErrorKind::kWrongType);
 }
 

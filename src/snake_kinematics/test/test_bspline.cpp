@@ -90,8 +90,8 @@ TEST(CubicBSpline, FastPathsMatchTheGeneralBasisDerivatives) {
       Vector3d fast[4];
       c.derivatives(u, order, fast);
       for (int k = 0; k <= order; ++k) {
-        EXPECT_LT((fast[k] - general[k]).norm(), 1e-12 * (1 + general[k].norm())) << "u " << u << " order " << order
-                                                                                  << " derivative " << k;
+        EXPECT_LT((fast[k] - general[k]).norm(), 1e-12 * (1 + general[k].norm()))
+            << "u " << u << " order " << order << " derivative " << k;
       }
     }
   }
@@ -302,9 +302,9 @@ TEST(CubicBSpline, RejectsInvalidInput) {
   EXPECT_THROW(sk::CubicBSpline({Vector3d::Zero(), Vector3d::UnitX(), Vector3d(NAN, 0, 0), Vector3d::UnitY()}),
                sk::BSplineError);
   const std::vector<Vector3d> four = {Vector3d::Zero(), Vector3d::UnitX(), Vector3d::UnitY(), Vector3d::UnitZ()};
-  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0, 1, 1, 1}), sk::BSplineError);           // wrong size
-  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0.5, 1, 1, 1, 1}), sk::BSplineError);      // not clamped
-  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0, 0, 0, 0, 0}), sk::BSplineError);        // empty range
+  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0, 1, 1, 1}), sk::BSplineError);       // wrong size
+  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0.5, 1, 1, 1, 1}), sk::BSplineError);  // not clamped
+  EXPECT_THROW(sk::CubicBSpline(four, {0, 0, 0, 0, 0, 0, 0, 0}), sk::BSplineError);    // empty range
   sk::CubicBSpline c(four);
   EXPECT_THROW(c.removeLastControlPoint(), sk::BSplineError);
   EXPECT_THROW(c.appendControlPoint(Vector3d::UnitZ()), sk::BSplineError);

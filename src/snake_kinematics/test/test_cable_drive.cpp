@@ -174,8 +174,8 @@ TEST(CableDrive, GapMatchesHolePositionsInDhFrames) {
     f[0] = Eigen::Isometry3d::Identity();
     for (int j = 1; j <= sk::kNumJoints; ++j) {
       const sk::DhRow& row = m.dh[j - 1];
-      f[j] = f[j - 1] * Eigen::AngleAxisd(row.alpha, Eigen::Vector3d::UnitX()) *
-             Eigen::Translation3d(row.a, 0, 0) * Eigen::AngleAxisd(q[j - 1], Eigen::Vector3d::UnitZ());
+      f[j] = f[j - 1] * Eigen::AngleAxisd(row.alpha, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(row.a, 0, 0) *
+             Eigen::AngleAxisd(q[j - 1], Eigen::Vector3d::UnitZ());
     }
     const sk::CableVector lengths = drive.cableLengths(q);
     for (int c = 0; c < sk::kNumCables; ++c) {
@@ -248,8 +248,8 @@ TEST(CableDrive, MotorScaleFollowsSpecFormula) {
   for (int s = 0; s < sk::kNumSegments; ++s) {
     // deg = dl * 360 * ratio / sqrt(pitch^2 + (pi (D + d))^2)  ->  rad per metre.
     const double deg_per_m =
-        360.0 * p.gear_ratio[s] / std::sqrt(p.drum_pitch * p.drum_pitch +
-                                            std::pow(M_PI * (p.drum_diameter[s] + p.cable_diameter), 2));
+        360.0 * p.gear_ratio[s] /
+        std::sqrt(p.drum_pitch * p.drum_pitch + std::pow(M_PI * (p.drum_diameter[s] + p.cable_diameter), 2));
     EXPECT_NEAR(drive.motorAnglePerMetre(s), deg_per_m * kDeg, 1e-9);
   }
   std::mt19937 rng(9);

@@ -1,8 +1,8 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/SVD>
 #include <gtest/gtest.h>
+#include <Eigen/SVD>
 
 #include "snake_kinematics/differential_ik.h"
 
@@ -218,7 +218,7 @@ TEST_F(DifferentialIkTest, LimitWeightsFollowEq317) {
   dq[2] = -0.01;     // away from it
   q[3] = 10 * kDeg;  // far from the limit
   dq[3] = 0.01;
-  q[4] = -lim;       // on the lower limit, moving down
+  q[4] = -lim;  // on the lower limit, moving down
   dq[4] = -0.01;
   q[5] = -29 * kDeg;
   dq[5] = -0.01;

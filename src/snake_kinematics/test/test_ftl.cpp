@@ -18,7 +18,7 @@ namespace {
 /// then bend(t) added for t > straight_end.
 sk::CubicBSpline makeSpine(double straight_end, const std::function<Vector3d(double)>& bend, double t_end) {
   std::vector<Vector3d> pts;
-  for (int i = 0; -0.3 + i * 0.05 <= t_end + 1e-9; ++i) {
+  for (int i = 0; - 0.3 + i * 0.05 <= t_end + 1e-9; ++i) {
     const double t = -0.3 + i * 0.05;
     pts.push_back(Vector3d(t, 0, 0) + (t > straight_end ? bend(t - straight_end) : Vector3d::Zero()));
   }
@@ -27,7 +27,8 @@ sk::CubicBSpline makeSpine(double straight_end, const std::function<Vector3d(dou
 
 /// A gentle 3-D bend (curvature <= 0.17 1/m, radius >= 5.8 m), both joint families work.
 sk::CubicBSpline gentleSpine() {
-  return makeSpine(0.6, [](double s) { return Vector3d(0, 0.08 * s * s, 0.03 * s * s); }, 2.3);
+  return makeSpine(
+      0.6, [](double s) { return Vector3d(0, 0.08 * s * s, 0.03 * s * s); }, 2.3);
 }
 
 /// A circular arc of radius r in a plane tilted by alpha about x, tangent to x at x = straight_end.
@@ -65,7 +66,8 @@ class FtlTest : public ::testing::Test {
 
 TEST_F(FtlTest, PlaceOnStraightSpineGivesStraightArm) {
   const sk::FtlSolver ftl(model_);
-  const sk::CubicBSpline spine = makeSpine(10.0, [](double) { return Vector3d::Zero(); }, 2.0);
+  const sk::CubicBSpline spine = makeSpine(
+      10.0, [](double) { return Vector3d::Zero(); }, 2.0);
   sk::DofVector x = sk::DofVector::Zero();
   x[sk::kFeedIndex] = 0.2;
   x.tail<sk::kNumJoints>().setConstant(0.3);  // placement overwrites every placed joint

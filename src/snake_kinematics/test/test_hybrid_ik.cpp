@@ -1,10 +1,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <random>
-#include <utility>
-#include <string>
 #include <functional>
+#include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>

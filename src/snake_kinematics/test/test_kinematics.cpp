@@ -32,9 +32,7 @@ class KinematicsTest : public ::testing::Test {
   sk::ArmModel model_;
 };
 
-double translationDistance(const sk::Pose& a, const sk::Pose& b) {
-  return (a.translation() - b.translation()).norm();
-}
+double translationDistance(const sk::Pose& a, const sk::Pose& b) { return (a.translation() - b.translation()).norm(); }
 
 }  // namespace
 
@@ -115,7 +113,8 @@ TEST_F(KinematicsTest, JacobianMatchesCentralDifferences) {
       xm[i] -= h;
       // poseError is the tool-frame twist from the current pose; the central difference cancels its h^2 term.
       const sk::Twist fd = (sk::poseError(tool, sk::forwardKinematics(model_, xp)) -
-                            sk::poseError(tool, sk::forwardKinematics(model_, xm))) / (2 * h);
+                            sk::poseError(tool, sk::forwardKinematics(model_, xm))) /
+                           (2 * h);
       worst = std::max(worst, (fd - jac.col(i)).cwiseAbs().maxCoeff());
     }
     // Base-frame Jacobian against differences of the base-frame position and rotation.
@@ -165,8 +164,7 @@ TEST_F(KinematicsTest, PoseErrorRoundTrip) {
 }
 
 /// Independent check of FK and Jacobian against KDL built from the URDF (generated from the same arm.yaml).
-class KdlComparisonTest : public KinematicsTest,
-                          public ::testing::WithParamInterface<bool> {};
+class KdlComparisonTest : public KinematicsTest, public ::testing::WithParamInterface<bool> {};
 
 TEST_P(KdlComparisonTest, FkAndJacobianMatchKdl) {
   const bool with_feed = GetParam();
@@ -206,8 +204,8 @@ TEST_P(KdlComparisonTest, FkAndJacobianMatchKdl) {
   EXPECT_LE(worst_pos, 1e-9);
   EXPECT_LE(worst_rot, 1e-9);
   EXPECT_LE(worst_jac, 1e-9);
-  std::cout << "KDL comparison (" << (with_feed ? "arm_mount" : "snake_link_0") << " -> tool0): position "
-            << worst_pos << " m, rotation " << worst_rot << " rad, Jacobian " << worst_jac << "\n";
+  std::cout << "KDL comparison (" << (with_feed ? "arm_mount" : "snake_link_0") << " -> tool0): position " << worst_pos
+            << " m, rotation " << worst_rot << " rad, Jacobian " << worst_jac << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Chains, KdlComparisonTest, ::testing::Values(false, true),

@@ -28,10 +28,9 @@ namespace plant {
  * @param hardware_id the bus URI, for the statuses
  * @return the node's exit status: 0 after a shutdown, 1 when the emulators stopped
  */
-inline int runPlantLoop(
-    can::MotorEmulator& motors, bool realtime, double rate_hz, const std::string& hardware_id, const std::string& node,
-    const std::function<void()>& step,
-    const std::function<void(std::vector<diagnostic_msgs::DiagnosticStatus>*)>& add_statuses = {}) {
+inline int runPlantLoop(can::MotorEmulator& motors, bool realtime, double rate_hz, const std::string& hardware_id,
+                        const std::string& node, const std::function<void()>& step,
+                        const std::function<void(std::vector<diagnostic_msgs::DiagnosticStatus>*)>& add_statuses = {}) {
   snake_common::FixedRateLoop loop(rate_hz, 0);
   nodes::RealtimeDiagnostics diagnostics;
   auto next_report = std::chrono::steady_clock::now() + std::chrono::seconds(1);

@@ -110,70 +110,77 @@ int main(int argc, char** argv) {
   std::vector<geometry_msgs::TransformStamped> transforms;
 
   ros::WallTime last = ros::WallTime::now();
-  return sp::runPlantLoop(*motors, realtime, plant_options.rate, motor_options.bus_uri, "sim_arm_plant", [&] {
-    sp::MotorVector angles;
-    for (int id = 1; id <= sp::kNumMotors; ++id) angles[id - 1] = motors->motor(id).true_angle;
-    const ros::WallTime now = ros::WallTime::now();
-    const double dt = (now - last).toSec();
-    last = now;
-    const sp::PlantState* st = nullptr;
-    try {
-      st = &plant.update(angles, dt);
-    } catch (const std::exception& e) {
-      ROS_ERROR_THROTTLE(2.0, "sim_arm_plant: %s", e.what());
-      return;
-    }
-    if (limits.observe(*st)) {
-      if (limits.violations() == 1)
-        ROS_ERROR("sim_arm_plant: the TRUE arm left its limits: %s", limits.describe(limits.first()).c_str());
-      else ROS_ERROR_THROTTLE(1.0, "sim_arm_plant: the TRUE arm is past its limits (%lu states; worst: %s)",
-                              static_cast<unsigned long>(limits.violations()), limits.describe(limits.worst()).c_str());
-      violations.data = limits.violations();
-      limits_pub.publish(violations);
-    }
-    if (!st->cable_converged)
-      ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)", st->cable_residual);
+  return sp::runPlantLoop(
+      *motors, realtime, plant_options.rate, motor_options.bus_uri, "sim_arm_plant",
+      [&] {
+        sp::MotorVector angles;
+        for (int id = 1; id <= sp::kNumMotors; ++id) angles[id - 1] = motors->motor(id).true_angle;
+        const ros::WallTime now = ros::WallTime::now();
+        const double dt = (now - last).toSec();
+        last = now;
+        const sp::PlantState* st = nullptr;
+        try {
+          st = &plant.update(angles, dt);
+        } catch (const std::exception& e) {
+          ROS_ERROR_THROTTLE(2.0, "sim_arm_plant: %s", e.what());
+          return;
+        }
+        if (limits.observe(*st)) {
+          if (limits.violations() == 1)
+            ROS_ERROR("sim_arm_plant: the TRUE arm left its limits: %s", limits.describe(limits.first()).c_str());
+          else
+            ROS_ERROR_THROTTLE(1.0, "sim_arm_plant: the TRUE arm is past its limits (%lu states; worst: %s)",
+                               static_cast<unsigned long>(limits.violations()),
+                               limits.describe(limits.worst()).c_str());
+          violations.data = limits.violations();
+          limits_pub.publish(violations);
+        }
+        if (!st->cable_converged)
+          ROS_WARN_THROTTLE(5.0, "sim_arm_plant: the cable inverse did not converge (residual %.3g m)",
+                            st->cable_residual);
 
-    const ros::Time stamp = ros::Time::now();
-    js.header.stamp = stamp;
-    for (int i = 0; i < sk::kNumDof; ++i) {
-      js.position[i] = st->dof[i];
-      js.velocity[i] = st->dof_velocity[i];
-    }
-    joints_pub.publish(js);
-    geometry_msgs::PoseStamped pose;
-    pose.header.stamp = stamp;
-    pose.header.frame_id = mount_frame;
-    pose.pose = tf2::toMsg(st->tool0);
-    tool_pub.publish(pose);
-    pose.pose = tf2::toMsg(st->probe);
-    probe_pub.publish(pose);
+        const ros::Time stamp = ros::Time::now();
+        js.header.stamp = stamp;
+        for (int i = 0; i < sk::kNumDof; ++i) {
+          js.position[i] = st->dof[i];
+          js.velocity[i] = st->dof_velocity[i];
+        }
+        joints_pub.publish(js);
+        geometry_msgs::PoseStamped pose;
+        pose.header.stamp = stamp;
+        pose.header.frame_id = mount_frame;
+        pose.pose = tf2::toMsg(st->tool0);
+        tool_pub.publish(pose);
+        pose.pose = tf2::toMsg(st->probe);
+        probe_pub.publish(pose);
 
-    transforms.clear();
-    for (int i = 0; i <= sk::kNumJoints; ++i)
-      transforms.push_back(stamped(st->frames[i], mount_frame, link_frames[i], stamp));
-    transforms.push_back(stamped(st->tool0, mount_frame, prefix + model.tip_frame, stamp));
-    transforms.push_back(stamped(st->probe, mount_frame, prefix + "probe", stamp));
-    transforms.push_back(stamped(st->camera_link, mount_frame, prefix + "camera_link", stamp));
-    transforms.push_back(stamped(st->camera_optical, mount_frame, prefix + "camera_depth_optical_frame", stamp));
-    tf.sendTransform(transforms);
-  }, [&](std::vector<diagnostic_msgs::DiagnosticStatus>* statuses) {
-    diagnostic_updater::DiagnosticStatusWrapper st;
-    st.name = "sim_arm_plant: true joint limits";
-    st.hardware_id = motor_options.bus_uri;
-    const double allowance_deg = limits.jointTolerance() * 180.0 / M_PI;
-    if (limits.violations() == 0)
-      st.summary(diagnostic_msgs::DiagnosticStatus::OK, "the true arm is inside its limits");
-    else st.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "the true arm left its limits: " +
-                                                                  limits.describe(limits.first()));
-    st.add("states past a limit", limits.violations());
-    st.add("states observed", limits.observed());
-    st.add("worst", limits.describe(limits.worst()));
-    st.add("joint allowance [deg]", allowance_deg);
-    st.add("feed allowance [m]", limits.feedTolerance());
-    double extreme = 0.0;
-    for (int j = 1; j < sk::kNumDof; ++j) extreme = std::max(extreme, std::abs(limits.extremes()[j]));
-    st.add("largest |true joint| [deg]", extreme * 180.0 / M_PI);
-    statuses->push_back(st);
-  });
+        transforms.clear();
+        for (int i = 0; i <= sk::kNumJoints; ++i)
+          transforms.push_back(stamped(st->frames[i], mount_frame, link_frames[i], stamp));
+        transforms.push_back(stamped(st->tool0, mount_frame, prefix + model.tip_frame, stamp));
+        transforms.push_back(stamped(st->probe, mount_frame, prefix + "probe", stamp));
+        transforms.push_back(stamped(st->camera_link, mount_frame, prefix + "camera_link", stamp));
+        transforms.push_back(stamped(st->camera_optical, mount_frame, prefix + "camera_depth_optical_frame", stamp));
+        tf.sendTransform(transforms);
+      },
+      [&](std::vector<diagnostic_msgs::DiagnosticStatus>* statuses) {
+        diagnostic_updater::DiagnosticStatusWrapper st;
+        st.name = "sim_arm_plant: true joint limits";
+        st.hardware_id = motor_options.bus_uri;
+        const double allowance_deg = limits.jointTolerance() * 180.0 / M_PI;
+        if (limits.violations() == 0)
+          st.summary(diagnostic_msgs::DiagnosticStatus::OK, "the true arm is inside its limits");
+        else
+          st.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                     "the true arm left its limits: " + limits.describe(limits.first()));
+        st.add("states past a limit", limits.violations());
+        st.add("states observed", limits.observed());
+        st.add("worst", limits.describe(limits.worst()));
+        st.add("joint allowance [deg]", allowance_deg);
+        st.add("feed allowance [m]", limits.feedTolerance());
+        double extreme = 0.0;
+        for (int j = 1; j < sk::kNumDof; ++j) extreme = std::max(extreme, std::abs(limits.extremes()[j]));
+        st.add("largest |true joint| [deg]", extreme * 180.0 / M_PI);
+        statuses->push_back(st);
+      });
 }

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   const std::string probe_frame = pnh.param<std::string>("probe_frame", "sim/probe");
   const double tf_timeout = pnh.param("tf_timeout", 0.2);
-  const int port = pnh.param("port", -1);               // -1: the config file's
+  const int port = pnh.param("port", -1);                   // -1: the config file's
   const double compliance = pnh.param("compliance", -1.0);  // m; < 0: the config file's
 
   si::SimInstrumentConfig config;

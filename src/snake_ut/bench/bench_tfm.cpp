@@ -29,9 +29,7 @@ double cpuNow() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // First "cpu MHz" of /proc/cpuinfo (what the kernel reports; under a hypervisor often the nominal clock); 0 if absent.
 double procCpuMhz() {
@@ -204,7 +202,8 @@ int main(int argc, char** argv) {
         if (ix >= 0 && ix < opt.grid.nx && iz >= 0 && iz < opt.grid.nz)
           subset.push_back(static_cast<std::size_t>(iz) * opt.grid.nx + ix);
       }
-    const std::size_t spread = static_cast<std::size_t>(naive_pixels) > subset.size() ? naive_pixels - subset.size() : 1;
+    const std::size_t spread =
+        static_cast<std::size_t>(naive_pixels) > subset.size() ? naive_pixels - subset.size() : 1;
     for (std::size_t k = 0; k < spread; ++k) subset.push_back((k * n_pix) / spread + (k * 7919) % 97);
     for (auto& p : subset) p = std::min(p, n_pix - 1);
     std::sort(subset.begin(), subset.end());
@@ -227,59 +226,59 @@ int main(int argc, char** argv) {
     // CPU cycles of the whole frame (preprocessing included) per pair-pixel sum, from the process CPU time.
     const double cycles_per_pair_pixel = clock_hz > 0 ? cpu_per_frame * clock_hz / pair_pixels : 0.0;
     char buf[6144];
-    std::snprintf(buf, sizeof buf,
-                  "{\n"
-                  "  \"fps\": %.3f,\n"
-                  "  \"fps_linear_x1\": %.3f,\n"
-                  "  \"fps_linear_x1_note\": \"the linear engine on the raw record (interpolation linear, upsample 1,"
-                  " kernel %s), same grid, threads and tiles, timed in this run after the main engine\",\n"
-                  "  \"interpolation\": \"%s\",\n"
-                  "  \"upsample\": %d,\n"
-                  "  \"threads\": %d,\n"
-                  "  \"fps_naive\": %.6f,\n"
-                  "  \"naive_pixels_timed\": %zu,\n"
-                  "  \"naive_note\": \"reference (double precision, full matrix, delays traced per pixel) timed on"
-                  " naive_pixels_timed pixels and scaled to the full grid\",\n"
-                  "  \"pixels\": %zu,\n"
-                  "  \"nx\": %d,\n"
-                  "  \"nz\": %d,\n"
-                  "  \"elements\": %d,\n"
-                  "  \"samples\": %d,\n"
-                  "  \"setup\": \"%s\",\n"
-                  "  \"matrix\": \"%s\",\n"
-                  "  \"kernel\": \"%s\",\n"
-                  "  \"tile_pixels\": %d,\n"
-                  "  \"max_rel_err\": %.3e,\n"
-                  "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude;"
-                  " the reference (naiveTfm) uses the engine's interpolation and upsampling\",\n"
-                  "  \"pair_sums_per_s\": %.4e,\n"
-                  "  \"pair_sums_per_cpu_s\": %.4e,\n"
-                  "  \"clock_ghz_measured\": %.3f,\n"
-                  "  \"cpu_mhz_proc\": %.1f,\n"
-                  "  \"cycles_per_pair_pixel\": %.3f,\n"
-                  "  \"cycles_note\": \"cpu_s_per_frame (all threads, preprocessing included) x clock_ghz_measured"
-                  " (dependent add chain in thread CPU time; /proc/cpuinfo shows the hypervisor's nominal clock)"
-                  " / pair-pixel sums\",\n"
-                  "  \"load_average_1min\": [%.2f, %.2f],\n"
-                  "  \"frame_s\": %.4f,\n"
-                  "  \"preprocess_s\": %.4f,\n"
-                  "  \"sum_s\": %.4f,\n"
-                  "  \"delay_table_s\": %.3f,\n"
-                  "  \"first_frame_s\": %.3f,\n"
-                  "  \"frames_timed\": %d,\n"
-                  "  \"cpu_s_per_frame\": %.4f,\n"
-                  "  \"fps_cpu_bound\": %.3f,\n"
-                  "  \"fps_cpu_bound_note\": \"threads / cpu_s_per_frame: the frame rate if the threads had their cores to"
-                  " themselves (the machine is shared)\",\n"
-                  "  \"hardware_threads\": %u\n"
-                  "}\n",
-                  fps, 1.0 / linear_frame_s, linear_kernel.c_str(), interpolation.c_str(), opt.upsample,
-                  engine.threads(), 1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E,
-                  fmc.sampleCount(), setup_name.c_str(), matrix.c_str(), engine.kernelName().c_str(),
-                  opt.tile_pixels, max_rel_err, pair_pixels * fps, pair_pixels / cpu_per_frame, clock_hz * 1e-9,
-                  proc_mhz, cycles_per_pair_pixel, load_before, load_after, total / frames, pre / frames, sum / frames,
-                  table_s, first_frame, frames, cpu_per_frame, engine.threads() / cpu_per_frame,
-                  std::thread::hardware_concurrency());
+    std::snprintf(
+        buf, sizeof buf,
+        "{\n"
+        "  \"fps\": %.3f,\n"
+        "  \"fps_linear_x1\": %.3f,\n"
+        "  \"fps_linear_x1_note\": \"the linear engine on the raw record (interpolation linear, upsample 1,"
+        " kernel %s), same grid, threads and tiles, timed in this run after the main engine\",\n"
+        "  \"interpolation\": \"%s\",\n"
+        "  \"upsample\": %d,\n"
+        "  \"threads\": %d,\n"
+        "  \"fps_naive\": %.6f,\n"
+        "  \"naive_pixels_timed\": %zu,\n"
+        "  \"naive_note\": \"reference (double precision, full matrix, delays traced per pixel) timed on"
+        " naive_pixels_timed pixels and scaled to the full grid\",\n"
+        "  \"pixels\": %zu,\n"
+        "  \"nx\": %d,\n"
+        "  \"nz\": %d,\n"
+        "  \"elements\": %d,\n"
+        "  \"samples\": %d,\n"
+        "  \"setup\": \"%s\",\n"
+        "  \"matrix\": \"%s\",\n"
+        "  \"kernel\": \"%s\",\n"
+        "  \"tile_pixels\": %d,\n"
+        "  \"max_rel_err\": %.3e,\n"
+        "  \"max_rel_err_note\": \"max |engine - reference| over the timed pixels / max reference amplitude;"
+        " the reference (naiveTfm) uses the engine's interpolation and upsampling\",\n"
+        "  \"pair_sums_per_s\": %.4e,\n"
+        "  \"pair_sums_per_cpu_s\": %.4e,\n"
+        "  \"clock_ghz_measured\": %.3f,\n"
+        "  \"cpu_mhz_proc\": %.1f,\n"
+        "  \"cycles_per_pair_pixel\": %.3f,\n"
+        "  \"cycles_note\": \"cpu_s_per_frame (all threads, preprocessing included) x clock_ghz_measured"
+        " (dependent add chain in thread CPU time; /proc/cpuinfo shows the hypervisor's nominal clock)"
+        " / pair-pixel sums\",\n"
+        "  \"load_average_1min\": [%.2f, %.2f],\n"
+        "  \"frame_s\": %.4f,\n"
+        "  \"preprocess_s\": %.4f,\n"
+        "  \"sum_s\": %.4f,\n"
+        "  \"delay_table_s\": %.3f,\n"
+        "  \"first_frame_s\": %.3f,\n"
+        "  \"frames_timed\": %d,\n"
+        "  \"cpu_s_per_frame\": %.4f,\n"
+        "  \"fps_cpu_bound\": %.3f,\n"
+        "  \"fps_cpu_bound_note\": \"threads / cpu_s_per_frame: the frame rate if the threads had their cores to"
+        " themselves (the machine is shared)\",\n"
+        "  \"hardware_threads\": %u\n"
+        "}\n",
+        fps, 1.0 / linear_frame_s, linear_kernel.c_str(), interpolation.c_str(), opt.upsample, engine.threads(),
+        1.0 / naive_frame_s, subset.size(), n_pix, opt.grid.nx, opt.grid.nz, E, fmc.sampleCount(), setup_name.c_str(),
+        matrix.c_str(), engine.kernelName().c_str(), opt.tile_pixels, max_rel_err, pair_pixels * fps,
+        pair_pixels / cpu_per_frame, clock_hz * 1e-9, proc_mhz, cycles_per_pair_pixel, load_before, load_after,
+        total / frames, pre / frames, sum / frames, table_s, first_frame, frames, cpu_per_frame,
+        engine.threads() / cpu_per_frame, std::thread::hardware_concurrency());
     std::ofstream f(out);
     if (!f) {
       std::cerr << "bench_tfm: cannot write " << out << "\n";

@@ -21,9 +21,7 @@ using namespace snake_ut;
 
 namespace {
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 void usage() {
   std::cerr << "usage: bench_tfm_cuda --out FILE [--frames N] [--setup contact|wedge] [--matrix half|full]"
@@ -40,8 +38,7 @@ std::string quoted(const std::string& s) {
 }
 
 // One element count: JSON members for it (fps_gpu_<E> first).
-std::string runElements(int elements, const std::string& setup_name, MatrixMode matrix, int frames,
-                        int naive_pixels) {
+std::string runElements(int elements, const std::string& setup_name, MatrixMode matrix, int frames, int naive_pixels) {
   AcousticSetup setup;  // 5L64 geometry on steel, `elements` elements
   setup.probe.elements = elements;
   if (setup_name == "wedge") {
@@ -53,10 +50,10 @@ std::string runElements(int elements, const std::string& setup_name, MatrixMode 
   ForwardModelOptions fm;  // 60 MHz, 2,048 samples, 12 bit
   fm.noise_rms = 2e-3;
   fm.gain_db = 12.0;
-  const FmcData fmc = FmcSimulator(setup, fm)
-                          .simulate({{DefectType::kSideDrilledHole, {0.0, 0.020}, 1e-3, 1e-3, 1.0},
-                                     {DefectType::kSideDrilledHole, {-0.008, 0.012}, 1e-3, 1e-3, 1.0},
-                                     {DefectType::kSideDrilledHole, {0.010, 0.030}, 2e-3, 1e-3, 1.0}});
+  const FmcData fmc =
+      FmcSimulator(setup, fm).simulate({{DefectType::kSideDrilledHole, {0.0, 0.020}, 1e-3, 1e-3, 1.0},
+                                        {DefectType::kSideDrilledHole, {-0.008, 0.012}, 1e-3, 1e-3, 1.0},
+                                        {DefectType::kSideDrilledHole, {0.010, 0.030}, 2e-3, 1e-3, 1.0}});
   TfmOptions opt;  // the scene and grid of bench_tfm
   opt.grid = ImagingGrid{-0.0192, 0.0192, 0.002, 0.040, 1024, 512};
   opt.matrix = matrix;
@@ -95,11 +92,10 @@ std::string runElements(int elements, const std::string& setup_name, MatrixMode 
                 "  \"gpu_tail_s_%s\": %.5f,\n  \"delay_table_s_%s\": %.3f,\n  \"first_frame_s_%s\": %.3f,\n"
                 "  \"pair_sums_per_s_%s\": %.4e,\n  \"max_rel_err_%s\": %.3e,\n",
                 e.c_str(), fps, e.c_str(), total / frames, e.c_str(), parts.preprocess / frames, e.c_str(),
-                parts.sum / frames,
-                e.c_str(), table_s, e.c_str(), first_frame, e.c_str(), pairs * n_pix * fps, e.c_str(),
-                ref_max > 0 ? err / ref_max : 0.0);
-  return std::string(buf) + "  \"device\": " + quoted(engine.deviceName()) + ",\n  \"cpu_threads\": " +
-         std::to_string(engine.threads()) + ",\n";
+                parts.sum / frames, e.c_str(), table_s, e.c_str(), first_frame, e.c_str(), pairs * n_pix * fps,
+                e.c_str(), ref_max > 0 ? err / ref_max : 0.0);
+  return std::string(buf) + "  \"device\": " + quoted(engine.deviceName()) +
+         ",\n  \"cpu_threads\": " + std::to_string(engine.threads()) + ",\n";
 }
 
 }  // namespace
@@ -147,14 +143,14 @@ int main(int argc, char** argv) {
       rc = 1;
     }
   }
-  const std::string json = "{\n" + body + "  \"nx\": 1024,\n  \"nz\": 512,\n  \"samples\": 2048,\n  \"setup\": " +
-                           quoted(setup_name) + ",\n  \"matrix\": " + quoted(matrix_name) +
-                           ",\n  \"interpolation\": " + quoted(nearest ? "nearest" : "linear") +
-                           ",\n  \"upsample\": " + std::to_string(TfmOptions{}.upsample) +
-                           ",\n  \"frames_timed\": " + std::to_string(frames) +
-                           ",\n  \"note\": \"frame_s = preprocess_s (CPU analytic signal, uploads and sums of"
-                           " earlier chunks overlapping) + gpu_tail_s (last chunk, |.|, image download);"
-                           " max_rel_err against naiveTfm on evenly spread pixels\"\n}\n";
+  const std::string json =
+      "{\n" + body + "  \"nx\": 1024,\n  \"nz\": 512,\n  \"samples\": 2048,\n  \"setup\": " + quoted(setup_name) +
+      ",\n  \"matrix\": " + quoted(matrix_name) + ",\n  \"interpolation\": " + quoted(nearest ? "nearest" : "linear") +
+      ",\n  \"upsample\": " + std::to_string(TfmOptions{}.upsample) +
+      ",\n  \"frames_timed\": " + std::to_string(frames) +
+      ",\n  \"note\": \"frame_s = preprocess_s (CPU analytic signal, uploads and sums of"
+      " earlier chunks overlapping) + gpu_tail_s (last chunk, |.|, image download);"
+      " max_rel_err against naiveTfm on evenly spread pixels\"\n}\n";
   std::cout << json;
   if (!(std::ofstream(out) << json)) {
     std::cerr << "bench_tfm_cuda: cannot write " << out << "\n";

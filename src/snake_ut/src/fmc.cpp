@@ -8,8 +8,7 @@ namespace snake_ut {
 
 FmcData::FmcData(int n_tx, int n_rx, int n_t, double sampling_rate, double start_time, SampleFormat format,
                  double int16_scale)
-    : n_tx_(n_tx), n_rx_(n_rx), n_t_(n_t), fs_(sampling_rate), t0_(start_time), scale_(int16_scale),
-      format_(format) {
+    : n_tx_(n_tx), n_rx_(n_rx), n_t_(n_t), fs_(sampling_rate), t0_(start_time), scale_(int16_scale), format_(format) {
   if (n_tx <= 0 || n_rx <= 0 || n_t <= 0) throw DataError("FmcData: sizes must be positive");
   if (!(sampling_rate > 0) || !std::isfinite(sampling_rate)) throw DataError("FmcData: sampling rate must be > 0");
   if (!std::isfinite(start_time)) throw DataError("FmcData: start time must be finite");

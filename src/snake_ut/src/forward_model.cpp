@@ -174,9 +174,7 @@ void FmcSimulator::addScatterer(int tx, int rx, const Defect& d, std::vector<Ech
     return Echo{a.time + b.time, a.factor(ref) * b.factor(ref) * strength * d.amplitude, a.part_length + b.part_length};
   };
   switch (d.type) {
-    case DefectType::kPoint:
-      echoes->push_back(point(d.position, 1.0));
-      break;
+    case DefectType::kPoint: echoes->push_back(point(d.position, 1.0)); break;
     case DefectType::kSideDrilledHole: {
       // High-frequency backscatter of a cylinder of radius a: strength sqrt(a / 2) (relative to r_ref); the
       // echo comes from the face towards the probe, one radius above the centre.
@@ -187,10 +185,10 @@ void FmcSimulator::addScatterer(int tx, int rx, const Defect& d, std::vector<Ech
     case DefectType::kFlatBottomHole: {
       const Leg a = leg(elements_[tx], d.position), b = leg(elements_[rx], d.position);
       // Kirchhoff strip of width D facing -z: strength D / sqrt(lambda r_ref) times its specular lobe.
-      const double strength = d.diameter / std::sqrt(lambda2 * ref) *
-                              sinc(M_PI * d.diameter * (a.sin_at_point + b.sin_at_point) / lambda2);
-      echoes->push_back(Echo{a.time + b.time, a.factor(ref) * b.factor(ref) * strength * d.amplitude,
-                             a.part_length + b.part_length});
+      const double strength =
+          d.diameter / std::sqrt(lambda2 * ref) * sinc(M_PI * d.diameter * (a.sin_at_point + b.sin_at_point) / lambda2);
+      echoes->push_back(
+          Echo{a.time + b.time, a.factor(ref) * b.factor(ref) * strength * d.amplitude, a.part_length + b.part_length});
       break;
     }
     case DefectType::kNotch: {
@@ -232,8 +230,8 @@ void FmcSimulator::addWalls(int tx, int rx, std::vector<Echo>* echoes) const {
     }
     const Leg la = leg(a, {xb, thickness}), lb = leg(b, {xb, thickness});
     // Image-source spreading over the unfolded path; the wall reflects with R = -1 (steel / air).
-    const double amp = -la.directivity * lb.directivity * la.transmission * lb.transmission /
-                       std::sqrt((la.r_eff + lb.r_eff) / ref);
+    const double amp =
+        -la.directivity * lb.directivity * la.transmission * lb.transmission / std::sqrt((la.r_eff + lb.r_eff) / ref);
     echoes->push_back(Echo{la.time + lb.time, amp, la.part_length + lb.part_length});
   }
 }

@@ -62,8 +62,7 @@ double widthAt(const TfmImage& im, const ImagePeak& peak, bool along_x, double l
   return crossing(1) - crossing(-1);
 }
 
-double snrDb(const TfmImage& im, const ImagePeak& peak, double exclusion, double x0, double x1, double z0,
-             double z1) {
+double snrDb(const TfmImage& im, const ImagePeak& peak, double exclusion, double x0, double x1, double z0, double z1) {
   const ImagingGrid& g = im.grid;
   double sum = 0.0;
   std::size_t count = 0;

@@ -53,12 +53,11 @@ double gateAmplitude(const FmcData& fmc, const std::vector<double>& t_ref, doubl
 }  // namespace
 
 void FrontWallGateOptions::validate(const std::string& prefix) const {
-  detail::require(std::isfinite(full_scale) && full_scale > 0, detail::joinKey(prefix, "full_scale"),
-                  "must be > 0");
+  detail::require(std::isfinite(full_scale) && full_scale > 0, detail::joinKey(prefix, "full_scale"), "must be > 0");
   detail::require(std::isfinite(width) && width > 0 && width < 1e-3, detail::joinKey(prefix, "width"),
                   "must be in (0, 1 ms)");
-  detail::require(std::isfinite(interface_min_db) && interface_min_db <= 0,
-                  detail::joinKey(prefix, "interface_min_db"), "must be <= 0 dB re full scale");
+  detail::require(std::isfinite(interface_min_db) && interface_min_db <= 0, detail::joinKey(prefix, "interface_min_db"),
+                  "must be <= 0 dB re full scale");
   detail::require(std::isfinite(part_min_db) && part_min_db <= 0, detail::joinKey(prefix, "part_min_db"),
                   "must be <= 0 dB re full scale");
 }
@@ -80,15 +79,15 @@ GateResult evaluateFrontWallGate(const FmcData& fmc, const AcousticSetup& setup,
   }
   r.interface_time = contact ? 0.0 : t_interface[n / 2];
   const double fc = setup.probe.centre_frequency, w = o.width;
-  const double interface_peak = contact ? gateAmplitude(fmc, t_interface, 0.0, w, fc)
-                                        : gateAmplitude(fmc, t_interface, -0.5 * w, 0.5 * w, fc);
+  const double interface_peak =
+      contact ? gateAmplitude(fmc, t_interface, 0.0, w, fc) : gateAmplitude(fmc, t_interface, -0.5 * w, 0.5 * w, fc);
   const double part_peak = contact ? gateAmplitude(fmc, t_interface, w, part_time + w, fc)
                                    : gateAmplitude(fmc, t_interface, 0.5 * w, part_time + w, fc);
   r.front_wall_db = toDb(std::max(0.0, interface_peak), o.full_scale);
   r.part_db = toDb(std::max(0.0, part_peak), o.full_scale);
   if (!contact && interface_peak < 0.0) {
-    r.reason = "the interface echo (expected at " + std::to_string(r.interface_time * 1e6) +
-               " us) is outside the record";
+    r.reason =
+        "the interface echo (expected at " + std::to_string(r.interface_time * 1e6) + " us) is outside the record";
   } else if (!contact && r.front_wall_db < o.interface_min_db) {
     r.reason = "no interface echo: " + std::to_string(r.front_wall_db) + " dB < " + std::to_string(o.interface_min_db) +
                " dB re full scale (couplant path missing or probe off the part)";
@@ -104,12 +103,9 @@ GateResult evaluateFrontWallGate(const FmcData& fmc, const AcousticSetup& setup,
 
 const char* toString(CouplingType type) {
   switch (type) {
-    case CouplingType::kContact:
-      return "contact";
-    case CouplingType::kWedge:
-      return "wedge";
-    case CouplingType::kImmersion:
-      return "immersion";
+    case CouplingType::kContact: return "contact";
+    case CouplingType::kWedge: return "wedge";
+    case CouplingType::kImmersion: return "immersion";
   }
   return "unknown";
 }
@@ -151,8 +147,7 @@ ImagingResult ImagingPipeline::process(const FmcData& fmc) {
 void StorageOptions::validate(const std::string& prefix) const {
   detail::require(!enabled || !directory.empty(), detail::joinKey(prefix, "directory"), "must not be empty");
   detail::require(!file_prefix.empty() && file_prefix.find('/') == std::string::npos,
-                  detail::joinKey(prefix, "file_prefix"),
-                  "must be a non-empty file name without '/'");
+                  detail::joinKey(prefix, "file_prefix"), "must be a non-empty file name without '/'");
 }
 
 StorageSession::StorageSession(const StorageOptions& options, const AcousticSetup& setup)
@@ -429,8 +424,8 @@ void ImagingNodeOptions::validate() const {
                   "must equal the probe's element count (" + std::to_string(tfm.setup.probe.elements) + ")");
   detail::require(std::isfinite(dynamic_range_db) && dynamic_range_db > 0 && dynamic_range_db <= 200,
                   "display.dynamic_range_db", "must be in (0, 200] dB");
-  detail::require(std::isfinite(stream_max_rate) && stream_max_rate > 0 && stream_max_rate <= 100,
-                  "stream.max_rate", "must be in (0, 100] Hz");
+  detail::require(std::isfinite(stream_max_rate) && stream_max_rate > 0 && stream_max_rate <= 100, "stream.max_rate",
+                  "must be in (0, 100] Hz");
   detail::require(std::isfinite(stream_rate) && stream_rate >= 0 && stream_rate <= stream_max_rate, "stream.rate",
                   "must be in [0, stream.max_rate] Hz");
   detail::require(!stream_store || storage.enabled, "stream.store", "needs storage.enabled: true");

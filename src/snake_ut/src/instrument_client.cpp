@@ -150,8 +150,8 @@ void InstrumentClient::connect() {
 void InstrumentClient::configure(const AcquisitionConfig& config) {
   config.validate();
   config.checkAgainst(info());
-  const Message reply = request(MessageType::kConfigure, encodeConfigure(config), MessageType::kAck,
-                                options_.io_timeout);
+  const Message reply =
+      request(MessageType::kConfigure, encodeConfigure(config), MessageType::kAck, options_.io_timeout);
   try {
     ack_ = decodeAck(reply.payload);
   } catch (const InstrumentError& e) {
@@ -248,8 +248,8 @@ Message InstrumentClient::request(MessageType type, const std::vector<std::uint8
     throw InstrumentError(InstrumentErrorKind::kRemote, what, e.code);
   }
   if (reply.header.type != expected) {
-    fail(InstrumentErrorKind::kProtocol, std::string(toString(type)) + ": expected " + toString(expected) + ", got " +
-                                             toString(reply.header.type));
+    fail(InstrumentErrorKind::kProtocol,
+         std::string(toString(type)) + ": expected " + toString(expected) + ", got " + toString(reply.header.type));
   }
   return reply;
 }
@@ -260,13 +260,13 @@ Message InstrumentClient::receive(std::uint32_t request_id, double timeout) {
   for (;;) {
     while (auto event = parser_.next()) {
       if (event->error != ProtocolErrorCode::kNone) {
-        fail(InstrumentErrorKind::kProtocol, std::string("instrument stream: ") + toString(event->error) + ": " +
-                                                 event->detail);
+        fail(InstrumentErrorKind::kProtocol,
+             std::string("instrument stream: ") + toString(event->error) + ": " + event->detail);
       }
       const std::uint32_t id = event->message->header.request_id;
       if (id != request_id && !(id == 0 && event->message->header.type == MessageType::kError)) {
-        fail(InstrumentErrorKind::kProtocol, "reply to request " + std::to_string(id) + " while waiting for " +
-                                                 std::to_string(request_id));
+        fail(InstrumentErrorKind::kProtocol,
+             "reply to request " + std::to_string(id) + " while waiting for " + std::to_string(request_id));
       }
       return std::move(*event->message);
     }
@@ -277,8 +277,8 @@ Message InstrumentClient::receive(std::uint32_t request_id, double timeout) {
       fail(InstrumentErrorKind::kClosed, std::string("poll: ") + std::strerror(errno));
     }
     if (n == 0) {
-      fail(InstrumentErrorKind::kTimeout, "no complete reply to request " + std::to_string(request_id) + " within " +
-                                              std::to_string(timeout) + " s");
+      fail(InstrumentErrorKind::kTimeout,
+           "no complete reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout) + " s");
     }
     const ssize_t got = ::recv(fd_, chunk.data(), chunk.size(), 0);
     if (got == 0) fail(InstrumentErrorKind::kClosed, "the instrument closed the connection");

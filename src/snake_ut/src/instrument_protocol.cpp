@@ -180,9 +180,7 @@ std::uint32_t readU32(const std::uint8_t* d) {
          static_cast<std::uint32_t>(d[2]) << 16 | static_cast<std::uint32_t>(d[3]) << 24;
 }
 
-std::uint16_t readU16(const std::uint8_t* d) {
-  return static_cast<std::uint16_t>(d[0] | d[1] << 8);
-}
+std::uint16_t readU16(const std::uint8_t* d) { return static_cast<std::uint16_t>(d[0] | d[1] << 8); }
 
 std::string fmt(double v) {
   char buf[32];
@@ -325,10 +323,9 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
 std::vector<std::uint8_t> encodeMessage(MessageType type, std::uint32_t request_id,
                                         const std::vector<std::uint8_t>& payload) {
   if (payload.size() > maxPayload(type)) {
-    throw InstrumentError(InstrumentErrorKind::kProtocol, std::string(toString(type)) + ": payload of " +
-                                                              std::to_string(payload.size()) +
-                                                              " bytes above the limit " +
-                                                              std::to_string(maxPayload(type)));
+    throw InstrumentError(InstrumentErrorKind::kProtocol,
+                          std::string(toString(type)) + ": payload of " + std::to_string(payload.size()) +
+                              " bytes above the limit " + std::to_string(maxPayload(type)));
   }
   std::vector<std::uint8_t> out;
   out.reserve(kInstrumentHeaderSize + payload.size());
@@ -507,14 +504,12 @@ bool allowedIn(MessageType type, StreamDirection direction) {
     case MessageType::kHello:
     case MessageType::kConfigure:
     case MessageType::kTrigger:
-    case MessageType::kStatusRequest:
-      return direction == StreamDirection::kToInstrument;
+    case MessageType::kStatusRequest: return direction == StreamDirection::kToInstrument;
     case MessageType::kInfo:
     case MessageType::kAck:
     case MessageType::kFmcFrame:
     case MessageType::kStatus:
-    case MessageType::kError:
-      return direction == StreamDirection::kToHost;
+    case MessageType::kError: return direction == StreamDirection::kToHost;
   }
   return false;
 }
@@ -578,10 +573,10 @@ std::optional<ParseEvent> StreamParser::next() {
   std::uint16_t raw_type;
   const MessageHeader h = decodeHeader(p, &magic, &raw_type);
   if (h.version != kInstrumentProtocolVersion) {
-    return error(ProtocolErrorCode::kUnsupportedVersion,
-                 "version " + std::to_string(h.version) + ", this end speaks " +
-                     std::to_string(kInstrumentProtocolVersion),
-                 h.request_id);
+    return error(
+        ProtocolErrorCode::kUnsupportedVersion,
+        "version " + std::to_string(h.version) + ", this end speaks " + std::to_string(kInstrumentProtocolVersion),
+        h.request_id);
   }
   if (!isKnownMessageType(raw_type) || !allowedIn(h.type, direction_)) {
     return error(ProtocolErrorCode::kUnknownType,

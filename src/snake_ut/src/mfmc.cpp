@@ -193,7 +193,8 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
       s.path = objectName(g.get());
       s.time_step = scalar(g.get(), "TIME_STEP", H5Aexists(g.get(), "TIME_STEP") > 0);
       s.start_time = scalar(g.get(), "START_TIME", H5Aexists(g.get(), "START_TIME") > 0);
-      const std::vector<double> v = readDoubles(g.get(), "SPECIMEN_VELOCITY", H5Aexists(g.get(), "SPECIMEN_VELOCITY") > 0, false);
+      const std::vector<double> v =
+          readDoubles(g.get(), "SPECIMEN_VELOCITY", H5Aexists(g.get(), "SPECIMEN_VELOCITY") > 0, false);
       if (v.size() >= 2) {
         s.shear_velocity = v[0];
         s.longitudinal_velocity = v[1];
@@ -212,19 +213,24 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
         Handle lg(H5Gopen2(g.get(), law_name.c_str(), H5P_DEFAULT), H5Gclose);
         MfmcLaw law;
         law.path = objectName(lg.get());
-        for (double e : readDoubles(lg.get(), "ELEMENT", false, true)) law.element.push_back(static_cast<int>(std::lround(e)));
-        for (const std::string& pp : referencedPaths(file_, lg.get(), "PROBE")) law.probe.push_back(indexOf(probe_paths, pp));
+        for (double e : readDoubles(lg.get(), "ELEMENT", false, true))
+          law.element.push_back(static_cast<int>(std::lround(e)));
+        for (const std::string& pp : referencedPaths(file_, lg.get(), "PROBE"))
+          law.probe.push_back(indexOf(probe_paths, pp));
         if (law.probe.size() == 1 && law.element.size() > 1) law.probe.assign(law.element.size(), law.probe[0]);
         law.delay = readDoubles(lg.get(), "DELAY", false, false);
         law.weight = readDoubles(lg.get(), "WEIGHTING", false, false);
         law_paths.push_back(law.path);
         s.laws.push_back(std::move(law));
       }
-      for (const std::string& p : referencedPaths(file_, g.get(), "TRANSMIT_LAW")) s.transmit_law.push_back(indexOf(law_paths, p));
-      for (const std::string& p : referencedPaths(file_, g.get(), "RECEIVE_LAW")) s.receive_law.push_back(indexOf(law_paths, p));
+      for (const std::string& p : referencedPaths(file_, g.get(), "TRANSMIT_LAW"))
+        s.transmit_law.push_back(indexOf(law_paths, p));
+      for (const std::string& p : referencedPaths(file_, g.get(), "RECEIVE_LAW"))
+        s.receive_law.push_back(indexOf(law_paths, p));
       if (static_cast<int>(s.transmit_law.size()) != s.ascans || static_cast<int>(s.receive_law.size()) != s.ascans)
         throw MfmcError("MFMC: " + s.path + ": TRANSMIT_LAW/RECEIVE_LAW must have one entry per A-scan");
-      for (const std::string& p : referencedPaths(file_, g.get(), "PROBE_LIST")) s.probe_list.push_back(indexOf(probe_paths, p));
+      for (const std::string& p : referencedPaths(file_, g.get(), "PROBE_LIST"))
+        s.probe_list.push_back(indexOf(probe_paths, p));
       const std::vector<Vec3> pos = triples(readDoubles(g.get(), "PROBE_POSITION", false, false));
       const std::vector<Vec3> xd = triples(readDoubles(g.get(), "PROBE_X_DIRECTION", false, false));
       const std::vector<Vec3> yd = triples(readDoubles(g.get(), "PROBE_Y_DIRECTION", false, false));
@@ -300,7 +306,8 @@ FmcData MfmcReader::readFmc(int sequence, int frame, ProbePose* pose) const {
     const auto [tx, rx] = pairs[a];
     if (tx < 0 || rx < 0 || seen[tx * n + rx]++) throw MfmcError("MFMC: " + s.path + " repeats an element pair");
     float* dst = fmc.floatData() + fmc.index(tx, rx, 0);
-    for (int t = 0; t < s.samples; ++t) dst[t] = static_cast<float>(data[static_cast<std::size_t>(a) * s.samples + t] * scale);
+    for (int t = 0; t < s.samples; ++t)
+      dst[t] = static_cast<float>(data[static_cast<std::size_t>(a) * s.samples + t] * scale);
   }
   if (pose) {
     int placement = frame;
@@ -400,8 +407,13 @@ void appendRow(hid_t obj, const char* name, hid_t mem_type, const void* data) {
 
 MfmcWriter::MfmcWriter(const std::string& path, const AcousticSetup& setup, double sampling_rate, double start_time,
                        int samples, SampleFormat format)
-    : file_(-1), sequence_(-1), elements_(setup.probe.elements), samples_(samples), sampling_rate_(sampling_rate),
-      start_time_(start_time), format_(format) {
+    : file_(-1),
+      sequence_(-1),
+      elements_(setup.probe.elements),
+      samples_(samples),
+      sampling_rate_(sampling_rate),
+      start_time_(start_time),
+      format_(format) {
   setup.validate();
   if (!(sampling_rate > 0) || samples < 1) throw MfmcError("MFMC: sampling rate and samples must be positive");
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -427,7 +439,8 @@ MfmcWriter::MfmcWriter(const std::string& path, const AcousticSetup& setup, doub
       writeDataset(probe.get(), "ELEMENT_POSITION", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, pos.data());
       writeDataset(probe.get(), "ELEMENT_MAJOR", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, major.data());
       writeDataset(probe.get(), "ELEMENT_MINOR", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, minor.data());
-      writeDataset(probe.get(), "ELEMENT_SHAPE", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(n)}, shape.data());
+      writeDataset(probe.get(), "ELEMENT_SHAPE", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(n)},
+                   shape.data());
     }
     sequence_ = H5Gcreate2(file_, "SEQUENCE<1>", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     if (sequence_ < 0) throw MfmcError("MFMC: cannot create the sequence");

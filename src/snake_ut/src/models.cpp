@@ -44,8 +44,7 @@ void Specimen::validate(const std::string& p) const {
   require(finite(density) && density > 0 && density < 1e5, joinKey(p, "density"), "must be in (0, 1e5) kg/m^3");
   require(finite(attenuation) && attenuation >= 0 && attenuation < 1e4, joinKey(p, "attenuation"),
           "must be in [0, 1e4) Np/m");
-  require(finite(reference_frequency) && reference_frequency > 0, joinKey(p, "reference_frequency"),
-          "must be > 0 Hz");
+  require(finite(reference_frequency) && reference_frequency > 0, joinKey(p, "reference_frequency"), "must be > 0 Hz");
   require(finite(attenuation_exponent) && attenuation_exponent >= 0 && attenuation_exponent <= 4,
           joinKey(p, "attenuation_exponent"), "must be in [0, 4]");
   require(finite(thickness) && thickness > 0 && thickness < 10, joinKey(p, "thickness"), "must be in (0, 10) m");

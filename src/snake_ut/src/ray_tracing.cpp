@@ -56,7 +56,8 @@ double minimiseOnSegment(const Point2& e, const Point2& p, const Point2& a, cons
   double t = 0, g = 0, h = 0;
   for (int it = 0; it < 100; ++it) {
     eval(s, &t, &g, &h);
-    if (g > 0) hi = s; else lo = s;
+    if (g > 0) hi = s;
+    else lo = s;
     double next = h > 0 ? s - g / h : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     const double step = std::fabs(next - s);
@@ -113,9 +114,8 @@ RayPath RaySolver::tracePlanar(const Point2& e, const Point2& p, double c1, doub
   } else {
     // Degenerate geometry (a point on the surface): minimise t(x) directly over the bracket.
     double x_min = e.x;
-    goldenSectionMinimum(
-        [&](double x) { return std::hypot(x - e.x, e.z) / c1 + std::hypot(p.x - x, p.z) / c2; },
-        std::min(e.x, p.x), std::max(e.x, p.x), 1e-12, &x_min);
+    goldenSectionMinimum([&](double x) { return std::hypot(x - e.x, e.z) / c1 + std::hypot(p.x - x, p.z) / c2; },
+                         std::min(e.x, p.x), std::max(e.x, p.x), 1e-12, &x_min);
     r.entry = {x_min, 0.0};
   }
   const double u = r.entry.x - e.x, v = p.x - r.entry.x;
@@ -131,9 +131,10 @@ RayPath RaySolver::tracePolyline(const Point2& e, const Point2& p, double c1, do
   // Start from the segment under the straight line's crossing of z = 0, then visit only segments whose
   // lower bound can still beat the best time.
   double guess_x = (std::fabs(p.z - e.z) > 0) ? e.x + (p.x - e.x) * (-e.z) / (p.z - e.z) : e.x;
-  int first = static_cast<int>(std::upper_bound(pts.begin(), pts.end(), guess_x,
-                                                [](double v, const Point2& q) { return v < q.x; }) -
-                               pts.begin()) - 1;
+  int first = static_cast<int>(
+                  std::upper_bound(pts.begin(), pts.end(), guess_x, [](double v, const Point2& q) { return v < q.x; }) -
+                  pts.begin()) -
+              1;
   first = std::min(segments - 1, std::max(0, first));
   double best = std::numeric_limits<double>::infinity(), best_s = 0.0;
   int best_seg = -1;
@@ -149,8 +150,8 @@ RayPath RaySolver::tracePolyline(const Point2& e, const Point2& p, double c1, do
   visit(first);
   for (int k = 0; k < segments; ++k) {
     if (k == first) continue;
-    const double bound = pointSegmentDistance(e, pts[k], pts[k + 1]) / c1 +
-                         pointSegmentDistance(p, pts[k], pts[k + 1]) / c2;
+    const double bound =
+        pointSegmentDistance(e, pts[k], pts[k + 1]) / c1 + pointSegmentDistance(p, pts[k], pts[k + 1]) / c2;
     if (bound < best) visit(k);
   }
   RayPath r;

@@ -180,9 +180,7 @@ class ThreadPool {
         job = job_;
       }
       job(me);
-      {
-        std::lock_guard<std::mutex> l(m_);
-      }
+      { std::lock_guard<std::mutex> l(m_); }
       done_cv_.notify_all();
     }
   }
@@ -216,20 +214,20 @@ struct TfmEngine::Cache {
   std::vector<double> signature;
   int elements = 0;
   int samples = 0;
-  int kept = 0;                             // analytic samples [0, kept) stored per pair (the grid reads no later one)
+  int kept = 0;  // analytic samples [0, kept) stored per pair (the grid reads no later one)
   int tile = 0;
   int tiles = 0;
-  std::vector<int32_t> delays;              // [tile][block][element][q % 8], 16.16 fixed-point sample index
-                                            // halves (block = q / 8)
-  std::vector<uint32_t> pixel_of;           // [tile][q] flat image index, UINT32_MAX for padding
+  std::vector<int32_t> delays;     // [tile][block][element][q % 8], 16.16 fixed-point sample index
+                                   // halves (block = q / 8)
+  std::vector<uint32_t> pixel_of;  // [tile][q] flat image index, UINT32_MAX for padding
   int pad_front = 0;
-  int padded_length = 0;                    // complex samples per pair buffer
+  int padded_length = 0;  // complex samples per pair buffer
   int pairs = 0;
-  std::vector<int> pair_index;              // [i * E + j] -> buffer index, -1 when not summed
-  std::vector<float> analytic;              // pairs x padded_length x (re, im)
+  std::vector<int> pair_index;  // [i * E + j] -> buffer index, -1 when not summed
+  std::vector<float> analytic;  // pairs x padded_length x (re, im)
   std::unique_ptr<ThreadPool> pool;
   std::vector<std::unique_ptr<AnalyticSignal<float>>> transformers;  // one per worker
-  std::vector<std::vector<float>> scratch;  // per worker
+  std::vector<std::vector<float>> scratch;                           // per worker
 };
 
 TfmEngine::TfmEngine(const TfmOptions& options) : options_(options), cache_(new Cache) {
@@ -255,13 +253,27 @@ void TfmEngine::parallelFor(int count, F&& body) {
 }
 
 std::vector<double> delayTableSignature(const AcousticSetup& s, const ImagingGrid& g, const FmcData& fmc) {
-  std::vector<double> v = {static_cast<double>(s.probe.elements), s.probe.pitch, s.probe.element_width,
-                           static_cast<double>(static_cast<int>(s.couplant.type)), s.couplant.velocity,
-                           s.couplant.angle, s.couplant.height, s.couplant.x_offset, s.specimen.c_l,
-                           s.specimen.c_s, static_cast<double>(static_cast<int>(s.mode)),
-                           static_cast<double>(s.surface.planar), g.x_min, g.x_max, g.z_min, g.z_max,
-                           static_cast<double>(g.nx), static_cast<double>(g.nz), fmc.samplingRate(),
-                           fmc.startTime(), static_cast<double>(fmc.sampleCount())};
+  std::vector<double> v = {static_cast<double>(s.probe.elements),
+                           s.probe.pitch,
+                           s.probe.element_width,
+                           static_cast<double>(static_cast<int>(s.couplant.type)),
+                           s.couplant.velocity,
+                           s.couplant.angle,
+                           s.couplant.height,
+                           s.couplant.x_offset,
+                           s.specimen.c_l,
+                           s.specimen.c_s,
+                           static_cast<double>(static_cast<int>(s.mode)),
+                           static_cast<double>(s.surface.planar),
+                           g.x_min,
+                           g.x_max,
+                           g.z_min,
+                           g.z_max,
+                           static_cast<double>(g.nx),
+                           static_cast<double>(g.nz),
+                           fmc.samplingRate(),
+                           fmc.startTime(),
+                           static_cast<double>(fmc.sampleCount())};
   for (const auto& p : s.surface.points) {
     v.push_back(p.x);
     v.push_back(p.z);
@@ -354,9 +366,11 @@ void TfmEngine::buildDelays(const AcousticSetup& setup, const FmcData& fmc) {
   if (padded_length > kMaxPaddedLength)
     throw DataError("TfmEngine: the grid's delays span " + std::to_string(padded_length) +
                     " samples of the record upsampled x" + std::to_string(options_.upsample) + " (" +
-                    std::to_string(pad_front) + " before its start, up to sample " + std::to_string(max_k) +
-                    " of " + std::to_string(c.samples) + " recorded), more than the kernel's 16-bit sample index "
-                    "reaches (" + std::to_string(kMaxPaddedLength) + "); shrink the grid or lower tfm.upsample");
+                    std::to_string(pad_front) + " before its start, up to sample " + std::to_string(max_k) + " of " +
+                    std::to_string(c.samples) +
+                    " recorded), more than the kernel's 16-bit sample index "
+                    "reaches (" +
+                    std::to_string(kMaxPaddedLength) + "); shrink the grid or lower tfm.upsample");
   c.kept = static_cast<int>(kept);
   c.pad_front = static_cast<int>(pad_front);
   c.padded_length = static_cast<int>(padded_length);
@@ -409,8 +423,8 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
   const auto t0 = Clock::now();
   const int E = setup.probe.elements;
   if (fmc.txCount() != E || fmc.rxCount() != E)
-    throw DataError("TfmEngine::form: FMC is " + std::to_string(fmc.txCount()) + "x" +
-                    std::to_string(fmc.rxCount()) + " but the probe has " + std::to_string(E) + " elements");
+    throw DataError("TfmEngine::form: FMC is " + std::to_string(fmc.txCount()) + "x" + std::to_string(fmc.rxCount()) +
+                    " but the probe has " + std::to_string(E) + " elements");
   if (fmc.sampleCount() < 2) throw DataError("TfmEngine::form: A-scans need at least 2 samples");
   setup.validate();
   Cache& c = *cache_;
@@ -445,7 +459,8 @@ TfmImage TfmEngine::form(const FmcData& fmc, const AcousticSetup& setup) {
     detail::sumTile(args, &c.delays[static_cast<std::size_t>(tile) * E * T], re, im, options_.portable_kernel);
     const uint32_t* pix = &c.pixel_of[static_cast<std::size_t>(tile) * T];
     for (int q = 0; q < T; ++q) {
-      if (pix[q] != std::numeric_limits<uint32_t>::max()) image.amplitude[pix[q]] = std::sqrt(re[q] * re[q] + im[q] * im[q]);
+      if (pix[q] != std::numeric_limits<uint32_t>::max())
+        image.amplitude[pix[q]] = std::sqrt(re[q] * re[q] + im[q] * im[q]);
     }
   });
   const auto t3 = Clock::now();

@@ -31,8 +31,8 @@ constexpr double kFixedOne = 65536.0;
 // Per element, in samples of the upsampled record, so that a signed sum of two (+ 1/2) always fits in int32 (the
 // CPU engine, which pads its records, allows 30000).
 constexpr double kMaxDelaySamples = 15000.0;
-constexpr int kChunks = 8;                    // upload + sum pieces per frame, overlapping the CPU transforms
-constexpr int kMaxBlock = 128;                // pixels (threads) per block
+constexpr int kChunks = 8;                           // upload + sum pieces per frame, overlapping the CPU transforms
+constexpr int kMaxBlock = 128;                       // pixels (threads) per block
 constexpr std::size_t kPreferredShared = 32 * 1024;  // delays per block in shared memory, bytes
 
 void check(cudaError_t e, const char* what) {
@@ -159,18 +159,18 @@ struct TfmEngineCuda::Impl {
     if (stream) cudaStreamDestroy(stream);
   }
   cudaStream_t stream = nullptr;
-  int shared_limit = 0;        // opt-in shared memory per block (bytes)
+  int shared_limit = 0;  // opt-in shared memory per block (bytes)
   std::vector<double> signature;
   int elements = 0, samples = 0, pairs = 0, pixels = 0;
-  int block = kMaxBlock;       // pixels per block
-  std::vector<int> row_pair0;  // first pair of transmitter row i; [elements] = pairs
-  std::vector<int> chunk_row0; // first row of each chunk; back() = elements
-  std::vector<int> chunk_of;   // chunk of each row
-  CudaBuffer<int32_t, false> delays;          // [element][pixel], 16.16 fixed point
-  CudaBuffer<float2, false> analytic;         // pairs x samples
-  CudaBuffer<float2, false> acc;              // complex sum per pixel
-  CudaBuffer<float, false> image;             // |acc|
-  CudaBuffer<std::complex<float>, true> host; // pinned analytic A-scans, pairs x samples
+  int block = kMaxBlock;                       // pixels per block
+  std::vector<int> row_pair0;                  // first pair of transmitter row i; [elements] = pairs
+  std::vector<int> chunk_row0;                 // first row of each chunk; back() = elements
+  std::vector<int> chunk_of;                   // chunk of each row
+  CudaBuffer<int32_t, false> delays;           // [element][pixel], 16.16 fixed point
+  CudaBuffer<float2, false> analytic;          // pairs x samples
+  CudaBuffer<float2, false> acc;               // complex sum per pixel
+  CudaBuffer<float, false> image;              // |acc|
+  CudaBuffer<std::complex<float>, true> host;  // pinned analytic A-scans, pairs x samples
   std::vector<std::unique_ptr<AnalyticSignal<float>>> transformers;  // one per worker
   std::vector<std::vector<float>> scratch;                           // per worker, 2 A-scans
 };
@@ -195,9 +195,9 @@ std::string TfmEngineCuda::unavailableReason() {
     cudaRuntimeGetVersion(&runtime);
     auto version = [](int v) { return std::to_string(v / 1000) + "." + std::to_string(v % 1000 / 10); };
     return std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e) +
-           (driver == 0 ? std::string(" (no NVIDIA driver installed)")
-                        : " (the driver supports CUDA " + version(driver) + ", this runtime is " + version(runtime) +
-                              ")");
+           (driver == 0
+                ? std::string(" (no NVIDIA driver installed)")
+                : " (the driver supports CUDA " + version(driver) + ", this runtime is " + version(runtime) + ")");
   }
   return n > 0 ? "" : "no CUDA device present";
 }

@@ -70,8 +70,7 @@ void sumTileGeneric(const KernelArgs& a, const int32_t* delays, float* re, float
 // - the sample index of a pixel is computed in a general register, (d_i + d_j) >> 16 with the transmitter's eight
 //   delays held in registers: no vector-to-scalar extracts (two micro-ops each on AMD) and no store/reload;
 // - 128-bit vectors: on Zen 1 256-bit ops are split in two and gathers are slow.
-__attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const int32_t* delays, float* re,
-                                                      float* im) {
+__attribute__((target("avx2,fma"))) void sumTileAvx2(const KernelArgs& a, const int32_t* delays, float* re, float* im) {
   const int E = a.elements, T = a.tile;
   const __m128i frac_mask = _mm_set1_epi32(0xFFFF);
   const __m128 full = _mm_set1_ps(65536.0f);

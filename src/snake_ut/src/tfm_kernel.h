@@ -11,14 +11,14 @@ namespace detail {
 constexpr int kTfmBlock = 8;
 
 struct KernelArgs {
-  bool nearest = false;       // true: nearest sample (index (d_i + d_j + 2^15) >> 16); false: linear interpolation
+  bool nearest = false;  // true: nearest sample (index (d_i + d_j + 2^15) >> 16); false: linear interpolation
   int elements = 0;
-  int tile = 0;               // pixels per tile (multiple of kTfmBlock)
-  bool half = true;           // sum j >= i only
-  int padded_length = 0;      // complex samples per pair buffer
-  int pad_front = 0;          // zero samples before sample 0
-  const float* analytic = nullptr;   // pairs x padded_length x (re, im)
-  const int* pair_index = nullptr;   // [i * E + j] -> pair buffer; consecutive in j for every i
+  int tile = 0;                     // pixels per tile (multiple of kTfmBlock)
+  bool half = true;                 // sum j >= i only
+  int padded_length = 0;            // complex samples per pair buffer
+  int pad_front = 0;                // zero samples before sample 0
+  const float* analytic = nullptr;  // pairs x padded_length x (re, im)
+  const int* pair_index = nullptr;  // [i * E + j] -> pair buffer; consecutive in j for every i
 };
 
 // Accumulates sum_ij h_ij(d_i + d_j) for the tile's pixels into re[0..tile), im[0..tile) (overwritten).

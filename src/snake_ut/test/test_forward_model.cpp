@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <fftw3.h>
 #include <cmath>
 #include <complex>
-#include <fftw3.h>
 
 #include "snake_ut/errors.h"
 #include "snake_ut/forward_model.h"
@@ -98,7 +98,8 @@ TEST(ForwardModel, BackWallEchoTimesInContact) {
   EXPECT_NEAR(envelopePeak(f, 0, 63).time, envelopePeak(f, 63, 0).time, 1e-12);  // reciprocity
   // Steel/air wall: R = -1; normal incidence, image-source spreading 1 / sqrt(2 T / r_ref).
   const EchoPeak p = envelopePeak(f, 31, 31);
-  EXPECT_NEAR(p.amplitude, 1.0 / std::sqrt(0.080 / 1e-3) * std::exp(-2.0 * 0.080 + 0.5 * std::pow(2.0 * 0.080 / 5e6 * 1.2739e6, 2)),
+  EXPECT_NEAR(p.amplitude,
+              1.0 / std::sqrt(0.080 / 1e-3) * std::exp(-2.0 * 0.080 + 0.5 * std::pow(2.0 * 0.080 / 5e6 * 1.2739e6, 2)),
               0.01 * p.amplitude);
   EXPECT_LT(p.real_at_peak, 0.0);
 }
@@ -219,7 +220,8 @@ TEST(ForwardModel, NoiseAndQuantisation) {
   ASSERT_EQ(q.format(), SampleFormat::kInt16);
   EXPECT_DOUBLE_EQ(q.int16Scale(), 1.0 / 2047.0);
   double worst = 0;
-  for (std::size_t i = 0; i < count; ++i) worst = std::max(worst, std::fabs(q.int16Data()[i] / 2047.0 - f.floatData()[i]));
+  for (std::size_t i = 0; i < count; ++i)
+    worst = std::max(worst, std::fabs(q.int16Data()[i] / 2047.0 - f.floatData()[i]));
   EXPECT_LE(worst, 0.5 / 2047.0 + 1e-7);
   qo.gain_db = 60.0;
   const FmcData clipped = FmcSimulator(s, qo).simulate(d);

@@ -154,8 +154,8 @@ TEST(Imaging, AmplitudeFidelityAcrossGridCell) {
     return 20.0 * std::log10(*std::max_element(v.begin(), v.end()) / *std::min_element(v.begin(), v.end()));
   };
   const double fine = spreadDb(fine_peaks), rough = spreadDb(coarse_peaks);
-  std::cout << "amplitude fidelity: " << fine << " dB on the " << g.dx() * 1e3 << " mm grid, " << rough
-            << " dB on a " << coarse.dx() * 1e3 << " mm grid\n";
+  std::cout << "amplitude fidelity: " << fine << " dB on the " << g.dx() * 1e3 << " mm grid, " << rough << " dB on a "
+            << coarse.dx() * 1e3 << " mm grid\n";
   EXPECT_LE(fine, 2.0);
   EXPECT_GT(rough, 2.0);
 }

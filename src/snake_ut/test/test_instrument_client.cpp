@@ -329,8 +329,8 @@ TEST(InstrumentClient, BadRepliesAreProtocolErrors) {
     if (m.header.type != MessageType::kStatusRequest) return goodInstrument(m, &seen);
     switch (mode) {
       case 0: return Reply{{'g', 'a', 'r', 'b', 'a', 'g', 'e'}};
-      case 1: return reply(MessageType::kAck, m, encodeAck({0, 0}));             // wrong type
-      case 2: return reply(MessageType::kStatus, m, {1, 2, 3});                  // truncated payload
+      case 1: return reply(MessageType::kAck, m, encodeAck({0, 0}));  // wrong type
+      case 2: return reply(MessageType::kStatus, m, {1, 2, 3});       // truncated payload
       default: {
         Message other = m;
         other.header.request_id += 100;  // reply to a request never made

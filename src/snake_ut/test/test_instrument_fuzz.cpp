@@ -41,7 +41,8 @@ TEST(InstrumentFuzz, ParserSurvivesBoundedRun) {
   std::string output;
   const int rc = run("ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=halt_on_error=1 " + fuzzer +
                          " -runs=200000 -max_total_time=120 -max_len=8192 -rss_limit_mb=2048 -timeout=10"
-                         " -print_final_stats=1 " + work.string() + " " + corpus.string(),
+                         " -print_final_stats=1 " +
+                         work.string() + " " + corpus.string(),
                      &output);
   const std::string tail = output.size() > 6000 ? output.substr(output.size() - 6000) : output;
   EXPECT_EQ(rc, 0) << tail;

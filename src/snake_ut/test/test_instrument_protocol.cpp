@@ -245,7 +245,7 @@ TEST(InstrumentProtocol, FmcFrameLimits) {
   EXPECT_EQ(protocolError([&] { decodeFmcFrame(patch16(12, 0)); }), ProtocolErrorCode::kMalformed);    // n_tx 0
   EXPECT_EQ(protocolError([&] { decodeFmcFrame(patch16(12, 129)); }), ProtocolErrorCode::kMalformed);  // n_tx 129
   EXPECT_EQ(protocolError([&] { decodeFmcFrame(patch16(14, 0)); }), ProtocolErrorCode::kMalformed);    // n_rx 0
-  EXPECT_EQ(protocolError([&] { decodeFmcFrame(patch16(14, 3)); }), ProtocolErrorCode::kMalformed);  // too few bytes
+  EXPECT_EQ(protocolError([&] { decodeFmcFrame(patch16(14, 3)); }), ProtocolErrorCode::kMalformed);    // too few bytes
   // 128 x 128 x 4096 samples: above the frame limit though each count is within its own.
   auto big = patch16(12, 128);
   big[14] = 128;
@@ -269,10 +269,9 @@ TEST(InstrumentProtocol, PayloadLimits) {
   EXPECT_EQ(maxPayload(MessageType::kConfigure), kMaxControlPayload);
   EXPECT_EQ(kMaxFramePayload, kFmcFrameFixedSize + 2 * 128u * 128u * 2048u);
   EXPECT_NO_THROW(encodeMessage(MessageType::kStatus, 1, std::vector<std::uint8_t>(kMaxControlPayload)));
-  EXPECT_EQ(protocolError([] {
-              encodeMessage(MessageType::kStatus, 1, std::vector<std::uint8_t>(kMaxControlPayload + 1));
-            }),
-            ProtocolErrorCode::kNone);
+  EXPECT_EQ(
+      protocolError([] { encodeMessage(MessageType::kStatus, 1, std::vector<std::uint8_t>(kMaxControlPayload + 1)); }),
+      ProtocolErrorCode::kNone);
   EXPECT_EQ(protocolError([] { expectEmptyPayload({1}, MessageType::kTrigger); }), ProtocolErrorCode::kMalformed);
   EXPECT_NO_THROW(expectEmptyPayload({}, MessageType::kTrigger));
 }

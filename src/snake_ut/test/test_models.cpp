@@ -264,8 +264,8 @@ TEST(RaySolver, PolylineMatchesBruteForceAndPlanar) {
   for (int e : {0, 40}) {
     EXPECT_NEAR(a.time(elements[e], {0.003, 0.017}), b.time(elements[e], {0.003, 0.017}), 1e-15);
     Point2 qa, qb;
-    EXPECT_NEAR(a.reflectionTime(elements[e], elements[63 - e], &qa), b.reflectionTime(elements[e], elements[63 - e], &qb),
-                1e-15);
+    EXPECT_NEAR(a.reflectionTime(elements[e], elements[63 - e], &qa),
+                b.reflectionTime(elements[e], elements[63 - e], &qb), 1e-15);
     EXPECT_NEAR(qa.x, qb.x, 1e-9);
   }
 }

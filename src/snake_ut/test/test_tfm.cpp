@@ -202,9 +202,8 @@ TEST(Tfm, NearestOnUpsampledRecordBeatsLinearOnRawRecord) {
   TfmEngine nearest(lookupOptions(grid, kLookups[0])), linear(lookupOptions(grid, kLookups[1]));
   const double engine_nearest2 = maxRelativeDifference(nearest.form(fmc, setup), fine);
   const double engine_linear1 = maxRelativeDifference(linear.form(fmc, setup), fine);
-  std::cout << "max error re the x16 reference (fraction of its peak): nearest x2 " << err_nearest2
-            << " (engine " << engine_nearest2 << "), linear x1 " << err_linear1 << " (engine " << engine_linear1
-            << ")\n";
+  std::cout << "max error re the x16 reference (fraction of its peak): nearest x2 " << err_nearest2 << " (engine "
+            << engine_nearest2 << "), linear x1 " << err_linear1 << " (engine " << engine_linear1 << ")\n";
   RecordProperty("nearest_x2_error", std::to_string(err_nearest2));
   RecordProperty("linear_x1_error", std::to_string(err_linear1));
   EXPECT_LT(err_nearest2, err_linear1);

@@ -93,9 +93,9 @@ TEST(TfmCuda, EqualsCpuEngineAndReference) {
       const AcousticSetup setup = withElements(wedge ? test::wedgeSteel() : test::contactSteel(), elements);
       const FmcData fmc = holesFmc(setup);
       // The default (nearest on the x2 record), linear on the raw record and linear on the x2 record.
-      for (const auto& lookup : {std::make_pair(TfmInterpolation::kNearest, 2),
-                                 std::make_pair(TfmInterpolation::kLinear, 1),
-                                 std::make_pair(TfmInterpolation::kLinear, 2)}) {
+      for (const auto& lookup :
+           {std::make_pair(TfmInterpolation::kNearest, 2), std::make_pair(TfmInterpolation::kLinear, 1),
+            std::make_pair(TfmInterpolation::kLinear, 2)}) {
         TfmOptions base = smallOptions();
         base.interpolation = lookup.first;
         base.upsample = lookup.second;
@@ -107,11 +107,10 @@ TEST(TfmCuda, EqualsCpuEngineAndReference) {
           TfmEngineCuda gpu(opt);
           TfmEngine cpu(opt);
           const TfmImage image = gpu.form(fmc, setup);
-          const std::string what =
-              std::to_string(elements) + (wedge ? " elements, wedge, " : " elements, contact, ") +
-              (matrix == MatrixMode::kHalf ? "half" : "full") + " matrix, " +
-              (lookup.first == TfmInterpolation::kNearest ? "nearest x" : "linear x") + std::to_string(lookup.second) +
-              " on " + gpu.deviceName();
+          const std::string what = std::to_string(elements) + (wedge ? " elements, wedge, " : " elements, contact, ") +
+                                   (matrix == MatrixMode::kHalf ? "half" : "full") + " matrix, " +
+                                   (lookup.first == TfmInterpolation::kNearest ? "nearest x" : "linear x") +
+                                   std::to_string(lookup.second) + " on " + gpu.deviceName();
           // Nearest against exact delays: the engines round each element's delay to 16.16 (see test_tfm.cpp: a few
           // pairs in 10^5 take the neighbouring sample, up to ~5e-4 of the peak); the GPU rounds as the CPU does.
           const double ref_tolerance = lookup.first == TfmInterpolation::kNearest ? 1e-3 : 1e-4;

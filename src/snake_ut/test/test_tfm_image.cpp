@@ -247,17 +247,18 @@ TEST_F(TfmImageTool, BadInputsExitWithCodeTwoAndAMessage) {
     const hid_t f = H5Fopen(no_laws.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(f, 0);
     bool deleted = false;
-    H5Literate(f, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
-               [](hid_t g, const char* name, const H5L_info_t*, void* op) -> herr_t {
-                 const std::string seq = std::string(name) + "/TRANSMIT_LAW";
-                 if (H5Lexists(g, seq.c_str(), H5P_DEFAULT) > 0) {
-                   H5Ldelete(g, seq.c_str(), H5P_DEFAULT);
-                   H5Ldelete(g, (std::string(name) + "/RECEIVE_LAW").c_str(), H5P_DEFAULT);
-                   *static_cast<bool*>(op) = true;
-                 }
-                 return 0;
-               },
-               &deleted);
+    H5Literate(
+        f, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
+        [](hid_t g, const char* name, const H5L_info_t*, void* op) -> herr_t {
+          const std::string seq = std::string(name) + "/TRANSMIT_LAW";
+          if (H5Lexists(g, seq.c_str(), H5P_DEFAULT) > 0) {
+            H5Ldelete(g, seq.c_str(), H5P_DEFAULT);
+            H5Ldelete(g, (std::string(name) + "/RECEIVE_LAW").c_str(), H5P_DEFAULT);
+            *static_cast<bool*>(op) = true;
+          }
+          return 0;
+        },
+        &deleted);
     H5Fclose(f);
     ASSERT_TRUE(deleted);
   }

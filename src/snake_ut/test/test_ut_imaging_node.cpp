@@ -13,9 +13,9 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <csignal>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -91,8 +91,8 @@ class UtImaging : public ::testing::Test {
     };
     subs_.push_back(nh.subscribe<sensor_msgs::Image>("ut_imaging/image", 2, keep(&images_.image, true)));
     subs_.push_back(nh.subscribe<sensor_msgs::Image>("ut_imaging/image_db", 2, keep(&images_.image_db, false)));
-    subs_.push_back(nh.subscribe<snake_msgs::TfmImageInfo>(
-        "ut_imaging/info", 2, [this](const snake_msgs::TfmImageInfoConstPtr& m) {
+    subs_.push_back(
+        nh.subscribe<snake_msgs::TfmImageInfo>("ut_imaging/info", 2, [this](const snake_msgs::TfmImageInfoConstPtr& m) {
           std::lock_guard<std::mutex> l(images_.mutex);
           images_.info = *m;
         }));
@@ -211,12 +211,13 @@ TEST_F(UtImaging, StreamsAndReportsDiagnostics) {
   ros::NodeHandle nh;
   std::mutex m;
   diagnostic_msgs::DiagnosticStatus instrument_status;
-  auto diag = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 10, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
-        std::lock_guard<std::mutex> l(m);
-        for (const auto& st : a->status)
-          if (st.name.find("instrument") != std::string::npos) instrument_status = st;
-      });
+  auto diag = nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10,
+                                                             [&](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
+                                                               std::lock_guard<std::mutex> l(m);
+                                                               for (const auto& st : a->status)
+                                                                 if (st.name.find("instrument") != std::string::npos)
+                                                                   instrument_status = st;
+                                                             });
   nh.setParam("ut_imaging/stream_rate", 50.0);  // above stream.max_rate: refused
   std_srvs::SetBool on;
   on.request.data = true;
@@ -350,8 +351,8 @@ TEST_F(UtImaging, InvalidConfigurationExitsNamingTheKey) {
   std::ofstream(bad) << n;
   int instance = 0;  // _param:= values stay on the master: a fresh node name per run
   const auto run = [&instance](const std::string& args) {
-    const std::string cmd = std::string(UT_IMAGING_EXE) + " __name:=ut_imaging_bad_" + std::to_string(++instance) +
-                            " " + args + " 2>&1";
+    const std::string cmd =
+        std::string(UT_IMAGING_EXE) + " __name:=ut_imaging_bad_" + std::to_string(++instance) + " " + args + " 2>&1";
     FILE* p = ::popen(cmd.c_str(), "r");
     std::string out;
     char line[512];

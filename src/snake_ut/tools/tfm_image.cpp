@@ -52,17 +52,17 @@ class InputError : public std::runtime_error {
 
 /** @brief Command-line options of tfm_image. */
 struct Options {
-  std::string mfmc;              ///< input MFMC file
-  std::string setup;             ///< tfm.yaml style file
-  std::string probe;             ///< optional probe YAML (replaces the file's probe geometry)
-  std::string out;               ///< output prefix
-  int frame = 0;                 ///< frame to image
-  bool all = false;              ///< image every frame
-  int sequence = 0;              ///< SEQUENCE index
-  double db_range = 40.0;        ///< PNG dynamic range (dB)
+  std::string mfmc;                 ///< input MFMC file
+  std::string setup;                ///< tfm.yaml style file
+  std::string probe;                ///< optional probe YAML (replaces the file's probe geometry)
+  std::string out;                  ///< output prefix
+  int frame = 0;                    ///< frame to image
+  bool all = false;                 ///< image every frame
+  int sequence = 0;                 ///< SEQUENCE index
+  double db_range = 40.0;           ///< PNG dynamic range (dB)
   bool velocity_from_file = false;  ///< use SPECIMEN_VELOCITY even when the YAML gives a velocity
-  bool has_grid = false;         ///< --grid given
-  ImagingGrid grid;              ///< --grid
+  bool has_grid = false;            ///< --grid given
+  ImagingGrid grid;                 ///< --grid
 };
 
 namespace {
@@ -349,10 +349,10 @@ TfmImage lawDelayAndSum(const std::vector<float>& samples, const MfmcSequence& s
 
 /** @brief One formed image with what the HDF5 attributes record. */
 struct FrameImage {
-  TfmImage image;          ///< amplitudes and grid
-  int frame = 0;           ///< frame index in the sequence
-  double velocity = 0.0;   ///< part velocity used (m/s)
-  std::string method;      ///< "fmc-tfm" or "law-das"
+  TfmImage image;         ///< amplitudes and grid
+  int frame = 0;          ///< frame index in the sequence
+  double velocity = 0.0;  ///< part velocity used (m/s)
+  std::string method;     ///< "fmc-tfm" or "law-das"
 };
 
 /**
@@ -479,8 +479,8 @@ void drawText(Canvas* c, int x, int y, const std::string& s, int scale, bool ver
 
 // Perceptually ordered colour map (samples of matplotlib's "inferno", public domain data).
 void colourMap(double t, unsigned char out[3]) {
-  static const double k[9][3] = {{0, 0, 4},       {31, 12, 72},   {85, 15, 109},  {136, 34, 106}, {186, 54, 85},
-                                 {227, 89, 51},   {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
+  static const double k[9][3] = {{0, 0, 4},     {31, 12, 72},   {85, 15, 109},  {136, 34, 106}, {186, 54, 85},
+                                 {227, 89, 51}, {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 8.0;
   const int i = std::min(static_cast<int>(t), 7);
   const double f = t - i;
@@ -730,8 +730,8 @@ int run(int argc, char** argv) {
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "tfm_image: " << images.size() << " frame(s), " << grid.nx << " x " << grid.nz << " pixels, "
-            << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")") << ", c = "
-            << setup.partVelocity() << " m/s, " << secs << " s -> " << o.out << ".h5\n";
+            << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")")
+            << ", c = " << setup.partVelocity() << " m/s, " << secs << " s -> " << o.out << ".h5\n";
   return 0;
 }
 

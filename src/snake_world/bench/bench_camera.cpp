@@ -4,9 +4,9 @@
 // Usage: bench_camera [scene.yaml] [frames] [threads] [--out file.json]
 // The scene defaults to config/scenes/plate_behind_wall.yaml under the working directory (run from the repository
 // root, or name the file: the program carries no built-in source-tree path).
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <string>

@@ -34,8 +34,8 @@ int run() {
   snake_kinematics::DofVector x = snake_kinematics::DofVector::Zero();
   std::array<bool, snake_kinematics::kNumDof> seen{};
   bool fresh = false;
-  ros::Subscriber sub = nh.subscribe<sensor_msgs::JointState>(
-      "joint_states", 10, [&](const sensor_msgs::JointState::ConstPtr& msg) {
+  ros::Subscriber sub =
+      nh.subscribe<sensor_msgs::JointState>("joint_states", 10, [&](const sensor_msgs::JointState::ConstPtr& msg) {
         std::lock_guard<std::mutex> lock(mutex);
         snake_world::updateFromJointState(*msg, model, &x, &seen);
         fresh = true;

@@ -33,9 +33,8 @@ int run() {
     throw snake_world::ConfigError("~fixed_frame", "must equal the scene's frame '" + scene.frame + "'");
   }
   // True optical frame = nominal optical frame * error (about 2 mm / 0.3 deg by default), in the optical frame.
-  const snake_world::Pose hand_eye_error =
-      snake_world::readPoseOffset(pnh, "hand_eye_error", Eigen::Vector3d(0.0012, -0.0012, 0.0012),
-                                  Eigen::Vector3d(0.17, -0.17, 0.17));
+  const snake_world::Pose hand_eye_error = snake_world::readPoseOffset(
+      pnh, "hand_eye_error", Eigen::Vector3d(0.0012, -0.0012, 0.0012), Eigen::Vector3d(0.17, -0.17, 0.17));
 
   snake_world::RayCastCamera camera(scene, options);
   ROS_INFO("sim_camera: scene '%s' (%zu triangles), %dx%d at %.1f Hz, hand-eye error %.2f mm / %.3f deg",
@@ -56,8 +55,8 @@ int run() {
   diagnostic_updater::Updater updater;
   updater.setHardwareID("sim_camera/" + scene.name);
   double min_rate = 0.5 * rate, max_rate = 1.5 * rate;
-  diagnostic_updater::FrequencyStatus frequency(
-      diagnostic_updater::FrequencyStatusParam(&min_rate, &max_rate, 0.1, 10), "depth frames");
+  diagnostic_updater::FrequencyStatus frequency(diagnostic_updater::FrequencyStatusParam(&min_rate, &max_rate, 0.1, 10),
+                                                "depth frames");
   updater.add(frequency);
   bool rendering = false;
   updater.add("render", [&](diagnostic_updater::DiagnosticStatusWrapper& status) {
@@ -108,8 +107,8 @@ int run() {
         snake_world::toDepthImage(cloud, camera_frame, stamp, msg.get());
         image_pub.publish(msg);
       }
-      ROS_DEBUG_THROTTLE(5.0, "sim_camera: %.1f ms per frame, %zu of %zu rays hit",
-                         1e3 * camera.lastStats().seconds, camera.lastStats().hits, camera.lastStats().rays);
+      ROS_DEBUG_THROTTLE(5.0, "sim_camera: %.1f ms per frame, %zu of %zu rays hit", 1e3 * camera.lastStats().seconds,
+                         camera.lastStats().hits, camera.lastStats().rays);
     }
     frequency.tick();
     if (!loop.sleep()) {

@@ -163,8 +163,8 @@ void RayCastCamera::render(const Pose& world_T_optical, OrganizedCloud* cloud) {
   stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void RayCastCamera::renderRows(const Pose& pose, std::uint64_t frame, int row_begin, int row_end,
-                               OrganizedCloud* cloud, std::size_t* hits) const {
+void RayCastCamera::renderRows(const Pose& pose, std::uint64_t frame, int row_begin, int row_end, OrganizedCloud* cloud,
+                               std::size_t* hits) const {
   const Eigen::Matrix3f rotation = pose.linear().cast<float>();
   const Eigen::Vector3f origin = pose.translation().cast<float>();
   const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -5,9 +5,9 @@
 #include <functional>
 #include <limits>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "snake_world/errors.h"
 
@@ -285,8 +285,8 @@ TriangleMesh wallWithHoleMesh(double width, double height, double thickness, dou
 
 TriangleMesh loadMeshFile(const std::string& path, const Eigen::Vector3d& scale) {
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw WorldError("mesh '" + path + "': " + importer.GetErrorString());
   }

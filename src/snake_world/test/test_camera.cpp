@@ -2,8 +2,8 @@
 #include <cmath>
 #include <iostream>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "snake_world/depth_camera.h"
 
@@ -199,8 +199,8 @@ TEST(Camera, SphereRadiusRecoveredByLeastSquares) {
 
 TEST(Camera, DropoutsFollowTheIncidenceAngle) {
   // Plane steeply inclined to the camera: the measured dropout count matches the sum of per-pixel probabilities.
-  const Pose plane_pose = Pose(Eigen::Translation3d(0, 0, 1.0)) *
-                          Eigen::AngleAxisd(80.0 * M_PI / 180, Eigen::Vector3d::UnitY());
+  const Pose plane_pose =
+      Pose(Eigen::Translation3d(0, 0, 1.0)) * Eigen::AngleAxisd(80.0 * M_PI / 180, Eigen::Vector3d::UnitY());
   CameraOptions o;
   o.decimation = 2;
   o.noise = false;
@@ -235,8 +235,8 @@ TEST(Camera, RangeLimits) {
   o.decimation = 8;
   OrganizedCloud cloud;
   // Closer than the minimum range: no return, and nothing behind it shows through.
-  RayCastCamera near(sceneWith({plane(Pose(Eigen::Translation3d(0, 0, 0.2))),
-                                plane(Pose(Eigen::Translation3d(0, 0, 0.6)))}), o);
+  RayCastCamera near(
+      sceneWith({plane(Pose(Eigen::Translation3d(0, 0, 0.2))), plane(Pose(Eigen::Translation3d(0, 0, 0.6)))}), o);
   near.render(Pose::Identity(), &cloud);
   EXPECT_EQ(cloud.validCount(), 0u);
   RayCastCamera far(sceneWith({plane(Pose(Eigen::Translation3d(0, 0, 3.2)), 20.0)}), o);

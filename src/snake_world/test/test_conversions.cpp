@@ -16,8 +16,8 @@ OrganizedCloud smallCloud() {
   c.width = 3;
   c.height = 2;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  c.xyz = {0.1f, 0.2f, 0.5f, nan, nan, nan, -0.1f, 0.0f, 1.2345f, 0.0f, 0.0f, 70.0f, 0.3f, -0.2f, 0.25f,
-           0.0f, 0.1f, 2.0f};
+  c.xyz = {0.1f, 0.2f, 0.5f,  nan,  nan,   nan,   -0.1f, 0.0f, 1.2345f,
+           0.0f, 0.0f, 70.0f, 0.3f, -0.2f, 0.25f, 0.0f,  0.1f, 2.0f};
   return c;
 }
 
@@ -52,9 +52,9 @@ TEST(Conversions, DepthImageInMillimetres) {
   ASSERT_EQ(img.data.size(), 12u);
   const auto* d = reinterpret_cast<const std::uint16_t*>(img.data.data());
   EXPECT_EQ(d[0], 500);
-  EXPECT_EQ(d[1], 0);      // no return
-  EXPECT_EQ(d[2], 1235);   // rounded
-  EXPECT_EQ(d[3], 0);      // beyond the 16-bit range
+  EXPECT_EQ(d[1], 0);     // no return
+  EXPECT_EQ(d[2], 1235);  // rounded
+  EXPECT_EQ(d[3], 0);     // beyond the 16-bit range
   EXPECT_EQ(d[4], 250);
   EXPECT_EQ(d[5], 2000);
 }

@@ -1,7 +1,7 @@
 // Scene files load with the documented geometry; malformed scenes fail naming the key; tessellations are closed
 // and accurate.
-#include <cmath>
 #include <dirent.h>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -193,9 +193,10 @@ TEST(SceneParse, DuplicateNamesAreInvalid) {
 }
 
 TEST(SceneParse, MeshEntryImportsWithAssimp) {
-  const std::string yaml = replaced(
-      "  obstacles:\n", "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, file: unit_cube_mm.stl, "
-                        "scale: [0.001, 0.001, 0.001]}\n");
+  const std::string yaml =
+      replaced("  obstacles:\n",
+               "  obstacles:\n    - {name: cube, type: mesh, pose: {xyz: [2, 0, 0]}, file: unit_cube_mm.stl, "
+               "scale: [0.001, 0.001, 0.001]}\n");
   const Scene s = parseScene(yaml, SNAKE_WORLD_TEST_DATA);
   ASSERT_EQ(s.obstacles.size(), 2u);
   ASSERT_TRUE(s.obstacles[0].shape.mesh);

@@ -38,7 +38,6 @@ CpuTimes cpuTimes() {
   return t;
 }
 
-
 bool waitFor(const std::function<bool()>& done, double seconds) {
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
   while (ros::ok() && ros::WallTime::now() < end) {
@@ -84,22 +83,27 @@ TEST(SimWorld, CameraPublishesAtFullResolution) {
   sensor_msgs::PointCloud2::ConstPtr last_cloud;
   sensor_msgs::CameraInfo::ConstPtr last_info;
   std::atomic<int> infos{0};
-  ros::Subscriber cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>(
-      "camera/depth/points", 2, [&](const sensor_msgs::PointCloud2::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        arrivals.push_back(ros::WallTime::now());
-        last_cloud = m;
-      });
-  ros::Subscriber info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
-      "camera/depth/camera_info", 10, [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        last_info = m;
-        ++infos;
-      });
+  ros::Subscriber cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>("camera/depth/points", 2,
+                                                                     [&](const sensor_msgs::PointCloud2::ConstPtr& m) {
+                                                                       std::lock_guard<std::mutex> lock(mutex);
+                                                                       arrivals.push_back(ros::WallTime::now());
+                                                                       last_cloud = m;
+                                                                     });
+  ros::Subscriber info_sub = nh.subscribe<sensor_msgs::CameraInfo>("camera/depth/camera_info", 10,
+                                                                   [&](const sensor_msgs::CameraInfo::ConstPtr& m) {
+                                                                     std::lock_guard<std::mutex> lock(mutex);
+                                                                     last_info = m;
+                                                                     ++infos;
+                                                                   });
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
-  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return arrivals.size() >= 2; }, 60.0))
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(mutex);
+        return arrivals.size() >= 2;
+      },
+      60.0))
       << "no point clouds on camera/depth/points";
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -195,7 +199,12 @@ TEST(SimWorld, CameraReportsOnDiagnostics) {
       });
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(mutex); return !hardware_id.empty() && render; }, 30.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(mutex);
+        return !hardware_id.empty() && render;
+      },
+      30.0));
   EXPECT_EQ(hardware_id, "sim_camera/plate_behind_wall");
 }
 

@@ -74,13 +74,13 @@ class DurationHistogram {
 /** @brief What a loop measured since start (or since the last reset). */
 struct CycleStatistics {
   std::uint64_t cycles = 0;
-  std::uint64_t overruns = 0;   ///< cycles that started later than one whole period after their deadline
-  double last_period = 0.0;     ///< s, start to start
-  double last_busy = 0.0;       ///< s, time the body took in the last cycle
-  DurationHistogram period;     ///< start-to-start
-  DurationHistogram busy;       ///< body durations
-  DurationHistogram lateness;   ///< wake-up after the deadline
-  bool realtime = false;        ///< the loop thread runs under SCHED_FIFO
+  std::uint64_t overruns = 0;  ///< cycles that started later than one whole period after their deadline
+  double last_period = 0.0;    ///< s, start to start
+  double last_busy = 0.0;      ///< s, time the body took in the last cycle
+  DurationHistogram period;    ///< start-to-start
+  DurationHistogram busy;      ///< body durations
+  DurationHistogram lateness;  ///< wake-up after the deadline
+  bool realtime = false;       ///< the loop thread runs under SCHED_FIFO
 };
 
 /**
@@ -116,7 +116,7 @@ class FixedRateLoop {
  private:
   Clock::duration period_;
   int priority_;
-  std::atomic<bool> running_{true};  // cleared by stop(), even before run()
+  std::atomic<bool> running_{true};               // cleared by stop(), even before run()
   mutable PriorityInheritanceMutex stats_mutex_;  // statistics() is read by normal-priority threads
   CycleStatistics stats_;
 };

@@ -22,8 +22,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <initializer_list>
 #include <deque>
+#include <initializer_list>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -234,7 +234,8 @@ std::vector<T> OptionsReader::getList(const std::string& key, std::size_t size) 
     fail(key, "must list exactly " + std::to_string(size) + " items, not " + std::to_string(n.size()));
   std::vector<T> out;
   out.reserve(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(convert<T>(n[i], keyPath(key) + "[" + std::to_string(i) + "]"));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    out.push_back(convert<T>(n[i], keyPath(key) + "[" + std::to_string(i) + "]"));
   return out;
 }
 

@@ -40,11 +40,11 @@ namespace snake_ik {
 
 /// @brief One IK query (the solver-independent part of snake_msgs/SolveIk, already in arm_mount).
 struct IkRequest {
-  snake_kinematics::Pose target = snake_kinematics::Pose::Identity();     ///< tool0 pose in arm_mount
-  snake_kinematics::DofVector seed = snake_kinematics::DofVector::Zero(); ///< start configuration (within limits)
-  double position_tolerance = 0.0;     ///< m; 0 = default 0.05 mm
-  double orientation_tolerance = 0.0;  ///< rad; 0 = default 0.05 deg
-  double timeout = 0.0;                ///< s; 0 = no limit besides the iteration budget
+  snake_kinematics::Pose target = snake_kinematics::Pose::Identity();      ///< tool0 pose in arm_mount
+  snake_kinematics::DofVector seed = snake_kinematics::DofVector::Zero();  ///< start configuration (within limits)
+  double position_tolerance = 0.0;                                         ///< m; 0 = default 0.05 mm
+  double orientation_tolerance = 0.0;                                      ///< rad; 0 = default 0.05 deg
+  double timeout = 0.0;  ///< s; 0 = no limit besides the iteration budget
   /// Spine in arm_mount for ftl / hybrid; null = the seed's own shape.  Ignored by pseudo_inverse.
   std::shared_ptr<const snake_kinematics::CubicBSpline> spine;
 };
@@ -54,7 +54,7 @@ struct IkReply {
   uint8_t status = snake_msgs::IkStatus::INVALID_INPUT;  ///< snake_msgs::IkStatus::SUCCESS ... INVALID_INPUT
   std::string message;                                   ///< human-readable detail (empty on success)
   snake_kinematics::DofVector solution = snake_kinematics::DofVector::Zero();  ///< within the limits
-  double position_error = 0.0;     ///< m, |p(solution) - p(target)|
+  double position_error = 0.0;                                                 ///< m, |p(solution) - p(target)|
   double orientation_error = 0.0;  ///< rad, rotation angle between the reached and the target orientation
   uint32_t iterations = 0;         ///< solver iterations (FTL: feed updates)
   double solve_time = 0.0;         ///< s, wall clock

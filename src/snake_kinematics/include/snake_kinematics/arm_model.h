@@ -69,20 +69,20 @@ struct FeedAxis {
 
 /// @brief Cable-drive parameters (SPEC section 6, arm.yaml `cable_drive`).
 struct CableDriveParams {
-  double hole_radius = 0.0;           ///< m, radius of the hole circle on every disc
-  double hole_spacing = 0.0;          ///< rad, angular spacing of adjacent holes
-  double hole_angle_offset = 0.0;     ///< rad, angle of cable 0 of segment 0
+  double hole_radius = 0.0;        ///< m, radius of the hole circle on every disc
+  double hole_spacing = 0.0;       ///< rad, angular spacing of adjacent holes
+  double hole_angle_offset = 0.0;  ///< rad, angle of cable 0 of segment 0
   /// m, distance of the proximal and the distal hole disc from each joint axis along the arm (see cable_drive.h).
   /// Optional key `disc_offset`; when absent it is link radius * tan(largest |joint limit| / 2), the smallest gap
   /// at which the link faces of a joint just touch at its limit.
   double disc_offset = 0.0;
-  double drum_pitch = 0.0;            ///< m, drum groove pitch
-  double cable_diameter = 0.0;        ///< m
+  double drum_pitch = 0.0;                           ///< m, drum groove pitch
+  double cable_diameter = 0.0;                       ///< m
   std::array<double, kNumSegments> drum_diameter{};  ///< m, per segment
   std::array<double, kNumSegments> gear_ratio{};     ///< motor turns per drum turn, per segment
-  double max_motor_speed = 0.0;       ///< rad/s
-  double max_joint_step = 0.0;        ///< rad
-  double slack_fraction = 0.0;        ///< fraction of a step let out at the end of a move, [0, 1)
+  double max_motor_speed = 0.0;                      ///< rad/s
+  double max_joint_step = 0.0;                       ///< rad
+  double slack_fraction = 0.0;                       ///< fraction of a step let out at the end of a move, [0, 1)
 };
 
 /// @brief Nominal end-effector mounts relative to tool0.

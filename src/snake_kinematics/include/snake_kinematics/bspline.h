@@ -35,11 +35,11 @@ class BSplineError : public std::invalid_argument {
 
 /// @brief Frenet frame of a curve point (thesis eq. 3-36, 3-37).
 struct TnbFrame {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();     ///< curve point P(u)
-  Eigen::Vector3d tangent = Eigen::Vector3d::UnitX();  ///< T = dP/ds
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();   ///< N, towards the centre of curvature
-  Eigen::Vector3d binormal = Eigen::Vector3d::UnitZ(); ///< B = T x N, the curvature (rotation) axis
-  double curvature = 0.0;                              ///< k = |dT/ds|, 1/m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      ///< curve point P(u)
+  Eigen::Vector3d tangent = Eigen::Vector3d::UnitX();   ///< T = dP/ds
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();    ///< N, towards the centre of curvature
+  Eigen::Vector3d binormal = Eigen::Vector3d::UnitZ();  ///< B = T x N, the curvature (rotation) axis
+  double curvature = 0.0;                               ///< k = |dT/ds|, 1/m
   /// @brief The frame as a pose: columns [T N B], origin P(u) (eq. 3-37).
   Eigen::Isometry3d pose() const;
 };
@@ -92,10 +92,10 @@ struct SegmentSurface {
 
 /// @brief Result of an iterative intersection or projection.
 struct CurveHit {
-  double u = 0.0;                                ///< curve parameter
+  double u = 0.0;                                   ///< curve parameter
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< P(u)
-  double residual = 0.0;                         ///< |distance| still left at u (m)
-  int iterations = 0;                            ///< iterations used
+  double residual = 0.0;                            ///< |distance| still left at u (m)
+  int iterations = 0;                               ///< iterations used
 };
 
 /**
@@ -213,8 +213,7 @@ class CubicBSpline {
    * @param u_guess optional warm start (NaN: march from u_from)
    * @return the crossing, or nullopt when the curve ends inside the sphere
    */
-  std::optional<CurveHit> intersectSphere(const Eigen::Vector3d& centre, double radius, double u_from,
-                                          double tolerance,
+  std::optional<CurveHit> intersectSphere(const Eigen::Vector3d& centre, double radius, double u_from, double tolerance,
                                           double u_guess = std::numeric_limits<double>::quiet_NaN()) const;
 
   /**
@@ -263,7 +262,7 @@ class CubicBSpline {
 
   Points control_points_;
   std::vector<double> knots_;
-  std::vector<double> span_reciprocals_;  // [span * 6 + i]: the 6 knot-difference reciprocals of span (0: empty)
+  std::vector<double> span_reciprocals_;   // [span * 6 + i]: the 6 knot-difference reciprocals of span (0: empty)
   mutable std::vector<double> arc_table_;  // arc_table_[k - kDegree] = length from start to t_k
   mutable bool arc_table_valid_ = false;
 };

@@ -54,9 +54,9 @@ class CableDriveError : public std::runtime_error {
 
 /// @brief Diagnostics of the motor -> joint inversion.
 struct CableInverseInfo {
-  int iterations = 0;          ///< Gauss-Newton iterations
-  double residual_rms = 0.0;   ///< m, RMS of L(q) - L(requested) over the 24 cables
-  bool converged = false;      ///< step below tolerance
+  int iterations = 0;         ///< Gauss-Newton iterations
+  double residual_rms = 0.0;  ///< m, RMS of L(q) - L(requested) over the 24 cables
+  bool converged = false;     ///< step below tolerance
 };
 
 /// @brief The cable-drive mapping of one arm (immutable, thread-safe).
@@ -108,8 +108,8 @@ class CableDrive {
   CableDriveParams params_;
   std::array<double, kNumJoints> theta_offset_{};
   std::array<std::array<double, kNumCables>, kNumJoints> lever_{};  ///< y of each hole in F_j
-  CableVector rigid_length_;                                         ///< sum of (a_j - 2h) along each cable
-  CableVector straight_length_;                                      ///< L(straight arm)
+  CableVector rigid_length_;                                        ///< sum of (a_j - 2h) along each cable
+  CableVector straight_length_;                                     ///< L(straight arm)
   std::array<double, kNumSegments> motor_per_metre_{};
 };
 

@@ -198,15 +198,15 @@ Eigen::Matrix<double, N, 1> weightedDampedPseudoInverseSolve(const Eigen::Matrix
  */
 template <typename Derived>
 Eigen::Matrix<double, Derived::ColsAtCompileTime, 1> dampedPseudoInverseSolve(const Eigen::MatrixBase<Derived>& jac,
-                                                                            const Twist& dx,
-                                                                            double singularity_threshold,
-                                                                            double max_damping,
-                                                                            DampedSolveInfo* info = nullptr) {
+                                                                              const Twist& dx,
+                                                                              double singularity_threshold,
+                                                                              double max_damping,
+                                                                              DampedSolveInfo* info = nullptr) {
   static_assert(Derived::RowsAtCompileTime == 6, "the Jacobian must have 6 rows");
   constexpr int kCols = Derived::ColsAtCompileTime;
   const Eigen::Matrix<double, 6, kCols> j = jac;
-  return weightedDampedPseudoInverseSolve<kCols>(j, Eigen::Matrix<double, kCols, 1>::Ones(), dx,
-                                                 singularity_threshold, max_damping, info);
+  return weightedDampedPseudoInverseSolve<kCols>(j, Eigen::Matrix<double, kCols, 1>::Ones(), dx, singularity_threshold,
+                                                 max_damping, info);
 }
 
 /**

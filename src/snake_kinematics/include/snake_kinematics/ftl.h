@@ -49,11 +49,11 @@ class FtlError : public std::invalid_argument {
 
 /// @brief Parameters of Algorithm 3; defaults are the thesis values (SPEC section 5).
 struct FtlOptions {
-  double feed_gain = 1.1;                  ///< k_b of eq. 3-28 (> 0)
-  double tip_tolerance = 0.02e-3;          ///< tole_1: tip displacement error accepted, m (arc length)
-  double intersection_tolerance = 0.02e-3; ///< tole_2: distance to S accepted for a node, m
-  int max_base_iterations = 100;           ///< feed updates (outer loop of Algorithm 3)
-  int max_intersection_iterations = 300;   ///< secant iterations per segment crossing
+  double feed_gain = 1.1;                   ///< k_b of eq. 3-28 (> 0)
+  double tip_tolerance = 0.02e-3;           ///< tole_1: tip displacement error accepted, m (arc length)
+  double intersection_tolerance = 0.02e-3;  ///< tole_2: distance to S accepted for a node, m
+  int max_base_iterations = 100;            ///< feed updates (outer loop of Algorithm 3)
+  int max_intersection_iterations = 300;    ///< secant iterations per segment crossing
 
   /// @brief Throws FtlError naming the first invalid field ("FtlOptions.feed_gain ...").
   void validate() const;
@@ -71,10 +71,10 @@ struct FtlResult {
   FtlStatus status = FtlStatus::kInvalidInput;  ///< outcome
   DofVector solution = DofVector::Zero();       ///< configuration after the motion (always within the limits)
   FtlNodes nodes;                               ///< spine parameters of the placed nodes
-  double tip_error = 0.0;     ///< signed arc length still to go from the last node to its target, m
-  double max_node_residual = 0.0;  ///< largest distance of a node from the spine, m
-  int base_iterations = 0;    ///< feed updates used
-  bool joints_limited = false;     ///< a joint angle had to be limited (the spine is tighter than the arm)
+  double tip_error = 0.0;                       ///< signed arc length still to go from the last node to its target, m
+  double max_node_residual = 0.0;               ///< largest distance of a node from the spine, m
+  int base_iterations = 0;                      ///< feed updates used
+  bool joints_limited = false;                  ///< a joint angle had to be limited (the spine is tighter than the arm)
 
   /// @brief True when status is kSuccess.
   bool success() const { return status == FtlStatus::kSuccess; }

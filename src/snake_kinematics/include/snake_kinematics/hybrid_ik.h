@@ -51,9 +51,9 @@ struct HybridIkOptions {
   /// Tolerances, step limits, damping, limit ramps, iteration/time budget and the weights of joints m+1 ... 16
   /// (joint_weights; feed_weight is not used: the feed follows the spine).  Defaults: defaultIk().
   DifferentialIkOptions ik = defaultIk();
-  FtlOptions ftl;               ///< Algorithm 3 parameters used for the spine part
-  int spine_joints = 8;         ///< m: joints 1 ... m follow the spine (even, 2 ... 14); the real arm uses 8
-  double virtual_weight = 75.0; ///< W_v of the virtual joint (the real arm uses 75)
+  FtlOptions ftl;                ///< Algorithm 3 parameters used for the spine part
+  int spine_joints = 8;          ///< m: joints 1 ... m follow the spine (even, 2 ... 14); the real arm uses 8
+  double virtual_weight = 75.0;  ///< W_v of the virtual joint (the real arm uses 75)
   /// Further attempts when one ends without success (NO_PROGRESS / MAX_ITERATIONS): the straight tail, then
   /// reproducible pseudo-random tails in half the joint range (joints m+1 ... 16; the spine part and the feed stay
   /// the seed's).  The best attempt is returned; iterations count all attempts; the timeout covers all of them.
@@ -155,9 +155,8 @@ class HybridIkSolver {
   };
   /// One stage of Algorithm 4 with m joints on the spine and at most max_iterations iterations; may_release enables
   /// the stage's convergence test.  *end receives the last iterate's nodes, Jacobian and tool pose.
-  IkResult solveStage(const CubicBSpline& spine, const Pose& target, const DofVector& seed,
-                      const FtlNodes* seed_nodes, TimePoint deadline, int m, int max_iterations, bool may_release,
-                      StageEnd* end) const;
+  IkResult solveStage(const CubicBSpline& spine, const Pose& target, const DofVector& seed, const FtlNodes* seed_nodes,
+                      TimePoint deadline, int m, int max_iterations, bool may_release, StageEnd* end) const;
 
   ArmModel model_;
   HybridIkOptions options_;

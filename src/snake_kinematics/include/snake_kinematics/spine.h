@@ -82,15 +82,15 @@ struct VirtualPath {
 
 /// @brief Parameters of spine generation.
 struct VirtualPathOptions {
-  double min_radius = 0.150;        ///< m, smallest r_v accepted (thesis: r_v >= 150 mm)
+  double min_radius = 0.150;           ///< m, smallest r_v accepted (thesis: r_v >= 150 mm)
   double control_point_spacing = 0.2;  ///< m: p_t becomes permanent once this far from the last permanent point
-  double angle_margin = 0.0;        ///< rad kept free below each joint limit when checking followability
+  double angle_margin = 0.0;           ///< rad kept free below each joint limit when checking followability
   /// Points of C_v appended after p_t: C_v at l_v j / arc_samples for j = 1 ... arc_samples (the last is p_v).
   /// 1 is eq. 3-35 literally, [.., p_t, p_v]; that made the spine's end curl up while advancing (r_v = 0.6 m:
   /// the spine's curvature grew to 4-8 1/m within 0.3 m and the joints saturated), because one control point
   /// cannot hold the curve on the arc.  With 3 the spine keeps the arc's curvature (about 1.8 1/m, joints <= 8 deg).
   int arc_samples = 3;
-  SpineExtension extension;         ///< base line behind the arm for the initial control points (forward unused)
+  SpineExtension extension;  ///< base line behind the arm for the initial control points (forward unused)
 
   /// @brief Throws SpineError(kInvalidInput) naming the bad field.
   void validate() const;

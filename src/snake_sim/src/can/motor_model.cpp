@@ -107,10 +107,10 @@ void MotorModel::step(double dt, bool brake_holding) {
     accel = (v_end - speed_) / dt;
     position_ = p_new;
     speed_ = v_end;
-    current_ = driving ? std::clamp(params_.load_current + params_.inertia_current * accel +
-                                        params_.viscous_current * speed_,
-                                    -params_.max_current, params_.max_current)
-                       : 0.0;
+    current_ =
+        driving ? std::clamp(params_.load_current + params_.inertia_current * accel + params_.viscous_current * speed_,
+                             -params_.max_current, params_.max_current)
+                : 0.0;
   }
   const double power = params_.winding_resistance * current_ * current_;
   const double t_inf = params_.ambient_temperature + params_.thermal_resistance * power;
@@ -185,8 +185,10 @@ void MotorModel::off() {
 }
 
 uint8_t MotorModel::clearErrors() {
-  if (temperature() < params_.over_temperature) latched_ &= static_cast<uint8_t>(~snake_can::rmd::kErrorOverTemperature);
-  if (params_.supply_voltage >= params_.low_voltage) latched_ &= static_cast<uint8_t>(~snake_can::rmd::kErrorLowVoltage);
+  if (temperature() < params_.over_temperature)
+    latched_ &= static_cast<uint8_t>(~snake_can::rmd::kErrorOverTemperature);
+  if (params_.supply_voltage >= params_.low_voltage)
+    latched_ &= static_cast<uint8_t>(~snake_can::rmd::kErrorLowVoltage);
   if (!encoder_fault_) latched_ &= static_cast<uint8_t>(~snake_can::rmd::kErrorEncoder);
   return latched_;
 }

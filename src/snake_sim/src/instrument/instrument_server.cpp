@@ -102,8 +102,8 @@ struct InstrumentServer::Impl {
         }
       }
       if (drop.exchange(false) && client_fd >= 0) closeClient("dropped by fault injection");
-      const bool client_ready = client_fd >= 0 && fds.size() > 2 && fds[2].fd == client_fd &&
-                                (fds[2].revents & (POLLIN | POLLHUP | POLLERR));
+      const bool client_ready =
+          client_fd >= 0 && fds.size() > 2 && fds[2].fd == client_fd && (fds[2].revents & (POLLIN | POLLHUP | POLLERR));
       if (client_ready) readClient();
       servicePending(fds, first_pending);
       serviceRefused(fds, first_refused);
@@ -289,8 +289,8 @@ struct InstrumentServer::Impl {
     if (secondsSince(message_started, Clock::now()) <= options.message_timeout) return;
     parser.clear();
     mid_message = false;
-    sendError(0, ProtocolErrorCode::kTimeout, "message incomplete after " + std::to_string(options.message_timeout) +
-                                                  " s: its bytes were dropped");
+    sendError(0, ProtocolErrorCode::kTimeout,
+              "message incomplete after " + std::to_string(options.message_timeout) + " s: its bytes were dropped");
   }
 
   void checkIdleTimeout() {

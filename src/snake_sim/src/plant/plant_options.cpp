@@ -74,8 +74,8 @@ void PlantOptions::validate() const {
   require(std::isfinite(link_lengths.std_dev) && link_lengths.std_dev >= 0.0 && link_lengths.std_dev <= 0.005,
           "link_lengths.std_dev_m", "must be in [0, 0.005]");
   const ElasticityOptions& e = elasticity;
-  require(std::isfinite(e.cable_axial_stiffness) && e.cable_axial_stiffness > 0.0,
-          "elasticity.cable_axial_stiffness_n", "must be > 0");
+  require(std::isfinite(e.cable_axial_stiffness) && e.cable_axial_stiffness > 0.0, "elasticity.cable_axial_stiffness_n",
+          "must be > 0");
   require(std::isfinite(e.cable_lead_length) && e.cable_lead_length >= 0.0 && e.cable_lead_length <= 10.0,
           "elasticity.cable_lead_length_m", "must be in [0, 10]");
   require(std::isfinite(e.link_mass) && e.link_mass >= 0.0 && e.link_mass <= 10.0, "elasticity.link_mass_kg",

@@ -86,9 +86,9 @@ TEST(MotorModel, TemperatureRisesWithCurrentAndTripsTheProtection) {
   EXPECT_NEAR(t, -300.0 * std::log(1.0 - 55.0 / 480.0), 0.2);
   EXPECT_EQ(m.errorState(), rmd::kErrorOverTemperature);
   EXPECT_EQ(m.mode(), MotorMode::kOff);
-  EXPECT_FALSE(m.commandPosition(0.0, 1.0));           // refused while latched
+  EXPECT_FALSE(m.commandPosition(0.0, 1.0));               // refused while latched
   EXPECT_EQ(m.clearErrors(), rmd::kErrorOverTemperature);  // still hot: cannot clear
-  m.advance(600.0, true);                              // output off: it cools towards ambient
+  m.advance(600.0, true);                                  // output off: it cools towards ambient
   EXPECT_LT(m.temperature(), 35.0);
   EXPECT_EQ(m.clearErrors(), 0);
   EXPECT_TRUE(m.commandPosition(0.0, 1.0));

@@ -90,8 +90,8 @@ TEST(SimInstrumentGeometry, ProbeOverSdhSeesItAtItsDepth) {
   // The FMC: the pulse-echo A-scan of the centre element peaks at the wedge + steel time to the hole's top.
   const int elements = 16, k = 8;
   si::FrameSynthesizer synth(s, tfm.setup, modelOptions(), geometry);
-  const snake_ut::FmcData fmc = synth.synthesize(probeAt({sdh.position.x(), sdh.position.y(), 0.0}),
-                                                 acquisition(elements), 0);
+  const snake_ut::FmcData fmc =
+      synth.synthesize(probeAt({sdh.position.x(), sdh.position.y(), 0.0}), acquisition(elements), 0);
   ASSERT_EQ(fmc.txCount(), elements);
   ASSERT_EQ(fmc.format(), snake_ut::SampleFormat::kInt16);
   snake_ut::AcousticSetup setup = tfm.setup;
@@ -114,8 +114,8 @@ TEST(SimInstrumentGeometry, GapWithinComplianceIsClosedBeyondItIsLifted) {
   si::GeometryOptions geometry;
   geometry.compliance = 0.002;
   // 1.5 mm off the surface: the compliant end effector closes the gap, the hole stays 8 mm below the surface.
-  si::ProbeView v = si::viewFromProbe(s, probeAt({sdh.position.x(), sdh.position.y(), -0.0015}), tfm.setup.probe,
-                                      geometry);
+  si::ProbeView v =
+      si::viewFromProbe(s, probeAt({sdh.position.x(), sdh.position.y(), -0.0015}), tfm.setup.probe, geometry);
   EXPECT_TRUE(v.coupled) << v.reason;
   EXPECT_NEAR(v.gap, 0.0015, 1e-12);
   ASSERT_EQ(v.defects.size(), 1u);
@@ -166,20 +166,20 @@ TEST(SimInstrumentGeometry, TiltAndOffSpecimenLoseCoupling) {
 
 TEST(SimInstrumentGeometry, ElevationFactorAndCutOff) {
   const snake_world::Specimen& s = plateScene().specimen;
-  const snake_world::Defect& fbh = defect(s, "fbh_2mm");  // bottom at y = 0.05, diameter 2 mm
+  const snake_world::Defect& fbh = defect(s, "fbh_2mm");        // bottom at y = 0.05, diameter 2 mm
   const snake_ut::LinearArray probe = tfmConfig().setup.probe;  // 10 mm elevation
   si::GeometryOptions geometry;
   auto amplitudeAt = [&](double dy) {
-    const si::ProbeView v = si::viewFromProbe(s, probeAt({fbh.position.x(), fbh.position.y() + dy, 0.0}), probe,
-                                              geometry);
+    const si::ProbeView v =
+        si::viewFromProbe(s, probeAt({fbh.position.x(), fbh.position.y() + dy, 0.0}), probe, geometry);
     for (std::size_t i = 0; i < v.defect_ids.size(); ++i)
       if (v.defect_ids[i] == "fbh_2mm") return v.defects[i].amplitude;
     return 0.0;
   };
   EXPECT_NEAR(amplitudeAt(0.0), 1.0, 1e-12);
-  EXPECT_NEAR(amplitudeAt(0.001), 1.0, 1e-12);  // within its radius
+  EXPECT_NEAR(amplitudeAt(0.001), 1.0, 1e-12);                       // within its radius
   EXPECT_NEAR(amplitudeAt(0.005), std::pow(0.25, 0.8 * 0.8), 1e-9);  // 4 mm beyond its edge: (2 x 4 / 10)^2
-  EXPECT_EQ(amplitudeAt(0.030), 0.0);  // left out
+  EXPECT_EQ(amplitudeAt(0.030), 0.0);                                // left out
 }
 
 TEST(SimInstrumentGeometry, PipeAxialAndCircumferentialRows) {
@@ -216,6 +216,5 @@ TEST(SimInstrumentGeometry, PipeAxialAndCircumferentialRows) {
 TEST(SimInstrumentGeometry, TooManyElementsRefused) {
   const snake_ut::TfmConfig tfm = tfmConfig();
   si::FrameSynthesizer synth(plateScene().specimen, tfm.setup, modelOptions(), si::GeometryOptions());
-  EXPECT_THROW(synth.synthesize(probeAt({0, 0, 0}), acquisition(tfm.setup.probe.elements + 1), 0),
-               snake_ut::DataError);
+  EXPECT_THROW(synth.synthesize(probeAt({0, 0, 0}), acquisition(tfm.setup.probe.elements + 1), 0), snake_ut::DataError);
 }

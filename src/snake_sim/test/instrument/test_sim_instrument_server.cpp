@@ -365,8 +365,7 @@ TEST(SimInstrumentServer, EveryBadMessageGetsItsError) {
   raw.request(MessageType::kConfigure, 11, snake_ut::encodeConfigure(c));
   EXPECT_NE(raw.expectErrorCode(ProtocolErrorCode::kInvalidConfig, 11).find("acquisition.bits"), std::string::npos);
   raw.request(MessageType::kConfigure, 12, snake_ut::encodeConfigure(config(65, 64)));  // 64 channels
-  EXPECT_NE(raw.expectErrorCode(ProtocolErrorCode::kInvalidConfig, 12).find("acquisition.elements"),
-            std::string::npos);
+  EXPECT_NE(raw.expectErrorCode(ProtocolErrorCode::kInvalidConfig, 12).find("acquisition.elements"), std::string::npos);
   // Truncated: half a header, then silence: dropped with a timeout error after message_timeout (0.3 s).
   const auto status = snake_ut::encodeMessage(MessageType::kStatusRequest, 13, {});
   raw.send(std::vector<std::uint8_t>(status.begin(), status.begin() + 10));

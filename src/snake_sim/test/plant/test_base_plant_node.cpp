@@ -107,8 +107,8 @@ TEST(SimBasePlantNode, SpeedCommandsDriveTheTrueBase) {
       5.0, bus.get());
   const geometry_msgs::Pose p = rec.pose.pose;
   const double yaw = yawOf(p.orientation);
-  std::printf("[ figures  ] commanded %.3f m (%.3f m/s for %.3f s): true x %.4f m, y %.4f m, yaw %.4f rad\n",
-              v * sent, v, sent, p.position.x, p.position.y, yaw);
+  std::printf("[ figures  ] commanded %.3f m (%.3f m/s for %.3f s): true x %.4f m, y %.4f m, yaw %.4f rad\n", v * sent,
+              v, sent, p.position.x, p.position.y, yaw);
   // Within the slip noise (2 % per wheel, 10 ms correlation: ~0.2 % on the mean over 2 s) and the timing of the
   // two stop frames.
   EXPECT_NEAR(p.position.x, v * sent, 0.03 * v * sent + 0.01);

@@ -139,10 +139,10 @@ TEST(ArmPlant, ElasticityMakesTheStraightArmSag) {
   ArmPlant plant(m, o);
   const auto& st = plant.update(plant.motorAnglesFor(sk::DofVector::Zero()), 0.01);
   const Eigen::Vector3d d = st.tool0.translation() - sk::forwardKinematics(m, sk::DofVector::Zero()).translation();
-  std::printf("straight horizontal arm: tip sag %.1f mm (dz), %.2f mm sideways, %.2f mm along; joint 2 deflects "
-              "%.3f deg, stiffness K22 %.0f N m/rad\n",
-              -1e3 * d.z(), 1e3 * d.y(), 1e3 * d.x(), st.sag[1] / kDeg,
-              plant.jointStiffness(sk::JointVector::Zero())(1, 1));
+  std::printf(
+      "straight horizontal arm: tip sag %.1f mm (dz), %.2f mm sideways, %.2f mm along; joint 2 deflects "
+      "%.3f deg, stiffness K22 %.0f N m/rad\n",
+      -1e3 * d.z(), 1e3 * d.y(), 1e3 * d.x(), st.sag[1] / kDeg, plant.jointStiffness(sk::JointVector::Zero())(1, 1));
   EXPECT_LT(d.z(), -0.010);  // tens of mm down
   EXPECT_GT(d.z(), -0.060);
   EXPECT_LT(std::fabs(d.y()), 1e-6);  // no yaw torque on the straight arm

@@ -88,8 +88,8 @@ TEST(SimArmPlantNode, PublishesTheTrueArmAndFollowsTheMotors) {
   geometry_msgs::TransformStamped t;
   ASSERT_NO_THROW(t = tf_buffer.lookupTransform("arm_mount", "sim/tool0", ros::Time(0), ros::Duration(2.0)));
   EXPECT_NEAR(t.transform.translation.x, p.x, 0.005);
-  EXPECT_NO_THROW(tf_buffer.lookupTransform("arm_mount", "sim/camera_depth_optical_frame", ros::Time(0),
-                                            ros::Duration(2.0)));
+  EXPECT_NO_THROW(
+      tf_buffer.lookupTransform("arm_mount", "sim/camera_depth_optical_frame", ros::Time(0), ros::Duration(2.0)));
 
   // Release the feed brake and turn the feed motor one revolution: the true feed follows (0.02 m per revolution).
   std::string uri;

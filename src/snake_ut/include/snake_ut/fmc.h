@@ -47,9 +47,7 @@ class FmcData {
   double int16Scale() const { return scale_; }
 
   /** @brief Flat index of (tx, rx, t). */
-  std::size_t index(int tx, int rx, int t) const {
-    return (static_cast<std::size_t>(tx) * n_rx_ + rx) * n_t_ + t;
-  }
+  std::size_t index(int tx, int rx, int t) const { return (static_cast<std::size_t>(tx) * n_rx_ + rx) * n_t_ + t; }
   /** @brief Sample in physical units. @param tx transmitter @param rx receiver @param t sample */
   float sample(int tx, int rx, int t) const {
     return format_ == SampleFormat::kFloat32 ? f32_[index(tx, rx, t)]

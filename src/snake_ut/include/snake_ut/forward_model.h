@@ -51,16 +51,16 @@ struct Defect {
 
 /** @brief Forward-model options. */
 struct ForwardModelOptions {
-  double sampling_rate = 60e6;   ///< Hz (the module's A/D)
-  int samples = 2048;            ///< per A-scan
-  double start_time = 0.0;       ///< s, time of the first sample
-  bool front_wall = true;        ///< couplant/part interface echo (wedge, immersion)
-  bool back_wall = true;         ///< back-wall echo (planar back wall at specimen.thickness)
-  bool coupling_loss = false;    ///< couplant lost: no energy enters the part, the interface reflects fully
-  double noise_rms = 1e-3;       ///< white noise rms (fraction of full scale), before quantisation
-  double gain_db = 0.0;          ///< receiver gain applied to echoes and noise alike
-  int bits = 12;                 ///< A/D resolution; 0: keep float samples
-  std::uint32_t seed = 1;        ///< noise seed (deterministic)
+  double sampling_rate = 60e6;       ///< Hz (the module's A/D)
+  int samples = 2048;                ///< per A-scan
+  double start_time = 0.0;           ///< s, time of the first sample
+  bool front_wall = true;            ///< couplant/part interface echo (wedge, immersion)
+  bool back_wall = true;             ///< back-wall echo (planar back wall at specimen.thickness)
+  bool coupling_loss = false;        ///< couplant lost: no energy enters the part, the interface reflects fully
+  double noise_rms = 1e-3;           ///< white noise rms (fraction of full scale), before quantisation
+  double gain_db = 0.0;              ///< receiver gain applied to echoes and noise alike
+  int bits = 12;                     ///< A/D resolution; 0: keep float samples
+  std::uint32_t seed = 1;            ///< noise seed (deterministic)
   double reference_distance = 1e-3;  ///< m, spreading normalisation (1/sqrt(r / reference_distance))
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
@@ -107,9 +107,9 @@ class FmcSimulator {
     double time, amplitude, part_length;
   };
   struct Leg {
-    double time = 0, part_length = 0;  // s, m
+    double time = 0, part_length = 0;                     // s, m
     double directivity = 1, transmission = 1, r_eff = 1;  // D, T, effective cylindrical spreading distance (m)
-    double sin_at_point = 0;  // x component of the unit direction at the point towards the element
+    double sin_at_point = 0;          // x component of the unit direction at the point towards the element
     double factor(double ref) const;  // D T / sqrt(r_eff / ref)
   };
   Leg leg(const Point2& e, const Point2& p) const;

@@ -10,9 +10,9 @@ namespace snake_ut {
 
 /** @brief A located maximum. */
 struct ImagePeak {
-  int ix = -1, iz = -1;   ///< pixel of the maximum
-  double x = 0, z = 0;    ///< sub-pixel position (parabolic fit on the 3 neighbours per axis)
-  float value = 0.0f;     ///< amplitude at the pixel
+  int ix = -1, iz = -1;  ///< pixel of the maximum
+  double x = 0, z = 0;   ///< sub-pixel position (parabolic fit on the 3 neighbours per axis)
+  float value = 0.0f;    ///< amplitude at the pixel
 };
 
 /** @brief Maximum within the box [x0, x1] x [z0, z1] (whole image by default). */

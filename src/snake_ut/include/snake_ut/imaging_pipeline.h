@@ -53,11 +53,11 @@ struct FrontWallGateOptions {
 
 /** @brief What the gate measured on one frame. */
 struct GateResult {
-  bool coupled = false;          ///< see the file comment
-  double front_wall_db = -200;   ///< dB re full scale: interface echo (wedge, immersion), record start (contact)
-  double part_db = -200;         ///< dB re full scale: peak of the part gate
-  double interface_time = 0.0;   ///< s after transmit, expected interface echo of the centre element
-  std::string reason;            ///< why not coupled ("" when coupled)
+  bool coupled = false;         ///< see the file comment
+  double front_wall_db = -200;  ///< dB re full scale: interface echo (wedge, immersion), record start (contact)
+  double part_db = -200;        ///< dB re full scale: peak of the part gate
+  double interface_time = 0.0;  ///< s after transmit, expected interface echo of the centre element
+  std::string reason;           ///< why not coupled ("" when coupled)
 };
 
 /**
@@ -108,10 +108,10 @@ class ImagingPipeline {
 
 /** @brief Where and whether runs are stored. */
 struct StorageOptions {
-  bool enabled = true;                 ///< false: `store` requests are refused
+  bool enabled = true;                      ///< false: `store` requests are refused
   std::string directory = "/tmp/snake_ut";  ///< created when missing
-  std::string file_prefix = "ut_run";  ///< file name: FILE_PREFIX_YYYYMMDDTHHMMSSZ.mfmc
-  bool images = true;                  ///< also store the TFM images (group USER_TFM)
+  std::string file_prefix = "ut_run";       ///< file name: FILE_PREFIX_YYYYMMDDTHHMMSSZ.mfmc
+  bool images = true;                       ///< also store the TFM images (group USER_TFM)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "storage") const;
@@ -226,8 +226,8 @@ class InstrumentSession {
   InstrumentClient client_;
   AcquisitionConfig acquisition_;
   ReconnectOptions reconnect_;
-  std::mutex client_mutex_;          // every use of client_
-  mutable std::mutex state_mutex_;   // state_, running_
+  std::mutex client_mutex_;         // every use of client_
+  mutable std::mutex state_mutex_;  // state_, running_
   mutable std::condition_variable cv_;
   SessionState state_;
   bool running_ = false;

@@ -26,11 +26,11 @@ class InstrumentClient {
  public:
   /** @brief Connection options. */
   struct Options {
-    std::string host = "127.0.0.1";       ///< numeric IPv4/IPv6 address or host name
-    std::uint16_t port = 5600;            ///< TCP port (not 0)
-    double connect_timeout = 2.0;         ///< s, TCP connect + hello/info exchange, (0, 60]
-    double io_timeout = 2.0;              ///< s, each request until its complete reply, (0, 60]
-    std::string client_name = "snake_ut"; ///< sent in hello (1..kMaxNameLength bytes)
+    std::string host = "127.0.0.1";        ///< numeric IPv4/IPv6 address or host name
+    std::uint16_t port = 5600;             ///< TCP port (not 0)
+    double connect_timeout = 2.0;          ///< s, TCP connect + hello/info exchange, (0, 60]
+    double io_timeout = 2.0;               ///< s, each request until its complete reply, (0, 60]
+    std::string client_name = "snake_ut";  ///< sent in hello (1..kMaxNameLength bytes)
 
     /** @brief Throws snake_common::OptionsError naming the first invalid field. @param prefix key prefix */
     void validate(const std::string& prefix = "instrument") const;
@@ -88,8 +88,7 @@ class InstrumentClient {
   const Options& options() const { return options_; }
 
  private:
-  Message request(MessageType type, const std::vector<std::uint8_t>& payload, MessageType expected,
-                  double timeout);
+  Message request(MessageType type, const std::vector<std::uint8_t>& payload, MessageType expected, double timeout);
   Message receive(std::uint32_t request_id, double timeout);
   void sendAll(const std::vector<std::uint8_t>& bytes, double timeout);
   [[noreturn]] void fail(InstrumentErrorKind kind, const std::string& what,

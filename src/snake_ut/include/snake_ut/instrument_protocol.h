@@ -162,13 +162,13 @@ struct InstrumentInfo {
 
 /** @brief What "configure" sends. */
 struct AcquisitionConfig {
-  std::uint16_t elements = 64;  ///< active aperture (FMC is elements x elements), 1..kMaxElements
-  std::uint32_t samples = 2048; ///< per A-scan, 1..kMaxSamplesPerAscan, elements^2 x samples <= kMaxFrameSamples
-  double sampling_rate = 60e6;  ///< Hz, (0, 1 GHz]
-  double start_time = 0.0;      ///< s after transmit, [0, 1 ms]
-  double gain_db = 20.0;        ///< receiver gain, [-20, 80] dB
-  std::uint8_t bits = 12;       ///< A/D resolution, 8..16
-  double prf = 25e3;            ///< pulse repetition frequency (Hz), (0, 100 kHz]
+  std::uint16_t elements = 64;   ///< active aperture (FMC is elements x elements), 1..kMaxElements
+  std::uint32_t samples = 2048;  ///< per A-scan, 1..kMaxSamplesPerAscan, elements^2 x samples <= kMaxFrameSamples
+  double sampling_rate = 60e6;   ///< Hz, (0, 1 GHz]
+  double start_time = 0.0;       ///< s after transmit, [0, 1 ms]
+  double gain_db = 20.0;         ///< receiver gain, [-20, 80] dB
+  std::uint8_t bits = 12;        ///< A/D resolution, 8..16
+  double prf = 25e3;             ///< pulse repetition frequency (Hz), (0, 100 kHz]
 
   /** @brief Throws snake_common::OptionsError naming the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "acquisition") const;
@@ -204,8 +204,8 @@ struct HelloRequest {
 
 /** @brief ack payload. */
 struct ConfigureAck {
-  double frame_time = 0.0;          ///< s, acquisition + transfer time of one frame
-  std::uint32_t frame_bytes = 0;    ///< bytes of one fmc_frame message, header included
+  double frame_time = 0.0;        ///< s, acquisition + transfer time of one frame
+  std::uint32_t frame_bytes = 0;  ///< bytes of one fmc_frame message, header included
 };
 
 /** @brief error payload. */
@@ -283,7 +283,7 @@ bool allowedIn(MessageType type, StreamDirection direction);
 
 /** @brief One result of the stream parser: a message, or a framing error to report. */
 struct ParseEvent {
-  std::optional<Message> message;  ///< set for a complete, valid message
+  std::optional<Message> message;                      ///< set for a complete, valid message
   ProtocolErrorCode error = ProtocolErrorCode::kNone;  ///< set (not kNone) for a framing error
   std::string detail;                                  ///< what was wrong
   std::uint32_t request_id = 0;  ///< request id of the bad message when its header was readable, else 0

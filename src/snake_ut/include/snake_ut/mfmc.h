@@ -41,12 +41,12 @@ using Vec3 = std::array<double, 3>;  ///< x, y, z (m, or unit direction)
 
 /** @brief One PROBE group. */
 struct MfmcProbe {
-  std::string path;                   ///< HDF5 path of the group
-  double centre_frequency = 0.0;      ///< Hz
-  std::vector<Vec3> element_position; ///< per element, probe frame (m)
-  std::vector<Vec3> element_major;    ///< per element, half-length vector along the major axis (m)
-  std::vector<Vec3> element_minor;    ///< per element, half-length vector along the minor axis (m)
-  std::vector<double> element_shape;  ///< per element (1: rectangular)
+  std::string path;                    ///< HDF5 path of the group
+  double centre_frequency = 0.0;       ///< Hz
+  std::vector<Vec3> element_position;  ///< per element, probe frame (m)
+  std::vector<Vec3> element_major;     ///< per element, half-length vector along the major axis (m)
+  std::vector<Vec3> element_minor;     ///< per element, half-length vector along the minor axis (m)
+  std::vector<double> element_shape;   ///< per element (1: rectangular)
 };
 
 /** @brief One LAW group: the elements (1-based, one probe index each) it fires or listens with. */
@@ -67,18 +67,18 @@ struct ProbePose {
 
 /** @brief One SEQUENCE group. */
 struct MfmcSequence {
-  std::string path;                 ///< HDF5 path of the group
-  double time_step = 0.0;           ///< s
-  double start_time = 0.0;          ///< s
-  double shear_velocity = 0.0;      ///< m/s
-  double longitudinal_velocity = 0; ///< m/s
-  int frames = 0, ascans = 0, samples = 0;  ///< MFMC_DATA dimensions N_F, N_A, N_T
-  std::vector<MfmcLaw> laws;        ///< LAW groups of the sequence
-  std::vector<int> transmit_law;    ///< per A-scan, index into laws
-  std::vector<int> receive_law;     ///< per A-scan, index into laws
-  std::vector<int> probe_list;      ///< indices into MfmcFile::probes()
+  std::string path;                                ///< HDF5 path of the group
+  double time_step = 0.0;                          ///< s
+  double start_time = 0.0;                         ///< s
+  double shear_velocity = 0.0;                     ///< m/s
+  double longitudinal_velocity = 0;                ///< m/s
+  int frames = 0, ascans = 0, samples = 0;         ///< MFMC_DATA dimensions N_F, N_A, N_T
+  std::vector<MfmcLaw> laws;                       ///< LAW groups of the sequence
+  std::vector<int> transmit_law;                   ///< per A-scan, index into laws
+  std::vector<int> receive_law;                    ///< per A-scan, index into laws
+  std::vector<int> probe_list;                     ///< indices into MfmcFile::probes()
   std::vector<std::vector<ProbePose>> placements;  ///< [placement][probe in probe_list]
-  std::vector<int> placement_index; ///< N_F x N_A, 0-based placement per A-scan (empty when absent)
+  std::vector<int> placement_index;                ///< N_F x N_A, 0-based placement per A-scan (empty when absent)
 };
 
 /** @brief What goes with a TFM image in the USER_TFM group (grid, path and mode are per file). */
@@ -142,7 +142,8 @@ class MfmcWriter {
   MfmcWriter(const MfmcWriter&) = delete;
   MfmcWriter& operator=(const MfmcWriter&) = delete;
 
-  /** @brief Appends a frame (must match the sizes, rate, start time and format). @param fmc data @param pose probe pose */
+  /** @brief Appends a frame (must match the sizes, rate, start time and format). @param fmc data @param pose probe pose
+   */
   void append(const FmcData& fmc, const ProbePose& pose);
   /** @brief Frames written so far. */
   int frames() const { return frames_; }

@@ -52,11 +52,11 @@ enum class CouplingType {
  * z_e = -(height + e * pitch * sin(angle)): `height` is the first element's centre above z = 0.
  */
 struct Couplant {
-  CouplingType type = CouplingType::kContact;  ///< contact, wedge or immersion
-  double velocity = 2330.0;                    ///< longitudinal velocity of the first medium (m/s)
-  double density = 1180.0;                     ///< kg/m^3 (impedance for transmission/reflection)
-  double angle = 0.0;                          ///< wedge angle (rad), 0 for a delay line / water
-  double height = 0.0;                         ///< first element's centre above the surface (m)
+  CouplingType type = CouplingType::kContact;                  ///< contact, wedge or immersion
+  double velocity = 2330.0;                                    ///< longitudinal velocity of the first medium (m/s)
+  double density = 1180.0;                                     ///< kg/m^3 (impedance for transmission/reflection)
+  double angle = 0.0;                                          ///< wedge angle (rad), 0 for a delay line / water
+  double height = 0.0;                                         ///< first element's centre above the surface (m)
   double x_offset = std::numeric_limits<double>::quiet_NaN();  ///< x of the first element (m); NaN: centre the array
 
   /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
@@ -68,14 +68,14 @@ enum class WaveMode { kLongitudinal, kShear };
 
 /** @brief Isotropic specimen. */
 struct Specimen {
-  std::string material = "steel";    ///< free text
-  double c_l = 5900.0;               ///< longitudinal velocity (m/s)
-  double c_s = 3230.0;               ///< shear velocity (m/s)
-  double density = 7850.0;           ///< kg/m^3
-  double attenuation = 2.0;          ///< amplitude attenuation at reference_frequency (Np/m)
-  double reference_frequency = 5e6;  ///< Hz
-  double attenuation_exponent = 1.0; ///< alpha(f) = attenuation * (f / reference_frequency)^exponent
-  double thickness = 0.040;          ///< back wall at z = thickness (m)
+  std::string material = "steel";     ///< free text
+  double c_l = 5900.0;                ///< longitudinal velocity (m/s)
+  double c_s = 3230.0;                ///< shear velocity (m/s)
+  double density = 7850.0;            ///< kg/m^3
+  double attenuation = 2.0;           ///< amplitude attenuation at reference_frequency (Np/m)
+  double reference_frequency = 5e6;   ///< Hz
+  double attenuation_exponent = 1.0;  ///< alpha(f) = attenuation * (f / reference_frequency)^exponent
+  double thickness = 0.040;           ///< back wall at z = thickness (m)
 
   /** @brief Throws snake_common::OptionsError naming the key of the first invalid field. @param prefix key prefix */
   void validate(const std::string& prefix = "specimen") const;
@@ -106,10 +106,10 @@ struct FrontSurface {
 
 /** @brief The full acoustic setup: probe on its couplant over a specimen. */
 struct AcousticSetup {
-  LinearArray probe;       ///< the array
-  Couplant couplant;       ///< contact, wedge or water path
-  FrontSurface surface;    ///< part front surface
-  Specimen specimen;       ///< the part
+  LinearArray probe;                        ///< the array
+  Couplant couplant;                        ///< contact, wedge or water path
+  FrontSurface surface;                     ///< part front surface
+  Specimen specimen;                        ///< the part
   WaveMode mode = WaveMode::kLongitudinal;  ///< imaging wave mode in the part
 
   /** @brief Validates every member; throws snake_common::OptionsError. */

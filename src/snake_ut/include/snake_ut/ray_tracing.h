@@ -65,9 +65,17 @@ double goldenSectionMinimum(F f, double a, double b, double tol, double* x_min) 
   double fc = f(c), fd = f(d);
   while (b - a > tol) {
     if (fc < fd) {
-      b = d; d = c; fd = fc; c = b - r * (b - a); fc = f(c);
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - r * (b - a);
+      fc = f(c);
     } else {
-      a = c; c = d; fc = fd; d = a + r * (b - a); fd = f(d);
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + r * (b - a);
+      fd = f(d);
     }
   }
   const double x = 0.5 * (a + b);

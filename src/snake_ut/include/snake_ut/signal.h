@@ -14,10 +14,10 @@ namespace snake_ut {
 
 /** @brief Frequency-domain band-pass with raised-cosine edges, applied with the analytic transform. */
 struct BandPassOptions {
-  bool enabled = true;  ///< false: analytic signal only
-  double low = 1.5e6;   ///< lower -6 dB edge (Hz)
-  double high = 8.5e6;  ///< upper -6 dB edge (Hz)
-  double taper = 1.0e6; ///< width of each raised-cosine edge (Hz)
+  bool enabled = true;   ///< false: analytic signal only
+  double low = 1.5e6;    ///< lower -6 dB edge (Hz)
+  double high = 8.5e6;   ///< upper -6 dB edge (Hz)
+  double taper = 1.0e6;  ///< width of each raised-cosine edge (Hz)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "band_pass") const;
@@ -44,8 +44,7 @@ class AnalyticSignal {
    * @param n samples per sequence (>= 2) @param sampling_rate Hz @param band_pass filter applied in the same pass
    * @param upsample output samples per input sample, 1..64 (DataError otherwise)
    */
-  AnalyticSignal(int n, double sampling_rate, const BandPassOptions& band_pass = BandPassOptions{},
-                 int upsample = 1);
+  AnalyticSignal(int n, double sampling_rate, const BandPassOptions& band_pass = BandPassOptions{}, int upsample = 1);
   ~AnalyticSignal();
   AnalyticSignal(const AnalyticSignal&) = delete;
   AnalyticSignal& operator=(const AnalyticSignal&) = delete;

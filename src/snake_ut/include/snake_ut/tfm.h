@@ -65,12 +65,12 @@ enum class TfmInterpolation { kNearest, kLinear };
 
 /** @brief Engine options. */
 struct TfmOptions {
-  ImagingGrid grid;                      ///< pixels
-  MatrixMode matrix = MatrixMode::kHalf; ///< reciprocity
-  int threads = 0;                       ///< worker threads, 0: hardware concurrency
-  int tile_pixels = 1024;                ///< pixels per cache tile (multiple of 8)
-  bool portable_kernel = false;          ///< true: always the generic C++ inner loop (tests, comparisons)
-  BandPassOptions band_pass;             ///< applied with the analytic transform
+  ImagingGrid grid;                       ///< pixels
+  MatrixMode matrix = MatrixMode::kHalf;  ///< reciprocity
+  int threads = 0;                        ///< worker threads, 0: hardware concurrency
+  int tile_pixels = 1024;                 ///< pixels per cache tile (multiple of 8)
+  bool portable_kernel = false;           ///< true: always the generic C++ inner loop (tests, comparisons)
+  BandPassOptions band_pass;              ///< applied with the analytic transform
   /// YAML `interpolation: nearest | linear`; nearest on the x2 record is faster and more accurate than linear
   /// on the raw one (src/snake_ut/README.md "TFM engine (CPU)").
   TfmInterpolation interpolation = TfmInterpolation::kNearest;

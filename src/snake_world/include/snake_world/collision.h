@@ -21,10 +21,10 @@ namespace snake_world {
 
 /// @brief One arm link as a flat-ended cylinder between two points.
 struct LinkCylinder {
-  std::string name;                             ///< "snake_link_<i>" (the frame the segment starts at) or "tool0"
+  std::string name;                                 ///< "snake_link_<i>" (the frame the segment starts at) or "tool0"
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< axis start, scene frame, m
   Eigen::Vector3d end = Eigen::Vector3d::Zero();    ///< axis end, scene frame, m
-  double radius = 0.0;                          ///< m
+  double radius = 0.0;                              ///< m
 };
 
 /**
@@ -39,21 +39,21 @@ std::vector<LinkCylinder> armCylinders(const snake_kinematics::ArmModel& model, 
 
 /// @brief Clearance between one link and one scene object.
 struct LinkContact {
-  std::string link;                 ///< link name
-  std::string object;               ///< scene object name
-  bool collision = false;           ///< the two solids intersect
-  double distance = 0.0;            ///< m, separation (0 when in collision)
+  std::string link;                                           ///< link name
+  std::string object;                                         ///< scene object name
+  bool collision = false;                                     ///< the two solids intersect
+  double distance = 0.0;                                      ///< m, separation (0 when in collision)
   Eigen::Vector3d point_on_link = Eigen::Vector3d::Zero();    ///< nearest point, scene frame (when separated)
   Eigen::Vector3d point_on_object = Eigen::Vector3d::Zero();  ///< nearest point, scene frame (when separated)
 };
 
 /// @brief Result of one check.
 struct CollisionReport {
-  bool in_collision = false;            ///< any link touches any object
-  double min_distance = 0.0;            ///< m, smallest separation over all pairs (0 when in collision)
-  std::vector<LinkContact> contacts;    ///< every colliding pair
-  LinkContact closest;                  ///< the pair with the smallest separation
-  std::size_t pairs = 0;                ///< number of link-object pairs checked
+  bool in_collision = false;          ///< any link touches any object
+  double min_distance = 0.0;          ///< m, smallest separation over all pairs (0 when in collision)
+  std::vector<LinkContact> contacts;  ///< every colliding pair
+  LinkContact closest;                ///< the pair with the smallest separation
+  std::size_t pairs = 0;              ///< number of link-object pairs checked
 };
 
 /**

@@ -22,21 +22,21 @@ namespace snake_world {
 
 /// @brief Camera parameters; validate() names the offending key.
 struct CameraOptions {
-  int width = 1280;                           ///< full sensor width, px
-  int height = 720;                           ///< full sensor height, px
-  int decimation = 1;                         ///< output is width/decimation x height/decimation (>= 1)
-  double horizontal_fov = 87.0 * M_PI / 180;  ///< rad, (0, pi)
-  double vertical_fov = 58.0 * M_PI / 180;    ///< rad, (0, pi)
-  double min_range = 0.25;                    ///< m, depth (z) below which nothing is returned
-  double max_range = 3.0;                     ///< m, depth (z) beyond which nothing is returned
-  bool noise = true;                          ///< apply depth noise and dropouts
-  double subpixel = 0.08;                     ///< stereo matcher subpixel accuracy, px (noise model)
-  double baseline = 0.05;                     ///< stereo baseline, m (noise model)
+  int width = 1280;                                ///< full sensor width, px
+  int height = 720;                                ///< full sensor height, px
+  int decimation = 1;                              ///< output is width/decimation x height/decimation (>= 1)
+  double horizontal_fov = 87.0 * M_PI / 180;       ///< rad, (0, pi)
+  double vertical_fov = 58.0 * M_PI / 180;         ///< rad, (0, pi)
+  double min_range = 0.25;                         ///< m, depth (z) below which nothing is returned
+  double max_range = 3.0;                          ///< m, depth (z) beyond which nothing is returned
+  bool noise = true;                               ///< apply depth noise and dropouts
+  double subpixel = 0.08;                          ///< stereo matcher subpixel accuracy, px (noise model)
+  double baseline = 0.05;                          ///< stereo baseline, m (noise model)
   double dropout_start_angle = 70.0 * M_PI / 180;  ///< rad: no dropout below this incidence angle
-  double dropout_exponent = 2.0;              ///< dropout probability ((angle - start) / (90deg - start))^exponent
-  double dropout_base = 0.0;                  ///< extra dropout probability at any angle, [0, 1)
-  std::uint64_t seed = 1;                     ///< RNG seed; frame n of a camera always draws the same numbers
-  int threads = 2;                            ///< worker threads over image rows (>= 1)
+  double dropout_exponent = 2.0;                   ///< dropout probability ((angle - start) / (90deg - start))^exponent
+  double dropout_base = 0.0;                       ///< extra dropout probability at any angle, [0, 1)
+  std::uint64_t seed = 1;                          ///< RNG seed; frame n of a camera always draws the same numbers
+  int threads = 2;                                 ///< worker threads over image rows (>= 1)
 
   /// @brief Throws ConfigError naming the first invalid field (keys as the field names).
   void validate() const;
@@ -99,9 +99,9 @@ struct OrganizedCloud {
 
 /// @brief Timing and counts of the last render.
 struct RenderStats {
-  std::size_t rays = 0;    ///< rays cast
-  std::size_t hits = 0;    ///< points returned
-  double seconds = 0.0;    ///< wall time of render()
+  std::size_t rays = 0;  ///< rays cast
+  std::size_t hits = 0;  ///< points returned
+  double seconds = 0.0;  ///< wall time of render()
 };
 
 /**

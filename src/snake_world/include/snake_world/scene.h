@@ -83,15 +83,15 @@ std::string toString(ShapeType type);
 /// @brief One primitive in its own frame; only the fields of its type are meaningful.
 struct Shape {
   ShapeType type = ShapeType::kBox;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents; plane: x, y (z unused); wall: w, h, t
-  double radius = 0.0;                             ///< cylinder, sphere; tube: outer radius
-  double inner_radius = 0.0;                       ///< tube
-  double length = 0.0;                             ///< cylinder, tube: along z
-  double hole_radius = 0.0;                        ///< wall_with_hole
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();         ///< box: full extents; plane: x, y (z unused); wall: w, h, t
+  double radius = 0.0;                                    ///< cylinder, sphere; tube: outer radius
+  double inner_radius = 0.0;                              ///< tube
+  double length = 0.0;                                    ///< cylinder, tube: along z
+  double hole_radius = 0.0;                               ///< wall_with_hole
   Eigen::Vector2d hole_center = Eigen::Vector2d::Zero();  ///< wall_with_hole, in the wall's x-y plane
-  std::string mesh_file;                           ///< mesh: resolved path
-  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  ///< mesh: scale applied on import
-  std::shared_ptr<const TriangleMesh> mesh;        ///< mesh: the imported triangles (in the shape frame)
+  std::string mesh_file;                                  ///< mesh: resolved path
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();   ///< mesh: scale applied on import
+  std::shared_ptr<const TriangleMesh> mesh;               ///< mesh: the imported triangles (in the shape frame)
 };
 
 /// @brief Role of an object in the scene.
@@ -99,23 +99,23 @@ enum class ObjectRole { kObstacle, kSpecimen, kWeld };
 
 /// @brief A placed primitive.
 struct SceneObject {
-  std::string name;                                     ///< unique within the scene
-  ObjectRole role = ObjectRole::kObstacle;              ///< obstacle, specimen body or weld cap
-  Shape shape;                                          ///< geometry in the object frame
-  Pose pose = Pose::Identity();                         ///< object frame in the scene frame
+  std::string name;                                             ///< unique within the scene
+  ObjectRole role = ObjectRole::kObstacle;                      ///< obstacle, specimen body or weld cap
+  Shape shape;                                                  ///< geometry in the object frame
+  Pose pose = Pose::Identity();                                 ///< object frame in the scene frame
   Eigen::Vector4d color = Eigen::Vector4d(0.6, 0.6, 0.6, 1.0);  ///< rgba for rviz
-  bool collision = true;                                ///< checked by the collision monitor
+  bool collision = true;                                        ///< checked by the collision monitor
 };
 
 /// @brief Acoustic and mechanical properties of the specimen (isotropic).
 struct Material {
-  std::string name = "steel";        ///< free text
-  double c_l = 5900.0;               ///< longitudinal velocity, m/s
-  double c_s = 3230.0;               ///< shear velocity, m/s (< c_l)
-  double density = 7850.0;           ///< kg/m^3
-  double attenuation = 0.0;          ///< amplitude attenuation at reference_frequency, Np/m (>= 0)
-  double reference_frequency = 5e6;  ///< Hz
-  double attenuation_exponent = 1.0; ///< alpha(f) = attenuation * (f / reference_frequency)^exponent
+  std::string name = "steel";         ///< free text
+  double c_l = 5900.0;                ///< longitudinal velocity, m/s
+  double c_s = 3230.0;                ///< shear velocity, m/s (< c_l)
+  double density = 7850.0;            ///< kg/m^3
+  double attenuation = 0.0;           ///< amplitude attenuation at reference_frequency, Np/m (>= 0)
+  double reference_frequency = 5e6;   ///< Hz
+  double attenuation_exponent = 1.0;  ///< alpha(f) = attenuation * (f / reference_frequency)^exponent
 };
 
 /// @brief Specimen kinds.
@@ -129,36 +129,36 @@ std::string toString(DefectType type);
 
 /// @brief A reflector inside the specimen, in the specimen frame (see the file comment for each type).
 struct Defect {
-  std::string id;                                        ///< unique within the specimen
-  DefectType type = DefectType::kSideDrilledHole;        ///< kind
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();    ///< SDH: axis midpoint; FBH: bottom centre; notch: foot
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();       ///< unit; SDH axis, FBH drilling axis, notch height dir
+  std::string id;                                          ///< unique within the specimen
+  DefectType type = DefectType::kSideDrilledHole;          ///< kind
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< SDH: axis midpoint; FBH: bottom centre; notch: foot
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();         ///< unit; SDH axis, FBH drilling axis, notch height dir
   Eigen::Vector3d length_axis = Eigen::Vector3d::UnitY();  ///< notch only: unit, along the slot
-  double diameter = 0.0;                                 ///< SDH, FBH, m
-  double length = 0.0;                                   ///< SDH length, FBH depth, notch length, m
-  double height = 0.0;                                   ///< notch height (into the material), m
-  double width = 0.0;                                    ///< notch opening, m
+  double diameter = 0.0;                                   ///< SDH, FBH, m
+  double length = 0.0;                                     ///< SDH length, FBH depth, notch length, m
+  double height = 0.0;                                     ///< notch height (into the material), m
+  double width = 0.0;                                      ///< notch opening, m
 };
 
 /// @brief Optional weld cap (see the file comment).
 struct Weld {
-  bool present = false;    ///< false when the scene has no `weld` key
-  double cap_width = 0.0;  ///< m
-  double cap_height = 0.0; ///< m, how far the cap stands proud of the surface
+  bool present = false;     ///< false when the scene has no `weld` key
+  double cap_width = 0.0;   ///< m
+  double cap_height = 0.0;  ///< m, how far the cap stands proud of the surface
 };
 
 /// @brief The inspected part.
 struct Specimen {
-  std::string name;                               ///< free text
-  SpecimenShape shape = SpecimenShape::kPlate;    ///< plate or pipe
-  Pose pose = Pose::Identity();                   ///< specimen frame in the scene frame
-  double length = 0.0;                            ///< plate: along x; pipe: along the axis (x), m
-  double width = 0.0;                             ///< plate only: along y, m
-  double thickness = 0.0;                         ///< plate thickness or pipe wall thickness, m
-  double outer_diameter = 0.0;                    ///< pipe only, m
-  Weld weld;                                      ///< weld cap
-  Material material;                              ///< material
-  std::vector<Defect> defects;                    ///< reflectors
+  std::string name;                             ///< free text
+  SpecimenShape shape = SpecimenShape::kPlate;  ///< plate or pipe
+  Pose pose = Pose::Identity();                 ///< specimen frame in the scene frame
+  double length = 0.0;                          ///< plate: along x; pipe: along the axis (x), m
+  double width = 0.0;                           ///< plate only: along y, m
+  double thickness = 0.0;                       ///< plate thickness or pipe wall thickness, m
+  double outer_diameter = 0.0;                  ///< pipe only, m
+  Weld weld;                                    ///< weld cap
+  Material material;                            ///< material
+  std::vector<Defect> defects;                  ///< reflectors
 
   /**
    * @brief True if @p p (specimen frame) lies in the specimen's solid (weld cap excluded), within @p tolerance.
@@ -169,11 +169,11 @@ struct Specimen {
 
 /// @brief A whole scene file.
 struct Scene {
-  std::string name;                     ///< free text
-  std::string frame = "odom";           ///< frame of every pose
-  double chord_tolerance = 5e-5;        ///< m, tessellation accuracy of curved surfaces
-  Specimen specimen;                    ///< the inspected part
-  std::vector<SceneObject> obstacles;   ///< everything else
+  std::string name;                    ///< free text
+  std::string frame = "odom";          ///< frame of every pose
+  double chord_tolerance = 5e-5;       ///< m, tessellation accuracy of curved surfaces
+  Specimen specimen;                   ///< the inspected part
+  std::vector<SceneObject> obstacles;  ///< everything else
 
   /**
    * @brief Every solid of the scene, in the scene frame: the specimen body, its weld cap (if any), then the

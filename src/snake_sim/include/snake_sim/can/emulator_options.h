@@ -32,13 +32,13 @@ struct FaultOptions {
 /** @brief Options of one emulator process (or in-process instance). */
 struct EmulatorOptions {
   std::string bus_uri = "sim:///tmp/snake_can.sock";  ///< where to join the bus
-  std::vector<int> motor_ids;                           ///< RMD ids emulated (default 1..25)
-  bool brake_controller = true;                         ///< also emulate the brake controller (0x120/0x121)
-  double reply_latency_min = 100e-6;                    ///< s, firmware reply latency, uniformly jittered
-  double reply_latency_max = 300e-6;                    ///< s
-  uint64_t seed = 1;                                    ///< random generator seed (latency jitter, frame loss)
-  MotorParams motor;                                    ///< parameters of every motor ...
-  std::map<int, MotorParams> overrides;                 ///< ... unless overridden for an id
+  std::vector<int> motor_ids;                         ///< RMD ids emulated (default 1..25)
+  bool brake_controller = true;                       ///< also emulate the brake controller (0x120/0x121)
+  double reply_latency_min = 100e-6;                  ///< s, firmware reply latency, uniformly jittered
+  double reply_latency_max = 300e-6;                  ///< s
+  uint64_t seed = 1;                                  ///< random generator seed (latency jitter, frame loss)
+  MotorParams motor;                                  ///< parameters of every motor ...
+  std::map<int, MotorParams> overrides;               ///< ... unless overridden for an id
   BrakeParams brakes;
   FaultOptions faults;
 

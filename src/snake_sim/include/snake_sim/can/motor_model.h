@@ -29,22 +29,22 @@ namespace can {
 
 /** @brief Parameters of one motor (SI units: rad, rad/s, A, degC, ohm, s). */
 struct MotorParams {
-  double max_speed = 12.566;              ///< rad/s (720 dps): firmware speed cap
-  double acceleration = 34.9;             ///< rad/s^2 (2000 dps^2): profile acceleration
-  double max_current = 20.0;              ///< A: current limit (the codec range is +/-33 A)
-  double load_current = 0.3;              ///< A: holding current against the cable tension (brake released)
-  double viscous_current = 0.02;          ///< A per rad/s
-  double inertia_current = 0.005;         ///< A per rad/s^2
-  double stall_gain = 60.0;               ///< A per rad of position error while blocked by the brake
-  double winding_resistance = 0.6;        ///< ohm
-  double thermal_resistance = 2.0;        ///< degC per W, winding to ambient
-  double thermal_time_constant = 300.0;   ///< s
-  double ambient_temperature = 25.0;      ///< degC
-  double over_temperature = 80.0;         ///< degC: protection threshold
-  double supply_voltage = 24.0;           ///< V
-  double low_voltage = 18.0;              ///< V: low-voltage protection threshold
-  double initial_angle = 0.0;             ///< rad: multi-turn angle at power-up
-  uint16_t encoder_offset = 0;            ///< encoder zero stored in ROM (0..16383)
+  double max_speed = 12.566;             ///< rad/s (720 dps): firmware speed cap
+  double acceleration = 34.9;            ///< rad/s^2 (2000 dps^2): profile acceleration
+  double max_current = 20.0;             ///< A: current limit (the codec range is +/-33 A)
+  double load_current = 0.3;             ///< A: holding current against the cable tension (brake released)
+  double viscous_current = 0.02;         ///< A per rad/s
+  double inertia_current = 0.005;        ///< A per rad/s^2
+  double stall_gain = 60.0;              ///< A per rad of position error while blocked by the brake
+  double winding_resistance = 0.6;       ///< ohm
+  double thermal_resistance = 2.0;       ///< degC per W, winding to ambient
+  double thermal_time_constant = 300.0;  ///< s
+  double ambient_temperature = 25.0;     ///< degC
+  double over_temperature = 80.0;        ///< degC: protection threshold
+  double supply_voltage = 24.0;          ///< V
+  double low_voltage = 18.0;             ///< V: low-voltage protection threshold
+  double initial_angle = 0.0;            ///< rad: multi-turn angle at power-up
+  uint16_t encoder_offset = 0;           ///< encoder zero stored in ROM (0..16383)
   /**
    * @brief Throws snake_common::OptionsError (kOutOfRange, no file) naming the bad field by its sim_motors.yaml key.
    * @param path dotted path of the map the parameters come from, e.g. "sim_motors.motor" ("...max_current_a")
@@ -89,12 +89,12 @@ class MotorModel {
   double angle() const;
   /** @brief The true shaft angle (rad), unaffected by encoder faults (ground truth for the world simulation). */
   double trueAngle() const { return position_; }
-  double speed() const { return speed_; }          ///< rad/s
-  double current() const { return current_; }      ///< A
-  double temperature() const;                      ///< degC
+  double speed() const { return speed_; }                    ///< rad/s
+  double current() const { return current_; }                ///< A
+  double temperature() const;                                ///< degC
   double voltage() const { return params_.supply_voltage; }  ///< V
-  uint16_t encoder() const;                        ///< 0..16383, as 0x9C reports it
-  uint8_t errorState() const;                      ///< rmd::ErrorBits
+  uint16_t encoder() const;                                  ///< 0..16383, as 0x9C reports it
+  uint8_t errorState() const;                                ///< rmd::ErrorBits
   MotorMode mode() const { return mode_; }
   double target() const { return target_ - zero_; }  ///< rad, multi-turn position target (kPosition / kStopped)
 
@@ -116,8 +116,8 @@ class MotorModel {
   MotorParams params_;
   MotorMode mode_ = MotorMode::kIdle;
   MotorMode resume_mode_ = MotorMode::kIdle;  // what 0x88 resumes after 0x81
-  double position_;                            // true shaft angle, rad
-  double zero_ = 0.0;                          // multi-turn zero, rad
+  double position_;                           // true shaft angle, rad
+  double zero_ = 0.0;                         // multi-turn zero, rad
   double speed_ = 0.0;
   double current_ = 0.0;
   double temperature_;

@@ -35,12 +35,12 @@ namespace instrument {
 
 /** @brief What the probe sees from its pose. */
 struct ProbeView {
-  bool coupled = false;      ///< energy enters the part
-  std::string reason;        ///< why not coupled (empty when coupled)
-  bool on_specimen = false;  ///< the probe z axis meets the scanning face
-  double gap = 0.0;          ///< m, contact face to the surface along the probe z (> 0: lifted; < 0: pressed in)
-  double tilt = 0.0;         ///< rad, probe z against the inward surface normal
-  double thickness = 0.0;    ///< m, wall along the probe z
+  bool coupled = false;         ///< energy enters the part
+  std::string reason;           ///< why not coupled (empty when coupled)
+  bool on_specimen = false;     ///< the probe z axis meets the scanning face
+  double gap = 0.0;             ///< m, contact face to the surface along the probe z (> 0: lifted; < 0: pressed in)
+  double tilt = 0.0;            ///< rad, probe z against the inward surface normal
+  double thickness = 0.0;       ///< m, wall along the probe z
   double surface_radius = 0.0;  ///< m, radius of the surface in the imaging plane (0: planar)
   std::vector<snake_ut::Defect> defects;  ///< in the imaging plane, elevation factor folded into amplitude
   std::vector<std::string> defect_ids;    ///< scene ids, one per entry of defects

@@ -38,9 +38,9 @@ using MotorVector = std::array<double, kNumMotors>;
 
 /** @brief The true state of the arm after one update(). */
 struct PlantState {
-  double time = 0.0;                   ///< s, sum of the dt given to update()
-  snake_kinematics::DofVector dof;     ///< true feed (m, index 0) and joints (rad, 1..16)
-  snake_kinematics::DofVector dof_velocity;  ///< finite difference over the last dt (0 when dt = 0)
+  double time = 0.0;                           ///< s, sum of the dt given to update()
+  snake_kinematics::DofVector dof;             ///< true feed (m, index 0) and joints (rad, 1..16)
+  snake_kinematics::DofVector dof_velocity;    ///< finite difference over the last dt (0 when dt = 0)
   snake_kinematics::JointVector cable_joints;  ///< joints of the nominal cable inverse (before the errors)
   snake_kinematics::JointVector sag;           ///< rad, elastic deflection included in dof
   snake_kinematics::LinkFrames frames;         ///< true snake_link_0..16 and tool0 in arm_mount

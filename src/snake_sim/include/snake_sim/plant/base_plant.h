@@ -33,21 +33,21 @@ namespace plant {
 /** @brief Wheel slip noise (all dimensionless ratios of the wheel speed). */
 struct BaseSlipOptions {
   bool enabled = true;
-  double speed_std = 0.02;          ///< per-wheel multiplicative ground speed error, standard deviation
-  double lateral_std = 0.005;       ///< sideways slip speed / |v|, standard deviation
-  double correlation_time = 0.01;   ///< s, of the Gauss-Markov slip processes
+  double speed_std = 0.02;         ///< per-wheel multiplicative ground speed error, standard deviation
+  double lateral_std = 0.005;      ///< sideways slip speed / |v|, standard deviation
+  double correlation_time = 0.01;  ///< s, of the Gauss-Markov slip processes
 };
 
 /** @brief Everything the base plant (and the sim_base_plant node) needs; SI units. */
 struct BasePlantOptions {
-  uint64_t seed = 1;                 ///< seed of the slip noise
-  double rate = 100.0;               ///< Hz, update / publish rate of the sim_base_plant node
-  double wheel_radius = 0.085;       ///< m (config/base.yaml base.wheels.radius)
-  double wheel_separation = 0.420;   ///< m (config/base.yaml base.wheels.separation)
-  double gear_ratio = 10.0;          ///< motor revolutions per wheel revolution
-  int left_motor_id = 1;             ///< RMD id of the left (mirrored) wheel drive
-  int right_motor_id = 2;            ///< RMD id of the right wheel drive
-  double motor_max_speed = 7200.0 * 3.14159265358979323846 / 180.0;     ///< rad/s, given to the emulated motors
+  uint64_t seed = 1;                ///< seed of the slip noise
+  double rate = 100.0;              ///< Hz, update / publish rate of the sim_base_plant node
+  double wheel_radius = 0.085;      ///< m (config/base.yaml base.wheels.radius)
+  double wheel_separation = 0.420;  ///< m (config/base.yaml base.wheels.separation)
+  double gear_ratio = 10.0;         ///< motor revolutions per wheel revolution
+  int left_motor_id = 1;            ///< RMD id of the left (mirrored) wheel drive
+  int right_motor_id = 2;           ///< RMD id of the right wheel drive
+  double motor_max_speed = 7200.0 * 3.14159265358979323846 / 180.0;      ///< rad/s, given to the emulated motors
   double motor_acceleration = 10000.0 * 3.14159265358979323846 / 180.0;  ///< rad/s^2, given to the emulated motors
   BaseSlipOptions slip;
 
@@ -82,16 +82,16 @@ struct Pose2D {
 
 /** @brief The true state of the base after one update(). */
 struct BaseState {
-  double time = 0.0;                 ///< s, sum of the dt given to update()
-  Pose2D pose;                       ///< TRUE pose of base_link in odom
-  double distance = 0.0;             ///< m, true path length travelled
-  double linear_velocity = 0.0;      ///< m/s, true forward speed over the last dt (with slip)
-  double lateral_velocity = 0.0;     ///< m/s, true sideways (slip) speed over the last dt
-  double angular_velocity = 0.0;     ///< rad/s, true yaw rate over the last dt (with slip)
-  double left_wheel_angle = 0.0;     ///< rad, true left wheel rotation, positive = rolling forwards
-  double right_wheel_angle = 0.0;    ///< rad, true right wheel rotation, positive = rolling forwards
-  double left_wheel_speed = 0.0;     ///< rad/s, left wheel, positive = rolling forwards
-  double right_wheel_speed = 0.0;    ///< rad/s, right wheel, positive = rolling forwards
+  double time = 0.0;               ///< s, sum of the dt given to update()
+  Pose2D pose;                     ///< TRUE pose of base_link in odom
+  double distance = 0.0;           ///< m, true path length travelled
+  double linear_velocity = 0.0;    ///< m/s, true forward speed over the last dt (with slip)
+  double lateral_velocity = 0.0;   ///< m/s, true sideways (slip) speed over the last dt
+  double angular_velocity = 0.0;   ///< rad/s, true yaw rate over the last dt (with slip)
+  double left_wheel_angle = 0.0;   ///< rad, true left wheel rotation, positive = rolling forwards
+  double right_wheel_angle = 0.0;  ///< rad, true right wheel rotation, positive = rolling forwards
+  double left_wheel_speed = 0.0;   ///< rad/s, left wheel, positive = rolling forwards
+  double right_wheel_speed = 0.0;  ///< rad/s, right wheel, positive = rolling forwards
 };
 
 /** @brief The differential-drive base plant. */

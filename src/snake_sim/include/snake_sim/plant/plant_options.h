@@ -41,8 +41,8 @@ struct ElasticityOptions {
   double link_mass = 0.25;               ///< kg per link, centre of mass half way along it
   double payload_mass = 1.5;             ///< kg at the tip
   std::array<double, 3> payload_com{{0.05, 0.0, 0.0}};  ///< m, payload centre of mass in tool0
-  double gravity = 9.81;                 ///< m/s^2, along -z of arm_mount
-  int iterations = 3;                    ///< fixed-point iterations (the torque depends on the deflected pose)
+  double gravity = 9.81;                                ///< m/s^2, along -z of arm_mount
+  int iterations = 3;  ///< fixed-point iterations (the torque depends on the deflected pose)
 };
 
 /** @brief Backlash: a per-joint dead band with hysteresis (play operator); the joint lags behind a reversal. */
@@ -57,7 +57,7 @@ struct BacklashOptions {
  */
 struct LimitMonitorOptions {
   double joint_tolerance = 1.5 * 3.14159265358979323846 / 180.0;  ///< rad
-  double feed_tolerance = 0.002;                                 ///< m
+  double feed_tolerance = 0.002;                                  ///< m
 };
 
 /** @brief Everything the plant needs besides the arm model. */
