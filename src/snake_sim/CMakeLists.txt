@@ -200,8 +200,10 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest_gtest(test_sim_instrument_node test/instrument/sim_instrument.test
       test/instrument/test_sim_instrument_node.cpp)
     if(TARGET test_sim_instrument_node)
-      target_include_directories(test_sim_instrument_node PRIVATE ${roscpp_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
-      target_link_libraries(test_sim_instrument_node ${snake_ut_LIBRARIES} ${roscpp_LIBRARIES} ${GTEST_LIBRARIES})
+      target_include_directories(test_sim_instrument_node PRIVATE ${roscpp_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS}
+        ${tf2_ros_INCLUDE_DIRS})
+      target_link_libraries(test_sim_instrument_node ${snake_ut_LIBRARIES} ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
+        ${GTEST_LIBRARIES})
       target_include_directories(test_sim_instrument_node PRIVATE ${snake_ut_INCLUDE_DIRS})
       add_dependencies(test_sim_instrument_node sim_instrument)
       snake_common_warnings(test_sim_instrument_node)

@@ -94,30 +94,28 @@ OptionsReader OptionsReader::fromNode(const YAML::Node& node, const std::string&
 }
 
 namespace {
-/** @brief Levenshtein distance of two short keys. */
+/** @brief Edit distance of two short keys (optimal string alignment: a swap of neighbours is one edit). */
 std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
     for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
-  }
-  return row[b.size()];
+  return d[a.size()][b.size()];
 }
 }  // namespace
 
 std::string OptionsReader::misspelling(const Map& m, const std::string& key) {
-  // A key nobody has asked for, within two edits of the missing one: most likely the same key, mistyped.
+  // A key nobody has asked for, one edit from the missing one (two for long keys; a swap of neighbours is one):
+  // most likely the same key, mistyped.
   if (!m.node.IsMap()) return "";
   for (const auto& item : m.node) {
     const std::string other = item.first.Scalar();
     if (other == key || m.read.count(other)) continue;
-    if (editDistance(other, key) <= std::min<std::size_t>(2, key.size() / 2))
+    if (editDistance(other, key) <= (key.size() >= 8 ? 2u : 1u))
       return " (the map has '" + other + "': a misspelling?)";
   }
   return "";

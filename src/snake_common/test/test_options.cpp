@@ -125,7 +125,8 @@ TEST(OptionsReader, PositiveAndNonEmpty) {
 }
 
 TEST(OptionsReader, AMissingKeyNamesItsLikelyMisspelling) {
-  const OptionsReader r = OptionsReader::fromString("d: {prot: 5600, host: a, pot: 1}", "t.yaml", "d");
+  const OptionsReader r =
+      OptionsReader::fromString("d: {prot: 5600, host: a, max_misssed_cycles: 3, port_: 1}", "t.yaml", "d");
   EXPECT_EQ(r.get<std::string>("host"), "a");
   const OptionsError e = errorOf([&] { r.get<int>("port"); });
   EXPECT_EQ(e.kind(), OptionsErrorKind::kMissing);
@@ -134,6 +135,10 @@ TEST(OptionsReader, AMissingKeyNamesItsLikelyMisspelling) {
   // A key already read, or one too far from the missing name, is no suggestion.
   EXPECT_EQ(std::string(errorOf([&] { r.get<int>("hast"); }).what()).find("misspelling"), std::string::npos);
   EXPECT_EQ(std::string(errorOf([&] { r.get<int>("elements"); }).what()).find("misspelling"), std::string::npos);
+  // Two edits on a long key; "host" is two edits from "port" and no suggestion for it.
+  EXPECT_NE(std::string(errorOf([&] { r.get<int>("max_missed_cycles"); }).what()).find("'max_misssed_cycles'"),
+            std::string::npos);
+  EXPECT_EQ(std::string(errorOf([&] { r.get<int>("hast"); }).what()).find("'port_'"), std::string::npos);
 }
 
 TEST(OptionsReader, UnknownKeyAnywhereBelowIsRefused) {

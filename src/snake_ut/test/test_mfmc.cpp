@@ -157,7 +157,7 @@ TEST(Mfmc, ReadsFmcFileWrittenByH5py) {
 TEST(Mfmc, H5pyReadsFilesOfOurWriter) {
   AcousticSetup setup = test::contactSteel();
   setup.probe.elements = 4;
-  const int nf = 3, nt = 40;
+  const int nt = 40;
   const double fs = 50e6, t0 = 2e-6;
   const auto write = [&](const std::string& path, const std::vector<int>& frame_order) {
     MfmcWriter w(path, setup, fs, t0, nt, SampleFormat::kInt16);
@@ -185,7 +185,7 @@ TEST(Mfmc, H5pyReadsFilesOfOurWriter) {
       w.appendImage(image, record, 5900.0, "contact", "LL");
     }
   };
-  const std::string expected = " --elements 4 --pitch 0.6e-3 --frames 3 --samples 40 --time-step 2e-8" +
+  const std::string expected = " --elements 4 --pitch 0.6e-3 --frames 3 --samples 40 --time-step 2e-8" +  // 3 frames
                                std::string(" --start-time 2e-6 --frequency 5e6 --c-l 5900 --c-s 3230") +
                                " --images 2 --image-size 5,6";
   const std::string path = test::dataPath("ours_for_h5py.mfmc");

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -14,6 +16,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <string>
 
 namespace {
 
@@ -130,5 +133,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   g_port = static_cast<std::uint16_t>(port);
+  // The frames are synthesised from the true probe pose: wait until it is in tf (the static publisher may start
+  // after the instrument) rather than let the first trigger race it.
+  tf2_ros::Buffer tf_buffer;
+  tf2_ros::TransformListener tf_listener(tf_buffer);
+  std::string why;
+  if (!tf_buffer.canTransform("odom", "sim/probe", ros::Time(0), ros::Duration(30.0), &why)) {
+    ADD_FAILURE() << "no true probe pose odom -> sim/probe in tf: " << why;
+    return 1;
+  }
   return RUN_ALL_TESTS();
 }
