@@ -31,6 +31,12 @@ class DriverNode : public ::testing::Test {
     diag_sub_ = nh_.subscribe("/diagnostics", 100, &DriverNode::onDiagnostics, this);
     command_pub_ = nh_.advertise<sensor_msgs::JointState>("snake_arm_driver/command", 10);
   }
+  // The subscriptions go first: their callbacks run on the spinner's threads and write into the members below, which
+  // the implicit destruction would free while a callback still runs (ros::Subscriber::shutdown() waits for it).
+  ~DriverNode() override {
+    js_sub_.shutdown();
+    diag_sub_.shutdown();
+  }
   void onJointState(const sensor_msgs::JointState::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++joint_states_;
@@ -90,25 +96,30 @@ class DriverNode : public ::testing::Test {
   // Sends the goal; returns the largest feedback error (rad) and the result code.
   double execute(const snake_msgs::FollowJointTrajectoryGoal& goal, int* code) {
     EXPECT_TRUE(client_.waitForServer(ros::Duration(20.0)));
-    std::atomic<double> worst{0.0};
-    client_.sendGoal(goal, {}, {}, [&](const snake_msgs::FollowJointTrajectoryFeedbackConstPtr& f) {
-      for (double e : f->error.positions) worst = std::max(worst.load(), std::fabs(e));
+    // Feedback comes on the client's spin thread, on another topic than the result, so it may still arrive after
+    // waitForResult(): the callback owns what it writes, never a reference into this frame.
+    auto worst = std::make_shared<std::atomic<double>>(0.0);
+    client_.sendGoal(goal, {}, {}, [worst](const snake_msgs::FollowJointTrajectoryFeedbackConstPtr& f) {
+      for (double e : f->error.positions) *worst = std::max(worst->load(), std::fabs(e));
     });
-    EXPECT_TRUE(client_.waitForResult(ros::Duration(40.0)));
+    const bool done = client_.waitForResult(ros::Duration(40.0));
+    EXPECT_TRUE(done);
+    if (!done) client_.cancelGoal();
     *code = client_.getResult() ? client_.getResult()->error_code : -99;
     if (*code != 0 && client_.getResult()) ADD_FAILURE() << client_.getResult()->error_string;
-    return worst;
+    client_.stopTrackingGoal();
+    return *worst;
   }
 
   ros::NodeHandle nh_;
   actionlib::SimpleActionClient<snake_msgs::FollowJointTrajectoryAction> client_;
-  ros::Subscriber js_sub_, diag_sub_;
   ros::Publisher command_pub_;
   std::mutex mutex_;
   int joint_states_ = 0;
   sensor_msgs::JointState last_js_;
   int driver_level_ = -1;
   std::string driver_message_;
+  ros::Subscriber js_sub_, diag_sub_;  // last: destroyed (and shut down, see the destructor) before what they write
 };
 
 TEST_F(DriverNode, InitPublishesJointStatesAt100Hz) {
