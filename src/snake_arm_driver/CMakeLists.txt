@@ -7,14 +7,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS roscpp actionlib diagnostic_updater sensor_msgs std_srvs snake_msgs snake_can
-  snake_kinematics)
+  snake_kinematics snake_common)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_arm_driver_core
-  CATKIN_DEPENDS snake_can snake_kinematics
+  CATKIN_DEPENDS snake_can snake_kinematics snake_common
   DEPENDS YAML_CPP
 )
 
@@ -23,13 +23,15 @@ get_filename_component(SNAKE_ARM_DRIVER_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" R
 get_filename_component(SNAKE_REPO_ROOT "${SNAKE_ARM_DRIVER_REAL_DIR}/../.." ABSOLUTE)
 
 # ROS-free core: options, trajectories, transmission, the CAN cycle and state machine.
-add_library(snake_arm_driver_core src/options.cpp src/trajectory.cpp src/transmission.cpp src/driver_core.cpp)
+add_library(snake_arm_driver_core src/options.cpp src/trajectory.cpp src/transmission.cpp src/driver_core.cpp
+  src/brake_sequencer.cpp src/bus_statistics.cpp src/encoder_tracker.cpp src/home_store.cpp src/motor_status.cpp
+  src/trajectory_follower.cpp)
 target_include_directories(snake_arm_driver_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
 target_include_directories(snake_arm_driver_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(snake_arm_driver_core PUBLIC ${YAML_CPP_LIBRARIES} pthread)
 # Only the ROS-free libraries of the catkin dependencies: the core must not link roscpp.
 foreach(lib ${catkin_LIBRARIES})
-  if(lib MATCHES "snake_can|snake_kinematics")
+  if(lib MATCHES "snake_can|snake_kinematics|snake_common")
     target_link_libraries(snake_arm_driver_core PUBLIC ${lib})
   endif()
 endforeach()
@@ -54,7 +56,7 @@ if(CATKIN_ENABLE_TESTING)
   set(DRIVER_TEST_DEFS SNAKE_ARM_YAML="${SNAKE_REPO_ROOT}/config/arm.yaml"
       SNAKE_DRIVER_YAML="${SNAKE_REPO_ROOT}/config/arm_driver.yaml"
       SNAKE_SIM_MOTORS_YAML="${SNAKE_REPO_ROOT}/config/sim_motors.yaml")
-  foreach(t test_driver_options test_driver_trajectory test_driver_core)
+  foreach(t test_driver_options test_driver_trajectory test_driver_core test_driver_parts)
     catkin_add_gtest(${t} test/${t}.cpp TIMEOUT 300)
     target_link_libraries(${t} snake_arm_driver_core ${catkin_LIBRARIES})
     target_include_directories(${t} PRIVATE ${catkin_INCLUDE_DIRS})

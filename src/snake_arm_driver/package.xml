@@ -15,6 +15,7 @@
   <depend>snake_msgs</depend>
   <depend>snake_can</depend>
   <depend>snake_kinematics</depend>
+  <depend>snake_common</depend>
   <depend>yaml-cpp</depend>
   <test_depend>rostest</test_depend>
   <test_depend>snake_sim</test_depend>

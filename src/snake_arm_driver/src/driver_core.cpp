@@ -33,11 +33,6 @@ const char* toString(DriverState s) {
 namespace {
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
-
-std::string motorName(int index) {
-  if (index == kCableMotors) return "feed";
-  return "cable_" + std::to_string(index / 3 + 1) + "_" + std::to_string(index % 3 + 1);
-}
 }  // namespace
 
 DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,

@@ -9,7 +9,6 @@
 namespace snake_arm_driver {
 
 using snake_common::FaultCode;
-using snake_common::OptionsError;
 using snake_common::OptionsErrorKind;
 using snake_common::Status;
 
@@ -30,7 +29,7 @@ Status HomeStore::load(MotorVector* zero) const {
     doc.finish();
     for (int i = 0; i < kMotors; ++i) (*zero)[i] = angles[i];
     return Status::ok();
-  } catch (const OptionsError& e) {
+  } catch (const snake_common::OptionsError& e) {
     return Status::error(e.kind() == OptionsErrorKind::kFile ? FaultCode::kIo : FaultCode::kInvalidArgument,
                          e.what(), "home file");
   }

@@ -24,8 +24,10 @@
  */
 #pragma once
 
+#include <snake_arm_driver/motor_status.h>
 #include <snake_arm_driver/options.h>
 #include <snake_arm_driver/trajectory.h>
+#include <snake_arm_driver/trajectory_follower.h>
 #include <snake_arm_driver/transmission.h>
 #include <snake_can/brake.h>
 #include <snake_can/can_bus.h>
@@ -50,11 +52,6 @@ enum class DriverState { kUninitialized, kEnabling, kEnabled, kDisabled, kFault 
 /** @brief Name of a state ("enabled", ...). */
 const char* toString(DriverState s);
 
-/** @brief What the driver knows of one motor: its readings (name cable_<segment>_<cable>, 1-based, or feed). */
-struct MotorStatus : snake_can::rmd::MotorReadings {
-  bool brake_holding = true;
-};
-
 /** @brief A consistent picture of the driver after one cycle. */
 struct Snapshot {
   DriverState state = DriverState::kUninitialized;
@@ -76,10 +73,6 @@ struct Snapshot {
   bool realtime = false;       ///< the control thread runs under SCHED_FIFO
 };
 
-/** @brief Outcome of a trajectory (FollowJointTrajectory result codes). */
-enum class TrajectoryOutcome { kRunning, kSucceeded, kInvalidGoal, kInvalidJoints, kPathTolerance, kGoalTolerance,
-                               kAborted, kPreempted };
-
 /** @brief Progress of the current (or last) trajectory. */
 struct TrajectoryStatus {
   uint64_t id = 0;
@@ -89,13 +82,6 @@ struct TrajectoryStatus {
   DofVector desired = DofVector::Zero();
   DofVector desired_velocity = DofVector::Zero();
   DofVector actual = DofVector::Zero();
-};
-
-/** @brief Tolerances of a trajectory goal, per DOF; <= 0 means the driver's default. */
-struct Tolerances {
-  DofVector path = DofVector::Zero();
-  DofVector goal = DofVector::Zero();
-  double goal_time = -1.0;     ///< s after the last point; < 0 means the default
 };
 
 /** @brief The driver. */
