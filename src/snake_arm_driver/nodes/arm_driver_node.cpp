@@ -1,7 +1,8 @@
 // snake_arm_driver node: a thin ROS adapter around DriverCore (see driver_core.h for the behaviour).
 //
 // Parameters: ~driver_config (config/arm_driver.yaml), ~arm_config (config/arm.yaml), ~bus_uri (overrides the
-// file), ~auto_init (enable at start-up, default false), ~motor_state_rate (Hz, default 10).
+// file), ~auto_init (enable at start-up, default false), ~motor_state_rate (Hz in (0, 1000], default 10; an
+// invalid one is refused at start-up, naming it).
 // Topics: joint_states (every cycle), ~motor_states, /diagnostics; ~command (sensor_msgs/JointState, streaming).
 // Action: ~follow_joint_trajectory (snake_msgs/FollowJointTrajectory).
 // Services: ~init, ~home, ~halt, ~recover (std_srvs/Trigger), ~set_brakes (snake_msgs/SetBrakes).
@@ -42,10 +43,14 @@ class ArmDriverNode {
       return false;
     }
     pnh_.param("bus_uri", options_.bus_uri, options_.bus_uri);
+    NodeParameters params;
+    pnh_.param("motor_state_rate", params.motor_state_rate, params.motor_state_rate);
+    pnh_.param("auto_init", params.auto_init, params.auto_init);
     try {
-      options_.validate();
+      options_.validate();  // again: ~bus_uri may have replaced the file's
+      params.validate();
     } catch (const OptionsError& e) {
-      ROS_FATAL("snake_arm_driver: ~bus_uri: %s", e.what());
+      ROS_FATAL("snake_arm_driver: parameter %s", e.what());
       return false;
     }
     std::unique_ptr<snake_can::CanBus> bus;
@@ -96,9 +101,7 @@ class ArmDriverNode {
       updater_.add("motor " + std::to_string(options_.motorId(i)),
                    [this, i](diagnostic_updater::DiagnosticStatusWrapper& st) { diagnoseMotor(i, st); });
 
-    double motor_rate = 10.0;
-    pnh_.param("motor_state_rate", motor_rate, motor_rate);
-    motor_timer_ = nh_.createTimer(ros::Duration(1.0 / std::max(motor_rate, 0.1)), [this](const ros::TimerEvent&) {
+    motor_timer_ = nh_.createTimer(ros::Duration(1.0 / params.motor_state_rate), [this](const ros::TimerEvent&) {
       motor_pub_.publish(toMotorStates(core_->snapshot(), ros::Time::now()));
     });
     diag_thread_ = std::thread([this] { diagnosticsLoop(); });
@@ -106,9 +109,7 @@ class ArmDriverNode {
     server_ = std::make_unique<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>>(
         pnh_, "follow_joint_trajectory", [this](const auto& goal) { execute(goal); }, false);
     server_->start();
-    bool auto_init = false;
-    pnh_.param("auto_init", auto_init, auto_init);
-    if (auto_init) {
+    if (params.auto_init) {
       // The motors may come up after the driver (simulator start-up, power sequencing): retry for 30 s.
       init_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
         std::string msg;
@@ -257,11 +258,14 @@ class ArmDriverNode {
     using diagnostic_msgs::DiagnosticStatus;
     if (s.state == DriverState::kFault) st.summary(DiagnosticStatus::ERROR, "fault: " + s.fault);
     else if (s.state == DriverState::kUninitialized) st.summary(DiagnosticStatus::WARN, "not initialised (call ~init)");
+    else if (!s.homed && !s.home_error.empty())
+      st.summary(DiagnosticStatus::WARN, std::string(toString(s.state)) + ", not homed: " + s.home_error);
     else if (!s.homed) st.summary(DiagnosticStatus::WARN, std::string(toString(s.state)) + ", not homed");
     else st.summary(DiagnosticStatus::OK, toString(s.state));
     st.add("state", toString(s.state));
     st.add("fault", s.fault);
     st.add("homed", s.homed);
+    if (!s.home_error.empty()) st.add("home file", s.home_error);
     st.add("trajectory active", s.trajectory_active);
     st.add("streaming", s.streaming);
     st.add("real-time control thread", s.realtime);

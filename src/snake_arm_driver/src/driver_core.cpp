@@ -1,11 +1,9 @@
 #include "snake_arm_driver/driver_core.h"
 
 #include <snake_can/brake.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <future>
 #include <pthread.h>
 #include <sched.h>
@@ -37,7 +35,11 @@ constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
 
 DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,
                        std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus)
-    : options_(options), model_(model), transmission_(std::move(transmission)), bus_(std::move(bus)) {
+    : options_(options),
+      model_(model),
+      transmission_(std::move(transmission)),
+      bus_(std::move(bus)),
+      home_store_(options_.home_file) {
   options_.validate();
   t0_ = Clock::now();
   for (int i = 0; i < kMotors; ++i) {
@@ -53,6 +55,7 @@ DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::Arm
   bus_->setWriteTimeout(std::chrono::milliseconds(2));
   loadHome();
   snapshot_.homed = homed_;
+  snapshot_.home_error = home_error_;
 }
 
 DriverCore::~DriverCore() { stop(); }
@@ -372,6 +375,7 @@ void DriverCore::cycle() {
     snapshot_.motors = motors_;
     snapshot_.brake_holding_mask = brake_holding_;
     snapshot_.homed = homed_;
+    snapshot_.home_error = home_error_;
     snapshot_.cycle_rate = span > 0.0 ? (cycle_times_.size() - 1) / span : 0.0;
     snapshot_.bus_load = span > 0.0 ? bits / (options_.bitrate * std::max(span, 1e-3)) : 0.0;
     snapshot_.round_trip_p99 = p99;
@@ -876,38 +880,26 @@ bool DriverCore::streamCommand(const std::vector<std::string>& names, const std:
 // ---- home file --------------------------------------------------------------------------------------------------
 
 void DriverCore::loadHome() {
-  if (options_.home_file.empty()) return;
-  std::ifstream in(options_.home_file);
-  if (!in) return;
-  try {
-    const YAML::Node n = YAML::LoadFile(options_.home_file)["motor_zero_angles"];
-    if (!n || !n.IsSequence() || n.size() != kMotors) return;
-    MotorVector z;
-    for (int i = 0; i < kMotors; ++i) z[i] = n[i].as<double>();
-    if (!z.allFinite()) return;  // a corrupt file: not homed
+  MotorVector z;
+  const snake_common::Status st = home_store_.load(&z);
+  if (st) {
     zero_ = z;
     homed_ = true;
-  } catch (const YAML::Exception&) {
-    homed_ = false;
+    home_error_.clear();
+  } else if (st.code() != snake_common::FaultCode::kNotReady) {
+    home_error_ = st.message();  // a file that is there but refused (names file and key): not homed, and why
   }
 }
 
 bool DriverCore::saveHome(std::string* message) {
-  if (options_.home_file.empty()) {
-    *message = "zero pose set (not persisted: no home_file)";
-    return true;
-  }
-  std::ofstream out(options_.home_file);
-  if (!out) {
-    *message = "zero pose set, but " + options_.home_file + " cannot be written";
+  const snake_common::Status st = home_store_.save(zero_);
+  if (!st) {
+    *message = st.message();
     return false;
   }
-  out << "# Motor shaft angles (rad) of the snake arm's zero pose, written by snake_arm_driver ~home.\n";
-  out << "motor_zero_angles: [";
-  out.precision(12);
-  for (int i = 0; i < kMotors; ++i) out << (i ? ", " : "") << zero_[i];
-  out << "]\n";
-  *message = "zero pose stored in " + options_.home_file;
+  home_error_.clear();
+  *message = home_store_.persistent() ? "zero pose stored in " + home_store_.path()
+                                      : "zero pose set (not persisted: no home_file)";
   return true;
 }
 

@@ -371,6 +371,24 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   std::remove(path);
 }
 
+TEST_F(DriverCoreTest, AHomeFileWithAnUnknownKeyIsRefusedNamingIt) {
+  char path[] = "/tmp/snake_home_XXXXXX";
+  ::close(mkstemp(path));
+  {
+    std::ofstream out(path);
+    out << "motor_zero_angles: [";
+    for (int i = 0; i < kMotors; ++i) out << (i ? ", " : "") << 0.5;
+    out << "]\nmotor_zero_angels: [1]\n";  // a misspelt second key: the file is not what ~home wrote
+  }
+  options_.home_file = path;
+  startCore();
+  const Snapshot s = core_->snapshot();
+  EXPECT_FALSE(s.homed);
+  EXPECT_NE(s.home_error.find("motor_zero_angels"), std::string::npos) << s.home_error;
+  EXPECT_NE(s.home_error.find(path), std::string::npos) << s.home_error;
+  std::remove(path);
+}
+
 }  // namespace
 }  // namespace snake_arm_driver
 

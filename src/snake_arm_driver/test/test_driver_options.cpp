@@ -76,6 +76,66 @@ TEST(Options, BadValuesNameTheirKey) {
   expectRefused("driver: 3\n", "driver");
 }
 
+TEST(Options, UnknownKeysAreRefusedNamingThem) {
+  const std::string s = shipped();
+  // A misspelling beside the right key, one in a nested map, one at the top of the file.
+  expectRefused(std::regex_replace(s, std::regex("  max_missed_cycles: 3"), "  max_missed_cycles: 3\n  max_misssed_cycles: 5"),
+                "driver.max_misssed_cycles");
+  expectRefused(std::regex_replace(s, std::regex("    motor_id: 25"), "    motor_id: 25\n    motor_idd: 25"),
+                "driver.feed.motor_idd");
+  expectRefused(s + "drivr:\n  cycle_rate: 100\n", "drivr");
+  // A node parameter put into the file is not one of the file's keys.
+  expectRefused(std::regex_replace(s, std::regex("  cycle_rate: "), "  motor_state_rate: -5\n  cycle_rate: "),
+                "driver.motor_state_rate");
+  // The misspelling alone: the right key is missing, and named.
+  expectRefused(std::regex_replace(s, std::regex("  max_missed_cycles:"), "  max_misssed_cycles:"),
+                "driver.max_missed_cycles");
+  try {
+    snake_arm_driver::parseDriverOptions(s + "extra: 1\n", "arm_driver.yaml");
+    ADD_FAILURE() << "accepted an unknown top-level key";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.kind(), snake_common::OptionsErrorKind::kUnknownKey) << e.what();
+    EXPECT_EQ(e.keyPath(), "extra") << e.what();
+    EXPECT_EQ(e.file(), "arm_driver.yaml") << e.what();
+  }
+}
+
+TEST(Options, ShippedFileLoadsThroughTheTypedLoaderFromTextToo) {
+  const DriverOptions a = loadDriverOptions(SNAKE_DRIVER_YAML);
+  const DriverOptions b = snake_arm_driver::parseDriverOptions(shipped(), "arm_driver.yaml");
+  EXPECT_EQ(a.bus_uri, b.bus_uri);
+  EXPECT_EQ(a.cycle_rate, b.cycle_rate);
+  EXPECT_EQ(a.max_missed_cycles, 3);
+  EXPECT_EQ(a.status1_per_cycle, b.status1_per_cycle);
+  EXPECT_EQ(a.cable_motor_ids, b.cable_motor_ids);
+  EXPECT_EQ(a.home_file.find('~'), std::string::npos) << "~ must be expanded: " << a.home_file;
+}
+
+TEST(Options, ValidationErrorsNameTheFile) {
+  try {
+    snake_arm_driver::parseDriverOptions(
+        std::regex_replace(shipped(), std::regex("cycle_rate: [0-9.]+"), "cycle_rate: 5000"), "my_driver.yaml");
+    ADD_FAILURE() << "accepted cycle_rate 5000";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.file(), "my_driver.yaml") << e.what();
+    EXPECT_EQ(e.keyPath(), "driver.cycle_rate") << e.what();
+  }
+}
+
+TEST(Options, NodeParametersAreValidated) {
+  snake_arm_driver::NodeParameters p;
+  EXPECT_NO_THROW(p.validate());
+  for (double bad : {-5.0, 0.0, std::nan(""), 1e6}) {
+    p.motor_state_rate = bad;
+    try {
+      p.validate();
+      ADD_FAILURE() << "accepted motor_state_rate " << bad;
+    } catch (const OptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find("~motor_state_rate"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {

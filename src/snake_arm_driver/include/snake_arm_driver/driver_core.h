@@ -24,6 +24,7 @@
  */
 #pragma once
 
+#include <snake_arm_driver/home_store.h>
 #include <snake_arm_driver/motor_status.h>
 #include <snake_arm_driver/options.h>
 #include <snake_arm_driver/trajectory.h>
@@ -63,6 +64,7 @@ struct Snapshot {
   std::array<MotorStatus, kMotors> motors{};
   uint32_t brake_holding_mask = 0;
   bool homed = false;          ///< a zero pose was loaded from or written to the home file
+  std::string home_error;      ///< why the home file was refused (names file and key); empty when read or absent
   double cycle_rate = 0.0;     ///< Hz, measured over the last second
   double bus_load = 0.0;       ///< 0..1, bits on the wire over the last second / bitrate
   double round_trip_p99 = 0.0; ///< s, over the last second
@@ -183,6 +185,7 @@ class DriverCore {
   snake_kinematics::ArmModel model_;
   std::unique_ptr<Transmission> transmission_;
   std::unique_ptr<snake_can::CanBus> bus_;
+  HomeStore home_store_;
   Clock::time_point t0_;
 
   // Owned by the control thread.
@@ -191,6 +194,7 @@ class DriverCore {
   MotorVector zero_ = MotorVector::Zero();    ///< motor angles of the zero pose
   MotorVector target_ = MotorVector::Zero();  ///< commanded motor angles (absolute)
   bool homed_ = false;
+  std::string home_error_;
   DriverState state_ = DriverState::kUninitialized;
   std::string fault_;
   Clock::time_point enabling_since_{};

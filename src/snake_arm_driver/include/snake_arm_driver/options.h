@@ -4,8 +4,9 @@
  */
 #pragma once
 
+#include <snake_common/options.h>
+
 #include <array>
-#include <stdexcept>
 #include <string>
 
 namespace snake_arm_driver {
@@ -13,11 +14,9 @@ namespace snake_arm_driver {
 constexpr int kCableMotors = 24;
 constexpr int kMotors = kCableMotors + 1;  ///< the 24 cable motors and the feed motor
 
-/** @brief A missing, malformed or out-of-range option; the message names the key. */
-class OptionsError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/** @brief A missing, malformed, out-of-range or unknown option; the message names the file and the key path. */
+using OptionsError = snake_common::OptionsError;
+using snake_common::expandHome;
 
 /** @brief Everything the driver core needs besides the arm model. */
 struct DriverOptions {
@@ -50,12 +49,20 @@ struct DriverOptions {
 };
 
 /**
- * @brief Loads and validates the `driver:` map of a YAML file.
- * @throws OptionsError naming the file and the key
+ * @brief Loads and validates the `driver:` map of a YAML file through snake_common::OptionsReader: every key is
+ *        required, and a key the driver does not know (a misspelling) is refused.
+ * @throws OptionsError naming the file and the key path
  */
 DriverOptions loadDriverOptions(const std::string& path);
+/** @brief As loadDriverOptions() for YAML text; @p source names it in errors. */
+DriverOptions parseDriverOptions(const std::string& yaml_text, const std::string& source);
 
-/** @brief Replaces a leading "~/" by $HOME. */
-std::string expandHome(const std::string& path);
+/** @brief The node's own private parameters (besides ~driver_config and ~arm_config). */
+struct NodeParameters {
+  double motor_state_rate = 10.0;  ///< Hz of ~motor_states, in (0, 1000]
+  bool auto_init = false;          ///< init at start-up, retrying for 30 s
+  /** @brief Checks ranges. @throws OptionsError naming the parameter ("~motor_state_rate") */
+  void validate() const;
+};
 
 }  // namespace snake_arm_driver
