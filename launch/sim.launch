@@ -66,6 +66,7 @@
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="bus_uri" value="sim://$(arg bus_socket)"/>
     <param name="auto_init" value="$(arg auto_init)"/>
+    <param name="home_at_init" value="true"/>  <!-- the simulated arm starts at its true zero pose -->
   </node>
 
   <include file="$(dirname)/description.launch">

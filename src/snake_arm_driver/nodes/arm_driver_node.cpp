@@ -1,8 +1,9 @@
 // snake_arm_driver node: a thin ROS adapter around DriverCore (see driver_core.h for the behaviour).
 //
 // Parameters: ~driver_config (config/arm_driver.yaml), ~arm_config (config/arm.yaml), ~bus_uri (overrides the
-// file), ~auto_init (enable at start-up, default false), ~motor_state_rate (Hz in (0, 1000], default 10; an
-// invalid one is refused at start-up, naming it).
+// file), ~auto_init (enable at start-up, default false), ~home_at_init (the first init takes the pose then as the
+// zero pose, not persisted: for the simulator, whose arm starts at its true zero; default false),
+// ~motor_state_rate (Hz in (0, 1000], default 10; an invalid one is refused at start-up, naming it).
 // Topics: joint_states (every cycle), ~motor_states, /diagnostics; ~command (sensor_msgs/JointState, streaming).
 // Action: ~follow_joint_trajectory (snake_msgs/FollowJointTrajectory).
 // Services: ~init, ~home, ~halt, ~recover (std_srvs/Trigger), ~set_brakes (snake_msgs/SetBrakes).
@@ -46,6 +47,7 @@ class ArmDriverNode {
     NodeParameters params;
     pnh_.param("motor_state_rate", params.motor_state_rate, params.motor_state_rate);
     pnh_.param("auto_init", params.auto_init, params.auto_init);
+    pnh_.param("home_at_init", params.home_at_init, params.home_at_init);
     try {
       options_.validate();  // again: ~bus_uri may have replaced the file's
       params.validate();
@@ -70,6 +72,7 @@ class ArmDriverNode {
     if (!bus) return false;
     core_ = std::make_unique<DriverCore>(
         options_, model_, std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad), std::move(bus));
+    core_->setHomeAtFirstInit(params.home_at_init);
     core_->start();  // before any service can reach it
 
     joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);

@@ -565,13 +565,31 @@ bool DriverCore::checkMotors(bool clear_errors, std::string* message) {
     *message = bad.str();
     return false;
   }
-  if (!homed_) zero_ = [&] {
-      MotorVector z;
-      for (int i = 0; i < kMotors; ++i) z[i] = motors_[i].angle;
-      return z;
-    }();
+  // The reference of the joint angles is taken once: re-taking it here (each recover) would shift the joints and
+  // their limits by wherever the arm stopped.
+  if (!zero_set_) zeroHere();
   updateJoints();
   return true;
+}
+
+void DriverCore::zeroHere() {
+  for (int i = 0; i < kMotors; ++i) zero_[i] = motors_[i].angle;
+  zero_set_ = true;
+}
+
+std::string DriverCore::jogRefusal(const DofVector& q) const {
+  if (homed_) return "";
+  for (int j = 0; j < kDof; ++j) {
+    const double jog = j == 0 ? kUnhomedJogFeed : kUnhomedJogJoint;
+    if (std::fabs(q[j]) <= jog + 1e-9) continue;
+    std::ostringstream o;
+    o << "refused: not homed (no valid zero pose: call ~home with the arm at its zero pose, or load a home file); "
+      << "until then motion stays within a jog of " << (j == 0 ? jog * 1e3 : jog * 180.0 / 3.14159265358979323846)
+      << (j == 0 ? " mm" : " deg") << " of the start-up pose, and " << dofNames()[j] << " would go to "
+      << (j == 0 ? q[j] * 1e3 : q[j] * 180.0 / 3.14159265358979323846) << (j == 0 ? " mm" : " deg");
+    return o.str();
+  }
+  return "";
 }
 
 bool DriverCore::init(std::string* message) {
@@ -607,13 +625,23 @@ bool DriverCore::startEnabling(std::string* message) {
       fault_ = *msg;
       return false;
     }
+    std::string zero_note;
+    if (!homed_ && home_at_first_init_) {
+      zeroHere();  // the arm is known to be at its zero pose now (the simulator's start): homed, not persisted
+      homed_ = true;
+      updateJoints();
+      zero_note = " (homed at init: zero pose = the pose now, not written to the home file)";
+    } else if (!homed_) {
+      zero_note = " (not homed: joints relative to the start-up pose, motion limited to a jog around it)";
+    }
+    home_at_first_init_ = false;
     for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
     oneshot_ = OneShot::kRun;  // the next cycle switches every motor on; the following ones hold target_
     fault_.clear();
     state_ = DriverState::kEnabling;
     enabling_since_ = Clock::now();
     motors_off_pending_ = false;
-    *msg = std::string("all 25 motors answer without errors; enabling") + (homed_ ? "" : " (not homed: zero = now)");
+    *msg = "all 25 motors answer without errors; enabling" + zero_note;
     return true;
   }, message);
 }
@@ -656,8 +684,8 @@ bool DriverCore::home(std::string* message) {
         *msg = "refused: motor " + std::to_string(motors_[i].id) + " angle unknown (run init first)";
         return false;
       }
-      zero_[i] = motors_[i].angle;
     }
+    zeroHere();
     homed_ = true;
     joints_.setZero();
     return saveHome(msg);
@@ -784,6 +812,9 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
   uint64_t id = 0;
   runOnThread([&, t](std::string* msg) {
     *msg = motionRefusal();
+    // The path is monotone between its points (PCHIP): its extremes are at the points.
+    for (double tk : t.times())
+      if (msg->empty()) *msg = jogRefusal(t.sample(tk));
     if (!msg->empty()) return false;
     streaming_ = false;
     {
@@ -858,6 +889,8 @@ bool DriverCore::streamCommand(const std::vector<std::string>& names, const std:
     TrajectoryError err;
     const DofVector from = streaming_ ? stream_target_ : joints_;
     if (!t.build(model_, names, {p}, from, &err, msg)) return false;
+    *msg = jogRefusal(t.goal());
+    if (!msg->empty()) return false;
     // A stream is a sequence of small steps: one that the motors could not make within the period of the slowest
     // documented stream (50 Hz) is refused rather than run at each motor's own speed cap (which would move the
     // coupled cables out of step). The watchdog is longer than that period, for jitter, and must not widen it.
@@ -884,6 +917,7 @@ void DriverCore::loadHome() {
   const snake_common::Status st = home_store_.load(&z);
   if (st) {
     zero_ = z;
+    zero_set_ = true;
     homed_ = true;
     home_error_.clear();
   } else if (st.code() != snake_common::FaultCode::kNotReady) {

@@ -37,6 +37,7 @@ class DriverCoreTest : public ::testing::Test {
     core_ = std::make_unique<DriverCore>(options_, model_,
                                          std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad),
                                          snake_can::openCanBus(options_.bus_uri));
+    core_->setHomeAtFirstInit(home_at_init_);  // as sim.launch: the emulated arm starts at its true zero
     core_->start();
   }
   bool waitFor(DriverState s, double timeout) {
@@ -84,7 +85,45 @@ class DriverCoreTest : public ::testing::Test {
     return worst;
   }
 
+  // The true joint angles from the emulated shafts (ground truth) relative to @p start, their angles at power-up.
+  DofVector trueJoints(const MotorVector& start) {
+    MotorVector m;
+    for (int i = 0; i < kMotors; ++i) m[i] = rig_->emulator().motor(options_.motorId(i)).true_angle - start[i];
+    true_seed_ = CableTransmission(model_, options_.feed_metres_per_rad).toJoints(m, true_seed_);
+    return true_seed_;
+  }
+  MotorVector trueMotorAngles() {
+    MotorVector m;
+    for (int i = 0; i < kMotors; ++i) m[i] = rig_->emulator().motor(options_.motorId(i)).true_angle;
+    return m;
+  }
+  // Moves one joint to @p q in @p duration s; returns the trajectory id (0 = refused, with *why).
+  uint64_t moveJoint(const std::string& joint, double q, double duration, std::string* why) {
+    std::vector<RawPoint> pts(1);
+    pts[0].time_from_start = duration;
+    pts[0].positions = {q};
+    TrajectoryStatus st;
+    const uint64_t id = core_->startTrajectory({joint}, pts, Tolerances(), &st);
+    *why = st.message;
+    if (id == 0) return 0;
+    while (core_->trajectoryStatus(id).outcome == TrajectoryOutcome::kRunning)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(core_->trajectoryStatus(id).outcome, TrajectoryOutcome::kSucceeded) << core_->trajectoryStatus(id).message;
+    return id;
+  }
+  // A dead motor (fault), the motor back, recover.
+  void faultAndRecover() {
+    rig_->emulator().setSilent(5, true);
+    ASSERT_TRUE(waitFor(DriverState::kFault, 2.0));
+    rig_->emulator().setSilent(5, false);
+    std::string msg;
+    ASSERT_TRUE(core_->recover(&msg)) << msg;
+    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0));
+  }
+
   std::unique_ptr<SimRig> rig_;
+  bool home_at_init_ = true;
+  DofVector true_seed_ = DofVector::Zero();
   snake_kinematics::ArmModel model_;
   DriverOptions options_;
   std::unique_ptr<DriverCore> core_;
@@ -333,6 +372,7 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   ::close(mkstemp(path));
   std::remove(path);
   options_.home_file = path;
+  home_at_init_ = false;
   enable();
   EXPECT_FALSE(core_->snapshot().homed);
   std::vector<RawPoint> pts(1);
@@ -369,6 +409,58 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   for (const auto& m : s.motors) moved = std::max(moved, std::fabs(m.angle));
   EXPECT_GT(moved, 0.05);  // rad of motor shaft; the zero tolerance above is 0.02 deg of joint
   std::remove(path);
+}
+
+// Issue 12 defect 2: recover on an un-homed driver took "zero = now", so each fault + recover shifted the joints'
+// reference (and their limits) by wherever the arm stopped. Judged on the emulated shafts' true angles.
+TEST_F(DriverCoreTest, UnhomedFaultRecoverAndMoveNeverTakeTheTrueJointPastItsLimit) {
+  home_at_init_ = false;
+  const MotorVector start = trueMotorAngles();
+  enable();
+  EXPECT_FALSE(core_->snapshot().homed);
+  const double limit = 30.0 * kDeg, jog = 4.0 * kDeg;
+  double worst = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    std::string why;
+    // Far beyond a jog: refused, saying why (before, it ran, from a reference shifted by every recover).
+    const uint64_t far = moveJoint("snake_joint_16", 0.2, 3.0, &why);
+    EXPECT_EQ(far, 0u) << "round " << round << ": an un-homed driver moved snake_joint_16 to 0.2 rad";
+    if (far == 0) EXPECT_NE(why.find("not homed"), std::string::npos) << why;
+    worst = std::max(worst, std::fabs(trueJoints(start)[16]));
+    // A jog is allowed; it lands where asked on the true joint, round after round.
+    ASSERT_NE(moveJoint("snake_joint_16", jog, 2.0, &why), 0u) << why;
+    const double truth = trueJoints(start)[16];
+    worst = std::max(worst, std::fabs(truth));
+    EXPECT_NEAR(truth, jog, 0.2 * kDeg) << "round " << round;
+    faultAndRecover();
+    // The reference survived the recover: what the driver reports is the true joint.
+    EXPECT_NEAR(core_->snapshot().joints[16], trueJoints(start)[16], 0.1 * kDeg) << "round " << round;
+  }
+  std::printf("[ figures  ] un-homed, 3 x (fault + recover + move): largest true |snake_joint_16| %.2f deg\n",
+              worst / kDeg);
+  EXPECT_LE(worst, limit);
+  // A stream is held to the jog as well.
+  std::string msg;
+  EXPECT_FALSE(core_->streamCommand({"snake_joint_16"}, {0.2}, &msg));
+  EXPECT_NE(msg.find("not homed"), std::string::npos) << msg;
+}
+
+TEST_F(DriverCoreTest, HomedAtInitFaultRecoverAndMoveFollowTheTrueJoint) {
+  const MotorVector start = trueMotorAngles();
+  enable();
+  EXPECT_TRUE(core_->snapshot().homed);
+  double worst = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    const double q = (round % 2 ? -0.3 : 0.3);
+    std::string why;
+    ASSERT_NE(moveJoint("snake_joint_16", q, 6.0, &why), 0u) << why;
+    const double truth = trueJoints(start)[16];
+    worst = std::max(worst, std::fabs(truth));
+    EXPECT_NEAR(truth, q, 0.3 * kDeg) << "round " << round;
+    faultAndRecover();
+    EXPECT_NEAR(core_->snapshot().joints[16], trueJoints(start)[16], 0.1 * kDeg) << "round " << round;
+  }
+  EXPECT_LE(worst, 30.0 * kDeg);
 }
 
 TEST_F(DriverCoreTest, AHomeFileWithAnUnknownKeyIsRefusedNamingIt) {

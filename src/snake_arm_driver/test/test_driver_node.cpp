@@ -10,6 +10,7 @@
 #include <snake_msgs/FollowJointTrajectoryAction.h>
 #include <std_srvs/Trigger.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -212,11 +213,20 @@ TEST_F(DriverNode, OverTemperatureHaltsBrakesReportsAndRecovers) {
 
 TEST_F(DriverNode, SilencedCommandStreamHaltsWithin30msOfTheWatchdog) {
   ros::WallDuration(0.5).sleep();
+  // The stream starts where the arm is (recover keeps the joints' reference: snake_joint_16 is where the earlier
+  // tests left it, not 0).
+  double from = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = std::find(last_js_.name.begin(), last_js_.name.end(), "snake_joint_16");
+    ASSERT_NE(it, last_js_.name.end());
+    from = last_js_.position.at(static_cast<std::size_t>(it - last_js_.name.begin()));
+  }
   sensor_msgs::JointState cmd;
   cmd.name = {"snake_joint_16"};
   Clock::time_point last;
   for (int k = 0; k < 50; ++k) {
-    cmd.position = {0.01 * k * kDeg};
+    cmd.position = {from + 0.01 * k * kDeg};
     cmd.header.stamp = ros::Time::now();
     command_pub_.publish(cmd);
     last = Clock::now();

@@ -13,6 +13,10 @@
  * States: kUninitialized -> init() -> kEnabling -> kEnabled; halt() -> kDisabled; a fault -> kFault; recover() or
  * init() leave kDisabled / kFault. Motion (trajectories, streaming) is accepted only in kEnabled.
  *
+ * Zero pose: from the home file, ~home, or (setHomeAtFirstInit()) the first init. Without one the first init's pose
+ * is the joints' reference, kept through faults and recover, and motion is limited to a jog (kUnhomedJogJoint,
+ * kUnhomedJogFeed) around it: the start-up pose of an un-homed arm is not its true zero.
+ *
  * Brakes (SPEC section 7): on enabling, every motor runs and holds its position for brake_release_delay before the
  * brakes release; on halting, the brakes engage at once and the motors are switched off brake_engage_lead later.
  *
@@ -149,6 +153,18 @@ class DriverCore {
 
   const DriverOptions& options() const { return options_; }
 
+  /**
+   * @brief For an arm known to be at its zero pose when the driver first enables (the simulator's arm starts
+   *        straight): the first successful init() takes the current pose as the zero pose, as ~home would, without
+   *        writing the home file. Call before start().
+   */
+  void setHomeAtFirstInit(bool on) { home_at_first_init_ = on; }
+
+  /** @brief Without a valid zero pose (not homed) targets stay within this of the start-up pose: rad per joint. */
+  static constexpr double kUnhomedJogJoint = 5.0 * 3.14159265358979323846 / 180.0;
+  /** @brief The same for the feed, m. */
+  static constexpr double kUnhomedJogFeed = 0.005;
+
  private:
   using Clock = std::chrono::steady_clock;
 
@@ -157,6 +173,10 @@ class DriverCore {
   /** @brief "" when every tolerance is a number (NaN would silently disable the check), else why not. */
   std::string checkTolerances(const Tolerances& tolerances) const;
   std::string motionRefusal() const;
+  /// "" when homed or @p q is within the jog of the start-up pose, else why not (names the DOF).
+  std::string jogRefusal(const DofVector& q) const;
+  /// Sets the zero pose to the motors' angles now.
+  void zeroHere();
   static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
   static constexpr double kSlowestStreamPeriod = 0.02;       ///< s: ~command is documented at >= 50 Hz
   void run();
@@ -194,6 +214,10 @@ class DriverCore {
   MotorVector zero_ = MotorVector::Zero();    ///< motor angles of the zero pose
   MotorVector target_ = MotorVector::Zero();  ///< commanded motor angles (absolute)
   bool homed_ = false;
+  /// zero_ is the reference of the joint angles (home file, ~home, or the first init's pose while not homed); it
+  /// is taken once and kept through faults and recover: the multi-turn tracking carries it.
+  bool zero_set_ = false;
+  bool home_at_first_init_ = false;
   std::string home_error_;
   DriverState state_ = DriverState::kUninitialized;
   std::string fault_;

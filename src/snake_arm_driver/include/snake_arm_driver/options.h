@@ -61,6 +61,8 @@ DriverOptions parseDriverOptions(const std::string& yaml_text, const std::string
 struct NodeParameters {
   double motor_state_rate = 10.0;  ///< Hz of ~motor_states, in (0, 1000]
   bool auto_init = false;          ///< init at start-up, retrying for 30 s
+  /// the first init takes the pose then as the zero pose (an arm known to start at it: the simulator's)
+  bool home_at_init = false;
   /** @brief Checks ranges. @throws OptionsError naming the parameter ("~motor_state_rate") */
   void validate() const;
 };
