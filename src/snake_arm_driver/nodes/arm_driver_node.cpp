@@ -290,6 +290,13 @@ class ArmDriverNode {
     st.addf("round trip p99 (ms)", "%.3f", 1e3 * s.round_trip_p99);
     st.add("frames rejected", s.frames_rejected);
     st.add("replies missed", s.replies_missed);
+    // The control loop since start (snake_common::FixedRateLoop).
+    st.add("cycles", s.loop.cycles);
+    st.add("cycle overruns", s.loop.overruns);
+    st.addf("cycle period p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.period.max());
+    st.addf("cycle busy p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
+    st.addf("cycle wake-up lateness max (ms)", "%.2f", 1e3 * s.loop.lateness.max());
+    st.add("cycle busy histogram", s.loop.busy.toString());
   }
 
   void diagnoseMotor(int i, diagnostic_updater::DiagnosticStatusWrapper& st) {

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
-#include <pthread.h>
-#include <sched.h>
 #include <sstream>
 
 namespace snake_arm_driver {
@@ -28,18 +26,14 @@ const char* toString(DriverState s) {
   return "?";
 }
 
-namespace {
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
-constexpr int kEncoderCounts = rmd::kEncoderMax + 1;
-}  // namespace
-
 DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::ArmModel& model,
                        std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus)
     : options_(options),
       model_(model),
       transmission_(std::move(transmission)),
       bus_(std::move(bus)),
-      home_store_(options_.home_file) {
+      home_store_(options_.home_file),
+      brakes_(options_.brake_release_delay, options_.brake_engage_lead, options_.max_missed_cycles) {
   options_.validate();
   t0_ = Clock::now();
   for (int i = 0; i < kMotors; ++i) {
@@ -64,6 +58,7 @@ double DriverCore::seconds(Clock::time_point t) const { return std::chrono::dura
 
 void DriverCore::start() {
   if (running_.exchange(true)) return;
+  loop_ = std::make_unique<snake_common::FixedRateLoop>(options_.cycle_rate, options_.realtime_priority);
   thread_ = std::thread(&DriverCore::run, this);
 }
 
@@ -133,16 +128,9 @@ bool DriverCore::runOnThread(const std::function<bool(std::string*)>& fn, std::s
 // ---- control thread -------------------------------------------------------------------------------------------
 
 void DriverCore::run() {
-  if (options_.realtime_priority > 0) {
-    // The cycle sleeps most of the time; real-time priority keeps its wake-ups on time on a loaded PC.
-    struct sched_param p {};
-    p.sched_priority = options_.realtime_priority;
-    realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
-  }
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.cycle_rate));
-  auto next = Clock::now();
-  while (running_) {
-    next += period;
+  // The cycle sleeps most of the time; real-time priority (where permitted) keeps its wake-ups on time on a loaded
+  // PC. The loop keeps absolute deadlines and starts no burst of catch-up cycles after an overrun.
+  loop_->run([this] {
     std::deque<std::function<void()>> tasks;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -150,10 +138,8 @@ void DriverCore::run() {
     }
     for (auto& t : tasks) t();
     cycle();
-    const auto now = Clock::now();
-    if (now > next + period) next = now;  // overrun: do not try to catch up with a burst of cycles
-    std::this_thread::sleep_until(next);
-  }
+    return running_.load();
+  });
   // Leave the arm safe: brakes engaged, and only then, brake_engage_lead later, the motors off.
   try {
     sendBrakes(brake::kAllBrakes);
@@ -195,45 +181,29 @@ bool DriverCore::handleBrakeFrame(snake_can::rmd::Exchange& ex, const Frame& fra
     return true;
   }
   if (sent && st.value().sequence == sent->sequence) ex.markExtraAnswered();
-  brake_holding_ = st.value().holding_mask;
-  brake_supply_fault_ = st.value().supplyFault();
+  brakes_.onStatus(st.value());
   return true;
 }
 
 void DriverCore::handleReply(int index, const rmd::Reply& reply, double round_trip, Clock::time_point now) {
   MotorStatus& m = motors_[index];
   m.round_trip = round_trip;
-  rtt_window_.emplace_back(seconds(now), m.round_trip);
+  bus_stats_.addRoundTrip(seconds(now), round_trip);
   if (const auto* s2 = std::get_if<rmd::Status2>(&reply.body)) {
-    if (m.angle_known && encoder_seen_[index]) {
-      int delta = static_cast<int>(s2->encoder) - static_cast<int>(m.encoder);
-      if (delta >= kEncoderCounts / 2) delta -= kEncoderCounts;
-      if (delta < -kEncoderCounts / 2) delta += kEncoderCounts;
-      m.angle += delta * kTwoPi / kEncoderCounts;
-    }
-    m.encoder = s2->encoder;
-    encoder_seen_[index] = true;
+    trackers_[index].onEncoder(s2->encoder, m);
     m.temperature = s2->temperature_c;
     m.current = s2->current_a;
     m.speed = s2->speed_rad_s;
   } else if (const auto* s1 = std::get_if<rmd::Status1>(&reply.body)) {
     m.apply(*s1);
   } else if (const auto* a = std::get_if<rmd::MultiTurnAngle>(&reply.body)) {
-    m.angle = a->angle_rad;
-    m.angle_known = true;
-    encoder_seen_[index] = false;  // the next status 2 re-baselines the encoder against this angle
+    trackers_[index].onMultiTurnAngle(a->angle_rad, m);
   }
 }
 
 void DriverCore::sendBrakes(uint32_t engage_mask) {
-  if (engage_mask != brake_command_) brake_command_since_ = Clock::now();
-  brake_command_ = engage_mask;
   // The brakes are the safety function: their command goes out now, not with the next cycle.
-  brake::Request r;
-  r.command = brake::Command::kSet;
-  r.engage_mask = engage_mask;
-  r.sequence = ++brake_sequence_;
-  bus_->write(brake::encodeRequest(r));
+  bus_->write(brake::encodeRequest(brakes_.command(engage_mask, Clock::now())));
 }
 
 void DriverCore::haltNow(const std::string& fault) {
@@ -261,17 +231,31 @@ void DriverCore::haltNow(const std::string& fault) {
     state_ = DriverState::kFault;
   }
   for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
-  motors_off_pending_ = true;
-  motors_off_at_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>(options_.brake_engage_lead));
+  brakes_.scheduleMotorsOff(Clock::now());
 }
 
 void DriverCore::cycle() {
   const auto start = Clock::now();
   const auto period = std::chrono::duration<double>(1.0 / options_.cycle_rate);
   snake_can::rmd::Exchange ex = newExchange();
+  const OneShot sent_oneshot = addRequests(ex, start);
+  brake::Request brake_request = brakes_.cycleRequest();
+  const auto retry_at = start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction);
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction);
+  exchange(ex, retry_at, deadline, &brake_request);
+  accountReplies(ex, sent_oneshot);
+  updateJoints();
+  const auto end = Clock::now();
+  monitorSafety(end);
+  stepEnabling(end);
+  bus_stats_.endCycle(seconds(end), ex.bits());
+  ++cycle_count_;
+  publish(end);
+}
+
+DriverCore::OneShot DriverCore::addRequests(snake_can::rmd::Exchange& ex, Clock::time_point now) {
   const bool moving = state_ == DriverState::kEnabled || state_ == DriverState::kEnabling;
-  if (moving) stepTrajectory(start);
+  if (moving) stepTrajectory(now);
   for (int i = 0; i < kMotors; ++i) {
     const int id = options_.motorId(i);
     if (oneshot_ != OneShot::kNone) {
@@ -284,7 +268,7 @@ void DriverCore::cycle() {
                        : rmd::simpleRequest(id, rmd::Command::kReadStatus2));
     }
   }
-  const OneShot sent_oneshot = oneshot_;
+  const OneShot sent = oneshot_;
   oneshot_ = OneShot::kNone;
   for (int k = 0; k < options_.status1_per_cycle; ++k) {
     const int i = (status1_next_ + k) % kMotors;
@@ -295,95 +279,75 @@ void DriverCore::cycle() {
     ex.add(angle_next_, rmd::simpleRequest(options_.motorId(angle_next_), rmd::Command::kReadMultiTurnAngle));
     angle_next_ = (angle_next_ + 1) % kMotors;
   }
-  // Until the controller reports the commanded mask, every cycle repeats the command (SET is idempotent).
-  brake::Request brake_request;
-  brake_request.command = brake_holding_ == brake_command_ ? brake::Command::kRead : brake::Command::kSet;
-  brake_request.engage_mask = brake_request.command == brake::Command::kSet ? brake_command_ : 0;
-  brake_request.sequence = ++brake_sequence_;
-  const auto retry_at = start + std::chrono::duration_cast<Clock::duration>(period * options_.retry_fraction);
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(period * options_.reply_timeout_fraction);
-  exchange(ex, retry_at, deadline, &brake_request);
+  return sent;
+}
 
+void DriverCore::accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent_oneshot) {
   // A one-shot mode command is repeated until every motor has acknowledged it (unless a newer one replaced it).
   if (sent_oneshot != OneShot::kNone && oneshot_ == OneShot::kNone) {
     for (int i = 0; i < kMotors; ++i)
       if (!ex.answered(i, 0)) oneshot_ = sent_oneshot;
   }
-  brake_missed_cycles_ = ex.extraAnswered() ? 0 : brake_missed_cycles_ + 1;
+  brakes_.endCycle(ex.extraAnswered());
   replies_missed_ += ex.unanswered();
   for (int i = 0; i < kMotors; ++i) {
     MotorStatus& m = motors_[i];
     m.responding = ex.replied(i);
     m.missed_cycles = ex.replied(i) ? 0 : m.missed_cycles + 1;
-    m.brake_holding = brake_holding_ & brake::bit(m.id);
+    m.brake_holding = brakes_.holding() & brake::bit(m.id);
   }
-  if (motors_off_pending_ && Clock::now() >= motors_off_at_ && brake_holding_ == brake::kAllBrakes) {
-    motors_off_pending_ = false;
-    oneshot_ = OneShot::kOff;  // the brakes have held for brake_engage_lead: switch the motors off
-  }
-  updateJoints();
-  const auto end = Clock::now();
-  monitorSafety(end);
+  // The brakes have held for brake_engage_lead: switch the motors off.
+  if (brakes_.motorsOffDue(Clock::now())) oneshot_ = OneShot::kOff;
+}
 
-  if (state_ == DriverState::kEnabling) {
-    const double since = std::chrono::duration<double>(end - enabling_since_).count();
-    if (since >= options_.brake_release_delay && brake_command_ != 0) {
+void DriverCore::stepEnabling(Clock::time_point now) {
+  if (state_ != DriverState::kEnabling) return;
+  switch (brakes_.enablingStep(now)) {
+    case BrakeSequencer::Enabling::kHolding:
+      break;
+    case BrakeSequencer::Enabling::kRelease:
       try {
         sendBrakes(0);
       } catch (const CanError& e) {
         haltNow(std::string("CAN bus error releasing the brakes: ") + e.what());
       }
-    } else if (brake_command_ == 0 && brake_holding_ == 0) {
+      break;
+    case BrakeSequencer::Enabling::kReleased:
       state_ = DriverState::kEnabled;
-    } else if (since > options_.brake_release_delay + 1.0) {
-      std::ostringstream m;
-      m << "the brake controller did not release the brakes (holding mask 0x" << std::hex << brake_holding_ << ")";
-      haltNow(m.str());
+      break;
+    case BrakeSequencer::Enabling::kFailed: {
+      const snake_common::Fault f = brakes_.enablingFault();
+      haltNow(f.subject + " " + f.message);
+      break;
     }
   }
+}
 
-  // Statistics over the last second.
-  const double now_s = seconds(end);
-  bits_window_.emplace_back(now_s, ex.bits());
-  cycle_times_.push_back(now_s);
-  while (!bits_window_.empty() && bits_window_.front().first < now_s - 1.0) bits_window_.pop_front();
-  while (!cycle_times_.empty() && cycle_times_.front() < now_s - 1.0) cycle_times_.pop_front();
-  while (!rtt_window_.empty() && rtt_window_.front().first < now_s - 1.0) rtt_window_.pop_front();
-  uint64_t bits = 0;
-  for (const auto& b : bits_window_) bits += b.second;
-  std::vector<double> rtts;
-  for (const auto& r : rtt_window_) rtts.push_back(r.second);
-  double p99 = 0.0;
-  if (!rtts.empty()) {
-    const size_t k = std::min(rtts.size() - 1, static_cast<size_t>(0.99 * rtts.size()));
-    std::nth_element(rtts.begin(), rtts.begin() + k, rtts.end());
-    p99 = rtts[k];
-  }
-  const double span = cycle_times_.size() > 1 ? cycle_times_.back() - cycle_times_.front() : 0.0;
-  ++cycle_count_;
-
+void DriverCore::publish(Clock::time_point end) {
+  const snake_common::CycleStatistics loop = loop_ ? loop_->statistics() : snake_common::CycleStatistics{};
   std::function<void(const Snapshot&)> cb;
   Snapshot snap;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     snapshot_.state = state_;
     snapshot_.fault = fault_;
-    snapshot_.stamp = now_s;
+    snapshot_.stamp = seconds(end);
     snapshot_.cycle = cycle_count_;
     snapshot_.joints = joints_;
     snapshot_.joint_velocities = joint_velocities_;
     snapshot_.motors = motors_;
-    snapshot_.brake_holding_mask = brake_holding_;
+    snapshot_.brake_holding_mask = brakes_.holding();
     snapshot_.homed = homed_;
     snapshot_.home_error = home_error_;
-    snapshot_.cycle_rate = span > 0.0 ? (cycle_times_.size() - 1) / span : 0.0;
-    snapshot_.bus_load = span > 0.0 ? bits / (options_.bitrate * std::max(span, 1e-3)) : 0.0;
-    snapshot_.round_trip_p99 = p99;
+    snapshot_.cycle_rate = bus_stats_.cycleRate();
+    snapshot_.bus_load = bus_stats_.busLoad(options_.bitrate);
+    snapshot_.round_trip_p99 = bus_stats_.roundTripP99();
     snapshot_.frames_rejected = frames_rejected_;
     snapshot_.replies_missed = replies_missed_;
     snapshot_.trajectory_active = trajectory_running_;
-    snapshot_.realtime = realtime_;
+    snapshot_.realtime = loop.realtime;
     snapshot_.streaming = streaming_;
+    snapshot_.loop = loop;
     cb = callback_;
     snap = snapshot_;
   }
@@ -414,35 +378,15 @@ void DriverCore::updateJoints() {
 void DriverCore::monitorSafety(Clock::time_point now) {
   if (state_ != DriverState::kEnabled && state_ != DriverState::kEnabling) return;
   for (const MotorStatus& m : motors_) {
-    std::ostringstream why;
-    if (m.missed_cycles >= options_.max_missed_cycles) {
-      why << "motor " << m.id << " (" << m.name << ") stopped answering (" << m.missed_cycles << " cycles)";
-    } else if (m.error_flags != 0) {
-      why << "motor " << m.id << " (" << m.name << ") reports error flags " << rmd::describeErrorFlags(m.error_flags);
-    } else if (m.temperature >= options_.max_temperature) {
-      why << "motor " << m.id << " (" << m.name << ") over-temperature: " << m.temperature << " degC >= "
-          << options_.max_temperature;
-    }
-    if (!why.str().empty()) {
-      haltNow(why.str());
+    const snake_common::Fault f = motorFault(m, options_);
+    if (f.code != snake_common::FaultCode::kNone) {
+      haltNow(f.subject + " " + f.message);
       return;
     }
   }
-  if (brake_missed_cycles_ >= options_.max_missed_cycles) {
-    haltNow("the brake controller stopped answering (" + std::to_string(brake_missed_cycles_) + " cycles)");
-    return;
-  }
-  if (brake_supply_fault_) {
-    haltNow("the brake controller reports a supply fault (all brakes dropped in)");
-    return;
-  }
-  // A brake that holds although it was told to release (a dropped-in brake, a stuck one) for longer than any
-  // release takes: the motors would drive against it.
-  const uint32_t stray = brake_holding_ & ~brake_command_;
-  if (stray != 0 && std::chrono::duration<double>(now - brake_command_since_).count() > kBrakeSettleTime) {
-    std::ostringstream why;
-    why << "brakes hold against their command (mask 0x" << std::hex << stray << ")";
-    haltNow(why.str());
+  const snake_common::Fault brake_fault = brakes_.check(now);
+  if (brake_fault.code != snake_common::FaultCode::kNone) {
+    haltNow(brake_fault.subject + " " + brake_fault.message);
     return;
   }
   if (streaming_) {
@@ -639,8 +583,7 @@ bool DriverCore::startEnabling(std::string* message) {
     oneshot_ = OneShot::kRun;  // the next cycle switches every motor on; the following ones hold target_
     fault_.clear();
     state_ = DriverState::kEnabling;
-    enabling_since_ = Clock::now();
-    motors_off_pending_ = false;
+    brakes_.beginEnabling(Clock::now());
     *msg = "all 25 motors answer without errors; enabling" + zero_note;
     return true;
   }, message);
@@ -712,7 +655,7 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
       return false;
     }
     try {
-      sendBrakes(engage ? (brake_command_ | mask) : (brake_command_ & ~mask));
+      sendBrakes(engage ? (brakes_.commanded() | mask) : (brakes_.commanded() & ~mask));
     } catch (const CanError& e) {
       *msg = e.what();
       return false;
@@ -775,9 +718,9 @@ std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
 std::string DriverCore::motionRefusal() const {
   if (state_ != DriverState::kEnabled)
     return std::string("refused: the driver is ") + toString(state_) + (fault_.empty() ? "" : " (" + fault_ + ")");
-  if (brake_command_ != 0 || brake_holding_ != 0) {
+  if (!brakes_.released()) {
     std::ostringstream o;
-    o << "refused: brakes engaged (holding mask 0x" << std::hex << brake_holding_ << ")";
+    o << "refused: brakes engaged (holding mask 0x" << std::hex << brakes_.holding() << ")";
     return o.str();
   }
   return "";

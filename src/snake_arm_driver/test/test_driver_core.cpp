@@ -463,6 +463,22 @@ TEST_F(DriverCoreTest, HomedAtInitFaultRecoverAndMoveFollowTheTrueJoint) {
   EXPECT_LE(worst, 30.0 * kDeg);
 }
 
+TEST_F(DriverCoreTest, CycleStatisticsOfTheControlLoopAreInTheSnapshot) {
+  enable();
+  const uint64_t before = core_->snapshot().loop.cycles;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const Snapshot s = core_->snapshot();
+  const double period = 1.0 / options_.cycle_rate;
+  EXPECT_GE(s.loop.cycles - before, 40u);  // 50 at 100 Hz; the loop's own count
+  EXPECT_GT(s.loop.busy.count(), 0u);
+  EXPECT_LT(s.loop.busy.mean(), period) << "a cycle must fit its period";
+  EXPECT_NEAR(s.loop.period.mean(), period, 0.2 * period);
+  EXPECT_EQ(s.realtime, s.loop.realtime);
+  std::printf("[ figures  ] control loop: %llu cycles, %llu overruns, period p99 %.2f ms, busy p99 %.2f ms max %.2f ms\n",
+              static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
+              1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
+}
+
 TEST_F(DriverCoreTest, AHomeFileWithAnUnknownKeyIsRefusedNamingIt) {
   char path[] = "/tmp/snake_home_XXXXXX";
   ::close(mkstemp(path));

@@ -28,6 +28,9 @@
  */
 #pragma once
 
+#include <snake_arm_driver/brake_sequencer.h>
+#include <snake_arm_driver/bus_statistics.h>
+#include <snake_arm_driver/encoder_tracker.h>
 #include <snake_arm_driver/home_store.h>
 #include <snake_arm_driver/motor_status.h>
 #include <snake_arm_driver/options.h>
@@ -38,6 +41,7 @@
 #include <snake_can/can_bus.h>
 #include <snake_can/rmd.h>
 #include <snake_can/rmd_exchange.h>
+#include <snake_common/control_loop.h>
 
 #include <array>
 #include <atomic>
@@ -77,6 +81,7 @@ struct Snapshot {
   bool trajectory_active = false;
   bool streaming = false;
   bool realtime = false;       ///< the control thread runs under SCHED_FIFO
+  snake_common::CycleStatistics loop;  ///< the control loop since start: periods, busy times, lateness, overruns
 };
 
 /** @brief Progress of the current (or last) trajectory. */
@@ -180,7 +185,18 @@ class DriverCore {
   static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
   static constexpr double kSlowestStreamPeriod = 0.02;       ///< s: ~command is documented at >= 50 Hz
   void run();
+  /// One cycle: the requests, the exchange, what the replies say, the safety monitor, enabling, the snapshot.
   void cycle();
+  /// A mode command every motor gets with the next cycle instead of its position/status request.
+  enum class OneShot { kNone, kRun, kStop, kOff };
+  /// The cycle's requests (trajectory step, motor commands, status-1 and multi-turn reads); the one-shot it sent.
+  OneShot addRequests(snake_can::rmd::Exchange& ex, Clock::time_point now);
+  /// Replies and misses per motor, the brake controller's answer, one-shot repeats and the motors-off step.
+  void accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent_oneshot);
+  /// Enabling: hold, then release the brakes, enabled once all have released.
+  void stepEnabling(Clock::time_point now);
+  /// The snapshot, and the cycle callback.
+  void publish(Clock::time_point end);
   /// A new exchange for the 25 motors (motor index i has motorId(i)).
   snake_can::rmd::Exchange newExchange() const;
   /// Runs @p ex (the brake request as its extra frame, if set); false, with the driver halted, on a bus failure.
@@ -210,7 +226,9 @@ class DriverCore {
 
   // Owned by the control thread.
   std::array<MotorStatus, kMotors> motors_{};
-  std::array<bool, kMotors> encoder_seen_{};  ///< an encoder reading since the last multi-turn anchor
+  std::array<MultiTurnTracker, kMotors> trackers_{};  ///< multi-turn angles from the encoder readings
+  BrakeSequencer brakes_;
+  BusStatistics bus_stats_;
   MotorVector zero_ = MotorVector::Zero();    ///< motor angles of the zero pose
   MotorVector target_ = MotorVector::Zero();  ///< commanded motor angles (absolute)
   bool homed_ = false;
@@ -221,18 +239,7 @@ class DriverCore {
   std::string home_error_;
   DriverState state_ = DriverState::kUninitialized;
   std::string fault_;
-  Clock::time_point enabling_since_{};
-  Clock::time_point motors_off_at_{};
-  bool motors_off_pending_ = false;
-  /// A mode command every motor gets with the next cycle instead of its position/status request.
-  enum class OneShot { kNone, kRun, kStop, kOff } oneshot_ = OneShot::kNone;
-  uint32_t brake_holding_ = snake_can::brake::kAllBrakes;
-  uint32_t brake_command_ = snake_can::brake::kAllBrakes;
-  int brake_missed_cycles_ = 0;
-  Clock::time_point brake_command_since_{};  ///< when brake_command_ last changed
-  static constexpr double kBrakeSettleTime = 0.5;  ///< s, longer than any engage or release
-  bool brake_supply_fault_ = false;
-  uint8_t brake_sequence_ = 0;
+  OneShot oneshot_ = OneShot::kNone;
   int status1_next_ = 0;
   int angle_next_ = 0;
   uint64_t cycle_count_ = 0;
@@ -245,12 +252,8 @@ class DriverCore {
   bool streaming_ = false;
   Clock::time_point last_stream_{};
   DofVector stream_target_ = DofVector::Zero();
-  std::deque<std::pair<double, uint64_t>> bits_window_;  ///< (time, bits) per cycle, last second
-  std::deque<std::pair<double, double>> rtt_window_;     ///< (time, rtt)
-  std::deque<double> cycle_times_;
   uint64_t frames_rejected_ = 0;
   uint64_t replies_missed_ = 0;
-  bool realtime_ = false;
   std::string bus_error_;  ///< the last bus failure of an exchange
 
   // Shared with other threads.
@@ -261,6 +264,7 @@ class DriverCore {
   std::function<void(const Snapshot&)> callback_;
   std::deque<std::function<void()>> tasks_;
   std::atomic<bool> running_{false};
+  std::unique_ptr<snake_common::FixedRateLoop> loop_;  ///< made by start(), run by the control thread
   std::thread thread_;
 };
 
