@@ -281,7 +281,8 @@ class ArmDriverNode {
     const Snapshot s = core_->snapshot();
     using diagnostic_msgs::DiagnosticStatus;
     const double expected = options_.cycle_rate;
-    if (s.cycle_rate < 0.9 * expected) st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
+    if (!s.bus_fault.empty()) st.summary(DiagnosticStatus::ERROR, s.bus_fault);
+    else if (s.cycle_rate < 0.9 * expected) st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
     else if (s.bus_load > 0.9) st.summary(DiagnosticStatus::WARN, "bus load above 90 %");
     else st.summary(DiagnosticStatus::OK, "ok");
     st.add("uri", options_.bus_uri);
@@ -290,6 +291,7 @@ class ArmDriverNode {
     st.addf("round trip p99 (ms)", "%.3f", 1e3 * s.round_trip_p99);
     st.add("frames rejected", s.frames_rejected);
     st.add("replies missed", s.replies_missed);
+    st.add("stale frames dropped", s.stale_frames_dropped);
     // The control loop since start (snake_common::FixedRateLoop).
     st.add("cycles", s.loop.cycles);
     st.add("cycle overruns", s.loop.overruns);

@@ -168,6 +168,7 @@ bool DriverCore::exchange(snake_can::rmd::Exchange& ex, Clock::time_point retry_
   frames_rejected_ += ex.rejected();  // every exchange is new: all its rejections are this run's
   if (error.empty()) return true;
   bus_error_ = error;
+  bus_fault_ = error;
   if (state_ != DriverState::kFault) haltNow(bus_error_);
   return false;
 }
@@ -254,6 +255,12 @@ void DriverCore::cycle() {
 }
 
 DriverCore::OneShot DriverCore::addRequests(snake_can::rmd::Exchange& ex, Clock::time_point now) {
+  if (bus_silent_) {
+    // Nobody answers: one probe a cycle (the pending one-shot waits) rather than a backlog on a saturated bus.
+    ex.add(probe_next_, rmd::simpleRequest(options_.motorId(probe_next_), rmd::Command::kReadStatus2));
+    probe_next_ = (probe_next_ + 1) % kMotors;
+    return OneShot::kNone;
+  }
   const bool moving = state_ == DriverState::kEnabled || state_ == DriverState::kEnabling;
   if (moving) stepTrajectory(now);
   for (int i = 0; i < kMotors; ++i) {
@@ -290,6 +297,11 @@ void DriverCore::accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent
   }
   brakes_.endCycle(ex.extraAnswered());
   replies_missed_ += ex.unanswered();
+  if (bus_silent_) {
+    bool any = ex.extraAnswered();
+    for (int i = 0; i < kMotors; ++i) any = any || ex.replied(i);
+    if (any) bus_silent_ = false;  // the bus carries frames again: full cycles (and the pending stop) resume
+  }
   for (int i = 0; i < kMotors; ++i) {
     MotorStatus& m = motors_[i];
     m.responding = ex.replied(i);
@@ -348,10 +360,43 @@ void DriverCore::publish(Clock::time_point end) {
     snapshot_.realtime = loop.realtime;
     snapshot_.streaming = streaming_;
     snapshot_.loop = loop;
+    snapshot_.bus_fault = bus_fault_;
+    snapshot_.stale_frames_dropped = stale_dropped_;
     cb = callback_;
     snap = snapshot_;
   }
   if (cb) cb(snap);
+}
+
+std::string DriverCore::busSilence() const {
+  // One motor at its limit while most of the others missed this cycle too: the bus, not the motor. (A dead motor
+  // leaves the others answering; frame loss of a few per cent leaves a motor or two without a reply in a cycle.)
+  int dead = 0, missed_now = 0;
+  for (const MotorStatus& m : motors_) {
+    if (m.missed_cycles >= options_.max_missed_cycles) ++dead;
+    if (m.missed_cycles >= 1) ++missed_now;
+  }
+  if (dead == 0 || 2 * missed_now <= kMotors) return "";
+  std::ostringstream o;
+  o.precision(3);
+  o << "CAN bus fault: " << missed_now << " of " << kMotors << " motors"
+    << (brakes_.missedCycles() >= 1 ? " and the brake controller" : "") << " did not answer this cycle, "
+    << dead << " for " << options_.max_missed_cycles << " cycles: the bus is overloaded (e.g. flooded with "
+    << "higher-priority frames) or disconnected; own bus load " << 100.0 * bus_stats_.busLoad(options_.bitrate)
+    << " %, replies missed " << replies_missed_ << ", frames rejected " << frames_rejected_;
+  return o.str();
+}
+
+uint64_t DriverCore::dropStaleFrames() {
+  uint64_t n = 0;
+  Frame f;
+  try {
+    // Bounded: a bus that still delivers a stream is not stale, and the next exchange sorts it out.
+    while (n < 10000 && bus_->read(f, Clock::duration::zero()) == CanStatus::kOk) ++n;
+  } catch (const CanError&) {
+  }
+  stale_dropped_ += n;
+  return n;
 }
 
 void DriverCore::updateJoints() {
@@ -377,6 +422,13 @@ void DriverCore::updateJoints() {
 
 void DriverCore::monitorSafety(Clock::time_point now) {
   if (state_ != DriverState::kEnabled && state_ != DriverState::kEnabling) return;
+  const std::string silence = busSilence();
+  if (!silence.empty()) {
+    bus_fault_ = silence;
+    haltNow(silence);
+    bus_silent_ = true;
+    return;
+  }
   for (const MotorStatus& m : motors_) {
     const snake_common::Fault f = motorFault(m, options_);
     if (f.code != snake_common::FaultCode::kNone) {
@@ -604,6 +656,7 @@ bool DriverCore::recover(std::string* message) {
       return true;
     }
     const std::string previous = fault_;
+    dropStaleFrames();  // replies to requests from before the fault must not answer the check
     if (!checkMotors(true, msg)) {
       *msg = "recover refused: " + *msg;
       state_ = DriverState::kFault;
@@ -612,6 +665,8 @@ bool DriverCore::recover(std::string* message) {
     }
     state_ = DriverState::kDisabled;
     fault_.clear();
+    bus_fault_.clear();
+    bus_silent_ = false;
     return true;
   }, message) && init(message);
 }

@@ -479,6 +479,45 @@ TEST_F(DriverCoreTest, CycleStatisticsOfTheControlLoopAreInTheSnapshot) {
               1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
 }
 
+// Issue 12 defect 7: a flood of id 0x000 frames (they win every arbitration) silences every device on the bus. That
+// is a bus fault, not "motor 25 (feed) stopped answering"; and once the flood ends, recover works at once rather
+// than after the driver's own queued requests have drained.
+TEST_F(DriverCoreTest, ACanFloodIsABusFaultAndRecoverWorksOnceItEnds) {
+  enable();
+  auto flooder = snake_can::openCanBus(rig_->uri());
+  snake_can::Frame f{};
+  f.can_id = 0x000;
+  f.can_dlc = 8;
+  // ~100 % of the 1 Mbit/s bus: eight 8-byte frames (about 130 bits each) every millisecond, for 1.5 s.
+  const auto flood_start = Clock::now();
+  auto next = flood_start;
+  while (Clock::now() - flood_start < std::chrono::milliseconds(1500)) {
+    for (int k = 0; k < 8; ++k) flooder->write(f);
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+  }
+  const auto flood_end = Clock::now();
+  const Snapshot s = core_->snapshot();
+  ASSERT_EQ(s.state, DriverState::kFault);
+  EXPECT_NE(s.fault.find("CAN bus"), std::string::npos) << s.fault;
+  EXPECT_EQ(s.fault.find("motor 25 (feed) stopped answering"), std::string::npos) << s.fault;
+  EXPECT_FALSE(s.bus_fault.empty()) << "the bus itself must report the fault";
+  // Recover as soon as the bus is quiet again (the flooder's own queued frames drain within a few ms).
+  std::string msg;
+  bool recovered = false;
+  Clock::time_point at{};
+  while (!recovered && Clock::now() - flood_end < std::chrono::seconds(5)) {
+    recovered = core_->recover(&msg);
+    at = Clock::now();
+    if (!recovered) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(recovered) << msg;
+  std::printf("[ figures  ] CAN flood: fault '%s'; recovered %.0f ms after the flood ended\n", s.fault.c_str(),
+              ms(at - flood_end));
+  EXPECT_LT(ms(at - flood_end), 1500.0);
+  EXPECT_TRUE(core_->snapshot().bus_fault.empty());
+}
+
 TEST_F(DriverCoreTest, AHomeFileWithAnUnknownKeyIsRefusedNamingIt) {
   char path[] = "/tmp/snake_home_XXXXXX";
   ::close(mkstemp(path));

@@ -72,6 +72,8 @@ class BrakeSequencer {
   snake_common::Fault check(Clock::time_point now) const;
 
   uint32_t holding() const { return holding_; }
+  /** @brief Consecutive cycles without the controller's answer. */
+  int missedCycles() const { return missed_cycles_; }
   uint32_t commanded() const { return command_; }
   /** @brief Commanded released and reported released. */
   bool released() const { return command_ == 0 && holding_ == 0; }

@@ -20,6 +20,12 @@
  * Brakes (SPEC section 7): on enabling, every motor runs and holds its position for brake_release_delay before the
  * brakes release; on halting, the brakes engage at once and the motors are switched off brake_engage_lead later.
  *
+ * Bus faults: when a motor reaches max_missed_cycles while more than half the motors missed the cycle too, the bus
+ * itself is at fault (an overload such as a flood of high-priority frames, a disconnected cable), not one motor:
+ * the fault says so, and until a device answers again each cycle sends only the brake request and one motor probe,
+ * so that the driver does not queue a backlog of requests that would drain for seconds after the bus recovers.
+ * recover() first drops frames still queued from before.
+ *
  * Safety: a motor that misses max_missed_cycles cycles, reports an error flag or reaches max_temperature, a bus
  * error, or a gap in the streaming commands longer than command_timeout, halts every motor and engages every brake
  * in the same cycle, and latches kFault with a message naming the cause, until recover().
@@ -82,6 +88,8 @@ struct Snapshot {
   bool streaming = false;
   bool realtime = false;       ///< the control thread runs under SCHED_FIFO
   snake_common::CycleStatistics loop;  ///< the control loop since start: periods, busy times, lateness, overruns
+  std::string bus_fault;       ///< the bus itself failed (overload, bus-off, write errors): why; empty when not
+  uint64_t stale_frames_dropped = 0;  ///< frames left queued from before a recover, dropped unread, since start
 };
 
 /** @brief Progress of the current (or last) trajectory. */
@@ -208,6 +216,10 @@ class DriverCore {
                         const snake_can::brake::Request* sent);
   bool checkMotors(bool clear_errors, std::string* message);
   void haltNow(const std::string& fault);
+  /// "" unless a motor went silent while most others missed the cycle too: then the bus fault, in words.
+  std::string busSilence() const;
+  /// Reads and drops what the bus still holds (replies to requests from before); the number dropped.
+  uint64_t dropStaleFrames();
   void sendBrakes(uint32_t engage_mask);
   void updateJoints();
   void monitorSafety(Clock::time_point now);
@@ -255,6 +267,10 @@ class DriverCore {
   uint64_t frames_rejected_ = 0;
   uint64_t replies_missed_ = 0;
   std::string bus_error_;  ///< the last bus failure of an exchange
+  std::string bus_fault_;  ///< the bus is at fault (Snapshot::bus_fault)
+  bool bus_silent_ = false;  ///< no device answered in the last cycle while bus_fault_: probe only
+  int probe_next_ = 0;
+  uint64_t stale_dropped_ = 0;
 
   // Shared with other threads.
   mutable std::mutex mutex_;
