@@ -223,8 +223,8 @@ class ArmDriverNode {
       server_->setAborted(result, result.error_string);
       return;
     }
-    const uint64_t id = core_->startTrajectory(goal->trajectory.joint_names, toRawPoints(goal->trajectory),
-                                               tolerances, &status);
+    const uint64_t id =
+        core_->startTrajectory(goal->trajectory.joint_names, toRawPoints(goal->trajectory), tolerances, &status);
     if (id == 0) {
       result.error_code = toErrorCode(status.outcome);
       result.error_string = status.message;
@@ -295,7 +295,8 @@ class ArmDriverNode {
     // The control loop since start (snake_common::FixedRateLoop).
     st.add("cycles", s.loop.cycles);
     st.add("cycle overruns", s.loop.overruns);
-    st.addf("cycle period p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.period.max());
+    st.addf("cycle period p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.period.quantile(0.99),
+            1e3 * s.loop.period.max());
     st.addf("cycle busy p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
     st.addf("cycle wake-up lateness max (ms)", "%.2f", 1e3 * s.loop.lateness.max());
     st.add("cycle busy histogram", s.loop.busy.toString());
@@ -336,7 +337,7 @@ class ArmDriverNode {
   bool diag_wake_ = false;
   bool diag_stop_ = false;
   DriverState cycle_state_ = DriverState::kUninitialized;  // control thread only
-  std::map<std::string, ros::WallTime> command_refusals_;   // ~command callback only
+  std::map<std::string, ros::WallTime> command_refusals_;  // ~command callback only
   ros::WallTimer init_timer_;
   int init_attempts_ = 0;
   std::unique_ptr<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>> server_;

@@ -30,8 +30,8 @@ Status HomeStore::load(MotorVector* zero) const {
     for (int i = 0; i < kMotors; ++i) (*zero)[i] = angles[i];
     return Status::ok();
   } catch (const snake_common::OptionsError& e) {
-    return Status::error(e.kind() == OptionsErrorKind::kFile ? FaultCode::kIo : FaultCode::kInvalidArgument,
-                         e.what(), "home file");
+    return Status::error(e.kind() == OptionsErrorKind::kFile ? FaultCode::kIo : FaultCode::kInvalidArgument, e.what(),
+                         "home file");
   }
 }
 

@@ -51,11 +51,15 @@ DriverOptions readDriver(const OptionsReader& root) {
 }  // namespace
 
 void DriverOptions::validate() const {
-  require(bus_uri.find("://") != std::string::npos, "driver.bus_uri", "must be a URI such as sim:///path or socketcan://can0");
-  require(std::isfinite(cycle_rate) && cycle_rate >= 10.0 && cycle_rate <= 500.0, "driver.cycle_rate", "must be in [10, 500] Hz");
-  require(std::isfinite(bitrate) && bitrate >= 10e3 && bitrate <= 1e6, "driver.bitrate", "must be in [10 kbit/s, 1 Mbit/s]");
+  require(bus_uri.find("://") != std::string::npos, "driver.bus_uri",
+          "must be a URI such as sim:///path or socketcan://can0");
+  require(std::isfinite(cycle_rate) && cycle_rate >= 10.0 && cycle_rate <= 500.0, "driver.cycle_rate",
+          "must be in [10, 500] Hz");
+  require(std::isfinite(bitrate) && bitrate >= 10e3 && bitrate <= 1e6, "driver.bitrate",
+          "must be in [10 kbit/s, 1 Mbit/s]");
   require(realtime_priority >= 0 && realtime_priority <= 99, "driver.realtime_priority", "must be in [0, 99]");
-  require(reply_timeout_fraction > 0.1 && reply_timeout_fraction < 0.95, "driver.reply_timeout_fraction", "must be in (0.1, 0.95)");
+  require(reply_timeout_fraction > 0.1 && reply_timeout_fraction < 0.95, "driver.reply_timeout_fraction",
+          "must be in (0.1, 0.95)");
   require(retry_fraction > 0.0 && retry_fraction < reply_timeout_fraction, "driver.retry_fraction",
           "must be in (0, reply_timeout_fraction)");
   require(max_missed_cycles >= 1 && max_missed_cycles <= 100, "driver.max_missed_cycles", "must be in [1, 100]");
@@ -67,7 +71,8 @@ void DriverOptions::validate() const {
           "must be in (0, 1] s");
   require(std::isfinite(max_motor_speed) && max_motor_speed > 0.0 && max_motor_speed < 1000.0 * kDeg,
           "driver.max_motor_speed_deg", "must be in (0, 1000) deg/s");
-  require(brake_release_delay >= 0.0 && brake_release_delay <= 2.0, "driver.brake_release_delay", "must be in [0, 2] s");
+  require(brake_release_delay >= 0.0 && brake_release_delay <= 2.0, "driver.brake_release_delay",
+          "must be in [0, 2] s");
   require(brake_engage_lead >= 0.0 && brake_engage_lead <= 2.0, "driver.brake_engage_lead", "must be in [0, 2] s");
   std::set<int> ids;
   for (int i = 0; i < kMotors; ++i) {
@@ -76,7 +81,8 @@ void DriverOptions::validate() const {
             "holds " + std::to_string(id) + ": ids are 1..25 (the brake controller serves 25 motors)");
     require(ids.insert(id).second, "driver.cable_motor_ids", "repeats motor id " + std::to_string(id));
   }
-  require(std::isfinite(feed_metres_per_rad) && feed_metres_per_rad > 0.0, "driver.feed.metres_per_motor_rev", "must be > 0");
+  require(std::isfinite(feed_metres_per_rad) && feed_metres_per_rad > 0.0, "driver.feed.metres_per_motor_rev",
+          "must be > 0");
   require(default_path_tolerance > 0.0, "driver.trajectory.default_path_tolerance_deg", "must be > 0");
   require(default_goal_tolerance > 0.0, "driver.trajectory.default_goal_tolerance_deg", "must be > 0");
   require(default_goal_time_tolerance >= 0.0, "driver.trajectory.default_goal_time_tolerance", "must be >= 0");
@@ -89,8 +95,8 @@ DriverOptions parseDriverOptions(const std::string& yaml_text, const std::string
 }
 
 void NodeParameters::validate() const {
-  require(std::isfinite(motor_state_rate) && motor_state_rate > 0.0 && motor_state_rate <= 1000.0,
-          "~motor_state_rate", "must be in (0, 1000] Hz");
+  require(std::isfinite(motor_state_rate) && motor_state_rate > 0.0 && motor_state_rate <= 1000.0, "~motor_state_rate",
+          "must be in (0, 1000] Hz");
 }
 
 }  // namespace snake_arm_driver

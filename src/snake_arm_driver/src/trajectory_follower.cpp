@@ -31,7 +31,8 @@ TrajectoryFollower::Step TrajectoryFollower::step(double t, const DofVector& act
     if (!named[j]) continue;
     const double err = std::fabs(actual[j] - trajectory_.goal()[j]);
     if (err > tolerances_.goal[j]) {
-      if (inside) first_outside << names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
+      if (inside)
+        first_outside << names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
       inside = false;
     }
   }

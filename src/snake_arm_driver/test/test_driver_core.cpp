@@ -52,7 +52,8 @@ class DriverCoreTest : public ::testing::Test {
     startCore();
     std::string msg;
     ASSERT_TRUE(core_->init(&msg)) << msg;
-    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0)) << toString(core_->snapshot().state) << ": " << core_->snapshot().fault;
+    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0))
+        << toString(core_->snapshot().state) << ": " << core_->snapshot().fault;
     EXPECT_EQ(core_->snapshot().brake_holding_mask, 0u);
   }
   // A 10 s trajectory on five joints and the feed, within the motors' 50 deg/s.
@@ -108,7 +109,8 @@ class DriverCoreTest : public ::testing::Test {
     if (id == 0) return 0;
     while (core_->trajectoryStatus(id).outcome == TrajectoryOutcome::kRunning)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    EXPECT_EQ(core_->trajectoryStatus(id).outcome, TrajectoryOutcome::kSucceeded) << core_->trajectoryStatus(id).message;
+    EXPECT_EQ(core_->trajectoryStatus(id).outcome, TrajectoryOutcome::kSucceeded)
+        << core_->trajectoryStatus(id).message;
     return id;
   }
   // A dead motor (fault), the motor back, recover.
@@ -158,7 +160,8 @@ TEST_F(DriverCoreTest, BrakesReleaseOnlyAfterTheMotorsHold) {
   const auto end = Clock::now() + std::chrono::seconds(3);
   while (Clock::now() < end && released == Clock::time_point{}) {
     bool all_hold = true;
-    for (int id = 1; id <= 25; ++id) all_hold = all_hold && rig_->emulator().motor(id).mode == snake_sim::can::MotorMode::kPosition;
+    for (int id = 1; id <= 25; ++id)
+      all_hold = all_hold && rig_->emulator().motor(id).mode == snake_sim::can::MotorMode::kPosition;
     const uint32_t brakes = rig_->emulator().brakesHolding();
     if (all_hold && holding == Clock::time_point{}) holding = Clock::now();
     if (brakes != snake_can::brake::kAllBrakes) {
@@ -201,8 +204,8 @@ TEST_F(DriverCoreTest, FollowsATenSecondTrajectoryWithinHalfADegree) {
   EXPECT_NEAR(s.joints[15], 5.0 * kDeg, 0.5 * kDeg);
   EXPECT_NEAR(s.joints[0], 0.008, 0.0005);
   EXPECT_GE(s.cycle_rate, 95.0);
-  std::printf("[ figures  ] cycle %.1f Hz, bus load %.1f %%, round trip p99 %.3f ms\n", s.cycle_rate,
-              100 * s.bus_load, 1e3 * s.round_trip_p99);
+  std::printf("[ figures  ] cycle %.1f Hz, bus load %.1f %%, round trip p99 %.3f ms\n", s.cycle_rate, 100 * s.bus_load,
+              1e3 * s.round_trip_p99);
 }
 
 TEST_F(DriverCoreTest, CompletesWithFivePercentFrameLoss) {
@@ -330,8 +333,8 @@ TEST_F(DriverCoreTest, AJitteryFiftyHertzStreamDoesNotTripTheWatchdog) {
   for (int k = 0; k < 100; ++k) {  // 2 s
     ASSERT_TRUE(core_->streamCommand({"snake_joint_16"}, {0.005 * k * kDeg}, &msg)) << msg;
     std::this_thread::sleep_for(std::chrono::milliseconds(5 + std::rand() % 31));
-    ASSERT_EQ(core_->snapshot().state, DriverState::kEnabled) << "after " << k << " commands: "
-                                                                << core_->snapshot().fault;
+    ASSERT_EQ(core_->snapshot().state, DriverState::kEnabled)
+        << "after " << k << " commands: " << core_->snapshot().fault;
   }
 }
 
@@ -474,9 +477,10 @@ TEST_F(DriverCoreTest, CycleStatisticsOfTheControlLoopAreInTheSnapshot) {
   EXPECT_LT(s.loop.busy.mean(), period) << "a cycle must fit its period";
   EXPECT_NEAR(s.loop.period.mean(), period, 0.2 * period);
   EXPECT_EQ(s.realtime, s.loop.realtime);
-  std::printf("[ figures  ] control loop: %llu cycles, %llu overruns, period p99 %.2f ms, busy p99 %.2f ms max %.2f ms\n",
-              static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
-              1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
+  std::printf(
+      "[ figures  ] control loop: %llu cycles, %llu overruns, period p99 %.2f ms, busy p99 %.2f ms max %.2f ms\n",
+      static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
+      1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
 }
 
 // Issue 12 defect 7: a flood of id 0x000 frames (they win every arbitration) silences every device on the bus. That

@@ -79,8 +79,9 @@ TEST(Options, BadValuesNameTheirKey) {
 TEST(Options, UnknownKeysAreRefusedNamingThem) {
   const std::string s = shipped();
   // A misspelling beside the right key, one in a nested map, one at the top of the file.
-  expectRefused(std::regex_replace(s, std::regex("  max_missed_cycles: 3"), "  max_missed_cycles: 3\n  max_misssed_cycles: 5"),
-                "driver.max_misssed_cycles");
+  expectRefused(
+      std::regex_replace(s, std::regex("  max_missed_cycles: 3"), "  max_missed_cycles: 3\n  max_misssed_cycles: 5"),
+      "driver.max_misssed_cycles");
   expectRefused(std::regex_replace(s, std::regex("    motor_id: 25"), "    motor_id: 25\n    motor_idd: 25"),
                 "driver.feed.motor_idd");
   expectRefused(s + "drivr:\n  cycle_rate: 100\n", "drivr");

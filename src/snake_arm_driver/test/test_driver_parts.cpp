@@ -77,13 +77,13 @@ TEST(BrakeSequencer, MotorsGoOffOnlyAfterTheLeadWithEveryBrakeHolding) {
   b.onStatus(holding(0));
   b.command(brake::kAllBrakes, at(5.0));
   b.scheduleMotorsOff(at(5.0));
-  EXPECT_FALSE(b.motorsOffDue(at(5.1)));   // before the lead
-  EXPECT_FALSE(b.motorsOffDue(at(5.2)));   // the brakes do not hold yet
+  EXPECT_FALSE(b.motorsOffDue(at(5.1)));  // before the lead
+  EXPECT_FALSE(b.motorsOffDue(at(5.2)));  // the brakes do not hold yet
   b.onStatus(holding(brake::kAllBrakes));
   EXPECT_TRUE(b.motorsOffDue(at(5.2)));
-  EXPECT_FALSE(b.motorsOffDue(at(5.3)));   // once
+  EXPECT_FALSE(b.motorsOffDue(at(5.3)));  // once
   b.scheduleMotorsOff(at(6.0));
-  b.beginEnabling(at(6.01));               // enabling again cancels it
+  b.beginEnabling(at(6.01));  // enabling again cancels it
   EXPECT_FALSE(b.motorsOffDue(at(7.0)));
 }
 
@@ -91,7 +91,7 @@ TEST(BrakeSequencer, FaultsInOrder) {
   BrakeSequencer b(0.1, 0.15, 3);
   EXPECT_EQ(b.check(at(100.0)).code, FaultCode::kNone);
   b.command(0, at(100.0));
-  b.onStatus(holding(0x2));  // brake 2 still holds against a release
+  b.onStatus(holding(0x2));                              // brake 2 still holds against a release
   EXPECT_EQ(b.check(at(100.4)).code, FaultCode::kNone);  // within the settle time
   const auto stray = b.check(at(100.6));
   EXPECT_EQ(stray.code, FaultCode::kDevice);

@@ -70,26 +70,26 @@ const char* toString(DriverState s);
 /** @brief A consistent picture of the driver after one cycle. */
 struct Snapshot {
   DriverState state = DriverState::kUninitialized;
-  std::string fault;           ///< why kFault (or why init() refused), empty otherwise
-  double stamp = 0.0;          ///< s, steady clock, end of the cycle
+  std::string fault;   ///< why kFault (or why init() refused), empty otherwise
+  double stamp = 0.0;  ///< s, steady clock, end of the cycle
   uint64_t cycle = 0;
-  DofVector joints = DofVector::Zero();          ///< feed m, joints rad
+  DofVector joints = DofVector::Zero();  ///< feed m, joints rad
   DofVector joint_velocities = DofVector::Zero();
   std::array<MotorStatus, kMotors> motors{};
   uint32_t brake_holding_mask = 0;
-  bool homed = false;          ///< a zero pose was loaded from or written to the home file
-  std::string home_error;      ///< why the home file was refused (names file and key); empty when read or absent
-  double cycle_rate = 0.0;     ///< Hz, measured over the last second
-  double bus_load = 0.0;       ///< 0..1, bits on the wire over the last second / bitrate
-  double round_trip_p99 = 0.0; ///< s, over the last second
+  bool homed = false;            ///< a zero pose was loaded from or written to the home file
+  std::string home_error;        ///< why the home file was refused (names file and key); empty when read or absent
+  double cycle_rate = 0.0;       ///< Hz, measured over the last second
+  double bus_load = 0.0;         ///< 0..1, bits on the wire over the last second / bitrate
+  double round_trip_p99 = 0.0;   ///< s, over the last second
   uint64_t frames_rejected = 0;  ///< malformed or unexpected frames since start
   uint64_t replies_missed = 0;   ///< requests whose reply never came, since start
   bool trajectory_active = false;
   bool streaming = false;
-  bool realtime = false;       ///< the control thread runs under SCHED_FIFO
+  bool realtime = false;               ///< the control thread runs under SCHED_FIFO
   snake_common::CycleStatistics loop;  ///< the control loop since start: periods, busy times, lateness, overruns
-  std::string bus_fault;       ///< the bus itself failed (overload, bus-off, write errors): why; empty when not
-  uint64_t stale_frames_dropped = 0;  ///< frames left queued from before a recover, dropped unread, since start
+  std::string bus_fault;               ///< the bus itself failed (overload, bus-off, write errors): why; empty when not
+  uint64_t stale_frames_dropped = 0;   ///< frames left queued from before a recover, dropped unread, since start
 };
 
 /** @brief Progress of the current (or last) trajectory. */
@@ -97,7 +97,7 @@ struct TrajectoryStatus {
   uint64_t id = 0;
   TrajectoryOutcome outcome = TrajectoryOutcome::kRunning;
   std::string message;
-  double time = 0.0;           ///< s since the start
+  double time = 0.0;  ///< s since the start
   DofVector desired = DofVector::Zero();
   DofVector desired_velocity = DofVector::Zero();
   DofVector actual = DofVector::Zero();
@@ -156,8 +156,7 @@ class DriverCore {
    * @brief Streaming position command (e.g. from a servo loop). Starts the command-stream watchdog.
    * @return false (and why) when not enabled, a trajectory runs, or the target is invalid
    */
-  bool streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions,
-                     std::string* message);
+  bool streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions, std::string* message);
 
   /** @brief The latest snapshot. */
   Snapshot snapshot() const;
@@ -191,7 +190,7 @@ class DriverCore {
   /// Sets the zero pose to the motors' angles now.
   void zeroHere();
   static constexpr double kMaxTrajectoryDuration = 3600.0;  ///< s
-  static constexpr double kSlowestStreamPeriod = 0.02;       ///< s: ~command is documented at >= 50 Hz
+  static constexpr double kSlowestStreamPeriod = 0.02;      ///< s: ~command is documented at >= 50 Hz
   void run();
   /// One cycle: the requests, the exchange, what the replies say, the safety monitor, enabling, the snapshot.
   void cycle();
@@ -266,8 +265,8 @@ class DriverCore {
   DofVector stream_target_ = DofVector::Zero();
   uint64_t frames_rejected_ = 0;
   uint64_t replies_missed_ = 0;
-  std::string bus_error_;  ///< the last bus failure of an exchange
-  std::string bus_fault_;  ///< the bus is at fault (Snapshot::bus_fault)
+  std::string bus_error_;    ///< the last bus failure of an exchange
+  std::string bus_fault_;    ///< the bus is at fault (Snapshot::bus_fault)
   bool bus_silent_ = false;  ///< no device answered in the last cycle while bus_fault_: probe only
   int probe_next_ = 0;
   uint64_t stale_dropped_ = 0;

@@ -21,26 +21,26 @@ using snake_common::expandHome;
 /** @brief Everything the driver core needs besides the arm model. */
 struct DriverOptions {
   std::string bus_uri = "sim:///tmp/snake_can.sock";
-  double cycle_rate = 100.0;             ///< Hz
-  double bitrate = 1e6;                  ///< bit/s, for the bus-load estimate
-  int realtime_priority = 30;            ///< SCHED_FIFO priority of the control thread (0 = normal scheduling)
-  double reply_timeout_fraction = 0.8;   ///< of the cycle period
-  double retry_fraction = 0.45;          ///< of the cycle period
+  double cycle_rate = 100.0;            ///< Hz
+  double bitrate = 1e6;                 ///< bit/s, for the bus-load estimate
+  int realtime_priority = 30;           ///< SCHED_FIFO priority of the control thread (0 = normal scheduling)
+  double reply_timeout_fraction = 0.8;  ///< of the cycle period
+  double retry_fraction = 0.45;         ///< of the cycle period
   int max_missed_cycles = 3;
   int status1_per_cycle = 5;
-  double max_temperature = 70.0;         ///< degC
-  double warn_temperature = 60.0;        ///< degC
-  double command_timeout = 0.1;          ///< s (five periods of the >= 50 Hz stream)
+  double max_temperature = 70.0;                                   ///< degC
+  double warn_temperature = 60.0;                                  ///< degC
+  double command_timeout = 0.1;                                    ///< s (five periods of the >= 50 Hz stream)
   double max_motor_speed = 50.0 * 3.14159265358979323846 / 180.0;  ///< rad/s
-  double brake_release_delay = 0.10;     ///< s
-  double brake_engage_lead = 0.15;       ///< s
-  std::string home_file;                 ///< "~" expanded; empty = do not persist
+  double brake_release_delay = 0.10;                               ///< s
+  double brake_engage_lead = 0.15;                                 ///< s
+  std::string home_file;                                           ///< "~" expanded; empty = do not persist
   std::array<int, kCableMotors> cable_motor_ids{};
   int feed_motor_id = 25;
   double feed_metres_per_rad = 0.02 / (2.0 * 3.14159265358979323846);
   double default_path_tolerance = 2.0 * 3.14159265358979323846 / 180.0;  ///< rad
   double default_goal_tolerance = 0.5 * 3.14159265358979323846 / 180.0;  ///< rad
-  double default_goal_time_tolerance = 2.0;                               ///< s
+  double default_goal_time_tolerance = 2.0;                              ///< s
 
   /** @brief Checks ranges and consistency. @throws OptionsError naming the key */
   void validate() const;

@@ -13,14 +13,22 @@
 namespace snake_arm_driver {
 
 /** @brief Outcome of a trajectory (FollowJointTrajectory result codes). */
-enum class TrajectoryOutcome { kRunning, kSucceeded, kInvalidGoal, kInvalidJoints, kPathTolerance, kGoalTolerance,
-                               kAborted, kPreempted };
+enum class TrajectoryOutcome {
+  kRunning,
+  kSucceeded,
+  kInvalidGoal,
+  kInvalidJoints,
+  kPathTolerance,
+  kGoalTolerance,
+  kAborted,
+  kPreempted
+};
 
 /** @brief Tolerances of a trajectory goal, per DOF; <= 0 means the driver's default. */
 struct Tolerances {
   DofVector path = DofVector::Zero();
   DofVector goal = DofVector::Zero();
-  double goal_time = -1.0;     ///< s after the last point; < 0 means the default
+  double goal_time = -1.0;  ///< s after the last point; < 0 means the default
 };
 
 /** @brief One trajectory being followed (tolerances resolved: every one > 0, goal_time >= 0). */
