@@ -198,7 +198,8 @@ class Checks:
                "output_dir:=%s" % os.path.join(self.work, "output"),
                "bus_socket:=%s" % os.path.join(self.work, "arm_can.sock"),
                "base_bus_socket:=%s" % os.path.join(self.work, "base_can.sock"),
-               "instrument_port:=%d" % instrument_port]
+               "instrument_port:=%d" % instrument_port,
+               "collision_monitor:=true"]  # off by default (a test-only node); the installed one must run too
         with open(log_path, "w") as log:
             launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
@@ -279,6 +280,12 @@ class Checks:
         require(launch.poll() is None, "roslaunch exited with %s" % launch.returncode)
 
 
+def xml_text(text):
+    """Text JUnit XML can carry: terminal colour codes and other control characters removed."""
+    text = re.sub(r"\x1b\[[0-9;]*[A-Za-z]", "", text)
+    return re.sub(r"[\x00-\x08\x0b\x0c\x0e-\x1f]", "", text)
+
+
 def free_port():
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -304,6 +311,7 @@ def write_junit(path, results, total_time):
         case = ET.SubElement(suite, "testcase", classname="snake_install.InstallSpace", name=name,
                              time="%.3f" % seconds)
         if failure:
+            failure = xml_text(failure)
             ET.SubElement(case, "failure", message=failure.splitlines()[0][:200]).text = failure
     os.makedirs(os.path.dirname(path), exist_ok=True)
     ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)

@@ -2,14 +2,15 @@
 // the differential-drive plant that turns their TRUE shaft rotation into the true base pose in odom.  Ground truth
 // goes only to sim/ topics and sim/ tf frames.
 #include <snake_can/can_error.h>
+#include <snake_kinematics/arm_model.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/motor_emulator.h>
-#include <snake_kinematics/arm_model.h>
 #include <snake_sim/plant/base_plant.h>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -19,19 +20,15 @@
 
 #include "join_bus.h"
 #include "path_param.h"
+#include "plant_loop.h"
 
 namespace {
 
 namespace sp = snake_sim::plant;
 
-geometry_msgs::Pose toPoseMsg(const sp::Pose2D& p) {
-  geometry_msgs::Pose m;
-  m.position.x = p.x;
-  m.position.y = p.y;
-  m.position.z = 0.0;  // base_link lies on the floor (config/base.yaml)
-  m.orientation.z = std::sin(0.5 * p.yaw);
-  m.orientation.w = std::cos(0.5 * p.yaw);
-  return m;
+Eigen::Isometry3d toIsometry(const sp::Pose2D& p) {
+  // base_link lies on the floor (config/base.yaml).
+  return Eigen::Isometry3d(Eigen::Translation3d(p.x, p.y, 0.0) * Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()));
 }
 
 }  // namespace
@@ -79,10 +76,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!motors) return 0;
-  sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
-  ROS_INFO("sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
-           "truth under %s", plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(),
-           plant_options.rate, plant_options.slip.enabled ? "on" : "off", prefix.c_str());
+  const bool realtime = sp::startEmulators(*motors, realtime_priority, "sim_base_plant");
+  ROS_INFO(
+      "sim_base_plant: wheel drives %d (left, mirrored) and %d (right) on %s; plant at %.0f Hz, slip %s, "
+      "truth under %s",
+      plant_options.left_motor_id, plant_options.right_motor_id, motor_options.bus_uri.c_str(), plant_options.rate,
+      plant_options.slip.enabled ? "on" : "off", prefix.c_str());
 
   sp::BasePlant plant(plant_options);
   ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/base_pose", 10);
@@ -90,32 +89,17 @@ int main(int argc, char** argv) {
   const std::string child_frame = prefix + base_frame;
   tf2_ros::StaticTransformBroadcaster static_tf;
   if (!arm_config.empty()) {
-    geometry_msgs::TransformStamped m;
+    geometry_msgs::TransformStamped m = tf2::eigenToTransform(mount);
     m.header.stamp = ros::Time::now();
     m.header.frame_id = child_frame;
     m.child_frame_id = mount_frame;
-    m.transform.translation.x = mount.translation().x();
-    m.transform.translation.y = mount.translation().y();
-    m.transform.translation.z = mount.translation().z();
-    const Eigen::Quaterniond q(mount.linear());
-    m.transform.rotation.x = q.x();
-    m.transform.rotation.y = q.y();
-    m.transform.rotation.z = q.z();
-    m.transform.rotation.w = q.w();
     static_tf.sendTransform(m);
   }
 
   double left_angle = motors->motor(plant_options.left_motor_id).true_angle;
   double right_angle = motors->motor(plant_options.right_motor_id).true_angle;
   ros::WallTime last = ros::WallTime::now();
-  ros::WallRate rate(plant_options.rate);
-  while (ros::ok()) {
-    const std::string failure = motors->failure();
-    if (!failure.empty()) {
-      ROS_FATAL("sim_base_plant: the motor emulators stopped: %s", failure.c_str());
-      motors->stop();
-      return 1;
-    }
+  return sp::runPlantLoop(*motors, realtime, plant_options.rate, motor_options.bus_uri, "sim_base_plant", [&] {
     // The mean true shaft speed over the step (true angle difference / dt), so the wheels roll exactly as far as
     // the motors turned, whatever the loop's jitter.
     const double left_now = motors->motor(plant_options.left_motor_id).true_angle;
@@ -132,29 +116,20 @@ int main(int argc, char** argv) {
       st = &plant.update(left_speed, right_speed, dt);
     } catch (const std::exception& e) {
       ROS_ERROR_THROTTLE(2.0, "sim_base_plant: %s", e.what());
-      rate.sleep();
-      continue;
+      return;
     }
 
     const ros::Time stamp = ros::Time::now();
+    const Eigen::Isometry3d base = toIsometry(st->pose);
     geometry_msgs::PoseStamped pose;
     pose.header.stamp = stamp;
     pose.header.frame_id = odom_frame;
-    pose.pose = toPoseMsg(st->pose);
+    pose.pose = tf2::toMsg(base);
     pose_pub.publish(pose);
 
-    geometry_msgs::TransformStamped t;
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(base);
     t.header = pose.header;
     t.child_frame_id = child_frame;
-    t.transform.translation.x = pose.pose.position.x;
-    t.transform.translation.y = pose.pose.position.y;
-    t.transform.translation.z = pose.pose.position.z;
-    t.transform.rotation = pose.pose.orientation;
     tf.sendTransform(t);
-
-    ros::spinOnce();
-    rate.sleep();
-  }
-  motors->stop();
-  return 0;
+  });
 }

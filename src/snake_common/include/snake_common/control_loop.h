@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pthread.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -21,6 +23,27 @@ namespace snake_common {
  */
 bool setRealtimePriority(int priority);
 
+/**
+ * @brief A mutex with priority inheritance (PTHREAD_PRIO_INHERIT), BasicLockable for std::lock_guard. A
+ *        normal-priority thread holding it runs at the priority of the real-time thread waiting for it, so CPU load
+ *        on normal threads cannot stall a real-time loop behind a lock it shares with them (a std::mutex can).
+ */
+class PriorityInheritanceMutex {
+ public:
+  /** @throws std::system_error where the system has no priority-inheritance mutexes */
+  PriorityInheritanceMutex();
+  ~PriorityInheritanceMutex();
+  PriorityInheritanceMutex(const PriorityInheritanceMutex&) = delete;
+  PriorityInheritanceMutex& operator=(const PriorityInheritanceMutex&) = delete;
+
+  /** @throws std::system_error (a deadlock the system detects, or an invalid mutex) */
+  void lock();
+  void unlock();
+
+ private:
+  pthread_mutex_t mutex_;
+};
+
 /** @brief Histogram of durations with fixed, log-spaced bins (0.1 ms .. 1 s), for periods and latencies. */
 class DurationHistogram {
  public:
@@ -32,7 +55,10 @@ class DurationHistogram {
   std::uint64_t count() const { return count_; }
   double max() const { return max_; }
   double mean() const { return count_ ? sum_ / static_cast<double>(count_) : 0.0; }
-  /** @brief Smallest bin edge below which at least fraction @p q of the samples lie (0 without samples). */
+  /**
+   * @brief An upper bound of the @p q quantile: the smallest bin edge below which at least fraction @p q of the
+   *        samples lie, or the largest sample where that is smaller (0 without samples).
+   */
   double quantile(double q) const;
   const std::array<std::uint64_t, kBins>& bins() const { return bins_; }
   /** @brief "<0.5ms:12 <1ms:3 ..." (non-empty bins only). */
@@ -91,7 +117,7 @@ class FixedRateLoop {
   Clock::duration period_;
   int priority_;
   std::atomic<bool> running_{true};  // cleared by stop(), even before run()
-  mutable std::mutex stats_mutex_;
+  mutable PriorityInheritanceMutex stats_mutex_;  // statistics() is read by normal-priority threads
   CycleStatistics stats_;
 };
 
