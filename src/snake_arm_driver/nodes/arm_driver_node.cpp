@@ -39,6 +39,7 @@ class ArmDriverNode {
     try {
       options_ = loadDriverOptions(driver_config);
       model_ = snake_kinematics::loadArmModel(arm_config);
+      joint_names_ = model_.jointNames();
     } catch (const std::exception& e) {
       ROS_FATAL("snake_arm_driver: %s", e.what());
       return false;
@@ -79,7 +80,7 @@ class ArmDriverNode {
     motor_pub_ = pnh_.advertise<snake_msgs::MotorStateArray>("motor_states", 10);
     // joint_states every cycle, once every motor's multi-turn angle is known.
     core_->setCycleCallback([this](const Snapshot& s) {
-      if (joints_known(s)) joint_pub_.publish(toJointState(s, ros::Time::now()));
+      if (joints_known(s)) joint_pub_.publish(toJointState(s, joint_names_, ros::Time::now()));
       if (s.state != cycle_state_) {
         // A state change (a fault above all) wakes the diagnostics thread now, not at its next period.
         cycle_state_ = s.state;
@@ -215,7 +216,7 @@ class ArmDriverNode {
     TrajectoryStatus status;
     Tolerances tolerances;
     try {
-      tolerances = toTolerances(*goal);
+      tolerances = toTolerances(*goal, joint_names_);
     } catch (const std::invalid_argument& e) {
       result.error_code = snake_msgs::FollowJointTrajectoryResult::INVALID_JOINTS;
       result.error_string = std::string("refused: ") + e.what();
@@ -243,7 +244,7 @@ class ArmDriverNode {
         server_->setPreempted(result, "canceled: the arm holds where it is");
         return;
       }
-      server_->publishFeedback(toFeedback(status, ros::Time::now()));
+      server_->publishFeedback(toFeedback(status, joint_names_, ros::Time::now()));
       rate.sleep();
     }
     result.error_code = toErrorCode(status.outcome);
@@ -325,6 +326,7 @@ class ArmDriverNode {
   ros::NodeHandle nh_, pnh_;
   DriverOptions options_;
   snake_kinematics::ArmModel model_;
+  std::vector<std::string> joint_names_;  ///< the model's, in DofVector order (joint_states, feedback, tolerances)
   std::unique_ptr<DriverCore> core_;
   ros::Publisher joint_pub_, motor_pub_;
   ros::Subscriber command_sub_;

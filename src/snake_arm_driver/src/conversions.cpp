@@ -1,17 +1,18 @@
 #include "snake_arm_driver/conversions.h"
 
+#include <snake_common/joint_state.h>
+
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
 
 namespace snake_arm_driver {
 
-sensor_msgs::JointState toJointState(const Snapshot& s, const ros::Time& stamp) {
-  sensor_msgs::JointState js;
+sensor_msgs::JointState toJointState(const Snapshot& s, const std::vector<std::string>& names, const ros::Time& stamp) {
+  sensor_msgs::JointState js =
+      snake_common::makeJointState(names, std::vector<double>(s.joints.data(), s.joints.data() + kDof),
+                                   std::vector<double>(s.joint_velocities.data(), s.joint_velocities.data() + kDof));
   js.header.stamp = stamp;
-  js.name = dofNames();
-  js.position.assign(s.joints.data(), s.joints.data() + kDof);
-  js.velocity.assign(s.joint_velocities.data(), s.joint_velocities.data() + kDof);
   return js;
 }
 
@@ -49,9 +50,8 @@ std::vector<RawPoint> toRawPoints(const trajectory_msgs::JointTrajectory& t) {
   return points;
 }
 
-Tolerances toTolerances(const snake_msgs::FollowJointTrajectoryGoal& goal) {
+Tolerances toTolerances(const snake_msgs::FollowJointTrajectoryGoal& goal, const std::vector<std::string>& names) {
   Tolerances t;
-  const auto& names = dofNames();
   auto apply = [&](const std::vector<snake_msgs::JointTolerance>& list, const char* field, DofVector* out) {
     for (std::size_t k = 0; k < list.size(); ++k) {
       const auto& tol = list[k];
@@ -80,10 +80,11 @@ int32_t toErrorCode(TrajectoryOutcome o) {
   }
 }
 
-snake_msgs::FollowJointTrajectoryFeedback toFeedback(const TrajectoryStatus& s, const ros::Time& stamp) {
+snake_msgs::FollowJointTrajectoryFeedback toFeedback(const TrajectoryStatus& s, const std::vector<std::string>& names,
+                                                     const ros::Time& stamp) {
   snake_msgs::FollowJointTrajectoryFeedback f;
   f.header.stamp = stamp;
-  f.joint_names = dofNames();
+  f.joint_names = names;
   f.desired.positions.assign(s.desired.data(), s.desired.data() + kDof);
   f.desired.velocities.assign(s.desired_velocity.data(), s.desired_velocity.data() + kDof);
   f.desired.time_from_start = ros::Duration(s.time);

@@ -30,6 +30,7 @@ DriverCore::DriverCore(const DriverOptions& options, const snake_kinematics::Arm
                        std::unique_ptr<Transmission> transmission, std::unique_ptr<snake_can::CanBus> bus)
     : options_(options),
       model_(model),
+      dof_names_(model.jointNames()),
       transmission_(std::move(transmission)),
       bus_(std::move(bus)),
       home_store_(options_.home_file),
@@ -470,7 +471,7 @@ void DriverCore::stepTrajectory(Clock::time_point now) {
     const double err = std::fabs(joints_[j] - desired[j]);
     if (t < trajectory_.duration() && err > tolerances_.path[j]) {
       std::ostringstream m;
-      m << dofNames()[j] << " is " << err << " from the path at t = " << t << " s (tolerance " << tolerances_.path[j]
+      m << dof_names_[j] << " is " << err << " from the path at t = " << t << " s (tolerance " << tolerances_.path[j]
         << ")";
       outcome = TrajectoryOutcome::kPathTolerance;
       message = m.str();
@@ -483,7 +484,7 @@ void DriverCore::stepTrajectory(Clock::time_point now) {
       if (!named[j]) continue;
       const double err = std::fabs(joints_[j] - trajectory_.goal()[j]);
       if (err > tolerances_.goal[j]) {
-        if (inside) worst << dofNames()[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
+        if (inside) worst << dof_names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
         inside = false;
       }
     }
@@ -581,7 +582,7 @@ std::string DriverCore::jogRefusal(const DofVector& q) const {
     std::ostringstream o;
     o << "refused: not homed (no valid zero pose: call ~home with the arm at its zero pose, or load a home file); "
       << "until then motion stays within a jog of " << (j == 0 ? jog * 1e3 : jog * 180.0 / 3.14159265358979323846)
-      << (j == 0 ? " mm" : " deg") << " of the start-up pose, and " << dofNames()[j] << " would go to "
+      << (j == 0 ? " mm" : " deg") << " of the start-up pose, and " << dof_names_[j] << " would go to "
       << (j == 0 ? q[j] * 1e3 : q[j] * 180.0 / 3.14159265358979323846) << (j == 0 ? " mm" : " deg");
     return o.str();
   }
@@ -723,8 +724,8 @@ bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::
 std::string DriverCore::checkTolerances(const Tolerances& tolerances) const {
   // NaN compares false with everything: taken as a tolerance it would silently mean "no tolerance".
   for (int j = 0; j < kDof; ++j) {
-    if (std::isnan(tolerances.path[j])) return "refused: the path tolerance of " + dofNames()[j] + " is not a number";
-    if (std::isnan(tolerances.goal[j])) return "refused: the goal tolerance of " + dofNames()[j] + " is not a number";
+    if (std::isnan(tolerances.path[j])) return "refused: the path tolerance of " + dof_names_[j] + " is not a number";
+    if (std::isnan(tolerances.goal[j])) return "refused: the goal tolerance of " + dof_names_[j] + " is not a number";
   }
   if (std::isnan(tolerances.goal_time)) return "refused: the goal time tolerance is not a number";
   return "";

@@ -10,15 +10,6 @@ namespace {
 constexpr double kStartTolerance = 1e-3;  ///< rad (m for the feed): a t = 0 point this close is the start
 }  // namespace
 
-const std::vector<std::string>& dofNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n{"feed_joint"};
-    for (int i = 1; i <= snake_kinematics::kNumJoints; ++i) n.push_back("snake_joint_" + std::to_string(i));
-    return n;
-  }();
-  return names;
-}
-
 bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vector<std::string>& names,
                        const std::vector<RawPoint>& points, const DofVector& start, TrajectoryError* error,
                        std::string* message) {
@@ -35,8 +26,9 @@ bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vecto
   velocities_.clear();
   named_.assign(kDof, false);
 
+  const std::vector<std::string> dof_names = model.jointNames();
   std::map<std::string, int> index;
-  for (int i = 0; i < kDof; ++i) index[dofNames()[i]] = i;
+  for (int i = 0; i < kDof; ++i) index[dof_names[i]] = i;
   std::vector<int> column(names.size());
   for (size_t k = 0; k < names.size(); ++k) {
     auto it = index.find(names[k]);
@@ -100,7 +92,7 @@ bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vecto
     previous = pt.time_from_start;
   }
   if (!have_velocities) estimateVelocities();
-  const std::string outside = checkPathLimits(lower, upper);
+  const std::string outside = checkPathLimits(lower, upper, dof_names);
   if (!outside.empty()) return refuse(TrajectoryError::kInvalidGoal, outside);
   *error = TrajectoryError::kNone;
   message->clear();
@@ -127,7 +119,8 @@ void Trajectory::estimateVelocities() {
   }
 }
 
-std::string Trajectory::checkPathLimits(const DofVector& lower, const DofVector& upper) const {
+std::string Trajectory::checkPathLimits(const DofVector& lower, const DofVector& upper,
+                                        const std::vector<std::string>& names) const {
   // The driver runs the cubic Hermite pieces, not the waypoints: find each piece's extrema in closed form (its
   // derivative is a quadratic in the piece's normalised time s) and compare them with the limits.
   for (size_t k = 1; k < times_.size(); ++k) {
@@ -156,7 +149,7 @@ std::string Trajectory::checkPathLimits(const DofVector& lower, const DofVector&
         const double x = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
         if (x < lower[j] - 1e-9 || x > upper[j] + 1e-9) {
           std::ostringstream m;
-          m << "the interpolated path leaves the limits: " << dofNames()[j] << " would reach " << x << " at t = "
+          m << "the interpolated path leaves the limits: " << names[j] << " would reach " << x << " at t = "
             << times_[k - 1] + s * h << " s, between the points at " << times_[k - 1] << " s and " << times_[k]
             << " s (limits [" << lower[j] << ", " << upper[j] << "]); lower the velocities there or add points";
           return m.str();

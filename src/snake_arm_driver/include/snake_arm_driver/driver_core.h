@@ -230,6 +230,7 @@ class DriverCore {
 
   DriverOptions options_;
   snake_kinematics::ArmModel model_;
+  std::vector<std::string> dof_names_;  ///< model_.jointNames(): the names in messages and refusals
   std::unique_ptr<Transmission> transmission_;
   std::unique_ptr<snake_can::CanBus> bus_;
   HomeStore home_store_;

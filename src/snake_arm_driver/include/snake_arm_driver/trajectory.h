@@ -16,9 +16,6 @@ namespace snake_arm_driver {
 using snake_kinematics::DofVector;
 constexpr int kDof = snake_kinematics::kNumDof;
 
-/** @brief Names of the driver's degrees of freedom, in DofVector order. */
-const std::vector<std::string>& dofNames();
-
 /** @brief One waypoint as a client sends it (names order of the goal). */
 struct RawPoint {
   double time_from_start = 0.0;    ///< s
@@ -40,7 +37,7 @@ class Trajectory {
    * ends and where the waypoints turn, monotone cubic slopes inside). The interpolated path, not only the
    * waypoints, must stay inside the limits: with given velocities a piece that swings past a limit is refused.
    * @param model joint and feed limits
-   * @param names joint names of the goal (any order, a subset of dofNames(), no repeats)
+   * @param names joint names of the goal (any order, a subset of the arm model's jointNames(), no repeats)
    * @param points waypoints, strictly increasing times
    * @param start the current position
    * @param[out] error kInvalidJoints / kInvalidGoal on refusal
@@ -69,7 +66,8 @@ class Trajectory {
  private:
   void estimateVelocities();
   /** @brief "" if every interpolated piece stays inside [lower, upper], else why not (joint, value, time). */
-  std::string checkPathLimits(const DofVector& lower, const DofVector& upper) const;
+  std::string checkPathLimits(const DofVector& lower, const DofVector& upper,
+                              const std::vector<std::string>& names) const;
 
   std::vector<double> times_;
   std::vector<DofVector> positions_;
