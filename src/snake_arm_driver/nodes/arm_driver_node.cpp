@@ -57,18 +57,16 @@ class ArmDriverNode {
       return false;
     }
     std::unique_ptr<snake_can::CanBus> bus;
-    while (ros::ok() && !bus) {
-      try {
-        bus = snake_can::openCanBus(options_.bus_uri);
-      } catch (const snake_can::CanError& e) {
-        if (e.status() == snake_can::CanStatus::kInvalidArgument || e.status() == snake_can::CanStatus::kUnsupported) {
-          ROS_FATAL("snake_arm_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
-          return false;
-        }
-        ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
-                          e.what());
-        ros::Duration(0.2).sleep();
-      }
+    try {
+      bus = snake_can::openCanBusRetrying(
+          options_.bus_uri, [] { return ros::ok(); },
+          [&](const snake_can::CanError& e) {
+            ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
+                              e.what());
+          });
+    } catch (const snake_can::CanError& e) {
+      ROS_FATAL("snake_arm_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
+      return false;
     }
     if (!bus) return false;
     core_ = std::make_unique<DriverCore>(

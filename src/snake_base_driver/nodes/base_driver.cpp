@@ -102,18 +102,16 @@ class BaseDriverNode {
     // Every publish_every-th cycle: the control loop runs at cycle_rate, the topics need less (tf listeners pay).
     publish_every_ = std::max<uint64_t>(1, static_cast<uint64_t>(std::lround(options_.cycle_rate / publish_rate)));
     std::unique_ptr<snake_can::CanBus> bus;
-    while (ros::ok() && !bus) {
-      try {
-        bus = snake_can::openCanBus(options_.bus_uri);
-      } catch (const snake_can::CanError& e) {
-        if (e.status() == snake_can::CanStatus::kInvalidArgument || e.status() == snake_can::CanStatus::kUnsupported) {
-          ROS_FATAL("base_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
-          return false;
-        }
-        ROS_WARN_THROTTLE(5.0, "base_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
-                          e.what());
-        ros::WallDuration(0.2).sleep();
-      }
+    try {
+      bus = snake_can::openCanBusRetrying(
+          options_.bus_uri, [] { return ros::ok(); },
+          [&](const snake_can::CanError& e) {
+            ROS_WARN_THROTTLE(5.0, "base_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
+                              e.what());
+          });
+    } catch (const snake_can::CanError& e) {
+      ROS_FATAL("base_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
+      return false;
     }
     if (!bus) return false;
     core_ = std::make_unique<BaseDriverCore>(options_, std::move(bus));

@@ -3,6 +3,8 @@
 #include <snake_can/frame_socket_bus.h>
 #include <snake_can/socketcand.h>
 
+#include <thread>
+
 namespace snake_can {
 
 void CanBus::writeBatch(const Frame* frames, std::size_t count) {
@@ -70,6 +72,21 @@ std::unique_ptr<CanBus> openCanBus(const std::string& uri) {
     case CanUri::Scheme::kSocketcand: return std::make_unique<SocketcandBus>(u.host, u.port, u.channel, uri);
   }
   throw CanError(CanStatus::kInvalidArgument, uri);
+}
+
+std::unique_ptr<CanBus> openCanBusRetrying(const std::string& uri, const std::function<bool()>& keep_trying,
+                                           const std::function<void(const CanError&)>& on_retry,
+                                           std::chrono::nanoseconds retry_period) {
+  while (keep_trying()) {
+    try {
+      return openCanBus(uri);
+    } catch (const CanError& e) {
+      if (e.status() == CanStatus::kInvalidArgument || e.status() == CanStatus::kUnsupported) throw;
+      if (on_retry) on_retry(e);
+    }
+    std::this_thread::sleep_for(retry_period);
+  }
+  return nullptr;
 }
 
 }  // namespace snake_can

@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -116,5 +117,16 @@ CanUri parseCanUri(const std::string& uri);
  * @throws CanError kInvalidArgument (bad URI), kUnsupported (no AF_CAN), kIoError / kProtocolError (cannot connect)
  */
 std::unique_ptr<CanBus> openCanBus(const std::string& uri);
+
+/**
+ * @brief openCanBus(), retried while the bus is not there yet (a simulated bus or socketcand server that starts
+ *        later, an interface still down): every @p retry_period until it opens or @p keep_trying() says stop.
+ * @param on_retry told of each failure that a retry may cure (for a throttled log); may be empty
+ * @return the bus, or nullptr when keep_trying() returned false first
+ * @throws CanError kInvalidArgument (bad URI) or kUnsupported (no AF_CAN) at once: no retry cures those
+ */
+std::unique_ptr<CanBus> openCanBusRetrying(const std::string& uri, const std::function<bool()>& keep_trying,
+                                           const std::function<void(const CanError&)>& on_retry,
+                                           std::chrono::nanoseconds retry_period = std::chrono::milliseconds(200));
 
 }  // namespace snake_can
