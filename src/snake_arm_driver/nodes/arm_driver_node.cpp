@@ -1,7 +1,9 @@
 // snake_arm_driver node: a thin ROS adapter around DriverCore (see driver_core.h for the behaviour).
 //
 // Parameters: ~driver_config (config/arm_driver.yaml), ~arm_config (config/arm.yaml), ~bus_uri (overrides the
-// file), ~auto_init (enable at start-up, default false), ~motor_state_rate (Hz, default 10).
+// file), ~auto_init (enable at start-up, default false), ~home_at_init (the first init takes the pose then as the
+// zero pose, not persisted: for the simulator, whose arm starts at its true zero; default false),
+// ~motor_state_rate (Hz in (0, 1000], default 10; an invalid one is refused at start-up, naming it).
 // Topics: joint_states (every cycle), ~motor_states, /diagnostics; ~command (sensor_msgs/JointState, streaming).
 // Action: ~follow_joint_trajectory (snake_msgs/FollowJointTrajectory).
 // Services: ~init, ~home, ~halt, ~recover (std_srvs/Trigger), ~set_brakes (snake_msgs/SetBrakes).
@@ -37,41 +39,46 @@ class ArmDriverNode {
     try {
       options_ = loadDriverOptions(driver_config);
       model_ = snake_kinematics::loadArmModel(arm_config);
+      joint_names_ = model_.jointNames();
     } catch (const std::exception& e) {
       ROS_FATAL("snake_arm_driver: %s", e.what());
       return false;
     }
     pnh_.param("bus_uri", options_.bus_uri, options_.bus_uri);
+    NodeParameters params;
+    pnh_.param("motor_state_rate", params.motor_state_rate, params.motor_state_rate);
+    pnh_.param("auto_init", params.auto_init, params.auto_init);
+    pnh_.param("home_at_init", params.home_at_init, params.home_at_init);
     try {
-      options_.validate();
+      options_.validate();  // again: ~bus_uri may have replaced the file's
+      params.validate();
     } catch (const OptionsError& e) {
-      ROS_FATAL("snake_arm_driver: ~bus_uri: %s", e.what());
+      ROS_FATAL("snake_arm_driver: parameter %s", e.what());
       return false;
     }
     std::unique_ptr<snake_can::CanBus> bus;
-    while (ros::ok() && !bus) {
-      try {
-        bus = snake_can::openCanBus(options_.bus_uri);
-      } catch (const snake_can::CanError& e) {
-        if (e.status() == snake_can::CanStatus::kInvalidArgument || e.status() == snake_can::CanStatus::kUnsupported) {
-          ROS_FATAL("snake_arm_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
-          return false;
-        }
-        ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
-                          e.what());
-        ros::Duration(0.2).sleep();
-      }
+    try {
+      bus = snake_can::openCanBusRetrying(
+          options_.bus_uri, [] { return ros::ok(); },
+          [&](const snake_can::CanError& e) {
+            ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
+                              e.what());
+          });
+    } catch (const snake_can::CanError& e) {
+      ROS_FATAL("snake_arm_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());
+      return false;
     }
     if (!bus) return false;
     core_ = std::make_unique<DriverCore>(
         options_, model_, std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad), std::move(bus));
+    core_->setHomeAtFirstInit(params.home_at_init);
     core_->start();  // before any service can reach it
 
     joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
     motor_pub_ = pnh_.advertise<snake_msgs::MotorStateArray>("motor_states", 10);
     // joint_states every cycle, once every motor's multi-turn angle is known.
     core_->setCycleCallback([this](const Snapshot& s) {
-      if (joints_known(s)) joint_pub_.publish(toJointState(s, ros::Time::now()));
+      if (joints_known(s)) joint_pub_.publish(toJointState(s, joint_names_, ros::Time::now()));
       if (s.state != cycle_state_) {
         // A state change (a fault above all) wakes the diagnostics thread now, not at its next period.
         cycle_state_ = s.state;
@@ -96,9 +103,7 @@ class ArmDriverNode {
       updater_.add("motor " + std::to_string(options_.motorId(i)),
                    [this, i](diagnostic_updater::DiagnosticStatusWrapper& st) { diagnoseMotor(i, st); });
 
-    double motor_rate = 10.0;
-    pnh_.param("motor_state_rate", motor_rate, motor_rate);
-    motor_timer_ = nh_.createTimer(ros::Duration(1.0 / std::max(motor_rate, 0.1)), [this](const ros::TimerEvent&) {
+    motor_timer_ = nh_.createTimer(ros::Duration(1.0 / params.motor_state_rate), [this](const ros::TimerEvent&) {
       motor_pub_.publish(toMotorStates(core_->snapshot(), ros::Time::now()));
     });
     diag_thread_ = std::thread([this] { diagnosticsLoop(); });
@@ -106,9 +111,7 @@ class ArmDriverNode {
     server_ = std::make_unique<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>>(
         pnh_, "follow_joint_trajectory", [this](const auto& goal) { execute(goal); }, false);
     server_->start();
-    bool auto_init = false;
-    pnh_.param("auto_init", auto_init, auto_init);
-    if (auto_init) {
+    if (params.auto_init) {
       // The motors may come up after the driver (simulator start-up, power sequencing): retry for 30 s.
       init_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
         std::string msg;
@@ -211,7 +214,7 @@ class ArmDriverNode {
     TrajectoryStatus status;
     Tolerances tolerances;
     try {
-      tolerances = toTolerances(*goal);
+      tolerances = toTolerances(*goal, joint_names_);
     } catch (const std::invalid_argument& e) {
       result.error_code = snake_msgs::FollowJointTrajectoryResult::INVALID_JOINTS;
       result.error_string = std::string("refused: ") + e.what();
@@ -219,8 +222,8 @@ class ArmDriverNode {
       server_->setAborted(result, result.error_string);
       return;
     }
-    const uint64_t id = core_->startTrajectory(goal->trajectory.joint_names, toRawPoints(goal->trajectory),
-                                               tolerances, &status);
+    const uint64_t id =
+        core_->startTrajectory(goal->trajectory.joint_names, toRawPoints(goal->trajectory), tolerances, &status);
     if (id == 0) {
       result.error_code = toErrorCode(status.outcome);
       result.error_string = status.message;
@@ -239,7 +242,7 @@ class ArmDriverNode {
         server_->setPreempted(result, "canceled: the arm holds where it is");
         return;
       }
-      server_->publishFeedback(toFeedback(status, ros::Time::now()));
+      server_->publishFeedback(toFeedback(status, joint_names_, ros::Time::now()));
       rate.sleep();
     }
     result.error_code = toErrorCode(status.outcome);
@@ -257,11 +260,14 @@ class ArmDriverNode {
     using diagnostic_msgs::DiagnosticStatus;
     if (s.state == DriverState::kFault) st.summary(DiagnosticStatus::ERROR, "fault: " + s.fault);
     else if (s.state == DriverState::kUninitialized) st.summary(DiagnosticStatus::WARN, "not initialised (call ~init)");
+    else if (!s.homed && !s.home_error.empty())
+      st.summary(DiagnosticStatus::WARN, std::string(toString(s.state)) + ", not homed: " + s.home_error);
     else if (!s.homed) st.summary(DiagnosticStatus::WARN, std::string(toString(s.state)) + ", not homed");
     else st.summary(DiagnosticStatus::OK, toString(s.state));
     st.add("state", toString(s.state));
     st.add("fault", s.fault);
     st.add("homed", s.homed);
+    if (!s.home_error.empty()) st.add("home file", s.home_error);
     st.add("trajectory active", s.trajectory_active);
     st.add("streaming", s.streaming);
     st.add("real-time control thread", s.realtime);
@@ -274,7 +280,8 @@ class ArmDriverNode {
     const Snapshot s = core_->snapshot();
     using diagnostic_msgs::DiagnosticStatus;
     const double expected = options_.cycle_rate;
-    if (s.cycle_rate < 0.9 * expected) st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
+    if (!s.bus_fault.empty()) st.summary(DiagnosticStatus::ERROR, s.bus_fault);
+    else if (s.cycle_rate < 0.9 * expected) st.summary(DiagnosticStatus::WARN, "command cycle below its rate");
     else if (s.bus_load > 0.9) st.summary(DiagnosticStatus::WARN, "bus load above 90 %");
     else st.summary(DiagnosticStatus::OK, "ok");
     st.add("uri", options_.bus_uri);
@@ -283,6 +290,15 @@ class ArmDriverNode {
     st.addf("round trip p99 (ms)", "%.3f", 1e3 * s.round_trip_p99);
     st.add("frames rejected", s.frames_rejected);
     st.add("replies missed", s.replies_missed);
+    st.add("stale frames dropped", s.stale_frames_dropped);
+    // The control loop since start (snake_common::FixedRateLoop).
+    st.add("cycles", s.loop.cycles);
+    st.add("cycle overruns", s.loop.overruns);
+    st.addf("cycle period p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.period.quantile(0.99),
+            1e3 * s.loop.period.max());
+    st.addf("cycle busy p99 / max (ms)", "%.2f / %.2f", 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
+    st.addf("cycle wake-up lateness max (ms)", "%.2f", 1e3 * s.loop.lateness.max());
+    st.add("cycle busy histogram", s.loop.busy.toString());
   }
 
   void diagnoseMotor(int i, diagnostic_updater::DiagnosticStatusWrapper& st) {
@@ -308,6 +324,7 @@ class ArmDriverNode {
   ros::NodeHandle nh_, pnh_;
   DriverOptions options_;
   snake_kinematics::ArmModel model_;
+  std::vector<std::string> joint_names_;  ///< the model's, in DofVector order (joint_states, feedback, tolerances)
   std::unique_ptr<DriverCore> core_;
   ros::Publisher joint_pub_, motor_pub_;
   ros::Subscriber command_sub_;
@@ -320,7 +337,7 @@ class ArmDriverNode {
   bool diag_wake_ = false;
   bool diag_stop_ = false;
   DriverState cycle_state_ = DriverState::kUninitialized;  // control thread only
-  std::map<std::string, ros::WallTime> command_refusals_;   // ~command callback only
+  std::map<std::string, ros::WallTime> command_refusals_;  // ~command callback only
   ros::WallTimer init_timer_;
   int init_attempts_ = 0;
   std::unique_ptr<actionlib::SimpleActionServer<snake_msgs::FollowJointTrajectoryAction>> server_;

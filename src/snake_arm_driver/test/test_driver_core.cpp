@@ -37,6 +37,7 @@ class DriverCoreTest : public ::testing::Test {
     core_ = std::make_unique<DriverCore>(options_, model_,
                                          std::make_unique<CableTransmission>(model_, options_.feed_metres_per_rad),
                                          snake_can::openCanBus(options_.bus_uri));
+    core_->setHomeAtFirstInit(home_at_init_);  // as sim.launch: the emulated arm starts at its true zero
     core_->start();
   }
   bool waitFor(DriverState s, double timeout) {
@@ -51,7 +52,8 @@ class DriverCoreTest : public ::testing::Test {
     startCore();
     std::string msg;
     ASSERT_TRUE(core_->init(&msg)) << msg;
-    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0)) << toString(core_->snapshot().state) << ": " << core_->snapshot().fault;
+    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0))
+        << toString(core_->snapshot().state) << ": " << core_->snapshot().fault;
     EXPECT_EQ(core_->snapshot().brake_holding_mask, 0u);
   }
   // A 10 s trajectory on five joints and the feed, within the motors' 50 deg/s.
@@ -84,7 +86,46 @@ class DriverCoreTest : public ::testing::Test {
     return worst;
   }
 
+  // The true joint angles from the emulated shafts (ground truth) relative to @p start, their angles at power-up.
+  DofVector trueJoints(const MotorVector& start) {
+    MotorVector m;
+    for (int i = 0; i < kMotors; ++i) m[i] = rig_->emulator().motor(options_.motorId(i)).true_angle - start[i];
+    true_seed_ = CableTransmission(model_, options_.feed_metres_per_rad).toJoints(m, true_seed_);
+    return true_seed_;
+  }
+  MotorVector trueMotorAngles() {
+    MotorVector m;
+    for (int i = 0; i < kMotors; ++i) m[i] = rig_->emulator().motor(options_.motorId(i)).true_angle;
+    return m;
+  }
+  // Moves one joint to @p q in @p duration s; returns the trajectory id (0 = refused, with *why).
+  uint64_t moveJoint(const std::string& joint, double q, double duration, std::string* why) {
+    std::vector<RawPoint> pts(1);
+    pts[0].time_from_start = duration;
+    pts[0].positions = {q};
+    TrajectoryStatus st;
+    const uint64_t id = core_->startTrajectory({joint}, pts, Tolerances(), &st);
+    *why = st.message;
+    if (id == 0) return 0;
+    while (core_->trajectoryStatus(id).outcome == TrajectoryOutcome::kRunning)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(core_->trajectoryStatus(id).outcome, TrajectoryOutcome::kSucceeded)
+        << core_->trajectoryStatus(id).message;
+    return id;
+  }
+  // A dead motor (fault), the motor back, recover.
+  void faultAndRecover() {
+    rig_->emulator().setSilent(5, true);
+    ASSERT_TRUE(waitFor(DriverState::kFault, 2.0));
+    rig_->emulator().setSilent(5, false);
+    std::string msg;
+    ASSERT_TRUE(core_->recover(&msg)) << msg;
+    ASSERT_TRUE(waitFor(DriverState::kEnabled, 2.0));
+  }
+
   std::unique_ptr<SimRig> rig_;
+  bool home_at_init_ = true;
+  DofVector true_seed_ = DofVector::Zero();
   snake_kinematics::ArmModel model_;
   DriverOptions options_;
   std::unique_ptr<DriverCore> core_;
@@ -119,7 +160,8 @@ TEST_F(DriverCoreTest, BrakesReleaseOnlyAfterTheMotorsHold) {
   const auto end = Clock::now() + std::chrono::seconds(3);
   while (Clock::now() < end && released == Clock::time_point{}) {
     bool all_hold = true;
-    for (int id = 1; id <= 25; ++id) all_hold = all_hold && rig_->emulator().motor(id).mode == snake_sim::can::MotorMode::kPosition;
+    for (int id = 1; id <= 25; ++id)
+      all_hold = all_hold && rig_->emulator().motor(id).mode == snake_sim::can::MotorMode::kPosition;
     const uint32_t brakes = rig_->emulator().brakesHolding();
     if (all_hold && holding == Clock::time_point{}) holding = Clock::now();
     if (brakes != snake_can::brake::kAllBrakes) {
@@ -162,8 +204,8 @@ TEST_F(DriverCoreTest, FollowsATenSecondTrajectoryWithinHalfADegree) {
   EXPECT_NEAR(s.joints[15], 5.0 * kDeg, 0.5 * kDeg);
   EXPECT_NEAR(s.joints[0], 0.008, 0.0005);
   EXPECT_GE(s.cycle_rate, 95.0);
-  std::printf("[ figures  ] cycle %.1f Hz, bus load %.1f %%, round trip p99 %.3f ms\n", s.cycle_rate,
-              100 * s.bus_load, 1e3 * s.round_trip_p99);
+  std::printf("[ figures  ] cycle %.1f Hz, bus load %.1f %%, round trip p99 %.3f ms\n", s.cycle_rate, 100 * s.bus_load,
+              1e3 * s.round_trip_p99);
 }
 
 TEST_F(DriverCoreTest, CompletesWithFivePercentFrameLoss) {
@@ -291,8 +333,8 @@ TEST_F(DriverCoreTest, AJitteryFiftyHertzStreamDoesNotTripTheWatchdog) {
   for (int k = 0; k < 100; ++k) {  // 2 s
     ASSERT_TRUE(core_->streamCommand({"snake_joint_16"}, {0.005 * k * kDeg}, &msg)) << msg;
     std::this_thread::sleep_for(std::chrono::milliseconds(5 + std::rand() % 31));
-    ASSERT_EQ(core_->snapshot().state, DriverState::kEnabled) << "after " << k << " commands: "
-                                                                << core_->snapshot().fault;
+    ASSERT_EQ(core_->snapshot().state, DriverState::kEnabled)
+        << "after " << k << " commands: " << core_->snapshot().fault;
   }
 }
 
@@ -333,6 +375,7 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   ::close(mkstemp(path));
   std::remove(path);
   options_.home_file = path;
+  home_at_init_ = false;
   enable();
   EXPECT_FALSE(core_->snapshot().homed);
   std::vector<RawPoint> pts(1);
@@ -368,6 +411,132 @@ TEST_F(DriverCoreTest, HomeStoresTheZeroPose) {
   double moved = 0.0;
   for (const auto& m : s.motors) moved = std::max(moved, std::fabs(m.angle));
   EXPECT_GT(moved, 0.05);  // rad of motor shaft; the zero tolerance above is 0.02 deg of joint
+  std::remove(path);
+}
+
+// Issue 12 defect 2: recover on an un-homed driver took "zero = now", so each fault + recover shifted the joints'
+// reference (and their limits) by wherever the arm stopped. Judged on the emulated shafts' true angles.
+TEST_F(DriverCoreTest, UnhomedFaultRecoverAndMoveNeverTakeTheTrueJointPastItsLimit) {
+  home_at_init_ = false;
+  const MotorVector start = trueMotorAngles();
+  enable();
+  EXPECT_FALSE(core_->snapshot().homed);
+  const double limit = 30.0 * kDeg, jog = 4.0 * kDeg;
+  double worst = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    std::string why;
+    // Far beyond a jog: refused, saying why (before, it ran, from a reference shifted by every recover).
+    const uint64_t far = moveJoint("snake_joint_16", 0.2, 3.0, &why);
+    EXPECT_EQ(far, 0u) << "round " << round << ": an un-homed driver moved snake_joint_16 to 0.2 rad";
+    if (far == 0) EXPECT_NE(why.find("not homed"), std::string::npos) << why;
+    worst = std::max(worst, std::fabs(trueJoints(start)[16]));
+    // A jog is allowed; it lands where asked on the true joint, round after round.
+    ASSERT_NE(moveJoint("snake_joint_16", jog, 2.0, &why), 0u) << why;
+    const double truth = trueJoints(start)[16];
+    worst = std::max(worst, std::fabs(truth));
+    EXPECT_NEAR(truth, jog, 0.2 * kDeg) << "round " << round;
+    faultAndRecover();
+    // The reference survived the recover: what the driver reports is the true joint.
+    EXPECT_NEAR(core_->snapshot().joints[16], trueJoints(start)[16], 0.1 * kDeg) << "round " << round;
+  }
+  std::printf("[ figures  ] un-homed, 3 x (fault + recover + move): largest true |snake_joint_16| %.2f deg\n",
+              worst / kDeg);
+  EXPECT_LE(worst, limit);
+  // A stream is held to the jog as well.
+  std::string msg;
+  EXPECT_FALSE(core_->streamCommand({"snake_joint_16"}, {0.2}, &msg));
+  EXPECT_NE(msg.find("not homed"), std::string::npos) << msg;
+}
+
+TEST_F(DriverCoreTest, HomedAtInitFaultRecoverAndMoveFollowTheTrueJoint) {
+  const MotorVector start = trueMotorAngles();
+  enable();
+  EXPECT_TRUE(core_->snapshot().homed);
+  double worst = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    const double q = (round % 2 ? -0.3 : 0.3);
+    std::string why;
+    ASSERT_NE(moveJoint("snake_joint_16", q, 6.0, &why), 0u) << why;
+    const double truth = trueJoints(start)[16];
+    worst = std::max(worst, std::fabs(truth));
+    EXPECT_NEAR(truth, q, 0.3 * kDeg) << "round " << round;
+    faultAndRecover();
+    EXPECT_NEAR(core_->snapshot().joints[16], trueJoints(start)[16], 0.1 * kDeg) << "round " << round;
+  }
+  EXPECT_LE(worst, 30.0 * kDeg);
+}
+
+TEST_F(DriverCoreTest, CycleStatisticsOfTheControlLoopAreInTheSnapshot) {
+  enable();
+  const uint64_t before = core_->snapshot().loop.cycles;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const Snapshot s = core_->snapshot();
+  const double period = 1.0 / options_.cycle_rate;
+  EXPECT_GE(s.loop.cycles - before, 40u);  // 50 at 100 Hz; the loop's own count
+  EXPECT_GT(s.loop.busy.count(), 0u);
+  EXPECT_LT(s.loop.busy.mean(), period) << "a cycle must fit its period";
+  EXPECT_NEAR(s.loop.period.mean(), period, 0.2 * period);
+  EXPECT_EQ(s.realtime, s.loop.realtime);
+  std::printf(
+      "[ figures  ] control loop: %llu cycles, %llu overruns, period p99 %.2f ms, busy p99 %.2f ms max %.2f ms\n",
+      static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
+      1e3 * s.loop.period.quantile(0.99), 1e3 * s.loop.busy.quantile(0.99), 1e3 * s.loop.busy.max());
+}
+
+// Issue 12 defect 7: a flood of id 0x000 frames (they win every arbitration) silences every device on the bus. That
+// is a bus fault, not "motor 25 (feed) stopped answering"; and once the flood ends, recover works at once rather
+// than after the driver's own queued requests have drained.
+TEST_F(DriverCoreTest, ACanFloodIsABusFaultAndRecoverWorksOnceItEnds) {
+  enable();
+  auto flooder = snake_can::openCanBus(rig_->uri());
+  snake_can::Frame f{};
+  f.can_id = 0x000;
+  f.can_dlc = 8;
+  // ~100 % of the 1 Mbit/s bus: eight 8-byte frames (about 130 bits each) every millisecond, for 1.5 s.
+  const auto flood_start = Clock::now();
+  auto next = flood_start;
+  while (Clock::now() - flood_start < std::chrono::milliseconds(1500)) {
+    for (int k = 0; k < 8; ++k) flooder->write(f);
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+  }
+  const auto flood_end = Clock::now();
+  const Snapshot s = core_->snapshot();
+  ASSERT_EQ(s.state, DriverState::kFault);
+  EXPECT_NE(s.fault.find("CAN bus"), std::string::npos) << s.fault;
+  EXPECT_EQ(s.fault.find("motor 25 (feed) stopped answering"), std::string::npos) << s.fault;
+  EXPECT_FALSE(s.bus_fault.empty()) << "the bus itself must report the fault";
+  // Recover as soon as the bus is quiet again (the flooder's own queued frames drain within a few ms).
+  std::string msg;
+  bool recovered = false;
+  Clock::time_point at{};
+  while (!recovered && Clock::now() - flood_end < std::chrono::seconds(5)) {
+    recovered = core_->recover(&msg);
+    at = Clock::now();
+    if (!recovered) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(recovered) << msg;
+  std::printf("[ figures  ] CAN flood: fault '%s'; recovered %.0f ms after the flood ended\n", s.fault.c_str(),
+              ms(at - flood_end));
+  EXPECT_LT(ms(at - flood_end), 1500.0);
+  EXPECT_TRUE(core_->snapshot().bus_fault.empty());
+}
+
+TEST_F(DriverCoreTest, AHomeFileWithAnUnknownKeyIsRefusedNamingIt) {
+  char path[] = "/tmp/snake_home_XXXXXX";
+  ::close(mkstemp(path));
+  {
+    std::ofstream out(path);
+    out << "motor_zero_angles: [";
+    for (int i = 0; i < kMotors; ++i) out << (i ? ", " : "") << 0.5;
+    out << "]\nmotor_zero_angels: [1]\n";  // a misspelt second key: the file is not what ~home wrote
+  }
+  options_.home_file = path;
+  startCore();
+  const Snapshot s = core_->snapshot();
+  EXPECT_FALSE(s.homed);
+  EXPECT_NE(s.home_error.find("motor_zero_angels"), std::string::npos) << s.home_error;
+  EXPECT_NE(s.home_error.find(path), std::string::npos) << s.home_error;
   std::remove(path);
 }
 

@@ -10,6 +10,7 @@
 #include <snake_msgs/FollowJointTrajectoryAction.h>
 #include <std_srvs/Trigger.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -31,6 +32,12 @@ class DriverNode : public ::testing::Test {
     js_sub_ = nh_.subscribe("joint_states", 100, &DriverNode::onJointState, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 100, &DriverNode::onDiagnostics, this);
     command_pub_ = nh_.advertise<sensor_msgs::JointState>("snake_arm_driver/command", 10);
+  }
+  // The subscriptions go first: their callbacks run on the spinner's threads and write into the members below, which
+  // the implicit destruction would free while a callback still runs (ros::Subscriber::shutdown() waits for it).
+  ~DriverNode() override {
+    js_sub_.shutdown();
+    diag_sub_.shutdown();
   }
   void onJointState(const sensor_msgs::JointState::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -96,19 +103,23 @@ class DriverNode : public ::testing::Test {
   // Sends the goal; returns the largest feedback error (rad) and the result code.
   double execute(const snake_msgs::FollowJointTrajectoryGoal& goal, int* code) {
     EXPECT_TRUE(client_.waitForServer(ros::Duration(20.0)));
-    std::atomic<double> worst{0.0};
-    client_.sendGoal(goal, {}, {}, [&](const snake_msgs::FollowJointTrajectoryFeedbackConstPtr& f) {
-      for (double e : f->error.positions) worst = std::max(worst.load(), std::fabs(e));
+    // Feedback comes on the client's spin thread, on another topic than the result, so it may still arrive after
+    // waitForResult(): the callback owns what it writes, never a reference into this frame.
+    auto worst = std::make_shared<std::atomic<double>>(0.0);
+    client_.sendGoal(goal, {}, {}, [worst](const snake_msgs::FollowJointTrajectoryFeedbackConstPtr& f) {
+      for (double e : f->error.positions) *worst = std::max(worst->load(), std::fabs(e));
     });
-    EXPECT_TRUE(client_.waitForResult(ros::Duration(40.0)));
+    const bool done = client_.waitForResult(ros::Duration(40.0));
+    EXPECT_TRUE(done);
+    if (!done) client_.cancelGoal();
     *code = client_.getResult() ? client_.getResult()->error_code : -99;
     if (*code != 0 && client_.getResult()) ADD_FAILURE() << client_.getResult()->error_string;
-    return worst;
+    client_.stopTrackingGoal();
+    return *worst;
   }
 
   ros::NodeHandle nh_;
   actionlib::SimpleActionClient<snake_msgs::FollowJointTrajectoryAction> client_;
-  ros::Subscriber js_sub_, diag_sub_;
   ros::Publisher command_pub_;
   std::mutex mutex_;
   int joint_states_ = 0;
@@ -116,6 +127,7 @@ class DriverNode : public ::testing::Test {
   int driver_level_ = -1;
   Clock::time_point error_at_{};
   std::string driver_message_;
+  ros::Subscriber js_sub_, diag_sub_;  // last: destroyed (and shut down, see the destructor) before what they write
 };
 
 TEST_F(DriverNode, InitPublishesJointStatesAt100Hz) {
@@ -201,11 +213,20 @@ TEST_F(DriverNode, OverTemperatureHaltsBrakesReportsAndRecovers) {
 
 TEST_F(DriverNode, SilencedCommandStreamHaltsWithin30msOfTheWatchdog) {
   ros::WallDuration(0.5).sleep();
+  // The stream starts where the arm is (recover keeps the joints' reference: snake_joint_16 is where the earlier
+  // tests left it, not 0).
+  double from = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = std::find(last_js_.name.begin(), last_js_.name.end(), "snake_joint_16");
+    ASSERT_NE(it, last_js_.name.end());
+    from = last_js_.position.at(static_cast<std::size_t>(it - last_js_.name.begin()));
+  }
   sensor_msgs::JointState cmd;
   cmd.name = {"snake_joint_16"};
   Clock::time_point last;
   for (int k = 0; k < 50; ++k) {
-    cmd.position = {0.01 * k * kDeg};
+    cmd.position = {from + 0.01 * k * kDeg};
     cmd.header.stamp = ros::Time::now();
     command_pub_.publish(cmd);
     last = Clock::now();
