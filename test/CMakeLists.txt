@@ -4,7 +4,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 if(CATKIN_ENABLE_TESTING)
-  set(SYSTEM_TESTS_COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_srvs tf2_eigen
+  set(SYSTEM_TESTS_COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_msgs std_srvs tf2_eigen
     snake_common snake_kinematics snake_world snake_ut snake_sim)
 endif()
 find_package(catkin REQUIRED COMPONENTS ${SYSTEM_TESTS_COMPONENTS})

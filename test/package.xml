@@ -21,6 +21,7 @@
   <test_depend>snake_world</test_depend>
   <test_depend>snake_ut</test_depend>
   <test_depend>sensor_msgs</test_depend>
+  <test_depend>std_msgs</test_depend>
   <test_depend>std_srvs</test_depend>
   <test_depend>tf2_eigen</test_depend>
 </package>

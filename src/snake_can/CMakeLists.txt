@@ -10,6 +10,8 @@ endif()
 
 find_package(catkin REQUIRED)
 find_package(Threads REQUIRED)
+# Only its CMake helper snake_common_warnings() (-Wall -Wextra, -Werror in CI); the library links nothing of it.
+find_package(snake_common REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -20,7 +22,7 @@ file(GLOB SNAKE_CAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*
 add_library(snake_can ${SNAKE_CAN_SOURCES})
 target_include_directories(snake_can PUBLIC include)
 target_link_libraries(snake_can PUBLIC Threads::Threads)
-target_compile_options(snake_can PRIVATE -Wall -Wextra)
+snake_common_warnings(snake_can)
 
 install(TARGETS snake_can
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -36,7 +38,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${test_name} ${test_source})
     if(TARGET ${test_name})
       target_link_libraries(${test_name} snake_can ${GTEST_MAIN_LIBRARIES})
-      target_compile_options(${test_name} PRIVATE -Wall -Wextra)
+      snake_common_warnings(${test_name})
     endif()
   endforeach()
 endif()

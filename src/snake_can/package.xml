@@ -11,5 +11,7 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- CMake only: snake_common_warnings() -->
+  <build_depend>snake_common</build_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -6,12 +6,15 @@
 #include <ros/master.h>
 #include <ros/ros.h>
 #include <snake_kinematics/arm_model.h>
+#include <std_msgs/UInt64.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdint>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -217,6 +220,33 @@ TEST_F(TfTree, TruthChainIsIndependentOfTheEstimate) {
   const Eigen::Isometry3d truth = lookup(prefix + "base_link", prefix + "arm_mount");
   EXPECT_LT((est.translation() - truth.translation()).norm(), 1e-9);
   EXPECT_LT((est.linear() - truth.linear()).norm(), 1e-9);
+}
+
+// The simulator's truth: the true arm stayed inside its limits through the whole bring-up (sim_arm_plant counts
+// every true state past a limit plus its error allowance on the latched sim/limit_violations). Runs last.
+TEST(TrueArm, NeverLeftItsLimits) {
+  bool check = false;
+  if (!ros::param::get("~check_true_limits", check) || !check) GTEST_SKIP() << "~check_true_limits not set";
+  ros::NodeHandle nh;
+  std::mutex m;
+  bool got = false;
+  std::uint64_t violations = 0;
+  ros::Subscriber sub = nh.subscribe<std_msgs::UInt64>("/sim/limit_violations", 1, [&](const auto& msg) {
+    std::lock_guard<std::mutex> lock(m);
+    got = true;
+    violations = msg->data;
+  });
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(30.0);
+  while (ros::WallTime::now() < end) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (got) break;
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_TRUE(got) << "sim_arm_plant published no /sim/limit_violations";
+  EXPECT_EQ(violations, 0u) << "the TRUE arm left its limits (sim_arm_plant's log and diagnostics say where)";
 }
 
 }  // namespace

@@ -61,8 +61,8 @@ class ArmDriverNode {
       bus = snake_can::openCanBusRetrying(
           options_.bus_uri, [] { return ros::ok(); },
           [&](const snake_can::CanError& e) {
-            ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying", options_.bus_uri.c_str(),
-                              e.what());
+            ROS_WARN_THROTTLE(5.0, "snake_arm_driver: bus %s not available yet (%s); retrying",
+                              options_.bus_uri.c_str(), e.what());
           });
     } catch (const snake_can::CanError& e) {
       ROS_FATAL("snake_arm_driver: cannot use bus %s: %s", options_.bus_uri.c_str(), e.what());

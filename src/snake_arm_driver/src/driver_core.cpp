@@ -316,18 +316,13 @@ void DriverCore::accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent
 void DriverCore::stepEnabling(Clock::time_point now) {
   if (state_ != DriverState::kEnabling) return;
   switch (brakes_.enablingStep(now)) {
-    case BrakeSequencer::Enabling::kHolding:
-      break;
-    case BrakeSequencer::Enabling::kRelease:
-      try {
-        sendBrakes(0);
+    case BrakeSequencer::Enabling::kHolding: break;
+    case BrakeSequencer::Enabling::kRelease: try { sendBrakes(0);
       } catch (const CanError& e) {
         haltNow(std::string("CAN bus error releasing the brakes: ") + e.what());
       }
       break;
-    case BrakeSequencer::Enabling::kReleased:
-      state_ = DriverState::kEnabled;
-      break;
+    case BrakeSequencer::Enabling::kReleased: state_ = DriverState::kEnabled; break;
     case BrakeSequencer::Enabling::kFailed: {
       const snake_common::Fault f = brakes_.enablingFault();
       haltNow(f.subject + " " + f.message);
@@ -381,8 +376,8 @@ std::string DriverCore::busSilence() const {
   std::ostringstream o;
   o.precision(3);
   o << "CAN bus fault: " << missed_now << " of " << kMotors << " motors"
-    << (brakes_.missedCycles() >= 1 ? " and the brake controller" : "") << " did not answer this cycle, "
-    << dead << " for " << options_.max_missed_cycles << " cycles: the bus is overloaded (e.g. flooded with "
+    << (brakes_.missedCycles() >= 1 ? " and the brake controller" : "") << " did not answer this cycle, " << dead
+    << " for " << options_.max_missed_cycles << " cycles: the bus is overloaded (e.g. flooded with "
     << "higher-priority frames) or disconnected; own bus load " << 100.0 * bus_stats_.busLoad(options_.bitrate)
     << " %, replies missed " << replies_missed_ << ", frames rejected " << frames_rejected_;
   return o.str();
@@ -484,7 +479,8 @@ void DriverCore::stepTrajectory(Clock::time_point now) {
       if (!named[j]) continue;
       const double err = std::fabs(joints_[j] - trajectory_.goal()[j]);
       if (err > tolerances_.goal[j]) {
-        if (inside) worst << dof_names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
+        if (inside)
+          worst << dof_names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
         inside = false;
       }
     }
@@ -608,117 +604,128 @@ bool DriverCore::init(std::string* message) {
 }
 
 bool DriverCore::startEnabling(std::string* message) {
-  return runOnThread([this](std::string* msg) {
-    if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
-      *msg = "already enabled";
-      return true;
-    }
-    if (state_ == DriverState::kFault) {
-      *msg = "in fault (" + fault_ + "): call recover";
-      return false;
-    }
-    if (!checkMotors(false, msg)) {
-      *msg = "start-up check refused to enable: " + *msg;
-      fault_ = *msg;
-      return false;
-    }
-    std::string zero_note;
-    if (!homed_ && home_at_first_init_) {
-      zeroHere();  // the arm is known to be at its zero pose now (the simulator's start): homed, not persisted
-      homed_ = true;
-      updateJoints();
-      zero_note = " (homed at init: zero pose = the pose now, not written to the home file)";
-    } else if (!homed_) {
-      zero_note = " (not homed: joints relative to the start-up pose, motion limited to a jog around it)";
-    }
-    home_at_first_init_ = false;
-    for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
-    oneshot_ = OneShot::kRun;  // the next cycle switches every motor on; the following ones hold target_
-    fault_.clear();
-    state_ = DriverState::kEnabling;
-    brakes_.beginEnabling(Clock::now());
-    *msg = "all 25 motors answer without errors; enabling" + zero_note;
-    return true;
-  }, message);
+  return runOnThread(
+      [this](std::string* msg) {
+        if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
+          *msg = "already enabled";
+          return true;
+        }
+        if (state_ == DriverState::kFault) {
+          *msg = "in fault (" + fault_ + "): call recover";
+          return false;
+        }
+        if (!checkMotors(false, msg)) {
+          *msg = "start-up check refused to enable: " + *msg;
+          fault_ = *msg;
+          return false;
+        }
+        std::string zero_note;
+        if (!homed_ && home_at_first_init_) {
+          zeroHere();  // the arm is known to be at its zero pose now (the simulator's start): homed, not persisted
+          homed_ = true;
+          updateJoints();
+          zero_note = " (homed at init: zero pose = the pose now, not written to the home file)";
+        } else if (!homed_) {
+          zero_note = " (not homed: joints relative to the start-up pose, motion limited to a jog around it)";
+        }
+        home_at_first_init_ = false;
+        for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
+        oneshot_ = OneShot::kRun;  // the next cycle switches every motor on; the following ones hold target_
+        fault_.clear();
+        state_ = DriverState::kEnabling;
+        brakes_.beginEnabling(Clock::now());
+        *msg = "all 25 motors answer without errors; enabling" + zero_note;
+        return true;
+      },
+      message);
 }
 
 bool DriverCore::halt(std::string* message) {
-  return runOnThread([this](std::string* msg) {
-    haltNow("");
-    *msg = "halted: motors stopped, brakes engaged";
-    return true;
-  }, message);
+  return runOnThread(
+      [this](std::string* msg) {
+        haltNow("");
+        *msg = "halted: motors stopped, brakes engaged";
+        return true;
+      },
+      message);
 }
 
 bool DriverCore::recover(std::string* message) {
-  return runOnThread([this](std::string* msg) {
-    if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
-      *msg = "nothing to recover: enabled";
-      return true;
-    }
-    const std::string previous = fault_;
-    dropStaleFrames();  // replies to requests from before the fault must not answer the check
-    if (!checkMotors(true, msg)) {
-      *msg = "recover refused: " + *msg;
-      state_ = DriverState::kFault;
-      fault_ = *msg;
-      return false;
-    }
-    state_ = DriverState::kDisabled;
-    fault_.clear();
-    bus_fault_.clear();
-    bus_silent_ = false;
-    return true;
-  }, message) && init(message);
+  return runOnThread(
+             [this](std::string* msg) {
+               if (state_ == DriverState::kEnabled || state_ == DriverState::kEnabling) {
+                 *msg = "nothing to recover: enabled";
+                 return true;
+               }
+               const std::string previous = fault_;
+               dropStaleFrames();  // replies to requests from before the fault must not answer the check
+               if (!checkMotors(true, msg)) {
+                 *msg = "recover refused: " + *msg;
+                 state_ = DriverState::kFault;
+                 fault_ = *msg;
+                 return false;
+               }
+               state_ = DriverState::kDisabled;
+               fault_.clear();
+               bus_fault_.clear();
+               bus_silent_ = false;
+               return true;
+             },
+             message) &&
+         init(message);
 }
 
 bool DriverCore::home(std::string* message) {
-  return runOnThread([this](std::string* msg) {
-    if (trajectory_running_ || streaming_) {
-      *msg = "refused: the arm is moving";
-      return false;
-    }
-    for (int i = 0; i < kMotors; ++i) {
-      if (!motors_[i].angle_known) {
-        *msg = "refused: motor " + std::to_string(motors_[i].id) + " angle unknown (run init first)";
-        return false;
-      }
-    }
-    zeroHere();
-    homed_ = true;
-    joints_.setZero();
-    return saveHome(msg);
-  }, message);
+  return runOnThread(
+      [this](std::string* msg) {
+        if (trajectory_running_ || streaming_) {
+          *msg = "refused: the arm is moving";
+          return false;
+        }
+        for (int i = 0; i < kMotors; ++i) {
+          if (!motors_[i].angle_known) {
+            *msg = "refused: motor " + std::to_string(motors_[i].id) + " angle unknown (run init first)";
+            return false;
+          }
+        }
+        zeroHere();
+        homed_ = true;
+        joints_.setZero();
+        return saveHome(msg);
+      },
+      message);
 }
 
 bool DriverCore::setBrakes(bool engage, const std::vector<int>& motor_ids, std::string* message) {
-  return runOnThread([this, engage, motor_ids](std::string* msg) {
-    uint32_t mask = 0;
-    for (int id : motor_ids) {
-      if (id < 1 || id > brake::kBrakeCount) {
-        *msg = "no brake for motor id " + std::to_string(id);
-        return false;
-      }
-      mask |= brake::bit(id);
-    }
-    if (motor_ids.empty()) mask = brake::kAllBrakes;
-    if (!engage && state_ != DriverState::kEnabled) {
-      *msg = std::string("refused: brakes release only while the motors hold (state ") + toString(state_) + ")";
-      return false;
-    }
-    if (engage && (trajectory_running_ || streaming_)) {
-      *msg = "refused: the arm is moving";
-      return false;
-    }
-    try {
-      sendBrakes(engage ? (brakes_.commanded() | mask) : (brakes_.commanded() & ~mask));
-    } catch (const CanError& e) {
-      *msg = e.what();
-      return false;
-    }
-    *msg = engage ? "brakes engaged" : "brakes released";
-    return true;
-  }, message);
+  return runOnThread(
+      [this, engage, motor_ids](std::string* msg) {
+        uint32_t mask = 0;
+        for (int id : motor_ids) {
+          if (id < 1 || id > brake::kBrakeCount) {
+            *msg = "no brake for motor id " + std::to_string(id);
+            return false;
+          }
+          mask |= brake::bit(id);
+        }
+        if (motor_ids.empty()) mask = brake::kAllBrakes;
+        if (!engage && state_ != DriverState::kEnabled) {
+          *msg = std::string("refused: brakes release only while the motors hold (state ") + toString(state_) + ")";
+          return false;
+        }
+        if (engage && (trajectory_running_ || streaming_)) {
+          *msg = "refused: the arm is moving";
+          return false;
+        }
+        try {
+          sendBrakes(engage ? (brakes_.commanded() | mask) : (brakes_.commanded() & ~mask));
+        } catch (const CanError& e) {
+          *msg = e.what();
+          return false;
+        }
+        *msg = engage ? "brakes engaged" : "brakes released";
+        return true;
+      },
+      message);
 }
 
 std::string DriverCore::checkTolerances(const Tolerances& tolerances) const {
@@ -746,7 +753,8 @@ std::string DriverCore::checkMotorSpeeds(const Trajectory& t) const {
   }
   const double scale = total > 20000 ? 20000.0 / static_cast<double>(total) : 1.0;
   for (std::size_t k = 0; k < per_piece.size(); ++k) {
-    const std::size_t n = std::max<std::size_t>(32, static_cast<std::size_t>(scale * static_cast<double>(per_piece[k])));
+    const std::size_t n =
+        std::max<std::size_t>(32, static_cast<std::size_t>(scale * static_cast<double>(per_piece[k])));
     const double t0 = times[k], h = times[k + 1] - times[k];
     for (std::size_t i = 0; i <= n; ++i) {
       const double s = t0 + h * static_cast<double>(i) / static_cast<double>(n);
@@ -791,8 +799,8 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
   TrajectoryError err;
   std::string message;
   if (!t.build(model_, names, points, snap.joints, &err, &message)) {
-    status->outcome = err == TrajectoryError::kInvalidJoints ? TrajectoryOutcome::kInvalidJoints
-                                                             : TrajectoryOutcome::kInvalidGoal;
+    status->outcome =
+        err == TrajectoryError::kInvalidJoints ? TrajectoryOutcome::kInvalidJoints : TrajectoryOutcome::kInvalidGoal;
     status->message = message;
     return 0;
   }
@@ -809,36 +817,38 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
     return 0;
   }
   uint64_t id = 0;
-  runOnThread([&, t](std::string* msg) {
-    *msg = motionRefusal();
-    // The path is monotone between its points (PCHIP): its extremes are at the points.
-    for (double tk : t.times())
-      if (msg->empty()) *msg = jogRefusal(t.sample(tk));
-    if (!msg->empty()) return false;
-    streaming_ = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (traj_status_.outcome == TrajectoryOutcome::kRunning && trajectory_running_) {
-        traj_status_.outcome = TrajectoryOutcome::kPreempted;
-        traj_status_.message = "replaced by a new trajectory";
-      }
-      id = next_traj_id_++;
-      traj_status_ = TrajectoryStatus();
-      traj_status_.id = id;
-      traj_status_.desired = joints_;
-      traj_status_.actual = joints_;
-    }
-    trajectory_ = t;
-    tolerances_ = tolerances;
-    for (int j = 0; j < kDof; ++j) {
-      if (tolerances_.path[j] <= 0.0) tolerances_.path[j] = j == 0 ? 0.002 : options_.default_path_tolerance;
-      if (tolerances_.goal[j] <= 0.0) tolerances_.goal[j] = j == 0 ? 0.0005 : options_.default_goal_tolerance;
-    }
-    if (tolerances_.goal_time < 0.0) tolerances_.goal_time = options_.default_goal_time_tolerance;
-    trajectory_start_ = Clock::now();
-    trajectory_running_ = true;
-    return true;
-  }, &message);
+  runOnThread(
+      [&, t](std::string* msg) {
+        *msg = motionRefusal();
+        // The path is monotone between its points (PCHIP): its extremes are at the points.
+        for (double tk : t.times())
+          if (msg->empty()) *msg = jogRefusal(t.sample(tk));
+        if (!msg->empty()) return false;
+        streaming_ = false;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (traj_status_.outcome == TrajectoryOutcome::kRunning && trajectory_running_) {
+            traj_status_.outcome = TrajectoryOutcome::kPreempted;
+            traj_status_.message = "replaced by a new trajectory";
+          }
+          id = next_traj_id_++;
+          traj_status_ = TrajectoryStatus();
+          traj_status_.id = id;
+          traj_status_.desired = joints_;
+          traj_status_.actual = joints_;
+        }
+        trajectory_ = t;
+        tolerances_ = tolerances;
+        for (int j = 0; j < kDof; ++j) {
+          if (tolerances_.path[j] <= 0.0) tolerances_.path[j] = j == 0 ? 0.002 : options_.default_path_tolerance;
+          if (tolerances_.goal[j] <= 0.0) tolerances_.goal[j] = j == 0 ? 0.0005 : options_.default_goal_tolerance;
+        }
+        if (tolerances_.goal_time < 0.0) tolerances_.goal_time = options_.default_goal_time_tolerance;
+        trajectory_start_ = Clock::now();
+        trajectory_running_ = true;
+        return true;
+      },
+      &message);
   if (id == 0) {
     status->outcome = TrajectoryOutcome::kInvalidGoal;
     status->message = message;
@@ -860,53 +870,57 @@ TrajectoryStatus DriverCore::trajectoryStatus(uint64_t id) const {
 
 void DriverCore::cancelTrajectory(uint64_t id) {
   std::string msg;
-  runOnThread([this, id](std::string*) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (traj_status_.id == id && trajectory_running_) {
-      trajectory_running_ = false;
-      traj_status_.outcome = TrajectoryOutcome::kPreempted;
-      traj_status_.message = "canceled";
-      for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
-    }
-    return true;
-  }, &msg);
+  runOnThread(
+      [this, id](std::string*) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (traj_status_.id == id && trajectory_running_) {
+          trajectory_running_ = false;
+          traj_status_.outcome = TrajectoryOutcome::kPreempted;
+          traj_status_.message = "canceled";
+          for (int i = 0; i < kMotors; ++i) target_[i] = motors_[i].angle;
+        }
+        return true;
+      },
+      &msg);
 }
 
 bool DriverCore::streamCommand(const std::vector<std::string>& names, const std::vector<double>& positions,
                                std::string* message) {
-  return runOnThread([this, names, positions](std::string* msg) {
-    *msg = motionRefusal();
-    if (!msg->empty()) return false;
-    if (trajectory_running_) {
-      *msg = "refused: a trajectory is running";
-      return false;
-    }
-    RawPoint p;
-    p.time_from_start = options_.command_timeout;  // validation only: a stream point is a target, not a path
-    p.positions = positions;
-    Trajectory t;
-    TrajectoryError err;
-    const DofVector from = streaming_ ? stream_target_ : joints_;
-    if (!t.build(model_, names, {p}, from, &err, msg)) return false;
-    *msg = jogRefusal(t.goal());
-    if (!msg->empty()) return false;
-    // A stream is a sequence of small steps: one that the motors could not make within the period of the slowest
-    // documented stream (50 Hz) is refused rather than run at each motor's own speed cap (which would move the
-    // coupled cables out of step). The watchdog is longer than that period, for jitter, and must not widen it.
-    const MotorVector step = transmission_->toMotors(t.goal()) - transmission_->toMotors(from);
-    const double needed = step.cwiseAbs().maxCoeff() / kSlowestStreamPeriod;
-    if (needed > options_.max_motor_speed) {
-      std::ostringstream o;
-      o << "refused: step too large (motors would need " << needed * 180.0 / 3.14159265358979323846
-        << " deg/s to follow it within " << kSlowestStreamPeriod << " s, one period of a 50 Hz stream)";
-      *msg = o.str();
-      return false;
-    }
-    stream_target_ = t.goal();
-    streaming_ = true;
-    last_stream_ = Clock::now();
-    return true;
-  }, message);
+  return runOnThread(
+      [this, names, positions](std::string* msg) {
+        *msg = motionRefusal();
+        if (!msg->empty()) return false;
+        if (trajectory_running_) {
+          *msg = "refused: a trajectory is running";
+          return false;
+        }
+        RawPoint p;
+        p.time_from_start = options_.command_timeout;  // validation only: a stream point is a target, not a path
+        p.positions = positions;
+        Trajectory t;
+        TrajectoryError err;
+        const DofVector from = streaming_ ? stream_target_ : joints_;
+        if (!t.build(model_, names, {p}, from, &err, msg)) return false;
+        *msg = jogRefusal(t.goal());
+        if (!msg->empty()) return false;
+        // A stream is a sequence of small steps: one that the motors could not make within the period of the slowest
+        // documented stream (50 Hz) is refused rather than run at each motor's own speed cap (which would move the
+        // coupled cables out of step). The watchdog is longer than that period, for jitter, and must not widen it.
+        const MotorVector step = transmission_->toMotors(t.goal()) - transmission_->toMotors(from);
+        const double needed = step.cwiseAbs().maxCoeff() / kSlowestStreamPeriod;
+        if (needed > options_.max_motor_speed) {
+          std::ostringstream o;
+          o << "refused: step too large (motors would need " << needed * 180.0 / 3.14159265358979323846
+            << " deg/s to follow it within " << kSlowestStreamPeriod << " s, one period of a 50 Hz stream)";
+          *msg = o.str();
+          return false;
+        }
+        stream_target_ = t.goal();
+        streaming_ = true;
+        last_stream_ = Clock::now();
+        return true;
+      },
+      message);
 }
 
 // ---- home file --------------------------------------------------------------------------------------------------

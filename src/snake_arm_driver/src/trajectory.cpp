@@ -63,11 +63,12 @@ bool Trajectory::build(const snake_kinematics::ArmModel& model, const std::vecto
     for (size_t k = 0; k < names.size(); ++k) {
       const int c = column[k];
       const double x = pt.positions[k];
-      if (!std::isfinite(x)) return refuse(TrajectoryError::kInvalidGoal, where.str() + ": " + names[k] + " is not finite");
+      if (!std::isfinite(x))
+        return refuse(TrajectoryError::kInvalidGoal, where.str() + ": " + names[k] + " is not finite");
       if (x < lower[c] - 1e-9 || x > upper[c] + 1e-9) {
         std::ostringstream m;
-        m << where.str() << ": " << names[k] << " = " << x << " is outside its limits [" << lower[c] << ", "
-          << upper[c] << "]";
+        m << where.str() << ": " << names[k] << " = " << x << " is outside its limits [" << lower[c] << ", " << upper[c]
+          << "]";
         return refuse(TrajectoryError::kInvalidGoal, m.str());
       }
       q[c] = x;
@@ -149,9 +150,10 @@ std::string Trajectory::checkPathLimits(const DofVector& lower, const DofVector&
         const double x = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
         if (x < lower[j] - 1e-9 || x > upper[j] + 1e-9) {
           std::ostringstream m;
-          m << "the interpolated path leaves the limits: " << names[j] << " would reach " << x << " at t = "
-            << times_[k - 1] + s * h << " s, between the points at " << times_[k - 1] << " s and " << times_[k]
-            << " s (limits [" << lower[j] << ", " << upper[j] << "]); lower the velocities there or add points";
+          m << "the interpolated path leaves the limits: " << names[j] << " would reach " << x
+            << " at t = " << times_[k - 1] + s * h << " s, between the points at " << times_[k - 1] << " s and "
+            << times_[k] << " s (limits [" << lower[j] << ", " << upper[j]
+            << "]); lower the velocities there or add points";
           return m.str();
         }
       }

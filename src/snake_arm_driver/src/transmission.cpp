@@ -21,8 +21,8 @@ DofVector CableTransmission::toJoints(const MotorVector& m, const DofVector& see
   DofVector x;
   x[0] = m[kCableMotors] * feed_metres_per_rad_;
   snake_kinematics::CableInverseInfo info;
-  x.tail<snake_kinematics::kNumJoints>() = drive_->motorAnglesToJoints(
-      m.head<kCableMotors>(), seed.tail<snake_kinematics::kNumJoints>(), &info);
+  x.tail<snake_kinematics::kNumJoints>() =
+      drive_->motorAnglesToJoints(m.head<kCableMotors>(), seed.tail<snake_kinematics::kNumJoints>(), &info);
   if (!info.converged || !x.allFinite())
     throw snake_kinematics::CableDriveError("the inverse cable map did not converge (residual " +
                                             std::to_string(info.residual_rms) + " m)");

@@ -1,13 +1,13 @@
 // Test rig: an in-process simulated bus, the motor emulators and a bus sniffer that timestamps brake commands.
 #pragma once
 
+#include <sched.h>
 #include <snake_can/brake.h>
 #include <snake_can/can_bus.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/can/loop_runner.h>
 #include <snake_sim/can/motor_emulator.h>
 #include <snake_sim/can/sim_bus_server.h>
-#include <sched.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -27,8 +27,8 @@ class SimRig {
   /** @param name a test name (a unique socket in /tmp), or an absolute socket path */
   explicit SimRig(const std::string& name) {
     snake_sim::can::SimBusOptions bus;
-    bus.socket_path = name.rfind('/', 0) == 0 ? name
-                                              : "/tmp/snake_driver_" + name + "_" + std::to_string(::getpid()) + ".sock";
+    bus.socket_path =
+        name.rfind('/', 0) == 0 ? name : "/tmp/snake_driver_" + name + "_" + std::to_string(::getpid()) + ".sock";
     // The bus, the emulated firmware and the sniffer run under SCHED_FIFO where permitted, as the real bus and
     // motors are not slowed down by a loaded host; their threads inherit the policy from this one.
     struct sched_param normal {};

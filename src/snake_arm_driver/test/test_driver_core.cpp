@@ -428,7 +428,9 @@ TEST_F(DriverCoreTest, UnhomedFaultRecoverAndMoveNeverTakeTheTrueJointPastItsLim
     // Far beyond a jog: refused, saying why (before, it ran, from a reference shifted by every recover).
     const uint64_t far = moveJoint("snake_joint_16", 0.2, 3.0, &why);
     EXPECT_EQ(far, 0u) << "round " << round << ": an un-homed driver moved snake_joint_16 to 0.2 rad";
-    if (far == 0) EXPECT_NE(why.find("not homed"), std::string::npos) << why;
+    if (far == 0) {
+      EXPECT_NE(why.find("not homed"), std::string::npos) << why;
+    }
     worst = std::max(worst, std::fabs(trueJoints(start)[16]));
     // A jog is allowed; it lands where asked on the true joint, round after round.
     ASSERT_NE(moveJoint("snake_joint_16", jog, 2.0, &why), 0u) << why;

@@ -36,7 +36,7 @@ TEST_F(TrajectoryTest, InterpolatesThroughEveryPointFromTheStart) {
   EXPECT_NEAR(t.sample(2.0)[1], 0.1, 1e-12);
   EXPECT_NEAR(t.sample(2.0)[4], -0.2, 1e-12);
   EXPECT_NEAR(t.sample(5.0)[1], 0.2, 1e-12);
-  EXPECT_NEAR(t.sample(9.0)[4], 0.1, 1e-12);  // holds the goal after the end
+  EXPECT_NEAR(t.sample(9.0)[4], 0.1, 1e-12);   // holds the goal after the end
   EXPECT_NEAR(t.sample(3.0)[3], 0.03, 1e-12);  // joints not named keep their start value
   DofVector v;
   t.sample(0.0, &v);
@@ -109,7 +109,6 @@ TEST_F(TrajectoryTest, RefusesWhatTheArmCannotDo) {
   EXPECT_FALSE(t.build(model_, {"feed_joint"}, pts, DofVector::Zero(), &error_, &message_));
   EXPECT_NE(message_.find("feed_joint"), std::string::npos);
 }
-
 
 // Points (10 s, 0.45 rad, v 0.08) and (20 s, 0.50 rad, v 0) on snake_joint_16 swing to 0.583 rad in between: the
 // waypoints are inside the +-30 deg limit but the path the driver would run is not.

@@ -99,11 +99,11 @@ Decoded<Status> decodeStatusTo(const Frame& f, const Request& sent) {
   Decoded<Status> d = decodeStatus(f);
   if (!d) return d;
   if (d.value().command != sent.command || d.value().sequence != sent.sequence)
-    return Decoded<Status>::reject(DecodeError::kUnexpectedReply,
-                                   "brake status answers command " + std::to_string(static_cast<int>(d.value().command)) +
-                                       " seq " + std::to_string(d.value().sequence) + ", sent command " +
-                                       std::to_string(static_cast<int>(sent.command)) + " seq " +
-                                       std::to_string(sent.sequence));
+    return Decoded<Status>::reject(
+        DecodeError::kUnexpectedReply,
+        "brake status answers command " + std::to_string(static_cast<int>(d.value().command)) + " seq " +
+            std::to_string(d.value().sequence) + ", sent command " + std::to_string(static_cast<int>(sent.command)) +
+            " seq " + std::to_string(sent.sequence));
   return d;
 }
 

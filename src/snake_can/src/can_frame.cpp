@@ -8,7 +8,8 @@
 namespace snake_can {
 
 Frame makeFrame(uint32_t id, const uint8_t* data, uint8_t dlc, bool extended) {
-  if (dlc > CAN_MAX_DLEN) throw CanError(CanStatus::kInvalidArgument, "CAN frame with " + std::to_string(dlc) + " bytes");
+  if (dlc > CAN_MAX_DLEN)
+    throw CanError(CanStatus::kInvalidArgument, "CAN frame with " + std::to_string(dlc) + " bytes");
   const uint32_t limit = extended ? CAN_EFF_MASK : CAN_SFF_MASK;
   if (id > limit) throw CanError(CanStatus::kInvalidArgument, "CAN id " + std::to_string(id) + " out of range");
   Frame f;

@@ -188,12 +188,16 @@ Decoded<Request> decodeRequest(const Frame& f) {
   r.motor_id = id;
   switch (c) {
     case Command::kPositionAbsolute:
-      r.body = PositionAbsolute{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad, get16(f.data + 2) * kDegToRad};
+      r.body =
+          PositionAbsolute{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad, get16(f.data + 2) * kDegToRad};
       break;
     case Command::kPositionIncrement:
-      r.body = PositionIncrement{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad, get16(f.data + 2) * kDegToRad};
+      r.body =
+          PositionIncrement{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad, get16(f.data + 2) * kDegToRad};
       break;
-    case Command::kSpeedControl: r.body = SpeedControl{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad}; break;
+    case Command::kSpeedControl:
+      r.body = SpeedControl{static_cast<int32_t>(get32(f.data + 4)) * 0.01 * kDegToRad};
+      break;
     default: r.body = Simple{c}; break;
   }
   return Decoded<Request>::ok(r);
@@ -230,7 +234,8 @@ Frame encodeReply(const Reply& r) {
       throw std::invalid_argument(std::string("status 2 does not answer '") + toString(c) + "'");
     f.data[1] = static_cast<uint8_t>(checkedRound<int8_t>(s->temperature_c, "temperature"));
     const int16_t iq = checkedRound<int16_t>(s->current_a * kIqRawMax / kIqMaxAmps, "current");
-    if (iq < -kIqRawMax || iq > kIqRawMax) throw std::out_of_range("current beyond +/-33 A: " + std::to_string(s->current_a));
+    if (iq < -kIqRawMax || iq > kIqRawMax)
+      throw std::out_of_range("current beyond +/-33 A: " + std::to_string(s->current_a));
     put16(f.data + 2, static_cast<uint16_t>(iq));
     put16(f.data + 4, static_cast<uint16_t>(checkedRound<int16_t>(s->speed_rad_s * kRadToDeg, "speed (dps)")));
     if (s->encoder > kEncoderMax) throw std::out_of_range("encoder above 16383: " + std::to_string(s->encoder));
@@ -287,12 +292,12 @@ Decoded<Reply> decodeReply(const Frame& f) {
     default: {  // STATUS2
       const int16_t iq = static_cast<int16_t>(get16(f.data + 2));
       if (iq < -kIqRawMax || iq > kIqRawMax)
-        return Decoded<Reply>::reject(DecodeError::kBadValue, "iq " + std::to_string(iq) + " beyond +/-2048: " +
-                                                                  toString(f));
+        return Decoded<Reply>::reject(DecodeError::kBadValue,
+                                      "iq " + std::to_string(iq) + " beyond +/-2048: " + toString(f));
       const uint16_t enc = get16(f.data + 6);
       if (enc > kEncoderMax)
-        return Decoded<Reply>::reject(DecodeError::kBadValue, "encoder " + std::to_string(enc) + " > 16383: " +
-                                                                  toString(f));
+        return Decoded<Reply>::reject(DecodeError::kBadValue,
+                                      "encoder " + std::to_string(enc) + " > 16383: " + toString(f));
       Status2 s;
       s.command = c;
       s.temperature_c = static_cast<int8_t>(f.data[1]);
@@ -310,13 +315,13 @@ Decoded<Reply> decodeReplyTo(const Frame& frame, const Request& sent) {
   Decoded<Reply> d = decodeReply(frame);
   if (!d) return d;
   if (d.value().motor_id != sent.motor_id)
-    return Decoded<Reply>::reject(DecodeError::kUnexpectedReply, "reply from motor " +
-                                                                     std::to_string(d.value().motor_id) +
-                                                                     ", request went to " + std::to_string(sent.motor_id));
+    return Decoded<Reply>::reject(DecodeError::kUnexpectedReply,
+                                  "reply from motor " + std::to_string(d.value().motor_id) + ", request went to " +
+                                      std::to_string(sent.motor_id));
   if (d.value().command() != sent.command())
-    return Decoded<Reply>::reject(DecodeError::kUnexpectedReply, std::string("reply to '") +
-                                                                     toString(d.value().command()) + "', sent '" +
-                                                                     toString(sent.command()) + "'");
+    return Decoded<Reply>::reject(
+        DecodeError::kUnexpectedReply,
+        std::string("reply to '") + toString(d.value().command()) + "', sent '" + toString(sent.command()) + "'");
   return d;
 }
 
@@ -336,9 +341,9 @@ Decoded<Reply> ReplyMatcher::match(const Frame& frame) {
       return d;
     }
   }
-  return Decoded<Reply>::reject(DecodeError::kUnexpectedReply, std::string("reply to '") + toString(c) +
-                                                                   "' from motor " + std::to_string(d.value().motor_id) +
-                                                                   ", which has no such request outstanding");
+  return Decoded<Reply>::reject(DecodeError::kUnexpectedReply,
+                                std::string("reply to '") + toString(c) + "' from motor " +
+                                    std::to_string(d.value().motor_id) + ", which has no such request outstanding");
 }
 
 size_t ReplyMatcher::outstanding(int motor_id) const {

@@ -135,7 +135,8 @@ Frame parseFrame(const Message& m, bool is_send) {
   if (data.size() % 2 != 0 || data.size() > 2 * CAN_MAX_DLEN)
     throw CanError(CanStatus::kProtocolError, "socketcand frame: bad data '" + data + "'");
   f.can_dlc = static_cast<uint8_t>(data.size() / 2);
-  for (size_t i = 0; i < f.can_dlc; ++i) f.data[i] = static_cast<uint8_t>(parseHex(data.substr(2 * i, 2), 0xFF, "data"));
+  for (size_t i = 0; i < f.can_dlc; ++i)
+    f.data[i] = static_cast<uint8_t>(parseHex(data.substr(2 * i, 2), 0xFF, "data"));
   return f;
 }
 
@@ -249,8 +250,8 @@ void SocketcandBus::sendAll(const std::string& text) {
         throw CanError(CanStatus::kTimeout, "socketcand connection " + uri_ + " does not drain");
       continue;
     }
-    throwSystemError(errno == EPIPE || errno == ECONNRESET ? CanStatus::kClosed : CanStatus::kIoError,
-                     "send " + uri_, errno);
+    throwSystemError(errno == EPIPE || errno == ECONNRESET ? CanStatus::kClosed : CanStatus::kIoError, "send " + uri_,
+                     errno);
   }
 }
 

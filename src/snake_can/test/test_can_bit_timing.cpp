@@ -1,7 +1,7 @@
 // CAN 2.0 bit-length model against frames worked out by hand.
 #include <snake_can/bit_timing.h>
-#include <snake_can/rmd.h>
 #include <snake_can/can_error.h>
+#include <snake_can/rmd.h>
 
 #include <gtest/gtest.h>
 
@@ -19,8 +19,8 @@ TEST(BitTiming, AllDominantEmptyFrame) {
   for (auto b : bits) EXPECT_EQ(b, 0);
   EXPECT_EQ(countStuffBits(bits), 6);
   EXPECT_EQ(frameBitLength(f), 53);
-  EXPECT_EQ(frameBitLength(f, Stuffing::kNone), 47);              // 34 + 13
-  EXPECT_EQ(frameBitLength(f, Stuffing::kWorstCase), 47 + 8);     // floor((34 - 1) / 4) = 8
+  EXPECT_EQ(frameBitLength(f, Stuffing::kNone), 47);           // 34 + 13
+  EXPECT_EQ(frameBitLength(f, Stuffing::kWorstCase), 47 + 8);  // floor((34 - 1) / 4) = 8
 }
 
 // RMD 0xA4 request to motor 1: 141#A400320010270000 (50 dps, 100.00 deg).
@@ -96,11 +96,9 @@ TEST(BitTiming, ArbitrationFollowsTheWire) {
   remote.can_id |= CAN_RTR_FLAG;
   const Frame ext = makeFrame(0x100u << 18, {}, true);  // same base id, extended
   EXPECT_LT(arbitrationKey(a), arbitrationKey(b));
-  EXPECT_LT(arbitrationKey(a), arbitrationKey(remote));       // data beats remote
-  EXPECT_LT(arbitrationKey(remote), arbitrationKey(ext));     // IDE dominant beats extended
-  EXPECT_LT(arbitrationKey(ext), arbitrationKey(b));          // the base id decides first
+  EXPECT_LT(arbitrationKey(a), arbitrationKey(remote));    // data beats remote
+  EXPECT_LT(arbitrationKey(remote), arbitrationKey(ext));  // IDE dominant beats extended
+  EXPECT_LT(arbitrationKey(ext), arbitrationKey(b));       // the base id decides first
 }
 
-TEST(BitTiming, ErrorFrameHasNoBitLength) {
-  EXPECT_THROW(frameBitLength(makeBusOffFrame()), CanError);
-}
+TEST(BitTiming, ErrorFrameHasNoBitLength) { EXPECT_THROW(frameBitLength(makeBusOffFrame()), CanError); }

@@ -33,7 +33,7 @@ TEST(Frame, ErrorFrames) {
 TEST(Frame, FilterSemanticsMatchCanRaw) {
   FrameFilter filter;
   EXPECT_TRUE(filter.accepts(makeFrame(0x123, {})));  // default: everything
-  filter.set({{0x140, 0x7E0}});                      // 0x140..0x15F
+  filter.set({{0x140, 0x7E0}});                       // 0x140..0x15F
   EXPECT_TRUE(filter.accepts(makeFrame(0x141, {})));
   EXPECT_TRUE(filter.accepts(makeFrame(0x15F, {})));
   EXPECT_FALSE(filter.accepts(makeFrame(0x160, {})));

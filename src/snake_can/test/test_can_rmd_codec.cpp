@@ -14,7 +14,7 @@ constexpr double kDeg = M_PI / 180.0;
 
 Frame frame(uint32_t id, std::initializer_list<uint8_t> bytes) { return makeFrame(id, bytes); }
 
-const Command kSimpleCommands[] = {Command::kWriteZeroToRom, Command::kMotorOff,        Command::kMotorStop,
+const Command kSimpleCommands[] = {Command::kWriteZeroToRom, Command::kMotorOff,           Command::kMotorStop,
                                    Command::kMotorRun,       Command::kReadMultiTurnAngle, Command::kReadStatus1,
                                    Command::kClearErrors,    Command::kReadStatus2};
 

@@ -23,15 +23,9 @@ sc::Frame replyTo(const sc::Frame& request) {
   rmd::Reply reply;
   reply.motor_id = r.motor_id;
   switch (r.command()) {
-    case rmd::Command::kReadStatus1:
-      reply.body = rmd::Status1{rmd::Command::kReadStatus1, 31.0, 24.0, 0};
-      break;
-    case rmd::Command::kReadMultiTurnAngle:
-      reply.body = rmd::MultiTurnAngle{1.5};
-      break;
-    default:
-      reply.body = rmd::Status2{r.command(), 30.0, 0.1, 0.0, 1000};
-      break;
+    case rmd::Command::kReadStatus1: reply.body = rmd::Status1{rmd::Command::kReadStatus1, 31.0, 24.0, 0}; break;
+    case rmd::Command::kReadMultiTurnAngle: reply.body = rmd::MultiTurnAngle{1.5}; break;
+    default: reply.body = rmd::Status2{r.command(), 30.0, 0.1, 0.0, 1000}; break;
   }
   return rmd::encodeReply(reply);
 }
@@ -114,7 +108,7 @@ struct Outcome {
 };
 
 Outcome run(rmd::Exchange& ex, FakeBus& bus, double retry_s, double deadline_s,
-        const rmd::Exchange::FrameHandler& other = rmd::Exchange::FrameHandler()) {
+            const rmd::Exchange::FrameHandler& other = rmd::Exchange::FrameHandler()) {
   Outcome r;
   const auto t0 = Clock::now();
   r.error = ex.run(
@@ -167,7 +161,7 @@ TEST(RmdExchange, ResendsALostRequestOnceAtTheRetryTime) {
   EXPECT_EQ(ex.unanswered(), 1u);
   EXPECT_EQ(bus.copiesOf(3, rmd::Command::kReadStatus1), 2);
   EXPECT_EQ(bus.copiesOf(4, rmd::Command::kReadStatus1), 2);  // one retry only
-  EXPECT_GE(r.seconds, 0.198);                                 // waited for the deadline
+  EXPECT_GE(r.seconds, 0.198);                                // waited for the deadline
   EXPECT_LT(r.seconds, 1.0);
 }
 
@@ -251,7 +245,7 @@ TEST(RmdExchange, ExtraFrameIsSentFirstAndRetriedUntilItsAnswer) {
   EXPECT_FALSE(ex.extraAnswered());
   int brake_copies = 0;
   for (const auto& f : bus.written) brake_copies += sc::frameId(f) == sc::brake::kCommandId;
-  EXPECT_EQ(brake_copies, 2);  // sent, then retried once
+  EXPECT_EQ(brake_copies, 2);   // sent, then retried once
   EXPECT_GE(r.seconds, 0.198);  // the exchange waited for the brake's answer
 
   FakeBus answering;

@@ -13,8 +13,10 @@ std::unique_ptr<CanBus> tryOpen(const std::string& iface, std::string& why) {
     return openCanBus("socketcan://" + iface);
   } catch (const CanError& e) {
     if (e.status() == CanStatus::kUnsupported) {
-      why = std::string("AF_CAN is missing from this kernel (socket(PF_CAN, SOCK_RAW, CAN_RAW) failed with "
-                        "EAFNOSUPPORT), so SocketCAN cannot be tested here: ") + e.what();
+      why = std::string(
+                "AF_CAN is missing from this kernel (socket(PF_CAN, SOCK_RAW, CAN_RAW) failed with "
+                "EAFNOSUPPORT), so SocketCAN cannot be tested here: ") +
+            e.what();
     } else {
       why = std::string("no CAN interface '") + iface + "' (create one with: ip link add dev " + iface +
             " type vcan && ip link set up " + iface + "): " + e.what();

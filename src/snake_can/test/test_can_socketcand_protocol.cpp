@@ -56,12 +56,12 @@ TEST(Socketcand, RejectsMalformed) {
     std::string b = text;
     return parseFrame(*takeMessage(b), send);
   };
-  EXPECT_THROW(parse("< send 141 2 01 >", true), CanError);          // DLC 2, one byte
+  EXPECT_THROW(parse("< send 141 2 01 >", true), CanError);  // DLC 2, one byte
   EXPECT_THROW(parse("< send 141 9 1 2 3 4 5 6 7 8 9 >", true), CanError);
-  EXPECT_THROW(parse("< send 800 0 >", true), CanError);             // 11-bit id out of range
-  EXPECT_THROW(parse("< send 3FFFFFFF 0 >", true), CanError);        // 29-bit id out of range
+  EXPECT_THROW(parse("< send 800 0 >", true), CanError);       // 11-bit id out of range
+  EXPECT_THROW(parse("< send 3FFFFFFF 0 >", true), CanError);  // 29-bit id out of range
   EXPECT_THROW(parse("< send 1G1 0 >", true), CanError);
-  EXPECT_THROW(parse("< send 141 1 100 >", true), CanError);         // byte > 0xFF
-  EXPECT_THROW(parse("< frame 141 1.0 ABC >", false), CanError);     // odd hex digits
+  EXPECT_THROW(parse("< send 141 1 100 >", true), CanError);      // byte > 0xFF
+  EXPECT_THROW(parse("< frame 141 1.0 ABC >", false), CanError);  // odd hex digits
   EXPECT_THROW(parse("< frame 141 >", false), CanError);
 }

@@ -4,10 +4,10 @@
  */
 #pragma once
 
+#include <sensor_msgs/JointState.h>
 #include <snake_arm_driver/driver_core.h>
 #include <snake_msgs/FollowJointTrajectoryAction.h>
 #include <snake_msgs/MotorStateArray.h>
-#include <sensor_msgs/JointState.h>
 
 namespace snake_arm_driver {
 

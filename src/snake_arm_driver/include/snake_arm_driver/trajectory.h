@@ -45,8 +45,7 @@ class Trajectory {
    * @return true when valid
    */
   bool build(const snake_kinematics::ArmModel& model, const std::vector<std::string>& names,
-             const std::vector<RawPoint>& points, const DofVector& start, TrajectoryError* error,
-             std::string* message);
+             const std::vector<RawPoint>& points, const DofVector& start, TrajectoryError* error, std::string* message);
 
   /**
    * @brief Position and velocity at time @p t (clamped to [0, duration()]).

@@ -11,17 +11,17 @@ namespace snake_can {
 
 /** @brief Outcome of a bus operation. */
 enum class CanStatus {
-  kOk,             ///< the operation succeeded (a frame was read or written)
-  kTimeout,        ///< nothing arrived, or the frame could not be queued, within the timeout
-  kErrorFrame,     ///< an error frame was received (see ErrorFrameInfo); the bus is still usable
-  kBusOff,         ///< the controller is bus-off: nothing is sent until the bus restarts
-  kBufferFull,     ///< the transmit queue is full (ENOBUFS)
-  kInterfaceDown,  ///< the network interface is down (ENETDOWN)
-  kClosed,         ///< the other end closed the connection (sim server or socketcand gone)
-  kUnsupported,    ///< the backend cannot work on this machine (e.g. the kernel has no AF_CAN)
-  kInvalidArgument,///< a malformed URI, frame or option
-  kProtocolError,  ///< the peer broke the wire protocol (socketcand or sim records)
-  kIoError,        ///< any other operating-system error
+  kOk,               ///< the operation succeeded (a frame was read or written)
+  kTimeout,          ///< nothing arrived, or the frame could not be queued, within the timeout
+  kErrorFrame,       ///< an error frame was received (see ErrorFrameInfo); the bus is still usable
+  kBusOff,           ///< the controller is bus-off: nothing is sent until the bus restarts
+  kBufferFull,       ///< the transmit queue is full (ENOBUFS)
+  kInterfaceDown,    ///< the network interface is down (ENETDOWN)
+  kClosed,           ///< the other end closed the connection (sim server or socketcand gone)
+  kUnsupported,      ///< the backend cannot work on this machine (e.g. the kernel has no AF_CAN)
+  kInvalidArgument,  ///< a malformed URI, frame or option
+  kProtocolError,    ///< the peer broke the wire protocol (socketcand or sim records)
+  kIoError,          ///< any other operating-system error
 };
 
 /** @brief Short lower-case name of a status, for logs and diagnostics. */

@@ -52,11 +52,11 @@ std::string toString(const Frame& f);
 
 /** @brief Meaning of an error frame (linux/can/error.h classes), decoded from can_id and data. */
 struct ErrorFrameInfo {
-  uint32_t classes = 0;  ///< CAN_ERR_* class bits of can_id (CAN_ERR_BUSOFF, CAN_ERR_CRTL, ...)
-  bool bus_off = false;       ///< CAN_ERR_BUSOFF: the controller went bus-off
-  bool restarted = false;     ///< CAN_ERR_RESTARTED: the controller restarted after bus-off
-  bool error_passive = false; ///< CAN_ERR_CRTL with an error-passive state in data[1]
-  bool no_ack = false;        ///< CAN_ERR_ACK: nobody acknowledged a frame
+  uint32_t classes = 0;        ///< CAN_ERR_* class bits of can_id (CAN_ERR_BUSOFF, CAN_ERR_CRTL, ...)
+  bool bus_off = false;        ///< CAN_ERR_BUSOFF: the controller went bus-off
+  bool restarted = false;      ///< CAN_ERR_RESTARTED: the controller restarted after bus-off
+  bool error_passive = false;  ///< CAN_ERR_CRTL with an error-passive state in data[1]
+  bool no_ack = false;         ///< CAN_ERR_ACK: nobody acknowledged a frame
   /** @brief A one-line description such as "bus-off" or "controller: rx error passive". */
   std::string describe() const;
 };

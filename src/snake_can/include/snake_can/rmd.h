@@ -61,9 +61,9 @@ namespace rmd {
 constexpr uint32_t kBaseId = 0x140;  ///< CAN id = kBaseId + motor id
 constexpr int kMinMotorId = 1;
 constexpr int kMaxMotorId = 32;
-constexpr int kIqRawMax = 2048;         ///< iq raw range -2048..2048
-constexpr double kIqMaxAmps = 33.0;     ///< ... corresponds to -33..33 A
-constexpr uint16_t kEncoderMax = 16383; ///< 14-bit encoder
+constexpr int kIqRawMax = 2048;          ///< iq raw range -2048..2048
+constexpr double kIqMaxAmps = 33.0;      ///< ... corresponds to -33..33 A
+constexpr uint16_t kEncoderMax = 16383;  ///< 14-bit encoder
 
 /** @brief Command bytes (DATA[0]). */
 enum class Command : uint8_t {
@@ -155,9 +155,9 @@ struct Echo {
 /** @brief STATUS1, reply to 0x9A and 0x9B. */
 struct Status1 {
   Command command = Command::kReadStatus1;  ///< 0x9A or 0x9B
-  double temperature_c = 0.0;  ///< 1 degC resolution, -128..127
-  double voltage_v = 0.0;      ///< 0.1 V resolution
-  uint8_t error_state = 0;     ///< ErrorBits
+  double temperature_c = 0.0;               ///< 1 degC resolution, -128..127
+  double voltage_v = 0.0;                   ///< 0.1 V resolution
+  uint8_t error_state = 0;                  ///< ErrorBits
   bool lowVoltage() const { return error_state & kErrorLowVoltage; }
   bool overTemperature() const { return error_state & kErrorOverTemperature; }
   bool encoderError() const { return error_state & kErrorEncoder; }

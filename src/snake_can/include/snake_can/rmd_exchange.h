@@ -111,8 +111,7 @@ class Exchange {
     bool retried = false;
   };
   bool done() const;
-  void dispatch(const Frame& frame, Clock::time_point now, const ReplyHandler& on_reply,
-                const FrameHandler& on_other);
+  void dispatch(const Frame& frame, Clock::time_point now, const ReplyHandler& on_reply, const FrameHandler& on_other);
 
   std::vector<int> ids_;
   std::vector<std::vector<Pending>> pending_;

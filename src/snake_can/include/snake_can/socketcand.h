@@ -35,8 +35,8 @@ std::string formatFrame(const Frame& f, double time_s);
 
 /** @brief One parsed message: its first word and the rest split at spaces. */
 struct Message {
-  std::string command;              ///< hi, ok, open, rawmode, send, frame, error, echo, ...
-  std::vector<std::string> args;    ///< the words after the command
+  std::string command;            ///< hi, ok, open, rawmode, send, frame, error, echo, ...
+  std::vector<std::string> args;  ///< the words after the command
 };
 
 /**
