@@ -456,42 +456,9 @@ void DriverCore::stepTrajectory(Clock::time_point now) {
   }
   if (!trajectory_running_) return;
   const double t = std::chrono::duration<double>(now - trajectory_start_).count();
-  DofVector vel;
-  const DofVector desired = trajectory_.sample(t, &vel);
-  TrajectoryOutcome outcome = TrajectoryOutcome::kRunning;
-  std::string message;
-  const auto& named = trajectory_.named();
-  for (int j = 0; j < kDof && outcome == TrajectoryOutcome::kRunning; ++j) {
-    if (!named[j]) continue;
-    const double err = std::fabs(joints_[j] - desired[j]);
-    if (t < trajectory_.duration() && err > tolerances_.path[j]) {
-      std::ostringstream m;
-      m << dof_names_[j] << " is " << err << " from the path at t = " << t << " s (tolerance " << tolerances_.path[j]
-        << ")";
-      outcome = TrajectoryOutcome::kPathTolerance;
-      message = m.str();
-    }
-  }
-  if (outcome == TrajectoryOutcome::kRunning && t >= trajectory_.duration()) {
-    bool inside = true;
-    std::ostringstream worst;
-    for (int j = 0; j < kDof; ++j) {
-      if (!named[j]) continue;
-      const double err = std::fabs(joints_[j] - trajectory_.goal()[j]);
-      if (err > tolerances_.goal[j]) {
-        if (inside)
-          worst << dof_names_[j] << " is " << err << " from the goal (tolerance " << tolerances_.goal[j] << ")";
-        inside = false;
-      }
-    }
-    if (inside) {
-      outcome = TrajectoryOutcome::kSucceeded;
-      message = "goal reached";
-    } else if (t > trajectory_.duration() + tolerances_.goal_time) {
-      outcome = TrajectoryOutcome::kGoalTolerance;
-      message = worst.str() + " after the goal time tolerance";
-    }
-  }
+  const TrajectoryFollower::Step step = follower_.step(t, joints_);
+  const TrajectoryOutcome outcome = step.outcome;
+  const DofVector& desired = step.desired;
   if (outcome == TrajectoryOutcome::kRunning || outcome == TrajectoryOutcome::kSucceeded) {
     const MotorVector m = transmission_->toMotors(desired);
     for (int i = 0; i < kMotors; ++i) target_[i] = zero_[i] + m[i];
@@ -502,11 +469,11 @@ void DriverCore::stepTrajectory(Clock::time_point now) {
   std::lock_guard<std::mutex> lock(mutex_);
   traj_status_.time = t;
   traj_status_.desired = desired;
-  traj_status_.desired_velocity = vel;
+  traj_status_.desired_velocity = step.velocity;
   traj_status_.actual = joints_;
   if (outcome != TrajectoryOutcome::kRunning) {
     traj_status_.outcome = outcome;
-    traj_status_.message = message;
+    traj_status_.message = step.message;
   }
 }
 
@@ -837,13 +804,13 @@ uint64_t DriverCore::startTrajectory(const std::vector<std::string>& names, cons
           traj_status_.desired = joints_;
           traj_status_.actual = joints_;
         }
-        trajectory_ = t;
-        tolerances_ = tolerances;
+        Tolerances resolved = tolerances;
         for (int j = 0; j < kDof; ++j) {
-          if (tolerances_.path[j] <= 0.0) tolerances_.path[j] = j == 0 ? 0.002 : options_.default_path_tolerance;
-          if (tolerances_.goal[j] <= 0.0) tolerances_.goal[j] = j == 0 ? 0.0005 : options_.default_goal_tolerance;
+          if (resolved.path[j] <= 0.0) resolved.path[j] = j == 0 ? 0.002 : options_.default_path_tolerance;
+          if (resolved.goal[j] <= 0.0) resolved.goal[j] = j == 0 ? 0.0005 : options_.default_goal_tolerance;
         }
-        if (tolerances_.goal_time < 0.0) tolerances_.goal_time = options_.default_goal_time_tolerance;
+        if (resolved.goal_time < 0.0) resolved.goal_time = options_.default_goal_time_tolerance;
+        follower_ = TrajectoryFollower(t, resolved, dof_names_);
         trajectory_start_ = Clock::now();
         trajectory_running_ = true;
         return true;

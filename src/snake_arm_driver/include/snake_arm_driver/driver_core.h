@@ -257,8 +257,7 @@ class DriverCore {
   uint64_t cycle_count_ = 0;
   DofVector joints_ = DofVector::Zero();
   DofVector joint_velocities_ = DofVector::Zero();
-  Trajectory trajectory_;
-  Tolerances tolerances_;
+  TrajectoryFollower follower_;  ///< the running trajectory, its resolved tolerances and the verdict
   Clock::time_point trajectory_start_{};
   bool trajectory_running_ = false;
   bool streaming_ = false;
