@@ -52,7 +52,7 @@ const std::vector<Loader>& loaders() {
       {"tfm.yaml",
        [](const std::string& p) {
          snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string());
-         snake_sim::instrument::loadForwardModelFile(p);  // the emulator's section of the same file
+         snake_ut::loadForwardModelFile(p);  // the emulator's forward_model section of the same file
        },
        "", false},
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},

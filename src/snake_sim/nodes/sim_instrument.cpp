@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     config.geometry.validate("~");
     scene = snake_world::loadScene(scene_file);
     const snake_ut::TfmConfig tfm = snake_ut::loadTfmConfigFiles(tfm_file, probe_file);
-    const snake_ut::ForwardModelOptions model = si::loadForwardModelFile(tfm_file);
+    const snake_ut::ForwardModelOptions model = snake_ut::loadForwardModelFile(tfm_file);
     if (config.server.info.max_elements > tfm.setup.probe.elements) {
       throw std::invalid_argument(config_file + ": sim_instrument.limits.max_elements " +
                                   std::to_string(config.server.info.max_elements) + " above the probe's " +

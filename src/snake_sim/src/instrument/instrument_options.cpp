@@ -111,9 +111,5 @@ SimInstrumentConfig loadSimInstrumentConfig(const std::string& path) {
   return c;
 }
 
-snake_ut::ForwardModelOptions loadForwardModelFile(const std::string& tfm_path) {
-  return snake_ut::loadForwardModelOptions(OptionsReader::fromFile(tfm_path).raw("forward_model"), "forward_model");
-}
-
 }  // namespace instrument
 }  // namespace snake_sim

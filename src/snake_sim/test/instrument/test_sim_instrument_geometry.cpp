@@ -40,7 +40,7 @@ snake_ut::TfmConfig tfmConfig() { return snake_ut::loadTfmConfigFiles(SNAKE_TFM_
 
 /** @brief The shipped forward model with the noise turned down, so echo times and absences are exact. */
 snake_ut::ForwardModelOptions modelOptions() {
-  snake_ut::ForwardModelOptions o = si::loadForwardModelFile(SNAKE_TFM_YAML);
+  snake_ut::ForwardModelOptions o = snake_ut::loadForwardModelFile(SNAKE_TFM_YAML);
   o.noise_rms = 1e-6;
   return o;
 }

@@ -73,13 +73,5 @@ struct SimInstrumentConfig {
  */
 SimInstrumentConfig loadSimInstrumentConfig(const std::string& path);
 
-/**
- * @brief The emulator's forward model: the `forward_model` section of a config/tfm.yaml style file (its other
- *        sections are snake_ut::loadTfmConfigFiles()'s).
- * @throws snake_common::OptionsError when the file cannot be read or has no forward_model, snake_ut::ConfigError
- *         naming a bad key in it
- */
-snake_ut::ForwardModelOptions loadForwardModelFile(const std::string& tfm_path);
-
 }  // namespace instrument
 }  // namespace snake_sim
