@@ -34,7 +34,9 @@ headless=true; rviz=false
 if [ "${RVIZ:-false}" = "true" ]; then headless=false; rviz=true; fi
 
 echo "demo: starting $launch_file (headless=$headless) on $ROS_MASTER_URI; log in $out/launch.log"
-roslaunch -p "$port" "$launch_file" headless:=$headless rviz:=$rviz output_dir:="$out" >"$out/launch.log" 2>&1 &
+# The demo shows the collision monitor too (sim/collisions in the bag and in rviz); sim.launch leaves it off.
+roslaunch -p "$port" "$launch_file" headless:=$headless rviz:=$rviz output_dir:="$out" collision_monitor:=true \
+  >"$out/launch.log" 2>&1 &
 launch_pid=$!
 cleanup() {
   if [ -n "${bag_pid:-}" ]; then kill -INT "$bag_pid" 2>/dev/null || true; wait "$bag_pid" 2>/dev/null || true; fi
