@@ -85,19 +85,11 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
     while (true) {
       const auto now = Clock::now();
       if (done()) break;
-      if (now >= deadline) {
-        // Past the deadline: what the bus already holds still counts. When this thread was not scheduled in time
-        // (CPU load, a stalled host), the replies wait in its receive queue: those motors did answer, and blaming
-        // them for the caller's lateness would fault a healthy bus.
-        Frame frame;
-        while (!done() && bus.read(frame, Clock::duration::zero()) == CanStatus::kOk) {
-          bits_ += frameBitLength(frame);
-          dispatch(frame, Clock::now(), on_reply, on_other);
-        }
-        break;
-      }
-      const bool sweep = !retried && now >= retry_at;
-      if (sweep) {
+      // Past the deadline, what the bus already holds still counts: it is read without waiting, then the exchange
+      // ends. When this thread was not scheduled in time (CPU load, a stalled host), the replies wait in its receive
+      // queue: those motors did answer, and blaming them for the caller's lateness would fault a healthy bus.
+      const bool late = now >= deadline;
+      if (!late && !retried && now >= retry_at) {
         retried = true;
         int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTimeWorstCase);
         if (has_extra_ && !extra_answered_ && budget-- > 0) send(extra_);
@@ -112,10 +104,13 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
       }
       const auto until = retried ? deadline : std::min(deadline, retry_at);
       Frame frame;
-      const CanStatus st = bus.read(frame, std::max(Clock::duration::zero(), until - Clock::now()));
+      const CanStatus st =
+          bus.read(frame, late ? Clock::duration::zero() : std::max(Clock::duration::zero(), until - Clock::now()));
       if (st == CanStatus::kOk) {
         bits_ += frameBitLength(frame);
         dispatch(frame, Clock::now(), on_reply, on_other);
+      } else if (late) {
+        break;
       } else if (st == CanStatus::kBusOff) {
         return "the CAN bus went bus-off";
       }
