@@ -47,32 +47,26 @@ class Child {
   }
   bool running() const { return pid_ > 0; }
   /** The exit status once it ends by itself (-1 if it runs on for 5 s, or did not start). */
-  int exitStatus() {
-    for (int i = 0; i < 500 && pid_ > 0; ++i) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    return -1;
-  }
+  int exitStatus() { return waitForExit(500); }
   /** SIGTERM, then the exit status (-1 if it had to be killed). */
   int terminate() {
-    ::kill(pid_, SIGTERM);
-    for (int i = 0; i < 200; ++i) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    return -1;
+    if (pid_ > 0) ::kill(pid_, SIGTERM);  // never kill(-1): that signals every process
+    return waitForExit(200);
   }
 
  private:
+  /** The exit status if the program ends within @p polls x 10 ms, else -1 (also when it was not running). */
+  int waitForExit(int polls) {
+    for (int i = 0; i < polls && pid_ > 0; ++i) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return -1;
+  }
   pid_t pid_ = -1;
 };
 
