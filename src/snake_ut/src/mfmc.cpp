@@ -50,31 +50,35 @@ using h5::check;
 using h5::Handle;
 using h5::writeDataset;
 
-// Reads a string attribute (variable or fixed length); "" when absent.
+// Reads a string attribute (variable or fixed length); "" when absent or not a string.
 std::string stringAttribute(hid_t obj, const char* name) {
   if (H5Aexists(obj, name) <= 0) return "";
   Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) return "";
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) < 1) return "";
+  std::string s;
   if (H5Tis_variable_str(type.get()) > 0) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
-    char* value = nullptr;
-    check(H5Aread(attr.get(), mem.get(), &value), std::string("reading attribute ") + name);
-    std::string s = value ? value : "";
-    Handle space(H5Aget_space(attr.get()), H5Sclose);
-    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, &value);
-    return s;
+    // A (1,) array of strings as well as a scalar: read them all, keep the first.
+    std::vector<char*> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())), nullptr);
+    check(H5Aread(attr.get(), mem.get(), values.data()), std::string("reading attribute ") + name);
+    s = values[0] ? values[0] : "";
+    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, values.data());
+  } else {
+    // Fixed length: read the stored bytes unconverted (the memory type is the file's own), so no padding rule can
+    // drop a character. A null-terminated string that fills its size (MATLAB's, C writers' strlen-sized types)
+    // and a null-padded one that fills it (h5py's) both keep their last character; a null ends the string early.
+    const std::size_t size = H5Tget_size(type.get());
+    std::vector<char> bytes(size * static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())), '\0');
+    Handle mem(H5Tcopy(type.get()), H5Tclose);
+    check(H5Aread(attr.get(), mem.get(), bytes.data()), std::string("reading attribute ") + name);
+    s.assign(bytes.data(), size);
+    s.resize(std::min(s.size(), s.find('\0')));
   }
-  // One byte more than stored: a null-padded string that fills its size (h5py's fixed-length strings) keeps its last
-  // character in a null-terminated memory type.
-  const std::size_t n = H5Tget_size(type.get()) + 1;
-  std::string s(n, '\0');
-  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(mem.get(), n);
-  check(H5Aread(attr.get(), mem.get(), &s[0]), std::string("reading attribute ") + name);
-  s.resize(s.find('\0'));
   return s.substr(0, s.find_last_not_of(' ') + 1);  // space-padded (Fortran) strings too
 }
 
@@ -87,6 +91,7 @@ std::vector<double> readDoubles(hid_t obj, const char* name, bool attribute, boo
   }
   Handle h(attribute ? H5Aopen(obj, name, H5P_DEFAULT) : H5Dopen2(obj, name, H5P_DEFAULT),
            attribute ? H5Aclose : H5Dclose);
+  if (!h.ok()) throw MfmcError(std::string("MFMC: cannot open ") + name);
   Handle space(attribute ? H5Aget_space(h.get()) : H5Dget_space(h.get()), H5Sclose);
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
@@ -96,6 +101,11 @@ std::vector<double> readDoubles(hid_t obj, const char* name, bool attribute, boo
           std::string("reading ") + name);
   }
   return v;
+}
+
+// A value given as an attribute or as a dataset of the group (files differ).
+std::vector<double> attributeOrDataset(hid_t obj, const char* name, bool required) {
+  return readDoubles(obj, name, H5Aexists(obj, name) > 0, required);
 }
 
 double scalar(hid_t obj, const char* name, bool attribute) {
@@ -112,59 +122,178 @@ std::vector<hsize_t> dims(hid_t dataset) {
   return d;
 }
 
-std::string objectName(hid_t obj) {
-  const ssize_t n = H5Iget_name(obj, nullptr, 0);
-  std::string s(static_cast<std::size_t>(std::max<ssize_t>(n, 0)), '\0');
-  if (n > 0) H5Iget_name(obj, &s[0], n + 1);
-  return s;
-}
-
-// Paths of the groups that object references in dataset `name` point to.
-std::vector<std::string> referencedPaths(hid_t file, hid_t obj, const char* name) {
-  if (H5Lexists(obj, name, H5P_DEFAULT) <= 0) return {};
-  Handle ds(H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose);
-  Handle space(H5Dget_space(ds.get()), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  std::vector<hobj_ref_t> refs(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
-  if (n > 0) check(H5Dread(ds.get(), H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, refs.data()), name);
-  std::vector<std::string> out;
-  for (hobj_ref_t& r : refs) {
-    Handle target(H5Rdereference2(file, H5P_DEFAULT, H5R_OBJECT, &r), H5Oclose);
-    if (!target.ok()) throw MfmcError(std::string("MFMC: dangling reference in ") + name);
-    out.push_back(objectName(target.get()));
-  }
-  return out;
-}
-
-// Child groups of `parent` whose TYPE attribute equals `type`, in name order.
-std::vector<std::string> childrenOfType(hid_t parent, const std::string& type) {
-  std::vector<std::string> names;
-  H5G_info_t info;
-  check(H5Gget_info(parent, &info), "listing a group");
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len = H5Lget_name_by_idx(parent, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    std::string name(static_cast<std::size_t>(len), '\0');
-    H5Lget_name_by_idx(parent, ".", H5_INDEX_NAME, H5_ITER_INC, i, &name[0], len + 1, H5P_DEFAULT);
-    H5O_info_t oi;
-    if (H5Oget_info_by_name(parent, name.c_str(), &oi, H5P_DEFAULT) < 0 || oi.type != H5O_TYPE_GROUP) continue;
-    Handle g(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose);
-    if (stringAttribute(g.get(), "TYPE") == type) names.push_back(name);
-  }
-  return names;
-}
-
 std::vector<Vec3> triples(const std::vector<double>& v) {
   std::vector<Vec3> out(v.size() / 3);
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
   return out;
 }
 
+// Every group of the file with a TYPE attribute, found wherever it sits (the specification lets MFMC groups lie
+// at any depth and be found by TYPE, not by name or place). Each object is listed once, however many links lead
+// to it, under the first path in name order; the object's file address is what references resolve to.
+struct TypedGroup {
+  std::string path;  ///< absolute path
+  std::string type;  ///< TYPE attribute
+};
+
+class GroupIndex {
+ public:
+  explicit GroupIndex(hid_t file) : file_(file) {
+    Handle root(H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose);
+    check(H5Ovisit2(root.get(), H5_INDEX_NAME, H5_ITER_INC, &GroupIndex::visit, this, H5O_INFO_BASIC),
+          "listing the file's groups");
+  }
+
+  // Groups of one TYPE, in name order of their paths.
+  std::vector<std::string> ofType(const std::string& type) const {
+    std::vector<std::string> out;
+    for (const auto& [addr, g] : by_address_) {
+      (void)addr;
+      if (g.type == type) out.push_back(g.path);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  // Resolves the object references of dataset `name` in `obj` to absolute paths of typed groups, each distinct
+  // reference once (a 64-element FMC holds 8,192 law references to 64 laws). Throws MfmcError naming the dataset
+  // for a dangling reference or one to an object that is not a group of type `type`.
+  std::vector<std::string> references(hid_t obj, const std::string& owner, const char* name, const std::string& type) {
+    if (H5Lexists(obj, name, H5P_DEFAULT) <= 0) return {};
+    Handle ds(H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose);
+    if (!ds.ok()) throw MfmcError("MFMC: cannot open " + owner + "/" + name);
+    Handle file_type(H5Dget_type(ds.get()), H5Tclose);
+    if (H5Tget_class(file_type.get()) != H5T_REFERENCE)
+      throw MfmcError("MFMC: " + owner + "/" + name + " does not hold object references");
+    Handle space(H5Dget_space(ds.get()), H5Sclose);
+    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    std::vector<hobj_ref_t> refs(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+    if (n > 0) check(H5Dread(ds.get(), H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, refs.data()), name);
+    std::vector<std::string> out;
+    out.reserve(refs.size());
+    std::map<hobj_ref_t, std::string> resolved;  // reference value -> path, this dataset
+    for (std::size_t k = 0; k < refs.size(); ++k) {
+      auto it = resolved.find(refs[k]);
+      if (it == resolved.end()) it = resolved.emplace(refs[k], resolve(&refs[k], owner, name, k, type)).first;
+      out.push_back(it->second);
+    }
+    return out;
+  }
+
+ private:
+  static herr_t visit(hid_t obj, const char* name, const H5O_info_t* info, void* self_ptr) {
+    auto* self = static_cast<GroupIndex*>(self_ptr);
+    if (info->type != H5O_TYPE_GROUP) return 0;
+    Handle g(H5Gopen2(obj, name, H5P_DEFAULT), H5Gclose);
+    if (!g.ok()) return 0;
+    const std::string type = stringAttribute(g.get(), "TYPE");
+    if (type.empty()) return 0;
+    const std::string path = std::string(name) == "." ? "/" : "/" + std::string(name);
+    self->by_address_.emplace(info->addr, TypedGroup{path, type});
+    return 0;
+  }
+
+  static haddr_t address(hid_t obj) {
+    H5O_info_t oi;
+    check(H5Oget_info2(obj, &oi, H5O_INFO_BASIC), "reading an object header");
+    return oi.addr;
+  }
+
+  std::string resolve(hobj_ref_t* ref, const std::string& owner, const char* name, std::size_t k,
+                      const std::string& type) {
+    const std::string where = owner + "/" + name + "[" + std::to_string(k) + "]";
+    Handle target(H5Rdereference2(file_, H5P_DEFAULT, H5R_OBJECT, ref), H5Oclose);
+    if (!target.ok()) throw MfmcError("MFMC: dangling reference in " + where);
+    const auto it = by_address_.find(address(target.get()));
+    if (it == by_address_.end())
+      throw MfmcError("MFMC: " + where + " points to an object without a TYPE attribute (expected a " + type +
+                      " group)");
+    if (it->second.type != type)
+      throw MfmcError("MFMC: " + where + " points to " + it->second.path + " of TYPE '" + it->second.type +
+                      "', expected a " + type + " group");
+    return it->second.path;
+  }
+
+  hid_t file_;
+  std::map<haddr_t, TypedGroup> by_address_;  // object header address -> group
+};
+
 int indexOf(const std::vector<std::string>& paths, const std::string& p) {
   const auto it = std::find(paths.begin(), paths.end(), p);
   return it == paths.end() ? -1 : static_cast<int>(it - paths.begin());
 }
 
+// Which (transmitter, receiver) matrix a sequence's A-scans form: decided from the laws, without reading samples.
+MfmcFmcLayout fmcLayoutOf(const MfmcSequence& s) {
+  MfmcFmcLayout out;
+  const auto refuse = [&](const std::string& why) {
+    out.matrix = FmcMatrix::kNone;
+    out.reason = why;
+    out.pairs.clear();
+    return out;
+  };
+  int n = 0, probe = -2;
+  out.pairs.resize(static_cast<std::size_t>(s.ascans));
+  for (int a = 0; a < s.ascans; ++a) {
+    for (const int law : {s.transmit_law[a], s.receive_law[a]}) {
+      const MfmcLaw& l = s.laws.at(static_cast<std::size_t>(law));
+      if (l.element.size() != 1)
+        return refuse("law " + l.path + " of A-scan " + std::to_string(a) + " names " +
+                      std::to_string(l.element.size()) + " elements (FMC laws name one)");
+      const int p = l.probe.empty() ? -1 : l.probe[0];
+      if (probe != -2 && p != probe) return refuse("its laws use more than one probe");
+      probe = p;
+      if (l.element[0] < 1) return refuse("law " + l.path + " names element " + std::to_string(l.element[0]));
+    }
+    const int tx = s.laws[static_cast<std::size_t>(s.transmit_law[a])].element[0] - 1;
+    const int rx = s.laws[static_cast<std::size_t>(s.receive_law[a])].element[0] - 1;
+    out.pairs[static_cast<std::size_t>(a)] = {tx, rx};
+    n = std::max({n, tx + 1, rx + 1});
+  }
+  out.elements = n;
+  const long long nn = static_cast<long long>(n) * n, half = static_cast<long long>(n) * (n + 1) / 2;
+  std::vector<int> seen(static_cast<std::size_t>(nn), -1);
+  if (s.ascans == nn) {
+    for (int a = 0; a < s.ascans; ++a) {
+      const auto [tx, rx] = out.pairs[static_cast<std::size_t>(a)];
+      int& first = seen[static_cast<std::size_t>(tx) * n + rx];
+      if (first >= 0)
+        return refuse("A-scans " + std::to_string(first) + " and " + std::to_string(a) + " both hold transmitter " +
+                      std::to_string(tx + 1) + ", receiver " + std::to_string(rx + 1));
+      first = a;
+    }
+    out.matrix = FmcMatrix::kFull;
+    return out;
+  }
+  if (s.ascans == half) {
+    for (int a = 0; a < s.ascans; ++a) {
+      const auto [tx, rx] = out.pairs[static_cast<std::size_t>(a)];
+      int& first = seen[static_cast<std::size_t>(std::min(tx, rx)) * n + std::max(tx, rx)];
+      if (first >= 0)
+        return refuse("a half matrix, but A-scans " + std::to_string(first) + " and " + std::to_string(a) +
+                      " both hold elements " + std::to_string(std::min(tx, rx) + 1) + " and " +
+                      std::to_string(std::max(tx, rx) + 1));
+      first = a;
+    }
+    out.matrix = FmcMatrix::kHalf;
+    return out;
+  }
+  return refuse(std::to_string(s.ascans) + " A-scans for " + std::to_string(n) + " elements: neither a full (" +
+                std::to_string(nn) + ") nor a half (" + std::to_string(half) + ") matrix");
+}
+
 }  // namespace
+
+std::string MfmcFmcLayout::describe() const {
+  const std::string n = std::to_string(elements);
+  switch (matrix) {
+    case FmcMatrix::kFull: return "full matrix (" + n + " x " + n + " A-scans)";
+    case FmcMatrix::kHalf:
+      return "half matrix (" + n + " x (" + n + " + 1) / 2 A-scans, completed by reciprocity h_ji = h_ij)";
+    case FmcMatrix::kNone: break;
+  }
+  return "not FMC: " + reason;
+}
 
 MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions, not stderr noise
@@ -172,29 +301,34 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
   if (file_ < 0) throw MfmcError("MFMC: cannot open " + path);
   try {
     Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
-    if (stringAttribute(root.get(), "TYPE") != "MFMC") throw MfmcError("MFMC: " + path + " has no TYPE=MFMC");
+    // The root's TYPE is optional (MFMC 2.0.0b); when present it must say MFMC.
+    const std::string root_type = stringAttribute(root.get(), "TYPE");
+    if (!root_type.empty() && root_type != "MFMC")
+      throw MfmcError("MFMC: " + path + ": the root's TYPE is '" + root_type + "', not MFMC");
     version_ = stringAttribute(root.get(), "VERSION");
-    std::vector<std::string> probe_paths;
-    for (const std::string& name : childrenOfType(root.get(), "PROBE")) {
-      Handle g(H5Gopen2(root.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    GroupIndex index(file_);
+    const std::vector<std::string> probe_paths = index.ofType("PROBE");
+    for (const std::string& probe_path : probe_paths) {
+      Handle g(H5Gopen2(file_, probe_path.c_str(), H5P_DEFAULT), H5Gclose);
       MfmcProbe p;
-      p.path = objectName(g.get());
-      p.centre_frequency = scalar(g.get(), "CENTRE_FREQUENCY", H5Aexists(g.get(), "CENTRE_FREQUENCY") > 0);
+      p.path = probe_path;
+      p.centre_frequency = attributeOrDataset(g.get(), "CENTRE_FREQUENCY", true).at(0);
       p.element_position = triples(readDoubles(g.get(), "ELEMENT_POSITION", false, true));
       p.element_major = triples(readDoubles(g.get(), "ELEMENT_MAJOR", false, false));
       p.element_minor = triples(readDoubles(g.get(), "ELEMENT_MINOR", false, false));
       p.element_shape = readDoubles(g.get(), "ELEMENT_SHAPE", false, false);
-      probe_paths.push_back(p.path);
       probes_.push_back(std::move(p));
     }
-    for (const std::string& name : childrenOfType(root.get(), "SEQUENCE")) {
-      Handle g(H5Gopen2(root.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    const std::vector<std::string> sequence_paths = index.ofType("SEQUENCE");
+    if (sequence_paths.empty() && probe_paths.empty() && root_type.empty())
+      throw MfmcError("MFMC: " + path + " has no TYPE=MFMC and no PROBE or SEQUENCE group: not an MFMC file");
+    for (const std::string& sequence_path : sequence_paths) {
+      Handle g(H5Gopen2(file_, sequence_path.c_str(), H5P_DEFAULT), H5Gclose);
       MfmcSequence s;
-      s.path = objectName(g.get());
-      s.time_step = scalar(g.get(), "TIME_STEP", H5Aexists(g.get(), "TIME_STEP") > 0);
-      s.start_time = scalar(g.get(), "START_TIME", H5Aexists(g.get(), "START_TIME") > 0);
-      const std::vector<double> v =
-          readDoubles(g.get(), "SPECIMEN_VELOCITY", H5Aexists(g.get(), "SPECIMEN_VELOCITY") > 0, false);
+      s.path = sequence_path;
+      s.time_step = attributeOrDataset(g.get(), "TIME_STEP", true).at(0);
+      s.start_time = attributeOrDataset(g.get(), "START_TIME", true).at(0);
+      const std::vector<double> v = attributeOrDataset(g.get(), "SPECIMEN_VELOCITY", false);
       if (v.size() >= 2) {
         s.shear_velocity = v[0];
         s.longitudinal_velocity = v[1];
@@ -203,33 +337,49 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
         if (H5Lexists(g.get(), "MFMC_DATA", H5P_DEFAULT) <= 0) throw MfmcError("MFMC: " + s.path + " has no MFMC_DATA");
         Handle ds(H5Dopen2(g.get(), "MFMC_DATA", H5P_DEFAULT), H5Dclose);
         const std::vector<hsize_t> d = dims(ds.get());
-        if (d.size() != 3) throw MfmcError("MFMC: MFMC_DATA must have 3 dimensions");
+        if (d.size() != 3) throw MfmcError("MFMC: " + s.path + "/MFMC_DATA must have 3 dimensions");
         s.frames = static_cast<int>(d[0]);
         s.ascans = static_cast<int>(d[1]);
         s.samples = static_cast<int>(d[2]);
       }
-      std::vector<std::string> law_paths;
-      for (const std::string& law_name : childrenOfType(g.get(), "LAW")) {
-        Handle lg(H5Gopen2(g.get(), law_name.c_str(), H5P_DEFAULT), H5Gclose);
+      // The laws are the LAW groups the A-scans reference, wherever they sit (inside the sequence, in a group of
+      // their own, ...), each read once.
+      const std::vector<std::string> tx_paths = index.references(g.get(), s.path, "TRANSMIT_LAW", "LAW");
+      const std::vector<std::string> rx_paths = index.references(g.get(), s.path, "RECEIVE_LAW", "LAW");
+      if (static_cast<int>(tx_paths.size()) != s.ascans || static_cast<int>(rx_paths.size()) != s.ascans)
+        throw MfmcError("MFMC: " + s.path + ": TRANSMIT_LAW/RECEIVE_LAW must have one entry per A-scan (" +
+                        std::to_string(tx_paths.size()) + " and " + std::to_string(rx_paths.size()) + " for " +
+                        std::to_string(s.ascans) + " A-scans)");
+      std::vector<std::string> law_paths(tx_paths);
+      law_paths.insert(law_paths.end(), rx_paths.begin(), rx_paths.end());
+      std::sort(law_paths.begin(), law_paths.end());
+      law_paths.erase(std::unique(law_paths.begin(), law_paths.end()), law_paths.end());
+      std::map<std::string, int> law_index;
+      for (const std::string& law_path : law_paths) {
+        Handle lg(H5Gopen2(file_, law_path.c_str(), H5P_DEFAULT), H5Gclose);
         MfmcLaw law;
-        law.path = objectName(lg.get());
-        for (double e : readDoubles(lg.get(), "ELEMENT", false, true))
-          law.element.push_back(static_cast<int>(std::lround(e)));
-        for (const std::string& pp : referencedPaths(file_, lg.get(), "PROBE"))
+        law.path = law_path;
+        for (double e : readDoubles(lg.get(), "ELEMENT", false, true)) {
+          if (!std::isfinite(e) || e != std::round(e) || std::fabs(e) > 1e9)
+            throw MfmcError("MFMC: " + law_path + "/ELEMENT holds " + std::to_string(e) + ", not an element index");
+          law.element.push_back(static_cast<int>(e));
+        }
+        for (const std::string& pp : index.references(lg.get(), law_path, "PROBE", "PROBE"))
           law.probe.push_back(indexOf(probe_paths, pp));
         if (law.probe.size() == 1 && law.element.size() > 1) law.probe.assign(law.element.size(), law.probe[0]);
+        if (law.probe.size() != law.element.size())
+          throw MfmcError("MFMC: " + law_path + ": " + std::to_string(law.element.size()) + " ELEMENT entries but " +
+                          std::to_string(law.probe.size()) + " PROBE references");
         law.delay = readDoubles(lg.get(), "DELAY", false, false);
         law.weight = readDoubles(lg.get(), "WEIGHTING", false, false);
-        law_paths.push_back(law.path);
+        law_index[law_path] = static_cast<int>(s.laws.size());
         s.laws.push_back(std::move(law));
       }
-      for (const std::string& p : referencedPaths(file_, g.get(), "TRANSMIT_LAW"))
-        s.transmit_law.push_back(indexOf(law_paths, p));
-      for (const std::string& p : referencedPaths(file_, g.get(), "RECEIVE_LAW"))
-        s.receive_law.push_back(indexOf(law_paths, p));
-      if (static_cast<int>(s.transmit_law.size()) != s.ascans || static_cast<int>(s.receive_law.size()) != s.ascans)
-        throw MfmcError("MFMC: " + s.path + ": TRANSMIT_LAW/RECEIVE_LAW must have one entry per A-scan");
-      for (const std::string& p : referencedPaths(file_, g.get(), "PROBE_LIST"))
+      s.transmit_law.reserve(tx_paths.size());
+      s.receive_law.reserve(rx_paths.size());
+      for (const std::string& p : tx_paths) s.transmit_law.push_back(law_index.at(p));
+      for (const std::string& p : rx_paths) s.receive_law.push_back(law_index.at(p));
+      for (const std::string& p : index.references(g.get(), s.path, "PROBE_LIST", "PROBE"))
         s.probe_list.push_back(indexOf(probe_paths, p));
       const std::vector<Vec3> pos = triples(readDoubles(g.get(), "PROBE_POSITION", false, false));
       const std::vector<Vec3> xd = triples(readDoubles(g.get(), "PROBE_X_DIRECTION", false, false));
@@ -246,13 +396,16 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
       }
       for (double v : readDoubles(g.get(), "PROBE_PLACEMENT_INDEX", false, false))
         s.placement_index.push_back(static_cast<int>(std::lround(v)) - 1);
+      s.fmc = fmcLayoutOf(s);
       sequences_.push_back(std::move(s));
     }
-    if (H5Lexists(root.get(), "USER_TFM", H5P_DEFAULT) > 0) {
-      Handle ds(H5Dopen2(file_, "/USER_TFM/IMAGE", H5P_DEFAULT), H5Dclose);
-      if (!ds.ok()) throw MfmcError("MFMC: USER_TFM has no IMAGE");
+    const std::vector<std::string> tfm_groups = index.ofType("USER_TFM");
+    if (!tfm_groups.empty()) {
+      image_group_ = tfm_groups.front();
+      Handle ds(H5Dopen2(file_, (image_group_ + "/IMAGE").c_str(), H5P_DEFAULT), H5Dclose);
+      if (!ds.ok()) throw MfmcError("MFMC: " + image_group_ + " has no IMAGE");
       const std::vector<hsize_t> d = dims(ds.get());
-      if (d.size() != 3) throw MfmcError("MFMC: USER_TFM/IMAGE must have 3 dimensions");
+      if (d.size() != 3) throw MfmcError("MFMC: " + image_group_ + "/IMAGE must have 3 dimensions");
       images_ = static_cast<int>(d[0]);
     }
   } catch (...) {
@@ -280,34 +433,31 @@ std::vector<float> MfmcReader::readFrame(int sequence, int frame) const {
   return out;
 }
 
+const MfmcFmcLayout& MfmcReader::fmcLayout(int sequence) const {
+  if (sequence < 0 || sequence >= static_cast<int>(sequences_.size())) throw MfmcError("MFMC: no such sequence");
+  return sequences_[sequence].fmc;
+}
+
 FmcData MfmcReader::readFmc(int sequence, int frame, ProbePose* pose) const {
-  const std::vector<float> data = readFrame(sequence, frame);
+  const MfmcFmcLayout& layout = fmcLayout(sequence);
   const MfmcSequence& s = sequences_[sequence];
-  int n = 0;
-  std::vector<std::pair<int, int>> pairs(s.ascans);
-  for (int a = 0; a < s.ascans; ++a) {
-    const MfmcLaw& t = s.laws.at(s.transmit_law[a]);
-    const MfmcLaw& r = s.laws.at(s.receive_law[a]);
-    if (t.element.size() != 1 || r.element.size() != 1)
-      throw MfmcError("MFMC: " + s.path + " is not FMC (a law names more than one element)");
-    pairs[a] = {t.element[0] - 1, r.element[0] - 1};
-    n = std::max({n, pairs[a].first + 1, pairs[a].second + 1});
-  }
-  if (n * n != s.ascans) throw MfmcError("MFMC: " + s.path + " does not hold N x N A-scans");
-  Handle ds(H5Dopen2(file_, (s.path + "/MFMC_DATA").c_str(), H5P_DEFAULT), H5Dclose);
+  if (layout.matrix == FmcMatrix::kNone) throw MfmcError("MFMC: " + s.path + " is not FMC: " + layout.reason);
+  const std::vector<float> data = readFrame(sequence, frame);
   double scale = 1.0;
   {
     Handle g(H5Gopen2(file_, s.path.c_str(), H5P_DEFAULT), H5Gclose);
     if (H5Aexists(g.get(), "USER_INT16_SCALE") > 0) scale = scalar(g.get(), "USER_INT16_SCALE", true);
   }
+  const int n = layout.elements;
   FmcData fmc(n, n, s.samples, 1.0 / s.time_step, s.start_time, SampleFormat::kFloat32);
-  std::vector<int> seen(static_cast<std::size_t>(n) * n, 0);
   for (int a = 0; a < s.ascans; ++a) {
-    const auto [tx, rx] = pairs[a];
-    if (tx < 0 || rx < 0 || seen[tx * n + rx]++) throw MfmcError("MFMC: " + s.path + " repeats an element pair");
+    const auto [tx, rx] = layout.pairs[static_cast<std::size_t>(a)];
+    const float* src = &data[static_cast<std::size_t>(a) * s.samples];
     float* dst = fmc.floatData() + fmc.index(tx, rx, 0);
-    for (int t = 0; t < s.samples; ++t)
-      dst[t] = static_cast<float>(data[static_cast<std::size_t>(a) * s.samples + t] * scale);
+    for (int t = 0; t < s.samples; ++t) dst[t] = static_cast<float>(src[t] * scale);
+    // Half matrix: the unrecorded (rx, tx) A-scan equals the recorded one (reciprocity).
+    if (layout.matrix == FmcMatrix::kHalf && tx != rx)
+      std::copy(dst, dst + s.samples, fmc.floatData() + fmc.index(rx, tx, 0));
   }
   if (pose) {
     int placement = frame;
@@ -319,7 +469,7 @@ FmcData MfmcReader::readFmc(int sequence, int frame, ProbePose* pose) const {
 
 TfmImage MfmcReader::readImage(int index, MfmcImageRecord* record) const {
   if (index < 0 || index >= images_) throw MfmcError("MFMC: image index out of range");
-  Handle g(H5Gopen2(file_, "/USER_TFM", H5P_DEFAULT), H5Gclose);
+  Handle g(H5Gopen2(file_, image_group_.c_str(), H5P_DEFAULT), H5Gclose);
   TfmImage image;
   image.grid.nx = static_cast<int>(std::lround(scalar(g.get(), "NX", true)));
   image.grid.nz = static_cast<int>(std::lround(scalar(g.get(), "NZ", true)));
@@ -336,7 +486,7 @@ TfmImage MfmcReader::readImage(int index, MfmcImageRecord* record) const {
   Handle mem(H5Screate_simple(3, count, nullptr), H5Sclose);
   image.amplitude.resize(image.grid.pixels());
   check(H5Dread(ds.get(), H5T_NATIVE_FLOAT, mem.get(), space.get(), H5P_DEFAULT, image.amplitude.data()),
-        "reading USER_TFM/IMAGE");
+        "reading " + image_group_ + "/IMAGE");
   if (record) {
     const auto at = [&](const char* name) { return readDoubles(g.get(), name, false, true).at(index); };
     const auto vec = [&](const char* name) {

@@ -8,12 +8,23 @@ tools do, quirks included: numeric attributes as shape-(1,) arrays, indices stor
 (PROBE_PLACEMENT_INDEX, ELEMENT_SHAPE), variable-length strings, scalar ELEMENT datasets in single-element laws,
 gzip-compressed MFMC_DATA expandable in frames, and USER_ items and untyped groups that readers must skip.
 
-  write PATH --layout plane|fmc --content pattern|echo [options]
+  write PATH --layout plane|fmc|half --content pattern|echo [options]
       plane: like Bristol's example file: one transmit law firing every element with steering DELAYs (a plane
              wave), one receive law per element, int8 samples by default.
       fmc:   full matrix capture written receiver-major (A-scan a = rx * N + tx, the opposite of MfmcWriter's
              order), ELEMENT as shape-(1,) float64, LAW TYPE as fixed-length ASCII, int16 samples by default, and
              frame f placed at placement N_F - 1 - f (so a reader must follow PROBE_PLACEMENT_INDEX).
+      half:  half-matrix capture (N (N + 1) / 2 A-scans): each unordered pair {i, j} once, stored as (i, j) with
+             i <= j for even A-scans and as (j, i) for odd ones, so a reader must not assume an order.
+    Variants (each a way the specification allows, or real writers use, that a reader must take):
+      --strings vlen|fixed-nullpad|fixed-nullterm|fixed-spacepad  every TYPE/VERSION attribute in that form
+             (fixed-nullterm: a null-terminated type exactly as long as the text, as MATLAB and C writers make it);
+      --scalar-attrs  numeric attributes as scalars instead of (1,) arrays;
+      --int-indices   ELEMENT and PROBE_PLACEMENT_INDEX as integers instead of floats;
+      --nested        PROBE and SEQUENCE groups below intermediate groups (/MEASUREMENT/PROBES/..., ...), LAW
+                      groups in a separate group /MEASUREMENT/LAWS, found only by TYPE and object reference;
+      --no-root-type  no TYPE attribute on the root (optional in MFMC 2.0.0b);
+      --element-shift X  every element x position shifted by X (m), echoes computed from the shifted positions.
   check PATH --elements N --samples N --frames N [--images N --image-size NZ,NX] [options]
       reads a file written by MfmcWriter and checks it against the specification and the test pattern below.
 
@@ -52,24 +63,41 @@ def placement(b):
     return ((0.01 * b, -0.02, 0.3 + 0.001 * b), (math.cos(a), math.sin(a), 0.0), (-math.sin(a), math.cos(a), 0.0))
 
 
-def element_x(n, pitch):
-    return [(k - 0.5 * (n - 1)) * pitch for k in range(n)]
+def element_x(n, pitch, shift=0.0):
+    return [(k - 0.5 * (n - 1)) * pitch + shift for k in range(n)]
 
 
 VLEN_UTF8 = h5py.string_dtype("utf-8")
 
 
-def set_string(obj, name, value, fixed=False):
-    """Scalar string attribute: variable-length UTF-8 as Bristol's files, or fixed-length ASCII."""
-    if fixed:
+def set_string(obj, name, value, style="vlen"):
+    """Scalar string attribute: variable-length UTF-8 as Bristol's files, or fixed-length ASCII null-padded (h5py),
+    null-terminated and exactly as long as the text (MATLAB, C writers), or space-padded (Fortran) to 8 more."""
+    if style == "vlen":
+        obj.attrs.create(name, value, dtype=VLEN_UTF8)
+    elif style == "fixed-nullpad":
         obj.attrs.create(name, np.bytes_(value))
     else:
-        obj.attrs.create(name, value, dtype=VLEN_UTF8)
+        text = value.encode("ascii")
+        pad = style == "fixed-spacepad"
+        if pad:
+            text += b" " * 8
+        tid = h5py.h5t.C_S1.copy()
+        tid.set_size(len(text))
+        tid.set_strpad(h5py.h5t.STR_SPACEPAD if pad else h5py.h5t.STR_NULLTERM)
+        if name in obj.attrs:
+            del obj.attrs[name]
+        aid = h5py.h5a.create(obj.id, name.encode("ascii"), tid, h5py.h5s.create(h5py.h5s.SCALAR))
+        aid.write(np.array(text, dtype="S%d" % len(text)), mtype=tid)  # no conversion: the bytes as given
+
+
+SCALAR_ATTRS = False  # --scalar-attrs
 
 
 def set_number(obj, name, values):
-    """Float attribute stored as a 1-D array, shape (1,) for a single value (Bristol's files)."""
-    obj.attrs.create(name, np.asarray(values, dtype=np.float64).reshape(-1))
+    """Float attribute stored as a 1-D array, shape (1,) for a single value (Bristol's files), or as a scalar."""
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    obj.attrs.create(name, v[0] if SCALAR_ATTRS and v.size == 1 else v)
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -79,7 +107,7 @@ def set_number(obj, name, values):
 def echo_frame(args, f, tx_laws, rx_elements, dtype):
     """Samples (N_A x N_T) of a point reflector for the given transmit laws [(elements, delays)] per A-scan."""
     n = args.elements
-    x = np.array(element_x(n, args.pitch))
+    x = np.array(element_x(n, args.pitch, args.element_shift))
     xr = args.reflector[0] + f * args.reflector_step
     zr = args.reflector[1]
     tau = np.hypot(x - xr, zr) / args.c_l
@@ -102,17 +130,28 @@ def pattern_frame(args, f, tx_elements, rx_elements, dtype):
 
 
 def write(args):
+    global SCALAR_ATTRS
+    SCALAR_ATTRS = args.scalar_attrs
     n = args.elements
     plane = args.layout == "plane"
     dtype = args.dtype or ("int8" if plane else "int16")
-    x = element_x(n, args.pitch)
+    x = element_x(n, args.pitch, args.element_shift)
+    strings = args.strings or "vlen"
     with h5py.File(args.path, "w") as h:
-        set_string(h, "TYPE", "MFMC")
-        set_string(h, "VERSION", "2.0.0")
+        if not args.no_root_type:
+            set_string(h, "TYPE", "MFMC", strings)
+        set_string(h, "VERSION", "2.0.0", strings)
         h.create_group("NOTES").attrs["COMMENT"] = "an untyped group: not part of MFMC"
+        if args.nested:
+            top = h.create_group("MEASUREMENT")
+            probe_parent = top.create_group("PROBES")
+            seq_parent = top.create_group("RUN").create_group("SEQUENCES")
+            law_parent = top.create_group("LAWS")
+        else:
+            probe_parent = seq_parent = h
 
-        probe = h.create_group("PROBE<1>")
-        set_string(probe, "TYPE", "PROBE")
+        probe = probe_parent.create_group("PROBE<1>")
+        set_string(probe, "TYPE", "PROBE", strings)
         set_number(probe, "CENTRE_FREQUENCY", [args.frequency])
         set_string(probe, "USER_ATTRIBUTE", "written by mfmc_h5py.py")
         probe["ELEMENT_POSITION"] = np.array([[xk, 0.0, 0.0] for xk in x])
@@ -120,8 +159,10 @@ def write(args):
         probe["ELEMENT_MINOR"] = np.tile([0.5 * args.width, 0.0, 0.0], (n, 1))
         probe["ELEMENT_SHAPE"] = np.ones(n)  # float, as Bristol writes it (the specification says integer)
 
-        seq = h.create_group("SEQUENCE<1>")
-        set_string(seq, "TYPE", "SEQUENCE")
+        seq = seq_parent.create_group("SEQUENCE<1>")
+        if not args.nested:
+            law_parent = seq
+        set_string(seq, "TYPE", "SEQUENCE", strings)
         set_number(seq, "TIME_STEP", [args.time_step])
         set_number(seq, "START_TIME", [args.start_time])
         set_number(seq, "SPECIMEN_VELOCITY", [args.c_s, args.c_l])
@@ -129,11 +170,11 @@ def write(args):
         probe_ref = probe.ref
 
         def law(name, elements, delays=None):
-            g = seq.create_group(name)
-            set_string(g, "TYPE", "LAW", fixed=not plane)
+            g = law_parent.create_group(name)
+            set_string(g, "TYPE", "LAW", args.strings or ("vlen" if plane else "fixed-nullpad"))
             if plane and len(elements) == 1:
                 g.create_dataset("ELEMENT", data=np.int32(elements[0] + 1))  # scalar, as in Bristol's file
-            elif plane:
+            elif plane or args.int_indices:
                 g["ELEMENT"] = np.array(elements, dtype=np.int32) + 1
             else:
                 g["ELEMENT"] = np.array(elements, dtype=np.float64) + 1.0  # float-typed indices
@@ -154,8 +195,14 @@ def write(args):
             tx_laws = [(list(range(n)), delays)] * n
         else:
             refs = [law("LAW<%d>" % (e + 1), [e]) for e in range(n)]
-            tx_elements = [a % n for a in range(n * n)]  # receiver-major: a = rx * N + tx
-            rx_elements = [a // n for a in range(n * n)]
+            if args.layout == "half":  # each unordered pair once, in alternating order
+                pairs = [(i, j) for i in range(n) for j in range(i, n)]
+                pairs = [(i, j) if a % 2 == 0 else (j, i) for a, (i, j) in enumerate(pairs)]
+                tx_elements = [i for i, _ in pairs]
+                rx_elements = [j for _, j in pairs]
+            else:
+                tx_elements = [a % n for a in range(n * n)]  # receiver-major: a = rx * N + tx
+                rx_elements = [a // n for a in range(n * n)]
             transmit = [refs[i] for i in tx_elements]
             receive = [refs[j] for j in rx_elements]
             tx_laws = [([i], [0.0]) for i in tx_elements]
@@ -168,8 +215,9 @@ def write(args):
         data = seq.create_dataset("MFMC_DATA", shape=(0, na, args.samples), maxshape=(None, na, args.samples),
                                   chunks=(1, na, args.samples), dtype=dtype, compression="gzip",
                                   compression_opts=4)
+        index_type = np.int32 if args.int_indices else np.float64
         index = seq.create_dataset("PROBE_PLACEMENT_INDEX", shape=(0, na), maxshape=(None, na), chunks=(1, na),
-                                   dtype=np.float64)
+                                   dtype=index_type)
         poses = {name: seq.create_dataset(name, shape=(0, 1, 3), maxshape=(None, 1, 3), chunks=(1, 1, 3),
                                           dtype=np.float64)
                  for name in ("PROBE_POSITION", "PROBE_X_DIRECTION", "PROBE_Y_DIRECTION")}
@@ -186,7 +234,7 @@ def write(args):
             data[f] = samples
             b = f if plane else args.frames - 1 - f
             index.resize(f + 1, axis=0)
-            index[f] = np.full(na, b + 1.0)  # 1-based, float as in Bristol's files
+            index[f] = np.full(na, b + 1, dtype=index_type)  # 1-based, float as in Bristol's files by default
     return 0
 
 
@@ -484,7 +532,13 @@ def main(argv):
         s.add_argument("--c-l", type=float, default=6000.0, help="m/s, specimen longitudinal velocity")
         s.add_argument("--c-s", type=float, default=3000.0, help="m/s, specimen shear velocity")
     w = sub.choices["write"]
-    w.add_argument("--layout", choices=("plane", "fmc"), required=True)
+    w.add_argument("--layout", choices=("plane", "fmc", "half"), required=True)
+    w.add_argument("--strings", choices=("vlen", "fixed-nullpad", "fixed-nullterm", "fixed-spacepad"))
+    w.add_argument("--scalar-attrs", action="store_true")
+    w.add_argument("--int-indices", action="store_true")
+    w.add_argument("--nested", action="store_true")
+    w.add_argument("--no-root-type", action="store_true")
+    w.add_argument("--element-shift", type=float, default=0.0, help="m along x, every element")
     w.add_argument("--content", choices=("pattern", "echo"), required=True)
     w.add_argument("--dtype", choices=("int8", "int16", "float32"))
     w.add_argument("--width", type=float, default=0.5e-3, help="m, element width along the row")

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "snake_ut/forward_model.h"
@@ -148,6 +149,154 @@ TEST(Mfmc, ReadsFmcFileWrittenByH5py) {
         for (int t = 0; t < nt; ++t)
           ASSERT_EQ(back.sample(i, j, t), h5pyPattern(f, i, j, t)) << f << " " << i << " " << j << " " << t;
     expectPose(pose, h5pyPlacement(nf - 1 - f), "frame " + std::to_string(f));
+  }
+  std::remove(path.c_str());
+}
+
+// Every way of writing an MFMC file that the specification (2.0.0b) allows or that real writers use, written by
+// h5py (an independent writer), is read with the same content: the pattern of each (transmitter, receiver) pair
+// and each frame's placement. Before the reader searched the whole file by TYPE, nested groups, laws outside the
+// sequence and a root without TYPE were refused; before it read fixed-length strings unconverted, a
+// null-terminated TYPE that fills its size (MATLAB, C writers) read one character short; a half matrix was
+// refused as "not N x N" and imaged by the slow general path.
+struct MfmcVariant {
+  const char* name;     ///< test name suffix
+  const char* options;  ///< mfmc_h5py.py write options beyond the common ones
+  bool half;            ///< half-matrix layout
+};
+
+class MfmcH5pyVariant : public testing::TestWithParam<MfmcVariant> {};
+
+TEST_P(MfmcH5pyVariant, ReadsTheSameContent) {
+  const MfmcVariant v = GetParam();
+  const std::string path = test::dataPath(std::string("h5py_variant_") + v.name + ".mfmc");
+  const int n = 5, nf = 2, nt = 48;
+  const test::CommandResult w = test::runMfmcH5py("write " + path + " --content pattern --elements 5 --frames 2" +
+                                                  " --samples 48 --time-step 2e-8 " + v.options);
+  ASSERT_EQ(w.code, 0) << w.output;
+  const MfmcReader r(path);
+  ASSERT_EQ(r.probes().size(), 1u);
+  ASSERT_EQ(r.sequences().size(), 1u);
+  EXPECT_EQ(r.version(), "2.0.0");
+  const MfmcSequence& s = r.sequences()[0];
+  EXPECT_EQ(s.ascans, v.half ? n * (n + 1) / 2 : n * n);
+  EXPECT_EQ(s.laws.size(), static_cast<std::size_t>(n));
+  EXPECT_DOUBLE_EQ(s.time_step, 2e-8);
+  EXPECT_DOUBLE_EQ(s.longitudinal_velocity, 6000.0);
+  EXPECT_DOUBLE_EQ(r.probes()[0].centre_frequency, 5e6);
+  const MfmcFmcLayout& layout = r.fmcLayout(0);
+  EXPECT_EQ(layout.matrix, v.half ? FmcMatrix::kHalf : FmcMatrix::kFull) << layout.describe();
+  EXPECT_EQ(layout.elements, n);
+  // The stored (transmitter, receiver) of each A-scan, from the script's layout (its docstring).
+  std::vector<std::pair<int, int>> stored;
+  if (v.half) {
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j)
+        stored.emplace_back(stored.size() % 2 == 0 ? std::make_pair(i, j) : std::make_pair(j, i));
+  }
+  for (int f = 0; f < nf; ++f) {
+    ProbePose pose;
+    const FmcData back = r.readFmc(0, f, &pose);
+    ASSERT_EQ(back.txCount(), n);
+    ASSERT_EQ(back.rxCount(), n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        // Full: the pattern of (i, j). Half: the pattern of the one A-scan that holds {i, j}, as stored.
+        int ti = i, tj = j;
+        if (v.half) {
+          for (const auto& [a, b] : stored)
+            if ((a == i && b == j) || (a == j && b == i)) ti = a, tj = b;
+        }
+        for (int t = 0; t < nt; ++t)
+          ASSERT_EQ(back.sample(i, j, t), h5pyPattern(f, ti, tj, t)) << v.name << " " << f << " " << i << " " << j;
+      }
+    expectPose(pose, h5pyPlacement(nf - 1 - f), "frame " + std::to_string(f));
+  }
+  std::remove(path.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Layouts, MfmcH5pyVariant,
+    testing::Values(MfmcVariant{"vlen_strings", "--layout fmc --strings vlen", false},
+                    MfmcVariant{"nullpad_strings", "--layout fmc --strings fixed-nullpad", false},
+                    MfmcVariant{"nullterm_strings", "--layout fmc --strings fixed-nullterm", false},
+                    MfmcVariant{"spacepad_strings", "--layout fmc --strings fixed-spacepad", false},
+                    MfmcVariant{"scalar_attributes_integer_indices", "--layout fmc --scalar-attrs --int-indices",
+                                false},
+                    MfmcVariant{"float_indices", "--layout fmc", false},
+                    MfmcVariant{"nested_groups_separate_laws", "--layout fmc --nested", false},
+                    MfmcVariant{"no_root_type", "--layout fmc --no-root-type", false},
+                    MfmcVariant{"everything_at_once",
+                                "--layout half --nested --no-root-type --strings fixed-nullterm --scalar-attrs", true},
+                    MfmcVariant{"half_matrix", "--layout half", true},
+                    MfmcVariant{"half_matrix_nested", "--layout half --nested --int-indices", true}),
+    [](const testing::TestParamInfo<MfmcVariant>& info) { return std::string(info.param.name); });
+
+// Laws that do not form a matrix are named, not mis-imaged; a reference to a group of the wrong TYPE is refused
+// naming it; the root's TYPE, when present, must be MFMC.
+TEST(Mfmc, RefusesWhatIsNotFmcNamingWhy) {
+  const std::string path = test::dataPath("h5py_broken.mfmc");
+  const auto write = [&](const std::string& options, const std::string& edit) {
+    test::CommandResult w =
+        test::runMfmcH5py("write " + path + " --content pattern --elements 4 --frames 1" + " --samples 16 " + options);
+    if (w.code != 0 || edit.empty()) return w;
+    const std::string script = path + ".edit.py";  // the edit, by h5py, on the file just written
+    std::ofstream(script) << "import sys\nimport h5py\nh = h5py.File(sys.argv[1], 'r+')\n" << edit << "\nh.close()\n";
+    w = test::runCommand(std::string(SNAKE_UT_PYTHON) + " " + script + " " + path, path + ".edit.log");
+    std::remove(script.c_str());
+    return w;
+  };
+  // A-scan 1 (transmitter 2, receiver 1; receiver-major) given receiver 2: (2, 2) twice, (2, 1) missing.
+  ASSERT_EQ(write("--layout fmc",
+                  "s = h['SEQUENCE<1>']\nr = s['RECEIVE_LAW'][()]\nr[1] = r[4]\ndel s['RECEIVE_LAW']\n"
+                  "s.create_dataset('RECEIVE_LAW', data=r, dtype=h5py.ref_dtype)")
+                .code,
+            0);
+  {
+    const MfmcReader r(path);
+    EXPECT_EQ(r.fmcLayout(0).matrix, FmcMatrix::kNone);
+    EXPECT_NE(r.fmcLayout(0).reason.find("both hold"), std::string::npos) << r.fmcLayout(0).reason;
+    try {
+      r.readFmc(0, 0);
+      ADD_FAILURE() << "a repeated pair read as FMC";
+    } catch (const MfmcError& e) {
+      EXPECT_NE(std::string(e.what()).find("not FMC"), std::string::npos) << e.what();
+    }
+  }
+  // A law reference that points to the PROBE group.
+  ASSERT_EQ(write("--layout fmc",
+                  "s = h['SEQUENCE<1>']\nr = s['TRANSMIT_LAW'][()]\nr[3] = h['PROBE<1>'].ref\n"
+                  "del s['TRANSMIT_LAW']\ns.create_dataset('TRANSMIT_LAW', data=r, dtype=h5py.ref_dtype)")
+                .code,
+            0);
+  try {
+    const MfmcReader r(path);
+    ADD_FAILURE() << "a law reference to a PROBE group was taken";
+  } catch (const MfmcError& e) {
+    EXPECT_NE(std::string(e.what()).find("TRANSMIT_LAW[3] points to /PROBE<1> of TYPE 'PROBE', expected a LAW"),
+              std::string::npos)
+        << e.what();
+  }
+  // Some A-scans left out: neither a full nor a half matrix.
+  ASSERT_EQ(write("--layout fmc",
+                  "s = h['SEQUENCE<1>']\nfor k in ('TRANSMIT_LAW', 'RECEIVE_LAW'):\n  r = s[k][()][:12]\n  del s[k]\n"
+                  "  s.create_dataset(k, data=r, dtype=h5py.ref_dtype)\nd = s['MFMC_DATA'][()][:, :12, :]\n"
+                  "del s['MFMC_DATA']\ns['MFMC_DATA'] = d")
+                .code,
+            0);
+  {
+    const MfmcReader r(path);
+    EXPECT_NE(r.fmcLayout(0).reason.find("12 A-scans for 4 elements: neither a full (16) nor a half (10) matrix"),
+              std::string::npos)
+        << r.fmcLayout(0).reason;
+  }
+  // A root TYPE that is not MFMC.
+  ASSERT_EQ(write("--layout fmc", "h.attrs['TYPE'] = 'SOMETHING'").code, 0);
+  try {
+    const MfmcReader r(path);
+    ADD_FAILURE() << "a root TYPE other than MFMC was taken";
+  } catch (const MfmcError& e) {
+    EXPECT_NE(std::string(e.what()).find("the root's TYPE is 'SOMETHING'"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
 }

@@ -7,8 +7,11 @@
  * SPECIMEN_VELOCITY = [shear, longitudinal]; MFMC_DATA N_F x N_A x N_T; TRANSMIT_LAW / RECEIVE_LAW N_A object
  * references to LAW groups (PROBE references, 1-based ELEMENT indices); PROBE_LIST; per placement
  * PROBE_POSITION, PROBE_X_DIRECTION, PROBE_Y_DIRECTION N_P x N_probes x 3; PROBE_PLACEMENT_INDEX N_F x N_A).
- * Groups are found by their TYPE attribute, not their names. The reader accepts scalar or (1,) datasets and
- * attributes, integer or float element indices, fixed or variable-length strings, and any numeric sample type.
+ * Groups are found by their TYPE attribute wherever they sit in the file (not by name or place), laws by the
+ * object references of TRANSMIT_LAW / RECEIVE_LAW (each distinct reference resolved once), and the root's TYPE is
+ * optional (MFMC 2.0.0b). The reader accepts scalar or (1,) datasets and attributes, numbers given as attributes
+ * or datasets, integer or float element indices, fixed (null-terminated, null- or space-padded) or variable-length
+ * strings, any numeric sample type, and full or half (N (N + 1) / 2 A-scans) matrix captures.
  *
  * Beside the MFMC groups the writer can keep the TFM images of the frames in a group USER_TFM (TYPE "USER_TFM",
  * which MFMC readers skip): IMAGE N_I x nz x nx float32 (amplitude, row = z, column = x in the probe frame),
@@ -22,6 +25,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "snake_ut/fmc.h"
@@ -65,6 +69,23 @@ struct ProbePose {
   Vec3 y_direction{{0, 1, 0}};  ///< across the row
 };
 
+/** @brief How a sequence's A-scans form a (transmitter, receiver) matrix. */
+enum class FmcMatrix {
+  kNone,  ///< not FMC (a law with several elements, pairs missing or repeated, several probes)
+  kFull,  ///< all N x N pairs, each once
+  kHalf,  ///< each unordered pair {i, j} once (N (N + 1) / 2 A-scans): h_ji = h_ij by reciprocity
+};
+
+/** @brief The FMC layout of a sequence, decided from its laws alone (no sample is read). */
+struct MfmcFmcLayout {
+  FmcMatrix matrix = FmcMatrix::kNone;     ///< full, half or none
+  int elements = 0;                        ///< N (highest element index named)
+  std::string reason;                      ///< why it is not FMC (kNone)
+  std::vector<std::pair<int, int>> pairs;  ///< per A-scan, 0-based (transmitter, receiver); empty for kNone
+  /** @brief One line for a summary: "full matrix (64 x 64 A-scans)", "half matrix (...)", "not FMC: why". */
+  std::string describe() const;
+};
+
 /** @brief One SEQUENCE group. */
 struct MfmcSequence {
   std::string path;                                ///< HDF5 path of the group
@@ -79,6 +100,7 @@ struct MfmcSequence {
   std::vector<int> probe_list;                     ///< indices into MfmcFile::probes()
   std::vector<std::vector<ProbePose>> placements;  ///< [placement][probe in probe_list]
   std::vector<int> placement_index;                ///< N_F x N_A, 0-based placement per A-scan (empty when absent)
+  MfmcFmcLayout fmc;                               ///< the FMC layout of its laws
 };
 
 /** @brief What goes with a TFM image in the USER_TFM group (grid, path and mode are per file). */
@@ -109,9 +131,12 @@ class MfmcReader {
   const std::vector<MfmcSequence>& sequences() const { return sequences_; }
   /** @brief Samples of one frame, N_A x N_T, as float. @param sequence index @param frame 0-based */
   std::vector<float> readFrame(int sequence, int frame) const;
+  /** @brief The FMC layout of a sequence (throws MfmcError for a bad index). @param sequence index */
+  const MfmcFmcLayout& fmcLayout(int sequence) const;
   /**
-   * @brief One frame as FMC when every A-scan's laws name one element of one probe and all N x N
-   *        (transmitter, receiver) pairs are present; throws MfmcError otherwise.
+   * @brief One frame as an N x N FMC when every A-scan's laws name one element of one probe and the A-scans hold
+   *        either all N x N (transmitter, receiver) pairs or, a half matrix, each unordered pair once (the missing
+   *        h_ji is a copy of h_ij, by reciprocity); throws MfmcError naming why otherwise.
    * @param sequence index @param frame 0-based @param pose placement of the first A-scan's probe (optional)
    */
   FmcData readFmc(int sequence, int frame, ProbePose* pose = nullptr) const;
@@ -123,6 +148,7 @@ class MfmcReader {
  private:
   std::int64_t file_;
   int images_ = 0;
+  std::string image_group_;  ///< path of the USER_TFM group ("" when absent)
   std::string version_;
   std::vector<MfmcProbe> probes_;
   std::vector<MfmcSequence> sequences_;
