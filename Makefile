@@ -4,8 +4,8 @@
 #   make test-stress  the same suite with two busy CPU hogs beside it (scripts/test_stress.sh), same closing line
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
-#   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu)
-.PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
+#   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu)
+.PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu clean
 
 all: build
 
@@ -42,6 +42,12 @@ bench-can: build
 bench-tfm: build
 	mkdir -p bench/results
 	devel/lib/snake_ut/bench_tfm --out bench/results/tfm.json
+
+# tfm_image end to end on 64-element MFMC files written by h5py: fixed cost and per-frame time, full and half matrix.
+bench-tfm-image: build
+	mkdir -p bench/results
+	/usr/bin/python3 src/snake_ut/bench/bench_tfm_image.py --tfm-image devel/lib/snake_ut/tfm_image \
+	  --out bench/results/tfm_image.json
 
 # GPU frame rates (64 and 128 elements) of the optional CUDA backend; null with the reason where there is no GPU.
 bench-tfm-gpu: build
