@@ -89,7 +89,7 @@ OptionsReader OptionsReader::fromNode(const YAML::Node& node, const std::string&
   if (!node.IsMap()) throw OptionsError(OptionsErrorKind::kWrongType, source, path, "must be a map");
   auto doc = std::make_shared<Document>();
   doc->file = source;
-  doc->maps.push_back(Map{node, path, {}});
+  doc->maps.push_back(Map{node, path, {}, {}});
   return OptionsReader(doc, 0, path);
 }
 
@@ -126,6 +126,7 @@ OptionsReader::Map& OptionsReader::self() const { return doc_->maps[index_]; }
 const std::string& OptionsReader::file() const { return doc_->file; }
 
 bool OptionsReader::has(const std::string& key) const {
+  self().asked.insert(key);
   const YAML::Node n = self().node[key];
   return n && !n.IsNull();
 }
@@ -218,11 +219,12 @@ int OptionsReader::getInt(const std::string& key, int lo, int hi, int fallback) 
 OptionsReader OptionsReader::map(const std::string& key) const {
   const YAML::Node n = child(key);
   if (!n.IsMap()) fail(key, "must be a map", OptionsErrorKind::kWrongType);
-  doc_->maps.push_back(Map{n, keyPath(key), {}});
+  doc_->maps.push_back(Map{n, keyPath(key), {}, {}});
   return OptionsReader(doc_, doc_->maps.size() - 1, keyPath(key));
 }
 
 bool OptionsReader::hasMap(const std::string& key) const {
+  self().asked.insert(key);
   const YAML::Node n = self().node[key];
   return n && n.IsMap();
 }
@@ -234,7 +236,7 @@ std::vector<OptionsReader> OptionsReader::mapList(const std::string& key) const 
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string p = keyPath(key) + "[" + std::to_string(i) + "]";
     if (!n[i].IsMap()) throw OptionsError(OptionsErrorKind::kWrongType, file(), p, "must be a map");
-    doc_->maps.push_back(Map{n[i], p, {}});
+    doc_->maps.push_back(Map{n[i], p, {}, {}});
     out.push_back(OptionsReader(doc_, doc_->maps.size() - 1, p));
   }
   return out;
@@ -250,6 +252,15 @@ void OptionsReader::ignore(const std::string& key) const { self().read.insert(ke
 
 YAML::Node OptionsReader::raw(const std::string& key) const { return child(key); }
 
+std::string OptionsReader::validKeys(const Map& m) {
+  std::set<std::string> keys = m.read;
+  keys.insert(m.asked.begin(), m.asked.end());
+  if (keys.empty()) return " (this map takes no keys)";
+  std::string s = m.path.empty() ? " (valid top-level keys: " : " (valid keys of " + m.path + ": ";
+  for (auto k = keys.begin(); k != keys.end(); ++k) s += (k == keys.begin() ? "" : ", ") + *k;
+  return s + ")";
+}
+
 void OptionsReader::finish() const {
   // Every map reached from this one was registered after it, under a path that starts with this one's.
   for (std::size_t i = index_; i < doc_->maps.size(); ++i) {
@@ -262,7 +273,7 @@ void OptionsReader::finish() const {
       const std::string key = kv.first.as<std::string>();
       if (!m.read.count(key)) {
         const std::string p = m.path.empty() ? key : m.path + "." + key;
-        throw OptionsError(OptionsErrorKind::kUnknownKey, file(), p, "unknown key");
+        throw OptionsError(OptionsErrorKind::kUnknownKey, file(), p, "unknown key" + validKeys(m));
       }
     }
   }

@@ -157,6 +157,29 @@ TEST(OptionsReader, UnknownKeyAnywhereBelowIsRefused) {
   EXPECT_NO_THROW(r.finish());
 }
 
+// The unknown-key error lists the keys the map accepts (those its loader read), so a user sees the valid ones.
+TEST(OptionsReader, UnknownKeyListsTheValidKeysOfItsMap) {
+  const OptionsReader r = OptionsReader::fromString("d: {rate: 1.0, thread: 2, sub: {a: 1, zz: 2}}", "t.yaml", "d");
+  r.get<double>("rate");
+  r.getInt("threads", 0, 64, 0);  // absent: default, still a valid key
+  r.ignore("tile");
+  EXPECT_FALSE(r.has("extra"));  // probed optional key (an absent map): valid too
+  const OptionsReader sub = r.map("sub");
+  sub.get<int>("a");
+  OptionsError e = errorOf([&] { r.finish(); });
+  EXPECT_EQ(e.kind(), OptionsErrorKind::kUnknownKey);
+  EXPECT_EQ(e.keyPath(), "d.thread");
+  EXPECT_EQ(e.reason(), "unknown key (valid keys of d: extra, rate, sub, threads, tile)") << e.what();
+  r.ignore("thread");
+  e = errorOf([&] { r.finish(); });
+  EXPECT_EQ(e.keyPath(), "d.sub.zz");
+  EXPECT_EQ(e.reason(), "unknown key (valid keys of d.sub: a)") << e.what();
+  // A map nobody read from: no list to give.
+  const OptionsReader top = OptionsReader::fromString("x: 1", "t.yaml");
+  e = errorOf([&] { top.finish(); });
+  EXPECT_EQ(e.reason(), "unknown key (this map takes no keys)") << e.what();
+}
+
 TEST(OptionsReader, SiblingMapsAreCheckedBySubtree) {
   const OptionsReader r = OptionsReader::fromString("d: {x: {a: 1}, xy: {b: 2}}", "t.yaml", "d");
   const OptionsReader x = r.map("x");

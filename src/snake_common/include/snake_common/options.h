@@ -104,7 +104,7 @@ class OptionsReader {
    */
   static OptionsReader fromNode(const YAML::Node& node, const std::string& source, const std::string& path);
 
-  /** @brief True if @p key is present (does not mark it as read). */
+  /** @brief True if @p key is present (does not mark it as read; finish() lists it among the valid keys). */
   bool has(const std::string& key) const;
   /** @brief Required value. @throws OptionsError kMissing / kWrongType */
   template <class T>
@@ -159,7 +159,9 @@ class OptionsReader {
 
   /**
    * @brief Refuses keys nobody read, in this map and in every map reached from it through map() / mapList().
-   * @throws OptionsError kUnknownKey naming the first such key
+   * @throws OptionsError kUnknownKey naming the first such key, its reason listing the keys that map accepts
+   *         (those read, defaulted, ignored or probed with has() / hasMap()):
+   *         "unknown key (valid keys of tfm: band_pass, grid, ...)"
    */
   void finish() const;
 
@@ -180,6 +182,7 @@ class OptionsReader {
     YAML::Node node;
     std::string path;
     std::set<std::string> read;
+    std::set<std::string> asked;  // keys probed with has() / hasMap(): valid keys of the map, not read by that
   };
   OptionsReader(std::shared_ptr<Document> doc, std::size_t map_index, std::string path);
   YAML::Node child(const std::string& key) const;  // marks read; throws kMissing
@@ -188,6 +191,8 @@ class OptionsReader {
   Map& self() const;
   /// " (the map has 'prot': a misspelling?)" for a missing @p key, or empty.
   static std::string misspelling(const Map& m, const std::string& key);
+  /// " (valid keys of PATH: a, b)": the keys the map's loader read, defaulted, ignored or probed, sorted.
+  static std::string validKeys(const Map& m);
 
   std::shared_ptr<Document> doc_;
   std::size_t index_ = 0;
