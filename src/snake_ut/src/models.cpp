@@ -103,7 +103,9 @@ std::vector<Point2> AcousticSetup::elementPositions() const {
   std::vector<Point2> pos(probe.elements);
   const double span = (probe.elements - 1) * probe.pitch;
   if (couplant.type == CouplingType::kContact) {
-    for (int e = 0; e < probe.elements; ++e) pos[e] = {-0.5 * span + e * probe.pitch, 0.0};
+    // Flat on the surface; x_offset (when given) places the first element, else the array is centred.
+    const double x0 = std::isnan(couplant.x_offset) ? -0.5 * span : couplant.x_offset;
+    for (int e = 0; e < probe.elements; ++e) pos[e] = {x0 + e * probe.pitch, 0.0};
     return pos;
   }
   const double ca = std::cos(couplant.angle), sa = std::sin(couplant.angle);

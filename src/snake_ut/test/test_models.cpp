@@ -215,6 +215,20 @@ TEST(Models, ElementPositions) {
   EXPECT_NEAR(0.5 * (e[0].x + e[63].x), 0.0, 1e-12);  // centred by default
 }
 
+// A contact array sits where couplant.x_offset puts its first element (NaN: centred), flat on the surface.
+TEST(Models, ContactElementPositionsHonourXOffset) {
+  AcousticSetup s = test::contactSteel();
+  s.couplant.x_offset = 0.005 - 0.0189;
+  const std::vector<Point2> e = s.elementPositions();
+  ASSERT_EQ(e.size(), 64u);
+  EXPECT_NEAR(e.front().x, 0.005 - 0.0189, 1e-12);
+  EXPECT_NEAR(e.back().x, 0.005 + 0.0189, 1e-12);
+  EXPECT_NEAR(e[1].x - e[0].x, 0.6e-3, 1e-12);
+  for (const Point2& p : e) EXPECT_EQ(p.z, 0.0);
+  s.couplant.x_offset = std::nan("");
+  EXPECT_NEAR(s.elementPositions().front().x, -0.0189, 1e-12);
+}
+
 TEST(RaySolver, PlanarSatisfiesSnellAndMatchesBruteForce) {
   const AcousticSetup s = test::wedgeSteel();
   const RaySolver solver(s);

@@ -114,7 +114,11 @@ struct AcousticSetup {
 
   /** @brief Validates every member; throws snake_common::OptionsError. */
   void validate() const;
-  /** @brief Element centre positions in the imaging plane (m). */
+  /**
+   * @brief Element centre positions in the imaging plane (m): contact arrays at z = 0, wedge and water paths as
+   *        Couplant describes; the first element at x = couplant.x_offset, or the array centred on x = 0 when it is
+   *        NaN (every couplant type).
+   */
   std::vector<Point2> elementPositions() const;
   /** @brief Velocity in the part for the configured wave mode (m/s). */
   double partVelocity() const { return specimen.velocity(mode); }
