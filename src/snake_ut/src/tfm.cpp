@@ -87,9 +87,10 @@ WaveMode loadWaveMode(const snake_common::OptionsReader& root) {
                         WaveMode::kLongitudinal);
 }
 
-TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root) {
+TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root, bool require_tfm) {
   TfmSetupFile f;
-  f.tfm = loadTfmOptions(root.map("tfm"));
+  f.has_tfm = require_tfm || root.has("tfm");
+  if (f.has_tfm) f.tfm = loadTfmOptions(root.map("tfm"));
   if (root.has("couplant")) {
     const snake_common::OptionsReader c = root.map("couplant");
     f.setup.couplant = loadCouplant(c);

@@ -95,6 +95,7 @@ struct TfmSetupFile {
   AcousticSetup setup;             ///< `couplant:`, `front_surface:`, `specimen:`, `wave_mode` (default probe)
   bool couplant_x_offset = false;  ///< the file fixes couplant.x_offset
   bool specimen_velocity = false;  ///< the file gives the part velocity of the chosen wave mode (c_l or c_s)
+  bool has_tfm = false;            ///< the file has a `tfm:` map (else `tfm` holds the engine's defaults)
 };
 
 /// @name Loaders
@@ -108,11 +109,13 @@ ImagingGrid loadImagingGrid(const snake_common::OptionsReader& map);
 /** @brief The top-level `wave_mode` key: longitudinal (default) or shear. @param root reader of the file */
 WaveMode loadWaveMode(const snake_common::OptionsReader& root);
 /**
- * @brief A whole config/tfm.yaml style document: `tfm:` (required), `couplant:`, `front_surface:`, `specimen:`,
- *        `wave_mode` (optional); `forward_model:` is left to loadForwardModelFile(); any other key is refused.
+ * @brief A whole config/tfm.yaml style document: `tfm:` (required unless @p require_tfm is false: then absent means
+ *        the engine's defaults), `couplant:`, `front_surface:`, `specimen:`, `wave_mode` (optional);
+ *        `forward_model:` is left to loadForwardModelFile(); any other key is refused.
  * @param root reader of the document (its finish() is called)
+ * @param require_tfm true (every caller but tfm_image): a document without `tfm:` is refused
  */
-TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root);
+TfmSetupFile loadTfmSetup(const snake_common::OptionsReader& root, bool require_tfm = true);
 /**
  * @brief Loads config/tfm.yaml style files and a probe file into one validated TfmConfig.
  * @param tfm_path file for loadTfmSetup() @param probe_path file for loadProbeFile()
