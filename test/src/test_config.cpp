@@ -55,6 +55,13 @@ const std::vector<Loader>& loaders() {
          snake_ut::loadForwardModelFile(p);  // the emulator's forward_model section of the same file
        },
        "", false},
+      // tfm_image's setup templates (loadTfmSetup; tfm_image takes the probe from the MFMC file, the 5L64 here).
+      {"tfm_contact.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
+      {"tfm_immersion.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
+      {"tfm_wedge.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
   };
