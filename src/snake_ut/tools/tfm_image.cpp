@@ -3,15 +3,20 @@
  * @brief `tfm_image`: TFM image of MFMC frames, written as HDF5 (dataset `tfm`, grid in attributes) and PNG.
  *
  * Usage: tfm_image --mfmc FILE [--frame N | --all] --setup tfm.yaml [--probe probe.yaml] --out PREFIX
- *                  [--db-range 40] [--grid X0,X1,Z0,Z1,NX,NZ] [--velocity-from-file] [--sequence S]
+ *                  [--db-range 40] [--grid X0,X1,Z0,Z1,NX,NZ (m)] [--velocity M/S | --velocity-from-file]
+ *                  [--threads N] [--interpolation nearest|linear] [--upsample N] [--sequence S]
  *
- * Probe geometry comes from the file's PROBE group (or --probe, whose element count must match). Couplant,
- * surface, band-pass and wave mode come from the YAML; the part velocity from the YAML `specimen:` map when it
- * gives one, else from the file's SPECIMEN_VELOCITY. FMC sequences (one element per law, all N x N pairs) are
+ * Probe geometry comes from the file's PROBE group (or --probe, whose element count must match); the element
+ * positions must form a uniform straight row along x (else refused) and place the array. Couplant, surface,
+ * band-pass and wave mode come from the YAML (templates: config/tfm_contact.yaml, tfm_wedge.yaml,
+ * tfm_immersion.yaml; every top-level key optional); the part velocity from --velocity, else the YAML `specimen:`
+ * map when it gives one, else the file's SPECIMEN_VELOCITY. Lengths are metres everywhere (YAML, --grid, HDF5
+ * attributes). FMC sequences (one element per law, all N x N pairs) are
  * imaged with TfmEngine; sequences whose receive laws name one element each and whose transmit laws fire any
  * set of elements with delays (plane waves, as in the Bristol example file) are imaged by delay-and-sum with
  * the transmit wavefront taken as the earliest arrival min_k(delay_k + tau_k(r)) over the law's elements.
- * Every input problem ends with exit code 2 and a message naming it.
+ * Every input problem ends with exit code 2 and a message naming it (the usage follows command-line errors
+ * only); --help prints the usage on stdout and exits 0. The last stdout line summarises how the image was formed.
  */
 #include <hdf5.h>
 #include <png.h>
@@ -25,10 +30,12 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "hdf5_util.h"
@@ -50,6 +57,13 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/** @brief A command-line (argument) problem: the message, then the usage; exit code 2. */
+class UsageError : public InputError {
+ public:
+  /** @brief Builds the error. @param what message naming the option */
+  explicit UsageError(const std::string& what) : InputError(what) {}
+};
+
 /** @brief Command-line options of tfm_image. */
 struct Options {
   std::string mfmc;                 ///< input MFMC file
@@ -62,17 +76,58 @@ struct Options {
   double db_range = 40.0;           ///< PNG dynamic range (dB)
   bool velocity_from_file = false;  ///< use SPECIMEN_VELOCITY even when the YAML gives a velocity
   bool has_grid = false;            ///< --grid given
-  ImagingGrid grid;                 ///< --grid
+  ImagingGrid grid;                 ///< --grid (m)
+  int threads = -1;                 ///< --threads (0: all hardware threads), -1: the setup's
+  std::string interpolation;        ///< --interpolation nearest|linear, empty: the setup's
+  int upsample = 0;                 ///< --upsample 1..8, 0: the setup's
+  double velocity = 0.0;            ///< --velocity (m/s) of the imaging wave mode, 0: setup / file
+  bool help = false;                ///< --help / -h
 };
 
 namespace {
 
 constexpr std::size_t kMaxPixels = std::size_t{1} << 22;  // 4 Mpixel: delay tables stay within a few GB
 
+/// Bound on |--grid coordinates|: beyond it the values look like millimetres (the unit is metres).
+constexpr double kMaxGridCoordinate = 2.0;
+
 const char kUsage[] =
-    "usage: tfm_image --mfmc FILE [--frame N | --all] --setup tfm.yaml [--probe probe.yaml] --out PREFIX\n"
-    "                 [--db-range 40] [--grid X0,X1,Z0,Z1,NX,NZ (mm, mm, mm, mm, pixels, pixels)]\n"
-    "                 [--velocity-from-file] [--sequence S]\n";
+    "usage: tfm_image --mfmc FILE [--frame N | --all] --setup SETUP.yaml [--probe probe.yaml] --out PREFIX\n"
+    "                 [--db-range 40] [--grid X0,X1,Z0,Z1,NX,NZ] [--velocity M/S | --velocity-from-file]\n"
+    "                 [--threads N] [--interpolation nearest|linear] [--upsample N] [--sequence S]\n";
+
+const char kDescription[] =
+    "\n"
+    "Forms the total focusing method (TFM) image of MFMC frames (FMC sequences with the TFM engine, transmit-law\n"
+    "sequences such as plane waves by delay-and-sum) and writes PREFIX.h5 (dataset tfm, or tfm_NNNN per frame with\n"
+    "--all: float32 envelope amplitude, rows z, columns x, grid and units in attributes) and PREFIX.png (dB image,\n"
+    "axes in mm). The probe comes from the file's PROBE group (--probe replaces it, same element count); its element\n"
+    "positions must form a uniform straight row along x and place the array. The setup YAML gives the path model\n"
+    "and part (templates: config/tfm_contact.yaml, config/tfm_wedge.yaml, config/tfm_immersion.yaml). Every\n"
+    "top-level setup key is optional: tfm: (engine options and grid; default the engine's), couplant: (default\n"
+    "contact; type required in the map, a wedge requires velocity, angle_deg and height, immersion requires\n"
+    "height), front_surface: (default planar), specimen: (without c_l / c_s the file's SPECIMEN_VELOCITY),\n"
+    "wave_mode (default longitudinal); forward_model: is ignored; any other key is refused. All lengths are\n"
+    "metres (SI), in the YAML, --grid and the HDF5 attributes.\n"
+    "\n"
+    "  --mfmc FILE            MFMC (HDF5) file (required)\n"
+    "  --setup FILE           setup YAML (required)\n"
+    "  --out PREFIX           output prefix: PREFIX.h5, PREFIX.png (required)\n"
+    "  --frame N | --all      frame to image (default 0), or every frame\n"
+    "  --sequence S           SEQUENCE index (default 0)\n"
+    "  --probe FILE           probe YAML replacing the file's probe geometry\n"
+    "  --grid X0,X1,Z0,Z1,NX,NZ  pixel centres in metres and pixel counts (default tfm.grid, else automatic);\n"
+    "                         |coordinates| above 2 m are refused as millimetres\n"
+    "  --velocity M/S         part velocity of the wave mode, overrides the setup and the file\n"
+    "  --velocity-from-file   the file's SPECIMEN_VELOCITY even when the setup gives one\n"
+    "  --threads N            worker threads, 0: all hardware threads (default tfm.threads)\n"
+    "  --interpolation nearest|linear  sample lookup (default tfm.interpolation)\n"
+    "  --upsample N           1..8, record upsampling before the lookup (default tfm.upsample)\n"
+    "  --db-range DB          PNG dynamic range, (0, 200] dB (default 40)\n"
+    "  -h, --help             this text\n"
+    "\n"
+    "Exit code 0 on success, 2 with a message naming the problem. The last stdout line names the path model, wave\n"
+    "mode, velocity and its source, matrix handling, interpolation, upsampling, threads, grid (m) and time.\n";
 
 double parseNumber(const std::string& opt, const std::string& s) {
   try {
@@ -81,20 +136,20 @@ double parseNumber(const std::string& opt, const std::string& s) {
     if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
     return v;
   } catch (const std::exception&) {
-    throw InputError(opt + ": '" + s + "' is not a number");
+    throw UsageError(opt + ": '" + s + "' is not a number");
   }
 }
 
 int parseInt(const std::string& opt, const std::string& s) {
   const double v = parseNumber(opt, s);
-  if (v != std::floor(v) || std::fabs(v) > 1e9) throw InputError(opt + ": '" + s + "' is not an integer");
+  if (v != std::floor(v) || std::fabs(v) > 1e9) throw UsageError(opt + ": '" + s + "' is not an integer");
   return static_cast<int>(v);
 }
 
 }  // namespace
 
 /**
- * @brief Parses argv into Options; throws InputError naming the bad option.
+ * @brief Parses argv into Options; throws UsageError naming the bad option.
  * @param argc argument count @param argv arguments
  */
 Options parseArgs(int argc, char** argv) {
@@ -103,7 +158,7 @@ Options parseArgs(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw InputError(a + ": missing value");
+      if (i + 1 >= argc) throw UsageError(a + ": missing value");
       return argv[++i];
     };
     if (a == "--mfmc") {
@@ -123,7 +178,7 @@ Options parseArgs(int argc, char** argv) {
       o.sequence = parseInt(a, value());
     } else if (a == "--db-range") {
       o.db_range = parseNumber(a, value());
-      if (!(o.db_range > 0.0 && o.db_range <= 200.0)) throw InputError("--db-range: must be in (0, 200] dB");
+      if (!(o.db_range > 0.0 && o.db_range <= 200.0)) throw UsageError("--db-range: must be in (0, 200] dB");
     } else if (a == "--velocity-from-file") {
       o.velocity_from_file = true;
     } else if (a == "--grid") {
@@ -131,39 +186,64 @@ Options parseArgs(int argc, char** argv) {
       std::vector<std::string> parts;
       std::string p;
       while (std::getline(ss, p, ',')) parts.push_back(p);
-      if (parts.size() != 6) throw InputError("--grid: expected X0,X1,Z0,Z1,NX,NZ (mm and pixel counts)");
-      o.grid.x_min = parseNumber(a, parts[0]) * 1e-3;
-      o.grid.x_max = parseNumber(a, parts[1]) * 1e-3;
-      o.grid.z_min = parseNumber(a, parts[2]) * 1e-3;
-      o.grid.z_max = parseNumber(a, parts[3]) * 1e-3;
+      if (parts.size() != 6) throw UsageError("--grid: expected X0,X1,Z0,Z1,NX,NZ (metres and pixel counts)");
+      double* const coordinate[4] = {&o.grid.x_min, &o.grid.x_max, &o.grid.z_min, &o.grid.z_max};
+      for (int k = 0; k < 4; ++k) {
+        *coordinate[k] = parseNumber(a, parts[k]);
+        if (std::fabs(*coordinate[k]) > kMaxGridCoordinate)
+          throw UsageError(
+              "--grid: '" + parts[k] +
+              "' is beyond 2 m: X0,X1,Z0,Z1 are in metres (SI, like the setup's tfm.grid), not millimetres; e.g. " +
+              "-0.005,0.005,0.010,0.020,101,101 for x -5..5 mm, z 10..20 mm");
+      }
       o.grid.nx = parseInt(a, parts[4]);
       o.grid.nz = parseInt(a, parts[5]);
       if (o.grid.nx < 2 || o.grid.nz < 2 || o.grid.nx > 8192 || o.grid.nz > 8192)
-        throw InputError("--grid: NX and NZ must be in [2, 8192]");
+        throw UsageError("--grid: NX and NZ must be in [2, 8192]");
       try {
         o.grid.validate("--grid");
       } catch (const snake_common::OptionsError& e) {
-        throw InputError(e.what());
+        throw UsageError(e.what());
       }
       o.has_grid = true;
+    } else if (a == "--threads") {
+      o.threads = parseInt(a, value());
+      if (o.threads < 0 || o.threads > 256) throw UsageError("--threads: must be an integer in [0, 256] (0: all)");
+    } else if (a == "--interpolation") {
+      o.interpolation = value();
+      if (o.interpolation != "nearest" && o.interpolation != "linear")
+        throw UsageError("--interpolation: '" + o.interpolation + "' is neither nearest nor linear");
+    } else if (a == "--upsample") {
+      o.upsample = parseInt(a, value());
+      if (o.upsample < 1 || o.upsample > 8) throw UsageError("--upsample: must be an integer in [1, 8]");
+    } else if (a == "--velocity") {
+      o.velocity = parseNumber(a, value());
+      if (!(o.velocity >= 100.0 && o.velocity <= 20000.0))
+        throw UsageError("--velocity: must be in [100, 20000] m/s (the part velocity of the imaging wave mode)");
     } else if (a == "-h" || a == "--help") {
-      throw InputError(std::string("help requested\n") + kUsage);
+      o.help = true;
     } else {
-      throw InputError("unknown option '" + a + "'");
+      throw UsageError("unknown option '" + a + "'");
     }
   }
-  if (o.mfmc.empty()) throw InputError("--mfmc FILE is required");
-  if (o.setup.empty()) throw InputError("--setup FILE is required");
-  if (o.out.empty()) throw InputError("--out PREFIX is required");
-  if (o.all && has_frame) throw InputError("--frame and --all exclude each other");
-  if (o.frame < 0) throw InputError("--frame: must be >= 0");
+  if (o.help) return o;
+  if (o.mfmc.empty()) throw UsageError("--mfmc FILE is required");
+  if (o.setup.empty()) throw UsageError("--setup FILE is required");
+  if (o.out.empty()) throw UsageError("--out PREFIX is required");
+  if (o.all && has_frame) throw UsageError("--frame and --all exclude each other");
+  if (o.frame < 0) throw UsageError("--frame: must be >= 0");
+  if (o.velocity > 0.0 && o.velocity_from_file)
+    throw UsageError("--velocity and --velocity-from-file exclude each other");
   return o;
 }
 
-/** @brief Loads a tfm.yaml style file (snake_common::OptionsError naming the file and key). @param path file */
+/**
+ * @brief Loads a tfm.yaml style file, `tfm:` optional (snake_common::OptionsError naming the file and key).
+ * @param path file
+ */
 TfmSetupFile loadSetupFile(const std::string& path) {
   if (!std::ifstream(path).good()) throw InputError("setup file not found: " + path);
-  return loadTfmSetup(snake_common::OptionsReader::fromFile(path));
+  return loadTfmSetup(snake_common::OptionsReader::fromFile(path), /*require_tfm=*/false);
 }
 
 namespace {
@@ -210,6 +290,74 @@ LinearArray arrayFromMfmc(const MfmcProbe& p, double* x_first) {
   *x_first = std::isfinite(p.element_position[0][0]) ? p.element_position[0][0] : 0.0;
   a.validate("MFMC probe " + p.path);
   return a;
+}
+
+/** @brief What checkElementRow() found about the file's element positions. */
+struct ElementRow {
+  bool flat = true;    ///< every element at z = 0 (within the tolerance): flat on the surface, as a contact probe
+  double z_first = 0;  ///< the first element's z (m)
+};
+
+namespace {
+
+std::string mm(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g mm", metres * 1e3);
+  return buf;
+}
+
+}  // namespace
+
+/**
+ * @brief Checks that the PROBE group's ELEMENT_POSITION is what the imaging assumes: a uniform straight row running
+ *        towards +x with the element index, in the x-z plane (y constant) and, for a contact setup, flat (z
+ *        constant). Tolerance 1 % of the pitch. Throws InputError naming the element (0-based) and its deviation
+ *        rather than imaging positions the model cannot represent.
+ * @param p probe group @param pitch array pitch (m) @param contact the setup is a contact one
+ */
+ElementRow checkElementRow(const MfmcProbe& p, double pitch, bool contact) {
+  const std::vector<Vec3>& e = p.element_position;
+  const int n = static_cast<int>(e.size());
+  const double tol = 0.01 * pitch;
+  const std::string where = "MFMC probe " + p.path + ": ELEMENT_POSITION of element ";
+  auto pct = [&](double d) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.1f %% of the %.3g mm pitch", 100.0 * d / pitch, pitch * 1e3);
+    return std::string(buf);
+  };
+  const std::string refused = "; refused rather than imaged wrongly (tolerance 1 % of the pitch)";
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(e[i][k])) throw InputError(where + std::to_string(i) + " is not finite");
+  ElementRow row;
+  row.z_first = n > 0 ? e[0][2] : 0.0;
+  if (n < 2) {
+    row.flat = n == 0 || std::fabs(row.z_first) <= 1e-6;
+    return row;
+  }
+  Vec3 step;
+  for (int k = 0; k < 3; ++k) step[k] = (e[n - 1][k] - e[0][k]) / (n - 1);
+  if (!(step[0] > 0.0))
+    throw InputError(where + std::to_string(n - 1) + " lies at x = " + mm(e[n - 1][0]) + ", element 0 at " +
+                     mm(e[0][0]) + ": the row runs towards -x with the element index, the imaging needs +x" + refused);
+  for (int i = 0; i < n; ++i) {
+    Vec3 d;
+    for (int k = 0; k < 3; ++k) d[k] = e[i][k] - (e[0][k] + i * step[k]);
+    const double dev = norm3(d);
+    if (dev > tol)
+      throw InputError(where + std::to_string(i) + " deviates " + mm(dev) + " (" + pct(dev) +
+                       ") from a uniform straight row through elements 0 and " + std::to_string(n - 1) + refused);
+    if (std::fabs(e[i][1] - e[0][1]) > tol)
+      throw InputError(where + std::to_string(i) + ": y differs from element 0's by " + mm(e[i][1] - e[0][1]) + " (" +
+                       pct(std::fabs(e[i][1] - e[0][1])) + "): the row must lie along x" + refused);
+    if (contact && std::fabs(e[i][2] - e[0][2]) > tol)
+      throw InputError(where + std::to_string(i) + ": z differs from element 0's by " + mm(e[i][2] - e[0][2]) + " (" +
+                       pct(std::fabs(e[i][2] - e[0][2])) +
+                       "): a contact setup needs a flat row along x (a wedge or tilted probe? use a wedge or" +
+                       " immersion setup)" + refused);
+  }
+  for (int i = 0; i < n; ++i) row.flat = row.flat && std::fabs(e[i][2]) <= std::max(tol, 1e-6);
+  return row;
 }
 
 /**
@@ -355,13 +503,34 @@ struct FrameImage {
   std::string method;     ///< "fmc-tfm" or "law-das"
 };
 
+/** @brief How the images were formed: string attributes of every image dataset (name, value). */
+using ImagingNotes = std::vector<std::pair<std::string, std::string>>;
+
+namespace {
+
+// Scalar variable-length UTF-8 string attribute (as the MFMC files' strings; h5py reads it as str).
+void writeStringAttribute(hid_t obj, const char* name, const std::string& value) {
+  const h5::Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  h5::check(H5Tset_size(type.get(), H5T_VARIABLE), "string type");
+  h5::check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string type");
+  const char* p = value.c_str();
+  h5::writeAttribute(obj, name, type.get(), type.get(), {}, &p);
+}
+
+}  // namespace
+
 /**
  * @brief Writes the images to an HDF5 file: dataset `tfm` (one frame) or `tfm_NNNN` (one per frame),
- *        float32 nz x nx, with scalar attributes x0, z0, dx, dz (m), velocity (m/s) as float64, frame, nx, nz as
- *        int32. Throws InputError naming the file and what could not be written.
+ *        float32 nz x nx (C order: row = z, column = x), with scalar attributes x0, z0, dx, dz (m), velocity (m/s)
+ *        as float64, frame, nx, nz, upsample as int32, and strings units_x0_z0_dx_dz = "m", units_velocity =
+ *        "m/s", axis_order = "z,x", amplitude (what the values are), method and the @p notes. Throws InputError
+ *        naming the file and what could not be written.
  * @param path file (truncated) @param images images @param per_frame_names true: `tfm_NNNN` names
+ * @param notes string attributes describing the imaging (path_model, wave_mode, velocity_source, ...)
+ * @param upsample record upsampling factor used
  */
-void writeHdf5(const std::string& path, const std::vector<FrameImage>& images, bool per_frame_names) {
+void writeHdf5(const std::string& path, const std::vector<FrameImage>& images, bool per_frame_names,
+               const ImagingNotes& notes, int upsample) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw InputError("cannot create " + path);
@@ -387,6 +556,13 @@ void writeHdf5(const std::string& path, const std::vector<FrameImage>& images, b
       i32(ds.get(), "frame", fi.frame);
       i32(ds.get(), "nx", g.nx);
       i32(ds.get(), "nz", g.nz);
+      i32(ds.get(), "upsample", upsample);
+      writeStringAttribute(ds.get(), "units_x0_z0_dx_dz", "m");
+      writeStringAttribute(ds.get(), "units_velocity", "m/s");
+      writeStringAttribute(ds.get(), "axis_order", "z,x");  // row = z (dataset axis 0), column = x; C order
+      writeStringAttribute(ds.get(), "amplitude", "linear envelope magnitude, arbitrary units");
+      writeStringAttribute(ds.get(), "method", fi.method);
+      for (const auto& n : notes) writeStringAttribute(ds.get(), n.first.c_str(), n.second);
     }
     h5::check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing");
   } catch (const MfmcError& e) {
@@ -603,6 +779,29 @@ PngInfo writePng(const std::string& path, const TfmImage& image, double db_range
   return {c.w, c.h};
 }
 
+namespace {
+
+std::string pathModelName(CouplingType t) {
+  switch (t) {
+    case CouplingType::kContact: return "contact";
+    case CouplingType::kWedge: return "wedge";
+    case CouplingType::kImmersion: return "immersion";
+  }
+  return "contact";
+}
+
+// "contact", "wedge 10 deg (2330 m/s, first element 0.008 m above the surface)", "immersion (1480 m/s, ...)".
+std::string pathModelDetail(const Couplant& c) {
+  if (c.type == CouplingType::kContact) return "contact";
+  std::ostringstream s;
+  s << pathModelName(c.type);
+  if (c.type == CouplingType::kWedge || c.angle != 0.0) s << " " << c.angle * 180.0 / M_PI << " deg";
+  s << " (" << c.velocity << " m/s, first element " << c.height << " m above the surface)";
+  return s.str();
+}
+
+}  // namespace
+
 /**
  * @brief The whole program: parse, load, image, write. Returns the exit code (0 success, 2 input problem).
  * @param argc argument count @param argv arguments
@@ -610,6 +809,10 @@ PngInfo writePng(const std::string& path, const TfmImage& image, double db_range
 int run(int argc, char** argv) {
   const auto t_start = std::chrono::steady_clock::now();
   const Options o = parseArgs(argc, argv);
+  if (o.help) {
+    std::cout << kUsage << kDescription;
+    return 0;
+  }
   if (!std::ifstream(o.mfmc).good()) throw InputError("MFMC file not found: " + o.mfmc);
   TfmSetupFile sf = loadSetupFile(o.setup);
   const MfmcReader reader(o.mfmc);
@@ -634,7 +837,10 @@ int run(int argc, char** argv) {
     throw InputError("MFMC: " + first_rx.path + " references no PROBE group");
   double x_first = 0.0;
   AcousticSetup setup = sf.setup;
-  setup.probe = arrayFromMfmc(reader.probes()[probe_index], &x_first);
+  const MfmcProbe& file_probe = reader.probes()[probe_index];
+  setup.probe = arrayFromMfmc(file_probe, &x_first);
+  const bool contact = setup.couplant.type == CouplingType::kContact;
+  const ElementRow row = checkElementRow(file_probe, setup.probe.pitch, contact);
   if (!o.probe.empty()) {
     if (!std::ifstream(o.probe).good()) throw InputError("probe file not found: " + o.probe);
     const LinearArray p = loadProbeFile(o.probe);
@@ -643,14 +849,40 @@ int run(int argc, char** argv) {
                        std::to_string(setup.probe.elements));
     setup.probe = p;
   }
+  // The file's first element places the array (contact, wedge and water path alike) unless the setup fixes it.
   if (!sf.couplant_x_offset) setup.couplant.x_offset = x_first;
-  const double file_velocity = setup.mode == WaveMode::kShear ? seq.shear_velocity : seq.longitudinal_velocity;
-  if (o.velocity_from_file || !sf.specimen_velocity) {
+  const std::string path_model = pathModelName(setup.couplant.type);
+  if (!contact && row.flat)
+    std::cerr << "tfm_image: WARNING: the file's element positions all lie at z = 0 (flat on the surface, as a "
+                 "contact probe's) but the setup "
+              << o.setup << " is " << pathModelDetail(setup.couplant) << ": imaged through the " << path_model
+              << "; check that the setup matches the data\n";
+  if (contact && !row.flat)
+    std::cerr << "tfm_image: WARNING: the file's elements lie at z = " << row.z_first
+              << " m (off the surface: a wedge or water path?) but the setup " << o.setup
+              << " is contact: imaged as if the elements touched the part at z = 0; check that the setup matches "
+                 "the data\n";
+  // Part velocity of the imaging wave mode: --velocity, else the setup's, else the file's.
+  const bool shear = setup.mode == WaveMode::kShear;
+  double& mode_velocity = shear ? setup.specimen.c_s : setup.specimen.c_l;
+  std::string velocity_source = "setup";
+  if (o.velocity > 0.0) {
+    mode_velocity = o.velocity;
+    velocity_source = "--velocity";
+  } else if (o.velocity_from_file || !sf.specimen_velocity) {
+    const double file_velocity = shear ? seq.shear_velocity : seq.longitudinal_velocity;
     if (!(file_velocity > 0.0) || !std::isfinite(file_velocity))
       throw InputError("no part velocity: the setup's specimen map gives none and " + seq.path +
-                       " has no valid SPECIMEN_VELOCITY");
-    (setup.mode == WaveMode::kShear ? setup.specimen.c_s : setup.specimen.c_l) = file_velocity;
-    if (setup.specimen.c_s >= setup.specimen.c_l) setup.specimen.c_s = 0.55 * setup.specimen.c_l;
+                       " has no valid SPECIMEN_VELOCITY (pass --velocity M/S)");
+    mode_velocity = file_velocity;
+    velocity_source = "file";
+  }
+  if (setup.specimen.c_s >= setup.specimen.c_l) {  // keep the other mode's velocity consistent (c_s < c_l)
+    if (shear) {
+      setup.specimen.c_l = setup.specimen.c_s / 0.55;
+    } else {
+      setup.specimen.c_s = 0.55 * setup.specimen.c_l;
+    }
   }
   try {
     setup.validate();
@@ -665,10 +897,10 @@ int run(int argc, char** argv) {
     grid = o.grid;
   } else if (!gridFits(grid, setup, max_depth)) {
     grid = autoGrid(setup, max_depth);
-    std::cerr << "tfm_image: the grid of " << o.setup << " does not fit the " << setup.probe.elements
-              << "-element probe (aperture " << setup.probe.aperture() * 1e3 << " mm): using x " << grid.x_min * 1e3
-              << ".." << grid.x_max * 1e3 << " mm, z " << grid.z_min * 1e3 << ".." << grid.z_max * 1e3 << " mm, "
-              << grid.nx << " x " << grid.nz << " pixels (pass --grid to choose)\n";
+    std::cerr << "tfm_image: " << (sf.has_tfm ? "the grid of " + o.setup : std::string("the engine's default grid"))
+              << " does not fit the " << setup.probe.elements << "-element probe (aperture " << setup.probe.aperture()
+              << " m): using x " << grid.x_min << ".." << grid.x_max << " m, z " << grid.z_min << ".." << grid.z_max
+              << " m, " << grid.nx << " x " << grid.nz << " pixels (pass --grid to choose)\n";
   }
   if (grid.pixels() > kMaxPixels)
     throw InputError("grid of " + std::to_string(grid.nx) + " x " + std::to_string(grid.nz) + " pixels exceeds the " +
@@ -683,6 +915,15 @@ int run(int argc, char** argv) {
   TfmOptions topt = sf.tfm;
   topt.grid = grid;
   topt.band_pass = bp;
+  if (o.threads >= 0) topt.threads = o.threads;
+  if (!o.interpolation.empty())
+    topt.interpolation = o.interpolation == "linear" ? TfmInterpolation::kLinear : TfmInterpolation::kNearest;
+  if (o.upsample > 0) topt.upsample = o.upsample;
+  try {
+    topt.validate("tfm");
+  } catch (const snake_common::OptionsError& e) {
+    throw InputError(std::string("engine options: ") + e.what());
+  }
   // Frames.
   std::vector<int> frames;
   if (o.all) {
@@ -698,8 +939,16 @@ int run(int argc, char** argv) {
     fmc = false;
     fmc_reason = e.what();
   }
+  // How the recorded matrix is used: the place for the reader's matrix handling (e.g. a half matrix completed by
+  // reciprocity) to be named.
+  std::string matrix_note = fmc ? "full matrix" : "transmit laws";
   std::unique_ptr<TfmEngine> engine;
   if (fmc) engine = std::make_unique<TfmEngine>(topt);
+  const int das_threads =
+      std::max(1, topt.threads > 0 ? topt.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  if (!fmc && (!o.interpolation.empty() || o.upsample > 0))
+    std::cerr << "tfm_image: --interpolation / --upsample apply to FMC data; the transmit-law delay-and-sum "
+                 "interpolates linearly on the recorded samples\n";
   std::vector<FrameImage> images;
   for (int f : frames) {
     FrameImage fi;
@@ -713,14 +962,22 @@ int run(int argc, char** argv) {
       fi.image = engine->form(data, setup);
       fi.method = "fmc-tfm";
     } else {
-      fi.image = lawDelayAndSum(reader.readFrame(o.sequence, f), seq, probe_index, setup, grid, bp, topt.threads);
+      fi.image = lawDelayAndSum(reader.readFrame(o.sequence, f), seq, probe_index, setup, grid, bp, das_threads);
       fi.method = "law-das";
     }
     for (float v : fi.image.amplitude)
       if (!std::isfinite(v)) throw DataError("image of frame " + std::to_string(f) + " is not finite");
     images.push_back(std::move(fi));
   }
-  writeHdf5(o.out + ".h5", images, o.all);
+  const std::string wave_mode = shear ? "shear" : "longitudinal";
+  const std::string interpolation =
+      !fmc || topt.interpolation == TfmInterpolation::kLinear ? std::string("linear") : std::string("nearest");
+  const int upsample = fmc ? topt.upsample : 1;
+  const int threads = fmc ? engine->threads() : das_threads;
+  const ImagingNotes notes = {{"path_model", path_model}, {"path_detail", pathModelDetail(setup.couplant)},
+                              {"wave_mode", wave_mode},   {"velocity_source", velocity_source},
+                              {"matrix", matrix_note},    {"interpolation", interpolation}};
+  writeHdf5(o.out + ".h5", images, o.all, notes, upsample);
   for (const FrameImage& fi : images) {
     char suffix[32] = "";
     if (o.all) std::snprintf(suffix, sizeof suffix, "_%04d", fi.frame);
@@ -729,9 +986,16 @@ int run(int argc, char** argv) {
     writePng(o.out + suffix + ".png", fi.image, o.db_range, title);
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  std::cout << "tfm_image: " << images.size() << " frame(s), " << grid.nx << " x " << grid.nz << " pixels, "
-            << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")")
-            << ", c = " << setup.partVelocity() << " m/s, " << secs << " s -> " << o.out << ".h5\n";
+  std::ostringstream line;
+  line << "tfm_image: " << images.size() << " frame(s), "
+       << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")") << ", path "
+       << pathModelDetail(setup.couplant) << ", " << wave_mode << " " << setup.partVelocity() << " m/s ("
+       << velocity_source << "), " << matrix_note;
+  if (fmc) line << " (engine " << (topt.matrix == MatrixMode::kHalf ? "half: h_ij + h_ji once" : "full") << ")";
+  line << ", interpolation " << interpolation << ", upsample x" << upsample << ", threads " << threads << ", grid x "
+       << grid.x_min << ".." << grid.x_max << " m, z " << grid.z_min << ".." << grid.z_max << " m, " << grid.nx << " x "
+       << grid.nz << " pixels, " << secs << " s -> " << o.out << ".h5";
+  std::cout << line.str() << "\n";
   return 0;
 }
 
@@ -742,9 +1006,11 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return snake_ut::tools::run(argc, argv);
+  } catch (const snake_ut::tools::UsageError& e) {
+    std::cerr << "tfm_image: " << e.what() << "\n" << snake_ut::tools::kUsage << "(tfm_image --help: the options)\n";
+    return 2;
   } catch (const snake_ut::tools::InputError& e) {
     std::cerr << "tfm_image: " << e.what() << "\n";
-    if (std::string(e.what()).rfind("help requested", 0) != 0) std::cerr << snake_ut::tools::kUsage;
     return 2;
   } catch (const snake_common::OptionsError& e) {
     std::cerr << "tfm_image: bad setup: " << e.what() << "\n";
