@@ -75,6 +75,7 @@ if(CATKIN_ENABLE_TESTING)
   # writes the files our reader reads and checks the files ours writes; generated files go to the build tree.
   set(SNAKE_UT_MFMC_H5PY_DEFINITIONS SNAKE_UT_PYTHON="${PYTHON_EXECUTABLE}"
       SNAKE_UT_MFMC_H5PY="${CMAKE_CURRENT_SOURCE_DIR}/test/mfmc_h5py.py"
+      SNAKE_UT_BENCH_TFM_IMAGE="${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_tfm_image.py"
       SNAKE_UT_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_data")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/test_data)
   foreach(t test_models test_signal test_tfm test_forward_model test_imaging test_mfmc)

@@ -317,6 +317,67 @@ TEST_F(TfmImageTool, FilesWrittenByH5pyImageTheReflector) {
   }
 }
 
+// A half-matrix capture (N (N + 1) / 2 A-scans, what instruments record to halve the data) takes the fast engine
+// through reciprocity and gives the full matrix's image; so does a spec-valid file with nested groups, laws in a
+// group of their own and no root TYPE. Before the reader's fix the half matrix went silently to the slow
+// delay-and-sum and the nested file was refused ("has no SEQUENCE group").
+TEST_F(TfmImageTool, HalfMatrixAndNestedFilesImageLikeTheFullMatrix) {
+  const std::string common =
+      " --content echo --elements 16 --pitch 0.6e-3 --frames 1 --samples 1000 --time-step 1e-8 --c-l 6000"
+      " --c-s 3000 --reflector 0.001,0.012";
+  std::vector<float> reference;
+  for (const std::string variant : {"--layout fmc", "--layout half", "--layout half --nested --no-root-type"}) {
+    const std::string path = test::dataPath("h5py_matrix.mfmc");
+    const test::CommandResult w = test::runMfmcH5py("write " + path + " " + variant + common);
+    ASSERT_EQ(w.code, 0) << w.output;
+    const std::string out = test::dataPath("tfm_image_matrix");
+    const SplitResult r = runSplit("--mfmc " + path + " --setup " + yaml_ + " --out " + out + " --velocity-from-file");
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    const std::string summary = lastLine(r.out);
+    EXPECT_NE(summary.find("FMC (TfmEngine)"), std::string::npos) << variant << ": " << summary;
+    const bool half = variant.find("half") != std::string::npos;
+    EXPECT_NE(summary.find(half ? "half matrix (16 x (16 + 1) / 2 A-scans, completed by reciprocity"
+                                : "full matrix (16 x 16 A-scans)"),
+              std::string::npos)
+        << variant << ": " << summary;
+    H5Image im;
+    ASSERT_TRUE(readImage(out + ".h5", "tfm", &im));
+    if (reference.empty()) {
+      reference = im.data;
+      const ImagePeak p = findPeak(toImage(im));
+      EXPECT_LT(std::hypot(p.x - 0.001, p.z - 0.012), 0.1e-3);
+    } else {
+      ASSERT_EQ(im.data.size(), reference.size());
+      float peak = 0.0f, diff = 0.0f;
+      for (std::size_t k = 0; k < reference.size(); ++k) {
+        peak = std::max(peak, reference[k]);
+        diff = std::max(diff, std::fabs(im.data[k] - reference[k]));
+      }
+      EXPECT_LT(diff, 1e-5f * peak) << variant << ": differs from the full matrix's image by " << diff / peak;
+    }
+    std::remove((out + ".h5").c_str());
+    std::remove((out + ".png").c_str());
+    std::remove(path.c_str());
+  }
+}
+
+// The end-to-end benchmark (make bench-tfm-image) runs and reports its figures: kept working by the suite, its
+// timings are not judged here.
+TEST(TfmImageBench, RunsAndReportsItsFigures) {
+  const std::string json = test::dataPath("bench_tfm_image_smoke.json");
+  const test::CommandResult r =
+      test::runCommand(std::string(SNAKE_UT_PYTHON) + " " + SNAKE_UT_BENCH_TFM_IMAGE + " --tfm-image " + TFM_IMAGE_EXE +
+                           " --elements 8 --samples 400" + " --frames 2 --repeats 1 --out " + json,
+                       test::dataPath("bench_tfm_image_smoke.log"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string text = slurp(json);
+  for (const char* k : {"\"full_fixed_cost_s\"", "\"full_per_frame_s\"", "\"half_fixed_cost_s\"",
+                        "\"half_per_frame_s\"", "\"half_over_full_per_frame\""})
+    EXPECT_NE(text.find(k), std::string::npos) << k << " missing in\n" << text;
+  EXPECT_NE(text.find("half matrix"), std::string::npos) << text;
+  std::remove(json.c_str());
+}
+
 TEST_F(TfmImageTool, BadInputsExitWithCodeTwoAndAMessage) {
   const std::string out = tempPath("tfm_image_bad");
   struct Case {
@@ -642,7 +703,7 @@ TEST_F(TfmImageTool, HdfOutputCarriesUnitsAndAxisOrder) {
       EXPECT_EQ(readStringAttr(h5, ds, "wave_mode"), "longitudinal");
       EXPECT_EQ(readStringAttr(h5, ds, "velocity_source"), "setup");
       EXPECT_EQ(readStringAttr(h5, ds, "method"), "fmc-tfm");
-      EXPECT_EQ(readStringAttr(h5, ds, "matrix"), "full matrix");
+      EXPECT_EQ(readStringAttr(h5, ds, "matrix"), "full matrix (32 x 32 A-scans)");
       EXPECT_EQ(readStringAttr(h5, ds, "interpolation"), "nearest");
     }
     std::remove(h5.c_str());

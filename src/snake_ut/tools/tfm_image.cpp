@@ -931,17 +931,12 @@ int run(int argc, char** argv) {
   } else {
     frames.push_back(o.frame);
   }
-  bool fmc = true;
-  std::string fmc_reason;
-  try {
-    reader.readFmc(o.sequence, frames.front());
-  } catch (const MfmcError& e) {
-    fmc = false;
-    fmc_reason = e.what();
-  }
-  // How the recorded matrix is used: the place for the reader's matrix handling (e.g. a half matrix completed by
-  // reciprocity) to be named.
-  std::string matrix_note = fmc ? "full matrix" : "transmit laws";
+  // The layout is decided from the laws alone (no frame is read twice): a full or a half matrix (completed by
+  // reciprocity in readFmc) goes to TfmEngine, anything else to the transmit-law delay-and-sum.
+  const MfmcFmcLayout& layout = reader.fmcLayout(o.sequence);
+  const bool fmc = layout.matrix != FmcMatrix::kNone;
+  const std::string fmc_reason = layout.reason;
+  const std::string matrix_note = fmc ? layout.describe() : "transmit laws";
   std::unique_ptr<TfmEngine> engine;
   if (fmc) engine = std::make_unique<TfmEngine>(topt);
   const int das_threads =
