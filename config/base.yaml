@@ -19,6 +19,9 @@ base:
     positions: [[0.250, 0.0], [-0.250, 0.0]]   # m, (x, y) from the base centre
   # The mast that carries the feed unit up to the arm mount height.
   mast: {size: [0.160, 0.160], x: 0.040}
+  # The 2-D lidar (SPEC section 2) on top of the body at its front, facing forward: the URDF's laser link (drawn as
+  # a cylinder of this radius standing on the body top); config/sim_lidar.yaml mounts the simulated one the same.
+  lidar: {frame: laser, xyz: [0.250, 0.0, 0.305], rpy_deg: [0.0, 0.0, 0.0], radius: 0.030}
   limits:
     max_linear_velocity: 1.0    # m/s
     max_angular_velocity: 1.0   # rad/s

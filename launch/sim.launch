@@ -2,15 +2,20 @@
 <!-- The embedded default: the whole robot simulated behind the interfaces the hardware uses.
      sim_can_bus (user-space CAN bus, 1 Mbit/s timing) + sim_arm_plant (24 cable motors, feed motor, brakes speaking
      RMD-L V1.61, and the arm plant with its error sources) + the real snake_arm_driver on that bus +
-     robot_state_publisher + the world (scene, ray-cast depth camera, instrument; the collision monitor where asked).  On a second bus the mobile
-     base: sim_base_plant (two wheel drives, differential drive with slip) and the real snake_base_driver, whose wheel
-     odometry is odom -> base_link.  Ground truth: odom -> sim/base_link -> sim/arm_mount -> sim/... -->
+     robot_state_publisher + the world (scene, ray-cast depth camera, 2-D lidar, instrument; the collision monitor
+     where asked).  On a second bus the mobile base: sim_base_plant (two wheel drives, differential drive with slip)
+     and the real snake_base_driver, whose wheel odometry is odom -> base_link.  Ground truth: odom -> sim/base_link
+     -> sim/arm_mount -> sim/... -->
 <launch>
   <arg name="headless" default="true" doc="No windows at all (CI, the industrial PC over ssh). Overrides rviz."/>
   <arg name="rviz" default="false" doc="Open rviz with config/snake.rviz (ignored when headless is true)."/>
   <arg name="output_dir" default="$(env HOME)/.ros/snake_sim" doc="Directory for recorded data of this run."/>
-  <arg name="scene" default="plate_behind_wall" doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld)."/>
-  <arg name="world" default="true" doc="Run the world simulation (depth camera, instrument, collision monitor)."/>
+  <arg name="scene" default="plate_behind_wall"
+       doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld, plant_room: a floor plan)."/>
+  <arg name="world" default="true" doc="Run the world simulation (depth camera, lidar, instrument, collision monitor)."/>
+  <arg name="lidar" default="true" doc="Run the base's simulated 2-D lidar (scan, frame laser) in the world."/>
+  <arg name="lidar_fail" default="false"
+       doc="Fault injection: start with the lidar lost (no scans; sim_lidar/fail std_srvs/SetBool switches it)."/>
   <arg name="collision_monitor" default="false"
        doc="Run the world's collision monitor (sim/collisions, a test-only node: about a third of a core at 20 Hz)."/>
   <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz) when the monitor runs."/>
@@ -86,6 +91,8 @@
     <arg name="instrument_port" value="$(arg instrument_port)"/>
     <arg name="collision_monitor" value="$(arg collision_monitor)"/>
     <arg name="collision_rate" value="$(arg collision_rate)"/>
+    <arg name="lidar" value="$(arg lidar)"/>
+    <arg name="lidar_fail" value="$(arg lidar_fail)"/>
     <remap from="joint_states" to="sim/joint_states"/>
   </include>
 

@@ -1,9 +1,10 @@
 <?xml version="1.0"?>
-<!-- The simulated world (snake_world): the ray-cast depth camera and the arm collision monitor for one scene, and
-     the phased-array instrument emulator (snake_sim sim_instrument: TCP server of the instrument protocol, FMC
+<!-- The simulated world (snake_world): the ray-cast depth camera, the base's ray-cast 2-D lidar and the arm collision
+     monitor for one scene, and the phased-array instrument emulator (snake_sim sim_instrument: TCP server of the instrument protocol, FMC
      frames synthesised from the TRUE probe pose in tf against the scene's specimen).
-     Needs tf (odom -> ... -> camera_depth_optical_frame, odom -> base_link) and joint_states from the rest of the
-     simulation; publishes camera/depth/points, camera/depth/camera_info and, for tests and rviz only, sim/...  -->
+     Needs tf (odom -> ... -> camera_depth_optical_frame, odom -> base_link), joint_states and the true base pose
+     sim/base_pose from the rest of the simulation; publishes camera/depth/points, camera/depth/camera_info, scan
+     (LaserScan in frame laser) and, for tests and rviz only, sim/...  -->
 <launch>
   <arg name="scene" default="$(dirname)/../config/scenes/plate_behind_wall.yaml"
        doc="Scene YAML (config/scenes/plate_behind_wall.yaml or pipe_girth_weld.yaml); its frame is the fixed frame."/>
@@ -19,6 +20,13 @@
        doc="True minus nominal camera position, m, in the optical frame (about 2 mm by default)."/>
   <arg name="hand_eye_error_rpy_deg" default="[0.17, -0.17, 0.17]"
        doc="True minus nominal camera rotation, roll pitch yaw in deg, optical frame (about 0.3 deg by default)."/>
+  <arg name="lidar" default="true" doc="Run the base's 2-D lidar (sim_lidar: LaserScan on scan, frame laser)."/>
+  <arg name="lidar_config" default="$(dirname)/../config/sim_lidar.yaml"
+       doc="Lidar options: rate, beams, range limits, mounting pose, range noise and dropouts."/>
+  <arg name="lidar_fail" default="false"
+       doc="Fault injection: start with the lidar lost (no scans; sim_lidar/fail std_srvs/SetBool switches it)."/>
+  <arg name="base_pose_topic" default="sim/base_pose"
+       doc="TRUE base pose (PoseStamped in the scene's frame) the lidar scans from: the base plant's truth."/>
   <arg name="collision_monitor" default="true" doc="Run the collision monitor (test-only: sim/collisions)."/>
   <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz); checks run on new joint_states."/>
 
@@ -41,6 +49,15 @@
     <param name="seed" value="$(arg seed)"/>
     <rosparam param="hand_eye_error_xyz" subst_value="true">$(arg hand_eye_error_xyz)</rosparam>
     <rosparam param="hand_eye_error_rpy_deg" subst_value="true">$(arg hand_eye_error_rpy_deg)</rosparam>
+  </node>
+
+  <!-- The lidar scans from the TRUE base pose (a simulator node may read sim/); robot_state_publisher gives
+       base_link -> laser from the URDF, at the mounting pose of lidar_config. -->
+  <node if="$(arg lidar)" pkg="snake_world" type="sim_lidar" name="sim_lidar" output="screen">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="config" value="$(arg lidar_config)"/>
+    <param name="pose_topic" value="$(arg base_pose_topic)"/>
+    <param name="fail" value="$(arg lidar_fail)"/>
   </node>
 
   <node if="$(arg collision_monitor)" pkg="snake_world" type="collision_monitor" name="collision_monitor"

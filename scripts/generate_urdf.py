@@ -123,6 +123,13 @@ def generate(arm_cfg, base_cfg):
         u.link(link, ('<sphere radius="%s"/>' % fmt(cr), (0, 0, 0), (0, 0, 0), "joint_dark"))
         u.joint("caster_%d_joint" % i, "fixed", "base_link", link, xyz=(cx, cy, cr))
 
+    # --- 2-D lidar: fixed on the body top, its scan plane at the laser frame's x-y plane -------------------------
+    lidar = require(base, "lidar", "base")
+    lxyz, lr = lidar["xyz"], lidar["radius"]
+    top = lxyz[2] + lr  # the housing reaches one radius above the scan plane
+    u.link(lidar["frame"], (cyl(lr, top - H), (0, 0, (H + top) / 2 - lxyz[2]), (0, 0, 0), "camera_black"))
+    u.joint("%s_joint" % lidar["frame"], "fixed", "base_link", lidar["frame"], xyz=lxyz, rpy=rad(lidar["rpy_deg"]))
+
     # --- mast and arm mount ------------------------------------------------------------------------------------
     mount = require(arm, "mount", "arm")
     mxyz, mrpy = mount["xyz"], rad(mount["rpy_deg"])

@@ -84,6 +84,22 @@
     <child link="caster_1_link"/>
     <origin xyz="-0.25 0 0.03" rpy="0 0 0"/>
   </joint>
+  <link name="laser">
+    <visual>
+      <origin xyz="0 0 -0.01" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.08"/></geometry>
+      <material name="camera_black"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 -0.01" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.08"/></geometry>
+    </collision>
+  </link>
+  <joint name="laser_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="laser"/>
+    <origin xyz="0.25 0 0.305" rpy="0 0 0"/>
+  </joint>
   <link name="mast_link">
     <visual>
       <origin xyz="0 0 0.395" rpy="0 0 0"/>

@@ -3,9 +3,9 @@
   <name>snake_world</name>
   <version>0.1.0</version>
   <description>
-    The simulated world: scenes (specimen, material, defects, obstacles) from YAML, a ray-cast RGBD depth camera
-    with the D435 noise model (Embree), and an arm collision monitor (FCL).  A ROS-free core library plus the
-    sim_camera and collision_monitor nodes.
+    The simulated world: scenes (specimen, material, defects, obstacles, floor plans) from YAML, a ray-cast RGBD
+    depth camera with the D435 noise model and a ray-cast 2-D lidar (Embree), and an arm collision monitor (FCL).
+    A ROS-free core library plus the sim_camera, sim_lidar and collision_monitor nodes.
   </description>
   <maintainer email="maintainers@users.noreply.snakearmphasedarray.example">maintainers</maintainer>
   <license>BSD-3-Clause</license>
@@ -28,6 +28,7 @@
   <depend>visualization_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
 

@@ -12,6 +12,7 @@
 #include <snake_ut/imaging_pipeline.h>
 #include <snake_ut/models.h>
 #include <snake_ut/tfm.h>
+#include <snake_world/lidar.h>
 #include <snake_world/scene.h>
 
 #include <filesystem>
@@ -48,6 +49,7 @@ const std::vector<Loader>& loaders() {
       {"sim_base_plant.yaml", [](const std::string& p) { snake_sim::plant::loadBasePlantOptions(p); }, "", true},
       {"sim_instrument.yaml", [](const std::string& p) { snake_sim::instrument::loadSimInstrumentConfig(p); }, "",
        true},
+      {"sim_lidar.yaml", [](const std::string& p) { snake_world::loadLidarOptions(p); }, "", true},
       {"sim_motors.yaml", [](const std::string& p) { snake_sim::can::loadEmulatorOptions(p); }, "", true},
       {"tfm.yaml",
        [](const std::string& p) {

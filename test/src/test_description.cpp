@@ -53,6 +53,7 @@ class Description : public ::testing::Test {
   snake_kinematics::ArmModel arm_;
   YAML::Node base_;
   urdf::Model model_;
+  double b_height() const { return base_["base"]["height"].as<double>(); }
 };
 
 TEST_F(Description, GeneratedUrdfIsUpToDate) {
@@ -152,10 +153,34 @@ TEST_F(Description, BaseMatchesBaseYaml) {
   EXPECT_NEAR(box->dim.y, 0.500, 1e-12);
 }
 
+TEST_F(Description, LaserMatchesBaseYaml) {
+  // The 2-D lidar's frame: fixed on base_link at base.yaml's lidar mount (config/sim_lidar.yaml mounts the simulated
+  // one at the same pose; snake_world's test_lidar checks that).
+  const YAML::Node l = base_["base"]["lidar"];
+  ASSERT_TRUE(l) << "config/base.yaml has no base.lidar";
+  auto joint = model_.getJoint(l["frame"].as<std::string>() + "_joint");
+  ASSERT_TRUE(joint);
+  EXPECT_EQ(joint->type, urdf::Joint::FIXED);
+  EXPECT_EQ(joint->parent_link_name, "base_link");
+  EXPECT_EQ(joint->child_link_name, "laser");
+  const auto& o = joint->parent_to_joint_origin_transform;
+  EXPECT_NEAR(o.position.x, l["xyz"][0].as<double>(), 1e-12);
+  EXPECT_NEAR(o.position.y, l["xyz"][1].as<double>(), 1e-12);
+  EXPECT_NEAR(o.position.z, l["xyz"][2].as<double>(), 1e-12);
+  double roll, pitch, yaw;
+  o.rotation.getRPY(roll, pitch, yaw);
+  EXPECT_NEAR(roll, deg(l["rpy_deg"][0].as<double>()), 1e-9);
+  EXPECT_NEAR(pitch, deg(l["rpy_deg"][1].as<double>()), 1e-9);
+  EXPECT_NEAR(yaw, deg(l["rpy_deg"][2].as<double>()), 1e-9);
+  // Above the body top, its scan plane below the arm mount.
+  EXPECT_GT(o.position.z, b_height());
+  EXPECT_LT(o.position.z, arm_.mount.translation().z());
+}
+
 TEST_F(Description, EveryLinkOfTheInterfaceExists) {
   std::vector<std::string> frames = {
-      "base_link",       "arm_mount",       "feed_link", "tool0", "probe", "camera_link", "camera_depth_optical_frame",
-      "left_wheel_link", "right_wheel_link"};
+      "base_link",       "arm_mount",        "feed_link", "tool0", "probe", "camera_link", "camera_depth_optical_frame",
+      "left_wheel_link", "right_wheel_link", "laser"};
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) EXPECT_TRUE(model_.getLink(f)) << f;
   EXPECT_EQ(model_.getRoot()->name, "base_link");

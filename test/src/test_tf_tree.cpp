@@ -43,9 +43,9 @@ class TfTree : public ::testing::Test {
 };
 
 TEST_F(TfTree, EveryInterfaceFrameIsPublished) {
-  std::vector<std::string> frames = {"arm_mount",       "feed_link",       "tool0",
-                                     "probe",           "camera_link",     "camera_depth_optical_frame",
-                                     "left_wheel_link", "right_wheel_link"};
+  std::vector<std::string> frames = {"arm_mount",       "feed_link",        "tool0",
+                                     "probe",           "camera_link",      "camera_depth_optical_frame",
+                                     "left_wheel_link", "right_wheel_link", "laser"};
   for (int i = 0; i <= 16; ++i) frames.push_back("snake_link_" + std::to_string(i));
   for (const auto& f : frames) {
     if (std::find(g_skip_frames.begin(), g_skip_frames.end(), f) != g_skip_frames.end()) continue;

@@ -103,9 +103,11 @@ BaseDriverOptions loadBaseDriverOptions(const std::string& driver_yaml, const st
   const OptionsReader blimits = b.map("limits");
   o.max_linear_velocity = blimits.get<double>("max_linear_velocity");
   o.max_angular_velocity = blimits.get<double>("max_angular_velocity");
-  // The body, its casters and mast are the URDF generator's (scripts/generate_urdf.py); a key neither takes is an
-  // error here, so a misspelling in base.yaml does not pass unnoticed.
-  for (const char* key : {"length", "width", "height", "ground_clearance", "mass", "casters", "mast"}) b.ignore(key);
+  // The body, its casters, mast and lidar are the URDF generator's (scripts/generate_urdf.py); a key neither takes is
+  // an error here, so a misspelling in base.yaml does not pass unnoticed.
+  for (const char* key : {"length", "width", "height", "ground_clearance", "mass", "casters", "mast", "lidar"}) {
+    b.ignore(key);
+  }
   for (const char* key : {"width", "x"}) wheels.ignore(key);
   b.finish();
 

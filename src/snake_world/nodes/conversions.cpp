@@ -11,6 +11,12 @@ namespace snake_world {
 
 Pose fromMsg(const geometry_msgs::Transform& msg) { return tf2::transformToEigen(msg); }
 
+Pose fromMsg(const geometry_msgs::Pose& msg) {
+  Pose pose;
+  tf2::fromMsg(msg, pose);
+  return pose;
+}
+
 geometry_msgs::Pose toPoseMsg(const Pose& pose) { return tf2::toMsg(pose); }
 
 void toMsg(const OrganizedCloud& cloud, const std::string& frame, const ros::Time& stamp,
@@ -47,6 +53,21 @@ void toDepthImage(const OrganizedCloud& cloud, const std::string& frame, const r
     const float mm = std::round(1000.0f * z);
     out[i] = std::isfinite(z) && mm >= 0.0f && mm <= 65535.0f ? static_cast<std::uint16_t>(mm) : 0;
   }
+}
+
+void toMsg(const LidarScan& scan, const LidarOptions& options, const std::string& frame, const ros::Time& stamp,
+           sensor_msgs::LaserScan* msg) {
+  msg->header.frame_id = frame;
+  msg->header.stamp = stamp;
+  msg->angle_min = static_cast<float>(options.angle_min);
+  msg->angle_max = static_cast<float>(options.angle_max);
+  msg->angle_increment = static_cast<float>(options.angle_increment);
+  msg->time_increment = 0.0f;
+  msg->scan_time = static_cast<float>(1.0 / options.rate);
+  msg->range_min = static_cast<float>(options.range_min);
+  msg->range_max = static_cast<float>(options.range_max);
+  msg->ranges = scan.ranges;
+  msg->intensities.clear();
 }
 
 sensor_msgs::CameraInfo toCameraInfo(const Intrinsics& k, const std::string& frame, const ros::Time& stamp) {

@@ -7,7 +7,8 @@
 #include <random>
 #include <thread>
 
-#include <embree3/rtcore.h>
+#include "embree_scene.h"
+#include "seed_mix.h"
 
 namespace snake_world {
 
@@ -60,78 +61,11 @@ std::size_t OrganizedCloud::validCount() const {
   return n;
 }
 
-struct RayCastCamera::Embree {
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  ~Embree() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
-};
-
-namespace {
-
-void checkDevice(RTCDevice device, const char* what) {
-  const RTCError e = rtcGetDeviceError(device);
-  if (e != RTC_ERROR_NONE) {
-    throw WorldError(std::string("Embree: ") + what + " failed (error " + std::to_string(e) + ")");
-  }
-}
-
-/// splitmix64: decorrelates (seed, frame, row) into independent stream seeds.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-}  // namespace
-
 RayCastCamera::RayCastCamera(const Scene& scene, const CameraOptions& options)
     : options_(options),
       intrinsics_((options.validate(), intrinsicsFromFov(options))),
       noise_(options, 0.5 * options.width / std::tan(0.5 * options.horizontal_fov)),
-      embree_(std::make_unique<Embree>()) {
-  embree_->device = rtcNewDevice(nullptr);
-  if (embree_->device == nullptr) throw WorldError("Embree: rtcNewDevice failed");
-  embree_->scene = rtcNewScene(embree_->device);
-  rtcSetSceneBuildQuality(embree_->scene, RTC_BUILD_QUALITY_HIGH);
-  for (const SceneObject& object : scene.objects()) {
-    RTCGeometry geometry = nullptr;
-    if (object.shape.type == ShapeType::kSphere) {
-      geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      auto* v = static_cast<float*>(
-          rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
-      const Eigen::Vector3d c = object.pose.translation();
-      v[0] = static_cast<float>(c.x());
-      v[1] = static_cast<float>(c.y());
-      v[2] = static_cast<float>(c.z());
-      v[3] = static_cast<float>(object.shape.radius);
-    } else {
-      TriangleMesh mesh = tessellate(object.shape, scene.chord_tolerance);
-      mesh.transform(object.pose);
-      geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                            3 * sizeof(float), mesh.vertices.size()));
-      for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-        for (int j = 0; j < 3; ++j) v[3 * i + j] = static_cast<float>(mesh.vertices[i][j]);
-      }
-      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), mesh.triangles.size()));
-      for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-        for (int j = 0; j < 3; ++j) t[3 * i + j] = static_cast<unsigned>(mesh.triangles[i][j]);
-      }
-      triangles_ += mesh.triangles.size();
-    }
-    checkDevice(embree_->device, "geometry creation");
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(embree_->scene, geometry);
-    rtcReleaseGeometry(geometry);
-  }
-  rtcCommitScene(embree_->scene);
-  checkDevice(embree_->device, "scene commit");
-}
+      world_(scene) {}
 
 RayCastCamera::~RayCastCamera() = default;
 
@@ -185,7 +119,7 @@ void RayCastCamera::renderRows(const Pose& pose, std::uint64_t frame, int row_be
 
   for (int v = row_begin; v < row_end; ++v) {
     // One stream per (seed, frame, row): the result does not depend on the thread count or schedule.
-    std::mt19937_64 rng(mix(options_.seed ^ mix(frame * 0x100000001B3ull + static_cast<std::uint64_t>(v))));
+    std::mt19937_64 rng(mixSeed(options_.seed ^ mixSeed(frame * 0x100000001B3ull + static_cast<std::uint64_t>(v))));
     const float yn = static_cast<float>((v - k.cy) / k.fy);
     float* row = &cloud->xyz[3 * static_cast<std::size_t>(v) * k.width];
     // Packets of 8 neighbouring pixels: coherent rays traverse the BVH together.
@@ -209,7 +143,7 @@ void RayCastCamera::renderRows(const Pose& pose, std::uint64_t frame, int row_be
         packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
-      rtcIntersect8(valid, embree_->scene, &context, &packet);
+      rtcIntersect8(valid, world_.native().scene, &context, &packet);
       for (int i = 0; i < kLanes && u0 + i < k.width; ++i) {
         float* out = row + 3 * (u0 + i);
         const float xn = static_cast<float>((u0 + i - k.cx) / k.fx);

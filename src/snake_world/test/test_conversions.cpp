@@ -44,6 +44,31 @@ TEST(Conversions, OrganisedPointCloud2) {
   }
 }
 
+TEST(Conversions, LaserScanFollowsRep117) {
+  LidarOptions o;
+  o.rate = 10.0;
+  LidarScan scan;
+  const float inf = std::numeric_limits<float>::infinity();
+  scan.ranges = {1.5f, inf, -inf, std::numeric_limits<float>::quiet_NaN()};
+  sensor_msgs::LaserScan msg;
+  toMsg(scan, o, "laser", ros::Time(3.0), &msg);
+  EXPECT_EQ(msg.header.frame_id, "laser");
+  EXPECT_EQ(msg.header.stamp, ros::Time(3.0));
+  EXPECT_FLOAT_EQ(msg.angle_min, static_cast<float>(o.angle_min));
+  EXPECT_FLOAT_EQ(msg.angle_max, static_cast<float>(o.angle_max));
+  EXPECT_FLOAT_EQ(msg.angle_increment, static_cast<float>(o.angle_increment));
+  EXPECT_FLOAT_EQ(msg.scan_time, 0.1f);
+  EXPECT_EQ(msg.time_increment, 0.0f);
+  EXPECT_FLOAT_EQ(msg.range_min, static_cast<float>(o.range_min));
+  EXPECT_FLOAT_EQ(msg.range_max, static_cast<float>(o.range_max));
+  ASSERT_EQ(msg.ranges.size(), 4u);
+  EXPECT_EQ(msg.ranges[0], 1.5f);
+  EXPECT_EQ(msg.ranges[1], inf);
+  EXPECT_EQ(msg.ranges[2], -inf);
+  EXPECT_TRUE(std::isnan(msg.ranges[3]));
+  EXPECT_TRUE(msg.intensities.empty());
+}
+
 TEST(Conversions, DepthImageInMillimetres) {
   sensor_msgs::Image img;
   toDepthImage(smallCloud(), "f", ros::Time(1.0), &img);

@@ -3,11 +3,13 @@
 #include <dirent.h>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "snake_world/ray_scene.h"
 #include "snake_world/scene.h"
 
 namespace snake_world {
@@ -37,11 +39,13 @@ TEST(SceneFiles, EveryShippedSceneLoads) {
     EXPECT_EQ(scene.frame, "odom");
     EXPECT_FALSE(scene.specimen.defects.empty());
     for (const Defect& d : scene.specimen.defects) EXPECT_TRUE(scene.specimen.contains(d.position)) << d.id;
-    // Specimen ahead of the robot at arm height, as the issue asks.
     const Eigen::Vector3d p = scene.specimen.pose.translation();
-    EXPECT_GE(p.x(), 1.5);
-    EXPECT_LE(p.x(), 1.9);
     EXPECT_NEAR(p.z(), 1.0, 0.1);
+    // The work-cell scenes have the specimen just ahead of the robot (the floor plans far away: PlantRoom).
+    if (scene.name != "plant_room") {
+      EXPECT_GE(p.x(), 1.5);
+      EXPECT_LE(p.x(), 1.9);
+    }
     for (const SceneObject& o : scene.objects()) {
       const TriangleMesh m = tessellate(o.shape, scene.chord_tolerance);
       EXPECT_FALSE(m.triangles.empty()) << o.name;
@@ -100,6 +104,62 @@ TEST(SceneFiles, PipeGirthWeld) {
   EXPECT_NEAR(objects[1].shape.radius, 0.084 + 0.003, 1e-12);
   // The pipe axis (specimen x) runs along odom y.
   EXPECT_NEAR((s.specimen.pose.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+}
+
+const SceneObject& object(const Scene& s, const std::string& name) {
+  for (const SceneObject& o : s.obstacles) {
+    if (o.name == name) return o;
+  }
+  throw std::runtime_error("no obstacle " + name);
+}
+
+// The navigation floor plan: the part (plate, its wall with the hole and its post) at plate_behind_wall's geometry
+// shifted to the work pose (3.0, 4.3) of the base, >= 3 m from the start and out of its direct line of sight.
+TEST(SceneFiles, PlantRoom) {
+  const Scene s = loadScene(std::string(SNAKE_SCENES_DIR) + "/plant_room.yaml");
+  const Scene cell = loadScene(std::string(SNAKE_SCENES_DIR) + "/plate_behind_wall.yaml");
+  const Pose work = Pose(Eigen::Translation3d(3.0, 4.3, 0.0));
+  const auto same = [](const Pose& a, const Pose& b) { return (a.matrix() - b.matrix()).norm() < 1e-9; };
+  EXPECT_TRUE(same(s.specimen.pose, work * cell.specimen.pose));
+  for (const char* name : {"wall", "plate_post"}) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(same(object(s, name).pose, work * object(cell, name).pose));
+    EXPECT_EQ(object(s, name).shape.type, object(cell, name).shape.type);
+    EXPECT_EQ(object(s, name).shape.size, object(cell, name).shape.size);
+  }
+  EXPECT_DOUBLE_EQ(object(s, "wall").shape.hole_radius, object(cell, "wall").shape.hole_radius);
+  // The start (the origin) is >= 3 m from the work pose and the part.
+  EXPECT_GE(work.translation().head<2>().norm(), 3.0);
+  EXPECT_GE(s.specimen.pose.translation().head<2>().norm(), 3.0);
+
+  // Out of direct line: every ray from the robot's footprint at the start (lidar, camera and mast heights) to a
+  // point of the part (plate face, wall corners and hole) meets another solid first.
+  const RayScene rays(s);
+  const SceneObject& wall = object(s, "wall");
+  const Eigen::Vector3d hole = wall.pose * Eigen::Vector3d(wall.shape.hole_center.x(), wall.shape.hole_center.y(), 0);
+  EXPECT_NEAR((hole - work * Eigen::Vector3d(1.45, 0.0, 1.045)).norm(), 0.0, 1e-9) << "hole on the arm's axis";
+  std::vector<Eigen::Vector3d> targets = {s.specimen.pose.translation(), hole};
+  for (double wx : {-0.6, 0.6}) {
+    for (double wy : {-0.8, 0.8}) targets.push_back(wall.pose * Eigen::Vector3d(wx, wy, 0.0));
+  }
+  int blocked = 0, rays_cast = 0;
+  for (double x : {-0.33, 0.0, 0.33}) {
+    for (double y : {-0.25, 0.0, 0.25}) {
+      for (double z : {0.305, 1.045, 1.6}) {
+        const Eigen::Vector3d from(x, y, z);
+        for (const Eigen::Vector3d& to : targets) {
+          const double d = (to - from).norm();
+          const RayHit hit = rays.cast(from, (to - from) / d, d - 0.05);
+          ++rays_cast;
+          if (hit.hit) ++blocked;
+          EXPECT_TRUE(hit.hit) << "line of sight from " << from.transpose() << " to " << to.transpose();
+        }
+      }
+    }
+  }
+  EXPECT_EQ(blocked, rays_cast);
+  // ... and the straight arm at the start (along +x at 1.045 m, 1.5 m with the feed) is clear of everything.
+  EXPECT_FALSE(rays.cast(Eigen::Vector3d(0.12, 0.0, 1.045), Eigen::Vector3d::UnitX(), 2.5).hit);
 }
 
 const char* kGoodScene = R"(

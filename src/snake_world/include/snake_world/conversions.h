@@ -16,18 +16,23 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include "snake_kinematics/arm_model.h"
 #include "snake_world/collision.h"
 #include "snake_world/depth_camera.h"
+#include "snake_world/lidar.h"
 #include "snake_world/scene.h"
 
 namespace snake_world {
 
 /// @brief geometry_msgs/Transform -> Eigen isometry.
 Pose fromMsg(const geometry_msgs::Transform& msg);
+
+/// @brief geometry_msgs/Pose -> Eigen isometry.
+Pose fromMsg(const geometry_msgs::Pose& msg);
 
 /// @brief Eigen isometry -> geometry_msgs/Pose.
 geometry_msgs::Pose toPoseMsg(const Pose& pose);
@@ -52,6 +57,15 @@ void toDepthImage(const OrganizedCloud& cloud, const std::string& frame, const r
  * @param k intrinsics  @param frame frame_id  @param stamp header stamp
  */
 sensor_msgs::CameraInfo toCameraInfo(const Intrinsics& k, const std::string& frame, const ros::Time& stamp);
+
+/**
+ * @brief One lidar revolution -> LaserScan: angles and range limits from the options, scan_time = 1 / rate,
+ *        time_increment 0 (every beam from the stamp's pose), ranges as the scan's (REP-117), no intensities.
+ * @param scan source  @param options the lidar's options  @param frame frame_id  @param stamp header stamp
+ * @param[out] msg destination
+ */
+void toMsg(const LidarScan& scan, const LidarOptions& options, const std::string& frame, const ros::Time& stamp,
+           sensor_msgs::LaserScan* msg);
 
 /**
  * @brief The scene as rviz markers: one TRIANGLE_LIST per solid (namespace "scene") and one marker per defect

@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 
+#include "snake_world/ray_scene.h"
 #include "snake_world/scene.h"
 
 namespace snake_world {
@@ -111,7 +112,7 @@ struct RenderStats {
 class RayCastCamera {
  public:
   /**
-   * @brief Builds the Embree scene: spheres are intersected exactly, every other solid as its tessellation.
+   * @brief Builds the ray-casting scene (RayScene: spheres exact, every other solid as its tessellation).
    * @param scene the world (its frame is the render frame)
    * @param options camera options (validated here)
    * @throws ConfigError for invalid options, WorldError when Embree fails
@@ -130,7 +131,7 @@ class RayCastCamera {
   /// @brief Statistics of the last render().
   const RenderStats& lastStats() const { return stats_; }
   /// @brief Number of triangles in the Embree scene.
-  std::size_t triangleCount() const { return triangles_; }
+  std::size_t triangleCount() const { return world_.triangleCount(); }
 
   /**
    * @brief Renders one frame.
@@ -140,16 +141,14 @@ class RayCastCamera {
   void render(const Pose& world_T_optical, OrganizedCloud* cloud);
 
  private:
-  struct Embree;
   void renderRows(const Pose& pose, std::uint64_t frame, int row_begin, int row_end, OrganizedCloud* cloud,
                   std::size_t* hits) const;
 
   CameraOptions options_;
   Intrinsics intrinsics_;
   DepthNoiseModel noise_;
-  std::unique_ptr<Embree> embree_;
+  RayScene world_;
   std::uint64_t frame_ = 0;
-  std::size_t triangles_ = 0;
   RenderStats stats_;
 };
 
