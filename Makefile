@@ -4,8 +4,8 @@
 #   make test-stress  the same suite with two busy CPU hogs beside it (scripts/test_stress.sh), same closing line
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
-#   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu)
-.PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu clean
+#   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-gpu, bench-lidar)
+.PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-gpu bench-lidar clean
 
 all: build
 
@@ -47,6 +47,11 @@ bench-tfm: build
 bench-tfm-gpu: build
 	mkdir -p bench/results
 	devel/lib/snake_ut/bench_tfm_cuda --out bench/results/tfm_gpu.json
+
+# Simulated 2-D lidar: time per revolution and the range noise measured against its model (plant_room scene).
+bench-lidar: build
+	mkdir -p bench/results
+	devel/lib/snake_world/bench_lidar config/scenes/plant_room.yaml config/sim_lidar.yaml --out bench/results/lidar.json
 
 clean:
 	rm -rf build devel install

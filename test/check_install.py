@@ -30,8 +30,8 @@ import xml.etree.ElementTree as ET
 OUR_PACKAGES = ["snake_arm_driver", "snake_base_driver", "snake_bringup", "snake_can", "snake_common", "snake_ik",
                 "snake_kinematics", "snake_msgs", "snake_sim", "snake_ut", "snake_world"]
 SIM_NODES = ["/sim_can_bus", "/sim_arm_plant", "/sim_base_can_bus", "/sim_base_plant", "/base_driver",
-             "/snake_arm_driver", "/robot_state_publisher", "/sim_camera", "/collision_monitor", "/sim_instrument",
-             "/ut_imaging"]
+             "/snake_arm_driver", "/robot_state_publisher", "/sim_camera", "/sim_lidar", "/collision_monitor",
+             "/sim_instrument", "/ut_imaging"]
 ROBOT_NODES = ["/snake_arm_driver", "/base_driver", "/robot_state_publisher", "/camera/realsense2_camera",
                "/ut_imaging"]
 SIMULATOR_PACKAGES = ["snake_sim", "snake_world"]
