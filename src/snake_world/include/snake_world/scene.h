@@ -1,8 +1,8 @@
 /**
  * @file scene.h
  * @brief The simulated world: a specimen with its material and defects, and obstacles, loaded from
- *        the YAML files in config/scenes.  Shared by the RGBD camera, the collision monitor and (later) the ultrasonic
- *        emulator in snake_ut, so the schema is kept small; it is documented here in full.
+ *        the YAML files in config/scenes.  Shared by the RGBD camera, the 2-D lidar, the collision monitor and the
+ *        ultrasonic emulator in snake_ut, so the schema is kept small; it is documented here in full.
  *
  * Units SI (m, kg, s); angles carry a _deg suffix (degrees in the file, radians in memory).
  * A pose is `{xyz: [x, y, z], rpy_deg: [roll, pitch, yaw]}`, URDF fixed-axis R = Rz(yaw) Ry(pitch) Rx(roll);
