@@ -349,21 +349,23 @@ CubicBSpline CubicBSpline::interpolate(const Points& input, std::vector<double>*
   return result;
 }
 
-int CubicBSpline::findSpan(double u) const {
-  const int n = static_cast<int>(control_points_.size()) - 1;
-  if (u >= knots_[n + 1]) {
+namespace {
+
+/// Index k of the knot span [t_k, t_{k+1}) holding u for n + 1 control points, kP <= k <= n; the last (first)
+/// non-empty span for u at or past the end (start).
+int knotSpan(const double* t, int n, double u) {
+  if (u >= t[n + 1]) {
     int k = n;
-    while (k > kP && knots_[k] >= knots_[n + 1]) --k;  // last non-empty span
+    while (k > kP && t[k] >= t[n + 1]) --k;  // last non-empty span
     return k;
   }
-  if (u <= knots_[kP]) {
+  if (u <= t[kP]) {
     int k = kP;
-    while (k < n && knots_[k + 1] <= knots_[kP]) ++k;
+    while (k < n && t[k + 1] <= t[kP]) ++k;
     return k;
   }
   // The last k with t_k <= u (t_kP <= u < t_(n+1) here), by a branch-free bisection: the comparison becomes a
   // conditional move, so a search costs no mispredicted branches (it runs in every evaluation).
-  const double* t = knots_.data();
   int lo = kP;
   int len = n + 1 - kP;
   while (len > 1) {
@@ -372,6 +374,40 @@ int CubicBSpline::findSpan(double u) const {
     len -= half;
   }
   return lo;
+}
+
+}  // namespace
+
+int CubicBSpline::findSpan(double u) const {
+  return knotSpan(knots_.data(), static_cast<int>(control_points_.size()) - 1, u);
+}
+
+std::vector<double> clampedUniformKnots(int control_points, double u_min, double u_max) {
+  if (control_points < 4)
+    throw BSplineError("a cubic B-spline needs at least 4 control points, got " + std::to_string(control_points));
+  if (!(std::isfinite(u_min) && std::isfinite(u_max) && u_max > u_min))
+    throw BSplineError("the parameter range must be finite and non-empty");
+  std::vector<double> t(static_cast<std::size_t>(control_points) + 4);
+  const int spans = control_points - kP;
+  for (int i = 0; i < static_cast<int>(t.size()); ++i) {
+    const int k = std::clamp(i - kP, 0, spans);
+    t[static_cast<std::size_t>(i)] = k == spans ? u_max : u_min + (u_max - u_min) * k / spans;
+  }
+  return t;
+}
+
+CubicBasis cubicBasisAt(const std::vector<double>& knots, double u, int order) {
+  const int n = static_cast<int>(knots.size()) - 5;  // n + 1 control points
+  if (n < kP) throw BSplineError("a cubic basis needs at least 8 knots, got " + std::to_string(knots.size()));
+  CubicBasis b;
+  u = std::clamp(u, knots[kP], knots[static_cast<std::size_t>(n) + 1]);
+  const int span = knotSpan(knots.data(), n, u);
+  b.first = span - kP;
+  double ders[4][4] = {};
+  basisDerivatives(span, u, std::clamp(order, 0, 3), knots, ders);
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) b.value[k][j] = k <= order ? ders[k][j] : 0.0;
+  return b;
 }
 
 void CubicBSpline::derivatives(double u, int order, Eigen::Vector3d* out) const {

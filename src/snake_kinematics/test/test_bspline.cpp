@@ -310,3 +310,31 @@ TEST(CubicBSpline, RejectsInvalidInput) {
   EXPECT_THROW(c.appendControlPoint(Vector3d::UnitZ()), sk::BSplineError);
   EXPECT_THROW(sk::CubicBSpline::interpolate({Vector3d::Zero()}), sk::BSplineError);
 }
+
+// The free basis (tensor-product surfaces use it) is the curve's own: a curve built from it equals CubicBSpline's
+// point and derivatives, the functions sum to one and their derivatives to zero.
+TEST(CubicBasis, MatchesTheCurveAndPartitionsUnity) {
+  const std::vector<double> knots = snake_kinematics::clampedUniformKnots(7, -0.2, 0.5);
+  ASSERT_EQ(knots.size(), 11u);
+  EXPECT_DOUBLE_EQ(knots.front(), -0.2);
+  EXPECT_DOUBLE_EQ(knots.back(), 0.5);
+  snake_kinematics::CubicBSpline::Points cp;
+  for (int i = 0; i < 7; ++i) cp.emplace_back(0.1 * i, std::sin(i), 0.05 * i * i);
+  const snake_kinematics::CubicBSpline curve(cp, knots);
+  for (double u = -0.2; u <= 0.5 + 1e-12; u += 0.7 / 37) {
+    const snake_kinematics::CubicBasis b = snake_kinematics::cubicBasisAt(knots, u, 3);
+    Eigen::Vector3d d[4];
+    curve.derivatives(u, 3, d);
+    double sum = 0.0, dsum = 0.0;
+    for (int k = 0; k <= 3; ++k) {
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 4; ++j) v += b.value[k][j] * cp[static_cast<std::size_t>(b.first + j)];
+      EXPECT_LT((v - d[k]).norm(), 1e-9 * (1.0 + d[k].norm())) << "u " << u << " order " << k;
+    }
+    for (int j = 0; j < 4; ++j) sum += b.value[0][j], dsum += b.value[1][j];
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_NEAR(dsum, 0.0, 1e-9);
+  }
+  EXPECT_THROW(snake_kinematics::clampedUniformKnots(3, 0.0, 1.0), snake_kinematics::BSplineError);
+  EXPECT_THROW(snake_kinematics::clampedUniformKnots(5, 1.0, 1.0), snake_kinematics::BSplineError);
+}

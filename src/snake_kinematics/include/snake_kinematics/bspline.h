@@ -267,6 +267,31 @@ class CubicBSpline {
   mutable bool arc_table_valid_ = false;
 };
 
+/**
+ * @brief The four non-zero cubic basis functions of a clamped knot vector at one parameter, with derivatives:
+ *        the building block of tensor-product surfaces (snake_vision's B-spline surface) beside CubicBSpline.
+ */
+struct CubicBasis {
+  int first = 0;                 ///< index of the first non-zero function: N_first ... N_first+3
+  double value[4][4] = {{0.0}};  ///< value[k][j] = d^k N_{first+j,3} / du^k, k = 0 ... 3 (zero above the order asked)
+};
+
+/**
+ * @brief Clamped knot vector with uniformly spaced interior knots over [u_min, u_max].
+ * @param control_points number of control points (>= 4) @param u_min first parameter @param u_max last parameter
+ * @return control_points + 4 knots
+ * @throws BSplineError for fewer than 4 control points or an empty / non-finite range
+ */
+std::vector<double> clampedUniformKnots(int control_points, double u_min, double u_max);
+
+/**
+ * @brief Basis functions and derivatives up to @p order at @p u (clamped to the knots' range), Piegl & Tiller A2.3
+ *        as CubicBSpline uses it.
+ * @param knots clamped knot vector (n + 4 values for n >= 4 control points) @param u parameter @param order 0 ... 3
+ * @throws BSplineError for fewer than 8 knots
+ */
+CubicBasis cubicBasisAt(const std::vector<double>& knots, double u, int order);
+
 }  // namespace snake_kinematics
 
 #endif  // SNAKE_KINEMATICS_BSPLINE_H
