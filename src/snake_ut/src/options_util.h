@@ -22,15 +22,7 @@ using snake_common::require;
 }
 
 // Runs a validate() call for what `reader` loaded: its errors (which name no file) get the reader's file.
-template <typename F>
-void validateIn(const snake_common::OptionsReader& reader, F&& validate) {
-  try {
-    validate();
-  } catch (const snake_common::OptionsError& e) {
-    if (!e.file().empty()) throw;
-    throw e.withFile(reader.file());
-  }
-}
+using snake_common::validateIn;
 
 }  // namespace detail
 }  // namespace snake_ut

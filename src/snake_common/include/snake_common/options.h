@@ -78,6 +78,20 @@ class OptionsError : public std::runtime_error {
  */
 void require(bool ok, const std::string& key, const std::string& reason);
 
+/**
+ * @brief Runs @p validate (an options struct's validate(), whose errors name no file) for what @p reader loaded:
+ *        an OptionsError without a file gets the reader's file, any other error passes unchanged.
+ */
+template <typename Reader, typename F>
+void validateIn(const Reader& reader, F&& validate) {
+  try {
+    validate();
+  } catch (const OptionsError& e) {
+    if (!e.file().empty()) throw;
+    throw e.withFile(reader.file());
+  }
+}
+
 /** @brief True for a finite @p v in [lo, hi]. */
 inline bool finiteIn(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
