@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.10)
+project(snake_vision)
+
+# ROS-free core library (Eigen, snake_common's options reader, snake_kinematics' cubic B-spline basis): the part's
+# B-spline surface and the scan plan over it.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES snake_vision_core
+  CATKIN_DEPENDS snake_common snake_kinematics
+  DEPENDS EIGEN3
+)
+
+get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+
+add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp)
+target_include_directories(snake_vision_core PUBLIC include)
+target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(snake_vision_core PUBLIC ${catkin_LIBRARIES})
+snake_common_warnings(snake_vision_core)
+
+install(TARGETS snake_vision_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  foreach(t test_surface test_scan_plan)
+    catkin_add_gtest(${t} test/${t}.cpp)
+    if(TARGET ${t})
+      target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
+      target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml")
+      snake_common_warnings(${t})
+    endif()
+  endforeach()
+endif()

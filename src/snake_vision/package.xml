@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>snake_vision</name>
+  <version>0.1.0</version>
+  <description>
+    Perception of the part for the snake-arm inspection: the B-spline surface of the part (a tensor-product cubic
+    height field over a fitted base plane or cylinder, least squares with a smoothing term; point, normal and
+    principal curvatures) and the raster scan plan over a region of interest (line spacing from the array's
+    coverage with overlap, step from the elevation beam width). ROS-free core library.
+  </description>
+  <maintainer email="maintainers@users.noreply.snakearmphasedarray.example">maintainers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>snake_common</depend>
+  <depend>snake_kinematics</depend>
+  <depend>eigen</depend>
+  <test_depend>gtest</test_depend>
+</package>

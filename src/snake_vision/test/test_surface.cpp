@@ -1,0 +1,256 @@
+// B-spline surface fit of analytic surfaces with noise: a tilted plane, a pipe (cylinder) seen from one side, a
+// saddle, a plate with a weld cap; residuals, normals and principal curvatures against the analytic truth; errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+
+#include "snake_vision/surface.h"
+#include "snake_vision/vision_options.h"
+
+using namespace snake_vision;
+using Vec3 = Eigen::Vector3d;
+
+namespace {
+
+double deg(double rad) { return rad * 180.0 / M_PI; }
+double angle(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+}
+
+// A rigid placement of the analytic surfaces (so that nothing relies on the world axes).
+Eigen::Isometry3d placement() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(0.4, Vec3(0.3, 1.0, 0.2).normalized()) * Eigen::AngleAxisd(-0.7, Vec3::UnitZ()))
+                   .toRotationMatrix();
+  t.translation() = Vec3(0.8, -0.2, 0.5);
+  return t;
+}
+
+struct Cloud {
+  std::vector<Vec3> points;
+  std::vector<Vec3> truth;  // the noiseless point each came from
+};
+
+// Points (x, y, f(x, y)) on a grid over [-a, a] x [-b, b] in the placement, with Gaussian noise along the local z.
+Cloud heightField(const std::function<double(double, double)>& f, double a, double b, int n, double sigma,
+                  unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::uniform_real_distribution<double> ux(-a, a), uy(-b, b);
+  const Eigen::Isometry3d t = placement();
+  Cloud c;
+  for (int k = 0; k < n; ++k) {
+    const double x = ux(rng), y = uy(rng);
+    const Vec3 p(x, y, f(x, y));
+    c.truth.push_back(t * p);
+    c.points.push_back(t * (p + Vec3(0, 0, noise(rng))));
+  }
+  return c;
+}
+
+// Points on a cylinder of radius r (axis = placement's x axis), over angles [-half, half] around the placement's z,
+// along [-l/2, l/2], with radial Gaussian noise.
+Cloud cylinder(double r, double half, double l, int n, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::uniform_real_distribution<double> ut(-half, half), ux(-0.5 * l, 0.5 * l);
+  const Eigen::Isometry3d t = placement();
+  Cloud c;
+  for (int k = 0; k < n; ++k) {
+    const double a = ut(rng), x = ux(rng);
+    const Vec3 radial(0.0, std::sin(a), std::cos(a));
+    c.truth.push_back(t * (Vec3(x, 0, 0) + r * radial));
+    c.points.push_back(t * (Vec3(x, 0, 0) + (r + noise(rng)) * radial));
+  }
+  return c;
+}
+
+// RMS and max of the distance from the true points to the fitted surface.
+void truthResiduals(const BSplineSurface& s, const std::vector<Vec3>& truth, double* rms, double* max) {
+  double ss = 0.0;
+  *max = 0.0;
+  for (const Vec3& p : truth) {
+    double d = 0.0;
+    s.closest(p, &d);
+    ss += d * d;
+    *max = std::max(*max, std::fabs(d));
+  }
+  *rms = std::sqrt(ss / truth.size());
+}
+
+}  // namespace
+
+TEST(Surface, TiltedPlaneWithNoise) {
+  const Cloud c = heightField([](double, double) { return 0.0; }, 0.15, 0.1, 6000, 0.3e-3, 1);
+  const Vec3 viewpoint = placement() * Vec3(0, 0, 0.4);  // the camera was on the +z side
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(c.points, SurfaceFitOptions{}, viewpoint, &rep);
+  EXPECT_NEAR(rep.rms, 0.3e-3, 0.05e-3);  // the residual is the noise
+  double rms = 0.0, max = 0.0;
+  truthResiduals(s, c.truth, &rms, &max);
+  std::printf("[ figures  ] plane: fit rms %.3f mm, against the truth rms %.3f mm max %.3f mm, %d x %d controls\n",
+              rep.rms * 1e3, rms * 1e3, max * 1e3, rep.control_u, rep.control_v);
+  EXPECT_LT(rms, 0.1e-3);
+  const Vec3 n_true = placement().linear() * Vec3::UnitZ();
+  double worst = 0.0, k_worst = 0.0;
+  for (double u = s.uMin() + 0.01; u < s.uMax() - 0.01; u += 0.01)
+    for (double v = s.vMin() + 0.01; v < s.vMax() - 0.01; v += 0.01) {
+      const SurfacePoint sp = s.at(u, v);
+      worst = std::max(worst, deg(angle(sp.normal, n_true)));
+      k_worst = std::max(k_worst, std::fabs(sp.k1));
+    }
+  std::printf("[ figures  ] plane: normal error max %.3f deg, |curvature| max %.3f 1/m\n", worst, k_worst);
+  EXPECT_LT(worst, 0.2);
+  EXPECT_LT(k_worst, 0.5);  // radius > 2 m: flat
+}
+
+TEST(Surface, PipeSeenFromOneSide) {
+  const double r = 0.084;  // pipe_girth_weld: OD 168 mm
+  const Cloud c = cylinder(r, 1.0, 0.3, 8000, 0.3e-3, 2);
+  for (const bool hint : {false, true}) {
+    SurfaceFitOptions o;
+    o.base = BaseShape::kCylinder;
+    if (hint) o.axis_hint = placement().linear() * Vec3(1.0, 0.05, 0.0);  // roughly along the axis
+    FitReport rep;
+    const BSplineSurface s = BSplineSurface::fit(c.points, o, Vec3::Zero(), &rep);
+    EXPECT_NEAR(s.base().radius, r, 0.01 * r) << hint;
+    EXPECT_GT(std::fabs(s.base().normal.dot(placement().linear() * Vec3::UnitX())), std::cos(0.5 * M_PI / 180)) << hint;
+    double rms = 0.0, max = 0.0;
+    truthResiduals(s, c.truth, &rms, &max);
+    EXPECT_LT(rms, 0.15e-3) << hint;
+    double normal_err = 0.0, k_err = 0.0, k2 = 0.0;
+    for (std::size_t i = 0; i < c.truth.size(); i += 40) {
+      const SurfacePoint sp = s.closest(c.truth[i]);
+      if (!sp.supported) continue;
+      const Eigen::Vector3d local = placement().inverse() * c.truth[i];
+      const Vec3 n_true = placement().linear() * Vec3(0.0, local.y(), local.z()).normalized();
+      normal_err = std::max(normal_err, deg(angle(sp.normal, n_true)));
+      k_err = std::max(k_err, std::fabs(sp.k1 * r - 1.0));
+      k2 = std::max(k2, std::fabs(sp.k2));
+      // The direction of the largest curvature runs round the pipe: across the axis.
+      EXPECT_LT(std::fabs(sp.dir1.dot(s.base().normal)), 0.05);
+    }
+    std::printf(
+        "[ figures  ] pipe (hint %d): radius %.2f mm (true %.1f), fit rms %.3f mm, against the truth rms %.3f"
+        " mm, normal error max %.3f deg, curvature error max %.2f %%, |k2| max %.3f 1/m\n",
+        hint, s.base().radius * 1e3, r * 1e3, rep.rms * 1e3, rms * 1e3, normal_err, 100.0 * k_err, k2);
+    EXPECT_LT(normal_err, 1.0);
+    EXPECT_LT(k_err, 0.05);  // goal: pipe curvature within 5 % of 1 / r
+    EXPECT_LT(k2, 0.1 / r);
+  }
+}
+
+TEST(Surface, SaddleCurvatures) {
+  const double R = 0.5;  // z = (x^2 - y^2) / (2 R): principal curvatures +-1/R at the origin
+  const Cloud c =
+      heightField([&](double x, double y) { return (x * x - y * y) / (2.0 * R); }, 0.1, 0.1, 8000, 0.05e-3, 3);
+  FitReport rep;  // the default smoothing (third differences) leaves constant curvature alone
+  const BSplineSurface s = BSplineSurface::fit(c.points, SurfaceFitOptions{}, placement() * Vec3(0, 0, 1), &rep);
+  const SurfacePoint sp = s.closest(placement() * Vec3::Zero());
+  std::printf("[ figures  ] saddle: k1 %.3f, k2 %.3f 1/m (true +-%.3f), fit rms %.3f mm\n", sp.k1, sp.k2, 1.0 / R,
+              rep.rms * 1e3);
+  EXPECT_NEAR(std::fabs(sp.k1), 1.0 / R, 0.05 / R);
+  EXPECT_NEAR(std::fabs(sp.k2), 1.0 / R, 0.05 / R);
+  EXPECT_LT(sp.k1 * sp.k2, 0.0);  // a saddle: curvatures of opposite sign
+}
+
+TEST(Surface, WeldCapAndStrayPoints) {
+  // A 3 mm high, 16 mm wide cap along y on a plate, and 1 % of stray returns 20 mm off.
+  const auto cap = [](double x, double) { return 0.003 * std::exp(-std::pow(x / 0.006, 2)); };
+  Cloud c = heightField(cap, 0.1, 0.08, 10000, 0.1e-3, 4);
+  std::mt19937 rng(5);
+  for (int k = 0; k < 100; ++k)
+    c.points[static_cast<std::size_t>(rng() % c.points.size())] += placement().linear() * Vec3(0, 0, 0.02);
+  SurfaceFitOptions o;  // a fine model of the cap: 4 mm knots, light smoothing
+  o.knot_spacing = 0.004;
+  o.smoothing = 1e-2;
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(c.points, o, placement() * Vec3(0, 0, 1), &rep);
+  double rms = 0.0, max = 0.0;
+  truthResiduals(s, c.truth, &rms, &max);
+  std::printf("[ figures  ] weld cap: %zu of %zu points kept, against the truth rms %.3f mm max %.3f mm\n", rep.points,
+              c.points.size(), rms * 1e3, max * 1e3);
+  EXPECT_LE(rep.points, c.points.size() - 90);  // the stray returns are left out
+  EXPECT_LT(rms, 0.1e-3);
+  EXPECT_LT(max, 1e-3);
+}
+
+TEST(Surface, SupportMaskAndMesh) {
+  // A plate with a 60 mm hole in its data (the camera did not see it): not supported there.
+  Cloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 6000, 0.1e-3, 6);
+  std::vector<Vec3> kept;
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const Vec3 l = placement().inverse() * c.truth[i];
+    if (std::hypot(l.x(), l.y()) > 0.03) kept.push_back(c.points[i]);
+  }
+  const BSplineSurface s = BSplineSurface::fit(kept, SurfaceFitOptions{}, placement() * Vec3(0, 0, 1));
+  const Vec3 centre = s.base().coordinates(placement() * Vec3::Zero());
+  EXPECT_FALSE(s.supported(centre.x(), centre.y()));
+  EXPECT_FALSE(s.at(centre.x(), centre.y()).supported);
+  const Vec3 edge = s.base().coordinates(placement() * Vec3(0.08, 0.0, 0.0));
+  EXPECT_TRUE(s.supported(edge.x(), edge.y()));
+  EXPECT_FALSE(s.supported(s.uMax() + 0.01, s.vMin()));
+  const SurfaceMesh m = s.mesh(0.005);
+  ASSERT_GT(m.triangles.size(), 100u);
+  for (const auto& t : m.triangles) {
+    const Vec3 n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    ASSERT_GT(n.dot(m.normals[t[0]]), 0.0);  // counter-clockwise seen from outside
+    const Vec3 mid = (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]) / 3.0;
+    const Vec3 l = placement().inverse() * mid;
+    ASSERT_GT(std::hypot(l.x(), l.y()), 0.03 - 0.015 - 0.005);  // none across the hole: a cell diagonal, a step
+  }
+}
+
+TEST(Surface, BadInputIsNamed) {
+  const Cloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 100, 0.1e-3, 7);
+  std::vector<Vec3> few(c.points.begin(), c.points.begin() + 10);
+  EXPECT_THROW(BSplineSurface::fit(few, SurfaceFitOptions{}, Vec3::Zero()), SurfaceError);
+  std::vector<Vec3> nan = c.points;
+  nan[5].y() = std::nan("");
+  try {
+    BSplineSurface::fit(nan, SurfaceFitOptions{}, Vec3::Zero());
+    ADD_FAILURE() << "a NaN point was taken";
+  } catch (const SurfaceError& e) {
+    EXPECT_NE(std::string(e.what()).find("point 5 is not finite"), std::string::npos) << e.what();
+  }
+  std::vector<Vec3> line;
+  for (int i = 0; i < 50; ++i) line.emplace_back(0.01 * i, 0.0, 0.0);
+  EXPECT_THROW(BSplineSurface::fit(line, SurfaceFitOptions{}, Vec3::UnitZ()), SurfaceError);
+  SurfaceFitOptions o;
+  o.base = BaseShape::kCylinder;
+  try {
+    BSplineSurface::fit(c.points, o, Vec3::Zero());  // a flat cloud has no cylinder
+    ADD_FAILURE() << "a cylinder was fitted to a plane";
+  } catch (const SurfaceError& e) {
+    std::printf("flat cloud as a cylinder: %s\n", e.what());
+  }
+  o = SurfaceFitOptions{};
+  o.knot_spacing = 0.0;
+  EXPECT_THROW(o.validate(), snake_common::OptionsError);
+}
+
+TEST(VisionOptions, ShippedFileLoadsAndUnknownKeysAreRefused) {
+  const VisionOptions o = loadVisionOptions(SNAKE_VISION_CONFIG);
+  EXPECT_EQ(o.surface.base, BaseShape::kPlane);
+  EXPECT_DOUBLE_EQ(o.scan_plan.coverage_width, 0.0384);
+  EXPECT_DOUBLE_EQ(o.scan_plan.overlap, 0.10);
+  const std::string bad = testing::TempDir() + "vision_bad.yaml";
+  std::ofstream(bad) << "surface: {base: cylinder, knot_spacin: 0.01}\n";
+  try {
+    loadVisionOptions(bad);
+    ADD_FAILURE() << "a misspelt key was taken";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("surface.knot_spacin"), std::string::npos) << e.what();
+  }
+  std::ofstream(bad) << "scan_plan: {overlap: 0.05}\n";
+  try {
+    loadVisionOptions(bad);
+    ADD_FAILURE() << "an overlap below 10 % was taken";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("scan_plan.overlap"), std::string::npos) << e.what();
+  }
+  std::remove(bad.c_str());
+}
