@@ -2,11 +2,13 @@
 """tfm_image end to end on MFMC files written by h5py (test/mfmc_h5py.py): fixed cost and per-frame time.
 
 For each layout (full matrix, half matrix) it writes a 64-element contact capture of a point reflector with
-1 frame and with K frames, runs `tfm_image` on each (median of R runs of the whole program, wall clock), and
-splits the time into
-  fixed cost  = T(1 frame) - per-frame time   (start, open and index the file, setup, delay tables, outputs)
-  per frame   = (T(K frames) - T(1 frame)) / (K - 1)
-Both come from the same run of this script, so their ratio is meaningful on a noisy machine.
+1 frame and with K frames, runs `tfm_image` on each (R runs of the whole program, the median kept) and splits the
+time with the breakdown tfm_image prints in its summary line:
+  fixed cost = wall clock of the 1-frame run - its per-frame work (program start, parsing, opening and indexing the
+               file, delay tables, HDF5 + PNG output)
+  per frame  = (read + imaging) / K of the K-frame run (reading and decompressing the frame, analytic signals,
+               delay-and-sum)
+Both come from the same run of this script, so the full / half ratio is meaningful on a noisy machine.
 
 usage: bench_tfm_image.py --tfm-image PATH [--out results.json] [--frames K] [--repeats R] [--elements N]
 Prints the figures as JSON (and writes them to --out).
@@ -15,6 +17,7 @@ Prints the figures as JSON (and writes them to --out).
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -41,13 +44,23 @@ def run(cmd):
     return p.stdout
 
 
+BREAKDOWN = re.compile(r"per file: setup ([0-9.e+-]+) s, delay tables ([0-9.e+-]+) s, output ([0-9.e+-]+) s; "
+                       r"frames: read ([0-9.e+-]+) s, imaging ([0-9.e+-]+) s")
+
+
 def timed(cmd, repeats):
-    times, out = [], ""
+    """Median wall clock of the program and the median of its per-frame work (read + imaging), its summary line."""
+    walls, frame_work, summary = [], [], ""
     for _ in range(repeats):
         t0 = time.perf_counter()
         out = run(cmd)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out.strip().splitlines()[-1]
+        walls.append(time.perf_counter() - t0)
+        summary = out.strip().splitlines()[-1]
+        m = BREAKDOWN.search(summary)
+        if not m:
+            sys.exit("bench_tfm_image: no time breakdown in tfm_image's summary line:\n" + summary)
+        frame_work.append(float(m.group(4)) + float(m.group(5)))
+    return statistics.median(walls), statistics.median(frame_work), summary
 
 
 def main(argv):
@@ -59,8 +72,8 @@ def main(argv):
     p.add_argument("--elements", type=int, default=64)
     p.add_argument("--samples", type=int, default=1000)
     a = p.parse_args(argv)
-    if a.frames < 2 or a.repeats < 1:
-        p.error("--frames must be >= 2 and --repeats >= 1")
+    if a.frames < 1 or a.repeats < 1:
+        p.error("--frames and --repeats must be >= 1")
     results = {"elements": a.elements, "samples": a.samples, "frames": a.frames, "repeats": a.repeats,
                "grid_pixels": 201 * 101, "threads": os.cpu_count()}
     with tempfile.TemporaryDirectory(prefix="bench_tfm_image_") as tmp:
@@ -79,13 +92,12 @@ def main(argv):
                 cmd = [a.tfm_image, "--mfmc", path, "--setup", setup, "--out", os.path.join(tmp, "out")]
                 if frames > 1:
                     cmd.append("--all")
-                t[frames], summary = timed(cmd, a.repeats)
-                results["%s_summary_%d_frames" % (name, frames)] = summary
-            per_frame = (t[a.frames] - t[1]) / (a.frames - 1)
-            results["%s_total_1_frame_s" % name] = round(t[1], 4)
-            results["%s_total_%d_frames_s" % (name, a.frames)] = round(t[a.frames], 4)
-            results["%s_per_frame_s" % name] = round(per_frame, 4)
-            results["%s_fixed_cost_s" % name] = round(t[1] - per_frame, 4)
+                t[frames] = timed(cmd, a.repeats)
+                results["%s_summary_%d_frames" % (name, frames)] = t[frames][2]
+            results["%s_total_1_frame_s" % name] = round(t[1][0], 4)
+            results["%s_total_%d_frames_s" % (name, a.frames)] = round(t[a.frames][0], 4)
+            results["%s_per_frame_s" % name] = round(t[a.frames][1] / a.frames, 4)
+            results["%s_fixed_cost_s" % name] = round(t[1][0] - t[1][1], 4)
     results["half_over_full_per_frame"] = round(results["half_per_frame_s"] / results["full_per_frame_s"], 3)
     text = json.dumps(results, indent=2, sort_keys=True)
     print(text)

@@ -944,20 +944,34 @@ int run(int argc, char** argv) {
   if (!fmc && (!o.interpolation.empty() || o.upsample > 0))
     std::cerr << "tfm_image: --interpolation / --upsample apply to FMC data; the transmit-law delay-and-sum "
                  "interpolates linearly on the recorded samples\n";
+  // Where the time goes (summary line): once per file (setup: parse, open and index the file, check; delay tables;
+  // output) and per frame (read; imaging).
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const double t_setup = since(t_start);
+  double t_read = 0.0, t_delay = 0.0, t_imaging = 0.0;
   std::vector<FrameImage> images;
   for (int f : frames) {
     FrameImage fi;
     fi.frame = f;
     fi.velocity = setup.partVelocity();
+    const auto t0 = Clock::now();
     if (fmc) {
       const FmcData data = reader.readFmc(o.sequence, f);
       if (data.txCount() != setup.probe.elements)
         throw InputError("MFMC: FMC of " + std::to_string(data.txCount()) + " elements, probe has " +
                          std::to_string(setup.probe.elements));
+      t_read += since(t0);
       fi.image = engine->form(data, setup);
+      t_delay += engine->lastTimings().delay_table;
+      t_imaging += engine->lastTimings().preprocess + engine->lastTimings().sum;
       fi.method = "fmc-tfm";
     } else {
-      fi.image = lawDelayAndSum(reader.readFrame(o.sequence, f), seq, probe_index, setup, grid, bp, das_threads);
+      const std::vector<float> samples = reader.readFrame(o.sequence, f);
+      t_read += since(t0);
+      const auto t1 = Clock::now();
+      fi.image = lawDelayAndSum(samples, seq, probe_index, setup, grid, bp, das_threads);
+      t_imaging += since(t1);
       fi.method = "law-das";
     }
     for (float v : fi.image.amplitude)
@@ -972,6 +986,7 @@ int run(int argc, char** argv) {
   const ImagingNotes notes = {{"path_model", path_model}, {"path_detail", pathModelDetail(setup.couplant)},
                               {"wave_mode", wave_mode},   {"velocity_source", velocity_source},
                               {"matrix", matrix_note},    {"interpolation", interpolation}};
+  const auto t_output = Clock::now();
   writeHdf5(o.out + ".h5", images, o.all, notes, upsample);
   for (const FrameImage& fi : images) {
     char suffix[32] = "";
@@ -980,7 +995,8 @@ int run(int argc, char** argv) {
     std::snprintf(title, sizeof title, "TFM frame %d, c = %.0f m/s, %.0f dB", fi.frame, fi.velocity, o.db_range);
     writePng(o.out + suffix + ".png", fi.image, o.db_range, title);
   }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const double t_write = since(t_output);
+  const double secs = since(t_start);
   std::ostringstream line;
   line << "tfm_image: " << images.size() << " frame(s), "
        << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")") << ", path "
@@ -989,7 +1005,9 @@ int run(int argc, char** argv) {
   if (fmc) line << " (engine " << (topt.matrix == MatrixMode::kHalf ? "half: h_ij + h_ji once" : "full") << ")";
   line << ", interpolation " << interpolation << ", upsample x" << upsample << ", threads " << threads << ", grid x "
        << grid.x_min << ".." << grid.x_max << " m, z " << grid.z_min << ".." << grid.z_max << " m, " << grid.nx << " x "
-       << grid.nz << " pixels, " << secs << " s -> " << o.out << ".h5";
+       << grid.nz << " pixels, " << secs << " s (per file: setup " << t_setup << " s, delay tables " << t_delay
+       << " s, output " << t_write << " s; frames: read " << t_read << " s, imaging " << t_imaging << " s) -> " << o.out
+       << ".h5";
   std::cout << line.str() << "\n";
   return 0;
 }
