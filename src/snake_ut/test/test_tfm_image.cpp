@@ -633,9 +633,9 @@ TEST_F(TfmImageTool, SummaryLineNamesTheImagingChoices) {
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const std::string s = lastLine(r.out);
   std::cout << s << "\n";
-  for (const char* k :
-       {"FMC (TfmEngine)", "path contact", "longitudinal", "5900 m/s (setup)", "full matrix", "interpolation nearest",
-        "upsample x2", "threads 2", "x -0.005..0.005 m", "z 0.01..0.02 m", "101 x 101", " s -> "})
+  for (const char* k : {"FMC (TfmEngine)", "path contact", "longitudinal", "5900 m/s (setup)", "full matrix",
+                        "interpolation nearest", "upsample x2", "threads 2", "x -0.005..0.005 m", "z 0.01..0.02 m",
+                        "101 x 101", "(per file: setup ", "; frames: read ", " s) -> "})
     EXPECT_NE(s.find(k), std::string::npos) << "no '" << k << "' in " << s;
   std::remove((out + ".h5").c_str());
   std::remove((out + ".png").c_str());
