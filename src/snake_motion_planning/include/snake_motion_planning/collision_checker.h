@@ -1,0 +1,90 @@
+/**
+ * @file collision_checker.h
+ * @brief Collision checks and clearance of the arm's link cylinders (Ø90 mm plus a margin) against the world model,
+ *        with FCL's OcTree over a snapshot of the OctoMap (issue 13, item 3).  The FCL headers stay in
+ *        collision_checker.cpp.
+ */
+#ifndef SNAKE_MOTION_PLANNING_COLLISION_CHECKER_H
+#define SNAKE_MOTION_PLANNING_COLLISION_CHECKER_H
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "snake_kinematics/arm_model.h"
+#include "snake_motion_planning/world_model.h"
+
+namespace snake_motion_planning {
+
+/// @brief Parameters of the arm's collision body.
+struct CollisionOptions {
+  double margin = 0.010;       ///< m added to the link radius in collision checks (not in clearance), >= 0
+  double tool_length = 0.072;  ///< m of tool beyond tool0 along its x axis, checked as a link (the probe), >= 0
+
+  /// @brief Throws WorldModelError naming the first invalid field.
+  void validate() const;
+};
+
+/**
+ * @brief The arm's links as cylinders in the world frame: one per pair of consecutive distinct joint origins from the
+ *        arm base (snake_link_0) to tool0, plus tool0 -> tool0 + tool_length x when tool_length > 0.
+ * @param model arm model (link radius = link_diameter / 2)
+ * @param mount arm_mount in the world frame
+ * @param x feed and joints
+ * @param tool_length m beyond tool0
+ */
+std::vector<LinkSegment> armLinkSegments(const snake_kinematics::ArmModel& model, const Eigen::Isometry3d& mount,
+                                         const snake_kinematics::DofVector& x, double tool_length);
+
+/// @brief Result of a body check.
+struct BodyCheck {
+  bool collision = false;  ///< some link (radius + margin) touches an occupied cell
+  int first_link = -1;     ///< index of the first colliding link, -1 when none
+};
+
+/**
+ * @brief Collision queries against one snapshot of the world model (immutable after construction; the const
+ *        methods may be called from several threads only if FCL's are, so keep one checker per thread).
+ */
+class CollisionChecker {
+ public:
+  /**
+   * @param tree OctoMap snapshot (WorldModel::snapshot()); must not be null
+   * @param options validated here
+   * @throws WorldModelError for a null tree or invalid options
+   */
+  CollisionChecker(std::shared_ptr<const octomap::OcTree> tree, const CollisionOptions& options);
+  ~CollisionChecker();
+  CollisionChecker(const CollisionChecker&) = delete;
+  CollisionChecker& operator=(const CollisionChecker&) = delete;
+
+  /// @brief True if a sphere of @p radius at @p centre touches an occupied cell (no margin added).
+  bool sphereInCollision(const Eigen::Vector3d& centre, double radius) const;
+  /// @brief True if the cylinder of @p link with radius link.radius + @p extra touches an occupied cell.
+  bool linkInCollision(const LinkSegment& link, double extra) const;
+  /// @brief Every link checked with radius + margin.
+  BodyCheck checkBody(const std::vector<LinkSegment>& links) const;
+  /**
+   * @brief Smallest distance from the links' cylinder surfaces (no margin) to an occupied cell, m, found by bisection
+   *        on the radius with collision queries: within @p precision below the true value, 0 when one touches,
+   *        @p cap when everything is at least that far.
+   */
+  double clearance(const std::vector<LinkSegment>& links, double cap = 0.1, double precision = 2.5e-4) const;
+  /// @brief The same by FCL's distance query (exact for the cell boxes, slower); +inf for an empty world.
+  double distance(const std::vector<LinkSegment>& links) const;
+  /// @brief Smallest distance from a sphere's surface to an occupied cell (0 when touching, +inf when empty).
+  double sphereClearance(const Eigen::Vector3d& centre, double radius) const;
+  /// @brief The options in use.
+  const CollisionOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  CollisionOptions options_;
+};
+
+}  // namespace snake_motion_planning
+
+#endif  // SNAKE_MOTION_PLANNING_COLLISION_CHECKER_H

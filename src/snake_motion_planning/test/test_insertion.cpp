@@ -1,0 +1,105 @@
+/**
+ * @file test_insertion.cpp
+ * @brief Insertion planning in plate_behind_wall: through the Ø150 mm hole to a standoff before the plate and back
+ *        out along the same spine, zero collisions of the whole body along the FTL motion; a blocked hole is
+ *        NO_PATH; the curvature bound and the joint limits hold on every sample.
+ */
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "scene_cloud.h"
+#include "snake_kinematics/kinematics.h"
+#include "snake_motion_planning/insertion_planner.h"
+#include "snake_motion_planning/options.h"
+#include "snake_motion_planning/tip_path.h"
+
+namespace smp = snake_motion_planning;
+namespace sk = snake_kinematics;
+
+namespace {
+
+struct Fixture {
+  sk::ArmModel model = sk::loadArmModel(SNAKE_ARM_YAML);
+  smp::MotionPlanningOptions options = smp::loadMotionPlanningOptions(SNAKE_MOTION_PLANNING_YAML);
+};
+
+/// Checks every waypoint of @p path: limits, and the whole body (radius + margin) clear of the world.
+void expectClear(const sk::ArmModel& model, const smp::CollisionChecker& checker, const Eigen::Isometry3d& mount,
+                 const std::vector<sk::DofVector>& path, const char* what) {
+  int collisions = 0;
+  double worst_limit = 0.0;
+  for (const sk::DofVector& x : path) {
+    worst_limit = std::max(worst_limit, model.limitViolation(x));
+    if (checker.checkBody(smp::armLinkSegments(model, mount, x, checker.options().tool_length)).collision) ++collisions;
+  }
+  EXPECT_EQ(collisions, 0) << what;
+  EXPECT_EQ(worst_limit, 0.0) << what;
+}
+
+}  // namespace
+
+TEST(Insertion, PlateBehindWallThroughTheHoleAndBack) {
+  Fixture f;
+  smp::WorldModel world(f.options.world);
+  const smp::test::PlateBehindWall scene =
+      smp::test::loadPlateBehindWall(SNAKE_SCENES_DIR, &world, 0.10, f.options.collision.tool_length);
+  ASSERT_GT(world.occupiedCount(), 1000u);
+  smp::CollisionChecker checker(world.snapshot(), f.options.collision);
+  smp::InsertionPlanner planner(f.model, checker, f.options.insertion);
+  smp::InsertionRequest request;
+  request.mount = smp::test::mountFor(f.model.mount, smp::test::kNominalBaseX, 0.0, 0.0);
+  request.goal = scene.goal;
+  const smp::InsertionPlan plan = planner.plan(request);
+  std::printf(
+      "status %s (%s), planning %.3f s, %d attempts, min clearance %.4f m, max curvature %.3f 1/m, goal error "
+      "%.2e m, %zu + %zu waypoints\n",
+      smp::toString(plan.status), plan.message.c_str(), plan.planning_time, plan.attempts, plan.min_clearance,
+      plan.max_spine_curvature, plan.goal_error, plan.approach.size(), plan.insertion.size());
+  ASSERT_TRUE(plan.success()) << plan.message;
+  EXPECT_LE(plan.max_spine_curvature, 1.0 / f.options.insertion.min_bend_radius);
+  EXPECT_GT(plan.min_clearance, 0.0);
+  EXPECT_LT(plan.goal_error, f.options.insertion.goal_tolerance);
+  expectClear(f.model, checker, request.mount, plan.forwardWaypoints(), "forward");
+  expectClear(f.model, checker, request.mount, plan.retraceWaypoints(), "retrace");
+  // The tip went through the hole: some tool0 position lies beyond the wall's front face within the hole radius.
+  bool through = false;
+  for (const sk::DofVector& x : plan.insertion) {
+    const Eigen::Vector3d tip = request.mount * sk::forwardKinematics(f.model, x).translation();
+    if (std::fabs(tip.x() - scene.wall_front_x) < 0.01) {
+      EXPECT_LT((tip - scene.hole_centre).tail<2>().norm(), scene.hole_radius - 0.045);
+      through = true;
+    }
+  }
+  EXPECT_TRUE(through);
+  // Retrace by FTL backwards along the same spine (Algorithm 3 with a negative distance): 0.2 m back out of the
+  // hole, the whole body checked at every step, and the configurations match the forward motion's at the same feed.
+  std::vector<sk::DofVector> back;
+  const std::string why = planner.follow(*plan.spine, request.mount, plan.insertion.back(), -0.2, &back);
+  EXPECT_EQ(why, "");
+  expectClear(f.model, checker, request.mount, back, "FTL back out");
+  const double feed = back.back()[0];
+  double nearest = 1e9;
+  for (const sk::DofVector& x : plan.insertion) {
+    if (std::fabs(x[0] - feed) < 0.006) nearest = std::min(nearest, (x - back.back()).tail<16>().cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(nearest, 2.0 * M_PI / 180.0) << "the arm backs out along the same spine";
+}
+
+TEST(Insertion, BlockedHoleIsNoPath) {
+  Fixture f;
+  f.options.insertion.time_limit = 1.0;
+  f.options.insertion.attempt_time = 0.5;
+  smp::WorldModel world(f.options.world);
+  const smp::test::PlateBehindWall scene =
+      smp::test::loadPlateBehindWall(SNAKE_SCENES_DIR, &world, 0.10, f.options.collision.tool_length, true);
+  smp::CollisionChecker checker(world.snapshot(), f.options.collision);
+  smp::InsertionPlanner planner(f.model, checker, f.options.insertion);
+  smp::InsertionRequest request;
+  request.mount = smp::test::mountFor(f.model.mount, smp::test::kNominalBaseX, 0.0, 0.0);
+  request.goal = scene.goal;
+  const smp::InsertionPlan plan = planner.plan(request);
+  EXPECT_EQ(plan.status, smp::InsertionStatus::kNoPath) << smp::toString(plan.status) << ": " << plan.message;
+  EXPECT_TRUE(plan.insertion.empty());
+  EXPECT_FALSE(plan.spine.has_value());
+}
