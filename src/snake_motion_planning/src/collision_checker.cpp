@@ -53,12 +53,13 @@ struct CollisionChecker::Impl {
   std::unique_ptr<fcl::CollisionObjectd> tree_object;
   bool empty = true;
 
-  /// Cylinder of a link as an FCL object: FCL's cylinder is centred on its origin along z.
+  /// Cylinder of a link as an FCL object (FCL's cylinder is centred on its origin along z), grown by @p extra in
+  /// radius and at both ends: a superset of every point within @p extra of the link.
   static fcl::CollisionObjectd cylinder(const LinkSegment& link, double extra,
                                         std::shared_ptr<fcl::Cylinderd>* holder) {
     const Eigen::Vector3d axis = link.end - link.start;
     const double len = std::max(axis.norm(), 1e-6);
-    *holder = std::make_shared<fcl::Cylinderd>(link.radius + extra, len);
+    *holder = std::make_shared<fcl::Cylinderd>(link.radius + extra, len + 2.0 * extra);
     Eigen::Isometry3d tf = Eigen::Isometry3d::Identity();
     tf.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / len).toRotationMatrix();
     tf.translation() = 0.5 * (link.start + link.end);

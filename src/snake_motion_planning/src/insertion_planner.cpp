@@ -431,7 +431,7 @@ InsertionPlan InsertionPlanner::plan(const InsertionRequest& request) {
     }
     const double u_base = spine->closestPoint(pts[base_index]).u;
     const double u_goal = spine->closestPoint(pts[goal_index]).u;
-    const double kmax = maxCurvature(*spine, u_base, u_goal, 0.25 * options_.sample_spacing);
+    const double kmax = maxCurvature(*spine, u_base, u_goal, 0.001);  // every millimetre
     if (kmax > 1.0 / options_.min_bend_radius) {
       std::ostringstream o;
       o << "spine bend radius " << 1.0 / kmax << " m below the minimum " << options_.min_bend_radius << " m";

@@ -162,8 +162,11 @@ JointTrajectory parameterize(const ArmModel& model, const std::vector<DofVector>
         hermite(t.positions[i], t.velocities[i], t.positions[i + 1], t.velocities[i + 1], h[i], s, &p, &v);
         worst = std::max(worst, ratioAt(drive, lim, options, p, v, nullptr, nullptr, nullptr));
       }
-      if (worst > 1.0) {
-        h[i] *= worst * 1.0001;
+      // The speed between the samples can exceed the sampled peak by ~1.2 % (a parabola sampled 9 times), so the
+      // pieces are stretched to a target below the limit.
+      constexpr double kTarget = 0.985;
+      if (worst > kTarget) {
+        h[i] *= worst / kTarget * 1.0001;
         stretched = true;
       }
     }

@@ -6,6 +6,8 @@
  */
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "scene_cloud.h"
@@ -39,7 +41,11 @@ void expectClear(const sk::ArmModel& model, const smp::CollisionChecker& checker
 
 }  // namespace
 
-TEST(Insertion, PlateBehindWallThroughTheHoleAndBack) {
+/// Nominal base and a displaced one (100 mm sideways, 5 deg): the second needs a curved spine.
+class InsertionPoses : public ::testing::TestWithParam<std::array<double, 3>> {};
+
+TEST_P(InsertionPoses, PlateBehindWallThroughTheHoleAndBack) {
+  const std::array<double, 3> d = GetParam();
   Fixture f;
   smp::WorldModel world(f.options.world);
   const smp::test::PlateBehindWall scene =
@@ -48,7 +54,7 @@ TEST(Insertion, PlateBehindWallThroughTheHoleAndBack) {
   smp::CollisionChecker checker(world.snapshot(), f.options.collision);
   smp::InsertionPlanner planner(f.model, checker, f.options.insertion);
   smp::InsertionRequest request;
-  request.mount = smp::test::mountFor(f.model.mount, smp::test::kNominalBaseX, 0.0, 0.0);
+  request.mount = smp::test::mountFor(f.model.mount, smp::test::kNominalBaseX + d[0], d[1], d[2]);
   request.goal = scene.goal;
   const smp::InsertionPlan plan = planner.plan(request);
   std::printf(
@@ -58,6 +64,23 @@ TEST(Insertion, PlateBehindWallThroughTheHoleAndBack) {
       plan.max_spine_curvature, plan.goal_error, plan.approach.size(), plan.insertion.size());
   ASSERT_TRUE(plan.success()) << plan.message;
   EXPECT_LE(plan.max_spine_curvature, 1.0 / f.options.insertion.min_bend_radius);
+  // Curvature bound checked here on its own, every 2 mm of the spine from the arm base to the goal.
+  const Eigen::Isometry3d inv = request.mount.inverse();
+  const sk::CubicBSpline& spine = *plan.spine;
+  const double u0 = spine.closestPoint(inv * plan.tip_path.front()).u;
+  const double u1 = spine.closestPoint(inv * scene.goal.translation()).u;
+  int samples = 0;
+  double worst = 0.0;
+  for (double s = spine.arcLength(spine.minParameter(), u0); s <= spine.arcLength(spine.minParameter(), u1);
+       s += 0.002) {
+    worst = std::max(worst, spine.curvature(spine.parameterAtArcLength(s)));
+    ++samples;
+  }
+  std::printf("spine curvature: %d samples, max %.3f 1/m (bend radius >= %.3f m), bound %.3f 1/m\n", samples, worst,
+              worst > 0 ? 1.0 / worst : 1e9, 1.0 / f.options.insertion.min_bend_radius);
+  EXPECT_GT(samples, 100);
+  EXPECT_LE(worst, 1.0 / f.options.insertion.min_bend_radius);
+  EXPECT_GE(1.0 / std::max(worst, 1e-9), 0.150) << "SPEC section 5 virtual-path minimum";
   EXPECT_GT(plan.min_clearance, 0.0);
   EXPECT_LT(plan.goal_error, f.options.insertion.goal_tolerance);
   expectClear(f.model, checker, request.mount, plan.forwardWaypoints(), "forward");
@@ -86,6 +109,11 @@ TEST(Insertion, PlateBehindWallThroughTheHoleAndBack) {
   EXPECT_LT(nearest, 2.0 * M_PI / 180.0) << "the arm backs out along the same spine";
 }
 
+INSTANTIATE_TEST_SUITE_P(Poses, InsertionPoses,
+                         ::testing::Values(std::array<double, 3>{0.0, 0.0, 0.0},
+                                           std::array<double, 3>{0.0, 0.10, 5.0 * M_PI / 180.0},
+                                           std::array<double, 3>{-0.05, -0.10, 5.0 * M_PI / 180.0}));
+
 TEST(Insertion, BlockedHoleIsNoPath) {
   Fixture f;
   f.options.insertion.time_limit = 1.0;
@@ -102,4 +130,49 @@ TEST(Insertion, BlockedHoleIsNoPath) {
   EXPECT_EQ(plan.status, smp::InsertionStatus::kNoPath) << smp::toString(plan.status) << ": " << plan.message;
   EXPECT_TRUE(plan.insertion.empty());
   EXPECT_FALSE(plan.spine.has_value());
+}
+
+TEST(Insertion, TypedRefusals) {
+  Fixture f;
+  smp::WorldModel world(f.options.world);
+  const smp::test::PlateBehindWall scene =
+      smp::test::loadPlateBehindWall(SNAKE_SCENES_DIR, &world, 0.10, f.options.collision.tool_length);
+  smp::CollisionChecker checker(world.snapshot(), f.options.collision);
+  smp::InsertionPlanner planner(f.model, checker, f.options.insertion);
+  smp::InsertionRequest request;
+  request.mount = smp::test::mountFor(f.model.mount, smp::test::kNominalBaseX, 0.0, 0.0);
+  request.goal = scene.goal;
+
+  smp::InsertionRequest nan = request;
+  nan.start[3] = std::nan("");
+  EXPECT_EQ(planner.plan(nan).status, smp::InsertionStatus::kInvalidInput);
+
+  smp::InsertionRequest outside = request;
+  outside.start[2] = 1.0;  // rad, beyond the +-30 deg limit
+  EXPECT_EQ(planner.plan(outside).status, smp::InsertionStatus::kInvalidInput);
+
+  smp::InsertionRequest in_plate = request;
+  in_plate.goal.translation() = scene.scene.specimen.pose.translation() + Eigen::Vector3d(0.005, 0.0, 0.0);
+  EXPECT_EQ(planner.plan(in_plate).status, smp::InsertionStatus::kGoalInCollision);
+
+  smp::InsertionRequest far = request;
+  far.goal.translation() += Eigen::Vector3d(1.0, 0.0, 0.0);
+  const smp::InsertionPlan far_plan = planner.plan(far);
+  EXPECT_EQ(far_plan.status, smp::InsertionStatus::kOutOfReach) << far_plan.message;
+
+  smp::InsertionRequest stuck = request;
+  stuck.mount = smp::test::mountFor(f.model.mount, 0.15, 0.2, 0.0);  // the straight arm's tip inside the wall
+  EXPECT_EQ(planner.plan(stuck).status, smp::InsertionStatus::kStartInCollision);
+}
+
+TEST(Insertion, OptionsAreValidated) {
+  Fixture f;
+  smp::WorldModel world(f.options.world);
+  smp::CollisionChecker checker(world.snapshot(), f.options.collision);
+  smp::InsertionOptions o = f.options.insertion;
+  o.min_bend_radius = 0.10;  // below the SPEC section 5 virtual-path minimum
+  EXPECT_THROW(smp::InsertionPlanner(f.model, checker, o), smp::WorldModelError);
+  o = f.options.insertion;
+  o.planning_bend_radius = 0.5 * o.min_bend_radius;
+  EXPECT_THROW(smp::InsertionPlanner(f.model, checker, o), smp::WorldModelError);
 }

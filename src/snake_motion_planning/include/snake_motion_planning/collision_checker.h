@@ -62,14 +62,15 @@ class CollisionChecker {
 
   /// @brief True if a sphere of @p radius at @p centre touches an occupied cell (no margin added).
   bool sphereInCollision(const Eigen::Vector3d& centre, double radius) const;
-  /// @brief True if the cylinder of @p link with radius link.radius + @p extra touches an occupied cell.
+  /// @brief True if the cylinder of @p link grown by @p extra (in radius and at both ends) touches an occupied cell.
   bool linkInCollision(const LinkSegment& link, double extra) const;
-  /// @brief Every link checked with radius + margin.
+  /// @brief Every link checked grown by the margin (radius and ends).
   BodyCheck checkBody(const std::vector<LinkSegment>& links) const;
   /**
    * @brief Smallest distance from the links' cylinder surfaces (no margin) to an occupied cell, m, found by bisection
-   *        on the radius with collision queries: within @p precision below the true value, 0 when one touches,
-   *        @p cap when everything is at least that far.
+   *        on the growth of the cylinders (linkInCollision()) with collision queries: a lower bound (exact side-on and
+   *        end-on, up to 41 % low towards an end's rim), within @p precision, 0 when one touches, @p cap when
+   *        everything is at least that far.
    */
   double clearance(const std::vector<LinkSegment>& links, double cap = 0.1, double precision = 2.5e-4) const;
   /// @brief The same by FCL's distance query (exact for the cell boxes, slower); +inf for an empty world.
