@@ -30,9 +30,11 @@ get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOL
 
 file(GLOB SNAKE_MOTION_PLANNING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(snake_motion_planning ${SNAKE_MOTION_PLANNING_SOURCES})
-target_include_directories(snake_motion_planning PUBLIC include ${snake_kinematics_INCLUDE_DIRS}
-  ${snake_common_INCLUDE_DIRS})
-target_include_directories(snake_motion_planning SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${YAML_CPP_INCLUDE_DIR})
+target_include_directories(snake_motion_planning PUBLIC include)
+# catkin's include paths (snake_common, snake_kinematics, snake_world and what they export: headers only, the library
+# links neither snake_world nor ROS).
+target_include_directories(snake_motion_planning SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
+  ${YAML_CPP_INCLUDE_DIR})
 target_include_directories(snake_motion_planning SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS})
 target_link_libraries(snake_motion_planning
   PUBLIC ${snake_kinematics_LIBRARIES} ${snake_common_LIBRARIES} ${YAML_CPP_LIBRARIES}
@@ -42,7 +44,7 @@ snake_common_warnings(snake_motion_planning)
 # bench_insertion: planning time, success and clearance over 10 displaced start poses in plate_behind_wall (JSON).
 add_executable(snake_motion_planning_bench_insertion bench/bench_insertion.cpp)
 set_target_properties(snake_motion_planning_bench_insertion PROPERTIES OUTPUT_NAME bench_insertion)
-target_include_directories(snake_motion_planning_bench_insertion PRIVATE test ${snake_world_INCLUDE_DIRS})
+target_include_directories(snake_motion_planning_bench_insertion PRIVATE test)
 target_link_libraries(snake_motion_planning_bench_insertion snake_motion_planning ${snake_world_LIBRARIES})
 snake_common_warnings(snake_motion_planning_bench_insertion)
 
@@ -62,7 +64,7 @@ if(CATKIN_ENABLE_TESTING)
     string(REGEX REPLACE "^test_" "test_motion_" target ${test_name})
     catkin_add_gtest(${target} ${test_source})
     if(TARGET ${target})
-      target_include_directories(${target} PRIVATE test ${snake_world_INCLUDE_DIRS})
+      target_include_directories(${target} PRIVATE test)
       target_link_libraries(${target} snake_motion_planning ${snake_world_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
       snake_common_warnings(${target})
       target_compile_definitions(${target} PRIVATE
