@@ -142,16 +142,29 @@ void WorldModel::load(const std::string& path) {
 
 std::vector<Eigen::Vector3d> WorldModel::occupiedCellCentres() const {
   std::vector<Eigen::Vector3d> out;
+  const double res = tree_->getResolution();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
-    if (tree_->isNodeOccupied(*it)) out.emplace_back(it.getX(), it.getY(), it.getZ());
+    if (!tree_->isNodeOccupied(*it)) continue;
+    // A pruned leaf (eight equal children merged) stands for (size / resolution)^3 cells: list each.
+    const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / res)));
+    const Eigen::Vector3d corner(it.getX() - 0.5 * it.getSize(), it.getY() - 0.5 * it.getSize(),
+                                 it.getZ() - 0.5 * it.getSize());
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        for (int k = 0; k < n; ++k) out.push_back(corner + res * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5));
+      }
+    }
   }
   return out;
 }
 
 std::size_t WorldModel::occupiedCount() const {
   std::size_t n = 0;
+  const double res = tree_->getResolution();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
-    if (tree_->isNodeOccupied(*it)) ++n;
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const std::size_t side = static_cast<std::size_t>(std::max(1L, std::lround(it.getSize() / res)));
+    n += side * side * side;
   }
   return n;
 }

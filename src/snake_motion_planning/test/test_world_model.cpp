@@ -142,3 +142,22 @@ TEST(CollisionChecker, LinkCylindersAgainstTheOctree) {
   EXPECT_FALSE(none.checkBody({close}).collision);
   EXPECT_EQ(none.clearance({close}, 0.1), 0.1);
 }
+
+TEST(WorldModel, PrunedLeavesAreListedAsCells) {
+  smp::WorldModel world(options());
+  // A 4 x 4 x 4 cm block aligned to the tree, seen often enough to clamp: octomap prunes it into larger leaves.
+  std::vector<Eigen::Vector3d> block;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      for (int k = 0; k < 4; ++k) block.emplace_back(0.405 + 0.01 * i, 0.405 + 0.01 * j, 0.405 + 0.01 * k);
+    }
+  }
+  for (int n = 0; n < 20; ++n) world.insertPointCloud(block, Eigen::Vector3d(0.0, 0.0, 0.0));
+  const std::vector<Eigen::Vector3d> cells = world.occupiedCellCentres();
+  EXPECT_EQ(cells.size(), world.occupiedCount());
+  for (const Eigen::Vector3d& p : block) {
+    double nearest = 1.0;
+    for (const Eigen::Vector3d& c : cells) nearest = std::min(nearest, (c - p).cwiseAbs().maxCoeff());
+    EXPECT_LT(nearest, 1e-6) << p.transpose();
+  }
+}

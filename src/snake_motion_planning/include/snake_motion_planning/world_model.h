@@ -101,9 +101,10 @@ class WorldModel {
   /// @throws WorldModelError when it cannot be read or has another resolution
   void load(const std::string& path);
 
-  /// @brief Centres of the occupied leaves (for rviz markers / a PointCloud2), world frame.
+  /// @brief Centres of the occupied cells of leaf size (for rviz markers / a PointCloud2), world frame; a pruned
+  ///        leaf is listed as its cells.
   std::vector<Eigen::Vector3d> occupiedCellCentres() const;
-  /// @brief Number of occupied leaves.
+  /// @brief Number of occupied cells of leaf size (occupiedCellCentres().size()).
   std::size_t occupiedCount() const;
   /// @brief True if the leaf holding @p p is known and occupied.
   bool isOccupied(const Eigen::Vector3d& p) const;
