@@ -7,8 +7,8 @@
  *        along the retrace.
  *
  * Usage: bench_insertion [--scenes DIR] [--arm arm.yaml] [--options motion_planning.yaml] [--planner NAME]
- *        [--trials N]   (defaults: the repository's files, found relative to this program's source at build time
- *        only when given; installed runs pass them)
+ *        [--trials N] [--goal-at-plate-centre]   (the goal faces the plate centre, 45 mm below the hole axis,
+ *        instead of the point of the plate in line with the hole)
  */
 #include <algorithm>
 #include <array>
@@ -41,7 +41,7 @@ double median(std::vector<double> v) {
 int usage() {
   std::fprintf(stderr,
                "usage: bench_insertion --scenes DIR --arm ARM_YAML --options MOTION_PLANNING_YAML [--planner "
-               "rrt_connect|rrt_star|bit_star] [--trials N]\n");
+               "rrt_connect|rrt_star|bit_star] [--trials N] [--goal-at-plate-centre]\n");
   return 2;
 }
 
@@ -50,8 +50,13 @@ int usage() {
 int main(int argc, char** argv) {
   std::string scenes, arm, options_file, planner;
   int trials = 10;
+  bool plate_centre = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--goal-at-plate-centre") {
+      plate_centre = true;
+      continue;
+    }
     if (i + 1 >= argc) return usage();
     if (a == "--scenes") {
       scenes = argv[++i];
@@ -78,7 +83,7 @@ int main(int argc, char** argv) {
     const auto w0 = std::chrono::steady_clock::now();
     smp::WorldModel world(options.world);
     const smp::test::PlateBehindWall scene =
-        smp::test::loadPlateBehindWall(scenes, &world, 0.10, options.collision.tool_length);
+        smp::test::loadPlateBehindWall(scenes, &world, 0.10, options.collision.tool_length, false, plate_centre);
     const double world_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     smp::CollisionChecker checker(world.snapshot(), options.collision);
     smp::InsertionPlanner insertion(model, checker, options.insertion);

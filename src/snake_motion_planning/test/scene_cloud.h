@@ -78,9 +78,11 @@ struct PlateBehindWall {
  * @param standoff m from the tool's end (tool0 + @p tool_length along its x) to the plate face
  * @param tool_length m beyond tool0 (CollisionOptions::tool_length, the probe)
  * @param block_hole true: a disc of points closes the hole (the "blocked opening" case)
+ * @param at_plate_centre true: the goal faces the plate centre (45 mm below the hole axis) instead of the point of
+ *        the plate in line with the hole
  */
 inline PlateBehindWall loadPlateBehindWall(const std::string& scenes_dir, WorldModel* world, double standoff,
-                                           double tool_length, bool block_hole = false) {
+                                           double tool_length, bool block_hole = false, bool at_plate_centre = false) {
   PlateBehindWall s;
   s.scene = snake_world::loadScene(scenes_dir + "/plate_behind_wall.yaml");
   const std::vector<snake_world::SceneObject> objects = s.scene.objects();
@@ -116,7 +118,7 @@ inline PlateBehindWall loadPlateBehindWall(const std::string& scenes_dir, WorldM
   // front face in line with the hole's axis (45 mm above the plate centre, inside the 200 mm plate).
   const Eigen::Vector3d into = plate.pose.linear().col(2);
   const Eigen::Vector3d centre = plate.pose.translation();
-  const Eigen::Vector3d face = s.hole_centre + (centre - s.hole_centre).dot(into) * into;
+  const Eigen::Vector3d face = at_plate_centre ? centre : s.hole_centre + (centre - s.hole_centre).dot(into) * into;
   s.goal.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), into).toRotationMatrix();
   s.goal.translation() = face - (standoff + tool_length) * into;
   return s;
