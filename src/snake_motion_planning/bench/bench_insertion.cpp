@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
     const double world_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     smp::CollisionChecker checker(world.snapshot(), options.collision);
     smp::InsertionPlanner insertion(model, checker, options.insertion);
+    const snake_world::CollisionWorld truth(scene.scene);
 
     // Deterministic start poses: base (dx, dy, yaw) around the nominal pose.
     const double deg = M_PI / 180.0;
@@ -95,7 +96,8 @@ int main(int argc, char** argv) {
         {-0.05, -0.10, 5 * deg}, {0.05, -0.05, 5 * deg}, {-0.05, 0.05, -5 * deg}, {0.0, 0.10, 0.0},
         {0.0, -0.10, 0.0},       {-0.05, 0.0, 5 * deg}};
     std::vector<double> times, clearances;
-    int success = 0, contacts = 0, retrace_contacts = 0, waypoints = 0;
+    int success = 0, contacts = 0, retrace_contacts = 0, waypoints = 0, scene_contacts = 0;
+    double scene_distance = 1e9;
     double curvature_max = 0.0, goal_error_max = 0.0, duration_max = 0.0, motor_ratio_max = 0.0;
     std::printf(
         "{\n  \"planner\": \"%s\",\n  \"world_model_build_s\": %.3f,\n  \"occupied_cells\": %zu,\n  \"trials\": [\n",
@@ -123,6 +125,11 @@ int main(int argc, char** argv) {
           if (checker.checkBody(smp::armLinkSegments(model, request.mount, x, options.collision.tool_length)).collision)
             ++rc;
         }
+        const smp::test::TruthCheck t =
+            smp::test::checkAgainstScene(truth, model, smp::test::basePose(smp::test::kNominalBaseX + d[0], d[1], d[2]),
+                                         plan.forwardWaypoints(), options.collision.tool_length);
+        scene_contacts += t.contacts;
+        scene_distance = std::min(scene_distance, t.min_distance);
         const smp::JointTrajectory traj = smp::parameterize(model, plan.forwardWaypoints(), options.timing);
         const smp::TrajectoryLimits lim = smp::checkTrajectory(model, traj, options.timing, 8);
         traj_s = traj.duration();
@@ -145,11 +152,13 @@ int main(int argc, char** argv) {
     std::printf(
         "  ],\n  \"insertion_trials\": %d,\n  \"insertion_success\": %d,\n  \"planning_time_median_s\": %.3f,\n"
         "  \"planning_time_max_s\": %.3f,\n  \"min_clearance_m\": %.4f,\n  \"contacts\": %d,\n"
-        "  \"retrace_contacts\": %d,\n  \"max_spine_curvature_1_m\": %.3f,\n  \"min_bend_radius_m\": %.3f,\n"
+        "  \"retrace_contacts\": %d,\n  \"scene_contacts\": %d,\n  \"scene_min_distance_m\": %.4f,\n"
+        "  \"max_spine_curvature_1_m\": %.3f,\n  \"min_bend_radius_m\": %.3f,\n"
         "  \"goal_error_max_m\": %.2e,\n  \"trajectory_duration_max_s\": %.1f,\n  \"motor_speed_ratio_max\": %.3f\n}\n",
         n, success, median(times), times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()),
         clearances.empty() ? 0.0 : *std::min_element(clearances.begin(), clearances.end()), contacts, retrace_contacts,
-        curvature_max, options.insertion.min_bend_radius, goal_error_max, duration_max, motor_ratio_max);
+        scene_contacts, scene_distance, curvature_max, options.insertion.min_bend_radius, goal_error_max, duration_max,
+        motor_ratio_max);
     (void)waypoints;
     return success == n ? 0 : 1;
   } catch (const std::exception& e) {

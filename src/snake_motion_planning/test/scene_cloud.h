@@ -14,7 +14,9 @@
 
 #include <Eigen/Geometry>
 
+#include "snake_kinematics/kinematics.h"
 #include "snake_motion_planning/world_model.h"
+#include "snake_world/collision.h"
 #include "snake_world/scene.h"
 
 namespace snake_motion_planning {
@@ -127,12 +129,42 @@ inline PlateBehindWall loadPlateBehindWall(const std::string& scenes_dir, WorldM
 /// Nominal robot base x in odom for plate_behind_wall: the straight arm's probe ends 73 mm before the wall.
 constexpr double kNominalBaseX = -0.05;
 
-/// @brief arm_mount in the world for the robot base at (x, y, yaw) in odom (arm.yaml mount: base_link -> arm_mount).
-inline Eigen::Isometry3d mountFor(const Eigen::Isometry3d& base_to_mount, double x, double y, double yaw) {
+/// @brief base_link at (x, y, yaw) in odom.
+inline Eigen::Isometry3d basePose(double x, double y, double yaw) {
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
   base.translation() = Eigen::Vector3d(x, y, 0.0);
   base.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return base * base_to_mount;
+  return base;
+}
+
+/// @brief arm_mount in the world for the robot base at (x, y, yaw) in odom (arm.yaml mount: base_link -> arm_mount).
+inline Eigen::Isometry3d mountFor(const Eigen::Isometry3d& base_to_mount, double x, double y, double yaw) {
+  return basePose(x, y, yaw) * base_to_mount;
+}
+
+/// @brief Ground truth along a motion: the collision monitor's model (snake_world::CollisionWorld on the scene
+///        itself, not the perceived world), the tool added as one more cylinder.
+struct TruthCheck {
+  int contacts = 0;           ///< configurations in which some link touches a scene object
+  double min_distance = 1e9;  ///< m, smallest link-object separation
+};
+
+inline TruthCheck checkAgainstScene(const snake_world::CollisionWorld& truth, const snake_kinematics::ArmModel& model,
+                                    const Eigen::Isometry3d& base, const std::vector<snake_kinematics::DofVector>& path,
+                                    double tool_length) {
+  TruthCheck out;
+  for (const snake_kinematics::DofVector& x : path) {
+    std::vector<snake_world::LinkCylinder> links = snake_world::armCylinders(model, base, x);
+    if (tool_length > 0.0) {
+      const Eigen::Isometry3d tool = base * model.mount * snake_kinematics::forwardKinematics(model, x);
+      links.push_back(
+          {"tool", tool.translation(), tool * Eigen::Vector3d(tool_length, 0.0, 0.0), 0.5 * model.link_diameter});
+    }
+    const snake_world::CollisionReport r = truth.check(links);
+    if (r.in_collision) ++out.contacts;
+    out.min_distance = std::min(out.min_distance, r.min_distance);
+  }
+  return out;
 }
 
 }  // namespace test

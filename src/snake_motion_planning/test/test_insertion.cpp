@@ -85,6 +85,14 @@ TEST_P(InsertionPoses, PlateBehindWallThroughTheHoleAndBack) {
   EXPECT_LT(plan.goal_error, f.options.insertion.goal_tolerance);
   expectClear(f.model, checker, request.mount, plan.forwardWaypoints(), "forward");
   expectClear(f.model, checker, request.mount, plan.retraceWaypoints(), "retrace");
+  // Independent of the perceived world: the scene's own solids (the collision monitor's model).
+  const snake_world::CollisionWorld truth(scene.scene);
+  const smp::test::TruthCheck t =
+      smp::test::checkAgainstScene(truth, f.model, smp::test::basePose(smp::test::kNominalBaseX + d[0], d[1], d[2]),
+                                   plan.forwardWaypoints(), f.options.collision.tool_length);
+  std::printf("against the scene itself: %d contacts, min distance %.4f m\n", t.contacts, t.min_distance);
+  EXPECT_EQ(t.contacts, 0);
+  EXPECT_GT(t.min_distance, 0.0);
   // The tip went through the hole: some tool0 position lies beyond the wall's front face within the hole radius.
   bool through = false;
   for (const sk::DofVector& x : plan.insertion) {
