@@ -15,6 +15,7 @@
 #include "snake_motion_planning/insertion_planner.h"
 #include "snake_motion_planning/options.h"
 #include "snake_motion_planning/tip_path.h"
+#include "snake_motion_planning/trajectory.h"
 
 namespace smp = snake_motion_planning;
 namespace sk = snake_kinematics;
@@ -85,6 +86,16 @@ TEST_P(InsertionPoses, PlateBehindWallThroughTheHoleAndBack) {
   EXPECT_LT(plan.goal_error, f.options.insertion.goal_tolerance);
   expectClear(f.model, checker, request.mount, plan.forwardWaypoints(), "forward");
   expectClear(f.model, checker, request.mount, plan.retraceWaypoints(), "retrace");
+  // The trajectory of the planned motion keeps the motor, joint-speed and position limits on every sample.
+  for (const std::vector<sk::DofVector>& path : {plan.forwardWaypoints(), plan.retraceWaypoints()}) {
+    const smp::JointTrajectory traj = smp::parameterize(f.model, path, f.options.timing);
+    const smp::TrajectoryLimits lim = smp::checkTrajectory(f.model, traj, f.options.timing, 20);
+    std::printf("trajectory: %.1f s, %d samples, motor speed %.4f of its limit, position violation %.1e\n",
+                traj.duration(), lim.samples, lim.motor_speed_ratio, lim.position_violation);
+    EXPECT_LE(lim.motor_speed_ratio, 1.0);
+    EXPECT_LE(lim.joint_speed_ratio, 1.0);
+    EXPECT_EQ(lim.position_violation, 0.0);
+  }
   // Independent of the perceived world: the scene's own solids (the collision monitor's model).
   const snake_world::CollisionWorld truth(scene.scene);
   const smp::test::TruthCheck t =
