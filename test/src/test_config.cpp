@@ -12,6 +12,7 @@
 #include <snake_ut/imaging_pipeline.h>
 #include <snake_ut/models.h>
 #include <snake_ut/tfm.h>
+#include <snake_world/lidar.h>
 #include <snake_world/scene.h>
 
 #include <filesystem>
@@ -48,6 +49,7 @@ const std::vector<Loader>& loaders() {
       {"sim_base_plant.yaml", [](const std::string& p) { snake_sim::plant::loadBasePlantOptions(p); }, "", true},
       {"sim_instrument.yaml", [](const std::string& p) { snake_sim::instrument::loadSimInstrumentConfig(p); }, "",
        true},
+      {"sim_lidar.yaml", [](const std::string& p) { snake_world::loadLidarOptions(p); }, "", true},
       {"sim_motors.yaml", [](const std::string& p) { snake_sim::can::loadEmulatorOptions(p); }, "", true},
       {"tfm.yaml",
        [](const std::string& p) {
@@ -55,6 +57,14 @@ const std::vector<Loader>& loaders() {
          snake_ut::loadForwardModelFile(p);  // the emulator's forward_model section of the same file
        },
        "", false},
+      // tfm_image's setup templates (loadTfmSetup; tfm_image takes the probe from the MFMC file, the 5L64 here).
+      {"tfm_contact.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
+      {"tfm_immersion.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
+      {"tfm_wedge.yaml",
+       [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
+      {"vision.yaml", nullptr, "snake_vision", false},  // test_surface loads it with loadVisionOptions
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
   };
