@@ -7,16 +7,14 @@
 #include <random>
 
 #include "snake_vision/scan_plan.h"
+#include "test_geometry.h"
 
 using namespace snake_vision;
 using Vec3 = Eigen::Vector3d;
+using snake_vision::test::angle;
+using snake_vision::test::deg;
 
 namespace {
-
-double deg(double rad) { return rad * 180.0 / M_PI; }
-double angle(const Vec3& a, const Vec3& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
-}
 
 // A plate in the plane z = 0.3, seen from above, over x in [-a, a], y in [-b, b].
 BSplineSurface plate(double a, double b) {

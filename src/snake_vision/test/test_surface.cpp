@@ -9,16 +9,14 @@
 
 #include "snake_vision/surface.h"
 #include "snake_vision/vision_options.h"
+#include "test_geometry.h"
 
 using namespace snake_vision;
 using Vec3 = Eigen::Vector3d;
+using snake_vision::test::angle;
+using snake_vision::test::deg;
 
 namespace {
-
-double deg(double rad) { return rad * 180.0 / M_PI; }
-double angle(const Vec3& a, const Vec3& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
-}
 
 // A rigid placement of the analytic surfaces (so that nothing relies on the world axes).
 Eigen::Isometry3d placement() {

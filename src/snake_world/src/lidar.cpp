@@ -74,11 +74,7 @@ LidarOptions loadLidarOptions(const std::string& path) {
   o.dropout_probability = z.getFinite("dropout_probability");
   o.max_incidence = n.getFinite("max_incidence_deg") * kDegToRad;
   root.finish();
-  try {
-    o.validate();
-  } catch (const snake_common::OptionsError& error) {
-    throw error.withFile(root.file());
-  }
+  snake_common::validateIn(root, [&] { o.validate(); });
   return o;
 }
 

@@ -46,11 +46,7 @@ BasePlantOptions readDocument(const OptionsReader& root) {
   o.slip.correlation_time = s.getFinite("correlation_time_s");
 
   root.finish();
-  try {
-    o.validate();
-  } catch (const snake_common::OptionsError& error) {
-    throw error.withFile(root.file());
-  }
+  snake_common::validateIn(root, [&] { o.validate(); });
   return o;
 }
 

@@ -54,11 +54,7 @@ PlantOptions readDocument(const OptionsReader& root) {
   o.limit_monitor.feed_tolerance = lm.getFinite("feed_tolerance_m");
 
   root.finish();
-  try {
-    o.validate();
-  } catch (const snake_common::OptionsError& error) {
-    throw error.withFile(root.file());
-  }
+  snake_common::validateIn(root, [&] { o.validate(); });
   return o;
 }
 
