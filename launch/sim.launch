@@ -25,6 +25,14 @@
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
   <arg name="instrument_port" default="5600"
        doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600)."/>
+  <arg name="navigation" default="false"
+       doc="Run the base's localisation on a map (navigation.launch: map, tf map -> odom, localization/pose)."/>
+  <arg name="map" default="$(dirname)/../config/maps/$(arg scene).yaml"
+       doc="Map YAML the localisation uses when navigation is true (config/maps/plant_room.yaml for plant_room)."/>
+  <arg name="mapping" default="false"
+       doc="Run the ICP-SLAM mapper instead (mapping.launch: builds map from scan + odometry, saves map_file)."/>
+  <arg name="map_file" default="$(env HOME)/.ros/snake_map.yaml"
+       doc="Where the mapper saves its map (YAML + PGM) when mapping is true."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -94,6 +102,14 @@
     <arg name="lidar" value="$(arg lidar)"/>
     <arg name="lidar_fail" value="$(arg lidar_fail)"/>
     <remap from="joint_states" to="sim/joint_states"/>
+  </include>
+
+  <!-- Base navigation on the map (the product nodes read scan, odom and tf only, never sim/). -->
+  <include if="$(arg navigation)" file="$(dirname)/navigation.launch">
+    <arg name="map" value="$(arg map)"/>
+  </include>
+  <include if="$(arg mapping)" file="$(dirname)/mapping.launch">
+    <arg name="map_file" value="$(arg map_file)"/>
   </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire

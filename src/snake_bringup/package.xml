@@ -18,6 +18,7 @@
   <exec_depend>snake_base_driver</exec_depend>
   <exec_depend>snake_sim</exec_depend>
   <exec_depend>snake_world</exec_depend>
+  <exec_depend>snake_nav</exec_depend>
   <exec_depend>snake_ut</exec_depend>
   <exec_depend>snake_ik</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
