@@ -4,7 +4,7 @@
 mapping:
   frames: {map: map, odom: odom, base: base_link}
   resolution_m: 0.025         # grid cell
-  max_range_m: 15.0           # longest range inserted into the grid (the lidar reaches 20 m, noise 1 % of r)
+  max_range_m: 8.0            # longest range matched and inserted (the lidar reaches 20 m; its noise is 1 % of r)
   insertion:                  # a keyframe (scan inserted into the maps) after this much motion
     distance_m: 0.10
     angle_deg: 5.0

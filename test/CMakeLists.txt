@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 if(CATKIN_ENABLE_TESTING)
   set(SYSTEM_TESTS_COMPONENTS roscpp rostest tf2_ros urdf snake_msgs sensor_msgs std_msgs std_srvs tf2_eigen
-    snake_common snake_kinematics snake_world snake_ut snake_sim)
+    snake_common snake_kinematics snake_world snake_ut snake_sim snake_nav)
 endif()
 find_package(catkin REQUIRED COMPONENTS ${SYSTEM_TESTS_COMPONENTS})
 catkin_package()
@@ -45,6 +45,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_ut_chain ut_chain.test src/test_ut_chain.cpp)
   target_link_libraries(test_ut_chain ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
   add_dependencies(test_ut_chain ${catkin_EXPORTED_TARGETS})
+
+  # snake_nav's localisation in sim.launch scene:=plant_room against the true base pose (a Python rostest).
+  add_rostest(localization_sim.test)
 
   snake_common_warnings(test_description test_config test_msgs test_tf_tree test_ut_chain)
 endif()

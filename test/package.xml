@@ -20,6 +20,12 @@
   <test_depend>snake_base_driver</test_depend>
   <test_depend>snake_world</test_depend>
   <test_depend>snake_ut</test_depend>
+  <test_depend>snake_nav</test_depend>
+  <test_depend>snake_bringup</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>rospkg</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
+  <test_depend>geometry_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>std_srvs</test_depend>

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <snake_common/options.h>
 #include <snake_kinematics/arm_model.h>
+#include <snake_nav/grid_map.h>
+#include <snake_nav/options.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/instrument/instrument_options.h>
 #include <snake_sim/plant/base_plant.h>
@@ -67,6 +69,9 @@ const std::vector<Loader>& loaders() {
       {"vision.yaml", nullptr, "snake_vision", false},  // test_surface loads it with loadVisionOptions
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
+      {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},
+      {"localization.yaml", [](const std::string& p) { snake_nav::loadLocalizationOptions(p); }, "", true},
+      {"maps/", [](const std::string& p) { snake_nav::loadMapFile(p); }, "", true},
   };
   return table;
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Drives the base along a route of waypoints with cmd_vel, steering on tf map -> base_link (the mapper's or the
-localisation's estimate; odom -> base_link until a map frame exists), and optionally
+localisation's estimate; it waits for that frame), and optionally
 
 - saves the map at the end (--save-map: the slam_mapper's ~save_map service),
 - measures the localisation error against the simulator's TRUE base pose while driving (--truth TOPIC, a
@@ -11,7 +11,8 @@ localisation's estimate; odom -> base_link until a map frame exists), and option
 Routes (map frame = the plant_room start pose, x forward): `loop`, an 11 m rectangle in the south room, back to the
 start; `mapping`, both rooms of plant_room through the doorway (about 33 m).
 
-Usage: drive_route.py [--route loop|mapping] [--speed 0.4] [--save-map] [--truth sim/base_pose] [--out FILE]
+Usage: drive_route.py [--route loop|mapping] [--speed 0.4] [--frame map] [--save-map] [--truth sim/base_pose]
+                      [--out FILE]
 Exits 1 when a waypoint is not reached in time.
 """
 import argparse
@@ -82,7 +83,8 @@ class ErrorRecorder:
 
 
 class Driver:
-    def __init__(self, speed, angular):
+    def __init__(self, speed, angular, frame):
+        self.frame = frame
         self.speed = speed
         self.angular = angular
         self.pub = rospy.Publisher("cmd_vel", Twist, queue_size=5)
@@ -92,17 +94,15 @@ class Driver:
         self.last = None
 
     def pose(self):
-        for parent in ("map", "odom"):
-            try:
-                t = self.buffer.lookup_transform(parent, "base_link", rospy.Time(0), rospy.Duration(0.2))
-                p = (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
-                if self.last is not None:
-                    self.distance += math.hypot(p[0] - self.last[0], p[1] - self.last[1])
-                self.last = p
-                return p
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-                continue
-        return None
+        try:
+            t = self.buffer.lookup_transform(self.frame, "base_link", rospy.Time(0), rospy.Duration(0.2))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            return None
+        p = (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
+        if self.last is not None:
+            self.distance += math.hypot(p[0] - self.last[0], p[1] - self.last[1])
+        self.last = p
+        return p
 
     def send(self, v, w):
         cmd = Twist()
@@ -146,10 +146,15 @@ class Driver:
         self.send(0.0, 0.0)
 
 
-def drive(route, speed=0.4, angular=0.6, recorder=None):
-    """Drives @p route; returns (ok, metres driven)."""
-    driver = Driver(speed, angular)
+def drive(route, speed=0.4, angular=0.6, recorder=None, frame="map", timeout=60.0):
+    """Drives @p route steering on tf @p frame -> base_link (waits up to @p timeout s for it); returns (ok, metres
+    driven)."""
+    driver = Driver(speed, angular, frame)
+    end = rospy.Time.now() + rospy.Duration(timeout)
     while not rospy.is_shutdown() and driver.pose() is None:
+        if rospy.Time.now() > end:
+            rospy.logerr("drive_route: no tf %s -> base_link", frame)
+            return False, 0.0
         rospy.sleep(0.1)
     if recorder is not None:
         recorder.recording = True
@@ -173,12 +178,13 @@ def main():
     parser.add_argument("--save-map", action="store_true", help="call slam_mapper/save_map at the end")
     parser.add_argument("--truth", default="", help="true base pose topic (PoseStamped), e.g. sim/base_pose")
     parser.add_argument("--pose", default="localization/pose", help="localisation pose topic")
+    parser.add_argument("--frame", default="map", help="steer on tf FRAME -> base_link (waits for it)")
     parser.add_argument("--out", default="", help="write the JSON summary here as well")
     args = parser.parse_args(rospy.myargv()[1:])
     rospy.init_node("drive_route", anonymous=True)
     recorder = ErrorRecorder(args.truth, args.pose) if args.truth else None
     start = rospy.Time.now()
-    ok, metres = drive(args.route, args.speed, recorder=recorder)
+    ok, metres = drive(args.route, args.speed, recorder=recorder, frame=args.frame)
     result = {"route": args.route, "reached": ok, "distance_m": metres, "time_s": (rospy.Time.now() - start).to_sec()}
     if recorder is not None:
         result.update(recorder.summary())

@@ -77,7 +77,8 @@ void LocalizationOptions::validate() const {
 }
 
 MappingOptions loadMappingOptions(const std::string& path) {
-  const snake_common::OptionsReader r = snake_common::OptionsReader::fromFile(path, "mapping");
+  const snake_common::OptionsReader file = snake_common::OptionsReader::fromFile(path);
+  const snake_common::OptionsReader r = file.map("mapping");
   MappingOptions o;
   o.frames = readFrames(r);
   o.resolution = r.getInRange("resolution_m", 0.005, 0.5);
@@ -94,13 +95,14 @@ MappingOptions loadMappingOptions(const std::string& path) {
   o.icp_threshold_distance = icp.getInRange("threshold_distance_m", 0.01, 5.0);
   o.icp_threshold_angle = icp.getInRange("threshold_angle_deg", 0.0, 90.0) * kDeg;
   o.publish_period = r.getInRange("publish_period_s", 0.1, 60.0);
-  r.finish();
+  file.finish();
   snake_common::validateIn(r, [&] { o.validate(); });
   return o;
 }
 
 LocalizationOptions loadLocalizationOptions(const std::string& path) {
-  const snake_common::OptionsReader r = snake_common::OptionsReader::fromFile(path, "localization");
+  const snake_common::OptionsReader file = snake_common::OptionsReader::fromFile(path);
+  const snake_common::OptionsReader r = file.map("localization");
   LocalizationOptions o;
   o.frames = readFrames(r);
   const snake_common::OptionsReader p = r.map("particles");
@@ -136,7 +138,7 @@ LocalizationOptions loadLocalizationOptions(const std::string& path) {
   o.warn_std_yaw = q.getInRange("warn_std_yaw_deg", 0.0, 180.0) * kDeg;
   o.warn_fitness = q.getInRange("warn_fitness", 0.0, 1.0);
   o.transform_tolerance = r.getInRange("transform_tolerance_s", 0.0, 5.0);
-  r.finish();
+  file.finish();
   snake_common::validateIn(r, [&] { o.validate(); });
   return o;
 }

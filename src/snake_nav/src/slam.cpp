@@ -69,6 +69,34 @@ mrpt::obs::CObservation2DRangeScan::Ptr toMrpt(const PlanarScan& scan, double ma
 
 mrpt::Clock::time_point fakeTime(std::uint64_t n) { return mrpt::Clock::fromDouble(1.0e9 + 0.05 * n); }
 
+// The grid cut to the bounding box of its known cells plus @p margin cells (MRPT grows its grid by whole metres).
+GridMap cropToKnown(const GridMap& in, int margin) {
+  int i0 = in.width, j0 = in.height, i1 = -1, j1 = -1;
+  for (int j = 0; j < in.height; ++j) {
+    for (int i = 0; i < in.width; ++i) {
+      if (in.at(i, j) == GridMap::kUnknown) continue;
+      i0 = std::min(i0, i);
+      i1 = std::max(i1, i);
+      j0 = std::min(j0, j);
+      j1 = std::max(j1, j);
+    }
+  }
+  if (i1 < 0) return in;
+  i0 = std::max(0, i0 - margin);
+  j0 = std::max(0, j0 - margin);
+  i1 = std::min(in.width - 1, i1 + margin);
+  j1 = std::min(in.height - 1, j1 + margin);
+  GridMap out = in;
+  out.width = i1 - i0 + 1;
+  out.height = j1 - j0 + 1;
+  out.origin_x = in.origin_x + i0 * in.resolution;
+  out.origin_y = in.origin_y + j0 * in.resolution;
+  out.data.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height));
+  for (int j = 0; j < out.height; ++j)
+    for (int i = 0; i < out.width; ++i) out.data[static_cast<std::size_t>(i + j * out.width)] = in.at(i + i0, j + j0);
+  return out;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------------- Mapper
@@ -138,9 +166,9 @@ GridMap Mapper::map() const {
   if (!grid) return out;
   out.width = static_cast<int>(grid->getSizeX());
   out.height = static_cast<int>(grid->getSizeY());
-  out.resolution = grid->getResolution();
-  out.origin_x = grid->getXMin();
-  out.origin_y = grid->getYMin();
+  // MRPT keeps the limits in float, on whole cells: back to the double resolution's multiples.
+  out.origin_x = out.resolution * std::round(static_cast<double>(grid->getXMin()) / out.resolution);
+  out.origin_y = out.resolution * std::round(static_cast<double>(grid->getYMin()) / out.resolution);
   out.data.assign(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height), GridMap::kUnknown);
   for (int j = 0; j < out.height; ++j) {
     for (int i = 0; i < out.width; ++i) {
@@ -151,7 +179,7 @@ GridMap Mapper::map() const {
       else if (p_occupied < 0.196) cell = GridMap::kFree;
     }
   }
-  return out;
+  return cropToKnown(out, static_cast<int>(std::ceil(0.5 / out.resolution)));
 }
 
 // ------------------------------------------------------------------------------------------------------- Localizer

@@ -118,8 +118,8 @@ TEST(GridMap, ShippedMapLoads) {
   m.count(&f, &o, &u);
   std::printf("[ figures  ] plant_room map %dx%d at %.3f m: %zu free, %zu occupied, %zu unknown cells\n", m.width,
               m.height, m.resolution, f, o, u);
-  // The two rooms' floor (about 2 x 81 m^2 less the obstacles) is mostly mapped free.
-  EXPECT_GT(static_cast<double>(f) * m.resolution * m.resolution, 100.0);
+  // The floor (9 x 9 m inside, split into two rooms; less the obstacles) is mostly mapped free.
+  EXPECT_GT(static_cast<double>(f) * m.resolution * m.resolution, 60.0);
   EXPECT_GT(o, 1000u);
 }
 

@@ -22,7 +22,7 @@ struct Frames {
 struct MappingOptions {
   Frames frames;                        ///< frames.{map, odom, base}
   double resolution = 0.025;            ///< m, grid cell (resolution_m)
-  double max_range = 15.0;              ///< m, longest range inserted into the map (max_range_m)
+  double max_range = 8.0;               ///< m, longest range matched and inserted (max_range_m)
   double insertion_distance = 0.10;     ///< m travelled between two scans inserted into the map
   double insertion_angle = 0.087;       ///< rad turned between two insertions (insertion_angle_deg)
   double match_distance = 0.05;         ///< m travelled between two ICP matches (match_distance_m)
