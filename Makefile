@@ -5,9 +5,10 @@
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
-#                  bench-lidar)
+#                  bench-lidar, bench-localization)
+#   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar clean
+	bench-lidar bench-localization map-plant-room clean
 
 all: build
 
@@ -60,6 +61,15 @@ bench-tfm-gpu: build
 bench-lidar: build
 	mkdir -p bench/results
 	devel/lib/snake_world/bench_lidar config/scenes/plant_room.yaml config/sim_lidar.yaml --out bench/results/lidar.json
+
+# Localisation error against the simulator's true pose while driving an 11 m loop in plant_room (mean and max,
+# position and heading).
+bench-localization: build
+	scripts/bench_localization.sh bench/results/localization.json
+
+# The shipped plant_room map: the simulated base driven through both rooms with the ICP-SLAM mapper running.
+map-plant-room: build
+	scripts/make_map.sh config/maps/plant_room.yaml
 
 clean:
 	rm -rf build devel install

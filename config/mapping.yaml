@@ -4,13 +4,13 @@
 mapping:
   frames: {map: map, odom: odom, base: base_link}
   resolution_m: 0.025         # grid cell
-  max_range_m: 8.0            # longest range matched and inserted (the lidar reaches 20 m; its noise is 1 % of r)
+  max_range_m: 6.0            # longest range matched and inserted (the lidar reaches 20 m; its noise is 1 % of r)
   insertion:                  # a keyframe (scan inserted into the maps) after this much motion
     distance_m: 0.10
     angle_deg: 5.0
   match:                      # an ICP match after this much motion (dead reckoning in between)
-    distance_m: 0.05
-    angle_deg: 2.0
+    distance_m: 0.02
+    angle_deg: 1.0
   icp:
     min_goodness: 0.40        # a match with a lower ICP goodness is refused (odometry kept)
     max_iterations: 80

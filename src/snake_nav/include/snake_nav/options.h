@@ -22,11 +22,11 @@ struct Frames {
 struct MappingOptions {
   Frames frames;                        ///< frames.{map, odom, base}
   double resolution = 0.025;            ///< m, grid cell (resolution_m)
-  double max_range = 8.0;               ///< m, longest range matched and inserted (max_range_m)
+  double max_range = 6.0;               ///< m, longest range matched and inserted (max_range_m)
   double insertion_distance = 0.10;     ///< m travelled between two scans inserted into the map
   double insertion_angle = 0.087;       ///< rad turned between two insertions (insertion_angle_deg)
-  double match_distance = 0.05;         ///< m travelled between two ICP matches (match_distance_m)
-  double match_angle = 0.035;           ///< rad turned between two ICP matches (match_angle_deg)
+  double match_distance = 0.02;         ///< m travelled between two ICP matches (match_distance_m)
+  double match_angle = 0.0175;          ///< rad turned between two ICP matches (match_angle_deg)
   double min_icp_goodness = 0.40;       ///< ICP goodness below which a match is refused (odometry kept)
   int icp_max_iterations = 80;          ///< ICP iterations per match
   double icp_threshold_distance = 0.3;  ///< m, initial pairing distance of ICP (icp.threshold_distance_m)
