@@ -77,6 +77,34 @@ class LocalizationSim(unittest.TestCase):
             self.assertIn(key, values)
         self.assertGreater(float(values["fitness"]), 0.6)
 
+        # rviz's 2D Pose Estimate: initialpose 0.1 m / 3 deg off the true pose restarts the filter, which converges
+        # again with the base standing (the forced updates after an initial pose).
+        truth = rospy.wait_for_message("sim/base_pose", PoseStamped, 10.0)
+        yaw = drive_route.yaw_of(truth.pose.orientation) + math.radians(3.0)
+        init = PoseWithCovarianceStamped()
+        init.header.frame_id = "map"
+        init.header.stamp = rospy.Time.now()
+        init.pose.pose.position.x = truth.pose.position.x + 0.1
+        init.pose.pose.position.y = truth.pose.position.y
+        init.pose.pose.orientation.z = math.sin(0.5 * yaw)
+        init.pose.pose.orientation.w = math.cos(0.5 * yaw)
+        init.pose.covariance[0] = init.pose.covariance[7] = 0.1 ** 2
+        init.pose.covariance[35] = math.radians(3.0) ** 2
+        pub = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
+        pub.publish(init)
+        initial = lambda: self.diag is not None and int(  # noqa: E731
+            {kv.key: kv.value for kv in self.diag.values}.get("initial_poses", "0")) >= 1
+        self.wait_for(initial, "the localisation to take the initial pose")
+        with self.cond:
+            seen = self.poses
+        self.wait_for(lambda: self.poses >= seen + 20, "20 poses after the initial pose")
+        pos, yaw_err = self.recorder.last
+        rospy.loginfo("localization_sim: after initialpose error %.1f mm %.2f deg", 1e3 * pos, math.degrees(yaw_err))
+        print("[ figures  ] after an initialpose 100 mm / 3 deg off: %.1f mm %.2f deg" % (1e3 * pos,
+                                                                                       math.degrees(yaw_err)))
+        self.assertLess(pos, p("converged_position_m"))
+        self.assertLess(math.degrees(yaw_err), p("converged_heading_deg"))
+
         # The product node reads no ground truth.
         _, subscribers, _ = rosgraph.Master("/localization_sim").getSystemState()
         for topic, nodes in subscribers:
