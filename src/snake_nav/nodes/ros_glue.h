@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2/utils.h>
+#include <tf2_ros/buffer.h>
 
 #include "snake_nav/grid_map.h"
 #include "snake_nav/slam.h"
@@ -56,6 +57,29 @@ inline void toMsg(const snake_nav::GridMap& map, const std::string& frame, const
   msg->info.origin.position.y = map.origin_y;
   msg->info.origin.orientation.w = 1.0;
   msg->data = map.data;
+}
+
+/**
+ * @brief The poses a scan needs from tf: the laser's mount in the base frame (looked up once, kept in
+ *        @p base_T_laser with @p have_mount set) and the odometry pose odom -> base at the scan's stamp.
+ * @return false with the reason in @p error when tf has not got them (the scan is to be skipped)
+ */
+inline bool lookupScanPoses(const tf2_ros::Buffer& buffer, const std::string& odom_frame, const std::string& base_frame,
+                            const sensor_msgs::LaserScan& scan, bool* have_mount, snake_nav::Pose2* base_T_laser,
+                            snake_nav::Pose2* odom_T_base, std::string* error) {
+  try {
+    if (!*have_mount) {
+      *base_T_laser =
+          toPose2(buffer.lookupTransform(base_frame, scan.header.frame_id, ros::Time(0), ros::Duration(1.0)).transform);
+      *have_mount = true;
+    }
+    *odom_T_base =
+        toPose2(buffer.lookupTransform(odom_frame, base_frame, scan.header.stamp, ros::Duration(0.2)).transform);
+    return true;
+  } catch (const tf2::TransformException& e) {
+    *error = std::string("tf: ") + e.what();
+    return false;
+  }
 }
 
 /// @brief String parameter @p name of @p pnh, or a ConfigError-like runtime_error naming it.

@@ -44,23 +44,16 @@ int run() {
 
   ros::Subscriber scan_sub =
       nh.subscribe<sensor_msgs::LaserScan>("scan", 5, [&](const sensor_msgs::LaserScan::ConstPtr& msg) {
-        geometry_msgs::TransformStamped odom_T_base;
-        try {
-          if (!have_mount) {
-            base_T_laser = snake_nav_nodes::toPose2(
-                buffer.lookupTransform(options.frames.base, msg->header.frame_id, ros::Time(0), ros::Duration(1.0))
-                    .transform);
-            have_mount = true;
-          }
-          odom_T_base =
-              buffer.lookupTransform(options.frames.odom, options.frames.base, msg->header.stamp, ros::Duration(0.2));
-        } catch (const tf2::TransformException& e) {
+        snake_nav::Pose2 odom_T_base;
+        std::string error;
+        if (!snake_nav_nodes::lookupScanPoses(buffer, options.frames.odom, options.frames.base, *msg, &have_mount,
+                                              &base_T_laser, &odom_T_base, &error)) {
           ++tf_failures;
-          problem = std::string("tf: ") + e.what();
-          ROS_WARN_THROTTLE(5.0, "slam_mapper: scan skipped: %s", e.what());
+          problem = error;
+          ROS_WARN_THROTTLE(5.0, "%s: scan skipped: %s", "slam_mapper", error.c_str());
           return;
         }
-        const snake_nav::Pose2 odom = snake_nav_nodes::toPose2(odom_T_base.transform);
+        const snake_nav::Pose2& odom = odom_T_base;
         try {
           mapper.addScan(odom, snake_nav_nodes::toScan(*msg, base_T_laser));
         } catch (const std::exception& e) {
