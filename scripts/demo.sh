@@ -52,7 +52,7 @@ if ! /usr/bin/python3 "$tools/sim_status.py" --timeout 30 | tee "$out/summary.tx
   exit 1
 fi
 rosbag record -q -O "$out/sim.bag" /tf /tf_static /joint_states /odom /diagnostics /snake_arm_driver/motor_states \
-  /camera/depth/camera_info /sim/collisions /ut_imaging/info /ut_imaging/image_db >"$out/rosbag.log" 2>&1 &
+  /camera/depth/camera_info /scan /sim/collisions /ut_imaging/info /ut_imaging/image_db >"$out/rosbag.log" 2>&1 &
 bag_pid=$!
 
 # Drive the arm through a short trajectory with the real driver over the simulated CAN bus.
