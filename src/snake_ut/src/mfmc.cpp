@@ -114,6 +114,9 @@ double scalar(hid_t obj, const char* name, bool attribute) {
   return v[0];
 }
 
+// A required single value given as an attribute or as a dataset of the group.
+double scalarAttributeOrDataset(hid_t obj, const char* name) { return scalar(obj, name, H5Aexists(obj, name) > 0); }
+
 std::vector<hsize_t> dims(hid_t dataset) {
   Handle space(H5Dget_space(dataset), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
@@ -155,9 +158,10 @@ class GroupIndex {
     return out;
   }
 
-  // Resolves the object references of dataset `name` in `obj` to absolute paths of typed groups, each distinct
-  // reference once (a 64-element FMC holds 8,192 law references to 64 laws). Throws MfmcError naming the dataset
-  // for a dangling reference or one to an object that is not a group of type `type`.
+  // Resolves the object references of dataset `name` in `obj` to absolute paths of typed groups. Each distinct
+  // reference is dereferenced once for the whole file (a 64-element FMC holds 8,192 law references to 64 laws, and
+  // its 64 laws as many references to one probe). Throws MfmcError naming the dataset and index for a dangling
+  // reference or one to an object that is not a group of type `type`.
   std::vector<std::string> references(hid_t obj, const std::string& owner, const char* name, const std::string& type) {
     if (H5Lexists(obj, name, H5P_DEFAULT) <= 0) return {};
     Handle ds(H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose);
@@ -171,11 +175,14 @@ class GroupIndex {
     if (n > 0) check(H5Dread(ds.get(), H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, refs.data()), name);
     std::vector<std::string> out;
     out.reserve(refs.size());
-    std::map<hobj_ref_t, std::string> resolved;  // reference value -> path, this dataset
+    const auto where = [&](std::size_t k) { return owner + "/" + name + "[" + std::to_string(k) + "]"; };
     for (std::size_t k = 0; k < refs.size(); ++k) {
-      auto it = resolved.find(refs[k]);
-      if (it == resolved.end()) it = resolved.emplace(refs[k], resolve(&refs[k], owner, name, k, type)).first;
-      out.push_back(it->second);
+      auto it = targets_.find(refs[k]);
+      if (it == targets_.end()) it = targets_.emplace(refs[k], target(&refs[k], where(k), type)).first;
+      if (it->second->type != type)
+        throw MfmcError("MFMC: " + where(k) + " points to " + it->second->path + " of TYPE '" + it->second->type +
+                        "', expected a " + type + " group");
+      out.push_back(it->second->path);
     }
     return out;
   }
@@ -199,23 +206,20 @@ class GroupIndex {
     return oi.addr;
   }
 
-  std::string resolve(hobj_ref_t* ref, const std::string& owner, const char* name, std::size_t k,
-                      const std::string& type) {
-    const std::string where = owner + "/" + name + "[" + std::to_string(k) + "]";
+  // The typed group a reference points to (dereferenced here, once per distinct reference).
+  const TypedGroup* target(hobj_ref_t* ref, const std::string& where, const std::string& type) const {
     Handle target(H5Rdereference2(file_, H5P_DEFAULT, H5R_OBJECT, ref), H5Oclose);
     if (!target.ok()) throw MfmcError("MFMC: dangling reference in " + where);
     const auto it = by_address_.find(address(target.get()));
     if (it == by_address_.end())
       throw MfmcError("MFMC: " + where + " points to an object without a TYPE attribute (expected a " + type +
                       " group)");
-    if (it->second.type != type)
-      throw MfmcError("MFMC: " + where + " points to " + it->second.path + " of TYPE '" + it->second.type +
-                      "', expected a " + type + " group");
-    return it->second.path;
+    return &it->second;
   }
 
   hid_t file_;
-  std::map<haddr_t, TypedGroup> by_address_;  // object header address -> group
+  std::map<haddr_t, TypedGroup> by_address_;         // object header address -> group (fixed after the walk)
+  std::map<hobj_ref_t, const TypedGroup*> targets_;  // reference value -> its group in by_address_
 };
 
 int indexOf(const std::vector<std::string>& paths, const std::string& p) {
@@ -312,7 +316,7 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
       Handle g(H5Gopen2(file_, probe_path.c_str(), H5P_DEFAULT), H5Gclose);
       MfmcProbe p;
       p.path = probe_path;
-      p.centre_frequency = attributeOrDataset(g.get(), "CENTRE_FREQUENCY", true).at(0);
+      p.centre_frequency = scalarAttributeOrDataset(g.get(), "CENTRE_FREQUENCY");
       p.element_position = triples(readDoubles(g.get(), "ELEMENT_POSITION", false, true));
       p.element_major = triples(readDoubles(g.get(), "ELEMENT_MAJOR", false, false));
       p.element_minor = triples(readDoubles(g.get(), "ELEMENT_MINOR", false, false));
@@ -326,8 +330,8 @@ MfmcReader::MfmcReader(const std::string& path) : file_(-1) {
       Handle g(H5Gopen2(file_, sequence_path.c_str(), H5P_DEFAULT), H5Gclose);
       MfmcSequence s;
       s.path = sequence_path;
-      s.time_step = attributeOrDataset(g.get(), "TIME_STEP", true).at(0);
-      s.start_time = attributeOrDataset(g.get(), "START_TIME", true).at(0);
+      s.time_step = scalarAttributeOrDataset(g.get(), "TIME_STEP");
+      s.start_time = scalarAttributeOrDataset(g.get(), "START_TIME");
       const std::vector<double> v = attributeOrDataset(g.get(), "SPECIMEN_VELOCITY", false);
       if (v.size() >= 2) {
         s.shear_velocity = v[0];

@@ -935,7 +935,6 @@ int run(int argc, char** argv) {
   // reciprocity in readFmc) goes to TfmEngine, anything else to the transmit-law delay-and-sum.
   const MfmcFmcLayout& layout = reader.fmcLayout(o.sequence);
   const bool fmc = layout.matrix != FmcMatrix::kNone;
-  const std::string fmc_reason = layout.reason;
   const std::string matrix_note = fmc ? layout.describe() : "transmit laws";
   std::unique_ptr<TfmEngine> engine;
   if (fmc) engine = std::make_unique<TfmEngine>(topt);
@@ -999,7 +998,7 @@ int run(int argc, char** argv) {
   const double secs = since(t_start);
   std::ostringstream line;
   line << "tfm_image: " << images.size() << " frame(s), "
-       << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + fmc_reason + ")") << ", path "
+       << (fmc ? "FMC (TfmEngine)" : "transmit-law delay-and-sum (" + layout.reason + ")") << ", path "
        << pathModelDetail(setup.couplant) << ", " << wave_mode << " " << setup.partVelocity() << " m/s ("
        << velocity_source << "), " << matrix_note;
   if (fmc) line << " (engine " << (topt.matrix == MatrixMode::kHalf ? "half: h_ij + h_ji once" : "full") << ")";
