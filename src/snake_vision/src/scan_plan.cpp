@@ -92,13 +92,15 @@ ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region,
   const int steps = std::max(1, static_cast<int>(std::ceil(region.length / options.nominalStep() - 1e-9)));
   plan.step = region.length / steps;
   const auto offsetOf = [&](int l) { return lines > 1 ? -0.5 * (region.width - w) + l * plan.line_spacing : 0.0; };
-  std::vector<std::vector<double>> planned_along(static_cast<std::size_t>(lines));  // along-offsets kept per line
+  const auto alongOf = [&](int kk) { return -0.5 * region.length + kk * plan.step; };
+  // planned[l][kk]: raster point kk of line l was planned (not clipped).
+  std::vector<std::vector<char>> planned(static_cast<std::size_t>(lines), std::vector<char>(steps + 1, 0));
   for (int l = 0; l < lines; ++l) {
     PlannedLine line;
     const double c = offsetOf(l);
     for (int k = 0; k <= steps; ++k) {
       const int kk = l % 2 == 0 ? k : steps - k;  // boustrophedon
-      const double a = -0.5 * region.length + kk * plan.step;
+      const double a = alongOf(kk);
       const double u = centre.u + a * along[0] + c * across[0], v = centre.v + a * along[1] + c * across[1];
       if (!surface.supported(u, v)) {
         ++plan.clipped_points;
@@ -121,7 +123,7 @@ ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region,
       p.u = u;
       p.v = v;
       line.points.push_back(p);
-      planned_along[static_cast<std::size_t>(l)].push_back(a);
+      planned[static_cast<std::size_t>(l)][static_cast<std::size_t>(kk)] = 1;
     }
     if (line.points.empty()) continue;
     line.approach = line.points.front().pose;
@@ -149,11 +151,11 @@ ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region,
       bool in = false;
       for (int l = 0; l < lines && !in; ++l) {
         if (std::fabs(c - offsetOf(l)) > 0.5 * w + 1e-9) continue;
-        for (double pa : planned_along[static_cast<std::size_t>(l)])
-          if (std::fabs(pa - a) <= 0.5 * plan.step + 1e-9) {
-            in = true;
-            break;
-          }
+        // Only the raster points next to a can lie within half a step of it.
+        const int k0 = static_cast<int>(std::floor((a + 0.5 * region.length) / plan.step));
+        for (int kk = std::max(0, k0 - 1); kk <= std::min(steps, k0 + 1) && !in; ++kk)
+          in = planned[static_cast<std::size_t>(l)][static_cast<std::size_t>(kk)] &&
+               std::fabs(alongOf(kk) - a) <= 0.5 * plan.step + 1e-9;
       }
       covered += in;
     }
