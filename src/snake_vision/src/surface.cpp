@@ -296,10 +296,10 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
   s.v_knots_ = snake_kinematics::clampedUniformKnots(s.nv_, v0, v1);
   const int n = s.nu_ * s.nv_;
   // Bending term: squared second differences of the control net (a discrete thin-plate energy).
-  Eigen::MatrixXd bend = Eigen::MatrixXd::Zero(n, n);
+  std::vector<Eigen::Triplet<double>> bend_terms;  // summed by setFromTriplets
   const auto addDifference = [&](const std::vector<std::pair<int, double>>& terms, double w) {
     for (const auto& [a, ca] : terms)
-      for (const auto& [b, cb] : terms) bend(a, b) += w * ca * cb;
+      for (const auto& [b, cb] : terms) bend_terms.emplace_back(a, b, w * ca * cb);
   };
   // Third differences (the change of curvature): a surface of constant curvature, a plane, a saddle, the wall of a
   // pipe about any base, is not pulled flat; noise and ripples are.
@@ -317,6 +317,8 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
         addDifference({{k, -1.0}, {k + 1, 2.0}, {k + 2, -1.0}, {k + nv, 1.0}, {k + nv + 1, -2.0}, {k + nv + 2, 1.0}},
                       3.0);
     }
+  Eigen::SparseMatrix<double> bend(n, n);
+  bend.setFromTriplets(bend_terms.begin(), bend_terms.end());
   std::vector<char> use(points.size(), 1);
   FitReport rep;
   for (int pass = 0; pass < 2; ++pass) {
@@ -342,9 +344,8 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
     }
     if (used < 16) throw SurfaceError("fewer than 16 points left after outlier removal");
     const double weight = options.smoothing * static_cast<double>(used) / n;
-    Eigen::MatrixXd a = ata + weight * bend;
-    a.diagonal().array() += 1e-9 * (ata.diagonal().mean() + 1e-30);  // controls with no data and no neighbours
-    const Eigen::SparseMatrix<double> sparse = a.sparseView(1e-300, 1.0);
+    ata.diagonal().array() += 1e-9 * (ata.diagonal().mean() + 1e-30);  // controls with no data and no neighbours
+    const Eigen::SparseMatrix<double> sparse = Eigen::SparseMatrix<double>(ata.sparseView(1e-300, 1.0)) + weight * bend;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(sparse);
     if (solver.info() != Eigen::Success) throw SurfaceError("the least-squares system is singular");
     const Eigen::VectorXd c = solver.solve(atb);
