@@ -13,8 +13,12 @@
   <!-- Core library: MRPT 2.5 of Debian 12 (BSD-3; libmrpt-slam-dev, libmrpt-maps-dev). -->
   <depend>snake_common</depend>
   <depend>libmrpt-dev</depend>
+  <depend>boost</depend>
+  <depend>eigen</depend>
   <!-- Nodes only. -->
   <depend>roscpp</depend>
+  <depend>actionlib</depend>
+  <depend>move_base_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
