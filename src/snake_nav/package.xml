@@ -29,4 +29,6 @@
   <depend>tf2_geometry_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>snake_bringup</test_depend>
 </package>

@@ -6,6 +6,7 @@
 #include <snake_common/options.h>
 #include <snake_kinematics/arm_model.h>
 #include <snake_nav/grid_map.h>
+#include <snake_nav/navigator_options.h>
 #include <snake_nav/options.h>
 #include <snake_sim/can/emulator_options.h>
 #include <snake_sim/instrument/instrument_options.h>
@@ -72,6 +73,7 @@ const std::vector<Loader>& loaders() {
       {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},
       {"localization.yaml", [](const std::string& p) { snake_nav::loadLocalizationOptions(p); }, "", true},
       {"maps/", [](const std::string& p) { snake_nav::loadMapFile(p); }, "", true},
+      {"navigator.yaml", [](const std::string& p) { snake_nav::loadNavigatorOptions(p); }, "", true},
   };
   return table;
 }

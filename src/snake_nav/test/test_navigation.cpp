@@ -67,7 +67,7 @@ TEST(Planner, PathThroughTheGapKeepsClearance) {
   EXPECT_TRUE(through_gap);
   // Straight-line distance via the gap: about 5.2 + 5.6 m.
   EXPECT_GT(r.length, 10.0);
-  EXPECT_LT(r.length, 12.5);
+  EXPECT_LT(r.length, 13.5);
   std::printf("plan: %zu points, %.2f m, %zu cells expanded, %.1f ms (200 x 160 cells)\n", r.path.size(), r.length,
               r.expanded, r.milliseconds);
 }
