@@ -30,5 +30,4 @@
   <exec_depend>rospy</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>snake_bringup</test_depend>
 </package>

@@ -2,8 +2,11 @@
 // truth; a simulator node may read sim/) times the lidar's mounting pose, and publishes what a lidar driver would:
 // sensor_msgs/LaserScan on `scan` in frame `laser`, stamped with the true pose's stamp, at the configured rate.
 // Fault injection for the navigation tests: ~fail (std_srvs/SetBool; or the ~fail parameter at start) stops the
-// scans as a lost lidar does, and false brings them back.  Health on /diagnostics: scan rate, dropouts, the fault.
+// scans as a lost lidar does, and false brings them back.  With ~obstacle_scene (a scene YAML: the same room plus the
+// obstacles that are to appear) ~obstacle (std_srvs/SetBool) switches the ray casting to that scene and back: an
+// obstacle placed at run time, e.g. on a path the navigator has already planned.  Health on /diagnostics: scan rate, dropouts, the fault.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -37,6 +40,17 @@ int run() {
   bool failed = pnh.param("fail", false);
 
   snake_world::RayCastLidar lidar(scene, options);
+  // The scene with the obstacles that appear on ~obstacle true (optional).
+  const std::string obstacle_scene = pnh.param<std::string>("obstacle_scene", "");
+  std::unique_ptr<snake_world::RayCastLidar> obstacle_lidar;
+  if (!obstacle_scene.empty()) {
+    const snake_world::Scene extra = snake_world::loadScene(obstacle_scene);
+    if (extra.frame != scene.frame) {
+      throw snake_world::ConfigError("~obstacle_scene", "frame '" + extra.frame + "' is not the scene's '" + scene.frame + "'");
+    }
+    obstacle_lidar = std::make_unique<snake_world::RayCastLidar>(extra, options);
+  }
+  bool obstacle = false;
   ROS_INFO("sim_lidar: scene '%s' (%zu triangles), %d beams over %.1f..%.1f deg at %.1f Hz, frame %s, truth from %s",
            scene.name.c_str(), lidar.triangleCount(), lidar.beamCount(), options.angle_min * 180.0 / M_PI,
            options.angle_max * 180.0 / M_PI, options.rate, options.frame.c_str(), pose_topic.c_str());
@@ -61,6 +75,20 @@ int run() {
         return true;
       });
 
+  ros::ServiceServer obstacle_srv = pnh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+      "obstacle", [&](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+        if (!obstacle_lidar) {
+          res.success = false;
+          res.message = "no ~obstacle_scene given: nothing to place";
+          return true;
+        }
+        obstacle = req.data;
+        res.success = true;
+        res.message = obstacle ? "obstacles of " + obstacle_scene + " placed" : "obstacles removed";
+        ROS_WARN("sim_lidar: %s", res.message.c_str());
+        return true;
+      });
+
   // Health: scan rate against the configured one, the last revolution's returns and losses, the injected fault.
   diagnostic_updater::Updater updater;
   updater.setHardwareID("sim_lidar/" + scene.name);
@@ -80,6 +108,7 @@ int run() {
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, "publishing");
     }
     status.add("fault_injected", failed ? "true" : "false");
+    status.add("obstacle_scene", obstacle ? obstacle_scene : std::string("-"));
     status.add("scans_published", published);
     status.add("beams", lidar.beamCount());
     status.add("ms_per_scan", 1e3 * scan.seconds);
@@ -116,7 +145,7 @@ int run() {
     }
     waiting.clear();
     last_stamp = truth.header.stamp;
-    lidar.scan(snake_world::fromMsg(truth.pose), &scan);
+    (obstacle ? *obstacle_lidar : lidar).scan(snake_world::fromMsg(truth.pose), &scan);
     auto msg = boost::make_shared<sensor_msgs::LaserScan>();
     snake_world::toMsg(scan, options, options.frame, last_stamp, msg.get());
     scan_pub.publish(msg);
