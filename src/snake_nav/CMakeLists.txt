@@ -61,7 +61,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   # The navigator in the simulation (sim.launch scene:=plant_room navigation:=true).
   find_package(rostest REQUIRED)
-  foreach(t navigation_goal navigation_lidar_loss)
+  foreach(t navigation_goal navigation_lidar_loss navigation_blocked)
     add_rostest(test/${t}.test)
   endforeach()
 endif()

@@ -8,8 +8,10 @@ simulator's state, never by sleeps.  ~mode picks the test:
   pose; the plan was published, feedback carried the pose; the navigator subscribes to nothing under /sim/.
 - lidar_loss: while the base drives to the work pose the lidar is lost (sim_lidar/fail): the goal is aborted with
   'lidar', the navigator's diagnostics go ERROR and the true base comes to a standstill.
-- blocked: after the plan, an obstacle appears on the path (sim_lidar ... see the .test); the navigator re-plans
-  (replans >= 1 on its diagnostics) and still reaches the goal.
+- blocked: a goal across the south room; once the plan is published and the base moves, a box appears on the path
+  (sim_lidar/obstacle: the scene config/scenes/plant_room_obstacle.yaml, not in the map); the navigator re-plans
+  (replans >= 1 on its diagnostics), reaches the goal, and the true base centre never comes within ~box_clearance_m
+  of the box.
 """
 import math
 import sys
@@ -53,6 +55,8 @@ class NavigationSim(unittest.TestCase):
         self.diag_levels = []
         self.plans = 0
         self.feedbacks = 0
+        self.box = None  # (x, y, half x, half y) once placed
+        self.box_distance = float("inf")
         rospy.Subscriber("sim/base_pose", PoseStamped, self.on_truth, queue_size=50)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diag, queue_size=20)
         rospy.Subscriber("navigator/plan", rospy.AnyMsg, self.on_plan, queue_size=5)  # nav_msgs/Path
@@ -64,6 +68,11 @@ class NavigationSim(unittest.TestCase):
             self.truth = msg
             self.truth_history.append((msg.header.stamp.to_sec(), msg.pose.position.x, msg.pose.position.y,
                                        yaw_of(msg.pose.orientation)))
+            if self.box is not None:
+                bx, by, hx, hy = self.box
+                dx = max(0.0, abs(msg.pose.position.x - bx) - hx)
+                dy = max(0.0, abs(msg.pose.position.y - by) - hy)
+                self.box_distance = min(self.box_distance, math.hypot(dx, dy))
             if len(self.truth_history) > 400:
                 del self.truth_history[:200]
             self.cond.notify_all()
@@ -174,6 +183,35 @@ class NavigationSim(unittest.TestCase):
         self.wait_for(lambda: self.diag_levels[-1] == 2, "navigator diagnostics ERROR", 20.0)
         rospy.loginfo("navigation_sim: lidar loss: '%s', diagnostics '%s'", self.client.get_goal_status_text(),
                       self.diag.message)
+
+    def check_blocked(self):
+        goal = (4.5, -1.0, 0.0)
+        self.client.send_goal(goal_at(*goal))
+        with self.cond:
+            start = self.truth.pose.position
+        self.wait_for(lambda: self.plans >= 1 and math.hypot(self.truth.pose.position.x - start.x,
+                                                             self.truth.pose.position.y - start.y) > 0.2,
+                      "the plan and the base moving", 60.0)
+        with self.cond:
+            self.box = (2.0, -0.45, 0.25, 0.25)  # plant_room_obstacle.yaml late_box
+        place = rospy.ServiceProxy("sim_lidar/obstacle", SetBool)
+        place.wait_for_service(10.0)
+        r = place(True)
+        self.assertTrue(r.success, r.message)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(120.0)), "goal not finished")
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_goal_status_text())
+        n = len(self.diag_levels)
+        self.wait_for(lambda: len(self.diag_levels) > n + 1, "fresh navigator diagnostics", 10.0)
+        replans = int(self.diag_value("replans"))
+        self.wait_for(self.standstill, "the base standing")
+        pos, _ = self.truth_error(*goal)
+        rospy.loginfo("navigation_sim: blocked path: %d re-plans, %d plans published, goal reached %.3f m from the "
+                      "truth, closest approach of the base centre to the box %.3f m", replans, self.plans, pos,
+                      self.box_distance)
+        self.assertGreaterEqual(replans, 1)
+        self.assertGreaterEqual(self.plans, 2)
+        self.assertLess(pos, rospy.get_param("~goal_position_m"))
+        self.assertGreater(self.box_distance, rospy.get_param("~box_clearance_m"))
 
 
 if __name__ == "__main__":
