@@ -5,10 +5,10 @@
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
-#                  bench-lidar, bench-localization)
+#                  bench-lidar, bench-localization, bench-nav)
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization map-plant-room clean
+	bench-lidar bench-localization bench-nav map-plant-room clean
 
 all: build
 
@@ -66,6 +66,11 @@ bench-lidar: build
 # position and heading).
 bench-localization: build
 	scripts/bench_localization.sh bench/results/localization.json
+
+# Navigation to the work pose from 5 starts in plant_room (docking): success, time, final error against the truth,
+# localisation error, lidar noise against its model.
+bench-nav: build
+	scripts/bench_nav.sh bench/results/nav.json
 
 # The shipped plant_room map: the simulated base driven through both rooms with the ICP-SLAM mapper running.
 map-plant-room: build

@@ -11,6 +11,9 @@ navigator:
   goal_timeout_s: 300.0
   max_replans: 10               # re-plans around blocked paths per goal
   blocked_wait_s: 0.5           # stopped this long before re-planning around a blocked path
+  # A motion command that leaves the odometry within distance_m / angle_deg for timeout_s (a base driver fault, a
+  # stuck wheel) aborts the goal with that reason.
+  stall: {timeout_s: 4.0, distance_m: 0.003, angle_deg: 0.3}
   warn_std_xy_m: 0.10           # localisation spread (localization/pose covariance) above which diagnostics WARN
   planner:
     robot_radius_m: 0.414       # circumscribed radius of the 660 x 500 mm footprint (config/base.yaml)

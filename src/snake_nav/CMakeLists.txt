@@ -45,6 +45,14 @@ foreach(node slam_mapper localization navigator)
   snake_common_warnings(${node})
 endforeach()
 
+# The planner choice measured (bench/bench_planner.cpp): MRPT's PlannerSimple2D beside planPath (libmrpt-nav-dev).
+find_package(mrpt-nav QUIET)
+if(mrpt-nav_FOUND)
+  add_executable(bench_planner bench/bench_planner.cpp)
+  target_link_libraries(bench_planner snake_nav mrpt::nav mrpt::maps)
+  snake_common_warnings(bench_planner)
+endif()
+
 install(TARGETS snake_nav slam_mapper localization navigator
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

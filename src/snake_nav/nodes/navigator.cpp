@@ -263,8 +263,35 @@ class Navigator {
     cmd_pub_.publish(t);
     v_ = t.linear.x;
     w_ = t.angular.z;
+    watchStall();
+  }
+
+  /// A base that does not follow a motion command (a driver fault, a wheel stuck) for stall_timeout_s aborts the goal.
+  void watchStall() {
+    if (std::abs(v_) < 1e-4 && std::abs(w_) < 1e-4) {
+      stall_since_ = ros::Time();
+      return;
+    }
+    sn::Pose2 odom;
+    if (!odomPose(&odom)) return;
+    const ros::Time now = ros::Time::now();
+    if (stall_since_.isZero() || std::hypot(odom.x - stall_ref_.x, odom.y - stall_ref_.y) > options_.stall_distance ||
+        std::abs(sn::wrapAngle(odom.yaw - stall_ref_.yaw)) > options_.stall_angle) {
+      stall_since_ = now;
+      stall_ref_ = odom;
+      return;
+    }
+    if ((now - stall_since_).toSec() > options_.stall_timeout && state_ != State::kIdle) {
+      ++stalls_;
+      stall_since_ = ros::Time();
+      abort("the base does not follow cmd_vel (odometry still for " + std::to_string(options_.stall_timeout).substr(0, 4) +
+            " s: base driver fault?)");
+    }
   }
   void stop() { command(0.0, 0.0); }
+  ros::Time stall_since_;
+  sn::Pose2 stall_ref_;
+  std::uint64_t stalls_ = 0;
 
   // ---- control loop ----
   void onTimer(const ros::TimerEvent&) {
@@ -472,6 +499,7 @@ class Navigator {
     s.add("dock_yaw_deg", dock_estimate_.yaw * 180 / M_PI);
     s.add("dock_rms_m", dock_rms_);
     s.add("dock_moves", dock_moves_);
+    s.add("stalls", stalls_);
     s.add("cmd_v_m_s", v_);
     s.add("cmd_w_rad_s", w_);
     s.add("last_result", last_result_);

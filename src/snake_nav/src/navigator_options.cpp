@@ -20,6 +20,9 @@ void NavigatorOptions::validate() const {
   require(finiteIn(goal_timeout, 1.0, 3600.0), "navigator.goal_timeout_s", "must be in [1, 3600]");
   require(max_replans >= 0 && max_replans <= 1000, "navigator.max_replans", "must be in [0, 1000]");
   require(finiteIn(blocked_wait, 0.0, 60.0), "navigator.blocked_wait_s", "must be in [0, 60]");
+  require(finiteIn(stall_timeout, 0.5, 60.0), "navigator.stall.timeout_s", "must be in [0.5, 60]");
+  require(finiteIn(stall_distance, 0.0001, 0.5), "navigator.stall.distance_m", "must be in [0.0001, 0.5]");
+  require(finiteIn(stall_angle, 0.0001, 0.5), "navigator.stall.angle_deg", "must be in [0.006, 28]");
   require(finiteIn(warn_std_xy, 0.0, 10.0), "navigator.warn_std_xy_m", "must be in [0, 10]");
   require(finiteIn(planner.robot_radius, 0.05, 2.0), "navigator.planner.robot_radius_m", "must be in [0.05, 2]");
   require(finiteIn(planner.inflation_margin, 0.0, 1.0), "navigator.planner.inflation_margin_m", "must be in [0, 1]");
@@ -46,6 +49,10 @@ NavigatorOptions loadNavigatorOptions(const std::string& path) {
   o.max_replans = r.getInt("max_replans", 0, 1000);
   o.blocked_wait = r.getInRange("blocked_wait_s", 0.0, 60.0);
   o.warn_std_xy = r.getInRange("warn_std_xy_m", 0.0, 10.0);
+  const snake_common::OptionsReader st = r.map("stall");
+  o.stall_timeout = st.getInRange("timeout_s", 0.5, 60.0);
+  o.stall_distance = st.getInRange("distance_m", 0.0001, 0.5);
+  o.stall_angle = st.getInRange("angle_deg", 0.006, 28.0) * kDeg;
 
   const snake_common::OptionsReader p = r.map("planner");
   o.planner.robot_radius = p.getInRange("robot_radius_m", 0.05, 2.0);

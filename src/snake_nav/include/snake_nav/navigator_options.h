@@ -26,6 +26,9 @@ struct NavigatorOptions {
   double goal_timeout = 300.0;    ///< s a goal may take (goal_timeout_s)
   int max_replans = 10;           ///< re-plans for a blocked path before the goal is aborted
   double blocked_wait = 1.0;      ///< s the base waits, stopped, before re-planning around a blocked path
+  double stall_timeout = 4.0;     ///< s a motion command may leave the odometry still before the goal aborts
+  double stall_distance = 0.003;  ///< m of odometry motion that counts as following the command
+  double stall_angle = 0.005;     ///< rad
   double warn_std_xy = 0.10;      ///< m, localisation spread above which diagnostics WARN (from localization/pose)
   PlannerOptions planner;         ///< planner.*
   ControllerOptions controller;   ///< controller.*
