@@ -4,7 +4,9 @@ for each start the base is first sent there by a plain MoveBase goal, then the w
 the goal; the true base pose (sim/base_pose) after docking gives the final position and heading error, the time is
 from the work-pose goal to its result.  The localisation error (localization/pose against sim/base_pose at equal
 stamps, drive_route.ErrorRecorder) is recorded over the whole run.  Prints JSON; --out FILE writes it; --lidar FILE
-merges bench_lidar's range noise figures (bench-lidar) under "lidar".
+merges bench_lidar's range noise figures (bench-lidar) under "lidar".  A leg the navigator aborts because the base
+does not follow cmd_vel (the base driver latched a fault: on a loaded machine the simulated bus can miss its real
+time) is retried once after base_driver/recover; the row counts it in driver_recoveries.
 
 Usage: bench_nav.py [--out FILE] [--lidar lidar.json] [--starts N]
 """
@@ -20,6 +22,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from std_srvs.srv import Trigger
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import drive_route  # noqa: E402
@@ -87,22 +90,35 @@ def main():
         rospy.sleep(0.2)
     rospy.sleep(2.0)  # the localisation's forced updates at the start
     recorder.recording = True
+    recover = rospy.ServiceProxy("base_driver/recover", Trigger)
+
+    def leg(goal, timeout, row):
+        """One MoveBase goal; retried once after base_driver/recover when the base did not follow cmd_vel."""
+        for attempt in range(2):
+            client.send_goal(goal)
+            finished = client.wait_for_result(rospy.Duration(timeout))
+            state, text = client.get_state(), client.get_goal_status_text()
+            if attempt == 0 and state == GoalStatus.ABORTED and "does not follow cmd_vel" in text:
+                r = recover()
+                row["driver_recoveries"] = row.get("driver_recoveries", 0) + 1
+                rospy.logwarn("bench_nav: %s; base_driver/recover: %s", text, r.message)
+                continue
+            return finished, state, text
+        return finished, state, text
+
     rows = []
     for k, (sx, sy, syaw) in enumerate(STARTS[:args.starts]):
         row = {"start": [sx, sy, syaw]}
         if k > 0 or math.hypot(sx, sy) > 0.01 or abs(syaw) > 0.01:
-            client.send_goal(goal_at(sx, sy, math.radians(syaw)))
-            client.wait_for_result(rospy.Duration(180.0))
-            if client.get_state() != GoalStatus.SUCCEEDED:
-                row.update({"success": False, "reason": "start not reached: " + client.get_goal_status_text()})
+            _, state, text = leg(goal_at(sx, sy, math.radians(syaw)), 180.0, row)
+            if state != GoalStatus.SUCCEEDED:
+                row.update({"success": False, "reason": "start not reached: " + text})
                 rows.append(row)
                 continue
             truth.wait_standstill()
         t0 = rospy.Time.now()
-        client.send_goal(goal_at(*WORK_POSE))
-        finished = client.wait_for_result(rospy.Duration(240.0))
+        finished, state, text = leg(goal_at(*WORK_POSE), 240.0, row)
         seconds = (rospy.Time.now() - t0).to_sec()
-        state, text = client.get_state(), client.get_goal_status_text()
         p = truth.wait_standstill()
         pos = math.hypot(p[1] - WORK_POSE[0], p[2] - WORK_POSE[1])
         yaw = abs(math.degrees(drive_route.wrap(p[3] - WORK_POSE[2])))

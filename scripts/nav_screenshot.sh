@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# rviz screenshot of the navigator at work (docs/images/navigation_rviz.png): sim.launch scene:=plant_room
+# navigation:=true headless, rviz with config/navigation.rviz (top view of the map frame: map, lidar scan, global
+# plan, robot model, localisation pose) on a virtual X server, the work pose sent as a MoveBase goal, the picture
+# taken once the base has passed the doorway (ImageMagick's import of the X root window).
+# Usage: xvfb-run -a -s "-screen 0 1000x800x24" scripts/nav_screenshot.sh [OUT.png]
+set -eo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export PATH="/usr/bin:/bin:$PATH"
+# shellcheck disable=SC1091
+source devel/setup.bash
+set -u
+out="$(realpath -m "${1:-$root/docs/images/navigation_rviz.png}")"
+mkdir -p "$(dirname "$out")"
+port="${ROS_PORT:-$((11500 + $$ % 400))}"
+export ROS_MASTER_URI="http://localhost:$port"
+log="$(mktemp -t nav_screenshot.XXXXXX.log)"
+roslaunch -p "$port" launch/sim.launch scene:=plant_room navigation:=true \
+  bus_socket:="/tmp/snake_shot_arm_$$.sock" base_bus_socket:="/tmp/snake_shot_base_$$.sock" instrument_port:=0 \
+  >"$log" 2>&1 &
+launch_pid=$!
+rviz_pid=""
+trap 'kill -TERM $rviz_pid $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+until rosparam get /robot_description >/dev/null 2>&1; do sleep 1; done
+rviz -d config/navigation.rviz >>"$log" 2>&1 &
+rviz_pid=$!
+python3 - <<'PY'
+import math
+import actionlib
+import rospy
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+rospy.init_node("nav_screenshot")
+client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+client.wait_for_server()
+rospy.sleep(3.0)  # the localisation's first updates
+g = MoveBaseGoal()
+g.target_pose.header.frame_id = "map"
+g.target_pose.pose.position.x, g.target_pose.pose.position.y = 3.0, 4.3
+g.target_pose.pose.orientation.w = 1.0
+state = {"y": -9.0}
+client.send_goal(g, feedback_cb=lambda fb: state.update(y=fb.base_position.pose.position.y))
+while not rospy.is_shutdown() and state["y"] < 2.6:
+    rospy.sleep(0.1)
+PY
+sleep 2  # rviz draws the last scan
+import -window root "$out"
+echo "nav_screenshot: $out (log $log)"
