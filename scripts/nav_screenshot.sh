@@ -40,7 +40,7 @@ g.target_pose.pose.position.x, g.target_pose.pose.position.y = 3.0, 4.3
 g.target_pose.pose.orientation.w = 1.0
 state = {"y": -9.0}
 client.send_goal(g, feedback_cb=lambda fb: state.update(y=fb.base_position.pose.position.y))
-while not rospy.is_shutdown() and state["y"] < 2.6:
+while not rospy.is_shutdown() and state["y"] < 2.2:
     rospy.sleep(0.1)
 PY
 sleep 2  # rviz draws the last scan
