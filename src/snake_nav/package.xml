@@ -30,4 +30,6 @@
   <exec_depend>rospy</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rosbag_storage</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 </package>
