@@ -41,8 +41,9 @@ TEST(SceneFiles, EveryShippedSceneLoads) {
     for (const Defect& d : scene.specimen.defects) EXPECT_TRUE(scene.specimen.contains(d.position)) << d.id;
     const Eigen::Vector3d p = scene.specimen.pose.translation();
     EXPECT_NEAR(p.z(), 1.0, 0.1);
-    // The work-cell scenes have the specimen just ahead of the robot (the floor plans far away: PlantRoom).
-    if (scene.name != "plant_room") {
+    // The work-cell scenes have the specimen just ahead of the robot (the floor plans plant_room* far away:
+    // PlantRoom).
+    if (scene.name.rfind("plant_room", 0) != 0) {
       EXPECT_GE(p.x(), 1.5);
       EXPECT_LE(p.x(), 1.9);
     }
@@ -296,6 +297,22 @@ TEST(Tessellation, SolidsAreClosedAndOutwardWound) {
   const double area = 2 * (w * h - M_PI * r * r) + 2 * M_PI * r * t + 2 * (w + h) * t;
   EXPECT_NEAR(wall.area() / area, 1.0, 1e-4);
   EXPECT_LT(wall.triangles.size(), 1000u);
+}
+
+// The navigator's blocked-path rostest scene: plant_room (kept equal) plus the box that appears at run time.
+TEST(SceneFiles, PlantRoomObstacleIsPlantRoomPlusTheBox) {
+  const Scene s = loadScene(std::string(SNAKE_SCENES_DIR) + "/plant_room.yaml");
+  const Scene o = loadScene(std::string(SNAKE_SCENES_DIR) + "/plant_room_obstacle.yaml");
+  ASSERT_EQ(o.obstacles.size(), s.obstacles.size() + 1);
+  for (const SceneObject& a : s.obstacles) {
+    SCOPED_TRACE(a.name);
+    const SceneObject& b = object(o, a.name);
+    EXPECT_LT((a.pose.matrix() - b.pose.matrix()).norm(), 1e-12);
+    EXPECT_EQ(a.shape.type, b.shape.type);
+    EXPECT_EQ(a.shape.size, b.shape.size);
+  }
+  EXPECT_LT((s.specimen.pose.matrix() - o.specimen.pose.matrix()).norm(), 1e-12);
+  EXPECT_EQ(object(o, "late_box").shape.type, object(s, "crate").shape.type);
 }
 
 }  // namespace
