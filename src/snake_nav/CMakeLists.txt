@@ -51,6 +51,7 @@ if(mrpt-nav_FOUND)
   add_executable(bench_planner bench/bench_planner.cpp)
   target_link_libraries(bench_planner snake_nav mrpt::nav mrpt::maps)
   snake_common_warnings(bench_planner)
+  install(TARGETS bench_planner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
 install(TARGETS snake_nav slam_mapper localization navigator
@@ -58,7 +59,7 @@ install(TARGETS snake_nav slam_mapper localization navigator
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/drive_route.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/drive_route.py scripts/bench_nav.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_grid_map test_localizer test_navigation)

@@ -32,4 +32,5 @@
   <test_depend>rostest</test_depend>
   <test_depend>rosbag_storage</test_depend>
   <test_depend>tf2_msgs</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
 </package>

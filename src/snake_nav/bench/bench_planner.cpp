@@ -41,7 +41,7 @@ void measure(const sn::CostGrid& grid, const std::vector<sn::Point2>& path, doub
     for (int m = 0; m <= n; ++m) {
       const double t = static_cast<double>(m) / n;
       *clearance = std::min(*clearance, grid.distanceAt({path[k - 1].x + t * (path[k].x - path[k - 1].x),
-                                                          path[k - 1].y + t * (path[k].y - path[k - 1].y)}));
+                                                         path[k - 1].y + t * (path[k].y - path[k - 1].y)}));
     }
   }
 }
@@ -56,8 +56,7 @@ int main(int argc, char** argv) {
     const sn::NavigatorOptions o = sn::loadNavigatorOptions(config);
     const auto t_grid = std::chrono::steady_clock::now();
     const sn::CostGrid grid(map, o.planner);
-    const double grid_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_grid).count();
+    const double grid_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_grid).count();
     mrpt::maps::COccupancyGridMap2D mg;
     mg.setSize(static_cast<float>(map.origin_x), static_cast<float>(map.origin_x + map.width * map.resolution),
                static_cast<float>(map.origin_y), static_cast<float>(map.origin_y + map.height * map.resolution),
@@ -76,9 +75,10 @@ int main(int argc, char** argv) {
       sn::Point2 a, b;
     };
     const Case cases[] = {{"start_to_work_pose", {0.0, 0.0}, {3.0, 4.3}}, {"south_room", {-1.0, 0.5}, {5.5, -1.5}}};
-    std::printf("{\"map\": \"%s\", \"cells\": [%d, %d], \"resolution_m\": %.3f, \"clearance_m\": %.3f, "
-                "\"distance_transform_ms\": %.1f, \"cases\": [",
-                map_path.c_str(), map.width, map.height, map.resolution, grid.clearance(), grid_ms);
+    std::printf(
+        "{\"map\": \"%s\", \"cells\": [%d, %d], \"resolution_m\": %.3f, \"clearance_m\": %.3f, "
+        "\"distance_transform_ms\": %.1f, \"cases\": [",
+        map_path.c_str(), map.width, map.height, map.resolution, grid.clearance(), grid_ms);
     bool first = true;
     for (const Case& c : cases) {
       std::vector<double> t_bgl, t_mrpt;
@@ -99,11 +99,12 @@ int main(int argc, char** argv) {
       double l1 = 0, c1 = 0, l2 = 0, c2 = 0;
       measure(grid, r.path, &l1, &c1);
       if (!not_found) measure(grid, mp2, &l2, &c2);
-      std::printf("%s{\"case\": \"%s\", \"boost_astar\": {\"status\": \"%s\", \"ms\": %.2f, \"points\": %zu, "
-                  "\"length_m\": %.3f, \"min_clearance_m\": %.3f}, \"mrpt_planner_simple_2d\": {\"found\": %s, "
-                  "\"ms\": %.2f, \"points\": %zu, \"length_m\": %.3f, \"min_clearance_m\": %.3f}}",
-                  first ? "" : ", ", c.name, sn::toString(r.status).c_str(), median(t_bgl), r.path.size(), l1, c1,
-                  not_found ? "false" : "true", median(t_mrpt), mpath.size(), l2, c2);
+      std::printf(
+          "%s{\"case\": \"%s\", \"boost_astar\": {\"status\": \"%s\", \"ms\": %.2f, \"points\": %zu, "
+          "\"length_m\": %.3f, \"min_clearance_m\": %.3f}, \"mrpt_planner_simple_2d\": {\"found\": %s, "
+          "\"ms\": %.2f, \"points\": %zu, \"length_m\": %.3f, \"min_clearance_m\": %.3f}}",
+          first ? "" : ", ", c.name, sn::toString(r.status).c_str(), median(t_bgl), r.path.size(), l1, c1,
+          not_found ? "false" : "true", median(t_mrpt), mpath.size(), l2, c2);
       first = false;
     }
     std::printf("]}\n");

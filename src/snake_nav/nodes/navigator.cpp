@@ -151,7 +151,8 @@ class Navigator {
     goal_pose_ = {goal_.pose.position.x, goal_.pose.position.y, std::isfinite(yaw) ? yaw : 0.0};
     if (!std::isfinite(goal_pose_.x) || !std::isfinite(goal_pose_.y)) return abort("goal is not finite");
     const sn::DockingOptions& d = options_.docking;
-    docking_ = d.enabled && std::hypot(goal_pose_.x - d.dock_pose.x, goal_pose_.y - d.dock_pose.y) <= d.capture_radius &&
+    docking_ = d.enabled &&
+               std::hypot(goal_pose_.x - d.dock_pose.x, goal_pose_.y - d.dock_pose.y) <= d.capture_radius &&
                std::abs(sn::wrapAngle(goal_pose_.yaw - d.dock_pose.yaw)) <= d.capture_yaw;
     if (docking_) goal_pose_ = d.dock_pose;
     if (!lidarOk()) return abort("lidar lost: no scan for over " + std::to_string(options_.scan_timeout) + " s");
@@ -284,8 +285,8 @@ class Navigator {
     if ((now - stall_since_).toSec() > options_.stall_timeout && state_ != State::kIdle) {
       ++stalls_;
       stall_since_ = ros::Time();
-      abort("the base does not follow cmd_vel (odometry still for " + std::to_string(options_.stall_timeout).substr(0, 4) +
-            " s: base driver fault?)");
+      abort("the base does not follow cmd_vel (odometry still for " +
+            std::to_string(options_.stall_timeout).substr(0, 4) + " s: base driver fault?)");
     }
   }
   void stop() { command(0.0, 0.0); }
@@ -345,21 +346,16 @@ class Navigator {
       case State::kBlocked: {
         stop();
         if ((ros::Time::now() - blocked_since_).toSec() < options_.blocked_wait) return;
-        if (++replans_ > options_.max_replans) return abort("path blocked: " + std::to_string(options_.max_replans) +
-                                                            " re-plans did not clear it");
+        if (++replans_ > options_.max_replans)
+          return abort("path blocked: " + std::to_string(options_.max_replans) + " re-plans did not clear it");
         plan(true);
         return;
       }
-      case State::kDockMeasure:
-        stop();
-        return;
+      case State::kDockMeasure: stop(); return;
       case State::kDockTurn1:
       case State::kDockTurn2:
-      case State::kDockDrive:
-        dockMove();
-        return;
-      case State::kIdle:
-        return;
+      case State::kDockDrive: dockMove(); return;
+      case State::kIdle: return;
     }
   }
 
@@ -398,13 +394,13 @@ class Navigator {
     const sn::Pose2 dock_T_base = sn::compose(dock_T_odom_, odom);
     dock_estimate_ = dock_T_base;
     if (std::hypot(dock_T_base.x, dock_T_base.y) > options_.docking.max_correction) {
-      return abort("docking: the registration puts the base " + std::to_string(std::hypot(dock_T_base.x, dock_T_base.y)) +
+      return abort("docking: the registration puts the base " +
+                   std::to_string(std::hypot(dock_T_base.x, dock_T_base.y)) +
                    " m from the dock (over max_correction_m)");
     }
-    const sn::DockMove m =
-        sn::planDockMove(dock_T_base, options_.docking.xy_tolerance, options_.docking.yaw_tolerance);
-    ROS_INFO("navigator: dock estimate x %.4f y %.4f yaw %.3f deg (rms %.1f mm), move %d", dock_T_base.x,
-             dock_T_base.y, dock_T_base.yaw * 180 / M_PI, 1e3 * e.rms, dock_moves_);
+    const sn::DockMove m = sn::planDockMove(dock_T_base, options_.docking.xy_tolerance, options_.docking.yaw_tolerance);
+    ROS_INFO("navigator: dock estimate x %.4f y %.4f yaw %.3f deg (rms %.1f mm), move %d", dock_T_base.x, dock_T_base.y,
+             dock_T_base.yaw * 180 / M_PI, 1e3 * e.rms, dock_moves_);
     if (m.done) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "docked: %.1f mm, %.3f deg from the dock by the scan after %d moves",
@@ -442,7 +438,8 @@ class Navigator {
         state_ = std::abs(move_distance_) > d.odom_xy_tolerance ? State::kDockDrive : State::kDockTurn2;
       }
     } else if (state_ == State::kDockDrive) {
-      const double s = (odom.x - move_start_.x) * std::cos(move_yaw1_) + (odom.y - move_start_.y) * std::sin(move_yaw1_);
+      const double s =
+          (odom.x - move_start_.x) * std::cos(move_yaw1_) + (odom.y - move_start_.y) * std::sin(move_yaw1_);
       const double err = move_distance_ - s;
       if (std::abs(err) <= d.odom_xy_tolerance) {
         stop();
@@ -463,8 +460,9 @@ class Navigator {
     const double scan_age = last_scan_.isZero() ? -1.0 : (ros::Time::now() - last_scan_).toSec();
     const bool loc_fresh = !last_loc_.isZero() && (ros::Time::now() - last_loc_).toSec() < 2.0;
     if (!lidarOk()) {
-      s.summary(DiagnosticStatus::ERROR, last_scan_.isZero() ? "no scan received: cannot navigate"
-                                                            : "lidar lost: no scan for over scan_timeout_s, base stopped");
+      s.summary(DiagnosticStatus::ERROR, last_scan_.isZero()
+                                             ? "no scan received: cannot navigate"
+                                             : "lidar lost: no scan for over scan_timeout_s, base stopped");
     } else if (!static_grid_) {
       s.summary(DiagnosticStatus::ERROR, "no map on 'map'");
     } else if (!loc_fresh) {

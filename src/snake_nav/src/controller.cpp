@@ -27,7 +27,8 @@ void validate(const ControllerOptions& o) {
   using snake_common::finiteIn;
   using snake_common::require;
   require(finiteIn(o.max_linear, 0.01, 1.0), "controller.max_linear_m_s", "must be in [0.01, 1.0] (SPEC section 2)");
-  require(finiteIn(o.max_angular, 0.01, 1.0), "controller.max_angular_rad_s", "must be in [0.01, 1.0] (SPEC section 2)");
+  require(finiteIn(o.max_angular, 0.01, 1.0), "controller.max_angular_rad_s",
+          "must be in [0.01, 1.0] (SPEC section 2)");
   require(finiteIn(o.linear_deceleration, 0.01, 1.0), "controller.linear_deceleration_m_s2", "must be in [0.01, 1]");
   require(finiteIn(o.min_linear, 0.0, o.max_linear), "controller.min_linear_m_s", "must be in [0, max_linear_m_s]");
   require(finiteIn(o.lookahead, 0.05, 5.0), "controller.lookahead_m", "must be in [0.05, 5]");

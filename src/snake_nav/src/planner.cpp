@@ -169,7 +169,8 @@ PlanResult planPath(const CostGrid& grid, const Point2& start, const Point2& goa
     for (int i = 0; i < w; ++i) {
       const double d = grid.distance(i, j);
       const double r = map.resolution * std::hypot(i - si, j - sj);
-      ok[static_cast<std::size_t>(i + j * w)] = d > clearance || (r <= near && d >= std::min(start_dist, clearance) - 1e-9);
+      ok[static_cast<std::size_t>(i + j * w)] =
+          d > clearance || (r <= near && d >= std::min(start_dist, clearance) - 1e-9);
     }
   }
   Grid g(boost::array<std::size_t, 2>{{static_cast<std::size_t>(w), static_cast<std::size_t>(h)}});
@@ -197,17 +198,16 @@ PlanResult planPath(const CostGrid& grid, const Point2& start, const Point2& goa
   rank[get(index, s)] = heuristic(s);
   bool found = false;
   try {
-    boost::astar_search_no_init(
-        fg, s, heuristic,
-        boost::visitor(GoalVisitor(t, &out.expanded))
-            .predecessor_map(boost::make_iterator_property_map(pred.begin(), index))
-            .distance_map(boost::make_iterator_property_map(dist.begin(), index))
-            .rank_map(boost::make_iterator_property_map(rank.begin(), index))
-            .color_map(boost::make_iterator_property_map(color.begin(), index))
-            .weight_map(weight)
-            .vertex_index_map(index)
-            .distance_compare(std::less<double>())
-            .distance_combine(std::plus<double>()));
+    boost::astar_search_no_init(fg, s, heuristic,
+                                boost::visitor(GoalVisitor(t, &out.expanded))
+                                    .predecessor_map(boost::make_iterator_property_map(pred.begin(), index))
+                                    .distance_map(boost::make_iterator_property_map(dist.begin(), index))
+                                    .rank_map(boost::make_iterator_property_map(rank.begin(), index))
+                                    .color_map(boost::make_iterator_property_map(color.begin(), index))
+                                    .weight_map(weight)
+                                    .vertex_index_map(index)
+                                    .distance_compare(std::less<double>())
+                                    .distance_combine(std::plus<double>()));
   } catch (const FoundGoal&) {
     found = true;
   }

@@ -181,9 +181,7 @@ TEST(Controller, DetectsABlockedPath) {
 
 namespace {
 
-sn::DockingOptions dockOptions() {
-  return sn::loadNavigatorOptions(kRepo + "/config/navigator.yaml").docking;
-}
+sn::DockingOptions dockOptions() { return sn::loadNavigatorOptions(kRepo + "/config/navigator.yaml").docking; }
 
 /// The scan a lidar at base pose @p dock_T_base (mount 0.25 m ahead) sees of the dock segments plus a far wall.
 std::vector<sn::Point2> dockScan(const sn::DockingOptions& o, const sn::Pose2& dock_T_base, double noise_std,

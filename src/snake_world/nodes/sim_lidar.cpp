@@ -4,7 +4,8 @@
 // Fault injection for the navigation tests: ~fail (std_srvs/SetBool; or the ~fail parameter at start) stops the
 // scans as a lost lidar does, and false brings them back.  With ~obstacle_scene (a scene YAML: the same room plus the
 // obstacles that are to appear) ~obstacle (std_srvs/SetBool) switches the ray casting to that scene and back: an
-// obstacle placed at run time, e.g. on a path the navigator has already planned.  Health on /diagnostics: scan rate, dropouts, the fault.
+// obstacle placed at run time, e.g. on a path the navigator has already planned.  Health on /diagnostics: scan rate,
+// dropouts, the fault.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,7 +47,8 @@ int run() {
   if (!obstacle_scene.empty()) {
     const snake_world::Scene extra = snake_world::loadScene(obstacle_scene);
     if (extra.frame != scene.frame) {
-      throw snake_world::ConfigError("~obstacle_scene", "frame '" + extra.frame + "' is not the scene's '" + scene.frame + "'");
+      throw snake_world::ConfigError("~obstacle_scene",
+                                     "frame '" + extra.frame + "' is not the scene's '" + scene.frame + "'");
     }
     obstacle_lidar = std::make_unique<snake_world::RayCastLidar>(extra, options);
   }

@@ -18,34 +18,34 @@ namespace snake_nav {
 
 /// @brief Controller options (navigator.yaml `controller`).
 struct ControllerOptions {
-  double max_linear = 0.5;          ///< m/s (SPEC section 2: the base allows 1.0)
-  double max_angular = 0.8;         ///< rad/s (the base allows 1.0)
-  double linear_deceleration = 0.5;  ///< m/s^2 planned for the stop at the goal
-  double min_linear = 0.03;         ///< m/s, the slowest forward speed while following
-  double lookahead = 0.6;           ///< m, pure pursuit look-ahead distance along the path
+  double max_linear = 0.5;             ///< m/s (SPEC section 2: the base allows 1.0)
+  double max_angular = 0.8;            ///< rad/s (the base allows 1.0)
+  double linear_deceleration = 0.5;    ///< m/s^2 planned for the stop at the goal
+  double min_linear = 0.03;            ///< m/s, the slowest forward speed while following
+  double lookahead = 0.6;              ///< m, pure pursuit look-ahead distance along the path
   double rotate_in_place_angle = 0.6;  ///< rad: a larger heading error to the look-ahead point turns in place
-  double heading_gain = 1.5;        ///< rad/s per rad for turns in place and the final heading
-  double xy_tolerance = 0.05;       ///< m, goal position tolerance
-  double yaw_tolerance = 0.035;     ///< rad, goal heading tolerance
-  double footprint_front = 0.33;    ///< m, front edge of the footprint ahead of base_link
+  double heading_gain = 1.5;           ///< rad/s per rad for turns in place and the final heading
+  double xy_tolerance = 0.05;          ///< m, goal position tolerance
+  double yaw_tolerance = 0.035;        ///< rad, goal heading tolerance
+  double footprint_front = 0.33;       ///< m, front edge of the footprint ahead of base_link
   double footprint_half_width = 0.25;  ///< m
-  double stop_distance = 0.12;      ///< m of free space ahead of the front edge below which the base stops
-  double slow_distance = 0.8;       ///< m of free space ahead below which the speed is scaled down
-  double blocked_distance = 2.0;    ///< m of the path ahead checked against the scan
-  double blocked_margin = 0.05;     ///< m: scan points within robot_radius + this of the path ahead block it
-  int blocked_points = 4;           ///< scan points needed to call the path blocked
+  double stop_distance = 0.12;         ///< m of free space ahead of the front edge below which the base stops
+  double slow_distance = 0.8;          ///< m of free space ahead below which the speed is scaled down
+  double blocked_distance = 2.0;       ///< m of the path ahead checked against the scan
+  double blocked_margin = 0.05;        ///< m: scan points within robot_radius + this of the path ahead block it
+  int blocked_points = 4;              ///< scan points needed to call the path blocked
 };
 
 /// @brief What the controller asks for this cycle.
 struct ControlCommand {
-  double v = 0.0;         ///< m/s
-  double w = 0.0;         ///< rad/s
-  bool reached = false;   ///< within both tolerances: the goal is reached (v = w = 0)
-  bool blocked = false;   ///< the path ahead is blocked by scan points (re-plan)
+  double v = 0.0;                     ///< m/s
+  double w = 0.0;                     ///< rad/s
+  bool reached = false;               ///< within both tolerances: the goal is reached (v = w = 0)
+  bool blocked = false;               ///< the path ahead is blocked by scan points (re-plan)
   bool stopped_for_obstacle = false;  ///< the free distance ahead is below stop_distance
-  double free_distance = 0.0;  ///< m ahead of the front edge in the corridor of the footprint
-  std::size_t progress = 0;    ///< index of the path segment being followed
-  std::string state;           ///< "following", "turning", "final heading", "reached", "obstacle"
+  double free_distance = 0.0;         ///< m ahead of the front edge in the corridor of the footprint
+  std::size_t progress = 0;           ///< index of the path segment being followed
+  std::string state;                  ///< "following", "turning", "final heading", "reached", "obstacle"
 };
 
 /// @brief Follows a path to a goal pose.
@@ -62,7 +62,7 @@ class PathFollower {
    * @param scan_map the same points in the map frame (blocked-path check)
    */
   ControlCommand update(const Pose2& pose, const std::vector<Point2>& scan_base, const std::vector<Point2>& scan_map);
-  const std::vector<Point2>& path() const { return path_; }  ///< the path followed
+  const std::vector<Point2>& path() const { return path_; }      ///< the path followed
   const ControllerOptions& options() const { return options_; }  ///< the options
 
   /// @brief Free distance ahead of the footprint's front edge in its corridor (m; large when nothing is seen).

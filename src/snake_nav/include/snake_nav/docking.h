@@ -27,26 +27,26 @@ struct DockSegment {
 
 /// @brief Docking options (navigator.yaml `docking`).
 struct DockingOptions {
-  bool enabled = true;           ///< goals near the dock pose end with docking
-  Pose2 dock_pose{3.0, 4.3, 0.0};  ///< the dock (work) pose in the map frame: where navigation aims
-  double capture_radius = 0.3;   ///< m: a goal within this of dock_pose (and capture_yaw) docks
-  double capture_yaw = 0.35;     ///< rad
-  std::vector<DockSegment> segments;  ///< the local geometry in the dock frame
-  double gate_initial = 0.25;    ///< m, first association gate (point-to-line distance)
-  double gate_final = 0.05;      ///< m, last gate
-  double segment_extension = 0.02;  ///< m: points projecting this far beyond a segment's ends still belong to it
-  int iterations = 15;           ///< Gauss-Newton iterations
-  int min_points_per_segment = 20;  ///< a segment with fewer inliers is not seen
-  int min_segments = 2;          ///< needed (two non-parallel segments fix x, y and yaw)
-  double max_range = 6.0;        ///< m, longer ranges are not used
-  int average_scans = 15;        ///< scans averaged standing before a decision
-  double xy_tolerance = 0.002;   ///< m: the dock is reached within this (target of the servo)
-  double yaw_tolerance = 0.0017;  ///< rad (0.1 deg)
-  int max_moves = 8;             ///< turn-drive-turn corrections before docking fails
-  double max_correction = 0.6;   ///< m: a larger offset from the dock than this fails (wrong registration)
-  double move_linear = 0.08;     ///< m/s, top speed of a correction
-  double move_angular = 0.25;    ///< rad/s
-  double odom_xy_tolerance = 0.0005;  ///< m, a correction step on odometry stops within this
+  bool enabled = true;                 ///< goals near the dock pose end with docking
+  Pose2 dock_pose{3.0, 4.3, 0.0};      ///< the dock (work) pose in the map frame: where navigation aims
+  double capture_radius = 0.3;         ///< m: a goal within this of dock_pose (and capture_yaw) docks
+  double capture_yaw = 0.35;           ///< rad
+  std::vector<DockSegment> segments;   ///< the local geometry in the dock frame
+  double gate_initial = 0.25;          ///< m, first association gate (point-to-line distance)
+  double gate_final = 0.05;            ///< m, last gate
+  double segment_extension = 0.02;     ///< m: points projecting this far beyond a segment's ends still belong to it
+  int iterations = 15;                 ///< Gauss-Newton iterations
+  int min_points_per_segment = 20;     ///< a segment with fewer inliers is not seen
+  int min_segments = 2;                ///< needed (two non-parallel segments fix x, y and yaw)
+  double max_range = 6.0;              ///< m, longer ranges are not used
+  int average_scans = 15;              ///< scans averaged standing before a decision
+  double xy_tolerance = 0.002;         ///< m: the dock is reached within this (target of the servo)
+  double yaw_tolerance = 0.0017;       ///< rad (0.1 deg)
+  int max_moves = 8;                   ///< turn-drive-turn corrections before docking fails
+  double max_correction = 0.6;         ///< m: a larger offset from the dock than this fails (wrong registration)
+  double move_linear = 0.08;           ///< m/s, top speed of a correction
+  double move_angular = 0.25;          ///< rad/s
+  double odom_xy_tolerance = 0.0005;   ///< m, a correction step on odometry stops within this
   double odom_yaw_tolerance = 0.0005;  ///< rad
 };
 
@@ -55,12 +55,12 @@ void validate(const DockingOptions& o);
 
 /// @brief One registration of a scan against the dock geometry.
 struct DockEstimate {
-  bool ok = false;              ///< enough segments seen, converged
-  Pose2 dock_T_base;            ///< the base in the dock frame
-  double rms = 0.0;             ///< m, point-to-line residual of the inliers
-  std::vector<int> inliers;     ///< per segment
-  int segments_seen = 0;        ///< segments with enough inliers
-  std::string reason;           ///< why not ok
+  bool ok = false;           ///< enough segments seen, converged
+  Pose2 dock_T_base;         ///< the base in the dock frame
+  double rms = 0.0;          ///< m, point-to-line residual of the inliers
+  std::vector<int> inliers;  ///< per segment
+  int segments_seen = 0;     ///< segments with enough inliers
+  std::string reason;        ///< why not ok
 };
 
 /// @brief Point-to-line registration of scans against DockingOptions::segments.

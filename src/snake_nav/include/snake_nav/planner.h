@@ -24,12 +24,12 @@ struct Point2 {
 
 /// @brief Planner options (navigator.yaml `planner`).
 struct PlannerOptions {
-  double robot_radius = 0.414;     ///< m, circumscribed radius of the footprint (660 x 500 mm)
-  double inflation_margin = 0.08;  ///< m added to the radius: cells nearer an obstacle are not traversable
-  double cost_distance = 0.5;      ///< m beyond the inflation over which the clearance cost falls to zero
-  double cost_weight = 4.0;        ///< extra cost per metre at the inflation boundary (linear fall-off)
+  double robot_radius = 0.414;      ///< m, circumscribed radius of the footprint (660 x 500 mm)
+  double inflation_margin = 0.08;   ///< m added to the radius: cells nearer an obstacle are not traversable
+  double cost_distance = 0.5;       ///< m beyond the inflation over which the clearance cost falls to zero
+  double cost_weight = 4.0;         ///< extra cost per metre at the inflation boundary (linear fall-off)
   bool unknown_is_obstacle = true;  ///< unknown cells are obstacles
-  int occupied_threshold = 50;     ///< a cell value >= this is an obstacle
+  int occupied_threshold = 50;      ///< a cell value >= this is an obstacle
 };
 
 /// @brief The grid with obstacle distances: what the planner searches and the collision checks read.
@@ -47,7 +47,7 @@ class CostGrid {
   bool traversable(const Point2& p) const;
   /// @brief True when every point of the segment a-b (sampled at half a cell) is traversable.
   bool segmentFree(const Point2& a, const Point2& b) const;
-  const GridMap& map() const { return map_; }  ///< the static map plus added obstacles
+  const GridMap& map() const { return map_; }                 ///< the static map plus added obstacles
   const PlannerOptions& options() const { return options_; }  ///< the options
   double clearance() const { return options_.robot_radius + options_.inflation_margin; }  ///< m
 
