@@ -189,7 +189,7 @@ class Navigator {
     if (!static_grid_) return abort("no map received on 'map'");
     sn::Pose2 pose;
     std::string error;
-    if (!currentPose(&pose, &error)) return abort("no localisation: " + error);
+    if (!currentPose(&pose, &error, options_.pose_timeout)) return abort("no localisation: " + error);
     sn::CostGrid grid = *static_grid_;
     if (with_scan) grid.addObstacles(scanInMap(pose));
     const sn::PlanResult r = sn::planPath(grid, {pose.x, pose.y}, {goal_pose_.x, goal_pose_.y});
@@ -221,10 +221,11 @@ class Navigator {
     return !last_scan_.isZero() && (ros::Time::now() - last_scan_).toSec() <= options_.scan_timeout;
   }
 
-  bool currentPose(sn::Pose2* pose, std::string* error) {
+  /// tf map -> base_link now; @p wait: how long to wait for it to appear (the tf listener has its own thread).
+  bool currentPose(sn::Pose2* pose, std::string* error, double wait = 0.0) {
     try {
       const geometry_msgs::TransformStamped t =
-          buffer_.lookupTransform(options_.frames.map, options_.frames.base, ros::Time(0));
+          buffer_.lookupTransform(options_.frames.map, options_.frames.base, ros::Time(0), ros::Duration(wait));
       if ((ros::Time::now() - t.header.stamp).toSec() > options_.pose_timeout + 0.2) {
         *error = "tf " + options_.frames.map + " -> " + options_.frames.base + " is stale";
         return false;
@@ -459,12 +460,18 @@ class Navigator {
     using diagnostic_msgs::DiagnosticStatus;
     const double scan_age = last_scan_.isZero() ? -1.0 : (ros::Time::now() - last_scan_).toSec();
     const bool loc_fresh = !last_loc_.isZero() && (ros::Time::now() - last_loc_).toSec() < 2.0;
+    sn::Pose2 pose_now;
+    std::string pose_error;
+    const bool have_pose = currentPose(&pose_now, &pose_error);
     if (!lidarOk()) {
       s.summary(DiagnosticStatus::ERROR, last_scan_.isZero()
                                              ? "no scan received: cannot navigate"
                                              : "lidar lost: no scan for over scan_timeout_s, base stopped");
     } else if (!static_grid_) {
       s.summary(DiagnosticStatus::ERROR, "no map on 'map'");
+    } else if (!have_pose) {
+      s.summary(DiagnosticStatus::WARN,
+                "no pose (tf " + options_.frames.map + " -> " + options_.frames.base + "): " + pose_error);
     } else if (!loc_fresh) {
       s.summary(DiagnosticStatus::WARN, "no localization/pose for 2 s");
     } else if (loc_std_xy_ > options_.warn_std_xy) {
