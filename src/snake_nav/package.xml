@@ -13,8 +13,12 @@
   <!-- Core library: MRPT 2.5 of Debian 12 (BSD-3; libmrpt-slam-dev, libmrpt-maps-dev). -->
   <depend>snake_common</depend>
   <depend>libmrpt-dev</depend>
+  <depend>boost</depend>
+  <depend>eigen</depend>
   <!-- Nodes only. -->
   <depend>roscpp</depend>
+  <depend>actionlib</depend>
+  <depend>move_base_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
@@ -25,4 +29,8 @@
   <depend>tf2_geometry_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rosbag_storage</test_depend>
+  <test_depend>tf2_msgs</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
 </package>
