@@ -34,6 +34,9 @@
   <arg name="map_file" default="$(env HOME)/.ros/snake_map.yaml"
        doc="Where the mapper saves its map (YAML + PGM) when mapping is true."/>
 
+  <arg name="motion" default="true"
+       doc="Run the arm motion server (snake_ik motion.launch: ~solve_ik, spines, world model, ~move_tool, ~follow_tool_path)."/>
+
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
 
@@ -111,6 +114,9 @@
   <include if="$(arg mapping)" file="$(dirname)/mapping.launch">
     <arg name="map_file" value="$(arg map_file)"/>
   </include>
+
+  <!-- The arm motion server: IK, spines, the world model from the camera, tool moves and paths through the driver. -->
+  <include if="$(arg motion)" file="$(find snake_ik)/launch/motion.launch"/>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire
        triggers one FMC frame, forms the TFM image and publishes it with the probe pose from tf (odom <- probe);

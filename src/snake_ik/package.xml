@@ -21,6 +21,15 @@
   <depend>sensor_msgs</depend>
   <depend>eigen</depend>
   <build_depend>tf2_eigen</build_depend>
+  <!-- arm_motion (the arm motion server) -->
+  <depend>actionlib</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>std_srvs</depend>
+  <depend>tf2_ros</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>snake_motion_planning</depend>
+  <test_depend>rospy</test_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -1,0 +1,281 @@
+#!/usr/bin/env python3
+"""rostests of the arm motion server (snake_ik arm_motion) in sim.launch.  The case is chosen by ~case:
+refusal_preempt (SolveIk / MoveTool refusals with their status, a valid solve, preemption stops the arm),
+fault (a driver fault mid-move aborts the goal with the driver's reason), insertion (through the Ø150 mm hole of
+plate_behind_wall and back along the same spine, zero contacts in sim/collisions).  Motion is judged on the
+simulator's true joint states (sim/joint_states), never on sleeps."""
+import math
+import threading
+import time
+import unittest
+
+import actionlib
+import rosnode
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+from snake_msgs.msg import (FollowJointTrajectoryActionResult, IkStatus, MoveToolAction, MoveToolGoal,
+                            MoveToolResult)
+from snake_msgs.srv import SolveIk, SolveIkRequest
+from std_srvs.srv import Trigger
+
+import tf2_ros
+
+
+class Recorder:
+    """sim/joint_states, sim/collisions, the driver's diagnostics and trajectory results."""
+
+    def __init__(self):
+        self.cond = threading.Condition()
+        self.sim = []  # (receive time, positions by name)
+        self.collisions = 0
+        self.contacts = 0
+        self.min_distance = float("inf")
+        self.driver_state = ""
+        self.driver_fault = ""
+        self.fjt_results = []
+        rospy.Subscriber("/sim/joint_states", JointState, self.on_sim, queue_size=200)
+        rospy.Subscriber("/sim/collisions", DiagnosticStatus, self.on_collision, queue_size=50)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diag, queue_size=50)
+        rospy.Subscriber("/snake_arm_driver/follow_joint_trajectory/result", FollowJointTrajectoryActionResult,
+                         self.on_fjt, queue_size=10)
+
+    def on_sim(self, msg):
+        with self.cond:
+            self.sim.append((time.monotonic(), dict(zip(msg.name, msg.position))))
+            if len(self.sim) > 20000:
+                del self.sim[:10000]
+            self.cond.notify_all()
+
+    def on_collision(self, msg):
+        values = {kv.key: kv.value for kv in msg.values}
+        with self.cond:
+            self.collisions += 1
+            if values.get("in_collision") == "true":
+                self.contacts += 1
+            try:
+                self.min_distance = min(self.min_distance, float(values.get("min_distance", "inf")))
+            except ValueError:
+                pass
+
+    def on_diag(self, msg):
+        for s in msg.status:
+            if s.name.endswith("snake_arm_driver: driver"):
+                values = {kv.key: kv.value for kv in s.values}
+                with self.cond:
+                    self.driver_state = values.get("state", "")
+                    self.driver_fault = values.get("fault", "")
+                    self.cond.notify_all()
+
+    def on_fjt(self, msg):
+        with self.cond:
+            self.fjt_results.append(msg)
+            self.cond.notify_all()
+
+    def wait_for(self, predicate, what, timeout):
+        end = time.monotonic() + timeout
+        with self.cond:
+            while not predicate():
+                if rospy.is_shutdown():
+                    raise AssertionError("shut down while waiting for " + what)
+                if time.monotonic() > end:
+                    raise AssertionError("timed out waiting for " + what)
+                self.cond.wait(0.1)
+
+    def latest(self):
+        with self.cond:
+            return self.sim[-1][1] if self.sim else None
+
+
+def max_joint_change_deg(a, b):
+    return max(math.degrees(abs(a[n] - b[n])) for n in a if n.startswith("snake_joint"))
+
+
+def pose(frame, x, y, z, qx=0.0, qy=0.0, qz=0.0, qw=1.0):
+    p = PoseStamped()
+    p.header.frame_id = frame
+    p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
+    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = qx, qy, qz, qw
+    return p
+
+
+class ArmMotionSim(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.rec = Recorder()
+        cls.tf = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf)
+        rospy.wait_for_service("/arm_motion/solve_ik", 120.0)
+        cls.solve = rospy.ServiceProxy("/arm_motion/solve_ik", SolveIk)
+        cls.move = actionlib.SimpleActionClient("/arm_motion/move_tool", MoveToolAction)
+        assert cls.move.wait_for_server(rospy.Duration(60.0)), "no /arm_motion/move_tool"
+        cls.rec.wait_for(lambda: cls.rec.driver_state == "enabled" and cls.rec.sim, "the driver enabled", 120.0)
+
+    def tool_in(self, frame):
+        t = self.tf.lookup_transform(frame, "tool0", rospy.Time(0), rospy.Duration(10.0))
+        return t.transform
+
+    def sideways_goal(self, dy, dz=0.0):
+        """tool0's current pose in arm_mount moved by dy / dz."""
+        t = self.tool_in("arm_mount")
+        return pose("arm_mount", t.translation.x, t.translation.y + dy, t.translation.z + dz, t.rotation.x,
+                    t.rotation.y, t.rotation.z, t.rotation.w)
+
+    def start_and_wait_for_motion(self, goal, degrees=0.3):
+        start = self.rec.latest()
+        self.move.send_goal(goal)
+        self.rec.wait_for(lambda: max_joint_change_deg(self.rec.sim[-1][1], start) > degrees,
+                          "the true arm moving", 120.0)
+
+    # ------------------------------------------------------------------ refusal_preempt
+    def case_refusal_preempt(self):
+        req = SolveIkRequest()
+        req.target = pose("arm_mount", float("nan"), 0.0, 0.0)
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("target.pose.position", r.status.message)
+        req.target = pose("arm_mount", 1.0, 0.0, 0.0, qw=float("inf"))
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("target.pose.orientation", r.status.message)
+        req.target = pose("no_such_frame", 1.0, 0.0, 0.0)
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("frame_id", r.status.message)
+        req.target = self.sideways_goal(0.02)
+        req.solver = "magic"
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("solver", r.status.message)
+        req.solver = ""
+        req.seed.position = [0.0] * 5
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("seed", r.status.message)
+        req.seed.position = []
+        req.tip_frame = "elbow"
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
+        self.assertIn("tip_frame", r.status.message)
+        req.tip_frame = ""
+        far = pose("odom", 8.0, 0.0, 1.0)
+        req.target = far
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.UNREACHABLE)
+        self.assertIn("out of reach", r.status.message)
+        self.assertGreater(r.position_error, 5.0)
+        # A valid target, every field filled; seeded from joint_states.
+        for solver in ("hybrid", "pseudo_inverse"):
+            req.target = self.sideways_goal(0.02)
+            req.solver = solver
+            r = self.solve(req)
+            self.assertEqual(r.status.value, IkStatus.SUCCESS, solver + ": " + r.status.message)
+            self.assertEqual(len(r.solution.position), 17)
+            self.assertLess(r.position_error, 1e-4)
+            self.assertGreater(r.iterations, 0)
+            self.assertGreater(r.solve_time, 0.0)
+        # The probe as the tip, target in odom.
+        t = self.tf.lookup_transform("odom", "probe", rospy.Time(0), rospy.Duration(10.0)).transform
+        req.target = pose("odom", t.translation.x, t.translation.y + 0.02, t.translation.z, t.rotation.x,
+                          t.rotation.y, t.rotation.z, t.rotation.w)
+        req.tip_frame = "probe"
+        req.solver = ""
+        r = self.solve(req)
+        self.assertEqual(r.status.value, IkStatus.SUCCESS, r.status.message)
+
+        # MoveTool refusals.
+        g = MoveToolGoal(target=pose("arm_mount", float("nan"), 0.0, 0.0), mode=MoveToolGoal.FREE)
+        self.move.send_goal_and_wait(g, rospy.Duration(30.0))
+        self.assertEqual(self.move.get_state(), GoalStatus.ABORTED)
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.INVALID_INPUT)
+        self.assertIn("target.pose.position", self.move.get_result().message)
+        g = MoveToolGoal(target=far, mode=MoveToolGoal.INSERTION)
+        self.move.send_goal_and_wait(g, rospy.Duration(30.0))
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.UNREACHABLE)
+        self.assertIn("out of reach", self.move.get_result().message)
+        g = MoveToolGoal(target=self.sideways_goal(0.02), mode=MoveToolGoal.FREE, speed_scale=2.0)
+        self.move.send_goal_and_wait(g, rospy.Duration(30.0))
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.INVALID_INPUT)
+        self.assertIn("speed_scale", self.move.get_result().message)
+
+        # Preemption: a free move sideways, cancelled once the true arm moves; it must stand still at once.
+        self.start_and_wait_for_motion(MoveToolGoal(target=self.sideways_goal(0.08), mode=MoveToolGoal.FREE))
+        t_cancel = time.monotonic()
+        self.move.cancel_goal()
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(10.0)))
+        self.assertEqual(self.move.get_state(), GoalStatus.PREEMPTED)
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.PREEMPTED)
+        # One second of true joint states after the cancel: when did the arm stop?
+        self.rec.wait_for(lambda: self.rec.sim[-1][0] > t_cancel + 1.0, "1 s of sim/joint_states", 10.0)
+        with self.rec.cond:
+            samples = [s for s in self.rec.sim if s[0] >= t_cancel - 0.05]
+        final = samples[-1][1]
+        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > 0.01]
+        t_stop = (moving_after[-1] - t_cancel) if moving_after else 0.0
+        rospy.loginfo("arm_motion_sim: preempt -> the true arm within 0.01 deg of its rest %.1f ms after the cancel",
+                      1e3 * t_stop)
+        self.assertLess(t_stop, rospy.get_param("~stop_within_s", 0.1))
+        # A later goal still works (the server re-enables the halted driver).
+        g = MoveToolGoal(target=self.sideways_goal(0.005), mode=MoveToolGoal.FREE)
+        self.move.send_goal_and_wait(g, rospy.Duration(120.0))
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.SUCCESS, self.move.get_result().message)
+
+    # ------------------------------------------------------------------ fault
+    def case_fault(self):
+        self.start_and_wait_for_motion(MoveToolGoal(target=self.sideways_goal(0.08), mode=MoveToolGoal.FREE))
+        n_results = len(self.rec.fjt_results)
+        # The motors vanish mid-move (their emulators' process ends: as a lost bus / power cut).
+        rosnode.kill_nodes(["/sim_arm_plant"])
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(20.0)))
+        self.assertEqual(self.move.get_state(), GoalStatus.ABORTED)
+        result = self.move.get_result()
+        self.assertEqual(result.error_code, MoveToolResult.DRIVER_FAULT, result.message)
+        self.rec.wait_for(lambda: len(self.rec.fjt_results) > n_results, "the driver's trajectory result", 10.0)
+        fjt = self.rec.fjt_results[-1]
+        rospy.loginfo("arm_motion_sim: driver fault -> move_tool aborted: %s", result.message)
+        self.assertEqual(fjt.status.status, GoalStatus.ABORTED)
+        self.assertTrue(result.message.startswith("driver: "))
+        self.assertIn(fjt.result.error_string or fjt.status.text, result.message)
+        self.rec.wait_for(lambda: self.rec.driver_state == "fault", "the driver in fault", 10.0)
+
+    # ------------------------------------------------------------------ insertion
+    def case_insertion(self):
+        capture = rospy.ServiceProxy("/arm_motion/capture_world", Trigger)
+        rospy.wait_for_service("/arm_motion/capture_world", 30.0)
+        r = capture()
+        self.assertTrue(r.success, r.message)
+        rospy.loginfo("arm_motion_sim: capture_world: %s", r.message)
+        start_tool = self.tool_in("odom")
+        # tool0 facing the plate in line with the hole, the probe's end 0.1 m before the plate face (x = 1.80).
+        goal = pose("odom", 1.80 - 0.10 - 0.072, 0.0, 1.045)
+        self.move.send_goal(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION))
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(400.0)))
+        result = self.move.get_result()
+        self.assertEqual(result.error_code, MoveToolResult.SUCCESS, result.message)
+        rospy.loginfo("arm_motion_sim: insertion planned in %.3f s, %.1f s trajectory, clearance %.1f mm, "
+                      "commanded error %.2f mm", result.planning_time, result.duration, 1e3 * result.min_clearance,
+                      1e3 * result.position_error)
+        reached = self.tool_in("odom")
+        self.assertGreater(reached.translation.x, 1.50)  # beyond the wall (x = 1.45)
+        self.move.send_goal(MoveToolGoal(mode=MoveToolGoal.RETRACE))
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(400.0)))
+        result = self.move.get_result()
+        self.assertEqual(result.error_code, MoveToolResult.SUCCESS, result.message)
+        back = self.tool_in("odom")
+        self.assertLess(abs(back.translation.x - start_tool.translation.x), 0.01)
+        with self.rec.cond:
+            rospy.loginfo("arm_motion_sim: %d collision reports, %d in contact, min distance %.1f mm",
+                          self.rec.collisions, self.rec.contacts, 1e3 * self.rec.min_distance)
+            self.assertGreater(self.rec.collisions, 100)
+            self.assertEqual(self.rec.contacts, 0)
+
+    def test_case(self):
+        getattr(self, "case_" + rospy.get_param("~case"))()
+
+
+if __name__ == "__main__":
+    rospy.init_node("arm_motion_sim_test")
+    rostest.rosrun("snake_ik", "arm_motion_sim", ArmMotionSim)
