@@ -10,8 +10,10 @@ arm_motion:
   spine_rate_hz: 2.0            # current spine + markers
   world:
     camera_topic: camera/depth/points
-    point_stride: 4             # every n-th point of a camera cloud goes into the OctoMap (ray insertion cost)
-    capture_timeout_s: 5.0      # ~capture_world waits this long for a camera cloud
+    point_stride: 16            # every n-th point of a camera cloud goes into the OctoMap (ray insertion cost)
+    max_point_range_m: 1.0      # camera points farther than this are dropped (long rays at 5 mm cells cost seconds);
+                                # 0: keep all.  The insertion needs the wall and what is behind the hole.
+    capture_timeout_s: 60.0     # ~capture_world waits this long for a camera cloud and its insertion
     auto_capture: false         # true: insert a camera cloud every auto_capture_period_s while the arm stands
     auto_capture_period_s: 5.0
     publish_period_s: 1.0       # occupied cells (PointCloud2 + markers) when the model changed

@@ -21,6 +21,7 @@ ArmMotionOptions read(const snake_common::OptionsReader& root) {
   const snake_common::OptionsReader w = root.map("world");
   o.world.camera_topic = w.getNonEmpty("camera_topic");
   o.world.point_stride = w.getInt("point_stride", 1, 1000);
+  o.world.max_point_range = w.getInRange("max_point_range_m", 0.0, 100.0);
   o.world.capture_timeout = w.getInRange("capture_timeout_s", 0.1, 60.0);
   o.world.auto_capture = w.get<bool>("auto_capture");
   o.world.auto_capture_period = w.getInRange("auto_capture_period_s", 0.1, 3600.0);

@@ -348,15 +348,18 @@ struct ArmMotionServer::Impl {
                            (ros::WallTime::now() - last_auto_capture).toSec() >= opt.world.auto_capture_period;
     if (!requested && !automatic) return;
     if (automatic) last_auto_capture = ros::WallTime::now();
-    std::string result;
     snake_msgs::InsertCloud::Response r;
-    insertCloud(*msg, Eigen::Vector3d::Zero(), &r);
-    result = r.success ? "" : r.message;
+    const auto t0 = std::chrono::steady_clock::now();
+    insertCloud(*msg, Eigen::Vector3d::Zero(), opt.world.max_point_range, &r);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ROS_INFO("arm_motion: camera cloud: %s, %u points inserted in %.2f s, %u occupied cells",
+             r.success ? "ok" : r.message.c_str(), r.points_inserted, seconds, r.occupied_cells);
     if (requested) {
       std::lock_guard<std::mutex> lock(capture_mutex);
       capture_requested = false;
       capture_done = true;
-      capture_result = r.success ? "inserted " + std::to_string(r.points_inserted) + " points (" +
+      capture_result = r.success ? "inserted " + std::to_string(r.points_inserted) + " points in " +
+                                       std::to_string(seconds) + " s (" +
                                        std::to_string(r.points_self) + " of the arm dropped), " +
                                        std::to_string(r.occupied_cells) + " occupied cells"
                                  : r.message;
@@ -365,7 +368,8 @@ struct ArmMotionServer::Impl {
     }
   }
 
-  void insertCloud(const sensor_msgs::PointCloud2& cloud, const Eigen::Vector3d& origin_in_cloud,
+  /// Inserts a cloud through tf; points farther than @p max_range (> 0) from the sensor origin are dropped.
+  void insertCloud(const sensor_msgs::PointCloud2& cloud, const Eigen::Vector3d& origin_in_cloud, double max_range,
                    snake_msgs::InsertCloud::Response* res) {
     res->success = false;
     Eigen::Isometry3d world_from_cloud, world_from_mount;
@@ -387,9 +391,14 @@ struct ArmMotionServer::Impl {
     if (x && lookup(opt.world_frame, opt.mount_frame, cloud.header.stamp, &world_from_mount, &why))
       links = smp::armLinkSegments(model, world_from_mount, *x, mp.collision.tool_length);
     try {
-      const std::vector<Eigen::Vector3d> points = fromCloud(cloud, opt.world.point_stride, world_from_cloud);
+      std::vector<Eigen::Vector3d> points = fromCloud(cloud, opt.world.point_stride, world_from_cloud);
+      const Eigen::Vector3d origin = world_from_cloud * origin_in_cloud;
+      if (max_range > 0.0)
+        points.erase(std::remove_if(points.begin(), points.end(),
+                                    [&](const Eigen::Vector3d& p) { return (p - origin).norm() > max_range; }),
+                     points.end());
       std::lock_guard<std::mutex> lock(world_mutex);
-      const smp::InsertStats stats = world->insertPointCloud(points, world_from_cloud * origin_in_cloud, links);
+      const smp::InsertStats stats = world->insertPointCloud(points, origin, links);
       res->points_inserted = static_cast<uint32_t>(stats.points_inserted);
       res->points_self = static_cast<uint32_t>(stats.points_self);
       res->occupied_cells = static_cast<uint32_t>(world->occupiedCount());
@@ -418,7 +427,7 @@ struct ArmMotionServer::Impl {
 
   bool onInsertCloud(snake_msgs::InsertCloud::Request& req, snake_msgs::InsertCloud::Response& res) {
     const Eigen::Vector3d origin(req.sensor_origin.x, req.sensor_origin.y, req.sensor_origin.z);
-    insertCloud(req.cloud, origin, &res);
+    insertCloud(req.cloud, origin, 0.0, &res);
     if (res.success) publishWorld(true);
     return true;
   }

@@ -213,10 +213,14 @@ class ArmMotionSim(unittest.TestCase):
         with self.rec.cond:
             samples = [s for s in self.rec.sim if s[0] >= t_cancel - 0.05]
         final = samples[-1][1]
-        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > 0.01]
+        before = [s for s in samples if s[0] <= t_cancel]
+        speed = (max_joint_change_deg(before[-1][1], before[0][1]) / max(1e-3, before[-1][0] - before[0][0])
+                 if len(before) > 1 else 0.0)
+        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > 0.002]
         t_stop = (moving_after[-1] - t_cancel) if moving_after else 0.0
-        rospy.loginfo("arm_motion_sim: preempt -> the true arm within 0.01 deg of its rest %.1f ms after the cancel",
-                      1e3 * t_stop)
+        rospy.loginfo("arm_motion_sim: preempt at %.2f deg/s (fastest joint) -> the true arm within 0.002 deg of "
+                      "its rest %.1f ms after the cancel", speed, 1e3 * t_stop)
+        self.assertGreater(speed, 0.05)  # it was moving: the stop time means something
         self.assertLess(t_stop, rospy.get_param("~stop_within_s", 0.1))
         # A later goal still works (the server re-enables the halted driver).
         g = MoveToolGoal(target=self.sideways_goal(0.005), mode=MoveToolGoal.FREE)

@@ -25,7 +25,7 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
   const std::string good =
       "arm_motion:\n  default_solver: hybrid\n  world_frame: odom\n  mount_frame: arm_mount\n  tf_timeout_s: 0.5\n"
       "  joint_state_timeout_s: 1.0\n  spine_rate_hz: 2.0\n  world: {camera_topic: c, point_stride: 4,"
-      " capture_timeout_s: 5.0, auto_capture: false, auto_capture_period_s: 5.0, publish_period_s: 1.0}\n"
+      " max_point_range_m: 1.0, capture_timeout_s: 5.0, auto_capture: false, auto_capture_period_s: 5.0, publish_period_s: 1.0}\n"
       "  move: {driver_action: a, halt_service: h, init_service: i, server_wait_s: 5.0, joint_step_deg: 1.0,"
       " goal_time_tolerance_s: 2.0, feedback_rate_hz: 10.0, reenable_after_halt: true}\n"
       "  tool_path: {step_m: 0.002, max_joint_step_deg: 3.0, samples_per_piece: 4}\n";

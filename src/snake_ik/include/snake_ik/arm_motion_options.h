@@ -13,8 +13,9 @@ namespace snake_ik {
 /// @brief World model input and publication (`world`).
 struct WorldInputOptions {
   std::string camera_topic = "camera/depth/points";  ///< depth cloud (sensor_msgs/PointCloud2)
-  int point_stride = 4;                              ///< every n-th point is inserted, >= 1
-  double capture_timeout = 5.0;                      ///< s, ~capture_world waits this long for a cloud
+  int point_stride = 16;                             ///< every n-th point is inserted, >= 1
+  double max_point_range = 1.0;                      ///< m, camera points farther from the camera dropped; 0: none
+  double capture_timeout = 60.0;                     ///< s, ~capture_world waits this long for a cloud
   bool auto_capture = false;                         ///< insert camera clouds periodically while the arm stands
   double auto_capture_period = 5.0;                  ///< s
   double publish_period = 1.0;                       ///< s between publications of the occupied cells
