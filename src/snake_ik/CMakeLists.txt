@@ -81,3 +81,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/arm_motion_fault.test DEPENDENCIES arm_motion)
   add_rostest(test/arm_motion_insertion.test DEPENDENCIES arm_motion)
 endif()
+
+# Tool-path figures in the model (make bench-motion): line and arc on pipe_girth_weld, deviation of the commanded path.
+add_executable(snake_ik_bench_tool_path bench/bench_tool_path.cpp)
+set_target_properties(snake_ik_bench_tool_path PROPERTIES OUTPUT_NAME bench_tool_path)
+target_link_libraries(snake_ik_bench_tool_path snake_arm_motion ${catkin_LIBRARIES})
+snake_common_warnings(snake_ik_bench_tool_path)
+install(TARGETS snake_ik_bench_tool_path RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

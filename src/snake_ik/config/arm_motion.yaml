@@ -28,5 +28,6 @@ arm_motion:
     reenable_after_halt: true   # a goal after a preemption calls the driver's init (halt leaves it disabled)
   tool_path:
     step_m: 0.002               # pose interpolation step between plan points (IK per step)
-    max_joint_step_deg: 3.0     # a larger change of any joint between steps is a joint jump (reported)
+    max_joint_step_deg: 5.0     # a larger change of any joint between steps is a joint jump (reported); the
+                                # 100 mm arc on the pipe (68 deg of tool rotation) needs 3.9 deg per 2 mm step
     samples_per_piece: 4        # FK samples of the commanded Hermite path per piece for the deviation
