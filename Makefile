@@ -5,10 +5,10 @@
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
-#                  bench-lidar, bench-localization)
+#                  bench-lidar, bench-localization, bench-motion)
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization map-plant-room clean
+	bench-lidar bench-localization bench-motion map-plant-room clean
 
 all: build
 
@@ -66,6 +66,12 @@ bench-lidar: build
 # position and heading).
 bench-localization: build
 	scripts/bench_localization.sh bench/results/localization.json
+
+# Arm motion server (issue 13): insertion planning (10 start poses, model), tool paths on the pipe (model), and in the
+# simulator the IK service round trip, a tool move against FK and truth, and insertions through the hole with the
+# collision monitor's contacts (INSERTIONS=1 by default: ~250 s each at the feed motor's speed).
+bench-motion: build
+	scripts/bench_motion.sh bench/results/motion.json
 
 # The shipped plant_room map: the simulated base driven through both rooms with the ICP-SLAM mapper running.
 map-plant-room: build

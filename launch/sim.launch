@@ -116,7 +116,9 @@
   </include>
 
   <!-- The arm motion server: IK, spines, the world model from the camera, tool moves and paths through the driver. -->
-  <include if="$(arg motion)" file="$(find snake_ik)/launch/motion.launch"/>
+  <include if="$(arg motion)" file="$(find snake_ik)/launch/motion.launch">
+    <arg name="arm_config" value="$(dirname)/../config/arm.yaml"/>
+  </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire
        triggers one FMC frame, forms the TFM image and publishes it with the probe pose from tf (odom <- probe);

@@ -66,8 +66,8 @@ PathFigures follow(const sk::ArmModel& model, const std::vector<sk::Pose>& world
   };
   PathFigures f;
   const auto t0 = std::chrono::steady_clock::now();
-  const snake_ik::ToolPathPlan plan = snake_ik::planToolPath(model, tips, model.end_effector.probe,
-                                                             sk::DofVector::Zero(), step, max_jump, ik);
+  const snake_ik::ToolPathPlan plan =
+      snake_ik::planToolPath(model, tips, model.end_effector.probe, sk::DofVector::Zero(), step, max_jump, ik);
   f.plan_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.code = plan.error_code;
   f.message = plan.message;
@@ -103,7 +103,8 @@ int main(int argc, char** argv) {
     else if (a == "--step") step = std::stod(argv[i + 1]);
     else if (a == "--max-joint-step-deg") max_jump_deg = std::stod(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: bench_tool_path --arm config/arm.yaml [--speed m/s] [--spacing m] [--step m] "
+      std::fprintf(stderr,
+                   "usage: bench_tool_path --arm config/arm.yaml [--speed m/s] [--spacing m] [--step m] "
                    "[--max-joint-step-deg deg]\n");
       return 2;
     }
@@ -121,13 +122,16 @@ int main(int argc, char** argv) {
   const double sag = kRadius - std::sqrt(kRadius * kRadius - 0.25 * chord * chord);
   const PathFigures fl = follow(model, line, speed, step, max_jump_deg * M_PI / 180.0);
   const PathFigures fa = follow(model, arc, speed, step, max_jump_deg * M_PI / 180.0);
-  std::printf("{\n  \"max_joint_step_limit_deg\": %.2f,\n  \"tool_speed_m_s\": %.4f,\n  \"point_spacing_m\": %.4f,\n  \"interpolation_step_m\": %.4f,\n",
-              max_jump_deg, speed, spacing, step);
+  std::printf(
+      "{\n  \"max_joint_step_limit_deg\": %.2f,\n  \"tool_speed_m_s\": %.4f,\n  \"point_spacing_m\": %.4f,\n  "
+      "\"interpolation_step_m\": %.4f,\n",
+      max_jump_deg, speed, spacing, step);
   for (const auto& [name, f] : {std::pair<const char*, const PathFigures&>{"line", fl}, {"arc", fa}}) {
-    std::printf("  \"%s\": {\"status\": %d, \"message\": \"%s\", \"deviation_max_m\": %.3e, \"max_joint_step_deg\": "
-                "%.3f, \"duration_s\": %.2f, \"configurations\": %zu, \"planning_time_s\": %.3f},\n",
-                name, f.code, f.message.c_str(), f.deviation, f.joint_step * 180.0 / M_PI, f.duration,
-                f.configurations, f.plan_time);
+    std::printf(
+        "  \"%s\": {\"status\": %d, \"message\": \"%s\", \"deviation_max_m\": %.3e, \"max_joint_step_deg\": "
+        "%.3f, \"duration_s\": %.2f, \"configurations\": %zu, \"planning_time_s\": %.3f},\n",
+        name, f.code, f.message.c_str(), f.deviation, f.joint_step * 180.0 / M_PI, f.duration, f.configurations,
+        f.plan_time);
   }
   std::printf("  \"arc_chord_sag_m\": %.3e,\n  \"tool_path_deviation_max_m\": %.3e\n}\n", sag,
               (fl.code == 0 && fa.code == 0) ? std::max(fl.deviation, fa.deviation) : -1.0);

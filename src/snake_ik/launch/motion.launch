@@ -5,7 +5,7 @@
 <launch>
   <arg name="config" default="$(dirname)/../config/arm_motion.yaml"
        doc="arm_motion options (solver, frames, world input, driver interfaces, tool path)."/>
-  <arg name="arm_config" default="$(find snake_bringup)/config/arm.yaml" doc="Arm geometry (arm.yaml)."/>
+  <arg name="arm_config" doc="Arm geometry (config/arm.yaml of the robot; sim.launch passes its own)."/>
   <arg name="motion_planning_config"
        default="$(find snake_motion_planning)/config/motion_planning.yaml"
        doc="Planning core options: world model, collision body, insertion planner, time parameterisation."/>

@@ -14,7 +14,6 @@
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib/server/simple_action_server.h>
 #include <diagnostic_updater/diagnostic_updater.h>
-#include <pluginlib/class_loader.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -32,6 +31,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <pluginlib/class_loader.hpp>
 
 #include "snake_ik/arm_motion_options.h"
 #include "snake_ik/conversions.h"
@@ -107,6 +107,7 @@ struct ArmMotionServer::Impl {
   double last_planning_time = 0.0;
 
   ros::Subscriber js_sub, cloud_sub;
+  std::mutex subscriber_mutex;
   ros::Publisher spine_pub, planned_pub, markers_pub, cells_pub;
   std::vector<ros::ServiceServer> services;
   ros::Timer spine_timer, world_timer;
@@ -154,7 +155,9 @@ struct ArmMotionServer::Impl {
     tf_listener = std::make_unique<tf2_ros::TransformListener>(tf_buffer, nh);
 
     js_sub = nh.subscribe("joint_states", 10, &Impl::onJointState, this);
-    cloud_sub = nh.subscribe(opt.world.camera_topic, 1, &Impl::onCloud, this);
+    // The simulated camera renders its cloud only for subscribers: subscribe while a capture waits (or always with
+    // auto_capture), so that an idle server costs the camera nothing.
+    if (opt.world.auto_capture) cloud_sub = nh.subscribe(opt.world.camera_topic, 1, &Impl::onCloud, this);
     spine_pub = pnh.advertise<snake_msgs::Spine>("spine", 1, true);
     planned_pub = pnh.advertise<snake_msgs::Spine>("planned_spine", 1, true);
     markers_pub = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
@@ -183,12 +186,10 @@ struct ArmMotionServer::Impl {
     });
     path_server->start();
 
-    spine_timer = nh.createTimer(ros::Duration(1.0 / opt.spine_rate), [this](const ros::TimerEvent&) {
-      publishSpines();
-    });
-    world_timer = nh.createTimer(ros::Duration(opt.world.publish_period), [this](const ros::TimerEvent&) {
-      publishWorld(false);
-    });
+    spine_timer =
+        nh.createTimer(ros::Duration(1.0 / opt.spine_rate), [this](const ros::TimerEvent&) { publishSpines(); });
+    world_timer = nh.createTimer(ros::Duration(opt.world.publish_period),
+                                 [this](const ros::TimerEvent&) { publishWorld(false); });
     updater.setHardwareID("arm_motion");
     updater.add("arm_motion", this, &Impl::diagnose);
     diag_timer = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater.update(); });
@@ -319,16 +320,14 @@ struct ArmMotionServer::Impl {
     res.solution = toJointState(request.seed, model);
     if (beyond > 0.0) {
       char text[160];
-      std::snprintf(text, sizeof(text), "target is %.4f m out of reach (beyond the straight arm at any feed)",
-                    beyond);
+      std::snprintf(text, sizeof(text), "target is %.4f m out of reach (beyond the straight arm at any feed)", beyond);
       res.position_error = beyond;
       return refuse(res, IkStatus::UNREACHABLE, text);
     }
     const IkReply reply = it->second->solve(request);
     res.status.value = reply.status;
-    res.status.message = reply.message.empty() && !reply.success()
-                             ? std::string(msgStatusName(reply.status))
-                             : reply.message;
+    res.status.message =
+        reply.message.empty() && !reply.success() ? std::string(msgStatusName(reply.status)) : reply.message;
     res.solution = toJointState(reply.solution, model);
     res.solution.header.stamp = ros::Time::now();
     res.position_error = reply.position_error;
@@ -359,9 +358,8 @@ struct ArmMotionServer::Impl {
       capture_requested = false;
       capture_done = true;
       capture_result = r.success ? "inserted " + std::to_string(r.points_inserted) + " points in " +
-                                       std::to_string(seconds) + " s (" +
-                                       std::to_string(r.points_self) + " of the arm dropped), " +
-                                       std::to_string(r.occupied_cells) + " occupied cells"
+                                       std::to_string(seconds) + " s (" + std::to_string(r.points_self) +
+                                       " of the arm dropped), " + std::to_string(r.occupied_cells) + " occupied cells"
                                  : r.message;
       if (!r.success) capture_result = "failed: " + capture_result;
       capture_cv.notify_all();
@@ -410,6 +408,10 @@ struct ArmMotionServer::Impl {
   }
 
   bool onCaptureWorld(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    {
+      std::lock_guard<std::mutex> sub_lock(subscriber_mutex);
+      if (!cloud_sub) cloud_sub = nh.subscribe(opt.world.camera_topic, 1, &Impl::onCloud, this);
+    }
     std::unique_lock<std::mutex> lock(capture_mutex);
     capture_requested = true;
     capture_done = false;
@@ -417,10 +419,15 @@ struct ArmMotionServer::Impl {
                                           [this] { return capture_done; });
     capture_requested = false;
     res.success = done && capture_result.rfind("failed", 0) != 0;
-    res.message = done ? capture_result
-                       : "no cloud on " + cloud_sub.getTopic() + " within " +
-                             std::to_string(opt.world.capture_timeout) + " s";
+    res.message =
+        done ? capture_result
+             : "no cloud on " + opt.world.camera_topic + " within " + std::to_string(opt.world.capture_timeout) + " s";
     lock.unlock();
+    if (!opt.world.auto_capture) {
+      std::lock_guard<std::mutex> sub_lock(subscriber_mutex);
+      cloud_sub.shutdown();
+      cloud_sub = ros::Subscriber();
+    }
     if (res.success) publishWorld(true);
     return true;
   }
@@ -666,15 +673,14 @@ struct ArmMotionServer::Impl {
     Eigen::Isometry3d world_from_mount;
     std::string why;
     if (!lookup(opt.world_frame, opt.mount_frame, ros::Time(0), &world_from_mount, &why))
-      return finishMove(r, MoveToolResult::NOT_READY, "no transform " + opt.world_frame + " <- " + opt.mount_frame +
-                                                          ": " + why);
+      return finishMove(r, MoveToolResult::NOT_READY,
+                        "no transform " + opt.world_frame + " <- " + opt.mount_frame + ": " + why);
     std::vector<sk::DofVector> waypoints;
     sk::Pose target_mount = sk::forwardKinematics(model, *x0);  // tool0 target in the mount frame
     const auto t_plan = std::chrono::steady_clock::now();
     if (goal->mode == MoveToolGoal::RETRACE) {
       std::lock_guard<std::mutex> lock(plan_mutex);
-      if (!last_insertion)
-        return finishMove(r, MoveToolResult::NOT_READY, "retrace: no insertion to retrace");
+      if (!last_insertion) return finishMove(r, MoveToolResult::NOT_READY, "retrace: no insertion to retrace");
       waypoints = last_insertion->retraceWaypoints();
       const sk::DofVector d = (waypoints.front() - *x0).cwiseAbs();
       if (d[0] > 0.005 || d.tail<sk::kNumJoints>().maxCoeff() > 2.0 * M_PI / 180.0)
@@ -751,8 +757,8 @@ struct ArmMotionServer::Impl {
               checker.checkBody(smp::armLinkSegments(model, world_from_mount, waypoints[i], mp.collision.tool_length));
           if (c.collision)
             return finishMove(r, MoveToolResult::COLLISION,
-                              "waypoint " + std::to_string(i) + " of " + std::to_string(waypoints.size()) +
-                                  ": link " + std::to_string(c.first_link) + " touches the world model");
+                              "waypoint " + std::to_string(i) + " of " + std::to_string(waypoints.size()) + ": link " +
+                                  std::to_string(c.first_link) + " touches the world model");
         }
       }
     }
@@ -819,8 +825,7 @@ struct ArmMotionServer::Impl {
       return finishPath(r, FollowToolPathResult::INVALID_INPUT, "tip_frame: unknown '" + tip_name + "'");
     if (!std::isfinite(goal->tool_speed) || goal->tool_speed <= 0.0)
       return finishPath(r, FollowToolPathResult::INVALID_INPUT, "tool_speed: must be finite and > 0");
-    if (goal->plan.points.empty())
-      return finishPath(r, FollowToolPathResult::INVALID_INPUT, "plan.points: empty");
+    if (goal->plan.points.empty()) return finishPath(r, FollowToolPathResult::INVALID_INPUT, "plan.points: empty");
     for (std::size_t i = 0; i < goal->plan.points.size(); ++i) {
       const std::string bad = checkPose(goal->plan.points[i].pose, "plan.points[" + std::to_string(i) + "].pose");
       if (!bad.empty()) return finishPath(r, FollowToolPathResult::INVALID_INPUT, bad);
@@ -872,10 +877,10 @@ struct ArmMotionServer::Impl {
         return finishPath(r, FollowToolPathResult::INVALID_INPUT, std::string("trajectory: ") + e.what());
       }
       if (s > 0)
-        r.max_deviation = std::max(r.max_deviation, pathDeviation(model, trajectory, tip, desired,
-                                                                  opt.tool_path.samples_per_piece));
-      const int target_point =
-          static_cast<int>(std::find(plan.point_config.begin(), plan.point_config.end(), to) - plan.point_config.begin());
+        r.max_deviation =
+            std::max(r.max_deviation, pathDeviation(model, trajectory, tip, desired, opt.tool_path.samples_per_piece));
+      const int target_point = static_cast<int>(std::find(plan.point_config.begin(), plan.point_config.end(), to) -
+                                                plan.point_config.begin());
       fb.point = static_cast<uint32_t>(target_point);
       fb.waiting = false;
       fb.max_deviation = r.max_deviation;
@@ -891,8 +896,8 @@ struct ArmMotionServer::Impl {
         while (!continue_requested && ros::ok()) {
           if (path_server->isPreemptRequested()) {
             lock.unlock();
-            return finishPath(r, FollowToolPathResult::PREEMPTED, "preempted while waiting at point " +
-                                                                      std::to_string(target_point));
+            return finishPath(r, FollowToolPathResult::PREEMPTED,
+                              "preempted while waiting at point " + std::to_string(target_point));
           }
           continue_cv.wait_for(lock, std::chrono::milliseconds(100));
         }
@@ -932,8 +937,8 @@ struct ArmMotionServer::Impl {
     }
     std::lock_guard<std::mutex> lock(diag_mutex);
     if (age < 0.0) st.summary(diagnostic_updater::DiagnosticStatusWrapper::WARN, "no joint_states");
-    else if (age > opt.joint_state_timeout) st.summary(diagnostic_updater::DiagnosticStatusWrapper::WARN,
-                                                       "joint_states stale");
+    else if (age > opt.joint_state_timeout)
+      st.summary(diagnostic_updater::DiagnosticStatusWrapper::WARN, "joint_states stale");
     else st.summary(diagnostic_updater::DiagnosticStatusWrapper::OK, moving ? "moving" : "ready");
     st.add("joint_state_age_s", age);
     st.add("occupied_cells", cells);

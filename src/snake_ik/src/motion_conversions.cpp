@@ -100,8 +100,8 @@ visualization_msgs::MarkerArray spineMarkers(const sk::CubicBSpline& spine, doub
   };
   const double u_min = spine.minParameter(), u_max = spine.maxParameter();
   const double u_c = std::clamp(committed_parameter, u_min, u_max);
-  strip(0, u_min, u_c, 0.012, 1.0f, 1.0f);   // committed
-  strip(1, u_c, u_max, 0.006, 0.6f, 0.5f);   // virtual
+  strip(0, u_min, u_c, 0.012, 1.0f, 1.0f);  // committed
+  strip(1, u_c, u_max, 0.006, 0.6f, 0.5f);  // virtual
   visualization_msgs::Marker cp;
   cp.header = header;
   cp.ns = ns;
@@ -252,9 +252,8 @@ ToolPathPlan planToolPath(const sk::ArmModel& model, const std::vector<sk::Pose>
       if (k > 0 && jump > max_joint_step) {
         plan.error_code = 3;
         plan.failed_point = static_cast<int>(k);
-        plan.message = "point " + std::to_string(k) + ": needs a joint jump of " +
-                       std::to_string(jump * 180.0 / M_PI) + " deg between interpolated poses (limit " +
-                       std::to_string(max_joint_step * 180.0 / M_PI) + ")";
+        plan.message = "point " + std::to_string(k) + ": needs a joint jump of " + std::to_string(jump * 180.0 / M_PI) +
+                       " deg between interpolated poses (limit " + std::to_string(max_joint_step * 180.0 / M_PI) + ")";
         return plan;
       }
       if (k > 0) plan.max_joint_step = std::max(plan.max_joint_step, jump);

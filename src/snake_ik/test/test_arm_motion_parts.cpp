@@ -25,7 +25,8 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
   const std::string good =
       "arm_motion:\n  default_solver: hybrid\n  world_frame: odom\n  mount_frame: arm_mount\n  tf_timeout_s: 0.5\n"
       "  joint_state_timeout_s: 1.0\n  spine_rate_hz: 2.0\n  world: {camera_topic: c, point_stride: 4,"
-      " max_point_range_m: 1.0, capture_timeout_s: 5.0, auto_capture: false, auto_capture_period_s: 5.0, publish_period_s: 1.0}\n"
+      " max_point_range_m: 1.0, capture_timeout_s: 5.0, auto_capture: false, auto_capture_period_s: 5.0, "
+      "publish_period_s: 1.0}\n"
       "  move: {driver_action: a, halt_service: h, init_service: i, server_wait_s: 5.0, joint_step_deg: 1.0,"
       " goal_time_tolerance_s: 2.0, feedback_rate_hz: 10.0, reenable_after_halt: true}\n"
       "  tool_path: {step_m: 0.002, max_joint_step_deg: 3.0, samples_per_piece: 4}\n";
@@ -44,8 +45,7 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
     EXPECT_NE(std::string(e.what()).find("extra_key"), std::string::npos) << e.what();
   }
   try {
-    snake_ik::parseArmMotionOptions(
-        std::string(good).replace(good.find("point_stride: 4"), 15, "point_stride: 0"));
+    snake_ik::parseArmMotionOptions(std::string(good).replace(good.find("point_stride: 4"), 15, "point_stride: 0"));
     FAIL() << "stride 0 accepted";
   } catch (const snake_common::OptionsError& e) {
     EXPECT_NE(std::string(e.what()).find("world.point_stride"), std::string::npos) << e.what();
@@ -84,8 +84,8 @@ TEST(MotionConversions, SpineMessageAndMarkers) {
   EXPECT_EQ(msg.control_points.size(), spine.controlPoints().size());
   EXPECT_EQ(msg.knots.size(), msg.control_points.size() + 4);
   EXPECT_EQ(msg.committed, msg.control_points.size());
-  const auto markers = snake_ik::spineMarkers(spine, 0.5 * (spine.minParameter() + spine.maxParameter()), h, "s",
-                                              {1.0f, 0.0f, 0.0f});
+  const auto markers =
+      snake_ik::spineMarkers(spine, 0.5 * (spine.minParameter() + spine.maxParameter()), h, "s", {1.0f, 0.0f, 0.0f});
   ASSERT_EQ(markers.markers.size(), 3u);
   EXPECT_GT(markers.markers[0].points.size(), 2u);
   EXPECT_GT(markers.markers[1].points.size(), 2u);

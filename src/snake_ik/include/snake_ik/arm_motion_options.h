@@ -35,9 +35,9 @@ struct MoveOptions {
 
 /// @brief Tool paths (`tool_path`).
 struct ToolPathOptions {
-  double step = 0.002;                                              ///< m between interpolated poses
-  double max_joint_step = 5.0 * 3.14159265358979323846 / 180.0;     ///< rad: above it, a joint jump
-  int samples_per_piece = 4;                                        ///< FK samples per Hermite piece
+  double step = 0.002;                                           ///< m between interpolated poses
+  double max_joint_step = 5.0 * 3.14159265358979323846 / 180.0;  ///< rad: above it, a joint jump
+  int samples_per_piece = 4;                                     ///< FK samples per Hermite piece
 };
 
 /// @brief Everything of config/arm_motion.yaml.

@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <geometry_msgs/Pose.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <snake_msgs/Spine.h>
 #include <std_msgs/Header.h>
 #include <trajectory_msgs/JointTrajectory.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <Eigen/Geometry>
 
 #include "snake_kinematics/arm_model.h"
 #include "snake_kinematics/bspline.h"
@@ -82,9 +82,9 @@ struct ToolPathPlan {
   std::string message;    ///< why, naming the point
   int failed_point = -1;  ///< plan point at fault
   std::vector<snake_kinematics::DofVector> configurations;  ///< seed first, then one per interpolated pose
-  std::vector<snake_kinematics::Pose> desired;  ///< tip (not tool0) pose of each configuration, arm_mount
-  std::vector<int> point_config;                ///< index into configurations of every plan point
-  double max_joint_step = 0.0;                  ///< rad (feed: m x 10), largest change between configurations
+  std::vector<snake_kinematics::Pose> desired;              ///< tip (not tool0) pose of each configuration, arm_mount
+  std::vector<int> point_config;                            ///< index into configurations of every plan point
+  double max_joint_step = 0.0;  ///< rad (feed: m x 10), largest change between configurations
 };
 
 /**

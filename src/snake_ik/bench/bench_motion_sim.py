@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""Figures of the arm motion server in the running simulator (plate_behind_wall, collision monitor on), for
+scripts/bench_motion.sh: the SolveIk round trip (hybrid, 1,000 calls, empty seed = the latest joint_states), a free
+tool move of 30 mm (final tool0 error against the target: FK of the commanded joints, reported by the server, and the
+simulated truth sim/tool_pose), and --insertions insertions through the hole and back out (retrace) with the contacts
+and minimum distance reported by sim/collisions.  Writes JSON to --out.  sim/ is read here only (a bench)."""
+import argparse
+import json
+import math
+import random
+import threading
+import time
+
+import actionlib
+import rospy
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from snake_msgs.msg import IkStatus, MoveToolAction, MoveToolGoal, MoveToolResult
+from snake_msgs.srv import SolveIk, SolveIkRequest
+from std_srvs.srv import Trigger
+
+
+class Monitor:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.reports = 0
+        self.contacts = 0
+        self.min_distance = float("inf")
+        self.driver_state = ""
+        self.tool = None
+        rospy.Subscriber("/sim/collisions", DiagnosticStatus, self.on_collision, queue_size=50)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diag, queue_size=50)
+        rospy.Subscriber("/sim/tool_pose", PoseStamped, self.on_tool, queue_size=5)
+
+    def on_collision(self, msg):
+        v = {kv.key: kv.value for kv in msg.values}
+        with self.lock:
+            self.reports += 1
+            self.contacts += v.get("in_collision") == "true"
+            try:
+                self.min_distance = min(self.min_distance, float(v.get("min_distance", "inf")))
+            except ValueError:
+                pass
+
+    def on_diag(self, msg):
+        for s in msg.status:
+            if s.name.endswith("snake_arm_driver: driver"):
+                self.driver_state = {kv.key: kv.value for kv in s.values}.get("state", "")
+
+    def on_tool(self, msg):
+        self.tool = msg
+
+
+def pose(frame, x, y, z, q=(0.0, 0.0, 0.0, 1.0)):
+    p = PoseStamped()
+    p.header.frame_id = frame
+    p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
+    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = q
+    return p
+
+
+def percentile(values, q):
+    s = sorted(values)
+    return s[min(len(s) - 1, int(math.ceil(q * len(s))) - 1)]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--ik-calls", type=int, default=1000)
+    ap.add_argument("--insertions", type=int, default=1)
+    args = ap.parse_args()
+    rospy.init_node("bench_motion_sim", disable_signals=True)
+    mon = Monitor()
+    tf = tf2_ros.Buffer()
+    tf2_ros.TransformListener(tf)
+    rospy.wait_for_service("/arm_motion/solve_ik", 120.0)
+    solve = rospy.ServiceProxy("/arm_motion/solve_ik", SolveIk, persistent=True)
+    move = actionlib.SimpleActionClient("/arm_motion/move_tool", MoveToolAction)
+    move.wait_for_server(rospy.Duration(60.0))
+    end = time.monotonic() + 120.0
+    while mon.driver_state != "enabled" and time.monotonic() < end:
+        time.sleep(0.1)
+    out = {"card": "none (CPU only)", "scene": "plate_behind_wall"}
+
+    # IK round trip: targets within 20 mm / 3 deg of the current tool0 pose, hybrid, empty seed.
+    t = tf.lookup_transform("arm_mount", "tool0", rospy.Time(0), rospy.Duration(10.0)).transform
+    rng = random.Random(13)
+    times, ok = [], 0
+    for _ in range(args.ik_calls):
+        req = SolveIkRequest()
+        req.solver = "hybrid"
+        req.target = pose("arm_mount", t.translation.x + rng.uniform(-0.02, 0.02),
+                          t.translation.y + rng.uniform(-0.02, 0.02), t.translation.z + rng.uniform(-0.02, 0.02),
+                          (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+        t0 = time.perf_counter()
+        r = solve(req)
+        times.append(1e3 * (time.perf_counter() - t0))
+        ok += r.status.value == IkStatus.SUCCESS
+    out.update({"ik_service_calls": len(times), "ik_service_success": ok,
+                "ik_service_median_ms": round(percentile(times, 0.5), 3),
+                "ik_service_p99_ms": round(percentile(times, 0.99), 3)})
+
+    # Free tool move 30 mm sideways: commanded error (FK, from the server) and the true error (sim/tool_pose).
+    target = pose("arm_mount", t.translation.x, t.translation.y + 0.03, t.translation.z,
+                  (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+    # sim/tool_pose is the true tool0 in the true mount (sim/arm_mount): compared with the target in arm_mount.
+    target_mount = (t.translation.x, t.translation.y + 0.03, t.translation.z)
+    move.send_goal_and_wait(MoveToolGoal(target=target, mode=MoveToolGoal.FREE), rospy.Duration(300.0))
+    r = move.get_result()
+    stamp = rospy.Time.now()
+    while mon.tool is None or mon.tool.header.stamp < stamp + rospy.Duration(0.5):
+        time.sleep(0.05)
+    p = mon.tool.pose.position
+    q = target_mount
+    out.update({"tool_move_status": r.error_code, "tool_move_message": r.message,
+                "tool_move_duration_s": round(r.duration, 2),
+                "tool_move_error_fk_m": r.position_error,
+                "tool_move_error_truth_m": math.sqrt((p.x - q[0]) ** 2 + (p.y - q[1]) ** 2 + (p.z - q[2]) ** 2)})
+
+    # Back to the start (straight arm) for the insertions.
+    home = pose("arm_mount", t.translation.x, t.translation.y, t.translation.z,
+                (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+    move.send_goal_and_wait(MoveToolGoal(target=home, mode=MoveToolGoal.FREE), rospy.Duration(300.0))
+
+    capture = rospy.ServiceProxy("/arm_motion/capture_world", Trigger)
+    c = capture()
+    out["capture_world"] = c.message
+    with mon.lock:
+        mon.reports, mon.contacts, mon.min_distance = 0, 0, float("inf")
+    trials = []
+    for _ in range(args.insertions):
+        goal = pose("odom", 1.80 - 0.10 - 0.072, 0.0, 1.045)
+        move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(600.0))
+        ins = move.get_result()
+        move.send_goal_and_wait(MoveToolGoal(mode=MoveToolGoal.RETRACE), rospy.Duration(600.0))
+        ret = move.get_result()
+        trials.append({"insertion": ins.error_code, "message": ins.message, "retrace": ret.error_code,
+                       "planning_time_s": ins.planning_time, "min_clearance_m": ins.min_clearance,
+                       "duration_s": ins.duration + ret.duration, "commanded_error_m": ins.position_error})
+    with mon.lock:
+        out.update({"sim_insertion_trials": len(trials),
+                    "sim_insertion_success": sum(1 for x in trials if x["insertion"] == 0 and x["retrace"] == 0),
+                    "sim_contacts": mon.contacts, "sim_collision_reports": mon.reports,
+                    "sim_min_distance_m": mon.min_distance, "sim_trials": trials})
+    with open(args.out, "w") as f:
+        json.dump(out, f, indent=2)
+    print(json.dumps(out, indent=2))
+    rospy.signal_shutdown("done")
+
+
+if __name__ == "__main__":
+    main()
