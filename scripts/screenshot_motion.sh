@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# rviz screenshot of the arm motion server under Xvfb -> docs/images/arm_motion_insertion.png: sim.launch
+# (plate_behind_wall), a camera capture into the world model, an insertion through the 150 mm hole; once the arm is in
+# the hole rviz (src/snake_ik/config/arm_motion.rviz: robot at half alpha, scene, current and planned spine with
+# committed / virtual parts, planned tip path, occupied cells) is started on a virtual screen and captured.
+# Usage: scripts/screenshot_motion.sh [OUT.png]   (needs a built workspace, xvfb-run, rviz, ImageMagick's import)
+set -eo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export PATH="/usr/bin:/bin:$PATH"
+# shellcheck disable=SC1091
+source devel/setup.bash
+set -u
+out="$(realpath -m "${1:-$root/docs/images/arm_motion_insertion.png}")"
+mkdir -p "$(dirname "$out")"
+port="${ROS_PORT:-$((11500 + $$ % 400))}"
+export ROS_MASTER_URI="http://localhost:$port"
+log="$(mktemp -t screenshot_motion.XXXXXX.log)"
+roslaunch -p "$port" launch/sim.launch lidar:=false bus_socket:="/tmp/snake_shot_arm_$$.sock" \
+  base_bus_socket:="/tmp/snake_shot_base_$$.sock" instrument_port:=0 >"$log" 2>&1 &
+launch_pid=$!
+trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+python3 - <<'PY'
+import time
+import actionlib
+import rospy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from snake_msgs.msg import MoveToolAction, MoveToolGoal
+from std_srvs.srv import Trigger
+rospy.init_node("screenshot_motion", disable_signals=True)
+state = {"driver": ""}
+def on_diag(msg):
+    for s in msg.status:
+        if s.name.endswith("snake_arm_driver: driver"):
+            state["driver"] = {kv.key: kv.value for kv in s.values}.get("state", "")
+rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
+rospy.wait_for_service("/arm_motion/capture_world", 120.0)
+move = actionlib.SimpleActionClient("/arm_motion/move_tool", MoveToolAction)
+move.wait_for_server(rospy.Duration(60.0))
+while state["driver"] != "enabled":
+    time.sleep(0.1)
+print(rospy.ServiceProxy("/arm_motion/capture_world", Trigger)().message)
+goal = PoseStamped()
+goal.header.frame_id = "odom"
+goal.pose.position.x, goal.pose.position.z, goal.pose.orientation.w = 1.80 - 0.10 - 0.072, 1.045, 1.0
+move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(600.0))
+print("insertion:", move.get_result().error_code, move.get_result().message)
+PY
+xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d src/snake_ik/config/arm_motion.rviz >>'$log' 2>&1 &
+  sleep 20; import -window root '$out'; kill %1"
+echo "screenshot_motion: $out (log $log)"
