@@ -80,6 +80,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/arm_motion_refusal_preempt.test DEPENDENCIES arm_motion)
   add_rostest(test/arm_motion_fault.test DEPENDENCIES arm_motion)
   add_rostest(test/arm_motion_insertion.test DEPENDENCIES arm_motion)
+  add_rostest(test/arm_motion_tool_path.test DEPENDENCIES arm_motion)
 endif()
 
 # Tool-path figures in the model (make bench-motion): line and arc on pipe_girth_weld, deviation of the commanded path.

@@ -17,8 +17,8 @@ from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
-from snake_msgs.msg import (FollowJointTrajectoryActionResult, IkStatus, MoveToolAction, MoveToolGoal,
-                            MoveToolResult)
+from snake_msgs.msg import (FollowJointTrajectoryActionResult, FollowToolPathAction, FollowToolPathGoal,
+                            FollowToolPathResult, IkStatus, MoveToolAction, MoveToolGoal, MoveToolResult, ScanPoint)
 from snake_msgs.srv import SolveIk, SolveIkRequest
 from std_srvs.srv import Trigger
 
@@ -275,6 +275,60 @@ class ArmMotionSim(unittest.TestCase):
                           self.rec.collisions, self.rec.contacts, 1e3 * self.rec.min_distance)
             self.assertGreater(self.rec.collisions, 100)
             self.assertEqual(self.rec.contacts, 0)
+
+    # ------------------------------------------------------------------ tool_path
+    def case_tool_path(self):
+        client = actionlib.SimpleActionClient("/arm_motion/follow_tool_path", FollowToolPathAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(30.0)))
+        cont = rospy.ServiceProxy("/arm_motion/continue_tool_path", Trigger)
+        t = self.tf.lookup_transform("odom", "probe", rospy.Time(0), rospy.Duration(10.0)).transform
+
+        def plan(offsets):
+            g = FollowToolPathGoal(tip_frame="probe", tool_speed=0.005, stop_at_points=True)
+            g.plan.header.frame_id = "odom"
+            for i, (dy, dz) in enumerate(offsets):
+                sp = ScanPoint(line=0, index=i)
+                sp.pose = pose("odom", t.translation.x, t.translation.y + dy, t.translation.z + dz, t.rotation.x,
+                               t.rotation.y, t.rotation.z, t.rotation.w).pose
+                g.plan.points.append(sp)
+            return g
+
+        bad = plan([(0.005, 0.0), (float("nan"), 0.0)])
+        client.send_goal_and_wait(bad, rospy.Duration(30.0))
+        self.assertEqual(client.get_result().error_code, FollowToolPathResult.INVALID_INPUT)
+        self.assertIn("plan.points[1].pose.position", client.get_result().message)
+        waits = []
+        lock = threading.Condition()
+
+        def on_feedback(fb):
+            with lock:
+                if fb.waiting and (not waits or waits[-1] != fb.point):
+                    waits.append(fb.point)
+                lock.notify_all()
+
+        client.send_goal(plan([(0.005, 0.0), (0.015, 0.0), (0.015, 0.01)]), feedback_cb=on_feedback)
+        for k in range(2):
+            end = time.monotonic() + 120.0
+            with lock:
+                while len(waits) <= k:
+                    self.assertLess(time.monotonic(), end, "no stop at point %d" % k)
+                    self.assertNotEqual(client.get_state(), GoalStatus.ABORTED, str(client.get_result()))
+                    lock.wait(0.2)
+            # Stopped at point k: the true arm stands (two sim states 0.2 s apart within 0.01 deg).
+            a = self.rec.latest()
+            t0 = time.monotonic()
+            self.rec.wait_for(lambda: self.rec.sim[-1][0] > t0 + 0.2, "sim/joint_states", 5.0)
+            self.assertLess(max_joint_change_deg(self.rec.latest(), a), 0.01)
+            self.assertTrue(cont().success)
+        self.assertTrue(client.wait_for_result(rospy.Duration(120.0)))
+        r = client.get_result()
+        rospy.loginfo("arm_motion_sim: tool path: %s, stops at %s, %d points, max deviation %.4f mm, largest joint "
+                      "step %.2f deg", r.message or "success", waits, r.points_reached, 1e3 * r.max_deviation,
+                      math.degrees(r.max_joint_step))
+        self.assertEqual(r.error_code, FollowToolPathResult.SUCCESS, r.message)
+        self.assertEqual(r.points_reached, 3)
+        self.assertEqual(waits, [0, 1])
+        self.assertLess(r.max_deviation, 0.0005)
 
     def test_case(self):
         getattr(self, "case_" + rospy.get_param("~case"))()
