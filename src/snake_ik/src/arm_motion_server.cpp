@@ -108,7 +108,7 @@ struct ArmMotionServer::Impl {
 
   ros::Subscriber js_sub, cloud_sub;
   std::mutex subscriber_mutex;
-  ros::Publisher spine_pub, planned_pub, markers_pub, cells_pub;
+  ros::Publisher spine_pub, planned_pub, markers_pub, cells_pub, cell_markers_pub;
   std::vector<ros::ServiceServer> services;
   ros::Timer spine_timer, world_timer;
   std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::FollowJointTrajectoryAction>> driver;
@@ -162,6 +162,7 @@ struct ArmMotionServer::Impl {
     planned_pub = pnh.advertise<snake_msgs::Spine>("planned_spine", 1, true);
     markers_pub = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
     cells_pub = pnh.advertise<sensor_msgs::PointCloud2>("occupied_cells", 1, true);
+    cell_markers_pub = pnh.advertise<visualization_msgs::MarkerArray>("occupied_cell_markers", 1, true);
     services.push_back(pnh.advertiseService("solve_ik", &Impl::onSolveIk, this));
     services.push_back(pnh.advertiseService("capture_world", &Impl::onCaptureWorld, this));
     services.push_back(pnh.advertiseService("insert_cloud", &Impl::onInsertCloud, this));
@@ -349,7 +350,7 @@ struct ArmMotionServer::Impl {
     if (automatic) last_auto_capture = ros::WallTime::now();
     snake_msgs::InsertCloud::Response r;
     const auto t0 = std::chrono::steady_clock::now();
-    insertCloud(*msg, Eigen::Vector3d::Zero(), opt.world.max_point_range, &r);
+    insertCloud(*msg, Eigen::Vector3d::Zero(), opt.world.point_stride, opt.world.max_point_range, &r);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ROS_INFO("arm_motion: camera cloud: %s, %u points inserted in %.2f s, %u occupied cells",
              r.success ? "ok" : r.message.c_str(), r.points_inserted, seconds, r.occupied_cells);
@@ -366,9 +367,10 @@ struct ArmMotionServer::Impl {
     }
   }
 
-  /// Inserts a cloud through tf; points farther than @p max_range (> 0) from the sensor origin are dropped.
-  void insertCloud(const sensor_msgs::PointCloud2& cloud, const Eigen::Vector3d& origin_in_cloud, double max_range,
-                   snake_msgs::InsertCloud::Response* res) {
+  /// Inserts every @p stride-th point of a cloud through tf; points farther than @p max_range (> 0) from the sensor
+  /// origin are dropped.
+  void insertCloud(const sensor_msgs::PointCloud2& cloud, const Eigen::Vector3d& origin_in_cloud, int stride,
+                   double max_range, snake_msgs::InsertCloud::Response* res) {
     res->success = false;
     Eigen::Isometry3d world_from_cloud, world_from_mount;
     std::string why;
@@ -389,7 +391,7 @@ struct ArmMotionServer::Impl {
     if (x && lookup(opt.world_frame, opt.mount_frame, cloud.header.stamp, &world_from_mount, &why))
       links = smp::armLinkSegments(model, world_from_mount, *x, mp.collision.tool_length);
     try {
-      std::vector<Eigen::Vector3d> points = fromCloud(cloud, opt.world.point_stride, world_from_cloud);
+      std::vector<Eigen::Vector3d> points = fromCloud(cloud, stride, world_from_cloud);
       const Eigen::Vector3d origin = world_from_cloud * origin_in_cloud;
       if (max_range > 0.0)
         points.erase(std::remove_if(points.begin(), points.end(),
@@ -434,7 +436,7 @@ struct ArmMotionServer::Impl {
 
   bool onInsertCloud(snake_msgs::InsertCloud::Request& req, snake_msgs::InsertCloud::Response& res) {
     const Eigen::Vector3d origin(req.sensor_origin.x, req.sensor_origin.y, req.sensor_origin.z);
-    insertCloud(req.cloud, origin, 0.0, &res);
+    insertCloud(req.cloud, origin, 1, 0.0, &res);  // a given cloud is inserted whole
     if (res.success) publishWorld(true);
     return true;
   }
@@ -512,7 +514,7 @@ struct ArmMotionServer::Impl {
       m.points.push_back(p);
     }
     array.markers.push_back(m);
-    markers_pub.publish(array);
+    cell_markers_pub.publish(array);  // a latched topic of its own: ~markers' latest message holds the spines only
   }
 
   // ------------------------------------------------------------------ spines

@@ -15,11 +15,13 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Point, PoseStamped
 from sensor_msgs.msg import JointState
 from snake_msgs.msg import (FollowJointTrajectoryActionResult, FollowToolPathAction, FollowToolPathGoal,
                             FollowToolPathResult, IkStatus, MoveToolAction, MoveToolGoal, MoveToolResult, ScanPoint)
-from snake_msgs.srv import SolveIk, SolveIkRequest
+from sensor_msgs.msg import PointCloud2, PointField
+from snake_msgs.msg import Spine
+from snake_msgs.srv import InsertCloud, SolveIk, SolveIkRequest, WorldModelFile
 from std_srvs.srv import Trigger
 
 import tf2_ros
@@ -186,6 +188,8 @@ class ArmMotionSim(unittest.TestCase):
         r = self.solve(req)
         self.assertEqual(r.status.value, IkStatus.SUCCESS, r.status.message)
 
+        self.check_world_services()
+
         # MoveTool refusals.
         g = MoveToolGoal(target=pose("arm_mount", float("nan"), 0.0, 0.0), mode=MoveToolGoal.FREE)
         self.move.send_goal_and_wait(g, rospy.Duration(30.0))
@@ -226,6 +230,43 @@ class ArmMotionSim(unittest.TestCase):
         g = MoveToolGoal(target=self.sideways_goal(0.005), mode=MoveToolGoal.FREE)
         self.move.send_goal_and_wait(g, rospy.Duration(120.0))
         self.assertEqual(self.move.get_result().error_code, MoveToolResult.SUCCESS, self.move.get_result().message)
+
+    def check_world_services(self):
+        """insert_cloud / save / clear / load and the occupied-cells cloud; spine and markers published."""
+        import struct
+        cloud = PointCloud2()
+        cloud.header.frame_id = "odom"
+        pts = [(2.5, -0.1 + 0.01 * i, 0.2 + 0.01 * j) for i in range(20) for j in range(20)]  # far behind the scene
+        cloud.fields = [PointField(n, 4 * k, PointField.FLOAT32, 1) for k, n in enumerate("xyz")]
+        cloud.point_step, cloud.height, cloud.width = 12, 1, len(pts)
+        cloud.row_step = 12 * len(pts)
+        cloud.data = b"".join(struct.pack("<fff", *p) for p in pts)
+        insert = rospy.ServiceProxy("/arm_motion/insert_cloud", InsertCloud)
+        r = insert(cloud=cloud, sensor_origin=Point(2.0, 0.0, 0.3))  # rays of ~0.5 m (max_range 2.5 m)
+        self.assertTrue(r.success, r.message)
+        self.assertGreater(r.occupied_cells, 100)
+        cells = rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 10.0)
+        self.assertEqual(cells.width, r.occupied_cells)
+        save = rospy.ServiceProxy("/arm_motion/save_world", WorldModelFile)
+        load = rospy.ServiceProxy("/arm_motion/load_world", WorldModelFile)
+        path = "/tmp/arm_motion_sim_%d.bt" % id(self)
+        self.assertTrue(save(path=path).success)
+        self.assertTrue(rospy.ServiceProxy("/arm_motion/clear_world", Trigger)().success)
+        self.assertEqual(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 10.0).width, 0)
+        loaded = load(path=path)
+        self.assertTrue(loaded.success, loaded.message)
+        self.assertEqual(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 10.0).width,
+                         r.occupied_cells)
+        missing = load(path="/nonexistent/world.bt")
+        self.assertFalse(missing.success)
+        self.assertIn("nonexistent", missing.message)
+        self.assertTrue(rospy.ServiceProxy("/arm_motion/clear_world", Trigger)().success)
+        spine = rospy.wait_for_message("/arm_motion/spine", Spine, 10.0)
+        self.assertEqual(len(spine.knots), len(spine.control_points) + 4)
+        self.assertGreater(spine.committed, 0)
+        # visualization_msgs has no Python package in Debian 12: the marker topics are checked for messages only.
+        self.assertIsNotNone(rospy.wait_for_message("/arm_motion/markers", rospy.AnyMsg, 10.0))
+        self.assertIsNotNone(rospy.wait_for_message("/arm_motion/occupied_cell_markers", rospy.AnyMsg, 10.0))
 
     # ------------------------------------------------------------------ fault
     def case_fault(self):

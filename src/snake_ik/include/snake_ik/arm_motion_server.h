@@ -6,7 +6,7 @@
  *    probe, seed from the latest `joint_states` when empty; INVALID_INPUT naming the field; UNREACHABLE with the
  *    distance beyond the arm's reach.
  *  - `~spine` / `~planned_spine` snake_msgs/Spine, `~markers` visualization_msgs/MarkerArray (spines: committed
- *    solid, virtual thin; planned tip path; occupied cells as a cube list), `~occupied_cells` PointCloud2.
+ *    solid, virtual thin; planned tip path), `~occupied_cell_markers` (cube list) and `~occupied_cells` PointCloud2.
  *  - World model (OctoMap, snake_motion_planning::WorldModel) from `camera/depth/points` through tf with the arm's
  *    links filtered out: `~capture_world` (std_srvs/Trigger: inserts the next camera cloud), `~insert_cloud`
  *    (snake_msgs/InsertCloud), `~clear_world` (std_srvs/Trigger), `~save_world` / `~load_world`
