@@ -225,11 +225,17 @@ class ArmMotionSim(unittest.TestCase):
         rospy.loginfo("arm_motion_sim: preempt at %.2f deg/s (fastest joint) -> the true arm within 0.002 deg of "
                       "its rest %.1f ms after the cancel", speed, 1e3 * t_stop)
         self.assertGreater(speed, 0.05)  # it was moving: the stop time means something
-        self.assertLess(t_stop, rospy.get_param("~stop_within_s", 0.1))
+        self.assertLess(t_stop, rospy.get_param("~stop_within_s", 0.05))
         # A later goal still works (the server re-enables the halted driver).
         g = MoveToolGoal(target=self.sideways_goal(0.005), mode=MoveToolGoal.FREE)
         self.move.send_goal_and_wait(g, rospy.Duration(120.0))
         self.assertEqual(self.move.get_result().error_code, MoveToolResult.SUCCESS, self.move.get_result().message)
+        # Keep-spine mode (hybrid IK on the current spine), 5 mm up.
+        g = MoveToolGoal(target=self.sideways_goal(0.0, 0.005), mode=MoveToolGoal.KEEP_SPINE, speed_scale=0.5)
+        self.move.send_goal_and_wait(g, rospy.Duration(120.0))
+        r = self.move.get_result()
+        self.assertEqual(r.error_code, MoveToolResult.SUCCESS, r.message)
+        self.assertLess(r.position_error, 1e-4)
 
     def check_world_services(self):
         """insert_cloud / save / clear / load and the occupied-cells cloud; spine and markers published."""
