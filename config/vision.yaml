@@ -17,3 +17,25 @@ scan_plan:
   deepest_depth: 0.040     # m, deepest depth of interest
   max_step: 0.005          # m, longest step along a line
   standoff: 0.10           # m, approach / retreat above the first / last point of a line
+registration:              # multi-view registration (SPEC section 8 defaults)
+  method: generalized      # point_to_point | point_to_plane | generalized (chosen by make bench-vision)
+  voxel_size: 0.0035       # m, voxel of the registration and of the merged cloud
+  max_correspondence: 0.010  # m, fine ICP stage
+  coarse_correspondence: 0.040  # m, first ICP stage from the FK pose (0: none)
+  coarse_iterations: 30
+  max_iterations: 100      # fine stage
+  max_correction_angle_deg: 8.0     # a larger correction from the FK pose is a failed view
+  max_correction_translation: 0.050 # m
+  min_points: 200          # fewer points after the voxel filter: a blinded view
+  min_overlap: 0.30        # fraction of a view's points on the model after registration, at least
+  refine_rounds: 2         # rounds of every view against the model of all the others
+  normal_neighbours: 15    # k of the normals / GICP covariances
+  max_range: 1.5           # m, camera points beyond are not registered
+segmentation:              # part model: crop, floor planes (RANSAC), Euclidean clusters
+  plane_distance: 0.005    # m
+  plane_angle_deg: 10.0    # a floor's normal within this of up
+  max_planes: 2
+  min_plane_points: 0.05   # fraction of the cropped cloud
+  cluster_tolerance: 0.008 # m
+  min_cluster_points: 50
+  up: [0, 0, 1]

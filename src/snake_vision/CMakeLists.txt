@@ -11,21 +11,30 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io filters features kdtree search registration sample_consensus
+  segmentation)
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_vision_core
   CATKIN_DEPENDS snake_common snake_kinematics
-  DEPENDS EIGEN3
+  DEPENDS EIGEN3 PCL OpenCV
 )
 
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
-add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp)
+add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
+  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
-target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(snake_vision_core PUBLIC ${catkin_LIBRARIES})
+target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
+  ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(snake_vision_core PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(snake_vision_core PUBLIC ${catkin_LIBRARIES} ${PCL_LIBRARIES} PRIVATE ${OpenCV_LIBS})
 snake_common_warnings(snake_vision_core)
+# GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
+set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
 install(TARGETS snake_vision_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -34,7 +43,7 @@ install(TARGETS snake_vision_core
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_surface test_scan_plan)
+  foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})

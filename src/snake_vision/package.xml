@@ -16,5 +16,7 @@
   <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
   <depend>eigen</depend>
+  <depend>libpcl-all-dev</depend>
+  <depend>libopencv-dev</depend>
   <test_depend>gtest</test_depend>
 </package>

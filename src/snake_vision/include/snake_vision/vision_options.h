@@ -1,12 +1,15 @@
 /**
  * @file vision_options.h
- * @brief The options of snake_vision's core in one YAML file (config/vision.yaml): `surface:` and `scan_plan:`.
+ * @brief The options of snake_vision's core in one YAML file (config/vision.yaml): `surface:`, `scan_plan:`,
+ *        `registration:` and `segmentation:`.
  */
 #pragma once
 
 #include <string>
 
+#include "snake_vision/registration.h"
 #include "snake_vision/scan_plan.h"
+#include "snake_vision/segmentation.h"
 #include "snake_vision/surface.h"
 
 namespace snake_vision {
@@ -15,6 +18,8 @@ namespace snake_vision {
 struct VisionOptions {
   SurfaceFitOptions surface;  ///< `surface:` map
   ScanPlanOptions scan_plan;  ///< `scan_plan:` map
+  RegistrationOptions registration;  ///< `registration:` map
+  SegmentationOptions segmentation;  ///< `segmentation:` map
 };
 
 /**

@@ -1,0 +1,132 @@
+#include "snake_vision/capture_io.h"
+
+#include <pcl/io/pcd_io.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace snake_vision {
+
+namespace {
+
+void writePose(std::ostream& o, const Eigen::Isometry3d& p) {
+  const Eigen::Quaterniond q(p.rotation());
+  o << ' ' << p.translation().x() << ' ' << p.translation().y() << ' ' << p.translation().z() << ' ' << q.x() << ' '
+    << q.y() << ' ' << q.z() << ' ' << q.w();
+}
+
+bool readPose(std::istream& in, Eigen::Isometry3d* p) {
+  double v[7];
+  for (double& x : v)
+    if (!(in >> x) || !std::isfinite(x)) return false;
+  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (std::fabs(q.norm() - 1.0) > 1e-4) return false;
+  *p = Eigen::Isometry3d::Identity();
+  p->linear() = q.normalized().toRotationMatrix();
+  p->translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return true;
+}
+
+bool safeId(const std::string& id) {
+  if (id.empty()) return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+}  // namespace
+
+void writeCapture(const std::string& dir, const Capture& c) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("capture: cannot create " + dir + ": " + ec.message());
+  const std::string poses = dir + "/poses.txt";
+  std::ofstream f(poses);
+  if (!f) throw std::runtime_error("capture: cannot write " + poses);
+  f << std::setprecision(10);
+  f << "# snake_vision capture: one line per view, poses world_T_optical as x y z qx qy qz qw\n";
+  f << "# view <id> <file> <used> <FK pose> <registered pose> [reason the view was left out]\n";
+  f << "frame " << c.frame << "\n";
+  f << "hand_eye";
+  writePose(f, c.hand_eye);
+  f << "\n";
+  for (const CapturedView& v : c.views) {
+    if (!safeId(v.id)) throw std::runtime_error("capture: view id '" + v.id + "' is not a plain file name");
+    const std::string file = v.id + ".pcd";
+    if (!v.cloud) throw std::runtime_error("capture: view " + v.id + " has no cloud");
+    if (pcl::io::savePCDFileBinary(dir + "/" + file, *v.cloud) != 0)
+      throw std::runtime_error("capture: cannot write " + dir + "/" + file);
+    f << "view " << v.id << ' ' << file << ' ' << (v.used ? 1 : 0);
+    writePose(f, v.fk_pose);
+    writePose(f, v.registered_pose);
+    std::string reason = v.reason;
+    for (char& ch : reason)
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    if (!reason.empty()) f << ' ' << reason;
+    f << "\n";
+  }
+  if (c.merged && !c.merged->empty() && pcl::io::savePCDFileBinary(dir + "/merged.pcd", *c.merged) != 0)
+    throw std::runtime_error("capture: cannot write " + dir + "/merged.pcd");
+  if (!f) throw std::runtime_error("capture: cannot write " + poses);
+}
+
+Capture readCapture(const std::string& dir) {
+  const std::string poses = dir + "/poses.txt";
+  std::ifstream f(poses);
+  if (!f) throw std::runtime_error("capture: cannot read " + poses);
+  Capture c;
+  std::string line;
+  int n = 0;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error("capture: " + poses + ":" + std::to_string(n) + ": " + what);
+  };
+  while (std::getline(f, line)) {
+    ++n;
+    std::istringstream in(line);
+    std::string word;
+    if (!(in >> word) || word[0] == '#') continue;
+    if (word == "frame") {
+      if (!(in >> c.frame)) fail("frame without a name");
+    } else if (word == "hand_eye") {
+      if (!readPose(in, &c.hand_eye)) fail("hand_eye needs x y z qx qy qz qw (a unit quaternion)");
+    } else if (word == "view") {
+      CapturedView v;
+      std::string file;
+      int used = 0;
+      if (!(in >> v.id >> file >> used) || (used != 0 && used != 1)) fail("view needs <id> <file> <used 0|1>");
+      if (!readPose(in, &v.fk_pose)) fail("view " + v.id + ": bad FK pose");
+      if (!readPose(in, &v.registered_pose)) fail("view " + v.id + ": bad registered pose");
+      v.used = used == 1;
+      std::getline(in, v.reason);
+      const auto b = v.reason.find_first_not_of(' ');
+      v.reason = b == std::string::npos ? "" : v.reason.substr(b);
+      if (file.find('/') != std::string::npos) fail("view " + v.id + ": the file must lie beside poses.txt");
+      v.cloud.reset(new Cloud);
+      if (pcl::io::loadPCDFile(dir + "/" + file, *v.cloud) != 0) fail("cannot read " + dir + "/" + file);
+      c.views.push_back(v);
+    } else {
+      fail("unknown record '" + word + "'");
+    }
+  }
+  if (c.views.empty()) throw std::runtime_error("capture: " + poses + " lists no view");
+  if (std::filesystem::exists(dir + "/merged.pcd")) {
+    c.merged.reset(new Cloud);
+    if (pcl::io::loadPCDFile(dir + "/merged.pcd", *c.merged) != 0)
+      throw std::runtime_error("capture: cannot read " + dir + "/merged.pcd");
+  }
+  return c;
+}
+
+void applyRegistration(const RegistrationResult& r, Capture* c) {
+  for (std::size_t i = 0; i < c->views.size() && i < r.views.size(); ++i) {
+    c->views[i].registered_pose = r.views[i].pose;
+    c->views[i].used = r.views[i].used;
+    c->views[i].reason = r.views[i].reason;
+  }
+  c->merged = r.merged;
+}
+
+}  // namespace snake_vision

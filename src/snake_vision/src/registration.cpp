@@ -1,0 +1,472 @@
+#include "snake_vision/registration.h"
+
+#include <pcl/common/transforms.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+#include <pcl/registration/icp_nl.h>
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace snake_vision {
+
+namespace {
+
+using snake_common::require;
+using Clock = std::chrono::steady_clock;
+using NormalCloud = pcl::PointCloud<pcl::PointNormal>;
+using Gicp = pcl::GeneralizedIterativeClosestPoint<PointT, PointT>;
+using Covariances = Gicp::MatricesVector;
+using CovariancesPtr = Gicp::MatricesVectorPtr;
+
+std::string key(const std::string& prefix, const std::string& k) { return prefix.empty() ? k : prefix + "." + k; }
+
+double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(const char* f, double a, double b = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+// A view prepared for registration: voxel-filtered points (optical frame) with normals towards the camera.
+struct Prepared {
+  NormalCloud::Ptr local;  // optical frame
+  Covariances cov;         // GICP's plane covariances of the local points (optical frame)
+  bool ok = false;
+};
+
+// GICP's covariances (PCL's computeCovariances: the k-neighbourhood's covariance with its singular values replaced
+// by 1, 1, 1e-3), computed once per view instead of at every ICP run.
+Covariances covariancesOf(const NormalCloud& c, int k) {
+  Cloud::Ptr xyz(new Cloud);
+  xyz->resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) (*xyz)[i] = PointT(c[i].x, c[i].y, c[i].z);
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(xyz);
+  Covariances out(c.size());
+  std::vector<int> idx;
+  std::vector<float> d2;
+  for (std::size_t i = 0; i < xyz->size(); ++i) {
+    const int n = tree.nearestKSearch((*xyz)[i], k, idx, d2);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector3d p = (*xyz)[static_cast<std::size_t>(idx[static_cast<std::size_t>(j)])].getVector3fMap().cast<double>();
+      mean += p;
+      cov += p * p.transpose();
+    }
+    if (n > 0) {
+      mean /= n;
+      cov = cov / n - mean * mean.transpose();
+    }
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU);
+    const Eigen::Matrix3d u = svd.matrixU();
+    out[i] = u.col(0) * u.col(0).transpose() + u.col(1) * u.col(1).transpose() + 1e-3 * u.col(2) * u.col(2).transpose();
+  }
+  return out;
+}
+
+void appendRotated(const Covariances& local, const Eigen::Isometry3d& pose, Covariances* out) {
+  const Eigen::Matrix3d r = pose.rotation();
+  for (const auto& c : local) out->push_back(r * c * r.transpose());
+}
+
+NormalCloud::Ptr withNormals(const Cloud::ConstPtr& cloud, int k) {
+  pcl::NormalEstimation<PointT, pcl::Normal> ne;
+  ne.setInputCloud(cloud);
+  pcl::search::KdTree<PointT>::Ptr tree(new pcl::search::KdTree<PointT>);
+  ne.setSearchMethod(tree);
+  ne.setKSearch(k);
+  ne.setViewPoint(0.0f, 0.0f, 0.0f);  // optical frame: the camera is at the origin
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  NormalCloud::Ptr out(new NormalCloud);
+  out->reserve(cloud->size());
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    const pcl::Normal& n = normals[i];
+    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z)) continue;
+    pcl::PointNormal p;
+    p.x = (*cloud)[i].x;
+    p.y = (*cloud)[i].y;
+    p.z = (*cloud)[i].z;
+    p.normal_x = n.normal_x;
+    p.normal_y = n.normal_y;
+    p.normal_z = n.normal_z;
+    p.curvature = n.curvature;
+    out->push_back(p);
+  }
+  return out;
+}
+
+NormalCloud::Ptr placed(const NormalCloud& local, const Eigen::Isometry3d& pose) {
+  NormalCloud::Ptr out(new NormalCloud);
+  pcl::transformPointCloudWithNormals(local, *out, pose.matrix().cast<float>());
+  return out;
+}
+
+Cloud::Ptr xyzOf(const NormalCloud& c) {
+  Cloud::Ptr out(new Cloud);
+  out->resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) (*out)[i] = PointT(c[i].x, c[i].y, c[i].z);
+  return out;
+}
+
+// One ICP run of @p source (world frame, placed at its current pose) onto @p target; returns the correction
+// (world frame) to apply to the pose.
+Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& source_cov,
+                        const NormalCloud::Ptr& target, const CovariancesPtr& target_cov, double distance,
+                        int iterations, const RegistrationOptions& o) {
+  Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
+  switch (o.method) {
+    case IcpMethod::kPointToPoint: {
+      pcl::IterativeClosestPoint<PointT, PointT> icp;
+      icp.setInputSource(xyzOf(*source));
+      icp.setInputTarget(xyzOf(*target));
+      icp.setMaxCorrespondenceDistance(distance);
+      icp.setMaximumIterations(iterations);
+      icp.setTransformationEpsilon(1e-12);  // squared translation step: 1 um
+      icp.setEuclideanFitnessEpsilon(1e-12);
+      Cloud out;
+      icp.align(out);
+      t = icp.getFinalTransformation();
+      break;
+    }
+    case IcpMethod::kPointToPlane: {
+      pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+      icp.setInputSource(source);
+      icp.setInputTarget(target);
+      icp.setMaxCorrespondenceDistance(distance);
+      icp.setMaximumIterations(iterations);
+      icp.setTransformationEpsilon(1e-12);  // squared translation step: 1 um
+      icp.setEuclideanFitnessEpsilon(1e-12);
+      NormalCloud out;
+      icp.align(out);
+      t = icp.getFinalTransformation();
+      break;
+    }
+    case IcpMethod::kGeneralized: {
+      Gicp icp;
+      icp.setInputSource(xyzOf(*source));
+      icp.setInputTarget(xyzOf(*target));
+      icp.setCorrespondenceRandomness(o.normal_neighbours);
+      icp.setSourceCovariances(source_cov);
+      icp.setTargetCovariances(target_cov);
+      icp.setMaxCorrespondenceDistance(distance);
+      icp.setMaximumIterations(iterations);
+      // GICP stops when no entry of the transform moves by more than these in one iteration: 1 um, 1e-6 rad.
+      icp.setTransformationEpsilon(1e-6);
+      icp.setRotationEpsilon(1e-6);
+      Cloud out;
+      icp.align(out);
+      t = icp.getFinalTransformation();
+      break;
+    }
+  }
+  Eigen::Isometry3d d(t.cast<double>());
+  // Re-orthonormalise (float accumulation).
+  Eigen::Quaterniond q(d.rotation());
+  d.linear() = q.normalized().toRotationMatrix();
+  return d;
+}
+
+// Fraction of source points within @p distance of the target and the RMS of those distances.
+std::pair<double, double> overlapOf(const NormalCloud& source, const pcl::KdTreeFLANN<pcl::PointNormal>& tree,
+                                    double distance) {
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  std::size_t n = 0;
+  double sum = 0.0;
+  const double max2 = distance * distance;
+  for (const auto& p : source) {
+    if (tree.nearestKSearch(p, 1, idx, d2) < 1) continue;
+    if (d2[0] <= max2) {
+      ++n;
+      sum += d2[0];
+    }
+  }
+  if (source.empty()) return {0.0, 0.0};
+  return {static_cast<double>(n) / static_cast<double>(source.size()), n ? std::sqrt(sum / static_cast<double>(n)) : 0.0};
+}
+
+}  // namespace
+
+std::string toString(IcpMethod m) {
+  switch (m) {
+    case IcpMethod::kPointToPoint:
+      return "point_to_point";
+    case IcpMethod::kPointToPlane:
+      return "point_to_plane";
+    case IcpMethod::kGeneralized:
+      return "generalized";
+  }
+  return "?";
+}
+
+void RegistrationOptions::validate(const std::string& prefix) const {
+  require(snake_common::finiteIn(voxel_size, 1e-4, 0.1), key(prefix, "voxel_size"), "must be in [0.0001, 0.1] m");
+  require(snake_common::finiteIn(max_correspondence, 1e-4, 0.5), key(prefix, "max_correspondence"),
+          "must be in [0.0001, 0.5] m");
+  require(coarse_correspondence == 0.0 ||
+              snake_common::finiteIn(coarse_correspondence, max_correspondence, 1.0),
+          key(prefix, "coarse_correspondence"), "must be 0 (no coarse stage) or in [max_correspondence, 1] m");
+  require(coarse_iterations >= 0 && coarse_iterations <= 1000, key(prefix, "coarse_iterations"),
+          "must be in [0, 1000]");
+  require(max_iterations >= 1 && max_iterations <= 1000, key(prefix, "max_iterations"), "must be in [1, 1000]");
+  require(snake_common::finiteIn(max_correction_angle, 0.0, M_PI), key(prefix, "max_correction_angle_deg"),
+          "must be in [0, 180] deg");
+  require(snake_common::finiteIn(max_correction_translation, 0.0, 1.0), key(prefix, "max_correction_translation"),
+          "must be in [0, 1] m");
+  require(min_points >= 3 && min_points <= 10000000, key(prefix, "min_points"), "must be in [3, 1e7]");
+  require(snake_common::finiteIn(min_overlap, 0.0, 1.0), key(prefix, "min_overlap"), "must be in [0, 1]");
+  require(refine_rounds >= 0 && refine_rounds <= 20, key(prefix, "refine_rounds"), "must be in [0, 20]");
+  require(normal_neighbours >= 5 && normal_neighbours <= 100, key(prefix, "normal_neighbours"),
+          "must be in [5, 100]");
+  require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
+}
+
+RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r) {
+  RegistrationOptions o;
+  o.method = r.getChoice<IcpMethod>("method", {{"point_to_point", IcpMethod::kPointToPoint},
+                                               {"point_to_plane", IcpMethod::kPointToPlane},
+                                               {"generalized", IcpMethod::kGeneralized}},
+                                    o.method);
+  o.voxel_size = r.getInRange("voxel_size", 1e-4, 0.1, o.voxel_size);
+  o.max_correspondence = r.getInRange("max_correspondence", 1e-4, 0.5, o.max_correspondence);
+  o.coarse_correspondence = r.getInRange("coarse_correspondence", 0.0, 1.0, o.coarse_correspondence);
+  o.coarse_iterations = r.getInt("coarse_iterations", 0, 1000, o.coarse_iterations);
+  o.max_iterations = r.getInt("max_iterations", 1, 1000, o.max_iterations);
+  o.max_correction_angle =
+      r.getInRange("max_correction_angle_deg", 0.0, 180.0, o.max_correction_angle * 180.0 / M_PI) * M_PI / 180.0;
+  o.max_correction_translation = r.getInRange("max_correction_translation", 0.0, 1.0, o.max_correction_translation);
+  o.min_points = r.getInt("min_points", 3, 10000000, o.min_points);
+  o.min_overlap = r.getInRange("min_overlap", 0.0, 1.0, o.min_overlap);
+  o.refine_rounds = r.getInt("refine_rounds", 0, 20, o.refine_rounds);
+  o.normal_neighbours = r.getInt("normal_neighbours", 5, 100, o.normal_neighbours);
+  o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
+  snake_common::validateIn(r, [&] { o.validate(r.path()); });
+  return o;
+}
+
+Cloud::Ptr finitePoints(const Cloud& cloud) {
+  Cloud::Ptr out(new Cloud);
+  out->reserve(cloud.size());
+  for (const auto& p : cloud)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out->push_back(p);
+  return out;
+}
+
+Cloud::Ptr averageFrames(const std::vector<Cloud::ConstPtr>& frames) {
+  if (frames.empty() || !frames.front()) throw std::invalid_argument("averageFrames: no frames");
+  const std::size_t n = frames.front()->size();
+  for (const auto& f : frames)
+    if (!f || f->size() != n || f->width != frames.front()->width)
+      throw std::invalid_argument("averageFrames: the frames differ in size");
+  Cloud::Ptr out(new Cloud(*frames.front()));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::size_t need = (frames.size() + 1) / 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    double s[3] = {0.0, 0.0, 0.0};
+    std::size_t k = 0;
+    for (const auto& f : frames) {
+      const PointT& p = (*f)[i];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      s[0] += p.x;
+      s[1] += p.y;
+      s[2] += p.z;
+      ++k;
+    }
+    PointT& q = (*out)[i];
+    if (k >= need && k > 0) {
+      q.x = static_cast<float>(s[0] / static_cast<double>(k));
+      q.y = static_cast<float>(s[1] / static_cast<double>(k));
+      q.z = static_cast<float>(s[2] / static_cast<double>(k));
+    } else {
+      q.x = q.y = q.z = nan;
+    }
+  }
+  out->is_dense = false;
+  return out;
+}
+
+Cloud::Ptr voxelFilter(const Cloud& cloud, double voxel) {
+  Cloud::Ptr in = finitePoints(cloud);
+  Cloud::Ptr out(new Cloud);
+  if (in->empty()) return out;
+  pcl::VoxelGrid<PointT> grid;
+  grid.setInputCloud(in);
+  const float v = static_cast<float>(voxel);
+  grid.setLeafSize(v, v, v);
+  grid.filter(*out);
+  return out;
+}
+
+std::pair<double, double> poseDifference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::Isometry3d d = a * b.inverse();
+  return {(a.translation() - b.translation()).norm(), Eigen::AngleAxisd(d.rotation()).angle()};
+}
+
+RegistrationResult registerViews(const std::vector<CapturedView>& views, const RegistrationOptions& o) {
+  o.validate();
+  RegistrationResult res;
+  const std::size_t nv = views.size();
+  res.views.resize(nv);
+  std::vector<Prepared> prep(nv);
+  std::vector<NormalCloud::Ptr> world(nv);
+  std::vector<Eigen::Isometry3d> placed_at(nv, Eigen::Isometry3d::Identity());  // pose world[i] was placed at
+  const bool gicp = o.method == IcpMethod::kGeneralized;
+  const double max_range2 = o.max_range * o.max_range;
+
+  auto t0 = Clock::now();
+  for (std::size_t i = 0; i < nv; ++i) {
+    ViewRegistration& vr = res.views[i];
+    vr.id = views[i].id;
+    vr.pose = views[i].fk_pose;
+    if (!views[i].cloud) {
+      vr.reason = "no cloud";
+      continue;
+    }
+    Cloud::Ptr fin = finitePoints(*views[i].cloud);
+    vr.points = fin->size();
+    Cloud::Ptr near(new Cloud);
+    near->reserve(fin->size());
+    for (const auto& p : *fin)
+      if (static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y + static_cast<double>(p.z) * p.z <= max_range2)
+        near->push_back(p);
+    Cloud::Ptr down = voxelFilter(*near, o.voxel_size);
+    if (static_cast<int>(down->size()) < o.min_points) {
+      vr.reason = "blinded or empty: " + std::to_string(down->size()) + " points after the voxel filter (fewer than " +
+                  std::to_string(o.min_points) + ")";
+      continue;
+    }
+    prep[i].local = withNormals(down, o.normal_neighbours);
+    if (o.method == IcpMethod::kGeneralized) prep[i].cov = covariancesOf(*prep[i].local, o.normal_neighbours);
+    vr.points_used = prep[i].local->size();
+    prep[i].ok = static_cast<int>(prep[i].local->size()) >= o.min_points;
+    if (!prep[i].ok) vr.reason = "too few points with normals: " + std::to_string(prep[i].local->size());
+  }
+  res.filter_s = seconds(t0);
+
+  t0 = Clock::now();
+  std::vector<bool> in_model(nv, false);
+  CovariancesPtr model_cov(new Covariances);
+  auto modelWithout = [&](std::size_t skip) {
+    NormalCloud::Ptr m(new NormalCloud);
+    model_cov.reset(new Covariances);
+    for (std::size_t j = 0; j < nv; ++j)
+      if (in_model[j] && j != skip) {
+        *m += *world[j];
+        if (gicp) appendRotated(prep[j].cov, placed_at[j], model_cov.get());
+      }
+    return m;
+  };
+  auto sourceCov = [&](std::size_t i, const Eigen::Isometry3d& pose) {
+    CovariancesPtr c(new Covariances);
+    if (gicp) appendRotated(prep[i].cov, pose, c.get());
+    return c;
+  };
+  // Registers view i against @p model from its current pose; judges it; returns whether it is kept.
+  auto registerOne = [&](std::size_t i, const NormalCloud::Ptr& model) {
+    ViewRegistration& vr = res.views[i];
+    Eigen::Isometry3d pose = vr.pose;
+    if (o.coarse_correspondence > 0.0 && o.coarse_iterations > 0) {
+      pose = align(placed(*prep[i].local, pose), sourceCov(i, pose), model, model_cov, o.coarse_correspondence,
+                   o.coarse_iterations, o) *
+             pose;
+    }
+    pose = align(placed(*prep[i].local, pose), sourceCov(i, pose), model, model_cov, o.max_correspondence,
+                 o.max_iterations, o) *
+           pose;
+    ++vr.iterations;
+    const auto corr = poseDifference(pose, views[i].fk_pose);
+    vr.correction_translation = corr.first;
+    vr.correction_angle = corr.second;
+    NormalCloud::Ptr w = placed(*prep[i].local, pose);
+    pcl::KdTreeFLANN<pcl::PointNormal> tree;
+    tree.setInputCloud(model);
+    const auto ov = overlapOf(*w, tree, o.max_correspondence);
+    vr.overlap = ov.first;
+    vr.fitness_rms = ov.second;
+    if (corr.first > o.max_correction_translation || corr.second > o.max_correction_angle) {
+      vr.reason = fmt("correction from the FK pose %.1f mm / %.2f deg exceeds the limit", corr.first * 1e3,
+                      corr.second * 180.0 / M_PI) +
+                  fmt(" (%.0f mm / %.1f deg)", o.max_correction_translation * 1e3, o.max_correction_angle * 180 / M_PI);
+      return false;
+    }
+    if (ov.first < o.min_overlap) {
+      vr.reason = fmt("only %.0f %% of its points lie on the model (fewer than %.0f %%)", ov.first * 100.0,
+                      o.min_overlap * 100.0);
+      return false;
+    }
+    vr.pose = pose;
+    world[i] = w;
+    placed_at[i] = pose;
+    vr.reason.clear();
+    return true;
+  };
+
+  for (std::size_t i = 0; i < nv; ++i) {
+    if (!prep[i].ok) continue;
+    if (res.reference < 0) {
+      res.reference = static_cast<int>(i);
+      res.views[i].reference = true;
+      world[i] = placed(*prep[i].local, res.views[i].pose);
+      placed_at[i] = res.views[i].pose;
+      in_model[i] = true;
+      continue;
+    }
+    in_model[i] = registerOne(i, modelWithout(i));
+  }
+  for (int round = 0; round < o.refine_rounds; ++round) {
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!in_model[i] || static_cast<int>(i) == res.reference) continue;
+      in_model[i] = registerOne(i, modelWithout(i));
+    }
+  }
+  // The reference's own figures against the final model.
+  if (res.reference >= 0) {
+    const std::size_t r = static_cast<std::size_t>(res.reference);
+    NormalCloud::Ptr m = modelWithout(r);
+    if (!m->empty()) {
+      pcl::KdTreeFLANN<pcl::PointNormal> tree;
+      tree.setInputCloud(m);
+      const auto ov = overlapOf(*world[r], tree, o.max_correspondence);
+      res.views[r].overlap = ov.first;
+      res.views[r].fitness_rms = ov.second;
+    } else {
+      res.views[r].overlap = 1.0;
+    }
+  }
+  res.register_s = seconds(t0);
+
+  t0 = Clock::now();
+  Cloud all;
+  double fit2 = 0.0;
+  for (std::size_t i = 0; i < nv; ++i) {
+    res.views[i].used = in_model[i];
+    if (!in_model[i]) {
+      res.views[i].pose = views[i].fk_pose;
+      continue;
+    }
+    ++res.views_used;
+    fit2 += res.views[i].fitness_rms * res.views[i].fitness_rms;
+    Cloud::Ptr fin = finitePoints(*views[i].cloud);
+    Cloud placed_full;
+    pcl::transformPointCloud(*fin, placed_full, res.views[i].pose.matrix().cast<float>());
+    all += placed_full;
+  }
+  res.merged = voxelFilter(all, o.voxel_size);
+  res.fitness_rms = res.views_used ? std::sqrt(fit2 / res.views_used) : 0.0;
+  res.merge_s = seconds(t0);
+  return res;
+}
+
+}  // namespace snake_vision

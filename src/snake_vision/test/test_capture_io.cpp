@@ -1,0 +1,95 @@
+// A capture written as PCD files and a pose file reads back the same: clouds (NaN kept, organised), FK and
+// registered poses, used flags and reasons, the hand-eye and the merged cloud; bad files are named.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "snake_vision/capture_io.h"
+
+namespace snake_vision {
+namespace {
+
+std::string tempDir(const std::string& name) {
+  const std::string d = (std::filesystem::temp_directory_path() / ("snake_vision_" + name + "_" +
+                                                                   std::to_string(::getpid())))
+                            .string();
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+Eigen::Isometry3d somePose(double s) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear() = Eigen::AngleAxisd(s, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(s, -2 * s, 0.5 + s);
+  return p;
+}
+
+TEST(CaptureIo, RoundTrip) {
+  Capture c;
+  c.frame = "odom";
+  c.hand_eye = somePose(0.1);
+  for (int i = 0; i < 3; ++i) {
+    CapturedView v;
+    v.id = "view_00" + std::to_string(i);
+    v.cloud.reset(new Cloud(4, 3));
+    for (std::size_t k = 0; k < v.cloud->size(); ++k)
+      (*v.cloud)[k] = PointT(0.01f * static_cast<float>(k), static_cast<float>(i), 0.5f);
+    (*v.cloud)[5] = PointT(NAN, NAN, NAN);
+    v.cloud->is_dense = false;
+    v.fk_pose = somePose(0.2 * i);
+    v.registered_pose = somePose(0.2 * i + 0.01);
+    v.used = i != 2;
+    v.reason = i == 2 ? "correction from the FK pose 61.0 mm / 0.50 deg exceeds the limit" : "";
+    c.views.push_back(v);
+  }
+  c.merged.reset(new Cloud);
+  c.merged->push_back(PointT(1, 2, 3));
+  const std::string dir = tempDir("roundtrip");
+  writeCapture(dir, c);
+  const Capture r = readCapture(dir);
+  EXPECT_EQ(r.frame, "odom");
+  EXPECT_TRUE(r.hand_eye.isApprox(c.hand_eye, 1e-8));
+  ASSERT_EQ(r.views.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.views[i].id, c.views[i].id);
+    EXPECT_EQ(r.views[i].used, c.views[i].used);
+    EXPECT_EQ(r.views[i].reason, c.views[i].reason);
+    EXPECT_TRUE(r.views[i].fk_pose.isApprox(c.views[i].fk_pose, 1e-8));
+    EXPECT_TRUE(r.views[i].registered_pose.isApprox(c.views[i].registered_pose, 1e-8));
+    ASSERT_EQ(r.views[i].cloud->width, 4u);
+    ASSERT_EQ(r.views[i].cloud->height, 3u);
+    EXPECT_FALSE(std::isfinite((*r.views[i].cloud)[5].x));
+    EXPECT_FLOAT_EQ((*r.views[i].cloud)[7].x, (*c.views[i].cloud)[7].x);
+    EXPECT_FLOAT_EQ((*r.views[i].cloud)[7].y, (*c.views[i].cloud)[7].y);
+  }
+  ASSERT_TRUE(r.merged);
+  EXPECT_EQ(r.merged->size(), 1u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CaptureIo, BadFilesAreNamed) {
+  EXPECT_THROW(readCapture("/nonexistent/snake_vision"), std::runtime_error);
+  const std::string dir = tempDir("bad");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/poses.txt");
+    f << "frame odom\nview v0 v0.pcd 1 0 0 0 0 0 0 1 0 0 0 0 0 0\n";  // registered pose too short
+  }
+  try {
+    readCapture(dir);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("poses.txt:2"), std::string::npos) << e.what();
+  }
+  Capture c;
+  CapturedView v;
+  v.id = "../escape";
+  v.cloud.reset(new Cloud);
+  c.views.push_back(v);
+  EXPECT_THROW(writeCapture(dir, c), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace snake_vision
