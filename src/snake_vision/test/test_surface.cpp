@@ -27,19 +27,19 @@ Eigen::Isometry3d placement() {
   return t;
 }
 
-struct Cloud {
+struct TestCloud {
   std::vector<Vec3> points;
   std::vector<Vec3> truth;  // the noiseless point each came from
 };
 
 // Points (x, y, f(x, y)) on a grid over [-a, a] x [-b, b] in the placement, with Gaussian noise along the local z.
-Cloud heightField(const std::function<double(double, double)>& f, double a, double b, int n, double sigma,
+TestCloud heightField(const std::function<double(double, double)>& f, double a, double b, int n, double sigma,
                   unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, sigma);
   std::uniform_real_distribution<double> ux(-a, a), uy(-b, b);
   const Eigen::Isometry3d t = placement();
-  Cloud c;
+  TestCloud c;
   for (int k = 0; k < n; ++k) {
     const double x = ux(rng), y = uy(rng);
     const Vec3 p(x, y, f(x, y));
@@ -51,12 +51,12 @@ Cloud heightField(const std::function<double(double, double)>& f, double a, doub
 
 // Points on a cylinder of radius r (axis = placement's x axis), over angles [-half, half] around the placement's z,
 // along [-l/2, l/2], with radial Gaussian noise.
-Cloud cylinder(double r, double half, double l, int n, double sigma, unsigned seed) {
+TestCloud cylinder(double r, double half, double l, int n, double sigma, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, sigma);
   std::uniform_real_distribution<double> ut(-half, half), ux(-0.5 * l, 0.5 * l);
   const Eigen::Isometry3d t = placement();
-  Cloud c;
+  TestCloud c;
   for (int k = 0; k < n; ++k) {
     const double a = ut(rng), x = ux(rng);
     const Vec3 radial(0.0, std::sin(a), std::cos(a));
@@ -82,7 +82,7 @@ void truthResiduals(const BSplineSurface& s, const std::vector<Vec3>& truth, dou
 }  // namespace
 
 TEST(Surface, TiltedPlaneWithNoise) {
-  const Cloud c = heightField([](double, double) { return 0.0; }, 0.15, 0.1, 6000, 0.3e-3, 1);
+  const TestCloud c = heightField([](double, double) { return 0.0; }, 0.15, 0.1, 6000, 0.3e-3, 1);
   const Vec3 viewpoint = placement() * Vec3(0, 0, 0.4);  // the camera was on the +z side
   FitReport rep;
   const BSplineSurface s = BSplineSurface::fit(c.points, SurfaceFitOptions{}, viewpoint, &rep);
@@ -107,7 +107,7 @@ TEST(Surface, TiltedPlaneWithNoise) {
 
 TEST(Surface, PipeSeenFromOneSide) {
   const double r = 0.084;  // pipe_girth_weld: OD 168 mm
-  const Cloud c = cylinder(r, 1.0, 0.3, 8000, 0.3e-3, 2);
+  const TestCloud c = cylinder(r, 1.0, 0.3, 8000, 0.3e-3, 2);
   for (const bool hint : {false, true}) {
     SurfaceFitOptions o;
     o.base = BaseShape::kCylinder;
@@ -143,7 +143,7 @@ TEST(Surface, PipeSeenFromOneSide) {
 
 TEST(Surface, SaddleCurvatures) {
   const double R = 0.5;  // z = (x^2 - y^2) / (2 R): principal curvatures +-1/R at the origin
-  const Cloud c =
+  const TestCloud c =
       heightField([&](double x, double y) { return (x * x - y * y) / (2.0 * R); }, 0.1, 0.1, 8000, 0.05e-3, 3);
   FitReport rep;  // the default smoothing (third differences) leaves constant curvature alone
   const BSplineSurface s = BSplineSurface::fit(c.points, SurfaceFitOptions{}, placement() * Vec3(0, 0, 1), &rep);
@@ -158,7 +158,7 @@ TEST(Surface, SaddleCurvatures) {
 TEST(Surface, WeldCapAndStrayPoints) {
   // A 3 mm high, 16 mm wide cap along y on a plate, and 1 % of stray returns 20 mm off.
   const auto cap = [](double x, double) { return 0.003 * std::exp(-std::pow(x / 0.006, 2)); };
-  Cloud c = heightField(cap, 0.1, 0.08, 10000, 0.1e-3, 4);
+  TestCloud c = heightField(cap, 0.1, 0.08, 10000, 0.1e-3, 4);
   std::mt19937 rng(5);
   for (int k = 0; k < 100; ++k)
     c.points[static_cast<std::size_t>(rng() % c.points.size())] += placement().linear() * Vec3(0, 0, 0.02);
@@ -178,7 +178,7 @@ TEST(Surface, WeldCapAndStrayPoints) {
 
 TEST(Surface, SupportMaskAndMesh) {
   // A plate with a 60 mm hole in its data (the camera did not see it): not supported there.
-  Cloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 6000, 0.1e-3, 6);
+  TestCloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 6000, 0.1e-3, 6);
   std::vector<Vec3> kept;
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     const Vec3 l = placement().inverse() * c.truth[i];
@@ -203,7 +203,7 @@ TEST(Surface, SupportMaskAndMesh) {
 }
 
 TEST(Surface, BadInputIsNamed) {
-  const Cloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 100, 0.1e-3, 7);
+  const TestCloud c = heightField([](double, double) { return 0.0; }, 0.1, 0.1, 100, 0.1e-3, 7);
   std::vector<Vec3> few(c.points.begin(), c.points.begin() + 10);
   EXPECT_THROW(BSplineSurface::fit(few, SurfaceFitOptions{}, Vec3::Zero()), SurfaceError);
   std::vector<Vec3> nan = c.points;
