@@ -5,10 +5,10 @@
 #   make soak      sim.launch beside two CPU hogs for DURATION s (default 1800) with acquisitions and trajectories;
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
-#                  bench-lidar, bench-localization)
+#                  bench-lidar, bench-localization, bench-vision)
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization map-plant-room clean
+	bench-lidar bench-localization bench-vision map-plant-room clean
 
 all: build
 
@@ -66,6 +66,15 @@ bench-lidar: build
 # position and heading).
 bench-localization: build
 	scripts/bench_localization.sh bench/results/localization.json
+
+# Registration + merge + segmentation + surface fit of simulated depth views (snake_world's camera, no ROS master):
+# plate_behind_wall -> bench/results/vision.json, pipe_girth_weld -> bench/results/vision_pipe.json.
+bench-vision: build
+	mkdir -p bench/results
+	devel/lib/snake_vision/bench_vision --scene config/scenes/plate_behind_wall.yaml --vision config/vision.yaml \
+	  --knot-spacing 0.005 --out bench/results/vision.json
+	devel/lib/snake_vision/bench_vision --scene config/scenes/pipe_girth_weld.yaml --vision config/vision.yaml \
+	  --knot-spacing 0.010 --no-compare --out bench/results/vision_pipe.json
 
 # The shipped plant_room map: the simulated base driven through both rooms with the ICP-SLAM mapper running.
 map-plant-room: build

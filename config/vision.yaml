@@ -22,15 +22,17 @@ registration:              # multi-view registration (SPEC section 8 defaults)
   voxel_size: 0.0035       # m, voxel of the registration and of the merged cloud
   max_correspondence: 0.010  # m, fine ICP stage
   coarse_correspondence: 0.040  # m, first ICP stage from the FK pose (0: none)
-  coarse_iterations: 30
+  coarse_iterations: 15
   max_iterations: 100      # fine stage
   max_correction_angle_deg: 8.0     # a larger correction from the FK pose is a failed view
   max_correction_translation: 0.050 # m
   min_points: 200          # fewer points after the voxel filter: a blinded view
-  min_overlap: 0.30        # fraction of a view's points on the model after registration, at least
+  min_overlap: 0.85        # fraction of a view's points on the model after registration, at least (bench: good views
+                           # 0.98-1.0, a view shifted 60 mm along the weld 0.78, one through the wall 0.23)
   refine_rounds: 2         # rounds of every view against the model of all the others
   normal_neighbours: 15    # k of the normals / GICP covariances
   max_range: 1.5           # m, camera points beyond are not registered
+  max_source_points: 2000  # of a view's voxels, evenly strided, aligned to the model (all of them form the model)
 segmentation:              # part model: crop, floor planes (RANSAC), Euclidean clusters
   plane_distance: 0.005    # m
   plane_angle_deg: 10.0    # a floor's normal within this of up
@@ -39,3 +41,4 @@ segmentation:              # part model: crop, floor planes (RANSAC), Euclidean 
   cluster_tolerance: 0.008 # m
   min_cluster_points: 50
   up: [0, 0, 1]
+  floor_clearance: 0.10    # m, a floor plane lies at least this far below the region's centre (not a pipe's top)

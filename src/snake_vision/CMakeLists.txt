@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics)
+find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world)
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters features kdtree search registration sample_consensus
@@ -31,12 +31,18 @@ target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(snake_vision_core PUBLIC ${PCL_DEFINITIONS})
-target_link_libraries(snake_vision_core PUBLIC ${catkin_LIBRARIES} ${PCL_LIBRARIES} PRIVATE ${OpenCV_LIBS})
+target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake_kinematics_LIBRARIES} ${PCL_LIBRARIES}
+  PRIVATE ${OpenCV_LIBS})
 snake_common_warnings(snake_vision_core)
 # GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
 set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
-install(TARGETS snake_vision_core
+# make bench-vision: the simulator's camera renders the views (snake_world), no ROS master.
+add_executable(bench_vision bench/bench_vision.cpp)
+target_link_libraries(bench_vision snake_vision_core ${snake_world_LIBRARIES})
+snake_common_warnings(bench_vision)
+
+install(TARGETS snake_vision_core bench_vision
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

@@ -15,6 +15,7 @@
 
   <depend>snake_common</depend>
   <depend>snake_kinematics</depend>
+  <depend>snake_world</depend>
   <depend>eigen</depend>
   <depend>libpcl-all-dev</depend>
   <depend>libopencv-dev</depend>

@@ -39,8 +39,10 @@ std::string fmt(const char* f, double a, double b = 0.0) {
 
 // A view prepared for registration: voxel-filtered points (optical frame) with normals towards the camera.
 struct Prepared {
-  NormalCloud::Ptr local;  // optical frame
-  Covariances cov;         // GICP's plane covariances of the local points (optical frame)
+  NormalCloud::Ptr local;   // optical frame: the view's part of the model
+  Covariances cov;          // GICP's plane covariances of the local points (optical frame)
+  NormalCloud::Ptr source;  // at most max_source_points of local (evenly strided): what is aligned to the model
+  Covariances source_cov;   // their covariances
   bool ok = false;
 };
 
@@ -231,6 +233,8 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(normal_neighbours >= 5 && normal_neighbours <= 100, key(prefix, "normal_neighbours"),
           "must be in [5, 100]");
   require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
+  require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
+          "must be in [100, 1e7]");
 }
 
 RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r) {
@@ -252,6 +256,7 @@ RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r
   o.refine_rounds = r.getInt("refine_rounds", 0, 20, o.refine_rounds);
   o.normal_neighbours = r.getInt("normal_neighbours", 5, 100, o.normal_neighbours);
   o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
+  o.max_source_points = r.getInt("max_source_points", 100, 10000000, o.max_source_points);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
@@ -349,6 +354,15 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     }
     prep[i].local = withNormals(down, o.normal_neighbours);
     if (o.method == IcpMethod::kGeneralized) prep[i].cov = covariancesOf(*prep[i].local, o.normal_neighbours);
+    {
+      const std::size_t n = prep[i].local->size();
+      const std::size_t stride = std::max<std::size_t>(1, (n + o.max_source_points - 1) / o.max_source_points);
+      prep[i].source.reset(new NormalCloud);
+      for (std::size_t k = 0; k < n; k += stride) {
+        prep[i].source->push_back((*prep[i].local)[k]);
+        if (!prep[i].cov.empty()) prep[i].source_cov.push_back(prep[i].cov[k]);
+      }
+    }
     vr.points_used = prep[i].local->size();
     prep[i].ok = static_cast<int>(prep[i].local->size()) >= o.min_points;
     if (!prep[i].ok) vr.reason = "too few points with normals: " + std::to_string(prep[i].local->size());
@@ -370,7 +384,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
   };
   auto sourceCov = [&](std::size_t i, const Eigen::Isometry3d& pose) {
     CovariancesPtr c(new Covariances);
-    if (gicp) appendRotated(prep[i].cov, pose, c.get());
+    if (gicp) appendRotated(prep[i].source_cov, pose, c.get());
     return c;
   };
   // Registers view i against @p model from its current pose; judges it; returns whether it is kept.
@@ -378,11 +392,11 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     ViewRegistration& vr = res.views[i];
     Eigen::Isometry3d pose = vr.pose;
     if (o.coarse_correspondence > 0.0 && o.coarse_iterations > 0) {
-      pose = align(placed(*prep[i].local, pose), sourceCov(i, pose), model, model_cov, o.coarse_correspondence,
+      pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, model_cov, o.coarse_correspondence,
                    o.coarse_iterations, o) *
              pose;
     }
-    pose = align(placed(*prep[i].local, pose), sourceCov(i, pose), model, model_cov, o.max_correspondence,
+    pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, model_cov, o.max_correspondence,
                  o.max_iterations, o) *
            pose;
     ++vr.iterations;

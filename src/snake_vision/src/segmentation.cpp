@@ -29,6 +29,7 @@ void SegmentationOptions::validate(const std::string& prefix) const {
           "must be in [0.0001, 0.5] m");
   require(min_cluster_points >= 1, key(prefix, "min_cluster_points"), "must be at least 1");
   require(up.allFinite() && up.norm() > 0.5, key(prefix, "up"), "must be a finite, non-zero vector");
+  require(snake_common::finiteIn(floor_clearance, 0.0, 10.0), key(prefix, "floor_clearance"), "must be in [0, 10] m");
 }
 
 SegmentationOptions loadSegmentationOptions(const snake_common::OptionsReader& r) {
@@ -39,6 +40,7 @@ SegmentationOptions loadSegmentationOptions(const snake_common::OptionsReader& r
   o.min_plane_points = r.getInRange("min_plane_points", 0.0, 1.0, o.min_plane_points);
   o.cluster_tolerance = r.getInRange("cluster_tolerance", 1e-4, 0.5, o.cluster_tolerance);
   o.min_cluster_points = r.getInt("min_cluster_points", 1, 10000000, o.min_cluster_points);
+  o.floor_clearance = r.getInRange("floor_clearance", 0.0, 10.0, o.floor_clearance);
   if (r.has("up")) {
     const std::vector<double> u = r.getFiniteList("up", 3);
     o.up = Eigen::Vector3d(u[0], u[1], u[2]);
@@ -81,6 +83,14 @@ SegmentationResult segmentPart(const Cloud& cloud, const CropBox& box, const Seg
     if (inliers->indices.empty() ||
         static_cast<double>(inliers->indices.size()) < o.min_plane_points * static_cast<double>(res.cropped))
       break;
+    // A floor lies below the region's centre: a horizontal plane through the part (the top of a pipe) is not one.
+    {
+      const Eigen::Vector3f nrm(coeff.values[0], coeff.values[1], coeff.values[2]);
+      const Eigen::Vector3f c = box.pose.translation().cast<float>();
+      // Height of the centre above the plane, along up.
+      const float h = (nrm.dot(c) + coeff.values[3]) / nrm.norm() * (nrm.dot(up) >= 0 ? 1.0f : -1.0f);
+      if (h < static_cast<float>(o.floor_clearance)) break;
+    }
     char buf[200];
     std::snprintf(buf, sizeof buf, "floor plane (%.3f %.3f %.3f, %.3f): %zu points", coeff.values[0],
                   coeff.values[1], coeff.values[2], coeff.values[3], inliers->indices.size());

@@ -48,15 +48,16 @@ struct RegistrationOptions {
   double voxel_size = 0.0035;                      ///< m, voxel of registration and of the merged cloud
   double max_correspondence = 0.010;               ///< m, fine stage's correspondence distance
   double coarse_correspondence = 0.040;            ///< m, first stage's distance (0: no coarse stage)
-  int coarse_iterations = 30;                      ///< iterations of the coarse stage
+  int coarse_iterations = 15;                      ///< iterations of the coarse stage
   int max_iterations = 100;                        ///< iterations of the fine stage
   double max_correction_angle = 8.0 * M_PI / 180;  ///< rad, larger correction from the FK pose: failed view
   double max_correction_translation = 0.050;       ///< m, larger correction from the FK pose: failed view
   int min_points = 200;                            ///< fewer points after the voxel filter: failed view (blinded)
-  double min_overlap = 0.30;                       ///< fraction of the view's points within max_correspondence
+  double min_overlap = 0.85;                       ///< fraction of the view's points within max_correspondence
   int refine_rounds = 2;                           ///< rounds of every view against all the others (>= 0)
   int normal_neighbours = 15;                      ///< k of the normals (point-to-plane) / covariances (GICP)
   double max_range = 1.5;                          ///< m, camera points farther away are not used
+  int max_source_points = 2000;                    ///< points of a view aligned to the model (evenly strided)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "registration") const;

@@ -1,7 +1,7 @@
 /**
  * @file segmentation.h
  * @brief The part model: the merged cloud cropped to the region around the part, the floor removed by RANSAC
- *        (planes perpendicular to `up`), what is left split into Euclidean clusters and the cluster nearest the
+ *        (planes perpendicular to `up` at least `floor_clearance` below the region's centre), what is left split into Euclidean clusters and the cluster nearest the
  *        region's centre kept (the wall, the post, the saddles are other clusters).
  */
 #pragma once
@@ -24,6 +24,7 @@ struct SegmentationOptions {
   double cluster_tolerance = 0.008;                ///< m, Euclidean cluster distance
   int min_cluster_points = 50;                     ///< smaller clusters are noise
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();   ///< gravity up, world frame
+  double floor_clearance = 0.10;                   ///< m, a floor plane lies at least this far below the box centre
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "segmentation") const;
