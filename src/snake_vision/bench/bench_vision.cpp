@@ -144,8 +144,9 @@ int main(int argc, char** argv) {
     else if (a == "--coarse") coarse = std::stod(next());
     else if (a == "--min-overlap") min_overlap = std::stod(next());
     else {
-      std::fprintf(stderr,
-                   "usage: bench_vision [--scene FILE] [--vision FILE] [--out JSON] [--capture-dir DIR] [--no-compare]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_vision [--scene FILE] [--vision FILE] [--out JSON] [--capture-dir DIR] [--no-compare]\n");
       return 2;
     }
   }
@@ -157,7 +158,8 @@ int main(int argc, char** argv) {
     const int specimen_objects = scene.specimen.weld.present ? 2 : 1;
     // The region of interest: the part's face towards the robot (-x of the world), at the weld.
     const Isometry3d sp = scene.specimen.pose;
-    const Vector3d roi = pipe ? Vector3d(sp * Vector3d(0, 0, -scene.specimen.outer_diameter / 2)) : Vector3d(sp.translation());
+    const Vector3d roi =
+        pipe ? Vector3d(sp * Vector3d(0, 0, -scene.specimen.outer_diameter / 2)) : Vector3d(sp.translation());
     const Vector3d out_normal = -Vector3d::UnitX();
     vo.surface.base = pipe ? snake_vision::BaseShape::kCylinder : snake_vision::BaseShape::kPlane;
     if (pipe) vo.surface.axis_hint = sp.linear().col(0);
@@ -284,7 +286,8 @@ int main(int argc, char** argv) {
       const snake_vision::SurfacePoint s = surface.closest(q);
       double d;
       Vector3d n;
-      if (trueDistance(truth_scene, specimen_objects, gauge * q, gauge.linear() * s.normal, &d, &n)) cloud_d.push_back(d);
+      if (trueDistance(truth_scene, specimen_objects, gauge * q, gauge.linear() * s.normal, &d, &n))
+        cloud_d.push_back(d);
     }
     // Fitted surface against the true surface: mesh vertices 15 mm inside the part's edges.
     std::vector<double> surf_d, normal_e, normal_e_all;
@@ -301,7 +304,8 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
       const Vector3d w = gauge * mesh.vertices[k];
       const Vector3d l = sp_inv * w;  // specimen frame
-      if (!pipe && (std::fabs(l.x()) > scene.specimen.length / 2 - 0.015 || std::fabs(l.y()) > scene.specimen.width / 2 - 0.015))
+      if (!pipe &&
+          (std::fabs(l.x()) > scene.specimen.length / 2 - 0.015 || std::fabs(l.y()) > scene.specimen.width / 2 - 0.015))
         continue;
       if (pipe && std::fabs(l.x()) > scene.specimen.length / 2 - 0.015) continue;
       if ((w - roi).norm() > 0.08) continue;  // the figures are of the part around the region of interest
@@ -410,20 +414,21 @@ int main(int argc, char** argv) {
                   total_cpu, load1, plan_wall);
     js << buf;
     (void)reg_wall;
-    std::snprintf(buf, sizeof buf,
-                  "  \"fk_error_max_m\": %.5f,\n  \"before_registration_error_max_m\": %.5f,\n"
-                  "  \"before_registration_error_max_deg\": %.3f,\n  \"registration_error_max_m\": %.6f,\n"
-                  "  \"registration_error_max_deg\": %.4f,\n  \"fitness_rms_m\": %.6f,\n"
-                  "  \"model_rms_m\": %.6f,\n  \"model_p95_m\": %.6f,\n  \"surface_rms_m\": %.6f,\n"
-                  "  \"surface_p95_m\": %.6f,\n  \"surface_max_m\": %.6f,\n  \"fit_residual_rms_m\": %.6f,\n"
-                  "  \"normal_error_max_deg\": %.4f,\n  \"normal_error_p95_deg\": %.4f,\n  \"curvature_k1\": %.4f,\n"
-                  "  \"curvature_error\": %.4f,\n  \"scan_points\": %d,\n  \"scan_coverage\": %.4f,\n"
-                  "  \"scan_overlap\": %.4f,\n  \"probe_normal_error_max_deg\": %.4f,\n"
-                  "  \"probe_normal_error_max_deg_with_weld_toes\": %.4f,\n  \"normal_error_max_deg_with_weld_toes\": %.4f,\n"
-                  "  \"normal_error_p95_deg_with_weld_toes\": %.4f,\n",
-                  abs_t, before_t, deg(before_a), reg_err_t, deg(reg_err_a), reg.fitness_rms, cs.rms, cs.p95, ss.rms,
-                  ss.p95, ss.max, fit_report.rms, ns.max, ns.p95, curvature, curvature_err, sp_res.points,
-                  sp_res.coverage, sp_res.overlap, probe_err, probe_err_all, ns_all.max, ns_all.p95);
+    std::snprintf(
+        buf, sizeof buf,
+        "  \"fk_error_max_m\": %.5f,\n  \"before_registration_error_max_m\": %.5f,\n"
+        "  \"before_registration_error_max_deg\": %.3f,\n  \"registration_error_max_m\": %.6f,\n"
+        "  \"registration_error_max_deg\": %.4f,\n  \"fitness_rms_m\": %.6f,\n"
+        "  \"model_rms_m\": %.6f,\n  \"model_p95_m\": %.6f,\n  \"surface_rms_m\": %.6f,\n"
+        "  \"surface_p95_m\": %.6f,\n  \"surface_max_m\": %.6f,\n  \"fit_residual_rms_m\": %.6f,\n"
+        "  \"normal_error_max_deg\": %.4f,\n  \"normal_error_p95_deg\": %.4f,\n  \"curvature_k1\": %.4f,\n"
+        "  \"curvature_error\": %.4f,\n  \"scan_points\": %d,\n  \"scan_coverage\": %.4f,\n"
+        "  \"scan_overlap\": %.4f,\n  \"probe_normal_error_max_deg\": %.4f,\n"
+        "  \"probe_normal_error_max_deg_with_weld_toes\": %.4f,\n  \"normal_error_max_deg_with_weld_toes\": %.4f,\n"
+        "  \"normal_error_p95_deg_with_weld_toes\": %.4f,\n",
+        abs_t, before_t, deg(before_a), reg_err_t, deg(reg_err_a), reg.fitness_rms, cs.rms, cs.p95, ss.rms, ss.p95,
+        ss.max, fit_report.rms, ns.max, ns.p95, curvature, curvature_err, sp_res.points, sp_res.coverage,
+        sp_res.overlap, probe_err, probe_err_all, ns_all.max, ns_all.p95);
     js << buf;
     js << "  \"segmentation_removed\": [";
     for (std::size_t i = 0; i < seg.removed.size(); ++i) js << (i ? ", " : "") << jsonString(seg.removed[i]);

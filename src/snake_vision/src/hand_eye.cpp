@@ -60,8 +60,9 @@ HandEyeResult estimateHandEye(const std::vector<Eigen::Isometry3d>& world_T_tool
   for (std::size_t i = 1; i < world_T_tool.size(); ++i)
     max_rot = std::max(max_rot, poseDifference(world_T_tool[i], world_T_tool[0]).second);
   if (max_rot < 1.0 * M_PI / 180)
-    throw std::invalid_argument("hand-eye: the tool turns less than 1 deg between the views: the mounting cannot be "
-                                "told from them");
+    throw std::invalid_argument(
+        "hand-eye: the tool turns less than 1 deg between the views: the mounting cannot be "
+        "told from them");
   std::vector<cv::Mat> rg, tg, rc, tc;
   for (std::size_t i = 0; i < world_T_tool.size(); ++i) {
     rg.push_back(rotationMat(world_T_tool[i].rotation()));
@@ -117,8 +118,8 @@ Eigen::Isometry3d readHandEyeFile(const std::string& path) {
   Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
   Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
   snake_common::validateIn(h, [&] {
-    snake_common::require(std::fabs(quat.norm() - 1.0) < 1e-3, h.path().empty() ? "quaternion_xyzw"
-                                                                                  : h.path() + ".quaternion_xyzw",
+    snake_common::require(std::fabs(quat.norm() - 1.0) < 1e-3,
+                          h.path().empty() ? "quaternion_xyzw" : h.path() + ".quaternion_xyzw",
                           "must be a unit quaternion");
   });
   x.linear() = quat.normalized().toRotationMatrix();

@@ -62,7 +62,8 @@ Covariances covariancesOf(const NormalCloud& c, int k) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (int j = 0; j < n; ++j) {
-      const Eigen::Vector3d p = (*xyz)[static_cast<std::size_t>(idx[static_cast<std::size_t>(j)])].getVector3fMap().cast<double>();
+      const Eigen::Vector3d p =
+          (*xyz)[static_cast<std::size_t>(idx[static_cast<std::size_t>(j)])].getVector3fMap().cast<double>();
       mean += p;
       cov += p * p.transpose();
     }
@@ -196,19 +197,17 @@ std::pair<double, double> overlapOf(const NormalCloud& source, const pcl::KdTree
     }
   }
   if (source.empty()) return {0.0, 0.0};
-  return {static_cast<double>(n) / static_cast<double>(source.size()), n ? std::sqrt(sum / static_cast<double>(n)) : 0.0};
+  return {static_cast<double>(n) / static_cast<double>(source.size()),
+          n ? std::sqrt(sum / static_cast<double>(n)) : 0.0};
 }
 
 }  // namespace
 
 std::string toString(IcpMethod m) {
   switch (m) {
-    case IcpMethod::kPointToPoint:
-      return "point_to_point";
-    case IcpMethod::kPointToPlane:
-      return "point_to_plane";
-    case IcpMethod::kGeneralized:
-      return "generalized";
+    case IcpMethod::kPointToPoint: return "point_to_point";
+    case IcpMethod::kPointToPlane: return "point_to_plane";
+    case IcpMethod::kGeneralized: return "generalized";
   }
   return "?";
 }
@@ -217,8 +216,7 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(snake_common::finiteIn(voxel_size, 1e-4, 0.1), key(prefix, "voxel_size"), "must be in [0.0001, 0.1] m");
   require(snake_common::finiteIn(max_correspondence, 1e-4, 0.5), key(prefix, "max_correspondence"),
           "must be in [0.0001, 0.5] m");
-  require(coarse_correspondence == 0.0 ||
-              snake_common::finiteIn(coarse_correspondence, max_correspondence, 1.0),
+  require(coarse_correspondence == 0.0 || snake_common::finiteIn(coarse_correspondence, max_correspondence, 1.0),
           key(prefix, "coarse_correspondence"), "must be 0 (no coarse stage) or in [max_correspondence, 1] m");
   require(coarse_iterations >= 0 && coarse_iterations <= 1000, key(prefix, "coarse_iterations"),
           "must be in [0, 1000]");
@@ -230,8 +228,7 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(min_points >= 3 && min_points <= 10000000, key(prefix, "min_points"), "must be in [3, 1e7]");
   require(snake_common::finiteIn(min_overlap, 0.0, 1.0), key(prefix, "min_overlap"), "must be in [0, 1]");
   require(refine_rounds >= 0 && refine_rounds <= 20, key(prefix, "refine_rounds"), "must be in [0, 20]");
-  require(normal_neighbours >= 5 && normal_neighbours <= 100, key(prefix, "normal_neighbours"),
-          "must be in [5, 100]");
+  require(normal_neighbours >= 5 && normal_neighbours <= 100, key(prefix, "normal_neighbours"), "must be in [5, 100]");
   require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
   require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
           "must be in [100, 1e7]");
@@ -239,9 +236,10 @@ void RegistrationOptions::validate(const std::string& prefix) const {
 
 RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r) {
   RegistrationOptions o;
-  o.method = r.getChoice<IcpMethod>("method", {{"point_to_point", IcpMethod::kPointToPoint},
-                                               {"point_to_plane", IcpMethod::kPointToPlane},
-                                               {"generalized", IcpMethod::kGeneralized}},
+  o.method = r.getChoice<IcpMethod>("method",
+                                    {{"point_to_point", IcpMethod::kPointToPoint},
+                                     {"point_to_plane", IcpMethod::kPointToPlane},
+                                     {"generalized", IcpMethod::kGeneralized}},
                                     o.method);
   o.voxel_size = r.getInRange("voxel_size", 1e-4, 0.1, o.voxel_size);
   o.max_correspondence = r.getInRange("max_correspondence", 1e-4, 0.5, o.max_correspondence);
@@ -344,7 +342,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     Cloud::Ptr near(new Cloud);
     near->reserve(fin->size());
     for (const auto& p : *fin)
-      if (static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y + static_cast<double>(p.z) * p.z <= max_range2)
+      if (static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y + static_cast<double>(p.z) * p.z <=
+          max_range2)
         near->push_back(p);
     Cloud::Ptr down = voxelFilter(*near, o.voxel_size);
     if (static_cast<int>(down->size()) < o.min_points) {

@@ -92,8 +92,8 @@ SegmentationResult segmentPart(const Cloud& cloud, const CropBox& box, const Seg
       if (h < static_cast<float>(o.floor_clearance)) break;
     }
     char buf[200];
-    std::snprintf(buf, sizeof buf, "floor plane (%.3f %.3f %.3f, %.3f): %zu points", coeff.values[0],
-                  coeff.values[1], coeff.values[2], coeff.values[3], inliers->indices.size());
+    std::snprintf(buf, sizeof buf, "floor plane (%.3f %.3f %.3f, %.3f): %zu points", coeff.values[0], coeff.values[1],
+                  coeff.values[2], coeff.values[3], inliers->indices.size());
     res.removed.emplace_back(buf);
     res.plane_points += inliers->indices.size();
     pcl::ExtractIndices<PointT> ex;

@@ -11,9 +11,8 @@ namespace snake_vision {
 namespace {
 
 std::string tempDir(const std::string& name) {
-  const std::string d = (std::filesystem::temp_directory_path() / ("snake_vision_" + name + "_" +
-                                                                   std::to_string(::getpid())))
-                            .string();
+  const std::string d =
+      (std::filesystem::temp_directory_path() / ("snake_vision_" + name + "_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(d);
   return d;
 }

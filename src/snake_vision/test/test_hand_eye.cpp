@@ -28,22 +28,22 @@ TEST(HandEye, RecoversTheMounting) {
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Eigen::Isometry3d> tool, cam;
   for (int i = 0; i < 8; ++i) {
-    const Eigen::Isometry3d t = pose({1.3 + 0.05 * n(rng), 0.1 * n(rng), 1.0 + 0.1 * n(rng)},
-                                     {0.25 * n(rng), 0.25 * n(rng), 0.25 * n(rng)});
+    const Eigen::Isometry3d t =
+        pose({1.3 + 0.05 * n(rng), 0.1 * n(rng), 1.0 + 0.1 * n(rng)}, {0.25 * n(rng), 0.25 * n(rng), 0.25 * n(rng)});
     tool.push_back(t);
     // Registration noise 0.2 mm / 0.02 deg.
-    const Eigen::Isometry3d noise = pose(0.0002 * Eigen::Vector3d(n(rng), n(rng), n(rng)),
-                                         0.00035 * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    const Eigen::Isometry3d noise =
+        pose(0.0002 * Eigen::Vector3d(n(rng), n(rng), n(rng)), 0.00035 * Eigen::Vector3d(n(rng), n(rng), n(rng)));
     cam.push_back(world_T_model.inverse() * t * truth * noise);
   }
   const HandEyeResult r = estimateHandEye(tool, cam, nominal);
   const auto e = poseDifference(r.tool_T_camera, truth);
   const auto d = poseDifference(truth, nominal);
-  std::printf("[ figures  ] hand-eye: error %.3f mm / %.3f deg; from nominal %.2f mm / %.2f deg (true %.2f / %.2f); "
-              "spread %.3f mm (nominal %.3f mm)\n",
-              e.first * 1e3, test::deg(e.second), r.translation_from_nominal * 1e3, test::deg(r.angle_from_nominal),
-              d.first * 1e3, test::deg(d.second), r.residual_translation_rms * 1e3,
-              r.nominal_residual_translation_rms * 1e3);
+  std::printf(
+      "[ figures  ] hand-eye: error %.3f mm / %.3f deg; from nominal %.2f mm / %.2f deg (true %.2f / %.2f); "
+      "spread %.3f mm (nominal %.3f mm)\n",
+      e.first * 1e3, test::deg(e.second), r.translation_from_nominal * 1e3, test::deg(r.angle_from_nominal),
+      d.first * 1e3, test::deg(d.second), r.residual_translation_rms * 1e3, r.nominal_residual_translation_rms * 1e3);
   EXPECT_LT(e.first, 0.0008);
   EXPECT_LT(test::deg(e.second), 0.1);
   EXPECT_NEAR(r.translation_from_nominal, d.first, 0.0008);

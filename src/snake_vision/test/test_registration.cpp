@@ -18,8 +18,8 @@ using test::deg;
 
 // Height of the synthetic part at (x, y): a plate at z = 0, a hill and a 30 mm step.
 double height(double x, double y) {
-  return 0.03 * std::exp(-(std::pow(x - 0.05, 2) + std::pow(y + 0.03, 2)) / (2 * 0.04 * 0.04)) + (x > 0.12 ? 0.03 : 0.0) +
-         0.01 * std::sin(8 * y);
+  return 0.03 * std::exp(-(std::pow(x - 0.05, 2) + std::pow(y + 0.03, 2)) / (2 * 0.04 * 0.04)) +
+         (x > 0.12 ? 0.03 : 0.0) + 0.01 * std::sin(8 * y);
 }
 
 Eigen::Isometry3d pose(double x, double y, double z, double roll, double pitch, double yaw) {
@@ -75,8 +75,8 @@ Scenario scenario(std::uint32_t seed) {
 
 // Worst error of the registered poses against the truth, with the gauge of the reference view removed.
 std::pair<double, double> worstError(const RegistrationResult& r, const std::vector<Eigen::Isometry3d>& truth) {
-  const Eigen::Isometry3d gauge = truth[static_cast<std::size_t>(r.reference)] *
-                                  r.views[static_cast<std::size_t>(r.reference)].pose.inverse();
+  const Eigen::Isometry3d gauge =
+      truth[static_cast<std::size_t>(r.reference)] * r.views[static_cast<std::size_t>(r.reference)].pose.inverse();
   double t = 0.0, a = 0.0;
   for (std::size_t i = 0; i < truth.size() && i < r.views.size(); ++i) {
     if (!r.views[i].used) continue;
@@ -105,20 +105,21 @@ TEST(Registration, GeneralizedIcpRecoversTheKnownPoses) {
   for (IcpMethod m : {IcpMethod::kPointToPoint, IcpMethod::kPointToPlane, IcpMethod::kGeneralized}) {
     RegistrationOptions o;
     o.method = m;
+    o.min_overlap = 0.5;  // these views share 80 % of their points
     const RegistrationResult r = registerViews(s.views, o);
     for (std::size_t i = 0; i < r.views.size(); ++i) {
-        const Eigen::Isometry3d g = s.truth[0] * r.views[0].pose.inverse();
-        const auto d = poseDifference(g * r.views[i].pose, s.truth[i]);
-        std::printf("  %s view %zu used %d err %.3f mm %.4f deg corr %.1f mm fit %.3f mm ov %.2f pts %zu %s\n",
-                    toString(m).c_str(), i, r.views[i].used, d.first * 1e3, deg(d.second),
-                    r.views[i].correction_translation * 1e3, r.views[i].fitness_rms * 1e3, r.views[i].overlap,
-                    r.views[i].points_used, r.views[i].reason.c_str());
-      }
+      const Eigen::Isometry3d g = s.truth[0] * r.views[0].pose.inverse();
+      const auto d = poseDifference(g * r.views[i].pose, s.truth[i]);
+      std::printf("  %s view %zu used %d err %.3f mm %.4f deg corr %.1f mm fit %.3f mm ov %.2f pts %zu %s\n",
+                  toString(m).c_str(), i, r.views[i].used, d.first * 1e3, deg(d.second),
+                  r.views[i].correction_translation * 1e3, r.views[i].fitness_rms * 1e3, r.views[i].overlap,
+                  r.views[i].points_used, r.views[i].reason.c_str());
+    }
     EXPECT_EQ(r.reference, 0);
     const auto e = worstError(r, s.truth);
     std::printf("[ figures  ] %s: worst view %.3f mm / %.4f deg, fitness %.3f mm, %.3f s, merged %zu points\n",
-                toString(m).c_str(), e.first * 1e3, deg(e.second), r.fitness_rms * 1e3, r.filter_s + r.register_s + r.merge_s,
-                r.merged->size());
+                toString(m).c_str(), e.first * 1e3, deg(e.second), r.fitness_rms * 1e3,
+                r.filter_s + r.register_s + r.merge_s, r.merged->size());
     if (m != IcpMethod::kGeneralized) continue;  // the others are measured only (see docs/algorithms.md)
     EXPECT_EQ(r.views_used, 4) << r.views[1].reason << r.views[2].reason << r.views[3].reason;
     EXPECT_LT(e.first, 0.0005);
@@ -142,6 +143,7 @@ TEST(Registration, BadViewsAreLeftOutWithTheReason) {
   s.truth.push_back(s.truth[1]);
   s.truth.push_back(s.truth[2]);
   RegistrationOptions o;
+  o.min_overlap = 0.5;  // these views share 80 % of their points
   const RegistrationResult r = registerViews(s.views, o);
   EXPECT_EQ(r.views_used, 4);
   EXPECT_FALSE(r.views[4].used);

@@ -34,7 +34,7 @@ struct TestCloud {
 
 // Points (x, y, f(x, y)) on a grid over [-a, a] x [-b, b] in the placement, with Gaussian noise along the local z.
 TestCloud heightField(const std::function<double(double, double)>& f, double a, double b, int n, double sigma,
-                  unsigned seed) {
+                      unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, sigma);
   std::uniform_real_distribution<double> ux(-a, a), uy(-b, b);

@@ -23,10 +23,10 @@ namespace snake_vision {
 
 /** @brief A capture: its views and the frames they are in. */
 struct Capture {
-  std::string frame = "odom";                                   ///< world frame of the poses
+  std::string frame = "odom";                                  ///< world frame of the poses
   Eigen::Isometry3d hand_eye = Eigen::Isometry3d::Identity();  ///< tool0_T_optical of the FK poses
-  std::vector<CapturedView> views;                              ///< clouds, FK and registered poses, used, reason
-  Cloud::Ptr merged;                                            ///< merged model (world frame), may be null
+  std::vector<CapturedView> views;                             ///< clouds, FK and registered poses, used, reason
+  Cloud::Ptr merged;                                           ///< merged model (world frame), may be null
 };
 
 /**

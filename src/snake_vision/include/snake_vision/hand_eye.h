@@ -16,10 +16,10 @@ namespace snake_vision {
 /** @brief The estimate. */
 struct HandEyeResult {
   Eigen::Isometry3d tool_T_camera = Eigen::Isometry3d::Identity();  ///< estimated mounting (tool0_T_optical)
-  double translation_from_nominal = 0.0;                           ///< m
-  double angle_from_nominal = 0.0;                                 ///< rad
-  double residual_translation_rms = 0.0;  ///< m, spread of world_T_model over the views with this mounting
-  double residual_angle_rms = 0.0;        ///< rad, likewise
+  double translation_from_nominal = 0.0;                            ///< m
+  double angle_from_nominal = 0.0;                                  ///< rad
+  double residual_translation_rms = 0.0;          ///< m, spread of world_T_model over the views with this mounting
+  double residual_angle_rms = 0.0;                ///< rad, likewise
   double nominal_residual_translation_rms = 0.0;  ///< m, the same spread with the nominal mounting
   int poses = 0;                                  ///< pose pairs used
 };

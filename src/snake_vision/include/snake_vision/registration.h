@@ -79,18 +79,18 @@ struct CapturedView {
 
 /** @brief What registration did with one view. */
 struct ViewRegistration {
-  std::string id;                                                     ///< the view's id
-  bool used = false;                                                  ///< in the model
-  bool reference = false;                                             ///< the model's reference view
-  std::string reason;                                                 ///< why it was left out, "" when used
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();             ///< registered world_T_optical (FK if unused)
-  std::size_t points = 0;                                             ///< finite points of the raw view
-  std::size_t points_used = 0;                                        ///< after voxel filter and range cut
-  double correction_translation = 0.0;                                ///< m, |registered - FK|
-  double correction_angle = 0.0;                                      ///< rad
-  double fitness_rms = 0.0;                                           ///< m, RMS of distances of overlapping points
-  double overlap = 0.0;                                               ///< fraction within max_correspondence
-  int iterations = 0;                                                 ///< ICP runs done on this view
+  std::string id;                                          ///< the view's id
+  bool used = false;                                       ///< in the model
+  bool reference = false;                                  ///< the model's reference view
+  std::string reason;                                      ///< why it was left out, "" when used
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< registered world_T_optical (FK if unused)
+  std::size_t points = 0;                                  ///< finite points of the raw view
+  std::size_t points_used = 0;                             ///< after voxel filter and range cut
+  double correction_translation = 0.0;                     ///< m, |registered - FK|
+  double correction_angle = 0.0;                           ///< rad
+  double fitness_rms = 0.0;                                ///< m, RMS of distances of overlapping points
+  double overlap = 0.0;                                    ///< fraction within max_correspondence
+  int iterations = 0;                                      ///< ICP runs done on this view
 };
 
 /** @brief The model. */

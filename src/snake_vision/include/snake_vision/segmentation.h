@@ -1,8 +1,9 @@
 /**
  * @file segmentation.h
  * @brief The part model: the merged cloud cropped to the region around the part, the floor removed by RANSAC
- *        (planes perpendicular to `up` at least `floor_clearance` below the region's centre), what is left split into Euclidean clusters and the cluster nearest the
- *        region's centre kept (the wall, the post, the saddles are other clusters).
+ *        (planes perpendicular to `up` at least `floor_clearance` below the region's centre), what is left split into
+ * Euclidean clusters and the cluster nearest the region's centre kept (the wall, the post, the saddles are other
+ * clusters).
  */
 #pragma once
 
@@ -17,14 +18,14 @@ namespace snake_vision {
 
 /** @brief Options of the segmentation (YAML map `segmentation:`). */
 struct SegmentationOptions {
-  double plane_distance = 0.005;                   ///< m, RANSAC inlier distance of the floor planes
-  double plane_angle = 10.0 * M_PI / 180;          ///< rad, a floor's normal within this of `up`
-  int max_planes = 2;                              ///< floor planes removed at most
-  double min_plane_points = 0.05;                  ///< fraction of the cropped cloud a removed plane holds at least
-  double cluster_tolerance = 0.008;                ///< m, Euclidean cluster distance
-  int min_cluster_points = 50;                     ///< smaller clusters are noise
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();   ///< gravity up, world frame
-  double floor_clearance = 0.10;                   ///< m, a floor plane lies at least this far below the box centre
+  double plane_distance = 0.005;                  ///< m, RANSAC inlier distance of the floor planes
+  double plane_angle = 10.0 * M_PI / 180;         ///< rad, a floor's normal within this of `up`
+  int max_planes = 2;                             ///< floor planes removed at most
+  double min_plane_points = 0.05;                 ///< fraction of the cropped cloud a removed plane holds at least
+  double cluster_tolerance = 0.008;               ///< m, Euclidean cluster distance
+  int min_cluster_points = 50;                    ///< smaller clusters are noise
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< gravity up, world frame
+  double floor_clearance = 0.10;                  ///< m, a floor plane lies at least this far below the box centre
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "segmentation") const;
@@ -35,7 +36,7 @@ SegmentationOptions loadSegmentationOptions(const snake_common::OptionsReader& m
 
 /** @brief An oriented box in the world frame: the region the part lies in. */
 struct CropBox {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();     ///< world_T_box (centre)
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();         ///< world_T_box (centre)
   Eigen::Vector3d half_extents = Eigen::Vector3d::Constant(0.2);  ///< m
 };
 

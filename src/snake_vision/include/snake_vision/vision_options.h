@@ -16,8 +16,8 @@ namespace snake_vision {
 
 /** @brief Everything config/vision.yaml sets. */
 struct VisionOptions {
-  SurfaceFitOptions surface;  ///< `surface:` map
-  ScanPlanOptions scan_plan;  ///< `scan_plan:` map
+  SurfaceFitOptions surface;         ///< `surface:` map
+  ScanPlanOptions scan_plan;         ///< `scan_plan:` map
   RegistrationOptions registration;  ///< `registration:` map
   SegmentationOptions segmentation;  ///< `segmentation:` map
 };
