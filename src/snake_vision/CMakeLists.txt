@@ -42,7 +42,12 @@ add_executable(bench_vision bench/bench_vision.cpp)
 target_link_libraries(bench_vision snake_vision_core ${snake_world_LIBRARIES})
 snake_common_warnings(bench_vision)
 
-install(TARGETS snake_vision_core bench_vision
+# Re-runs a capture's registration from its files (PCD per view + poses.txt).
+add_executable(vision_offline src/vision_offline.cpp)
+target_link_libraries(vision_offline snake_vision_core)
+snake_common_warnings(vision_offline)
+
+install(TARGETS snake_vision_core bench_vision vision_offline
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

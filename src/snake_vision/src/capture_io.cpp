@@ -46,7 +46,7 @@ void writeCapture(const std::string& dir, const Capture& c) {
   const std::string poses = dir + "/poses.txt";
   std::ofstream f(poses);
   if (!f) throw std::runtime_error("capture: cannot write " + poses);
-  f << std::setprecision(10);
+  f << std::setprecision(17);  // doubles round-trip exactly: a re-run starts from the very same poses
   f << "# snake_vision capture: one line per view, poses world_T_optical as x y z qx qy qz qw\n";
   f << "# view <id> <file> <used> <FK pose> <registered pose> [reason the view was left out]\n";
   f << "frame " << c.frame << "\n";

@@ -92,3 +92,48 @@ TEST(CaptureIo, BadFilesAreNamed) {
 
 }  // namespace
 }  // namespace snake_vision
+
+namespace snake_vision {
+namespace {
+
+// Registration re-run from the files gives the same model as from memory (PCD keeps the floats exactly).
+TEST(CaptureIo, RegistrationRerunsFromTheFiles) {
+  Capture c;
+  for (int i = 0; i < 3; ++i) {
+    CapturedView v;
+    v.id = "view_" + std::to_string(i);
+    v.cloud.reset(new Cloud);
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.translation() = Eigen::Vector3d(0.02 * i, -0.015 * i, -0.4);
+    const Eigen::Isometry3d inv = truth.inverse();
+    for (int a = 0; a < 90; ++a)
+      for (int b = 0; b < 90; ++b) {
+        const double x = -0.15 + 0.3 * a / 89.0, y = -0.15 + 0.3 * b / 89.0;
+        const double z = 0.03 * std::exp(-(x * x + y * y) / 0.003) + (x > 0.08 ? 0.02 : 0.0);
+        const Eigen::Vector3d p = inv * Eigen::Vector3d(x, y, z);
+        v.cloud->push_back(PointT(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+      }
+    Eigen::Isometry3d err = Eigen::Isometry3d::Identity();
+    err.translation() = Eigen::Vector3d(0.003 * i, 0.002, -0.001 * i);
+    v.fk_pose = truth * err;
+    c.views.push_back(v);
+  }
+  RegistrationOptions o;
+  const RegistrationResult first = registerViews(c.views, o);
+  ASSERT_EQ(first.views_used, 3);
+  applyRegistration(first, &c);
+  const std::string dir = tempDir("rerun");
+  writeCapture(dir, c);
+  const Capture back = readCapture(dir);
+  const RegistrationResult again = registerViews(back.views, o);
+  ASSERT_EQ(again.views_used, 3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(again.views[i].pose.isApprox(first.views[i].pose, 1e-9)) << i;
+    EXPECT_TRUE(back.views[i].registered_pose.isApprox(first.views[i].pose, 1e-8)) << i;
+  }
+  EXPECT_EQ(again.merged->size(), first.merged->size());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace snake_vision
