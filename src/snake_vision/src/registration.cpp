@@ -8,7 +8,7 @@
 #include <pcl/registration/icp.h>
 #include <pcl/registration/icp_nl.h>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <chrono>
@@ -48,13 +48,13 @@ struct Prepared {
 
 // GICP's covariances (PCL's computeCovariances: the k-neighbourhood's covariance with its singular values replaced
 // by 1, 1, 1e-3), computed once per view instead of at every ICP run.
-Covariances covariancesOf(const NormalCloud& c, int k) {
-  Cloud::Ptr xyz(new Cloud);
-  xyz->resize(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i) (*xyz)[i] = PointT(c[i].x, c[i].y, c[i].z);
+// GICP's covariances of @p xyz and, when @p normals is set, the normals (the covariance's least direction, towards
+// the camera at the origin): one k-neighbour search per point serves both.
+Covariances covariancesOf(const Cloud::ConstPtr& xyz, int k, NormalCloud* normals) {
   pcl::KdTreeFLANN<PointT> tree;
   tree.setInputCloud(xyz);
-  Covariances out(c.size());
+  Covariances out(xyz->size());
+  if (normals) normals->clear();
   std::vector<int> idx;
   std::vector<float> d2;
   for (std::size_t i = 0; i < xyz->size(); ++i) {
@@ -71,10 +71,27 @@ Covariances covariancesOf(const NormalCloud& c, int k) {
       mean /= n;
       cov = cov / n - mean * mean.transpose();
     }
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU);
-    const Eigen::Matrix3d u = svd.matrixU();
-    out[i] = u.col(0) * u.col(0).transpose() + u.col(1) * u.col(1).transpose() + 1e-3 * u.col(2) * u.col(2).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);  // eigenvalues ascending: column 0 is the normal
+    const Eigen::Matrix3d u = es.eigenvectors();
+    out[i] = 1e-3 * u.col(0) * u.col(0).transpose() + u.col(1) * u.col(1).transpose() + u.col(2) * u.col(2).transpose();
+    if (normals && u.allFinite() && n >= 3) {
+      const PointT& q = (*xyz)[i];
+      Eigen::Vector3d nv = u.col(0);
+      if (nv.dot(q.getVector3fMap().cast<double>()) > 0) nv = -nv;
+      pcl::PointNormal pn;
+      pn.x = q.x;
+      pn.y = q.y;
+      pn.z = q.z;
+      pn.normal_x = static_cast<float>(nv.x());
+      pn.normal_y = static_cast<float>(nv.y());
+      pn.normal_z = static_cast<float>(nv.z());
+      pn.curvature = 0.0f;
+      normals->push_back(pn);
+      out[normals->size() - 1] = out[i];
+    }
   }
+  if (normals) out.resize(normals->size());
   return out;
 }
 
@@ -351,8 +368,12 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
                   std::to_string(o.min_points) + ")";
       continue;
     }
-    prep[i].local = withNormals(down, o.normal_neighbours);
-    if (o.method == IcpMethod::kGeneralized) prep[i].cov = covariancesOf(*prep[i].local, o.normal_neighbours);
+    if (o.method == IcpMethod::kGeneralized) {
+      prep[i].local.reset(new NormalCloud);
+      prep[i].cov = covariancesOf(down, o.normal_neighbours, prep[i].local.get());
+    } else {
+      prep[i].local = withNormals(down, o.normal_neighbours);
+    }
     {
       const std::size_t n = prep[i].local->size();
       const std::size_t stride = std::max<std::size_t>(1, (n + o.max_source_points - 1) / o.max_source_points);

@@ -117,9 +117,11 @@ TEST(Registration, GeneralizedIcpRecoversTheKnownPoses) {
     }
     EXPECT_EQ(r.reference, 0);
     const auto e = worstError(r, s.truth);
-    std::printf("[ figures  ] %s: worst view %.3f mm / %.4f deg, fitness %.3f mm, %.3f s, merged %zu points\n",
-                toString(m).c_str(), e.first * 1e3, deg(e.second), r.fitness_rms * 1e3,
-                r.filter_s + r.register_s + r.merge_s, r.merged->size());
+    std::printf(
+        "[ figures  ] %s: %d of 4 views kept, worst kept view %.3f mm / %.4f deg, fitness %.3f mm, %.3f s, merged %zu "
+        "points\n",
+        toString(m).c_str(), r.views_used, e.first * 1e3, deg(e.second), r.fitness_rms * 1e3,
+        r.filter_s + r.register_s + r.merge_s, r.merged->size());
     if (m != IcpMethod::kGeneralized) continue;  // the others are measured only (see docs/algorithms.md)
     EXPECT_EQ(r.views_used, 4) << r.views[1].reason << r.views[2].reason << r.views[3].reason;
     EXPECT_LT(e.first, 0.0005);
