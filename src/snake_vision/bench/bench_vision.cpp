@@ -291,13 +291,17 @@ int main(int argc, char** argv) {
     }
     // Fitted surface against the true surface: mesh vertices 15 mm inside the part's edges.
     std::vector<double> surf_d, normal_e, normal_e_all;
-    // The weld cap meets the face at its toes with a kink (39 deg on the plate's cap): no smooth surface has the
-    // true normal there, so the normal figures leave out +-2 mm about each toe line (they are given with it too).
+    // The weld cap meets the face at its toes with a kink (39 deg on the plate's cap) and is narrower than a few
+    // knots: the normal figures are of the base metal (2 mm clear of the cap), and given with the cap too.
     const double toe = scene.specimen.weld.present ? scene.specimen.weld.cap_width / 2 : -1.0;
-    auto nearToe = [&](const Vector3d& l) {
-      if (toe < 0) return false;
-      const double across = pipe ? l.x() : l.y();  // plate: weld along x at y = 0; pipe: girth weld at x = 0
-      return std::fabs(std::fabs(across) - toe) < 0.002;
+    // Away from the weld cap the true outward normal is analytic: the plate's -z, the pipe's radial direction (the
+    // ray-cast normal of the tessellation is used on the cap only).
+    auto analyticNormal = [&](const Vector3d& l, Vector3d* n) {
+      const double across = pipe ? l.x() : l.y();
+      if (toe >= 0 && std::fabs(across) < toe + 0.002) return false;
+      const Vector3d nl = pipe ? Vector3d(0, l.y(), l.z()).normalized() : Vector3d(0, 0, -1);
+      *n = sp.linear() * nl;
+      return true;
     };
     const snake_vision::SurfaceMesh mesh = surface.mesh(0.004);
     const Isometry3d sp_inv = sp.inverse();
@@ -314,9 +318,10 @@ int main(int argc, char** argv) {
       const Vector3d fn = gauge.linear() * mesh.normals[k];
       if (!trueDistance(truth_scene, specimen_objects, w, fn, &d, &n)) continue;
       surf_d.push_back(d);
+      const bool base_metal = analyticNormal(l, &n);
       const double e = deg(std::acos(std::clamp(fn.dot(n), -1.0, 1.0)));
       normal_e_all.push_back(e);
-      if (!nearToe(l)) normal_e.push_back(e);
+      if (base_metal) normal_e.push_back(e);
     }
     const Stats cs = stats(cloud_d), ss = stats(surf_d), ns = stats(normal_e), ns_all = stats(normal_e_all);
     double curvature = 0, curvature_err = 0;
@@ -344,9 +349,10 @@ int main(int argc, char** argv) {
         double d;
         Vector3d n;
         if (!trueDistance(truth_scene, specimen_objects, w, outward, &d, &n)) continue;
+        const bool base_metal = analyticNormal(sp_inv * w, &n);
         const double e = deg(std::acos(std::clamp(outward.dot(n), -1.0, 1.0)));
         probe_err_all = std::max(probe_err_all, e);
-        if (!nearToe(sp_inv * w)) probe_err = std::max(probe_err, e);
+        if (base_metal) probe_err = std::max(probe_err, e);
       }
 
     // Method comparison on the same views (not timed in total_s).
@@ -424,11 +430,13 @@ int main(int argc, char** argv) {
         "  \"normal_error_max_deg\": %.4f,\n  \"normal_error_p95_deg\": %.4f,\n  \"curvature_k1\": %.4f,\n"
         "  \"curvature_error\": %.4f,\n  \"scan_points\": %d,\n  \"scan_coverage\": %.4f,\n"
         "  \"scan_overlap\": %.4f,\n  \"probe_normal_error_max_deg\": %.4f,\n"
-        "  \"probe_normal_error_max_deg_with_weld_toes\": %.4f,\n  \"normal_error_max_deg_with_weld_toes\": %.4f,\n"
-        "  \"normal_error_p95_deg_with_weld_toes\": %.4f,\n",
+        "  \"probe_normal_error_max_deg_with_weld_cap\": %.4f,\n  \"normal_error_max_deg_with_weld_cap\": %.4f,\n"
+        "  \"normal_error_p95_deg_with_weld_cap\": %.4f,\n",
         abs_t, before_t, deg(before_a), reg_err_t, deg(reg_err_a), reg.fitness_rms, cs.rms, cs.p95, ss.rms, ss.p95,
         ss.max, fit_report.rms, ns.max, ns.p95, curvature, curvature_err, sp_res.points, sp_res.coverage,
         sp_res.overlap, probe_err, probe_err_all, ns_all.max, ns_all.p95);
+    js << buf;
+    std::snprintf(buf, sizeof buf, "  \"base_radius_m\": %.5f,\n", surface.base().radius);
     js << buf;
     js << "  \"segmentation_removed\": [";
     for (std::size_t i = 0; i < seg.removed.size(); ++i) js << (i ? ", " : "") << jsonString(seg.removed[i]);
