@@ -7,6 +7,7 @@
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/icp_nl.h>
+#include <pcl/search/kdtree.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -142,9 +143,24 @@ Cloud::Ptr xyzOf(const NormalCloud& c) {
 
 // One ICP run of @p source (world frame, placed at its current pose) onto @p target; returns the correction
 // (world frame) to apply to the pose.
+// The model's points and their k-d tree, built once per view registration and shared by its ICP stages and the
+// overlap check.
+struct Target {
+  Cloud::Ptr xyz;
+  pcl::search::KdTree<PointT>::Ptr tree;
+};
+
+Target makeTarget(const NormalCloud& model) {
+  Target t;
+  t.xyz = xyzOf(model);
+  t.tree.reset(new pcl::search::KdTree<PointT>);
+  t.tree->setInputCloud(t.xyz);
+  return t;
+}
+
 Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& source_cov,
-                        const NormalCloud::Ptr& target, const CovariancesPtr& target_cov, double distance,
-                        int iterations, const RegistrationOptions& o) {
+                        const NormalCloud::Ptr& target, const Target& cache, const CovariancesPtr& target_cov,
+                        double distance, int iterations, const RegistrationOptions& o) {
   Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
   switch (o.method) {
     case IcpMethod::kPointToPoint: {
@@ -176,7 +192,8 @@ Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& so
     case IcpMethod::kGeneralized: {
       Gicp icp;
       icp.setInputSource(xyzOf(*source));
-      icp.setInputTarget(xyzOf(*target));
+      icp.setInputTarget(cache.xyz);
+      icp.setSearchMethodTarget(cache.tree, true);
       icp.setCorrespondenceRandomness(o.normal_neighbours);
       icp.setSourceCovariances(source_cov);
       icp.setTargetCovariances(target_cov);
@@ -199,7 +216,7 @@ Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& so
 }
 
 // Fraction of source points within @p distance of the target and the RMS of those distances.
-std::pair<double, double> overlapOf(const NormalCloud& source, const pcl::KdTreeFLANN<pcl::PointNormal>& tree,
+std::pair<double, double> overlapOf(const NormalCloud& source, const pcl::search::KdTree<PointT>& tree,
                                     double distance) {
   std::vector<int> idx(1);
   std::vector<float> d2(1);
@@ -207,7 +224,7 @@ std::pair<double, double> overlapOf(const NormalCloud& source, const pcl::KdTree
   double sum = 0.0;
   const double max2 = distance * distance;
   for (const auto& p : source) {
-    if (tree.nearestKSearch(p, 1, idx, d2) < 1) continue;
+    if (tree.nearestKSearch(PointT(p.x, p.y, p.z), 1, idx, d2) < 1) continue;
     if (d2[0] <= max2) {
       ++n;
       sum += d2[0];
@@ -411,12 +428,13 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
   auto registerOne = [&](std::size_t i, const NormalCloud::Ptr& model) {
     ViewRegistration& vr = res.views[i];
     Eigen::Isometry3d pose = vr.pose;
+    const Target target = makeTarget(*model);
     if (o.coarse_correspondence > 0.0 && o.coarse_iterations > 0) {
-      pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, model_cov, o.coarse_correspondence,
+      pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, o.coarse_correspondence,
                    o.coarse_iterations, o) *
              pose;
     }
-    pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, model_cov, o.max_correspondence,
+    pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, o.max_correspondence,
                  o.max_iterations, o) *
            pose;
     ++vr.iterations;
@@ -424,9 +442,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     vr.correction_translation = corr.first;
     vr.correction_angle = corr.second;
     NormalCloud::Ptr w = placed(*prep[i].local, pose);
-    pcl::KdTreeFLANN<pcl::PointNormal> tree;
-    tree.setInputCloud(model);
-    const auto ov = overlapOf(*w, tree, o.max_correspondence);
+    const auto ov = overlapOf(*w, *target.tree, o.max_correspondence);
     vr.overlap = ov.first;
     vr.fitness_rms = ov.second;
     if (corr.first > o.max_correction_translation || corr.second > o.max_correction_angle) {
@@ -470,9 +486,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     const std::size_t r = static_cast<std::size_t>(res.reference);
     NormalCloud::Ptr m = modelWithout(r);
     if (!m->empty()) {
-      pcl::KdTreeFLANN<pcl::PointNormal> tree;
-      tree.setInputCloud(m);
-      const auto ov = overlapOf(*world[r], tree, o.max_correspondence);
+      const Target target = makeTarget(*m);
+      const auto ov = overlapOf(*world[r], *target.tree, o.max_correspondence);
       res.views[r].overlap = ov.first;
       res.views[r].fitness_rms = ov.second;
     } else {
