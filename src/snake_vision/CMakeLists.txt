@@ -9,32 +9,52 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics)
+find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io filters features kdtree search registration sample_consensus
+  segmentation)
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_vision_core
   CATKIN_DEPENDS snake_common snake_kinematics
-  DEPENDS EIGEN3
+  DEPENDS EIGEN3 PCL OpenCV
 )
 
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
-add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp)
+add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
+  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
-target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(snake_vision_core PUBLIC ${catkin_LIBRARIES})
+target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
+  ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(snake_vision_core PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake_kinematics_LIBRARIES} ${PCL_LIBRARIES}
+  PRIVATE ${OpenCV_LIBS})
 snake_common_warnings(snake_vision_core)
+# GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
+set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
-install(TARGETS snake_vision_core
+# make bench-vision: the simulator's camera renders the views (snake_world), no ROS master.
+add_executable(bench_vision bench/bench_vision.cpp)
+target_link_libraries(bench_vision snake_vision_core ${snake_world_LIBRARIES})
+snake_common_warnings(bench_vision)
+
+# Re-runs a capture's registration from its files (PCD per view + poses.txt).
+add_executable(vision_offline src/vision_offline.cpp)
+target_link_libraries(vision_offline snake_vision_core)
+snake_common_warnings(vision_offline)
+
+install(TARGETS snake_vision_core bench_vision vision_offline
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_surface test_scan_plan)
+  foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
