@@ -11,24 +11,18 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/bench/results/motion.json}")"
 mkdir -p "$(dirname "$out")"
 tmp="$(mktemp -d -t bench_motion.XXXXXX)"
 devel/lib/snake_motion_planning/bench_insertion --scenes config/scenes --arm config/arm.yaml \
   --options src/snake_motion_planning/config/motion_planning.yaml >"$tmp/insertion.json"
 devel/lib/snake_ik/bench_tool_path --arm config/arm.yaml >"$tmp/tool_path.json"
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-roslaunch -p "$port" launch/sim.launch collision_monitor:=true lidar:=false \
-  bus_socket:="/tmp/snake_motion_arm_$$.sock" base_bus_socket:="/tmp/snake_motion_base_$$.sock" instrument_port:=0 \
-  >"$tmp/launch.log" 2>&1 &
-launch_pid=$!
-# TERM, not INT: a background job of a script ignores SIGINT.
-trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+sim_session_log="$tmp/launch.log"
+sim_session_private bench_motion motion
+sim_session_start collision_monitor:=true lidar:=false
 python3 src/snake_ik/bench/bench_motion_sim.py --out "$tmp/sim.json" --insertions "${INSERTIONS:-1}"
 python3 - "$tmp" "$out" <<'PY'
 import json, sys

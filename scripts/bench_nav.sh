@@ -7,22 +7,19 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/bench/results/nav.json}")"
 mkdir -p "$(dirname "$out")"
 lidar="$(mktemp -t bench_nav_lidar.XXXXXX.json)"
 devel/lib/snake_world/bench_lidar config/scenes/plant_room.yaml config/sim_lidar.yaml --out "$lidar" >/dev/null
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-log="$(mktemp -t bench_nav.XXXXXX.log)"
-roslaunch -p "$port" launch/sim.launch scene:=plant_room navigation:=true \
-  bus_socket:="/tmp/snake_nav_arm_$$.sock" base_bus_socket:="/tmp/snake_nav_base_$$.sock" instrument_port:=0 \
-  >"$log" 2>&1 &
-launch_pid=$!
-# TERM, not INT: a background job of a script ignores SIGINT.
-trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true; rm -f "$lidar"' EXIT
+sim_session_private bench_nav nav
+sim_session_start scene:=plant_room navigation:=true
+cleanup() {
+  rm -f "$lidar"
+  sim_session_stop
+}
+trap cleanup EXIT
 python3 src/snake_nav/scripts/bench_nav.py --out "$out" --lidar "$lidar"
-echo "bench_nav: $out (launch log $log)"
+echo "bench_nav: $out (launch log $sim_session_log)"

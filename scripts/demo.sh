@@ -18,31 +18,27 @@ else
   setup="$root/devel/setup.bash"; launch_file="launch/sim.launch"; tools="scripts"
   out_root="$root/output"
 fi
-export PATH="/usr/bin:/bin:$PATH"
-set +u  # ROS's setup scripts read unset variables
-# shellcheck disable=SC1090
-source "$setup"
-set -u
+# shellcheck source=scripts/sim_session.sh
+source "$here/sim_session.sh"
+sim_session_env "$setup"
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://127.0.0.1:11311}"
 export ROS_IP="${ROS_IP:-127.0.0.1}"
 duration="${DURATION:-20}"
 out="${OUTPUT_DIR:-$out_root/demo-$(date -u +%Y%m%dT%H%M%SZ)}"
 mkdir -p "$out"
-port="${ROS_MASTER_URI##*:}"; port="${port%%/*}"
 
 headless=true; rviz=false
 if [ "${RVIZ:-false}" = "true" ]; then headless=false; rviz=true; fi
 
 echo "demo: starting $launch_file (headless=$headless) on $ROS_MASTER_URI; log in $out/launch.log"
 # The demo shows the collision monitor too (sim/collisions in the bag and in rviz); sim.launch leaves it off.
-roslaunch -p "$port" "$launch_file" headless:=$headless rviz:=$rviz output_dir:="$out" collision_monitor:=true \
-  >"$out/launch.log" 2>&1 &
-launch_pid=$!
+# On the master of $ROS_MASTER_URI with the launch's own bus sockets and instrument port.
+sim_session_launch="$launch_file"; sim_session_log="$out/launch.log"; sim_session_signal=INT
+sim_session_start headless:=$headless rviz:=$rviz output_dir:="$out" collision_monitor:=true
 cleanup() {
   if [ -n "${bag_pid:-}" ]; then kill -INT "$bag_pid" 2>/dev/null || true; wait "$bag_pid" 2>/dev/null || true; fi
   bag_pid=""
-  kill -INT "$launch_pid" 2>/dev/null || true
-  wait "$launch_pid" 2>/dev/null || true
+  sim_session_stop || true
 }
 trap cleanup EXIT INT TERM
 
@@ -65,7 +61,7 @@ fi
 
 echo "demo: outputs in $out (summary.txt, sim.bag, launch.log, ut/)"
 if [ "$duration" = "0" ]; then
-  echo "demo: running until Ctrl-C"; wait "$launch_pid"
+  echo "demo: running until Ctrl-C"; wait "$sim_session_pid"
 else
   echo "demo: running for $duration s"; sleep "$duration"
 fi

@@ -8,21 +8,13 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/config/maps/plant_room.yaml}")"
 mkdir -p "$(dirname "$out")"
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-log="$(mktemp -t make_map.XXXXXX.log)"
-roslaunch -p "$port" launch/sim.launch scene:=plant_room mapping:=true map_file:="$out" \
-  bus_socket:="/tmp/snake_map_arm_$$.sock" base_bus_socket:="/tmp/snake_map_base_$$.sock" instrument_port:=0 \
-  >"$log" 2>&1 &
-launch_pid=$!
-# TERM, not INT: a background job of a script ignores SIGINT.  roslaunch stops its nodes with SIGINT (the mapper
-# saves the map once more on shutdown).
-trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+sim_session_private make_map map
+# Stopped with SIGTERM on exit; roslaunch stops its nodes with SIGINT (the mapper saves the map once more on shutdown).
+sim_session_start scene:=plant_room mapping:=true map_file:="$out"
 python3 src/snake_nav/scripts/drive_route.py --route mapping --save-map --frame map
-echo "make_map: $out (launch log $log)"
+echo "make_map: $out (launch log $sim_session_log)"

@@ -7,23 +7,21 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/docs/images/navigation_rviz.png}")"
 mkdir -p "$(dirname "$out")"
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-log="$(mktemp -t nav_screenshot.XXXXXX.log)"
-roslaunch -p "$port" launch/sim.launch scene:=plant_room navigation:=true \
-  bus_socket:="/tmp/snake_shot_arm_$$.sock" base_bus_socket:="/tmp/snake_shot_base_$$.sock" instrument_port:=0 \
-  >"$log" 2>&1 &
-launch_pid=$!
+sim_session_private nav_screenshot shot
+sim_session_start scene:=plant_room navigation:=true
 rviz_pid=""
-trap 'kill -TERM $rviz_pid $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
-until rosparam get /robot_description >/dev/null 2>&1; do sleep 1; done
-rviz -d config/navigation.rviz >>"$log" 2>&1 &
+cleanup() {
+  if [ -n "$rviz_pid" ]; then kill -TERM "$rviz_pid" 2>/dev/null || true; fi
+  sim_session_stop
+}
+trap cleanup EXIT
+sim_session_wait_up 0
+rviz -d config/navigation.rviz >>"$sim_session_log" 2>&1 &
 rviz_pid=$!
 python3 - <<'PY'
 import math
@@ -45,4 +43,4 @@ while not rospy.is_shutdown() and state["y"] < 2.2:
 PY
 sleep 2  # rviz draws the last scan
 import -window root "$out"
-echo "nav_screenshot: $out (log $log)"
+echo "nav_screenshot: $out (log $sim_session_log)"

@@ -8,20 +8,13 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/src/snake_nav/test/data/nav_dock.bag}")"
 mkdir -p "$(dirname "$out")"
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-log="$(mktemp -t record_nav_bag.XXXXXX.log)"
-roslaunch -p "$port" launch/sim.launch scene:=plant_room navigation:=true \
-  bus_socket:="/tmp/snake_bag_arm_$$.sock" base_bus_socket:="/tmp/snake_bag_base_$$.sock" instrument_port:=0 \
-  >"$log" 2>&1 &
-launch_pid=$!
-trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+sim_session_private record_nav_bag bag
+sim_session_start scene:=plant_room navigation:=true
 OUT="$out" python3 - <<'PY'
 import math
 import os
@@ -55,4 +48,4 @@ rec.send_signal(signal.SIGINT)
 rec.wait()
 PY
 rosbag info "$out" | head -20
-echo "record_nav_bag: $out (log $log)"
+echo "record_nav_bag: $out (log $sim_session_log)"

@@ -7,19 +7,13 @@
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-export PATH="/usr/bin:/bin:$PATH"
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 out="$(realpath -m "${1:-$root/docs/images/arm_motion_insertion.png}")"
 mkdir -p "$(dirname "$out")"
-port="${ROS_PORT:-$((11500 + $$ % 400))}"
-export ROS_MASTER_URI="http://localhost:$port"
-log="$(mktemp -t screenshot_motion.XXXXXX.log)"
-roslaunch -p "$port" launch/sim.launch lidar:=false bus_socket:="/tmp/snake_shot_arm_$$.sock" \
-  base_bus_socket:="/tmp/snake_shot_base_$$.sock" instrument_port:=0 >"$log" 2>&1 &
-launch_pid=$!
-trap 'kill -TERM $launch_pid 2>/dev/null; wait $launch_pid 2>/dev/null || true' EXIT
+sim_session_private screenshot_motion shot
+sim_session_start lidar:=false
 python3 - <<'PY'
 import time
 import actionlib
@@ -47,6 +41,6 @@ goal.pose.position.x, goal.pose.position.z, goal.pose.orientation.w = 1.80 - 0.1
 move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(600.0))
 print("insertion:", move.get_result().error_code, move.get_result().message)
 PY
-xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d src/snake_ik/config/arm_motion.rviz >>'$log' 2>&1 &
+xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d src/snake_ik/config/arm_motion.rviz >>'$sim_session_log' 2>&1 &
   sleep 20; import -window root '$out'; kill %1"
-echo "screenshot_motion: $out (log $log)"
+echo "screenshot_motion: $out (log $sim_session_log)"

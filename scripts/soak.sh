@@ -39,10 +39,9 @@ out="${out:-$root/output/soak-$(date -u +%Y%m%dT%H%M%SZ)}"
 mkdir -p "$out"
 [ -n "$json" ] || json="$out/result.json"
 
-set +u  # ROS's setup scripts read unset variables
-# shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/sim_session.sh
+source scripts/sim_session.sh
+sim_session_env devel/setup.bash
 
 # Free ports for the master and the instrument, private sockets for the two buses.
 read -r master_port instrument_port < <(/usr/bin/python3 -c '
@@ -51,23 +50,22 @@ s = [socket.socket() for _ in range(2)]
 for x in s: x.bind(("127.0.0.1", 0))
 print(*[x.getsockname()[1] for x in s])')
 tag="soak-$$"
-export ROS_MASTER_URI="http://127.0.0.1:$master_port" ROS_IP=127.0.0.1 ROS_LOG_DIR="$out/ros_log"
+sim_session_master "$master_port" 127.0.0.1
+export ROS_IP=127.0.0.1 ROS_LOG_DIR="$out/ros_log"
+sim_session_bus "/tmp/$tag-arm.sock" "/tmp/$tag-base.sock" "$instrument_port"
+sim_session_log="$out/launch.log"; sim_session_signal=INT
 
-launch_pid=""
 hog_pids=()
+# shellcheck disable=SC2317  # run by the EXIT trap
 cleanup() {
   for p in "${hog_pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  if [ -n "$launch_pid" ]; then kill -INT "$launch_pid" 2>/dev/null || true; wait "$launch_pid" 2>/dev/null || true; fi
-  launch_pid=""
+  sim_session_stop || true
 }
-trap cleanup EXIT
 trap 'exit 130' INT TERM
 
 echo "soak: sim.launch on $ROS_MASTER_URI for $duration s with $hogs CPU hogs; outputs in $out" >&2
-roslaunch -p "$master_port" launch/sim.launch headless:=true output_dir:="$out/sim" \
-  bus_socket:="/tmp/$tag-arm.sock" base_bus_socket:="/tmp/$tag-base.sock" instrument_port:="$instrument_port" \
-  "${launch_args[@]}" >"$out/launch.log" 2>&1 &
-launch_pid=$!
+sim_session_start headless:=true output_dir:="$out/sim" "${launch_args[@]}"
+trap cleanup EXIT  # in place of sim_session_start's: the hogs too
 for _ in $(seq 1 "$hogs"); do
   # Spins, and stops by itself once this script is gone (even after a SIGKILL that skips the cleanup).
   sh -c 'while kill -0 "$1" 2>/dev/null; do i=0; while [ $i -lt 20000 ]; do i=$((i + 1)); done; done' hog "$$" &
@@ -75,7 +73,7 @@ for _ in $(seq 1 "$hogs"); do
 done
 
 rc=0
-soak_args=(--duration "$duration" --launch-pid "$launch_pid" --json "$json")
+soak_args=(--duration "$duration" --launch-pid "$sim_session_pid" --json "$json")
 [ -z "$junit" ] || soak_args+=(--junit "$junit")
 /usr/bin/python3 scripts/soak.py "${soak_args[@]}" || rc=$?
 if [ "$rc" -ne 0 ]; then

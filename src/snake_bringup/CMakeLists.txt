@@ -15,8 +15,10 @@ install(DIRECTORY config/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/conf
 install(DIRECTORY launch/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
 install(DIRECTORY urdf/./ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/urdf)
 
-# Operator scripts, in lib/snake_bringup: the demo and its helpers (status report, a trajectory, an ultrasonic
-# acquisition). Development scripts (setup, build, tests, URDF generation) stay in the source tree.
+# Operator scripts, in lib/snake_bringup: the demo and its helpers (the launch session library it sources, status
+# report, a trajectory, an ultrasonic acquisition). Development scripts (setup, build, tests, URDF generation) stay in
+# the source tree.
 catkin_install_python(PROGRAMS scripts/demo_acquire.py scripts/demo_move.py scripts/sim_status.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS scripts/demo.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/sim_session.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})  # sourced by demo.sh
