@@ -27,6 +27,10 @@ prefix_map="-ffile-prefix-map=$root/="
 jobs="${JOBS:-$(nproc)}"
 werror=OFF
 if [ "${CI:-}" = "true" ] || [ "${SNAKE_WERROR:-0}" = "1" ]; then werror=ON; fi
+# catkin writes the environment its tests run in (build/catkin_generated/setup_cached.sh) when it configures, and
+# puts only the folders that exist then on PYTHONPATH: on a clean clone the devel space's Python folder (the
+# generated snake_msgs modules) comes later, and a Python rostest would not find snake_msgs. It exists from the start.
+mkdir -p "$root/devel/lib/python3/dist-packages"
 exec catkin_make --source . -j"$jobs" \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
