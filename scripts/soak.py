@@ -162,7 +162,10 @@ class RssSampler(threading.Thread):
     """Each node's RSS (MiB) every period, so that growth can be told from a frame buffer that comes and goes.
 
     The instrument emulator and ut_imaging hold a frame-sized buffer only while they work on a frame (their RSS
-    swings by ~30 MiB with each acquisition), so one sample per window says nothing: growth() compares medians.
+    swings by ~30 MiB with each acquisition), so one sample per window says nothing, and neither does the median: on a
+    loaded machine a frame takes longer, the buffer is held for more of the window and the median jumps by a whole
+    frame.  growth() compares each window's floor (its lowest sample: the RSS between frames), which a leak raises and
+    a buffer that comes and goes does not.
     """
 
     def __init__(self, nodes, period, stop_at):
@@ -180,11 +183,11 @@ class RssSampler(threading.Thread):
 
     def _window(self, name, t0, t1):
         with self.lock:
-            values = sorted(v[name] for t, v in self.samples if t0 <= t <= t1 and name in v)
-        return values[len(values) // 2] if values else None
+            values = [v[name] for t, v in self.samples if t0 <= t <= t1 and name in v]
+        return min(values) if values else None
 
     def growth(self, start_window, end_window):
-        """{node: median RSS over end_window - median over start_window (MiB)} for every node sampled in both."""
+        """{node: lowest RSS over end_window - lowest over start_window (MiB)} for every node sampled in both."""
         out = {}
         for name in sorted(self.nodes):
             a, b = self._window(name, *start_window), self._window(name, *end_window)
@@ -340,7 +343,7 @@ def main():
         max_true = math.degrees(rec.max_true)
         max_joint = rec.max_true_joint
         true_messages = rec.true_messages
-    # Growth: the median RSS over the end window minus that over the start window (the CPU windows).
+    # Growth: the lowest RSS over the end window minus that over the start window (the CPU windows).
     rss = rss_sampler.growth((t_start + warmup, t_start + warmup + window), (stop_at - window, stop_at)) \
         if ok_up else {}
     for f in faults:
