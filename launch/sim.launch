@@ -24,7 +24,7 @@
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
   <arg name="instrument_port" default="5600"
-       doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600)."/>
+       doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600); 0: the emulator takes a free port and ut_imaging is not started (runs that do not image, e.g. the navigation and motion tests)."/>
   <arg name="navigation" default="false"
        doc="Run the base's localisation on a map (navigation.launch: map, tf map -> odom, localization/pose)."/>
   <arg name="map" default="$(dirname)/../config/maps/$(arg scene).yaml"
@@ -94,7 +94,8 @@
   </include>
 
   <!-- The world sees the TRUE arm on the TRUE base: the camera renders from the plant's camera pose (plus its
-       hand-eye error), the collision monitor checks the true joint angles from the true base pose. -->
+       hand-eye error), the collision monitor checks the true arm (tf sim/snake_link_0..16, sim/tool0 under
+       odom -> sim/base_link -> sim/arm_mount: sag, cable stretch and backlash included). -->
   <param if="$(arg world)" name="/collision_monitor/base_frame" value="sim/base_link"/>
   <include if="$(arg world)" file="$(dirname)/world.launch">
     <arg name="scene" value="$(dirname)/../config/scenes/$(arg scene).yaml"/>
@@ -104,7 +105,8 @@
     <arg name="collision_rate" value="$(arg collision_rate)"/>
     <arg name="lidar" value="$(arg lidar)"/>
     <arg name="lidar_fail" value="$(arg lidar_fail)"/>
-    <remap from="joint_states" to="sim/joint_states"/>
+    <!-- Safety is judged on the truth: the collision monitor checks the plant's true arm frames. -->
+    <arg name="arm_frames_prefix" value="sim/"/>
   </include>
 
   <!-- Base navigation on the map (the product nodes read scan, odom and tf only, never sim/). -->
@@ -123,7 +125,7 @@
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire
        triggers one FMC frame, forms the TFM image and publishes it with the probe pose from tf (odom <- probe);
        stored runs (one MFMC file each) go to output_dir/ut. -->
-  <node name="ut_imaging" pkg="snake_ut" type="ut_imaging" output="log">
+  <node name="ut_imaging" pkg="snake_ut" type="ut_imaging" output="log" if="$(eval arg('instrument_port') != 0)">
     <param name="config" value="$(dirname)/../config/ut_imaging.yaml"/>
     <param name="storage_directory" value="$(arg output_dir)/ut"/>
     <param name="port" value="$(arg instrument_port)"/>

@@ -28,7 +28,10 @@
   <arg name="base_pose_topic" default="sim/base_pose"
        doc="TRUE base pose (PoseStamped in the scene's frame) the lidar scans from: the base plant's truth."/>
   <arg name="collision_monitor" default="true" doc="Run the collision monitor (test-only: sim/collisions)."/>
-  <arg name="collision_rate" default="20.0" doc="Largest collision check rate (Hz); checks run on new joint_states."/>
+  <arg name="collision_rate" default="20.0"
+       doc="Largest collision check rate (Hz); checks run on new joint_states (or new true arm frames)."/>
+  <arg name="arm_frames_prefix" default=""
+       doc="Empty: the collision monitor places the arm by FK of joint_states. 'sim/' (sim.launch): through the simulated true arm's tf frames sim/snake_link_0..16, sim/tool0 (the plant's errors included)."/>
 
   <arg name="instrument" default="true" doc="Run the phased-array instrument emulator (sim_instrument, TCP server)."/>
   <arg name="instrument_port" default="5600"
@@ -66,6 +69,7 @@
     <param name="arm_yaml" value="$(arg arm_yaml)"/>
     <param name="fixed_frame" value="$(arg fixed_frame)"/>
     <param name="rate" value="$(arg collision_rate)"/>
+    <param name="arm_frames_prefix" value="$(arg arm_frames_prefix)"/>
   </node>
 
   <node if="$(arg instrument)" pkg="snake_sim" type="sim_instrument" name="sim_instrument" output="screen">

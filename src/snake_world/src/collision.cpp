@@ -20,17 +20,24 @@ std::vector<LinkCylinder> armCylinders(const snake_kinematics::ArmModel& model, 
   snake_kinematics::LinkFrames frames;
   snake_kinematics::linkFrames(model, x, &frames);
   const Pose world_T_mount = world_T_base * model.mount;
+  std::vector<Eigen::Vector3d> origins;
+  origins.reserve(snake_kinematics::kNumFrames);
+  for (int i = 0; i < snake_kinematics::kNumFrames; ++i) origins.push_back(world_T_mount * frames[i].translation());
+  return cylindersThroughOrigins(origins, 0.5 * model.link_diameter);
+}
+
+std::vector<LinkCylinder> cylindersThroughOrigins(const std::vector<Eigen::Vector3d>& origins, double radius) {
   std::vector<LinkCylinder> out;
-  for (int i = 0; i + 1 < snake_kinematics::kNumFrames; ++i) {
-    const Eigen::Vector3d a = world_T_mount * frames[i].translation();
-    const Eigen::Vector3d b = world_T_mount * frames[i + 1].translation();
+  for (std::size_t i = 0; i + 1 < origins.size(); ++i) {
+    const Eigen::Vector3d& a = origins[i];
+    const Eigen::Vector3d& b = origins[i + 1];
     if ((b - a).norm() < 1e-9) continue;  // a_0 = 0: snake_link_0 and snake_link_1 share their origin
     LinkCylinder c;
-    // The segment from frame i to frame i + 1 is rigid with link i (frame 17 is tool0, fixed to link 16).
-    c.name = "snake_link_" + std::to_string(std::min(i, snake_kinematics::kNumJoints));
+    // The segment from frame i to frame i + 1 is rigid with link i (the last frame is tool0, fixed to link 16).
+    c.name = "snake_link_" + std::to_string(std::min(static_cast<int>(i), snake_kinematics::kNumJoints));
     c.start = a;
     c.end = b;
-    c.radius = 0.5 * model.link_diameter;
+    c.radius = radius;
     out.push_back(c);
   }
   return out;

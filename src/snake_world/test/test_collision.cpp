@@ -38,6 +38,36 @@ TEST_F(ArmInScene, CylindersFollowTheKinematics) {
   EXPECT_EQ(links.back().name, "snake_link_16");
 }
 
+// The collision monitor on the simulated true arm builds its cylinders from tf frame origins: a bent arm lying
+// against the wall's rim is in contact, and the same arm shifted 40 mm off it is clear (frames, not joint angles).
+TEST_F(ArmInScene, CylindersThroughFrameOriginsSeeTheTrueArm) {
+  EXPECT_TRUE(cylindersThroughOrigins({}, 0.045).empty());
+  EXPECT_TRUE(cylindersThroughOrigins({Eigen::Vector3d::Zero()}, 0.045).empty());
+  DofVector x = DofVector::Zero();
+  x[0] = 0.3;
+  snake_kinematics::LinkFrames frames;
+  snake_kinematics::linkFrames(model_, x, &frames);
+  std::vector<Eigen::Vector3d> origins;
+  for (int i = 0; i < snake_kinematics::kNumFrames; ++i) origins.push_back(model_.mount * frames[i].translation());
+  const std::vector<LinkCylinder> from_fk = armCylinders(model_, Pose::Identity(), x);
+  const std::vector<LinkCylinder> from_origins = cylindersThroughOrigins(origins, 0.045);
+  ASSERT_EQ(from_origins.size(), from_fk.size());
+  for (std::size_t i = 0; i < from_fk.size(); ++i) {
+    EXPECT_EQ(from_origins[i].name, from_fk[i].name);
+    EXPECT_NEAR((from_origins[i].start - from_fk[i].start).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((from_origins[i].end - from_fk[i].end).norm(), 0.0, 1e-12);
+  }
+  const CollisionWorld world(scene_);
+  EXPECT_FALSE(world.check(from_origins).in_collision);
+  // The true arm sagging 40 mm where it passes the wall (a 75 mm hole radius, a 45 mm link radius: 30 mm clear).
+  std::vector<Eigen::Vector3d> sagged = origins;
+  for (Eigen::Vector3d& o : sagged) {
+    if (o.x() > 1.2) o.z() -= 0.040;
+  }
+  const CollisionReport r = world.check(cylindersThroughOrigins(sagged, 0.045));
+  EXPECT_TRUE(r.in_collision);
+}
+
 TEST_F(ArmInScene, StraightArmThroughTheHoleCentreIsClear) {
   const CollisionWorld world(scene_);
   DofVector x = DofVector::Zero();

@@ -37,6 +37,16 @@ struct LinkCylinder {
 std::vector<LinkCylinder> armCylinders(const snake_kinematics::ArmModel& model, const Pose& world_T_base,
                                        const snake_kinematics::DofVector& x);
 
+/**
+ * @brief The link cylinders through given frame origins: the segment from origin i to origin i + 1 is link
+ *        "snake_link_<min(i, 16)>"; zero-length segments (snake_link_0 and snake_link_1 share their origin) are
+ *        skipped. armCylinders() is this on the forward kinematics; the collision monitor also uses it on the
+ *        simulated true arm's frames (tf sim/snake_link_0 .. 16, sim/tool0), which carry the plant's errors.
+ * @param origins the origins of snake_link_0 .. snake_link_16 and tool0, in the scene frame (m)
+ * @param radius cylinder radius (m)
+ */
+std::vector<LinkCylinder> cylindersThroughOrigins(const std::vector<Eigen::Vector3d>& origins, double radius);
+
 /// @brief Clearance between one link and one scene object.
 struct LinkContact {
   std::string link;                                           ///< link name
