@@ -10,7 +10,10 @@
        doc="Scene YAML (config/scenes/plate_behind_wall.yaml or pipe_girth_weld.yaml); its frame is the fixed frame."/>
   <arg name="arm_yaml" default="$(dirname)/../config/arm.yaml" doc="Arm geometry for the collision monitor's FK."/>
   <arg name="fixed_frame" default="odom" doc="Frame the scene is given in (must equal the scene file's frame)."/>
-  <arg name="camera_frame" default="camera_depth_optical_frame" doc="Nominal optical frame looked up in tf."/>
+  <arg name="camera_frame" default="camera_depth_optical_frame"
+       doc="Optical frame looked up in tf to render from (sim.launch: the plant's true sim/camera_depth_optical_frame)."/>
+  <arg name="camera_output_frame" default="camera_depth_optical_frame"
+       doc="Frame the clouds, images and camera_info are stamped in: the product's nominal optical frame, never a sim/ one."/>
   <arg name="camera_rate" default="10.0" doc="Depth frames per second (Hz)."/>
   <arg name="decimation" default="1" doc="Image decimation: 1 = 1280x720, 2 = 640x360, ..."/>
   <arg name="camera_threads" default="2" doc="Ray-casting threads (over image rows)."/>
@@ -45,6 +48,7 @@
     <param name="scene" value="$(arg scene)"/>
     <param name="fixed_frame" value="$(arg fixed_frame)"/>
     <param name="camera_frame" value="$(arg camera_frame)"/>
+    <param name="output_frame" value="$(arg camera_output_frame)"/>
     <param name="rate" value="$(arg camera_rate)"/>
     <param name="decimation" value="$(arg decimation)"/>
     <param name="threads" value="$(arg camera_threads)"/>

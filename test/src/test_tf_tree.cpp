@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <ros/master.h>
 #include <ros/ros.h>
+#include <ros/topic.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <snake_kinematics/arm_model.h>
 #include <std_msgs/UInt64.h>
 #include <tf2_eigen/tf2_eigen.h>
@@ -140,6 +142,19 @@ TEST(GroundTruth, NoProductNodeSubscribesToSim) {
   }
   std::printf("[ figures  ] %d subscriptions to sim/ topics checked\n", checked);
   EXPECT_GE(checked, 1) << "the master lists no subscriber of sim/ at all, not even this test";
+}
+
+// Nor does ground truth reach a product node through a frame: the simulated camera renders from the true pose but
+// stamps its clouds in the product's nominal optical frame, so tf gives a consumer the FK pose (with the arm's
+// error), never sim/camera_depth_optical_frame.
+TEST(GroundTruth, CameraCloudsNameTheNominalFrame) {
+  std::vector<std::string> sim_nodes;
+  if (!ros::param::get("~sim_nodes", sim_nodes)) GTEST_SKIP() << "no ~sim_nodes given: not a simulation launch";
+  sensor_msgs::PointCloud2::ConstPtr cloud =
+      ros::topic::waitForMessage<sensor_msgs::PointCloud2>("/camera/depth/points", ros::Duration(60.0));
+  ASSERT_TRUE(cloud) << "no cloud on /camera/depth/points";
+  EXPECT_EQ(cloud->header.frame_id, "camera_depth_optical_frame");
+  EXPECT_NE(cloud->header.frame_id.rfind("sim/", 0), 0u) << "a product topic names a ground-truth frame";
 }
 
 // Every topic the launch file promises is advertised (~expected_topics).

@@ -26,6 +26,11 @@ int run() {
   const snake_world::CameraOptions options = snake_world::readCameraOptions(pnh);
   const std::string fixed_frame = pnh.param<std::string>("fixed_frame", scene.frame);
   const std::string camera_frame = pnh.param<std::string>("camera_frame", "camera_depth_optical_frame");
+  // The frame the clouds, images and camera_info are stamped in: the product's nominal optical frame. A real camera
+  // does not know its true pose, so where camera_frame is the plant's true frame (sim.launch:
+  // sim/camera_depth_optical_frame) the output must still name the nominal one, or tf would hand every consumer
+  // the ground truth.
+  const std::string output_frame = pnh.param<std::string>("output_frame", camera_frame);
   const double rate = pnh.param("rate", 10.0);
   if (!(rate > 0.0 && rate <= 100.0)) throw snake_world::ConfigError("~rate", "must be in (0, 100] Hz");
   const bool lazy = pnh.param("lazy", true);
@@ -86,7 +91,7 @@ int run() {
     }
     const ros::Time stamp = ros::Time::now();
     const snake_world::Pose true_pose = snake_world::fromMsg(nominal.transform) * hand_eye_error;
-    info_pub.publish(snake_world::toCameraInfo(camera.intrinsics(), camera_frame, stamp));
+    info_pub.publish(snake_world::toCameraInfo(camera.intrinsics(), output_frame, stamp));
     geometry_msgs::PoseStamped truth;
     truth.header.frame_id = fixed_frame;
     truth.header.stamp = stamp;
@@ -99,12 +104,12 @@ int run() {
       camera.render(true_pose, &cloud);
       if (want_points) {
         auto msg = boost::make_shared<sensor_msgs::PointCloud2>();
-        snake_world::toMsg(cloud, camera_frame, stamp, msg.get());
+        snake_world::toMsg(cloud, output_frame, stamp, msg.get());
         points_pub.publish(msg);
       }
       if (want_image) {
         auto msg = boost::make_shared<sensor_msgs::Image>();
-        snake_world::toDepthImage(cloud, camera_frame, stamp, msg.get());
+        snake_world::toDepthImage(cloud, output_frame, stamp, msg.get());
         image_pub.publish(msg);
       }
       ROS_DEBUG_THROTTLE(5.0, "sim_camera: %.1f ms per frame, %zu of %zu rays hit", 1e3 * camera.lastStats().seconds,
