@@ -36,6 +36,8 @@
 
   <arg name="motion" default="true"
        doc="Run the arm motion server (snake_ik motion.launch: ~solve_ik, spines, world model, ~move_tool, ~follow_tool_path)."/>
+  <arg name="vision" default="false"
+       doc="Run perception (snake_vision vision.launch: capture/capture_scene, merged cloud, part surface, scan plan; needs motion)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -118,6 +120,11 @@
   <!-- The arm motion server: IK, spines, the world model from the camera, tool moves and paths through the driver. -->
   <include if="$(arg motion)" file="$(find snake_ik)/launch/motion.launch">
     <arg name="arm_config" value="$(dirname)/../config/arm.yaml"/>
+  </include>
+
+  <!-- Perception: multi-view capture through the motion server, registration, part model and scan plan. -->
+  <include if="$(arg vision)" file="$(find snake_vision)/launch/vision.launch">
+    <arg name="output_dir" value="$(arg output_dir)/vision"/>
   </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire

@@ -9,7 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world)
+# The nodes (nodes/): roscpp, actionlib, tf2, pcl_conversions, diagnostics; the core stays ROS-free.
+set(SNAKE_VISION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs pcl_conversions sensor_msgs snake_msgs
+  tf2_eigen tf2_ros visualization_msgs)
+find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world ${SNAKE_VISION_NODE_DEPS})
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters features kdtree search registration sample_consensus
@@ -19,14 +22,14 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_vision_core
-  CATKIN_DEPENDS snake_common snake_kinematics
+  CATKIN_DEPENDS snake_common snake_kinematics ${SNAKE_VISION_NODE_DEPS}
   DEPENDS EIGEN3 PCL OpenCV
 )
 
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
-  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp)
+  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -47,19 +50,31 @@ add_executable(vision_offline src/vision_offline.cpp)
 target_link_libraries(vision_offline snake_vision_core)
 snake_common_warnings(vision_offline)
 
-install(TARGETS snake_vision_core bench_vision vision_offline
+# Node capture: CaptureScene action (move, settle, average, register, merge, files) and the part model.
+add_executable(capture nodes/capture.cpp)
+add_dependencies(capture ${catkin_EXPORTED_TARGETS})
+target_link_libraries(capture snake_vision_core ${catkin_LIBRARIES})
+snake_common_warnings(capture)
+
+install(TARGETS snake_vision_core bench_vision vision_offline capture
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye)
+  foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye
+      test_capture_options)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
-      target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml")
+      target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml"
+        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml")
       snake_common_warnings(${t})
     endif()
   endforeach()
+  # In sim.launch (plate_behind_wall): a 3-view capture through arm_motion, merged cloud on the true plate.
+  find_package(rostest REQUIRED)
+  add_rostest(test/vision_capture.test DEPENDENCIES capture)
 endif()

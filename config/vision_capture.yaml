@@ -1,0 +1,39 @@
+# snake_vision capture node (nodes/capture.cpp): the CaptureScene action.  Read by
+# snake_vision::loadCaptureNodeOptions() (include/snake_vision/capture_options.h); every key is required, unknown keys
+# are errors.  The core's registration / segmentation / surface / scan plan options are config/vision.yaml.
+capture:
+  world_frame: odom                        # frame of the poses, the merged cloud, the surface and the scan plan
+  tool_frame: tool0                        # the frame move_tool moves (camera pose x hand-eye^-1)
+  camera_frame: camera_depth_optical_frame # nominal optical frame: the hand-eye is tool0 -> it in tf (URDF)
+  cloud_topic: camera/depth/points         # organised depth clouds
+  joint_states_topic: joint_states         # settling is judged on its velocities
+  move_action: arm_motion/move_tool        # snake_msgs/MoveTool, FREE mode
+  speed_scale: 1.0                         # of the arm's speed limits
+  move_timeout_s: 240.0                    # longest move to one viewpoint
+  server_wait_s: 10.0                      # for the move action server
+  settle_velocity: 0.002                   # rad/s: every joint slower than this ...
+  settle_samples: 3                        # ... in this many consecutive joint states: settled
+  settle_timeout_s: 20.0
+  frames_per_view: 3                       # clouds averaged per view (per pixel)
+  cloud_timeout_s: 20.0                    # for frames_per_view clouds stamped after the arm settled
+  tf_timeout_s: 1.0
+  merged_topic: merged_cloud               # latched sensor_msgs/PointCloud2 in the node's namespace
+  default_viewpoints:                      # used when a goal gives no viewpoints
+    target: [1.80, 0.0, 1.00]              # m, world: the region of interest (plate_behind_wall's plate face)
+    approach: [-1.0, 0.0, 0.0]             # from the target towards the camera
+    up: [0.0, 0.0, 1.0]                    # the image rows stay level
+    distances: [0.45]                      # m from the target, each in [0.3, 0.6]
+    angles_deg: [3.0]                      # cone half angles off the approach (0: the axis view only)
+    around: 2                              # views per cone angle
+  part_model:                              # run on the merged cloud after each capture
+    enabled: true
+    box:                                   # world frame, axis-aligned: the region the part lies in
+      centre: [1.80, 0.0, 1.00]
+      half_extents: [0.06, 0.19, 0.14]     # m
+    region:                                # scan region on the part, world frame
+      id: weld
+      centre: [1.80, 0.0, 1.00]
+      line_direction: [0.0, 1.0, 0.0]      # along the weld
+      length: 0.10                         # m along the lines
+      width: 0.06                          # m across
+    mesh_step: 0.005                       # m, vertex spacing of the surface marker
