@@ -124,6 +124,8 @@
 
   <!-- Perception: multi-view capture through the motion server, registration, part model and scan plan. -->
   <include if="$(arg vision)" file="$(find snake_vision)/launch/vision.launch">
+    <arg name="config" value="$(dirname)/../config/vision_capture.yaml"/>
+    <arg name="vision_config" value="$(dirname)/../config/vision.yaml"/>
     <arg name="output_dir" value="$(arg output_dir)/vision"/>
   </include>
 

@@ -4,10 +4,10 @@
      into one model, publishes ~merged_cloud (latched), writes PCD + poses.txt under output_dir, then the part model:
      ~surface_marker, ~scan_plan, ~scan_plan_markers.  Included by snake_bringup sim.launch (arg vision). -->
 <launch>
-  <arg name="config" default="$(find snake_bringup)/config/vision_capture.yaml"
-       doc="Capture node options: frames, topics, arm moves, settling, frame averaging, default viewpoints, part model."/>
-  <arg name="vision_config" default="$(find snake_bringup)/config/vision.yaml"
-       doc="Core options: registration, segmentation, B-spline surface, scan plan."/>
+  <arg name="config"
+       doc="config/vision_capture.yaml of the robot (sim.launch passes its own): capture node options: frames, topics, arm moves, settling, frame averaging, default viewpoints, part model."/>
+  <arg name="vision_config"
+       doc="config/vision.yaml of the robot (sim.launch passes its own): core options: registration, segmentation, B-spline surface, scan plan."/>
   <arg name="output_dir" default="$(env HOME)/.ros/snake_vision"
        doc="Each capture is written to output_dir/capture_NNN_STAMP (one PCD per view, merged.pcd, poses.txt); empty: none."/>
   <arg name="hand_eye_file" default=""

@@ -80,7 +80,8 @@ class CaptureNode {
         pnh_(pnh),
         tf_(ros::Duration(120.0)),
         listener_(tf_),
-        server_(pnh, "capture_scene", [this](const snake_msgs::CaptureSceneGoalConstPtr& g) { execute(g); }, false) {}
+        server_(
+            pnh, "capture_scene", [this](const snake_msgs::CaptureSceneGoalConstPtr& g) { execute(g); }, false) {}
 
   /** @brief Loads the options, connects everything; false with @p error naming the problem. */
   bool start(std::string* error) {
@@ -303,8 +304,8 @@ class CaptureNode {
       feedback("capturing", i, n);
       ros::Subscriber cloud_sub = nh_.subscribe(o_.cloud_topic, 2, &CaptureNode::onCloud, this);
       lock.lock();
-      const bool got = waitFor(lock, o_.cloud_timeout_s,
-                               [&] { return static_cast<int>(clouds_.size()) >= o_.frames_per_view; });
+      const bool got =
+          waitFor(lock, o_.cloud_timeout_s, [&] { return static_cast<int>(clouds_.size()) >= o_.frames_per_view; });
       std::vector<sensor_msgs::PointCloud2::ConstPtr> msgs(clouds_.begin(), clouds_.end());
       clouds_.clear();
       lock.unlock();

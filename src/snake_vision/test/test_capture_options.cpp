@@ -58,8 +58,8 @@ TEST(CaptureOptions, LookAtIsAnOpticalFrameLevelWithUp) {
   const Eigen::Vector3d target(1.8, 0, 1), cam(1.35, 0.05, 1.1), up = Eigen::Vector3d::UnitZ();
   const Eigen::Isometry3d p = snake_vision::lookAt(cam, target, up);
   EXPECT_NEAR((p.linear().col(2) - (target - cam).normalized()).norm(), 0.0, 1e-12);  // z forward
-  EXPECT_NEAR(p.linear().col(0).dot(up), 0.0, 1e-12);                               // x level
-  EXPECT_LT(p.linear().col(1).dot(up), 0.0);                                         // y down
+  EXPECT_NEAR(p.linear().col(0).dot(up), 0.0, 1e-12);                                 // x level
+  EXPECT_LT(p.linear().col(1).dot(up), 0.0);                                          // y down
   EXPECT_NEAR(p.linear().determinant(), 1.0, 1e-12);
   EXPECT_THROW(snake_vision::lookAt(target, target, up), std::invalid_argument);
 }

@@ -27,32 +27,32 @@ struct DefaultViewpointOptions {
 
 /** @brief The part model run on the merged cloud. */
 struct PartModelOptions {
-  bool enabled = true;   ///< segment, fit the surface and plan the scan after each capture
-  CropBox box;           ///< world frame: the region the part lies in
-  ScanRegion region;     ///< world frame: the scan region on the part
+  bool enabled = true;       ///< segment, fit the surface and plan the scan after each capture
+  CropBox box;               ///< world frame: the region the part lies in
+  ScanRegion region;         ///< world frame: the scan region on the part
   double mesh_step = 0.005;  ///< m, vertex spacing of the surface mesh marker
 };
 
 /** @brief Everything the capture node reads from config/vision_capture.yaml. */
 struct CaptureNodeOptions {
-  std::string world_frame = "odom";                        ///< frame of the poses, the merged cloud and the plan
-  std::string tool_frame = "tool0";                        ///< the frame move_tool moves (tip_frame)
+  std::string world_frame = "odom";                         ///< frame of the poses, the merged cloud and the plan
+  std::string tool_frame = "tool0";                         ///< the frame move_tool moves (tip_frame)
   std::string camera_frame = "camera_depth_optical_frame";  ///< nominal optical frame (hand-eye from tf)
-  std::string cloud_topic = "camera/depth/points";         ///< organised depth clouds
-  std::string joint_states_topic = "joint_states";         ///< settling is judged on its velocities
-  std::string move_action = "arm_motion/move_tool";        ///< snake_msgs/MoveTool server
-  double speed_scale = 1.0;                                ///< of the arm's speed limits, (0, 1]
-  double move_timeout_s = 240.0;                           ///< longest move to one viewpoint
-  double server_wait_s = 10.0;                             ///< for the move action server
-  double settle_velocity = 0.002;                          ///< rad/s: every joint slower than this is settled
-  int settle_samples = 3;                                  ///< consecutive joint states below settle_velocity
-  double settle_timeout_s = 20.0;                          ///< longest wait for the arm to settle
-  int frames_per_view = 3;                                 ///< clouds averaged per view
-  double cloud_timeout_s = 20.0;                           ///< longest wait for frames_per_view clouds
-  double tf_timeout_s = 1.0;                               ///< longest wait for a transform
-  std::string merged_topic = "merged_cloud";               ///< latched PointCloud2 (node namespace)
-  DefaultViewpointOptions viewpoints;                      ///< `default_viewpoints:`
-  PartModelOptions part_model;                             ///< `part_model:`
+  std::string cloud_topic = "camera/depth/points";          ///< organised depth clouds
+  std::string joint_states_topic = "joint_states";          ///< settling is judged on its velocities
+  std::string move_action = "arm_motion/move_tool";         ///< snake_msgs/MoveTool server
+  double speed_scale = 1.0;                                 ///< of the arm's speed limits, (0, 1]
+  double move_timeout_s = 240.0;                            ///< longest move to one viewpoint
+  double server_wait_s = 10.0;                              ///< for the move action server
+  double settle_velocity = 0.002;                           ///< rad/s: every joint slower than this is settled
+  int settle_samples = 3;                                   ///< consecutive joint states below settle_velocity
+  double settle_timeout_s = 20.0;                           ///< longest wait for the arm to settle
+  int frames_per_view = 3;                                  ///< clouds averaged per view
+  double cloud_timeout_s = 20.0;                            ///< longest wait for frames_per_view clouds
+  double tf_timeout_s = 1.0;                                ///< longest wait for a transform
+  std::string merged_topic = "merged_cloud";                ///< latched PointCloud2 (node namespace)
+  DefaultViewpointOptions viewpoints;                       ///< `default_viewpoints:`
+  PartModelOptions part_model;                              ///< `part_model:`
 };
 
 /**
