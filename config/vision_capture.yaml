@@ -20,10 +20,11 @@ capture:
   merged_topic: merged_cloud               # latched sensor_msgs/PointCloud2 in the node's namespace
   default_viewpoints:                      # used when a goal gives no viewpoints
     target: [1.80, 0.0, 1.00]              # m, world: the region of interest (plate_behind_wall's plate face)
-    approach: [-1.0, 0.0, 0.0]             # from the target towards the camera
+    approach: [-0.968, 0.0, 0.25]          # from the target towards the camera: towards the arm's start camera pose
+                                           # (1.335, 0, 1.12), which sees the plate through the wall's hole
     up: [0.0, 0.0, 1.0]                    # the image rows stay level
-    distances: [0.45]                      # m from the target, each in [0.3, 0.6]
-    angles_deg: [3.0]                      # cone half angles off the approach (0: the axis view only)
+    distances: [0.48]                      # m from the target, each in [0.3, 0.6]
+    angles_deg: [2.5]                      # cone half angles off the approach (0: the axis view only): +-21 mm
     around: 2                              # views per cone angle
   part_model:                              # run on the merged cloud after each capture
     enabled: true

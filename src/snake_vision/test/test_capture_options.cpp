@@ -45,10 +45,10 @@ TEST(CaptureOptions, BadKeysNamed) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
   };
-  expectError("distances: [0.45]", "distances: [0.8]", "capture.default_viewpoints.distances");
+  expectError("distances: [0.48]", "distances: [0.8]", "capture.default_viewpoints.distances");
   expectError("frames_per_view: 3", "frames_per_view: 0", "capture.frames_per_view");
   expectError("world_frame: odom", "world_frame: /odom", "capture.world_frame");
-  expectError("approach: [-1.0, 0.0, 0.0]", "approach: [0.0, 0.0, 0.0]", "capture.default_viewpoints.approach");
+  expectError("approach: [-0.968, 0.0, 0.25]", "approach: [0.0, 0.0, 0.0]", "capture.default_viewpoints.approach");
   expectError("mesh_step: 0.005", "mesh_step: 0.005\n    colour: red", "colour");
   expectError("half_extents: [0.06, 0.19, 0.14]", "half_extents: [0.06, -0.19, 0.14]",
               "capture.part_model.box.half_extents");

@@ -148,6 +148,9 @@ class VisionCapture(unittest.TestCase):
             p = self.camera_pose()
             p.pose.position.y = start.pose.position.y + dy
             viewpoints.append(p)
+        unreachable = self.camera_pose()
+        unreachable.pose.position.x = 8.0  # out of the arm's reach: its move fails, the view is left out
+        viewpoints.append(unreachable)
         stages = []
         captured_at = {}  # view -> ros time when its capture stage began (the arm has settled there)
 
@@ -164,7 +167,8 @@ class VisionCapture(unittest.TestCase):
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, r.message)
         self.assertTrue(r.success)
         rospy.loginfo("vision_capture: %.0f s: %s", wall, r.message)
-        self.assertGreaterEqual(r.views_used, 2, r.message)
+        self.assertEqual(r.views_used, 3, r.message)
+        self.assertIn("view_003: move failed", r.message)
         self.assertGreater(r.fitness_rms, 0.0)
         self.assertLess(r.fitness_rms, 0.005)
         self.assertEqual(r.cloud_topic, "/capture/merged_cloud")
@@ -206,6 +210,16 @@ class VisionCapture(unittest.TestCase):
         self.assertGreater(len(self.rec.plan.points), 0)
         rospy.loginfo("vision_capture: scan plan %d points, spacing %.1f mm, step %.2f mm",
                       len(self.rec.plan.points), 1e3 * self.rec.plan.line_spacing, 1e3 * self.rec.plan.step)
+
+    def test_3_default_viewpoints(self):
+        """No viewpoints: the default set of config/vision_capture.yaml around the plate (0.48 m, +-2.5 deg)."""
+        self.client.send_goal(CaptureSceneGoal())
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(480.0)), "capture did not finish")
+        r = self.client.get_result()
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, r.message)
+        rospy.loginfo("vision_capture: default viewpoints: %s", r.message)
+        self.assertGreaterEqual(r.views_used, 2, r.message)
+        self.assertTrue(os.path.isfile(r.file), r.file)
 
 
 if __name__ == "__main__":
