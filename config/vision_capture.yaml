@@ -38,3 +38,5 @@ capture:
       length: 0.10                         # m along the lines
       width: 0.06                          # m across
     mesh_step: 0.005                       # m, vertex spacing of the surface marker
+    specimen_frame: specimen               # tf odom -> it from the fitted part: origin the region centre on the
+                                           # surface, z the inward normal, x along line_direction; "": none

@@ -18,6 +18,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/Marker.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -417,6 +418,7 @@ class CaptureNode {
       const snake_vision::BSplineSurface surface =
           snake_vision::BSplineSurface::fit(part, vo_.surface, viewpoint, &fit);
       publishMesh(surface.mesh(o_.part_model.mesh_step), stamp);
+      publishSpecimen(surface, stamp);
       s << "part " << part.size() << " points, surface fit RMS " << 1e3 * fit.rms << " mm";
       const snake_vision::ScanPlanResult plan = snake_vision::planScan(surface, o_.part_model.region, vo_.scan_plan);
       publishPlan(plan, stamp);
@@ -432,6 +434,26 @@ class CaptureNode {
       last_part_ = s.str();
     }
     return s.str();
+  }
+
+  /** @brief tf world -> specimen_frame from the fitted surface at the region's centre. */
+  void publishSpecimen(const snake_vision::BSplineSurface& surface, const ros::Time& stamp) {
+    if (o_.part_model.specimen_frame.empty()) return;
+    const snake_vision::SurfacePoint c = surface.closest(o_.part_model.region.centre);
+    const Eigen::Vector3d z = -c.normal;
+    Eigen::Vector3d x = o_.part_model.region.line_direction - o_.part_model.region.line_direction.dot(z) * z;
+    if (x.norm() < 1e-6) return;  // line direction along the normal: planScan reports it
+    x.normalize();
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear().col(0) = x;
+    t.linear().col(1) = z.cross(x);
+    t.linear().col(2) = z;
+    t.translation() = c.point;
+    geometry_msgs::TransformStamped msg = tf2::eigenToTransform(t);
+    msg.header.frame_id = o_.world_frame;
+    msg.header.stamp = stamp;
+    msg.child_frame_id = o_.part_model.specimen_frame;
+    static_tf_.sendTransform(msg);
   }
 
   void publishMesh(const snake_vision::SurfaceMesh& mesh, const ros::Time& stamp) {
@@ -523,6 +545,7 @@ class CaptureNode {
   ros::Publisher merged_pub_, surface_pub_, plan_pub_, plan_markers_pub_;
   diagnostic_updater::Updater updater_;
   ros::Timer diag_timer_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
   snake_vision::CaptureNodeOptions o_;
   snake_vision::VisionOptions vo_;
   std::string output_dir_, hand_eye_file_;

@@ -70,6 +70,10 @@ PartModelOptions readPartModel(const OptionsReader& r) {
   o.region.length = reg.getInRange("length", 1e-3, 5.0);
   o.region.width = reg.getInRange("width", 1e-3, 5.0);
   o.mesh_step = r.getInRange("mesh_step", 1e-3, 0.1);
+  o.specimen_frame = r.get<std::string>("specimen_frame");
+  if (!o.specimen_frame.empty() && o.specimen_frame.front() == '/')
+    throw OptionsError(OptionsErrorKind::kInvalid, r.file(), r.keyPath("specimen_frame"),
+                       "tf frame ids have no leading '/'");
   return o;
 }
 

@@ -28,6 +28,7 @@ TEST(CaptureOptions, ShippedFileLoads) {
   EXPECT_EQ(o.move_action, "arm_motion/move_tool");
   EXPECT_GE(o.frames_per_view, 1);
   EXPECT_TRUE(o.part_model.enabled);
+  EXPECT_EQ(o.part_model.specimen_frame, "specimen");
   EXPECT_NEAR(o.part_model.region.line_direction.norm(), 1.0, 1e-12);
 }
 
@@ -50,6 +51,7 @@ TEST(CaptureOptions, BadKeysNamed) {
   expectError("world_frame: odom", "world_frame: /odom", "capture.world_frame");
   expectError("approach: [-0.968, 0.0, 0.25]", "approach: [0.0, 0.0, 0.0]", "capture.default_viewpoints.approach");
   expectError("mesh_step: 0.005", "mesh_step: 0.005\n    colour: red", "colour");
+  expectError("specimen_frame: specimen", "specimen_frame: /specimen", "capture.part_model.specimen_frame");
   expectError("half_extents: [0.06, 0.19, 0.14]", "half_extents: [0.06, -0.19, 0.14]",
               "capture.part_model.box.half_extents");
 }

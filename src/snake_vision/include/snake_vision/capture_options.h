@@ -31,6 +31,9 @@ struct PartModelOptions {
   CropBox box;               ///< world frame: the region the part lies in
   ScanRegion region;         ///< world frame: the scan region on the part
   double mesh_step = 0.005;  ///< m, vertex spacing of the surface mesh marker
+  /// tf frame of the fitted part ("" = none): origin the region centre on the surface, z the inward normal, x along
+  /// the region's line direction (the scene files' specimen convention: x along the weld, z into the part)
+  std::string specimen_frame = "specimen";
 };
 
 /** @brief Everything the capture node reads from config/vision_capture.yaml. */
