@@ -10,6 +10,8 @@
 #include <snake_ut/tfm.h>
 #include <snake_world/scene.h>
 
+#include <malloc.h>
+
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
@@ -24,6 +26,11 @@
 namespace si = snake_sim::instrument;
 
 int main(int argc, char** argv) {
+  // Each frame passes through three 16 MiB buffers (samples, encoded frame, message). glibc raises its mmap threshold
+  // to the size of a freed mapping, so after the first frame these came from the heap and a whole frame could stay
+  // resident between acquisitions (the soak saw the floor step up by 32 MiB under load). A fixed threshold keeps them
+  // mapped and returned to the system when freed: RSS between frames stays at its floor.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   ros::init(argc, argv, "sim_instrument");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
