@@ -4,9 +4,12 @@
 #include <snake_arm_driver/driver_core.h>
 #include <snake_kinematics/arm_model.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <thread>
 
 #include "driver_rig.h"
 
@@ -486,40 +489,73 @@ TEST_F(DriverCoreTest, CycleStatisticsOfTheControlLoopAreInTheSnapshot) {
 }
 
 // Issue 12 defect 7: a flood of id 0x000 frames (they win every arbitration) silences every device on the bus. That
-// is a bus fault, not "motor 25 (feed) stopped answering"; and once the flood ends, recover works at once rather
-// than after the driver's own queued requests have drained.
+// is a bus fault, not "motor 25 (feed) stopped answering"; and once the flood has left the bus, recover works at once
+// rather than after the driver's own queued requests have drained. "Left the bus" is the bus's own account: the last
+// flood frame delivered to a watching endpoint (on a loaded host the simulated bus may still be transmitting the
+// flooder's backlog after the flooder's last write; that backlog is the bus's time, not the driver's).
 TEST_F(DriverCoreTest, ACanFloodIsABusFaultAndRecoverWorksOnceItEnds) {
   enable();
   auto flooder = snake_can::openCanBus(rig_->uri());
+  auto watcher = snake_can::openCanBus(rig_->uri());
+  watcher->setFilters({{0x000, CAN_SFF_MASK}});
+  std::atomic<uint64_t> seen{0};
+  std::atomic<int64_t> last_seen_ns{0};
+  std::atomic<bool> watching{true};
+  std::thread watch([&] {
+    snake_can::Frame g;
+    while (watching) {
+      if (watcher->read(g, std::chrono::milliseconds(20)) != snake_can::CanStatus::kOk || g.can_id != 0x000) continue;
+      ++seen;
+      last_seen_ns = Clock::now().time_since_epoch().count();
+    }
+  });
   snake_can::Frame f{};
   f.can_id = 0x000;
   f.can_dlc = 8;
   // ~100 % of the 1 Mbit/s bus: eight 8-byte frames (about 130 bits each) every millisecond, for 1.5 s.
+  uint64_t written = 0;
   const auto flood_start = Clock::now();
   auto next = flood_start;
   while (Clock::now() - flood_start < std::chrono::milliseconds(1500)) {
-    for (int k = 0; k < 8; ++k) flooder->write(f);
+    for (int k = 0; k < 8; ++k, ++written) flooder->write(f);
     next += std::chrono::milliseconds(1);
     std::this_thread::sleep_until(next);
   }
-  const auto flood_end = Clock::now();
+  const auto written_end = Clock::now();
+  // The flood has left the bus when the watcher has every flood frame, or (frames lost to a full buffer) when none
+  // has come for 200 ms.
+  while (seen < written) {
+    const Clock::time_point last{Clock::duration(last_seen_ns.load())};
+    if (Clock::now() - std::max(last, written_end) > std::chrono::milliseconds(200)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const Clock::time_point flood_end = std::max(Clock::time_point{Clock::duration(last_seen_ns.load())}, written_end);
   const Snapshot s = core_->snapshot();
   ASSERT_EQ(s.state, DriverState::kFault);
   EXPECT_NE(s.fault.find("CAN bus"), std::string::npos) << s.fault;
   EXPECT_EQ(s.fault.find("motor 25 (feed) stopped answering"), std::string::npos) << s.fault;
   EXPECT_FALSE(s.bus_fault.empty()) << "the bus itself must report the fault";
-  // Recover as soon as the bus is quiet again (the flooder's own queued frames drain within a few ms).
-  std::string msg;
+  std::string msg, first_refusal;
   bool recovered = false;
+  int attempts = 0;
   Clock::time_point at{};
   while (!recovered && Clock::now() - flood_end < std::chrono::seconds(5)) {
     recovered = core_->recover(&msg);
+    ++attempts;
     at = Clock::now();
+    if (!recovered && first_refusal.empty()) first_refusal = msg;
     if (!recovered) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+  std::printf("[ figures  ] CAN flood: recover succeeded at attempt %d; the first refusal: '%s'\n", attempts,
+              first_refusal.c_str());
+  watching = false;
+  watch.join();
   ASSERT_TRUE(recovered) << msg;
-  std::printf("[ figures  ] CAN flood: fault '%s'; recovered %.0f ms after the flood ended\n", s.fault.c_str(),
-              ms(at - flood_end));
+  std::printf(
+      "[ figures  ] CAN flood: fault '%s'; %llu of %llu flood frames seen on the bus, the last %.0f ms after the "
+      "flooder's last write; recovered %.0f ms after it\n",
+      s.fault.c_str(), static_cast<unsigned long long>(seen.load()), static_cast<unsigned long long>(written),
+      ms(flood_end - written_end), ms(at - flood_end));
   EXPECT_LT(ms(at - flood_end), 1500.0);
   EXPECT_TRUE(core_->snapshot().bus_fault.empty());
 }
