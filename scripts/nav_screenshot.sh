@@ -24,18 +24,15 @@ sim_session_wait_up 0
 rviz -d config/navigation.rviz >>"$sim_session_log" 2>&1 &
 rviz_pid=$!
 python3 - <<'PY'
-import math
 import actionlib
 import rospy
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from move_base_msgs.msg import MoveBaseAction
+from snake_common.sim_testing import move_base_goal
 rospy.init_node("nav_screenshot")
 client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
 client.wait_for_server()
 rospy.sleep(3.0)  # the localisation's first updates
-g = MoveBaseGoal()
-g.target_pose.header.frame_id = "map"
-g.target_pose.pose.position.x, g.target_pose.pose.position.y = 3.0, 4.3
-g.target_pose.pose.orientation.w = 1.0
+g = move_base_goal(3.0, 4.3, 0.0)
 state = {"y": -9.0}
 client.send_goal(g, feedback_cb=lambda fb: state.update(y=fb.base_position.pose.position.y))
 while not rospy.is_shutdown() and state["y"] < 2.2:

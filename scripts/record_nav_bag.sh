@@ -23,15 +23,13 @@ import subprocess
 import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from move_base_msgs.msg import MoveBaseAction
+from snake_common.sim_testing import move_base_goal
 rospy.init_node("record_nav_bag")
 client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
 client.wait_for_server()
 rospy.sleep(3.0)  # the localisation's first updates
-g = MoveBaseGoal()
-g.target_pose.header.frame_id = "map"
-g.target_pose.pose.position.x, g.target_pose.pose.position.y = 3.0, 4.3
-g.target_pose.pose.orientation.w = 1.0
+g = move_base_goal(3.0, 4.3, 0.0)
 near = {"d": 99.0}
 client.send_goal(g, feedback_cb=lambda fb: near.update(
     d=math.hypot(fb.base_position.pose.position.x - 3.0, fb.base_position.pose.position.y - 4.3)))

@@ -8,6 +8,7 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS sensor_msgs)
 find_package(yaml-cpp REQUIRED)
+catkin_python_setup()  # python/snake_common: helpers of the rostests, benches and scripts
 
 catkin_package(
   INCLUDE_DIRS include

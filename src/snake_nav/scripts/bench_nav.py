@@ -21,7 +21,8 @@ import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from move_base_msgs.msg import MoveBaseAction
+from snake_common.sim_testing import move_base_goal
 from std_srvs.srv import Trigger
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -30,17 +31,6 @@ import drive_route  # noqa: E402
 WORK_POSE = (3.0, 4.3, 0.0)
 # Starts in the south room, 5.2 to 6.3 m from the work pose and out of sight of the part (x, y, yaw deg).
 STARTS = [(0.0, 0.0, 0.0), (4.5, -1.0, 90.0), (1.0, -1.5, 180.0), (5.5, -1.5, 45.0), (-1.0, 0.5, -90.0)]
-
-
-def goal_at(x, y, yaw):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = "map"
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x = x
-    g.target_pose.pose.position.y = y
-    g.target_pose.pose.orientation.z = math.sin(0.5 * yaw)
-    g.target_pose.pose.orientation.w = math.cos(0.5 * yaw)
-    return g
 
 
 class Truth:
@@ -110,14 +100,14 @@ def main():
     for k, (sx, sy, syaw) in enumerate(STARTS[:args.starts]):
         row = {"start": [sx, sy, syaw]}
         if k > 0 or math.hypot(sx, sy) > 0.01 or abs(syaw) > 0.01:
-            _, state, text = leg(goal_at(sx, sy, math.radians(syaw)), 180.0, row)
+            _, state, text = leg(move_base_goal(sx, sy, math.radians(syaw)), 180.0, row)
             if state != GoalStatus.SUCCEEDED:
                 row.update({"success": False, "reason": "start not reached: " + text})
                 rows.append(row)
                 continue
             truth.wait_standstill()
         t0 = rospy.Time.now()
-        finished, state, text = leg(goal_at(*WORK_POSE), 240.0, row)
+        finished, state, text = leg(move_base_goal(*WORK_POSE), 240.0, row)
         seconds = (rospy.Time.now() - t0).to_sec()
         p = truth.wait_standstill()
         pos = math.hypot(p[1] - WORK_POSE[0], p[2] - WORK_POSE[1])

@@ -23,6 +23,7 @@ import sys
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from snake_common.sim_testing import yaw_of  # noqa: F401 (also used by bench_nav.py as drive_route.yaw_of)
 from std_srvs.srv import Trigger
 
 ROUTES = {
@@ -32,10 +33,6 @@ ROUTES = {
     "mapping": [(4.5, 0.0), (4.5, -1.2), (1.0, -1.2), (-0.4, -0.6), (-0.4, 3.0), (-0.4, 5.0), (3.0, 5.3),
                 (3.0, 2.9), (6.2, 2.9), (6.2, 5.8), (3.6, 5.8), (0.8, 4.6)],
 }
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def wrap(a):

@@ -15,7 +15,6 @@ simulator's state, never by sleeps.  ~mode picks the test:
 """
 import math
 import sys
-import threading
 import unittest
 
 import actionlib
@@ -25,30 +24,17 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from move_base_msgs.msg import MoveBaseAction
+from snake_common.sim_testing import Waiter, move_base_goal, yaw_of
 from std_srvs.srv import SetBool
 
 WORK_POSE = (3.0, 4.3, 0.0)
 
 
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def goal_at(x, y, yaw):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = "map"
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x = x
-    g.target_pose.pose.position.y = y
-    g.target_pose.pose.orientation.z = math.sin(0.5 * yaw)
-    g.target_pose.pose.orientation.w = math.cos(0.5 * yaw)
-    return g
-
-
 class NavigationSim(unittest.TestCase):
     def setUp(self):
-        self.cond = threading.Condition()
+        self.waiter = Waiter()
+        self.cond = self.waiter.cond
         self.truth = None
         self.truth_history = []
         self.diag = None
@@ -95,12 +81,7 @@ class NavigationSim(unittest.TestCase):
             self.feedbacks += 1
 
     def wait_for(self, predicate, what, timeout=120.0):
-        end = rospy.Time.now() + rospy.Duration(timeout)
-        with self.cond:
-            while not predicate():
-                self.assertFalse(rospy.is_shutdown(), "shut down while waiting for " + what)
-                self.assertLess(rospy.Time.now(), end, "timed out waiting for " + what)
-                self.cond.wait(0.2)
+        self.waiter.wait_for(predicate, what, timeout)
 
     def diag_value(self, key):
         for kv in self.diag.values:
@@ -114,7 +95,7 @@ class NavigationSim(unittest.TestCase):
                       "navigator diagnostics OK", timeout=90.0)
 
     def run_goal(self, x, y, yaw, timeout):
-        self.client.send_goal(goal_at(x, y, yaw), feedback_cb=self.on_feedback)
+        self.client.send_goal(move_base_goal(x, y, yaw), feedback_cb=self.on_feedback)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), "no result in %.0f s" % timeout)
         return self.client.get_state(), self.client.get_goal_status_text()
 
@@ -166,7 +147,7 @@ class NavigationSim(unittest.TestCase):
                 self.assertNotIn("/navigator", nodes, topic)
 
     def check_lidar_loss(self):
-        self.client.send_goal(goal_at(*WORK_POSE))
+        self.client.send_goal(move_base_goal(*WORK_POSE))
         with self.cond:
             start = self.truth.pose.position
         self.wait_for(lambda: math.hypot(self.truth.pose.position.x - start.x,
@@ -186,7 +167,7 @@ class NavigationSim(unittest.TestCase):
 
     def check_blocked(self):
         goal = (4.5, -1.0, 0.0)
-        self.client.send_goal(goal_at(*goal))
+        self.client.send_goal(move_base_goal(*goal))
         with self.cond:
             start = self.truth.pose.position
         self.wait_for(lambda: self.plans >= 1 and math.hypot(self.truth.pose.position.x - start.x,

@@ -1,0 +1,1 @@
+"""Python side of snake_common: helpers shared by the workspace's rostests, benches and scripts."""
