@@ -23,7 +23,7 @@ catkin_package(
 get_filename_component(SNAKE_INSPECTION_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
 get_filename_component(SNAKE_REPO_ROOT "${SNAKE_INSPECTION_REAL_DIR}/../.." ABSOLUTE)
 
-add_library(snake_inspection_core src/volume.cpp src/defects.cpp)
+add_library(snake_inspection_core src/volume.cpp src/defects.cpp src/figures.cpp src/analysis.cpp)
 target_include_directories(snake_inspection_core PUBLIC include)
 target_include_directories(snake_inspection_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(snake_inspection_core PUBLIC ${snake_common_LIBRARIES} ${snake_ut_LIBRARIES}
@@ -31,18 +31,45 @@ target_link_libraries(snake_inspection_core PUBLIC ${snake_common_LIBRARIES} ${s
 target_compile_options(snake_inspection_core PRIVATE -O3)
 snake_common_warnings(snake_inspection_core)
 
-install(TARGETS snake_inspection_core
+# inspection_offline: volume, defects and report again from a stored inspection folder (no ROS master).
+add_executable(inspection_offline tools/inspection_offline.cpp)
+target_link_libraries(inspection_offline snake_inspection_core)
+target_compile_options(inspection_offline PRIVATE -O3)
+snake_common_warnings(inspection_offline)
+set_target_properties(inspection_offline PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS snake_inspection_core inspection_offline
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_volume test_defects)
+  foreach(t test_volume test_defects test_analysis)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES})
+      target_compile_definitions(${t} PRIVATE SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml")
       snake_common_warnings(${t})
     endif()
   endforeach()
+  # The offline tool on a folder this test writes: frames synthesised by the instrument emulator's probe view
+  # (snake_sim's library, not exported: a target of the same catkin_make project) over plate_behind_wall's defects,
+  # imaged and stored by snake_ut's pipeline, analysed online, then by inspection_offline.
+  if(TARGET snake_sim_instrument)
+    catkin_add_gtest(test_offline test/test_offline.cpp TIMEOUT 600)
+    if(TARGET test_offline)
+      add_dependencies(test_offline inspection_offline)
+      target_link_libraries(test_offline snake_inspection_core snake_sim_instrument ${GTEST_MAIN_LIBRARIES})
+      target_compile_definitions(test_offline PRIVATE
+        SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml"
+        SNAKE_SCENES_DIR="${SNAKE_REPO_ROOT}/config/scenes" SNAKE_TFM_YAML="${SNAKE_REPO_ROOT}/config/tfm.yaml"
+        SNAKE_PROBE_YAML="${SNAKE_REPO_ROOT}/config/probe_5l64.yaml"
+        SNAKE_INSPECTION_OFFLINE="$<TARGET_FILE:inspection_offline>")
+      snake_common_warnings(test_offline)
+    endif()
+  else()
+    message(STATUS "snake_inspection: snake_sim's instrument library not in this workspace: test_offline not built")
+  endif()
 endif()

@@ -1,0 +1,166 @@
+// The analysis of a set of framed images and the report: the shipped options load and round-trip, scan lines are
+// found in the frame sequence, a synthetic raster over two point-like reflectors gives two defects at their places,
+// the coverage counts uncoupled and unreached cells, and the report (HTML + PNG figures) is written.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "snake_inspection/analysis.h"
+
+namespace fs = std::filesystem;
+namespace si = snake_inspection;
+
+namespace {
+
+/** Probe row along specimen y (x_direction = +y), probe y = -x, depth +z; at (px, py) on the front face. */
+snake_ut::ProbePose rowAlongY(double px, double py) {
+  snake_ut::ProbePose p;
+  p.position = {px, py, 0.0};
+  p.x_direction = {0.0, 1.0, 0.0};
+  p.y_direction = {-1.0, 0.0, 0.0};
+  return p;
+}
+
+struct Reflector {
+  si::Vec3 p;
+  double amplitude;
+  double half_length;  // along specimen x (the scan direction): full amplitude within, Gaussian beyond
+};
+
+/** An image seen from @p pose: each reflector as a spot (0.3 mm) at its (y, z), weighted by a 2 mm elevation beam
+ *  past its ends, plus a low floor. */
+si::FrameImage frame(const snake_ut::ProbePose& pose, const std::vector<Reflector>& rs, int index, bool coupled) {
+  si::FrameImage f;
+  f.image.grid = snake_ut::ImagingGrid::centred(0.0, 0.010, 0.2e-3, 81, 81);
+  f.image.amplitude.assign(f.image.grid.pixels(), 0.01f);
+  if (coupled) {
+    for (const Reflector& r : rs) {
+      const double past = std::max(0.0, std::abs(pose.position[0] - r.p[0]) - r.half_length);
+      const double e = r.amplitude * std::exp(-0.5 * past * past / (2e-3 * 2e-3));
+      for (int iz = 0; iz < f.image.grid.nz; ++iz)
+        for (int ix = 0; ix < f.image.grid.nx; ++ix) {
+          const double dy = pose.position[1] + f.image.grid.x(ix) - r.p[1], dz = f.image.grid.z(iz) - r.p[2];
+          float& v = f.image.amplitude[static_cast<std::size_t>(iz) * f.image.grid.nx + ix];
+          v = std::max(v, static_cast<float>(e * std::exp(-0.5 * (dy * dy + dz * dz) / (0.3e-3 * 0.3e-3))));
+        }
+    }
+  }
+  f.record.frame = index;
+  f.record.scan_point = static_cast<std::uint32_t>(index);
+  f.record.pose_valid = true;
+  f.record.pose = pose;
+  f.record.coupled = coupled;
+  return f;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(Analysis, ShippedOptionsLoadAndRoundTrip) {
+  const si::AnalysisOptions o = si::loadAnalysisFile(SNAKE_INSPECTION_ANALYSIS_YAML);
+  EXPECT_DOUBLE_EQ(o.voxel, 0.5e-3);
+  EXPECT_EQ(o.compounding, si::Compounding::kMax);
+  si::AnalysisOptions m = o;
+  m.has_region = true;
+  m.region_x[0] = -0.01;
+  m.region_x[1] = 0.02;
+  m.region_y[0] = -0.005;
+  m.region_y[1] = 0.005;
+  m.compounding = si::Compounding::kMean;
+  m.detection.threshold_db = -17.3;
+  const auto reader = snake_common::OptionsReader::fromString(si::analysisYaml(m), "round trip", "analysis");
+  const si::AnalysisOptions back = si::loadAnalysisOptions(reader);
+  reader.finish();
+  EXPECT_EQ(si::analysisYaml(back), si::analysisYaml(m));
+  EXPECT_EQ(back.compounding, si::Compounding::kMean);
+  EXPECT_DOUBLE_EQ(back.region_x[1], 0.02);
+  // A bad key names itself.
+  try {
+    si::loadAnalysisOptions(
+        snake_common::OptionsReader::fromString("analysis: {volume: {voxel: 0.0}}\n", "bad.yaml", "analysis"));
+    FAIL() << "voxel 0 accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("volume.voxel"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Analysis, RasterOverTwoReflectorsToReport) {
+  // Two lines along x (serpentine), 1 mm step, 10 mm apart in y; the images' swath is 16 mm, so the lines overlap.
+  const std::vector<Reflector> rs = {{{0.004, 0.003, 0.008}, 1.0, 0.004},  // 8 mm long
+                                     {{-0.006, 0.009, 0.012}, 0.5, 0.0}};  // point-like, -6 dB
+  std::vector<si::FrameImage> frames;
+  int n = 0;
+  for (int line = 0; line < 2; ++line)
+    for (int k = 0; k <= 30; ++k) {
+      const double x = line == 0 ? -0.015 + 0.001 * k : 0.015 - 0.001 * k;
+      const bool coupled = !(line == 1 && k == 5);  // one uncoupled point
+      frames.push_back(frame(rowAlongY(x, 0.010 * line), rs, n++, coupled));
+    }
+  si::AnalysisOptions o;
+  o.has_region = true;
+  o.region_x[0] = -0.015;
+  o.region_x[1] = 0.020;  // 5 mm past the end of the lines: not reached
+  o.region_y[0] = -0.005;
+  o.region_y[1] = 0.015;
+  o.depth_min = 0.002;
+  o.depth_max = 0.018;
+  const si::AnalysisResult r = si::analyse(frames, o);
+  EXPECT_EQ(r.frames, 62);
+  EXPECT_EQ(r.frames_uncoupled, 1);
+  ASSERT_EQ(r.lines.size(), 2u);
+  EXPECT_EQ(r.lines[0].first, 0);
+  EXPECT_EQ(r.lines[0].last, 30);
+  EXPECT_EQ(r.lines[1].first, 31);
+  EXPECT_NEAR(r.elevation_half_width, 0.5e-3, 1e-9);
+  ASSERT_EQ(r.detection.defects.size(), 2u);
+  const si::DetectedDefect& a = r.detection.defects[0];
+  const si::DetectedDefect& b = r.detection.defects[1];
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(a.position[k], rs[0].p[k], 0.3e-3) << k;
+    EXPECT_NEAR(b.position[k], rs[1].p[k], 0.3e-3) << k;
+  }
+  // -6 dB length along the scan: the 8 mm plus the beam's -6 dB flanks (2 x 1.18 sigma = 4.7 mm) within a step.
+  EXPECT_NEAR(a.extent[0], 0.008 + 2 * 1.1774 * 0.002, 1.0e-3);
+  EXPECT_NEAR(b.peak_db, -6.0, 0.5);
+  // Seen on both lines (its y is inside both swaths) but one defect, with frames of both lines.
+  EXPECT_LT(a.frames.front(), 31);
+  EXPECT_GE(a.frames.back(), 31);
+  EXPECT_GT(r.coverage.uncoupled, 0);
+  EXPECT_GT(r.coverage.not_reached, 0);
+  EXPECT_EQ(r.coverage.scanned + r.coverage.uncoupled + r.coverage.not_reached, r.coverage.cells);
+  EXPECT_NEAR(r.coverage.percent(r.coverage.not_reached), 100.0 * 10 / 71, 2.0);  // x 15..20 mm of -15..20
+
+  const fs::path dir = fs::temp_directory_path() / ("snake_inspection_report_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  si::ReportContext ctx;
+  ctx.settings.emplace_back("scene", "synthetic");
+  ctx.mission_timing.emplace_back("scanning", 12.5);
+  const std::string report = si::writeResults(dir.string(), r, o, ctx);
+  for (const char* f :
+       {"report.html", "defects.json", "cscan.png", "coverage.png", "bscan_line0.png", "bscan_line1.png"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+    EXPECT_GT(fs::file_size(dir / f), 100u) << f;
+  }
+  const std::string html = slurp(report);
+  for (const char* s : {"<img src=\"cscan.png\"", "<img src=\"bscan_line1.png\"", "<td class=\"l\">scanning</td>",
+                        "<td class=\"l\">synthetic</td>", "uncoupled", "not reached"})
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  EXPECT_EQ(slurp(dir / "defects.json"), si::defectsJson(r.detection, "specimen"));
+  if (!std::getenv("SNAKE_INSPECTION_KEEP")) fs::remove_all(dir);
+}
+
+TEST(Analysis, NoPoseIsAnError) {
+  std::vector<si::FrameImage> frames(1);
+  frames[0].image.grid = snake_ut::ImagingGrid::centred(0.0, 0.01, 1e-3, 3, 3);
+  frames[0].image.amplitude.assign(9, 0.0f);
+  EXPECT_THROW(si::analyse(frames, si::AnalysisOptions()), std::invalid_argument);
+}
