@@ -8,7 +8,7 @@ analysis:
     voxel: 0.5e-3               # m, voxel edge (the TFM pixels are 0.1 mm; the raster step is about 1 mm)
     compounding: max            # max | mean: max keeps a reflector's peak (peak dB and -6 dB sizing as on one image)
     elevation_half_width: -1.0  # m along the probe y per pixel; < 0: half the median step between frames
-    depth: [1.0e-3, 18.0e-3]    # m below the front surface: the plate's walls (0, 20 mm) stay outside the volume
+    depth: [2.0e-3, 18.0e-3]    # m below the front surface: the front-wall echo (0-2 mm) and the back wall (20 mm) stay out
   # region: {x: [-0.05, 0.05], y: [-0.025, 0.025]}   # coverage counted over it (default: the frames' footprint)
   detection:
     threshold_db: -20.0         # detection level re the reference (the volume maximum unless reference_amplitude)

@@ -93,7 +93,9 @@ std::string exact(double v) {
 std::string fixed(double v, int digits) {
   char b[40];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
+  std::string s = b;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);  // no "-0.0"
+  return s;
 }
 
 std::string quoted(const std::string& s) {
@@ -139,7 +141,7 @@ std::string analysisYaml(const AnalysisOptions& o) {
 std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames) {
   std::vector<int> idx;
   for (std::size_t i = 0; i < frames.size(); ++i)
-    if (frames[i].record.pose_valid) idx.push_back(static_cast<int>(i));
+    if (frames[i].record.pose_valid && frames[i].record.coupled) idx.push_back(static_cast<int>(i));
   std::vector<ScanLine> lines;
   if (idx.empty()) return lines;
   std::vector<double> steps;
@@ -204,16 +206,20 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
   if (options.elevation_half_width >= 0.0) {
     r.elevation_half_width = options.elevation_half_width;
   } else {
-    std::vector<double> steps;
-    for (const ScanLine& l : r.lines)
-      for (int i = l.first + 1; i <= l.last; ++i) {
-        const auto& a = frames[static_cast<std::size_t>(i - 1)].record.pose.position;
-        const auto& b = frames[static_cast<std::size_t>(i)].record.pose.position;
-        if (!frames[static_cast<std::size_t>(i - 1)].record.pose_valid ||
-            !frames[static_cast<std::size_t>(i)].record.pose_valid)
-          continue;
-        steps.push_back(std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2)));
+    std::vector<double> steps;  // between consecutive coupled frames of each line
+    for (const ScanLine& l : r.lines) {
+      int prev = -1;
+      for (int i = l.first; i <= l.last; ++i) {
+        const snake_ut::MfmcImageRecord& rec = frames[static_cast<std::size_t>(i)].record;
+        if (!rec.pose_valid || !rec.coupled) continue;
+        if (prev >= 0) {
+          const auto& a = frames[static_cast<std::size_t>(prev)].record.pose.position;
+          const auto& b = rec.pose.position;
+          steps.push_back(std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2)));
+        }
+        prev = i;
       }
+    }
     r.elevation_half_width = 0.5 * median(steps);
   }
   // The volume covers the footprint of every framed pixel at the volume's depths (snapped to the voxel).
@@ -351,8 +357,8 @@ std::string writeResults(const std::string& folder, const AnalysisResult& r, con
   FigureStyle style;
   style.reference_amplitude = ref;
   style.dynamic_range_db = o.dynamic_range_db;
-  style.title = "C-scan (max over depth " + fixed(o.depth_min * 1e3, 1) + " - " + fixed(o.depth_max * 1e3, 1) +
-                " mm), dB re " + fixed(ref, 4);
+  style.title = "C-scan: max over depth " + fixed(o.depth_min * 1e3, 1) + " - " + fixed(o.depth_max * 1e3, 1) +
+                " mm (specimen x-y)";
   std::vector<FigureMarker> marks;
   for (const DetectedDefect& d : r.detection.defects)
     marks.push_back({d.box_min[0], d.box_max[0], d.box_min[1], d.box_max[1], std::to_string(d.id)});

@@ -27,7 +27,7 @@ double tickStep(double span) {
 
 std::string mm(double m) {
   char b[32];
-  const double v = m * 1e3;
+  const double v = std::abs(m) < 1e-9 ? 0.0 : m * 1e3;  // no "-0"
   std::snprintf(b, sizeof b, std::abs(v - std::round(v)) < 1e-6 ? "%.0f" : "%.1f", v);
   return b;
 }
@@ -53,15 +53,16 @@ struct Frame {
   }
 };
 
-Frame layout(const Map2& map, int target_width, bool v_up, int* scale) {
-  int s = std::max(1, target_width / std::max(1, map.cols));
-  while (s > 1 && map.rows * s > 560) --s;
+Frame layout(const Map2& map, int target_width, bool v_up, double* scale) {
+  // Equal mm per pixel on both axes: the plot is target_width wide unless that makes it taller than 560 px.
+  double s = static_cast<double>(target_width) / std::max(1, map.cols);
+  if (map.rows * s > 560.0) s = 560.0 / map.rows;
   *scale = s;
   Frame f;
   f.x0 = kLeft;
   f.y0 = kTop;
-  f.w = map.cols * s;
-  f.h = map.rows * s;
+  f.w = std::max(1, static_cast<int>(std::lround(map.cols * s)));
+  f.h = std::max(1, static_cast<int>(std::lround(map.rows * s)));
   f.u_lo = map.u0 - 0.5 * map.du;
   f.u_hi = map.u0 + (map.cols - 0.5) * map.du;
   f.v_lo = map.v0 - 0.5 * map.dv;
@@ -102,9 +103,13 @@ void axes(cv::Mat& img, const Frame& f, const Map2& map, double u_offset, const 
 void writeMapPng(const std::string& path, const Map2& map, const FigureStyle& style,
                  const std::vector<FigureMarker>& markers) {
   if (map.cols <= 0 || map.rows <= 0) throw std::runtime_error("figure " + path + ": empty map");
-  int s = 1;
+  double s = 1;
   const Frame f = layout(map, style.target_width, style.v_up, &s);
-  cv::Mat img(f.h + kTop + kBottom, f.w + kLeft + kRight, CV_8UC3, cv::Scalar(255, 255, 255));
+  int base = 0;
+  const int title_w = cv::getTextSize(style.title, kFont, 0.55, 1, &base).width;
+  const int bar_h = std::max(120, std::min(f.h, 320));
+  cv::Mat img(std::max(f.h, bar_h + 24) + kTop + kBottom, std::max(f.w + kLeft + kRight, kLeft + title_w + 10), CV_8UC3,
+              cv::Scalar(255, 255, 255));
   // Cells in dB -> 8 bit -> jet; no data grey.
   cv::Mat grey(map.rows, map.cols, CV_8UC1), mask(map.rows, map.cols, CV_8UC1);
   const double range = std::max(1.0, style.dynamic_range_db);
@@ -134,7 +139,7 @@ void writeMapPng(const std::string& path, const Map2& map, const FigureStyle& st
     text(img, m.label, top + cv::Point(0, 10), 0.5);
   }
   // Colour bar.
-  const int bx = f.x0 + f.w + 22, bw = 16, bh = std::max(120, std::min(f.h, 320));
+  const int bx = f.x0 + f.w + 22, bw = 16, bh = bar_h;
   for (int y = 0; y < bh; ++y) {
     cv::Mat one(1, 1, CV_8UC1, cv::Scalar(static_cast<int>(std::lround(255.0 * (bh - 1 - y) / (bh - 1)))));
     cv::Mat oc;
@@ -157,9 +162,9 @@ void writeMapPng(const std::string& path, const Map2& map, const FigureStyle& st
 void writeCoveragePng(const std::string& path, const CoverageMap& coverage, const std::string& title) {
   const Map2& map = coverage.geometry;
   if (map.cols <= 0 || map.rows <= 0) throw std::runtime_error("figure " + path + ": empty coverage map");
-  int s = 1;
+  double s = 1;
   const Frame f = layout(map, 720, true, &s);
-  cv::Mat img(f.h + kTop + kBottom, f.w + kLeft + kRight + 40, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(std::max(f.h, 80) + kTop + kBottom, f.w + kLeft + kRight + 40, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Vec3b colours[] = {{255, 255, 255}, {90, 180, 60}, {40, 150, 245}, {60, 60, 220}};
   cv::Mat small(map.rows, map.cols, CV_8UC3);
   for (int r = 0; r < map.rows; ++r)

@@ -40,8 +40,8 @@ struct AnalysisOptions {
   /// `volume.elevation_half_width` (m): each pixel also fills the voxels this far along the probe y; < 0 (-1): half
   /// the median distance between consecutive frames of a line (the slab each frame stands for)
   double elevation_half_width = -1.0;
-  double depth_min = 1.0e-3;    ///< `volume.depth: [min, max]` (m below the front surface): the volume's depth range;
-  double depth_max = 18.0e-3;   ///< the front and back walls stay outside it
+  double depth_min = 2.0e-3;    ///< `volume.depth: [min, max]` (m below the front surface): the volume's depth range:
+  double depth_max = 18.0e-3;   ///< the front-wall echo and the back wall stay outside it
   bool has_region = false;      ///< `region:` given; else the frames' footprint
   double region_x[2] = {0, 0};  ///< `region.x: [min, max]` (m, specimen frame)
   double region_y[2] = {0, 0};  ///< `region.y: [min, max]`
@@ -78,7 +78,8 @@ struct ScanLine {
 /**
  * @brief Splits the frames (in acquisition order, pose known) into lines: a new line starts where the step from the
  *        previous frame turns by more than 30 degrees from the line's direction or exceeds three times the median
- *        step. Frames without a valid pose are skipped.
+ *        step. Frames without a valid pose and uncoupled frames (the probe may stand off the line: lifted, tilted)
+ *        are skipped; a line's first and last frames are coupled ones.
  */
 std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames);
 
