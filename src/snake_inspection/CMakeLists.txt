@@ -23,7 +23,8 @@ catkin_package(
 get_filename_component(SNAKE_INSPECTION_REAL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
 get_filename_component(SNAKE_REPO_ROOT "${SNAKE_INSPECTION_REAL_DIR}/../.." ABSOLUTE)
 
-add_library(snake_inspection_core src/volume.cpp src/defects.cpp src/figures.cpp src/analysis.cpp)
+add_library(snake_inspection_core src/volume.cpp src/defects.cpp src/figures.cpp src/analysis.cpp
+  src/mission.cpp)
 target_include_directories(snake_inspection_core PUBLIC include)
 target_include_directories(snake_inspection_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(snake_inspection_core PUBLIC ${snake_common_LIBRARIES} ${snake_ut_LIBRARIES}
@@ -46,7 +47,7 @@ install(TARGETS snake_inspection_core inspection_offline
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_volume test_defects test_analysis)
+  foreach(t test_volume test_defects test_analysis test_mission)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES})

@@ -1,0 +1,160 @@
+/**
+ * @file mission.h
+ * @brief The inspection mission's sequence, ROS-free: navigate -> capture -> plan -> insertion -> per line: standoff
+ *        (where the visual servo corrects the target), approach, scan stopping at each point, acquire -> retreat ->
+ *        results. The node (nodes/inspection_executive.cpp) gives it its ports: the actions and services of the
+ *        robot; the tests give it fakes.
+ *
+ * Per scan point: move to the point, acquire (stored). Not coupled: re-approach (lift to the re-approach standoff
+ * and press on again) and acquire again, up to `coupling_retries` times; still not coupled, the point is recorded as
+ * uncoupled and the scan goes on. The instrument not connected (dropped): wait for the reconnection (up to
+ * `reconnect_timeout`, `reconnect_attempts` times) and acquire the same point again, so no point is lost and none is
+ * acquired twice while coupled. Cancel at any time (checked before every step and while waiting): the arm is halted,
+ * then lifted to the standoff of the point it was at (out of contact, not moving), and the mission ends preempted.
+ */
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <snake_common/options.h>
+
+namespace snake_inspection {
+
+/** @brief A probe pose in the plan's frame: position (m) and orientation (unit quaternion x, y, z, w); probe z
+ *  along the inward surface normal. */
+struct ToolPose {
+  std::array<double, 3> position{{0, 0, 0}};        ///< m
+  std::array<double, 4> orientation{{0, 0, 0, 1}};  ///< x, y, z, w
+};
+
+/** @brief @p pose moved by @p distance along its own -z (off the surface, towards the probe's back). */
+ToolPose standoffPose(const ToolPose& pose, double distance);
+
+/** @brief One point of the scan plan. */
+struct MissionPoint {
+  std::uint32_t index = 0;  ///< scan point index (stored with its frame)
+  std::uint32_t line = 0;   ///< raster line
+  ToolPose pose;            ///< probe pose on the surface
+};
+
+/** @brief Mission settings (config/inspection_mission.yaml, map `mission:`, its `executive:` part). */
+struct MissionOptions {
+  double standoff = 0.010;             ///< m off the surface before each line's approach (and after it)
+  double reapproach_standoff = 0.003;  ///< m lifted for a re-approach at an uncoupled point
+  int coupling_retries = 1;            ///< re-approaches at an uncoupled point before it is recorded uncoupled
+  double reconnect_timeout = 10.0;     ///< s waited for the instrument per attempt
+  int reconnect_attempts = 3;          ///< waits at one point before the mission fails
+  bool navigate = true;                ///< drive the base first
+  bool capture = true;                 ///< capture the scene (model, surface, plan) first
+
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
+  void validate(const std::string& prefix = "mission.executive") const;
+};
+
+/** @brief MissionOptions from an `executive:` map (every key optional). @param map reader of the map */
+MissionOptions loadMissionOptions(const snake_common::OptionsReader& map);
+
+/** @brief Outcome of a motion or a stage. */
+struct StepResult {
+  bool ok = false;      ///< done
+  std::string message;  ///< what happened (why not, when not ok)
+};
+
+/** @brief What one acquisition gave. */
+enum class AcquireStatus { kCoupled, kUncoupled, kDisconnected, kFailed };
+
+/** @brief One acquisition's outcome. */
+struct AcquireResult {
+  AcquireStatus status = AcquireStatus::kFailed;  ///< see AcquireStatus
+  std::string message;                            ///< the imaging node's message
+};
+
+/** @brief Which motion a moveProbe() call is (the node picks speeds, modes and contact handling by it). */
+enum class Motion { kStandoff, kApproach, kScanStep, kReapproachLift, kLiftOff };
+
+/** @brief "standoff", "approach", ... */
+const char* toString(Motion m);
+
+/** @brief Progress reported while the mission runs. */
+struct MissionFeedback {
+  std::string stage;               ///< navigating | capturing | planning | inserting | scanning | retreating | done
+  std::uint32_t point = 0;         ///< scan point index being worked on
+  std::uint32_t points_total = 0;  ///< planned points
+  double progress = 0.0;           ///< 0..1 (points settled / planned)
+  double tip_error = 0.0;          ///< m, the latest servo tip error (0 without a servo)
+};
+
+/** @brief What the mission drives. Each call blocks until done; cancelled() is polled between steps. */
+class MissionPorts {
+ public:
+  virtual ~MissionPorts() = default;
+  /** @brief Drive the base to the inspection position. */
+  virtual StepResult navigate() = 0;
+  /** @brief Capture the scene (model cloud, surface, specimen frame). */
+  virtual StepResult capture() = 0;
+  /** @brief The scan plan over the region (points in line order). */
+  virtual StepResult plan(std::vector<MissionPoint>* points) = 0;
+  /** @brief Insert the arm through the opening to the first line's standoff. @param first_standoff its pose */
+  virtual StepResult insert(const ToolPose& first_standoff) = 0;
+  /** @brief Move the probe to @p target (plan frame). @param kind which motion */
+  virtual StepResult moveProbe(const ToolPose& target, Motion kind) = 0;
+  /** @brief Acquire and store one frame at scan point @p index. */
+  virtual AcquireResult acquire(std::uint32_t index) = 0;
+  /** @brief Wait for the instrument to be connected again. @param timeout s @return connected */
+  virtual bool waitInstrument(double timeout) = 0;
+  /** @brief Back out of the part along the insertion (from the standoff). */
+  virtual StepResult retreat() = 0;
+  /** @brief Stop every motion now. */
+  virtual void halt() = 0;
+  /** @brief True once a cancel was asked for. */
+  virtual bool cancelled() = 0;
+  /** @brief Progress. */
+  virtual void feedback(const MissionFeedback& feedback) = 0;
+};
+
+/**
+ * @brief Where the visual servo plugs in: before each line's approach, at the standoff, the servo measures the tip
+ *        against the target and returns the corrected target (and its tip error). The default passes the target
+ *        through (open loop on the arm's model).
+ */
+class ServoCorrection {
+ public:
+  virtual ~ServoCorrection() = default;
+  /** @brief The corrected target for @p target. @param tip_error receives the tip error (m) */
+  virtual ToolPose correct(const ToolPose& target, double* tip_error) {
+    *tip_error = 0.0;
+    return target;
+  }
+};
+
+/** @brief What happened at one scan point. */
+struct PointRecord {
+  MissionPoint point;        ///< the plan's point
+  bool acquired = false;     ///< a coupled frame was stored
+  bool uncoupled = false;    ///< recorded uncoupled after the retries
+  bool not_reached = false;  ///< the mission ended (failure, cancel) before it
+  int acquisitions = 0;      ///< frames acquired there (coupled or not)
+  int reconnect_waits = 0;   ///< waits for the instrument there
+  std::string message;       ///< last acquisition's message
+};
+
+/** @brief The mission's outcome. */
+struct MissionReport {
+  bool success = false;                                        ///< every stage done (uncoupled points allowed)
+  bool preempted = false;                                      ///< ended by a cancel
+  std::string message;                                         ///< summary or why it stopped
+  std::vector<PointRecord> points;                             ///< per planned point, in plan order
+  std::uint32_t acquired = 0, uncoupled = 0, not_reached = 0;  ///< counts
+  std::vector<std::pair<std::string, double>> timing;          ///< stage, s (wall)
+};
+
+/** @brief Runs the whole mission through @p ports (see the file comment). @param options validated here
+ *  @param servo correction at each line's standoff (nullptr: none) */
+MissionReport runMission(MissionPorts& ports, const MissionOptions& options, ServoCorrection* servo = nullptr);
+
+}  // namespace snake_inspection

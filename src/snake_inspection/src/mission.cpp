@@ -1,0 +1,261 @@
+#include "snake_inspection/mission.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace snake_inspection {
+
+ToolPose standoffPose(const ToolPose& pose, double distance) {
+  // Probe z in the plan frame: the third column of the rotation of the unit quaternion.
+  const double x = pose.orientation[0], y = pose.orientation[1], z = pose.orientation[2], w = pose.orientation[3];
+  const double zx = 2.0 * (x * z + w * y), zy = 2.0 * (y * z - w * x), zz = 1.0 - 2.0 * (x * x + y * y);
+  ToolPose out = pose;
+  out.position[0] -= distance * zx;
+  out.position[1] -= distance * zy;
+  out.position[2] -= distance * zz;
+  return out;
+}
+
+void MissionOptions::validate(const std::string& prefix) const {
+  using snake_common::OptionsError;
+  using snake_common::OptionsErrorKind;
+  auto fail = [&](const std::string& key, const std::string& why) {
+    throw OptionsError(OptionsErrorKind::kOutOfRange, "", prefix + "." + key, why);
+  };
+  if (!(standoff > 0.0 && standoff <= 0.1)) fail("standoff", "must be in (0, 0.1] m");
+  if (!(reapproach_standoff > 0.0 && reapproach_standoff <= standoff))
+    fail("reapproach_standoff", "must be in (0, standoff] m");
+  if (coupling_retries < 0 || coupling_retries > 10) fail("coupling_retries", "must be in [0, 10]");
+  if (!(reconnect_timeout > 0.0 && reconnect_timeout <= 600.0)) fail("reconnect_timeout", "must be in (0, 600] s");
+  if (reconnect_attempts < 1 || reconnect_attempts > 100) fail("reconnect_attempts", "must be in [1, 100]");
+}
+
+MissionOptions loadMissionOptions(const snake_common::OptionsReader& map) {
+  MissionOptions o;
+  o.standoff = map.getInRange("standoff", 1e-4, 0.1, o.standoff);
+  o.reapproach_standoff = map.getInRange("reapproach_standoff", 1e-4, 0.1, o.reapproach_standoff);
+  o.coupling_retries = map.getInt("coupling_retries", 0, 10, o.coupling_retries);
+  o.reconnect_timeout = map.getInRange("reconnect_timeout", 0.1, 600.0, o.reconnect_timeout);
+  o.reconnect_attempts = map.getInt("reconnect_attempts", 1, 100, o.reconnect_attempts);
+  o.navigate = map.get<bool>("navigate", o.navigate);
+  o.capture = map.get<bool>("capture", o.capture);
+  try {
+    o.validate(map.path());
+  } catch (const snake_common::OptionsError& e) {
+    throw e.withFile(map.file());
+  }
+  return o;
+}
+
+const char* toString(Motion m) {
+  switch (m) {
+    case Motion::kStandoff: return "standoff";
+    case Motion::kApproach: return "approach";
+    case Motion::kScanStep: return "scan step";
+    case Motion::kReapproachLift: return "re-approach lift";
+    case Motion::kLiftOff: return "lift off";
+  }
+  return "?";
+}
+
+namespace {
+
+/** The mission's state while it runs. */
+class Run {
+ public:
+  Run(MissionPorts& ports, const MissionOptions& o, ServoCorrection* servo) : ports_(ports), o_(o), servo_(servo) {}
+
+  MissionReport go() {
+    if (o_.navigate && !stage("navigating", [&] { return ports_.navigate(); })) return finish();
+    if (o_.capture && !stage("capturing", [&] { return ports_.capture(); })) return finish();
+    std::vector<MissionPoint> plan;
+    if (!stage("planning", [&] { return ports_.plan(&plan); })) return finish();
+    for (const MissionPoint& p : plan) {
+      PointRecord r;
+      r.point = p;
+      r.not_reached = true;
+      report_.points.push_back(r);
+    }
+    if (plan.empty()) return fail("the scan plan has no point");
+    if (!stage("inserting", [&] { return ports_.insert(standoffPose(plan.front().pose, o_.standoff)); }))
+      return finish();
+    const auto t_scan = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < plan.size();) {
+      // One line: standoff (servo correction), approach, its points, lift off.
+      const std::uint32_t line = plan[i].line;
+      std::size_t end = i;
+      while (end < plan.size() && plan[end].line == line) ++end;
+      if (!scanLine(plan, i, end)) {
+        report_.timing.emplace_back("scanning", seconds(t_scan));
+        return finish();
+      }
+      i = end;
+    }
+    report_.timing.emplace_back("scanning", seconds(t_scan));
+    if (!stage("retreating", [&] { return ports_.retreat(); })) return finish();
+    report_.success = true;
+    report_.message = "inspection done";
+    feedback("done", plan.empty() ? 0 : plan.back().index);
+    return finish();
+  }
+
+ private:
+  static double seconds(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  template <typename F>
+  bool stage(const char* name, F&& step) {
+    if (cancelledNow()) return false;
+    feedback(name, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult r = step();
+    report_.timing.emplace_back(name, seconds(t0));
+    if (cancelledNow()) return false;
+    if (!r.ok) {
+      fail(std::string(name) + ": " + r.message);
+      return false;
+    }
+    return true;
+  }
+
+  bool cancelledNow() {
+    if (report_.preempted) return true;
+    if (!ports_.cancelled()) return false;
+    report_.preempted = true;
+    report_.message = "cancelled";
+    ports_.halt();
+    if (in_contact_) {  // lift off to the standoff of the point it was at: out of contact, not moving
+      const StepResult lift = ports_.moveProbe(standoffPose(current_, o_.standoff), Motion::kLiftOff);
+      in_contact_ = !lift.ok;
+      report_.message +=
+          lift.ok ? "; arm halted and lifted to the standoff" : "; arm halted, lift off failed: " + lift.message;
+    } else {
+      report_.message += "; arm halted";
+    }
+    return true;
+  }
+
+  MissionReport fail(const std::string& why) {
+    report_.success = false;
+    if (report_.message.empty()) report_.message = why;
+    return report_;
+  }
+
+  MissionReport finish() {
+    report_.acquired = report_.uncoupled = report_.not_reached = 0;
+    for (const PointRecord& p : report_.points) {
+      report_.acquired += p.acquired;
+      report_.uncoupled += p.uncoupled;
+      report_.not_reached += p.not_reached;
+    }
+    return report_;
+  }
+
+  void feedback(const char* stage, std::uint32_t point) {
+    MissionFeedback f;
+    f.stage = stage;
+    f.point = point;
+    f.points_total = static_cast<std::uint32_t>(report_.points.size());
+    std::size_t settled = 0;
+    for (const PointRecord& p : report_.points) settled += !p.not_reached;
+    f.progress = report_.points.empty() ? 0.0 : static_cast<double>(settled) / report_.points.size();
+    f.tip_error = tip_error_;
+    ports_.feedback(f);
+  }
+
+  bool move(const ToolPose& target, Motion kind) {
+    if (cancelledNow()) return false;
+    const StepResult r = ports_.moveProbe(target, kind);
+    if (cancelledNow()) return false;
+    if (!r.ok) {
+      fail(std::string(toString(kind)) + ": " + r.message);
+      return false;
+    }
+    current_ = target;
+    return true;
+  }
+
+  bool scanLine(const std::vector<MissionPoint>& plan, std::size_t begin, std::size_t end) {
+    ToolPose start = plan[begin].pose;
+    if (!move(standoffPose(start, o_.standoff), Motion::kStandoff)) return false;
+    std::array<double, 3> offset{{0, 0, 0}};
+    if (servo_) {  // the visual servo's correction of the line's start, measured at the standoff
+      start = servo_->correct(start, &tip_error_);
+      for (int a = 0; a < 3; ++a) offset[a] = start.position[a] - plan[begin].pose.position[a];
+      if (!move(standoffPose(start, o_.standoff), Motion::kStandoff)) return false;
+    }
+    for (std::size_t i = begin; i < end; ++i) {  // the line's points shifted as its start was (the servo's offset)
+      for (int a = 0; a < 3; ++a) report_.points[i].point.pose.position[a] = plan[i].pose.position[a] + offset[a];
+      if (i == begin) report_.points[i].point.pose.orientation = start.orientation;
+    }
+    if (!move(report_.points[begin].point.pose, Motion::kApproach)) return false;
+    in_contact_ = true;
+    for (std::size_t i = begin; i < end; ++i) {
+      feedback("scanning", plan[i].index);
+      if (i > begin && !move(report_.points[i].point.pose, Motion::kScanStep)) return false;
+      if (!acquirePoint(report_.points[i])) return false;
+    }
+    if (!move(standoffPose(current_, o_.standoff), Motion::kLiftOff)) return false;
+    in_contact_ = false;
+    return true;
+  }
+
+  bool acquirePoint(PointRecord& rec) {
+    int retries = 0;
+    while (true) {
+      if (cancelledNow()) return false;
+      const AcquireResult a = ports_.acquire(rec.point.index);
+      rec.message = a.message;
+      if (a.status == AcquireStatus::kDisconnected) {
+        // The same point again once the instrument is back: nothing was stored for it.
+        if (++rec.reconnect_waits > o_.reconnect_attempts) {
+          fail("scan point " + std::to_string(rec.point.index) + ": the instrument did not come back: " + a.message);
+          return false;
+        }
+        bool back = false;
+        const auto t0 = std::chrono::steady_clock::now();
+        while (!back && seconds(t0) < o_.reconnect_timeout) {
+          if (cancelledNow()) return false;
+          back = ports_.waitInstrument(std::min(1.0, o_.reconnect_timeout));
+        }
+        continue;
+      }
+      if (a.status == AcquireStatus::kFailed) {
+        fail("scan point " + std::to_string(rec.point.index) + ": " + a.message);
+        return false;
+      }
+      ++rec.acquisitions;
+      rec.not_reached = false;
+      if (a.status == AcquireStatus::kCoupled) {
+        rec.acquired = true;
+        rec.uncoupled = false;
+        return true;
+      }
+      if (retries++ >= o_.coupling_retries) {
+        rec.uncoupled = true;
+        return true;
+      }
+      // Re-approach: lift a little, press on again at the same point.
+      if (!move(standoffPose(rec.point.pose, o_.reapproach_standoff), Motion::kReapproachLift)) return false;
+      if (!move(rec.point.pose, Motion::kApproach)) return false;
+    }
+  }
+
+  MissionPorts& ports_;
+  const MissionOptions& o_;
+  ServoCorrection* servo_;
+  MissionReport report_;
+  ToolPose current_;
+  bool in_contact_ = false;
+  double tip_error_ = 0.0;
+};
+
+}  // namespace
+
+MissionReport runMission(MissionPorts& ports, const MissionOptions& options, ServoCorrection* servo) {
+  options.validate();
+  return Run(ports, options, servo).go();
+}
+
+}  // namespace snake_inspection

@@ -1,0 +1,189 @@
+// The mission's sequence against fake ports: stages in order, an uncoupled point re-approached then coupled, one
+// recorded uncoupled, an instrument drop waited out with the point acquired once, cancel mid-scan halting and lifting
+// the arm off, a failing stage, the servo's correction applied to its line.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <map>
+#include <set>
+
+#include "snake_inspection/mission.h"
+
+namespace si = snake_inspection;
+
+namespace {
+
+class FakePorts : public si::MissionPorts {
+ public:
+  std::vector<std::string> log;
+  std::map<std::uint32_t, int> uncoupled_tries;  // point -> acquisitions that come back uncoupled
+  std::set<std::uint32_t> drop_at;               // the instrument drops at the first acquisition there
+  int reconnect_after = 2;                       // waitInstrument calls until it is back
+  int cancel_after_acquisitions = -1;            // cancel once this many frames were stored
+  std::string fail_stage;
+  std::map<std::uint32_t, int> stored;  // coupled frames per point
+  int acquisitions = 0, waits = 0, halts = 0;
+  bool connected = true, moving_in_contact = false;
+  si::ToolPose last_target;
+  std::vector<si::MissionFeedback> feedbacks;
+
+  si::StepResult ok(const std::string& what) {
+    log.push_back(what);
+    return {fail_stage != what, fail_stage == what ? "fake failure" : ""};
+  }
+  si::StepResult navigate() override { return ok("navigate"); }
+  si::StepResult capture() override { return ok("capture"); }
+  si::StepResult plan(std::vector<si::MissionPoint>* points) override {
+    for (std::uint32_t line = 0; line < 3; ++line)
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        si::MissionPoint p;
+        p.index = line * 4 + k;
+        p.line = line;
+        p.pose.position = {0.001 * k, 0.01 * line, 0.0};
+        points->push_back(p);
+      }
+    return ok("plan");
+  }
+  si::StepResult insert(const si::ToolPose&) override { return ok("insert"); }
+  si::StepResult moveProbe(const si::ToolPose& target, si::Motion kind) override {
+    last_target = target;
+    log.push_back(std::string("move ") + si::toString(kind));
+    return {true, ""};
+  }
+  si::AcquireResult acquire(std::uint32_t index) override {
+    log.push_back("acquire " + std::to_string(index));
+    if (drop_at.count(index)) {
+      drop_at.erase(index);
+      connected = false;
+    }
+    if (!connected) return {si::AcquireStatus::kDisconnected, "instrument not connected (the link dropped)"};
+    ++acquisitions;
+    if (uncoupled_tries[index] > 0) {
+      --uncoupled_tries[index];
+      return {si::AcquireStatus::kUncoupled, "not coupled"};
+    }
+    ++stored[index];
+    return {si::AcquireStatus::kCoupled, "frame"};
+  }
+  bool waitInstrument(double) override {
+    ++waits;
+    if (waits >= reconnect_after) connected = true;
+    return connected;
+  }
+  si::StepResult retreat() override { return ok("retreat"); }
+  void halt() override {
+    ++halts;
+    log.push_back("halt");
+  }
+  bool cancelled() override { return cancel_after_acquisitions >= 0 && acquisitions >= cancel_after_acquisitions; }
+  void feedback(const si::MissionFeedback& f) override { feedbacks.push_back(f); }
+};
+
+}  // namespace
+
+TEST(Mission, WholeSequenceWithRetriesAndADrop) {
+  FakePorts ports;
+  ports.uncoupled_tries[2] = 1;   // coupled after one re-approach
+  ports.uncoupled_tries[5] = 10;  // never coupled
+  ports.drop_at.insert(9);
+  si::MissionOptions o;
+  const si::MissionReport r = si::runMission(ports, o);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(r.points.size(), 12u);
+  EXPECT_EQ(r.acquired, 11u);
+  EXPECT_EQ(r.uncoupled, 1u);
+  EXPECT_EQ(r.not_reached, 0u);
+  EXPECT_TRUE(r.points[5].uncoupled);
+  EXPECT_EQ(r.points[5].acquisitions, 2);  // the first try and one re-approach
+  EXPECT_EQ(r.points[2].acquisitions, 2);
+  EXPECT_EQ(r.points[9].reconnect_waits, 1);
+  for (std::uint32_t k = 0; k < 12; ++k) EXPECT_EQ(ports.stored[k], k == 5 ? 0 : 1) << k;  // none lost or doubled
+  EXPECT_EQ(ports.log.front(), "navigate");
+  EXPECT_EQ(ports.log[1], "capture");
+  EXPECT_EQ(ports.log[2], "plan");
+  EXPECT_EQ(ports.log[3], "insert");
+  EXPECT_EQ(ports.log[4], "move standoff");
+  EXPECT_EQ(ports.log[5], "move approach");
+  EXPECT_EQ(ports.log.back(), "retreat");
+  EXPECT_EQ(ports.halts, 0);
+  int lifts = 0;
+  for (const std::string& l : ports.log) lifts += l == "move lift off";
+  EXPECT_EQ(lifts, 3);  // after each line
+  EXPECT_EQ(ports.feedbacks.back().stage, "done");
+  EXPECT_DOUBLE_EQ(ports.feedbacks.back().progress, 1.0);
+  ASSERT_GE(r.timing.size(), 6u);
+  EXPECT_EQ(r.timing.front().first, "navigating");
+}
+
+TEST(Mission, CancelMidScanHaltsAndLiftsOff) {
+  FakePorts ports;
+  ports.cancel_after_acquisitions = 6;  // during the second line
+  si::MissionOptions o;
+  o.standoff = 0.01;
+  const si::MissionReport r = si::runMission(ports, o);
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.preempted);
+  EXPECT_EQ(r.acquired, 6u);
+  EXPECT_EQ(r.not_reached, 6u);
+  EXPECT_EQ(ports.halts, 1);
+  // After the halt, one lift off to the standoff of the point it was at (point 5: z 10 mm off the surface), then
+  // nothing else moves.
+  auto it = std::find(ports.log.begin(), ports.log.end(), "halt");
+  ASSERT_NE(it, ports.log.end());
+  ASSERT_EQ(std::distance(it, ports.log.end()), 2);
+  EXPECT_EQ(*(it + 1), "move lift off");
+  EXPECT_NEAR(ports.last_target.position[0], 0.001, 1e-12);
+  EXPECT_NEAR(ports.last_target.position[1], 0.01, 1e-12);
+  EXPECT_NEAR(ports.last_target.position[2], -0.01, 1e-12);  // identity orientation: probe z = +z, standoff at -z
+  EXPECT_NE(r.message.find("lifted"), std::string::npos) << r.message;
+}
+
+TEST(Mission, FailingStageStopsThere) {
+  FakePorts ports;
+  ports.fail_stage = "capture";
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("capturing: fake failure"), std::string::npos) << r.message;
+  EXPECT_EQ(ports.log.back(), "capture");
+}
+
+TEST(Mission, InstrumentThatNeverComesBackFailsTheMission) {
+  FakePorts ports;
+  ports.drop_at.insert(1);
+  ports.reconnect_after = std::numeric_limits<int>::max();  // the fake answers at once: never back
+  si::MissionOptions o;
+  o.reconnect_timeout = 0.2;
+  o.reconnect_attempts = 2;
+  const si::MissionReport r = si::runMission(ports, o);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("did not come back"), std::string::npos) << r.message;
+  EXPECT_EQ(r.acquired, 1u);
+}
+
+TEST(Mission, ServoCorrectionShiftsItsLine) {
+  struct Shift : si::ServoCorrection {
+    si::ToolPose correct(const si::ToolPose& t, double* e) override {
+      *e = 0.002;
+      si::ToolPose c = t;
+      c.position[1] += 0.002;
+      return c;
+    }
+  } servo;
+  FakePorts ports;
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions(), &servo);
+  ASSERT_TRUE(r.success);
+  for (const si::PointRecord& p : r.points)
+    EXPECT_NEAR(p.point.pose.position[1], 0.01 * p.point.line + 0.002, 1e-12) << p.point.index;
+  EXPECT_DOUBLE_EQ(ports.feedbacks.back().tip_error, 0.002);
+}
+
+TEST(Mission, StandoffAlongTheProbeZ) {
+  si::ToolPose p;
+  p.position = {1.0, 2.0, 3.0};
+  // 90 deg about y: probe z along +x.
+  p.orientation = {0.0, std::sqrt(0.5), 0.0, std::sqrt(0.5)};
+  const si::ToolPose s = si::standoffPose(p, 0.01);
+  EXPECT_NEAR(s.position[0], 0.99, 1e-12);
+  EXPECT_NEAR(s.position[1], 2.0, 1e-12);
+  EXPECT_NEAR(s.position[2], 3.0, 1e-12);
+}
