@@ -22,6 +22,7 @@
   <exec_depend>snake_ut</exec_depend>
   <exec_depend>snake_ik</exec_depend>
   <exec_depend>snake_vision</exec_depend>
+  <exec_depend>snake_inspection</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>joint_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>

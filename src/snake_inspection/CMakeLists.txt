@@ -9,14 +9,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS snake_common snake_ut)
+# The node (nodes/): roscpp, actionlib, the action and message packages, diagnostics; the core stays ROS-free.
+set(SNAKE_INSPECTION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs move_base_msgs sensor_msgs snake_msgs)
+find_package(catkin REQUIRED COMPONENTS snake_common snake_ut ${SNAKE_INSPECTION_NODE_DEPS})
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES snake_inspection_core
-  CATKIN_DEPENDS snake_common snake_ut
+  CATKIN_DEPENDS snake_common snake_ut ${SNAKE_INSPECTION_NODE_DEPS}
   DEPENDS OpenCV YAML_CPP
 )
 
@@ -40,18 +42,27 @@ snake_common_warnings(inspection_offline)
 set_target_properties(inspection_offline PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(TARGETS snake_inspection_core inspection_offline
+# Node inspection_executive: the Inspect action over move_base, capture, arm_motion and ut_imaging.
+add_executable(inspection_executive nodes/inspection_executive.cpp)
+add_dependencies(inspection_executive ${catkin_EXPORTED_TARGETS})
+target_link_libraries(inspection_executive snake_inspection_core ${catkin_LIBRARIES})
+snake_common_warnings(inspection_executive)
+
+install(TARGETS snake_inspection_core inspection_offline inspection_executive
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(PROGRAMS scripts/render_report.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_volume test_defects test_analysis test_mission)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES})
-      target_compile_definitions(${t} PRIVATE SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml")
+      target_compile_definitions(${t} PRIVATE SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml"
+        SNAKE_INSPECTION_MISSION_YAML="${SNAKE_REPO_ROOT}/config/inspection_mission.yaml")
       snake_common_warnings(${t})
     endif()
   endforeach()

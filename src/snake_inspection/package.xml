@@ -6,7 +6,8 @@
     The inspection mission's analysis: TFM images placed in the specimen frame by their probe poses and compounded
     into a voxel volume, C-scan and B-scans, defect extraction (noise floor / dB threshold, 3-D connected components,
     -6 dB sizing, the frames that saw each defect), defects.json, the HTML + PNG report (ROS-free core library), and
-    inspection_offline, which rebuilds all of it from a stored inspection folder without a ROS master.
+    inspection_offline, which rebuilds all of it from a stored inspection folder without a ROS master; node
+    inspection_executive serves snake_msgs/Inspect over the robot's actions.
   </description>
   <maintainer email="maintainers@users.noreply.snakearmphasedarray.example">maintainers</maintainer>
   <license>BSD-3-Clause</license>
@@ -17,6 +18,13 @@
   <depend>snake_ut</depend>
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
+  <depend>roscpp</depend>
+  <depend>actionlib</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>geometry_msgs</depend>
+  <depend>move_base_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>snake_msgs</depend>
   <test_depend>gtest</test_depend>
   <!-- the offline tool's test synthesises frames with the instrument emulator's probe view (snake_sim) over a scene
        (snake_world) -->

@@ -70,6 +70,7 @@ const std::vector<Loader>& loaders() {
       {"vision.yaml", nullptr, "snake_vision", false},          // test_surface loads it with loadVisionOptions
       {"vision_capture.yaml", nullptr, "snake_vision", false},  // test_capture_options loads it
       {"inspection_analysis.yaml", nullptr, "snake_inspection", false},  // test_analysis loads it
+      {"inspection_mission.yaml", nullptr, "snake_inspection", false},   // test_mission loads it
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
       {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},

@@ -47,6 +47,71 @@ MissionOptions loadMissionOptions(const snake_common::OptionsReader& map) {
   return o;
 }
 
+void ExecutiveNodeOptions::validate() const {
+  using snake_common::OptionsError;
+  using snake_common::OptionsErrorKind;
+  executive.validate();
+  auto fail = [](const std::string& key, const std::string& why) {
+    throw OptionsError(OptionsErrorKind::kInvalid, "", "mission." + key, why);
+  };
+  for (const auto& kv :
+       {std::make_pair("names.move_base", move_base_action), std::make_pair("names.capture", capture_action),
+        std::make_pair("names.scan_plan", scan_plan_topic), std::make_pair("names.move_tool", move_tool_action),
+        std::make_pair("names.acquire", acquire_service), std::make_pair("navigation.frame", nav_frame),
+        std::make_pair("motion.tip_frame", tip_frame), std::make_pair("output.directory", output_directory),
+        std::make_pair("output.ut_storage_directory", ut_storage_directory)})
+    if (kv.second.empty()) fail(kv.first, "must not be empty");
+  for (const auto& kv : {std::make_pair("motion.scan_speed_scale", scan_speed_scale),
+                         std::make_pair("motion.approach_speed_scale", approach_speed_scale),
+                         std::make_pair("motion.free_speed_scale", free_speed_scale)})
+    if (!(kv.second > 0.0 && kv.second <= 1.0)) fail(kv.first, "must be in (0, 1]");
+  if (!(action_timeout > 0.0)) fail("motion.action_timeout", "must be > 0 s");
+  if (!(plan_timeout > 0.0)) fail("motion.plan_timeout", "must be > 0 s");
+  if (!std::isfinite(nav_x) || !std::isfinite(nav_y) || !std::isfinite(nav_yaw)) fail("navigation", "must be finite");
+}
+
+ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
+  const snake_common::OptionsReader root = snake_common::OptionsReader::fromFile(path, "mission");
+  ExecutiveNodeOptions o;
+  if (root.hasMap("executive")) o.executive = loadMissionOptions(root.map("executive"));
+  if (root.hasMap("names")) {
+    const snake_common::OptionsReader n = root.map("names");
+    o.move_base_action = n.get<std::string>("move_base", o.move_base_action);
+    o.capture_action = n.get<std::string>("capture", o.capture_action);
+    o.scan_plan_topic = n.get<std::string>("scan_plan", o.scan_plan_topic);
+    o.move_tool_action = n.get<std::string>("move_tool", o.move_tool_action);
+    o.acquire_service = n.get<std::string>("acquire", o.acquire_service);
+  }
+  if (root.hasMap("navigation")) {
+    const snake_common::OptionsReader n = root.map("navigation");
+    o.nav_frame = n.get<std::string>("frame", o.nav_frame);
+    o.nav_x = n.getInRange("x", -1e3, 1e3, o.nav_x);
+    o.nav_y = n.getInRange("y", -1e3, 1e3, o.nav_y);
+    o.nav_yaw = n.getInRange("yaw_deg", -360.0, 360.0, o.nav_yaw * 180.0 / M_PI) * M_PI / 180.0;
+  }
+  if (root.hasMap("motion")) {
+    const snake_common::OptionsReader m = root.map("motion");
+    o.tip_frame = m.get<std::string>("tip_frame", o.tip_frame);
+    o.scan_speed_scale = m.getInRange("scan_speed_scale", 1e-3, 1.0, o.scan_speed_scale);
+    o.approach_speed_scale = m.getInRange("approach_speed_scale", 1e-3, 1.0, o.approach_speed_scale);
+    o.free_speed_scale = m.getInRange("free_speed_scale", 1e-3, 1.0, o.free_speed_scale);
+    o.action_timeout = m.getInRange("action_timeout", 1.0, 3600.0, o.action_timeout);
+    o.plan_timeout = m.getInRange("plan_timeout", 0.1, 600.0, o.plan_timeout);
+  }
+  if (root.hasMap("output")) {
+    const snake_common::OptionsReader m = root.map("output");
+    o.output_directory = m.get<std::string>("directory", o.output_directory);
+    o.ut_storage_directory = m.get<std::string>("ut_storage_directory", o.ut_storage_directory);
+  }
+  root.finish();
+  try {
+    o.validate();
+  } catch (const snake_common::OptionsError& e) {
+    throw e.withFile(path);
+  }
+  return o;
+}
+
 const char* toString(Motion m) {
   switch (m) {
     case Motion::kStandoff: return "standoff";

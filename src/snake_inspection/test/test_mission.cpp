@@ -187,3 +187,10 @@ TEST(Mission, StandoffAlongTheProbeZ) {
   EXPECT_NEAR(s.position[1], 2.0, 1e-12);
   EXPECT_NEAR(s.position[2], 3.0, 1e-12);
 }
+
+TEST(Mission, ShippedNodeOptionsLoad) {
+  const si::ExecutiveNodeOptions o = si::loadExecutiveNodeOptions(SNAKE_INSPECTION_MISSION_YAML);
+  EXPECT_DOUBLE_EQ(o.executive.standoff, 0.010);
+  EXPECT_EQ(o.move_tool_action, "arm_motion/move_tool");
+  EXPECT_EQ(o.tip_frame, "probe");
+}

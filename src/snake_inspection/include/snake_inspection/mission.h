@@ -59,6 +59,33 @@ struct MissionOptions {
 /** @brief MissionOptions from an `executive:` map (every key optional). @param map reader of the map */
 MissionOptions loadMissionOptions(const snake_common::OptionsReader& map);
 
+/** @brief Everything config/inspection_mission.yaml holds for node inspection_executive (map `mission:`). */
+struct ExecutiveNodeOptions {
+  MissionOptions executive;                                ///< `executive:`
+  std::string move_base_action = "move_base";              ///< `names.move_base` (move_base_msgs/MoveBase)
+  std::string capture_action = "capture/capture_scene";    ///< `names.capture` (snake_msgs/CaptureScene)
+  std::string scan_plan_topic = "capture/scan_plan";       ///< `names.scan_plan` (snake_msgs/ScanPlan, latched)
+  std::string move_tool_action = "arm_motion/move_tool";   ///< `names.move_tool` (snake_msgs/MoveTool)
+  std::string acquire_service = "ut_imaging/acquire";      ///< `names.acquire` (snake_msgs/AcquireFrame)
+  std::string nav_frame = "odom";                          ///< `navigation.frame`
+  double nav_x = 0.0, nav_y = 0.0, nav_yaw = 0.0;          ///< `navigation.x`, `y` (m), `yaw_deg`: the base goal
+  std::string tip_frame = "probe";                         ///< `motion.tip_frame`
+  double scan_speed_scale = 0.3;                           ///< `motion.scan_speed_scale`: along the line
+  double approach_speed_scale = 0.1;                       ///< `motion.approach_speed_scale`: onto the surface
+  double free_speed_scale = 0.5;                           ///< `motion.free_speed_scale`: standoffs, lifts
+  double action_timeout = 300.0;                           ///< `motion.action_timeout` (s) per action
+  double plan_timeout = 10.0;                              ///< `motion.plan_timeout` (s) for the latched scan plan
+  std::string output_directory = "/tmp/snake_inspection";  ///< `output.directory`: one folder per inspection
+  std::string ut_storage_directory = "/tmp/snake_ut";      ///< `output.ut_storage_directory`: ut_imaging's storage
+
+  /** @brief Throws snake_common::OptionsError naming the first invalid key. */
+  void validate() const;
+};
+
+/** @brief Loads and validates config/inspection_mission.yaml (snake_common::OptionsError naming file and key).
+ *  @param path file */
+ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path);
+
 /** @brief Outcome of a motion or a stage. */
 struct StepResult {
   bool ok = false;      ///< done

@@ -1,0 +1,32 @@
+# Node inspection_executive (snake_inspection): the mission serving snake_msgs/Inspect. Loaded by
+# loadExecutiveNodeOptions(), map `mission:`; unknown keys are refused. Units: m, s, degrees where the key says.
+mission:
+  executive:
+    standoff: 0.010              # m off the surface before and after each line (where the servo corrects the start)
+    reapproach_standoff: 0.003   # m lifted for a re-approach at an uncoupled point
+    coupling_retries: 1          # re-approaches before a point is recorded uncoupled
+    reconnect_timeout: 10.0      # s waited for the instrument after a drop, per attempt
+    reconnect_attempts: 3        # attempts at one point before the mission fails
+    navigate: true               # drive the base to `navigation` first
+    capture: true                # capture the scene (model, surface, scan plan, specimen frame) first
+  names:                         # the robot's actions, topics and services (resolved in the node's namespace)
+    move_base: move_base
+    capture: capture/capture_scene
+    scan_plan: capture/scan_plan
+    move_tool: arm_motion/move_tool
+    acquire: ut_imaging/acquire
+  navigation:                    # base goal in front of the wall (plate_behind_wall: the base starts there)
+    frame: odom
+    x: 0.0
+    y: 0.0
+    yaw_deg: 0.0
+  motion:
+    tip_frame: probe
+    scan_speed_scale: 0.3        # fraction of the arm's speed limits between the points of a line
+    approach_speed_scale: 0.1    # onto the surface
+    free_speed_scale: 0.5        # standoffs and lifts
+    action_timeout: 300.0        # s per action before the mission gives up
+    plan_timeout: 10.0           # s to wait for the capture node's latched scan plan
+  output:
+    directory: /tmp/snake_inspection   # one folder per inspection: inspection_YYYYMMDDTHHMMSSZ
+    ut_storage_directory: /tmp/snake_ut  # where ut_imaging writes its run files (its storage.directory)

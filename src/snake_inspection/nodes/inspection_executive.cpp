@@ -1,0 +1,420 @@
+// inspection_executive: serves snake_msgs/Inspect (action ~inspect) with runMission() of snake_inspection's core over
+// the robot's own actions: move_base (move_base_msgs/MoveBase), the capture node's ~capture_scene (CaptureScene) and
+// its latched ~scan_plan, arm_motion's ~move_tool (MoveTool: INSERTION to the first standoff, KEEP_SPINE for the
+// standoffs, approaches and scan steps, RETRACE to back out) and ut_imaging's ~acquire (AcquireFrame, store on).
+// Then the inspection folder: the run's MFMC file (copied from ut_imaging's storage), the scan plan, the mission log,
+// timing.yaml, analysis.yaml, and the analysis (defects.json, report.html, figures), and a latched ~defect_voxels
+// (PointCloud2 in the specimen frame: voxels above half the detection level, field intensity = dB).
+//
+// Parameters: ~config (config/inspection_mission.yaml), ~analysis_config (config/inspection_analysis.yaml), and
+// ~output_dir, ~ut_storage_directory overriding the file's output.directory, output.ut_storage_directory.
+// The visual servo plugs in at ServoPort below (the line start's correction at the standoff); until it is there the
+// mission runs open loop on the arm's model (Inspect.visual_servo is refused rather than ignored).
+#include <actionlib/client/simple_action_client.h>
+#include <actionlib/server/simple_action_server.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <move_base_msgs/MoveBaseAction.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <snake_msgs/AcquireFrame.h>
+#include <snake_msgs/CaptureSceneAction.h>
+#include <snake_msgs/InspectAction.h>
+#include <snake_msgs/MoveToolAction.h>
+#include <snake_msgs/ScanPlan.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include "snake_inspection/analysis.h"
+#include "snake_inspection/mission.h"
+
+namespace fs = std::filesystem;
+namespace si = snake_inspection;
+
+namespace {
+
+geometry_msgs::Pose toMsg(const si::ToolPose& p) {
+  geometry_msgs::Pose m;
+  m.position.x = p.position[0];
+  m.position.y = p.position[1];
+  m.position.z = p.position[2];
+  m.orientation.x = p.orientation[0];
+  m.orientation.y = p.orientation[1];
+  m.orientation.z = p.orientation[2];
+  m.orientation.w = p.orientation[3];
+  return m;
+}
+
+si::ToolPose fromMsg(const geometry_msgs::Pose& m) {
+  si::ToolPose p;
+  p.position = {m.position.x, m.position.y, m.position.z};
+  p.orientation = {m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w};
+  return p;
+}
+
+std::string utcStamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y%m%dT%H%M%SZ", &tm);
+  return b;
+}
+
+/** The visual servo's place: its correction of a line's start, measured at the standoff (none yet: open loop). */
+class ServoPort : public si::ServoCorrection {};
+
+class ExecutiveNode : public si::MissionPorts {
+ public:
+  ExecutiveNode(ros::NodeHandle nh, ros::NodeHandle pnh)
+      : nh_(nh),
+        pnh_(pnh),
+        server_(
+            pnh, "inspect", [this](const snake_msgs::InspectGoalConstPtr& g) { execute(g); }, false) {}
+
+  bool start(std::string* error) {
+    std::string config, analysis_config;
+    pnh_.param<std::string>("config", config, "");
+    pnh_.param<std::string>("analysis_config", analysis_config, "");
+    try {
+      if (config.empty()) throw std::runtime_error("~config: not set (config/inspection_mission.yaml)");
+      if (analysis_config.empty())
+        throw std::runtime_error("~analysis_config: not set (config/inspection_analysis.yaml)");
+      o_ = si::loadExecutiveNodeOptions(config);
+      analysis_ = si::loadAnalysisFile(analysis_config);
+      pnh_.getParam("output_dir", o_.output_directory);
+      pnh_.getParam("ut_storage_directory", o_.ut_storage_directory);
+      o_.validate();
+    } catch (const std::exception& e) {
+      *error = e.what();
+      return false;
+    }
+    move_base_ = std::make_unique<actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>>(
+        nh_, o_.move_base_action, false);
+    capture_ =
+        std::make_unique<actionlib::SimpleActionClient<snake_msgs::CaptureSceneAction>>(nh_, o_.capture_action, false);
+    move_tool_ =
+        std::make_unique<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>>(nh_, o_.move_tool_action, false);
+    acquire_ = nh_.serviceClient<snake_msgs::AcquireFrame>(o_.acquire_service);
+    plan_sub_ = nh_.subscribe(o_.scan_plan_topic, 1, &ExecutiveNode::onPlan, this);
+    voxels_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>("defect_voxels", 1, true);
+    diagnostics_.setHardwareID("inspection_executive");
+    diagnostics_.add("mission", this, &ExecutiveNode::diagnose);
+    diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.update(); });
+    server_.start();
+    ROS_INFO("inspection_executive: serving %s, output %s", pnh_.resolveName("inspect").c_str(),
+             o_.output_directory.c_str());
+    return true;
+  }
+
+  // ---- MissionPorts ----
+  si::StepResult navigate() override {
+    move_base_msgs::MoveBaseGoal g;
+    g.target_pose.header.frame_id = o_.nav_frame;
+    g.target_pose.header.stamp = ros::Time::now();
+    g.target_pose.pose.position.x = o_.nav_x;
+    g.target_pose.pose.position.y = o_.nav_y;
+    g.target_pose.pose.orientation.z = std::sin(0.5 * o_.nav_yaw);
+    g.target_pose.pose.orientation.w = std::cos(0.5 * o_.nav_yaw);
+    return runAction(*move_base_, g, "move_base");
+  }
+
+  si::StepResult capture() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      have_plan_ = false;  // the plan of this capture, not a latched older one
+    }
+    return runAction(*capture_, snake_msgs::CaptureSceneGoal(), "capture");
+  }
+
+  si::StepResult plan(std::vector<si::MissionPoint>* points) override {
+    const ros::Time until = ros::Time::now() + ros::Duration(o_.plan_timeout);
+    snake_msgs::ScanPlan plan;
+    while (ros::ok() && !cancelled()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (have_plan_) {
+          plan = plan_;
+          break;
+        }
+      }
+      if (ros::Time::now() > until) return {false, "no scan plan on " + plan_sub_.getTopic() + " within the timeout"};
+      ros::Duration(0.05).sleep();
+    }
+    if (plan.points.empty()) return {false, "the scan plan has no point"};
+    plan_frame_ = plan.header.frame_id;
+    plan_msg_ = plan;
+    for (const snake_msgs::ScanPoint& sp : plan.points) {
+      si::MissionPoint p;
+      p.index = static_cast<std::uint32_t>(points->size());
+      p.line = sp.line;
+      p.pose = fromMsg(sp.pose);
+      points->push_back(p);
+    }
+    return {true, ""};
+  }
+
+  si::StepResult insert(const si::ToolPose& first_standoff) override {
+    return moveTool(first_standoff, snake_msgs::MoveToolGoal::INSERTION, o_.free_speed_scale);
+  }
+
+  si::StepResult moveProbe(const si::ToolPose& target, si::Motion kind) override {
+    const double speed = kind == si::Motion::kScanStep   ? o_.scan_speed_scale
+                         : kind == si::Motion::kApproach ? o_.approach_speed_scale
+                                                         : o_.free_speed_scale;
+    return moveTool(target, snake_msgs::MoveToolGoal::KEEP_SPINE, speed);
+  }
+
+  si::AcquireResult acquire(std::uint32_t index) override {
+    snake_msgs::AcquireFrame srv;
+    srv.request.scan_point_index = index;
+    srv.request.store = true;
+    if (!acquire_.call(srv)) return {si::AcquireStatus::kFailed, "service " + acquire_.getService() + " not there"};
+    if (!srv.response.success) {
+      const bool dropped = srv.response.message.find("not connected") != std::string::npos;
+      return {dropped ? si::AcquireStatus::kDisconnected : si::AcquireStatus::kFailed, srv.response.message};
+    }
+    return {srv.response.info.coupled ? si::AcquireStatus::kCoupled : si::AcquireStatus::kUncoupled,
+            srv.response.message};
+  }
+
+  bool waitInstrument(double timeout) override {
+    // ut_imaging reconnects by itself (and reopens a released session at the next acquire): wait, then try again.
+    ros::Duration(timeout).sleep();
+    return true;
+  }
+
+  si::StepResult retreat() override {
+    return moveTool(si::ToolPose(), snake_msgs::MoveToolGoal::RETRACE, o_.free_speed_scale);
+  }
+
+  void halt() override {
+    move_tool_->cancelAllGoals();
+    move_base_->cancelAllGoals();
+    capture_->cancelAllGoals();
+  }
+
+  bool cancelled() override { return !ros::ok() || server_.isPreemptRequested(); }
+
+  void feedback(const si::MissionFeedback& f) override {
+    snake_msgs::InspectFeedback fb;
+    fb.stage = f.stage;
+    fb.point = f.point;
+    fb.points_total = f.points_total;
+    fb.progress = f.progress;
+    fb.tip_error = f.tip_error;
+    server_.publishFeedback(fb);
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_feedback_ = f;
+  }
+
+ private:
+  template <class Client, class Goal>
+  si::StepResult runAction(Client& client, const Goal& goal, const std::string& name) {
+    if (!client.waitForServer(ros::Duration(5.0))) return {false, name + ": action server not there"};
+    client.sendGoal(goal);
+    const ros::Time until = ros::Time::now() + ros::Duration(o_.action_timeout);
+    while (!client.waitForResult(ros::Duration(0.05))) {
+      if (cancelled()) {
+        client.cancelGoal();
+        client.waitForResult(ros::Duration(5.0));
+        return {false, name + ": cancelled"};
+      }
+      if (ros::Time::now() > until) {
+        client.cancelGoal();
+        return {false, name + ": no result within " + std::to_string(o_.action_timeout) + " s"};
+      }
+    }
+    const actionlib::SimpleClientGoalState s = client.getState();
+    if (s != actionlib::SimpleClientGoalState::SUCCEEDED)
+      return {false, name + ": " + s.toString() + " " + s.getText()};
+    return {true, ""};
+  }
+
+  si::StepResult moveTool(const si::ToolPose& target, std::uint8_t mode, double speed) {
+    snake_msgs::MoveToolGoal g;
+    g.target.header.frame_id = plan_frame_;
+    g.target.header.stamp = ros::Time(0);
+    g.target.pose = toMsg(target);
+    g.tip_frame = o_.tip_frame;
+    g.mode = mode;
+    g.speed_scale = speed;
+    si::StepResult r = runAction(*move_tool_, g, "move_tool");
+    if (r.ok) {
+      const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
+      if (res && res->error_code != snake_msgs::MoveToolResult::SUCCESS) r = {false, "move_tool: " + res->message};
+    }
+    return r;
+  }
+
+  void onPlan(const snake_msgs::ScanPlan::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    plan_ = *m;
+    have_plan_ = true;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& st) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    st.summary(diagnostic_msgs::DiagnosticStatus::OK, running_ ? "inspecting" : "idle");
+    st.add("stage", last_feedback_.stage);
+    st.add("point", last_feedback_.point);
+    st.add("points", last_feedback_.points_total);
+    st.add("last result", last_result_);
+  }
+
+  /** The newest *.mfmc file in ut_imaging's storage written since @p since (empty when none). */
+  std::string runFile(fs::file_time_type since) const {
+    std::string best;
+    fs::file_time_type best_t = since;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(o_.ut_storage_directory, ec))
+      if (e.is_regular_file() && e.path().extension() == ".mfmc" && e.last_write_time() >= best_t) {
+        best = e.path().string();
+        best_t = e.last_write_time();
+      }
+    return best;
+  }
+
+  void writeLog(const fs::path& folder, const si::MissionReport& r) const {
+    std::ofstream log(folder / "mission_log.yaml");
+    log << "success: " << (r.success ? "true" : "false") << "\npreempted: " << (r.preempted ? "true" : "false")
+        << "\nmessage: \"" << r.message << "\"\nplan_frame: " << plan_frame_ << "\npoints:\n";
+    for (const si::PointRecord& p : r.points)
+      log << "  - {index: " << p.point.index << ", line: " << p.point.line << ", x: " << p.point.pose.position[0]
+          << ", y: " << p.point.pose.position[1] << ", z: " << p.point.pose.position[2]
+          << ", acquired: " << (p.acquired ? "true" : "false") << ", uncoupled: " << (p.uncoupled ? "true" : "false")
+          << ", not_reached: " << (p.not_reached ? "true" : "false") << ", acquisitions: " << p.acquisitions
+          << ", reconnect_waits: " << p.reconnect_waits << "}\n";
+    std::ofstream timing(folder / "timing.yaml");
+    for (const auto& t : r.timing) timing << t.first << ": " << t.second << "\n";
+  }
+
+  void publishVoxels(const si::AnalysisResult& a) {
+    sensor_msgs::PointCloud2 cloud;
+    cloud.header.frame_id = analysis_.frame_id;
+    cloud.header.stamp = ros::Time::now();
+    sensor_msgs::PointCloud2Modifier mod(cloud);
+    mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
+                             1, sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32);
+    const si::VolumeGrid& g = a.volume.grid;
+    const double low = 0.5 * a.detection.detection_level;
+    std::vector<std::size_t> keep;
+    for (std::size_t i = 0; i < a.volume.value.size(); ++i)
+      if (a.volume.hits[i] > 0 && a.volume.value[i] >= low) keep.push_back(i);
+    mod.resize(keep.size());
+    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), in(cloud, "intensity");
+    for (std::size_t i : keep) {
+      const int ix = static_cast<int>(i % g.nx), iy = static_cast<int>((i / g.nx) % g.ny),
+                iz = static_cast<int>(i / (static_cast<std::size_t>(g.nx) * g.ny));
+      const si::Vec3 c = g.centre(ix, iy, iz);
+      *x = static_cast<float>(c[0]);
+      *y = static_cast<float>(c[1]);
+      *z = static_cast<float>(c[2]);
+      *in = static_cast<float>(si::toDb(a.volume.value[i], a.detection.reference_amplitude));
+      ++x, ++y, ++z, ++in;
+    }
+    voxels_pub_.publish(cloud);
+  }
+
+  void execute(const snake_msgs::InspectGoalConstPtr& goal) {
+    snake_msgs::InspectResult res;
+    if (goal->visual_servo) {
+      res.message = "visual_servo: the servo correction is not connected yet (ServoPort); send visual_servo false";
+      server_.setAborted(res, res.message);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_ = true;
+    }
+    const fs::path folder = fs::path(o_.output_directory) / ("inspection_" + utcStamp());
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    fs::create_directories(o_.ut_storage_directory, ec);
+    const fs::file_time_type since = fs::file_time_type::clock::now() - std::chrono::seconds(1);
+    ServoPort servo;
+    const si::MissionReport r = si::runMission(*this, o_.executive, &servo);
+    writeLog(folder, r);
+    res.success = r.success;
+    res.message = r.message;
+    res.points_planned = static_cast<std::uint32_t>(r.points.size());
+    res.points_acquired = r.acquired;
+    res.points_uncoupled = r.uncoupled;
+    // The run's MFMC file into the folder, then the analysis from the folder (what inspection_offline reads).
+    const std::string run = runFile(since);
+    if (!run.empty()) {
+      const fs::path copy = folder / fs::path(run).filename();
+      fs::copy_file(run, copy, fs::copy_options::overwrite_existing, ec);
+      if (!ec) res.output_file = copy.string();
+    }
+    std::ofstream(folder / "analysis.yaml") << si::analysisYaml(analysis_);
+    if (!res.output_file.empty()) {
+      try {
+        const si::AnalysisResult a = si::analyse(si::readStoredImages(res.output_file), analysis_);
+        si::ReportContext ctx;
+        ctx.source = fs::path(res.output_file).filename().string();
+        ctx.mission_timing = r.timing;
+        res.report_file = si::writeResults(folder.string(), a, analysis_, ctx);
+        publishVoxels(a);
+      } catch (const std::exception& e) {
+        res.message += "; analysis: " + std::string(e.what());
+      }
+    } else {
+      res.message += "; no run file of ut_imaging in " + o_.ut_storage_directory;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_ = false;
+      last_result_ = res.message;
+    }
+    ROS_INFO("inspection_executive: %s (%u of %u points, %u uncoupled); folder %s", res.message.c_str(),
+             res.points_acquired, res.points_planned, res.points_uncoupled, folder.c_str());
+    if (r.preempted) {
+      server_.setPreempted(res, res.message);
+    } else if (r.success) {
+      server_.setSucceeded(res, res.message);
+    } else {
+      server_.setAborted(res, res.message);
+    }
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  actionlib::SimpleActionServer<snake_msgs::InspectAction> server_;
+  si::ExecutiveNodeOptions o_;
+  si::AnalysisOptions analysis_;
+  std::unique_ptr<actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>> move_base_;
+  std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::CaptureSceneAction>> capture_;
+  std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>> move_tool_;
+  ros::ServiceClient acquire_;
+  ros::Subscriber plan_sub_;
+  ros::Publisher voxels_pub_;
+  diagnostic_updater::Updater diagnostics_;
+  ros::Timer diag_timer_;
+  std::mutex mutex_;
+  snake_msgs::ScanPlan plan_, plan_msg_;
+  bool have_plan_ = false, running_ = false;
+  std::string plan_frame_ = "specimen", last_result_;
+  si::MissionFeedback last_feedback_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "inspection_executive");
+  ExecutiveNode node{ros::NodeHandle(), ros::NodeHandle("~")};
+  std::string error;
+  if (!node.start(&error)) {
+    ROS_FATAL("inspection_executive: %s", error.c_str());
+    return 1;
+  }
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  ros::waitForShutdown();
+  return 0;
+}
