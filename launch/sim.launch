@@ -38,6 +38,8 @@
        doc="Run the arm motion server (snake_ik motion.launch: ~solve_ik, spines, world model, ~move_tool, ~follow_tool_path)."/>
   <arg name="vision" default="false"
        doc="Run perception (snake_vision vision.launch: capture/capture_scene, merged cloud, part surface, scan plan; needs motion)."/>
+  <arg name="inspection" default="false"
+       doc="Run the inspection mission (snake_inspection inspection.launch: inspection_executive/inspect; needs motion, vision and the instrument)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -129,6 +131,14 @@
     <arg name="config" value="$(dirname)/../config/vision_capture.yaml"/>
     <arg name="vision_config" value="$(dirname)/../config/vision.yaml"/>
     <arg name="output_dir" value="$(arg output_dir)/vision"/>
+  </include>
+
+  <!-- The inspection mission: Inspect action over navigation, capture, the motion server and ut_imaging. -->
+  <include if="$(arg inspection)" file="$(find snake_inspection)/launch/inspection.launch">
+    <arg name="config" value="$(dirname)/../config/inspection_mission.yaml"/>
+    <arg name="analysis_config" value="$(dirname)/../config/inspection_analysis.yaml"/>
+    <arg name="output_dir" value="$(arg output_dir)/inspection"/>
+    <arg name="ut_storage_directory" value="$(arg output_dir)/ut"/>
   </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire

@@ -69,8 +69,9 @@ const std::vector<Loader>& loaders() {
        [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
       {"vision.yaml", nullptr, "snake_vision", false},          // test_surface loads it with loadVisionOptions
       {"vision_capture.yaml", nullptr, "snake_vision", false},  // test_capture_options loads it
-      {"inspection_analysis.yaml", nullptr, "snake_inspection", false},  // test_analysis loads it
-      {"inspection_mission.yaml", nullptr, "snake_inspection", false},   // test_mission loads it
+      // test_analysis and test_mission load them
+      {"inspection_analysis.yaml", nullptr, "snake_inspection", false},
+      {"inspection_mission.yaml", nullptr, "snake_inspection", false},
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
       {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},
