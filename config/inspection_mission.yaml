@@ -30,3 +30,4 @@ mission:
   output:
     directory: /tmp/snake_inspection   # one folder per inspection: inspection_YYYYMMDDTHHMMSSZ
     ut_storage_directory: /tmp/snake_ut  # where ut_imaging writes its run files (its storage.directory)
+    ut_reference_frame: odom     # the frame ut_imaging stores the probe poses in (its frames.reference)

@@ -4,7 +4,9 @@
 // standoffs, approaches and scan steps, RETRACE to back out) and ut_imaging's ~acquire (AcquireFrame, store on).
 // Then the inspection folder: the run's MFMC file (copied from ut_imaging's storage), the scan plan, the mission log,
 // timing.yaml, analysis.yaml, and the analysis (defects.json, report.html, figures), and a latched ~defect_voxels
-// (PointCloud2 in the specimen frame: voxels above half the detection level, field intensity = dB).
+// (PointCloud2 in the specimen frame: voxels above half the detection level, field intensity = dB). The poses
+// ut_imaging stored (in output.ut_reference_frame) go to the specimen frame through tf, written to the folder as
+// reference_to_specimen.yaml for inspection_offline.
 //
 // Parameters: ~config (config/inspection_mission.yaml), ~analysis_config (config/inspection_analysis.yaml), and
 // ~output_dir, ~ut_storage_directory overriding the file's output.directory, output.ut_storage_directory.
@@ -22,6 +24,8 @@
 #include <snake_msgs/InspectAction.h>
 #include <snake_msgs/MoveToolAction.h>
 #include <snake_msgs/ScanPlan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <chrono>
 #include <cmath>
@@ -75,6 +79,8 @@ class ExecutiveNode : public si::MissionPorts {
   ExecutiveNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       : nh_(nh),
         pnh_(pnh),
+        tf_(ros::Duration(60.0)),
+        listener_(tf_),
         server_(
             pnh, "inspect", [this](const snake_msgs::InspectGoalConstPtr& g) { execute(g); }, false) {}
 
@@ -356,7 +362,21 @@ class ExecutiveNode : public si::MissionPorts {
     std::ofstream(folder / "analysis.yaml") << si::analysisYaml(analysis_);
     if (!res.output_file.empty()) {
       try {
-        const si::AnalysisResult a = si::analyse(si::readStoredImages(res.output_file), analysis_);
+        std::vector<si::FrameImage> frames = si::readStoredImages(res.output_file);
+        if (o_.ut_reference_frame != analysis_.frame_id) {  // the stored poses into the specimen frame
+          const geometry_msgs::TransformStamped t =
+              tf_.lookupTransform(analysis_.frame_id, o_.ut_reference_frame, ros::Time(0), ros::Duration(1.0));
+          const geometry_msgs::Quaternion& q = t.transform.rotation;
+          si::RigidTransform rt;
+          rt.rotation = {
+              1 - 2 * (q.y * q.y + q.z * q.z), 2 * (q.x * q.y - q.z * q.w),     2 * (q.x * q.z + q.y * q.w),
+              2 * (q.x * q.y + q.z * q.w),     1 - 2 * (q.x * q.x + q.z * q.z), 2 * (q.y * q.z - q.x * q.w),
+              2 * (q.x * q.z - q.y * q.w),     2 * (q.y * q.z + q.x * q.w),     1 - 2 * (q.x * q.x + q.y * q.y)};
+          rt.translation = {t.transform.translation.x, t.transform.translation.y, t.transform.translation.z};
+          si::writeReferenceToSpecimen(folder.string(), rt);
+          si::transformPoses(&frames, rt);
+        }
+        const si::AnalysisResult a = si::analyse(frames, analysis_);
         si::ReportContext ctx;
         ctx.source = fs::path(res.output_file).filename().string();
         ctx.mission_timing = r.timing;
@@ -385,6 +405,8 @@ class ExecutiveNode : public si::MissionPorts {
   }
 
   ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener listener_;
   actionlib::SimpleActionServer<snake_msgs::InspectAction> server_;
   si::ExecutiveNodeOptions o_;
   si::AnalysisOptions analysis_;

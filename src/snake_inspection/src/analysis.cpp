@@ -505,6 +505,43 @@ std::vector<FrameImage> reformImages(const std::string& path, const snake_ut::Tf
   return out;
 }
 
+void transformPoses(std::vector<FrameImage>* frames, const RigidTransform& t) {
+  auto rotate = [&](const snake_ut::Vec3& v) {
+    snake_ut::Vec3 o;
+    for (int r = 0; r < 3; ++r)
+      o[r] = t.rotation[3 * r] * v[0] + t.rotation[3 * r + 1] * v[1] + t.rotation[3 * r + 2] * v[2];
+    return o;
+  };
+  for (FrameImage& f : *frames) {
+    if (!f.record.pose_valid) continue;
+    snake_ut::ProbePose& p = f.record.pose;
+    p.position = rotate(p.position);
+    for (int a = 0; a < 3; ++a) p.position[a] += t.translation[a];
+    p.x_direction = rotate(p.x_direction);
+    p.y_direction = rotate(p.y_direction);
+  }
+}
+
+bool readReferenceToSpecimen(const std::string& folder, RigidTransform* t) {
+  const fs::path p = fs::path(folder) / "reference_to_specimen.yaml";
+  if (!fs::exists(p)) return false;
+  const snake_common::OptionsReader r = snake_common::OptionsReader::fromFile(p.string());
+  const std::vector<double> rot = r.getFiniteList("rotation", 9), tr = r.getFiniteList("translation", 3);
+  r.finish();
+  std::copy(rot.begin(), rot.end(), t->rotation.begin());
+  std::copy(tr.begin(), tr.end(), t->translation.begin());
+  return true;
+}
+
+void writeReferenceToSpecimen(const std::string& folder, const RigidTransform& t) {
+  std::string s =
+      "# transform from the stored poses' frame to the specimen frame: p' = rotation p + translation\nrotation: [";
+  for (int k = 0; k < 9; ++k) s += (k ? ", " : "") + exact(t.rotation[k]);
+  s += "]\ntranslation: [" + exact(t.translation[0]) + ", " + exact(t.translation[1]) + ", " + exact(t.translation[2]) +
+       "]\n";
+  writeFile((fs::path(folder) / "reference_to_specimen.yaml").string(), s);
+}
+
 std::vector<std::pair<std::string, double>> readTiming(const std::string& folder) {
   std::vector<std::pair<std::string, double>> out;
   const fs::path p = fs::path(folder) / "timing.yaml";

@@ -59,7 +59,8 @@ void ExecutiveNodeOptions::validate() const {
         std::make_pair("names.scan_plan", scan_plan_topic), std::make_pair("names.move_tool", move_tool_action),
         std::make_pair("names.acquire", acquire_service), std::make_pair("navigation.frame", nav_frame),
         std::make_pair("motion.tip_frame", tip_frame), std::make_pair("output.directory", output_directory),
-        std::make_pair("output.ut_storage_directory", ut_storage_directory)})
+        std::make_pair("output.ut_storage_directory", ut_storage_directory),
+        std::make_pair("output.ut_reference_frame", ut_reference_frame)})
     if (kv.second.empty()) fail(kv.first, "must not be empty");
   for (const auto& kv : {std::make_pair("motion.scan_speed_scale", scan_speed_scale),
                          std::make_pair("motion.approach_speed_scale", approach_speed_scale),
@@ -102,6 +103,7 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     const snake_common::OptionsReader m = root.map("output");
     o.output_directory = m.get<std::string>("directory", o.output_directory);
     o.ut_storage_directory = m.get<std::string>("ut_storage_directory", o.ut_storage_directory);
+    o.ut_reference_frame = m.get<std::string>("ut_reference_frame", o.ut_reference_frame);
   }
   root.finish();
   try {

@@ -164,3 +164,31 @@ TEST(Analysis, NoPoseIsAnError) {
   frames[0].image.amplitude.assign(9, 0.0f);
   EXPECT_THROW(si::analyse(frames, si::AnalysisOptions()), std::invalid_argument);
 }
+
+TEST(Analysis, PosesIntoTheSpecimenFrame) {
+  // The plate_behind_wall specimen pose (xyz 1.80, 0, 1.00, rpy 90, 0, 90 deg): specimen x = world y, y = world z,
+  // z = world x. A probe at world (1.80, 0.01, 1.02) pointing along +x is at specimen (0.01, 0.02, 0) pointing +z.
+  si::RigidTransform odom_to_specimen;
+  odom_to_specimen.rotation = {0, 1, 0, 0, 0, 1, 1, 0, 0};
+  odom_to_specimen.translation = {0.0, -1.0, -1.8};
+  std::vector<si::FrameImage> frames(1);
+  frames[0].record.pose_valid = true;
+  frames[0].record.pose.position = {1.80, 0.01, 1.02};
+  frames[0].record.pose.x_direction = {0, 1, 0};
+  frames[0].record.pose.y_direction = {0, 0, 1};
+  si::transformPoses(&frames, odom_to_specimen);
+  EXPECT_NEAR(frames[0].record.pose.position[0], 0.01, 1e-12);
+  EXPECT_NEAR(frames[0].record.pose.position[1], 0.02, 1e-12);
+  EXPECT_NEAR(frames[0].record.pose.position[2], 0.0, 1e-12);
+  EXPECT_NEAR(frames[0].record.pose.x_direction[0], 1.0, 1e-12);
+  EXPECT_NEAR(frames[0].record.pose.y_direction[1], 1.0, 1e-12);
+  const fs::path dir = fs::temp_directory_path() / ("snake_inspection_tf_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  si::RigidTransform back;
+  EXPECT_FALSE(si::readReferenceToSpecimen(dir.string(), &back));
+  si::writeReferenceToSpecimen(dir.string(), odom_to_specimen);
+  ASSERT_TRUE(si::readReferenceToSpecimen(dir.string(), &back));
+  EXPECT_EQ(back.rotation, odom_to_specimen.rotation);
+  EXPECT_EQ(back.translation, odom_to_specimen.translation);
+  fs::remove_all(dir);
+}

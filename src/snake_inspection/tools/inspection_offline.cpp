@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
     const si::AnalysisOptions options = si::loadAnalysisFile(analysis_file);
     const std::string mfmc = si::findMfmcFile(folder);
     std::vector<si::FrameImage> frames = si::readStoredImages(mfmc);
+    si::RigidTransform to_specimen;
+    const bool transformed = si::readReferenceToSpecimen(folder, &to_specimen);
     const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     si::ReportContext context;
     context.source = fs::path(mfmc).filename().string();
@@ -86,6 +88,10 @@ int main(int argc, char** argv) {
       context.settings.emplace_back("TFM re-formed with", tfm_file + " + " + probe_file);
     } else {
       context.settings.emplace_back("TFM images", "as stored");
+    }
+    if (transformed) {
+      si::transformPoses(&frames, to_specimen);
+      context.settings.emplace_back("poses", "stored frame -> specimen by reference_to_specimen.yaml");
     }
     const snake_ut::ImagingGrid& g = frames.front().image.grid;
     char grid[160];

@@ -18,6 +18,7 @@
  */
 #pragma once
 
+#include <array>
 #include <map>
 #include <string>
 #include <utility>
@@ -139,6 +140,25 @@ std::vector<FrameImage> readStoredImages(const std::string& path, snake_ut::Imag
  */
 std::vector<FrameImage> reformImages(const std::string& path, const snake_ut::TfmConfig& config,
                                      const std::vector<FrameImage>& stored);
+
+/** @brief A rigid transform p' = rotation p + translation (rotation row-major). */
+struct RigidTransform {
+  std::array<double, 9> rotation{{1, 0, 0, 0, 1, 0, 0, 0, 1}};  ///< row-major 3 x 3
+  std::array<double, 3> translation{{0, 0, 0}};                 ///< m
+};
+
+/** @brief Re-expresses every pose in another frame (the stored reference frame -> the specimen frame).
+ *  @param frames images to update @param t transform from the poses' frame to the new one */
+void transformPoses(std::vector<FrameImage>* frames, const RigidTransform& t);
+
+/**
+ * @brief `reference_to_specimen.yaml` of a folder (`rotation: [9 numbers, row-major]`, `translation: [x, y, z]`):
+ *        the transform from the frame ut_imaging stored the poses in to the specimen frame, written by the mission
+ *        when the two differ. @return false when the file is absent (the poses are in the specimen frame already)
+ */
+bool readReferenceToSpecimen(const std::string& folder, RigidTransform* t);
+/** @brief Writes it (see readReferenceToSpecimen()); throws std::runtime_error when it cannot. */
+void writeReferenceToSpecimen(const std::string& folder, const RigidTransform& t);
 
 /** @brief `timing.yaml` of a folder (stage: seconds, in file order); empty when absent. @param folder path */
 std::vector<std::pair<std::string, double>> readTiming(const std::string& folder);

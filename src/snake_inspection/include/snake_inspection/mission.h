@@ -77,6 +77,7 @@ struct ExecutiveNodeOptions {
   double plan_timeout = 10.0;                              ///< `motion.plan_timeout` (s) for the latched scan plan
   std::string output_directory = "/tmp/snake_inspection";  ///< `output.directory`: one folder per inspection
   std::string ut_storage_directory = "/tmp/snake_ut";      ///< `output.ut_storage_directory`: ut_imaging's storage
+  std::string ut_reference_frame = "odom";  ///< `output.ut_reference_frame`: the frame ut_imaging stores poses in
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. */
   void validate() const;
