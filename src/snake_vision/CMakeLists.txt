@@ -29,7 +29,8 @@ catkin_package(
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
-  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp)
+  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp src/pose_tracker.cpp
+  src/servo_correction.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -38,7 +39,7 @@ target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake
   PRIVATE ${OpenCV_LIBS})
 snake_common_warnings(snake_vision_core)
 # GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
-set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+set_source_files_properties(src/registration.cpp src/pose_tracker.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
 # make bench-vision: the simulator's camera renders the views (snake_world), no ROS master.
 add_executable(bench_vision bench/bench_vision.cpp)
@@ -65,7 +66,7 @@ install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye
-      test_capture_options)
+      test_capture_options test_pose_tracker test_servo_correction)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
