@@ -38,6 +38,8 @@
        doc="Run the arm motion server (snake_ik motion.launch: ~solve_ik, spines, world model, ~move_tool, ~follow_tool_path)."/>
   <arg name="vision" default="false"
        doc="Run perception (snake_vision vision.launch: capture/capture_scene, merged cloud, part surface, scan plan; needs motion)."/>
+  <arg name="servo" default="false"
+       doc="Run the visual servo (snake_vision servo.launch: visual_servo/servo_to, measured camera/tool0/probe poses; needs motion and vision)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -129,6 +131,11 @@
     <arg name="config" value="$(dirname)/../config/vision_capture.yaml"/>
     <arg name="vision_config" value="$(dirname)/../config/vision.yaml"/>
     <arg name="output_dir" value="$(arg output_dir)/vision"/>
+  </include>
+
+  <!-- Visual servo: live clouds tracked against the part model, the probe brought to targets closed loop. -->
+  <include if="$(arg servo)" file="$(find snake_vision)/launch/servo.launch">
+    <arg name="config" value="$(dirname)/../config/visual_servo.yaml"/>
   </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire

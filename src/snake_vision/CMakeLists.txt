@@ -30,7 +30,7 @@ get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOL
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
   src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp src/pose_tracker.cpp
-  src/servo_correction.cpp)
+  src/servo_correction.cpp src/servo_node_options.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -57,7 +57,14 @@ add_dependencies(capture ${catkin_EXPORTED_TARGETS})
 target_link_libraries(capture snake_vision_core ${catkin_LIBRARIES})
 snake_common_warnings(capture)
 
-install(TARGETS snake_vision_core bench_vision vision_offline capture
+# Node visual_servo: pose tracking of the live clouds against the part model, ~servo_to (ServoTo) through move_tool.
+add_executable(visual_servo nodes/visual_servo.cpp)
+add_dependencies(visual_servo ${catkin_EXPORTED_TARGETS})
+target_link_libraries(visual_servo snake_vision_core ${catkin_LIBRARIES})
+snake_common_warnings(visual_servo)
+set_source_files_properties(nodes/visual_servo.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+
+install(TARGETS snake_vision_core bench_vision vision_offline capture visual_servo
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -71,7 +78,8 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
       target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml"
-        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml")
+        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml"
+        SNAKE_VISION_SERVO_CONFIG="${SNAKE_REPO_ROOT}/config/visual_servo.yaml")
       snake_common_warnings(${t})
     endif()
   endforeach()

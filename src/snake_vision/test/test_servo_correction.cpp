@@ -9,6 +9,7 @@
 
 #include "snake_vision/registration.h"
 #include "snake_vision/servo_correction.h"
+#include "snake_vision/servo_node_options.h"
 
 namespace snake_vision {
 namespace {
@@ -140,6 +141,23 @@ TEST(ServoCorrection, OptionsFromYaml) {
   EXPECT_NEAR(o.angle_tolerance, 0.5 * M_PI / 180, 1e-12);
   const auto bad = snake_common::OptionsReader::fromString("servo: {max_iterations: 0}", "b.yaml");
   EXPECT_THROW(loadServoOptions(bad.map("servo")), snake_common::OptionsError);
+}
+
+TEST(ServoNodeOptions, ShippedFileLoads) {
+  const ServoNodeOptions o = loadServoNodeOptions(SNAKE_VISION_SERVO_CONFIG);
+  EXPECT_EQ(o.world_frame, "odom");
+  EXPECT_EQ(o.model_topic, "capture/merged_cloud");
+  EXPECT_NEAR(o.tracker.max_jump_angle, 8.0 * M_PI / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(o.tracker.max_jump_translation, 0.05);
+  EXPECT_DOUBLE_EQ(o.tracker.min_range, 0.25);
+  EXPECT_GE(o.servo.standoff, 0.15);
+  EXPECT_LE(o.servo.max_iterations, 3);
+  try {
+    loadServoNodeOptionsFromString("visual_servo: {world_frame: odom}", "bad.yaml");
+    FAIL() << "missing keys accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
