@@ -6,10 +6,10 @@
 #                  prints faults, trajectories, CPU per node, RSS as JSON (scripts/soak.sh)
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
 #                  bench-lidar, bench-localization, bench-nav, bench-motion,
-#                  bench-vision)
+#                  bench-vision, bench-servo)
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization bench-nav bench-motion bench-vision map-plant-room clean
+	bench-lidar bench-localization bench-nav bench-motion bench-vision bench-servo map-plant-room clean
 
 all: build
 
@@ -87,6 +87,12 @@ bench-vision: build
 	  --knot-spacing 0.005 --out bench/results/vision.json
 	devel/lib/snake_vision/bench_vision --scene config/scenes/pipe_girth_weld.yaml --vision config/vision.yaml \
 	  --knot-spacing 0.010 --no-compare --out bench/results/vision_pipe.json
+
+# Visual servo in the simulator (plate_behind_wall): capture, insertion, TARGETS scan plan points (the first REPEATS
+# times) open loop and closed loop against sim/probe_pose -> bench/results/servo.json.  AT=standoff (default here):
+# compared at the measuring standoff, since arm_motion reaches no pose forward of the inserted standoff in this scene.
+bench-servo: build
+	AT=$${AT:-standoff} scripts/bench_servo.sh bench/results/servo.json
 
 # The shipped plant_room map: the simulated base driven through both rooms with the ICP-SLAM mapper running.
 map-plant-room: build

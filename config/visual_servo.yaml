@@ -18,20 +18,20 @@ visual_servo:
   settle_samples: 3                        # ... in this many consecutive joint states: settled
   settle_timeout_s: 20.0
   measure_frames: 3                        # good tracked frames after settling, averaged into one measurement
-  measure_timeout_s: 4.0                   # without them: degraded (camera dropout or rejected views), WARN
+  measure_timeout_s: 10.0                  # without them: degraded (camera dropout or rejected views), WARN
   tf_timeout_s: 0.2
   region_radius: 0.15                      # m around the target the view must mostly see (0: no check)
   tracker:
     voxel_size: 0.0035                     # m
     max_correspondence: 0.010              # m, SPEC section 8
     coarse_correspondence: 0.040           # m, first stage from the prediction (the arm's open-loop error)
-    coarse_iterations: 10
-    max_iterations: 40
-    refine_iterations: 20                  # point-to-plane Gauss-Newton steps after GICP
+    coarse_iterations: 6
+    max_iterations: 20
+    refine_iterations: 8                   # point-to-plane Gauss-Newton steps after GICP
     min_range: 0.25                        # m, the camera's working range (SPEC section 8)
     max_range: 1.0
     min_points: 150                        # fewer live points: too_few_points (dropout, blinded)
-    max_source_points: 1500
+    max_source_points: 800
     normal_neighbours: 15
     max_jump_angle_deg: 8.0                # from the prediction: jump (SPEC section 8)
     max_jump_translation: 0.050            # m

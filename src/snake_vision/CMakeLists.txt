@@ -86,4 +86,6 @@ if(CATKIN_ENABLE_TESTING)
   # In sim.launch (plate_behind_wall): a 3-view capture through arm_motion, merged cloud on the true plate.
   find_package(rostest REQUIRED)
   add_rostest(test/vision_capture.test DEPENDENCIES capture)
+  # In sim.launch: capture, insertion, servo_to against sim/probe_pose, the camera cut off mid-servo.
+  add_rostest(test/servo_sim.test DEPENDENCIES capture visual_servo)
 endif()

@@ -32,5 +32,6 @@
   <depend>visualization_msgs</depend>
   <test_depend>rospy</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>std_srvs</test_depend>
   <test_depend>gtest</test_depend>
 </package>

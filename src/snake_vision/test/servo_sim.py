@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""rostest of snake_vision's visual_servo in sim.launch (plate_behind_wall, servo_sim.test).  The setting comes from
+the servo bench (bench/bench_servo_sim.py Session): a capture builds the part model and scan plan, the arm is inserted
+through the wall's hole to the first target's standoff.  Then (at the measuring standoff: arm_motion reaches no pose
+forward of it in this scene) the probe servoed to a scan plan target lands closer to the truth than open loop and
+within 5 mm, and with the camera cut off mid-servo (this test stops relaying camera/depth/points to the servo's
+servo_test/points) the goal falls back to the last good correction, says camera_dropout, and the probe lands no
+farther off than 10 mm (never a wild pose).  The truth is sim/probe_pose through the capture's gauge (tests only).
+Decisions come from messages and action states, never from sleeps."""
+import os
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+from sensor_msgs.msg import PointCloud2
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bench"))
+from bench_servo_sim import Session  # noqa: E402
+
+
+class Relay:
+    """camera/depth/points -> servo_test/points while on."""
+
+    def __init__(self):
+        self.on = True
+        self.lock = threading.Lock()
+        self.pub = rospy.Publisher("/servo_test/points", PointCloud2, queue_size=1)
+        rospy.Subscriber("/camera/depth/points", PointCloud2, self.on_cloud, queue_size=1, buff_size=2 ** 26)
+
+    def on_cloud(self, msg):
+        with self.lock:
+            if self.on:
+                self.pub.publish(msg)
+
+
+class ServoSim(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.relay = Relay()
+        cls.s = Session(0.20, 3, "free")
+        cls.s.prepare()
+
+    def test_1_closed_loop_beats_open_loop(self):
+        s = self.s
+        target = s.targets[0]
+        at = s.standoff_of(target)
+        r = s.move_probe(at)
+        self.assertEqual(r.error_code, 0, r.message)
+        open_error, _, _ = s.error_of(at, rospy.Time.now())
+        goal = s.servo_goal(target)
+        goal.stay_at_standoff = True
+        s.servo.send_goal_and_wait(goal, rospy.Duration(600.0))
+        res = s.servo.get_result()
+        self.assertIn(res.error_code, (0, 3), res.message)
+        self.assertFalse(res.degraded, res.message)
+        self.assertGreaterEqual(res.iterations, 1)
+        closed_error, angle, _ = s.error_of(at, rospy.Time.now())
+        rospy.loginfo("servo_sim: open loop %.2f mm, closed loop %.2f mm / %.2f deg in %d iterations (%s)",
+                      open_error * 1e3, closed_error * 1e3, angle, res.iterations, res.message)
+        self.assertLess(closed_error, 0.5 * open_error)
+        self.assertLess(closed_error, 0.005)
+
+    def test_2_camera_dropout_mid_servo(self):
+        s = self.s
+        target = s.targets[-1]
+        at = s.standoff_of(target)
+        cut = threading.Event()
+
+        def on_feedback(fb):
+            # After the first measurement: the camera goes silent for the rest of the goal.
+            if fb.phase == "correcting" and not cut.is_set():
+                with self.relay.lock:
+                    self.relay.on = False
+                cut.set()
+
+        goal = s.servo_goal(target)
+        goal.stay_at_standoff = True
+        goal.tolerance = 0.00001  # never inside: the loop must measure again, with the camera cut off
+        s.servo.send_goal(goal, feedback_cb=on_feedback)
+        self.assertTrue(s.servo.wait_for_result(rospy.Duration(600.0)))
+        with self.relay.lock:
+            self.relay.on = True
+        res = s.servo.get_result()
+        self.assertTrue(cut.is_set(), "no first measurement: " + res.message)
+        self.assertEqual(res.error_code, 0, res.message)
+        self.assertTrue(res.degraded, res.message)
+        self.assertEqual(res.degraded_reason, "camera_dropout", res.message)
+        error, _, _ = s.error_of(at, rospy.Time.now())
+        rospy.loginfo("servo_sim: dropout after iteration 1: %.2f mm (%s)", error * 1e3, res.message)
+        self.assertLess(error, 0.010)
+
+
+if __name__ == "__main__":
+    rospy.init_node("servo_sim_test")
+    rostest.rosrun("snake_vision", "servo_sim", ServoSim)
