@@ -28,6 +28,7 @@ visual_servo:
     coarse_iterations: 6
     max_iterations: 20
     refine_iterations: 8                   # point-to-plane Gauss-Newton steps after GICP
+    pixel_stride: 4                        # every 4th row and column of the 1280 x 720 cloud (voxels stay full)
     min_range: 0.25                        # m, the camera's working range (SPEC section 8)
     max_range: 1.0
     min_points: 150                        # fewer live points: too_few_points (dropout, blinded)

@@ -69,7 +69,7 @@ const std::vector<Loader>& loaders() {
        [](const std::string& p) { snake_ut::loadTfmConfigFiles(p, (kConfig / "probe_5l64.yaml").string()); }, "", true},
       {"vision.yaml", nullptr, "snake_vision", false},          // test_surface loads it with loadVisionOptions
       {"vision_capture.yaml", nullptr, "snake_vision", false},  // test_capture_options loads it
-      {"visual_servo.yaml", nullptr, "snake_vision", false},  // test_servo_correction loads it
+      {"visual_servo.yaml", nullptr, "snake_vision", false},    // test_servo_correction loads it
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
       {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},

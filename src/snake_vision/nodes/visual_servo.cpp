@@ -287,22 +287,21 @@ class ServoNode {
       for (const auto& t : tracked_) {
         if (t.stamp < after) continue;
         ++seen;
-        if (t.result.ok())
-          good.push_back(t);
-        else
-          last_bad = t;
+        if (t.result.ok()) good.push_back(t);
+        else last_bad = t;
       }
       return static_cast<int>(good.size()) >= o_.measure_frames;
     });
     if (server_.isPreemptRequested()) throw GoalError(Result::PREEMPTED, "preempted while measuring");
-    if (static_cast<int>(good.size()) < o_.measure_frames) {
+    // Fewer than measure_frames good frames within the timeout (a slow camera): what came is used; none: degraded.
+    if (good.empty()) {
       if (seen == 0) {
         m.reason = "camera_dropout";
         m.message = fmt("no cloud tracked within %.1f s of settling (camera dropout)", o_.measure_timeout_s);
       } else {
         m.reason = toString(last_bad.result.status);
-        m.message = std::to_string(good.size()) + " good of " + std::to_string(seen) +
-                    " frames: " + last_bad.result.message;
+        m.message =
+            std::to_string(good.size()) + " good of " + std::to_string(seen) + " frames: " + last_bad.result.message;
       }
       return m;
     }
@@ -345,7 +344,8 @@ class ServoNode {
       have_region_ = false;
       state_ = "idle";
       last_result_ = res.message;
-      if (res.error_code == Result::SUCCESS) ++goals_ok_; else ++goals_failed_;
+      if (res.error_code == Result::SUCCESS) ++goals_ok_;
+      else ++goals_failed_;
       last_degraded_ = res.degraded_reason;
     }
     if (res.error_code == Result::SUCCESS) {
@@ -363,8 +363,8 @@ class ServoNode {
     // ---- the goal
     const std::string tip = g.tip_frame.empty() ? o_.probe_frame : g.tip_frame;
     if (tip != o_.probe_frame && tip != o_.tool_frame)
-      throw GoalError(Result::INVALID_INPUT, "tip_frame '" + tip + "': must be " + o_.probe_frame + " or " +
-                                                 o_.tool_frame);
+      throw GoalError(Result::INVALID_INPUT,
+                      "tip_frame '" + tip + "': must be " + o_.probe_frame + " or " + o_.tool_frame);
     Eigen::Isometry3d target_in;
     tf2::fromMsg(g.target.pose, target_in);
     const auto& qm = g.target.pose.orientation;
@@ -378,8 +378,9 @@ class ServoNode {
     if (!std::isfinite(g.standoff) || g.standoff < 0.0 || g.standoff > 1.0 || !std::isfinite(g.tolerance) ||
         g.tolerance < 0.0 || g.tolerance > 0.05 || g.max_iterations > 20 || !std::isfinite(g.speed_scale) ||
         g.speed_scale < 0.0 || g.speed_scale > 1.0)
-      throw GoalError(Result::INVALID_INPUT, "standoff in [0, 1] m, tolerance in [0, 0.05] m, max_iterations <= 20, "
-                                             "speed_scale in [0, 1] (0: defaults)");
+      throw GoalError(Result::INVALID_INPUT,
+                      "standoff in [0, 1] m, tolerance in [0, 0.05] m, max_iterations <= 20, "
+                      "speed_scale in [0, 1] (0: defaults)");
     if (g.mode != snake_msgs::MoveToolGoal::FREE && g.mode != snake_msgs::MoveToolGoal::KEEP_SPINE)
       throw GoalError(Result::INVALID_INPUT, "mode " + std::to_string(g.mode) + ": must be FREE (0) or KEEP_SPINE (1)");
     const std::string frame = g.target.header.frame_id.empty() ? o_.world_frame : g.target.header.frame_id;
@@ -443,8 +444,8 @@ class ServoNode {
       bool updated;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        updated = correction_.update(fk_tip, measured_tip, o_.servo.gain, o_.servo.max_translation,
-                                     o_.servo.max_angle, &why);
+        updated =
+            correction_.update(fk_tip, measured_tip, o_.servo.gain, o_.servo.max_translation, o_.servo.max_angle, &why);
       }
       if (!updated) {
         degraded = "correction_refused";
@@ -468,8 +469,8 @@ class ServoNode {
       res->correction_angle = correction_.angle();
     }
     if (!have_correction)
-      throw GoalError(Result::NO_MEASUREMENT, "no good measurement and no earlier correction (" + degraded +
-                                                  "): stopped at the standoff");
+      throw GoalError(Result::NO_MEASUREMENT,
+                      "no good measurement and no earlier correction (" + degraded + "): stopped at the standoff");
     // ---- contact with the kept correction
     if (!g.stay_at_standoff) {
       setState("contact");
@@ -478,7 +479,8 @@ class ServoNode {
     }
     feedback("done", it, nullptr, degraded);
     char buf[300];
-    std::snprintf(buf, sizeof buf, "%s in %d iteration(s): standoff error %.2f mm / %.2f deg, correction %.1f mm / "
+    std::snprintf(buf, sizeof buf,
+                  "%s in %d iteration(s): standoff error %.2f mm / %.2f deg, correction %.1f mm / "
                   "%.2f deg%s%s",
                   converged ? "converged" : "not converged", it, res->position_error * 1e3,
                   res->orientation_error * kDeg, res->correction_translation * 1e3, res->correction_angle * kDeg,
@@ -514,9 +516,9 @@ class ServoNode {
     } else if (tracked_.empty()) {
       st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no cloud tracked yet (" + o_.cloud_topic + ")");
     } else if (!tracked_.back().result.ok()) {
-      st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "last view rejected: " +
-                                                              toString(tracked_.back().result.status) + ": " +
-                                                              tracked_.back().result.message);
+      st.summary(
+          diagnostic_msgs::DiagnosticStatus::WARN,
+          "last view rejected: " + toString(tracked_.back().result.status) + ": " + tracked_.back().result.message);
     } else {
       st.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
     }
@@ -543,8 +545,7 @@ class ServoNode {
     if (!last_degraded_.empty())
       st.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                  "last goal degraded (" + last_degraded_ + "): moved with the last good correction");
-    else
-      st.summary(diagnostic_msgs::DiagnosticStatus::OK, state_);
+    else st.summary(diagnostic_msgs::DiagnosticStatus::OK, state_);
     st.add("state", state_);
     st.add("degraded", last_degraded_);
     st.add("goals succeeded", goals_ok_);

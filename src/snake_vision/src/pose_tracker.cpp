@@ -53,6 +53,7 @@ void TrackerOptions::validate(const std::string& p) const {
           key(p, "coarse_correspondence"), "must be 0 (no coarse stage) or in [max_correspondence, 1] m");
   require(coarse_iterations >= 0 && coarse_iterations <= 1000, key(p, "coarse_iterations"), "must be in [0, 1000]");
   require(max_iterations >= 1 && max_iterations <= 1000, key(p, "max_iterations"), "must be in [1, 1000]");
+  require(pixel_stride >= 1 && pixel_stride <= 32, key(p, "pixel_stride"), "must be in [1, 32]");
   require(refine_iterations >= 0 && refine_iterations <= 100, key(p, "refine_iterations"), "must be in [0, 100]");
   require(snake_common::finiteIn(min_range, 0.0, 10.0), key(p, "min_range"), "must be in [0, 10] m");
   require(snake_common::finiteIn(max_range, min_range, 20.0) && max_range > min_range, key(p, "max_range"),
@@ -77,6 +78,7 @@ TrackerOptions loadTrackerOptions(const snake_common::OptionsReader& r) {
   o.coarse_correspondence = r.getInRange("coarse_correspondence", 0.0, 1.0, o.coarse_correspondence);
   o.coarse_iterations = r.getInt("coarse_iterations", 0, 1000, o.coarse_iterations);
   o.max_iterations = r.getInt("max_iterations", 1, 1000, o.max_iterations);
+  o.pixel_stride = r.getInt("pixel_stride", 1, 32, o.pixel_stride);
   o.refine_iterations = r.getInt("refine_iterations", 0, 100, o.refine_iterations);
   o.min_range = r.getInRange("min_range", 0.0, 10.0, o.min_range);
   o.max_range = r.getInRange("max_range", 0.0, 20.0, o.max_range);
@@ -199,21 +201,27 @@ TrackResult PoseTracker::track(const Cloud& live, const Eigen::Isometry3d& predi
   Cloud near;
   near.reserve(live.size());
   const double lo2 = o.min_range * o.min_range, hi2 = o.max_range * o.max_range;
-  for (const auto& p : live) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-    const double d2 = static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y + static_cast<double>(p.z) * p.z;
-    if (d2 >= lo2 && d2 <= hi2) near.push_back(p);
+  const bool organised = live.height > 1 && live.width * live.height == live.size();
+  const std::size_t step = organised ? static_cast<std::size_t>(o.pixel_stride) : 1;
+  const std::size_t rows = organised ? live.height : 1, cols = organised ? live.width : live.size();
+  for (std::size_t row = 0; row < rows; row += step) {
+    for (std::size_t col = 0; col < cols; col += step) {
+      const PointT& p = live[row * cols + col];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      const double d2 =
+          static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y + static_cast<double>(p.z) * p.z;
+      if (d2 >= lo2 && d2 <= hi2) near.push_back(p);
+    }
   }
   Cloud::Ptr down = voxelFilter(near, o.voxel_size);
   r.points = down->size();
   if (static_cast<int>(down->size()) < o.min_points)
-    return done(TrackStatus::kTooFewPoints, std::to_string(down->size()) + " live points in [" +
-                                                fmt("%.2f, %.2f", o.min_range, o.max_range) +
-                                                "] m after the voxel filter (fewer than " +
-                                                std::to_string(o.min_points) + ")");
+    return done(TrackStatus::kTooFewPoints,
+                std::to_string(down->size()) + " live points in [" + fmt("%.2f, %.2f", o.min_range, o.max_range) +
+                    "] m after the voxel filter (fewer than " + std::to_string(o.min_points) + ")");
   Cloud::Ptr source(new Cloud);
-  const std::size_t stride =
-      std::max<std::size_t>(1, (down->size() + o.max_source_points - 1) / static_cast<std::size_t>(o.max_source_points));
+  const std::size_t stride = std::max<std::size_t>(
+      1, (down->size() + o.max_source_points - 1) / static_cast<std::size_t>(o.max_source_points));
   for (std::size_t k = 0; k < down->size(); k += stride) source->push_back((*down)[k]);
 
   // GICP from the prediction: the source placed there (its covariances computed in the model's frame), coarse,

@@ -19,5 +19,5 @@ visual_servo:
   measure_timeout_s: 8.0
   tf_timeout_s: 0.2
   region_radius: 0.15
-  tracker: {coarse_iterations: 6, max_iterations: 20, refine_iterations: 8, max_source_points: 800}
+  tracker: {pixel_stride: 4, coarse_iterations: 6, max_iterations: 20, refine_iterations: 8, max_source_points: 800}
   servo: {standoff: 0.20, tolerance: 0.0008, max_iterations: 3}

@@ -39,8 +39,9 @@ Cloud model(double x_max = 1.0, bool flat = false) {
   Cloud c;
   for (double x = -0.25; x <= 0.25; x += 0.0015)
     for (double y = -0.25; y <= 0.25; y += 0.0015)
-      if (x <= x_max) c.push_back(PointT(static_cast<float>(x), static_cast<float>(y),
-                                         static_cast<float>(flat ? 0.0 : height(x, y))));
+      if (x <= x_max)
+        c.push_back(
+            PointT(static_cast<float>(x), static_cast<float>(y), static_cast<float>(flat ? 0.0 : height(x, y))));
   return c;
 }
 
@@ -82,10 +83,11 @@ TEST(PoseTracker, TracksAKnownMotion) {
     const TrackResult r = tracker.track(live(truth, 0.0003, seed), kOff * truth);
     ASSERT_TRUE(r.ok()) << r.message;
     const auto e = poseDifference(r.pose, truth);
-    std::printf("seed %u: error %.3f mm / %.4f deg, jump %.1f mm / %.2f deg, fitness %.2f mm, overlap %.3f, "
-                "constraint %.3f, %zu points, %.1f ms, sigma_x %.3f mm\n",
-                seed, e.first * 1e3, deg(e.second), r.jump_translation * 1e3, deg(r.jump_angle), r.fitness_rms * 1e3,
-                r.overlap, r.constraint, r.points, r.time_s * 1e3, std::sqrt(r.covariance(0, 0)) * 1e3);
+    std::printf(
+        "seed %u: error %.3f mm / %.4f deg, jump %.1f mm / %.2f deg, fitness %.2f mm, overlap %.3f, "
+        "constraint %.3f, %zu points, %.1f ms, sigma_x %.3f mm\n",
+        seed, e.first * 1e3, deg(e.second), r.jump_translation * 1e3, deg(r.jump_angle), r.fitness_rms * 1e3, r.overlap,
+        r.constraint, r.points, r.time_s * 1e3, std::sqrt(r.covariance(0, 0)) * 1e3);
     EXPECT_LT(e.first, 0.0002);
     EXPECT_LT(deg(e.second), 0.05);
     EXPECT_GT(r.jump_translation, 0.010);

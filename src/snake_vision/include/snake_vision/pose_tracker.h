@@ -39,23 +39,24 @@ namespace snake_vision {
 
 /** @brief Options of the tracker (YAML map `tracker:`); defaults after SPEC section 8. */
 struct TrackerOptions {
-  double voxel_size = 0.0035;                 ///< m, of the model and of the live clouds
-  double max_correspondence = 0.010;          ///< m, fine GICP stage, overlap and fitness
-  double coarse_correspondence = 0.040;       ///< m, first stage from the prediction (0: none)
-  int coarse_iterations = 10;                 ///< iterations of the coarse stage
-  int max_iterations = 40;                    ///< iterations of the fine GICP stage
-  int refine_iterations = 20;                 ///< point-to-plane Gauss-Newton steps after GICP (0: none)
-  double min_range = 0.25;                    ///< m, nearer camera points are not used (the camera's minimum range)
-  double max_range = 1.0;                     ///< m, farther camera points are not used
-  int min_points = 150;                       ///< fewer live points after the voxel filter: kTooFewPoints
-  int max_source_points = 1500;               ///< live voxels aligned (evenly strided)
-  int normal_neighbours = 15;                 ///< k of the GICP covariances and the model normals
-  double max_jump_angle = 8.0 * M_PI / 180;   ///< rad from the prediction: kJump
-  double max_jump_translation = 0.050;        ///< m from the prediction: kJump
-  double min_overlap = 0.80;                  ///< fraction of live points on the model, at least
-  double max_fitness_rms = 0.003;             ///< m, RMS of the overlapping points' plane distances, at most
-  double min_region_fraction = 0.30;          ///< fraction of aligned points inside the region of interest
-  double min_constraint = 0.0;                ///< smallest translation information eigenvalue per point (0: off)
+  double voxel_size = 0.0035;                ///< m, of the model and of the live clouds
+  double max_correspondence = 0.010;         ///< m, fine GICP stage, overlap and fitness
+  double coarse_correspondence = 0.040;      ///< m, first stage from the prediction (0: none)
+  int coarse_iterations = 10;                ///< iterations of the coarse stage
+  int max_iterations = 40;                   ///< iterations of the fine GICP stage
+  int refine_iterations = 20;                ///< point-to-plane Gauss-Newton steps after GICP (0: none)
+  int pixel_stride = 1;                       ///< of an organised live cloud: every n-th row and column (1: all)
+  double min_range = 0.25;                   ///< m, nearer camera points are not used (the camera's minimum range)
+  double max_range = 1.0;                    ///< m, farther camera points are not used
+  int min_points = 150;                      ///< fewer live points after the voxel filter: kTooFewPoints
+  int max_source_points = 1500;              ///< live voxels aligned (evenly strided)
+  int normal_neighbours = 15;                ///< k of the GICP covariances and the model normals
+  double max_jump_angle = 8.0 * M_PI / 180;  ///< rad from the prediction: kJump
+  double max_jump_translation = 0.050;       ///< m from the prediction: kJump
+  double min_overlap = 0.80;                 ///< fraction of live points on the model, at least
+  double max_fitness_rms = 0.003;            ///< m, RMS of the overlapping points' plane distances, at most
+  double min_region_fraction = 0.30;         ///< fraction of aligned points inside the region of interest
+  double min_constraint = 0.0;               ///< smallest translation information eigenvalue per point (0: off)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "tracker") const;
@@ -88,18 +89,18 @@ struct TrackRegion {
 
 /** @brief One tracking result. */
 struct TrackResult {
-  TrackStatus status = TrackStatus::kNoModel;                ///< kOk when the pose may be used
-  std::string message;                                       ///< the reason in words ("" when kOk)
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();    ///< measured model_T_optical (prediction if not run)
+  TrackStatus status = TrackStatus::kNoModel;              ///< kOk when the pose may be used
+  std::string message;                                     ///< the reason in words ("" when kOk)
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< measured model_T_optical (prediction if not run)
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();  ///< (x y z rx ry rz)
-  double jump_translation = 0.0;                             ///< m, |measured - prediction|
-  double jump_angle = 0.0;                                   ///< rad
-  double fitness_rms = 0.0;                                  ///< m
-  double overlap = 0.0;                                      ///< fraction of live points on the model
-  double region_fraction = 1.0;                              ///< fraction inside the region (1 without one)
-  double constraint = 0.0;                                   ///< smallest translation information eigenvalue/point
-  std::size_t points = 0;                                    ///< live points used
-  double time_s = 0.0;                                       ///< s of this call
+  double jump_translation = 0.0;                                                     ///< m, |measured - prediction|
+  double jump_angle = 0.0;                                                           ///< rad
+  double fitness_rms = 0.0;                                                          ///< m
+  double overlap = 0.0;          ///< fraction of live points on the model
+  double region_fraction = 1.0;  ///< fraction inside the region (1 without one)
+  double constraint = 0.0;       ///< smallest translation information eigenvalue/point
+  std::size_t points = 0;        ///< live points used
+  double time_s = 0.0;           ///< s of this call
 
   bool ok() const { return status == TrackStatus::kOk; }
 };

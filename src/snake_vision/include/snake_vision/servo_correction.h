@@ -26,13 +26,13 @@ namespace snake_vision {
 
 /** @brief Options of the correction and of the servo loop (YAML map `servo:`). */
 struct ServoOptions {
-  double standoff = 0.20;                    ///< m, measuring distance back along the target's z (probe z inward)
-  double tolerance = 0.0008;                 ///< m, measured standoff position error that ends the loop
-  double angle_tolerance = 0.3 * M_PI / 180; ///< rad, measured standoff angle error that ends the loop
-  int max_iterations = 3;                    ///< measure-correct-move rounds
-  double gain = 1.0;                         ///< (0, 1], weight of a new measurement against the kept correction
-  double max_translation = 0.050;            ///< m, a larger correction is refused
-  double max_angle = 8.0 * M_PI / 180;       ///< rad, a larger correction is refused
+  double standoff = 0.20;                     ///< m, measuring distance back along the target's z (probe z inward)
+  double tolerance = 0.0008;                  ///< m, measured standoff position error that ends the loop
+  double angle_tolerance = 0.3 * M_PI / 180;  ///< rad, measured standoff angle error that ends the loop
+  int max_iterations = 3;                     ///< measure-correct-move rounds
+  double gain = 1.0;                          ///< (0, 1], weight of a new measurement against the kept correction
+  double max_translation = 0.050;             ///< m, a larger correction is refused
+  double max_angle = 8.0 * M_PI / 180;        ///< rad, a larger correction is refused
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "servo") const;

@@ -30,7 +30,7 @@ struct ServoNodeOptions {
   int settle_samples = 3;                                   ///< consecutive joint states below settle_velocity
   double settle_timeout_s = 20.0;                           ///< longest wait for the arm to settle
   int measure_frames = 3;                                   ///< good tracked frames averaged into a measurement
-  double measure_timeout_s = 4.0;                           ///< for them after settling (else: degraded)
+  double measure_timeout_s = 10.0;                          ///< for them after settling (fewer: those; none: degraded)
   double tf_timeout_s = 0.2;                                ///< longest wait for a transform
   double region_radius = 0.15;                              ///< m around the target: the off-region gate (0: none)
   TrackerOptions tracker;                                   ///< `tracker:`
