@@ -31,8 +31,11 @@ class Relay:
 
     def on_cloud(self, msg):
         with self.lock:
-            if self.on:
-                self.pub.publish(msg)
+            if self.on and not rospy.is_shutdown():
+                try:
+                    self.pub.publish(msg)
+                except rospy.ROSException:  # closed at shutdown
+                    pass
 
 
 class ServoSim(unittest.TestCase):
