@@ -45,7 +45,7 @@ struct TrackerOptions {
   int coarse_iterations = 10;                ///< iterations of the coarse stage
   int max_iterations = 40;                   ///< iterations of the fine GICP stage
   int refine_iterations = 20;                ///< point-to-plane Gauss-Newton steps after GICP (0: none)
-  int pixel_stride = 1;                       ///< of an organised live cloud: every n-th row and column (1: all)
+  int pixel_stride = 1;                      ///< of an organised live cloud: every n-th row and column (1: all)
   double min_range = 0.25;                   ///< m, nearer camera points are not used (the camera's minimum range)
   double max_range = 1.0;                    ///< m, farther camera points are not used
   int min_points = 150;                      ///< fewer live points after the voxel filter: kTooFewPoints
