@@ -40,6 +40,8 @@
        doc="Run perception (snake_vision vision.launch: capture/capture_scene, merged cloud, part surface, scan plan; needs motion)."/>
   <arg name="inspection" default="false"
        doc="Run the inspection mission (snake_inspection inspection.launch: inspection_executive/inspect; needs motion, vision and the instrument)."/>
+  <arg name="servo" default="false"
+       doc="Run the visual servo (snake_vision servo.launch: visual_servo/servo_to, measured camera/tool0/probe poses; needs motion and vision)."/>
 
   <param name="/sim/output_dir" value="$(arg output_dir)"/>
   <param name="/sim/scene" value="$(arg scene)"/>
@@ -139,6 +141,11 @@
     <arg name="analysis_config" value="$(dirname)/../config/inspection_analysis.yaml"/>
     <arg name="output_dir" value="$(arg output_dir)/inspection"/>
     <arg name="ut_storage_directory" value="$(arg output_dir)/ut"/>
+  </include>
+
+  <!-- Visual servo: live clouds tracked against the part model, the probe brought to targets closed loop. -->
+  <include if="$(arg servo)" file="$(find snake_vision)/launch/servo.launch">
+    <arg name="config" value="$(dirname)/../config/visual_servo.yaml"/>
   </include>
 
   <!-- Ultrasonic imaging: the real ut_imaging node on world.launch's sim_instrument (TCP, port 5600): ~acquire

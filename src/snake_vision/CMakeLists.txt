@@ -29,7 +29,8 @@ catkin_package(
 get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
-  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp)
+  src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp src/pose_tracker.cpp
+  src/servo_correction.cpp src/servo_node_options.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -38,7 +39,7 @@ target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake
   PRIVATE ${OpenCV_LIBS})
 snake_common_warnings(snake_vision_core)
 # GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
-set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+set_source_files_properties(src/registration.cpp src/pose_tracker.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
 # make bench-vision: the simulator's camera renders the views (snake_world), no ROS master.
 add_executable(bench_vision bench/bench_vision.cpp)
@@ -56,7 +57,14 @@ add_dependencies(capture ${catkin_EXPORTED_TARGETS})
 target_link_libraries(capture snake_vision_core ${catkin_LIBRARIES})
 snake_common_warnings(capture)
 
-install(TARGETS snake_vision_core bench_vision vision_offline capture
+# Node visual_servo: pose tracking of the live clouds against the part model, ~servo_to (ServoTo) through move_tool.
+add_executable(visual_servo nodes/visual_servo.cpp)
+add_dependencies(visual_servo ${catkin_EXPORTED_TARGETS})
+target_link_libraries(visual_servo snake_vision_core ${catkin_LIBRARIES})
+snake_common_warnings(visual_servo)
+set_source_files_properties(nodes/visual_servo.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+
+install(TARGETS snake_vision_core bench_vision vision_offline capture visual_servo
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -65,16 +73,19 @@ install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_surface test_scan_plan test_registration test_capture_io test_segmentation test_hand_eye
-      test_capture_options)
+      test_capture_options test_pose_tracker test_servo_correction)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
       target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml"
-        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml")
+        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml"
+        SNAKE_VISION_SERVO_CONFIG="${SNAKE_REPO_ROOT}/config/visual_servo.yaml")
       snake_common_warnings(${t})
     endif()
   endforeach()
   # In sim.launch (plate_behind_wall): a 3-view capture through arm_motion, merged cloud on the true plate.
   find_package(rostest REQUIRED)
   add_rostest(test/vision_capture.test DEPENDENCIES capture)
+  # In sim.launch: capture, insertion, servo_to against sim/probe_pose, the camera cut off mid-servo.
+  add_rostest(test/servo_sim.test DEPENDENCIES capture visual_servo)
 endif()
