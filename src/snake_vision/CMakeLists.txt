@@ -11,7 +11,7 @@ endif()
 
 # The nodes (nodes/): roscpp, actionlib, tf2, pcl_conversions, diagnostics; the core stays ROS-free.
 set(SNAKE_VISION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs pcl_conversions sensor_msgs snake_msgs
-  tf2_eigen tf2_ros visualization_msgs)
+  std_srvs tf2_eigen tf2_ros visualization_msgs)
 find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world ${SNAKE_VISION_NODE_DEPS})
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
@@ -34,8 +34,10 @@ target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(snake_vision_core PUBLIC ${PCL_DEFINITIONS})
+# OpenMP: the views are prepared (voxel filter, covariances) in parallel.
+find_package(OpenMP REQUIRED)
 target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake_kinematics_LIBRARIES} ${PCL_LIBRARIES}
-  PRIVATE ${OpenCV_LIBS})
+  PRIVATE ${OpenCV_LIBS} OpenMP::OpenMP_CXX)
 snake_common_warnings(snake_vision_core)
 # GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
 set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
@@ -70,11 +72,13 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET ${t})
       target_link_libraries(${t} snake_vision_core ${GTEST_MAIN_LIBRARIES})
       target_compile_definitions(${t} PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml"
-        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml")
+        SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml"
+        SNAKE_VISION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
       snake_common_warnings(${t})
     endif()
   endforeach()
   # In sim.launch (plate_behind_wall): a 3-view capture through arm_motion, merged cloud on the true plate.
   find_package(rostest REQUIRED)
   add_rostest(test/vision_capture.test DEPENDENCIES capture)
+  add_rostest(test/vision_capture_pipe.test DEPENDENCIES capture)
 endif()

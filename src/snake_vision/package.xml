@@ -27,10 +27,12 @@
   <depend>pcl_conversions</depend>
   <depend>sensor_msgs</depend>
   <depend>snake_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>tf2_eigen</depend>
   <depend>tf2_ros</depend>
   <depend>visualization_msgs</depend>
   <test_depend>rospy</test_depend>
+  <test_depend>python3-yaml</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

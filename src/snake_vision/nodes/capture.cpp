@@ -8,7 +8,12 @@
 // and, when part_model.enabled, the part model: segmentation, B-spline surface (~surface_marker), scan plan
 // (~scan_plan, ~scan_plan_markers, latched).
 // Parameters: ~config (config/vision_capture.yaml), ~vision_config (config/vision.yaml), ~output_dir,
-// ~hand_eye_file ("" = tool0 -> camera_frame from tf, the URDF's nominal mounting).
+// ~hand_eye_file ("" = tool0 -> camera_frame from tf, the URDF's nominal mounting), ~hand_eye_save_file (where
+// ~save_hand_eye writes; "" = ~hand_eye_file, or output_dir/hand_eye.yaml when that is empty too).
+// After each capture of at least 3 registered views whose tool turns by 1 deg or more, the camera mounting is
+// estimated from the registered against the FK poses (estimateHandEye) and reported in the result; the service
+// ~save_hand_eye (std_srvs/Trigger) writes the last estimate as a calibration file (writeHandEyeFile), reads it back
+// through the validated reader the node loads ~hand_eye_file with, and names the file in its answer.
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib/server/simple_action_server.h>
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -16,6 +21,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -32,6 +38,7 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -91,6 +98,10 @@ class CaptureNode {
     pnh_.param<std::string>("vision_config", vision_config, "");
     pnh_.param<std::string>("output_dir", output_dir_, "");
     pnh_.param<std::string>("hand_eye_file", hand_eye_file_, "");
+    pnh_.param<std::string>("hand_eye_save_file", hand_eye_save_file_, "");
+    if (hand_eye_save_file_.empty()) hand_eye_save_file_ = hand_eye_file_;
+    if (hand_eye_save_file_.empty() && !output_dir_.empty())
+      hand_eye_save_file_ = (std::filesystem::path(output_dir_) / "hand_eye.yaml").string();
     try {
       if (config.empty()) throw std::runtime_error("~config: not set (config/vision_capture.yaml)");
       if (vision_config.empty()) throw std::runtime_error("~vision_config: not set (config/vision.yaml)");
@@ -110,6 +121,7 @@ class CaptureNode {
     surface_pub_ = pnh_.advertise<visualization_msgs::Marker>("surface_marker", 1, true);
     plan_pub_ = pnh_.advertise<snake_msgs::ScanPlan>("scan_plan", 1, true);
     plan_markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("scan_plan_markers", 1, true);
+    save_hand_eye_srv_ = pnh_.advertiseService("save_hand_eye", &CaptureNode::saveHandEye, this);
     updater_.setHardwareID("snake_vision");
     updater_.add("capture", this, &CaptureNode::diagnose);
     diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_.update(); });
@@ -362,6 +374,7 @@ class CaptureNode {
       }
     }
     if (reg.views_used == 0 || !reg.merged) throw GoalError("no view registered: " + join(problems));
+    const std::string hand_eye_sentence = estimateMounting(views, reg, tool_T_camera);
 
     // ---- merge: publish latched, write the files
     feedback("merging", n, n);
@@ -390,6 +403,7 @@ class CaptureNode {
     msg << reg.views_used << " of " << n << " views registered, fitness RMS " << 1e3 * reg.fitness_rms << " mm, "
         << reg.merged->size() << " points";
     if (!problems.empty()) msg << "; " << join(problems);
+    msg << "; " << hand_eye_sentence;
 
     // ---- part model
     if (o_.part_model.enabled) {
@@ -403,6 +417,67 @@ class CaptureNode {
     last_views_used_ = reg.views_used;
     last_fitness_ = reg.fitness_rms;
     last_file_ = result->file;
+  }
+
+  /**
+   * @brief The hand-eye check of one capture: the mounting estimated from the used views' FK tool poses and their
+   *        registered camera poses, kept for ~save_hand_eye; a sentence of the outcome (never throws).
+   */
+  std::string estimateMounting(const std::vector<snake_vision::CapturedView>& views,
+                               const snake_vision::RegistrationResult& reg, const Eigen::Isometry3d& tool_T_camera) {
+    std::vector<Eigen::Isometry3d> world_T_tool, model_T_camera;
+    for (std::size_t i = 0; i < views.size() && i < reg.views.size(); ++i) {
+      if (!reg.views[i].used) continue;
+      world_T_tool.push_back(views[i].fk_pose * tool_T_camera.inverse());
+      model_T_camera.push_back(reg.views[i].pose);
+    }
+    char buf[200];
+    try {
+      const snake_vision::HandEyeResult r = snake_vision::estimateHandEye(world_T_tool, model_T_camera, tool_T_camera);
+      std::snprintf(buf, sizeof buf, "hand-eye from %d views: %.1f mm / %.2f deg from the mounting in use", r.poses,
+                    1e3 * r.translation_from_nominal, r.angle_from_nominal * 180.0 / M_PI);
+      std::lock_guard<std::mutex> lock(mutex_);
+      hand_eye_estimate_ = r;
+      last_hand_eye_ = buf;
+    } catch (const std::invalid_argument& e) {
+      std::snprintf(buf, sizeof buf, "no hand-eye estimate (%s)", e.what());
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_hand_eye_ = buf;
+    }
+    return buf;
+  }
+
+  /** @brief ~save_hand_eye: the last estimate into hand_eye_save_file_, read back through the validated reader. */
+  bool saveHandEye(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    std::optional<snake_vision::HandEyeResult> estimate;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      estimate = hand_eye_estimate_;
+    }
+    res.success = false;
+    if (!estimate) {
+      res.message = "no hand-eye estimate yet: capture at least 3 views whose tool turns by 1 deg or more";
+    } else if (hand_eye_save_file_.empty()) {
+      res.message = "no file to save to: set ~hand_eye_save_file, ~hand_eye_file or ~output_dir";
+    } else {
+      try {
+        snake_vision::writeHandEyeFile(hand_eye_save_file_, *estimate, o_.camera_frame);
+        const Eigen::Isometry3d back = snake_vision::readHandEyeFile(hand_eye_save_file_);
+        const auto d = snake_vision::poseDifference(back, estimate->tool_T_camera);
+        if (d.first > 1e-6 || d.second > 1e-6) throw std::runtime_error("it reads back differently");
+        res.success = true;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, ": %.1f mm / %.2f deg from the nominal mounting, %d views",
+                      1e3 * estimate->translation_from_nominal, estimate->angle_from_nominal * 180.0 / M_PI,
+                      estimate->poses);
+        res.message = hand_eye_save_file_ + buf;
+      } catch (const std::exception& e) {
+        res.message = "saving the hand-eye estimate to " + hand_eye_save_file_ + " failed: " + e.what();
+      }
+    }
+    if (res.success) ROS_INFO("capture: save_hand_eye: %s", res.message.c_str());
+    else ROS_WARN("capture: save_hand_eye: %s", res.message.c_str());
+    return true;
   }
 
   /** @brief Segmentation, surface, scan plan on the merged cloud; a sentence of what came out (never throws). */
@@ -533,6 +608,8 @@ class CaptureNode {
     st.add("last_file", last_file_);
     st.add("last_result", last_result_);
     st.add("last_part_model", last_part_);
+    st.add("last_hand_eye", last_hand_eye_);
+    st.add("hand_eye_save_file", hand_eye_save_file_);
     st.add("joint_states", joint_speeds_.empty() ? std::string("none yet") : std::string("receiving"));
   }
 
@@ -543,12 +620,13 @@ class CaptureNode {
   std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>> move_;
   ros::Subscriber joints_sub_;
   ros::Publisher merged_pub_, surface_pub_, plan_pub_, plan_markers_pub_;
+  ros::ServiceServer save_hand_eye_srv_;
   diagnostic_updater::Updater updater_;
   ros::Timer diag_timer_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   snake_vision::CaptureNodeOptions o_;
   snake_vision::VisionOptions vo_;
-  std::string output_dir_, hand_eye_file_;
+  std::string output_dir_, hand_eye_file_, hand_eye_save_file_;
   Eigen::Isometry3d hand_eye_ = Eigen::Isometry3d::Identity();
   bool have_hand_eye_ = false;
   int capture_count_ = 0;
@@ -559,7 +637,8 @@ class CaptureNode {
   std::deque<std::pair<ros::Time, double>> joint_speeds_;  // (stamp, largest joint speed)
   ros::Time cloud_after_;
   std::vector<sensor_msgs::PointCloud2::ConstPtr> clouds_;
-  std::string state_ = "idle", last_result_ = "none", last_part_ = "none", last_file_;
+  std::string state_ = "idle", last_result_ = "none", last_part_ = "none", last_file_, last_hand_eye_ = "none";
+  std::optional<snake_vision::HandEyeResult> hand_eye_estimate_;
   int captures_ok_ = 0, captures_failed_ = 0, last_views_used_ = 0;
   double last_fitness_ = 0.0;
 };

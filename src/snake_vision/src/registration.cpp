@@ -141,8 +141,6 @@ Cloud::Ptr xyzOf(const NormalCloud& c) {
   return out;
 }
 
-// One ICP run of @p source (world frame, placed at its current pose) onto @p target; returns the correction
-// (world frame) to apply to the pose.
 // The model's points and their k-d tree, built once per view registration and shared by its ICP stages and the
 // overlap check.
 struct Target {
@@ -158,35 +156,56 @@ Target makeTarget(const NormalCloud& model) {
   return t;
 }
 
+/// One stage of a view's registration: ICP with this correspondence distance and iteration limit.
+struct IcpStage {
+  double distance = 0.0;  ///< m
+  int iterations = 0;
+};
+
+/// The stages every view goes through: the coarse one from the FK pose (when configured), then the fine one.
+std::vector<IcpStage> stagesOf(const RegistrationOptions& o) {
+  std::vector<IcpStage> stages;
+  if (o.coarse_correspondence > 0.0 && o.coarse_iterations > 0)
+    stages.push_back({o.coarse_correspondence, o.coarse_iterations});
+  stages.push_back({o.max_correspondence, o.max_iterations});
+  return stages;
+}
+
+// Runs one configured PCL ICP (any variant) with the stage's limits; returns its final transform.
+// The input source is set before (GICP's setInputSource drops the source covariances given to it).
+template <typename Icp, typename Out>
+Eigen::Matrix4f runIcp(Icp* icp, const IcpStage& stage) {
+  icp->setMaxCorrespondenceDistance(stage.distance);
+  icp->setMaximumIterations(stage.iterations);
+  Out out;
+  icp->align(out);
+  return icp->getFinalTransformation();
+}
+
+// One ICP stage of @p source (world frame, placed at its current pose) onto the model @p target; returns the
+// correction (world frame) to apply to the pose.
 Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& source_cov,
                         const NormalCloud::Ptr& target, const Target& cache, const CovariancesPtr& target_cov,
-                        double distance, int iterations, const RegistrationOptions& o) {
+                        const IcpStage& stage, const RegistrationOptions& o) {
   Eigen::Matrix4f t = Eigen::Matrix4f::Identity();
   switch (o.method) {
     case IcpMethod::kPointToPoint: {
       pcl::IterativeClosestPoint<PointT, PointT> icp;
-      icp.setInputSource(xyzOf(*source));
-      icp.setInputTarget(xyzOf(*target));
-      icp.setMaxCorrespondenceDistance(distance);
-      icp.setMaximumIterations(iterations);
+      icp.setInputTarget(cache.xyz);
+      icp.setSearchMethodTarget(cache.tree, true);
       icp.setTransformationEpsilon(1e-12);  // squared translation step: 1 um
       icp.setEuclideanFitnessEpsilon(1e-12);
-      Cloud out;
-      icp.align(out);
-      t = icp.getFinalTransformation();
+      icp.setInputSource(xyzOf(*source));
+      t = runIcp<decltype(icp), Cloud>(&icp, stage);
       break;
     }
     case IcpMethod::kPointToPlane: {
       pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-      icp.setInputSource(source);
       icp.setInputTarget(target);
-      icp.setMaxCorrespondenceDistance(distance);
-      icp.setMaximumIterations(iterations);
       icp.setTransformationEpsilon(1e-12);  // squared translation step: 1 um
       icp.setEuclideanFitnessEpsilon(1e-12);
-      NormalCloud out;
-      icp.align(out);
-      t = icp.getFinalTransformation();
+      icp.setInputSource(source);
+      t = runIcp<decltype(icp), NormalCloud>(&icp, stage);
       break;
     }
     case IcpMethod::kGeneralized: {
@@ -197,14 +216,16 @@ Eigen::Isometry3d align(const NormalCloud::Ptr& source, const CovariancesPtr& so
       icp.setCorrespondenceRandomness(o.normal_neighbours);
       icp.setSourceCovariances(source_cov);
       icp.setTargetCovariances(target_cov);
-      icp.setMaxCorrespondenceDistance(distance);
-      icp.setMaximumIterations(iterations);
       // GICP stops when no entry of the transform moves by more than these in one iteration: 1 um, 1e-6 rad.
       icp.setTransformationEpsilon(1e-6);
       icp.setRotationEpsilon(1e-6);
-      Cloud out;
-      icp.align(out);
-      t = icp.getFinalTransformation();
+      // Its inner BFGS stops when the cost's gradient is below PCL's default 1e-2. The plane covariances weigh an
+      // in-plane offset 1000 times less than a normal one, so on the plate a view's slide along the weld and roll
+      // about the normal stay near their FK values. Measured with 1e-8 (make bench-vision): the pipe's worst view
+      // 1.50 -> 0.77 mm, three of the plate's four 1.3-1.8 -> 0.1-0.3 mm (its worst 2.07 -> 2.35 mm), but the
+      // synthetic hill-and-step part of test_registration went from 0.21 mm / 0.06 deg to 2.3 mm / 0.85 deg (1e-3
+      // .. 1e-5 likewise): the default stays until the cause is understood.
+      t = runIcp<decltype(icp), Cloud>(&icp, stage);
       break;
     }
   }
@@ -363,6 +384,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
   const double max_range2 = o.max_range * o.max_range;
 
   auto t0 = Clock::now();
+  // The views are prepared independently of each other: one thread per view (OpenMP; each writes its own slots).
+#pragma omp parallel for schedule(dynamic)
   for (std::size_t i = 0; i < nv; ++i) {
     ViewRegistration& vr = res.views[i];
     vr.id = views[i].id;
@@ -424,25 +447,21 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     if (gicp) appendRotated(prep[i].source_cov, pose, c.get());
     return c;
   };
+  const std::vector<IcpStage> stages = stagesOf(o);
   // Registers view i against @p model from its current pose; judges it; returns whether it is kept.
   auto registerOne = [&](std::size_t i, const NormalCloud::Ptr& model) {
     ViewRegistration& vr = res.views[i];
     Eigen::Isometry3d pose = vr.pose;
     const Target target = makeTarget(*model);
-    if (o.coarse_correspondence > 0.0 && o.coarse_iterations > 0) {
-      pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, o.coarse_correspondence,
-                   o.coarse_iterations, o) *
-             pose;
-    }
-    pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, o.max_correspondence,
-                 o.max_iterations, o) *
-           pose;
+    for (const IcpStage& stage : stages)
+      pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, stage, o) * pose;
     ++vr.iterations;
     const auto corr = poseDifference(pose, views[i].fk_pose);
     vr.correction_translation = corr.first;
     vr.correction_angle = corr.second;
-    NormalCloud::Ptr w = placed(*prep[i].local, pose);
-    const auto ov = overlapOf(*w, *target.tree, o.max_correspondence);
+    // The overlap of the view's aligned subset (its points evenly strided): as good an estimate as all of them, and
+    // this check had cost as much as the ICP itself.
+    const auto ov = overlapOf(*placed(*prep[i].source, pose), *target.tree, o.max_correspondence);
     vr.overlap = ov.first;
     vr.fitness_rms = ov.second;
     if (corr.first > o.max_correction_translation || corr.second > o.max_correction_angle) {
@@ -457,7 +476,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       return false;
     }
     vr.pose = pose;
-    world[i] = w;
+    world[i] = placed(*prep[i].local, pose);
     placed_at[i] = pose;
     vr.reason.clear();
     return true;
@@ -487,7 +506,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     NormalCloud::Ptr m = modelWithout(r);
     if (!m->empty()) {
       const Target target = makeTarget(*m);
-      const auto ov = overlapOf(*world[r], *target.tree, o.max_correspondence);
+      const auto ov = overlapOf(*placed(*prep[r].source, placed_at[r]), *target.tree, o.max_correspondence);
       res.views[r].overlap = ov.first;
       res.views[r].fitness_rms = ov.second;
     } else {

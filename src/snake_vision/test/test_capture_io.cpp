@@ -1,11 +1,18 @@
 // A capture written as PCD files and a pose file reads back the same: clouds (NaN kept, organised), FK and
 // registered poses, used flags and reasons, the hand-eye and the merged cloud; bad files are named.
+// The recorded capture of test/data (scripts/record_vision_capture.sh) registered again from its
+// files gives the model it was recorded with.
 #include <gtest/gtest.h>
 
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "snake_vision/capture_io.h"
+#include "snake_vision/vision_options.h"
 
 namespace snake_vision {
 namespace {
@@ -133,6 +140,52 @@ TEST(CaptureIo, RegistrationRerunsFromTheFiles) {
   }
   EXPECT_EQ(again.merged->size(), first.merged->size());
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace snake_vision
+
+namespace snake_vision {
+namespace {
+
+// test/data/capture_plate: 8 views of plate_behind_wall (5 good, a blinded one, one mostly of the wall, one whose FK
+// pose is 60 mm off) rendered by snake_world's camera, decimated to 160 x 90, with the poses their registration gave
+// when recorded. Registered again from the files with config/vision.yaml, every view is kept or left out as then,
+// for the same reason, at the same pose (0.01 mm, 0.001 deg), and the merged model is the recorded one.
+TEST(CaptureReplay, RecordedCaptureGivesTheSameModel) {
+  const Capture rec = readCapture(SNAKE_VISION_TEST_DATA "/capture_plate");
+  ASSERT_EQ(rec.views.size(), 8u);
+  ASSERT_TRUE(rec.merged);
+  const VisionOptions o = loadVisionOptions(SNAKE_VISION_CONFIG);
+  const RegistrationResult r = registerViews(rec.views, o.registration);
+  ASSERT_EQ(r.views.size(), rec.views.size());
+  int used = 0;
+  for (std::size_t i = 0; i < r.views.size(); ++i) {
+    SCOPED_TRACE(rec.views[i].id);
+    EXPECT_EQ(r.views[i].used, rec.views[i].used);
+    EXPECT_EQ(r.views[i].reason, rec.views[i].reason);
+    used += r.views[i].used ? 1 : 0;
+    if (!rec.views[i].used) continue;
+    const auto d = poseDifference(r.views[i].pose, rec.views[i].registered_pose);
+    EXPECT_LT(d.first, 1e-5);
+    EXPECT_LT(d.second, 1e-3 * M_PI / 180);
+  }
+  EXPECT_EQ(used, 5);
+  for (const std::string id : {"blinded", "through_wall", "shifted_60mm"})
+    for (const auto& v : r.views)
+      if (v.id == id) EXPECT_FALSE(v.used) << id;
+  // The merged model: as many points (the voxel filter of the same points), each within 0.01 mm of the recorded one.
+  ASSERT_EQ(r.merged->size(), rec.merged->size());
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(rec.merged);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  double worst = 0.0;
+  for (const auto& p : *r.merged) {
+    ASSERT_EQ(tree.nearestKSearch(p, 1, idx, d2), 1);
+    worst = std::max(worst, std::sqrt(static_cast<double>(d2[0])));
+  }
+  EXPECT_LT(worst, 1e-5);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
-// The capture node's options (config/vision_capture.yaml) and its default viewpoints.
+// The capture node's options (config/vision_capture.yaml) and its default viewpoints; the pipe rostest's options
+// (test/config/vision_capture_pipe.yaml, test/config/vision_pipe.yaml).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "snake_common/options.h"
 #include "snake_vision/capture_options.h"
+#include "snake_vision/vision_options.h"
 
 namespace {
 
@@ -19,6 +21,17 @@ std::string shipped() {
   while (f && (n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
   if (f) std::fclose(f);
   return s;
+}
+
+TEST(CaptureOptions, PipeTestFilesLoad) {
+  const snake_vision::CaptureNodeOptions o =
+      snake_vision::loadCaptureNodeOptions(SNAKE_VISION_TEST_DATA "/../config/vision_capture_pipe.yaml");
+  EXPECT_NEAR(o.part_model.region.centre.x(), 1.666, 1e-9);
+  EXPECT_NEAR(o.part_model.region.line_direction.z(), 1.0, 1e-9);
+  const snake_vision::VisionOptions v =
+      snake_vision::loadVisionOptions(SNAKE_VISION_TEST_DATA "/../config/vision_pipe.yaml");
+  EXPECT_EQ(v.surface.base, snake_vision::BaseShape::kCylinder);
+  EXPECT_NEAR(v.surface.axis_hint.y(), 1.0, 1e-9);
 }
 
 TEST(CaptureOptions, ShippedFileLoads) {

@@ -18,11 +18,13 @@ import numpy as np
 import rospy
 import rostest
 import tf2_ros
+import yaml
 from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import PointCloud2
 from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal, ScanPlan
+from std_srvs.srv import Trigger
 
 PLATE_FACE_X = 1.80  # plate_behind_wall: the plate's front face (world x), 300 mm along y, 200 mm along z at 1.0 m
 WELD_HALF = 0.007    # weld cap half width (world z) around z = 1.0
@@ -232,6 +234,24 @@ class VisionCapture(unittest.TestCase):
         rospy.loginfo("vision_capture: default viewpoints: %s", r.message)
         self.assertGreaterEqual(r.views_used, 2, r.message)
         self.assertTrue(os.path.isfile(r.file), r.file)
+        if r.views_used < 3:
+            return
+        # The views turn the tool by 2.5 deg: the mounting is estimated, saved by ~save_hand_eye into the calibration
+        # file the node's ~hand_eye_file reads (output_dir/hand_eye.yaml here), and the file is a valid one.
+        self.assertIn("hand-eye from", r.message)
+        rospy.wait_for_service("/capture/save_hand_eye", 10.0)
+        answer = rospy.ServiceProxy("/capture/save_hand_eye", Trigger)()
+        rospy.loginfo("vision_capture: save_hand_eye: %s", answer.message)
+        self.assertTrue(answer.success, answer.message)
+        path = answer.message.split(":")[0]
+        self.assertTrue(os.path.isfile(path), path)
+        with open(path) as f:
+            h = yaml.safe_load(f)["hand_eye"]
+        self.assertEqual(h["parent"], "tool0")
+        self.assertEqual(h["child"], "camera_depth_optical_frame")
+        self.assertEqual(len(h["xyz"]), 3)
+        self.assertTrue(all(math.isfinite(v) for v in h["xyz"]))
+        self.assertAlmostEqual(float(np.linalg.norm(h["quaternion_xyzw"])), 1.0, places=6)
 
 
 if __name__ == "__main__":
