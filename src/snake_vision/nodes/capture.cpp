@@ -447,6 +447,11 @@ class CaptureNode {
     return buf;
   }
 
+  // An estimate farther than this from the mounting in use is not saved (a camera does not move 50 mm / 10 deg on its
+  // bracket; views that turn by a few degrees give estimates metres off).
+  static constexpr double kMaxMountingChange = 0.050;
+  static constexpr double kMaxMountingTurn = 10.0 * M_PI / 180.0;
+
   /** @brief ~save_hand_eye: the last estimate into hand_eye_save_file_, read back through the validated reader. */
   bool saveHandEye(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     std::optional<snake_vision::HandEyeResult> estimate;
@@ -457,6 +462,15 @@ class CaptureNode {
     res.success = false;
     if (!estimate) {
       res.message = "no hand-eye estimate yet: capture at least 3 views whose tool turns by 1 deg or more";
+    } else if (estimate->translation_from_nominal > kMaxMountingChange ||
+               estimate->angle_from_nominal > kMaxMountingTurn) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf,
+                    "the estimate is %.1f mm / %.2f deg from the mounting in use (more than %.0f mm / %.0f deg: the "
+                    "views turn too little to tell it), not saved",
+                    1e3 * estimate->translation_from_nominal, estimate->angle_from_nominal * 180.0 / M_PI,
+                    1e3 * kMaxMountingChange, kMaxMountingTurn * 180.0 / M_PI);
+      res.message = buf;
     } else if (hand_eye_save_file_.empty()) {
       res.message = "no file to save to: set ~hand_eye_save_file, ~hand_eye_file or ~output_dir";
     } else {
