@@ -26,12 +26,7 @@ CAP_HEIGHT = 0.003
 
 class VisionCapturePipe(CaptureTestBase, unittest.TestCase):
     def test_capture(self):
-        start = self.camera_pose()
-        viewpoints = []
-        for dy in (0.0, 0.02, -0.02):
-            p = self.camera_pose()
-            p.pose.position.y = start.pose.position.y + dy
-            viewpoints.append(p)
+        viewpoints = self.start_and_sides()
         captured_at = {}
 
         def on_feedback(fb):

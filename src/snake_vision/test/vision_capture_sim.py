@@ -129,6 +129,15 @@ class CaptureTestBase:
         p.pose.orientation = t.transform.rotation
         return p
 
+    def start_and_sides(self):
+        """The start camera pose and the same 20 mm to either side along world y."""
+        viewpoints = []
+        for dy in (0.0, 0.02, -0.02):
+            p = self.camera_pose()
+            p.pose.position.y += dy
+            viewpoints.append(p)
+        return viewpoints
+
 
 class VisionCapture(CaptureTestBase, unittest.TestCase):
     def test_1_bad_viewpoints_refused(self):
@@ -148,12 +157,7 @@ class VisionCapture(CaptureTestBase, unittest.TestCase):
         self.assertIn("no_such_frame", self.client.get_result().message)
 
     def test_2_capture(self):
-        start = self.camera_pose()
-        viewpoints = []
-        for dy in (0.0, 0.02, -0.02):
-            p = self.camera_pose()
-            p.pose.position.y = start.pose.position.y + dy
-            viewpoints.append(p)
+        viewpoints = self.start_and_sides()
         unreachable = self.camera_pose()
         unreachable.pose.position.x = 8.0  # out of the arm's reach: its move fails, the view is left out
         viewpoints.append(unreachable)
