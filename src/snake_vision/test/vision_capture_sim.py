@@ -18,11 +18,13 @@ import numpy as np
 import rospy
 import rostest
 import tf2_ros
+import yaml
 from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import PointCloud2
 from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal, ScanPlan
+from std_srvs.srv import Trigger
 
 PLATE_FACE_X = 1.80  # plate_behind_wall: the plate's front face (world x), 300 mm along y, 200 mm along z at 1.0 m
 WELD_HALF = 0.007    # weld cap half width (world z) around z = 1.0
@@ -105,7 +107,9 @@ class Recorder:
         return None
 
 
-class VisionCapture(unittest.TestCase):
+class CaptureTestBase:
+    """The capture action client, the recorder, tf and the start camera pose (shared with the pipe test)."""
+
     @classmethod
     def setUpClass(cls):
         cls.rec = Recorder()
@@ -125,6 +129,17 @@ class VisionCapture(unittest.TestCase):
         p.pose.orientation = t.transform.rotation
         return p
 
+    def start_and_sides(self):
+        """The start camera pose and the same 20 mm to either side along world y."""
+        viewpoints = []
+        for dy in (0.0, 0.02, -0.02):
+            p = self.camera_pose()
+            p.pose.position.y += dy
+            viewpoints.append(p)
+        return viewpoints
+
+
+class VisionCapture(CaptureTestBase, unittest.TestCase):
     def test_1_bad_viewpoints_refused(self):
         good = self.camera_pose()
         bad = self.camera_pose()
@@ -142,12 +157,7 @@ class VisionCapture(unittest.TestCase):
         self.assertIn("no_such_frame", self.client.get_result().message)
 
     def test_2_capture(self):
-        start = self.camera_pose()
-        viewpoints = []
-        for dy in (0.0, 0.02, -0.02):
-            p = self.camera_pose()
-            p.pose.position.y = start.pose.position.y + dy
-            viewpoints.append(p)
+        viewpoints = self.start_and_sides()
         unreachable = self.camera_pose()
         unreachable.pose.position.x = 8.0  # out of the arm's reach: its move fails, the view is left out
         viewpoints.append(unreachable)
@@ -232,6 +242,27 @@ class VisionCapture(unittest.TestCase):
         rospy.loginfo("vision_capture: default viewpoints: %s", r.message)
         self.assertGreaterEqual(r.views_used, 2, r.message)
         self.assertTrue(os.path.isfile(r.file), r.file)
+        if r.views_used < 3:
+            return
+        # The views turn the tool by 2.5 deg: the mounting is estimated and ~save_hand_eye either writes it into the
+        # calibration file the node's ~hand_eye_file reads (output_dir/hand_eye.yaml here), a valid one, or refuses an
+        # estimate too far from the mounting in use (2.5 deg turns tell it badly), naming why.
+        self.assertIn("hand-eye from", r.message)
+        rospy.wait_for_service("/capture/save_hand_eye", 10.0)
+        answer = rospy.ServiceProxy("/capture/save_hand_eye", Trigger)()
+        rospy.loginfo("vision_capture: save_hand_eye: %s", answer.message)
+        if not answer.success:
+            self.assertIn("not saved", answer.message)
+            return
+        path = answer.message.split(":")[0]
+        self.assertTrue(os.path.isfile(path), path)
+        with open(path) as f:
+            h = yaml.safe_load(f)["hand_eye"]
+        self.assertEqual(h["parent"], "tool0")
+        self.assertEqual(h["child"], "camera_depth_optical_frame")
+        self.assertEqual(len(h["xyz"]), 3)
+        self.assertTrue(all(math.isfinite(v) for v in h["xyz"]))
+        self.assertAlmostEqual(float(np.linalg.norm(h["quaternion_xyzw"])), 1.0, places=6)
 
 
 if __name__ == "__main__":
