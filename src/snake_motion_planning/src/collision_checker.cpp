@@ -10,6 +10,9 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <algorithm>
+#include <cstdio>
 
 #include "snake_kinematics/kinematics.h"
 
@@ -160,6 +163,71 @@ double CollisionChecker::distance(const std::vector<LinkSegment>& links) const {
     if (best == 0.0) break;
   }
   return best;
+}
+
+namespace {
+
+/// Largest distance between corresponding link ends of two bodies (same arm, so the same number of links).
+double largestDisplacement(const std::vector<LinkSegment>& a, const std::vector<LinkSegment>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    d = std::max({d, (a[i].start - b[i].start).norm(), (a[i].end - b[i].end).norm()});
+  return d;
+}
+
+}  // namespace
+
+std::string MotionCheck::describe(std::size_t waypoints) const {
+  if (!collision) return "";
+  char text[240];
+  std::snprintf(text, sizeof(text),
+                "link %d (the last link is the tool) touches the world model between waypoints %zu and %zu of %zu "
+                "(at %.0f %% of that step)",
+                link, segment, std::min(segment + 1, waypoints > 0 ? waypoints - 1 : 0), waypoints, 100.0 * fraction);
+  return text;
+}
+
+MotionCheck checkMotion(const CollisionChecker& checker, const ArmModel& model, const Eigen::Isometry3d& mount,
+                        const std::vector<DofVector>& waypoints, double max_displacement) {
+  if (waypoints.empty()) throw std::invalid_argument("checkMotion: no waypoints");
+  if (!(max_displacement > 0.0)) throw std::invalid_argument("checkMotion: max_displacement must be > 0");
+  const double tool = checker.options().tool_length;
+  MotionCheck out;
+  auto check = [&](const DofVector& x, std::size_t segment, double fraction, std::vector<LinkSegment>* links) {
+    *links = armLinkSegments(model, mount, x, tool);
+    ++out.checks;
+    const BodyCheck c = checker.checkBody(*links);
+    if (!c.collision) return false;
+    out.collision = true;
+    out.segment = segment;
+    out.fraction = fraction;
+    out.link = c.first_link;
+    return true;
+  };
+  std::vector<LinkSegment> previous, current;
+  if (check(waypoints.front(), 0, 0.0, &previous)) return out;
+  for (std::size_t i = 0; i + 1 < waypoints.size(); ++i) {
+    const DofVector& a = waypoints[i];
+    const DofVector& b = waypoints[i + 1];
+    const std::vector<LinkSegment> end = armLinkSegments(model, mount, b, tool);
+    // Subdivide by the end-to-end displacement, then refine any step that still moves too far (a rotation moves a
+    // link end along an arc, longer than its chord).
+    int n = std::max(1, static_cast<int>(std::ceil(largestDisplacement(previous, end) / max_displacement)));
+    for (int k = 1; k <= n; ++k) {
+      const double f = static_cast<double>(k) / n;
+      if (check(a + f * (b - a), i, f, &current)) return out;
+      const double step = largestDisplacement(previous, current);
+      if (step > max_displacement && n < 100000) {  // too coarse: halve the steps of this segment and start over
+        n *= 2;
+        k = 0;
+        previous = armLinkSegments(model, mount, a, tool);
+        continue;
+      }
+      out.max_step = std::max(out.max_step, step);
+      previous.swap(current);
+    }
+  }
+  return out;
 }
 
 }  // namespace snake_motion_planning

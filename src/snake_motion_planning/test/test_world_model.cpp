@@ -161,3 +161,51 @@ TEST(WorldModel, PrunedLeavesAreListedAsCells) {
     EXPECT_LT(nearest, 1e-6) << p.transpose();
   }
 }
+
+TEST(CollisionChecker, WholeMotionIsCheckedNotOnlyItsWaypoints) {
+  const sk::ArmModel model = sk::loadArmModel(SNAKE_ARM_YAML);
+  const Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  // A 20 mm block on the straight arm's axis, 1.0 m out: the straight arm passes through it.
+  std::vector<Eigen::Vector3d> block;
+  for (double x = 1.0; x <= 1.02; x += 0.004) {
+    for (double y = -0.01; y <= 0.01; y += 0.004) {
+      for (double z = -0.01; z <= 0.01; z += 0.004) block.emplace_back(x, y, z);
+    }
+  }
+  smp::WorldModel world(options());
+  world.insertPointCloud(block, Eigen::Vector3d(1.01, 0.0, 1.0));  // seen from above
+  smp::CollisionOptions co;
+  co.margin = 0.01;
+  co.tool_length = 0.072;
+  const smp::CollisionChecker checker(world.snapshot(), co);
+  sk::DofVector left = sk::DofVector::Zero(), right = sk::DofVector::Zero();
+  left[1] = -20.0 * M_PI / 180.0;  // snake_joint_1 (yaw) swings the whole arm across the block
+  right[1] = 20.0 * M_PI / 180.0;
+  ASSERT_FALSE(checker.checkBody(smp::armLinkSegments(model, mount, left, co.tool_length)).collision);
+  ASSERT_FALSE(checker.checkBody(smp::armLinkSegments(model, mount, right, co.tool_length)).collision);
+  ASSERT_TRUE(checker.checkBody(smp::armLinkSegments(model, mount, sk::DofVector::Zero(), co.tool_length)).collision);
+
+  // Two waypoints, both free: the sweep between them is not.
+  const smp::MotionCheck swept = smp::checkMotion(checker, model, mount, {left, right}, 0.005);
+  EXPECT_TRUE(swept.collision);
+  EXPECT_EQ(swept.segment, 0u);
+  EXPECT_GT(swept.fraction, 0.3);
+  EXPECT_LT(swept.fraction, 0.7);
+  EXPECT_GE(swept.link, 0);
+  EXPECT_GT(swept.checks, 10u);
+  EXPECT_NE(swept.describe(2).find("touches the world model between waypoints 0 and 1 of 2"), std::string::npos)
+      << swept.describe(2);
+
+  // A free swing on one side: checked in steps of at most 5 mm at every link end.
+  sk::DofVector near = left;
+  near[1] = -10.0 * M_PI / 180.0;
+  const smp::MotionCheck free = smp::checkMotion(checker, model, mount, {left, near}, 0.005);
+  EXPECT_FALSE(free.collision);
+  EXPECT_EQ(free.describe(2), "");
+  EXPECT_LE(free.max_step, 0.005 + 1e-9);
+  EXPECT_GT(free.max_step, 0.004);
+  EXPECT_GE(free.checks, 1.3 * 10.0 * M_PI / 180.0 / 0.005);  // the tool end travels ~0.23 m
+
+  EXPECT_THROW(smp::checkMotion(checker, model, mount, {}, 0.005), std::invalid_argument);
+  EXPECT_THROW(smp::checkMotion(checker, model, mount, {left}, 0.0), std::invalid_argument);
+}

@@ -8,6 +8,7 @@
 #define SNAKE_MOTION_PLANNING_COLLISION_CHECKER_H
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -85,6 +86,33 @@ class CollisionChecker {
   std::unique_ptr<Impl> impl_;
   CollisionOptions options_;
 };
+
+/// @brief Result of checking a whole joint-space motion (checkMotion()).
+struct MotionCheck {
+  bool collision = false;    ///< some intermediate configuration touches the world model
+  std::size_t segment = 0;   ///< waypoint index i: the contact lies between waypoints i and i + 1 (or at i)
+  double fraction = 0.0;     ///< of the way from waypoint i to i + 1, [0, 1]
+  int link = -1;             ///< first colliding link (armLinkSegments() index; the last one is the tool)
+  std::size_t checks = 0;    ///< body checks made
+  double max_step = 0.0;     ///< largest displacement of any link end between two checked configurations, m
+  /// @brief "" when free, else e.g. "link 15 (of 17, the last is the tool) touches the world model between
+  ///        waypoints 3 and 4 of 40 (at 40 % of that step)".
+  std::string describe(std::size_t waypoints) const;
+};
+
+/**
+ * @brief Checks the joint-space motion through @p waypoints (linear interpolation between consecutive ones) against
+ *        the world model: every segment is subdivided so that no link end (nor the tool end) moves more than
+ *        @p max_displacement between two checked configurations, and each configuration is checked grown by the
+ *        margin (checkBody()).  With max_displacement <= the margin, every cell the cylinders sweep lies within the
+ *        margin of some checked configuration (up to the chord of a rotation over that step).
+ * @param waypoints at least one configuration
+ * @param max_displacement m, > 0
+ * @throws std::invalid_argument for no waypoints or a non-positive step
+ */
+MotionCheck checkMotion(const CollisionChecker& checker, const snake_kinematics::ArmModel& model,
+                        const Eigen::Isometry3d& mount, const std::vector<snake_kinematics::DofVector>& waypoints,
+                        double max_displacement);
 
 }  // namespace snake_motion_planning
 
