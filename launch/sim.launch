@@ -22,6 +22,8 @@
   <arg name="bus_socket" default="/tmp/snake_can.sock" doc="Unix socket of the arm's simulated CAN bus."/>
   <arg name="base_bus_socket" default="/tmp/snake_base_can.sock" doc="Unix socket of the base's simulated CAN bus."/>
   <arg name="frame_loss" default="0.0" doc="Fault injection: probability that each CAN request or reply is lost."/>
+  <arg name="base_start_pose" default="0 0 0"
+       doc="TRUE start pose of the base in odom, &quot;x y yaw_deg&quot; (tests, benches: displaced starts; the product is not told, its odometry starts at 0)."/>
   <arg name="auto_init" default="true" doc="Run the driver's start-up check and enable the arm once the bus is up."/>
   <arg name="instrument_port" default="5600"
        doc="TCP port of the simulated phased-array instrument, the one ut_imaging connects to (the robot's: 5600); 0: the emulator takes a free port and ut_imaging is not started (runs that do not image, e.g. the navigation and motion tests)."/>
@@ -72,6 +74,7 @@
     <param name="bus_uri" value="sim://$(arg base_bus_socket)"/>
     <param name="motors_config" value="$(dirname)/../config/sim_motors.yaml"/>
     <param name="plant_config" value="$(dirname)/../config/sim_base_plant.yaml"/>
+    <param name="start_pose" value="$(arg base_start_pose)"/>
     <param name="arm_config" value="$(dirname)/../config/arm.yaml"/>
     <param name="mount_frame" value="sim/arm_mount"/>
     <param name="realtime_priority" value="20"/>

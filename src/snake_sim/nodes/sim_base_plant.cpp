@@ -16,6 +16,8 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "join_bus.h"
@@ -29,6 +31,19 @@ namespace sp = snake_sim::plant;
 Eigen::Isometry3d toIsometry(const sp::Pose2D& p) {
   // base_link lies on the floor (config/base.yaml).
   return Eigen::Isometry3d(Eigen::Translation3d(p.x, p.y, 0.0) * Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()));
+}
+
+/// "x y yaw_deg" (m, m, deg) -> pose; throws naming the parameter.
+sp::Pose2D parseStartPose(const std::string& text) {
+  std::istringstream in(text);
+  sp::Pose2D p;
+  double yaw_deg = 0.0;
+  std::string rest;
+  if (!(in >> p.x >> p.y >> yaw_deg) || (in >> rest) || !std::isfinite(p.x) || !std::isfinite(p.y) ||
+      !std::isfinite(yaw_deg) || std::abs(p.x) > 100.0 || std::abs(p.y) > 100.0 || std::abs(yaw_deg) > 360.0)
+    throw std::invalid_argument("~start_pose: '" + text + "' is not \"x y yaw_deg\" (m, m, deg; |x|, |y| <= 100)");
+  p.yaw = std::remainder(yaw_deg * M_PI / 180.0, 2.0 * M_PI);
+  return p;
 }
 
 }  // namespace
@@ -46,12 +61,17 @@ int main(int argc, char** argv) {
   // <prefix>arm_mount of that arm.yaml (the mount the URDF's base_link -> arm_mount is generated from).
   const std::string arm_config = pnh.param<std::string>("arm_config", "");
   const std::string mount_frame = pnh.param<std::string>("mount_frame", prefix + "arm_mount");
+  // The TRUE start pose of the base in odom (tests and benches displace the robot from the scene's nominal start);
+  // the base driver's odometry still starts at the origin: nothing in the product is told.
+  const std::string start_pose_text = pnh.param<std::string>("start_pose", "0 0 0");
 
   sp::BasePlantOptions plant_options;
   snake_sim::can::EmulatorOptions motor_options;
   snake_kinematics::Pose mount = snake_kinematics::Pose::Identity();
   int realtime_priority = 0;
+  sp::Pose2D start_pose;
   try {
+    start_pose = parseStartPose(start_pose_text);
     const std::string plant_config = snake_sim::requiredPathParam(pnh, "plant_config", "config/sim_base_plant.yaml");
     const std::string motors_config = snake_sim::requiredPathParam(pnh, "motors_config", "config/sim_motors.yaml");
     realtime_priority = sp::realtimePriorityParam(pnh);
@@ -84,6 +104,10 @@ int main(int argc, char** argv) {
       plant_options.slip.enabled ? "on" : "off", prefix.c_str());
 
   sp::BasePlant plant(plant_options);
+  plant.setPose(start_pose);
+  if (start_pose.x != 0.0 || start_pose.y != 0.0 || start_pose.yaw != 0.0)
+    ROS_INFO("sim_base_plant: true start pose (%.3f m, %.3f m, %.2f deg) in %s", start_pose.x, start_pose.y,
+             start_pose.yaw * 180.0 / M_PI, odom_frame.c_str());
   ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseStamped>("sim/base_pose", 10);
   tf2_ros::TransformBroadcaster tf;
   const std::string child_frame = prefix + base_frame;
