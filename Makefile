@@ -9,7 +9,7 @@
 #                  bench-vision)
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization bench-nav bench-motion bench-vision map-plant-room clean
+	bench-lidar bench-localization bench-nav bench-motion bench-vision screenshot-motion map-plant-room clean
 
 all: build
 
@@ -74,10 +74,15 @@ bench-nav: build
 	scripts/bench_nav.sh bench/results/nav.json
 
 # Arm motion server (issue 13): insertion planning (10 start poses, model), tool paths on the pipe (model), and in the
-# simulator the IK service round trip, a tool move against FK and truth, and insertions through the hole with the
-# collision monitor's contacts (INSERTIONS=1 by default: ~250 s each at the feed motor's speed).
+# simulator the IK service round trip, a tool move against FK and truth, and insertions through the hole from 10 start
+# poses of the base (displaced up to 100 mm / 5 deg, not told to the product) with the collision monitor's contacts
+# (INSERTIONS=10, RETRACES=1 by default; ~4 min per start pose).
 bench-motion: build
 	scripts/bench_motion.sh bench/results/motion.json
+
+# rviz picture (Xvfb) of the arm motion server: spines, planned tip path, occupied cells, the arm in the hole.
+screenshot-motion: build
+	scripts/screenshot_motion.sh docs/images/arm_motion_rviz.png
 
 # Registration + merge + segmentation + surface fit of simulated depth views (snake_world's camera, no ROS master):
 # plate_behind_wall -> bench/results/vision.json, pipe_girth_weld -> bench/results/vision_pipe.json.

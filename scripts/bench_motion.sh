@@ -4,10 +4,12 @@
 #     +-5 deg) in plate_behind_wall against the world model sampled from the scene (planning time, success,
 #     clearance, contacts with the perceived world and with the scene's solids);
 #  2. tool paths in the model: snake_ik's bench_tool_path, a 100 mm line and a 100 mm arc on pipe_girth_weld;
-#  3. the simulator (sim.launch collision_monitor:=true): SolveIk round trip over 1,000 calls, a 30 mm free tool move
-#     (error against FK and against sim/tool_pose) and INSERTIONS (default 1: one insertion + retrace takes ~250 s at
-#     the feed motor's 2.4 mm/s) through the hole and back with the contacts from sim/collisions.
-# Usage: scripts/bench_motion.sh [OUT.json]   (INSERTIONS=n to run more in the simulator; needs a built workspace)
+#  3. the simulator (sim.launch collision_monitor:=true), one session per start pose of the base (INSERTIONS, default
+#     10, base displaced up to 100 mm and 5 deg through sim.launch base_start_pose; the product is not told): the
+#     world captured by ~capture_world, the goal found in the occupied cells, one insertion through the hole (and the
+#     retrace out in the first RETRACES, default 1), contacts from sim/collisions; in the first session also the
+#     SolveIk round trip over 1,000 calls and a 30 mm free tool move (error against FK and against sim/tool_pose).
+# Usage: scripts/bench_motion.sh [OUT.json]   (INSERTIONS=n RETRACES=m; needs a built workspace)
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -20,34 +22,73 @@ tmp="$(mktemp -d -t bench_motion.XXXXXX)"
 devel/lib/snake_motion_planning/bench_insertion --scenes config/scenes --arm config/arm.yaml \
   --options src/snake_motion_planning/config/motion_planning.yaml >"$tmp/insertion.json"
 devel/lib/snake_ik/bench_tool_path --arm config/arm.yaml >"$tmp/tool_path.json"
-sim_session_log="$tmp/launch.log"
-sim_session_private bench_motion motion
-sim_session_start collision_monitor:=true lidar:=false
-python3 src/snake_ik/bench/bench_motion_sim.py --out "$tmp/sim.json" --insertions "${INSERTIONS:-1}"
+# Start poses of the base (true odom: dx dy yaw_deg), none ahead of the nominal one (the probe's end stands 23 mm
+# before the wall there: further forward it would start inside the wall beside the hole).  The product is not told:
+# its odometry starts at 0 and the goal is found in its own world model.
+poses=("0 0 0" "0 0.10 5" "0 -0.10 -5" "-0.05 0.10 -5" "-0.10 -0.10 5" "-0.05 -0.05 5" "-0.05 0.05 -5" "0 0.10 0"
+  "0 -0.10 0" "-0.10 0 5")
+trials="${INSERTIONS:-10}"
+for ((k = 0; k < trials; k++)); do
+  base="${poses[$((k % ${#poses[@]}))]}"
+  extra=(--no-ik)
+  if [ "$k" -eq 0 ]; then extra=(); fi
+  retrace=()
+  if [ "$k" -lt "${RETRACES:-1}" ]; then retrace=(--retrace); fi
+  sim_session_log="$tmp/launch_$k.log"
+  sim_session_private bench_motion "motion$k"
+  sim_session_start collision_monitor:=true lidar:=false "base_start_pose:=$base"
+  echo "bench_motion: trial $((k + 1))/$trials, base start $base" >&2
+  python3 src/snake_ik/bench/bench_motion_sim.py --out "$tmp/sim_$k.json" --insertions 1 --base "$base" \
+    "${extra[@]}" "${retrace[@]}" || true
+  sim_session_stop || true
+  sleep 2
+done
 python3 - "$tmp" "$out" <<'PY'
 import json, sys
 tmp, out = sys.argv[1], sys.argv[2]
 ins = json.load(open(tmp + "/insertion.json"))
 path = json.load(open(tmp + "/tool_path.json"))
-sim = json.load(open(tmp + "/sim.json"))
+import glob, os, statistics
+runs = []
+for k in range(1000):
+    f = "%s/sim_%d.json" % (tmp, k)
+    if not os.path.exists(f):
+        break
+    runs.append(json.load(open(f)))
+sim = runs[0]
+trials = []
+for r in runs:
+    for t in r["sim_trials"]:
+        t = dict(t, base_start_pose=r["base_start_pose"], rim_sectors_with_cells=r["rim_sectors_with_cells"],
+                 capture_world_s=r["capture_world_s"], contacts=r["sim_contacts"],
+                 min_true_distance_m=r["sim_min_distance_m"])
+        trials.append(t)
+ok = [t for t in trials if t["insertion"] == 0 and t.get("retrace", 0) == 0]
+times = [t["planning_time_s"] for t in trials if t.get("planning_time_s") is not None]
 result = {
-    "insertion_trials": ins["insertion_trials"],
-    "insertion_success": ins["insertion_success"],
-    "planning_time_median_s": ins["planning_time_median_s"],
-    "planning_time_max_s": ins["planning_time_max_s"],
-    "min_clearance_m": ins["min_clearance_m"],
-    "contacts": sim["sim_contacts"],
+    "insertion_trials": len(trials),
+    "insertion_success": len(ok),
+    "planning_time_median_s": statistics.median(times) if times else None,
+    "planning_time_max_s": max(times) if times else None,
+    "min_clearance_m": min(t["min_clearance_m"] for t in ok) if ok else None,
+    "contacts": sum(r["sim_contacts"] for r in runs),
+    "min_true_distance_m": min(r["sim_min_distance_m"] for r in runs),
+    "rim_sectors_with_cells_min": min(r["rim_sectors_with_cells"] for r in runs),
     "ik_service_median_ms": sim["ik_service_median_ms"],
     "ik_service_p99_ms": sim["ik_service_p99_ms"],
     "tool_path_deviation_max_m": path["tool_path_deviation_max_m"],
     "tool_move_error_fk_m": sim["tool_move_error_fk_m"],
     "tool_move_error_truth_m": sim["tool_move_error_truth_m"],
-    "notes": "insertion_* / planning_time_* / min_clearance_m: 10 trials in the model (bench_insertion, world model "
-             "sampled from the scene); contacts: sim/collisions over sim_insertion_trials insertions + retraces in "
-             "sim.launch (world model from the camera); tool_path_*: model (bench_tool_path)",
+    "notes": "insertion_* / planning_time_* / min_clearance_m / contacts: sim.launch (plate_behind_wall, collision "
+             "monitor on the TRUE arm), one insertion per start pose of the base (displaced, not told to the product), "
+             "world model from ~capture_world (start pose + views), goal found in the occupied cells; min_clearance_m: "
+             "the planner's, to the perceived world along the planned motion; min_true_distance_m: the collision "
+             "monitor's, true arm to the scene; retrace in the first RETRACES trials; tool_path_*: model "
+             "(bench_tool_path); model_insertion: the same 10 displacements in the model (bench_insertion)",
+    "sim_trials": trials,
     "model_insertion": ins,
     "tool_path": path,
-    "sim": sim,
+    "sim_first_session": sim,
 }
 json.dump(result, open(out, "w"), indent=2)
 print(json.dumps({k: v for k, v in result.items() if not isinstance(v, dict)}, indent=2))

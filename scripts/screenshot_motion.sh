@@ -1,27 +1,34 @@
 #!/usr/bin/env bash
-# rviz screenshot of the arm motion server under Xvfb -> docs/images/arm_motion_insertion.png: sim.launch
-# (plate_behind_wall), a camera capture into the world model, an insertion through the 150 mm hole; once the arm is in
-# the hole rviz (src/snake_ik/config/arm_motion.rviz: robot at half alpha, scene, current and planned spine with
-# committed / virtual parts, planned tip path, occupied cells) is started on a virtual screen and captured.
-# Usage: scripts/screenshot_motion.sh [OUT.png]   (needs a built workspace, xvfb-run, rviz, ImageMagick's import)
+# rviz screenshot of the arm motion server under Xvfb -> docs/images/arm_motion_rviz.png: sim.launch
+# (plate_behind_wall), ~capture_world (the start pose and its views) into the world model, the goal found in the
+# occupied cells, an insertion through the 150 mm hole; once the arm is in the hole rviz
+# (src/snake_ik/config/arm_motion.rviz: robot at half alpha, scene, current and planned spine with committed / virtual
+# parts, planned tip path, occupied cells) is started on a virtual screen and captured (`make screenshot-motion`).
+# Usage: scripts/screenshot_motion.sh [OUT.png]   (needs a built workspace, xvfb-run, rviz, ImageMagick's import;
+#        RVIZ_CONFIGS="a.rviz b.rviz" for more than one view of the same scene)
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 # shellcheck source=scripts/sim_session.sh
 source scripts/sim_session.sh
 sim_session_env devel/setup.bash
-out="$(realpath -m "${1:-$root/docs/images/arm_motion_insertion.png}")"
+out="$(realpath -m "${1:-$root/docs/images/arm_motion_rviz.png}")"
 mkdir -p "$(dirname "$out")"
 sim_session_private screenshot_motion shot
 sim_session_start lidar:=false
 python3 - <<'PY'
+import os
+import sys
 import time
 import actionlib
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import PointCloud2
 from snake_msgs.msg import MoveToolAction, MoveToolGoal
 from std_srvs.srv import Trigger
+sys.path.insert(0, os.path.join(os.getcwd(), "src/snake_ik/test"))
+import arm_motion_world as world
 rospy.init_node("screenshot_motion", disable_signals=True)
 state = {"driver": ""}
 def on_diag(msg):
@@ -35,12 +42,23 @@ move.wait_for_server(rospy.Duration(60.0))
 while state["driver"] != "enabled":
     time.sleep(0.1)
 print(rospy.ServiceProxy("/arm_motion/capture_world", Trigger)().message)
+cells = world.cells_array(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 20.0))
+position, q, hole = world.insertion_goal(cells)
 goal = PoseStamped()
 goal.header.frame_id = "odom"
-goal.pose.position.x, goal.pose.position.z, goal.pose.orientation.w = 1.80 - 0.10 - 0.072, 1.045, 1.0
-move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(600.0))
+goal.pose.position.x, goal.pose.position.y, goal.pose.position.z = position
+goal.pose.orientation.x, goal.pose.orientation.y, goal.pose.orientation.z, goal.pose.orientation.w = q
+move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(900.0))
 print("insertion:", move.get_result().error_code, move.get_result().message)
 PY
-xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d src/snake_ik/config/arm_motion.rviz >>'$sim_session_log' 2>&1 &
-  sleep 20; import -window root '$out'; kill %1"
-echo "screenshot_motion: $out (log $sim_session_log)"
+# RVIZ_CONFIGS (space-separated, default the package's view): one picture per config, OUT for the first, OUT_2.png ...
+k=0
+for config in ${RVIZ_CONFIGS:-src/snake_ik/config/arm_motion.rviz}; do
+  k=$((k + 1))
+  shot="$out"
+  if [ "$k" -gt 1 ]; then shot="${out%.png}_$k.png"; fi
+  xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d '$config' >>'$sim_session_log' 2>&1 &
+    sleep 20; import -window root '$shot'; kill %1"
+  echo "screenshot_motion: $shot"
+done
+echo "screenshot_motion: log $sim_session_log"

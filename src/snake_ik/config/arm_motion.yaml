@@ -17,6 +17,19 @@ arm_motion:
     auto_capture: false         # true: insert a camera cloud every auto_capture_period_s while the arm stands
     auto_capture_period_s: 5.0
     publish_period_s: 1.0       # occupied cells (PointCloud2 + markers) when the model changed
+    # ~capture_world: a cloud from where the arm stands (at the start pose the camera is ~0.1 m from the wall of
+    # plate_behind_wall, inside its 0.25 m minimum range: it sees through the hole, not the wall around it), then
+    # one from each view below (a free joint move there, checked against the model so far), then back.
+    capture_at_current: true
+    capture_settle_s: 1.0       # a view's cloud must be stamped this long after its move ended
+    capture_speed_scale: 1.0
+    capture_views:
+      # The arm curled down and its tip turned up: the camera ~0.2 m back and ~0.37 m below where it starts, looking
+      # up at the region the straight arm points at, from 0.37-0.61 m (a hole 0.1-0.2 m ahead of the tool, up to
+      # 0.22 m to either side: the rim all round inside the 87 x 58 deg field of view).
+      - name: below
+        feed_m: 0.0
+        joints_deg: [0.0, -27.9, 0.0, -9.0, 0.0, -4.3, 0.0, 3.4, 0.0, 10.2, 0.0, 18.1, 0.0, 22.4, 0.0, 25.1]
   move:
     driver_action: snake_arm_driver/follow_joint_trajectory
     halt_service: snake_arm_driver/halt
@@ -26,6 +39,8 @@ arm_motion:
     goal_time_tolerance_s: 2.0
     feedback_rate_hz: 10.0
     reenable_after_halt: true   # a goal after a preemption calls the driver's init (halt leaves it disabled)
+    max_check_step_m: 0.005     # free / keep_spine motions: checked against the world model (links + margin)
+                                # whenever a link end moved this far (half the collision margin)
   tool_path:
     step_m: 0.002               # pose interpolation step between plan points (IK per step)
     max_joint_step_deg: 5.0     # a larger change of any joint between steps is a joint jump (reported); the

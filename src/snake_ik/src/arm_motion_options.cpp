@@ -26,6 +26,19 @@ ArmMotionOptions read(const snake_common::OptionsReader& root) {
   o.world.auto_capture = w.get<bool>("auto_capture");
   o.world.auto_capture_period = w.getInRange("auto_capture_period_s", 0.1, 3600.0);
   o.world.publish_period = w.getInRange("publish_period_s", 0.05, 60.0);
+  o.world.capture_at_current = w.get<bool>("capture_at_current");
+  o.world.capture_settle = w.getInRange("capture_settle_s", 0.0, 30.0);
+  o.world.capture_speed_scale = w.getInRange("capture_speed_scale", 0.01, 1.0);
+  for (const snake_common::OptionsReader& v : w.mapList("capture_views")) {
+    CaptureView view;
+    view.name = v.getNonEmpty("name");
+    view.feed = v.getInRange("feed_m", 0.0, 10.0);
+    for (double deg : v.getFiniteList("joints_deg", 16)) view.joints.push_back(deg * M_PI / 180.0);
+    o.world.capture_views.push_back(view);
+  }
+  if (!o.world.capture_at_current && o.world.capture_views.empty())
+    w.fail("capture_views", "empty while capture_at_current is false: ~capture_world would see nothing",
+           snake_common::OptionsErrorKind::kInvalid);
 
   const snake_common::OptionsReader m = root.map("move");
   o.move.driver_action = m.getNonEmpty("driver_action");
@@ -36,6 +49,7 @@ ArmMotionOptions read(const snake_common::OptionsReader& root) {
   o.move.goal_time_tolerance = m.getInRange("goal_time_tolerance_s", 0.0, 60.0);
   o.move.feedback_rate = m.getInRange("feedback_rate_hz", 0.5, 100.0);
   o.move.reenable_after_halt = m.get<bool>("reenable_after_halt");
+  o.move.max_check_step = m.getInRange("max_check_step_m", 1e-4, 0.05);
 
   const snake_common::OptionsReader t = root.map("tool_path");
   o.tool_path.step = t.getInRange("step_m", 1e-4, 0.05);

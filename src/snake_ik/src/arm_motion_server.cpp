@@ -57,6 +57,11 @@ namespace {
 
 const char* const kSolvers[] = {"pseudo_inverse", "ftl", "hybrid"};
 
+/// drive() for a motion that no action goal owns (the world capture's views): never preempted.
+struct NeverPreempted {
+  bool isPreemptRequested() const { return false; }
+};
+
 /// Outcome of one trajectory sent to the driver.
 struct DriveOutcome {
   int code = MoveToolResult::SUCCESS;  ///< MoveToolResult codes
@@ -90,6 +95,8 @@ struct ArmMotionServer::Impl {
   bool capture_requested = false;
   std::string capture_result;
   bool capture_done = false;
+  ros::Time capture_not_before;  // a requested capture takes only a cloud stamped at or after this
+  std::mutex views_mutex;        // one ~capture_world at a time
   ros::WallTime last_auto_capture;
 
   // Planned spine (mount frame) and the last insertion (for retrace).
@@ -342,7 +349,7 @@ struct ArmMotionServer::Impl {
     bool requested;
     {
       std::lock_guard<std::mutex> lock(capture_mutex);
-      requested = capture_requested;
+      requested = capture_requested && msg->header.stamp >= capture_not_before;
     }
     const bool automatic = opt.world.auto_capture && !moving &&
                            (ros::WallTime::now() - last_auto_capture).toSec() >= opt.world.auto_capture_period;
@@ -409,7 +416,8 @@ struct ArmMotionServer::Impl {
     }
   }
 
-  bool onCaptureWorld(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  /// Inserts the next camera cloud stamped at or after @p not_before; false with the reason in @p message.
+  bool captureOnce(const ros::Time& not_before, std::string* message) {
     {
       std::lock_guard<std::mutex> sub_lock(subscriber_mutex);
       if (!cloud_sub) cloud_sub = nh.subscribe(opt.world.camera_topic, 1, &Impl::onCloud, this);
@@ -417,11 +425,12 @@ struct ArmMotionServer::Impl {
     std::unique_lock<std::mutex> lock(capture_mutex);
     capture_requested = true;
     capture_done = false;
+    capture_not_before = not_before;
     const bool done = capture_cv.wait_for(lock, std::chrono::duration<double>(opt.world.capture_timeout),
                                           [this] { return capture_done; });
     capture_requested = false;
-    res.success = done && capture_result.rfind("failed", 0) != 0;
-    res.message =
+    const bool ok = done && capture_result.rfind("failed", 0) != 0;
+    *message =
         done ? capture_result
              : "no cloud on " + opt.world.camera_topic + " within " + std::to_string(opt.world.capture_timeout) + " s";
     lock.unlock();
@@ -430,7 +439,96 @@ struct ArmMotionServer::Impl {
       cloud_sub.shutdown();
       cloud_sub = ros::Subscriber();
     }
-    if (res.success) publishWorld(true);
+    return ok;
+  }
+
+  /// Checks a joint-space motion against the world model as it is now; "" when free, else why not.
+  std::string checkJointMotion(const std::vector<sk::DofVector>& waypoints, const Eigen::Isometry3d& world_from_mount) {
+    std::shared_ptr<const octomap::OcTree> snapshot;
+    {
+      std::lock_guard<std::mutex> lock(world_mutex);
+      snapshot = world->snapshot();
+    }
+    const smp::CollisionChecker checker(snapshot, mp.collision);
+    const smp::MotionCheck c = smp::checkMotion(checker, model, world_from_mount, waypoints, opt.move.max_check_step);
+    return c.describe(waypoints.size());
+  }
+
+  /// Free joint move of the arm to @p target (interpolated, checked against the world model, timed, driven).
+  std::string moveJoints(const sk::DofVector& from, const sk::DofVector& target) {
+    Eigen::Isometry3d world_from_mount;
+    std::string why;
+    if (!lookup(opt.world_frame, opt.mount_frame, ros::Time(0), &world_from_mount, &why))
+      return "no transform " + opt.world_frame + " <- " + opt.mount_frame + ": " + why;
+    const std::vector<sk::DofVector> waypoints = interpolateJoints(from, target, opt.move.joint_step);
+    const std::string blocked = checkJointMotion(waypoints, world_from_mount);
+    if (!blocked.empty()) return "the move would collide: " + blocked;
+    smp::TimingOptions timing = mp.timing;
+    timing.speed_scale *= opt.world.capture_speed_scale;
+    smp::JointTrajectory trajectory;
+    try {
+      trajectory = smp::parameterize(model, waypoints, timing);
+    } catch (const std::exception& e) {
+      return std::string("trajectory: ") + e.what();
+    }
+    NeverPreempted never;
+    const DriveOutcome out = drive(never, trajectory, [](double) {});
+    return out.code == MoveToolResult::SUCCESS ? "" : out.message;
+  }
+
+  bool onCaptureWorld(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    std::unique_lock<std::mutex> views_lock(views_mutex, std::try_to_lock);
+    if (!views_lock.owns_lock() || moving || move_server->isActive() || path_server->isActive()) {
+      res.success = false;
+      res.message = "busy: the arm is moving or another capture runs";
+      return true;
+    }
+    res.success = true;
+    std::string message;
+    int clouds = 0;
+    if (opt.world.capture_at_current) {
+      std::string m;
+      const bool ok = captureOnce(ros::Time::now(), &m);
+      message = "current pose: " + m;
+      res.success = ok;
+      clouds += ok ? 1 : 0;
+    }
+    if (res.success && !opt.world.capture_views.empty()) {
+      const std::optional<sk::DofVector> start = currentJoints();
+      if (!start) {
+        res.success = false;
+        message += std::string(message.empty() ? "" : "; ") + "no recent joint_states: the views were not visited";
+      } else {
+        sk::DofVector here = *start;
+        for (const CaptureView& view : opt.world.capture_views) {
+          sk::DofVector target = *start;
+          target[0] = view.feed;
+          for (int j = 0; j < sk::kNumJoints; ++j) target[1 + j] = view.joints[static_cast<std::size_t>(j)];
+          target = clampToLimits(model, target);
+          std::string m = moveJoints(here, target);
+          if (!m.empty()) {
+            message += std::string(message.empty() ? "" : "; ") + "view '" + view.name + "' skipped: " + m;
+            const std::optional<sk::DofVector> now = currentJoints();
+            if (now) here = *now;
+            continue;
+          }
+          here = target;
+          const bool ok = captureOnce(ros::Time::now() + ros::Duration(opt.world.capture_settle), &m);
+          clouds += ok ? 1 : 0;
+          message += std::string(message.empty() ? "" : "; ") + "view '" + view.name + "': " + m;
+        }
+        const std::optional<sk::DofVector> now = currentJoints();
+        const std::string back = moveJoints(now ? *now : here, *start);
+        if (!back.empty()) {
+          res.success = false;
+          message += "; back to the start configuration FAILED: " + back;
+        }
+      }
+    }
+    if (clouds == 0) res.success = false;
+    res.message = std::to_string(clouds) + " cloud(s): " + message;
+    ROS_INFO("arm_motion: capture_world: %s", res.message.c_str());
+    publishWorld(true);
     return true;
   }
 
@@ -754,14 +852,13 @@ struct ArmMotionServer::Impl {
           return finishMove(r, MoveToolResult::UNREACHABLE,
                             std::string("IK (") + solver + "): " + msgStatusName(reply.status) + ": " + reply.message);
         waypoints = interpolateJoints(*x0, reply.solution, opt.move.joint_step);
-        for (std::size_t i = 0; i < waypoints.size(); ++i) {
-          const smp::BodyCheck c =
-              checker.checkBody(smp::armLinkSegments(model, world_from_mount, waypoints[i], mp.collision.tool_length));
-          if (c.collision)
-            return finishMove(r, MoveToolResult::COLLISION,
-                              "waypoint " + std::to_string(i) + " of " + std::to_string(waypoints.size()) + ": link " +
-                                  std::to_string(c.first_link) + " touches the world model");
-        }
+        // The whole interpolated motion, not only its waypoints: checked whenever a link end moved max_check_step.
+        const smp::MotionCheck c =
+            smp::checkMotion(checker, model, world_from_mount, waypoints, opt.move.max_check_step);
+        if (c.collision)
+          return finishMove(r, MoveToolResult::COLLISION,
+                            std::string(goal->mode == MoveToolGoal::FREE ? "free" : "keep_spine") +
+                                " move refused, not driven: " + c.describe(waypoints.size()));
       }
     }
     if (r.planning_time == 0.0)

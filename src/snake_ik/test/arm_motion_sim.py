@@ -10,6 +10,7 @@ import time
 import unittest
 
 import actionlib
+import numpy as np
 import rosnode
 import rospy
 import rostest
@@ -25,6 +26,8 @@ from snake_msgs.srv import InsertCloud, SolveIk, SolveIkRequest, WorldModelFile
 from std_srvs.srv import Trigger
 
 import tf2_ros
+
+import arm_motion_world as world
 
 
 class Recorder:
@@ -189,6 +192,7 @@ class ArmMotionSim(unittest.TestCase):
         self.assertEqual(r.status.value, IkStatus.SUCCESS, r.status.message)
 
         self.check_world_services()
+        self.check_moves_into_the_world_refused()
 
         # MoveTool refusals.
         g = MoveToolGoal(target=pose("arm_mount", float("nan"), 0.0, 0.0), mode=MoveToolGoal.FREE)
@@ -274,6 +278,46 @@ class ArmMotionSim(unittest.TestCase):
         self.assertIsNotNone(rospy.wait_for_message("/arm_motion/markers", rospy.AnyMsg, 10.0))
         self.assertIsNotNone(rospy.wait_for_message("/arm_motion/occupied_cell_markers", rospy.AnyMsg, 10.0))
 
+    def check_moves_into_the_world_refused(self):
+        """A block beside the tool in the world model (~insert_cloud): free and keep_spine moves into it are refused
+        with the reason (COLLISION, the link and where along the motion), and the true arm does not move."""
+        import struct
+        t = self.tool_in("arm_mount")
+        tx, ty, tz = t.translation.x, t.translation.y, t.translation.z
+        # 80..100 mm beside the arm's axis: outside the self filter (link radius + 30 mm) and the collision body
+        # (radius + 10 mm margin) of the standing arm; the 80 mm sideways move below runs into it.
+        pts = [(tx + 0.005 * i, ty + 0.08 + 0.005 * j, tz + 0.005 * k)
+               for i in range(-40, 10) for j in range(5) for k in range(-10, 11)]
+        cloud = PointCloud2()
+        cloud.header.frame_id = "arm_mount"
+        cloud.fields = [PointField(n, 4 * k, PointField.FLOAT32, 1) for k, n in enumerate("xyz")]
+        cloud.point_step, cloud.height, cloud.width = 12, 1, len(pts)
+        cloud.row_step = 12 * len(pts)
+        cloud.data = b"".join(struct.pack("<fff", *p) for p in pts)
+        r = rospy.ServiceProxy("/arm_motion/insert_cloud", InsertCloud)(
+            cloud=cloud, sensor_origin=Point(tx - 0.1, ty + 0.4, tz))  # seen from the side: no ray crosses the arm
+        self.assertTrue(r.success, r.message)
+        self.assertGreater(r.occupied_cells, 200)
+        before = self.rec.latest()
+        for mode, name in ((MoveToolGoal.FREE, "free"), (MoveToolGoal.KEEP_SPINE, "keep_spine")):
+            self.move.send_goal_and_wait(MoveToolGoal(target=self.sideways_goal(0.08), mode=mode),
+                                         rospy.Duration(60.0))
+            result = self.move.get_result()
+            rospy.loginfo("arm_motion_sim: %s move into the block: %s", name, result.message)
+            self.assertEqual(self.move.get_state(), GoalStatus.ABORTED)
+            self.assertEqual(result.error_code, MoveToolResult.COLLISION, result.message)
+            self.assertIn(name + " move refused, not driven", result.message)
+            self.assertIn("touches the world model between waypoints", result.message)
+        # The true arm stood still throughout (0.5 s more of sim/joint_states).
+        t0 = time.monotonic()
+        self.rec.wait_for(lambda: self.rec.sim[-1][0] > t0 + 0.5, "sim/joint_states", 10.0)
+        self.assertLess(max_joint_change_deg(self.rec.latest(), before), 0.01)
+        # A move away from the block is driven.
+        self.move.send_goal_and_wait(MoveToolGoal(target=self.sideways_goal(-0.005), mode=MoveToolGoal.FREE),
+                                     rospy.Duration(120.0))
+        self.assertEqual(self.move.get_result().error_code, MoveToolResult.SUCCESS, self.move.get_result().message)
+        self.assertTrue(rospy.ServiceProxy("/arm_motion/clear_world", Trigger)().success)
+
     # ------------------------------------------------------------------ fault
     def case_fault(self):
         self.start_and_wait_for_motion(MoveToolGoal(target=self.sideways_goal(0.08), mode=MoveToolGoal.FREE))
@@ -294,25 +338,44 @@ class ArmMotionSim(unittest.TestCase):
 
     # ------------------------------------------------------------------ insertion
     def case_insertion(self):
+        """capture_world from the start pose and its views: occupied cells all round the hole's rim (compared with the
+        scene in the true frame); the goal found in those cells (hole and plate), the insertion and retrace with zero
+        contacts on the true arm.  The base may start displaced (sim.launch base_start_pose): nothing tells the
+        product; the test maps the product's odom into the true one through tf odom -> base_link / sim/base_link."""
         capture = rospy.ServiceProxy("/arm_motion/capture_world", Trigger)
         rospy.wait_for_service("/arm_motion/capture_world", 30.0)
         r = capture()
-        self.assertTrue(r.success, r.message)
         rospy.loginfo("arm_motion_sim: capture_world: %s", r.message)
+        self.assertTrue(r.success, r.message)
+        self.assertNotIn("skipped", r.message)
+        cells = world.cells_array(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 20.0))
+        true_from_est = self.true_from_estimate()
+        counts = world.rim_coverage(world.transform_points(true_from_est, cells))
+        rospy.loginfo("arm_motion_sim: %d occupied cells, around the rim (24 sectors of 15 deg, within 30 mm): %s",
+                      len(cells), counts)
+        self.assertTrue(all(c > 0 for c in counts), "sectors of the rim without an occupied cell: %s" % counts)
+        found = world.insertion_goal(cells)
+        self.assertIsNotNone(found, "no hole found in the occupied cells")
+        position, q, hole = found
+        centre_true = world.transform_points(true_from_est, hole["centre"][None])[0]
+        rospy.loginfo("arm_motion_sim: hole found at %s (true frame; scene: %s), radius %.1f mm, plate %.3f m behind",
+                      np.round(centre_true, 4), world.HOLE_CENTRE, 1e3 * hole["radius"], hole["plate_distance"])
+        self.assertLess(np.linalg.norm(centre_true[1:] - world.HOLE_CENTRE[1:]), 0.03)
         start_tool = self.tool_in("odom")
-        # tool0 facing the plate in line with the hole, the probe's end 0.1 m before the plate face (x = 1.80).
-        goal = pose("odom", 1.80 - 0.10 - 0.072, 0.0, 1.045)
+        goal = pose("odom", position[0], position[1], position[2], *q)
         self.move.send_goal(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION))
-        self.assertTrue(self.move.wait_for_result(rospy.Duration(400.0)))
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(600.0)))
         result = self.move.get_result()
         self.assertEqual(result.error_code, MoveToolResult.SUCCESS, result.message)
         rospy.loginfo("arm_motion_sim: insertion planned in %.3f s, %.1f s trajectory, clearance %.1f mm, "
                       "commanded error %.2f mm", result.planning_time, result.duration, 1e3 * result.min_clearance,
                       1e3 * result.position_error)
         reached = self.tool_in("odom")
-        self.assertGreater(reached.translation.x, 1.50)  # beyond the wall (x = 1.45)
+        reached_true = world.transform_points(
+            true_from_est, np.array([[reached.translation.x, reached.translation.y, reached.translation.z]]))[0]
+        self.assertGreater(reached_true[0], 1.50)  # beyond the wall (x = 1.44 .. 1.46)
         self.move.send_goal(MoveToolGoal(mode=MoveToolGoal.RETRACE))
-        self.assertTrue(self.move.wait_for_result(rospy.Duration(400.0)))
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(600.0)))
         result = self.move.get_result()
         self.assertEqual(result.error_code, MoveToolResult.SUCCESS, result.message)
         back = self.tool_in("odom")
@@ -322,6 +385,14 @@ class ArmMotionSim(unittest.TestCase):
                           self.rec.collisions, self.rec.contacts, 1e3 * self.rec.min_distance)
             self.assertGreater(self.rec.collisions, 100)
             self.assertEqual(self.rec.contacts, 0)
+
+    def true_from_estimate(self):
+        """The true odom from the product's odom: the same base, estimated (odom -> base_link) and true
+        (odom -> sim/base_link)."""
+        est = world.isometry(self.tf.lookup_transform("odom", "base_link", rospy.Time(0), rospy.Duration(10.0)).transform)
+        true = world.isometry(
+            self.tf.lookup_transform("odom", "sim/base_link", rospy.Time(0), rospy.Duration(10.0)).transform)
+        return true @ np.linalg.inv(est)
 
     # ------------------------------------------------------------------ tool_path
     def case_tool_path(self):

@@ -19,6 +19,9 @@ TEST(ArmMotionOptions, ShippedFileLoads) {
   EXPECT_EQ(o.world_frame, "odom");
   EXPECT_NEAR(o.move.joint_step, M_PI / 180.0, 1e-12);
   EXPECT_GE(o.world.point_stride, 1);
+  ASSERT_FALSE(o.world.capture_views.empty());  // the start pose alone does not see the wall (camera too close)
+  for (const snake_ik::CaptureView& v : o.world.capture_views) EXPECT_EQ(v.joints.size(), 16u) << v.name;
+  EXPECT_GT(o.move.max_check_step, 0.0);
 }
 
 TEST(ArmMotionOptions, BadValuesAreNamed) {
@@ -26,9 +29,10 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
       "arm_motion:\n  default_solver: hybrid\n  world_frame: odom\n  mount_frame: arm_mount\n  tf_timeout_s: 0.5\n"
       "  joint_state_timeout_s: 1.0\n  spine_rate_hz: 2.0\n  world: {camera_topic: c, point_stride: 4,"
       " max_point_range_m: 1.0, capture_timeout_s: 5.0, auto_capture: false, auto_capture_period_s: 5.0, "
-      "publish_period_s: 1.0}\n"
+      "publish_period_s: 1.0, capture_at_current: true, capture_settle_s: 1.0, capture_speed_scale: 1.0,"
+      " capture_views: [{name: v, feed_m: 0.0, joints_deg: [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1]}]}\n"
       "  move: {driver_action: a, halt_service: h, init_service: i, server_wait_s: 5.0, joint_step_deg: 1.0,"
-      " goal_time_tolerance_s: 2.0, feedback_rate_hz: 10.0, reenable_after_halt: true}\n"
+      " goal_time_tolerance_s: 2.0, feedback_rate_hz: 10.0, reenable_after_halt: true, max_check_step_m: 0.005}\n"
       "  tool_path: {step_m: 0.002, max_joint_step_deg: 3.0, samples_per_piece: 4}\n";
   EXPECT_NO_THROW(snake_ik::parseArmMotionOptions(good));
   try {
@@ -49,6 +53,19 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
     FAIL() << "stride 0 accepted";
   } catch (const snake_common::OptionsError& e) {
     EXPECT_NE(std::string(e.what()).find("world.point_stride"), std::string::npos) << e.what();
+  }
+  try {
+    snake_ik::parseArmMotionOptions(std::string(good).replace(good.find("0, 1, 0, 1]"), 11, "0, 1]"));
+    FAIL() << "a view of 14 joints accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("joints_deg"), std::string::npos) << e.what();
+  }
+  try {
+    std::string none = std::string(good).replace(good.find("capture_at_current: true"), 24, "capture_at_current: false");
+    snake_ik::parseArmMotionOptions(none.replace(none.find("capture_views: [{"), 17, "capture_views: [], x: [{"));
+    FAIL() << "a capture without any view accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("capture_views"), std::string::npos) << e.what();
   }
 }
 

@@ -7,8 +7,16 @@
 #define SNAKE_IK_ARM_MOTION_OPTIONS_H
 
 #include <string>
+#include <vector>
 
 namespace snake_ik {
+
+/// @brief One arm configuration the world capture looks from (`world.capture_views[]`).
+struct CaptureView {
+  std::string name;            ///< for messages
+  double feed = 0.0;           ///< m
+  std::vector<double> joints;  ///< rad, snake_joint_1..16
+};
 
 /// @brief World model input and publication (`world`).
 struct WorldInputOptions {
@@ -19,6 +27,13 @@ struct WorldInputOptions {
   bool auto_capture = false;                         ///< insert camera clouds periodically while the arm stands
   double auto_capture_period = 5.0;                  ///< s
   double publish_period = 1.0;                       ///< s between publications of the occupied cells
+  /// ~capture_world inserts a cloud from the configuration the arm stands in first (when true) ...
+  bool capture_at_current = true;
+  /// ... then from each of these (free joint moves there, checked against the model built so far), and returns to
+  /// where it started.  Views that put the wall ahead beyond the camera's minimum range (0.25 m).
+  std::vector<CaptureView> capture_views;
+  double capture_settle = 1.0;       ///< s: a view's cloud must be stamped this long after its move ended
+  double capture_speed_scale = 1.0;  ///< of the speed limits, (0, 1]
 };
 
 /// @brief Tool moves (`move`).
@@ -31,6 +46,7 @@ struct MoveOptions {
   double goal_time_tolerance = 2.0;                                        ///< s
   double feedback_rate = 10.0;                                             ///< Hz
   bool reenable_after_halt = true;                                         ///< init the driver after a preemption
+  double max_check_step = 0.005;  ///< m: free / keep_spine motions are checked whenever a link end moved this far
 };
 
 /// @brief Tool paths (`tool_path`).
