@@ -61,7 +61,8 @@ TEST(ArmMotionOptions, BadValuesAreNamed) {
     EXPECT_NE(std::string(e.what()).find("joints_deg"), std::string::npos) << e.what();
   }
   try {
-    std::string none = std::string(good).replace(good.find("capture_at_current: true"), 24, "capture_at_current: false");
+    std::string none =
+        std::string(good).replace(good.find("capture_at_current: true"), 24, "capture_at_current: false");
     snake_ik::parseArmMotionOptions(none.replace(none.find("capture_views: [{"), 17, "capture_views: [], x: [{"));
     FAIL() << "a capture without any view accepted";
   } catch (const snake_common::OptionsError& e) {

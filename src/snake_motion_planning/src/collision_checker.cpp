@@ -8,11 +8,11 @@
 #include <fcl/geometry/octree/octree.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
-#include <algorithm>
-#include <cstdio>
 
 #include "snake_kinematics/kinematics.h"
 
