@@ -30,6 +30,7 @@
   <depend>visualization_msgs</depend>
   <depend>snake_motion_planning</depend>
   <test_depend>rospy</test_depend>
+  <test_depend>python3-numpy</test_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
