@@ -299,8 +299,9 @@ class ArmMotionSim(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         self.assertGreater(r.occupied_cells, 200)
         before = self.rec.latest()
-        for mode, name in ((MoveToolGoal.FREE, "free"), (MoveToolGoal.KEEP_SPINE, "keep_spine")):
-            self.move.send_goal_and_wait(MoveToolGoal(target=self.sideways_goal(0.08), mode=mode),
+        # 80 mm free (the tool passes through the block), 40 mm keep_spine (its collision body reaches into it).
+        for mode, name, dy in ((MoveToolGoal.FREE, "free", 0.08), (MoveToolGoal.KEEP_SPINE, "keep_spine", 0.04)):
+            self.move.send_goal_and_wait(MoveToolGoal(target=self.sideways_goal(dy), mode=mode),
                                          rospy.Duration(60.0))
             result = self.move.get_result()
             rospy.loginfo("arm_motion_sim: %s move into the block: %s", name, result.message)
