@@ -9,7 +9,8 @@
 #     world captured by ~capture_world, the goal found in the occupied cells, one insertion through the hole (and the
 #     retrace out in the first RETRACES, default 1), contacts from sim/collisions; in the first session also the
 #     SolveIk round trip over 1,000 calls and a 30 mm free tool move (error against FK and against sim/tool_pose).
-# Usage: scripts/bench_motion.sh [OUT.json]   (INSERTIONS=n RETRACES=m; needs a built workspace)
+# Usage: scripts/bench_motion.sh [OUT.json]   (INSERTIONS=n RETRACES=m; SCREENSHOT=PNG: the rviz picture of
+#        scripts/screenshot_motion.sh taken in the last session, the arm in the hole; needs a built workspace)
 set -eo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -28,37 +29,34 @@ devel/lib/snake_ik/bench_tool_path --arm config/arm.yaml >"$tmp/tool_path.json"
 poses=("0 0 0" "0 0.10 5" "0 -0.10 -5" "-0.05 0.10 -5" "-0.10 -0.10 5" "-0.05 -0.05 5" "-0.05 0.05 -5" "0 0.10 0"
   "0 -0.10 0" "-0.10 0 5")
 trials="${INSERTIONS:-10}"
-for ((k = 0; k < trials; k++)); do
-  base="${poses[$((k % ${#poses[@]}))]}"
-  extra=(--no-ik)
-  if [ "$k" -eq 0 ]; then extra=(); fi
-  retrace=()
-  if [ "$k" -lt "${RETRACES:-1}" ]; then retrace=(--retrace); fi
-  sim_session_log="$tmp/launch_$k.log"
-  sim_session_private bench_motion "motion$k"
-  sim_session_start collision_monitor:=true lidar:=false "base_start_pose:=$base"
-  echo "bench_motion: trial $((k + 1))/$trials, base start $base" >&2
-  python3 src/snake_ik/bench/bench_motion_sim.py --out "$tmp/sim_$k.json" --insertions 1 --base "$base" \
-    "${extra[@]}" "${retrace[@]}" || true
-  sim_session_stop || true
-  sleep 2
-done
-python3 - "$tmp" "$out" <<'PY'
+# merge: motion.json from the sessions so far (written after every trial, so a stopped bench leaves its figures).
+merge() {
+  python3 - "$tmp" "$out" <<'PY'
 import json, sys
 tmp, out = sys.argv[1], sys.argv[2]
 ins = json.load(open(tmp + "/insertion.json"))
 path = json.load(open(tmp + "/tool_path.json"))
 import glob, os, statistics
-runs = []
+runs, ks = [], []
 for k in range(1000):
     f = "%s/sim_%d.json" % (tmp, k)
-    if not os.path.exists(f):
-        break
-    runs.append(json.load(open(f)))
-sim = runs[0]
+    if os.path.exists(f):
+        runs.append(json.load(open(f)))
+        ks.append(k)
+sim = next((r for r in runs if "ik_service_median_ms" in r), {})
+
+
+def fault_message(k):
+    try:
+        return json.load(open("%s/fault_%d.json" % (tmp, k)))["sim_trials"][0]["message"]
+    except Exception:
+        return "no result (the session ended early)" if os.path.exists("%s/launch_%d_2.log" % (tmp, k)) else None
+
+
 trials = []
-for r in runs:
+for k, r in zip(ks, runs):
     for t in r["sim_trials"]:
+        t = dict(t, retried_after=fault_message(k))
         t = dict(t, base_start_pose=r["base_start_pose"], rim_sectors_with_cells=r["rim_sectors_with_cells"],
                  capture_world_s=r["capture_world_s"], contacts=r["sim_contacts"],
                  min_true_distance_m=r["sim_min_distance_m"])
@@ -74,11 +72,11 @@ result = {
     "contacts": sum(r["sim_contacts"] for r in runs),
     "min_true_distance_m": min(r["sim_min_distance_m"] for r in runs),
     "rim_sectors_with_cells_min": min(r["rim_sectors_with_cells"] for r in runs),
-    "ik_service_median_ms": sim["ik_service_median_ms"],
-    "ik_service_p99_ms": sim["ik_service_p99_ms"],
+    "ik_service_median_ms": sim.get("ik_service_median_ms"),
+    "ik_service_p99_ms": sim.get("ik_service_p99_ms"),
     "tool_path_deviation_max_m": path["tool_path_deviation_max_m"],
-    "tool_move_error_fk_m": sim["tool_move_error_fk_m"],
-    "tool_move_error_truth_m": sim["tool_move_error_truth_m"],
+    "tool_move_error_fk_m": sim.get("tool_move_error_fk_m"),
+    "tool_move_error_truth_m": sim.get("tool_move_error_truth_m"),
     "notes": "insertion_* / planning_time_* / min_clearance_m / contacts: sim.launch (plate_behind_wall, collision "
              "monitor on the TRUE arm), one insertion per start pose of the base (displaced, not told to the product), "
              "world model from ~capture_world (start pose + views), goal found in the occupied cells; min_clearance_m: "
@@ -93,4 +91,38 @@ result = {
 json.dump(result, open(out, "w"), indent=2)
 print(json.dumps({k: v for k, v in result.items() if not isinstance(v, dict)}, indent=2))
 PY
+}
+for ((k = 0; k < trials; k++)); do
+  base="${poses[$((k % ${#poses[@]}))]}"
+  extra=(--no-ik)
+  if [ "$k" -eq 0 ]; then extra=(); fi
+  retrace=()
+  if [ "$k" -lt "${RETRACES:-1}" ]; then retrace=(--retrace); fi
+  # A CAN "stopped answering" fault of the driver (the machine's load: the simulated bus cannot keep real time) ends
+  # the session's trial; it is run once more in a fresh session and the retry is counted (retried_after).
+  for attempt in 1 2; do
+    sim_session_log="$tmp/launch_${k}_$attempt.log"
+    sim_session_private bench_motion "motion$k$attempt"
+    sim_session_start collision_monitor:=true lidar:=false "base_start_pose:=$base"
+    echo "bench_motion: trial $((k + 1))/$trials, base start $base, attempt $attempt" >&2
+    python3 src/snake_ik/bench/bench_motion_sim.py --out "$tmp/sim_$k.json" --insertions 1 --base "$base" \
+      "${extra[@]}" "${retrace[@]}" || true
+    if [ -n "${SCREENSHOT:-}" ] && [ "$k" -eq $((trials - 1)) ]; then
+      # The arm of the last trial stands in the hole (no retrace): the rviz picture of scripts/screenshot_motion.sh.
+      xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d src/snake_ik/config/arm_motion.rviz >>'$sim_session_log' 2>&1 &
+        sleep 20; import -window root '$SCREENSHOT'; kill %1" || true
+    fi
+    sim_session_stop || true
+    sleep 2
+    fault="$(python3 -c 'import json, sys
+try:
+    t = json.load(open(sys.argv[1]))["sim_trials"][0]
+    print("yes" if "stopped answering" in t.get("message", "") + t.get("retrace_message", "") else "no")
+except Exception:
+    print("yes")' "$tmp/sim_$k.json")"
+    if [ "$fault" = "no" ] || [ "$attempt" -eq 2 ]; then break; fi
+    if [ -f "$tmp/sim_$k.json" ]; then mv "$tmp/sim_$k.json" "$tmp/fault_$k.json"; fi
+  done
+  merge
+done
 echo "bench_motion: $out (logs in $tmp)"
