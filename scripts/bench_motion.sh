@@ -98,8 +98,8 @@ for ((k = 0; k < trials; k++)); do
   if [ "$k" -eq 0 ]; then extra=(); fi
   retrace=()
   if [ "$k" -lt "${RETRACES:-1}" ]; then retrace=(--retrace); fi
-  # A CAN "stopped answering" fault of the driver (the machine's load: the simulated bus cannot keep real time) ends
-  # the session's trial; it is run once more in a fresh session and the retry is counted (retried_after).
+  # A CAN "stopped answering" fault of the driver (the machine's load: the simulated bus cannot keep real time) during
+  # the capture or the motion ends the session's trial; it is run once more in a fresh session and the retry is counted (retried_after).
   for attempt in 1 2; do
     sim_session_log="$tmp/launch_${k}_$attempt.log"
     sim_session_private bench_motion "motion$k$attempt"
@@ -116,8 +116,10 @@ for ((k = 0; k < trials; k++)); do
     sleep 2
     fault="$(python3 -c 'import json, sys
 try:
-    t = json.load(open(sys.argv[1]))["sim_trials"][0]
-    print("yes" if "stopped answering" in t.get("message", "") + t.get("retrace_message", "") else "no")
+    r = json.load(open(sys.argv[1]))
+    t = r["sim_trials"][0]
+    text = r.get("capture_world", "") + t.get("message", "") + t.get("retrace_message", "")
+    print("yes" if "stopped answering" in text else "no")
 except Exception:
     print("yes")' "$tmp/sim_$k.json")"
     if [ "$fault" = "no" ] || [ "$attempt" -eq 2 ]; then break; fi
