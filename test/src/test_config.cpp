@@ -72,7 +72,7 @@ const std::vector<Loader>& loaders() {
       // test_analysis and test_mission load them
       {"inspection_analysis.yaml", nullptr, "snake_inspection", false},
       {"inspection_mission.yaml", nullptr, "snake_inspection", false},
-      {"visual_servo.yaml", nullptr, "snake_vision", false},    // test_servo_correction loads it
+      {"visual_servo.yaml", nullptr, "snake_vision", false},  // test_servo_correction loads it
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
       {"scenes/", [](const std::string& p) { snake_world::loadScene(p); }, "", true},
       {"mapping.yaml", [](const std::string& p) { snake_nav::loadMappingOptions(p); }, "", true},

@@ -27,6 +27,7 @@ from snake_msgs.msg import IkStatus, MoveToolAction, MoveToolGoal, MoveToolResul
 from snake_msgs.srv import SolveIk, SolveIkRequest
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Trigger
+from snake_common.sim_testing import pose_stamped
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "test"))
 import arm_motion_world as world  # noqa: E402
@@ -61,14 +62,6 @@ class Monitor:
 
     def on_tool(self, msg):
         self.tool = msg
-
-
-def pose(frame, x, y, z, q=(0.0, 0.0, 0.0, 1.0)):
-    p = PoseStamped()
-    p.header.frame_id = frame
-    p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
-    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = q
-    return p
 
 
 def percentile(values, q):
@@ -106,9 +99,9 @@ def main():
         for _ in range(args.ik_calls):
             req = SolveIkRequest()
             req.solver = "hybrid"
-            req.target = pose("arm_mount", t.translation.x + rng.uniform(-0.02, 0.02),
+            req.target = pose_stamped("arm_mount", t.translation.x + rng.uniform(-0.02, 0.02),
                               t.translation.y + rng.uniform(-0.02, 0.02), t.translation.z + rng.uniform(-0.02, 0.02),
-                              (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+                              t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w)
             t0 = time.perf_counter()
             r = solve(req)
             times.append(1e3 * (time.perf_counter() - t0))
@@ -118,8 +111,8 @@ def main():
                     "ik_service_p99_ms": round(percentile(times, 0.99), 3)})
 
         # Free tool move 30 mm sideways: commanded error (FK, from the server) and the true error (sim/tool_pose).
-        target = pose("arm_mount", t.translation.x, t.translation.y + 0.03, t.translation.z,
-                      (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+        target = pose_stamped("arm_mount", t.translation.x, t.translation.y + 0.03, t.translation.z,
+                      t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w)
         # sim/tool_pose is the true tool0 in the true mount (sim/arm_mount): compared with the target in arm_mount.
         target_mount = (t.translation.x, t.translation.y + 0.03, t.translation.z)
         move.send_goal_and_wait(MoveToolGoal(target=target, mode=MoveToolGoal.FREE), rospy.Duration(300.0))
@@ -135,8 +128,8 @@ def main():
                     "tool_move_error_truth_m": math.sqrt((p.x - q[0]) ** 2 + (p.y - q[1]) ** 2 + (p.z - q[2]) ** 2)})
 
         # Back to the start (straight arm) for the insertions.
-        home = pose("arm_mount", t.translation.x, t.translation.y, t.translation.z,
-                    (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+        home = pose_stamped("arm_mount", t.translation.x, t.translation.y, t.translation.z,
+                    t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w)
         move.send_goal_and_wait(MoveToolGoal(target=home, mode=MoveToolGoal.FREE), rospy.Duration(300.0))
 
     out["base_start_pose"] = args.base
@@ -163,7 +156,7 @@ def main():
             break
         position, q, hole = found
         centre_true = world.transform_points(true_from_est, hole["centre"][None])[0]
-        goal = pose("odom", position[0], position[1], position[2], q)
+        goal = pose_stamped("odom", position[0], position[1], position[2], *q)
         t0 = time.monotonic()
         move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), rospy.Duration(900.0))
         ins = move.get_result()

@@ -24,17 +24,18 @@ from sensor_msgs.msg import PointCloud2, PointField
 from snake_msgs.msg import Spine
 from snake_msgs.srv import InsertCloud, SolveIk, SolveIkRequest, WorldModelFile
 from std_srvs.srv import Trigger
+from snake_common.sim_testing import Waiter, pose_stamped
 
 import tf2_ros
 
 import arm_motion_world as world
 
 
-class Recorder:
+class Recorder(Waiter):
     """sim/joint_states, sim/collisions, the driver's diagnostics and trajectory results."""
 
     def __init__(self):
-        self.cond = threading.Condition()
+        super().__init__()
         self.sim = []  # (receive time, positions by name)
         self.collisions = 0
         self.contacts = 0
@@ -80,16 +81,6 @@ class Recorder:
             self.fjt_results.append(msg)
             self.cond.notify_all()
 
-    def wait_for(self, predicate, what, timeout):
-        end = time.monotonic() + timeout
-        with self.cond:
-            while not predicate():
-                if rospy.is_shutdown():
-                    raise AssertionError("shut down while waiting for " + what)
-                if time.monotonic() > end:
-                    raise AssertionError("timed out waiting for " + what)
-                self.cond.wait(0.1)
-
     def latest(self):
         with self.cond:
             return self.sim[-1][1] if self.sim else None
@@ -97,14 +88,6 @@ class Recorder:
 
 def max_joint_change_deg(a, b):
     return max(math.degrees(abs(a[n] - b[n])) for n in a if n.startswith("snake_joint"))
-
-
-def pose(frame, x, y, z, qx=0.0, qy=0.0, qz=0.0, qw=1.0):
-    p = PoseStamped()
-    p.header.frame_id = frame
-    p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
-    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = qx, qy, qz, qw
-    return p
 
 
 class ArmMotionSim(unittest.TestCase):
@@ -126,7 +109,7 @@ class ArmMotionSim(unittest.TestCase):
     def sideways_goal(self, dy, dz=0.0):
         """tool0's current pose in arm_mount moved by dy / dz."""
         t = self.tool_in("arm_mount")
-        return pose("arm_mount", t.translation.x, t.translation.y + dy, t.translation.z + dz, t.rotation.x,
+        return pose_stamped("arm_mount", t.translation.x, t.translation.y + dy, t.translation.z + dz, t.rotation.x,
                     t.rotation.y, t.rotation.z, t.rotation.w)
 
     def start_and_wait_for_motion(self, goal, degrees=0.3):
@@ -138,15 +121,15 @@ class ArmMotionSim(unittest.TestCase):
     # ------------------------------------------------------------------ refusal_preempt
     def case_refusal_preempt(self):
         req = SolveIkRequest()
-        req.target = pose("arm_mount", float("nan"), 0.0, 0.0)
+        req.target = pose_stamped("arm_mount", float("nan"), 0.0, 0.0)
         r = self.solve(req)
         self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
         self.assertIn("target.pose.position", r.status.message)
-        req.target = pose("arm_mount", 1.0, 0.0, 0.0, qw=float("inf"))
+        req.target = pose_stamped("arm_mount", 1.0, 0.0, 0.0, qw=float("inf"))
         r = self.solve(req)
         self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
         self.assertIn("target.pose.orientation", r.status.message)
-        req.target = pose("no_such_frame", 1.0, 0.0, 0.0)
+        req.target = pose_stamped("no_such_frame", 1.0, 0.0, 0.0)
         r = self.solve(req)
         self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
         self.assertIn("frame_id", r.status.message)
@@ -166,7 +149,7 @@ class ArmMotionSim(unittest.TestCase):
         self.assertEqual(r.status.value, IkStatus.INVALID_INPUT)
         self.assertIn("tip_frame", r.status.message)
         req.tip_frame = ""
-        far = pose("odom", 8.0, 0.0, 1.0)
+        far = pose_stamped("odom", 8.0, 0.0, 1.0)
         req.target = far
         r = self.solve(req)
         self.assertEqual(r.status.value, IkStatus.UNREACHABLE)
@@ -184,7 +167,7 @@ class ArmMotionSim(unittest.TestCase):
             self.assertGreater(r.solve_time, 0.0)
         # The probe as the tip, target in odom.
         t = self.tf.lookup_transform("odom", "probe", rospy.Time(0), rospy.Duration(10.0)).transform
-        req.target = pose("odom", t.translation.x, t.translation.y + 0.02, t.translation.z, t.rotation.x,
+        req.target = pose_stamped("odom", t.translation.x, t.translation.y + 0.02, t.translation.z, t.rotation.x,
                           t.rotation.y, t.rotation.z, t.rotation.w)
         req.tip_frame = "probe"
         req.solver = ""
@@ -195,7 +178,7 @@ class ArmMotionSim(unittest.TestCase):
         self.check_moves_into_the_world_refused()
 
         # MoveTool refusals.
-        g = MoveToolGoal(target=pose("arm_mount", float("nan"), 0.0, 0.0), mode=MoveToolGoal.FREE)
+        g = MoveToolGoal(target=pose_stamped("arm_mount", float("nan"), 0.0, 0.0), mode=MoveToolGoal.FREE)
         self.move.send_goal_and_wait(g, rospy.Duration(30.0))
         self.assertEqual(self.move.get_state(), GoalStatus.ABORTED)
         self.assertEqual(self.move.get_result().error_code, MoveToolResult.INVALID_INPUT)
@@ -363,7 +346,7 @@ class ArmMotionSim(unittest.TestCase):
                       np.round(centre_true, 4), world.HOLE_CENTRE, 1e3 * hole["radius"], hole["plate_distance"])
         self.assertLess(np.linalg.norm(centre_true[1:] - world.HOLE_CENTRE[1:]), 0.03)
         start_tool = self.tool_in("odom")
-        goal = pose("odom", position[0], position[1], position[2], *q)
+        goal = pose_stamped("odom", position[0], position[1], position[2], *q)
         self.move.send_goal(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION))
         self.assertTrue(self.move.wait_for_result(rospy.Duration(600.0)))
         result = self.move.get_result()
@@ -390,7 +373,8 @@ class ArmMotionSim(unittest.TestCase):
     def true_from_estimate(self):
         """The true odom from the product's odom: the same base, estimated (odom -> base_link) and true
         (odom -> sim/base_link)."""
-        est = world.isometry(self.tf.lookup_transform("odom", "base_link", rospy.Time(0), rospy.Duration(10.0)).transform)
+        est = world.isometry(
+            self.tf.lookup_transform("odom", "base_link", rospy.Time(0), rospy.Duration(10.0)).transform)
         true = world.isometry(
             self.tf.lookup_transform("odom", "sim/base_link", rospy.Time(0), rospy.Duration(10.0)).transform)
         return true @ np.linalg.inv(est)
@@ -407,8 +391,8 @@ class ArmMotionSim(unittest.TestCase):
             g.plan.header.frame_id = "odom"
             for i, (dy, dz) in enumerate(offsets):
                 sp = ScanPoint(line=0, index=i)
-                sp.pose = pose("odom", t.translation.x, t.translation.y + dy, t.translation.z + dz, t.rotation.x,
-                               t.rotation.y, t.rotation.z, t.rotation.w).pose
+                sp.pose = pose_stamped("odom", t.translation.x, t.translation.y + dy, t.translation.z + dz,
+                                       t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w).pose
                 g.plan.points.append(sp)
             return g
 

@@ -11,7 +11,6 @@ import argparse
 import json
 import math
 import os
-import threading
 import time
 
 import actionlib
@@ -24,20 +23,7 @@ from geometry_msgs.msg import PoseStamped
 from snake_msgs.msg import (CaptureSceneAction, CaptureSceneGoal, MoveToolAction, MoveToolGoal, ScanPlan,
                             ServoToAction, ServoToGoal)
 from std_srvs.srv import Trigger
-
-
-def quat_to_matrix(q):
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def to_matrix(position, orientation):
-    m = np.eye(4)
-    m[:3, :3] = quat_to_matrix((orientation.x, orientation.y, orientation.z, orientation.w))
-    m[:3, 3] = (position.x, position.y, position.z)
-    return m
+from snake_common.sim_testing import Waiter, quat_to_matrix, to_matrix  # noqa: F401
 
 
 def tf_matrix(t):
@@ -70,11 +56,11 @@ def angle_of(r):
     return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))))
 
 
-class Truth:
+class Truth(Waiter):
     """sim/probe_pose and sim/camera_true_pose (ground truth), the servo's diagnostics."""
 
     def __init__(self):
-        self.cond = threading.Condition()
+        super().__init__()
         self.probe = []  # (stamp, msg)
         self.cameras = []
         self.driver_state = ""
@@ -103,14 +89,6 @@ class Truth:
                 elif s.name.endswith("pose tracking"):
                     self.tracking = values
                 self.cond.notify_all()
-
-    def wait_for(self, predicate, what, timeout):
-        end = time.monotonic() + timeout
-        with self.cond:
-            while not predicate():
-                if rospy.is_shutdown() or time.monotonic() > end:
-                    raise RuntimeError("timed out waiting for " + what)
-                self.cond.wait(0.1)
 
     def settled_probe(self, after, timeout=60.0):
         """The true probe once its last 20 samples after @p after span less than 0.02 mm."""

@@ -8,8 +8,6 @@ reference view's true camera pose (sim/camera_true_pose, ground truth for tests 
 Decisions come from messages and action states, never from sleeps."""
 import math
 import os
-import struct
-import threading
 import time
 import unittest
 
@@ -24,38 +22,16 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import PointCloud2
 from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal, ScanPlan
+from snake_common.sim_testing import Waiter, cloud_xyz, quat_to_matrix, to_matrix  # noqa: F401
 from std_srvs.srv import Trigger
 
 PLATE_FACE_X = 1.80  # plate_behind_wall: the plate's front face (world x), 300 mm along y, 200 mm along z at 1.0 m
 WELD_HALF = 0.007    # weld cap half width (world z) around z = 1.0
 
 
-def quat_to_matrix(q):
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def to_matrix(position, orientation):
-    m = np.eye(4)
-    m[:3, :3] = quat_to_matrix((orientation.x, orientation.y, orientation.z, orientation.w))
-    m[:3, 3] = (position.x, position.y, position.z)
-    return m
-
-
-def cloud_xyz(msg):
-    offsets = {f.name: f.offset for f in msg.fields}
-    n = msg.width * msg.height
-    data = np.frombuffer(msg.data, dtype=np.uint8).reshape(n, msg.point_step)
-    cols = [np.frombuffer(data[:, offsets[c]:offsets[c] + 4].tobytes(), dtype=np.float32) for c in "xyz"]
-    pts = np.stack(cols, axis=1).astype(np.float64)
-    return pts[np.all(np.isfinite(pts), axis=1)]
-
-
-class Recorder:
+class Recorder(Waiter):
     def __init__(self):
-        self.cond = threading.Condition()
+        super().__init__()
         self.true_poses = []  # (stamp, 4x4)
         self.merged = None
         self.plan = None
@@ -88,16 +64,6 @@ class Recorder:
                 with self.cond:
                     self.driver_state = values.get("state", "")
                     self.cond.notify_all()
-
-    def wait_for(self, predicate, what, timeout):
-        end = time.monotonic() + timeout
-        with self.cond:
-            while not predicate():
-                if rospy.is_shutdown():
-                    raise AssertionError("shut down while waiting for " + what)
-                if time.monotonic() > end:
-                    raise AssertionError("timed out waiting for " + what)
-                self.cond.wait(0.1)
 
     def true_pose_after(self, stamp):
         with self.cond:
