@@ -171,9 +171,13 @@ TEST(CaptureReplay, RecordedCaptureGivesTheSameModel) {
     EXPECT_LT(d.second, 1e-3 * M_PI / 180);
   }
   EXPECT_EQ(used, 5);
-  for (const std::string id : {"blinded", "through_wall", "shifted_60mm"})
-    for (const auto& v : r.views)
-      if (v.id == id) EXPECT_FALSE(v.used) << id;
+  for (const std::string id : {"blinded", "through_wall", "shifted_60mm"}) {
+    for (const auto& v : r.views) {
+      if (v.id == id) {
+        EXPECT_FALSE(v.used) << id;
+      }
+    }
+  }
   // The merged model: as many points (the voxel filter of the same points), each within 0.01 mm of the recorded one.
   ASSERT_EQ(r.merged->size(), rec.merged->size());
   pcl::KdTreeFLANN<PointT> tree;
