@@ -300,13 +300,13 @@ void DriverCore::accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent
   replies_missed_ += ex.unanswered();
   if (bus_silent_) {
     bool any = ex.extraAnswered();
-    for (int i = 0; i < kMotors; ++i) any = any || ex.replied(i);
+    for (int i = 0; i < kMotors; ++i) any = any || ex.heard(i);
     if (any) bus_silent_ = false;  // the bus carries frames again: full cycles (and the pending stop) resume
   }
   for (int i = 0; i < kMotors; ++i) {
     MotorStatus& m = motors_[i];
-    m.responding = ex.replied(i);
-    m.missed_cycles = ex.replied(i) ? 0 : m.missed_cycles + 1;
+    m.responding = ex.replied(i);  // fresh data this cycle; a late reply (heard) only shows the motor is alive
+    m.missed_cycles = ex.heard(i) ? 0 : m.missed_cycles + 1;
     m.brake_holding = brakes_.holding() & brake::bit(m.id);
   }
   // The brakes have held for brake_engage_lead: switch the motors off.

@@ -418,7 +418,7 @@ void BaseDriverCore::cycle() {
   }
   for (int i = 0; i < kWheels; ++i) {
     motors_[i].responding = ex.replied(i);
-    motors_[i].missed_cycles = ex.replied(i) ? 0 : motors_[i].missed_cycles + 1;
+    motors_[i].missed_cycles = ex.heard(i) ? 0 : motors_[i].missed_cycles + 1;
   }
   if (ok) {
     updateOdometry();

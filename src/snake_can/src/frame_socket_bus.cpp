@@ -252,9 +252,15 @@ void SimCanBus::setBatchedDelivery(bool enable) {
   sendControl();
 }
 
+void SimCanBus::write(const Frame& frame) { writeBatch(&frame, 1); }
+
 void SimCanBus::writeBatch(const Frame* frames, std::size_t count) {
+  // Stamped now: a controller queues the frames when they are written and sends them whatever the CPU does next.
+  // The server arbitrates them from this time on, so a server thread that wakes late (a loaded or stalled host) does
+  // not shift the bus's schedule: it works the schedule out in the past and hands out what is due at once.
+  const Clock::time_point now = Clock::now();
   std::vector<TimedFrame> timed(count);
-  for (std::size_t i = 0; i < count; ++i) timed[i] = TimedFrame{frames[i], Clock::time_point()};
+  for (std::size_t i = 0; i < count; ++i) timed[i] = TimedFrame{frames[i], now};
   writeTimed(timed.data(), count);
 }
 

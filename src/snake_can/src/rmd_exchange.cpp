@@ -12,7 +12,7 @@ namespace snake_can {
 namespace rmd {
 
 Exchange::Exchange(std::vector<int> motor_ids)
-    : ids_(std::move(motor_ids)), pending_(ids_.size()), replied_(ids_.size(), false) {}
+    : ids_(std::move(motor_ids)), pending_(ids_.size()), replied_(ids_.size(), false), heard_(ids_.size(), false) {}
 
 void Exchange::add(int index, const Request& request) {
   if (index < 0 || index >= motors()) throw std::out_of_range("rmd::Exchange::add: motor index out of range");
@@ -82,6 +82,8 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
       }
     flush();
     bool retried = false;
+    const auto quiet_gap = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kPairTimeWorstCase));
+    Clock::time_point last_rx{};  // the last frame received: the bus is quiet quiet_gap after it
     while (true) {
       const auto now = Clock::now();
       if (done()) break;
@@ -89,7 +91,8 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
       // ends. When this thread was not scheduled in time (CPU load, a stalled host), the replies wait in its receive
       // queue: those motors did answer, and blaming them for the caller's lateness would fault a healthy bus.
       const bool late = now >= deadline;
-      if (!late && !retried && now >= retry_at) {
+      const bool quiet = last_rx == Clock::time_point{} || now - last_rx >= quiet_gap;
+      if (!late && !retried && now >= retry_at && quiet) {
         retried = true;
         int budget = static_cast<int>(std::chrono::duration<double>(deadline - now).count() / kPairTimeWorstCase);
         if (has_extra_ && !extra_answered_ && budget-- > 0) send(extra_);
@@ -102,11 +105,14 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
             }
         flush();
       }
-      const auto until = retried ? deadline : std::min(deadline, retry_at);
+      const auto until = retried             ? deadline
+                         : now < retry_at ? std::min(deadline, retry_at)
+                                          : std::min(deadline, std::max(now, last_rx + quiet_gap));
       Frame frame;
       const CanStatus st =
           bus.read(frame, late ? Clock::duration::zero() : std::max(Clock::duration::zero(), until - Clock::now()));
       if (st == CanStatus::kOk) {
+        last_rx = Clock::now();
         bits_ += frameBitLength(frame);
         dispatch(frame, Clock::now(), on_reply, on_other);
       } else if (late) {
@@ -141,6 +147,7 @@ void Exchange::dispatch(const Frame& frame, Clock::time_point now, const ReplyHa
       }
   }
   if (!match) {  // a reply to nothing we are waiting for (a late duplicate, or not ours): never trusted
+    if (id != ids_.end()) heard_[index] = true;  // ... but the motor is alive
     ++rejected_;
     return;
   }

@@ -44,8 +44,13 @@ class FakeBus : public sc::CanBus {
 
   /// The caller's thread is preempted this long after its first write (a loaded machine), while the motors answer.
   std::chrono::nanoseconds stall_after_first_write{0};
+  /// Frames the bus delivers at their time (another node's traffic, a backlog), besides the motors' answers.
+  std::deque<std::pair<Clock::time_point, sc::Frame>> timed;
+  /// When each frame of written was written.
+  std::vector<Clock::time_point> write_times;
 
   void write(const sc::Frame& f) override {
+    write_times.push_back(Clock::now());
     if (written.empty() && stall_after_first_write.count() > 0) {
       written.push_back(f);
       inbox.push_back(replyTo(f));
@@ -71,6 +76,14 @@ class FakeBus : public sc::CanBus {
   }
   sc::CanStatus read(sc::Frame& f, std::chrono::nanoseconds timeout) override {
     if (bus_off_on_read) return sc::CanStatus::kBusOff;
+    if (inbox.empty() && !timed.empty()) {
+      if (timed.front().first <= Clock::now() + timeout) {
+        std::this_thread::sleep_until(timed.front().first);
+        f = timed.front().second;
+        timed.pop_front();
+        return sc::CanStatus::kOk;
+      }
+    }
     if (inbox.empty()) {
       std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(timeout, milliseconds(1)));
       return sc::CanStatus::kTimeout;
@@ -222,6 +235,47 @@ TEST(RmdExchange, UntrustedFramesAreRejectedNotMatched) {
   EXPECT_TRUE(ex.allAnswered(0));
   EXPECT_EQ(r.replies.size(), 1u);
   EXPECT_EQ(ex.rejected(), 3u);
+}
+
+TEST(RmdExchange, ALateReplyIsRejectedButShowsTheMotorIsAlive) {
+  // A reply to an earlier cycle's request (another command) arrives; this cycle's request is lost twice.
+  FakeBus bus;
+  bus.drop[{3, rmd::Command::kReadStatus2}] = 2;
+  bus.drop[{4, rmd::Command::kReadStatus2}] = 2;
+  rmd::Exchange ex({3, 4});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  ex.add(1, rmd::simpleRequest(4, rmd::Command::kReadStatus2));
+  bus.inbox.push_back(replyTo(rmd::encodeRequest(rmd::simpleRequest(3, rmd::Command::kReadStatus1))));
+  const Outcome r = run(ex, bus, 0.005, 0.02);
+  EXPECT_EQ(r.error, "");
+  EXPECT_TRUE(r.replies.empty());
+  EXPECT_EQ(ex.rejected(), 1u);
+  EXPECT_FALSE(ex.replied(0));  // no fresh data ...
+  EXPECT_TRUE(ex.heard(0));     // ... but alive
+  EXPECT_FALSE(ex.replied(1));
+  EXPECT_FALSE(ex.heard(1));  // silent: nothing from motor 4
+}
+
+TEST(RmdExchange, DoesNotResendWhileTheBusStillDelivers) {
+  // The retry time comes while frames still arrive (a backlog after a stall, another node's burst): the bus is late,
+  // not lossy, and a resend would only lengthen the backlog. The lost request is resent once the bus is quiet.
+  FakeBus bus;
+  bus.drop[{3, rmd::Command::kReadStatus2}] = 1;
+  rmd::Exchange ex({3});
+  ex.add(0, rmd::simpleRequest(3, rmd::Command::kReadStatus2));
+  const auto t0 = Clock::now();
+  sc::Frame other{};
+  other.can_id = 0x700;  // not an RMD reply: rejected, but traffic
+  other.can_dlc = 8;
+  for (int k = 0; k < 100; ++k) bus.timed.emplace_back(t0 + std::chrono::microseconds(100 * k), other);  // 0-9.9 ms
+  const Outcome r = run(ex, bus, 0.002, 0.05);
+  EXPECT_EQ(r.error, "");
+  EXPECT_TRUE(ex.allAnswered(0));
+  ASSERT_EQ(bus.write_times.size(), 2u);  // the request and its one resend
+  const double resent_at = std::chrono::duration<double>(bus.write_times[1] - t0).count();
+  EXPECT_GT(resent_at, 0.0099 + 0.9 * rmd::kPairTimeWorstCase) << "resent while frames still arrived";
+  EXPECT_LT(resent_at, 0.04);
+  EXPECT_EQ(ex.rejected(), 100u);
 }
 
 TEST(RmdExchange, ExtraFrameIsSentFirstAndRetriedUntilItsAnswer) {

@@ -111,7 +111,12 @@ class SimCanBus : public FrameSocketBus {
   explicit SimCanBus(const std::string& path);
   void setFilters(const std::vector<struct can_filter>& filters) override;
   void setReceiveOwn(bool enable) override;
-  /** @brief One batch record per 64 frames instead of one record per frame (same order, same timing model). */
+  /** @brief As writeBatch() of one frame: stamped with its write time. */
+  void write(const Frame& frame) override;
+  /**
+   * @brief One batch record per 64 frames, each stamped with the write time: the server arbitrates them from then
+   *        on (the controller's transmit queue), however late its thread reads the record.
+   */
   void writeBatch(const Frame* frames, std::size_t count) override;
 
   /**

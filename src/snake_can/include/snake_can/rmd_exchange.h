@@ -49,8 +49,11 @@ struct MotorReadings {
  * and every queued request, then reads until all are answered or the deadline passes.  At retry_at (by then the bus
  * has carried every first reply, so what is missing was lost) it resends, once, what is still unanswered, and only
  * as many as the bus can carry with their replies before the deadline (kPairTimeWorstCase each): more would spill
- * into the next cycle and snowball.  A reply is matched to the first unanswered request of its motor with the same
- * command; one that matches nothing (a late duplicate, or not ours) is never trusted and counts as rejected.
+ * into the next cycle and snowball.  It resends only once the bus has gone quiet (no frame for kPairTimeWorstCase):
+ * while replies still arrive the bus is late, not lossy (a backlog after a stall, another node's burst), and a resend
+ * would only add to the backlog.  A reply is matched to the first unanswered request of its motor with the same
+ * command; one that matches nothing (a late duplicate, or not ours) is never trusted and counts as rejected, but
+ * a late reply of a known motor still shows that the motor is alive (heard()).
  */
 class Exchange {
  public:
@@ -96,6 +99,11 @@ class Exchange {
   bool allAnswered(int index) const;
   /** @brief At least one reply of motor @p index matched. */
   bool replied(int index) const { return replied_[index]; }
+  /**
+   * @brief Motor @p index sent a valid reply in this exchange, matched or not (a late reply to an earlier request):
+   *        it is alive, though only replied() brings fresh data.
+   */
+  bool heard(int index) const { return replied_[index] || heard_[index]; }
   /** @brief Requests of all motors left without a reply. */
   std::size_t unanswered() const;
   /** @brief Bits on the wire, sent and received (bit_timing.h), for the bus load. */
@@ -116,6 +124,7 @@ class Exchange {
   std::vector<int> ids_;
   std::vector<std::vector<Pending>> pending_;
   std::vector<bool> replied_;
+  std::vector<bool> heard_;
   bool has_extra_ = false;
   bool extra_answered_ = false;
   Frame extra_{};
