@@ -82,7 +82,8 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
       }
     flush();
     bool retried = false;
-    const auto quiet_gap = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kPairTimeWorstCase));
+    const auto quiet_gap =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kPairTimeWorstCase));
     Clock::time_point last_rx{};  // the last frame received: the bus is quiet quiet_gap after it
     while (true) {
       const auto now = Clock::now();
@@ -105,7 +106,7 @@ std::string Exchange::run(CanBus& bus, Clock::time_point retry_at, Clock::time_p
             }
         flush();
       }
-      const auto until = retried             ? deadline
+      const auto until = retried          ? deadline
                          : now < retry_at ? std::min(deadline, retry_at)
                                           : std::min(deadline, std::max(now, last_rx + quiet_gap));
       Frame frame;
