@@ -35,5 +35,6 @@
   <test_depend>python3-yaml</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>std_srvs</test_depend>
+  <test_depend>topic_tools</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -14,28 +14,22 @@ import unittest
 
 import rospy
 import rostest
-from sensor_msgs.msg import PointCloud2
+from topic_tools.srv import MuxSelect
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bench"))
 from bench_servo_sim import Session  # noqa: E402
 
 
 class Relay:
-    """camera/depth/points -> servo_test/points while on."""
+    """camera/depth/points -> servo_test/points through topic_tools mux (servo_sim.test): the clouds pass in C++
+    without being decoded here; select("__none") cuts the servo's camera off, select(camera) brings it back."""
 
     def __init__(self):
-        self.on = True
-        self.lock = threading.Lock()
-        self.pub = rospy.Publisher("/servo_test/points", PointCloud2, queue_size=1)
-        rospy.Subscriber("/camera/depth/points", PointCloud2, self.on_cloud, queue_size=1, buff_size=2 ** 26)
+        rospy.wait_for_service("/servo_test_mux/mux/select", 30.0)
+        self.select = rospy.ServiceProxy("/servo_test_mux/mux/select", MuxSelect)
 
-    def on_cloud(self, msg):
-        with self.lock:
-            if self.on and not rospy.is_shutdown():
-                try:
-                    self.pub.publish(msg)
-                except rospy.ROSException:  # closed at shutdown
-                    pass
+    def set(self, on):
+        self.select("/camera/depth/points" if on else "__none")
 
 
 class ServoSim(unittest.TestCase):
@@ -74,8 +68,7 @@ class ServoSim(unittest.TestCase):
         def on_feedback(fb):
             # After the first measurement: the camera goes silent for the rest of the goal.
             if fb.phase == "correcting" and not cut.is_set():
-                with self.relay.lock:
-                    self.relay.on = False
+                self.relay.set(False)
                 cut.set()
 
         goal = s.servo_goal(target)
@@ -83,8 +76,7 @@ class ServoSim(unittest.TestCase):
         goal.tolerance = 0.00001  # never inside: the loop must measure again, with the camera cut off
         s.servo.send_goal(goal, feedback_cb=on_feedback)
         self.assertTrue(s.servo.wait_for_result(rospy.Duration(600.0)))
-        with self.relay.lock:
-            self.relay.on = True
+        self.relay.set(True)
         res = s.servo.get_result()
         self.assertTrue(cut.is_set(), "no first measurement: " + res.message)
         self.assertEqual(res.error_code, 0, res.message)
