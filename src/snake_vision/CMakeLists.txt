@@ -30,7 +30,7 @@ get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOL
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
   src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp src/pose_tracker.cpp
-  src/servo_correction.cpp src/servo_node_options.cpp)
+  src/servo_correction.cpp src/servo_node_options.cpp src/plane_refine.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -41,7 +41,7 @@ target_link_libraries(snake_vision_core PUBLIC ${snake_common_LIBRARIES} ${snake
   PRIVATE ${OpenCV_LIBS} OpenMP::OpenMP_CXX)
 snake_common_warnings(snake_vision_core)
 # GCC 12 reports false -Warray-bounds inside Eigen's SSE loads instantiated by PCL's ICP templates.
-set_source_files_properties(src/registration.cpp src/pose_tracker.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+set_source_files_properties(src/registration.cpp src/pose_tracker.cpp src/plane_refine.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
 # make bench-vision: the simulator's camera renders the views (snake_world), no ROS master.
 add_executable(bench_vision bench/bench_vision.cpp)

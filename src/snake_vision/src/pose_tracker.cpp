@@ -1,5 +1,7 @@
 #include "snake_vision/pose_tracker.h"
 
+#include "snake_vision/plane_refine.h"
+
 #include <pcl/common/transforms.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/registration/gicp.h>
@@ -103,47 +105,6 @@ struct PoseTracker::Model {
   Gicp gicp;
 };
 
-PoseTracker::Step PoseTracker::planeStep(const Cloud& source, const Eigen::Isometry3d& pose, double distance) const {
-  Step st;
-  std::vector<int> idx(1);
-  std::vector<float> d2(1);
-  const double max2 = distance * distance;
-  // Rotation about the centroid of the placed points: a well-conditioned parametrisation.
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : source) c += pose * p.getVector3fMap().cast<double>();
-  c /= static_cast<double>(std::max<std::size_t>(1, source.size()));
-  Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-  std::size_t n = 0;
-  for (const auto& p : source) {
-    const Eigen::Vector3d q = pose * p.getVector3fMap().cast<double>();
-    const PointT pq(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
-    if (model_->tree->nearestKSearch(pq, 1, idx, d2) < 1 || d2[0] > max2) continue;
-    const std::size_t k = static_cast<std::size_t>(idx[0]);
-    const Eigen::Vector3d nm = model_->normals[k].cast<double>();
-    if (nm.squaredNorm() < 0.5) continue;
-    const double r = nm.dot(q - (*model_->points)[k].getVector3fMap().cast<double>());
-    Eigen::Matrix<double, 6, 1> j;
-    j.head<3>() = nm;
-    j.tail<3>() = (q - c).cross(nm);
-    h += j * j.transpose();
-    g += j * r;
-    ++n;
-  }
-  if (n < 6) return st;
-  h += 1e-9 * static_cast<double>(n) * Eigen::Matrix<double, 6, 6>::Identity();
-  const Eigen::Matrix<double, 6, 1> x = -h.ldlt().solve(g);
-  if (!x.allFinite()) return st;
-  const Eigen::Vector3d w = x.tail<3>();
-  Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
-  if (w.norm() > 0) rot = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-  st.delta.linear() = rot;
-  st.delta.translation() = c + x.head<3>() - rot * c;
-  st.size = x.head<3>().norm() + w.norm() * 0.1;
-  st.ok = true;
-  return st;
-}
-
 PoseTracker::PoseTracker(const TrackerOptions& options) : options_(options) { options_.validate(); }
 
 PoseTracker::~PoseTracker() = default;
@@ -246,12 +207,12 @@ TrackResult PoseTracker::track(const Cloud& live, const Eigen::Isometry3d& predi
   pose.linear() = Eigen::Quaterniond(pose.rotation()).normalized().toRotationMatrix();
   // Point-to-plane Gauss-Newton on the model's normals: PCL's GICP leaves the turn about a near-flat part's normal
   // where it started (measured: the whole 1.2 deg of a synthetic offset), the linearised plane distance does not.
-  for (int it = 0; it < o.refine_iterations && pose.matrix().allFinite(); ++it) {
-    const Step st = planeStep(*source, pose, o.max_correspondence);
-    if (!st.ok) break;
-    pose = st.delta * pose;
-    pose.linear() = Eigen::Quaterniond(pose.rotation()).normalized().toRotationMatrix();
-    if (st.size < 1e-7) break;
+  if (o.refine_iterations > 0) {
+    PlaneRefineOptions ro;
+    ro.distance = o.max_correspondence;
+    ro.iterations = o.refine_iterations;
+    pose = refinePointToPlane(*source, pose, PlaneTarget{model_->points.get(), model_->tree.get(), &model_->normals},
+                              ro);
   }
   if (!pose.matrix().allFinite()) return done(TrackStatus::kPoorFit, "GICP diverged (non-finite pose)");
   r.pose = pose;

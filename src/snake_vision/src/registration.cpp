@@ -1,5 +1,7 @@
 #include "snake_vision/registration.h"
 
+#include "snake_vision/plane_refine.h"
+
 #include <pcl/common/transforms.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
@@ -44,6 +46,7 @@ struct Prepared {
   Covariances cov;          // GICP's plane covariances of the local points (optical frame)
   NormalCloud::Ptr source;  // at most max_source_points of local (evenly strided): what is aligned to the model
   Covariances source_cov;   // their covariances
+  Cloud::Ptr plane_source;  // at most plane_source_points of local (evenly strided): the point-to-plane stage's
   bool ok = false;
 };
 
@@ -146,11 +149,17 @@ Cloud::Ptr xyzOf(const NormalCloud& c) {
 struct Target {
   Cloud::Ptr xyz;
   pcl::search::KdTree<PointT>::Ptr tree;
+  std::vector<Eigen::Vector3f> normals;  // unit, of the point-to-plane stage
 };
 
 Target makeTarget(const NormalCloud& model) {
   Target t;
   t.xyz = xyzOf(model);
+  t.normals.resize(model.size());
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3f n = model[i].getNormalVector3fMap();
+    t.normals[i] = n.allFinite() && n.squaredNorm() > 0.5f ? n : Eigen::Vector3f::Zero();
+  }
   t.tree.reset(new pcl::search::KdTree<PointT>);
   t.tree->setInputCloud(t.xyz);
   return t;
@@ -287,6 +296,12 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
   require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
           "must be in [100, 1e7]");
+  require(plane_iterations >= 0 && plane_iterations <= 100, key(prefix, "plane_iterations"), "must be in [0, 100]");
+  require(snake_common::finiteIn(plane_correspondence, 1e-4, 0.5), key(prefix, "plane_correspondence"),
+          "must be in [0.0001, 0.5] m");
+  require(snake_common::finiteIn(plane_huber, 0.0, 0.1), key(prefix, "plane_huber"), "must be in [0, 0.1] m");
+  require(plane_source_points >= 100 && plane_source_points <= 10000000, key(prefix, "plane_source_points"),
+          "must be in [100, 1e7]");
 }
 
 RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r) {
@@ -310,6 +325,10 @@ RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r
   o.normal_neighbours = r.getInt("normal_neighbours", 5, 100, o.normal_neighbours);
   o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
   o.max_source_points = r.getInt("max_source_points", 100, 10000000, o.max_source_points);
+  o.plane_iterations = r.getInt("plane_iterations", 0, 100, o.plane_iterations);
+  o.plane_correspondence = r.getInRange("plane_correspondence", 1e-4, 0.5, o.plane_correspondence);
+  o.plane_huber = r.getInRange("plane_huber", 0.0, 0.1, o.plane_huber);
+  o.plane_source_points = r.getInt("plane_source_points", 100, 10000000, o.plane_source_points);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
@@ -422,6 +441,13 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
         prep[i].source->push_back((*prep[i].local)[k]);
         if (!prep[i].cov.empty()) prep[i].source_cov.push_back(prep[i].cov[k]);
       }
+      const std::size_t plane_stride =
+          std::max<std::size_t>(1, (n + o.plane_source_points - 1) / o.plane_source_points);
+      prep[i].plane_source.reset(new Cloud);
+      for (std::size_t k = 0; k < n; k += plane_stride) {
+        const auto& q = (*prep[i].local)[k];
+        prep[i].plane_source->push_back(PointT(q.x, q.y, q.z));
+      }
     }
     vr.points_used = prep[i].local->size();
     prep[i].ok = static_cast<int>(prep[i].local->size()) >= o.min_points;
@@ -455,6 +481,13 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     const Target target = makeTarget(*model);
     for (const IcpStage& stage : stages)
       pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, stage, o) * pose;
+    if (o.plane_iterations > 0) {
+      PlaneRefineOptions ro;
+      ro.distance = o.plane_correspondence;
+      ro.iterations = o.plane_iterations;
+      ro.huber = o.plane_huber;
+      pose = refinePointToPlane(*prep[i].plane_source, pose, PlaneTarget{target.xyz.get(), target.tree.get(), &target.normals}, ro);
+    }
     ++vr.iterations;
     const auto corr = poseDifference(pose, views[i].fk_pose);
     vr.correction_translation = corr.first;

@@ -322,7 +322,10 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
   std::vector<char> use(points.size(), 1);
   FitReport rep;
   for (int pass = 0; pass < 2; ++pass) {
-    Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(n, n);
+    // Normal equations in band form: control k = i nv + j couples only with (i + di, j + dj), |di|, |dj| <= 3, so
+    // row k keeps 7 x 7 slots (a dense n x n matrix was most of the fit's time and memory at 5 mm knots).
+    constexpr int kSlots = 49;
+    std::vector<double> band(static_cast<std::size_t>(n) * kSlots, 0.0);
     Eigen::VectorXd atb = Eigen::VectorXd::Zero(n);
     std::size_t used = 0;
     for (std::size_t p = 0; p < points.size(); ++p) {
@@ -330,22 +333,37 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
       ++used;
       const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(s.u_knots_, uvh[p].x(), 0);
       const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(s.v_knots_, uvh[p].y(), 0);
-      int idx[16];
       double w[16];
       for (int a = 0; a < 4; ++a)
-        for (int b = 0; b < 4; ++b) {
-          idx[a * 4 + b] = (bu.first + a) * s.nv_ + bv.first + b;
-          w[a * 4 + b] = bu.value[0][a] * bv.value[0][b];
-        }
+        for (int b = 0; b < 4; ++b) w[a * 4 + b] = bu.value[0][a] * bv.value[0][b];
       for (int a = 0; a < 16; ++a) {
-        atb[idx[a]] += w[a] * uvh[p].z();
-        for (int b = 0; b < 16; ++b) ata(idx[a], idx[b]) += w[a] * w[b];
+        const int row = (bu.first + a / 4) * s.nv_ + bv.first + a % 4;
+        atb[row] += w[a] * uvh[p].z();
+        double* slots = &band[static_cast<std::size_t>(row) * kSlots];
+        for (int b = 0; b < 16; ++b) slots[(b / 4 - a / 4 + 3) * 7 + (b % 4 - a % 4 + 3)] += w[a] * w[b];
       }
     }
     if (used < 16) throw SurfaceError("fewer than 16 points left after outlier removal");
     const double weight = options.smoothing * static_cast<double>(used) / n;
-    ata.diagonal().array() += 1e-9 * (ata.diagonal().mean() + 1e-30);  // controls with no data and no neighbours
-    const Eigen::SparseMatrix<double> sparse = Eigen::SparseMatrix<double>(ata.sparseView(1e-300, 1.0)) + weight * bend;
+    double diagonal_mean = 0.0;
+    for (int k = 0; k < n; ++k) diagonal_mean += band[static_cast<std::size_t>(k) * kSlots + 24];
+    diagonal_mean /= n;
+    std::vector<Eigen::Triplet<double>> terms;
+    terms.reserve(static_cast<std::size_t>(n) * 16);
+    for (int k = 0; k < n; ++k) {
+      const int i = k / s.nv_, j = k % s.nv_;
+      // Controls with no data and no neighbours: a tiny diagonal keeps the system definite.
+      terms.emplace_back(k, k, 1e-9 * (diagonal_mean + 1e-30));
+      for (int slot = 0; slot < kSlots; ++slot) {
+        const double a = band[static_cast<std::size_t>(k) * kSlots + slot];
+        if (a == 0.0) continue;
+        const int i2 = i + slot / 7 - 3, j2 = j + slot % 7 - 3;
+        terms.emplace_back(k, i2 * s.nv_ + j2, a);
+      }
+    }
+    Eigen::SparseMatrix<double> sparse(n, n);
+    sparse.setFromTriplets(terms.begin(), terms.end());
+    sparse += weight * bend;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(sparse);
     if (solver.info() != Eigen::Success) throw SurfaceError("the least-squares system is singular");
     const Eigen::VectorXd c = solver.solve(atb);

@@ -133,13 +133,6 @@ class PoseTracker {
 
  private:
   struct Model;
-  /** @brief One point-to-plane Gauss-Newton step (world-side delta) of @p source (optical) at @p pose. */
-  struct Step {
-    Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
-    double size = 0.0;  ///< m + 0.1 m x rad
-    bool ok = false;
-  };
-  Step planeStep(const Cloud& source, const Eigen::Isometry3d& pose, double distance) const;
   TrackerOptions options_;
   std::unique_ptr<Model> model_;
 };

@@ -58,6 +58,10 @@ struct RegistrationOptions {
   int normal_neighbours = 15;                      ///< k of the normals (point-to-plane) / covariances (GICP)
   double max_range = 1.5;                          ///< m, camera points farther away are not used
   int max_source_points = 2000;                    ///< points of a view aligned to the model (evenly strided)
+  int plane_iterations = 0;                        ///< point-to-plane Gauss-Newton steps after GICP (0: none)
+  double plane_correspondence = 0.010;             ///< m, their correspondence distance
+  double plane_huber = 0.0;                        ///< m, Huber threshold of their residuals (0: none)
+  int plane_source_points = 100000;                ///< view voxels in that stage (evenly strided)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "registration") const;
