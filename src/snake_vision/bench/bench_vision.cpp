@@ -444,14 +444,23 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < reg.views.size(); ++i) {
       const auto& v = reg.views[i];
       const auto e = snake_vision::poseDifference(gauge * v.pose, truth[i]);
+      // The error in the specimen's axes (plate: x along the weld, z the normal; pipe: x along the axis): the
+      // camera's position error and the rotation vector of registered x true^-1.
+      const Isometry3d d = gauge * v.pose * truth[i].inverse();
+      const Vector3d et = sp.linear().transpose() * (Vector3d((gauge * v.pose).translation()) - truth[i].translation());
+      const Eigen::AngleAxisd aa(d.rotation());
+      const Vector3d er = sp.linear().transpose() * (aa.axis() * deg(aa.angle()));
+      char axes[200];
+      std::snprintf(axes, sizeof axes, "[%.6f, %.6f, %.6f], \"error_rotation_specimen_deg\": [%.4f, %.4f, %.4f]", et.x(),
+                    et.y(), et.z(), er.x(), er.y(), er.z());
       std::snprintf(buf, sizeof buf,
                     "%s\n    {\"id\": \"%s\", \"kind\": \"%s\", \"used\": %s, \"reference\": %s, \"points\": %zu, "
                     "\"points_used\": %zu, \"correction_m\": %.5f, \"correction_deg\": %.3f, \"overlap\": %.3f, "
-                    "\"fitness_rms_m\": %.6f, \"error_m\": %.6f, \"error_deg\": %.4f, \"reason\": %s}",
+                    "\"fitness_rms_m\": %.6f, \"error_m\": %.6f, \"error_deg\": %.4f, \"error_specimen_m\": %s, \"reason\": %s}",
                     i ? "," : "", v.id.c_str(), kinds[i].c_str(), v.used ? "true" : "false",
                     v.reference ? "true" : "false", v.points, v.points_used, v.correction_translation,
                     deg(v.correction_angle), v.overlap, v.fitness_rms, v.used ? e.first : -1.0,
-                    v.used ? deg(e.second) : -1.0, jsonString(v.reason).c_str());
+                    v.used ? deg(e.second) : -1.0, axes, jsonString(v.reason).c_str());
       js << buf;
     }
     js << "\n  ]";

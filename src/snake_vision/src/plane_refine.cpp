@@ -68,4 +68,122 @@ Eigen::Isometry3d refinePointToPlane(const Cloud& source, Eigen::Isometry3d pose
   return pose;
 }
 
+std::vector<Eigen::Isometry3d> refineJointPointToPlane(const std::vector<PlaneView>& views,
+                                                       std::vector<Eigen::Isometry3d> poses,
+                                                       const PlaneRefineOptions& o, int* steps) {
+  const std::size_t nv = views.size();
+  int done = 0;
+  // Unknowns: 6 per free view (translation, rotation about its points' centroid).
+  std::vector<int> slot(nv, -1);
+  int nfree = 0;
+  for (std::size_t i = 0; i < nv; ++i)
+    if (!views[i].fixed && views[i].source && views[i].target.tree) slot[i] = nfree++;
+  if (nfree == 0 || poses.size() != nv) {
+    if (steps) *steps = 0;
+    return poses;
+  }
+  using Mat = Eigen::MatrixXd;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  const double max2 = o.distance * o.distance;
+  const double min_cos = std::cos(o.max_normal_angle);
+  for (int it = 0; it < o.iterations; ++it) {
+    std::vector<Eigen::Vector3d> centre(nv, Eigen::Vector3d::Zero());
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!views[i].source || views[i].source->empty()) continue;
+      for (const auto& p : *views[i].source) centre[i] += poses[i] * p.getVector3fMap().cast<double>();
+      centre[i] /= static_cast<double>(views[i].source->size());
+    }
+    Mat h = Mat::Zero(6 * nfree, 6 * nfree);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(6 * nfree);
+    std::size_t matched = 0;
+    // Each view's source points against every other view (one thread per source view, summed after).
+#pragma omp parallel
+    {
+      Mat hl = Mat::Zero(6 * nfree, 6 * nfree);
+      Eigen::VectorXd gl = Eigen::VectorXd::Zero(6 * nfree);
+      std::size_t ml = 0;
+      std::vector<int> idx(1);
+      std::vector<float> d2(1);
+#pragma omp for schedule(dynamic)
+      for (std::size_t i = 0; i < nv; ++i) {
+        if (!views[i].source) continue;
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (j == i || (slot[i] < 0 && slot[j] < 0)) continue;
+          const Eigen::Isometry3d ji = poses[j].inverse() * poses[i];
+          const Eigen::Matrix3d rj = poses[j].rotation(), rji = ji.rotation();
+          // The surfaces (point-to-plane), then the outlines (edge points against edge points, residual along the
+          // target edge's in-plane outward direction): the same residual with another direction.
+          for (int channel = 0; channel < 2; ++channel) {
+            const Cloud* src = channel == 0 ? views[i].source : views[i].edge_source;
+            const std::vector<Eigen::Vector3f>* sn = channel == 0 ? views[i].source_normals : views[i].edge_normals;
+            const PlaneTarget& t = channel == 0 ? views[j].target : views[j].edges;
+            const double weight = channel == 0 ? 1.0 : o.edge_weight;
+            if (!src || !t.tree || !t.points || !t.normals || t.points->empty() || weight <= 0.0) continue;
+            const bool check_normals = sn && sn->size() == src->size() && o.max_normal_angle < M_PI;
+            for (std::size_t s = 0; s < src->size(); ++s) {
+              const Eigen::Vector3d pl = (*src)[s].getVector3fMap().cast<double>();
+              const Eigen::Vector3d pj = ji * pl;
+              const PointT pq(static_cast<float>(pj.x()), static_cast<float>(pj.y()), static_cast<float>(pj.z()));
+              if (t.tree->nearestKSearch(pq, 1, idx, d2) < 1 || d2[0] > max2) continue;
+              const std::size_t k = static_cast<std::size_t>(idx[0]);
+              const Eigen::Vector3d nl = (*t.normals)[k].cast<double>();
+              if (nl.squaredNorm() < 0.5) continue;
+              if (check_normals && (rji * (*sn)[s].cast<double>()).dot(nl) < min_cos) continue;
+              const Eigen::Vector3d ql = (*t.points)[k].getVector3fMap().cast<double>();
+              const double r = nl.dot(pj - ql);
+              const double w = weight * (o.huber > 0.0 && std::fabs(r) > o.huber ? o.huber / std::fabs(r) : 1.0);
+              const Eigen::Vector3d n = rj * nl, pw = poses[i] * pl, qw = poses[j] * ql;
+              Vec6 ji_j, jj_j;  // d r / d motion of view i, of view j
+              ji_j.head<3>() = n;
+              ji_j.tail<3>() = (pw - centre[i]).cross(n);
+              jj_j.head<3>() = -n;
+              jj_j.tail<3>() = -(qw - centre[j]).cross(n);
+              const int a = slot[i], b = slot[j];
+              if (a >= 0) {
+                hl.block<6, 6>(6 * a, 6 * a) += w * ji_j * ji_j.transpose();
+                gl.segment<6>(6 * a) += w * ji_j * r;
+              }
+              if (b >= 0) {
+                hl.block<6, 6>(6 * b, 6 * b) += w * jj_j * jj_j.transpose();
+                gl.segment<6>(6 * b) += w * jj_j * r;
+              }
+              if (a >= 0 && b >= 0) {
+                hl.block<6, 6>(6 * a, 6 * b) += w * ji_j * jj_j.transpose();
+                hl.block<6, 6>(6 * b, 6 * a) += w * jj_j * ji_j.transpose();
+              }
+              ++ml;
+            }
+          }
+        }
+      }
+#pragma omp critical
+      {
+        h += hl;
+        g += gl;
+        matched += ml;
+      }
+    }
+    if (matched < static_cast<std::size_t>(6 * nfree)) break;
+    h += 1e-9 * static_cast<double>(matched) * Mat::Identity(6 * nfree, 6 * nfree);
+    const Eigen::VectorXd x = -h.ldlt().solve(g);
+    if (!x.allFinite()) break;
+    double largest = 0.0;
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (slot[i] < 0) continue;
+      const Vec6 xi = x.segment<6>(6 * slot[i]);
+      const Eigen::Vector3d w = xi.tail<3>();
+      Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+      if (w.norm() > 0) delta.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+      delta.translation() = centre[i] + xi.head<3>() - delta.linear() * centre[i];
+      poses[i] = delta * poses[i];
+      poses[i].linear() = Eigen::Quaterniond(poses[i].rotation()).normalized().toRotationMatrix();
+      largest = std::max(largest, xi.head<3>().norm() + 0.1 * w.norm());
+    }
+    ++done;
+    if (largest < o.min_step) break;
+  }
+  if (steps) *steps = done;
+  return poses;
+}
+
 }  // namespace snake_vision

@@ -40,6 +40,69 @@ std::string fmt(const char* f, double a, double b = 0.0) {
   return buf;
 }
 
+// The outline of a view (optical frame), found in its organised image at full resolution: a pixel whose neighbour
+// 2 pixels away (in one of the four directions) is missing or more than 10 mm farther is on the near side of the edge;
+// its direction away from the part (in the surface's tangent plane) is the way to its inward neighbours. A pixel
+// with a nearer neighbour is the far side of a depth step (an occlusion boundary, which moves with the viewpoint)
+// and is left out, as are limbs (the outline of a curved surface turning away, whose place also moves with the
+// viewpoint: the surface is seen edge-on there, its normal more than max_view_angle off the line of sight).
+// Voxel centroids are no use here: their bias at an edge follows the voxel grid's phase along the edge.
+struct Outline {
+  Cloud::Ptr points{new Cloud};
+  std::vector<Eigen::Vector3f> directions;
+  pcl::search::KdTree<PointT>::Ptr tree;
+};
+
+Outline outlineOf(const Cloud& image, double max_range, const Cloud& local_xyz, const std::vector<Eigen::Vector3f>& normals,
+                  const pcl::search::KdTree<PointT>& tree, double max_view_angle) {
+  Outline out;
+  out.tree.reset(new pcl::search::KdTree<PointT>);
+  const int w = static_cast<int>(image.width), h = static_cast<int>(image.height);
+  if (h < 5 || static_cast<std::size_t>(w) * static_cast<std::size_t>(h) != image.size()) return out;
+  const double max2 = max_range * max_range;
+  auto valid = [&](int r, int c, Eigen::Vector3d* p) {
+    if (r < 0 || c < 0 || r >= h || c >= w) return false;
+    const PointT& q = image[static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c)];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return false;
+    *p = q.getVector3fMap().cast<double>();
+    return p->squaredNorm() <= max2;
+  };
+  const int dr[4] = {-2, 2, 0, 0}, dc[4] = {0, 0, -2, 2};
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      Eigen::Vector3d p;
+      if (!valid(r, c, &p)) continue;
+      const double range = p.norm();
+      Eigen::Vector3d inward = Eigen::Vector3d::Zero();
+      bool edge = false, far_side = false;
+      for (int k = 0; k < 4; ++k) {
+        Eigen::Vector3d q, qi;
+        const bool out_ok = valid(r + dr[k], c + dc[k], &q);
+        if (out_ok && q.norm() < range - 0.010) far_side = true;
+        if (out_ok && q.norm() <= range + 0.010) continue;
+        // Missing or farther that way: the opposite neighbour must lie on this surface.
+        if (!valid(r - dr[k], c - dc[k], &qi) || std::fabs(qi.norm() - range) > 0.010) continue;
+        edge = true;
+        inward += qi - p;
+      }
+      if (!edge || far_side || !(inward.norm() > 0)) continue;
+      const PointT pt(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      if (tree.nearestKSearch(pt, 1, idx, d2) < 1) continue;
+      const Eigen::Vector3d n = normals[static_cast<std::size_t>(idx[0])].cast<double>();
+      if (!(n.squaredNorm() > 0.5) || std::fabs(n.dot(p / range)) < std::cos(max_view_angle)) continue;
+      Eigen::Vector3d m = -inward;
+      m -= m.dot(n) * n;
+      if (!(m.norm() > 1e-9)) continue;
+      out.points->push_back(pt);
+      out.directions.push_back(m.normalized().cast<float>());
+    }
+  (void)local_xyz;
+  if (!out.points->empty()) out.tree->setInputCloud(out.points);
+  return out;
+}
+
 // A view prepared for registration: voxel-filtered points (optical frame) with normals towards the camera.
 struct Prepared {
   NormalCloud::Ptr local;   // optical frame: the view's part of the model
@@ -47,6 +110,11 @@ struct Prepared {
   NormalCloud::Ptr source;  // at most max_source_points of local (evenly strided): what is aligned to the model
   Covariances source_cov;   // their covariances
   Cloud::Ptr plane_source;  // at most plane_source_points of local (evenly strided): the point-to-plane stage's
+  std::vector<Eigen::Vector3f> plane_source_normals;
+  Cloud::Ptr local_xyz;     // the local points, their k-d tree and normals: the view as a joint stage's target
+  pcl::search::KdTree<PointT>::Ptr local_tree;
+  std::vector<Eigen::Vector3f> local_normals;
+  Outline outline;  // of the joint stage's outline pairs
   bool ok = false;
 };
 
@@ -297,8 +365,14 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
           "must be in [100, 1e7]");
   require(plane_iterations >= 0 && plane_iterations <= 100, key(prefix, "plane_iterations"), "must be in [0, 100]");
+  require(joint_iterations >= 0 && joint_iterations <= 100, key(prefix, "joint_iterations"), "must be in [0, 100]");
   require(snake_common::finiteIn(plane_correspondence, 1e-4, 0.5), key(prefix, "plane_correspondence"),
           "must be in [0.0001, 0.5] m");
+  require(snake_common::finiteIn(plane_normal_angle, 0.0, M_PI), key(prefix, "plane_normal_angle_deg"),
+          "must be in [0, 180] deg");
+  require(snake_common::finiteIn(edge_weight, 0.0, 1000.0), key(prefix, "edge_weight"), "must be in [0, 1000]");
+  require(snake_common::finiteIn(edge_view_angle, 0.0, M_PI / 2), key(prefix, "edge_view_angle_deg"),
+          "must be in [0, 90] deg");
   require(snake_common::finiteIn(plane_huber, 0.0, 0.1), key(prefix, "plane_huber"), "must be in [0, 0.1] m");
   require(plane_source_points >= 100 && plane_source_points <= 10000000, key(prefix, "plane_source_points"),
           "must be in [100, 1e7]");
@@ -326,7 +400,12 @@ RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r
   o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
   o.max_source_points = r.getInt("max_source_points", 100, 10000000, o.max_source_points);
   o.plane_iterations = r.getInt("plane_iterations", 0, 100, o.plane_iterations);
+  o.joint_iterations = r.getInt("joint_iterations", 0, 100, o.joint_iterations);
   o.plane_correspondence = r.getInRange("plane_correspondence", 1e-4, 0.5, o.plane_correspondence);
+  o.plane_normal_angle =
+      r.getInRange("plane_normal_angle_deg", 0.0, 180.0, o.plane_normal_angle * 180.0 / M_PI) * M_PI / 180.0;
+  o.edge_weight = r.getInRange("edge_weight", 0.0, 1000.0, o.edge_weight);
+  o.edge_view_angle = r.getInRange("edge_view_angle_deg", 0.0, 90.0, o.edge_view_angle * 180.0 / M_PI) * M_PI / 180.0;
   o.plane_huber = r.getInRange("plane_huber", 0.0, 0.1, o.plane_huber);
   o.plane_source_points = r.getInt("plane_source_points", 100, 10000000, o.plane_source_points);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
@@ -447,6 +526,17 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       for (std::size_t k = 0; k < n; k += plane_stride) {
         const auto& q = (*prep[i].local)[k];
         prep[i].plane_source->push_back(PointT(q.x, q.y, q.z));
+        prep[i].plane_source_normals.push_back(q.getNormalVector3fMap());
+      }
+      if (o.joint_iterations > 0) {
+        prep[i].local_xyz = xyzOf(*prep[i].local);
+        prep[i].local_tree.reset(new pcl::search::KdTree<PointT>);
+        prep[i].local_tree->setInputCloud(prep[i].local_xyz);
+        prep[i].local_normals.resize(n);
+        for (std::size_t k = 0; k < n; ++k) prep[i].local_normals[k] = (*prep[i].local)[k].getNormalVector3fMap();
+        if (o.edge_weight > 0.0)
+          prep[i].outline = outlineOf(*views[i].cloud, o.max_range, *prep[i].local_xyz, prep[i].local_normals,
+                                      *prep[i].local_tree, o.edge_view_angle);
       }
     }
     vr.points_used = prep[i].local->size();
@@ -531,6 +621,41 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     for (std::size_t i = 0; i < nv; ++i) {
       if (!in_model[i] || static_cast<int>(i) == res.reference) continue;
       in_model[i] = registerOne(i, modelWithout(i));
+    }
+  }
+  // Joint point-to-plane stage: every kept view against every other, all poses but the reference's free.
+  if (o.joint_iterations > 0 && res.reference >= 0) {
+    std::vector<PlaneView> pv(nv);
+    std::vector<Eigen::Isometry3d> poses(nv, Eigen::Isometry3d::Identity());
+    for (std::size_t i = 0; i < nv; ++i) {
+      poses[i] = res.views[i].pose;
+      if (!in_model[i]) continue;
+      pv[i].source = prep[i].plane_source.get();
+      pv[i].source_normals = &prep[i].plane_source_normals;
+      pv[i].target = PlaneTarget{prep[i].local_xyz.get(), prep[i].local_tree.get(), &prep[i].local_normals};
+      pv[i].fixed = static_cast<int>(i) == res.reference;
+      if (o.edge_weight > 0.0 && !prep[i].outline.points->empty()) {
+        pv[i].edge_source = prep[i].outline.points.get();
+        pv[i].edge_normals = &prep[i].outline.directions;
+        pv[i].edges = PlaneTarget{prep[i].outline.points.get(), prep[i].outline.tree.get(), &prep[i].outline.directions};
+      }
+    }
+    PlaneRefineOptions ro;
+    ro.distance = o.plane_correspondence;
+    ro.iterations = o.joint_iterations;
+    ro.huber = o.plane_huber;
+    ro.max_normal_angle = o.plane_normal_angle;
+    ro.edge_weight = o.edge_weight;
+    poses = refineJointPointToPlane(pv, poses, ro);
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!in_model[i] || static_cast<int>(i) == res.reference) continue;
+      ViewRegistration& vr = res.views[i];
+      vr.pose = poses[i];
+      const auto corr = poseDifference(vr.pose, views[i].fk_pose);
+      vr.correction_translation = corr.first;
+      vr.correction_angle = corr.second;
+      world[i] = placed(*prep[i].local, vr.pose);
+      placed_at[i] = vr.pose;
     }
   }
   // The reference's own figures against the final model.

@@ -43,11 +43,37 @@ struct PlaneRefineOptions {
   int iterations = 20;      ///< steps at most
   double huber = 0.0;       ///< m, Huber threshold of the residuals (0: plain least squares)
   double min_step = 1e-7;   ///< stop when a step is smaller (m + 0.1 m x rad)
+  double edge_weight = 1.0;  ///< joint refinement: weight of an outline pair relative to a surface pair
+  double max_normal_angle = M_PI;  ///< rad: a pair whose normals differ more is no correspondence (needs source normals)
 };
 
 /** @brief One step of @p source (its own frame) placed at @p pose against @p target. */
 PlaneStep pointToPlaneStep(const Cloud& source, const Eigen::Isometry3d& pose, const PlaneTarget& target,
                            double distance, double huber = 0.0);
+
+/** @brief One view of a joint refinement: what it aligns and what the others are aligned to, in its own frame. */
+struct PlaneView {
+  const Cloud* source = nullptr;  ///< points of this view aligned to the others (evenly strided)
+  const std::vector<Eigen::Vector3f>* source_normals = nullptr;  ///< their normals (optional)
+  PlaneTarget target;             ///< all of this view's points with their tree and normals
+  const Cloud* edge_source = nullptr;                          ///< this view's outline points (optional)
+  const std::vector<Eigen::Vector3f>* edge_normals = nullptr;  ///< their in-plane outward directions
+  PlaneTarget edges;  ///< the outline points as a target (normals: the in-plane outward directions)
+  bool fixed = false;  ///< the gauge: this view's pose is kept
+};
+
+/**
+ * @brief Joint point-to-plane Gauss-Newton of several views' poses (world_T_view): every view's source points
+ *        against every other view's points, both poses free (except the fixed views'), one 6n x 6n system a step.
+ *        Removes the collective slide that view-by-view registration against the others leaves (each view is pulled
+ *        back only by its share of the fixed view's points). Steps until the largest step is below min_step.
+ * @param views at least one fixed view @param poses start poses, one per view
+ * @param options distance, iterations, huber, min_step @param steps steps done when not null
+ * @return the refined poses (the start poses where a step fails)
+ */
+std::vector<Eigen::Isometry3d> refineJointPointToPlane(const std::vector<PlaneView>& views,
+                                                       std::vector<Eigen::Isometry3d> poses,
+                                                       const PlaneRefineOptions& options, int* steps = nullptr);
 
 /** @brief Steps from @p pose until a step is below min_step or a step fails; returns the refined pose. */
 Eigen::Isometry3d refinePointToPlane(const Cloud& source, Eigen::Isometry3d pose, const PlaneTarget& target,

@@ -59,7 +59,11 @@ struct RegistrationOptions {
   double max_range = 1.5;                          ///< m, camera points farther away are not used
   int max_source_points = 2000;                    ///< points of a view aligned to the model (evenly strided)
   int plane_iterations = 0;                        ///< point-to-plane Gauss-Newton steps after GICP (0: none)
+  int joint_iterations = 0;                        ///< joint point-to-plane steps of all views at the end (0: none)
   double plane_correspondence = 0.010;             ///< m, their correspondence distance
+  double plane_normal_angle = M_PI;                ///< rad, pairs whose normals differ more are not matched
+  double edge_weight = 0.0;                        ///< joint stage: weight of the views' outline pairs (0: none)
+  double edge_view_angle = 60.0 * M_PI / 180;      ///< rad, outline points seen more obliquely are limbs: not used
   double plane_huber = 0.0;                        ///< m, Huber threshold of their residuals (0: none)
   int plane_source_points = 100000;                ///< view voxels in that stage (evenly strided)
 
