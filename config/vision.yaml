@@ -23,16 +23,25 @@ registration:              # multi-view registration (SPEC section 8 defaults)
   max_correspondence: 0.010  # m, fine ICP stage
   coarse_correspondence: 0.040  # m, first ICP stage from the FK pose (0: none)
   coarse_iterations: 15
-  max_iterations: 100      # fine stage
+  max_iterations: 15       # fine stage (the joint stage below finishes the alignment)
   max_correction_angle_deg: 8.0     # a larger correction from the FK pose is a failed view
   max_correction_translation: 0.050 # m
   min_points: 200          # fewer points after the voxel filter: a blinded view
   min_overlap: 0.85        # fraction of a view's points on the model after registration, at least (bench: good views
                            # 0.98-1.0, a view shifted 60 mm along the weld 0.78, one through the wall 0.23)
-  refine_rounds: 2         # rounds of every view against the model of all the others
+  refine_rounds: 0         # rounds of every view against the model of all the others (the joint stage does it)
   normal_neighbours: 15    # k of the normals / GICP covariances
   max_range: 1.5           # m, camera points beyond are not registered
-  max_source_points: 2000  # of a view's voxels, evenly strided, aligned to the model (all of them form the model)
+  max_source_points: 700   # of a view's voxels, evenly strided, aligned to the model (all of them form the model)
+  joint_iterations: 10     # joint point-to-plane Gauss-Newton steps of all the views at the end (0: none)
+  plane_correspondence: 0.004  # m, its correspondence distance
+  joint_prior: 3.0e-3      # weight of the view-by-view ICP poses per pair (keeps what the pairs hardly fix)
+  joint_symmetric: true    # residual along the mean of both normals
+  plane_normal_angle_deg: 20.0 # pairs whose normals differ more are no correspondence
+  plane_huber: 0.001       # m, Huber threshold of its residuals (0: plain least squares)
+  plane_source_points: 1000    # of a view's voxels in it (evenly strided); outline points: at most half as many
+  edge_weight: 1.0         # weight of the outline pairs (silhouettes of the organised image; 0: none)
+  edge_view_angle_deg: 30.0    # outline points whose surface is seen more obliquely are limbs: not used
 segmentation:              # part model: crop, floor planes (RANSAC), Euclidean clusters
   plane_distance: 0.005    # m
   plane_angle_deg: 10.0    # a floor's normal within this of up

@@ -412,12 +412,12 @@ int main(int argc, char** argv) {
                   good, reg.views_used, points_per_view, reg.merged->size(), seg.part->size(), render_s);
     js << buf;
     std::snprintf(buf, sizeof buf,
-                  "  \"stages_s\": {\"filter\": %.4f, \"registration\": %.4f, \"merge\": %.4f, \"segmentation\": %.4f, "
+                  "  \"stages_s\": {\"filter\": %.4f, \"registration\": %.4f, \"joint\": %.4f, \"merge\": %.4f, \"segmentation\": %.4f, "
                   "\"surface_fit\": %.4f},\n  \"registration_cpu_s\": %.3f,\n  \"segmentation_cpu_s\": %.3f,\n"
                   "  \"surface_fit_cpu_s\": %.3f,\n  \"total_s\": %.3f,\n  \"total_cpu_s\": %.3f,\n"
-                  "  \"load_average_1min\": %.2f,\n  \"scan_plan_s\": %.4f,\n",
-                  reg.filter_s, reg.register_s, reg.merge_s, seg_wall, fit_wall, reg_cpu, seg_cpu, fit_cpu, total_wall,
-                  total_cpu, load1, plan_wall);
+                  "  \"load_average_1min\": %.2f,\n  \"scan_plan_s\": %.4f,\n  \"joint_steps\": %d,\n",
+                  reg.filter_s, reg.register_s, reg.joint_s, reg.merge_s, seg_wall, fit_wall, reg_cpu, seg_cpu, fit_cpu, total_wall,
+                  total_cpu, load1, plan_wall, reg.joint_steps);
     js << buf;
     (void)reg_wall;
     std::snprintf(

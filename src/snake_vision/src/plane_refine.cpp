@@ -86,6 +86,7 @@ std::vector<Eigen::Isometry3d> refineJointPointToPlane(const std::vector<PlaneVi
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   const double max2 = o.distance * o.distance;
   const double min_cos = std::cos(o.max_normal_angle);
+  Eigen::VectorXd moved = Eigen::VectorXd::Zero(6 * nfree);  // sum of the steps: the prior's residual
   for (int it = 0; it < o.iterations; ++it) {
     std::vector<Eigen::Vector3d> centre(nv, Eigen::Vector3d::Zero());
     for (std::size_t i = 0; i < nv; ++i) {
@@ -119,16 +120,22 @@ std::vector<Eigen::Isometry3d> refineJointPointToPlane(const std::vector<PlaneVi
             const PlaneTarget& t = channel == 0 ? views[j].target : views[j].edges;
             const double weight = channel == 0 ? 1.0 : o.edge_weight;
             if (!src || !t.tree || !t.points || !t.normals || t.points->empty() || weight <= 0.0) continue;
-            const bool check_normals = sn && sn->size() == src->size() && o.max_normal_angle < M_PI;
+            const bool has_normals = sn && sn->size() == src->size();
             for (std::size_t s = 0; s < src->size(); ++s) {
               const Eigen::Vector3d pl = (*src)[s].getVector3fMap().cast<double>();
               const Eigen::Vector3d pj = ji * pl;
               const PointT pq(static_cast<float>(pj.x()), static_cast<float>(pj.y()), static_cast<float>(pj.z()));
               if (t.tree->nearestKSearch(pq, 1, idx, d2) < 1 || d2[0] > max2) continue;
               const std::size_t k = static_cast<std::size_t>(idx[0]);
-              const Eigen::Vector3d nl = (*t.normals)[k].cast<double>();
+              Eigen::Vector3d nl = (*t.normals)[k].cast<double>();
               if (nl.squaredNorm() < 0.5) continue;
-              if (check_normals && (rji * (*sn)[s].cast<double>()).dot(nl) < min_cos) continue;
+              if (has_normals) {
+                const Eigen::Vector3d ns = rji * (*sn)[s].cast<double>();
+                if (ns.dot(nl) < min_cos) continue;
+                // Symmetric: along the mean of both normals. Between samples of a curved surface a few mm apart the
+                // target's tangent plane alone is off by d^2 / 2R, always to the same side; the mean cancels that.
+                if (o.symmetric) nl = (ns + nl).normalized();
+              }
               const Eigen::Vector3d ql = (*t.points)[k].getVector3fMap().cast<double>();
               const double r = nl.dot(pj - ql);
               const double w = weight * (o.huber > 0.0 && std::fabs(r) > o.huber ? o.huber / std::fabs(r) : 1.0);
@@ -164,8 +171,18 @@ std::vector<Eigen::Isometry3d> refineJointPointToPlane(const std::vector<PlaneVi
       }
     }
     if (matched < static_cast<std::size_t>(6 * nfree)) break;
-    h += 1e-9 * static_cast<double>(matched) * Mat::Identity(6 * nfree, 6 * nfree);
+    // A weak prior on the start poses (the view-by-view ICP's): a direction the pairs hardly fix (a part without
+    // outlines, smooth in one direction) stays where ICP put it instead of following the noise. Weight per pair:
+    // prior x (1 per m of translation, (0.1 m)^2 per rad of rotation), like GICP's in-plane weight of 1e-3.
+    const double kappa = o.prior * static_cast<double>(matched) / nfree;
+    for (int k = 0; k < nfree; ++k)
+      for (int d = 0; d < 6; ++d) {
+        const double scale = d < 3 ? 1.0 : 0.01;
+        h(6 * k + d, 6 * k + d) += kappa * scale + 1e-9 * static_cast<double>(matched);
+        g(6 * k + d) += kappa * scale * moved(6 * k + d);
+      }
     const Eigen::VectorXd x = -h.ldlt().solve(g);
+    moved += x;
     if (!x.allFinite()) break;
     double largest = 0.0;
     for (std::size_t i = 0; i < nv; ++i) {

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace snake_vision {
@@ -114,7 +115,9 @@ struct Prepared {
   Cloud::Ptr local_xyz;     // the local points, their k-d tree and normals: the view as a joint stage's target
   pcl::search::KdTree<PointT>::Ptr local_tree;
   std::vector<Eigen::Vector3f> local_normals;
-  Outline outline;  // of the joint stage's outline pairs
+  Outline outline;  // of the joint stage's outline pairs: all of them as the target
+  Cloud::Ptr outline_source;  // at most plane_source_points / 2 of them (evenly strided) as the source
+  std::vector<Eigen::Vector3f> outline_source_directions;
   bool ok = false;
 };
 
@@ -364,13 +367,13 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
   require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
           "must be in [100, 1e7]");
-  require(plane_iterations >= 0 && plane_iterations <= 100, key(prefix, "plane_iterations"), "must be in [0, 100]");
   require(joint_iterations >= 0 && joint_iterations <= 100, key(prefix, "joint_iterations"), "must be in [0, 100]");
   require(snake_common::finiteIn(plane_correspondence, 1e-4, 0.5), key(prefix, "plane_correspondence"),
           "must be in [0.0001, 0.5] m");
   require(snake_common::finiteIn(plane_normal_angle, 0.0, M_PI), key(prefix, "plane_normal_angle_deg"),
           "must be in [0, 180] deg");
   require(snake_common::finiteIn(edge_weight, 0.0, 1000.0), key(prefix, "edge_weight"), "must be in [0, 1000]");
+  require(snake_common::finiteIn(joint_prior, 0.0, 1.0), key(prefix, "joint_prior"), "must be in [0, 1]");
   require(snake_common::finiteIn(edge_view_angle, 0.0, M_PI / 2), key(prefix, "edge_view_angle_deg"),
           "must be in [0, 90] deg");
   require(snake_common::finiteIn(plane_huber, 0.0, 0.1), key(prefix, "plane_huber"), "must be in [0, 0.1] m");
@@ -399,12 +402,13 @@ RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r
   o.normal_neighbours = r.getInt("normal_neighbours", 5, 100, o.normal_neighbours);
   o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
   o.max_source_points = r.getInt("max_source_points", 100, 10000000, o.max_source_points);
-  o.plane_iterations = r.getInt("plane_iterations", 0, 100, o.plane_iterations);
   o.joint_iterations = r.getInt("joint_iterations", 0, 100, o.joint_iterations);
   o.plane_correspondence = r.getInRange("plane_correspondence", 1e-4, 0.5, o.plane_correspondence);
   o.plane_normal_angle =
       r.getInRange("plane_normal_angle_deg", 0.0, 180.0, o.plane_normal_angle * 180.0 / M_PI) * M_PI / 180.0;
   o.edge_weight = r.getInRange("edge_weight", 0.0, 1000.0, o.edge_weight);
+  o.joint_prior = r.getInRange("joint_prior", 0.0, 1.0, o.joint_prior);
+  o.joint_symmetric = r.get<bool>("joint_symmetric", o.joint_symmetric);
   o.edge_view_angle = r.getInRange("edge_view_angle_deg", 0.0, 90.0, o.edge_view_angle * 180.0 / M_PI) * M_PI / 180.0;
   o.plane_huber = r.getInRange("plane_huber", 0.0, 0.1, o.plane_huber);
   o.plane_source_points = r.getInt("plane_source_points", 100, 10000000, o.plane_source_points);
@@ -537,6 +541,13 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
         if (o.edge_weight > 0.0)
           prep[i].outline = outlineOf(*views[i].cloud, o.max_range, *prep[i].local_xyz, prep[i].local_normals,
                                       *prep[i].local_tree, o.edge_view_angle);
+        const std::size_t ne = prep[i].outline.points->size(), most = std::max(1, o.plane_source_points / 2);
+        const std::size_t edge_stride = std::max<std::size_t>(1, (ne + most - 1) / most);
+        prep[i].outline_source.reset(new Cloud);
+        for (std::size_t k = 0; k < ne; k += edge_stride) {
+          prep[i].outline_source->push_back((*prep[i].outline.points)[k]);
+          prep[i].outline_source_directions.push_back(prep[i].outline.directions[k]);
+        }
       }
     }
     vr.points_used = prep[i].local->size();
@@ -571,13 +582,6 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     const Target target = makeTarget(*model);
     for (const IcpStage& stage : stages)
       pose = align(placed(*prep[i].source, pose), sourceCov(i, pose), model, target, model_cov, stage, o) * pose;
-    if (o.plane_iterations > 0) {
-      PlaneRefineOptions ro;
-      ro.distance = o.plane_correspondence;
-      ro.iterations = o.plane_iterations;
-      ro.huber = o.plane_huber;
-      pose = refinePointToPlane(*prep[i].plane_source, pose, PlaneTarget{target.xyz.get(), target.tree.get(), &target.normals}, ro);
-    }
     ++vr.iterations;
     const auto corr = poseDifference(pose, views[i].fk_pose);
     vr.correction_translation = corr.first;
@@ -623,6 +627,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       in_model[i] = registerOne(i, modelWithout(i));
     }
   }
+  res.register_s = seconds(t0);
+  t0 = Clock::now();
   // Joint point-to-plane stage: every kept view against every other, all poses but the reference's free.
   if (o.joint_iterations > 0 && res.reference >= 0) {
     std::vector<PlaneView> pv(nv);
@@ -635,8 +641,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       pv[i].target = PlaneTarget{prep[i].local_xyz.get(), prep[i].local_tree.get(), &prep[i].local_normals};
       pv[i].fixed = static_cast<int>(i) == res.reference;
       if (o.edge_weight > 0.0 && !prep[i].outline.points->empty()) {
-        pv[i].edge_source = prep[i].outline.points.get();
-        pv[i].edge_normals = &prep[i].outline.directions;
+        pv[i].edge_source = prep[i].outline_source.get();
+        pv[i].edge_normals = &prep[i].outline_source_directions;
         pv[i].edges = PlaneTarget{prep[i].outline.points.get(), prep[i].outline.tree.get(), &prep[i].outline.directions};
       }
     }
@@ -646,7 +652,12 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
     ro.huber = o.plane_huber;
     ro.max_normal_angle = o.plane_normal_angle;
     ro.edge_weight = o.edge_weight;
-    poses = refineJointPointToPlane(pv, poses, ro);
+    ro.prior = o.joint_prior;
+    ro.symmetric = o.joint_symmetric;
+    // The steps shrink by about half each (the correspondences are re-found each step), so what is left after a step
+    // under 10 um (+ 0.1 m x 0.1 mrad) is about that much again.
+    ro.min_step = 1e-5;
+    poses = refineJointPointToPlane(pv, poses, ro, &res.joint_steps);
     for (std::size_t i = 0; i < nv; ++i) {
       if (!in_model[i] || static_cast<int>(i) == res.reference) continue;
       ViewRegistration& vr = res.views[i];
@@ -658,8 +669,40 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       placed_at[i] = vr.pose;
     }
   }
-  // The reference's own figures against the final model.
-  if (res.reference >= 0) {
+  // Every kept view's figures against the final model of all the others. With the joint stage the views' own trees
+  // serve (a point is on the model within max_correspondence of any other view), and the overlap gate is applied
+  // again at the final poses (the first pass judged a view against the views before it only).
+  if (o.joint_iterations > 0 && res.reference >= 0) {
+    std::vector<int> idx(1);
+    std::vector<float> d2(1);
+    const double max2 = o.max_correspondence * o.max_correspondence;
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!in_model[i]) continue;
+      std::size_t on = 0, others = 0;
+      double sum = 0.0;
+      for (const auto& p : *prep[i].source) {
+        const Eigen::Vector3d w = placed_at[i] * p.getVector3fMap().cast<double>();
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (j == i || !in_model[j]) continue;
+          const Eigen::Vector3d q = placed_at[j].inverse() * w;
+          const PointT pq(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+          if (prep[j].local_tree->nearestKSearch(pq, 1, idx, d2) > 0) best = std::min(best, static_cast<double>(d2[0]));
+        }
+        if (best <= max2) ++on, sum += best;
+        ++others;
+      }
+      ViewRegistration& vr = res.views[i];
+      vr.overlap = others ? static_cast<double>(on) / static_cast<double>(others) : 0.0;
+      vr.fitness_rms = on ? std::sqrt(sum / static_cast<double>(on)) : 0.0;
+      if (static_cast<int>(i) != res.reference && vr.overlap < o.min_overlap) {
+        vr.reason = fmt("only %.0f %% of its points lie on the model (fewer than %.0f %%)", vr.overlap * 100.0,
+                        o.min_overlap * 100.0);
+        in_model[i] = false;
+      }
+    }
+  } else if (res.reference >= 0) {
+    // The reference's own figures against the final model.
     const std::size_t r = static_cast<std::size_t>(res.reference);
     NormalCloud::Ptr m = modelWithout(r);
     if (!m->empty()) {
@@ -671,7 +714,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       res.views[r].overlap = 1.0;
     }
   }
-  res.register_s = seconds(t0);
+  res.joint_s = seconds(t0);
 
   t0 = Clock::now();
   Cloud all;

@@ -44,6 +44,8 @@ struct PlaneRefineOptions {
   double huber = 0.0;       ///< m, Huber threshold of the residuals (0: plain least squares)
   double min_step = 1e-7;   ///< stop when a step is smaller (m + 0.1 m x rad)
   double edge_weight = 1.0;  ///< joint refinement: weight of an outline pair relative to a surface pair
+  double prior = 3e-3;     ///< joint refinement: weight of the start poses relative to one pair (0: none)
+  bool symmetric = true;  ///< joint refinement: residual along the mean of both normals (where source normals are given)
   double max_normal_angle = M_PI;  ///< rad: a pair whose normals differ more is no correspondence (needs source normals)
 };
 

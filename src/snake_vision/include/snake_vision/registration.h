@@ -49,23 +49,24 @@ struct RegistrationOptions {
   double max_correspondence = 0.010;               ///< m, fine stage's correspondence distance
   double coarse_correspondence = 0.040;            ///< m, first stage's distance (0: no coarse stage)
   int coarse_iterations = 15;                      ///< iterations of the coarse stage
-  int max_iterations = 100;                        ///< iterations of the fine stage
+  int max_iterations = 15;                         ///< iterations of the fine stage
   double max_correction_angle = 8.0 * M_PI / 180;  ///< rad, larger correction from the FK pose: failed view
   double max_correction_translation = 0.050;       ///< m, larger correction from the FK pose: failed view
   int min_points = 200;                            ///< fewer points after the voxel filter: failed view (blinded)
   double min_overlap = 0.85;                       ///< fraction of the view's points within max_correspondence
-  int refine_rounds = 2;                           ///< rounds of every view against all the others (>= 0)
+  int refine_rounds = 0;                           ///< rounds of every view against all the others (>= 0)
   int normal_neighbours = 15;                      ///< k of the normals (point-to-plane) / covariances (GICP)
   double max_range = 1.5;                          ///< m, camera points farther away are not used
-  int max_source_points = 2000;                    ///< points of a view aligned to the model (evenly strided)
-  int plane_iterations = 0;                        ///< point-to-plane Gauss-Newton steps after GICP (0: none)
-  int joint_iterations = 0;                        ///< joint point-to-plane steps of all views at the end (0: none)
-  double plane_correspondence = 0.010;             ///< m, their correspondence distance
-  double plane_normal_angle = M_PI;                ///< rad, pairs whose normals differ more are not matched
-  double edge_weight = 0.0;                        ///< joint stage: weight of the views' outline pairs (0: none)
-  double edge_view_angle = 60.0 * M_PI / 180;      ///< rad, outline points seen more obliquely are limbs: not used
-  double plane_huber = 0.0;                        ///< m, Huber threshold of their residuals (0: none)
-  int plane_source_points = 100000;                ///< view voxels in that stage (evenly strided)
+  int max_source_points = 700;                     ///< points of a view aligned to the model (evenly strided)
+  int joint_iterations = 10;                       ///< joint point-to-plane steps of all views at the end (0: none)
+  double joint_prior = 3e-3;                       ///< weight of the ICP poses in the joint stage, per pair
+  bool joint_symmetric = true;                     ///< its residual along the mean of both normals
+  double plane_correspondence = 0.004;             ///< m, the joint stage's correspondence distance
+  double plane_normal_angle = 20.0 * M_PI / 180;              ///< rad, pairs whose normals differ more are not matched
+  double edge_weight = 1.0;                        ///< joint stage: weight of the views' outline pairs (0: none)
+  double edge_view_angle = 30.0 * M_PI / 180;      ///< rad, outline points seen more obliquely are limbs: not used
+  double plane_huber = 0.001;                      ///< m, Huber threshold of the joint stage's residuals (0: none)
+  int plane_source_points = 1000;                  ///< view voxels aligned in the joint stage (evenly strided)
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "registration") const;
@@ -109,7 +110,9 @@ struct RegistrationResult {
   Cloud::Ptr merged;                    ///< world frame, every used view's points, voxel filtered
   double fitness_rms = 0.0;             ///< m, RMS over the used views' fitness
   double filter_s = 0.0;                ///< s, voxel filter and normals of the views
-  double register_s = 0.0;              ///< s, ICP
+  double register_s = 0.0;              ///< s, ICP (view by view)
+  double joint_s = 0.0;                 ///< s, the joint point-to-plane stage
+  int joint_steps = 0;                  ///< its Gauss-Newton steps
   double merge_s = 0.0;                 ///< s, merge and voxel filter
 };
 
