@@ -412,12 +412,13 @@ int main(int argc, char** argv) {
                   good, reg.views_used, points_per_view, reg.merged->size(), seg.part->size(), render_s);
     js << buf;
     std::snprintf(buf, sizeof buf,
-                  "  \"stages_s\": {\"filter\": %.4f, \"registration\": %.4f, \"joint\": %.4f, \"merge\": %.4f, \"segmentation\": %.4f, "
+                  "  \"stages_s\": {\"filter\": %.4f, \"registration\": %.4f, \"joint\": %.4f, \"merge\": %.4f, "
+                  "\"segmentation\": %.4f, "
                   "\"surface_fit\": %.4f},\n  \"registration_cpu_s\": %.3f,\n  \"segmentation_cpu_s\": %.3f,\n"
                   "  \"surface_fit_cpu_s\": %.3f,\n  \"total_s\": %.3f,\n  \"total_cpu_s\": %.3f,\n"
                   "  \"load_average_1min\": %.2f,\n  \"scan_plan_s\": %.4f,\n  \"joint_steps\": %d,\n",
-                  reg.filter_s, reg.register_s, reg.joint_s, reg.merge_s, seg_wall, fit_wall, reg_cpu, seg_cpu, fit_cpu, total_wall,
-                  total_cpu, load1, plan_wall, reg.joint_steps);
+                  reg.filter_s, reg.register_s, reg.joint_s, reg.merge_s, seg_wall, fit_wall, reg_cpu, seg_cpu, fit_cpu,
+                  total_wall, total_cpu, load1, plan_wall, reg.joint_steps);
     js << buf;
     (void)reg_wall;
     std::snprintf(
@@ -451,16 +452,16 @@ int main(int argc, char** argv) {
       const Eigen::AngleAxisd aa(d.rotation());
       const Vector3d er = sp.linear().transpose() * (aa.axis() * deg(aa.angle()));
       char axes[200];
-      std::snprintf(axes, sizeof axes, "[%.6f, %.6f, %.6f], \"error_rotation_specimen_deg\": [%.4f, %.4f, %.4f]", et.x(),
-                    et.y(), et.z(), er.x(), er.y(), er.z());
-      std::snprintf(buf, sizeof buf,
-                    "%s\n    {\"id\": \"%s\", \"kind\": \"%s\", \"used\": %s, \"reference\": %s, \"points\": %zu, "
-                    "\"points_used\": %zu, \"correction_m\": %.5f, \"correction_deg\": %.3f, \"overlap\": %.3f, "
-                    "\"fitness_rms_m\": %.6f, \"error_m\": %.6f, \"error_deg\": %.4f, \"error_specimen_m\": %s, \"reason\": %s}",
-                    i ? "," : "", v.id.c_str(), kinds[i].c_str(), v.used ? "true" : "false",
-                    v.reference ? "true" : "false", v.points, v.points_used, v.correction_translation,
-                    deg(v.correction_angle), v.overlap, v.fitness_rms, v.used ? e.first : -1.0,
-                    v.used ? deg(e.second) : -1.0, axes, jsonString(v.reason).c_str());
+      std::snprintf(axes, sizeof axes, "[%.6f, %.6f, %.6f], \"error_rotation_specimen_deg\": [%.4f, %.4f, %.4f]",
+                    et.x(), et.y(), et.z(), er.x(), er.y(), er.z());
+      std::snprintf(
+          buf, sizeof buf,
+          "%s\n    {\"id\": \"%s\", \"kind\": \"%s\", \"used\": %s, \"reference\": %s, \"points\": %zu, "
+          "\"points_used\": %zu, \"correction_m\": %.5f, \"correction_deg\": %.3f, \"overlap\": %.3f, "
+          "\"fitness_rms_m\": %.6f, \"error_m\": %.6f, \"error_deg\": %.4f, \"error_specimen_m\": %s, \"reason\": %s}",
+          i ? "," : "", v.id.c_str(), kinds[i].c_str(), v.used ? "true" : "false", v.reference ? "true" : "false",
+          v.points, v.points_used, v.correction_translation, deg(v.correction_angle), v.overlap, v.fitness_rms,
+          v.used ? e.first : -1.0, v.used ? deg(e.second) : -1.0, axes, jsonString(v.reason).c_str());
       js << buf;
     }
     js << "\n  ]";

@@ -211,8 +211,8 @@ TrackResult PoseTracker::track(const Cloud& live, const Eigen::Isometry3d& predi
     PlaneRefineOptions ro;
     ro.distance = o.max_correspondence;
     ro.iterations = o.refine_iterations;
-    pose = refinePointToPlane(*source, pose, PlaneTarget{model_->points.get(), model_->tree.get(), &model_->normals},
-                              ro);
+    pose =
+        refinePointToPlane(*source, pose, PlaneTarget{model_->points.get(), model_->tree.get(), &model_->normals}, ro);
   }
   if (!pose.matrix().allFinite()) return done(TrackStatus::kPoorFit, "GICP diverged (non-finite pose)");
   r.pose = pose;

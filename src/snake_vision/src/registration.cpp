@@ -54,8 +54,9 @@ struct Outline {
   pcl::search::KdTree<PointT>::Ptr tree;
 };
 
-Outline outlineOf(const Cloud& image, double max_range, const Cloud& local_xyz, const std::vector<Eigen::Vector3f>& normals,
-                  const pcl::search::KdTree<PointT>& tree, double max_view_angle) {
+Outline outlineOf(const Cloud& image, double max_range, const Cloud& local_xyz,
+                  const std::vector<Eigen::Vector3f>& normals, const pcl::search::KdTree<PointT>& tree,
+                  double max_view_angle) {
   Outline out;
   out.tree.reset(new pcl::search::KdTree<PointT>);
   const int w = static_cast<int>(image.width), h = static_cast<int>(image.height);
@@ -112,10 +113,10 @@ struct Prepared {
   Covariances source_cov;   // their covariances
   Cloud::Ptr plane_source;  // at most plane_source_points of local (evenly strided): the point-to-plane stage's
   std::vector<Eigen::Vector3f> plane_source_normals;
-  Cloud::Ptr local_xyz;     // the local points, their k-d tree and normals: the view as a joint stage's target
+  Cloud::Ptr local_xyz;  // the local points, their k-d tree and normals: the view as a joint stage's target
   pcl::search::KdTree<PointT>::Ptr local_tree;
   std::vector<Eigen::Vector3f> local_normals;
-  Outline outline;  // of the joint stage's outline pairs: all of them as the target
+  Outline outline;            // of the joint stage's outline pairs: all of them as the target
   Cloud::Ptr outline_source;  // at most plane_source_points / 2 of them (evenly strided) as the source
   std::vector<Eigen::Vector3f> outline_source_directions;
   bool ok = false;
@@ -643,7 +644,8 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       if (o.edge_weight > 0.0 && !prep[i].outline.points->empty()) {
         pv[i].edge_source = prep[i].outline_source.get();
         pv[i].edge_normals = &prep[i].outline_source_directions;
-        pv[i].edges = PlaneTarget{prep[i].outline.points.get(), prep[i].outline.tree.get(), &prep[i].outline.directions};
+        pv[i].edges =
+            PlaneTarget{prep[i].outline.points.get(), prep[i].outline.tree.get(), &prep[i].outline.directions};
       }
     }
     PlaneRefineOptions ro;

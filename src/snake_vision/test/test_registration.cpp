@@ -2,7 +2,8 @@
 // FK poses are 20 mm / 2 deg off (a common part and a per-view part, like the arm's open-loop error); every view
 // comes back within 0.5 mm / 0.1 deg of its true pose (relative to the reference view) with GICP (point-to-point and
 // PCL's point-to-plane are measured and printed: they stop short on this part, 0.5 deg off); a
-// blinded view and one shifted 60 mm are left out with the reason; frame averaging.
+// blinded view and one shifted 60 mm are left out with the reason; frame averaging. A plate with a weld along it,
+// whose views' FK poses slide along the weld: only the joint stage's outline pairs bring them back.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -157,6 +158,69 @@ TEST(Registration, BadViewsAreLeftOutWithTheReason) {
   const auto e = worstError(r, s.truth);
   EXPECT_LT(e.first, 0.0005);
   EXPECT_LT(deg(e.second), 0.1);
+}
+
+// An organised view (pinhole, 400 x 300, 70 x 55 deg) of a 300 x 200 mm plate at z = 0 with a weld cap along x
+// (2.5 mm high, 14 mm wide), nothing around it: along x only the plate's outline fixes a view.
+Cloud::Ptr plateView(const Eigen::Isometry3d& world_T_cam, std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 0.0002);
+  const int w = 400, h = 300;
+  const double fx = (w / 2) / std::tan(35.0 * M_PI / 180), fy = (h / 2) / std::tan(27.5 * M_PI / 180);
+  Cloud::Ptr c(new Cloud(w, h, PointT(NAN, NAN, NAN)));
+  for (int r = 0; r < h; ++r)
+    for (int col = 0; col < w; ++col) {
+      const Eigen::Vector3d ray =
+          world_T_cam.linear() * Eigen::Vector3d((col - w / 2 + 0.5) / fx, (r - h / 2 + 0.5) / fy, 1.0);
+      const Eigen::Vector3d o = world_T_cam.translation();
+      if (!(ray.z() < 0)) continue;
+      double t = -o.z() / ray.z();  // the plate's face
+      Eigen::Vector3d p = o + t * ray;
+      if (std::fabs(p.x()) > 0.15 || std::fabs(p.y()) > 0.10) continue;
+      if (std::fabs(p.y()) < 0.007) {  // the cap: a raised strip (enough for the test's geometry)
+        t = (0.0025 - o.z()) / ray.z();
+        p = o + t * ray;
+      }
+      const Eigen::Vector3d q = world_T_cam.inverse() * p;
+      const Eigen::Vector3d qn = q * (1.0 + n(*rng) / q.norm());
+      (*c)(static_cast<std::uint32_t>(col), static_cast<std::uint32_t>(r)) =
+          PointT(static_cast<float>(qn.x()), static_cast<float>(qn.y()), static_cast<float>(qn.z()));
+    }
+  c->is_dense = false;
+  return c;
+}
+
+TEST(Registration, JointStageWithOutlinesFixesTheSlideAlongAWeld) {
+  std::mt19937 rng(11);
+  const Eigen::Isometry3d down = pose(0, 0, 0, M_PI, 0, 0);
+  Scenario s;
+  const double xs[4] = {0.0, 0.06, -0.05, 0.02}, ys[4] = {0.0, 0.02, -0.03, 0.04};
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Isometry3d truth = pose(xs[i], ys[i], 0.35, 0.02 * i, -0.015 * i, 0.01 * i) * down;
+    CapturedView v;
+    v.id = "view_" + std::to_string(i);
+    v.cloud = plateView(truth, &rng);
+    // FK error: a slide along the weld (x) of up to 3 mm (the bench's per-view arm error; the joint stage's pairs
+    // reach 4 mm) and a small turn about the plate's normal.
+    const double slide[4] = {0.0, 0.0025, -0.002, 0.003};
+    v.fk_pose = pose(slide[i], 0.001 * i, 0.0, 0.0, 0.0, 0.002 * i) * truth;
+    s.views.push_back(v);
+    s.truth.push_back(truth);
+  }
+  RegistrationOptions o;
+  const RegistrationResult r = registerViews(s.views, o);
+  RegistrationOptions no_outline = o;
+  no_outline.edge_weight = 0.0;
+  const RegistrationResult r0 = registerViews(s.views, no_outline);
+  ASSERT_EQ(r.views_used, 4);
+  const auto e = worstError(r, s.truth), e0 = worstError(r0, s.truth);
+  std::printf(
+      "[ figures  ] plate with a weld, slide along it: with outlines %.3f mm / %.4f deg (%d steps), without %.3f mm / "
+      "%.4f deg\n",
+      e.first * 1e3, deg(e.second), r.joint_steps, e0.first * 1e3, deg(e0.second));
+  EXPECT_GT(r.joint_steps, 0);
+  EXPECT_LT(e.first, 0.0005);
+  EXPECT_LT(deg(e.second), 0.1);
+  EXPECT_GT(e0.first, 0.001);  // without the outline nothing fixes the slide: it stays near the FK value
 }
 
 TEST(Registration, NoUsableViewIsReportedNotThrown) {

@@ -23,8 +23,8 @@ namespace snake_vision {
 
 /** @brief The target of the refinement: points, their k-d tree and unit normals (zero: no normal, skipped). */
 struct PlaneTarget {
-  const Cloud* points = nullptr;                        ///< target points
-  const pcl::search::KdTree<PointT>* tree = nullptr;    ///< k-d tree over points
+  const Cloud* points = nullptr;                          ///< target points
+  const pcl::search::KdTree<PointT>* tree = nullptr;      ///< k-d tree over points
   const std::vector<Eigen::Vector3f>* normals = nullptr;  ///< one per point
 };
 
@@ -39,14 +39,16 @@ struct PlaneStep {
 
 /** @brief Options of a refinement. */
 struct PlaneRefineOptions {
-  double distance = 0.010;  ///< m, correspondence distance
-  int iterations = 20;      ///< steps at most
-  double huber = 0.0;       ///< m, Huber threshold of the residuals (0: plain least squares)
-  double min_step = 1e-7;   ///< stop when a step is smaller (m + 0.1 m x rad)
+  double distance = 0.010;   ///< m, correspondence distance
+  int iterations = 20;       ///< steps at most
+  double huber = 0.0;        ///< m, Huber threshold of the residuals (0: plain least squares)
+  double min_step = 1e-7;    ///< stop when a step is smaller (m + 0.1 m x rad)
   double edge_weight = 1.0;  ///< joint refinement: weight of an outline pair relative to a surface pair
-  double prior = 3e-3;     ///< joint refinement: weight of the start poses relative to one pair (0: none)
-  bool symmetric = true;  ///< joint refinement: residual along the mean of both normals (where source normals are given)
-  double max_normal_angle = M_PI;  ///< rad: a pair whose normals differ more is no correspondence (needs source normals)
+  double prior = 3e-3;       ///< joint refinement: weight of the start poses relative to one pair (0: none)
+  bool symmetric =
+      true;  ///< joint refinement: residual along the mean of both normals (where source normals are given)
+  double max_normal_angle =
+      M_PI;  ///< rad: a pair whose normals differ more is no correspondence (needs source normals)
 };
 
 /** @brief One step of @p source (its own frame) placed at @p pose against @p target. */
@@ -57,10 +59,10 @@ PlaneStep pointToPlaneStep(const Cloud& source, const Eigen::Isometry3d& pose, c
 struct PlaneView {
   const Cloud* source = nullptr;  ///< points of this view aligned to the others (evenly strided)
   const std::vector<Eigen::Vector3f>* source_normals = nullptr;  ///< their normals (optional)
-  PlaneTarget target;             ///< all of this view's points with their tree and normals
-  const Cloud* edge_source = nullptr;                          ///< this view's outline points (optional)
+  PlaneTarget target;                  ///< all of this view's points with their tree and normals
+  const Cloud* edge_source = nullptr;  ///< this view's outline points (optional)
   const std::vector<Eigen::Vector3f>* edge_normals = nullptr;  ///< their in-plane outward directions
-  PlaneTarget edges;  ///< the outline points as a target (normals: the in-plane outward directions)
+  PlaneTarget edges;   ///< the outline points as a target (normals: the in-plane outward directions)
   bool fixed = false;  ///< the gauge: this view's pose is kept
 };
 

@@ -6,14 +6,16 @@
  *
  * Every view is voxel filtered (voxel_size) in its camera frame and placed in the world by its FK pose. The first
  * usable view is the reference (its pose is kept: the model's frame is the reference view's FK pose, the gauge no
- * registration can fix without a known fixture). Then each view in turn is registered against the model of the
- * views accepted so far, and in the refinement rounds every accepted view again against the model of all the other
- * accepted views (so the result is one model, not a chain of pairwise alignments whose errors add up). Each ICP runs
- * in two stages: `coarse_correspondence` (the arm's open-loop error reaches the fine distance's double) then
- * `max_correspondence` with up to `max_iterations`. A view is left out, with the reason, when it has too few points
- * (a blinded camera), when its correction from the FK pose exceeds `max_correction_angle` or
- * `max_correction_translation` (SPEC: 8 deg, 50 mm), or when too small a fraction of its points lies on the model
- * after refinement (`min_overlap`).
+ * registration can fix without a known fixture). Then each view in turn is registered by GICP against the model of
+ * the views accepted so far, in two stages: `coarse_correspondence` (the arm's open-loop error) then
+ * `max_correspondence` with up to `max_iterations` (optionally `refine_rounds` more rounds against all the other
+ * views). Last, the joint stage (`joint_iterations`, plane_refine.h) refines all the kept views' poses together:
+ * symmetric point-to-plane pairs between every two views and pairs of their outlines (silhouettes found in each
+ * view's organised image; occlusion boundaries and limbs left out), so the result is one model, not a chain of
+ * pairwise alignments, and a plate's slide along its weld is fixed by where the plate ends. A view is left out,
+ * with the reason, when it has too few points (a blinded camera), when its correction from the FK pose exceeds
+ * `max_correction_angle` or `max_correction_translation` (SPEC: 8 deg, 50 mm), or when too small a fraction of its
+ * points lies on the model after ICP or, with the joint stage, on the other views at the final poses (`min_overlap`).
  */
 #pragma once
 
@@ -62,7 +64,7 @@ struct RegistrationOptions {
   double joint_prior = 3e-3;                       ///< weight of the ICP poses in the joint stage, per pair
   bool joint_symmetric = true;                     ///< its residual along the mean of both normals
   double plane_correspondence = 0.004;             ///< m, the joint stage's correspondence distance
-  double plane_normal_angle = 20.0 * M_PI / 180;              ///< rad, pairs whose normals differ more are not matched
+  double plane_normal_angle = 20.0 * M_PI / 180;   ///< rad, pairs whose normals differ more are not matched
   double edge_weight = 1.0;                        ///< joint stage: weight of the views' outline pairs (0: none)
   double edge_view_angle = 30.0 * M_PI / 180;      ///< rad, outline points seen more obliquely are limbs: not used
   double plane_huber = 0.001;                      ///< m, Huber threshold of the joint stage's residuals (0: none)
