@@ -1,5 +1,7 @@
 #include "snake_vision/registration.h"
 
+#include "snake_vision/plane_refine.h"
+
 #include <pcl/common/transforms.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
@@ -15,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace snake_vision {
@@ -38,12 +41,84 @@ std::string fmt(const char* f, double a, double b = 0.0) {
   return buf;
 }
 
+// The outline of a view (optical frame), found in its organised image at full resolution: a pixel whose neighbour
+// 2 pixels away (in one of the four directions) is missing or more than 10 mm farther is on the near side of the edge;
+// its direction away from the part (in the surface's tangent plane) is the way to its inward neighbours. A pixel
+// with a nearer neighbour is the far side of a depth step (an occlusion boundary, which moves with the viewpoint)
+// and is left out, as are limbs (the outline of a curved surface turning away, whose place also moves with the
+// viewpoint: the surface is seen edge-on there, its normal more than max_view_angle off the line of sight).
+// Voxel centroids are no use here: their bias at an edge follows the voxel grid's phase along the edge.
+struct Outline {
+  Cloud::Ptr points{new Cloud};
+  std::vector<Eigen::Vector3f> directions;
+  pcl::search::KdTree<PointT>::Ptr tree;
+};
+
+Outline outlineOf(const Cloud& image, double max_range, const Cloud& local_xyz,
+                  const std::vector<Eigen::Vector3f>& normals, const pcl::search::KdTree<PointT>& tree,
+                  double max_view_angle) {
+  Outline out;
+  out.tree.reset(new pcl::search::KdTree<PointT>);
+  const int w = static_cast<int>(image.width), h = static_cast<int>(image.height);
+  if (h < 5 || static_cast<std::size_t>(w) * static_cast<std::size_t>(h) != image.size()) return out;
+  const double max2 = max_range * max_range;
+  auto valid = [&](int r, int c, Eigen::Vector3d* p) {
+    if (r < 0 || c < 0 || r >= h || c >= w) return false;
+    const PointT& q = image[static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c)];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return false;
+    *p = q.getVector3fMap().cast<double>();
+    return p->squaredNorm() <= max2;
+  };
+  const int dr[4] = {-2, 2, 0, 0}, dc[4] = {0, 0, -2, 2};
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      Eigen::Vector3d p;
+      if (!valid(r, c, &p)) continue;
+      const double range = p.norm();
+      Eigen::Vector3d inward = Eigen::Vector3d::Zero();
+      bool edge = false, far_side = false;
+      for (int k = 0; k < 4; ++k) {
+        Eigen::Vector3d q, qi;
+        const bool out_ok = valid(r + dr[k], c + dc[k], &q);
+        if (out_ok && q.norm() < range - 0.010) far_side = true;
+        if (out_ok && q.norm() <= range + 0.010) continue;
+        // Missing or farther that way: the opposite neighbour must lie on this surface.
+        if (!valid(r - dr[k], c - dc[k], &qi) || std::fabs(qi.norm() - range) > 0.010) continue;
+        edge = true;
+        inward += qi - p;
+      }
+      if (!edge || far_side || !(inward.norm() > 0)) continue;
+      const PointT pt(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      if (tree.nearestKSearch(pt, 1, idx, d2) < 1) continue;
+      const Eigen::Vector3d n = normals[static_cast<std::size_t>(idx[0])].cast<double>();
+      if (!(n.squaredNorm() > 0.5) || std::fabs(n.dot(p / range)) < std::cos(max_view_angle)) continue;
+      Eigen::Vector3d m = -inward;
+      m -= m.dot(n) * n;
+      if (!(m.norm() > 1e-9)) continue;
+      out.points->push_back(pt);
+      out.directions.push_back(m.normalized().cast<float>());
+    }
+  (void)local_xyz;
+  if (!out.points->empty()) out.tree->setInputCloud(out.points);
+  return out;
+}
+
 // A view prepared for registration: voxel-filtered points (optical frame) with normals towards the camera.
 struct Prepared {
   NormalCloud::Ptr local;   // optical frame: the view's part of the model
   Covariances cov;          // GICP's plane covariances of the local points (optical frame)
   NormalCloud::Ptr source;  // at most max_source_points of local (evenly strided): what is aligned to the model
   Covariances source_cov;   // their covariances
+  Cloud::Ptr plane_source;  // at most plane_source_points of local (evenly strided): the point-to-plane stage's
+  std::vector<Eigen::Vector3f> plane_source_normals;
+  Cloud::Ptr local_xyz;  // the local points, their k-d tree and normals: the view as a joint stage's target
+  pcl::search::KdTree<PointT>::Ptr local_tree;
+  std::vector<Eigen::Vector3f> local_normals;
+  Outline outline;            // of the joint stage's outline pairs: all of them as the target
+  Cloud::Ptr outline_source;  // at most plane_source_points / 2 of them (evenly strided) as the source
+  std::vector<Eigen::Vector3f> outline_source_directions;
   bool ok = false;
 };
 
@@ -146,11 +221,17 @@ Cloud::Ptr xyzOf(const NormalCloud& c) {
 struct Target {
   Cloud::Ptr xyz;
   pcl::search::KdTree<PointT>::Ptr tree;
+  std::vector<Eigen::Vector3f> normals;  // unit, of the point-to-plane stage
 };
 
 Target makeTarget(const NormalCloud& model) {
   Target t;
   t.xyz = xyzOf(model);
+  t.normals.resize(model.size());
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3f n = model[i].getNormalVector3fMap();
+    t.normals[i] = n.allFinite() && n.squaredNorm() > 0.5f ? n : Eigen::Vector3f::Zero();
+  }
   t.tree.reset(new pcl::search::KdTree<PointT>);
   t.tree->setInputCloud(t.xyz);
   return t;
@@ -287,6 +368,18 @@ void RegistrationOptions::validate(const std::string& prefix) const {
   require(snake_common::finiteIn(max_range, 0.1, 20.0), key(prefix, "max_range"), "must be in [0.1, 20] m");
   require(max_source_points >= 100 && max_source_points <= 10000000, key(prefix, "max_source_points"),
           "must be in [100, 1e7]");
+  require(joint_iterations >= 0 && joint_iterations <= 100, key(prefix, "joint_iterations"), "must be in [0, 100]");
+  require(snake_common::finiteIn(plane_correspondence, 1e-4, 0.5), key(prefix, "plane_correspondence"),
+          "must be in [0.0001, 0.5] m");
+  require(snake_common::finiteIn(plane_normal_angle, 0.0, M_PI), key(prefix, "plane_normal_angle_deg"),
+          "must be in [0, 180] deg");
+  require(snake_common::finiteIn(edge_weight, 0.0, 1000.0), key(prefix, "edge_weight"), "must be in [0, 1000]");
+  require(snake_common::finiteIn(joint_prior, 0.0, 1.0), key(prefix, "joint_prior"), "must be in [0, 1]");
+  require(snake_common::finiteIn(edge_view_angle, 0.0, M_PI / 2), key(prefix, "edge_view_angle_deg"),
+          "must be in [0, 90] deg");
+  require(snake_common::finiteIn(plane_huber, 0.0, 0.1), key(prefix, "plane_huber"), "must be in [0, 0.1] m");
+  require(plane_source_points >= 100 && plane_source_points <= 10000000, key(prefix, "plane_source_points"),
+          "must be in [100, 1e7]");
 }
 
 RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r) {
@@ -310,6 +403,16 @@ RegistrationOptions loadRegistrationOptions(const snake_common::OptionsReader& r
   o.normal_neighbours = r.getInt("normal_neighbours", 5, 100, o.normal_neighbours);
   o.max_range = r.getInRange("max_range", 0.1, 20.0, o.max_range);
   o.max_source_points = r.getInt("max_source_points", 100, 10000000, o.max_source_points);
+  o.joint_iterations = r.getInt("joint_iterations", 0, 100, o.joint_iterations);
+  o.plane_correspondence = r.getInRange("plane_correspondence", 1e-4, 0.5, o.plane_correspondence);
+  o.plane_normal_angle =
+      r.getInRange("plane_normal_angle_deg", 0.0, 180.0, o.plane_normal_angle * 180.0 / M_PI) * M_PI / 180.0;
+  o.edge_weight = r.getInRange("edge_weight", 0.0, 1000.0, o.edge_weight);
+  o.joint_prior = r.getInRange("joint_prior", 0.0, 1.0, o.joint_prior);
+  o.joint_symmetric = r.get<bool>("joint_symmetric", o.joint_symmetric);
+  o.edge_view_angle = r.getInRange("edge_view_angle_deg", 0.0, 90.0, o.edge_view_angle * 180.0 / M_PI) * M_PI / 180.0;
+  o.plane_huber = r.getInRange("plane_huber", 0.0, 0.1, o.plane_huber);
+  o.plane_source_points = r.getInt("plane_source_points", 100, 10000000, o.plane_source_points);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
@@ -422,6 +525,31 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
         prep[i].source->push_back((*prep[i].local)[k]);
         if (!prep[i].cov.empty()) prep[i].source_cov.push_back(prep[i].cov[k]);
       }
+      const std::size_t plane_stride =
+          std::max<std::size_t>(1, (n + o.plane_source_points - 1) / o.plane_source_points);
+      prep[i].plane_source.reset(new Cloud);
+      for (std::size_t k = 0; k < n; k += plane_stride) {
+        const auto& q = (*prep[i].local)[k];
+        prep[i].plane_source->push_back(PointT(q.x, q.y, q.z));
+        prep[i].plane_source_normals.push_back(q.getNormalVector3fMap());
+      }
+      if (o.joint_iterations > 0) {
+        prep[i].local_xyz = xyzOf(*prep[i].local);
+        prep[i].local_tree.reset(new pcl::search::KdTree<PointT>);
+        prep[i].local_tree->setInputCloud(prep[i].local_xyz);
+        prep[i].local_normals.resize(n);
+        for (std::size_t k = 0; k < n; ++k) prep[i].local_normals[k] = (*prep[i].local)[k].getNormalVector3fMap();
+        if (o.edge_weight > 0.0)
+          prep[i].outline = outlineOf(*views[i].cloud, o.max_range, *prep[i].local_xyz, prep[i].local_normals,
+                                      *prep[i].local_tree, o.edge_view_angle);
+        const std::size_t ne = prep[i].outline.points->size(), most = std::max(1, o.plane_source_points / 2);
+        const std::size_t edge_stride = std::max<std::size_t>(1, (ne + most - 1) / most);
+        prep[i].outline_source.reset(new Cloud);
+        for (std::size_t k = 0; k < ne; k += edge_stride) {
+          prep[i].outline_source->push_back((*prep[i].outline.points)[k]);
+          prep[i].outline_source_directions.push_back(prep[i].outline.directions[k]);
+        }
+      }
     }
     vr.points_used = prep[i].local->size();
     prep[i].ok = static_cast<int>(prep[i].local->size()) >= o.min_points;
@@ -500,8 +628,83 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       in_model[i] = registerOne(i, modelWithout(i));
     }
   }
-  // The reference's own figures against the final model.
-  if (res.reference >= 0) {
+  res.register_s = seconds(t0);
+  t0 = Clock::now();
+  // Joint point-to-plane stage: every kept view against every other, all poses but the reference's free.
+  if (o.joint_iterations > 0 && res.reference >= 0) {
+    std::vector<PlaneView> pv(nv);
+    std::vector<Eigen::Isometry3d> poses(nv, Eigen::Isometry3d::Identity());
+    for (std::size_t i = 0; i < nv; ++i) {
+      poses[i] = res.views[i].pose;
+      if (!in_model[i]) continue;
+      pv[i].source = prep[i].plane_source.get();
+      pv[i].source_normals = &prep[i].plane_source_normals;
+      pv[i].target = PlaneTarget{prep[i].local_xyz.get(), prep[i].local_tree.get(), &prep[i].local_normals};
+      pv[i].fixed = static_cast<int>(i) == res.reference;
+      if (o.edge_weight > 0.0 && !prep[i].outline.points->empty()) {
+        pv[i].edge_source = prep[i].outline_source.get();
+        pv[i].edge_normals = &prep[i].outline_source_directions;
+        pv[i].edges =
+            PlaneTarget{prep[i].outline.points.get(), prep[i].outline.tree.get(), &prep[i].outline.directions};
+      }
+    }
+    PlaneRefineOptions ro;
+    ro.distance = o.plane_correspondence;
+    ro.iterations = o.joint_iterations;
+    ro.huber = o.plane_huber;
+    ro.max_normal_angle = o.plane_normal_angle;
+    ro.edge_weight = o.edge_weight;
+    ro.prior = o.joint_prior;
+    ro.symmetric = o.joint_symmetric;
+    // The steps shrink by about half each (the correspondences are re-found each step), so what is left after a step
+    // under 10 um (+ 0.1 m x 0.1 mrad) is about that much again.
+    ro.min_step = 1e-5;
+    poses = refineJointPointToPlane(pv, poses, ro, &res.joint_steps);
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!in_model[i] || static_cast<int>(i) == res.reference) continue;
+      ViewRegistration& vr = res.views[i];
+      vr.pose = poses[i];
+      const auto corr = poseDifference(vr.pose, views[i].fk_pose);
+      vr.correction_translation = corr.first;
+      vr.correction_angle = corr.second;
+      world[i] = placed(*prep[i].local, vr.pose);
+      placed_at[i] = vr.pose;
+    }
+  }
+  // Every kept view's figures against the final model of all the others. With the joint stage the views' own trees
+  // serve (a point is on the model within max_correspondence of any other view), and the overlap gate is applied
+  // again at the final poses (the first pass judged a view against the views before it only).
+  if (o.joint_iterations > 0 && res.reference >= 0) {
+    std::vector<int> idx(1);
+    std::vector<float> d2(1);
+    const double max2 = o.max_correspondence * o.max_correspondence;
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (!in_model[i]) continue;
+      std::size_t on = 0, others = 0;
+      double sum = 0.0;
+      for (const auto& p : *prep[i].source) {
+        const Eigen::Vector3d w = placed_at[i] * p.getVector3fMap().cast<double>();
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (j == i || !in_model[j]) continue;
+          const Eigen::Vector3d q = placed_at[j].inverse() * w;
+          const PointT pq(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+          if (prep[j].local_tree->nearestKSearch(pq, 1, idx, d2) > 0) best = std::min(best, static_cast<double>(d2[0]));
+        }
+        if (best <= max2) ++on, sum += best;
+        ++others;
+      }
+      ViewRegistration& vr = res.views[i];
+      vr.overlap = others ? static_cast<double>(on) / static_cast<double>(others) : 0.0;
+      vr.fitness_rms = on ? std::sqrt(sum / static_cast<double>(on)) : 0.0;
+      if (static_cast<int>(i) != res.reference && vr.overlap < o.min_overlap) {
+        vr.reason = fmt("only %.0f %% of its points lie on the model (fewer than %.0f %%)", vr.overlap * 100.0,
+                        o.min_overlap * 100.0);
+        in_model[i] = false;
+      }
+    }
+  } else if (res.reference >= 0) {
+    // The reference's own figures against the final model.
     const std::size_t r = static_cast<std::size_t>(res.reference);
     NormalCloud::Ptr m = modelWithout(r);
     if (!m->empty()) {
@@ -513,7 +716,7 @@ RegistrationResult registerViews(const std::vector<CapturedView>& views, const R
       res.views[r].overlap = 1.0;
     }
   }
-  res.register_s = seconds(t0);
+  res.joint_s = seconds(t0);
 
   t0 = Clock::now();
   Cloud all;
