@@ -18,11 +18,16 @@
 #include "snake_ut/mfmc.h"
 #include "test_helpers.h"
 
+#include <unistd.h>
+
 namespace snake_ut {
 namespace {
 
 std::string tempPath(const std::string& name) {
-  return (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir()) + name;
+  // The process id in the name: two runs of the suite at once (a clean-clone CI beside a stress run) must not
+  // share, and delete, each other's files.
+  return (testing::TempDir().empty() ? std::string("/tmp/") : testing::TempDir()) + std::to_string(::getpid()) + "_" +
+         name;
 }
 
 using RunResult = test::CommandResult;
