@@ -25,14 +25,7 @@ double height(double x, double y) {
          0.006 * std::exp(-std::pow(x + y - 0.06, 2) / (2 * 0.006 * 0.006)) + 0.008 * std::sin(10 * y + 3 * x);
 }
 
-Eigen::Isometry3d pose(double x, double y, double z, double roll, double pitch, double yaw) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return p;
-}
+using test::pose;
 
 // Dense model of the part over [-0.25, 0.25]^2 (x > x_max left out), world frame.
 Cloud model(double x_max = 1.0, bool flat = false) {

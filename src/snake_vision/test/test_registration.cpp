@@ -23,14 +23,7 @@ double height(double x, double y) {
          (x > 0.12 ? 0.03 : 0.0) + 0.01 * std::sin(8 * y);
 }
 
-Eigen::Isometry3d pose(double x, double y, double z, double roll, double pitch, double yaw) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return p;
-}
+using test::pose;
 
 // A view from above the part at world_T_cam: points of the part within 0.18 m of the camera's footprint, with
 // noise, in the camera frame.
