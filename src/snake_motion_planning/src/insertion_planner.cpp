@@ -399,22 +399,6 @@ InsertionPlan InsertionPlanner::plan(const InsertionRequest& request) {
           break;
         }
       }
-      // Two turns too close together to round (a short leg between them) become one turn at the leg's middle, when
-      // neither vertex alone can go; the lead-in and lead-out vertices stay where they are.
-      RoundedPath whole;
-      if (!changed && !valid(poly, &whole) && !whole.feasible) {
-        for (std::size_t i = 2; i + 3 < poly.size() && !changed; ++i) {
-          if ((poly[i + 1] - poly[i]).norm() >= 2.0 * bend) continue;
-          Points merged = poly;
-          merged[i] = 0.5 * (poly[i] + poly[i + 1]);
-          merged.erase(merged.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-          RoundedPath r;
-          if (valid(merged, &r)) {
-            poly = merged;
-            changed = true;
-          }
-        }
-      }
     }
     out.raw_path = poly;
     if (!valid(poly, &rounded)) {
