@@ -179,11 +179,12 @@ double largestDisplacement(const std::vector<LinkSegment>& a, const std::vector<
 
 std::string MotionCheck::describe(std::size_t waypoints) const {
   if (!collision) return "";
-  char text[240];
+  char text[320];
   std::snprintf(text, sizeof(text),
                 "link %d (the last link is the tool) touches the world model between waypoints %zu and %zu of %zu "
-                "(at %.0f %% of that step)",
-                link, segment, std::min(segment + 1, waypoints > 0 ? waypoints - 1 : 0), waypoints, 100.0 * fraction);
+                "(at %.0f %% of that step), its axis from (%.3f %.3f %.3f) to (%.3f %.3f %.3f) m",
+                link, segment, std::min(segment + 1, waypoints > 0 ? waypoints - 1 : 0), waypoints, 100.0 * fraction,
+                link_start.x(), link_start.y(), link_start.z(), link_end.x(), link_end.y(), link_end.z());
   return text;
 }
 
@@ -202,6 +203,8 @@ MotionCheck checkMotion(const CollisionChecker& checker, const ArmModel& model, 
     out.segment = segment;
     out.fraction = fraction;
     out.link = c.first_link;
+    out.link_start = (*links)[c.first_link].start;
+    out.link_end = (*links)[c.first_link].end;
     return true;
   };
   std::vector<LinkSegment> previous, current;

@@ -264,6 +264,16 @@ InsertionPlan InsertionPlanner::plan(const InsertionRequest& request) {
        checker_.linkInCollision({goal, goal + tool_length * goal_x, link_radius}, checker_.options().margin))) {
     return finish(InsertionStatus::kGoalInCollision, "the arm at the goal would touch the world");
   }
+  // The straight lead-out is part of the goal: the path comes in along the goal's x axis for lead_out.  Where the
+  // full sphere does not fit along it (a goal off the centre of the opening it is reached through), no centring may
+  // move it, and no other attempt changes that.
+  if (!segmentFree(goal - options_.lead_out * goal_x, goal, sphere)) {
+    std::ostringstream o;
+    o << "the straight lead-out (" << options_.lead_out << " m along the goal's x axis) does not clear the world by "
+      << sphere << " m (the arm's radius + margin + path clearance): the goal is off the centre of the opening it "
+      << "is reached through";
+    return finish(InsertionStatus::kGoalInCollision, o.str());
+  }
   const Eigen::Vector3d axis = mount.linear().col(0).normalized();
   const Eigen::Vector3d base = mount * Eigen::Vector3d(request.start[snake_kinematics::kFeedIndex], 0.0, 0.0);
   const double arm_length =

@@ -174,6 +174,17 @@ TEST(Insertion, TypedRefusals) {
   in_plate.goal.translation() = scene.scene.specimen.pose.translation() + Eigen::Vector3d(0.005, 0.0, 0.0);
   EXPECT_EQ(planner.plan(in_plate).status, smp::InsertionStatus::kGoalInCollision);
 
+  // A goal just past the hole, its straight lead-out through the hole: on the hole's axis it plans; 25 mm off it the
+  // lead-out's sphere (57 mm) reaches past the 75 mm rim, a refusal that says so.
+  smp::InsertionRequest in_hole = request;
+  in_hole.goal.translation() = scene.hole_centre + Eigen::Vector3d(0.09, 0.0, 0.0);
+  const smp::InsertionPlan straight = planner.plan(in_hole);
+  EXPECT_TRUE(straight.success()) << straight.message;
+  in_hole.goal.translation().y() += 0.025;
+  const smp::InsertionPlan off_axis = planner.plan(in_hole);
+  EXPECT_EQ(off_axis.status, smp::InsertionStatus::kGoalInCollision) << off_axis.message;
+  EXPECT_NE(off_axis.message.find("lead-out"), std::string::npos) << off_axis.message;
+
   smp::InsertionRequest far = request;
   far.goal.translation() += Eigen::Vector3d(1.0, 0.0, 0.0);
   const smp::InsertionPlan far_plan = planner.plan(far);

@@ -5,6 +5,8 @@
  */
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <string>
 
@@ -195,6 +197,12 @@ TEST(CollisionChecker, WholeMotionIsCheckedNotOnlyItsWaypoints) {
   EXPECT_GT(swept.checks, 10u);
   EXPECT_NE(swept.describe(2).find("touches the world model between waypoints 0 and 1 of 2"), std::string::npos)
       << swept.describe(2);
+  // Where: the touching link's axis passes within its radius + margin (+ a cell) of the block at (1.01, 0, 0).
+  const Eigen::Vector3d block_centre(1.01, 0.0, 0.0), axis = swept.link_end - swept.link_start;
+  const double t = std::clamp((block_centre - swept.link_start).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+  EXPECT_LT((swept.link_start + t * axis - block_centre).norm(), 0.5 * model.link_diameter + co.margin + 0.02)
+      << swept.describe(2);
+  EXPECT_NE(swept.describe(2).find("its axis from ("), std::string::npos) << swept.describe(2);
 
   // A free swing on one side: checked in steps of at most 5 mm at every link end.
   sk::DofVector near = left;

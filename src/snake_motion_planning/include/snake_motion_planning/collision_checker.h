@@ -93,10 +93,12 @@ struct MotionCheck {
   std::size_t segment = 0;  ///< waypoint index i: the contact lies between waypoints i and i + 1 (or at i)
   double fraction = 0.0;    ///< of the way from waypoint i to i + 1, [0, 1]
   int link = -1;            ///< first colliding link (armLinkSegments() index; the last one is the tool)
-  std::size_t checks = 0;   ///< body checks made
-  double max_step = 0.0;    ///< largest displacement of any link end between two checked configurations, m
+  Eigen::Vector3d link_start = Eigen::Vector3d::Zero();  ///< that link's axis at the contact, world frame, m
+  Eigen::Vector3d link_end = Eigen::Vector3d::Zero();
+  std::size_t checks = 0;  ///< body checks made
+  double max_step = 0.0;   ///< largest displacement of any link end between two checked configurations, m
   /// @brief "" when free, else e.g. "link 15 (of 17, the last is the tool) touches the world model between
-  ///        waypoints 3 and 4 of 40 (at 40 % of that step)".
+  ///        waypoints 3 and 4 of 40 (at 40 % of that step), its axis from (x y z) to (x y z) m".
   std::string describe(std::size_t waypoints) const;
 };
 
