@@ -7,7 +7,8 @@ driver:
   realtime_priority: 30        # SCHED_FIFO priority of the control thread where permitted (0 = normal scheduling)
   reply_timeout_fraction: 0.9  # of the cycle: replies later than this count as missed
   retry_fraction: 0.75         # of the cycle: requests still unanswered then are sent once more
-  max_missed_cycles: 3         # consecutive cycles without any reply -> the motor is dead -> fault
+  max_missed_cycles: 4         # consecutive cycles without any reply -> the motor is dead -> fault (40 ms: a loaded
+                               # PC holds even SCHED_FIFO threads off the CPU for up to 30 ms; docs/system.md)
   status1_per_cycle: 2         # motors whose error flags (0x9A) are read each cycle, round robin
   max_temperature: 70.0        # degC: at or above -> fault (over-temperature)
   warn_temperature: 60.0       # degC: diagnostics WARN

@@ -291,6 +291,18 @@ class ArmDriverNode {
     st.add("frames rejected", s.frames_rejected);
     st.add("replies missed", s.replies_missed);
     st.add("stale frames dropped", s.stale_frames_dropped);
+    // Live motors that came near the fault (a loaded PC, a noisy bus): one line per new longest run of each.
+    std::string near;
+    for (int i = 0; i < kMotors; ++i) {
+      const MotorStatus& m = s.motors[i];
+      if (m.longest_silence < 2 || m.longest_silence <= logged_silence_[i] || m.missed_cycles != 0) continue;
+      logged_silence_[i] = m.longest_silence;
+      near += (near.empty() ? "" : ", ") + std::to_string(m.id) + " (" + std::to_string(m.longest_silence) + ")";
+    }
+    if (!near.empty()) {
+      ROS_WARN("snake_arm_driver: motors answered again after a silence of several cycles (the fault comes at %d): %s",
+               options_.max_missed_cycles, near.c_str());
+    }
     // The control loop since start (snake_common::FixedRateLoop).
     st.add("cycles", s.loop.cycles);
     st.add("cycle overruns", s.loop.overruns);
@@ -318,6 +330,7 @@ class ArmDriverNode {
     st.addf("error flags", "0x%02x", m.error_flags);
     st.add("brake holding", m.brake_holding);
     st.add("missed cycles", m.missed_cycles);
+    st.add("longest silence (cycles)", m.longest_silence);
     st.addf("round trip (ms)", "%.3f", 1e3 * m.round_trip);
   }
 
@@ -326,6 +339,7 @@ class ArmDriverNode {
   snake_kinematics::ArmModel model_;
   std::vector<std::string> joint_names_;  ///< the model's, in DofVector order (joint_states, feedback, tolerances)
   std::unique_ptr<DriverCore> core_;
+  std::array<int, kMotors> logged_silence_{};  ///< longest silence per motor already logged (diagnostics thread)
   ros::Publisher joint_pub_, motor_pub_;
   ros::Subscriber command_sub_;
   std::vector<ros::ServiceServer> services_;

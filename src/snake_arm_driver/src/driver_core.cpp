@@ -307,6 +307,7 @@ void DriverCore::accountReplies(const snake_can::rmd::Exchange& ex, OneShot sent
     MotorStatus& m = motors_[i];
     m.responding = ex.replied(i);  // fresh data this cycle; a late reply (heard) only shows the motor is alive
     m.missed_cycles = ex.heard(i) ? 0 : m.missed_cycles + 1;
+    m.longest_silence = std::max(m.longest_silence, m.missed_cycles);
     m.brake_holding = brakes_.holding() & brake::bit(m.id);
   }
   // The brakes have held for brake_engage_lead: switch the motors off.

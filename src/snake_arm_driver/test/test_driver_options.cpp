@@ -80,7 +80,7 @@ TEST(Options, UnknownKeysAreRefusedNamingThem) {
   const std::string s = shipped();
   // A misspelling beside the right key, one in a nested map, one at the top of the file.
   expectRefused(
-      std::regex_replace(s, std::regex("  max_missed_cycles: 3"), "  max_missed_cycles: 3\n  max_misssed_cycles: 5"),
+      std::regex_replace(s, std::regex("  max_missed_cycles: 4"), "  max_missed_cycles: 4\n  max_misssed_cycles: 5"),
       "driver.max_misssed_cycles");
   expectRefused(std::regex_replace(s, std::regex("    motor_id: 25"), "    motor_id: 25\n    motor_idd: 25"),
                 "driver.feed.motor_idd");
@@ -106,7 +106,7 @@ TEST(Options, ShippedFileLoadsThroughTheTypedLoaderFromTextToo) {
   const DriverOptions b = snake_arm_driver::parseDriverOptions(shipped(), "arm_driver.yaml");
   EXPECT_EQ(a.bus_uri, b.bus_uri);
   EXPECT_EQ(a.cycle_rate, b.cycle_rate);
-  EXPECT_EQ(a.max_missed_cycles, 3);
+  EXPECT_EQ(a.max_missed_cycles, 4);
   EXPECT_EQ(a.status1_per_cycle, b.status1_per_cycle);
   EXPECT_EQ(a.cable_motor_ids, b.cable_motor_ids);
   EXPECT_EQ(a.home_file.find('~'), std::string::npos) << "~ must be expanded: " << a.home_file;

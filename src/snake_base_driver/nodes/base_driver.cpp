@@ -312,6 +312,7 @@ class BaseDriverNode {
     st.addf("voltage (V)", "%.1f", m.voltage);
     st.addf("error flags", "0x%02x", m.error_flags);
     st.add("missed cycles", m.missed_cycles);
+    st.add("longest silence (cycles)", m.longest_silence);
     st.addf("round trip (ms)", "%.3f", 1e3 * m.round_trip);
   }
 

@@ -419,6 +419,7 @@ void BaseDriverCore::cycle() {
   for (int i = 0; i < kWheels; ++i) {
     motors_[i].responding = ex.replied(i);
     motors_[i].missed_cycles = ex.heard(i) ? 0 : motors_[i].missed_cycles + 1;
+    motors_[i].longest_silence = std::max(motors_[i].longest_silence, motors_[i].missed_cycles);
   }
   if (ok) {
     updateOdometry();

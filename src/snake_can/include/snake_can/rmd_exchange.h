@@ -30,6 +30,7 @@ struct MotorReadings {
   uint8_t error_flags = 0;   ///< status-1 error byte
   bool responding = false;   ///< answered in the last cycle
   int missed_cycles = 0;     ///< consecutive cycles without any reply
+  int longest_silence = 0;   ///< the longest such run since start: how near a live motor came to the fault
   double round_trip = 0.0;   ///< s, last request -> reply
   bool angle_known = false;  ///< a 0x92 read has anchored the multi-turn angle
 
