@@ -10,9 +10,7 @@ here only (a bench).  --no-ik skips the IK round trip and the tool move (the lat
 import argparse
 import json
 import math
-import os
 import random
-import sys
 import threading
 import time
 
@@ -27,10 +25,8 @@ from snake_msgs.msg import IkStatus, MoveToolAction, MoveToolGoal, MoveToolResul
 from snake_msgs.srv import SolveIk, SolveIkRequest
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Trigger
+from snake_common import perceived_world as world
 from snake_common.sim_testing import pose_stamped
-
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "test"))
-import arm_motion_world as world  # noqa: E402
 
 
 class Monitor:

@@ -24,11 +24,10 @@ from sensor_msgs.msg import PointCloud2, PointField
 from snake_msgs.msg import Spine
 from snake_msgs.srv import InsertCloud, SolveIk, SolveIkRequest, WorldModelFile
 from std_srvs.srv import Trigger
+from snake_common import perceived_world as world
 from snake_common.sim_testing import Waiter, pose_stamped
 
 import tf2_ros
-
-import arm_motion_world as world
 
 
 class Recorder(Waiter):

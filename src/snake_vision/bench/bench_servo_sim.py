@@ -23,6 +23,8 @@ from geometry_msgs.msg import PoseStamped
 from snake_msgs.msg import (CaptureSceneAction, CaptureSceneGoal, MoveToolAction, MoveToolGoal, ScanPlan,
                             ServoToAction, ServoToGoal)
 from std_srvs.srv import Trigger
+from sensor_msgs.msg import PointCloud2
+from snake_common import perceived_world as world
 from snake_common.sim_testing import Waiter, quat_to_matrix, to_matrix  # noqa: F401
 
 
@@ -159,15 +161,54 @@ class Session:
         truth.wait_for(lambda: bool(plans), "the scan plan", 30.0)
         sub.unregister()
         points = plans[-1].points
-        self.target_index = np.linspace(0, len(points) - 1, min(self.n_targets, len(points))).round().astype(int)
-        self.targets = [to_matrix(points[i].pose.position, points[i].pose.orientation) for i in self.target_index]
+        plan = [to_matrix(p.pose.position, p.pose.orientation) for p in points]
         self.info["plan_points"] = len(points)
-        # Into the hole: tool0 on the arm's axis at the first target's standoff, probe along +x (scene a).
-        rospy.ServiceProxy("/arm_motion/capture_world", Trigger)()
+        # The hole FOUND in the arm motion server's perceived world.  (The arm's own axis is where the hole truly is;
+        # the perceived hole sits some mm off it, by the camera's open-loop FK error, and the 90 mm arm with its
+        # 10 mm margin has only ~13 mm to spare in the perceived 150 mm hole.)
+        r = rospy.ServiceProxy("/arm_motion/capture_world", Trigger)()
+        if not r.success:
+            raise RuntimeError("capture_world failed: " + r.message)
+        cells = world.cells_array(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 20.0))
+        hole = world.find_hole(cells)
+        if hole is None:
+            raise RuntimeError("no hole found in the %d occupied cells of the perceived world" % len(cells))
+        n, c = hole["normal"], hole["centre"]
+        z = np.array([0.0, 0.0, 1.0]) - n[2] * n
+        z /= np.linalg.norm(z)
+        tool_rotation = np.stack([n, np.cross(z, n), z], axis=1)  # x along the hole's axis, z up
+        # At the measuring standoff the tool is still at the wall (about one link beyond it): the hole lets it move
+        # only ~15 mm sideways and not roll.  The plan's points lie on the weld, tens of mm off the hole's axis
+        # (scene a: 45 mm below it), out of that reach.  So the targets are points of the plan's surface (the plane
+        # of its points and normals, on the model) around the hole's axis, 5 mm apart, probe z into the part and x
+        # as the inserted probe's.
+        pts = np.array([t[:3, 3] for t in plan])
+        m = np.mean([t[:3, 2] for t in plan], axis=0)
+        m /= np.linalg.norm(m)
+        d = float(np.mean(pts @ m))
+        on_axis = c + n * ((d - c @ m) / (n @ m))
         probe_tool = tf_matrix(tf.lookup_transform("tool0", "probe", rospy.Time(0), rospy.Duration(5.0)))
+        px = tool_rotation @ probe_tool[:3, 0]
+        px -= (px @ m) * m
+        px /= np.linalg.norm(px)
+        rotation = np.stack([px, np.cross(m, px), m], axis=1)
+        grid = sorted(((u, v) for u in range(-3, 4) for v in range(-3, 4)), key=lambda g: (g[0] ** 2 + g[1] ** 2, g))
+        self.targets = []
+        for u, v in grid[:self.n_targets]:
+            t = np.eye(4)
+            t[:3, :3] = rotation
+            t[:3, 3] = on_axis + 0.005 * (u * rotation[:, 0] + v * rotation[:, 1])
+            self.targets.append(t)
+        self.target_index = np.arange(len(self.targets))
+        lateral = [float(np.linalg.norm((p - c) - ((p - c) @ n) * n)) for p in pts]
+        self.info["plan_points_off_the_hole_axis_m"] = [round(min(lateral), 4), round(max(lateral), 4)]
+        self.info["targets_on_the_surface_at_m"] = [round(float(v), 4) for v in on_axis]
+        # Into the hole: tool0 on the hole's axis at the first target's standoff, x along the axis.
         tool_goal = self.standoff_of(self.targets[0]) @ np.linalg.inv(probe_tool)
-        tool_goal[:3, :3] = np.eye(3)
-        tool_goal[1, 3], tool_goal[2, 3] = 0.0, 1.045
+        tool_goal[:3, :3] = tool_rotation
+        tool_goal[:3, 3] = c + n * ((tool_goal[:3, 3] - c) @ n)
+        self.info["hole"] = {"centre_m": [float(v) for v in c], "radius_m": float(hole["radius"]),
+                             "cells": len(cells)}
         self.move.send_goal_and_wait(MoveToolGoal(target=matrix_to_pose(tool_goal, "odom"),
                                                   mode=MoveToolGoal.INSERTION), rospy.Duration(900.0))
         ins = self.move.get_result()

@@ -1,4 +1,4 @@
-"""The perceived world of the arm motion server, for its rostests and bench (snake_ik, issue 13):
+"""The perceived world of the arm motion server, for rostests and benches (snake_ik issue 13, snake_vision servo):
 - occupied cells from /arm_motion/occupied_cells as an N x 3 array (the product's world frame, odom);
 - insertion_goal(): the hole in the wall and the plate behind it FOUND IN THOSE CELLS (a plane fit, the largest
   enclosed empty circle in it, a circle fit to its rim), so that a goal needs no knowledge of where the robot stands;
