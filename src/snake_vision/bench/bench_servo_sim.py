@@ -174,9 +174,7 @@ class Session:
         if hole is None:
             raise RuntimeError("no hole found in the %d occupied cells of the perceived world" % len(cells))
         n, c = hole["normal"], hole["centre"]
-        z = np.array([0.0, 0.0, 1.0]) - n[2] * n
-        z /= np.linalg.norm(z)
-        tool_rotation = np.stack([n, np.cross(z, n), z], axis=1)  # x along the hole's axis, z up
+        tool_rotation = world.axis_frame(n)  # x along the hole's axis, z up
         # At the measuring standoff the tool is still at the wall (about one link beyond it): the hole lets it move
         # only ~15 mm sideways and not roll.  The plan's points lie on the weld, tens of mm off the hole's axis
         # (scene a: 45 mm below it), out of that reach.  So the targets are points of the plan's surface (the plane

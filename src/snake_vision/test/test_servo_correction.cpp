@@ -10,18 +10,12 @@
 #include "snake_vision/registration.h"
 #include "snake_vision/servo_correction.h"
 #include "snake_vision/servo_node_options.h"
+#include "test_geometry.h"
 
 namespace snake_vision {
 namespace {
 
-Eigen::Isometry3d pose(double x, double y, double z, double rx, double ry, double rz) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  p.linear() = (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return p;
-}
+using test::pose;
 
 // A world-side error that moves the point @p at by (x, y, z) and turns about it by (rx, ry, rz).
 Eigen::Isometry3d about(const Eigen::Vector3d& at, double x, double y, double z, double rx, double ry, double rz) {

@@ -133,13 +133,15 @@ def insertion_goal(cells, standoff=0.10):
     behind = along[(along > 0.1) & (along < 0.8) & (side < 0.05)]
     plate = float(np.percentile(behind, 5)) if len(behind) >= 5 else PLATE_FACE_X - WALL_FRONT_X
     position = c + n * (plate - standoff - TOOL_TO_PROBE_END)
-    x = n
+    hole["plate_distance"] = plate
+    return position, quaternion(axis_frame(n)), hole
+
+
+def axis_frame(n):
+    """Rotation (3 x 3) of a tool0 that looks along the unit vector @p n (its x), z as near world up as x allows."""
     z = np.array([0.0, 0.0, 1.0]) - n[2] * n
     z /= np.linalg.norm(z)
-    y = np.cross(z, x)
-    R = np.stack([x, y, z], axis=1)
-    hole["plate_distance"] = plate
-    return position, quaternion(R), hole
+    return np.stack([n, np.cross(z, n), z], axis=1)
 
 
 def quaternion(R):
