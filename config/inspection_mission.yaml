@@ -7,7 +7,8 @@ mission:
     coupling_retries: 1          # re-approaches before a point is recorded uncoupled
     reconnect_timeout: 10.0      # s waited for the instrument after a drop, per attempt
     reconnect_attempts: 3        # attempts at one point before the mission fails
-    navigate: true               # drive the base to `navigation` first
+    navigate: false              # drive the base to `navigation` first (needs sim.launch navigation:=true and a map
+                                 # of the scene; the base starts at its work pose in plate_behind_wall and pipe_girth_weld)
     capture: true                # capture the scene (model, surface, scan plan, specimen frame) first
   names:                         # the robot's actions, topics and services (resolved in the node's namespace)
     move_base: move_base
@@ -25,9 +26,15 @@ mission:
     scan_speed_scale: 0.3        # fraction of the arm's speed limits between the points of a line
     approach_speed_scale: 0.1    # onto the surface
     free_speed_scale: 0.5        # standoffs and lifts
-    action_timeout: 300.0        # s per action before the mission gives up
+    insertion_speed_scale: 1.0   # insertion through the opening and the retrace out (the feed motor bounds them:
+                                 # about 150 s for the 0.35 m into plate_behind_wall at 1.0)
+    action_timeout: 600.0        # s per action before the mission gives up
     plan_timeout: 10.0           # s to wait for the capture node's latched scan plan
   output:
     directory: /tmp/snake_inspection   # one folder per inspection: inspection_YYYYMMDDTHHMMSSZ
     ut_storage_directory: /tmp/snake_ut  # where ut_imaging writes its run files (its storage.directory)
     ut_reference_frame: odom     # the frame ut_imaging stores the probe poses in (its frames.reference)
+    # recorded to run.bag in the inspection folder while the mission runs (rosbag record); [] = no bag
+    bag_topics: [/tf, /tf_static, /joint_states, /inspection_executive/inspect/feedback,
+                 /inspection_executive/inspect/result, /ut_imaging/image_db, /ut_imaging/info, /arm_motion/spine,
+                 /capture/scan_plan, /capture/merged_cloud, /diagnostics]

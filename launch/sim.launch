@@ -40,8 +40,14 @@
        doc="Run the arm motion server (snake_ik motion.launch: ~solve_ik, spines, world model, ~move_tool, ~follow_tool_path)."/>
   <arg name="vision" default="false"
        doc="Run perception (snake_vision vision.launch: capture/capture_scene, merged cloud, part surface, scan plan; needs motion)."/>
+  <arg name="vision_capture_config" default="$(dirname)/../config/vision_capture.yaml"
+       doc="Capture options when vision is true: views, part box, scan region (the shipped file: plate_behind_wall)."/>
+  <arg name="vision_config" default="$(dirname)/../config/vision.yaml"
+       doc="Perception options when vision is true: registration, segmentation, surface (plane or cylinder), scan plan."/>
   <arg name="inspection" default="false"
        doc="Run the inspection mission (snake_inspection inspection.launch: inspection_executive/inspect; needs motion, vision and the instrument)."/>
+  <arg name="inspection_config" default="$(dirname)/../config/inspection_mission.yaml"
+       doc="The mission's options when inspection is true (stages, standoffs, retries, names, base goal, speeds, output)."/>
   <arg name="servo" default="false"
        doc="Run the visual servo (snake_vision servo.launch: visual_servo/servo_to, measured camera/tool0/probe poses; needs motion and vision)."/>
 
@@ -133,14 +139,14 @@
 
   <!-- Perception: multi-view capture through the motion server, registration, part model and scan plan. -->
   <include if="$(arg vision)" file="$(find snake_vision)/launch/vision.launch">
-    <arg name="config" value="$(dirname)/../config/vision_capture.yaml"/>
-    <arg name="vision_config" value="$(dirname)/../config/vision.yaml"/>
+    <arg name="config" value="$(arg vision_capture_config)"/>
+    <arg name="vision_config" value="$(arg vision_config)"/>
     <arg name="output_dir" value="$(arg output_dir)/vision"/>
   </include>
 
   <!-- The inspection mission: Inspect action over navigation, capture, the motion server and ut_imaging. -->
   <include if="$(arg inspection)" file="$(find snake_inspection)/launch/inspection.launch">
-    <arg name="config" value="$(dirname)/../config/inspection_mission.yaml"/>
+    <arg name="config" value="$(arg inspection_config)"/>
     <arg name="analysis_config" value="$(dirname)/../config/inspection_analysis.yaml"/>
     <arg name="output_dir" value="$(arg output_dir)/inspection"/>
     <arg name="ut_storage_directory" value="$(arg output_dir)/ut"/>

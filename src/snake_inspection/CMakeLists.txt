@@ -46,7 +46,7 @@ set_target_properties(inspection_offline PROPERTIES
 # Node inspection_executive: the Inspect action over move_base, capture, arm_motion and ut_imaging.
 add_executable(inspection_executive nodes/inspection_executive.cpp)
 add_dependencies(inspection_executive ${catkin_EXPORTED_TARGETS})
-target_link_libraries(inspection_executive snake_inspection_core ${catkin_LIBRARIES})
+target_link_libraries(inspection_executive snake_inspection_core ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
 snake_common_warnings(inspection_executive)
 
 install(TARGETS snake_inspection_core inspection_offline inspection_executive
@@ -61,7 +61,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t test_volume test_defects test_analysis test_mission)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
-      target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES})
+      target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES} ${YAML_CPP_LIBRARIES})
       target_compile_definitions(${t} PRIVATE SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml"
         SNAKE_INSPECTION_MISSION_YAML="${SNAKE_REPO_ROOT}/config/inspection_mission.yaml")
       snake_common_warnings(${t})

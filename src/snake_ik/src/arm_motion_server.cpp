@@ -848,9 +848,12 @@ struct ArmMotionServer::Impl {
         const std::string solver = goal->mode == MoveToolGoal::FREE ? "pseudo_inverse" : "hybrid";
         const IkReply reply = solvers.at(solver)->solve(request);
         r.planning_time = reply.solve_time;
-        if (!reply.success())
+        if (!reply.success()) {
+          r.position_error = reply.position_error;  // of the best iterate: how far out of reach
+          r.orientation_error = reply.orientation_error;
           return finishMove(r, MoveToolResult::UNREACHABLE,
                             std::string("IK (") + solver + "): " + msgStatusName(reply.status) + ": " + reply.message);
+        }
         waypoints = interpolateJoints(*x0, reply.solution, opt.move.joint_step);
         // The whole interpolated motion, not only its waypoints: checked whenever a link end moved max_check_step.
         const smp::MotionCheck c =

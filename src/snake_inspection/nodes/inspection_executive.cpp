@@ -2,7 +2,8 @@
 // the robot's own actions: move_base (move_base_msgs/MoveBase), the capture node's ~capture_scene (CaptureScene) and
 // its latched ~scan_plan, arm_motion's ~move_tool (MoveTool: INSERTION to the first standoff, KEEP_SPINE for the
 // standoffs, approaches and scan steps, RETRACE to back out) and ut_imaging's ~acquire (AcquireFrame, store on).
-// Then the inspection folder: the run's MFMC file (copied from ut_imaging's storage), the scan plan, the mission log,
+// Then the inspection folder: the run's MFMC file (copied from ut_imaging's storage), model/ (the capture: views,
+// poses, merged cloud, part, surface), scan_plan.yaml, the mission log,
 // timing.yaml, analysis.yaml, and the analysis (defects.json, report.html, figures), and a latched ~defect_voxels
 // (PointCloud2 in the specimen frame: voxels above half the detection level, field intensity = dB). The poses
 // ut_imaging stored (in output.ut_reference_frame) go to the specimen frame through tf, written to the folder as
@@ -26,14 +27,21 @@
 #include <snake_msgs/ScanPlan.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <yaml-cpp/yaml.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "snake_inspection/analysis.h"
 #include "snake_inspection/mission.h"
@@ -42,6 +50,50 @@ namespace fs = std::filesystem;
 namespace si = snake_inspection;
 
 namespace {
+
+extern "C" char** environ;
+
+/** rosbag record of the mission's topics into one file while it lives (SIGINT on stop: the bag is closed cleanly). */
+class BagRecorder {
+ public:
+  /** @return "" when recording, else why not */
+  std::string start(const std::string& file, const std::vector<std::string>& topics) {
+    if (topics.empty()) return "";
+    std::vector<std::string> args = {"rosbag", "record", "-q", "-O", file, "__name:=inspection_bag_recorder"};
+    args.insert(args.end(), topics.begin(), topics.end());
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(&a[0]);
+    argv.push_back(nullptr);
+    const int e = posix_spawnp(&pid_, "rosbag", nullptr, nullptr, argv.data(), environ);
+    if (e != 0) {
+      pid_ = -1;
+      return std::string("cannot start rosbag record: ") + std::strerror(e);
+    }
+    return "";
+  }
+  /** Stops the recorder and waits up to @p timeout s for it to close the bag. @return "" or what went wrong */
+  std::string stop(double timeout) {
+    if (pid_ <= 0) return "";
+    ::kill(pid_, SIGINT);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > until) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        pid_ = -1;
+        return "rosbag record did not stop within " + std::to_string(timeout) + " s (killed; the bag may be *.active)";
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    pid_ = -1;
+    return "";
+  }
+  ~BagRecorder() { stop(5.0); }
+
+ private:
+  pid_t pid_ = -1;
+};
 
 geometry_msgs::Pose toMsg(const si::ToolPose& p) {
   geometry_msgs::Pose m;
@@ -136,7 +188,11 @@ class ExecutiveNode : public si::MissionPorts {
       std::lock_guard<std::mutex> lock(mutex_);
       have_plan_ = false;  // the plan of this capture, not a latched older one
     }
-    return runAction(*capture_, snake_msgs::CaptureSceneGoal(), "capture");
+    const si::StepResult r = runAction(*capture_, snake_msgs::CaptureSceneGoal(), "capture");
+    const snake_msgs::CaptureSceneResultConstPtr res = capture_->getResult();
+    std::lock_guard<std::mutex> lock(mutex_);
+    capture_dir_ = r.ok && res && !res->file.empty() ? fs::path(res->file).parent_path().string() : "";
+    return r;
   }
 
   si::StepResult plan(std::vector<si::MissionPoint>* points) override {
@@ -167,7 +223,7 @@ class ExecutiveNode : public si::MissionPorts {
   }
 
   si::StepResult insert(const si::ToolPose& first_standoff) override {
-    return moveTool(first_standoff, snake_msgs::MoveToolGoal::INSERTION, o_.free_speed_scale);
+    return moveTool(first_standoff, snake_msgs::MoveToolGoal::INSERTION, o_.insertion_speed_scale);
   }
 
   si::StepResult moveProbe(const si::ToolPose& target, si::Motion kind) override {
@@ -197,7 +253,7 @@ class ExecutiveNode : public si::MissionPorts {
   }
 
   si::StepResult retreat() override {
-    return moveTool(si::ToolPose(), snake_msgs::MoveToolGoal::RETRACE, o_.free_speed_scale);
+    return moveTool(si::ToolPose(), snake_msgs::MoveToolGoal::RETRACE, o_.insertion_speed_scale);
   }
 
   void halt() override {
@@ -255,6 +311,19 @@ class ExecutiveNode : public si::MissionPorts {
     if (r.ok) {
       const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
       if (res && res->error_code != snake_msgs::MoveToolResult::SUCCESS) r = {false, "move_tool: " + res->message};
+    } else {
+      // A refusal comes back aborted: out of reach, no path or in collision means the arm did not move.
+      const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
+      if (res && (res->error_code == snake_msgs::MoveToolResult::UNREACHABLE ||
+                  res->error_code == snake_msgs::MoveToolResult::NO_PATH ||
+                  res->error_code == snake_msgs::MoveToolResult::COLLISION)) {
+        std::ostringstream m;
+        m << "move_tool refused: " << res->message;
+        if (res->error_code == snake_msgs::MoveToolResult::UNREACHABLE)
+          m << " (the best configuration found is " << 1e3 * res->position_error << " mm / "
+            << res->orientation_error * 180.0 / M_PI << " deg off the target)";
+        r = {false, m.str(), true};
+      }
     }
     return r;
   }
@@ -287,18 +356,26 @@ class ExecutiveNode : public si::MissionPorts {
     return best;
   }
 
-  void writeLog(const fs::path& folder, const si::MissionReport& r) const {
-    std::ofstream log(folder / "mission_log.yaml");
-    log << "success: " << (r.success ? "true" : "false") << "\npreempted: " << (r.preempted ? "true" : "false")
-        << "\nmessage: \"" << r.message << "\"\nplan_frame: " << plan_frame_ << "\npoints:\n";
-    for (const si::PointRecord& p : r.points)
-      log << "  - {index: " << p.point.index << ", line: " << p.point.line << ", x: " << p.point.pose.position[0]
-          << ", y: " << p.point.pose.position[1] << ", z: " << p.point.pose.position[2]
-          << ", acquired: " << (p.acquired ? "true" : "false") << ", uncoupled: " << (p.uncoupled ? "true" : "false")
-          << ", not_reached: " << (p.not_reached ? "true" : "false") << ", acquisitions: " << p.acquisitions
-          << ", reconnect_waits: " << p.reconnect_waits << "}\n";
-    std::ofstream timing(folder / "timing.yaml");
-    for (const auto& t : r.timing) timing << t.first << ": " << t.second << "\n";
+  /** The scan plan the mission ran (the capture node's, as received): frame, spacing, step, every point's pose. */
+  void writePlan(const fs::path& path) const {
+    YAML::Emitter y;
+    y << YAML::BeginMap << YAML::Key << "frame" << YAML::Value << plan_msg_.header.frame_id << YAML::Key << "roi_id"
+      << YAML::Value << plan_msg_.roi_id << YAML::Key << "line_spacing_m" << YAML::Value << plan_msg_.line_spacing
+      << YAML::Key << "step_m" << YAML::Value << plan_msg_.step << YAML::Key << "points" << YAML::Value
+      << YAML::BeginSeq;
+    for (const snake_msgs::ScanPoint& p : plan_msg_.points) {
+      const geometry_msgs::Point& x = p.pose.position;
+      const geometry_msgs::Quaternion& q = p.pose.orientation;
+      y << YAML::Flow << YAML::BeginMap << YAML::Key << "line" << YAML::Value << p.line << YAML::Key << "index"
+        << YAML::Value << p.index << YAML::Key << "position" << YAML::Value << YAML::Flow << YAML::BeginSeq << x.x
+        << x.y << x.z << YAML::EndSeq << YAML::Key << "orientation_xyzw" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << q.x << q.y << q.z << q.w << YAML::EndSeq << YAML::Key << "curvature" << YAML::Value << p.curvature
+        << YAML::EndMap;
+    }
+    y << YAML::EndSeq << YAML::EndMap;
+    std::ofstream out(path);
+    out << y.c_str() << "\n";
+    if (!out) throw std::runtime_error("cannot write " + path.string());
   }
 
   void publishVoxels(const si::AnalysisResult& a) {
@@ -345,8 +422,29 @@ class ExecutiveNode : public si::MissionPorts {
     fs::create_directories(o_.ut_storage_directory, ec);
     const fs::file_time_type since = fs::file_time_type::clock::now() - std::chrono::seconds(1);
     ServoPort servo;
-    const si::MissionReport r = si::runMission(*this, o_.executive, &servo);
-    writeLog(folder, r);
+    BagRecorder bag;
+    const std::string bag_problem = bag.start((folder / "run.bag").string(), o_.bag_topics);
+    if (!bag_problem.empty()) ROS_ERROR("inspection_executive: %s", bag_problem.c_str());
+    si::MissionReport r = si::runMission(*this, o_.executive, &servo);
+    const std::string bag_stop = bag.stop(10.0);
+    if (!bag_stop.empty()) ROS_ERROR("inspection_executive: %s", bag_stop.c_str());
+    for (const std::string& p : {bag_problem, bag_stop})
+      if (!p.empty()) r.message += "; " + p;
+    try {
+      si::writeMissionLog(folder.string(), r, plan_frame_);
+      writePlan(folder / "scan_plan.yaml");
+    } catch (const std::exception& e) {
+      ROS_ERROR("inspection_executive: %s", e.what());
+    }
+    std::string model;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      model = capture_dir_;
+    }
+    if (!model.empty()) {  // the capture's views, poses, merged cloud, part and surface
+      fs::copy(model, folder / "model", fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+      if (ec) ROS_ERROR("inspection_executive: cannot copy the model %s: %s", model.c_str(), ec.message().c_str());
+    }
     res.success = r.success;
     res.message = r.message;
     res.points_planned = static_cast<std::uint32_t>(r.points.size());
@@ -420,6 +518,7 @@ class ExecutiveNode : public si::MissionPorts {
   ros::Timer diag_timer_;
   std::mutex mutex_;
   snake_msgs::ScanPlan plan_, plan_msg_;
+  std::string capture_dir_;  // folder the last capture was written to (model, surface), "" when none
   bool have_plan_ = false, running_ = false;
   std::string plan_frame_ = "specimen", last_result_;
   si::MissionFeedback last_feedback_;

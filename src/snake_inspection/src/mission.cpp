@@ -1,7 +1,11 @@
 #include "snake_inspection/mission.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 
 namespace snake_inspection {
 
@@ -64,9 +68,13 @@ void ExecutiveNodeOptions::validate() const {
     if (kv.second.empty()) fail(kv.first, "must not be empty");
   for (const auto& kv : {std::make_pair("motion.scan_speed_scale", scan_speed_scale),
                          std::make_pair("motion.approach_speed_scale", approach_speed_scale),
-                         std::make_pair("motion.free_speed_scale", free_speed_scale)})
+                         std::make_pair("motion.free_speed_scale", free_speed_scale),
+                         std::make_pair("motion.insertion_speed_scale", insertion_speed_scale)})
     if (!(kv.second > 0.0 && kv.second <= 1.0)) fail(kv.first, "must be in (0, 1]");
   if (!(action_timeout > 0.0)) fail("motion.action_timeout", "must be > 0 s");
+  for (std::size_t i = 0; i < bag_topics.size(); ++i)
+    if (bag_topics[i].empty() || bag_topics[i].find_first_of(" \t\n") != std::string::npos)
+      fail("output.bag_topics[" + std::to_string(i) + "]", "must be a topic name (not empty, no blanks)");
   if (!(plan_timeout > 0.0)) fail("motion.plan_timeout", "must be > 0 s");
   if (!std::isfinite(nav_x) || !std::isfinite(nav_y) || !std::isfinite(nav_yaw)) fail("navigation", "must be finite");
 }
@@ -96,6 +104,7 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     o.scan_speed_scale = m.getInRange("scan_speed_scale", 1e-3, 1.0, o.scan_speed_scale);
     o.approach_speed_scale = m.getInRange("approach_speed_scale", 1e-3, 1.0, o.approach_speed_scale);
     o.free_speed_scale = m.getInRange("free_speed_scale", 1e-3, 1.0, o.free_speed_scale);
+    o.insertion_speed_scale = m.getInRange("insertion_speed_scale", 1e-3, 1.0, o.insertion_speed_scale);
     o.action_timeout = m.getInRange("action_timeout", 1.0, 3600.0, o.action_timeout);
     o.plan_timeout = m.getInRange("plan_timeout", 0.1, 600.0, o.plan_timeout);
   }
@@ -104,6 +113,7 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     o.output_directory = m.get<std::string>("directory", o.output_directory);
     o.ut_storage_directory = m.get<std::string>("ut_storage_directory", o.ut_storage_directory);
     o.ut_reference_frame = m.get<std::string>("ut_reference_frame", o.ut_reference_frame);
+    if (m.has("bag_topics")) o.bag_topics = m.getList<std::string>("bag_topics");
   }
   root.finish();
   try {
@@ -160,8 +170,13 @@ class Run {
     }
     report_.timing.emplace_back("scanning", seconds(t_scan));
     if (!stage("retreating", [&] { return ports_.retreat(); })) return finish();
+    finish();
+    if (report_.acquired + report_.uncoupled == 0)
+      return fail("no scan point could be reached" + (first_gap_.empty() ? std::string() : ": " + first_gap_));
     report_.success = true;
     report_.message = "inspection done";
+    if (report_.not_reached > 0)
+      report_.message += "; " + std::to_string(report_.not_reached) + " points not reached (first: " + first_gap_ + ")";
     feedback("done", plan.empty() ? 0 : plan.back().index);
     return finish();
   }
@@ -231,36 +246,76 @@ class Run {
     ports_.feedback(f);
   }
 
-  bool move(const ToolPose& target, Motion kind) {
-    if (cancelledNow()) return false;
+  enum class Moved { kDone, kRefused, kStopped };
+
+  /** One motion; a refusal (the arm did not move) comes back with its reason, any other failure ends the mission. */
+  Moved tryMove(const ToolPose& target, Motion kind, std::string* why) {
+    if (cancelledNow()) return Moved::kStopped;
     const StepResult r = ports_.moveProbe(target, kind);
-    if (cancelledNow()) return false;
-    if (!r.ok) {
-      fail(std::string(toString(kind)) + ": " + r.message);
-      return false;
+    if (cancelledNow()) return Moved::kStopped;
+    if (r.ok) {
+      current_ = target;
+      return Moved::kDone;
     }
-    current_ = target;
-    return true;
+    *why = std::string(toString(kind)) + ": " + r.message;
+    if (r.refused) return Moved::kRefused;
+    fail(*why);
+    return Moved::kStopped;
   }
 
+  /** A motion the mission cannot go on without (a refusal ends it too). */
+  bool move(const ToolPose& target, Motion kind) {
+    std::string why;
+    const Moved m = tryMove(target, kind, &why);
+    if (m == Moved::kRefused) fail(why);
+    return m == Moved::kDone;
+  }
+
+  /** Points [begin, end) recorded not reached, with the reason. */
+  void unreached(std::size_t begin, std::size_t end, const std::string& why) {
+    for (std::size_t i = begin; i < end; ++i) {
+      report_.points[i].not_reached = true;
+      report_.points[i].message = why;
+    }
+    if (first_gap_.empty()) first_gap_ = why;
+  }
+
+  /** One line: standoff and approach (either refused: the line is not reached, the next line is tried), its points
+   *  (a scan step refused: that point is not reached, the next is tried from where the probe is), lift off.
+   *  @return false when the mission ends here */
   bool scanLine(const std::vector<MissionPoint>& plan, std::size_t begin, std::size_t end) {
     ToolPose start = plan[begin].pose;
-    if (!move(standoffPose(start, o_.standoff), Motion::kStandoff)) return false;
+    std::string why;
+    const std::string line = "line " + std::to_string(plan[begin].line) + " ";
+    Moved m = tryMove(standoffPose(start, o_.standoff), Motion::kStandoff, &why);
+    if (m == Moved::kRefused) unreached(begin, end, line + why);
+    if (m != Moved::kDone) return m == Moved::kRefused;
     std::array<double, 3> offset{{0, 0, 0}};
     if (servo_) {  // the visual servo's correction of the line's start, measured at the standoff
       start = servo_->correct(start, &tip_error_);
       for (int a = 0; a < 3; ++a) offset[a] = start.position[a] - plan[begin].pose.position[a];
-      if (!move(standoffPose(start, o_.standoff), Motion::kStandoff)) return false;
+      m = tryMove(standoffPose(start, o_.standoff), Motion::kStandoff, &why);
+      if (m == Moved::kRefused) unreached(begin, end, line + why);
+      if (m != Moved::kDone) return m == Moved::kRefused;
     }
     for (std::size_t i = begin; i < end; ++i) {  // the line's points shifted as its start was (the servo's offset)
       for (int a = 0; a < 3; ++a) report_.points[i].point.pose.position[a] = plan[i].pose.position[a] + offset[a];
       if (i == begin) report_.points[i].point.pose.orientation = start.orientation;
     }
-    if (!move(report_.points[begin].point.pose, Motion::kApproach)) return false;
+    m = tryMove(report_.points[begin].point.pose, Motion::kApproach, &why);
+    if (m == Moved::kRefused) unreached(begin, end, line + why);
+    if (m != Moved::kDone) return m == Moved::kRefused;
     in_contact_ = true;
     for (std::size_t i = begin; i < end; ++i) {
       feedback("scanning", plan[i].index);
-      if (i > begin && !move(report_.points[i].point.pose, Motion::kScanStep)) return false;
+      if (i > begin) {
+        m = tryMove(report_.points[i].point.pose, Motion::kScanStep, &why);
+        if (m == Moved::kRefused) {
+          unreached(i, i + 1, "point " + std::to_string(plan[i].index) + " " + why);
+          continue;
+        }
+        if (m != Moved::kDone) return false;
+      }
       if (!acquirePoint(report_.points[i])) return false;
     }
     if (!move(standoffPose(current_, o_.standoff), Motion::kLiftOff)) return false;
@@ -316,6 +371,7 @@ class Run {
   ToolPose current_;
   bool in_contact_ = false;
   double tip_error_ = 0.0;
+  std::string first_gap_;  // why the first point not reached was not
 };
 
 }  // namespace
@@ -323,6 +379,35 @@ class Run {
 MissionReport runMission(MissionPorts& ports, const MissionOptions& options, ServoCorrection* servo) {
   options.validate();
   return Run(ports, options, servo).go();
+}
+
+void writeMissionLog(const std::string& folder, const MissionReport& r, const std::string& plan_frame) {
+  YAML::Emitter log;
+  log << YAML::BeginMap << YAML::Key << "success" << YAML::Value << r.success << YAML::Key << "preempted" << YAML::Value
+      << r.preempted << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << r.message << YAML::Key
+      << "plan_frame" << YAML::Value << plan_frame << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+  for (const PointRecord& p : r.points) {
+    log << YAML::Flow << YAML::BeginMap << YAML::Key << "index" << YAML::Value << p.point.index << YAML::Key << "line"
+        << YAML::Value << p.point.line;
+    const char* axes[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) log << YAML::Key << axes[a] << YAML::Value << p.point.pose.position[a];
+    log << YAML::Key << "acquired" << YAML::Value << p.acquired << YAML::Key << "uncoupled" << YAML::Value
+        << p.uncoupled << YAML::Key << "not_reached" << YAML::Value << p.not_reached << YAML::Key << "acquisitions"
+        << YAML::Value << p.acquisitions << YAML::Key << "reconnect_waits" << YAML::Value << p.reconnect_waits
+        << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message << YAML::EndMap;
+  }
+  log << YAML::EndSeq << YAML::EndMap;
+  YAML::Emitter timing;
+  timing << YAML::BeginMap;
+  for (const auto& t : r.timing) timing << YAML::Key << t.first << YAML::Value << t.second;
+  timing << YAML::EndMap;
+  for (const auto& f : {std::make_pair(std::string("mission_log.yaml"), log.c_str()),
+                        std::make_pair(std::string("timing.yaml"), timing.c_str())}) {
+    const std::string path = folder + "/" + f.first;
+    std::ofstream out(path);
+    out << f.second << "\n";
+    if (!out) throw std::runtime_error("mission: cannot write " + path);
+  }
 }
 
 }  // namespace snake_inspection

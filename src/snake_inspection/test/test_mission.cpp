@@ -3,9 +3,14 @@
 // the arm off, a failing stage, the servo's correction applied to its line.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
+
+#include <yaml-cpp/yaml.h>
 
 #include "snake_inspection/mission.h"
 
@@ -21,6 +26,10 @@ class FakePorts : public si::MissionPorts {
   int reconnect_after = 2;                       // waitInstrument calls until it is back
   int cancel_after_acquisitions = -1;            // cancel once this many frames were stored
   std::string fail_stage;
+  // Refuse the motion (the arm does not move): kind and the point it goes to (line, index along the line, from the
+  // fake plan's positions x = 1 mm * k, y = 10 mm * line).
+  std::function<bool(si::Motion, std::uint32_t line, std::uint32_t k)> refuse;
+  bool fail_moves = false;              // every motion fails (a driver fault: not a refusal)
   std::map<std::uint32_t, int> stored;  // coupled frames per point
   int acquisitions = 0, waits = 0, halts = 0;
   bool connected = true, moving_in_contact = false;
@@ -46,6 +55,13 @@ class FakePorts : public si::MissionPorts {
   }
   si::StepResult insert(const si::ToolPose&) override { return ok("insert"); }
   si::StepResult moveProbe(const si::ToolPose& target, si::Motion kind) override {
+    const auto line = static_cast<std::uint32_t>(std::lround(target.position[1] / 0.01));
+    const auto k = static_cast<std::uint32_t>(std::lround(target.position[0] / 0.001));
+    if (refuse && refuse(kind, line, k)) {
+      log.push_back(std::string("refused ") + si::toString(kind));
+      return {false, "IK: out of reach", true};
+    }
+    if (fail_moves) return {false, "driver fault: motor 3 stopped answering", false};
     last_target = target;
     log.push_back(std::string("move ") + si::toString(kind));
     return {true, ""};
@@ -175,6 +191,71 @@ TEST(Mission, ServoCorrectionShiftsItsLine) {
   for (const si::PointRecord& p : r.points)
     EXPECT_NEAR(p.point.pose.position[1], 0.01 * p.point.line + 0.002, 1e-12) << p.point.index;
   EXPECT_DOUBLE_EQ(ports.feedbacks.back().tip_error, 0.002);
+}
+
+TEST(Mission, RefusedLineOrPointIsNotReachedAndTheMissionGoesOn) {
+  FakePorts ports;
+  // Line 1's standoff is out of reach; on line 2 the step to its third point is refused.
+  ports.refuse = [](si::Motion kind, std::uint32_t line, std::uint32_t k) {
+    return (line == 1 && kind == si::Motion::kStandoff) || (line == 2 && k == 2 && kind == si::Motion::kScanStep);
+  };
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(r.acquired, 7u);
+  EXPECT_EQ(r.not_reached, 5u);
+  for (std::uint32_t i = 4; i < 8; ++i) {
+    EXPECT_TRUE(r.points[i].not_reached) << i;
+    EXPECT_NE(r.points[i].message.find("line 1 standoff: IK: out of reach"), std::string::npos) << r.points[i].message;
+  }
+  EXPECT_TRUE(r.points[10].not_reached);
+  EXPECT_NE(r.points[10].message.find("point 10 scan step"), std::string::npos) << r.points[10].message;
+  EXPECT_TRUE(r.points[11].acquired);  // the next point, from where the probe was
+  EXPECT_EQ(ports.stored.count(10), 0u);
+  EXPECT_NE(r.message.find("5 points not reached"), std::string::npos) << r.message;
+  EXPECT_EQ(ports.log.back(), "retreat");  // out of the part at the end
+}
+
+TEST(Mission, NothingReachableFailsAfterRetreating) {
+  FakePorts ports;
+  ports.refuse = [](si::Motion kind, std::uint32_t, std::uint32_t) { return kind == si::Motion::kStandoff; };
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.not_reached, 12u);
+  EXPECT_NE(r.message.find("no scan point could be reached: line 0 standoff: IK: out of reach"), std::string::npos)
+      << r.message;
+  EXPECT_EQ(ports.log.back(), "retreat");
+}
+
+TEST(Mission, MotionFaultIsNotARefusal) {
+  FakePorts ports;
+  ports.fail_moves = true;
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("standoff: driver fault"), std::string::npos) << r.message;
+  EXPECT_NE(ports.log.back(), "retreat");  // a faulted arm is not driven further
+}
+
+TEST(Mission, LogIsYamlWhateverTheMessages) {
+  FakePorts ports;
+  ports.refuse = [](si::Motion kind, std::uint32_t line, std::uint32_t) {
+    return line == 2 && kind == si::Motion::kApproach;
+  };
+  si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  r.message += " \"quoted\": {braces}, #hash";
+  const std::string dir = (std::filesystem::temp_directory_path() / "snake_mission_log_test").string();
+  std::filesystem::create_directories(dir);
+  si::writeMissionLog(dir, r, "odom");
+  const YAML::Node y = YAML::LoadFile(dir + "/mission_log.yaml");
+  EXPECT_EQ(y["message"].as<std::string>(), r.message);
+  EXPECT_EQ(y["plan_frame"].as<std::string>(), "odom");
+  ASSERT_EQ(y["points"].size(), 12u);
+  EXPECT_TRUE(y["points"][9]["not_reached"].as<bool>());
+  EXPECT_EQ(y["points"][9]["message"].as<std::string>(), r.points[9].message);
+  EXPECT_TRUE(y["points"][3]["acquired"].as<bool>());
+  EXPECT_NEAR(y["points"][5]["y"].as<double>(), 0.01, 1e-12);
+  const YAML::Node t = YAML::LoadFile(dir + "/timing.yaml");
+  EXPECT_GE(t["capturing"].as<double>(), 0.0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Mission, StandoffAlongTheProbeZ) {

@@ -6,7 +6,8 @@
 // (tf of tool0 at the cloud's stamp x hand-eye).  Then registration (registerViews), the merged cloud published
 // latched on ~merged_cloud and written with the views and poses.txt (writeCapture) into ~output_dir/capture_<n>,
 // and, when part_model.enabled, the part model: segmentation, B-spline surface (~surface_marker), scan plan
-// (~scan_plan, ~scan_plan_markers, latched).
+// (~scan_plan, ~scan_plan_markers, latched), the part written beside the capture (writePartModel: part.pcd,
+// surface.ply, surface.yaml).
 // Parameters: ~config (config/vision_capture.yaml), ~vision_config (config/vision.yaml), ~output_dir,
 // ~hand_eye_file ("" = tool0 -> camera_frame from tf, the URDF's nominal mounting), ~hand_eye_save_file (where
 // ~save_hand_eye writes; "" = ~hand_eye_file, or output_dir/hand_eye.yaml when that is empty too).
@@ -386,6 +387,7 @@ class CaptureNode {
     result->views_used = static_cast<uint32_t>(reg.views_used);
     result->fitness_rms = reg.fitness_rms;
     result->cloud_topic = merged_pub_.getTopic();
+    std::string capture_dir;
     if (!output_dir_.empty()) {
       snake_vision::Capture capture;
       capture.frame = o_.world_frame;
@@ -398,6 +400,7 @@ class CaptureNode {
       const std::string dir = (std::filesystem::path(output_dir_) / name).string();
       snake_vision::writeCapture(dir, capture);  // throws naming the file
       result->file = dir + "/merged.pcd";
+      capture_dir = dir;
     }
     std::ostringstream msg;
     msg << reg.views_used << " of " << n << " views registered, fitness RMS " << 1e3 * reg.fitness_rms << " mm, "
@@ -409,7 +412,7 @@ class CaptureNode {
     if (o_.part_model.enabled) {
       feedback("modelling", n, n);
       const Eigen::Vector3d viewpoint = reg.views[static_cast<std::size_t>(reg.reference)].pose.translation();
-      msg << "; " << partModel(*reg.merged, viewpoint, out.header.stamp);
+      msg << "; " << partModel(*reg.merged, viewpoint, out.header.stamp, capture_dir);
     }
     result->message = msg.str();
     ROS_INFO("capture: %s", result->message.c_str());
@@ -495,7 +498,9 @@ class CaptureNode {
   }
 
   /** @brief Segmentation, surface, scan plan on the merged cloud; a sentence of what came out (never throws). */
-  std::string partModel(const Cloud& merged, const Eigen::Vector3d& viewpoint, const ros::Time& stamp) {
+  /** Part model, surface and scan plan of the merged cloud; written beside the capture when @p dir is not empty. */
+  std::string partModel(const Cloud& merged, const Eigen::Vector3d& viewpoint, const ros::Time& stamp,
+                        const std::string& dir) {
     std::ostringstream s;
     try {
       const snake_vision::SegmentationResult seg =
@@ -506,7 +511,9 @@ class CaptureNode {
       snake_vision::FitReport fit;
       const snake_vision::BSplineSurface surface =
           snake_vision::BSplineSurface::fit(part, vo_.surface, viewpoint, &fit);
-      publishMesh(surface.mesh(o_.part_model.mesh_step), stamp);
+      const snake_vision::SurfaceMesh mesh = surface.mesh(o_.part_model.mesh_step);
+      publishMesh(mesh, stamp);
+      if (!dir.empty()) snake_vision::writePartModel(dir, *seg.part, surface, fit, mesh, o_.world_frame);
       publishSpecimen(surface, stamp);
       s << "part " << part.size() << " points, surface fit RMS " << 1e3 * fit.rms << " mm";
       const snake_vision::ScanPlanResult plan = snake_vision::planScan(surface, o_.part_model.region, vo_.scan_plan);

@@ -1,6 +1,9 @@
 #include "snake_vision/capture_io.h"
 
+#include <pcl/PolygonMesh.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
 
 #include <filesystem>
 #include <fstream>
@@ -118,6 +121,57 @@ Capture readCapture(const std::string& dir) {
       throw std::runtime_error("capture: cannot read " + dir + "/merged.pcd");
   }
   return c;
+}
+
+void writePartModel(const std::string& dir, const Cloud& part, const BSplineSurface& surface, const FitReport& fit,
+                    const SurfaceMesh& mesh, const std::string& frame) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("part model: cannot create " + dir + ": " + ec.message());
+  if (!part.empty() && pcl::io::savePCDFileBinary(dir + "/part.pcd", part) != 0)
+    throw std::runtime_error("part model: cannot write " + dir + "/part.pcd");
+  pcl::PointCloud<pcl::PointNormal> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    pcl::PointNormal q;
+    q.getVector3fMap() = mesh.vertices[i].cast<float>();
+    q.getNormalVector3fMap() = mesh.normals[i].cast<float>();
+    q.curvature = 0.0f;
+    vertices.push_back(q);
+  }
+  pcl::PolygonMesh m;
+  pcl::toPCLPointCloud2(vertices, m.cloud);
+  m.polygons.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    pcl::Vertices v;
+    v.vertices = {static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]), static_cast<std::uint32_t>(t[2])};
+    m.polygons.push_back(v);
+  }
+  if (pcl::io::savePLYFileBinary(dir + "/surface.ply", m) != 0)
+    throw std::runtime_error("part model: cannot write " + dir + "/surface.ply");
+  const std::string yaml = dir + "/surface.yaml";
+  std::ofstream f(yaml);
+  if (!f) throw std::runtime_error("part model: cannot write " + yaml);
+  const SurfaceBase& b = surface.base();
+  auto vec = [&f](const Eigen::Vector3d& x) { f << "[" << x.x() << ", " << x.y() << ", " << x.z() << "]"; };
+  f << std::setprecision(17);
+  f << "# snake_vision part surface: tensor-product cubic B-spline height field over the base (m, frame below);\n"
+    << "# the mesh is surface.ply, the part's points part.pcd\n";
+  f << "frame: " << frame << "\nbase:\n  shape: " << (b.shape == BaseShape::kCylinder ? "cylinder" : "plane")
+    << "\n  origin: ";
+  vec(b.origin);
+  f << "\n  e1: ";
+  vec(b.e1);
+  f << "\n  e2: ";
+  vec(b.e2);
+  f << "\n  normal: ";
+  vec(b.normal);
+  f << "\n  radius: " << b.radius << "\nparameters: {u: [" << surface.uMin() << ", " << surface.uMax() << "], v: ["
+    << surface.vMin() << ", " << surface.vMax() << "]}\n";
+  f << "fit: {points: " << fit.points << ", rms_m: " << fit.rms << ", p95_m: " << fit.p95 << ", max_m: " << fit.max
+    << ", control_u: " << fit.control_u << ", control_v: " << fit.control_v << "}\n";
+  f << "mesh: {vertices: " << mesh.vertices.size() << ", triangles: " << mesh.triangles.size() << "}\n";
+  if (!f) throw std::runtime_error("part model: cannot write " + yaml);
 }
 
 void applyRegistration(const RegistrationResult& r, Capture* c) {

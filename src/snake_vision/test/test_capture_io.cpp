@@ -4,7 +4,10 @@
 // files gives the model it was recorded with.
 #include <gtest/gtest.h>
 
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
 #include <pcl/kdtree/kdtree_flann.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -71,6 +74,51 @@ TEST(CaptureIo, RoundTrip) {
   }
   ASSERT_TRUE(r.merged);
   EXPECT_EQ(r.merged->size(), 1u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CaptureIo, PartModelFilesHoldTheSurface) {
+  // A tilted plane z = 0.5 + 0.1 x, fitted and written: the PLY's vertices lie on it with its normal, and
+  // surface.yaml gives the base, the parameter range and the fit.
+  std::vector<Eigen::Vector3d> pts;
+  Cloud part;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 30; ++j) {
+      const double x = -0.1 + 0.005 * i, y = -0.075 + 0.005 * j;
+      pts.emplace_back(x, y, 0.5 + 0.1 * x);
+      part.push_back(PointT(static_cast<float>(x), static_cast<float>(y), static_cast<float>(0.5 + 0.1 * x)));
+    }
+  SurfaceFitOptions o;
+  FitReport fit;
+  const BSplineSurface surface = BSplineSurface::fit(pts, o, Eigen::Vector3d(0, 0, 2), &fit);
+  const SurfaceMesh mesh = surface.mesh(0.01);
+  ASSERT_GT(mesh.triangles.size(), 100u);
+  const std::string dir = tempDir("part_model");
+  writePartModel(dir, part, surface, fit, mesh, "odom");
+
+  pcl::PolygonMesh m;
+  ASSERT_EQ(pcl::io::loadPLYFile(dir + "/surface.ply", m), 0);
+  pcl::PointCloud<pcl::PointNormal> v;
+  pcl::fromPCLPointCloud2(m.cloud, v);
+  ASSERT_EQ(v.size(), mesh.vertices.size());
+  ASSERT_EQ(m.polygons.size(), mesh.triangles.size());
+  const Eigen::Vector3d n = Eigen::Vector3d(-0.1, 0, 1).normalized();
+  for (const auto& q : v) {
+    EXPECT_NEAR(q.z, 0.5 + 0.1 * q.x, 1e-5);
+    EXPECT_GT(q.getNormalVector3fMap().cast<double>().dot(n), 0.99999);
+  }
+  Cloud back;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir + "/part.pcd", back), 0);
+  EXPECT_EQ(back.size(), part.size());
+
+  const YAML::Node y = YAML::LoadFile(dir + "/surface.yaml");
+  EXPECT_EQ(y["frame"].as<std::string>(), "odom");
+  EXPECT_EQ(y["base"]["shape"].as<std::string>(), "plane");
+  EXPECT_NEAR(y["fit"]["rms_m"].as<double>(), fit.rms, 1e-12);
+  EXPECT_EQ(y["fit"]["points"].as<std::size_t>(), pts.size());
+  EXPECT_NEAR(y["parameters"]["u"][1].as<double>() - y["parameters"]["u"][0].as<double>(),
+              surface.uMax() - surface.uMin(), 1e-12);
+  EXPECT_EQ(y["mesh"]["triangles"].as<std::size_t>(), mesh.triangles.size());
   std::filesystem::remove_all(dir);
 }
 

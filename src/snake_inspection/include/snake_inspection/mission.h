@@ -61,23 +61,27 @@ MissionOptions loadMissionOptions(const snake_common::OptionsReader& map);
 
 /** @brief Everything config/inspection_mission.yaml holds for node inspection_executive (map `mission:`). */
 struct ExecutiveNodeOptions {
-  MissionOptions executive;                                ///< `executive:`
-  std::string move_base_action = "move_base";              ///< `names.move_base` (move_base_msgs/MoveBase)
-  std::string capture_action = "capture/capture_scene";    ///< `names.capture` (snake_msgs/CaptureScene)
-  std::string scan_plan_topic = "capture/scan_plan";       ///< `names.scan_plan` (snake_msgs/ScanPlan, latched)
-  std::string move_tool_action = "arm_motion/move_tool";   ///< `names.move_tool` (snake_msgs/MoveTool)
-  std::string acquire_service = "ut_imaging/acquire";      ///< `names.acquire` (snake_msgs/AcquireFrame)
-  std::string nav_frame = "odom";                          ///< `navigation.frame`
-  double nav_x = 0.0, nav_y = 0.0, nav_yaw = 0.0;          ///< `navigation.x`, `y` (m), `yaw_deg`: the base goal
-  std::string tip_frame = "probe";                         ///< `motion.tip_frame`
-  double scan_speed_scale = 0.3;                           ///< `motion.scan_speed_scale`: along the line
-  double approach_speed_scale = 0.1;                       ///< `motion.approach_speed_scale`: onto the surface
-  double free_speed_scale = 0.5;                           ///< `motion.free_speed_scale`: standoffs, lifts
-  double action_timeout = 300.0;                           ///< `motion.action_timeout` (s) per action
-  double plan_timeout = 10.0;                              ///< `motion.plan_timeout` (s) for the latched scan plan
+  MissionOptions executive;                               ///< `executive:`
+  std::string move_base_action = "move_base";             ///< `names.move_base` (move_base_msgs/MoveBase)
+  std::string capture_action = "capture/capture_scene";   ///< `names.capture` (snake_msgs/CaptureScene)
+  std::string scan_plan_topic = "capture/scan_plan";      ///< `names.scan_plan` (snake_msgs/ScanPlan, latched)
+  std::string move_tool_action = "arm_motion/move_tool";  ///< `names.move_tool` (snake_msgs/MoveTool)
+  std::string acquire_service = "ut_imaging/acquire";     ///< `names.acquire` (snake_msgs/AcquireFrame)
+  std::string nav_frame = "odom";                         ///< `navigation.frame`
+  double nav_x = 0.0, nav_y = 0.0, nav_yaw = 0.0;         ///< `navigation.x`, `y` (m), `yaw_deg`: the base goal
+  std::string tip_frame = "probe";                        ///< `motion.tip_frame`
+  double scan_speed_scale = 0.3;                          ///< `motion.scan_speed_scale`: along the line
+  double approach_speed_scale = 0.1;                      ///< `motion.approach_speed_scale`: onto the surface
+  double free_speed_scale = 0.5;                          ///< `motion.free_speed_scale`: standoffs, lifts
+  double insertion_speed_scale = 1.0;  ///< `motion.insertion_speed_scale`: insertion and retrace (feed-bound)
+  double action_timeout = 300.0;       ///< `motion.action_timeout` (s) per action
+  double plan_timeout = 10.0;          ///< `motion.plan_timeout` (s) for the latched scan plan
   std::string output_directory = "/tmp/snake_inspection";  ///< `output.directory`: one folder per inspection
   std::string ut_storage_directory = "/tmp/snake_ut";      ///< `output.ut_storage_directory`: ut_imaging's storage
   std::string ut_reference_frame = "odom";  ///< `output.ut_reference_frame`: the frame ut_imaging stores poses in
+  /// `output.bag_topics`: recorded to run.bag in the inspection folder while the mission runs (rosbag record);
+  /// empty: no bag
+  std::vector<std::string> bag_topics;
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. */
   void validate() const;
@@ -89,8 +93,10 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path);
 
 /** @brief Outcome of a motion or a stage. */
 struct StepResult {
-  bool ok = false;      ///< done
-  std::string message;  ///< what happened (why not, when not ok)
+  bool ok = false;       ///< done
+  std::string message;   ///< what happened (why not, when not ok)
+  bool refused = false;  ///< not ok, and refused before anything moved (out of reach, in collision, no path): the
+                         ///< arm is where it was, so the mission may go on without that motion
 };
 
 /** @brief What one acquisition gave. */
@@ -165,10 +171,10 @@ struct PointRecord {
   MissionPoint point;        ///< the plan's point
   bool acquired = false;     ///< a coupled frame was stored
   bool uncoupled = false;    ///< recorded uncoupled after the retries
-  bool not_reached = false;  ///< the mission ended (failure, cancel) before it
+  bool not_reached = false;  ///< not acquired: the mission ended before it, or the arm could not get there (message)
   int acquisitions = 0;      ///< frames acquired there (coupled or not)
   int reconnect_waits = 0;   ///< waits for the instrument there
-  std::string message;       ///< last acquisition's message
+  std::string message;       ///< last acquisition's message, or why the point was not reached
 };
 
 /** @brief The mission's outcome. */
@@ -180,6 +186,13 @@ struct MissionReport {
   std::uint32_t acquired = 0, uncoupled = 0, not_reached = 0;  ///< counts
   std::vector<std::pair<std::string, double>> timing;          ///< stage, s (wall)
 };
+
+/**
+ * @brief Writes the mission's record into @p folder: mission_log.yaml (success, preempted, message, plan frame, one
+ *        entry per planned point: index, line, position, acquired / uncoupled / not reached, acquisitions,
+ *        reconnect waits, message) and timing.yaml (seconds per stage). @throws std::runtime_error naming the file
+ */
+void writeMissionLog(const std::string& folder, const MissionReport& report, const std::string& plan_frame);
 
 /** @brief Runs the whole mission through @p ports (see the file comment). @param options validated here
  *  @param servo correction at each line's standoff (nullptr: none) */

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "snake_vision/registration.h"
+#include "snake_vision/surface.h"
 
 namespace snake_vision {
 
@@ -40,6 +41,15 @@ void writeCapture(const std::string& dir, const Capture& capture);
  * @throws std::runtime_error naming the file and line of the problem
  */
 Capture readCapture(const std::string& dir);
+
+/**
+ * @brief Writes the part model beside a capture in @p dir (created if missing): `part.pcd` (the segmented part,
+ *        world frame), `surface.ply` (the fitted surface as a triangle mesh with normals, world frame, m) and
+ *        `surface.yaml` (base shape, origin, axes, radius, parameter range, fit residuals).
+ * @throws std::runtime_error naming the file that cannot be written
+ */
+void writePartModel(const std::string& dir, const Cloud& part, const BSplineSurface& surface, const FitReport& fit,
+                    const SurfaceMesh& mesh, const std::string& frame);
 
 /** @brief Copies the registration's outcome (poses, used, reason) into the capture's views. */
 void applyRegistration(const RegistrationResult& result, Capture* capture);
