@@ -7,9 +7,10 @@
 #   make bench-ik  IK benchmark -> bench/results/ik.json (also bench-can, bench-tfm, bench-tfm-image, bench-tfm-gpu,
 #                  bench-lidar, bench-localization, bench-nav, bench-motion,
 #                  bench-vision, bench-servo)
+#   make screenshot-motion / screenshot-vision  rviz pictures under Xvfb -> docs/images/
 #   make map-plant-room  rebuilds config/maps/plant_room.{yaml,pgm} by ICP-SLAM in the simulator (scripts/make_map.sh)
 .PHONY: all setup build test test-stress soak demo urdf bench-ik bench-can bench-tfm bench-tfm-image bench-tfm-gpu \
-	bench-lidar bench-localization bench-nav bench-motion bench-vision bench-servo screenshot-motion map-plant-room clean
+	bench-lidar bench-localization bench-nav bench-motion bench-vision bench-servo screenshot-motion screenshot-vision map-plant-room clean
 
 all: build
 
@@ -83,6 +84,9 @@ bench-motion: build
 # rviz picture (Xvfb) of the arm motion server: spines, planned tip path, occupied cells, the arm in the hole.
 screenshot-motion: build
 	scripts/screenshot_motion.sh docs/images/arm_motion_rviz.png
+
+screenshot-vision: build
+	scripts/screenshot_vision.sh docs/images/vision_rviz.png
 
 # Registration + merge + segmentation + surface fit of simulated depth views (snake_world's camera, no ROS master):
 # plate_behind_wall -> bench/results/vision.json, pipe_girth_weld -> bench/results/vision_pipe.json.

@@ -35,6 +35,6 @@ mission:
     ut_storage_directory: /tmp/snake_ut  # where ut_imaging writes its run files (its storage.directory)
     ut_reference_frame: odom     # the frame ut_imaging stores the probe poses in (its frames.reference)
     # recorded to run.bag in the inspection folder while the mission runs (rosbag record); [] = no bag
-    bag_topics: [/tf, /tf_static, /joint_states, /inspection_executive/inspect/feedback,
-                 /inspection_executive/inspect/result, /ut_imaging/image_db, /ut_imaging/info, /arm_motion/spine,
-                 /capture/scan_plan, /capture/merged_cloud, /diagnostics]
+    # (lz4-compressed; the result is in mission_log.yaml: the bag closes before it is sent)
+    bag_topics: [/tf, /tf_static, /joint_states, /inspection_executive/inspect/feedback, /ut_imaging/image_db,
+                 /ut_imaging/info, /arm_motion/spine, /capture/scan_plan, /capture/merged_cloud, /diagnostics]

@@ -52,13 +52,6 @@ move.send_goal_and_wait(MoveToolGoal(target=goal, mode=MoveToolGoal.INSERTION), 
 print("insertion:", move.get_result().error_code, move.get_result().message)
 PY
 # RVIZ_CONFIGS (space-separated, default the package's view): one picture per config, OUT for the first, OUT_2.png ...
-k=0
-for config in ${RVIZ_CONFIGS:-src/snake_ik/config/arm_motion.rviz}; do
-  k=$((k + 1))
-  shot="$out"
-  if [ "$k" -gt 1 ]; then shot="${out%.png}_$k.png"; fi
-  xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d '$config' >>'$sim_session_log' 2>&1 &
-    sleep 20; import -window root '$shot'; kill %1"
-  echo "screenshot_motion: $shot"
-done
+# shellcheck disable=SC2086
+sim_session_rviz_shots "$out" ${RVIZ_CONFIGS:-src/snake_ik/config/arm_motion.rviz}
 echo "screenshot_motion: log $sim_session_log"

@@ -107,3 +107,19 @@ sim_session_stop() {
   wait "$pid" 2>/dev/null || true
   return "$rc"
 }
+
+# sim_session_rviz_shots OUT CONFIG...: rviz on a virtual screen (xvfb-run, 1280x800) once per CONFIG, the screen
+# captured after 20 s with ImageMagick's import: OUT for the first, OUT_2.png ... for the next; rviz's output into
+# $sim_session_log.
+sim_session_rviz_shots() {
+  local out="$1" k=0 config shot
+  shift
+  for config in "$@"; do
+    k=$((k + 1))
+    shot="$out"
+    if [ "$k" -gt 1 ]; then shot="${out%.png}_$k.png"; fi
+    xvfb-run -a -s "-screen 0 1280x800x24" bash -c "rviz -d '$config' >>'$sim_session_log' 2>&1 &
+      sleep 20; import -window root '$shot'; kill %1"
+    echo "screenshot: $shot"
+  done
+}

@@ -59,7 +59,7 @@ class BagRecorder {
   /** @return "" when recording, else why not */
   std::string start(const std::string& file, const std::vector<std::string>& topics) {
     if (topics.empty()) return "";
-    std::vector<std::string> args = {"rosbag", "record", "-q", "-O", file, "__name:=inspection_bag_recorder"};
+    std::vector<std::string> args = {"rosbag", "record", "-q", "--lz4", "-O", file, "__name:=inspection_bag_recorder"};
     args.insert(args.end(), topics.begin(), topics.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(&a[0]);

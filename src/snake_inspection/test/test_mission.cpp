@@ -274,4 +274,17 @@ TEST(Mission, ShippedNodeOptionsLoad) {
   EXPECT_DOUBLE_EQ(o.executive.standoff, 0.010);
   EXPECT_EQ(o.move_tool_action, "arm_motion/move_tool");
   EXPECT_EQ(o.tip_frame, "probe");
+  EXPECT_DOUBLE_EQ(o.insertion_speed_scale, 1.0);
+  ASSERT_FALSE(o.bag_topics.empty());
+  EXPECT_EQ(o.bag_topics.front(), "/tf");
+  si::ExecutiveNodeOptions bad = o;
+  bad.bag_topics.push_back("/joint states");
+  try {
+    bad.validate();
+    FAIL() << "a topic with a blank was accepted";
+  } catch (const snake_common::OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("output.bag_topics[" + std::to_string(o.bag_topics.size()) + "]"),
+              std::string::npos)
+        << e.what();
+  }
 }
