@@ -17,30 +17,19 @@ mkdir -p "$(dirname "$out")"
 sim_session_private screenshot_motion shot
 sim_session_start lidar:=false
 python3 - <<'PY'
-import os
-import sys
-import time
 import actionlib
 import rospy
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import PointCloud2
+from snake_common import perceived_world as world
+from snake_common.sim_testing import wait_arm_enabled
 from snake_msgs.msg import MoveToolAction, MoveToolGoal
 from std_srvs.srv import Trigger
-sys.path.insert(0, os.path.join(os.getcwd(), "src/snake_ik/test"))
-import arm_motion_world as world
 rospy.init_node("screenshot_motion", disable_signals=True)
-state = {"driver": ""}
-def on_diag(msg):
-    for s in msg.status:
-        if s.name.endswith("snake_arm_driver: driver"):
-            state["driver"] = {kv.key: kv.value for kv in s.values}.get("state", "")
-rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
 rospy.wait_for_service("/arm_motion/capture_world", 120.0)
 move = actionlib.SimpleActionClient("/arm_motion/move_tool", MoveToolAction)
 move.wait_for_server(rospy.Duration(60.0))
-while state["driver"] != "enabled":
-    time.sleep(0.1)
+wait_arm_enabled()
 print(rospy.ServiceProxy("/arm_motion/capture_world", Trigger)().message)
 cells = world.cells_array(rospy.wait_for_message("/arm_motion/occupied_cells", PointCloud2, 20.0))
 position, q, hole = world.insertion_goal(cells)

@@ -18,22 +18,14 @@ sim_session_private screenshot_vision shotv
 # shellcheck disable=SC2086
 sim_session_start lidar:=false vision:=true ${SIM_ARGS:-}
 python3 - <<'PY'
-import time
 import actionlib
 import rospy
-from diagnostic_msgs.msg import DiagnosticArray
+from snake_common.sim_testing import wait_arm_enabled
 from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal
 rospy.init_node("screenshot_vision", disable_signals=True)
-state = {"driver": ""}
-def on_diag(msg):
-    for s in msg.status:
-        if s.name.endswith("snake_arm_driver: driver"):
-            state["driver"] = {kv.key: kv.value for kv in s.values}.get("state", "")
-rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
 capture = actionlib.SimpleActionClient("/capture/capture_scene", CaptureSceneAction)
 capture.wait_for_server(rospy.Duration(120.0))
-while state["driver"] != "enabled":
-    time.sleep(0.1)
+wait_arm_enabled()
 capture.send_goal_and_wait(CaptureSceneGoal(), rospy.Duration(600.0))
 r = capture.get_result()
 print("capture:", r.success, r.message)

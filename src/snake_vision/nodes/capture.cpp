@@ -437,8 +437,11 @@ class CaptureNode {
     char buf[200];
     try {
       const snake_vision::HandEyeResult r = snake_vision::estimateHandEye(world_T_tool, model_T_camera, tool_T_camera);
-      std::snprintf(buf, sizeof buf, "hand-eye from %d views: %.1f mm / %.2f deg from the mounting in use", r.poses,
-                    1e3 * r.translation_from_nominal, r.angle_from_nominal * 180.0 / M_PI);
+      const bool implausible =
+          r.translation_from_nominal > kMaxMountingChange || r.angle_from_nominal > kMaxMountingTurn;
+      std::snprintf(buf, sizeof buf, "hand-eye from %d views: %.1f mm / %.2f deg from the mounting in use%s", r.poses,
+                    1e3 * r.translation_from_nominal, r.angle_from_nominal * 180.0 / M_PI,
+                    implausible ? " (implausible: the views turn too little to tell it; not saved)" : "");
       std::lock_guard<std::mutex> lock(mutex_);
       hand_eye_estimate_ = r;
       last_hand_eye_ = buf;

@@ -45,6 +45,28 @@ def diagnostic_values(status):
     return {kv.key: kv.value for kv in status.values}
 
 
+def wait_arm_enabled(timeout=300.0):
+    """Waits until the arm driver's diagnostics (``snake_arm_driver: driver``) say ``state: enabled``: the start-up
+    check is done and trajectories are accepted. Raises AssertionError after ``timeout`` seconds."""
+    from diagnostic_msgs.msg import DiagnosticArray  # pylint: disable=import-outside-toplevel
+
+    waiter = Waiter()
+    state = {"driver": ""}
+
+    def on_diag(msg):
+        for s in msg.status:
+            if s.name.endswith("snake_arm_driver: driver"):
+                with waiter.cond:
+                    state["driver"] = diagnostic_values(s).get("state", "")
+                waiter.notify()
+
+    sub = rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
+    try:
+        waiter.wait_for(lambda: state["driver"] == "enabled", "the arm driver enabled", timeout)
+    finally:
+        sub.unregister()
+
+
 def pose_stamped(frame, x, y, z, qx=0.0, qy=0.0, qz=0.0, qw=1.0):
     """A geometry_msgs/PoseStamped in ``frame`` (metres, a unit quaternion)."""
     p = PoseStamped()
