@@ -150,6 +150,267 @@ snake_kinematics::CubicBasis basis(const std::vector<double>& knots, double t) {
   return snake_kinematics::cubicBasisAt(knots, t, 2);
 }
 
+// A control net on given knot vectors (cubic, clamped; interior knots may be triple: C0 creases).
+struct ControlNet {
+  std::vector<double> uk, vk;
+  int nu = 0, nv = 0;
+  std::vector<double> control;  // nu x nv, index i * nv + j
+
+  double height(double u, double v) const {
+    const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(uk, u, 0);
+    const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(vk, v, 0);
+    double h = 0.0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        h += bu.value[0][a] * bv.value[0][b] * control[static_cast<std::size_t>(bu.first + a) * nv + bv.first + b];
+    return h;
+  }
+};
+
+// Greville abscissae of the controls (where each control's basis function peaks, about).
+std::vector<double> greville(const std::vector<double>& t) {
+  std::vector<double> g(t.size() - 4);
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = (t[i + 1] + t[i + 2] + t[i + 3]) / 3.0;
+  return g;
+}
+
+// Controls that sit on a crease: an interior knot of multiplicity 3, where the surface is only C0.
+std::vector<char> creaseControls(const std::vector<double>& t) {
+  std::vector<char> c(t.size() - 4, 0);
+  for (std::size_t i = 1; i + 1 < c.size(); ++i) c[i] = t[i + 1] == t[i + 2] && t[i + 2] == t[i + 3];
+  return c;
+}
+
+// Coefficients of the m-th divided difference over the abscissae x[0..m], scaled by m! h^m: on uniform abscissae
+// h apart the binomial differences (1, -1; 1, -2, 1; -1, 3, -3, 1), and on any spacing zero for a polynomial of
+// degree < m (so a plane, or a constant curvature, is not pulled flat next to a crease's shorter spans).
+void dividedDifference(const double* x, int m, double h, double* w) {
+  double scale = 1.0;
+  for (int k = 1; k <= m; ++k) scale *= k * h;
+  for (int j = 0; j <= m; ++j) {
+    double prod = 1.0;
+    for (int l = 0; l <= m; ++l)
+      if (l != j) prod *= x[j] - x[l];
+    w[j] = scale / prod;
+  }
+}
+
+// Whether the stencil over controls first ... first + m crosses a crease (a crease control inside it, not at an
+// end): such a difference would penalise the kink the crease is there to allow.
+bool crossesCrease(const std::vector<char>& crease, int first, int m) {
+  for (int i = first + 1; i < first + m; ++i)
+    if (crease[static_cast<std::size_t>(i)]) return true;
+  return false;
+}
+
+// Least squares of the heights with the bending term on the net's knots (nu, nv and control are set); @p used gets
+// the number of points used.
+void solveNet(const std::vector<Vec3>& uvh, const std::vector<char>& use, double smoothing, ControlNet* net,
+              std::size_t* used_out) {
+  net->nu = static_cast<int>(net->uk.size()) - 4;
+  net->nv = static_cast<int>(net->vk.size()) - 4;
+  const int nu = net->nu, nv = net->nv, n = nu * nv;
+  // The differences' scale: the mean span (the spacing of uniform knots).
+  const double hu = (net->uk.back() - net->uk.front()) / (nu - 3), hv = (net->vk.back() - net->vk.front()) / (nv - 3);
+  // Bending term: third differences (the change of curvature) of the control net over the controls' Greville
+  // abscissae: a surface of constant curvature, a plane, a saddle, the wall of a pipe about any base, is not pulled
+  // flat; noise and ripples are. Differences across a crease are left out.
+  const std::vector<double> gu = greville(net->uk), gv = greville(net->vk);
+  const std::vector<char> cu = creaseControls(net->uk), cv = creaseControls(net->vk);
+  std::vector<Eigen::Triplet<double>> bend_terms;  // summed by setFromTriplets
+  double wu[4][4], wv[4][4];                       // [m][j]: m-th difference at the current i / j
+  for (int i = 0; i < nu; ++i) {
+    for (int m = 1; m <= 3; ++m)
+      if (i + m < nu) dividedDifference(&gu[static_cast<std::size_t>(i)], m, hu, wu[m]);
+    for (int j = 0; j < nv; ++j) {
+      for (int m = 1; m <= 3; ++m)
+        if (j + m < nv) dividedDifference(&gv[static_cast<std::size_t>(j)], m, hv, wv[m]);
+      const int k = i * nv + j;
+      // A stencil of (mu + 1) x (mv + 1) controls from (i, j), weight w.
+      const auto add = [&](int mu, int mv, double w) {
+        if (i + mu >= nu || j + mv >= nv || crossesCrease(cu, i, mu) || crossesCrease(cv, j, mv)) return;
+        for (int a = 0; a <= mu * (mv + 1) + mv; ++a) {
+          const int ai = a / (mv + 1), aj = a % (mv + 1);
+          const double ca = (mu ? wu[mu][ai] : 1.0) * (mv ? wv[mv][aj] : 1.0);
+          for (int b = 0; b <= mu * (mv + 1) + mv; ++b) {
+            const int bi = b / (mv + 1), bj = b % (mv + 1);
+            const double cb = (mu ? wu[mu][bi] : 1.0) * (mv ? wv[mv][bj] : 1.0);
+            bend_terms.emplace_back(k + ai * nv + aj, k + bi * nv + bj, w * ca * cb);
+          }
+        }
+      };
+      add(3, 0, 1.0);
+      add(0, 3, 1.0);
+      add(2, 1, 3.0);  // d3 / du2 dv
+      add(1, 2, 3.0);  // d3 / du dv2
+    }
+  }
+  Eigen::SparseMatrix<double> bend(n, n);
+  bend.setFromTriplets(bend_terms.begin(), bend_terms.end());
+  // Normal equations in band form: control k = i nv + j couples only with (i + di, j + dj), |di|, |dj| <= 3, so
+  // row k keeps 7 x 7 slots (a dense n x n matrix was most of the fit's time and memory at 5 mm knots).
+  constexpr int kSlots = 49;
+  std::vector<double> band(static_cast<std::size_t>(n) * kSlots, 0.0);
+  Eigen::VectorXd atb = Eigen::VectorXd::Zero(n);
+  std::size_t used = 0;
+  for (std::size_t p = 0; p < uvh.size(); ++p) {
+    if (!use[p]) continue;
+    ++used;
+    const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(net->uk, uvh[p].x(), 0);
+    const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(net->vk, uvh[p].y(), 0);
+    double w[16];
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) w[a * 4 + b] = bu.value[0][a] * bv.value[0][b];
+    for (int a = 0; a < 16; ++a) {
+      const int row = (bu.first + a / 4) * nv + bv.first + a % 4;
+      atb[row] += w[a] * uvh[p].z();
+      double* slots = &band[static_cast<std::size_t>(row) * kSlots];
+      for (int b = 0; b < 16; ++b) slots[(b / 4 - a / 4 + 3) * 7 + (b % 4 - a % 4 + 3)] += w[a] * w[b];
+    }
+  }
+  if (used < 16) throw SurfaceError("fewer than 16 points left after outlier removal");
+  *used_out = used;
+  const double weight = smoothing * static_cast<double>(used) / n;
+  double diagonal_mean = 0.0;
+  for (int k = 0; k < n; ++k) diagonal_mean += band[static_cast<std::size_t>(k) * kSlots + 24];
+  diagonal_mean /= n;
+  std::vector<Eigen::Triplet<double>> terms;
+  terms.reserve(static_cast<std::size_t>(n) * 16);
+  for (int k = 0; k < n; ++k) {
+    const int i = k / nv, j = k % nv;
+    // Controls with no data and no neighbours: a tiny diagonal keeps the system definite.
+    terms.emplace_back(k, k, 1e-9 * (diagonal_mean + 1e-30));
+    for (int slot = 0; slot < kSlots; ++slot) {
+      const double a = band[static_cast<std::size_t>(k) * kSlots + slot];
+      if (a == 0.0) continue;
+      const int i2 = i + slot / 7 - 3, j2 = j + slot % 7 - 3;
+      terms.emplace_back(k, i2 * nv + j2, a);
+    }
+  }
+  Eigen::SparseMatrix<double> sparse(n, n);
+  sparse.setFromTriplets(terms.begin(), terms.end());
+  sparse += weight * bend;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(sparse);
+  if (solver.info() != Eigen::Success) throw SurfaceError("the least-squares system is singular");
+  const Eigen::VectorXd c = solver.solve(atb);
+  if (!c.allFinite()) throw SurfaceError("the least-squares solution is not finite");
+  net->control.assign(c.data(), c.data() + n);
+}
+
+// Clamped knots of @p controls uniform controls over [lo, hi], with a triple knot at each crease (the nearest
+// uniform interior knot, when within half a span, moved there): the surface is C0 across it, the spans stay about
+// as long as the others. Creases within half a span of an end are left out.
+std::vector<double> knotsWithCreases(int controls, double lo, double hi, const std::vector<double>& creases) {
+  std::vector<double> t = snake_kinematics::clampedUniformKnots(controls, lo, hi);
+  if (creases.empty()) return t;
+  const int spans = controls - 3;
+  const double h = (hi - lo) / spans;
+  std::vector<double> interior(t.begin() + 4, t.end() - 4);
+  std::vector<double> added;
+  for (const double c : creases) {
+    if (c < lo + 0.5 * h || c > hi - 0.5 * h) continue;
+    auto nearest = std::min_element(interior.begin(), interior.end(),
+                                    [&](double a, double b) { return std::fabs(a - c) < std::fabs(b - c); });
+    if (nearest != interior.end() && std::fabs(*nearest - c) <= 0.5 * h) interior.erase(nearest);
+    added.insert(added.end(), 3, c);
+  }
+  interior.insert(interior.end(), added.begin(), added.end());
+  std::sort(interior.begin(), interior.end());
+  std::vector<double> out(4, lo);
+  out.insert(out.end(), interior.begin(), interior.end());
+  out.insert(out.end(), 4, hi);
+  return out;
+}
+
+// Toes of a bead (a weld cap, raised or sunken) found in the heights: the points well off the base (the median
+// height) form a long straight thin band; a circular arc fitted to its cross-section meets the base level at the
+// toes, creases where the arc's slope there is steeper than crease_angle_deg. @p across gets the unit direction
+// across the band in (u, v); the toes are positions along it (u, v dotted with it). None: no bead, or a bead too
+// flat, too short or too wide to be one.
+std::vector<double> findBeadToes(const std::vector<Vec3>& uvh, const SurfaceFitOptions& o, Eigen::Vector2d* across) {
+  std::vector<double> h(uvh.size());
+  for (std::size_t p = 0; p < uvh.size(); ++p) h[p] = uvh[p].z();
+  std::vector<double> sorted = h;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double base = sorted[sorted.size() / 2];
+  for (double& x : sorted) x = std::fabs(x - base);
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double sigma = 1.4826 * sorted[sorted.size() / 2];
+  const double threshold = std::max(5.0 * sigma, 3e-4);
+  for (const int sign : {1, -1}) {  // a raised bead, then a sunken one
+    // The bead's points: above the noise and above a third of the bead's height (the 99th percentile of the
+    // points above the noise), so that stray points beside it do not widen the band; points more than 4 times the
+    // median of those above the noise off the base are stray returns (a cap is not that much higher at its crown).
+    std::vector<double> off(uvh.size()), above;
+    for (std::size_t p = 0; p < uvh.size(); ++p) {
+      off[p] = sign * (h[p] - base);
+      if (off[p] > threshold) above.push_back(off[p]);
+    }
+    if (above.size() < 30) continue;
+    std::nth_element(above.begin(), above.begin() + static_cast<long>(above.size() / 2), above.end());
+    const double stray = 4.0 * above[above.size() / 2];
+    above.erase(std::remove_if(above.begin(), above.end(), [&](double x) { return x > stray; }), above.end());
+    const std::size_t k99 = above.size() - 1 - above.size() / 100;
+    std::nth_element(above.begin(), above.begin() + static_cast<long>(k99), above.end());
+    const double peak = above[k99];
+    const double level = std::max(threshold, peak / 3.0);
+    std::vector<std::size_t> bead;
+    for (std::size_t p = 0; p < uvh.size(); ++p)
+      if (off[p] > level && off[p] <= stray) bead.push_back(p);
+    if (bead.size() < 30 || bead.size() < uvh.size() / 50) continue;
+    // Its line: principal axes, then again over the points within 3 sigma of the line (strays left out).
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+    for (int round = 0; round < 2; ++round) {
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      std::size_t m = 0;
+      for (const std::size_t p : bead) {
+        if (round == 1 &&
+            std::fabs((uvh[p].head<2>() - c).dot(es.eigenvectors().col(0))) > 3.0 * std::sqrt(es.eigenvalues()[0]))
+          continue;
+        mean += uvh[p].head<2>();
+        cov += uvh[p].head<2>() * uvh[p].head<2>().transpose();
+        ++m;
+      }
+      if (m < 30) break;
+      mean /= static_cast<double>(m);
+      cov = cov / static_cast<double>(m) - mean * mean.transpose();
+      c = mean;
+      es.compute(cov);
+    }
+    if (!(es.eigenvalues()[1] > 25.0 * es.eigenvalues()[0])) continue;  // not a long thin band
+    *across = es.eigenvectors().col(0);
+    // The cross-section: a circular arc (a weld cap) fitted to the bead's points above a fifth of its height
+    // (algebraic circle fit of (x, h), x across the band): the toes are where it meets the base level.
+    const double bottom = std::max(threshold, 0.2 * peak);
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    int samples = 0;
+    for (std::size_t p = 0; p < uvh.size(); ++p) {
+      if (off[p] < bottom || off[p] > stray) continue;
+      const Eigen::Vector2d d = uvh[p].head<2>() - c;
+      const double x = d.dot(*across);
+      // Beyond the bead: 6 sigma of its band is 1.7 times the band's width (a uniform band has sigma = width / 3.5).
+      if (std::fabs(x) > 6.0 * std::sqrt(es.eigenvalues()[0])) continue;
+      ++samples;
+      const Eigen::Vector3d row(x, off[p], 1.0);
+      ata += row * row.transpose();
+      atb += row * (-(x * x + off[p] * off[p]));
+    }
+    if (samples < 20) continue;
+    const Eigen::Vector3d def = ata.ldlt().solve(atb);
+    const double xc = -0.5 * def[0], hc = -0.5 * def[1], r2 = xc * xc + hc * hc - def[2];
+    if (!(r2 > hc * hc) || !std::isfinite(r2)) continue;
+    const double half = std::sqrt(r2 - hc * hc), radius = std::sqrt(r2);
+    // The flank's slope at the toe: the angle of the kink (the base is level there).
+    if (std::asin(std::min(1.0, half / radius)) < o.crease_angle_deg * M_PI / 180.0) continue;
+    const double mid = c.dot(*across) + xc;
+    return {mid - half, mid + half};
+  }
+  return {};
+}
+
 }  // namespace
 
 void SurfaceFitOptions::validate(const std::string& prefix) const {
@@ -161,6 +422,8 @@ void SurfaceFitOptions::validate(const std::string& prefix) const {
   require(cylinder_iterations >= 1 && cylinder_iterations <= 1000, key(prefix, "cylinder_iterations"),
           "must be in [1, 1000]");
   require(snake_common::finiteIn(support_cell, 1e-3, 0.5), key(prefix, "support_cell"), "must be in [0.001, 0.5] m");
+  require(snake_common::finiteIn(crease_angle_deg, 0.0, 80.0), key(prefix, "crease_angle_deg"),
+          "must be in [0, 80] deg (0: no creases)");
 }
 
 SurfaceFitOptions loadSurfaceFitOptions(const snake_common::OptionsReader& r) {
@@ -175,6 +438,7 @@ SurfaceFitOptions loadSurfaceFitOptions(const snake_common::OptionsReader& r) {
   }
   o.cylinder_iterations = r.getInt("cylinder_iterations", 1, 1000, o.cylinder_iterations);
   o.support_cell = r.getInRange("support_cell", 1e-3, 0.5, o.support_cell);
+  o.crease_angle_deg = r.getInRange("crease_angle_deg", 0.0, 80.0, o.crease_angle_deg);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
@@ -287,95 +551,57 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
     v1 = std::max(v1, uvh[i].y());
   }
   if (!(u1 - u0 > 1e-4 && v1 - v0 > 1e-4)) throw SurfaceError("the points span less than 0.1 mm in one direction");
-  const auto count = [&](double span) {
-    return std::clamp(static_cast<int>(std::ceil(span / options.knot_spacing)) + 3, 4, options.max_control_points);
+  const auto count = [&](double span, double spacing) {
+    return std::clamp(static_cast<int>(std::ceil(span / spacing)) + 3, 4, options.max_control_points);
   };
-  s.nu_ = count(u1 - u0);
-  s.nv_ = count(v1 - v0);
-  s.u_knots_ = snake_kinematics::clampedUniformKnots(s.nu_, u0, u1);
-  s.v_knots_ = snake_kinematics::clampedUniformKnots(s.nv_, v0, v1);
-  const int n = s.nu_ * s.nv_;
-  // Bending term: squared second differences of the control net (a discrete thin-plate energy).
-  std::vector<Eigen::Triplet<double>> bend_terms;  // summed by setFromTriplets
-  const auto addDifference = [&](const std::vector<std::pair<int, double>>& terms, double w) {
-    for (const auto& [a, ca] : terms)
-      for (const auto& [b, cb] : terms) bend_terms.emplace_back(a, b, w * ca * cb);
-  };
-  // Third differences (the change of curvature): a surface of constant curvature, a plane, a saddle, the wall of a
-  // pipe about any base, is not pulled flat; noise and ripples are.
-  const int nv = s.nv_;
-  for (int i = 0; i < s.nu_; ++i)
-    for (int j = 0; j < s.nv_; ++j) {
-      const int k = i * nv + j;
-      if (i + 3 < s.nu_) addDifference({{k, -1.0}, {k + nv, 3.0}, {k + 2 * nv, -3.0}, {k + 3 * nv, 1.0}}, 1.0);
-      if (j + 3 < s.nv_) addDifference({{k, -1.0}, {k + 1, 3.0}, {k + 2, -3.0}, {k + 3, 1.0}}, 1.0);
-      if (i + 2 < s.nu_ && j + 1 < s.nv_)  // d3 / du2 dv
-        addDifference(
-            {{k, -1.0}, {k + nv, 2.0}, {k + 2 * nv, -1.0}, {k + 1, 1.0}, {k + nv + 1, -2.0}, {k + 2 * nv + 1, 1.0}},
-            3.0);
-      if (i + 1 < s.nu_ && j + 2 < s.nv_)  // d3 / du dv2
-        addDifference({{k, -1.0}, {k + 1, 2.0}, {k + 2, -1.0}, {k + nv, 1.0}, {k + nv + 1, -2.0}, {k + nv + 2, 1.0}},
-                      3.0);
-    }
-  Eigen::SparseMatrix<double> bend(n, n);
-  bend.setFromTriplets(bend_terms.begin(), bend_terms.end());
   std::vector<char> use(points.size(), 1);
+  std::size_t used = 0;
   FitReport rep;
+  if (options.crease_angle_deg > 0.0) {
+    // Creases (weld toes) from the heights: on a plane the (u, v) axes are turned first so that v runs along the
+    // bead (the toes then lie along constant u); on a cylinder the bead must run along u or v (a girth or a seam
+    // weld) and the toes are lines of constant v or u.
+    Eigen::Vector2d across;
+    const std::vector<double> toes = findBeadToes(uvh, options, &across);
+    if (!toes.empty()) {
+      if (s.base_.shape == BaseShape::kPlane) {
+        const Vec3 e1 = across.x() * s.base_.e1 + across.y() * s.base_.e2;
+        s.base_.e1 = e1.normalized();
+        s.base_.e2 = s.base_.normal.cross(s.base_.e1);
+        // The toes were positions along `across` from the old origin: u of the new axes (same origin).
+        rep.creases_u = toes;
+        u0 = v0 = std::numeric_limits<double>::infinity();
+        u1 = v1 = -u0;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+          uvh[i] = s.base_.coordinates(points[i]);
+          u0 = std::min(u0, uvh[i].x());
+          u1 = std::max(u1, uvh[i].x());
+          v0 = std::min(v0, uvh[i].y());
+          v1 = std::max(v1, uvh[i].y());
+        }
+      } else if (std::fabs(across.x()) > std::cos(5.0 * M_PI / 180.0)) {
+        rep.creases_u = toes;
+        if (across.x() < 0)
+          for (double& t : rep.creases_u) t = -t;
+      } else if (std::fabs(across.y()) > std::cos(5.0 * M_PI / 180.0)) {
+        rep.creases_v = toes;
+        if (across.y() < 0)
+          for (double& t : rep.creases_v) t = -t;
+      }
+    }
+  }
+  ControlNet net;
+  net.uk = knotsWithCreases(count(u1 - u0, options.knot_spacing), u0, u1, rep.creases_u);
+  net.vk = knotsWithCreases(count(v1 - v0, options.knot_spacing), v0, v1, rep.creases_v);
   for (int pass = 0; pass < 2; ++pass) {
-    // Normal equations in band form: control k = i nv + j couples only with (i + di, j + dj), |di|, |dj| <= 3, so
-    // row k keeps 7 x 7 slots (a dense n x n matrix was most of the fit's time and memory at 5 mm knots).
-    constexpr int kSlots = 49;
-    std::vector<double> band(static_cast<std::size_t>(n) * kSlots, 0.0);
-    Eigen::VectorXd atb = Eigen::VectorXd::Zero(n);
-    std::size_t used = 0;
-    for (std::size_t p = 0; p < points.size(); ++p) {
-      if (!use[p]) continue;
-      ++used;
-      const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(s.u_knots_, uvh[p].x(), 0);
-      const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(s.v_knots_, uvh[p].y(), 0);
-      double w[16];
-      for (int a = 0; a < 4; ++a)
-        for (int b = 0; b < 4; ++b) w[a * 4 + b] = bu.value[0][a] * bv.value[0][b];
-      for (int a = 0; a < 16; ++a) {
-        const int row = (bu.first + a / 4) * s.nv_ + bv.first + a % 4;
-        atb[row] += w[a] * uvh[p].z();
-        double* slots = &band[static_cast<std::size_t>(row) * kSlots];
-        for (int b = 0; b < 16; ++b) slots[(b / 4 - a / 4 + 3) * 7 + (b % 4 - a % 4 + 3)] += w[a] * w[b];
-      }
-    }
-    if (used < 16) throw SurfaceError("fewer than 16 points left after outlier removal");
-    const double weight = options.smoothing * static_cast<double>(used) / n;
-    double diagonal_mean = 0.0;
-    for (int k = 0; k < n; ++k) diagonal_mean += band[static_cast<std::size_t>(k) * kSlots + 24];
-    diagonal_mean /= n;
-    std::vector<Eigen::Triplet<double>> terms;
-    terms.reserve(static_cast<std::size_t>(n) * 16);
-    for (int k = 0; k < n; ++k) {
-      const int i = k / s.nv_, j = k % s.nv_;
-      // Controls with no data and no neighbours: a tiny diagonal keeps the system definite.
-      terms.emplace_back(k, k, 1e-9 * (diagonal_mean + 1e-30));
-      for (int slot = 0; slot < kSlots; ++slot) {
-        const double a = band[static_cast<std::size_t>(k) * kSlots + slot];
-        if (a == 0.0) continue;
-        const int i2 = i + slot / 7 - 3, j2 = j + slot % 7 - 3;
-        terms.emplace_back(k, i2 * s.nv_ + j2, a);
-      }
-    }
-    Eigen::SparseMatrix<double> sparse(n, n);
-    sparse.setFromTriplets(terms.begin(), terms.end());
-    sparse += weight * bend;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(sparse);
-    if (solver.info() != Eigen::Success) throw SurfaceError("the least-squares system is singular");
-    const Eigen::VectorXd c = solver.solve(atb);
-    if (!c.allFinite()) throw SurfaceError("the least-squares solution is not finite");
-    s.control_.assign(c.data(), c.data() + n);
+    solveNet(uvh, use, options.smoothing, &net, &used);
     // Residuals along the height direction; the second pass leaves out points beyond 3 RMS (stray returns).
     std::vector<double> res;
     res.reserve(used);
     double ss = 0.0;
     for (std::size_t p = 0; p < points.size(); ++p) {
       if (!use[p]) continue;
-      const double r = uvh[p].z() - s.height(uvh[p].x(), uvh[p].y());
+      const double r = uvh[p].z() - net.height(uvh[p].x(), uvh[p].y());
       res.push_back(std::fabs(r));
       ss += r * r;
     }
@@ -396,6 +622,11 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
       if (!any) break;
     }
   }
+  s.u_knots_ = std::move(net.uk);
+  s.v_knots_ = std::move(net.vk);
+  s.nu_ = net.nu;
+  s.nv_ = net.nv;
+  s.control_ = std::move(net.control);
   rep.control_u = s.nu_;
   rep.control_v = s.nv_;
   // Support mask: the cells (support_cell square in (u, v)) that hold data.

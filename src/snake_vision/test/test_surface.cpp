@@ -103,6 +103,7 @@ TEST(Surface, TiltedPlaneWithNoise) {
   std::printf("[ figures  ] plane: normal error max %.3f deg, |curvature| max %.3f 1/m\n", worst, k_worst);
   EXPECT_LT(worst, 0.2);
   EXPECT_LT(k_worst, 0.5);  // radius > 2 m: flat
+  EXPECT_TRUE(rep.creases_u.empty() && rep.creases_v.empty()) << "a crease on a plain plane";
 }
 
 TEST(Surface, PipeSeenFromOneSide) {
@@ -174,6 +175,122 @@ TEST(Surface, WeldCapAndStrayPoints) {
   EXPECT_LE(rep.points, c.points.size() - 90);  // the stray returns are left out
   EXPECT_LT(rms, 0.1e-3);
   EXPECT_LT(max, 1e-3);
+}
+
+namespace {
+
+// A circular-arc weld cap along y (chord 14 mm, 2.5 mm high, toes at x = +-7 mm meeting the face at 39 deg, as on
+// plate_behind_wall), sampled on a 3.5 mm grid (the merged cloud's voxels) turned 0.6 rad about z, with noise.
+double arcCap(double x) {
+  const double w = 0.014, h = 0.0025, r = (0.25 * w * w + h * h) / (2.0 * h);
+  return std::fabs(x) < 0.5 * w ? std::sqrt(r * r - x * x) - (r - h) : 0.0;
+}
+
+TestCloud voxelGrid(const std::function<double(double, double)>& f, double a, double b, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const Eigen::Isometry3d t = placement();
+  const Eigen::Rotation2Dd turn(0.6);
+  TestCloud c;
+  for (double i = -0.3; i <= 0.3; i += 0.0035)
+    for (double j = -0.3; j <= 0.3; j += 0.0035) {
+      const Eigen::Vector2d xy = turn * Eigen::Vector2d(i, j);
+      if (std::fabs(xy.x()) > a || std::fabs(xy.y()) > b) continue;
+      const Vec3 p(xy.x(), xy.y(), f(xy.x(), xy.y()));
+      c.truth.push_back(t * p);
+      c.points.push_back(t * (p + Vec3(0, 0, noise(rng))));
+    }
+  return c;
+}
+
+// Largest angle (deg) between the fitted and the true normal of the base metal (|x| beyond the toes + 2 mm).
+double baseMetalNormalError(const BSplineSurface& s, const TestCloud& c) {
+  const Vec3 n_true = placement().linear() * Vec3::UnitZ();
+  double worst = 0.0;
+  for (const Vec3& p : c.truth) {
+    const Vec3 l = placement().inverse() * p;
+    if (std::fabs(l.x()) < 0.007 + 0.002 || std::fabs(l.x()) > 0.08 || std::fabs(l.y()) > 0.1) continue;
+    worst = std::max(worst, deg(angle(s.closest(p).normal, n_true)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(Surface, WeldCapToesAreCreases) {
+  // 5 mm knots (make bench-vision's plate) and 0.1 mm noise: the base metal beside the cap within 1 deg, which the
+  // smoothing spread the 39 deg toe kink over before (3-8 deg within a knot of the toes).
+  const TestCloud c = voxelGrid([](double x, double) { return arcCap(x); }, 0.1, 0.15, 0.1e-3, 8);
+  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+  o.knot_spacing = 0.005;
+  o.max_control_points = 200;
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(c.points, o, placement() * Vec3(0, 0, 1), &rep);
+  ASSERT_EQ(rep.creases_u.size(), 2u);
+  EXPECT_TRUE(rep.creases_v.empty());
+  // The toes' lines: across the cap they lie 14 mm apart; each on the true toe within 0.5 mm.
+  EXPECT_NEAR(rep.creases_u[1] - rep.creases_u[0], 0.014, 0.001);
+  for (const double toe : rep.creases_u) {
+    const Vec3 on = placement().inverse() * s.at(toe, 0.5 * (s.vMin() + s.vMax())).point;
+    EXPECT_NEAR(std::fabs(on.x()), 0.007, 0.5e-3) << toe;
+  }
+  double rms = 0.0, max = 0.0;
+  truthResiduals(s, c.truth, &rms, &max);
+  const double err = baseMetalNormalError(s, c);
+  SurfaceFitOptions none = o;
+  none.crease_angle_deg = 0.0;
+  const BSplineSurface smooth = BSplineSurface::fit(c.points, none, placement() * Vec3(0, 0, 1));
+  double rms_none = 0.0, max_none = 0.0;
+  truthResiduals(smooth, c.truth, &rms_none, &max_none);
+  const double err_none = baseMetalNormalError(smooth, c);
+  std::printf(
+      "[ figures  ] weld cap toes: creases at u %.2f, %.2f mm; base-metal normals max %.2f deg (without creases "
+      "%.2f deg), against the truth rms %.3f mm max %.3f mm (without %.3f / %.3f mm)\n",
+      rep.creases_u[0] * 1e3, rep.creases_u[1] * 1e3, err, err_none, rms * 1e3, max * 1e3, rms_none * 1e3,
+      max_none * 1e3);
+  EXPECT_LT(err, 1.0);
+  EXPECT_LT(rms, 0.1e-3);
+  EXPECT_GT(err_none, 2.0);  // the kink spread into the base metal
+}
+
+TEST(Surface, GirthWeldToesOnAPipe) {
+  // A circular-arc girth cap (chord 16 mm, 3 mm high) round a pipe of 84 mm radius, 10 mm knots: creases at
+  // constant v (along the axis), base-metal normals within 1 deg, the curvature 1 / r beside it.
+  const double r = 0.084, w = 0.016, hcap = 0.003, rc = (0.25 * w * w + hcap * hcap) / (2.0 * hcap);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.1e-3);
+  std::uniform_real_distribution<double> ut(-0.9, 0.9), ux(-0.12, 0.12);
+  const Eigen::Isometry3d t = placement();
+  TestCloud c;
+  for (int k = 0; k < 12000; ++k) {
+    const double a = ut(rng), x = ux(rng);
+    const double bump = std::fabs(x) < 0.5 * w ? std::sqrt(rc * rc - x * x) - (rc - hcap) : 0.0;
+    const Vec3 radial(0.0, std::sin(a), std::cos(a));
+    c.truth.push_back(t * (Vec3(x, 0, 0) + (r + bump) * radial));
+    c.points.push_back(t * (Vec3(x, 0, 0) + (r + bump + noise(rng)) * radial));
+  }
+  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+  o.base = BaseShape::kCylinder;
+  o.knot_spacing = 0.010;
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(c.points, o, Vec3::Zero(), &rep);
+  ASSERT_EQ(rep.creases_v.size(), 2u);
+  EXPECT_TRUE(rep.creases_u.empty());
+  double worst = 0.0, k_err = 0.0;
+  for (std::size_t i = 0; i < c.truth.size(); i += 5) {
+    const Vec3 l = t.inverse() * c.truth[i];
+    if (std::fabs(l.x()) < 0.5 * w + 0.002 || std::fabs(l.x()) > 0.1 || std::fabs(std::atan2(l.y(), l.z())) > 0.8)
+      continue;
+    const SurfacePoint sp = s.closest(c.truth[i]);
+    worst = std::max(worst, deg(angle(sp.normal, t.linear() * Vec3(0.0, l.y(), l.z()).normalized())));
+    if (std::fabs(l.x()) > 0.03) k_err = std::max(k_err, std::fabs(sp.k1 * r - 1.0));
+  }
+  std::printf(
+      "[ figures  ] girth weld: creases at v %.2f, %.2f mm, base-metal normals max %.2f deg, curvature "
+      "error max %.2f %%\n",
+      rep.creases_v[0] * 1e3, rep.creases_v[1] * 1e3, worst, 100.0 * k_err);
+  EXPECT_LT(worst, 1.0);
+  EXPECT_LT(k_err, 0.05);
 }
 
 TEST(Surface, SupportMaskAndMesh) {

@@ -12,6 +12,12 @@
  * The outward normal points away from the material: towards the side the points were seen from (plane) or away
  * from the axis (cylinder, the outer wall of a pipe). Curvatures are positive where the surface is convex towards
  * the outward normal (the outer wall of a pipe of radius R has k1 = 1 / R, k2 = 0).
+ *
+ * Creases: when the heights show a weld cap (a long straight bead, raised or sunken, whose cross-section is fitted
+ * by a circular arc meeting the base at more than crease_angle_deg), its two toe lines get triple knots, so the
+ * surface is C0 there and the bending term is left out across them: the kink stays at the toe instead of tilting
+ * the base metal beside it over a knot span. On a plane the (u, v) axes are turned so that v runs along the bead;
+ * on a cylinder the bead must run along u or v (a seam or a girth weld).
  */
 #pragma once
 
@@ -45,10 +51,12 @@ struct SurfaceFitOptions {
   BaseShape base = BaseShape::kPlane;                   ///< `base: plane | cylinder`
   double knot_spacing = 0.02;                           ///< m between knots along u and v (`knot_spacing`)
   int max_control_points = 40;                          ///< per direction (`max_control_points`), 4 ... 200
-  double smoothing = 10.0;                              ///< weight of the bending term, relative to the data term
+  double smoothing = 1.0;                               ///< weight of the bending term, relative to the data term
   Eigen::Vector3d axis_hint = Eigen::Vector3d::Zero();  ///< cylinder: approximate axis direction (0: from the cloud)
   int cylinder_iterations = 30;                         ///< Levenberg-Marquardt iterations of the base cylinder
   double support_cell = 0.01;                           ///< m, cell of the support mask (where the fit has data)
+  /// least toe angle (deg) of a weld cap found in the data whose toes become creases (`crease_angle_deg`, 0: none)
+  double crease_angle_deg = 10.0;
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "surface") const;
@@ -103,6 +111,8 @@ struct FitReport {
   double p95 = 0.0;                  ///< m, 95th percentile of |residual|
   double max = 0.0;                  ///< m
   int control_u = 0, control_v = 0;  ///< control net size
+  std::vector<double> creases_u;     ///< u of the creases found (lines of constant u: C0 there), m
+  std::vector<double> creases_v;     ///< v of the creases found (lines of constant v), m
 };
 
 /** @brief A triangle mesh of the surface (for rviz). */

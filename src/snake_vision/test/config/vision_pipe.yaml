@@ -5,10 +5,12 @@ surface:
   base: cylinder           # plane (a plate, a wall) | cylinder (the outer wall of a pipe)
   knot_spacing: 0.02       # m between knots along u and v
   max_control_points: 40   # per direction
-  smoothing: 1.0e-4        # weight of the bending term (squared second differences of the control net)
+  smoothing: 1.0           # weight of the bending term (squared third differences of the control net)
   axis_hint: [0, 1, 0]     # cylinder: approximate axis direction; absent: tried along the cloud's principal axes
   cylinder_iterations: 30  # Levenberg-Marquardt iterations of the base cylinder
   support_cell: 0.01       # m, cell of the mask of where the fit has data (a scan point outside it is clipped)
+  crease_angle_deg: 10.0   # a weld cap found in the data whose toes meet the base steeper than this: C0 lines
+                           # (triple knots) at its toes (0: none)
 scan_plan:
   coverage_width: 0.0384   # m one pass covers across its line: the 5L64's active aperture (64 x 0.6 mm)
   overlap: 0.10            # of neighbouring swaths, >= 0.10 (ASME V)
