@@ -439,6 +439,16 @@ int main(int argc, char** argv) {
     js << buf;
     std::snprintf(buf, sizeof buf, "  \"base_radius_m\": %.5f,\n", surface.base().radius);
     js << buf;
+    // The creases the fit found (weld toes: C0 lines), in the surface's (u, v) parameters.
+    for (const auto& [name, list] :
+         {std::make_pair("creases_u_m", &fit_report.creases_u), std::make_pair("creases_v_m", &fit_report.creases_v)}) {
+      js << "  \"" << name << "\": [";
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%s%.5f", i ? ", " : "", (*list)[i]);
+        js << buf;
+      }
+      js << "],\n";
+    }
     js << "  \"segmentation_removed\": [";
     for (std::size_t i = 0; i < seg.removed.size(); ++i) js << (i ? ", " : "") << jsonString(seg.removed[i]);
     js << "],\n  \"per_view\": [";
