@@ -382,25 +382,42 @@ std::vector<double> findBeadToes(const std::vector<Vec3>& uvh, const SurfaceFitO
     if (!(es.eigenvalues()[1] > 25.0 * es.eigenvalues()[0])) continue;  // not a long thin band
     *across = es.eigenvectors().col(0);
     // The cross-section: a circular arc (a weld cap) fitted to the bead's points above a fifth of its height
-    // (algebraic circle fit of (x, h), x across the band): the toes are where it meets the base level.
-    const double bottom = std::max(threshold, 0.2 * peak);
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    int samples = 0;
-    for (std::size_t p = 0; p < uvh.size(); ++p) {
-      if (off[p] < bottom || off[p] > stray) continue;
-      const Eigen::Vector2d d = uvh[p].head<2>() - c;
-      const double x = d.dot(*across);
-      // Beyond the bead: 6 sigma of its band is 1.7 times the band's width (a uniform band has sigma = width / 3.5).
-      if (std::fabs(x) > 6.0 * std::sqrt(es.eigenvalues()[0])) continue;
-      ++samples;
-      const Eigen::Vector3d row(x, off[p], 1.0);
-      ata += row * row.transpose();
-      atb += row * (-(x * x + off[p] * off[p]));
+    // within 3 sigma of its band's line (algebraic circle fit of (x, h), x across the band), then again without the
+    // points more than 3 times their median distance off the first arc (strays beside the bead): the toes are
+    // where it meets the base level.
+    const double bottom = std::max(threshold, 0.2 * peak), margin = 3.0 * std::sqrt(es.eigenvalues()[0]);
+    double xc = 0.0, hc = 0.0, r2 = 0.0, keep = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 2; ++round) {
+      Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+      std::vector<double> distances;
+      for (std::size_t p = 0; p < uvh.size(); ++p) {
+        if (off[p] < bottom || off[p] > stray) continue;
+        const double x = (uvh[p].head<2>() - c).dot(*across);
+        if (std::fabs(x) > margin) continue;
+        const double d = round == 0 ? 0.0 : std::fabs(std::hypot(x - xc, off[p] - hc) - std::sqrt(r2));
+        if (d > keep) continue;
+        distances.push_back(d);
+        const Eigen::Vector3d row(x, off[p], 1.0);
+        ata += row * row.transpose();
+        atb += row * (-(x * x + off[p] * off[p]));
+      }
+      if (distances.size() < 20) break;
+      const Eigen::Vector3d def = ata.ldlt().solve(atb);
+      xc = -0.5 * def[0];
+      hc = -0.5 * def[1];
+      r2 = xc * xc + hc * hc - def[2];
+      if (!(r2 > 0.0) || !std::isfinite(r2)) break;
+      // The distances of the points to this arc: the second round keeps those within 3 times their median.
+      std::vector<double> dist;
+      for (std::size_t p = 0; p < uvh.size(); ++p) {
+        if (off[p] < bottom || off[p] > stray) continue;
+        const double x = (uvh[p].head<2>() - c).dot(*across);
+        if (std::fabs(x) <= margin) dist.push_back(std::fabs(std::hypot(x - xc, off[p] - hc) - std::sqrt(r2)));
+      }
+      std::nth_element(dist.begin(), dist.begin() + static_cast<long>(dist.size() / 2), dist.end());
+      keep = std::max(3.0 * dist[dist.size() / 2], 1e-5);
     }
-    if (samples < 20) continue;
-    const Eigen::Vector3d def = ata.ldlt().solve(atb);
-    const double xc = -0.5 * def[0], hc = -0.5 * def[1], r2 = xc * xc + hc * hc - def[2];
     if (!(r2 > hc * hc) || !std::isfinite(r2)) continue;
     const double half = std::sqrt(r2 - hc * hc), radius = std::sqrt(r2);
     // The flank's slope at the toe: the angle of the kink (the base is level there).
