@@ -150,21 +150,25 @@ snake_kinematics::CubicBasis basis(const std::vector<double>& knots, double t) {
   return snake_kinematics::cubicBasisAt(knots, t, 2);
 }
 
+// The height of a control net (nv controls per u row, index i * nv + j) on knots uk, vk at (u, v).
+double netHeight(const std::vector<double>& uk, const std::vector<double>& vk, const std::vector<double>& control,
+                 int nv, double u, double v) {
+  const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(uk, u, 0);
+  const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(vk, v, 0);
+  double h = 0.0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      h += bu.value[0][a] * bv.value[0][b] * control[static_cast<std::size_t>(bu.first + a) * nv + bv.first + b];
+  return h;
+}
+
 // A control net on given knot vectors (cubic, clamped; interior knots may be triple: C0 creases).
 struct ControlNet {
   std::vector<double> uk, vk;
   int nu = 0, nv = 0;
   std::vector<double> control;  // nu x nv, index i * nv + j
 
-  double height(double u, double v) const {
-    const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(uk, u, 0);
-    const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(vk, v, 0);
-    double h = 0.0;
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b)
-        h += bu.value[0][a] * bv.value[0][b] * control[static_cast<std::size_t>(bu.first + a) * nv + bv.first + b];
-    return h;
-  }
+  double height(double u, double v) const { return netHeight(uk, vk, control, nv, u, v); }
 };
 
 // Greville abscissae of the controls (where each control's basis function peaks, about).
@@ -559,14 +563,20 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
   s.base_ = options.base == BaseShape::kPlane ? fitBasePlane(points, viewpoint)
                                               : fitBaseCylinder(points, options.axis_hint, options.cylinder_iterations);
   std::vector<Vec3> uvh(points.size());
-  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    uvh[i] = s.base_.coordinates(points[i]);
-    u0 = std::min(u0, uvh[i].x());
-    u1 = std::max(u1, uvh[i].x());
-    v0 = std::min(v0, uvh[i].y());
-    v1 = std::max(v1, uvh[i].y());
-  }
+  double u0 = 0.0, u1 = 0.0, v0 = 0.0, v1 = 0.0;
+  // The points' (u, v, h) on the base and their (u, v) range.
+  const auto toParameters = [&]() {
+    u0 = v0 = std::numeric_limits<double>::infinity();
+    u1 = v1 = -u0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      uvh[i] = s.base_.coordinates(points[i]);
+      u0 = std::min(u0, uvh[i].x());
+      u1 = std::max(u1, uvh[i].x());
+      v0 = std::min(v0, uvh[i].y());
+      v1 = std::max(v1, uvh[i].y());
+    }
+  };
+  toParameters();
   if (!(u1 - u0 > 1e-4 && v1 - v0 > 1e-4)) throw SurfaceError("the points span less than 0.1 mm in one direction");
   const auto count = [&](double span, double spacing) {
     return std::clamp(static_cast<int>(std::ceil(span / spacing)) + 3, 4, options.max_control_points);
@@ -587,15 +597,7 @@ BSplineSurface BSplineSurface::fit(const std::vector<Vec3>& points, const Surfac
         s.base_.e2 = s.base_.normal.cross(s.base_.e1);
         // The toes were positions along `across` from the old origin: u of the new axes (same origin).
         rep.creases_u = toes;
-        u0 = v0 = std::numeric_limits<double>::infinity();
-        u1 = v1 = -u0;
-        for (std::size_t i = 0; i < points.size(); ++i) {
-          uvh[i] = s.base_.coordinates(points[i]);
-          u0 = std::min(u0, uvh[i].x());
-          u1 = std::max(u1, uvh[i].x());
-          v0 = std::min(v0, uvh[i].y());
-          v1 = std::max(v1, uvh[i].y());
-        }
+        toParameters();
       } else if (std::fabs(across.x()) > std::cos(5.0 * M_PI / 180.0)) {
         rep.creases_u = toes;
         if (across.x() < 0)
@@ -676,15 +678,7 @@ void BSplineSurface::heightDerivatives(double u, double v, double out[6]) const 
     }
 }
 
-double BSplineSurface::height(double u, double v) const {
-  const snake_kinematics::CubicBasis bu = snake_kinematics::cubicBasisAt(u_knots_, u, 0);
-  const snake_kinematics::CubicBasis bv = snake_kinematics::cubicBasisAt(v_knots_, v, 0);
-  double h = 0.0;
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b)
-      h += bu.value[0][a] * bv.value[0][b] * control_[static_cast<std::size_t>(bu.first + a) * nv_ + bv.first + b];
-  return h;
-}
+double BSplineSurface::height(double u, double v) const { return netHeight(u_knots_, v_knots_, control_, nv_, u, v); }
 
 bool BSplineSurface::supported(double u, double v) const {
   if (u < uMin() || u > uMax() || v < vMin() || v > vMax()) return false;
