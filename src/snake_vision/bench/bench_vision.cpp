@@ -342,6 +342,7 @@ int main(int argc, char** argv) {
     const snake_vision::ScanPlanResult sp_res = snake_vision::planScan(surface, region, vo.scan_plan);
     const double plan_wall = plan_t.wallS();
     double probe_err = 0, probe_err_all = 0;
+    Vector3d probe_worst = Vector3d::Zero();  // specimen frame: where the base metal's worst probe normal is
     for (const auto& line : sp_res.lines)
       for (const auto& pt : line.points) {
         const Vector3d w = gauge * pt.pose.translation();
@@ -352,7 +353,10 @@ int main(int argc, char** argv) {
         const bool base_metal = analyticNormal(sp_inv * w, &n);
         const double e = deg(std::acos(std::clamp(outward.dot(n), -1.0, 1.0)));
         probe_err_all = std::max(probe_err_all, e);
-        if (base_metal) probe_err = std::max(probe_err, e);
+        if (base_metal && e > probe_err) {
+          probe_err = e;
+          probe_worst = sp_inv * w;
+        }
       }
 
     // Method comparison on the same views (not timed in total_s).
@@ -438,6 +442,10 @@ int main(int argc, char** argv) {
         sp_res.overlap, probe_err, probe_err_all, ns_all.max, ns_all.p95);
     js << buf;
     std::snprintf(buf, sizeof buf, "  \"base_radius_m\": %.5f,\n", surface.base().radius);
+    js << buf;
+    // Where the worst base-metal probe normal is, in the specimen frame (x along the plate's weld / the pipe's axis).
+    std::snprintf(buf, sizeof buf, "  \"probe_normal_error_max_at_specimen_m\": [%.5f, %.5f, %.5f],\n", probe_worst.x(),
+                  probe_worst.y(), probe_worst.z());
     js << buf;
     // The creases the fit found (weld toes: C0 lines), in the surface's (u, v) parameters.
     for (const auto& [name, list] :

@@ -3,18 +3,60 @@
 // capture (poses.txt with the new registered poses and reasons, merged.pcd) into --out and prints one line per view.
 // --decimate N keeps every N-th pixel of every N-th row of each organised view before registering (what
 // scripts/record_vision_capture.sh uses to make the small recorded capture of test/data).
+// --part-model FILE then runs the capture node's part model on the merged cloud with the capture options of FILE
+// (config/vision_capture.yaml's crop box and scan region): segmentation, the surface fit (its RMS and the creases it
+// found) and the scan plan, one line per probe pose (position and z axis, world frame) with --plan.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "snake_vision/capture_io.h"
+#include "snake_vision/capture_options.h"
 #include "snake_vision/registration.h"
 #include "snake_vision/vision_options.h"
 
+namespace {
+
+// The capture node's part model (nodes/capture.cpp) on the registered capture, printed.
+void partModel(const snake_vision::RegistrationResult& r, const snake_vision::CaptureNodeOptions& c,
+               const snake_vision::VisionOptions& options, bool print_plan) {
+  const snake_vision::SegmentationResult seg =
+      snake_vision::segmentPart(*r.merged, c.part_model.box, options.segmentation);
+  std::vector<Eigen::Vector3d> part;
+  part.reserve(seg.part->size());
+  for (const auto& q : *seg.part) part.emplace_back(q.x, q.y, q.z);
+  const Eigen::Vector3d viewpoint = r.views[static_cast<std::size_t>(r.reference)].pose.translation();
+  snake_vision::FitReport fit;
+  const snake_vision::BSplineSurface surface =
+      snake_vision::BSplineSurface::fit(part, options.surface, viewpoint, &fit);
+  std::printf("part %zu points, surface %d x %d controls over u [%.4f, %.4f] v [%.4f, %.4f] m, fit RMS %.3f mm\n",
+              part.size(), fit.control_u, fit.control_v, surface.uMin(), surface.uMax(), surface.vMin(), surface.vMax(),
+              fit.rms * 1e3);
+  for (const auto& [name, list] : {std::make_pair("u", &fit.creases_u), std::make_pair("v", &fit.creases_v)}) {
+    std::printf("creases along %s:", name);
+    for (const double t : *list) std::printf(" %.4f", t);
+    std::printf("%s\n", list->empty() ? " none" : " m");
+  }
+  const snake_vision::ScanPlanResult plan = snake_vision::planScan(surface, c.part_model.region, options.scan_plan);
+  std::printf("scan plan %d points on %zu lines, coverage %.1f %%%s%s\n", plan.points, plan.lines.size(),
+              100.0 * plan.coverage, plan.clipping.empty() ? "" : ": ", plan.clipping.c_str());
+  if (!print_plan) return;
+  for (const auto& line : plan.lines)
+    for (const auto& p : line.points) {
+      const Eigen::Vector3d t = p.pose.translation(), z = p.pose.linear().col(2);
+      std::printf("probe %d %d u %.5f v %.5f at %.5f %.5f %.5f z %.5f %.5f %.5f\n", p.line, p.index, p.u, p.v, t.x(),
+                  t.y(), t.z(), z.x(), z.y(), z.z());
+    }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  std::string capture_dir, vision = "config/vision.yaml", out;
+  std::string capture_dir, vision = "config/vision.yaml", out, part_model;
   int decimate = 1;
+  bool print_plan = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--capture" && i + 1 < argc) {
@@ -25,13 +67,19 @@ int main(int argc, char** argv) {
       out = argv[++i];
     } else if (a == "--decimate" && i + 1 < argc) {
       decimate = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--part-model" && i + 1 < argc) {
+      part_model = argv[++i];
+    } else if (a == "--plan") {
+      print_plan = true;
     } else {
-      std::fprintf(stderr, "usage: vision_offline --capture DIR [--vision FILE] [--out DIR] [--decimate N]\n");
-      return 2;
+      capture_dir.clear();
+      break;
     }
   }
   if (capture_dir.empty()) {
-    std::fprintf(stderr, "usage: vision_offline --capture DIR [--vision FILE] [--out DIR]\n");
+    std::fprintf(stderr,
+                 "usage: vision_offline --capture DIR [--vision FILE] [--out DIR] [--decimate N] [--part-model "
+                 "CAPTURE_YAML [--plan]]\n");
     return 2;
   }
   try {
@@ -59,6 +107,8 @@ int main(int argc, char** argv) {
       snake_vision::applyRegistration(r, &capture);
       snake_vision::writeCapture(out, capture);
     }
+    if (!part_model.empty() && r.reference >= 0)
+      partModel(r, snake_vision::loadCaptureNodeOptions(part_model), options, print_plan);
     return r.views_used > 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vision_offline: %s\n", e.what());
