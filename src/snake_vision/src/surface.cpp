@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 
 #include "snake_kinematics/bspline.h"
 
@@ -326,6 +327,94 @@ std::vector<double> knotsWithCreases(int controls, double lo, double hi, const s
   return out;
 }
 
+// One toe of a cap whose cross-section arc (centre (xc, hc), radius^2 r2; x across the band from @p c) is known:
+// its distance from the arc's centre on @p side (+1, -1). An arc meets the base where its extrapolation does: on a
+// flat-topped cap (steep or vertical sides, as pipe_girth_weld's band) 2-3 mm beyond the sides, over base metal the
+// data show level, and a crease there bends that base metal. So the toe is where the data reach the base: first the
+// step of the profile "the arc inside, the base outside" that fits the heights on that side best (least squares
+// over the points from the centre to 4 mm past the arc's toe, strays above the cap and points below the base's
+// noise left out), then out to the last point above the noise, and beyond it as far as a flank at the arc's toe
+// angle takes to rise to the noise. On a round cap that is the arc's toe or just inside it. Never beyond the arc's
+// toe, so stray points beside the cap cannot move it out.
+double toeWhereDataLeaveBase(const std::vector<Vec3>& uvh, const std::vector<double>& off, const Eigen::Vector2d& c,
+                             const Eigen::Vector2d& across, double xc, double hc, double r2, int side, double threshold,
+                             double stray) {
+  const double half = std::sqrt(r2 - hc * hc);
+  // (distance from the centre on this side, height), nearest first.
+  std::vector<std::pair<double, double>> profile;
+  for (std::size_t p = 0; p < uvh.size(); ++p) {
+    const double d = side * ((uvh[p].head<2>() - c).dot(across) - xc);
+    if (d >= 0.0 && d <= half + 0.004 && off[p] >= -threshold && off[p] <= stray) profile.emplace_back(d, off[p]);
+  }
+  std::sort(profile.begin(), profile.end());
+  const auto arc = [&](double d) { return d < half ? hc + std::sqrt(r2 - d * d) : 0.0; };
+  // The cost of a step at t: the points nearer than t against the arc, the others against the base (0). Steps at
+  // the points' distances (within the arc's toe), from the outermost in: the cost changes by one point at a time.
+  double cost = 0.0;
+  for (const auto& q : profile) cost += q.second * q.second;  // every point against the base: a step at 0
+  std::vector<double> prefix(profile.size() + 1, 0.0);        // prefix[k]: the change of the k nearest to the arc
+  for (std::size_t k = 0; k < profile.size(); ++k) {
+    const double on_arc = profile[k].second - arc(profile[k].first);
+    prefix[k + 1] = prefix[k] + on_arc * on_arc - profile[k].second * profile[k].second;
+  }
+  double best_t = half, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = profile.size() + 1; k-- > 0;) {
+    // The step just beyond point k - 1 (k points on the arc), at the midpoint to the next point, not beyond half.
+    const double t = k == 0                ? 0.0
+                     : k == profile.size() ? half
+                                           : std::min(half, 0.5 * (profile[k - 1].first + profile[k].first));
+    if (t > half) continue;
+    const double c_k = cost + prefix[k];
+    if (c_k < best - 1e-15) {
+      best = c_k;
+      best_t = t;
+    }
+  }
+  // The step lies partway down the side (the voxels smear a steep side over their width), and the heights within
+  // the noise of the base cannot be told from it: the toe is the outermost point still above the noise beyond the
+  // step (within the arc's toe), and then as far again as a flank at the arc's toe angle takes to rise to the noise
+  // (threshold / tan(angle), the arc's slope at its toe being half / |hc|).
+  double toe = best_t;
+  for (const auto& q : profile)
+    if (q.first > best_t && q.first <= half && q.second > threshold) toe = q.first;
+  toe += threshold * std::fabs(hc) / half;
+  return std::clamp(toe, 0.5 * half, half);
+}
+
+// The bead's centre line, through the middles (between the 5th and 95th percentiles across) of 10 mm slices along
+// it, least squares over the slices with 5 points or more within @p margin of the line. The band's principal axis
+// leans towards its diagonal where its ends are cut obliquely (by the views' or the crop's edges): 0.63 deg off the
+// plate's weld in make bench-vision, which took one end of each toe line 0.5 mm across the true toe (0.33 deg with
+// the slices). @p c (a point on the line) and @p across (its unit normal) are updated.
+void centreLine(const std::vector<Vec3>& uvh, const std::vector<std::size_t>& bead, double margin, Eigen::Vector2d* c,
+                Eigen::Vector2d* across) {
+  constexpr double kSlice = 0.01;
+  const Eigen::Vector2d along(-across->y(), across->x());
+  std::map<long, std::vector<double>> slices;
+  for (const std::size_t p : bead) {
+    const Eigen::Vector2d d = uvh[p].head<2>() - *c;
+    if (std::fabs(d.dot(*across)) <= margin)
+      slices[std::lround(std::floor(d.dot(along) / kSlice))].push_back(d.dot(*across));
+  }
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  int used = 0;
+  for (auto& [slice, xs] : slices) {
+    if (xs.size() < 5) continue;
+    std::sort(xs.begin(), xs.end());
+    const double middle = 0.5 * (xs[xs.size() / 20] + xs[xs.size() - 1 - xs.size() / 20]);
+    const Eigen::Vector2d row(1.0, (static_cast<double>(slice) + 0.5) * kSlice);
+    ata += row * row.transpose();
+    atb += row * middle;
+    ++used;
+  }
+  if (used < 3) return;
+  const Eigen::Vector2d ab = ata.ldlt().solve(atb);  // across = ab[0] + ab[1] along
+  if (!ab.allFinite()) return;
+  *c += ab[0] * *across;
+  *across = (*across - ab[1] * along).normalized();
+}
+
 // Toes of a bead (a weld cap, raised or sunken) found in the heights: the points well off the base (the median
 // height) form a long straight thin band; a circular arc fitted to its cross-section meets the base level at the
 // toes, creases where the arc's slope there is steeper than crease_angle_deg. @p across gets the unit direction
@@ -385,6 +474,7 @@ std::vector<double> findBeadToes(const std::vector<Vec3>& uvh, const SurfaceFitO
     }
     if (!(es.eigenvalues()[1] > 25.0 * es.eigenvalues()[0])) continue;  // not a long thin band
     *across = es.eigenvectors().col(0);
+    centreLine(uvh, bead, 3.0 * std::sqrt(es.eigenvalues()[0]), &c, across);
     // The cross-section: a circular arc (a weld cap) fitted to the bead's points above a fifth of its height
     // within 3 sigma of its band's line (algebraic circle fit of (x, h), x across the band), then again without the
     // points more than 3 times their median distance off the first arc (strays beside the bead): the toes are
@@ -426,8 +516,9 @@ std::vector<double> findBeadToes(const std::vector<Vec3>& uvh, const SurfaceFitO
     const double half = std::sqrt(r2 - hc * hc), radius = std::sqrt(r2);
     // The flank's slope at the toe: the angle of the kink (the base is level there).
     if (std::asin(std::min(1.0, half / radius)) < o.crease_angle_deg * M_PI / 180.0) continue;
-    const double mid = c.dot(*across) + xc;
-    return {mid - half, mid + half};
+    const double at = c.dot(*across) + xc;
+    return {at - toeWhereDataLeaveBase(uvh, off, c, *across, xc, hc, r2, -1, threshold, stray),
+            at + toeWhereDataLeaveBase(uvh, off, c, *across, xc, hc, r2, 1, threshold, stray)};
   }
   return {};
 }

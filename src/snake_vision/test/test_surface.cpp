@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "snake_vision/surface.h"
@@ -291,6 +292,59 @@ TEST(Surface, GirthWeldToesOnAPipe) {
       rep.creases_v[0] * 1e3, rep.creases_v[1] * 1e3, worst, 100.0 * k_err);
   EXPECT_LT(worst, 1.0);
   EXPECT_LT(k_err, 0.05);
+}
+
+TEST(Surface, FlatTopGirthCapToesWhereTheDataLeaveTheBase) {
+  // pipe_girth_weld's cap: a band of the pipe 3 mm proud over 16 mm along the axis, with steep sides (not a round
+  // cap), sampled as the merged cloud is: the centroids of 3.5 mm voxels (those on the sides hold points of the
+  // top and of the base). An arc through the cap's points meets the base 2-3 mm beyond the sides (toes at +-10.3 mm
+  // in vision_capture_pipe.test's capture); its creases there bent the base metal between the side and the crease
+  // (33 deg probe normals 2 mm beside the cap). The toes are where the data reach the base: beyond the sides by
+  // less than 1.5 mm (the voxels smear a side over 1.75 mm either way), and the base metal from 1.5 mm beside them
+  // within 1 deg (20 mm knots, as test/config/vision_pipe.yaml).
+  const double r = 0.084, w = 0.016, hcap = 0.003, voxel = 0.0035;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1e-3);
+  std::uniform_real_distribution<double> ut(-0.9, 0.9), ux(-0.12, 0.12);
+  const Eigen::Isometry3d t = placement();
+  std::map<std::array<long, 3>, std::pair<Vec3, int>> voxels;
+  for (int k = 0; k < 120000; ++k) {
+    const double a = ut(rng), x = ux(rng);
+    const double bump = std::fabs(x) < 0.5 * w ? hcap : 0.0;
+    const Vec3 p = t * (Vec3(x, 0, 0) + (r + bump + noise(rng)) * Vec3(0.0, std::sin(a), std::cos(a)));
+    const std::array<long, 3> index = {std::lround(std::floor(p.x() / voxel)), std::lround(std::floor(p.y() / voxel)),
+                                       std::lround(std::floor(p.z() / voxel))};
+    auto& cell = voxels.try_emplace(index, Vec3::Zero(), 0).first->second;  // (Eigen does not zero a Vec3)
+    cell.first += p;
+    ++cell.second;
+  }
+  std::vector<Vec3> points;
+  for (const auto& [index, cell] : voxels) points.push_back(cell.first / cell.second);
+  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+  o.base = BaseShape::kCylinder;
+  o.knot_spacing = 0.02;
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(points, o, Vec3::Zero(), &rep);
+  ASSERT_EQ(rep.creases_v.size(), 2u);
+  EXPECT_TRUE(rep.creases_u.empty());
+  for (const double toe : rep.creases_v) {
+    const Vec3 on = t.inverse() * s.at(0.5 * (s.uMin() + s.uMax()), toe).point;
+    EXPECT_GT(std::fabs(on.x()), 0.5 * w) << "toe at v " << toe;
+    EXPECT_LT(std::fabs(on.x()), 0.5 * w + 1.5e-3) << "toe at v " << toe;
+  }
+  double worst = 0.0;
+  for (double x = 0.5 * w + 0.0015; x < 0.1; x += 0.001)
+    for (const double side : {-1.0, 1.0})
+      for (double a = -0.7; a <= 0.7; a += 0.05) {
+        const Vec3 radial(0.0, std::sin(a), std::cos(a));
+        const SurfacePoint sp = s.closest(t * (Vec3(side * x, 0, 0) + r * radial));
+        worst = std::max(worst, deg(angle(sp.normal, t.linear() * radial)));
+      }
+  std::printf(
+      "[ figures  ] flat-topped girth cap: %zu voxels, creases at v %.2f, %.2f mm, base-metal normals max "
+      "%.2f deg\n",
+      points.size(), rep.creases_v[0] * 1e3, rep.creases_v[1] * 1e3, worst);
+  EXPECT_LT(worst, 1.0);
 }
 
 TEST(Surface, SupportMaskAndMesh) {

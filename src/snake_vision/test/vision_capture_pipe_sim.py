@@ -79,9 +79,12 @@ class VisionCapturePipe(CaptureTestBase, unittest.TestCase):
         rospy.loginfo("vision_capture_pipe: scan plan %d points (%d off the cap), probe normal error max %.2f deg",
                       len(self.rec.plan.points), n, worst)
         self.assertGreater(n, 0)
-        # The goal is 1 deg; not met yet (11 deg here, 14 deg in make bench-vision: the girth cap's toes are smoothed
-        # over the 20 mm knots, see docs/algorithms.md): this bound only guards against a worse fit.
-        self.assertLess(worst, 15.0)
+        # The goal is 1 deg: 0.16 deg here with the cap's toes as creases where the data reach the base (11 deg without
+        # creases, the cap smoothed over the 20 mm knots; 34 deg with creases at the toes of an arc through the
+        # flat-topped cap, 2.3 mm out over the base metal). The bound leaves room for the toes' place against the
+        # 10 mm band left out around the cap (the creases lie 1.3-1.7 mm beyond the cap's sides, the plan's lines
+        # cross the band at the arm's angle error) and catches both failures.
+        self.assertLess(worst, 5.0)
 
 
 if __name__ == "__main__":

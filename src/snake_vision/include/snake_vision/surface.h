@@ -14,7 +14,8 @@
  * the outward normal (the outer wall of a pipe of radius R has k1 = 1 / R, k2 = 0).
  *
  * Creases: when the heights show a weld cap (a long straight bead, raised or sunken, whose cross-section is fitted
- * by a circular arc meeting the base at more than crease_angle_deg), its two toe lines get triple knots, so the
+ * by a circular arc meeting the base at more than crease_angle_deg), its two toe lines (where the data reach the
+ * base, within the arc's toes: a flat-topped cap's arc meets the base beyond its sides) get triple knots, so the
  * surface is C0 there and the bending term is left out across them: the kink stays at the toe instead of tilting
  * the base metal beside it over a knot span. On a plane the (u, v) axes are turned so that v runs along the bead;
  * on a cylinder the bead must run along u or v (a seam or a girth weld).
