@@ -294,7 +294,7 @@ TEST(Surface, GirthWeldToesOnAPipe) {
   EXPECT_LT(k_err, 0.05);
 }
 
-TEST(Surface, FlatTopGirthCapToesWhereTheDataLeaveTheBase) {
+TEST(Surface, FlatTopGirthCapToesWhereTheDataReachTheBase) {
   // pipe_girth_weld's cap: a band of the pipe 3 mm proud over 16 mm along the axis, with steep sides (not a round
   // cap), sampled as the merged cloud is: the centroids of 3.5 mm voxels (those on the sides hold points of the
   // top and of the base). An arc through the cap's points meets the base 2-3 mm beyond the sides (toes at +-10.3 mm
