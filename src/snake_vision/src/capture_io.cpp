@@ -144,7 +144,8 @@ void writePartModel(const std::string& dir, const Cloud& part, const BSplineSurf
   m.polygons.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     pcl::Vertices v;
-    v.vertices = {static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]), static_cast<std::uint32_t>(t[2])};
+    using Index = decltype(v.vertices)::value_type;
+    v.vertices = {static_cast<Index>(t[0]), static_cast<Index>(t[1]), static_cast<Index>(t[2])};
     m.polygons.push_back(v);
   }
   if (pcl::io::savePLYFileBinary(dir + "/surface.ply", m) != 0)
