@@ -30,6 +30,7 @@ mission:
                                  # about 150 s for the 0.35 m into plate_behind_wall at 1.0)
     action_timeout: 600.0        # s per action before the mission gives up
     plan_timeout: 10.0           # s to wait for the capture node's latched scan plan
+    ready_timeout: 60.0          # s a goal waits for the arm (joint_states flowing: the driver enabled) before it starts
   output:
     directory: /tmp/snake_inspection   # one folder per inspection: inspection_YYYYMMDDTHHMMSSZ
     ut_storage_directory: /tmp/snake_ut  # where ut_imaging writes its run files (its storage.directory)

@@ -18,6 +18,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <move_base_msgs/MoveBaseAction.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <snake_msgs/AcquireFrame.h>
@@ -161,6 +162,7 @@ class ExecutiveNode : public si::MissionPorts {
         std::make_unique<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>>(nh_, o_.move_tool_action, false);
     acquire_ = nh_.serviceClient<snake_msgs::AcquireFrame>(o_.acquire_service);
     plan_sub_ = nh_.subscribe(o_.scan_plan_topic, 1, &ExecutiveNode::onPlan, this);
+    joints_sub_ = nh_.subscribe("joint_states", 1, &ExecutiveNode::onJoints, this);
     voxels_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>("defect_voxels", 1, true);
     diagnostics_.setHardwareID("inspection_executive");
     diagnostics_.add("mission", this, &ExecutiveNode::diagnose);
@@ -328,6 +330,27 @@ class ExecutiveNode : public si::MissionPorts {
     return r;
   }
 
+  void onJoints(const sensor_msgs::JointState::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_joints_ = ros::WallTime::now();
+  }
+
+  /** Waits for joint_states (the driver enabled and publishing) up to motion.ready_timeout. @return "" or why not */
+  std::string waitReady() {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(o_.ready_timeout);
+    while (ros::ok() && !cancelled()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!last_joints_.isZero() && (ros::WallTime::now() - last_joints_).toSec() < 0.5) return "";
+      }
+      if (ros::WallTime::now() > until)
+        return "the arm is not ready: no joint_states on " + joints_sub_.getTopic() + " within " +
+               std::to_string(o_.ready_timeout) + " s (driver not enabled?)";
+      ros::WallDuration(0.05).sleep();
+    }
+    return "cancelled while waiting for the arm";
+  }
+
   void onPlan(const snake_msgs::ScanPlan::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     plan_ = *m;
@@ -410,6 +433,17 @@ class ExecutiveNode : public si::MissionPorts {
     if (goal->visual_servo) {
       res.message = "visual_servo: the servo correction is not connected yet (ServoPort); send visual_servo false";
       server_.setAborted(res, res.message);
+      return;
+    }
+    const std::string not_ready = waitReady();
+    if (!not_ready.empty()) {
+      res.message = not_ready;
+      ROS_ERROR("inspection_executive: %s", not_ready.c_str());
+      if (server_.isPreemptRequested()) {
+        server_.setPreempted(res, res.message);
+      } else {
+        server_.setAborted(res, res.message);
+      }
       return;
     }
     {
@@ -518,7 +552,9 @@ class ExecutiveNode : public si::MissionPorts {
   ros::Timer diag_timer_;
   std::mutex mutex_;
   snake_msgs::ScanPlan plan_, plan_msg_;
-  std::string capture_dir_;  // folder the last capture was written to (model, surface), "" when none
+  ros::Subscriber joints_sub_;
+  ros::WallTime last_joints_;  // last joint_states received (wall clock: the driver's rate, not sim time)
+  std::string capture_dir_;    // folder the last capture was written to (model, surface), "" when none
   bool have_plan_ = false, running_ = false;
   std::string plan_frame_ = "specimen", last_result_;
   si::MissionFeedback last_feedback_;

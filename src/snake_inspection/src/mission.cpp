@@ -76,6 +76,7 @@ void ExecutiveNodeOptions::validate() const {
     if (bag_topics[i].empty() || bag_topics[i].find_first_of(" \t\n") != std::string::npos)
       fail("output.bag_topics[" + std::to_string(i) + "]", "must be a topic name (not empty, no blanks)");
   if (!(plan_timeout > 0.0)) fail("motion.plan_timeout", "must be > 0 s");
+  if (!(ready_timeout > 0.0)) fail("motion.ready_timeout", "must be > 0 s");
   if (!std::isfinite(nav_x) || !std::isfinite(nav_y) || !std::isfinite(nav_yaw)) fail("navigation", "must be finite");
 }
 
@@ -107,6 +108,7 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     o.insertion_speed_scale = m.getInRange("insertion_speed_scale", 1e-3, 1.0, o.insertion_speed_scale);
     o.action_timeout = m.getInRange("action_timeout", 1.0, 3600.0, o.action_timeout);
     o.plan_timeout = m.getInRange("plan_timeout", 0.1, 600.0, o.plan_timeout);
+    o.ready_timeout = m.getInRange("ready_timeout", 0.1, 3600.0, o.ready_timeout);
   }
   if (root.hasMap("output")) {
     const snake_common::OptionsReader m = root.map("output");

@@ -275,6 +275,7 @@ TEST(Mission, ShippedNodeOptionsLoad) {
   EXPECT_EQ(o.move_tool_action, "arm_motion/move_tool");
   EXPECT_EQ(o.tip_frame, "probe");
   EXPECT_DOUBLE_EQ(o.insertion_speed_scale, 1.0);
+  EXPECT_DOUBLE_EQ(o.ready_timeout, 60.0);
   ASSERT_FALSE(o.bag_topics.empty());
   EXPECT_EQ(o.bag_topics.front(), "/tf");
   si::ExecutiveNodeOptions bad = o;

@@ -76,6 +76,7 @@ struct ExecutiveNodeOptions {
   double insertion_speed_scale = 1.0;  ///< `motion.insertion_speed_scale`: insertion and retrace (feed-bound)
   double action_timeout = 300.0;       ///< `motion.action_timeout` (s) per action
   double plan_timeout = 10.0;          ///< `motion.plan_timeout` (s) for the latched scan plan
+  double ready_timeout = 60.0;  ///< `motion.ready_timeout` (s): a goal waits this long for the arm (joint_states)
   std::string output_directory = "/tmp/snake_inspection";  ///< `output.directory`: one folder per inspection
   std::string ut_storage_directory = "/tmp/snake_ut";      ///< `output.ut_storage_directory`: ut_imaging's storage
   std::string ut_reference_frame = "odom";  ///< `output.ut_reference_frame`: the frame ut_imaging stores poses in
