@@ -85,4 +85,7 @@ if(CATKIN_ENABLE_TESTING)
   else()
     message(STATUS "snake_inspection: snake_sim's instrument library not in this workspace: test_offline not built")
   endif()
+  # The mission in sim.launch (vision + inspection): servo goal refused, cancel during the insertion, the folder.
+  find_package(rostest REQUIRED)
+  add_rostest(test/inspection_sim.test DEPENDENCIES inspection_executive)
 endif()

@@ -31,4 +31,9 @@
        (snake_world) -->
   <test_depend>snake_sim</test_depend>
   <test_depend>snake_world</test_depend>
+  <!-- inspection_sim.test: the mission in snake_bringup's sim.launch, its bag read back -->
+  <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>rosbag</test_depend>
+  <test_depend>python3-yaml</test_depend>
 </package>

@@ -136,6 +136,9 @@ class ExecutiveNode : public si::MissionPorts {
         listener_(tf_),
         server_(
             pnh, "inspect", [this](const snake_msgs::InspectGoalConstPtr& g) { execute(g); }, false) {}
+  // A mission still running at shutdown sees !ros::ok() as a cancel; its thread is joined here, before the members it
+  // uses are destroyed (otherwise: a lock of a destroyed mutex, and the node aborts).
+  ~ExecutiveNode() override { server_.shutdown(); }
 
   bool start(std::string* error) {
     std::string config, analysis_config;
