@@ -17,7 +17,6 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Point, PoseStamped
-from sensor_msgs.msg import JointState
 from snake_msgs.msg import (FollowJointTrajectoryActionResult, FollowToolPathAction, FollowToolPathGoal,
                             FollowToolPathResult, IkStatus, MoveToolAction, MoveToolGoal, MoveToolResult, ScanPoint)
 from sensor_msgs.msg import PointCloud2, PointField
@@ -25,35 +24,26 @@ from snake_msgs.msg import Spine
 from snake_msgs.srv import InsertCloud, SolveIk, SolveIkRequest, WorldModelFile
 from std_srvs.srv import Trigger
 from snake_common import perceived_world as world
-from snake_common.sim_testing import Waiter, pose_stamped
+from snake_common.sim_testing import TrueJointsRecorder, max_joint_change_deg, pose_stamped
 
 import tf2_ros
 
 
-class Recorder(Waiter):
+class Recorder(TrueJointsRecorder):
     """sim/joint_states, sim/collisions, the driver's diagnostics and trajectory results."""
 
     def __init__(self):
         super().__init__()
-        self.sim = []  # (receive time, positions by name)
         self.collisions = 0
         self.contacts = 0
         self.min_distance = float("inf")
         self.driver_state = ""
         self.driver_fault = ""
         self.fjt_results = []
-        rospy.Subscriber("/sim/joint_states", JointState, self.on_sim, queue_size=200)
         rospy.Subscriber("/sim/collisions", DiagnosticStatus, self.on_collision, queue_size=50)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diag, queue_size=50)
         rospy.Subscriber("/snake_arm_driver/follow_joint_trajectory/result", FollowJointTrajectoryActionResult,
                          self.on_fjt, queue_size=10)
-
-    def on_sim(self, msg):
-        with self.cond:
-            self.sim.append((time.monotonic(), dict(zip(msg.name, msg.position))))
-            if len(self.sim) > 20000:
-                del self.sim[:10000]
-            self.cond.notify_all()
 
     def on_collision(self, msg):
         values = {kv.key: kv.value for kv in msg.values}
@@ -83,10 +73,6 @@ class Recorder(Waiter):
     def latest(self):
         with self.cond:
             return self.sim[-1][1] if self.sim else None
-
-
-def max_joint_change_deg(a, b):
-    return max(math.degrees(abs(a[n] - b[n])) for n in a if n.startswith("snake_joint"))
 
 
 class ArmMotionSim(unittest.TestCase):

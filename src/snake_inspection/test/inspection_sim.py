@@ -6,7 +6,6 @@ cancel, and the mission's folder holds mission_log.yaml (preempted), model/ (the
 surface.yaml), scan_plan.yaml and run.bag (closed, with tf and the mission's feedback).  Decisions come from
 messages and action states, never from sleeps."""
 import glob
-import math
 import os
 import time
 import unittest
@@ -17,30 +16,16 @@ import rospy
 import rostest
 import yaml
 from actionlib_msgs.msg import GoalStatus
-from sensor_msgs.msg import JointState
-from snake_common.sim_testing import Waiter, wait_arm_enabled
+from snake_common.sim_testing import TrueJointsRecorder, max_joint_change_deg, wait_arm_enabled
 from snake_msgs.msg import InspectAction, InspectGoal
 
 
-def max_joint_change_deg(a, b):
-    return max(math.degrees(abs(a[n] - b[n])) for n in a if n.startswith("snake_joint"))
-
-
-class Recorder(Waiter):
+class Recorder(TrueJointsRecorder):
     """sim/joint_states (the true arm) and the mission's feedback."""
 
     def __init__(self):
         super().__init__()
-        self.sim = []  # (receive time, positions by name)
         self.stages = []  # (receive time, stage)
-        rospy.Subscriber("/sim/joint_states", JointState, self.on_sim, queue_size=200)
-
-    def on_sim(self, msg):
-        with self.cond:
-            self.sim.append((time.monotonic(), dict(zip(msg.name, msg.position))))
-            if len(self.sim) > 20000:
-                del self.sim[:10000]
-            self.cond.notify_all()
 
     def on_feedback(self, fb):
         with self.cond:

@@ -40,6 +40,30 @@ class Waiter:
                 self.cond.wait(0.1)
 
 
+class TrueJointsRecorder(Waiter):
+    """A Waiter that keeps the simulator's true joint states (sim/joint_states): ``self.sim`` is a list of
+    (receive time on time.monotonic(), positions by joint name), the newest last (the oldest dropped past 20,000)."""
+
+    def __init__(self):
+        super().__init__()
+        from sensor_msgs.msg import JointState  # pylint: disable=import-outside-toplevel
+
+        self.sim = []
+        rospy.Subscriber("/sim/joint_states", JointState, self.on_sim, queue_size=200)
+
+    def on_sim(self, msg):
+        with self.cond:
+            self.sim.append((time.monotonic(), dict(zip(msg.name, msg.position))))
+            if len(self.sim) > 20000:
+                del self.sim[:10000]
+            self.cond.notify_all()
+
+
+def max_joint_change_deg(a, b):
+    """Largest change of a snake joint (degrees) between two {name: position} dicts."""
+    return max(math.degrees(abs(a[n] - b[n])) for n in a if n.startswith("snake_joint"))
+
+
 def diagnostic_values(status):
     """The key/value pairs of a diagnostic_msgs/DiagnosticStatus as a dict."""
     return {kv.key: kv.value for kv in status.values}
