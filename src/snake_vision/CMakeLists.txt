@@ -30,7 +30,7 @@ get_filename_component(SNAKE_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOL
 
 add_library(snake_vision_core src/surface.cpp src/scan_plan.cpp src/vision_options.cpp src/registration.cpp
   src/segmentation.cpp src/capture_io.cpp src/hand_eye.cpp src/capture_options.cpp src/pose_tracker.cpp
-  src/servo_correction.cpp src/servo_node_options.cpp src/plane_refine.cpp)
+  src/servo_correction.cpp src/servo_node_options.cpp src/plane_refine.cpp src/part_model.cpp)
 target_include_directories(snake_vision_core PUBLIC include)
 target_include_directories(snake_vision_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
   ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

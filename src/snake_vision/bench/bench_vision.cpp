@@ -21,6 +21,7 @@
 #include <pcl/console/print.h>
 
 #include "snake_vision/capture_io.h"
+#include "snake_vision/part_model.h"
 #include "snake_vision/registration.h"
 #include "snake_vision/scan_plan.h"
 #include "snake_vision/segmentation.h"
@@ -254,9 +255,7 @@ int main(int argc, char** argv) {
     Timer seg_t;
     const snake_vision::SegmentationResult seg = snake_vision::segmentPart(*reg.merged, box, vo.segmentation);
     const double seg_wall = seg_t.wallS(), seg_cpu = seg_t.cpuS();
-    std::vector<Vector3d> part;
-    part.reserve(seg.part->size());
-    for (const auto& q : *seg.part) part.emplace_back(q.x, q.y, q.z);
+    const std::vector<Vector3d> part = snake_vision::cloudPoints(*seg.part);
     const Vector3d viewpoint = reg.views[static_cast<std::size_t>(reg.reference)].pose.translation();
     Timer fit_t;
     snake_vision::FitReport fit_report;

@@ -50,6 +50,7 @@
 #include "snake_vision/capture_io.h"
 #include "snake_vision/capture_options.h"
 #include "snake_vision/hand_eye.h"
+#include "snake_vision/part_model.h"
 #include "snake_vision/registration.h"
 #include "snake_vision/scan_plan.h"
 #include "snake_vision/segmentation.h"
@@ -437,11 +438,9 @@ class CaptureNode {
     char buf[200];
     try {
       const snake_vision::HandEyeResult r = snake_vision::estimateHandEye(world_T_tool, model_T_camera, tool_T_camera);
-      const bool implausible =
-          r.translation_from_nominal > kMaxMountingChange || r.angle_from_nominal > kMaxMountingTurn;
       std::snprintf(buf, sizeof buf, "hand-eye from %d views: %.1f mm / %.2f deg from the mounting in use%s", r.poses,
                     1e3 * r.translation_from_nominal, r.angle_from_nominal * 180.0 / M_PI,
-                    implausible ? " (implausible: the views turn too little to tell it; not saved)" : "");
+                    plausible(r) ? "" : " (implausible: the views turn too little to tell it; not saved)");
       std::lock_guard<std::mutex> lock(mutex_);
       hand_eye_estimate_ = r;
       last_hand_eye_ = buf;
@@ -457,6 +456,9 @@ class CaptureNode {
   // bracket; views that turn by a few degrees give estimates metres off).
   static constexpr double kMaxMountingChange = 0.050;
   static constexpr double kMaxMountingTurn = 10.0 * M_PI / 180.0;
+  static bool plausible(const snake_vision::HandEyeResult& r) {
+    return r.translation_from_nominal <= kMaxMountingChange && r.angle_from_nominal <= kMaxMountingTurn;
+  }
 
   /** @brief ~save_hand_eye: the last estimate into hand_eye_save_file_, read back through the validated reader. */
   bool saveHandEye(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -468,8 +470,7 @@ class CaptureNode {
     res.success = false;
     if (!estimate) {
       res.message = "no hand-eye estimate yet: capture at least 3 views whose tool turns by 1 deg or more";
-    } else if (estimate->translation_from_nominal > kMaxMountingChange ||
-               estimate->angle_from_nominal > kMaxMountingTurn) {
+    } else if (!plausible(*estimate)) {
       char buf[240];
       std::snprintf(buf, sizeof buf,
                     "the estimate is %.1f mm / %.2f deg from the mounting in use (more than %.0f mm / %.0f deg: the "
@@ -500,26 +501,21 @@ class CaptureNode {
     return true;
   }
 
-  /** @brief Segmentation, surface, scan plan on the merged cloud; a sentence of what came out (never throws). */
-  /** Part model, surface and scan plan of the merged cloud; written beside the capture when @p dir is not empty. */
+  /** @brief Segmentation, surface, scan plan on the merged cloud, the part written beside the capture when @p dir is
+   *  not empty; a sentence of what came out (never throws). */
   std::string partModel(const Cloud& merged, const Eigen::Vector3d& viewpoint, const ros::Time& stamp,
                         const std::string& dir) {
     std::ostringstream s;
     try {
-      const snake_vision::SegmentationResult seg =
-          snake_vision::segmentPart(merged, o_.part_model.box, vo_.segmentation);
-      std::vector<Eigen::Vector3d> part;
-      part.reserve(seg.part->size());
-      for (const auto& q : *seg.part) part.emplace_back(q.x, q.y, q.z);
-      snake_vision::FitReport fit;
-      const snake_vision::BSplineSurface surface =
-          snake_vision::BSplineSurface::fit(part, vo_.surface, viewpoint, &fit);
-      const snake_vision::SurfaceMesh mesh = surface.mesh(o_.part_model.mesh_step);
+      const snake_vision::PartSurface part = snake_vision::fitPart(merged, o_.part_model.box, vo_, viewpoint);
+      const snake_vision::SurfaceMesh mesh = part.surface.mesh(o_.part_model.mesh_step);
       publishMesh(mesh, stamp);
-      if (!dir.empty()) snake_vision::writePartModel(dir, *seg.part, surface, fit, mesh, o_.world_frame);
-      publishSpecimen(surface, stamp);
-      s << "part " << part.size() << " points, surface fit RMS " << 1e3 * fit.rms << " mm";
-      const snake_vision::ScanPlanResult plan = snake_vision::planScan(surface, o_.part_model.region, vo_.scan_plan);
+      if (!dir.empty())
+        snake_vision::writePartModel(dir, *part.segmentation.part, part.surface, part.fit, mesh, o_.world_frame);
+      publishSpecimen(part.surface, stamp);
+      s << "part " << part.points.size() << " points, surface fit RMS " << 1e3 * part.fit.rms << " mm";
+      const snake_vision::ScanPlanResult plan =
+          snake_vision::planScan(part.surface, o_.part_model.region, vo_.scan_plan);
       publishPlan(plan, stamp);
       s << ", scan plan '" << plan.roi_id << "' " << plan.points << " points on " << plan.lines.size()
         << " lines, coverage " << 100.0 * plan.coverage << " %";

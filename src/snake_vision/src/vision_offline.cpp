@@ -14,6 +14,7 @@
 
 #include "snake_vision/capture_io.h"
 #include "snake_vision/capture_options.h"
+#include "snake_vision/part_model.h"
 #include "snake_vision/registration.h"
 #include "snake_vision/vision_options.h"
 
@@ -22,15 +23,11 @@ namespace {
 // The capture node's part model (nodes/capture.cpp) on the registered capture, printed.
 void partModel(const snake_vision::RegistrationResult& r, const snake_vision::CaptureNodeOptions& c,
                const snake_vision::VisionOptions& options, bool print_plan) {
-  const snake_vision::SegmentationResult seg =
-      snake_vision::segmentPart(*r.merged, c.part_model.box, options.segmentation);
-  std::vector<Eigen::Vector3d> part;
-  part.reserve(seg.part->size());
-  for (const auto& q : *seg.part) part.emplace_back(q.x, q.y, q.z);
   const Eigen::Vector3d viewpoint = r.views[static_cast<std::size_t>(r.reference)].pose.translation();
-  snake_vision::FitReport fit;
-  const snake_vision::BSplineSurface surface =
-      snake_vision::BSplineSurface::fit(part, options.surface, viewpoint, &fit);
+  const snake_vision::PartSurface p = snake_vision::fitPart(*r.merged, c.part_model.box, options, viewpoint);
+  const snake_vision::BSplineSurface& surface = p.surface;
+  const snake_vision::FitReport& fit = p.fit;
+  const std::vector<Eigen::Vector3d>& part = p.points;
   std::printf("part %zu points, surface %d x %d controls over u [%.4f, %.4f] v [%.4f, %.4f] m, fit RMS %.3f mm\n",
               part.size(), fit.control_u, fit.control_v, surface.uMin(), surface.uMax(), surface.vMin(), surface.vMax(),
               fit.rms * 1e3);
