@@ -313,12 +313,11 @@ class ExecutiveNode : public si::MissionPorts {
     g.mode = mode;
     g.speed_scale = speed;
     si::StepResult r = runAction(*move_tool_, g, "move_tool");
+    const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
     if (r.ok) {
-      const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
       if (res && res->error_code != snake_msgs::MoveToolResult::SUCCESS) r = {false, "move_tool: " + res->message};
     } else {
       // A refusal comes back aborted: out of reach, no path or in collision means the arm did not move.
-      const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
       if (res && (res->error_code == snake_msgs::MoveToolResult::UNREACHABLE ||
                   res->error_code == snake_msgs::MoveToolResult::NO_PATH ||
                   res->error_code == snake_msgs::MoveToolResult::COLLISION)) {

@@ -172,7 +172,7 @@ class Run {
     }
     report_.timing.emplace_back("scanning", seconds(t_scan));
     if (!stage("retreating", [&] { return ports_.retreat(); })) return finish();
-    finish();
+    finish();  // the counts
     if (report_.acquired + report_.uncoupled == 0)
       return fail("no scan point could be reached" + (first_gap_.empty() ? std::string() : ": " + first_gap_));
     report_.success = true;
@@ -180,7 +180,7 @@ class Run {
     if (report_.not_reached > 0)
       report_.message += "; " + std::to_string(report_.not_reached) + " points not reached (first: " + first_gap_ + ")";
     feedback("done", plan.empty() ? 0 : plan.back().index);
-    return finish();
+    return report_;
   }
 
  private:
@@ -288,24 +288,27 @@ class Run {
   bool scanLine(const std::vector<MissionPoint>& plan, std::size_t begin, std::size_t end) {
     ToolPose start = plan[begin].pose;
     std::string why;
+    // A motion towards the line: refused, the whole line is recorded not reached.
     const std::string line = "line " + std::to_string(plan[begin].line) + " ";
-    Moved m = tryMove(standoffPose(start, o_.standoff), Motion::kStandoff, &why);
-    if (m == Moved::kRefused) unreached(begin, end, line + why);
+    auto toLine = [&](const ToolPose& target, Motion kind) {
+      const Moved m = tryMove(target, kind, &why);
+      if (m == Moved::kRefused) unreached(begin, end, line + why);
+      return m;
+    };
+    Moved m = toLine(standoffPose(start, o_.standoff), Motion::kStandoff);
     if (m != Moved::kDone) return m == Moved::kRefused;
     std::array<double, 3> offset{{0, 0, 0}};
     if (servo_) {  // the visual servo's correction of the line's start, measured at the standoff
       start = servo_->correct(start, &tip_error_);
       for (int a = 0; a < 3; ++a) offset[a] = start.position[a] - plan[begin].pose.position[a];
-      m = tryMove(standoffPose(start, o_.standoff), Motion::kStandoff, &why);
-      if (m == Moved::kRefused) unreached(begin, end, line + why);
+      m = toLine(standoffPose(start, o_.standoff), Motion::kStandoff);
       if (m != Moved::kDone) return m == Moved::kRefused;
     }
     for (std::size_t i = begin; i < end; ++i) {  // the line's points shifted as its start was (the servo's offset)
       for (int a = 0; a < 3; ++a) report_.points[i].point.pose.position[a] = plan[i].pose.position[a] + offset[a];
       if (i == begin) report_.points[i].point.pose.orientation = start.orientation;
     }
-    m = tryMove(report_.points[begin].point.pose, Motion::kApproach, &why);
-    if (m == Moved::kRefused) unreached(begin, end, line + why);
+    m = toLine(report_.points[begin].point.pose, Motion::kApproach);
     if (m != Moved::kDone) return m == Moved::kRefused;
     in_contact_ = true;
     for (std::size_t i = begin; i < end; ++i) {

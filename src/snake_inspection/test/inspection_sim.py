@@ -69,12 +69,7 @@ class InspectionSim(unittest.TestCase):
         self.assertEqual(r.points_acquired, 0)
         self.assertGreater(r.points_planned, 0)
         # One second of true joint states after the cancel: when did the arm come to rest?
-        self.rec.wait_for(lambda: self.rec.sim[-1][0] > t_cancel + 1.0, "1 s of sim/joint_states", 10.0)
-        with self.rec.cond:
-            samples = [s for s in self.rec.sim if s[0] >= t_cancel - 0.05]
-        final = samples[-1][1]
-        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > 0.002]
-        t_stop = (moving_after[-1] - t_cancel) if moving_after else 0.0
+        _, t_stop = self.rec.rest_after(t_cancel)
         rospy.loginfo("inspection_sim: cancel during the insertion -> the true arm within 0.002 deg of its rest "
                       "%.1f ms after the cancel", 1e3 * t_stop)
         self.assertLess(t_stop, 0.3)
