@@ -185,15 +185,10 @@ class ArmMotionSim(unittest.TestCase):
         self.assertEqual(self.move.get_state(), GoalStatus.PREEMPTED)
         self.assertEqual(self.move.get_result().error_code, MoveToolResult.PREEMPTED)
         # One second of true joint states after the cancel: when did the arm stop?
-        self.rec.wait_for(lambda: self.rec.sim[-1][0] > t_cancel + 1.0, "1 s of sim/joint_states", 10.0)
-        with self.rec.cond:
-            samples = [s for s in self.rec.sim if s[0] >= t_cancel - 0.05]
-        final = samples[-1][1]
+        samples, t_stop = self.rec.rest_after(t_cancel)
         before = [s for s in samples if s[0] <= t_cancel]
         speed = (max_joint_change_deg(before[-1][1], before[0][1]) / max(1e-3, before[-1][0] - before[0][0])
                  if len(before) > 1 else 0.0)
-        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > 0.002]
-        t_stop = (moving_after[-1] - t_cancel) if moving_after else 0.0
         rospy.loginfo("arm_motion_sim: preempt at %.2f deg/s (fastest joint) -> the true arm within 0.002 deg of "
                       "its rest %.1f ms after the cancel", speed, 1e3 * t_stop)
         self.assertGreater(speed, 0.05)  # it was moving: the stop time means something

@@ -58,6 +58,17 @@ class TrueJointsRecorder(Waiter):
                 del self.sim[:10000]
             self.cond.notify_all()
 
+    def rest_after(self, t0, tolerance_deg=0.002, window=1.0):
+        """Waits for ``window`` s of true joint states after ``t0`` (time.monotonic()); returns the samples from
+        50 ms before ``t0`` and how long after ``t0`` the arm last moved more than ``tolerance_deg`` from its final
+        pose (0 when it did not)."""
+        self.wait_for(lambda: self.sim and self.sim[-1][0] > t0 + window, "%.0f s of sim/joint_states" % window, 10.0)
+        with self.cond:
+            samples = [s for s in self.sim if s[0] >= t0 - 0.05]
+        final = samples[-1][1]
+        moving_after = [s[0] for s in samples if max_joint_change_deg(s[1], final) > tolerance_deg]
+        return samples, (moving_after[-1] - t0) if moving_after else 0.0
+
 
 def max_joint_change_deg(a, b):
     """Largest change of a snake joint (degrees) between two {name: position} dicts."""
