@@ -20,10 +20,10 @@ std::vector<Eigen::Vector3d> cloudPoints(const Cloud& cloud);
 
 /** @brief The segmented part and its fitted surface. */
 struct PartSurface {
-  SegmentationResult segmentation;     ///< what segmentPart kept and removed
+  SegmentationResult segmentation;      ///< what segmentPart kept and removed
   std::vector<Eigen::Vector3d> points;  ///< the part's points (segmentation.part)
-  BSplineSurface surface;              ///< fitted to them
-  FitReport fit;                       ///< its residuals, control net and creases
+  BSplineSurface surface;               ///< fitted to them
+  FitReport fit;                        ///< its residuals, control net and creases
 };
 
 /**
