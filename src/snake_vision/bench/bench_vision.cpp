@@ -322,6 +322,22 @@ int main(int argc, char** argv) {
       normal_e_all.push_back(e);
       if (base_metal) normal_e.push_back(e);
     }
+    // The creases against the true toes: each crease line sampled over +-60 mm along the weld from the region of
+    // interest, its distance across the weld from the true toe on its side (the specimen's y on the plate, its x
+    // on the pipe).
+    double crease_err = 0.0;
+    {
+      const Vector3d at = surface.base().coordinates(gauge.inverse() * roi);
+      for (const auto& [list, along_u] :
+           {std::make_pair(&fit_report.creases_u, false), std::make_pair(&fit_report.creases_v, true)})
+        for (const double cr : *list)
+          for (double t = -0.06; t <= 0.06 + 1e-9; t += 0.01) {
+            const Vector3d w =
+                along_u ? surface.base().point(at.x() + t, cr, 0.0) : surface.base().point(cr, at.y() + t, 0.0);
+            const Vector3d l = sp_inv * (gauge * w);
+            crease_err = std::max(crease_err, std::fabs(std::fabs(pipe ? l.x() : l.y()) - toe));
+          }
+    }
     const Stats cs = stats(cloud_d), ss = stats(surf_d), ns = stats(normal_e), ns_all = stats(normal_e_all);
     double curvature = 0, curvature_err = 0;
     {
@@ -445,6 +461,8 @@ int main(int argc, char** argv) {
     // Where the worst base-metal probe normal is, in the specimen frame (x along the plate's weld / the pipe's axis).
     std::snprintf(buf, sizeof buf, "  \"probe_normal_error_max_at_specimen_m\": [%.5f, %.5f, %.5f],\n", probe_worst.x(),
                   probe_worst.y(), probe_worst.z());
+    js << buf;
+    std::snprintf(buf, sizeof buf, "  \"crease_toe_error_max_m\": %.5f,\n", crease_err);
     js << buf;
     // The creases the fit found (weld toes: C0 lines), in the surface's (u, v) parameters.
     for (const auto& [name, list] :

@@ -381,6 +381,56 @@ double toeWhereDataLeaveBase(const std::vector<Vec3>& uvh, const std::vector<dou
   return std::clamp(toe, 0.5 * half, half);
 }
 
+// The bead's line, refined against its cross-section: the turn (within +-1.5 deg) and the shift across that fit the
+// heights of the points within 4 mm of the arc's toes best, the model being the arc (centre (xc, hc), radius^2 r2,
+// x across from @p c) above the base and the base (0) beyond it; a grid search, then a finer one round the best.
+// The band's centre line (centreLine) leans where one flank is seen more obliquely than the other along the bead:
+// 0.33 deg off the plate's weld in make bench-vision, which put one toe line's end 0.5 mm onto the flank and the
+// flank's last 0.5 mm on the base metal's side of the crease, bending the base metal there (2.3 deg at 2 mm from the
+// toe). The fit of the whole profile is not led by the middle of the band. @p c and @p across are updated.
+void alignToArc(const std::vector<Vec3>& uvh, const std::vector<double>& off, double xc, double hc, double r2,
+                double threshold, double stray, Eigen::Vector2d* c, Eigen::Vector2d* across) {
+  const double half = std::sqrt(r2 - hc * hc);
+  const Eigen::Vector2d along(-across->y(), across->x());
+  // (along, across) of the points in the band, and their heights.
+  std::vector<Eigen::Vector3d> band;
+  for (std::size_t p = 0; p < uvh.size(); ++p) {
+    const Eigen::Vector2d d = uvh[p].head<2>() - *c;
+    const double x = d.dot(*across) - xc;
+    if (std::fabs(x) <= half + 0.004 && off[p] >= -3.0 * threshold && off[p] <= stray)
+      band.emplace_back(d.dot(along), x, off[p]);
+  }
+  if (band.size() < 50) return;
+  const double radius = std::sqrt(r2);
+  const auto cost = [&](double turn, double shift) {
+    double sum = 0.0;
+    for (const Eigen::Vector3d& q : band) {
+      const double x = q.y() - turn * q.x() - shift;  // small turns: across' = across - turn * along
+      const double model = std::fabs(x) < half ? hc + std::sqrt(radius * radius - x * x) : 0.0;
+      sum += (q.z() - model) * (q.z() - model);
+    }
+    return sum;
+  };
+  double best_turn = 0.0, best_shift = 0.0, best = cost(0.0, 0.0);
+  const auto search = [&](double turn0, double turn_span, double turn_step, double shift0, double shift_span,
+                          double shift_step) {
+    for (double t = turn0 - turn_span; t <= turn0 + turn_span + 1e-12; t += turn_step)
+      for (double sh = shift0 - shift_span; sh <= shift0 + shift_span + 1e-12; sh += shift_step) {
+        const double k = cost(t, sh);
+        if (k < best) {
+          best = k;
+          best_turn = t;
+          best_shift = sh;
+        }
+      }
+  };
+  constexpr double kDeg = M_PI / 180.0;
+  search(0.0, 1.5 * kDeg, 0.05 * kDeg, 0.0, 0.001, 1e-4);
+  search(best_turn, 0.05 * kDeg, 0.005 * kDeg, best_shift, 1e-4, 1e-5);
+  *c += best_shift * *across;
+  *across = (*across - best_turn * along).normalized();
+}
+
 // The bead's centre line, through the middles (between the 5th and 95th percentiles across) of 10 mm slices along
 // it, least squares over the slices with 5 points or more within @p margin of the line. The band's principal axis
 // leans towards its diagonal where its ends are cut obliquely (by the views' or the crop's edges): 0.63 deg off the
@@ -516,6 +566,7 @@ std::vector<double> findBeadToes(const std::vector<Vec3>& uvh, const SurfaceFitO
     const double half = std::sqrt(r2 - hc * hc), radius = std::sqrt(r2);
     // The flank's slope at the toe: the angle of the kink (the base is level there).
     if (std::asin(std::min(1.0, half / radius)) < o.crease_angle_deg * M_PI / 180.0) continue;
+    alignToArc(uvh, off, xc, hc, r2, threshold, stray, &c, across);
     const double at = c.dot(*across) + xc;
     return {at - toeWhereDataLeaveBase(uvh, off, c, *across, xc, hc, r2, -1, threshold, stray),
             at + toeWhereDataLeaveBase(uvh, off, c, *across, xc, hc, r2, 1, threshold, stray)};

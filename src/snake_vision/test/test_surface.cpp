@@ -254,6 +254,45 @@ TEST(Surface, WeldCapToesAreCreases) {
   EXPECT_GT(err_none, 2.0);  // the kink spread into the base metal
 }
 
+TEST(Surface, WeldCapToesWhereOneFlankIsSeenLessAlongTheBead) {
+  // The cap of WeldCapToesAreCreases with one flank's points thinned out more and more along the bead (to 40 % at
+  // one end, as a view that sees that flank ever more obliquely): the band's middle then leans off the weld, and a
+  // crease line along that lean puts a toe's end 0.5 mm onto the flank, bending the base metal beside it. The toe
+  // lines are fitted to the cap's profile instead: each within 0.2 mm of the true toe at both ends.
+  TestCloud c = voxelGrid([](double x, double) { return arcCap(x); }, 0.1, 0.15, 0.1e-3, 8);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  TestCloud thinned;
+  for (std::size_t k = 0; k < c.truth.size(); ++k) {
+    const Vec3 l = placement().inverse() * c.truth[k];
+    const double keep = 1.0 - 0.6 * (l.y() + 0.15) / 0.3;  // 1 at y = -0.15 m, 0.4 at y = +0.15 m
+    if (l.x() > 0.0 && l.x() < 0.007 && uniform(rng) > keep) continue;
+    thinned.truth.push_back(c.truth[k]);
+    thinned.points.push_back(c.points[k]);
+  }
+  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+  o.knot_spacing = 0.005;
+  o.max_control_points = 200;
+  FitReport rep;
+  const BSplineSurface s = BSplineSurface::fit(thinned.points, o, placement() * Vec3(0, 0, 1), &rep);
+  ASSERT_EQ(rep.creases_u.size(), 2u);
+  double worst = 0.0;
+  for (const double toe : rep.creases_u)
+    for (const double y : {-0.12, 0.12}) {
+      // The crease line's point at y along the cap (specimen frame), against the toe on its side.
+      const double v_at = s.base().coordinates(placement() * Vec3(0.0, y, 0.0)).y();
+      const Vec3 l = placement().inverse() * s.base().point(toe, v_at, 0.0);
+      worst = std::max(worst, std::fabs(std::fabs(l.x()) - 0.007));
+    }
+  const double err = baseMetalNormalError(s, thinned);
+  std::printf(
+      "[ figures  ] one flank thinned along the bead: toe lines within %.3f mm of the true toes at the bead's "
+      "ends, base-metal normals max %.2f deg\n",
+      worst * 1e3, err);
+  EXPECT_LT(worst, 0.2e-3);
+  EXPECT_LT(err, 1.0);
+}
+
 TEST(Surface, GirthWeldToesOnAPipe) {
   // A circular-arc girth cap (chord 16 mm, 3 mm high) round a pipe of 84 mm radius, 10 mm knots: creases at
   // constant v (along the axis), base-metal normals within 1 deg, the curvature 1 / r beside it.
