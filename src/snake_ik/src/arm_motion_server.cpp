@@ -778,17 +778,33 @@ struct ArmMotionServer::Impl {
     std::vector<sk::DofVector> waypoints;
     sk::Pose target_mount = sk::forwardKinematics(model, *x0);  // tool0 target in the mount frame
     const auto t_plan = std::chrono::steady_clock::now();
+    std::shared_ptr<const octomap::OcTree> snapshot;
+    {
+      std::lock_guard<std::mutex> lock(world_mutex);
+      snapshot = world->snapshot();
+    }
+    const smp::CollisionChecker checker(snapshot, mp.collision);
     if (goal->mode == MoveToolGoal::RETRACE) {
       std::lock_guard<std::mutex> lock(plan_mutex);
       if (!last_insertion) return finishMove(r, MoveToolResult::NOT_READY, "retrace: no insertion to retrace");
       waypoints = last_insertion->retraceWaypoints();
       const sk::DofVector d = (waypoints.front() - *x0).cwiseAbs();
-      if (d[0] > 0.005 || d.tail<sk::kNumJoints>().maxCoeff() > 2.0 * M_PI / 180.0)
-        return finishMove(r, MoveToolResult::NOT_READY,
-                          "retrace: the arm is not at the end of the last insertion (differs by up to " +
-                              std::to_string(d.tail<sk::kNumJoints>().maxCoeff() * 180.0 / M_PI) + " deg, feed " +
-                              std::to_string(d[0] * 1e3) + " mm)");
-      waypoints.front() = *x0;
+      if (d[0] > 0.005 || d.tail<sk::kNumJoints>().maxCoeff() > 2.0 * M_PI / 180.0) {
+        // The arm has moved on from the insertion's end (keep_spine moves at the work site): back to that end by a
+        // joint move, checked as keep_spine's are, then out along the spine. Refused, not driven, if it collides.
+        std::vector<sk::DofVector> back = interpolateJoints(*x0, waypoints.front(), opt.move.joint_step);
+        const smp::MotionCheck c = smp::checkMotion(checker, model, world_from_mount, back, opt.move.max_check_step);
+        if (c.collision)
+          return finishMove(r, MoveToolResult::COLLISION,
+                            "retrace: the move back to the end of the last insertion (" +
+                                std::to_string(d.tail<sk::kNumJoints>().maxCoeff() * 180.0 / M_PI) + " deg, feed " +
+                                std::to_string(d[0] * 1e3) +
+                                " mm off it) refused, not driven: " + c.describe(back.size()));
+        back.insert(back.end(), waypoints.begin() + 1, waypoints.end());
+        waypoints = std::move(back);
+      } else {
+        waypoints.front() = *x0;
+      }
       target_mount = sk::forwardKinematics(model, waypoints.back());
     } else {
       const std::string bad = checkPose(goal->target.pose, "target.pose");
@@ -809,12 +825,6 @@ struct ArmMotionServer::Impl {
         r.position_error = beyond;
         return finishMove(r, MoveToolResult::UNREACHABLE, text);
       }
-      std::shared_ptr<const octomap::OcTree> snapshot;
-      {
-        std::lock_guard<std::mutex> lock(world_mutex);
-        snapshot = world->snapshot();
-      }
-      smp::CollisionChecker checker(snapshot, mp.collision);
       if (goal->mode == MoveToolGoal::INSERTION) {
         smp::InsertionPlanner planner(model, checker, mp.insertion);
         smp::InsertionRequest request;
@@ -842,26 +852,46 @@ struct ArmMotionServer::Impl {
         planned_tip_path = plan.tip_path;
         last_insertion = std::move(plan);
       } else {
-        IkRequest request;
-        request.seed = *x0;
-        request.target = target_mount;
-        const std::string solver = goal->mode == MoveToolGoal::FREE ? "pseudo_inverse" : "hybrid";
-        const IkReply reply = solvers.at(solver)->solve(request);
-        r.planning_time = reply.solve_time;
-        if (!reply.success()) {
-          r.position_error = reply.position_error;  // of the best iterate: how far out of reach
-          r.orientation_error = reply.orientation_error;
-          return finishMove(r, MoveToolResult::UNREACHABLE,
-                            std::string("IK (") + solver + "): " + msgStatusName(reply.status) + ": " + reply.message);
+        const bool free_move = goal->mode == MoveToolGoal::FREE;
+        const std::string solver = free_move ? "pseudo_inverse" : "hybrid";
+        // keep_spine: the hybrid solver with its own spine joints first; a solution whose motion touches the world
+        // model (a joint behind or in an opening bent its link into the rim) is tried again with more joints kept
+        // on the spine, never released (10, 12, 14: only the tail beyond the opening bends).
+        std::vector<int> kept = {0};
+        if (!free_move) kept.insert(kept.end(), {10, 12, 14});
+        std::string refusal;
+        bool solved = false, moved = false;
+        for (const int m : kept) {
+          IkRequest request;
+          request.seed = *x0;
+          request.target = target_mount;
+          request.spine_joints = m;
+          const IkReply reply = solvers.at(solver)->solve(request);
+          r.planning_time += reply.solve_time;
+          if (!reply.success()) {
+            if (!solved) {  // of the best iterate: how far out of reach
+              r.position_error = reply.position_error;
+              r.orientation_error = reply.orientation_error;
+              if (refusal.empty())
+                refusal = std::string("IK (") + solver + "): " + msgStatusName(reply.status) + ": " + reply.message;
+            }
+            continue;
+          }
+          solved = true;
+          waypoints = interpolateJoints(*x0, reply.solution, opt.move.joint_step);
+          // The whole interpolated motion, not only its waypoints: checked whenever a link end moved max_check_step.
+          const smp::MotionCheck c =
+              smp::checkMotion(checker, model, world_from_mount, waypoints, opt.move.max_check_step);
+          if (!c.collision) {
+            moved = true;
+            break;
+          }
+          const std::string what = c.describe(waypoints.size());
+          refusal = refusal.empty() || refusal.rfind("IK", 0) == 0
+                        ? std::string(free_move ? "free" : "keep_spine") + " move refused, not driven: " + what
+                        : refusal + "; with " + std::to_string(m) + " joints kept on the spine: " + what;
         }
-        waypoints = interpolateJoints(*x0, reply.solution, opt.move.joint_step);
-        // The whole interpolated motion, not only its waypoints: checked whenever a link end moved max_check_step.
-        const smp::MotionCheck c =
-            smp::checkMotion(checker, model, world_from_mount, waypoints, opt.move.max_check_step);
-        if (c.collision)
-          return finishMove(r, MoveToolResult::COLLISION,
-                            std::string(goal->mode == MoveToolGoal::FREE ? "free" : "keep_spine") +
-                                " move refused, not driven: " + c.describe(waypoints.size()));
+        if (!moved) return finishMove(r, solved ? MoveToolResult::COLLISION : MoveToolResult::UNREACHABLE, refusal);
       }
     }
     if (r.planning_time == 0.0)

@@ -228,6 +228,15 @@ class HybridPlugin : public SolverPluginBase {
   IkReply solveResolved(const IkRequest& request) const override {
     sk::HybridIkOptions o = options_;
     o.ik = differentialOptions(o.ik, request);
+    if (request.spine_joints != 0) {
+      if (request.spine_joints < 2 || request.spine_joints > sk::kNumJoints - 2 || request.spine_joints % 2 != 0) {
+        IkReply bad;
+        bad.message =
+            "spine_joints: must be even and in [2, 14] (0: the solver's), got " + std::to_string(request.spine_joints);
+        return bad;
+      }
+      o.spine_joints = o.min_spine_joints = request.spine_joints;
+    }
     const sk::HybridIkSolver solver(model_, o);
     sk::FtlNodes nodes;
     const sk::CubicBSpline spine = spineOf(request, &nodes);

@@ -338,6 +338,16 @@ class ArmMotionSim(unittest.TestCase):
         reached_true = world.transform_points(
             true_from_est, np.array([[reached.translation.x, reached.translation.y, reached.translation.z]]))[0]
         self.assertGreater(reached_true[0], 1.50)  # beyond the wall (x = 1.44 .. 1.46)
+        # On from the insertion's end with the spine kept (as the mission reaches its lines): 10 mm sideways (30 mm
+        # bends link 13, still in the hole, into its rim: refused); the retrace then first goes back to the end.
+        side = pose_stamped("odom", reached.translation.x, reached.translation.y + 0.01, reached.translation.z,
+                            reached.rotation.x, reached.rotation.y, reached.rotation.z, reached.rotation.w)
+        self.move.send_goal(MoveToolGoal(target=side, mode=MoveToolGoal.KEEP_SPINE, speed_scale=0.5))
+        self.assertTrue(self.move.wait_for_result(rospy.Duration(300.0)))
+        result = self.move.get_result()
+        self.assertEqual(result.error_code, MoveToolResult.SUCCESS, result.message)
+        moved = self.tool_in("odom")
+        self.assertLess(abs(moved.translation.y - side.pose.position.y), 0.005)
         self.move.send_goal(MoveToolGoal(mode=MoveToolGoal.RETRACE))
         self.assertTrue(self.move.wait_for_result(rospy.Duration(600.0)))
         result = self.move.get_result()

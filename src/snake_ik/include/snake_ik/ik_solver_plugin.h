@@ -47,6 +47,9 @@ struct IkRequest {
   double timeout = 0.0;  ///< s; 0 = no limit besides the iteration budget
   /// Spine in arm_mount for ftl / hybrid; null = the seed's own shape.  Ignored by pseudo_inverse.
   std::shared_ptr<const snake_kinematics::CubicBSpline> spine;
+  /// hybrid: joints 1..k kept on the spine for this request and never released (even, 2 ... 14); 0 = the plugin's
+  /// spine_joints and release floor.  Ignored by the others.
+  int spine_joints = 0;
 };
 
 /// @brief The typed reply; status holds a snake_msgs::IkStatus value.
