@@ -7,6 +7,8 @@ mission:
     coupling_retries: 1          # re-approaches before a point is recorded uncoupled
     reconnect_timeout: 10.0      # s waited for the instrument after a drop, per attempt
     reconnect_attempts: 3        # attempts at one point before the mission fails
+    arm_recoveries: 2            # arm driver faults recovered per mission (the driver's recover, off the surface,
+                                 # the motion again: no point lost or doubled); the next one ends it. 0: none
     navigate: false              # drive the base to `navigation` first (needs sim.launch navigation:=true and a map
                                  # of the scene; the base starts at its work pose in plate_behind_wall and pipe_girth_weld)
     capture: true                # capture the scene (model, surface, scan plan, specimen frame) first
@@ -16,6 +18,7 @@ mission:
     scan_plan: capture/scan_plan
     move_tool: arm_motion/move_tool
     acquire: ut_imaging/acquire
+    arm_recover: snake_arm_driver/recover
   navigation:                    # base goal in front of the wall (plate_behind_wall: the base starts there)
     frame: odom
     x: 0.0
@@ -23,11 +26,18 @@ mission:
     yaw_deg: 0.0
   motion:
     tip_frame: probe
-    scan_speed_scale: 0.3        # fraction of the arm's speed limits between the points of a line
-    approach_speed_scale: 0.1    # onto the surface
-    free_speed_scale: 0.5        # standoffs and lifts
+    # Fractions of the arm's speed limits. Keep-spine moves slide the spine part along the spine (the feed), and the
+    # feed motor's 2.4 mm/s bounds them: a 3.7 mm scan step slides it about 10 mm (4.5 s at 1.0, 15 s at 0.3, measured
+    # in pipe_girth_weld), while the probe's tip moves under 1 mm/s.
+    scan_speed_scale: 1.0        # between the points of a line
+    approach_speed_scale: 0.5    # onto the surface
+    free_speed_scale: 1.0        # standoffs and lifts
     insertion_speed_scale: 1.0   # insertion through the opening and the retrace out (the feed motor bounds them:
                                  # about 150 s for the 0.35 m into plate_behind_wall at 1.0)
+    deploy_distance: 0.10        # m: the insertion ends on the feed axis (mount_frame's x) this far before the first
+                                 # standoff, the straight arm's tip; the lines' standoffs are reached from there with
+                                 # the spine kept. 0: insert straight to the first standoff (needs it near the axis)
+    mount_frame: arm_mount       # the frame the arm feeds along
     action_timeout: 600.0        # s per action before the mission gives up
     plan_timeout: 10.0           # s to wait for the capture node's latched scan plan
     ready_timeout: 60.0          # s a goal waits for the arm (joint_states flowing: the driver enabled) before it starts

@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # The node (nodes/): roscpp, actionlib, the action and message packages, diagnostics; the core stays ROS-free.
-set(SNAKE_INSPECTION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs move_base_msgs sensor_msgs snake_msgs
+set(SNAKE_INSPECTION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs move_base_msgs sensor_msgs snake_msgs std_srvs
   tf2_ros)
 find_package(catkin REQUIRED COMPONENTS snake_common snake_ut ${SNAKE_INSPECTION_NODE_DEPS})
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -25,6 +25,7 @@
   <depend>move_base_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>snake_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
   <test_depend>gtest</test_depend>
   <!-- the offline tool's test synthesises frames with the instrument emulator's probe view (snake_sim) over a scene

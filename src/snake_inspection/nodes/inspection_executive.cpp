@@ -26,6 +26,7 @@
 #include <snake_msgs/InspectAction.h>
 #include <snake_msgs/MoveToolAction.h>
 #include <snake_msgs/ScanPlan.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <yaml-cpp/yaml.h>
@@ -164,6 +165,7 @@ class ExecutiveNode : public si::MissionPorts {
     move_tool_ =
         std::make_unique<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>>(nh_, o_.move_tool_action, false);
     acquire_ = nh_.serviceClient<snake_msgs::AcquireFrame>(o_.acquire_service);
+    arm_recover_ = nh_.serviceClient<std_srvs::Trigger>(o_.arm_recover_service);
     plan_sub_ = nh_.subscribe(o_.scan_plan_topic, 1, &ExecutiveNode::onPlan, this);
     joints_sub_ = nh_.subscribe("joint_states", 1, &ExecutiveNode::onJoints, this);
     voxels_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>("defect_voxels", 1, true);
@@ -228,7 +230,20 @@ class ExecutiveNode : public si::MissionPorts {
   }
 
   si::StepResult insert(const si::ToolPose& first_standoff) override {
-    return moveTool(first_standoff, snake_msgs::MoveToolGoal::INSERTION, o_.insertion_speed_scale);
+    if (o_.deploy_distance <= 0.0)
+      return moveTool(first_standoff, snake_msgs::MoveToolGoal::INSERTION, o_.insertion_speed_scale);
+    // Deploy on the feed axis short of the first standoff (si::deployPose); the lines are reached from there.
+    si::ToolPose mount, tip;
+    std::string why;
+    if (!lookupPose(plan_frame_, o_.mount_frame, &mount, &why) || !lookupPose("tool0", o_.tip_frame, &tip, &why))
+      return {false, "the deployment pose needs " + why};
+    const si::ToolPose deploy = si::deployPose(mount, tip, first_standoff, o_.deploy_distance);
+    ROS_INFO(
+        "inspection_executive: inserting to the deployment pose (%.3f %.3f %.3f) in %s, %.3f m before the first "
+        "standoff along %s's x axis",
+        deploy.position[0], deploy.position[1], deploy.position[2], plan_frame_.c_str(), o_.deploy_distance,
+        o_.mount_frame.c_str());
+    return moveTool(deploy, snake_msgs::MoveToolGoal::INSERTION, o_.insertion_speed_scale);
   }
 
   si::StepResult moveProbe(const si::ToolPose& target, si::Motion kind) override {
@@ -255,6 +270,18 @@ class ExecutiveNode : public si::MissionPorts {
     // ut_imaging reconnects by itself (and reopens a released session at the next acquire): wait, then try again.
     ros::Duration(timeout).sleep();
     return true;
+  }
+
+  si::StepResult recoverArm() override {
+    std_srvs::Trigger srv;
+    if (!arm_recover_.waitForExistence(ros::Duration(5.0)) || !arm_recover_.call(srv))
+      return {false, "service " + arm_recover_.getService() + " not there"};
+    if (!srv.response.success) return {false, srv.response.message};
+    ROS_WARN("inspection_executive: the arm recovered after a driver fault (%s); off the surface and on again",
+             srv.response.message.c_str());
+    const std::string why = waitReady();
+    if (!why.empty()) return {false, why};
+    return {true, srv.response.message};
   }
 
   si::StepResult retreat() override {
@@ -304,6 +331,20 @@ class ExecutiveNode : public si::MissionPorts {
     return {true, ""};
   }
 
+  /** @p child's pose in @p parent from tf (the latest). @return false, and @p why names the missing transform */
+  bool lookupPose(const std::string& parent, const std::string& child, si::ToolPose* pose, std::string* why) {
+    try {
+      const geometry_msgs::TransformStamped t = tf_.lookupTransform(parent, child, ros::Time(0), ros::Duration(2.0));
+      pose->position = {t.transform.translation.x, t.transform.translation.y, t.transform.translation.z};
+      pose->orientation = {t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
+                           t.transform.rotation.w};
+      return true;
+    } catch (const tf2::TransformException& e) {
+      *why = "the transform " + parent + " <- " + child + ": " + e.what();
+      return false;
+    }
+  }
+
   si::StepResult moveTool(const si::ToolPose& target, std::uint8_t mode, double speed) {
     snake_msgs::MoveToolGoal g;
     g.target.header.frame_id = plan_frame_;
@@ -314,6 +355,7 @@ class ExecutiveNode : public si::MissionPorts {
     g.speed_scale = speed;
     si::StepResult r = runAction(*move_tool_, g, "move_tool");
     const snake_msgs::MoveToolResultConstPtr res = move_tool_->getResult();
+    r.arm_fault = !r.ok && res && res->error_code == snake_msgs::MoveToolResult::DRIVER_FAULT;
     if (r.ok) {
       if (res && res->error_code != snake_msgs::MoveToolResult::SUCCESS) r = {false, "move_tool: " + res->message};
     } else {
@@ -548,6 +590,7 @@ class ExecutiveNode : public si::MissionPorts {
   std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::CaptureSceneAction>> capture_;
   std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>> move_tool_;
   ros::ServiceClient acquire_;
+  ros::ServiceClient arm_recover_;
   ros::Subscriber plan_sub_;
   ros::Publisher voxels_pub_;
   diagnostic_updater::Updater diagnostics_;

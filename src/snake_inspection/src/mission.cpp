@@ -20,6 +20,49 @@ ToolPose standoffPose(const ToolPose& pose, double distance) {
   return out;
 }
 
+namespace {
+
+using Vec = std::array<double, 3>;
+using Quat = std::array<double, 4>;  // x, y, z, w
+
+Quat multiply(const Quat& a, const Quat& b) {
+  return {{a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1], a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
+           a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
+           a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]}};
+}
+
+Vec rotate(const Quat& q, const Vec& v) {
+  const Quat r = multiply(multiply(q, {{v[0], v[1], v[2], 0.0}}), {{-q[0], -q[1], -q[2], q[3]}});
+  return {{r[0], r[1], r[2]}};
+}
+
+Quat normalised(const Quat& q) {
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(n > 1e-9) || !std::isfinite(n)) throw std::invalid_argument("deployPose: a quaternion is zero or not finite");
+  return {{q[0] / n, q[1] / n, q[2] / n, q[3] / n}};
+}
+
+double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+ToolPose deployPose(const ToolPose& mount, const ToolPose& tool_to_tip, const ToolPose& first_standoff,
+                    double distance) {
+  if (!(distance > 0.0) || !std::isfinite(distance))
+    throw std::invalid_argument("deployPose: the distance must be > 0 m");
+  const Quat qm = normalised(mount.orientation);
+  const Vec axis = rotate(qm, {{1.0, 0.0, 0.0}});
+  const Vec tip_offset = rotate(qm, tool_to_tip.position);  // tool0 -> tip, in the plan frame
+  Vec rel;
+  for (int k = 0; k < 3; ++k) rel[k] = first_standoff.position[k] - mount.position[k];
+  // tool0 on the axis at depth d: the tip at d + its offset along the axis = the standoff's depth - distance.
+  const double d = dot(rel, axis) - distance - dot(tip_offset, axis);
+  ToolPose out;
+  for (int k = 0; k < 3; ++k) out.position[k] = mount.position[k] + d * axis[k] + tip_offset[k];
+  out.orientation = multiply(qm, normalised(tool_to_tip.orientation));
+  return out;
+}
+
 void MissionOptions::validate(const std::string& prefix) const {
   using snake_common::OptionsError;
   using snake_common::OptionsErrorKind;
@@ -32,6 +75,7 @@ void MissionOptions::validate(const std::string& prefix) const {
   if (coupling_retries < 0 || coupling_retries > 10) fail("coupling_retries", "must be in [0, 10]");
   if (!(reconnect_timeout > 0.0 && reconnect_timeout <= 600.0)) fail("reconnect_timeout", "must be in (0, 600] s");
   if (reconnect_attempts < 1 || reconnect_attempts > 100) fail("reconnect_attempts", "must be in [1, 100]");
+  if (arm_recoveries < 0 || arm_recoveries > 100) fail("arm_recoveries", "must be in [0, 100]");
 }
 
 MissionOptions loadMissionOptions(const snake_common::OptionsReader& map) {
@@ -41,6 +85,7 @@ MissionOptions loadMissionOptions(const snake_common::OptionsReader& map) {
   o.coupling_retries = map.getInt("coupling_retries", 0, 10, o.coupling_retries);
   o.reconnect_timeout = map.getInRange("reconnect_timeout", 0.1, 600.0, o.reconnect_timeout);
   o.reconnect_attempts = map.getInt("reconnect_attempts", 1, 100, o.reconnect_attempts);
+  o.arm_recoveries = map.getInt("arm_recoveries", 0, 100, o.arm_recoveries);
   o.navigate = map.get<bool>("navigate", o.navigate);
   o.capture = map.get<bool>("capture", o.capture);
   try {
@@ -61,8 +106,9 @@ void ExecutiveNodeOptions::validate() const {
   for (const auto& kv :
        {std::make_pair("names.move_base", move_base_action), std::make_pair("names.capture", capture_action),
         std::make_pair("names.scan_plan", scan_plan_topic), std::make_pair("names.move_tool", move_tool_action),
-        std::make_pair("names.acquire", acquire_service), std::make_pair("navigation.frame", nav_frame),
-        std::make_pair("motion.tip_frame", tip_frame), std::make_pair("output.directory", output_directory),
+        std::make_pair("names.acquire", acquire_service), std::make_pair("names.arm_recover", arm_recover_service),
+        std::make_pair("navigation.frame", nav_frame), std::make_pair("motion.tip_frame", tip_frame),
+        std::make_pair("output.directory", output_directory),
         std::make_pair("output.ut_storage_directory", ut_storage_directory),
         std::make_pair("output.ut_reference_frame", ut_reference_frame)})
     if (kv.second.empty()) fail(kv.first, "must not be empty");
@@ -72,6 +118,8 @@ void ExecutiveNodeOptions::validate() const {
                          std::make_pair("motion.insertion_speed_scale", insertion_speed_scale)})
     if (!(kv.second > 0.0 && kv.second <= 1.0)) fail(kv.first, "must be in (0, 1]");
   if (!(action_timeout > 0.0)) fail("motion.action_timeout", "must be > 0 s");
+  if (!(deploy_distance >= 0.0 && deploy_distance <= 1.0)) fail("motion.deploy_distance", "must be in [0, 1] m");
+  if (mount_frame.empty()) fail("motion.mount_frame", "must not be empty");
   for (std::size_t i = 0; i < bag_topics.size(); ++i)
     if (bag_topics[i].empty() || bag_topics[i].find_first_of(" \t\n") != std::string::npos)
       fail("output.bag_topics[" + std::to_string(i) + "]", "must be a topic name (not empty, no blanks)");
@@ -91,6 +139,7 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     o.scan_plan_topic = n.get<std::string>("scan_plan", o.scan_plan_topic);
     o.move_tool_action = n.get<std::string>("move_tool", o.move_tool_action);
     o.acquire_service = n.get<std::string>("acquire", o.acquire_service);
+    o.arm_recover_service = n.get<std::string>("arm_recover", o.arm_recover_service);
   }
   if (root.hasMap("navigation")) {
     const snake_common::OptionsReader n = root.map("navigation");
@@ -106,6 +155,8 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path) {
     o.approach_speed_scale = m.getInRange("approach_speed_scale", 1e-3, 1.0, o.approach_speed_scale);
     o.free_speed_scale = m.getInRange("free_speed_scale", 1e-3, 1.0, o.free_speed_scale);
     o.insertion_speed_scale = m.getInRange("insertion_speed_scale", 1e-3, 1.0, o.insertion_speed_scale);
+    o.deploy_distance = m.getInRange("deploy_distance", 0.0, 1.0, o.deploy_distance);
+    o.mount_frame = m.get<std::string>("mount_frame", o.mount_frame);
     o.action_timeout = m.getInRange("action_timeout", 1.0, 3600.0, o.action_timeout);
     o.plan_timeout = m.getInRange("plan_timeout", 0.1, 600.0, o.plan_timeout);
     o.ready_timeout = m.getInRange("ready_timeout", 0.1, 3600.0, o.ready_timeout);
@@ -179,6 +230,9 @@ class Run {
     report_.message = "inspection done";
     if (report_.not_reached > 0)
       report_.message += "; " + std::to_string(report_.not_reached) + " points not reached (first: " + first_gap_ + ")";
+    if (!report_.arm_faults.empty())
+      report_.message += "; " + std::to_string(report_.arm_faults.size()) +
+                         " arm faults recovered (first: " + report_.arm_faults.front() + ")";
     feedback("done", plan.empty() ? 0 : plan.back().index);
     return report_;
   }
@@ -261,8 +315,32 @@ class Run {
     }
     *why = std::string(toString(kind)) + ": " + r.message;
     if (r.refused) return Moved::kRefused;
+    if (r.arm_fault && static_cast<int>(report_.arm_faults.size()) < o_.arm_recoveries)
+      return recover(target, kind, why);
     fail(*why);
     return Moved::kStopped;
+  }
+
+  /** After an arm fault in a motion to @p target: the driver recovered, then off the surface to the target's standoff
+   *  (the arm stopped somewhere on the way, maybe in contact), then onto it again for a motion that ends in contact,
+   *  or the motion again otherwise. Nothing was acquired at the target yet, so no point is lost or doubled. */
+  Moved recover(const ToolPose& target, Motion kind, std::string* why) {
+    report_.arm_faults.push_back(*why);
+    const StepResult r = ports_.recoverArm();
+    if (cancelledNow()) return Moved::kStopped;
+    if (!r.ok) {
+      fail(*why + "; the arm's recovery failed: " + r.message);
+      return Moved::kStopped;
+    }
+    const bool contact = kind == Motion::kApproach || kind == Motion::kScanStep;
+    if (contact) {
+      const Moved off = tryMove(standoffPose(target, o_.standoff), Motion::kLiftOff, why);
+      if (off != Moved::kDone) {
+        if (off == Moved::kRefused) fail(*why);
+        return Moved::kStopped;
+      }
+    }
+    return tryMove(target, contact ? Motion::kApproach : kind, why);
   }
 
   /** A motion the mission cannot go on without (a refusal ends it too). */
@@ -390,7 +468,10 @@ void writeMissionLog(const std::string& folder, const MissionReport& r, const st
   YAML::Emitter log;
   log << YAML::BeginMap << YAML::Key << "success" << YAML::Value << r.success << YAML::Key << "preempted" << YAML::Value
       << r.preempted << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << r.message << YAML::Key
-      << "plan_frame" << YAML::Value << plan_frame << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+      << "plan_frame" << YAML::Value << plan_frame << YAML::Key << "arm_faults_recovered" << YAML::Value
+      << YAML::BeginSeq;
+  for (const std::string& f : r.arm_faults) log << YAML::DoubleQuoted << f;
+  log << YAML::EndSeq << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
   for (const PointRecord& p : r.points) {
     log << YAML::Flow << YAML::BeginMap << YAML::Key << "index" << YAML::Value << p.point.index << YAML::Key << "line"
         << YAML::Value << p.point.line;

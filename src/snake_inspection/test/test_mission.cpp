@@ -3,6 +3,7 @@
 // the arm off, a failing stage, the servo's correction applied to its line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -29,7 +30,11 @@ class FakePorts : public si::MissionPorts {
   // Refuse the motion (the arm does not move): kind and the point it goes to (line, index along the line, from the
   // fake plan's positions x = 1 mm * k, y = 10 mm * line).
   std::function<bool(si::Motion, std::uint32_t line, std::uint32_t k)> refuse;
-  bool fail_moves = false;              // every motion fails (a driver fault: not a refusal)
+  bool fail_moves = false;  // every motion fails (a driver fault: not a refusal)
+  // The arm's driver faults in this motion (once each time it returns true; the arm stops on the way).
+  std::function<bool(si::Motion, std::uint32_t line, std::uint32_t k)> arm_fault;
+  bool recover_fails = false;
+  int recoveries = 0;
   std::map<std::uint32_t, int> stored;  // coupled frames per point
   int acquisitions = 0, waits = 0, halts = 0;
   bool connected = true, moving_in_contact = false;
@@ -62,6 +67,12 @@ class FakePorts : public si::MissionPorts {
       return {false, "IK: out of reach", true};
     }
     if (fail_moves) return {false, "driver fault: motor 3 stopped answering", false};
+    if (arm_fault && arm_fault(kind, line, k)) {
+      log.push_back(std::string("fault ") + si::toString(kind));
+      si::StepResult r{false, "driver: the brake controller stopped answering (4 cycles)", false};
+      r.arm_fault = true;
+      return r;
+    }
     last_target = target;
     log.push_back(std::string("move ") + si::toString(kind));
     return {true, ""};
@@ -87,6 +98,11 @@ class FakePorts : public si::MissionPorts {
     return connected;
   }
   si::StepResult retreat() override { return ok("retreat"); }
+  si::StepResult recoverArm() override {
+    ++recoveries;
+    log.push_back("recover");
+    return {!recover_fails, recover_fails ? "recover refused: motor 25 (feed) stopped answering" : ""};
+  }
   void halt() override {
     ++halts;
     log.push_back("halt");
@@ -235,6 +251,52 @@ TEST(Mission, MotionFaultIsNotARefusal) {
   EXPECT_NE(ports.log.back(), "retreat");  // a faulted arm is not driven further
 }
 
+TEST(Mission, ArmFaultIsRecoveredAndNoPointIsLostOrDoubled) {
+  FakePorts ports;
+  // The driver faults once in the step to line 1's third point (in contact) and once in line 2's standoff.
+  std::set<std::string> faulted;
+  ports.arm_fault = [&](si::Motion kind, std::uint32_t line, std::uint32_t k) {
+    const std::string key = std::to_string(line) + si::toString(kind) + std::to_string(k);
+    const bool hit =
+        (line == 1 && k == 2 && kind == si::Motion::kScanStep) || (line == 2 && kind == si::Motion::kStandoff);
+    return hit && faulted.insert(key).second;
+  };
+  const si::MissionReport r = si::runMission(ports, si::MissionOptions());
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(r.acquired, 12u);
+  for (std::uint32_t i = 0; i < 12; ++i) EXPECT_EQ(ports.stored[i], 1) << "point " << i;
+  EXPECT_EQ(ports.recoveries, 2);
+  ASSERT_EQ(r.arm_faults.size(), 2u);
+  EXPECT_NE(r.arm_faults[0].find("scan step: driver: the brake controller stopped answering"), std::string::npos)
+      << r.arm_faults[0];
+  EXPECT_NE(r.message.find("2 arm faults recovered"), std::string::npos) << r.message;
+  // After the fault in contact: recovered, off the surface to the point's standoff, onto the point, then acquired.
+  const auto at = std::find(ports.log.begin(), ports.log.end(), "fault scan step");
+  ASSERT_NE(at, ports.log.end());
+  const std::vector<std::string> next(at + 1, at + 5);
+  EXPECT_EQ(next, (std::vector<std::string>{"recover", "move lift off", "move approach", "acquire 6"}));
+  EXPECT_EQ(ports.log.back(), "retreat");
+}
+
+TEST(Mission, ArmFaultsBeyondTheRecoveriesOrAFailedRecoveryEndTheMission) {
+  for (const bool recover_fails : {false, true}) {
+    FakePorts ports;
+    ports.recover_fails = recover_fails;
+    ports.arm_fault = [](si::Motion kind, std::uint32_t, std::uint32_t) { return kind == si::Motion::kScanStep; };
+    si::MissionOptions o;
+    o.arm_recoveries = 2;
+    const si::MissionReport r = si::runMission(ports, o);
+    EXPECT_FALSE(r.success);
+    EXPECT_EQ(ports.recoveries, recover_fails ? 1 : 2);
+    EXPECT_NE(r.message.find("scan step: driver: the brake controller stopped answering"), std::string::npos)
+        << r.message;
+    if (recover_fails) {
+      EXPECT_NE(r.message.find("the arm's recovery failed: recover refused"), std::string::npos) << r.message;
+    }
+    EXPECT_NE(ports.log.back(), "retreat");  // a faulted arm is not driven further
+  }
+}
+
 TEST(Mission, LogIsYamlWhateverTheMessages) {
   FakePorts ports;
   ports.refuse = [](si::Motion kind, std::uint32_t line, std::uint32_t) {
@@ -269,6 +331,36 @@ TEST(Mission, StandoffAlongTheProbeZ) {
   EXPECT_NEAR(s.position[2], 3.0, 1e-12);
 }
 
+TEST(Mission, DeployPoseOnTheFeedAxis) {
+  // The mount 1.045 m up, turned 30 deg about z; the probe 72 mm ahead of tool0, z along tool0 x (config/arm.yaml).
+  const double yaw = 30.0 * M_PI / 180.0;
+  si::ToolPose mount;
+  mount.position = {0.2, -0.1, 1.045};
+  mount.orientation = {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
+  si::ToolPose probe;  // rpy (90, 0, 90) deg
+  probe.position = {0.072, 0.0, 0.0};
+  probe.orientation = {0.5, 0.5, 0.5, 0.5};
+  // A standoff 1.6 m along the axis, 50 mm to its left and 56 mm below it, facing along the axis.
+  const double ax = std::cos(yaw), ay = std::sin(yaw);
+  si::ToolPose standoff;
+  standoff.position = {0.2 + 1.6 * ax - 0.05 * ay, -0.1 + 1.6 * ay + 0.05 * ax, 1.045 - 0.056};
+  standoff.orientation = {0.3, 0.1, 0.2, 0.9};  // any: only its depth along the axis matters
+  const si::ToolPose d = si::deployPose(mount, probe, standoff, 0.1);
+  // The probe on the axis, 0.1 m short of the standoff's depth; turned as the straight arm's tip (mount x probe).
+  EXPECT_NEAR(d.position[0], 0.2 + 1.5 * ax, 1e-12);
+  EXPECT_NEAR(d.position[1], -0.1 + 1.5 * ay, 1e-12);
+  EXPECT_NEAR(d.position[2], 1.045, 1e-12);
+  // Probe z (the approach) along the mount's x axis.
+  const double x = d.orientation[0], y = d.orientation[1], z = d.orientation[2], w = d.orientation[3];
+  EXPECT_NEAR(2.0 * (x * z + w * y), ax, 1e-12);
+  EXPECT_NEAR(2.0 * (y * z - w * x), ay, 1e-12);
+  EXPECT_NEAR(1.0 - 2.0 * (x * x + y * y), 0.0, 1e-12);
+  EXPECT_THROW(si::deployPose(mount, probe, standoff, 0.0), std::invalid_argument);
+  si::ToolPose zero = mount;
+  zero.orientation = {0.0, 0.0, 0.0, 0.0};
+  EXPECT_THROW(si::deployPose(zero, probe, standoff, 0.1), std::invalid_argument);
+}
+
 TEST(Mission, ShippedNodeOptionsLoad) {
   const si::ExecutiveNodeOptions o = si::loadExecutiveNodeOptions(SNAKE_INSPECTION_MISSION_YAML);
   EXPECT_DOUBLE_EQ(o.executive.standoff, 0.010);
@@ -276,6 +368,8 @@ TEST(Mission, ShippedNodeOptionsLoad) {
   EXPECT_EQ(o.tip_frame, "probe");
   EXPECT_DOUBLE_EQ(o.insertion_speed_scale, 1.0);
   EXPECT_DOUBLE_EQ(o.ready_timeout, 60.0);
+  EXPECT_DOUBLE_EQ(o.deploy_distance, 0.10);
+  EXPECT_EQ(o.mount_frame, "arm_mount");
   ASSERT_FALSE(o.bag_topics.empty());
   EXPECT_EQ(o.bag_topics.front(), "/tf");
   si::ExecutiveNodeOptions bad = o;

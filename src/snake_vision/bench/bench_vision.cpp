@@ -350,7 +350,7 @@ int main(int argc, char** argv) {
     snake_vision::ScanRegion region;
     region.id = "weld";
     region.centre = gauge.inverse() * roi;
-    region.line_direction = gauge.inverse().linear() * (pipe ? Vector3d(0, 0, 1) : Vector3d(0, 1, 0));
+    region.line_direction = gauge.inverse().linear() * (pipe ? Vector3d(0, 0, 1) : Vector3d(sp.linear().col(0)));
     region.length = 0.10;
     region.width = 0.06;
     Timer plan_t;

@@ -35,6 +35,23 @@ struct ToolPose {
 /** @brief @p pose moved by @p distance along its own -z (off the surface, towards the probe's back). */
 ToolPose standoffPose(const ToolPose& pose, double distance);
 
+/**
+ * @brief Where the insertion ends when it deploys short of the work: the straight arm's tip on the feed axis.
+ *
+ * The arm feeds along its mount's x axis; tool0 is put on that axis, turned as the mount (the straight arm's tip), at
+ * the depth where the tip frame lies @p distance before @p first_standoff along the axis. From there the lines'
+ * standoffs are reached with the spine kept (the distal joints bend). An insertion straight to an off-axis standoff
+ * needs an S-bend of the whole body (0.25 m along the axis for 50 mm sideways at the planner's 0.36 m bend radius),
+ * more than the room behind a wall's opening.
+ * @param mount the arm mount in the plan frame
+ * @param tool_to_tip the tip frame (probe) in tool0
+ * @param first_standoff the tip frame's first standoff in the plan frame
+ * @param distance m before the standoff's depth along the axis (> 0)
+ * @return the tip frame's pose in the plan frame
+ */
+ToolPose deployPose(const ToolPose& mount, const ToolPose& tool_to_tip, const ToolPose& first_standoff,
+                    double distance);
+
 /** @brief One point of the scan plan. */
 struct MissionPoint {
   std::uint32_t index = 0;  ///< scan point index (stored with its frame)
@@ -49,8 +66,10 @@ struct MissionOptions {
   int coupling_retries = 1;            ///< re-approaches at an uncoupled point before it is recorded uncoupled
   double reconnect_timeout = 10.0;     ///< s waited for the instrument per attempt
   int reconnect_attempts = 3;          ///< waits at one point before the mission fails
-  bool navigate = true;                ///< drive the base first
-  bool capture = true;                 ///< capture the scene (model, surface, plan) first
+  int arm_recoveries = 2;  ///< arm driver faults recovered in one mission (recover, off the surface, the motion
+                           ///< again) before a fault ends it; 0: the first fault ends it
+  bool navigate = true;    ///< drive the base first
+  bool capture = true;     ///< capture the scene (model, surface, plan) first
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "mission.executive") const;
@@ -61,21 +80,25 @@ MissionOptions loadMissionOptions(const snake_common::OptionsReader& map);
 
 /** @brief Everything config/inspection_mission.yaml holds for node inspection_executive (map `mission:`). */
 struct ExecutiveNodeOptions {
-  MissionOptions executive;                               ///< `executive:`
-  std::string move_base_action = "move_base";             ///< `names.move_base` (move_base_msgs/MoveBase)
-  std::string capture_action = "capture/capture_scene";   ///< `names.capture` (snake_msgs/CaptureScene)
-  std::string scan_plan_topic = "capture/scan_plan";      ///< `names.scan_plan` (snake_msgs/ScanPlan, latched)
-  std::string move_tool_action = "arm_motion/move_tool";  ///< `names.move_tool` (snake_msgs/MoveTool)
-  std::string acquire_service = "ut_imaging/acquire";     ///< `names.acquire` (snake_msgs/AcquireFrame)
-  std::string nav_frame = "odom";                         ///< `navigation.frame`
-  double nav_x = 0.0, nav_y = 0.0, nav_yaw = 0.0;         ///< `navigation.x`, `y` (m), `yaw_deg`: the base goal
-  std::string tip_frame = "probe";                        ///< `motion.tip_frame`
-  double scan_speed_scale = 0.3;                          ///< `motion.scan_speed_scale`: along the line
-  double approach_speed_scale = 0.1;                      ///< `motion.approach_speed_scale`: onto the surface
-  double free_speed_scale = 0.5;                          ///< `motion.free_speed_scale`: standoffs, lifts
+  MissionOptions executive;                                      ///< `executive:`
+  std::string move_base_action = "move_base";                    ///< `names.move_base` (move_base_msgs/MoveBase)
+  std::string capture_action = "capture/capture_scene";          ///< `names.capture` (snake_msgs/CaptureScene)
+  std::string scan_plan_topic = "capture/scan_plan";             ///< `names.scan_plan` (snake_msgs/ScanPlan, latched)
+  std::string move_tool_action = "arm_motion/move_tool";         ///< `names.move_tool` (snake_msgs/MoveTool)
+  std::string acquire_service = "ut_imaging/acquire";            ///< `names.acquire` (snake_msgs/AcquireFrame)
+  std::string arm_recover_service = "snake_arm_driver/recover";  ///< `names.arm_recover` (std_srvs/Trigger)
+  std::string nav_frame = "odom";                                ///< `navigation.frame`
+  double nav_x = 0.0, nav_y = 0.0, nav_yaw = 0.0;                ///< `navigation.x`, `y` (m), `yaw_deg`: the base goal
+  std::string tip_frame = "probe";                               ///< `motion.tip_frame`
+  double scan_speed_scale = 0.3;                                 ///< `motion.scan_speed_scale`: along the line
+  double approach_speed_scale = 0.1;                             ///< `motion.approach_speed_scale`: onto the surface
+  double free_speed_scale = 0.5;                                 ///< `motion.free_speed_scale`: standoffs, lifts
   double insertion_speed_scale = 1.0;  ///< `motion.insertion_speed_scale`: insertion and retrace (feed-bound)
-  double action_timeout = 300.0;       ///< `motion.action_timeout` (s) per action
-  double plan_timeout = 10.0;          ///< `motion.plan_timeout` (s) for the latched scan plan
+  double deploy_distance = 0.10;       ///< `motion.deploy_distance` (m): the insertion ends on the feed axis this far
+                                       ///< before the first standoff (deployPose); 0: at the first standoff itself
+  std::string mount_frame = "arm_mount";  ///< `motion.mount_frame`: the frame the arm feeds along (its x axis)
+  double action_timeout = 300.0;          ///< `motion.action_timeout` (s) per action
+  double plan_timeout = 10.0;             ///< `motion.plan_timeout` (s) for the latched scan plan
   double ready_timeout = 60.0;  ///< `motion.ready_timeout` (s): a goal waits this long for the arm (joint_states)
   std::string output_directory = "/tmp/snake_inspection";  ///< `output.directory`: one folder per inspection
   std::string ut_storage_directory = "/tmp/snake_ut";      ///< `output.ut_storage_directory`: ut_imaging's storage
@@ -94,10 +117,12 @@ ExecutiveNodeOptions loadExecutiveNodeOptions(const std::string& path);
 
 /** @brief Outcome of a motion or a stage. */
 struct StepResult {
-  bool ok = false;       ///< done
-  std::string message;   ///< what happened (why not, when not ok)
-  bool refused = false;  ///< not ok, and refused before anything moved (out of reach, in collision, no path): the
-                         ///< arm is where it was, so the mission may go on without that motion
+  bool ok = false;         ///< done
+  std::string message;     ///< what happened (why not, when not ok)
+  bool refused = false;    ///< not ok, and refused before anything moved (out of reach, in collision, no path): the
+                           ///< arm is where it was, so the mission may go on without that motion
+  bool arm_fault = false;  ///< not ok: the arm's driver faulted during the motion (the arm stopped, braked, somewhere
+                           ///< between where it was and the target); recoverArm() may bring it back
 };
 
 /** @brief What one acquisition gave. */
@@ -142,6 +167,8 @@ class MissionPorts {
   virtual AcquireResult acquire(std::uint32_t index) = 0;
   /** @brief Wait for the instrument to be connected again. @param timeout s @return connected */
   virtual bool waitInstrument(double timeout) = 0;
+  /** @brief After an arm fault: the driver's recover (its checks, then enabled again, holding where it stopped). */
+  virtual StepResult recoverArm() = 0;
   /** @brief Back out of the part along the insertion (from the standoff). */
   virtual StepResult retreat() = 0;
   /** @brief Stop every motion now. */
@@ -185,6 +212,7 @@ struct MissionReport {
   std::string message;                                         ///< summary or why it stopped
   std::vector<PointRecord> points;                             ///< per planned point, in plan order
   std::uint32_t acquired = 0, uncoupled = 0, not_reached = 0;  ///< counts
+  std::vector<std::string> arm_faults;                         ///< each recovered arm fault: motion and driver's reason
   std::vector<std::pair<std::string, double>> timing;          ///< stage, s (wall)
 };
 
