@@ -1,7 +1,8 @@
 # Analysis of an inspection (snake_inspection: loadAnalysisFile, map `analysis:`): the TFM images placed in the
 # specimen frame by their probe poses, compounded into a voxel volume, defects extracted from it, the report's
 # figures. The mission copies the settings it used into the inspection folder (analysis.yaml) and
-# inspection_offline reads them back from there. Units: m, dB.
+# inspection_offline reads them back from there. Units: m, dB. This file is plate_behind_wall's (a 20 mm plate);
+# inspection_analysis_pipe.yaml is pipe_girth_weld's (an 11 mm wall).
 analysis:
   frame_id: specimen            # the specimen frame the poses (and the results) are in
   volume:

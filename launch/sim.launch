@@ -48,6 +48,8 @@
        doc="Run the inspection mission (snake_inspection inspection.launch: inspection_executive/inspect; needs motion, vision and the instrument)."/>
   <arg name="inspection_config" default="$(dirname)/../config/inspection_mission.yaml"
        doc="The mission's options when inspection is true (stages, standoffs, retries, names, base goal, speeds, output)."/>
+  <arg name="analysis_config" default="$(dirname)/../config/inspection_analysis.yaml"
+       doc="The inspection's analysis settings (volume, depth range, detection, figures); config/inspection_analysis_pipe.yaml for pipe_girth_weld's 11 mm wall."/>
   <arg name="servo" default="false"
        doc="Run the visual servo (snake_vision servo.launch: visual_servo/servo_to, measured camera/tool0/probe poses; needs motion and vision)."/>
 
@@ -147,7 +149,7 @@
   <!-- The inspection mission: Inspect action over navigation, capture, the motion server and ut_imaging. -->
   <include if="$(arg inspection)" file="$(find snake_inspection)/launch/inspection.launch">
     <arg name="config" value="$(arg inspection_config)"/>
-    <arg name="analysis_config" value="$(dirname)/../config/inspection_analysis.yaml"/>
+    <arg name="analysis_config" value="$(arg analysis_config)"/>
     <arg name="output_dir" value="$(arg output_dir)/inspection"/>
     <arg name="ut_storage_directory" value="$(arg output_dir)/ut"/>
   </include>

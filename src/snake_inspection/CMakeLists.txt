@@ -63,6 +63,7 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET ${t})
       target_link_libraries(${t} snake_inspection_core ${GTEST_MAIN_LIBRARIES} ${YAML_CPP_LIBRARIES})
       target_compile_definitions(${t} PRIVATE SNAKE_INSPECTION_ANALYSIS_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis.yaml"
+        SNAKE_INSPECTION_ANALYSIS_PIPE_YAML="${SNAKE_REPO_ROOT}/config/inspection_analysis_pipe.yaml"
         SNAKE_INSPECTION_MISSION_YAML="${SNAKE_REPO_ROOT}/config/inspection_mission.yaml")
       snake_common_warnings(${t})
     endif()

@@ -65,6 +65,17 @@ std::string slurp(const fs::path& p) {
 
 }  // namespace
 
+TEST(Analysis, ShippedPipeOptionsKeepTheBackWallOut) {
+  // pipe_girth_weld's wall is 11 mm: its depth range ends short of the back-wall echo; the rest as the plate's.
+  const si::AnalysisOptions pipe = si::loadAnalysisFile(SNAKE_INSPECTION_ANALYSIS_PIPE_YAML);
+  const si::AnalysisOptions plate = si::loadAnalysisFile(SNAKE_INSPECTION_ANALYSIS_YAML);
+  EXPECT_DOUBLE_EQ(pipe.depth_min, 2.0e-3);
+  EXPECT_DOUBLE_EQ(pipe.depth_max, 9.5e-3);
+  EXPECT_LT(pipe.depth_max, 0.011);
+  EXPECT_DOUBLE_EQ(pipe.voxel, plate.voxel);
+  EXPECT_DOUBLE_EQ(pipe.detection.threshold_db, plate.detection.threshold_db);
+}
+
 TEST(Analysis, ShippedOptionsLoadAndRoundTrip) {
   const si::AnalysisOptions o = si::loadAnalysisFile(SNAKE_INSPECTION_ANALYSIS_YAML);
   EXPECT_DOUBLE_EQ(o.voxel, 0.5e-3);

@@ -512,7 +512,7 @@ class CaptureNode {
       publishMesh(mesh, stamp);
       if (!dir.empty())
         snake_vision::writePartModel(dir, *part.segmentation.part, part.surface, part.fit, mesh, o_.world_frame);
-      publishSpecimen(part.surface, stamp);
+      publishSpecimen(part, stamp);
       s << "part " << part.points.size() << " points, surface fit RMS " << 1e3 * part.fit.rms << " mm";
       const snake_vision::ScanPlanResult plan =
           snake_vision::planScan(part.surface, o_.part_model.region, vo_.scan_plan);
@@ -531,19 +531,17 @@ class CaptureNode {
     return s.str();
   }
 
-  /** @brief tf world -> specimen_frame from the fitted surface at the region's centre. */
-  void publishSpecimen(const snake_vision::BSplineSurface& surface, const ros::Time& stamp) {
+  /** @brief tf world -> specimen_frame of the fitted part (snake_vision::specimenFrame: the scene files' convention,
+   *  the world's z up). */
+  void publishSpecimen(const snake_vision::PartSurface& part, const ros::Time& stamp) {
     if (o_.part_model.specimen_frame.empty()) return;
-    const snake_vision::SurfacePoint c = surface.closest(o_.part_model.region.centre);
-    const Eigen::Vector3d z = -c.normal;
-    Eigen::Vector3d x = o_.part_model.region.line_direction - o_.part_model.region.line_direction.dot(z) * z;
-    if (x.norm() < 1e-6) return;  // line direction along the normal: planScan reports it
-    x.normalize();
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.linear().col(0) = x;
-    t.linear().col(1) = z.cross(x);
-    t.linear().col(2) = z;
-    t.translation() = c.point;
+    Eigen::Isometry3d t;
+    try {
+      t = snake_vision::specimenFrame(part, o_.part_model.region, Eigen::Vector3d::UnitZ());
+    } catch (const std::invalid_argument& e) {  // planScan reports the line direction too
+      ROS_WARN("capture: no %s frame: %s", o_.part_model.specimen_frame.c_str(), e.what());
+      return;
+    }
     geometry_msgs::TransformStamped msg = tf2::eigenToTransform(t);
     msg.header.frame_id = o_.world_frame;
     msg.header.stamp = stamp;

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "snake_vision/part_model.h"
 #include "snake_vision/surface.h"
 #include "snake_vision/vision_options.h"
 #include "test_geometry.h"
@@ -291,6 +292,61 @@ TEST(Surface, WeldCapToesWhereOneFlankIsSeenLessAlongTheBead) {
       worst * 1e3, err);
   EXPECT_LT(worst, 0.2e-3);
   EXPECT_LT(err, 1.0);
+}
+
+TEST(Surface, SpecimenFrameInTheSceneFilesConvention) {
+  // Plate: the region centred on the weld cap's crest; the frame's origin on the base metal's face below it (the
+  // scene files' specimen origin), z into the plate, x along the weld.
+  {
+    const TestCloud c = voxelGrid([](double x, double) { return arcCap(x); }, 0.1, 0.15, 0.1e-3, 8);
+    PartSurface part;
+    part.points = c.points;
+    SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+    o.knot_spacing = 0.005;
+    o.max_control_points = 200;
+    part.surface = BSplineSurface::fit(c.points, o, placement() * Vec3(0, 0, 1), &part.fit);
+    ScanRegion region;
+    region.centre = placement() * Vec3(0.0, 0.01, 0.0025);
+    region.line_direction = placement().linear() * Vec3(0.1, 1.0, 0.02);  // roughly along the weld
+    const Eigen::Isometry3d f = specimenFrame(part, region, Vec3::UnitZ());
+    const Vec3 at = placement().inverse() * f.translation();
+    EXPECT_NEAR(at.z(), 0.0, 0.1e-3) << "the origin on the face, not on the crest";
+    EXPECT_NEAR(at.x(), 0.0, 0.5e-3);
+    EXPECT_NEAR(at.y(), 0.01, 0.5e-3);
+    EXPECT_LT(deg(angle(f.linear().col(2), -(placement().linear() * Vec3::UnitZ()))), 0.5);
+    const Vec3 along = region.line_direction.normalized();
+    EXPECT_GT(f.linear().col(0).dot(along), 0.99);
+    EXPECT_NEAR(f.linear().col(0).dot(f.linear().col(2)), 0.0, 1e-12);
+    region.line_direction = placement().linear() * Vec3::UnitZ();
+    EXPECT_THROW(specimenFrame(part, region, Vec3::UnitZ()), std::invalid_argument);
+  }
+  // Pipe (axis along the placement's x): the origin on the fitted axis at the region's place along it, z the inward
+  // normal there, x along the axis, turned so that y points up (the placement's y here).
+  {
+    const double r = 0.084;
+    std::mt19937 rng(4);
+    std::normal_distribution<double> noise(0.0, 0.1e-3);
+    std::uniform_real_distribution<double> ut(-0.9, 0.9), ux(-0.12, 0.12);
+    PartSurface part;
+    for (int k = 0; k < 8000; ++k) {
+      const double a = ut(rng), x = ux(rng);
+      part.points.push_back(placement() * (Vec3(x, 0, 0) + (r + noise(rng)) * Vec3(0.0, std::sin(a), std::cos(a))));
+    }
+    SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+    o.base = BaseShape::kCylinder;
+    part.surface = BSplineSurface::fit(part.points, o, Vec3::Zero(), &part.fit);
+    ScanRegion region;
+    region.centre = placement() * Vec3(0.02, 0.0, r);
+    region.line_direction = placement().linear() * Vec3::UnitY();  // along a girth weld
+    const Vec3 up = placement().linear() * Vec3::UnitY();
+    const Eigen::Isometry3d f = specimenFrame(part, region, up);
+    const Vec3 at = placement().inverse() * f.translation();
+    EXPECT_NEAR(at.x(), 0.02, 0.5e-3);
+    EXPECT_NEAR(std::hypot(at.y(), at.z()), 0.0, 0.5e-3) << "the origin on the axis";
+    EXPECT_LT(deg(angle(f.linear().col(2), -(placement().linear() * Vec3::UnitZ()))), 0.5);
+    EXPECT_LT(deg(angle(f.linear().col(0), -(placement().linear() * Vec3::UnitX()))), 0.5);
+    EXPECT_GT(f.linear().col(1).dot(up), 0.99);
+  }
 }
 
 TEST(Surface, GirthWeldToesOnAPipe) {

@@ -186,13 +186,13 @@ class VisionCapture(CaptureTestBase, unittest.TestCase):
         self.assertGreater(len(self.rec.plan.points), 0)
         rospy.loginfo("vision_capture: scan plan %d points, spacing %.1f mm, step %.2f mm",
                       len(self.rec.plan.points), 1e3 * self.rec.plan.line_spacing, 1e3 * self.rec.plan.step)
-        # tf specimen from the fitted part: on the true weld cap's crest, z into the plate (world +x),
+        # tf specimen from the fitted part: on the plate face below the weld cap's crest, z into the plate (world +x),
         # x along the weld (world y), like the scene's specimen frame.
         st = self.tf.lookup_transform("odom", "specimen", rospy.Time(0), rospy.Duration(10.0))
         sm = gauge @ to_matrix(st.transform.translation, st.transform.rotation)
         rospy.loginfo("vision_capture: specimen origin (%.4f, %.4f, %.4f), z . x_world %.5f, x . y_world %.5f",
                       sm[0, 3], sm[1, 3], sm[2, 3], sm[0, 2], sm[1, 0])
-        self.assertLess(abs(sm[0, 3] - (PLATE_FACE_X - 0.0025)), 0.004)
+        self.assertLess(abs(sm[0, 3] - PLATE_FACE_X), 0.0015)
         # Along the face the origin is the region centre given in the model's frame (the gauge shifts it on the part).
         self.assertLess(abs(st.transform.translation.y), 0.005)
         self.assertLess(abs(st.transform.translation.z - 1.0), 0.005)

@@ -9,6 +9,9 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "snake_vision/scan_plan.h"
 #include "snake_vision/segmentation.h"
 #include "snake_vision/surface.h"
 #include "snake_vision/vision_options.h"
@@ -34,5 +37,20 @@ struct PartSurface {
  */
 PartSurface fitPart(const Cloud& merged, const CropBox& box, const VisionOptions& options,
                     const Eigen::Vector3d& viewpoint);
+
+/**
+ * @brief The specimen frame of a fitted part in the scene files' convention (snake_world's scene.h), so that what is
+ *        found in it (defects.json) compares with the scene's own list.
+ *
+ * Plate: origin the region's centre on the base metal's face (on the fitted base plane at the part's median height:
+ * not on a weld cap's crest), z the inward normal, x along the region's line direction (along the weld). Pipe: origin
+ * on the fitted axis at the region centre's place along it (a girth weld's centre plane), z the inward normal at the
+ * region centre (the radial direction from it to the axis), x along the axis, turned so that y = z x x points along
+ * @p up as far as it can.
+ * @param part fitted part @param region the scan region (its centre near the part) @param up the world's up
+ * @throws std::invalid_argument when the line direction lies within about 1 deg of the plate's normal, or the
+ *         region's centre on the pipe's axis
+ */
+Eigen::Isometry3d specimenFrame(const PartSurface& part, const ScanRegion& region, const Eigen::Vector3d& up);
 
 }  // namespace snake_vision
