@@ -73,6 +73,8 @@ void MissionOptions::validate(const std::string& prefix) const {
   if (!(reapproach_standoff > 0.0 && reapproach_standoff <= standoff))
     fail("reapproach_standoff", "must be in (0, standoff] m");
   if (coupling_retries < 0 || coupling_retries > 10) fail("coupling_retries", "must be in [0, 10]");
+  if (!(reapproach_press >= 0.0 && reapproach_press <= 0.01)) fail("reapproach_press", "must be in [0, 0.01] m");
+  if (!(max_press >= 0.0 && max_press <= 0.02)) fail("max_press", "must be in [0, 0.02] m");
   if (!(reconnect_timeout > 0.0 && reconnect_timeout <= 600.0)) fail("reconnect_timeout", "must be in (0, 600] s");
   if (reconnect_attempts < 1 || reconnect_attempts > 100) fail("reconnect_attempts", "must be in [1, 100]");
   if (arm_recoveries < 0 || arm_recoveries > 100) fail("arm_recoveries", "must be in [0, 100]");
@@ -83,6 +85,8 @@ MissionOptions loadMissionOptions(const snake_common::OptionsReader& map) {
   o.standoff = map.getInRange("standoff", 1e-4, 0.1, o.standoff);
   o.reapproach_standoff = map.getInRange("reapproach_standoff", 1e-4, 0.1, o.reapproach_standoff);
   o.coupling_retries = map.getInt("coupling_retries", 0, 10, o.coupling_retries);
+  o.reapproach_press = map.getInRange("reapproach_press", 0.0, 0.01, o.reapproach_press);
+  o.max_press = map.getInRange("max_press", 0.0, 0.02, o.max_press);
   o.reconnect_timeout = map.getInRange("reconnect_timeout", 0.1, 600.0, o.reconnect_timeout);
   o.reconnect_attempts = map.getInt("reconnect_attempts", 1, 100, o.reconnect_attempts);
   o.arm_recoveries = map.getInt("arm_recoveries", 0, 100, o.arm_recoveries);
@@ -386,13 +390,14 @@ class Run {
       for (int a = 0; a < 3; ++a) report_.points[i].point.pose.position[a] = plan[i].pose.position[a] + offset[a];
       if (i == begin) report_.points[i].point.pose.orientation = start.orientation;
     }
+    press_ = 0.0;  // each line starts on the planned surface
     m = toLine(report_.points[begin].point.pose, Motion::kApproach);
     if (m != Moved::kDone) return m == Moved::kRefused;
     in_contact_ = true;
     for (std::size_t i = begin; i < end; ++i) {
       feedback("scanning", plan[i].index);
       if (i > begin) {
-        m = tryMove(report_.points[i].point.pose, Motion::kScanStep, &why);
+        m = tryMove(standoffPose(report_.points[i].point.pose, -press_), Motion::kScanStep, &why);
         if (m == Moved::kRefused) {
           unreached(i, i + 1, "point " + std::to_string(plan[i].index) + " " + why);
           continue;
@@ -408,6 +413,7 @@ class Run {
 
   bool acquirePoint(PointRecord& rec) {
     int retries = 0;
+    double press = press_;  // how far past the planned point the probe is pressed now
     while (true) {
       if (cancelledNow()) return false;
       const AcquireResult a = ports_.acquire(rec.point.index);
@@ -435,15 +441,25 @@ class Run {
       if (a.status == AcquireStatus::kCoupled) {
         rec.acquired = true;
         rec.uncoupled = false;
+        rec.press = press;
+        press_ = press;  // the line's next points start from the press that coupled here
         return true;
       }
       if (retries++ >= o_.coupling_retries) {
         rec.uncoupled = true;
         return true;
       }
-      // Re-approach: lift a little, press on again at the same point.
+      // Re-approach: lift a little, press on again at the same point, a little further each time.
+      press = std::min(press_ + retries * o_.reapproach_press, std::max(o_.max_press, press_));
       if (!move(standoffPose(rec.point.pose, o_.reapproach_standoff), Motion::kReapproachLift)) return false;
-      if (!move(rec.point.pose, Motion::kApproach)) return false;
+      std::string why;
+      const Moved m = tryMove(standoffPose(rec.point.pose, -press), Motion::kApproach, &why);
+      if (m == Moved::kRefused) {  // the probe stays lifted there (the next step goes on from it): uncoupled, why
+        rec.uncoupled = true;
+        rec.message += "; re-approach refused: " + why;
+        return true;
+      }
+      if (m != Moved::kDone) return false;
     }
   }
 
@@ -453,6 +469,7 @@ class Run {
   MissionReport report_;
   ToolPose current_;
   bool in_contact_ = false;
+  double press_ = 0.0;  // m past the planned points along the probe z: the press that last coupled on this line
   double tip_error_ = 0.0;
   std::string first_gap_;  // why the first point not reached was not
 };
@@ -480,7 +497,8 @@ void writeMissionLog(const std::string& folder, const MissionReport& r, const st
     log << YAML::Key << "acquired" << YAML::Value << p.acquired << YAML::Key << "uncoupled" << YAML::Value
         << p.uncoupled << YAML::Key << "not_reached" << YAML::Value << p.not_reached << YAML::Key << "acquisitions"
         << YAML::Value << p.acquisitions << YAML::Key << "reconnect_waits" << YAML::Value << p.reconnect_waits
-        << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message << YAML::EndMap;
+        << YAML::Key << "press" << YAML::Value << p.press << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted
+        << p.message << YAML::EndMap;
   }
   log << YAML::EndSeq << YAML::EndMap;
   YAML::Emitter timing;

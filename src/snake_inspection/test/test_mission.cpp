@@ -23,6 +23,7 @@ class FakePorts : public si::MissionPorts {
  public:
   std::vector<std::string> log;
   std::map<std::uint32_t, int> uncoupled_tries;  // point -> acquisitions that come back uncoupled
+  std::map<std::uint32_t, double> needs_press;   // point -> press (m past it along z) below which it is uncoupled
   std::set<std::uint32_t> drop_at;               // the instrument drops at the first acquisition there
   int reconnect_after = 2;                       // waitInstrument calls until it is back
   int cancel_after_acquisitions = -1;            // cancel once this many frames were stored
@@ -89,6 +90,9 @@ class FakePorts : public si::MissionPorts {
       --uncoupled_tries[index];
       return {si::AcquireStatus::kUncoupled, "not coupled"};
     }
+    // The fake plan's probe z is the world's: the press is the last target's z (the plan's points lie at z = 0).
+    if (needs_press.count(index) && last_target.position[2] < needs_press[index] - 1e-9)
+      return {si::AcquireStatus::kUncoupled, "probe lifted off the surface"};
     ++stored[index];
     return {si::AcquireStatus::kCoupled, "frame"};
   }
@@ -295,6 +299,34 @@ TEST(Mission, ArmFaultsBeyondTheRecoveriesOrAFailedRecoveryEndTheMission) {
     }
     EXPECT_NE(ports.log.back(), "retreat");  // a faulted arm is not driven further
   }
+}
+
+TEST(Mission, ReapproachesPressFurtherAndTheLineKeepsThePressThatCoupled) {
+  FakePorts ports;
+  // Line 1 lies 2 mm lower than planned from its second point on (an arm error): those points couple only when
+  // pressed 2 mm past the plan; line 2 is as planned. Line 0's last point would need more than max_press.
+  for (std::uint32_t i = 5; i < 8; ++i) ports.needs_press[i] = 0.002;
+  ports.needs_press[3] = 0.005;
+  si::MissionOptions o;
+  o.coupling_retries = 3;
+  o.reapproach_press = 0.001;
+  o.max_press = 0.003;
+  const si::MissionReport r = si::runMission(ports, o);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_TRUE(r.points[3].uncoupled);  // 1, 2, 3 mm: never 5 mm
+  EXPECT_EQ(r.points[3].acquisitions, 4);
+  EXPECT_TRUE(r.points[5].acquired);
+  EXPECT_EQ(r.points[5].acquisitions, 3);  // at 0, 1, 2 mm
+  EXPECT_NEAR(r.points[5].press, 0.002, 1e-12);
+  for (std::uint32_t i : {6u, 7u}) {  // the line's next points start at that press: coupled at once
+    EXPECT_TRUE(r.points[i].acquired) << i;
+    EXPECT_EQ(r.points[i].acquisitions, 1) << i;
+    EXPECT_NEAR(r.points[i].press, 0.002, 1e-12) << i;
+  }
+  EXPECT_NEAR(r.points[8].press, 0.0, 1e-12);  // a new line starts on the plan again
+  EXPECT_EQ(r.points[8].acquisitions, 1);
+  EXPECT_EQ(r.acquired, 11u);
+  EXPECT_EQ(r.uncoupled, 1u);
 }
 
 TEST(Mission, LogIsYamlWhateverTheMessages) {

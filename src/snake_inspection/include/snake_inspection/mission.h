@@ -64,6 +64,10 @@ struct MissionOptions {
   double standoff = 0.010;             ///< m off the surface before each line's approach (and after it)
   double reapproach_standoff = 0.003;  ///< m lifted for a re-approach at an uncoupled point
   int coupling_retries = 1;            ///< re-approaches at an uncoupled point before it is recorded uncoupled
+  double reapproach_press = 0.001;     ///< m: each re-approach presses this much further along the probe z past the
+                                       ///< planned point (the end effector's compliance takes it up), up to max_press;
+                                       ///< the press that coupled carries on along the line (an arm error there)
+  double max_press = 0.003;            ///< m, the deepest press past the planned point
   double reconnect_timeout = 10.0;     ///< s waited for the instrument per attempt
   int reconnect_attempts = 3;          ///< waits at one point before the mission fails
   int arm_recoveries = 2;  ///< arm driver faults recovered in one mission (recover, off the surface, the motion
@@ -202,6 +206,7 @@ struct PointRecord {
   bool not_reached = false;  ///< not acquired: the mission ended before it, or the arm could not get there (message)
   int acquisitions = 0;      ///< frames acquired there (coupled or not)
   int reconnect_waits = 0;   ///< waits for the instrument there
+  double press = 0.0;        ///< m pressed past the planned point along the probe z when acquired
   std::string message;       ///< last acquisition's message, or why the point was not reached
 };
 
