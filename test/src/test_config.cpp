@@ -71,6 +71,7 @@ const std::vector<Loader>& loaders() {
       {"vision_capture.yaml", nullptr, "snake_vision", false},  // test_capture_options loads it
       // test_analysis and test_mission load them
       {"inspection_analysis.yaml", nullptr, "snake_inspection", false},
+      {"inspection_analysis_pipe.yaml", nullptr, "snake_inspection", false},
       {"inspection_mission.yaml", nullptr, "snake_inspection", false},
       {"visual_servo.yaml", nullptr, "snake_vision", false},  // test_servo_correction loads it
       {"ut_imaging.yaml", [](const std::string& p) { snake_ut::loadImagingNodeOptions(p); }, "", false},
