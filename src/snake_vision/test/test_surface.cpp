@@ -205,6 +205,14 @@ TestCloud voxelGrid(const std::function<double(double, double)>& f, double a, do
   return c;
 }
 
+// The shipped surface options at make bench-vision's plate knots (5 mm, up to 200 controls a side).
+SurfaceFitOptions plateBenchOptions() {
+  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
+  o.knot_spacing = 0.005;
+  o.max_control_points = 200;
+  return o;
+}
+
 // Largest angle (deg) between the fitted and the true normal of the base metal (|x| beyond the toes + 2 mm).
 double baseMetalNormalError(const BSplineSurface& s, const TestCloud& c) {
   const Vec3 n_true = placement().linear() * Vec3::UnitZ();
@@ -223,9 +231,7 @@ TEST(Surface, WeldCapToesAreCreases) {
   // 5 mm knots (make bench-vision's plate) and 0.1 mm noise: the base metal beside the cap within 1 deg, which the
   // smoothing spread the 39 deg toe kink over before (3-8 deg within a knot of the toes).
   const TestCloud c = voxelGrid([](double x, double) { return arcCap(x); }, 0.1, 0.15, 0.1e-3, 8);
-  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
-  o.knot_spacing = 0.005;
-  o.max_control_points = 200;
+  const SurfaceFitOptions o = plateBenchOptions();
   FitReport rep;
   const BSplineSurface s = BSplineSurface::fit(c.points, o, placement() * Vec3(0, 0, 1), &rep);
   ASSERT_EQ(rep.creases_u.size(), 2u);
@@ -271,9 +277,7 @@ TEST(Surface, WeldCapToesWhereOneFlankIsSeenLessAlongTheBead) {
     thinned.truth.push_back(c.truth[k]);
     thinned.points.push_back(c.points[k]);
   }
-  SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
-  o.knot_spacing = 0.005;
-  o.max_control_points = 200;
+  const SurfaceFitOptions o = plateBenchOptions();
   FitReport rep;
   const BSplineSurface s = BSplineSurface::fit(thinned.points, o, placement() * Vec3(0, 0, 1), &rep);
   ASSERT_EQ(rep.creases_u.size(), 2u);
@@ -301,9 +305,7 @@ TEST(Surface, SpecimenFrameInTheSceneFilesConvention) {
     const TestCloud c = voxelGrid([](double x, double) { return arcCap(x); }, 0.1, 0.15, 0.1e-3, 8);
     PartSurface part;
     part.points = c.points;
-    SurfaceFitOptions o = loadVisionOptions(SNAKE_VISION_CONFIG).surface;
-    o.knot_spacing = 0.005;
-    o.max_control_points = 200;
+    const SurfaceFitOptions o = plateBenchOptions();
     part.surface = BSplineSurface::fit(c.points, o, placement() * Vec3(0, 0, 1), &part.fit);
     ScanRegion region;
     region.centre = placement() * Vec3(0.0, 0.01, 0.0025);
