@@ -14,6 +14,8 @@
        doc="Scene: config/scenes/NAME.yaml (plate_behind_wall, pipe_girth_weld, plant_room: a floor plan)."/>
   <arg name="world" default="true" doc="Run the world simulation (depth camera, lidar, instrument, collision monitor)."/>
   <arg name="lidar" default="true" doc="Run the base's simulated 2-D lidar (scan, frame laser) in the world."/>
+  <arg name="camera_decimation" default="1"
+       doc="Depth image decimation of the simulated camera: 1 = 1280x720 (the D435's), 8 = 160x90 (scripts/record_capture_bag.sh: a small bag)."/>
   <arg name="lidar_fail" default="false"
        doc="Fault injection: start with the lidar lost (no scans; sim_lidar/fail std_srvs/SetBool switches it)."/>
   <arg name="collision_monitor" default="false"
@@ -121,6 +123,7 @@
     <arg name="collision_monitor" value="$(arg collision_monitor)"/>
     <arg name="collision_rate" value="$(arg collision_rate)"/>
     <arg name="lidar" value="$(arg lidar)"/>
+    <arg name="decimation" value="$(arg camera_decimation)"/>
     <arg name="lidar_fail" value="$(arg lidar_fail)"/>
     <!-- Safety is judged on the truth: the collision monitor checks the plant's true arm frames. -->
     <arg name="arm_frames_prefix" value="sim/"/>

@@ -10,8 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # The nodes (nodes/): roscpp, actionlib, tf2, pcl_conversions, diagnostics; the core stays ROS-free.
-set(SNAKE_VISION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs pcl_conversions sensor_msgs snake_msgs
-  std_srvs tf2_eigen tf2_ros visualization_msgs)
+set(SNAKE_VISION_NODE_DEPS roscpp actionlib diagnostic_updater geometry_msgs pcl_conversions rosbag_storage sensor_msgs
+  snake_msgs std_srvs tf2_eigen tf2_ros visualization_msgs)
 find_package(catkin REQUIRED COMPONENTS snake_common snake_kinematics snake_world ${SNAKE_VISION_NODE_DEPS})
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL: registration, filters, segmentation, PCD files; OpenCV: cv::calibrateHandEye (calib3d) only.
@@ -21,7 +21,7 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES snake_vision_core
+  LIBRARIES snake_vision_core snake_vision_ros
   CATKIN_DEPENDS snake_common snake_kinematics ${SNAKE_VISION_NODE_DEPS}
   DEPENDS EIGEN3 PCL OpenCV
 )
@@ -48,15 +48,21 @@ add_executable(bench_vision bench/bench_vision.cpp)
 target_link_libraries(bench_vision snake_vision_core ${snake_world_LIBRARIES})
 snake_common_warnings(bench_vision)
 
-# Re-runs a capture's registration from its files (PCD per view + poses.txt).
+# The ROS side of a capture (capture_ros.h): the capture node's messages, a recorded bag of a capture read back.
+add_library(snake_vision_ros nodes/capture_ros.cpp)
+add_dependencies(snake_vision_ros ${catkin_EXPORTED_TARGETS})
+target_link_libraries(snake_vision_ros PUBLIC snake_vision_core ${catkin_LIBRARIES})
+snake_common_warnings(snake_vision_ros)
+
+# Re-runs a capture's registration from its files (PCD per view + poses.txt) or from a recorded bag (--bag).
 add_executable(vision_offline src/vision_offline.cpp)
-target_link_libraries(vision_offline snake_vision_core)
+target_link_libraries(vision_offline snake_vision_ros)
 snake_common_warnings(vision_offline)
 
 # Node capture: CaptureScene action (move, settle, average, register, merge, files) and the part model.
 add_executable(capture nodes/capture.cpp)
 add_dependencies(capture ${catkin_EXPORTED_TARGETS})
-target_link_libraries(capture snake_vision_core ${catkin_LIBRARIES})
+target_link_libraries(capture snake_vision_ros ${catkin_LIBRARIES})
 snake_common_warnings(capture)
 
 # Node visual_servo: pose tracking of the live clouds against the part model, ~servo_to (ServoTo) through move_tool.
@@ -66,7 +72,7 @@ target_link_libraries(visual_servo snake_vision_core ${catkin_LIBRARIES})
 snake_common_warnings(visual_servo)
 set_source_files_properties(nodes/visual_servo.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
-install(TARGETS snake_vision_core bench_vision vision_offline capture visual_servo
+install(TARGETS snake_vision_core snake_vision_ros bench_vision vision_offline capture visual_servo
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -87,6 +93,15 @@ if(CATKIN_ENABLE_TESTING)
       snake_common_warnings(${t})
     endif()
   endforeach()
+  # A recorded bag of one capture in sim.launch (test/data/capture_plate.bag) registered and modelled again.
+  catkin_add_gtest(test_capture_bag test/test_capture_bag.cpp)
+  if(TARGET test_capture_bag)
+    target_link_libraries(test_capture_bag snake_vision_ros ${GTEST_MAIN_LIBRARIES})
+    target_compile_definitions(test_capture_bag PRIVATE SNAKE_VISION_CONFIG="${SNAKE_REPO_ROOT}/config/vision.yaml"
+      SNAKE_VISION_CAPTURE_CONFIG="${SNAKE_REPO_ROOT}/config/vision_capture.yaml"
+      SNAKE_VISION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+    snake_common_warnings(test_capture_bag)
+  endif()
   # In sim.launch (plate_behind_wall): a 3-view capture through arm_motion, merged cloud on the true plate.
   find_package(rostest REQUIRED)
   add_rostest(test/vision_capture.test DEPENDENCIES capture)

@@ -25,6 +25,7 @@
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>pcl_conversions</depend>
+  <depend>rosbag_storage</depend>
   <depend>sensor_msgs</depend>
   <depend>snake_msgs</depend>
   <depend>std_srvs</depend>

@@ -3,11 +3,12 @@
 // around the region of interest) it moves the camera there through arm_motion's move_tool (camera pose -> tool0
 // pose through the hand-eye transform), waits until every joint of joint_states is slower than settle_velocity,
 // averages frames_per_view clouds of camera/depth/points taken after that and keeps the view with its FK camera pose
-// (tf of tool0 at the cloud's stamp x hand-eye).  Then registration (registerViews), the merged cloud published
-// latched on ~merged_cloud and written with the views and poses.txt (writeCapture) into ~output_dir/capture_<n>,
-// and, when part_model.enabled, the part model: segmentation, B-spline surface (~surface_marker), scan plan
-// (~scan_plan, ~scan_plan_markers, latched), the part written beside the capture (writePartModel: part.pcd,
-// surface.ply, surface.yaml).
+// (tf of tool0 at the cloud's stamp x hand-eye), published on ~views (snake_msgs/CaptureView: a bag of ~views,
+// ~merged_cloud, ~scan_plan and ~surface_marker is one capture whole, which vision_offline --bag registers again).
+// Then registration (registerViews), the merged cloud published latched on ~merged_cloud and written with the views
+// and poses.txt (writeCapture) into ~output_dir/capture_<n>, and, when part_model.enabled, the part model:
+// segmentation, B-spline surface (~surface_marker), scan plan (~scan_plan, ~scan_plan_markers, latched), the part
+// written beside the capture (writePartModel: part.pcd, surface.ply, surface.yaml).
 // Parameters: ~config (config/vision_capture.yaml), ~vision_config (config/vision.yaml), ~output_dir,
 // ~hand_eye_file ("" = tool0 -> camera_frame from tf, the URDF's nominal mounting), ~hand_eye_save_file (where
 // ~save_hand_eye writes; "" = ~hand_eye_file, or output_dir/hand_eye.yaml when that is empty too).
@@ -45,10 +46,12 @@
 #include <vector>
 
 #include "snake_msgs/CaptureSceneAction.h"
+#include "snake_msgs/CaptureView.h"
 #include "snake_msgs/MoveToolAction.h"
 #include "snake_msgs/ScanPlan.h"
 #include "snake_vision/capture_io.h"
 #include "snake_vision/capture_options.h"
+#include "snake_vision/capture_ros.h"
 #include "snake_vision/hand_eye.h"
 #include "snake_vision/part_model.h"
 #include "snake_vision/registration.h"
@@ -122,6 +125,7 @@ class CaptureNode {
     merged_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>(o_.merged_topic, 1, true);
     surface_pub_ = pnh_.advertise<visualization_msgs::Marker>("surface_marker", 1, true);
     plan_pub_ = pnh_.advertise<snake_msgs::ScanPlan>("scan_plan", 1, true);
+    views_pub_ = pnh_.advertise<snake_msgs::CaptureView>("views", 16);
     plan_markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("scan_plan_markers", 1, true);
     save_hand_eye_srv_ = pnh_.advertiseService("save_hand_eye", &CaptureNode::saveHandEye, this);
     updater_.setHardwareID("snake_vision");
@@ -253,6 +257,7 @@ class CaptureNode {
       throw GoalError("no move action server '" + o_.move_action + "'");
 
     const std::size_t n = cameras.size();
+    const int capture_number = ++capture_count_;
     std::vector<snake_vision::CapturedView> views;
     std::vector<std::string> problems;
     for (std::size_t i = 0; i < n; ++i) {
@@ -355,6 +360,8 @@ class CaptureNode {
       }
       ROS_INFO("capture: %s: %zu frames averaged, camera at (%.3f, %.3f, %.3f)", id, frames.size(),
                view.fk_pose.translation().x(), view.fk_pose.translation().y(), view.fk_pose.translation().z());
+      views_pub_.publish(snake_vision::toViewMsg(view, capture_number, i, n, frames.size(), msgs.back()->header.stamp,
+                                                 tool_T_camera, o_.world_frame, o_.camera_frame, o_.tool_frame));
       views.push_back(view);
     }
     if (views.empty()) throw GoalError("no view captured: " + join(problems));
@@ -397,7 +404,7 @@ class CaptureNode {
       capture.merged = reg.merged;
       snake_vision::applyRegistration(reg, &capture);
       char name[64];
-      std::snprintf(name, sizeof name, "capture_%03d_%u", ++capture_count_, out.header.stamp.sec);
+      std::snprintf(name, sizeof name, "capture_%03d_%u", capture_number, out.header.stamp.sec);
       const std::string dir = (std::filesystem::path(output_dir_) / name).string();
       snake_vision::writeCapture(dir, capture);  // throws naming the file
       result->file = dir + "/merged.pcd";
@@ -550,29 +557,11 @@ class CaptureNode {
   }
 
   void publishMesh(const snake_vision::SurfaceMesh& mesh, const ros::Time& stamp) {
-    visualization_msgs::Marker m;
-    m.header.frame_id = o_.world_frame;
-    m.header.stamp = stamp;
-    m.ns = "part_surface";
-    m.type = visualization_msgs::Marker::TRIANGLE_LIST;
-    m.pose.orientation.w = 1.0;
-    m.scale.x = m.scale.y = m.scale.z = 1.0;
-    m.color.r = 0.2f;
-    m.color.g = 0.8f;
-    m.color.b = 0.3f;
-    m.color.a = 0.7f;
-    for (const auto& t : mesh.triangles)
-      for (int k : t) m.points.push_back(tf2::toMsg(mesh.vertices[static_cast<std::size_t>(k)]));
-    surface_pub_.publish(m);
+    surface_pub_.publish(snake_vision::toMeshMarker(mesh, o_.world_frame, stamp));
   }
 
   void publishPlan(const snake_vision::ScanPlanResult& plan, const ros::Time& stamp) {
-    snake_msgs::ScanPlan msg;
-    msg.header.frame_id = o_.world_frame;
-    msg.header.stamp = stamp;
-    msg.roi_id = plan.roi_id;
-    msg.line_spacing = plan.line_spacing;
-    msg.step = plan.step;
+    const snake_msgs::ScanPlan msg = snake_vision::toScanPlanMsg(plan, o_.world_frame, stamp);
     visualization_msgs::MarkerArray arrows;
     visualization_msgs::Marker clear;
     clear.action = visualization_msgs::Marker::DELETEALL;
@@ -580,12 +569,6 @@ class CaptureNode {
     int id = 0;
     for (const auto& line : plan.lines)
       for (const auto& pt : line.points) {
-        snake_msgs::ScanPoint sp;
-        sp.pose = tf2::toMsg(pt.pose);
-        sp.line = static_cast<uint32_t>(pt.line);
-        sp.index = static_cast<uint32_t>(pt.index);
-        sp.curvature = pt.curvature;
-        msg.points.push_back(sp);
         visualization_msgs::Marker a;
         a.header = msg.header;
         a.ns = "scan_plan";
@@ -637,7 +620,7 @@ class CaptureNode {
   actionlib::SimpleActionServer<snake_msgs::CaptureSceneAction> server_;
   std::unique_ptr<actionlib::SimpleActionClient<snake_msgs::MoveToolAction>> move_;
   ros::Subscriber joints_sub_;
-  ros::Publisher merged_pub_, surface_pub_, plan_pub_, plan_markers_pub_;
+  ros::Publisher merged_pub_, surface_pub_, plan_pub_, plan_markers_pub_, views_pub_;
   ros::ServiceServer save_hand_eye_srv_;
   diagnostic_updater::Updater updater_;
   ros::Timer diag_timer_;

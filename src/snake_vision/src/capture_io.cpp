@@ -1,13 +1,18 @@
 #include "snake_vision/capture_io.h"
 
 #include <pcl/PolygonMesh.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -173,6 +178,22 @@ void writePartModel(const std::string& dir, const Cloud& part, const BSplineSurf
     << ", control_u: " << fit.control_u << ", control_v: " << fit.control_v << "}\n";
   f << "mesh: {vertices: " << mesh.vertices.size() << ", triangles: " << mesh.triangles.size() << "}\n";
   if (!f) throw std::runtime_error("part model: cannot write " + yaml);
+}
+
+double farthestFrom(const Cloud& cloud, const Cloud& reference) {
+  if (cloud.empty()) return 0.0;
+  if (reference.empty()) return std::numeric_limits<double>::infinity();
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(reference.makeShared());
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  double worst = 0.0;
+  for (const auto& p : cloud) {
+    if (!pcl::isFinite(p)) continue;
+    if (tree.nearestKSearch(p, 1, idx, d2) != 1) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, std::sqrt(static_cast<double>(d2[0])));
+  }
+  return worst;
 }
 
 void applyRegistration(const RegistrationResult& r, Capture* c) {

@@ -14,6 +14,7 @@
 
 #include "snake_vision/capture_io.h"
 #include "snake_vision/capture_options.h"
+#include "snake_vision/capture_ros.h"
 #include "snake_vision/part_model.h"
 #include "snake_vision/registration.h"
 #include "snake_vision/vision_options.h"
@@ -51,13 +52,17 @@ void partModel(const snake_vision::RegistrationResult& r, const snake_vision::Ca
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string capture_dir, vision = "config/vision.yaml", out, part_model;
-  int decimate = 1;
+  std::string capture_dir, bag, vision = "config/vision.yaml", out, part_model;
+  int decimate = 1, number = -1;
   bool print_plan = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--capture" && i + 1 < argc) {
       capture_dir = argv[++i];
+    } else if (a == "--bag" && i + 1 < argc) {
+      bag = argv[++i];
+    } else if (a == "--number" && i + 1 < argc) {
+      number = std::atoi(argv[++i]);
     } else if (a == "--vision" && i + 1 < argc) {
       vision = argv[++i];
     } else if (a == "--out" && i + 1 < argc) {
@@ -70,18 +75,32 @@ int main(int argc, char** argv) {
       print_plan = true;
     } else {
       capture_dir.clear();
+      bag.clear();
       break;
     }
   }
-  if (capture_dir.empty()) {
+  if (capture_dir.empty() == bag.empty()) {
     std::fprintf(stderr,
-                 "usage: vision_offline --capture DIR [--vision FILE] [--out DIR] [--decimate N] [--part-model "
+                 "usage: vision_offline --capture DIR | --bag FILE [--number N] [--vision FILE] [--out DIR] "
+                 "[--decimate N] [--part-model "
                  "CAPTURE_YAML [--plan]]\n");
     return 2;
   }
   try {
     const snake_vision::VisionOptions options = snake_vision::loadVisionOptions(vision);
-    snake_vision::Capture capture = snake_vision::readCapture(capture_dir);
+    snake_vision::Capture capture;
+    if (!bag.empty()) {
+      const std::vector<snake_vision::RecordedCapture> all = snake_vision::readCaptureBag(bag);
+      const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.number == number; });
+      if (number >= 0 && it == all.end()) throw std::runtime_error(bag + ": no capture " + std::to_string(number));
+      const snake_vision::RecordedCapture& rec = number >= 0 ? *it : all.back();
+      std::printf("%s: capture %d, %zu of %zu views recorded\n", bag.c_str(), rec.number, rec.capture.views.size(),
+                  rec.viewpoints);
+      capture = rec.capture;
+    } else {
+      capture = snake_vision::readCapture(capture_dir);
+    }
+    const snake_vision::Cloud::Ptr recorded = capture.merged;
     if (decimate > 1)
       for (auto& v : capture.views) {
         if (!v.cloud || v.cloud->height <= 1) continue;  // unorganised: kept whole
@@ -100,6 +119,11 @@ int main(int argc, char** argv) {
                   v.reason.empty() ? "" : ": ", v.reason.c_str());
     std::printf("views used %d of %zu, merged %zu points, %.3f s\n", r.views_used, r.views.size(), r.merged->size(),
                 r.filter_s + r.register_s + r.merge_s);
+    if (recorded && r.merged) {
+      const double worst = snake_vision::farthestFrom(*r.merged, *recorded);
+      std::printf("recorded merged cloud %zu points, this one %zu, farthest point %.4f mm from it\n", recorded->size(),
+                  r.merged->size(), worst * 1e3);
+    }
     if (!out.empty()) {
       snake_vision::applyRegistration(r, &capture);
       snake_vision::writeCapture(out, capture);

@@ -6,7 +6,6 @@
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -228,15 +227,7 @@ TEST(CaptureReplay, RecordedCaptureGivesTheSameModel) {
   }
   // The merged model: as many points (the voxel filter of the same points), each within 0.01 mm of the recorded one.
   ASSERT_EQ(r.merged->size(), rec.merged->size());
-  pcl::KdTreeFLANN<PointT> tree;
-  tree.setInputCloud(rec.merged);
-  std::vector<int> idx(1);
-  std::vector<float> d2(1);
-  double worst = 0.0;
-  for (const auto& p : *r.merged) {
-    ASSERT_EQ(tree.nearestKSearch(p, 1, idx, d2), 1);
-    worst = std::max(worst, std::sqrt(static_cast<double>(d2[0])));
-  }
+  const double worst = farthestFrom(*r.merged, *rec.merged);
   EXPECT_LT(worst, 1e-5);
 }
 

@@ -21,7 +21,7 @@ from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import PointCloud2
-from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal, ScanPlan
+from snake_msgs.msg import CaptureSceneAction, CaptureSceneGoal, CaptureView, ScanPlan
 from snake_common.sim_testing import Waiter, cloud_xyz, quat_to_matrix, to_matrix  # noqa: F401
 from std_srvs.srv import Trigger
 
@@ -35,10 +35,12 @@ class Recorder(Waiter):
         self.true_poses = []  # (stamp, 4x4)
         self.merged = None
         self.plan = None
+        self.views = []  # CaptureView messages
         self.driver_state = ""
         rospy.Subscriber("/sim/camera_true_pose", PoseStamped, self.on_true, queue_size=20)
         rospy.Subscriber("/capture/merged_cloud", PointCloud2, self.on_merged, queue_size=1)
         rospy.Subscriber("/capture/scan_plan", ScanPlan, self.on_plan, queue_size=1)
+        rospy.Subscriber("/capture/views", CaptureView, self.on_view, queue_size=10)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diag, queue_size=50)
 
     def on_true(self, msg):
@@ -55,6 +57,11 @@ class Recorder(Waiter):
     def on_plan(self, msg):
         with self.cond:
             self.plan = msg
+            self.cond.notify_all()
+
+    def on_view(self, msg):
+        with self.cond:
+            self.views.append(msg)
             self.cond.notify_all()
 
     def on_diag(self, msg):
@@ -159,6 +166,18 @@ class VisionCapture(CaptureTestBase, unittest.TestCase):
         for v in view_lines:
             self.assertTrue(os.path.isfile(os.path.join(folder, v[2])), v[2])
         reference = next(int(v[1].split("_")[1]) for v in view_lines if v[3] == "1")
+        # capture/views: each captured view once (what a bag of the capture holds), its FK pose the one of poses.txt.
+        self.rec.wait_for(lambda: len({v.id for v in self.rec.views if v.viewpoints == 4}) == 3, "3 capture/views", 30.0)
+        published = {v.id: v for v in self.rec.views if v.viewpoints == 4}
+        for v in view_lines:
+            m = published[v[1]]
+            self.assertEqual(m.header.frame_id, "odom")
+            self.assertEqual(m.cloud.header.frame_id, "camera_depth_optical_frame")
+            self.assertGreater(m.cloud.width * m.cloud.height, 1000)
+            fk = [float(x) for x in v[4:7]]
+            self.assertAlmostEqual(m.fk_pose.position.x, fk[0], places=6)
+            self.assertAlmostEqual(m.fk_pose.position.y, fk[1], places=6)
+            self.assertAlmostEqual(m.fk_pose.position.z, fk[2], places=6)
         # The merged cloud (latched) against the plate face, through the reference view's gauge.
         self.rec.wait_for(lambda: self.rec.merged is not None, "the merged cloud", 30.0)
         self.assertEqual(self.rec.merged.header.frame_id, "odom")

@@ -51,6 +51,13 @@ Capture readCapture(const std::string& dir);
 void writePartModel(const std::string& dir, const Cloud& part, const BSplineSurface& surface, const FitReport& fit,
                     const SurfaceMesh& mesh, const std::string& frame);
 
+/**
+ * @brief How far the point of @p cloud farthest from @p reference lies from its nearest point there, m (how two
+ *        models of the same capture compare); infinity when @p reference is empty and @p cloud is not, 0 when
+ *        @p cloud is empty.
+ */
+double farthestFrom(const Cloud& cloud, const Cloud& reference);
+
 /** @brief Copies the registration's outcome (poses, used, reason) into the capture's views. */
 void applyRegistration(const RegistrationResult& result, Capture* capture);
 
