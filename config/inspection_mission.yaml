@@ -5,10 +5,11 @@ mission:
     standoff: 0.010              # m off the surface before and after each line (where the servo corrects the start)
     reapproach_standoff: 0.003   # m lifted for a re-approach at an uncoupled point
     coupling_retries: 3          # re-approaches before a point is recorded uncoupled
-    reapproach_press: 0.001      # m: each re-approach presses this much further past the planned point (the end
-                                 # effector's 2 mm compliance takes it up); the press that coupled carries on along
-                                 # the line (the arm's open-loop error there)
-    max_press: 0.003             # m, the deepest press past the planned point
+    reapproach_press: 0.003      # m: each re-approach presses this much further past the planned point, a contact
+                                 # search in steps shorter than the end effector's 15 mm travel (+-7.5 mm about the
+                                 # probe frame, config/arm.yaml), so the first coupled press never bottoms it out;
+                                 # the press that coupled carries on along the line (the arm's open-loop error)
+    max_press: 0.009             # m, the deepest press past the planned point: lifts up to 16.5 mm are found
     reconnect_timeout: 10.0      # s waited for the instrument after a drop, per attempt
     reconnect_attempts: 3        # attempts at one point before the mission fails
     arm_recoveries: 2            # arm driver faults recovered per mission (the driver's recover, off the surface,

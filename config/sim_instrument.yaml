@@ -19,7 +19,9 @@ sim_instrument:
   idle_timeout_s: 60.0           # a session without a request this long is closed (error idle_timeout)
   takeover_idle_s: 10.0          # a new client's hello takes over a session idle this long (error taken_over)
   geometry:
-    compliance_m: 0.002          # the end effector's compliance closes gaps up to 2 mm
+    compliance_m: 0.0075         # m either side of the nominal contact face: the end effector's 15 mm passive travel
+                                 # along the probe z (config/arm.yaml), the probe frame at mid-travel; lifted
+                                 # further: coupling lost; pressed further: bottomed out (counted in diagnostics)
     max_tilt_deg: 10.0           # probe z against the surface normal beyond this: coupling lost
     elevation_beam_width_m: 0.0  # one-way -6 dB beam width across the row; 0 = the probe's elevation (10 mm)
     min_elevation_factor: 1.0e-3 # defects weaker than this (two-way elevation factor) are left out

@@ -131,6 +131,15 @@ TEST(ShippedConfig, EveryYamlIsClaimedByALoader) {
   }
 }
 
+// The instrument emulator's compliance is the end effector's of config/arm.yaml: half its travel either side of the
+// probe frame's contact face (mid-travel), and the same tilt.
+TEST(ShippedConfig, EmulatorComplianceIsTheEndEffectors) {
+  const snake_kinematics::ArmModel arm = snake_kinematics::loadArmModel((kConfig / "arm.yaml").string());
+  const auto sim = snake_sim::instrument::loadSimInstrumentConfig((kConfig / "sim_instrument.yaml").string());
+  EXPECT_NEAR(sim.geometry.compliance, 0.5 * arm.end_effector.compliance_travel, 1e-12);
+  EXPECT_NEAR(sim.geometry.max_tilt, arm.end_effector.compliance_tilt, 1e-12);
+}
+
 TEST(ShippedConfig, EveryTableEntryHasItsFile) {
   for (const Loader& l : loaders()) {
     const fs::path p = kConfig / l.file;

@@ -19,7 +19,10 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <mutex>
 #include <stdexcept>
 
@@ -71,6 +74,8 @@ int main(int argc, char** argv) {
   std::mutex view_mutex;
   si::ProbeView last_view;
   bool have_view = false;
+  std::uint64_t pushed_frames = 0;  // frames taken with the end effector bottomed out (the arm pushing on the part)
+  double pushed_max = 0.0;          // m, the deepest push past the compliance so far
   const snake_world::Pose specimen_inverse = scene.specimen.pose.inverse();
   auto source = [&](const snake_ut::AcquisitionConfig& acquisition, std::uint32_t frame) {
     geometry_msgs::TransformStamped t;
@@ -85,6 +90,12 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(view_mutex);
     last_view = view;
     have_view = true;
+    if (view.pushed > 0.0) {
+      ++pushed_frames;
+      pushed_max = std::max(pushed_max, view.pushed);
+      ROS_WARN_THROTTLE(1.0, "sim_instrument: probe bottomed out: pressed %.1f mm past the %.1f mm compliance",
+                        view.pushed * 1e3, config.geometry.compliance * 1e3);
+    }
     return fmc;
   };
 
@@ -131,12 +142,21 @@ int main(int argc, char** argv) {
     const si::ServerStats s = server.stats();
     si::ProbeView view;
     bool viewed;
+    std::uint64_t pushed_count;
+    double pushed_deepest;
     {
       std::lock_guard<std::mutex> lock(view_mutex);
       view = last_view;
       viewed = have_view;
+      pushed_count = pushed_frames;
+      pushed_deepest = pushed_max;
     }
-    if (viewed && !view.coupled) {
+    if (viewed && view.pushed > 0.0) {
+      char text[160];
+      std::snprintf(text, sizeof text, "probe bottomed out: pressed %.1f mm past the %.1f mm compliance",
+                    view.pushed * 1e3, config.geometry.compliance * 1e3);
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, text);
+    } else if (viewed && !view.coupled) {
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "coupling lost: " + view.reason);
     } else {
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, s.client_connected ? "serving " + s.client_name : "idle");
@@ -156,6 +176,8 @@ int main(int argc, char** argv) {
       stat.add("probe tilt (deg)", view.tilt * 180.0 / M_PI);
       stat.add("defects in view", view.defects.size());
     }
+    stat.add("frames bottomed out", pushed_count);
+    stat.add("deepest push past compliance (mm)", pushed_deepest * 1e3);
   });
 
   ros::Rate rate(10.0);

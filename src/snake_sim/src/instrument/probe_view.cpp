@@ -79,6 +79,7 @@ ProbeView viewFromProbe(const snake_world::Specimen& specimen, const snake_world
     const double radius = 0.5 * specimen.outer_diameter / std::max(across, 1e-9);
     v.surface_radius = radius < kPlanarRadius ? radius : 0.0;
   }
+  v.pushed = std::max(0.0, -v.gap - options.compliance);
   char text[160];
   if (v.gap > options.compliance) {
     std::snprintf(text, sizeof text, "probe lifted %.1f mm off the surface (compliance %.1f mm)", v.gap * 1e3,

@@ -124,6 +124,17 @@ TEST(SimInstrumentGeometry, GapWithinComplianceIsClosedBeyondItIsLifted) {
   v = si::viewFromProbe(s, probeAt({sdh.position.x(), sdh.position.y(), -0.005}), tfm.setup.probe, geometry);
   EXPECT_FALSE(v.coupled);
   EXPECT_NE(v.reason.find("lifted 5.0 mm"), std::string::npos) << v.reason;
+  EXPECT_EQ(v.pushed, 0.0);
+  // Pressed 1.5 mm in: the compliance takes it up (nothing pushed); 3.5 mm in: it is bottomed out 1.5 mm past it,
+  // still coupled, the hole still 8 mm below the surface.
+  v = si::viewFromProbe(s, probeAt({sdh.position.x(), sdh.position.y(), 0.0015}), tfm.setup.probe, geometry);
+  EXPECT_TRUE(v.coupled) << v.reason;
+  EXPECT_EQ(v.pushed, 0.0);
+  v = si::viewFromProbe(s, probeAt({sdh.position.x(), sdh.position.y(), 0.0035}), tfm.setup.probe, geometry);
+  EXPECT_TRUE(v.coupled) << v.reason;
+  EXPECT_NEAR(v.pushed, 0.0015, 1e-12);
+  ASSERT_EQ(v.defects.size(), 1u);
+  EXPECT_NEAR(v.defects[0].position.z, 0.008, 1e-12);
 
   // The lifted probe's frame has no part echoes: no back wall, no hole; the coupled one has both.
   const int elements = 16, k = 8;

@@ -57,7 +57,7 @@ TEST(SimInstrumentOptions, ShippedFileLoads) {
   EXPECT_EQ(c.server.info.max_prf, 25e3);
   EXPECT_EQ(c.server.link_rate, 1e9);
   EXPECT_TRUE(c.server.emulate_timing);
-  EXPECT_EQ(c.geometry.compliance, 0.002);
+  EXPECT_EQ(c.geometry.compliance, 0.0075);
   EXPECT_NEAR(c.geometry.max_tilt, 10.0 * M_PI / 180.0, 1e-12);
   EXPECT_FALSE(c.faults.stop_answering);
   EXPECT_EQ(c.faults.corrupt_frames, 0);
@@ -78,7 +78,7 @@ TEST(SimInstrumentOptions, BadKeysNamed) {
   EXPECT_EQ(errorKey(replaced("max_elements: 64", "max_elements: 129")), "sim_instrument.limits.max_elements");
   EXPECT_EQ(errorKey(replaced("max_prf_hz: 25.0e3", "max_prf_hz: -1")), "sim_instrument.limits.max_prf_hz");
   EXPECT_EQ(errorKey(replaced("link_rate_bit_s: 1.0e9", "link_rate_bit_s: .nan")), "sim_instrument.link_rate_bit_s");
-  EXPECT_EQ(errorKey(replaced("compliance_m: 0.002", "compliance_m: -0.001")), "sim_instrument.geometry.compliance_m");
+  EXPECT_EQ(errorKey(replaced("compliance_m: 0.0075", "compliance_m: -0.001")), "sim_instrument.geometry.compliance_m");
   EXPECT_EQ(errorKey(replaced("max_tilt_deg: 10.0", "max_tilt_deg: 95")), "sim_instrument.geometry.max_tilt_deg");
   EXPECT_EQ(errorKey(replaced("corrupt_frames: 0", "corrupt_frames: -2")), "sim_instrument.faults.corrupt_frames");
   EXPECT_EQ(errorKey(replaced("emulate_timing: true", "emulate_timing: maybe")), "sim_instrument.emulate_timing");

@@ -39,6 +39,8 @@ struct ProbeView {
   std::string reason;           ///< why not coupled (empty when coupled)
   bool on_specimen = false;     ///< the probe z axis meets the scanning face
   double gap = 0.0;             ///< m, contact face to the surface along the probe z (> 0: lifted; < 0: pressed in)
+  double pushed = 0.0;          ///< m pressed in past the end effector's compliance (> 0: bottomed out, the arm
+                                ///< itself pushes on the part; still coupled, a fault for the tests to count)
   double tilt = 0.0;            ///< rad, probe z against the inward surface normal
   double thickness = 0.0;       ///< m, wall along the probe z
   double surface_radius = 0.0;  ///< m, radius of the surface in the imaging plane (0: planar)
