@@ -20,6 +20,11 @@ scan_plan:
   deepest_depth: 0.040     # m, deepest depth of interest
   max_step: 0.005          # m, longest step along a line
   standoff: 0.10           # m, approach / retreat above the first / last point of a line
+  # A weld the surface fit found (its two toe creases) puts the raster on it: lines parallel to the toes, centred
+  # across on its centre line (the region, given in the world, is off the model by the arm's open-loop error). A weld
+  # farther than weld_max_offset from the region's centre or turned more than weld_max_turn_deg is not the region's.
+  weld_max_offset: 0.015   # m
+  weld_max_turn_deg: 10.0
 registration:              # multi-view registration (SPEC section 8 defaults)
   method: generalized      # point_to_point | point_to_plane | generalized (chosen by make bench-vision)
   voxel_size: 0.0035       # m, voxel of the registration and of the merged cloud

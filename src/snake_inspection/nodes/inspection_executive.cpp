@@ -27,6 +27,8 @@
 #include <snake_msgs/MoveToolAction.h>
 #include <snake_msgs/ScanPlan.h>
 #include <std_srvs/Trigger.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2/LinearMath/Vector3.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <yaml-cpp/yaml.h>
@@ -35,6 +37,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -219,13 +222,38 @@ class ExecutiveNode : public si::MissionPorts {
     if (plan.points.empty()) return {false, "the scan plan has no point"};
     plan_frame_ = plan.header.frame_id;
     plan_msg_ = plan;
-    for (const snake_msgs::ScanPoint& sp : plan.points) {
+    // The goal's region of interest: the plan's points inside its outline (x-y of its frame), indices kept.
+    geometry_msgs::TransformStamped to_roi;
+    if (!roi_.empty()) {
+      try {
+        to_roi = tf_.lookupTransform(roi_frame_, plan_frame_, ros::Time(0), ros::Duration(2.0));
+      } catch (const tf2::TransformException& e) {
+        return {false, "roi.header.frame_id: no transform " + plan_frame_ + " -> " + roi_frame_ + ": " + e.what()};
+      }
+    }
+    const auto& r = to_roi.transform.rotation;
+    const auto& t = to_roi.transform.translation;
+    const tf2::Quaternion q(r.x, r.y, r.z, r.w);
+    for (std::size_t k = 0; k < plan.points.size(); ++k) {
+      const snake_msgs::ScanPoint& sp = plan.points[k];
+      if (!roi_.empty()) {
+        const tf2::Vector3 in_roi =
+            tf2::quatRotate(q, tf2::Vector3(sp.pose.position.x, sp.pose.position.y, sp.pose.position.z)) +
+            tf2::Vector3(t.x, t.y, t.z);
+        if (!si::insideOutline(roi_, in_roi.x(), in_roi.y())) continue;
+      }
       si::MissionPoint p;
-      p.index = static_cast<std::uint32_t>(points->size());
+      p.index = static_cast<std::uint32_t>(k);
       p.line = sp.line;
       p.pose = fromMsg(sp.pose);
       points->push_back(p);
     }
+    if (points->empty())
+      return {false, "no point of the scan plan (" + std::to_string(plan.points.size()) +
+                         ") lies inside the goal's roi (x-y of " + roi_frame_ + ")"};
+    if (!roi_.empty())
+      ROS_INFO("inspection_executive: %zu of %zu plan points inside the goal's roi", points->size(),
+               plan.points.size());
     return {true, ""};
   }
 
@@ -472,10 +500,37 @@ class ExecutiveNode : public si::MissionPorts {
     voxels_pub_.publish(cloud);
   }
 
+  /** @brief The goal's region of interest into roi_ / roi_frame_; "" or the refusal naming the field. */
+  std::string readRegion(const snake_msgs::InspectGoal& goal) {
+    roi_.clear();
+    if (goal.line_spacing != 0.0)
+      return "line_spacing: must be 0 (the scan plan's spacing comes from the array's coverage, vision config "
+             "scan_plan)";
+    if (goal.step != 0.0) return "step: must be 0 (the scan plan's step is the vision config's scan_plan.step)";
+    if (goal.roi.polygon.points.empty()) return "";
+    std::vector<std::array<double, 2>> corners;
+    for (const auto& c : goal.roi.polygon.points) corners.push_back({{c.x, c.y}});
+    try {
+      si::insideOutline(corners, 0.0, 0.0);
+    } catch (const std::invalid_argument& e) {
+      return std::string("roi.polygon: ") + e.what();
+    }
+    roi_frame_ = goal.roi.header.frame_id.empty() ? std::string("specimen") : goal.roi.header.frame_id;
+    roi_ = corners;
+    return "";
+  }
+
   void execute(const snake_msgs::InspectGoalConstPtr& goal) {
     snake_msgs::InspectResult res;
     if (goal->visual_servo) {
       res.message = "visual_servo: the servo correction is not connected yet (ServoPort); send visual_servo false";
+      server_.setAborted(res, res.message);
+      return;
+    }
+    const std::string refused = readRegion(*goal);
+    if (!refused.empty()) {
+      res.message = refused;
+      ROS_ERROR("inspection_executive: %s", refused.c_str());
       server_.setAborted(res, res.message);
       return;
     }
@@ -597,6 +652,8 @@ class ExecutiveNode : public si::MissionPorts {
   ros::Timer diag_timer_;
   std::mutex mutex_;
   snake_msgs::ScanPlan plan_, plan_msg_;
+  std::vector<std::array<double, 2>> roi_;  // the goal's region of interest (x-y of roi_frame_); empty: the plan's
+  std::string roi_frame_;
   ros::Subscriber joints_sub_;
   ros::WallTime last_joints_;  // last joint_states received (wall clock: the driver's rate, not sim time)
   std::string capture_dir_;    // folder the last capture was written to (model, surface), "" when none

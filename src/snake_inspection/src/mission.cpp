@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -45,6 +46,29 @@ Quat normalised(const Quat& q) {
 double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 }  // namespace
+
+bool insideOutline(const std::vector<std::array<double, 2>>& corners, double x, double y) {
+  const std::size_t n = corners.size();
+  if (n < 3) throw std::invalid_argument("the outline needs at least 3 corners (" + std::to_string(n) + " given)");
+  double area = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto &a = corners[i], &b = corners[(i + 1) % n];
+    if (!std::isfinite(a[0]) || !std::isfinite(a[1]))
+      throw std::invalid_argument("the outline's corner " + std::to_string(i) + " is not finite");
+    area += a[0] * b[1] - b[0] * a[1];
+  }
+  if (std::fabs(area) < 1e-12) throw std::invalid_argument("the outline has no area");
+  bool inside = false;
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const auto &a = corners[i], &b = corners[j];
+    // On the edge a-b (within 1 um): inside.
+    const double ex = b[0] - a[0], ey = b[1] - a[1], len2 = ex * ex + ey * ey;
+    const double t = len2 > 0.0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len2, 0.0, 1.0) : 0.0;
+    if (std::hypot(a[0] + t * ex - x, a[1] + t * ey - y) < 1e-6) return true;
+    if ((a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) * ex / ey) inside = !inside;
+  }
+  return inside;
+}
 
 ToolPose deployPose(const ToolPose& mount, const ToolPose& tool_to_tip, const ToolPose& first_standoff,
                     double distance) {

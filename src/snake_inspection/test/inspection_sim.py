@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest of the inspection mission (inspection_executive) in sim.launch, plate_behind_wall.  A goal that asks for
-the visual servo is refused naming it.  A mission is cancelled once its insertion moves the TRUE arm
+the visual servo is refused naming it, and so are a region of interest of two corners and a line spacing or step of
+the goal's own.  A mission is cancelled once its insertion moves the TRUE arm
 (sim/joint_states): the result comes back preempted ("arm halted"), the true arm stands still within 0.3 s of the
 cancel, and the mission's folder holds mission_log.yaml (preempted), model/ (the capture, part.pcd, surface.ply,
 surface.yaml), scan_plan.yaml and run.bag (closed, with tf and the mission's feedback).  Decisions come from
@@ -16,6 +17,7 @@ import rospy
 import rostest
 import yaml
 from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Point32
 from snake_common.sim_testing import TrueJointsRecorder, max_joint_change_deg, wait_arm_enabled
 from snake_msgs.msg import InspectAction, InspectGoal
 
@@ -49,6 +51,15 @@ class InspectionSim(unittest.TestCase):
                                         rospy.Duration(30.0))
         self.assertEqual(self.inspect.get_state(), GoalStatus.ABORTED)
         self.assertIn("visual_servo", self.inspect.get_result().message)
+        # A region of interest that is no outline, a line spacing or step of the goal's own: refused naming them.
+        two = InspectGoal(scene_id="plate_behind_wall")
+        two.roi.polygon.points = [Point32(x=0.0, y=0.0), Point32(x=0.01, y=0.0)]
+        for goal, field in ((two, "roi.polygon: the outline needs at least 3 corners (2 given)"),
+                            (InspectGoal(scene_id="plate_behind_wall", line_spacing=0.01), "line_spacing: must be 0"),
+                            (InspectGoal(scene_id="plate_behind_wall", step=0.002), "step: must be 0")):
+            self.inspect.send_goal_and_wait(goal, rospy.Duration(30.0))
+            self.assertEqual(self.inspect.get_state(), GoalStatus.ABORTED, field)
+            self.assertIn(field, self.inspect.get_result().message)
 
         # A mission cancelled while the insertion moves the true arm.
         self.inspect.send_goal(InspectGoal(scene_id="plate_behind_wall"), feedback_cb=self.rec.on_feedback)

@@ -363,6 +363,34 @@ TEST(Mission, StandoffAlongTheProbeZ) {
   EXPECT_NEAR(s.position[2], 3.0, 1e-12);
 }
 
+TEST(Mission, RegionOutline) {
+  // An L-shaped region: 40 x 40 mm less its upper-right 20 x 20 mm quarter.
+  const std::vector<std::array<double, 2>> l{{{0, 0}},       {{0.04, 0}},    {{0.04, 0.02}},
+                                             {{0.02, 0.02}}, {{0.02, 0.04}}, {{0, 0.04}}};
+  EXPECT_TRUE(si::insideOutline(l, 0.01, 0.01));
+  EXPECT_TRUE(si::insideOutline(l, 0.03, 0.01));
+  EXPECT_TRUE(si::insideOutline(l, 0.01, 0.03));
+  EXPECT_FALSE(si::insideOutline(l, 0.03, 0.03));  // the cut-out quarter
+  EXPECT_FALSE(si::insideOutline(l, -0.001, 0.01));
+  EXPECT_TRUE(si::insideOutline(l, 0.04, 0.01));  // on an edge
+  EXPECT_TRUE(si::insideOutline(l, 0.0, 0.0));    // on a corner
+  // Clockwise is the same region.
+  std::vector<std::array<double, 2>> cw(l.rbegin(), l.rend());
+  EXPECT_FALSE(si::insideOutline(cw, 0.03, 0.03));
+  EXPECT_TRUE(si::insideOutline(cw, 0.01, 0.03));
+  auto message = [](const std::vector<std::array<double, 2>>& c) {
+    try {
+      si::insideOutline(c, 0, 0);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("none");
+  };
+  EXPECT_NE(message({{{0, 0}}, {{1, 0}}}).find("at least 3 corners (2 given)"), std::string::npos);
+  EXPECT_NE(message({{{0, 0}}, {{1, 0}}, {{NAN, 1}}}).find("corner 2 is not finite"), std::string::npos);
+  EXPECT_NE(message({{{0, 0}}, {{1, 0}}, {{2, 0}}}).find("no area"), std::string::npos);
+}
+
 TEST(Mission, DeployPoseOnTheFeedAxis) {
   // The mount 1.045 m up, turned 30 deg about z; the probe 72 mm ahead of tool0, z along tool0 x (config/arm.yaml).
   const double yaw = 30.0 * M_PI / 180.0;

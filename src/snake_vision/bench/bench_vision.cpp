@@ -354,13 +354,19 @@ int main(int argc, char** argv) {
     region.length = 0.10;
     region.width = 0.06;
     Timer plan_t;
-    const snake_vision::ScanPlanResult sp_res = snake_vision::planScan(surface, region, vo.scan_plan);
+    const snake_vision::ScanPlanResult sp_res =
+        snake_vision::planScan(surface, region, vo.scan_plan, snake_vision::weldOf(fit_report));
     const double plan_wall = plan_t.wallS();
     double probe_err = 0, probe_err_all = 0;
     Vector3d probe_worst = Vector3d::Zero();  // specimen frame: where the base metal's worst probe normal is
+    double toe_margin = 1.0;                  // m: the probe centres' least distance beyond the true toes (< 0: on it)
     for (const auto& line : sp_res.lines)
       for (const auto& pt : line.points) {
         const Vector3d w = gauge * pt.pose.translation();
+        if (toe >= 0) {
+          const Vector3d l = sp_inv * w;
+          toe_margin = std::min(toe_margin, std::fabs(pipe ? l.x() : l.y()) - toe);
+        }
         const Vector3d outward = -(gauge.linear() * pt.pose.linear().col(2));
         double d;
         Vector3d n;
@@ -464,6 +470,9 @@ int main(int argc, char** argv) {
     js << buf;
     std::snprintf(buf, sizeof buf, "  \"crease_toe_error_max_m\": %.5f,\n", crease_err);
     js << buf;
+    // The raster on the weld: how it was aligned, and how far beside the true cap its probe centres stay.
+    std::snprintf(buf, sizeof buf, "  \"scan_toe_margin_min_m\": %.5f,\n", toe >= 0 ? toe_margin : -1.0);
+    js << buf << "  \"scan_alignment\": " << jsonString(sp_res.alignment) << ",\n";
     // The creases the fit found (weld toes: C0 lines), in the surface's (u, v) parameters.
     for (const auto& [name, list] :
          {std::make_pair("creases_u_m", &fit_report.creases_u), std::make_pair("creases_v_m", &fit_report.creases_v)}) {

@@ -522,11 +522,12 @@ class CaptureNode {
       publishSpecimen(part, stamp);
       s << "part " << part.points.size() << " points, surface fit RMS " << 1e3 * part.fit.rms << " mm";
       const snake_vision::ScanPlanResult plan =
-          snake_vision::planScan(part.surface, o_.part_model.region, vo_.scan_plan);
+          snake_vision::planScan(part.surface, o_.part_model.region, vo_.scan_plan, snake_vision::weldOf(part.fit));
       publishPlan(plan, stamp);
       s << ", scan plan '" << plan.roi_id << "' " << plan.points << " points on " << plan.lines.size()
         << " lines, coverage " << 100.0 * plan.coverage << " %";
       if (!plan.clipping.empty()) s << " (" << plan.clipping << ")";
+      if (!plan.alignment.empty()) s << "; " << plan.alignment;
       std::lock_guard<std::mutex> lock(mutex_);
       last_part_ = s.str();
     } catch (const std::exception& e) {

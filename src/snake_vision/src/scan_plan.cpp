@@ -41,6 +41,9 @@ void ScanPlanOptions::validate(const std::string& prefix) const {
   require(snake_common::finiteIn(deepest_depth, 1e-3, 1.0), key(prefix, "deepest_depth"), "must be in [0.001, 1] m");
   require(snake_common::finiteIn(max_step, 1e-4, 0.1), key(prefix, "max_step"), "must be in [0.0001, 0.1] m");
   require(snake_common::finiteIn(standoff, 0.0, 1.0), key(prefix, "standoff"), "must be in [0, 1] m");
+  require(snake_common::finiteIn(weld_max_offset, 0.0, 0.5), key(prefix, "weld_max_offset"), "must be in [0, 0.5] m");
+  require(snake_common::finiteIn(weld_max_turn_deg, 0.0, 90.0), key(prefix, "weld_max_turn_deg"),
+          "must be in [0, 90] deg");
 }
 
 double ScanPlanOptions::beamWidth(double z) const {
@@ -60,11 +63,26 @@ ScanPlanOptions loadScanPlanOptions(const snake_common::OptionsReader& r) {
   o.deepest_depth = r.getInRange("deepest_depth", 1e-3, 1.0, o.deepest_depth);
   o.max_step = r.getInRange("max_step", 1e-4, 0.1, o.max_step);
   o.standoff = r.getInRange("standoff", 0.0, 1.0, o.standoff);
+  o.weld_max_offset = r.getInRange("weld_max_offset", 0.0, 0.5, o.weld_max_offset);
+  o.weld_max_turn_deg = r.getInRange("weld_max_turn_deg", 0.0, 90.0, o.weld_max_turn_deg);
   snake_common::validateIn(r, [&] { o.validate(r.path()); });
   return o;
 }
 
-ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region, const ScanPlanOptions& options) {
+std::optional<WeldLines> weldOf(const FitReport& fit) {
+  const bool u = fit.creases_v.size() == 2 && fit.creases_u.empty();
+  const bool v = fit.creases_u.size() == 2 && fit.creases_v.empty();
+  if (!u && !v) return std::nullopt;
+  const std::vector<double>& c = u ? fit.creases_v : fit.creases_u;
+  WeldLines w;
+  w.along_u = u;
+  w.centre = 0.5 * (c[0] + c[1]);
+  w.width = std::fabs(c[1] - c[0]);
+  return w;
+}
+
+ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region, const ScanPlanOptions& options,
+                        const std::optional<WeldLines>& weld) {
   options.validate();
   const std::string name = "region '" + region.id + "'";
   if (!region.centre.allFinite() || !region.line_direction.allFinite() || !std::isfinite(region.length) ||
@@ -72,18 +90,43 @@ ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region,
     throw SurfaceError(name + ": centre, line direction and extents must be finite");
   if (!(region.length > 0.0 && region.width > 0.0)) throw SurfaceError(name + ": length and width must be positive");
   double distance = 0.0;
-  const SurfacePoint centre = surface.closest(region.centre, &distance);
+  SurfacePoint centre = surface.closest(region.centre, &distance);
   if (std::fabs(distance) > 0.1 || (centre.point - region.centre).norm() > 0.1)
     throw SurfaceError(name + ": its centre is " + std::to_string((centre.point - region.centre).norm()) +
                        " m from the fitted surface (more than 0.1 m): wrong frame or wrong part?");
-  const Vec3 d = region.line_direction;
+  Vec3 d = region.line_direction;
   if (!(d.norm() > 1e-9) || (d - d.dot(centre.normal) * centre.normal).norm() < 0.05 * d.norm())
     throw SurfaceError(name + ": the line direction lies along the surface normal");
+  ScanPlanResult plan;
+  plan.roi_id = region.id;
+  if (weld) {  // on the weld as found: centred across on its centre line, the lines parallel to its toes
+    const double u0 = weld->along_u ? centre.u : weld->centre, v0 = weld->along_u ? weld->centre : centre.v;
+    const SurfacePoint on = surface.at(u0, v0);
+    const Vec3 toe = weld->along_u ? on.du : on.dv;
+    const Vec3 dt = (d - d.dot(on.normal) * on.normal).normalized();
+    const double turn = std::acos(std::clamp(std::fabs(toe.normalized().dot(dt)), 0.0, 1.0));
+    const double offset = (on.point - centre.point).norm();
+    char buf[240];
+    if (!surface.supported(u0, v0) || offset > options.weld_max_offset ||
+        turn > options.weld_max_turn_deg * M_PI / 180.0) {
+      std::snprintf(buf, sizeof buf,
+                    "the weld found (toes %.1f mm apart) is %.1f mm from the region's centre and turned %.1f deg "
+                    "from its direction%s: not taken for the region's weld, the lines follow the region",
+                    weld->width * 1e3, offset * 1e3, turn * 180.0 / M_PI,
+                    surface.supported(u0, v0) ? "" : ", its centre line beyond the data");
+    } else {
+      centre = on;
+      d = toe.dot(d) >= 0.0 ? toe : Vec3(-toe);
+      std::snprintf(buf, sizeof buf,
+                    "lines along the weld found (toes %.1f mm apart), turned %.1f deg from the region's direction, "
+                    "centred on it %.1f mm from the region's centre",
+                    weld->width * 1e3, turn * 180.0 / M_PI, offset * 1e3);
+    }
+    plan.alignment = buf;
+  }
   const Eigen::Vector2d along = parameterDirection(centre, d);
   const Eigen::Vector2d across = parameterDirection(centre, centre.normal.cross(d));
 
-  ScanPlanResult plan;
-  plan.roi_id = region.id;
   const double w = options.coverage_width;
   const int lines =
       region.width <= w ? 1 : static_cast<int>(std::ceil((region.width - w) / options.nominalLineSpacing() - 1e-9)) + 1;

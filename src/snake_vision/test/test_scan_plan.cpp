@@ -183,3 +183,54 @@ TEST(ScanPlan, BadRegionsAreNamed) {
   roi.centre = Vec3(0.0, 0.0, 0.3);
   EXPECT_THROW(planScan(s, roi, o), snake_common::OptionsError);
 }
+
+// A weld found by the fit (two toe creases of constant v): the lines run parallel to the toes, whatever the region's
+// direction says (here 4 deg off them), centred across on the weld's centre line; without it they follow the region.
+TEST(ScanPlan, LinesFollowTheWeldFound) {
+  const BSplineSurface s = plate(0.15, 0.12);
+  ScanRegion roi;
+  roi.id = "weld";
+  roi.centre = Vec3(0.0, 0.0, 0.3);
+  const SurfacePoint c = s.closest(roi.centre);
+  const Vec3 toe = c.du.normalized();  // the weld runs along u
+  roi.line_direction = Eigen::AngleAxisd(4.0 * M_PI / 180.0, Vec3::UnitZ()) * toe;
+  roi.length = 0.10;
+  roi.width = 0.06;
+  FitReport fit;
+  fit.creases_v = {c.v + 0.001, c.v + 0.019};  // a 18 mm cap whose centre line is 10 mm off the region's centre
+  const std::optional<WeldLines> weld = weldOf(fit);
+  ASSERT_TRUE(weld);
+  EXPECT_TRUE(weld->along_u);
+  EXPECT_NEAR(weld->centre, c.v + 0.010, 1e-12);
+  EXPECT_NEAR(weld->width, 0.018, 1e-12);
+  const ScanPlanResult plan = planScan(s, roi, ScanPlanOptions{}, weld);
+  std::printf("[ figures  ] %s\n", plan.alignment.c_str());
+  EXPECT_NE(plan.alignment.find("turned 4.0 deg"), std::string::npos) << plan.alignment;
+  ASSERT_EQ(plan.lines.size(), 2u);
+  double mid = 0.0;
+  for (const auto& line : plan.lines) {
+    ASSERT_GT(line.points.size(), 10u);
+    for (const auto& p : line.points) EXPECT_NEAR(p.v, line.points.front().v, 1e-9) << "parallel to the toes";
+    EXPECT_GT(std::fabs(line.points.front().v - weld->centre), 0.5 * weld->width) << "beside the cap, not on it";
+    mid += 0.5 * line.points.front().v;
+  }
+  EXPECT_NEAR(mid, weld->centre, 1e-6) << "centred on the weld";
+  EXPECT_NEAR(plan.coverage, 1.0, 1e-9);
+  // Without the weld the lines follow the region's direction: 4 deg off the toes, 7 mm across over 100 mm.
+  const ScanPlanResult free = planScan(s, roi, ScanPlanOptions{});
+  EXPECT_TRUE(free.alignment.empty());
+  const auto& l0 = free.lines.front().points;
+  EXPECT_GT(std::fabs(l0.back().v - l0.front().v), 0.005);
+  // A weld 25 mm off the region's centre (a crease of a coarse model, say) is not taken for the region's.
+  fit.creases_v = {c.v + 0.016, c.v + 0.034};
+  const ScanPlanResult far = planScan(s, roi, ScanPlanOptions{}, weldOf(fit));
+  EXPECT_NE(far.alignment.find("25.0 mm from the region's centre"), std::string::npos) << far.alignment;
+  EXPECT_NE(far.alignment.find("not taken"), std::string::npos) << far.alignment;
+  EXPECT_NEAR(far.lines.front().points.front().v, l0.front().v, 1e-9);
+  // Not a weld: one crease, or creases along both parameters.
+  fit.creases_v = {0.01};
+  EXPECT_FALSE(weldOf(fit));
+  fit.creases_v = {0.01, 0.02};
+  fit.creases_u = {0.0, 0.01};
+  EXPECT_FALSE(weldOf(fit));
+}

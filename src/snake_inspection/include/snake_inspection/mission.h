@@ -52,6 +52,13 @@ ToolPose standoffPose(const ToolPose& pose, double distance);
 ToolPose deployPose(const ToolPose& mount, const ToolPose& tool_to_tip, const ToolPose& first_standoff,
                     double distance);
 
+/**
+ * @brief Whether (x, y) lies inside the polygon @p corners (an Inspect goal's region of interest, given in the x-y
+ *        plane of its frame, e.g. the specimen frame's surface coordinates); a point on an edge counts as inside.
+ * @throws std::invalid_argument naming the problem: fewer than 3 corners, a corner not finite, no area
+ */
+bool insideOutline(const std::vector<std::array<double, 2>>& corners, double x, double y);
+
 /** @brief One point of the scan plan. */
 struct MissionPoint {
   std::uint32_t index = 0;  ///< scan point index (stored with its frame)

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct ScanPlanOptions {
   double deepest_depth = 0.040;     ///< m, deepest depth of interest
   double max_step = 0.005;          ///< m, longest step along a line
   double standoff = 0.10;           ///< m, approach / retreat distance along the outward normal
+  /// m: a weld found farther than this from the region's centre (across its lines) is not taken for the region's
+  /// weld (a crease of a coarse or partial model), the raster stays as the region says, and the plan says why
+  double weld_max_offset = 0.015;
+  double weld_max_turn_deg = 10.0;  ///< likewise for toes turned more than this from the region's line direction
 
   /** @brief Throws snake_common::OptionsError naming the first invalid key. @param prefix key prefix */
   void validate(const std::string& prefix = "scan_plan") const;
@@ -59,6 +64,19 @@ struct ScanRegion {
   double length = 0.1;                                        ///< m along the lines
   double width = 0.1;                                         ///< m across the lines
 };
+
+/**
+ * @brief A weld found by the surface fit: its two toe lines, creases of constant v (the weld runs along u) or of
+ *        constant u (along v).
+ */
+struct WeldLines {
+  bool along_u = true;  ///< the toes are lines of constant v (the weld runs along u)
+  double centre = 0.0;  ///< m, the parameter (v, or u) midway between the toes
+  double width = 0.0;   ///< m between the toes
+};
+
+/** @brief The weld of a fit: exactly two creases along one parameter and none along the other; else none. */
+std::optional<WeldLines> weldOf(const FitReport& fit);
 
 /** @brief One probe pose of the plan. */
 struct PlannedPoint {
@@ -88,13 +106,21 @@ struct ScanPlanResult {
   double coverage = 0.0;           ///< fraction of the region inside a swath of a planned point's line
   double clipped_area = 0.0;       ///< fraction of the region beyond the fitted surface
   std::string clipping;            ///< "" or a sentence saying what was clipped
+  std::string alignment;           ///< "" or a sentence saying how the raster was put on the weld
 };
 
 /**
  * @brief Plans the raster over @p region on @p surface.
+ *
+ * With @p weld (the fit's toe lines) the raster is put on the weld as found rather than as the region says in the
+ * world: the lines run parallel to the toes (the region's line direction gives only their sense) and are centred
+ * across on the weld's centre line, level with the region's centre along it. The region, given in the world, is off
+ * the part's model by the arm's open-loop error (the model is in the capture's reference FK frame); a few degrees of
+ * that turn a line 12 mm off a 16 mm cap onto its flank at the line's end.
  * @throws SurfaceError naming the problem: a non-finite region, a line direction along the normal, non-positive
  *         extents, a centre farther than 0.1 m from the surface, or no point left on the surface
  */
-ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region, const ScanPlanOptions& options);
+ScanPlanResult planScan(const BSplineSurface& surface, const ScanRegion& region, const ScanPlanOptions& options,
+                        const std::optional<WeldLines>& weld = std::nullopt);
 
 }  // namespace snake_vision
