@@ -10,7 +10,10 @@ analysis:
     compounding: max            # max | mean: max keeps a reflector's peak (peak dB and -6 dB sizing as on one image)
     elevation_half_width: -1.0  # m along the probe y per pixel; < 0: half the median step between frames
     depth: [2.0e-3, 9.5e-3]     # m below the outer surface: the front-wall echo (0-2 mm) and the back wall (11 mm) stay out
-  # region: {x: [-0.05, 0.05], y: [-0.025, 0.025]}   # coverage counted over it (default: the frames' footprint)
+    pipe_outer_radius: 0.084    # m, the pipe's (OD 168 mm): the volume is unrolled round the specimen frame's x axis
+                                # (the capture's specimen frame of a pipe: origin on the fitted axis, x along it)
+  # region: {x: [-0.05, 0.05], y: [-0.025, 0.025]}   # coverage counted over it (unrolled: y is the arc at the
+                                                     # outer surface; default: the frames' footprint)
   detection:
     threshold_db: -20.0         # detection level re the reference (the volume maximum unless reference_amplitude)
     reference_amplitude: 0.0    # > 0: fixed 0 dB amplitude in TFM units

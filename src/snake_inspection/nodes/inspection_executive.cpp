@@ -490,7 +490,7 @@ class ExecutiveNode : public si::MissionPorts {
     for (std::size_t i : keep) {
       const int ix = static_cast<int>(i % g.nx), iy = static_cast<int>((i / g.nx) % g.ny),
                 iz = static_cast<int>(i / (static_cast<std::size_t>(g.nx) * g.ny));
-      const si::Vec3 c = g.centre(ix, iy, iz);
+      const si::Vec3 c = g.shape.toSpecimen(g.centre(ix, iy, iz));
       *x = static_cast<float>(c[0]);
       *y = static_cast<float>(c[1]);
       *z = static_cast<float>(c[2]);

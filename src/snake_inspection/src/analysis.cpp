@@ -27,6 +27,10 @@ void AnalysisOptions::validate() const {
     fail("volume.elevation_half_width", "must be <= 0.05 m (< 0: from the frame step)");
   if (!(depth_min >= 0.0 && depth_max > depth_min && depth_max <= 1.0))
     fail("volume.depth", "must be [min, max] with 0 <= min < max <= 1 m");
+  if (!(pipe_outer_radius >= 0.0 && pipe_outer_radius <= 5.0))
+    fail("volume.pipe_outer_radius", "must be in [0, 5] m (0: a plate)");
+  if (pipe_outer_radius > 0.0 && depth_max >= pipe_outer_radius)
+    fail("volume.depth", "must lie inside the pipe's outer radius");
   if (has_region && !(region_x[1] > region_x[0] && region_y[1] > region_y[0]))
     fail("region", "x and y must be [min, max] with min < max");
   if (!(dynamic_range_db >= 6.0 && dynamic_range_db <= 120.0)) fail("report.dynamic_range_db", "must be in [6, 120]");
@@ -49,6 +53,7 @@ AnalysisOptions loadAnalysisOptions(const snake_common::OptionsReader& map) {
       o.depth_min = d[0];
       o.depth_max = d[1];
     }
+    o.pipe_outer_radius = v.getInRange("pipe_outer_radius", 0.0, 5.0, o.pipe_outer_radius);
   }
   if (map.hasMap("region")) {
     const snake_common::OptionsReader r = map.map("region");
@@ -125,6 +130,7 @@ std::string analysisYaml(const AnalysisOptions& o) {
     << "\n    compounding: " << toString(o.compounding)
     << "\n    elevation_half_width: " << exact(o.elevation_half_width) << "\n    depth: [" << exact(o.depth_min) << ", "
     << exact(o.depth_max) << "]\n";
+  if (o.pipe_outer_radius > 0.0) s << "    pipe_outer_radius: " << exact(o.pipe_outer_radius) << "\n";
   if (o.has_region)
     s << "  region:\n    x: [" << exact(o.region_x[0]) << ", " << exact(o.region_x[1]) << "]\n    y: ["
       << exact(o.region_y[0]) << ", " << exact(o.region_y[1]) << "]\n";
@@ -138,14 +144,15 @@ std::string analysisYaml(const AnalysisOptions& o) {
   return s.str();
 }
 
-std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames) {
+std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames, const VolumeShape& shape) {
   std::vector<int> idx;
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (frames[i].record.pose_valid && frames[i].record.coupled) idx.push_back(static_cast<int>(i));
   std::vector<ScanLine> lines;
   if (idx.empty()) return lines;
   std::vector<double> steps;
-  auto pos = [&](int i) { return frames[static_cast<std::size_t>(i)].record.pose.position; };
+  // In the volume's coordinates: a circumferential line on a pipe is straight there.
+  auto pos = [&](int i) { return shape.toVolume(frames[static_cast<std::size_t>(i)].record.pose.position); };
   auto dist = [](const snake_ut::Vec3& a, const snake_ut::Vec3& b) {
     return std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2));
   };
@@ -201,7 +208,9 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
     }
   }
   if (r.frames_coupled + r.frames_uncoupled == 0) throw std::invalid_argument("analysis: no frame has a probe pose");
-  r.lines = findScanLines(frames);
+  VolumeShape shape;
+  shape.outer_radius = options.pipe_outer_radius;
+  r.lines = findScanLines(frames, shape);  // the lines' ends in the volume's coordinates, as the figures draw them
   // The splat: half the median step along the lines.
   if (options.elevation_half_width >= 0.0) {
     r.elevation_half_width = options.elevation_half_width;
@@ -222,7 +231,8 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
     }
     r.elevation_half_width = 0.5 * median(steps);
   }
-  // The volume covers the footprint of every framed pixel at the volume's depths (snapped to the voxel).
+  // The volume covers the footprint of every framed pixel at the volume's depths (snapped to the voxel), in the
+  // volume's coordinates (a pipe's unrolled).
   double lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
   double half_image = 0.0;
   for (const FrameImage& f : frames) {
@@ -233,10 +243,11 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
       for (double z : {options.depth_min, options.depth_max})
         for (double y : {-r.elevation_half_width, r.elevation_half_width}) {
           Vec3 p = pixelToSpecimen(f.record.pose, x, z);
+          for (int a = 0; a < 3; ++a) p[a] += y * f.record.pose.y_direction[a];
+          const Vec3 q = shape.toVolume(p);
           for (int a = 0; a < 2; ++a) {
-            const double q = p[a] + y * f.record.pose.y_direction[a];
-            lo[a] = std::min(lo[a], q);
-            hi[a] = std::max(hi[a], q);
+            lo[a] = std::min(lo[a], q[a]);
+            hi[a] = std::max(hi[a], q[a]);
           }
         }
   }
@@ -249,7 +260,8 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
   const double v = options.voxel;
   const Vec3 box_lo{std::floor(lo[0] / v) * v, std::floor(lo[1] / v) * v, options.depth_min};
   const Vec3 box_hi{std::ceil(hi[0] / v) * v, std::ceil(hi[1] / v) * v, options.depth_max};
-  const VolumeGrid grid = VolumeGrid::covering(box_lo, box_hi, v);
+  VolumeGrid grid = VolumeGrid::covering(box_lo, box_hi, v);
+  grid.shape = shape;
   Compounder compounder(grid, options.compounding, r.elevation_half_width);
   std::vector<unsigned char> uncoupled_cells(static_cast<std::size_t>(grid.nx) * grid.ny, 0);
   const int k_max = static_cast<int>(std::floor(r.elevation_half_width / v + 0.5));
@@ -265,7 +277,7 @@ AnalysisResult analyse(const std::vector<FrameImage>& frames, const AnalysisOpti
         Vec3 p = pixelToSpecimen(f.record.pose, g.x(ix), 0.5 * (options.depth_min + options.depth_max));
         for (int a = 0; a < 3; ++a) p[a] += k * v * f.record.pose.y_direction[a];
         int cx, cy, cz;
-        if (grid.locate(p, &cx, &cy, &cz)) uncoupled_cells[static_cast<std::size_t>(cy) * grid.nx + cx] = 1;
+        if (grid.locateSpecimen(p, &cx, &cy, &cz)) uncoupled_cells[static_cast<std::size_t>(cy) * grid.nx + cx] = 1;
       }
   }
   r.volume = compounder.volume();
@@ -352,18 +364,20 @@ std::string frameList(const std::vector<int>& frames) {
 std::string writeResults(const std::string& folder, const AnalysisResult& r, const AnalysisOptions& o,
                          const ReportContext& context) {
   const fs::path dir(folder);
-  writeFile((dir / "defects.json").string(), defectsJson(r.detection, o.frame_id));
+  writeFile((dir / "defects.json").string(), defectsJson(r.detection, o.frame_id, r.volume.grid.shape));
   const double ref = r.detection.reference_amplitude > 0 ? r.detection.reference_amplitude : 1.0;
   FigureStyle style;
   style.reference_amplitude = ref;
   style.dynamic_range_db = o.dynamic_range_db;
   style.title = "C-scan: max over depth " + fixed(o.depth_min * 1e3, 1) + " - " + fixed(o.depth_max * 1e3, 1) +
-                " mm (specimen x-y)";
+                (o.pipe_outer_radius > 0.0 ? " mm (unrolled: x along the axis, y round it)" : " mm (specimen x-y)");
   std::vector<FigureMarker> marks;
   for (const DetectedDefect& d : r.detection.defects)
     marks.push_back({d.box_min[0], d.box_max[0], d.box_min[1], d.box_max[1], std::to_string(d.id)});
   writeMapPng((dir / "cscan.png").string(), r.cscan, style, marks);
-  writeCoveragePng((dir / "coverage.png").string(), r.coverage.map, "Coverage of the region (specimen x-y)");
+  writeCoveragePng((dir / "coverage.png").string(), r.coverage.map,
+                   o.pipe_outer_radius > 0.0 ? "Coverage of the region (unrolled: x along the axis, y round it)"
+                                             : "Coverage of the region (specimen x-y)");
   std::vector<std::string> bscan_files;
   for (std::size_t k = 0; k < r.lines.size(); ++k) {
     const ScanLine& l = r.lines[k];
@@ -408,11 +422,12 @@ std::string writeResults(const std::string& folder, const AnalysisResult& r, con
        "(-6 dB)</th><th>length y</th><th>height z</th><th>peak (dB)</th><th>voxels</th><th>frames</th>"
        "<th class=\"l\">frame indices</th></tr>\n";
   for (const DetectedDefect& d : r.detection.defects) {
-    h << "<tr><td>" << d.id << "</td><td>" << fixed(d.position[0] * 1e3, 1) << "</td><td>"
-      << fixed(d.position[1] * 1e3, 1) << "</td><td>" << fixed(d.position[2] * 1e3, 1) << "</td><td>"
-      << fixed(d.extent[0] * 1e3, 1) << "</td><td>" << fixed(d.extent[1] * 1e3, 1) << "</td><td>"
-      << fixed(d.extent[2] * 1e3, 1) << "</td><td>" << fixed(d.peak_db, 1) << "</td><td>" << d.voxels << "</td><td>"
-      << d.frames.size() << "</td><td class=\"l\">" << frameList(d.frames) << "</td></tr>\n";
+    const Vec3 at = r.volume.grid.shape.toSpecimen(d.position);
+    h << "<tr><td>" << d.id << "</td><td>" << fixed(at[0] * 1e3, 1) << "</td><td>" << fixed(at[1] * 1e3, 1)
+      << "</td><td>" << fixed(at[2] * 1e3, 1) << "</td><td>" << fixed(d.extent[0] * 1e3, 1) << "</td><td>"
+      << fixed(d.extent[1] * 1e3, 1) << "</td><td>" << fixed(d.extent[2] * 1e3, 1) << "</td><td>" << fixed(d.peak_db, 1)
+      << "</td><td>" << d.voxels << "</td><td>" << d.frames.size() << "</td><td class=\"l\">" << frameList(d.frames)
+      << "</td></tr>\n";
   }
   h << "</table>\n<p>Detection level " << fixed(r.detection.detection_level_db, 1) << " dB, noise floor "
     << fixed(r.detection.noise_floor_db, 1) << " dB (re the reference amplitude " << fixed(ref, 5)

@@ -237,7 +237,7 @@ void attributeFrame(DetectionResult* result, const VolumeGrid& grid, const snake
         const DetectedDefect& d = result->defects[k];
         if (seen[k] || v < 0.5 * d.peak_amplitude) continue;
         if (!have_p) {
-          p = pixelToSpecimen(pose, ig.x(ix), ig.z(iz));
+          p = grid.shape.toVolume(pixelToSpecimen(pose, ig.x(ix), ig.z(iz)));  // the boxes' coordinates
           have_p = true;
         }
         bool inside = true;
@@ -275,8 +275,12 @@ std::string escape(const std::string& s) {
 
 }  // namespace
 
-std::string defectsJson(const DetectionResult& r, const std::string& frame_id) {
+std::string defectsJson(const DetectionResult& r, const std::string& frame_id, const VolumeShape& shape) {
   std::string o = "{\n  \"frame_id\": \"" + escape(frame_id) + "\",\n";
+  if (shape.outer_radius > 0.0)
+    o += "  \"coordinates\": \"extent and box unrolled round the pipe's axis (specimen x): along it, round it at the "
+         "outer radius " +
+         num(shape.outer_radius) + " m, depth\",\n";
   o += "  \"reference_amplitude\": " + num(r.reference_amplitude) + ",\n";
   o += "  \"noise_floor_db\": " + num(r.noise_floor_db) + ",\n";
   o += "  \"detection_level_db\": " + num(r.detection_level_db) + ",\n";
@@ -284,11 +288,12 @@ std::string defectsJson(const DetectionResult& r, const std::string& frame_id) {
   for (std::size_t k = 0; k < r.defects.size(); ++k) {
     const DetectedDefect& d = r.defects[k];
     o += k ? ",\n" : "\n";
-    o += "    {\"id\": " + std::to_string(d.id) + ", \"position_m\": " + vec(d.position) +
+    o += "    {\"id\": " + std::to_string(d.id) + ", \"position_m\": " + vec(shape.toSpecimen(d.position)) +
          ", \"extent_m\": " + vec(d.extent) + ", \"peak_db\": " + num(d.peak_db) +
-         ", \"peak_amplitude\": " + num(d.peak_amplitude) + ", \"peak_position_m\": " + vec(d.peak_position) +
-         ", \"box_min_m\": " + vec(d.box_min) + ", \"box_max_m\": " + vec(d.box_max) +
-         ", \"voxels\": " + std::to_string(d.voxels) + ", \"merged\": " + std::to_string(d.merged) + ", \"frames\": [";
+         ", \"peak_amplitude\": " + num(d.peak_amplitude) +
+         ", \"peak_position_m\": " + vec(shape.toSpecimen(d.peak_position)) + ", \"box_min_m\": " + vec(d.box_min) +
+         ", \"box_max_m\": " + vec(d.box_max) + ", \"voxels\": " + std::to_string(d.voxels) +
+         ", \"merged\": " + std::to_string(d.merged) + ", \"frames\": [";
     for (std::size_t f = 0; f < d.frames.size(); ++f) o += (f ? ", " : "") + std::to_string(d.frames[f]);
     o += "]}";
   }

@@ -15,6 +15,18 @@ Vec3 cross(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
+Vec3 VolumeShape::toVolume(const Vec3& p) const {
+  if (outer_radius <= 0.0) return p;
+  const double r = std::hypot(p[1], p[2]);
+  return {p[0], outer_radius * std::atan2(p[1], -p[2]), outer_radius - r};
+}
+
+Vec3 VolumeShape::toSpecimen(const Vec3& v) const {
+  if (outer_radius <= 0.0) return v;
+  const double theta = v[1] / outer_radius, r = outer_radius - v[2];
+  return {v[0], r * std::sin(theta), -r * std::cos(theta)};
+}
+
 bool VolumeGrid::locate(const Vec3& p, int* ix, int* iy, int* iz) const {
   const int n[3] = {nx, ny, nz};
   int out[3];
@@ -89,7 +101,7 @@ std::size_t Compounder::add(const snake_ut::TfmImage& image, const snake_ut::Pro
         Vec3 q = p;
         for (int a = 0; a < 3; ++a) q[a] += k * grid_.voxel * pose.y_direction[a];
         int vx, vy, vz;
-        if (!grid_.locate(q, &vx, &vy, &vz)) continue;
+        if (!grid_.locateSpecimen(q, &vx, &vy, &vz)) continue;
         if (k == 0) ++placed;
         const std::size_t i = grid_.index(vx, vy, vz);
         ++hits_[i];

@@ -169,6 +169,78 @@ TEST(Analysis, RasterOverTwoReflectorsToReport) {
   if (!std::getenv("SNAKE_INSPECTION_KEEP")) fs::remove_all(dir);
 }
 
+// A pipe (R 84 mm, axis the specimen x): two circumferential lines 20 mm apart along the axis, each over 69 deg of
+// the circumference (100 mm), the probe row along the axis. Unrolled, the lines are straight (two, not split where
+// the step turns), the reflector 6 mm deep is found where it is in the specimen frame, and the C-scan is flat.
+TEST(Analysis, PipeIsUnrolledRoundItsAxis) {
+  const double r0 = 0.084;
+  const si::Vec3 hole{{0.003, 0.078 * std::sin(0.1), -0.078 * std::cos(0.1)}};  // 6 mm deep at theta 0.1 rad
+  std::vector<si::FrameImage> frames;
+  int n = 0;
+  for (int line = 0; line < 2; ++line)
+    for (int k = 0; k <= 30; ++k) {
+      const double t = (line == 0 ? -0.6 + 0.04 * k : 0.6 - 0.04 * k), s = std::sin(t), c = std::cos(t);
+      snake_ut::ProbePose pose;
+      pose.position = {line == 0 ? -0.010 : 0.010, r0 * s, -r0 * c};
+      pose.x_direction = {1.0, 0.0, 0.0};
+      pose.y_direction = {0.0, c, s};  // x cross y = (0, -s, c): inward
+      si::FrameImage f;
+      f.image.grid = snake_ut::ImagingGrid::centred(0.0, 0.010, 0.2e-3, 121, 81);
+      f.image.amplitude.assign(f.image.grid.pixels(), 0.01f);
+      const si::Vec3 zd{{0.0, -s, c}};
+      double xi = 0, zi = 0, e = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double d = hole[a] - pose.position[a];
+        xi += d * pose.x_direction[a];
+        zi += d * zd[a];
+        e += d * pose.y_direction[a];
+      }
+      const double w = std::exp(-0.5 * e * e / (2e-3 * 2e-3));
+      for (int iz = 0; iz < f.image.grid.nz; ++iz)
+        for (int ix = 0; ix < f.image.grid.nx; ++ix) {
+          const double dx = f.image.grid.x(ix) - xi, dz = f.image.grid.z(iz) - zi;
+          float& v = f.image.amplitude[static_cast<std::size_t>(iz) * f.image.grid.nx + ix];
+          v = std::max(v, static_cast<float>(w * std::exp(-0.5 * (dx * dx + dz * dz) / (0.3e-3 * 0.3e-3))));
+        }
+      f.record.frame = n;
+      f.record.scan_point = static_cast<std::uint32_t>(n++);
+      f.record.pose_valid = true;
+      f.record.pose = pose;
+      f.record.coupled = true;
+      frames.push_back(f);
+    }
+  si::AnalysisOptions o = si::loadAnalysisFile(SNAKE_INSPECTION_ANALYSIS_PIPE_YAML);
+  EXPECT_DOUBLE_EQ(o.pipe_outer_radius, r0);
+  const si::AnalysisResult r = si::analyse(frames, o);
+  ASSERT_EQ(r.lines.size(), 2u);                      // a plane's analysis splits each where its steps turn by 30 deg
+  EXPECT_NEAR(r.lines[0].start[1], r0 * -0.6, 1e-9);  // unrolled: the arc at the outer surface
+  EXPECT_NEAR(r.lines[0].end[1], r0 * 0.6, 1e-9);
+  ASSERT_EQ(r.detection.defects.size(), 1u);
+  const si::DetectedDefect& d = r.detection.defects[0];
+  const si::Vec3 at = r.volume.grid.shape.toSpecimen(d.position);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(at[k], hole[k], 0.4e-3) << k;
+  EXPECT_NEAR(d.position[2], 0.006, 0.3e-3);  // depth below the outer surface
+  EXPECT_GE(d.frames.size(), 2u);             // attributed: the frames' pixels in the defect's box
+  const std::string json = si::defectsJson(r.detection, "specimen", r.volume.grid.shape);
+  EXPECT_NE(json.find("\"coordinates\": \"extent and box unrolled"), std::string::npos) << json;
+  const std::size_t k0 = json.find("\"position_m\": [");
+  ASSERT_NE(k0, std::string::npos) << json;
+  double jx = 0, jy = 0, jz = 0;
+  ASSERT_EQ(std::sscanf(json.c_str() + k0, "\"position_m\": [%lf, %lf, %lf]", &jx, &jy, &jz), 3) << json;
+  EXPECT_NEAR(jx, hole[0], 0.4e-3);  // the specimen frame's, not the unrolled coordinates
+  EXPECT_NEAR(jy, hole[1], 0.4e-3);
+  EXPECT_NEAR(jz, hole[2], 0.4e-3);
+  // The shape round trip.
+  const si::VolumeShape shape = r.volume.grid.shape;
+  for (const si::Vec3& p : {hole, si::Vec3{{-0.02, 0.05, -0.06}}, si::Vec3{{0.0, -0.07, -0.03}}}) {
+    const si::Vec3 b = shape.toSpecimen(shape.toVolume(p));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(b[k], p[k], 1e-12);
+  }
+  // Without the pipe's radius the same frames are four lines (the steps turn) and the hole is not at its depth.
+  o.pipe_outer_radius = 0.0;
+  EXPECT_GT(si::findScanLines(frames).size(), 2u);
+}
+
 TEST(Analysis, NoPoseIsAnError) {
   std::vector<si::FrameImage> frames(1);
   frames[0].image.grid = snake_ut::ImagingGrid::centred(0.0, 0.01, 1e-3, 3, 3);

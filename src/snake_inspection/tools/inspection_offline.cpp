@@ -110,10 +110,11 @@ int main(int argc, char** argv) {
                   total);
       std::printf("%3s %9s %9s %9s %8s %8s %8s %8s %7s\n", "id", "x_mm", "y_mm", "z_mm", "len_x", "len_y", "len_z",
                   "peak_dB", "frames");
-      for (const si::DetectedDefect& d : result.detection.defects)
-        std::printf("%3d %9.2f %9.2f %9.2f %8.2f %8.2f %8.2f %8.1f %7zu\n", d.id, d.position[0] * 1e3,
-                    d.position[1] * 1e3, d.position[2] * 1e3, d.extent[0] * 1e3, d.extent[1] * 1e3, d.extent[2] * 1e3,
-                    d.peak_db, d.frames.size());
+      for (const si::DetectedDefect& d : result.detection.defects) {
+        const si::Vec3 at = result.volume.grid.shape.toSpecimen(d.position);  // specimen frame; extents: the volume's
+        std::printf("%3d %9.2f %9.2f %9.2f %8.2f %8.2f %8.2f %8.1f %7zu\n", d.id, at[0] * 1e3, at[1] * 1e3, at[2] * 1e3,
+                    d.extent[0] * 1e3, d.extent[1] * 1e3, d.extent[2] * 1e3, d.peak_db, d.frames.size());
+      }
       std::printf("coverage: %.1f %% scanned, %.1f %% uncoupled, %.1f %% not reached\n",
                   result.coverage.percent(result.coverage.scanned), result.coverage.percent(result.coverage.uncoupled),
                   result.coverage.percent(result.coverage.not_reached));

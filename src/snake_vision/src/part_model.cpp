@@ -54,9 +54,17 @@ Eigen::Isometry3d specimenFrame(const PartSurface& part, const ScanRegion& regio
     Eigen::Vector3d radial = region.centre - t.translation();
     radial -= radial.dot(axis) * axis;
     if (!(radial.norm() > 1e-9)) throw std::invalid_argument("specimen frame: the region's centre lies on the axis");
-    z = -radial.normalized();
+    // y the world's up across the axis (the scene files' pipe convention), z = x cross y towards the region's side
+    // of the pipe (the region's inward normal, within the angle the region sits off the horizontal).
+    Eigen::Vector3d y = up - up.dot(axis) * axis;
+    if (!(y.norm() > 0.1)) throw std::invalid_argument("specimen frame: the pipe's axis lies along the world's up");
+    y.normalize();
     x = axis;
-    if (z.cross(x).dot(up) < 0.0) x = -x;
+    z = x.cross(y);
+    if (z.dot(radial) > 0.0) {  // z points away from the region's side: turn x round
+      x = -x;
+      z = -z;
+    }
   }
   t.linear().col(0) = x;
   t.linear().col(1) = z.cross(x);

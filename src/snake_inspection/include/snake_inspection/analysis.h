@@ -41,12 +41,16 @@ struct AnalysisOptions {
   /// `volume.elevation_half_width` (m): each pixel also fills the voxels this far along the probe y; < 0 (-1): half
   /// the median distance between consecutive frames of a line (the slab each frame stands for)
   double elevation_half_width = -1.0;
-  double depth_min = 2.0e-3;    ///< `volume.depth: [min, max]` (m below the front surface): the volume's depth range:
-  double depth_max = 18.0e-3;   ///< the front-wall echo and the back wall stay outside it
-  bool has_region = false;      ///< `region:` given; else the frames' footprint
-  double region_x[2] = {0, 0};  ///< `region.x: [min, max]` (m, specimen frame)
-  double region_y[2] = {0, 0};  ///< `region.y: [min, max]`
-  DetectionOptions detection;   ///< `detection:`
+  double depth_min = 2.0e-3;   ///< `volume.depth: [min, max]` (m below the front surface): the volume's depth range:
+  double depth_max = 18.0e-3;  ///< the front-wall echo and the back wall stay outside it
+  /// `volume.pipe_outer_radius` (m): > 0: the specimen is a pipe of this outer radius whose axis is the specimen x
+  /// through the origin, and the volume is unrolled round it (VolumeShape: x, arc at the outer surface, depth);
+  /// 0: a plate, the specimen frame's z is the depth
+  double pipe_outer_radius = 0.0;
+  bool has_region = false;            ///< `region:` given; else the frames' footprint
+  double region_x[2] = {0, 0};        ///< `region.x: [min, max]` (m, the volume's coordinates: a pipe's are unrolled)
+  double region_y[2] = {0, 0};        ///< `region.y: [min, max]`
+  DetectionOptions detection;         ///< `detection:`
   double dynamic_range_db = 30.0;     ///< `report.dynamic_range_db`: figures' colour scale
   double bscan_half_width = -1.0;     ///< `report.bscan_half_width` (m) across a line; < 0: the images' half width
   std::string frame_id = "specimen";  ///< `frame_id`: the specimen frame's name written with the results
@@ -73,16 +77,16 @@ struct FrameImage {
 struct ScanLine {
   int index = 0;                          ///< 0-based, in acquisition order
   int first = 0, last = 0;                ///< positions in the frame list (inclusive)
-  Vec3 start{{0, 0, 0}}, end{{0, 0, 0}};  ///< probe positions of its first and last frame
+  Vec3 start{{0, 0, 0}}, end{{0, 0, 0}};  ///< probe positions of its first and last frame (volume coordinates)
 };
 
 /**
  * @brief Splits the frames (in acquisition order, pose known) into lines: a new line starts where the step from the
  *        previous frame turns by more than 30 degrees from the line's direction or exceeds three times the median
  *        step. Frames without a valid pose and uncoupled frames (the probe may stand off the line: lifted, tilted)
- *        are skipped; a line's first and last frames are coupled ones.
+ *        are skipped; a line's first and last frames are coupled ones. In the volume's coordinates of @p shape.
  */
-std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames);
+std::vector<ScanLine> findScanLines(const std::vector<FrameImage>& frames, const VolumeShape& shape = {});
 
 /** @brief Coverage of the region in C-scan cells. */
 struct CoverageSummary {

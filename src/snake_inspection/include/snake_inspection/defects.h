@@ -91,10 +91,13 @@ double toDb(double amplitude, double reference);
 /**
  * @brief defects.json: {"reference_amplitude", "noise_floor_db", "detection_level_db", "defects": [{"id",
  *        "position_m": [x, y, z], "extent_m": [x, y, z], "peak_db", "peak_amplitude", "peak_position_m",
- *        "box_min_m", "box_max_m", "voxels", "merged", "frames": [...]}, ...]} in the specimen frame; numbers in a
- *        fixed format so the same result writes the same bytes.
- * @param result defects @param frame_id name of the specimen frame written beside them
+ *        "box_min_m", "box_max_m", "voxels", "merged", "frames": [...]}, ...]}; numbers in a fixed format so the
+ *        same result writes the same bytes. position_m and peak_position_m are in the specimen frame; extent_m and the
+ *        box in the volume's coordinates (@p shape: a plate's are the specimen frame's, a pipe's are unrolled: along
+ *        the axis, round it at the outer surface, depth), said in "coordinates".
+ * @param result defects (in the volume's coordinates) @param frame_id name of the specimen frame written beside them
+ * @param shape the volume's coordinates
  */
-std::string defectsJson(const DetectionResult& result, const std::string& frame_id);
+std::string defectsJson(const DetectionResult& result, const std::string& frame_id, const VolumeShape& shape = {});
 
 }  // namespace snake_inspection

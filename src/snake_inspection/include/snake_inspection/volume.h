@@ -35,12 +35,30 @@ namespace snake_inspection {
 
 using Vec3 = std::array<double, 3>;  ///< x, y, z in the specimen frame (m)
 
-/** @brief A regular voxel grid in the specimen frame: voxel (ix, iy, iz) is centred on origin + voxel * (ix, iy,
- *  iz). */
+/**
+ * @brief The volume's coordinates of the specimen frame. A plate (outer_radius 0): the specimen frame itself, its
+ *        face at z = 0, z the depth. A pipe of outer radius R whose axis is the specimen x through the origin (the
+ *        scene files' and the capture's pipe convention): unrolled, (x along the axis, R theta round it, R - r the
+ *        depth below the outer surface), theta the angle about x from the specimen's -z (the side the robot faces)
+ *        towards +y, r the distance from the axis. A C-scan is then the pipe's outer surface unrolled and a B-scan
+ *        along a circumferential line is a flat section.
+ */
+struct VolumeShape {
+  double outer_radius = 0.0;  ///< m; 0: a plate
+
+  /** @brief Volume coordinates of a specimen point. */
+  Vec3 toVolume(const Vec3& specimen) const;
+  /** @brief The specimen point of volume coordinates (the inverse of toVolume). */
+  Vec3 toSpecimen(const Vec3& volume) const;
+};
+
+/** @brief A regular voxel grid in the volume's coordinates (VolumeShape): voxel (ix, iy, iz) is centred on origin +
+ *  voxel * (ix, iy, iz). */
 struct VolumeGrid {
   Vec3 origin{{0, 0, 0}};      ///< centre of voxel (0, 0, 0) (m)
   double voxel = 0.5e-3;       ///< edge (m)
   int nx = 0, ny = 0, nz = 0;  ///< voxels per axis
+  VolumeShape shape;           ///< volume coordinates of the specimen frame
 
   /** @brief Voxels in all. */
   std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
@@ -52,6 +70,8 @@ struct VolumeGrid {
   }
   /** @brief Nearest voxel to p; false when p lies outside the grid (outside the half voxel round it). */
   bool locate(const Vec3& p, int* ix, int* iy, int* iz) const;
+  /** @brief locate() of the specimen point @p p (through shape.toVolume). */
+  bool locateSpecimen(const Vec3& p, int* ix, int* iy, int* iz) const { return locate(shape.toVolume(p), ix, iy, iz); }
   /**
    * @brief The grid of voxel edge @p voxel whose voxel centres cover the box [lo, hi] (each axis: from lo to at
    *        least hi). Throws std::invalid_argument for a non-positive voxel, an empty box or over 2^28 voxels.
@@ -59,7 +79,8 @@ struct VolumeGrid {
   static VolumeGrid covering(const Vec3& lo, const Vec3& hi, double voxel);
   /** @brief True when every field matches. */
   bool operator==(const VolumeGrid& o) const {
-    return origin == o.origin && voxel == o.voxel && nx == o.nx && ny == o.ny && nz == o.nz;
+    return origin == o.origin && voxel == o.voxel && nx == o.nx && ny == o.ny && nz == o.nz &&
+           shape.outer_radius == o.shape.outer_radius;
   }
 };
 
@@ -124,13 +145,14 @@ struct Map2 {
   float at(int c, int r) const { return value[static_cast<std::size_t>(r) * cols + c]; }
 };
 
-/** @brief C-scan: the largest amplitude over depth per (x, y) column of voxels; columns = x, rows = y. */
+/** @brief C-scan: the largest amplitude over depth per (x, y) column of voxels (volume coordinates); columns = x,
+ *  rows = y. */
 Map2 cscan(const Volume& volume);
 
 /**
- * @brief B-scan: the vertical section under the segment a -> b (their x, y; z ignored), sampled every voxel along
- *        it; each cell is the largest amplitude of the voxels within @p half_width across the segment (0: the voxel
- *        under the line only). Columns: distance from a along the segment; rows: depth (z).
+ * @brief B-scan: the vertical section under the segment a -> b (volume coordinates: their x, y; z ignored), sampled
+ *        every voxel along it; each cell is the largest amplitude of the voxels within @p half_width across the
+ *        segment (0: the voxel under the line only). Columns: distance from a along the segment; rows: depth (z).
  */
 Map2 bscan(const Volume& volume, const Vec3& a, const Vec3& b, double half_width);
 

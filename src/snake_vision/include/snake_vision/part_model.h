@@ -44,12 +44,14 @@ PartSurface fitPart(const Cloud& merged, const CropBox& box, const VisionOptions
  *
  * Plate: origin the region's centre on the base metal's face (on the fitted base plane at the part's median height:
  * not on a weld cap's crest), z the inward normal, x along the region's line direction (along the weld). Pipe: origin
- * on the fitted axis at the region centre's place along it (a girth weld's centre plane), z the inward normal at the
- * region centre (the radial direction from it to the axis), x along the axis, turned so that y = z x x points along
- * @p up as far as it can.
+ * on the fitted axis at the region centre's place along it (a girth weld's centre plane), x along the axis, y the
+ * world's @p up across it, z = x cross y horizontal towards the axis from the region's side (the scene files'
+ * convention: a defect on the robot's side has z < 0). The region's own inward normal would tilt y by the angle the
+ * region sits off the axis's height (16.6 deg in a pipe mission, where the model is off the world by the arm's error),
+ * and every defect's y and z by as much.
  * @param part fitted part @param region the scan region (its centre near the part) @param up the world's up
  * @throws std::invalid_argument when the line direction lies within about 1 deg of the plate's normal, or the
- *         region's centre on the pipe's axis
+ *         region's centre on the pipe's axis, or a pipe axis along @p up
  */
 Eigen::Isometry3d specimenFrame(const PartSurface& part, const ScanRegion& region, const Eigen::Vector3d& up);
 
