@@ -89,4 +89,7 @@ if(CATKIN_ENABLE_TESTING)
   # The mission in sim.launch (vision + inspection): servo goal refused, cancel during the insertion, the folder.
   find_package(rostest REQUIRED)
   add_rostest(test/inspection_sim.test DEPENDENCIES inspection_executive)
+  # A short mission on pipe_girth_weld (a region round the weld's hole): an instrument drop mid-scan, the defect
+  # list against the scene, the end effector never bottomed out, inspection_offline on the folder.
+  add_rostest(test/inspection_pipe.test DEPENDENCIES inspection_executive inspection_offline)
 endif()
