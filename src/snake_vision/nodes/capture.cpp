@@ -361,9 +361,8 @@ class CaptureNode {
       ROS_INFO("capture: %s: %zu frames averaged, camera at (%.3f, %.3f, %.3f)", id, frames.size(),
                view.fk_pose.translation().x(), view.fk_pose.translation().y(), view.fk_pose.translation().z());
       if (views_pub_.getNumSubscribers() > 0)  // a full view is 15 MB: converted only for a listener (a bag recorder)
-        views_pub_.publish(snake_vision::toViewMsg(view, capture_number, i, n, frames.size(),
-                                                   msgs.back()->header.stamp, tool_T_camera, o_.world_frame,
-                                                   o_.camera_frame, o_.tool_frame));
+        views_pub_.publish(snake_vision::toViewMsg(view, capture_number, i, n, frames.size(), msgs.back()->header.stamp,
+                                                   tool_T_camera, o_.world_frame, o_.camera_frame, o_.tool_frame));
       views.push_back(view);
     }
     if (views.empty()) throw GoalError("no view captured: " + join(problems));
