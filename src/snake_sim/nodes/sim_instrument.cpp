@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 
 namespace si = snake_sim::instrument;
 
@@ -77,6 +78,12 @@ int main(int argc, char** argv) {
   std::uint64_t pushed_frames = 0;  // frames taken with the end effector bottomed out (the arm pushing on the part)
   double pushed_max = 0.0;          // m, the deepest push past the compliance so far
   const snake_world::Pose specimen_inverse = scene.specimen.pose.inverse();
+  auto bottomedOut = [&](const si::ProbeView& v) {
+    char text[160];
+    std::snprintf(text, sizeof text, "probe bottomed out: pressed %.1f mm past the %.1f mm compliance", v.pushed * 1e3,
+                  config.geometry.compliance * 1e3);
+    return std::string(text);
+  };
   auto source = [&](const snake_ut::AcquisitionConfig& acquisition, std::uint32_t frame) {
     geometry_msgs::TransformStamped t;
     try {
@@ -93,8 +100,7 @@ int main(int argc, char** argv) {
     if (view.pushed > 0.0) {
       ++pushed_frames;
       pushed_max = std::max(pushed_max, view.pushed);
-      ROS_WARN_THROTTLE(1.0, "sim_instrument: probe bottomed out: pressed %.1f mm past the %.1f mm compliance",
-                        view.pushed * 1e3, config.geometry.compliance * 1e3);
+      ROS_WARN_THROTTLE(1.0, "sim_instrument: %s", bottomedOut(view).c_str());
     }
     return fmc;
   };
@@ -152,10 +158,7 @@ int main(int argc, char** argv) {
       pushed_deepest = pushed_max;
     }
     if (viewed && view.pushed > 0.0) {
-      char text[160];
-      std::snprintf(text, sizeof text, "probe bottomed out: pressed %.1f mm past the %.1f mm compliance",
-                    view.pushed * 1e3, config.geometry.compliance * 1e3);
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, text);
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, bottomedOut(view));
     } else if (viewed && !view.coupled) {
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "coupling lost: " + view.reason);
     } else {

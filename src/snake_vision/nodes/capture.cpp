@@ -522,8 +522,7 @@ class CaptureNode {
         snake_vision::writePartModel(dir, *part.segmentation.part, part.surface, part.fit, mesh, o_.world_frame);
       publishSpecimen(part, stamp);
       s << "part " << part.points.size() << " points, surface fit RMS " << 1e3 * part.fit.rms << " mm";
-      const snake_vision::ScanPlanResult plan =
-          snake_vision::planScan(part.surface, o_.part_model.region, vo_.scan_plan, snake_vision::weldOf(part.fit));
+      const snake_vision::ScanPlanResult plan = snake_vision::planOnPart(part, o_.part_model.region, vo_.scan_plan);
       publishPlan(plan, stamp);
       s << ", scan plan '" << plan.roi_id << "' " << plan.points << " points on " << plan.lines.size()
         << " lines, coverage " << 100.0 * plan.coverage << " %";

@@ -25,6 +25,10 @@ PartSurface fitPart(const Cloud& merged, const CropBox& box, const VisionOptions
 
 namespace snake_vision {
 
+ScanPlanResult planOnPart(const PartSurface& part, const ScanRegion& region, const ScanPlanOptions& options) {
+  return planScan(part.surface, region, options, weldOf(part.fit));
+}
+
 Eigen::Isometry3d specimenFrame(const PartSurface& part, const ScanRegion& region, const Eigen::Vector3d& up) {
   const SurfaceBase& b = part.surface.base();
   const Eigen::Vector3d at = b.coordinates(region.centre);

@@ -37,8 +37,7 @@ void partModel(const snake_vision::RegistrationResult& r, const snake_vision::Ca
     for (const double t : *list) std::printf(" %.4f", t);
     std::printf("%s\n", list->empty() ? " none" : " m");
   }
-  const snake_vision::ScanPlanResult plan =
-      snake_vision::planScan(surface, c.part_model.region, options.scan_plan, snake_vision::weldOf(fit));
+  const snake_vision::ScanPlanResult plan = snake_vision::planOnPart(p, c.part_model.region, options.scan_plan);
   std::printf("scan plan %d points on %zu lines, coverage %.1f %%%s%s%s%s\n", plan.points, plan.lines.size(),
               100.0 * plan.coverage, plan.clipping.empty() ? "" : ": ", plan.clipping.c_str(),
               plan.alignment.empty() ? "" : "; ", plan.alignment.c_str());

@@ -71,8 +71,8 @@ TEST(CaptureBag, RecordedCaptureGivesTheSameModel) {
     mesh_worst = std::max(mesh_worst, distance(mesh.points[i], rec.mesh->points[i]));
   EXPECT_LT(mesh_worst, 1e-5);
 
-  const snake_msgs::ScanPlan plan = toScanPlanMsg(
-      planScan(part.surface, c.part_model.region, o.scan_plan, weldOf(part.fit)), rec.capture.frame, ros::Time(0));
+  const snake_msgs::ScanPlan plan =
+      toScanPlanMsg(planOnPart(part, c.part_model.region, o.scan_plan), rec.capture.frame, ros::Time(0));
   EXPECT_EQ(plan.roi_id, rec.plan->roi_id);
   EXPECT_NEAR(plan.line_spacing, rec.plan->line_spacing, 1e-9);
   EXPECT_NEAR(plan.step, rec.plan->step, 1e-9);

@@ -39,6 +39,13 @@ PartSurface fitPart(const Cloud& merged, const CropBox& box, const VisionOptions
                     const Eigen::Vector3d& viewpoint);
 
 /**
+ * @brief planScan of @p region on the fitted part, on the weld its fit found (weldOf): the plan the capture node
+ *        publishes, which vision_offline and the bag replay make again.
+ * @throws what planScan throws, naming the problem
+ */
+ScanPlanResult planOnPart(const PartSurface& part, const ScanRegion& region, const ScanPlanOptions& options);
+
+/**
  * @brief The specimen frame of a fitted part in the scene files' convention (snake_world's scene.h), so that what is
  *        found in it (defects.json) compares with the scene's own list.
  *
